@@ -1,0 +1,15 @@
+/// @file module.cpp
+/// strideplan._core: the thin pybind11 layer. Each concept binds itself in bind_<concept>.cpp.
+#include <pybind11/pybind11.h>
+
+#include "strideplan/status.hpp"
+
+namespace py = pybind11;
+
+void bind_status(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "strideplan C++ core (real-time envelope test, capability matrix, planner)";
+  m.attr("__version__") = STRIDEPLAN_VERSION_INFO;
+  bind_status(m);
+}

@@ -1,0 +1,181 @@
+"""Exceptions of strideplan, and the map from the C++ core's ``Status`` codes to them.
+
+Every error a user can cause has its own class with a message that says what to fix. They all
+derive from :class:`StrideplanError`; most also derive from the matching built-in (``ValueError``,
+``TypeError``, ``OSError``) so generic handlers keep working.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = [
+    "CapacityError",
+    "EmptyProfileError",
+    "HeightOutOfRangeError",
+    "InvalidLegError",
+    "NonFiniteError",
+    "NonFiniteForceError",
+    "ShapeError",
+    "StrideplanError",
+    "TableChecksumError",
+    "TableError",
+    "TableFileError",
+    "TableFormatError",
+    "TableMagicError",
+    "TableNonFiniteError",
+    "TableShapeError",
+    "TableTruncatedError",
+    "TableVersionError",
+    "ThermalInputError",
+    "TooManySamplesError",
+    "UnreachableStateError",
+    "VelocityOutOfRangeError",
+    "raise_for_status",
+]
+
+
+class StrideplanError(Exception):
+    """Base class of every strideplan error."""
+
+
+class InvalidLegError(StrideplanError, ValueError):
+    """A leg or link description is physically impossible (non-positive mass, COM off the link, ...)."""
+
+
+class ShapeError(StrideplanError, ValueError):
+    """An array has the wrong shape or dtype."""
+
+
+class NonFiniteError(StrideplanError, ValueError):
+    """An input holds NaN or infinity."""
+
+
+class NonFiniteForceError(NonFiniteError):
+    """A demanded force sample is NaN or infinite."""
+
+
+class EmptyProfileError(StrideplanError, ValueError):
+    """A force profile has no samples."""
+
+
+class CapacityError(StrideplanError, ValueError):
+    """More samples than the planner was built for."""
+
+
+class TooManySamplesError(StrideplanError, ValueError):
+    """More force samples than the table has positions: no touchdown can fit the stride."""
+
+
+class HeightOutOfRangeError(StrideplanError, ValueError):
+    """A shoulder height is outside the table's rows."""
+
+
+class VelocityOutOfRangeError(StrideplanError, ValueError):
+    """A forward speed is outside the table's range."""
+
+
+class UnreachableStateError(StrideplanError, ValueError):
+    """The leg cannot reach the requested shoulder position within its joint limits."""
+
+
+class ThermalInputError(StrideplanError, ValueError):
+    """A current, time step or temperature given to the thermal model is invalid."""
+
+
+class TableError(StrideplanError):
+    """Base class of table file problems."""
+
+
+class TableFileError(TableError, OSError):
+    """The table file cannot be opened or read."""
+
+
+class TableFormatError(TableError, ValueError):
+    """The bytes are not a valid strideplan table."""
+
+
+class TableMagicError(TableFormatError):
+    """Bad magic bytes: not a strideplan table."""
+
+
+class TableVersionError(TableFormatError):
+    """The table's format version is not supported by this strideplan."""
+
+
+class TableTruncatedError(TableFormatError):
+    """The file is shorter than its header announces."""
+
+
+class TableChecksumError(TableFormatError):
+    """The CRC-32 does not match: the file is corrupt."""
+
+
+class TableShapeError(TableFormatError):
+    """Inconsistent sizes, grid or parameters in the header."""
+
+
+class TableNonFiniteError(TableFormatError):
+    """A stored real is NaN or infinite."""
+
+
+# Status name (as exposed by strideplan._core.Status) -> (exception class, fix-it hint).
+_STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
+    "ErrorNonFiniteForce": (
+        NonFiniteForceError,
+        "every force sample must be finite; check the profile for NaN/inf",
+    ),
+    "ErrorHeightOutOfRange": (
+        HeightOutOfRangeError,
+        "plan at a height inside the table's rows, or tabulate more heights",
+    ),
+    "ErrorVelocityOutOfRange": (
+        VelocityOutOfRangeError,
+        "plan at a positive speed inside the table's range, or tabulate a wider speed range",
+    ),
+    "ErrorEmptyProfile": (EmptyProfileError, "pass at least one force sample"),
+    "ErrorCapacity": (CapacityError, "build the Planner with a larger max_samples"),
+    "ErrorTooManySamples": (
+        TooManySamplesError,
+        "shorten the profile (fewer samples) or tabulate a longer/finer x grid",
+    ),
+    "ErrorResultCapacity": (CapacityError, "use a PlanResult sized by the planner's capacity"),
+    "ErrorNoTable": (TableFormatError, "load a table before planning"),
+    "ErrorInvalidArgument": (StrideplanError, "check the arguments"),
+    "ErrorFileIO": (TableFileError, "check the path and its permissions"),
+    "ErrorTableMagic": (TableMagicError, "the file is not a .sptable; regenerate it"),
+    "ErrorTableVersion": (
+        TableVersionError,
+        "regenerate the table with this strideplan (strideplan tabulate)",
+    ),
+    "ErrorTableTruncated": (TableTruncatedError, "the file was cut short; copy or regenerate it"),
+    "ErrorTableChecksum": (TableChecksumError, "the file is corrupt; copy or regenerate it"),
+    "ErrorTableShape": (TableShapeError, "the header is inconsistent; regenerate the table"),
+    "ErrorTableNonFinite": (TableNonFiniteError, "the table holds NaN/inf; regenerate it"),
+    "ErrorThermalInput": (
+        ThermalInputError,
+        "currents and time steps must be finite, time steps positive",
+    ),
+}
+
+
+def error_class_for(status_name: str) -> type[StrideplanError]:
+    """Exception class for a C++ ``Status`` name (``KeyError`` if it is not an error)."""
+    return _STATUS_ERRORS[status_name][0]
+
+
+def raise_for_status(status: Any, message: str | None = None, **context: object) -> None:
+    """Raise the exception matching a C++ ``Status``; return quietly for ``Ok``.
+
+    ``message`` is the core's own text (``strideplan._core.to_string``); ``context`` (height,
+    velocity, table range, ...) is appended so the user sees the offending values.
+    """
+    name = getattr(status, "name", str(status))
+    if int(status) >= 0:
+        return
+    cls, hint = _STATUS_ERRORS.get(name, (StrideplanError, "unexpected status"))
+    parts = [message or name]
+    if context:
+        parts.append(", ".join(f"{k}={v!r}" for k, v in context.items()))
+    parts.append(hint)
+    raise cls("; ".join(parts))
