@@ -1,0 +1,101 @@
+/// @file bind_planner.cpp
+/// Capacity, PlanOptions, PlanResult, Planner. plan() takes forces with noconvert (so Eigen::Ref
+/// never builds a hidden copy) and releases the GIL for the C++ call.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "strideplan/planner.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+using strideplan::Capacity;
+using strideplan::Constraint;
+using strideplan::EnvelopeTable;
+using strideplan::Forces;
+using strideplan::Planner;
+using strideplan::PlanOptions;
+using strideplan::PlanResult;
+using strideplan::Status;
+using strideplan::TorqueLimits;
+
+void bind_planner(py::module_& m) {
+  py::class_<Capacity>(m, "Capacity", "Sizes of a planner's workspace and results.")
+      .def(py::init<>())
+      .def(py::init([](int positions, int samples) { return Capacity{positions, samples}; }),
+           "positions"_a, "samples"_a)
+      .def_readwrite("positions", &Capacity::positions)
+      .def_readwrite("samples", &Capacity::samples)
+      .def("__repr__", [](const Capacity& c) {
+        return py::str("Capacity(positions={}, samples={})").format(c.positions, c.samples);
+      });
+
+  py::class_<PlanOptions>(m, "PlanOptions", "Options of Planner.plan.")
+      .def(py::init<>())
+      .def(py::init([](bool full_capability) { return PlanOptions{full_capability}; }),
+           "full_capability"_a)
+      .def_readwrite("full_capability", &PlanOptions::full_capability);
+
+  py::class_<PlanResult>(m, "PlanResult", "Caller-owned result of Planner.plan (copies out).")
+      .def(py::init<Capacity>(), "capacity"_a)
+      .def_property_readonly("capacity", &PlanResult::capacity)
+      .def_readonly("feasible", &PlanResult::feasible)
+      .def_readonly("touchdown", &PlanResult::touchdown)
+      .def_readonly("touchdown_x", &PlanResult::touchdown_x)
+      .def_readonly("n_samples", &PlanResult::n_samples)
+      .def_readonly("n_positions", &PlanResult::n_positions)
+      .def_readonly("effort", &PlanResult::effort)
+      .def_readonly("n_tests", &PlanResult::n_tests)
+      .def_property_readonly("torques",
+                             [](const PlanResult& r) {
+                               py::array_t<double> a({r.n_samples, 2});
+                               auto v = a.mutable_unchecked<2>();
+                               for (int j = 0; j < r.n_samples; ++j) {
+                                 v(j, 0) = r.torques(j, 0);
+                                 v(j, 1) = r.torques(j, 1);
+                               }
+                               return a;
+                             })
+      .def_property_readonly("margins",
+                             [](const PlanResult& r) {
+                               py::array_t<double> a(r.n_samples);
+                               std::copy(r.margins.data(), r.margins.data() + r.n_samples,
+                                         a.mutable_data());
+                               return a;
+                             })
+      .def_property_readonly("binding",
+                             [](const PlanResult& r) {
+                               return std::vector<Constraint>(
+                                   r.binding.begin(), r.binding.begin() + r.n_samples);
+                             })
+      .def_property_readonly("capability", [](const PlanResult& r) {
+        const auto& R = r.capability;
+        py::array_t<std::uint8_t> a({R.positions(), R.samples()});
+        std::copy(R.data(), R.data() + a.size(), a.mutable_data());
+        return a;
+      });
+
+  py::class_<Planner>(m, "Planner", "Stride planner over one EnvelopeTable (thesis 5.2.3).")
+      .def(py::init<const EnvelopeTable&, Capacity>(), "table"_a, "capacity"_a,
+           py::keep_alive<1, 2>())
+      .def(py::init<const EnvelopeTable&, Capacity, TorqueLimits>(), "table"_a, "capacity"_a,
+           "limits"_a, py::keep_alive<1, 2>())
+      .def_property_readonly("capacity", &Planner::capacity)
+      .def_property_readonly("limits", &Planner::limits)
+      .def("set_limits", &Planner::set_limits, "limits"_a)
+      .def("reset_limits", &Planner::reset_limits)
+      .def(
+          "plan",
+          [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
+             PlanResult& out, const PlanOptions& opt) {
+            return p.plan(forces, height, velocity, out, opt);
+          },
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, "opt"_a = PlanOptions{},
+          py::call_guard<py::gil_scoped_release>(),
+          "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
+          "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.");
+}

@@ -1,0 +1,117 @@
+/// @file planner.hpp
+/// Touchdown selection and torque profile (thesis 5.2.3, 5.2.4): the Planner owns a workspace
+/// sized once; plan() is noexcept, allocation-free, lock-free and writes a caller-owned
+/// PlanResult.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strideplan/capability.hpp"
+#include "strideplan/status.hpp"
+#include "strideplan/table.hpp"
+#include "strideplan/types.hpp"
+
+namespace strideplan {
+
+/// Options of one plan() call.
+struct PlanOptions {
+  /// Evaluate all p x s entries of R (for display/analysis). Off: the diagonal search exits at
+  /// the first failing sample of each touchdown and leaves unvisited entries NotEvaluated.
+  bool full_capability = false;
+};
+
+/// Result of one plan() call, owned by the caller and sized once from a Capacity (STYLE 4.2).
+/// Only the first `n_samples` rows of `torques`, `margins`, `binding` are meaningful, and only
+/// when `feasible`.
+struct PlanResult {
+  PlanResult() = default;
+  /// Allocates storage for up to `cap.samples` samples and `cap.positions` positions.
+  explicit PlanResult(Capacity cap);
+
+  /// The capacity this result was built for.
+  [[nodiscard]] Capacity capacity() const noexcept { return capacity_; }
+
+  bool feasible = false;     ///< some touchdown has its whole diagonal inside the SDFEs
+  int touchdown = -1;        ///< chosen touchdown index k into the table's x grid, -1 if none
+  Scalar touchdown_x = 0.0;  ///< shoulder position at touchdown x_k [m] (0 if none)
+  int n_samples = 0;         ///< s of the last call
+  int n_positions = 0;       ///< p of the last call (the table's positions)
+  Scalar effort = 0.0;       ///< summed effort e over the chosen stride [-] (thesis 5.2.3)
+  Torques torques;           ///< (tau_s, tau_k) per sample of the chosen stride [N m]
+  Eigen::VectorXd margins;   ///< signed SDFE margin per sample of the chosen stride [N]
+  std::vector<Constraint> binding;  ///< constraint giving each margin
+  CapabilityMatrix capability;      ///< R, p x s
+  std::int64_t n_tests = 0;         ///< envelope (point-in-SDFE) tests made by the call
+
+ private:
+  Capacity capacity_{};
+};
+
+/// Stride planner over one EnvelopeTable (thesis 5.2.3).
+///
+/// For a profile of `s` body-force samples taken every `dt = dx / v` along the stride primitive
+/// (shoulder on the line at height h, forward speed v), touchdown k applies sample j at
+/// position x_{k+j}. A touchdown is feasible when every sample is inside its SDFE; among the
+/// feasible ones the planner picks the largest summed effort
+/// `e = (ts_max^2 - ts^2)/(2 ts_max^2) + (tk_max^2 - tk^2)/(2 tk_max^2)` (ties: smallest k) and
+/// returns its torque profile (thesis 5.2.4).
+///
+/// Thread safety: the table is only read; each thread needs its own Planner and PlanResult.
+class Planner {
+ public:
+  /// Sizes the workspace (allocates, once). Keeps a pointer to `table`, which must outlive the
+  /// planner. Uses the table's torque limits.
+  Planner(const EnvelopeTable& table, Capacity capacity);
+  /// As above with other torque limits, e.g. a thermal budget (thesis 4.1). Invalid limits
+  /// (not finite or <= 0) make every plan() return ErrorInvalidArgument.
+  Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits limits);
+
+  /// Capacity the planner was built for.
+  [[nodiscard]] Capacity capacity() const noexcept { return capacity_; }
+  /// The table planned on.
+  [[nodiscard]] const EnvelopeTable& table() const noexcept { return *table_; }
+  /// Torque limits in use [N m].
+  [[nodiscard]] TorqueLimits limits() const noexcept { return limits_; }
+  /// Replace the torque limits [N m] (e.g. each cycle from a thermal budget).
+  /// \return Ok, or ErrorInvalidArgument (limits unchanged) if not finite or <= 0
+  [[nodiscard]] Status set_limits(TorqueLimits limits) noexcept;
+  /// Go back to the table's torque limits.
+  void reset_limits() noexcept;
+
+  /// Plan one stride.
+  /// \param[in] forces (s, 2) demanded body forces (F_x, F_y) [N], one row per sample
+  /// \param[in] height shoulder height h [m], on or between the table's rows
+  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max] and > 0
+  /// \param[out] out result (its capacity must be at least the planner's)
+  /// \param[in] opt options
+  /// \return Ok (see out.feasible) or, checked in this order: ErrorNoTable,
+  ///         ErrorResultCapacity, ErrorEmptyProfile, ErrorCapacity, ErrorTooManySamples,
+  ///         ErrorHeightOutOfRange, ErrorVelocityOutOfRange, ErrorNonFiniteForce,
+  ///         ErrorInvalidArgument (bad torque limits). On error `out` says infeasible.
+  [[nodiscard]] Status plan(const Eigen::Ref<const Forces>& forces, Scalar height,
+                            Scalar velocity, PlanResult& out,
+                            const PlanOptions& opt = PlanOptions{}) noexcept;
+
+  /// Same, forces as `s` rows of (F_x, F_y) at `forces[2 j]`, `forces[2 j + 1]` [N].
+  [[nodiscard]] Status plan(const Scalar* forces, int s, Scalar height, Scalar velocity,
+                            PlanResult& out, const PlanOptions& opt = PlanOptions{}) noexcept;
+
+ private:
+  [[nodiscard]] Status plan_strided(const Scalar* forces, Eigen::Index s, Eigen::Index stride,
+                                    Scalar height, Scalar velocity, PlanResult& out,
+                                    const PlanOptions& opt) noexcept;
+  void build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept;
+
+  const EnvelopeTable* table_;
+  Capacity capacity_;
+  TorqueLimits limits_;
+  bool limits_ok_ = true;
+  std::size_t stride_ = 0;  // positions rounded up to 4 doubles
+  AlignedScalars work_;     // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions) + fx fy (samples)
+};
+
+}  // namespace strideplan

@@ -1,0 +1,211 @@
+/// @file table.hpp
+/// EnvelopeTable: the SDFE coefficient sets of a leg over its stride workspace (thesis 5.2.2),
+/// loaded from a `.sptable` file (tables/README.md) and answering any state exactly in speed.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "strideplan/envelope.hpp"
+#include "strideplan/status.hpp"
+#include "strideplan/types.hpp"
+
+namespace strideplan {
+
+namespace detail {
+struct TableAccess;  // the loader (table_io.cpp) fills an EnvelopeTable through this
+}  // namespace detail
+
+/// Aligned contiguous storage of doubles (16-byte alignment for Eigen/SIMD loads).
+using AlignedScalars = std::vector<Scalar, Eigen::aligned_allocator<Scalar>>;
+
+/// Row of a height lookup: use row `row` alone (`w == 0`) or blend `(1-w) row + w (row+1)`.
+struct HeightBlend {
+  int row = 0;     ///< lower row index
+  Scalar w = 0.0;  ///< weight of row `row + 1`, in [0, 1); exactly 0 when on a row
+};
+
+/// Index of a coefficient inside a cell (tables/README.md, "One cell").
+enum CellCoeff : int {
+  kTinv00 = 0, kTinv01 = 1, kTinv10 = 2, kTinv11 = 3,
+  kFzaP0x = 4, kFzaP0y = 5, kFzaPxxX = 6, kFzaPxxY = 7,
+  kFzfP0x = 8, kFzfP0y = 9, kFzfPxxX = 10, kFzfPxxY = 11,
+  kT00 = 12, kT01 = 13, kT10 = 14, kT11 = 15,
+  kFzaPxyX = 16, kFzaPxyY = 17, kFzaPyyX = 18, kFzaPyyY = 19,
+  kFzaPaxX = 20, kFzaPaxY = 21, kFzaPayX = 22, kFzaPayY = 23,
+  kFzfPxyX = 24, kFzfPxyY = 25, kFzfPyyX = 26, kFzfPyyY = 27,
+  kFzfPaxX = 28, kFzfPaxY = 29, kFzfPayX = 30, kFzfPayY = 31,
+};
+
+/// The loaded table: a grid of `H` shoulder heights by `P` shoulder positions
+/// `x_i = x0 + i dx`; per cell 32 coefficients from which `F_za`, `F_zf` follow exactly for any
+/// shoulder velocity and acceleration, plus `T` and `Tinv` (thesis eq. 5.1, 5.2).
+///
+/// Read-only after loading: one table may be shared by many planners on many threads. Built
+/// only by `load_table` / `load_table_from_memory` (table_io.hpp); a default-constructed table is
+/// empty (`loaded() == false`).
+class EnvelopeTable {
+ public:
+  EnvelopeTable() = default;
+
+  /// True once a table has been loaded successfully.
+  [[nodiscard]] bool loaded() const noexcept { return n_positions_ >= 2 && n_heights_ >= 1; }
+  /// Number of height rows `H`.
+  [[nodiscard]] int n_heights() const noexcept { return n_heights_; }
+  /// Number of positions `P` per row.
+  [[nodiscard]] int n_positions() const noexcept { return n_positions_; }
+  /// First shoulder position x_0 [m] (shoulder relative to the foot; < 0 behind it).
+  [[nodiscard]] Scalar x0() const noexcept { return x0_; }
+  /// Position spacing dx [m].
+  [[nodiscard]] Scalar dx() const noexcept { return dx_; }
+  /// Shoulder position x_i = x0 + i dx [m].
+  [[nodiscard]] Scalar x(int i) const noexcept { return x0_ + static_cast<Scalar>(i) * dx_; }
+  /// Lowest forward speed the table answers [m/s].
+  [[nodiscard]] Scalar v_min() const noexcept { return v_min_; }
+  /// Highest forward speed the table answers [m/s].
+  [[nodiscard]] Scalar v_max() const noexcept { return v_max_; }
+  /// Shoulder actuator torque limit [N m].
+  [[nodiscard]] Scalar ts_max() const noexcept { return ts_max_; }
+  /// Knee actuator torque limit [N m].
+  [[nodiscard]] Scalar tk_max() const noexcept { return tk_max_; }
+  /// The table's torque limits [N m].
+  [[nodiscard]] TorqueLimits limits() const noexcept { return {ts_max_, tk_max_}; }
+  /// Foot friction coefficient [-].
+  [[nodiscard]] Scalar mu() const noexcept { return mu_; }
+  /// Gravitational acceleration used offline [m/s^2].
+  [[nodiscard]] Scalar gravity() const noexcept { return gravity_; }
+  /// Shoulder height of row r [m].
+  [[nodiscard]] Scalar height(int r) const noexcept { return heights_[static_cast<std::size_t>(r)]; }
+  /// All row heights [m], `n_heights()` values, strictly increasing.
+  [[nodiscard]] const Scalar* heights() const noexcept { return heights_.data(); }
+  /// True when cell (r, i) is a reachable state.
+  [[nodiscard]] bool valid(int r, int i) const noexcept { return valid_[index(r, i)] != 0; }
+  /// Valid flags of row r (`n_positions()` bytes, 0 or 1).
+  [[nodiscard]] const std::uint8_t* valid_row(int r) const noexcept {
+    return valid_.data() + index(r, 0);
+  }
+  /// The 32 coefficients of cell (r, i) in the file's cell layout (tables/README.md).
+  [[nodiscard]] const Scalar* cell(int r, int i) const noexcept {
+    return coeffs_.data() + index(r, i) * static_cast<std::size_t>(kCellCoeffs);
+  }
+  /// All coefficients, H*P*32 doubles, cell (r, i) at offset 32*(r*P + i).
+  [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_.data(); }
+  /// Structure-of-arrays copy of stride coefficient c (< kStrideCoeffs) of row r: P contiguous
+  /// doubles, the layout the planner's per-call map build streams through.
+  [[nodiscard]] const Scalar* stride_coeff(int r, int c) const noexcept {
+    return soa_.data() +
+           (static_cast<std::size_t>(r) * kStrideCoeffs + static_cast<std::size_t>(c)) * soa_stride_;
+  }
+  /// UTF-8 JSON description of the leg the table was built for.
+  [[nodiscard]] const std::string& leg_json() const noexcept { return leg_json_; }
+  /// SHA-256 of leg_json() as stored in the file.
+  [[nodiscard]] const std::array<std::uint8_t, 32>& leg_sha256() const noexcept { return sha_; }
+
+  /// Row(s) to use for shoulder height `h` [m] (tables/README.md, "Heights between rows").
+  /// \param[in] h shoulder height [m]
+  /// \param[out] out lower row and blend weight
+  /// \return Ok, ErrorNoTable, or ErrorHeightOutOfRange (not finite or outside the rows by more
+  ///         than kHeightTolerance)
+  [[nodiscard]] Status locate_height(Scalar h, HeightBlend& out) const noexcept {
+    if (!loaded()) return Status::ErrorNoTable;
+    if (!std::isfinite(h)) return Status::ErrorHeightOutOfRange;
+    const int last = n_heights_ - 1;
+    if (h < heights_[0] - kHeightTolerance || h > heights_[static_cast<std::size_t>(last)] + kHeightTolerance) {
+      return Status::ErrorHeightOutOfRange;
+    }
+    for (int r = 0; r <= last; ++r) {
+      if (std::abs(h - heights_[static_cast<std::size_t>(r)]) <= kHeightTolerance) {
+        out = HeightBlend{r, 0.0};
+        return Status::Ok;
+      }
+    }
+    for (int r = 0; r < last; ++r) {
+      const Scalar lo = heights_[static_cast<std::size_t>(r)];
+      const Scalar hi = heights_[static_cast<std::size_t>(r) + 1];
+      if (h > lo && h < hi) {
+        out = HeightBlend{r, (h - lo) / (hi - lo)};
+        return Status::Ok;
+      }
+    }
+    return Status::ErrorHeightOutOfRange;  // unreachable for a well-formed table
+  }
+
+  /// The SDFE of one general shoulder state at position index i (thesis 5.2.2): exact for any
+  /// velocity/acceleration, heights between rows blended linearly (tables/README.md).
+  /// \param[in] height shoulder height [m]
+  /// \param[in] i position index into x_i, 0 <= i < P
+  /// \param[in] vx, vy shoulder velocity [m/s]
+  /// \param[in] ax, ay shoulder acceleration [m/s^2]
+  /// \param[out] out the envelope; `out.valid == false` (all points zero, never NaN) when the
+  ///             state is outside the leg's workspace
+  /// \return Ok, ErrorNoTable, ErrorHeightOutOfRange, or ErrorInvalidArgument (i out of range,
+  ///         non-finite velocity/acceleration)
+  [[nodiscard]] Status envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax, Scalar ay,
+                                Envelope& out) const noexcept {
+    HeightBlend hb;
+    const Status st = locate_height(height, hb);
+    if (st != Status::Ok) return st;
+    if (i < 0 || i >= n_positions_) return Status::ErrorInvalidArgument;
+    if (!std::isfinite(vx) || !std::isfinite(vy) || !std::isfinite(ax) || !std::isfinite(ay)) {
+      return Status::ErrorInvalidArgument;
+    }
+    out = Envelope{};
+    out.ts_max = ts_max_;
+    out.tk_max = tk_max_;
+    out.mu = mu_;
+    const bool on_row = hb.w == 0.0;
+    out.valid = valid(hb.row, i) && (on_row || valid(hb.row + 1, i));
+    if (!out.valid) return Status::Ok;
+    const Scalar* c0 = cell(hb.row, i);
+    const Scalar* c1 = on_row ? c0 : cell(hb.row + 1, i);
+    const Scalar w = hb.w;
+    const auto coef = [&](int k) noexcept { return (1.0 - w) * c0[k] + w * c1[k]; };
+    const auto point = [&](int p0, int pxx, int pxy, int pyy, int pax, int pay, int comp) noexcept {
+      return coef(p0 + comp) + coef(pxx + comp) * vx * vx + coef(pxy + comp) * vx * vy +
+             coef(pyy + comp) * vy * vy + coef(pax + comp) * ax + coef(pay + comp) * ay;
+    };
+    for (int comp = 0; comp < 2; ++comp) {
+      out.F_za[comp] = point(kFzaP0x, kFzaPxxX, kFzaPxyX, kFzaPyyX, kFzaPaxX, kFzaPayX, comp);
+      out.F_zf[comp] = point(kFzfP0x, kFzfPxxX, kFzfPxyX, kFzfPyyX, kFzfPaxX, kFzfPayX, comp);
+    }
+    out.Tinv << coef(kTinv00), coef(kTinv01), coef(kTinv10), coef(kTinv11);
+    out.T << coef(kT00), coef(kT01), coef(kT10), coef(kT11);
+    out.F_10 = out.F_za + out.T.col(0);
+    out.F_01 = out.F_za + out.T.col(1);
+    return Status::Ok;
+  }
+
+ private:
+  friend struct detail::TableAccess;
+
+  [[nodiscard]] std::size_t index(int r, int i) const noexcept {
+    return static_cast<std::size_t>(r) * static_cast<std::size_t>(n_positions_) +
+           static_cast<std::size_t>(i);
+  }
+
+  int n_heights_ = 0;
+  int n_positions_ = 0;
+  Scalar x0_ = 0.0;
+  Scalar dx_ = 0.0;
+  Scalar v_min_ = 0.0;
+  Scalar v_max_ = 0.0;
+  Scalar ts_max_ = 0.0;
+  Scalar tk_max_ = 0.0;
+  Scalar mu_ = 0.0;
+  Scalar gravity_ = 0.0;
+  std::size_t soa_stride_ = 0;  // P rounded up to a multiple of 4 doubles (32-byte rows)
+  std::vector<Scalar> heights_;
+  std::vector<std::uint8_t> valid_;
+  AlignedScalars coeffs_;
+  AlignedScalars soa_;
+  std::string leg_json_;
+  std::array<std::uint8_t, 32> sha_{};
+};
+
+}  // namespace strideplan

@@ -1,0 +1,66 @@
+/// @file types.hpp
+/// Scalar and fixed-size Eigen types, capacities, torque limits and constraint names of the core.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace strideplan {
+
+/// The one scalar type of the core.
+using Scalar = double;
+/// A force [N] or a torque pair (shoulder, knee) [N m] in the sagittal plane.
+using Vec2 = Eigen::Matrix<Scalar, 2, 1>;
+/// A 2x2 map, e.g. `T` (torque -> body force) or `Tinv` (thesis eq. 5.1).
+using Mat2 = Eigen::Matrix<Scalar, 2, 2>;
+/// An affine 2x3 map `[A | c]`: `tau = A F + c` (six multiplies, thesis 5.2.3).
+using Mat2x3 = Eigen::Matrix<Scalar, 2, 3>;
+/// A demanded body force profile, one row `(F_x, F_y)` [N] per sample; row-major so that a
+/// C-contiguous float64 numpy array of shape (s, 2) maps onto it without a copy.
+using Forces = Eigen::Matrix<Scalar, Eigen::Dynamic, 2, Eigen::RowMajor>;
+/// Actuator torques of a profile, one row `(tau_s, tau_k)` [N m] per sample.
+using Torques = Eigen::Matrix<Scalar, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+/// Coefficients per table cell in format version 1 (tables/README.md, "One cell").
+inline constexpr int kCellCoeffs = 32;
+/// Coefficients of a cell the stride primitive (`vy = ax = ay = 0`) needs: the first 12.
+inline constexpr int kStrideCoeffs = 12;
+/// A height within this distance of a table row uses that row alone [m].
+inline constexpr Scalar kHeightTolerance = 1e-9;
+
+/// Symmetric actuator torque limits [N m] (the SDFE's parallelogram, thesis 5.2.2). The table
+/// carries its own; a planner may be given lower ones, e.g. a thermal budget (thesis 4.1).
+struct TorqueLimits {
+  Scalar ts_max = 0.0;  ///< shoulder actuator torque limit [N m], > 0
+  Scalar tk_max = 0.0;  ///< knee actuator torque limit [N m], > 0
+};
+
+/// Sizes a planner and its results are built for (STYLE 4.2): nothing is resized in `plan()`.
+struct Capacity {
+  int positions = 0;  ///< most table positions `p` a plan may use
+  int samples = 0;    ///< most force samples `s` per profile
+};
+
+/// The constraint of the SDFE that limits a force most (the argmin of the signed margin).
+enum class Constraint : std::int8_t {
+  ShoulderTorque = 0,  ///< |tau_s| <= ts_max
+  KneeTorque = 1,      ///< |tau_k| <= tk_max
+  Contact = 2,         ///< foot force pushes on the ground: d_y > 0
+  Friction = 3,        ///< foot force inside the friction cone: |d_x| <= mu d_y
+  Unreachable = 4,     ///< the state is outside the leg's workspace (invalid cell)
+};
+
+/// Name of a constraint (static storage).
+[[nodiscard]] constexpr const char* to_string(Constraint c) noexcept {
+  switch (c) {
+    case Constraint::ShoulderTorque: return "ShoulderTorque";
+    case Constraint::KneeTorque: return "KneeTorque";
+    case Constraint::Contact: return "Contact";
+    case Constraint::Friction: return "Friction";
+    case Constraint::Unreachable: return "Unreachable";
+  }
+  return "unknown";
+}
+
+}  // namespace strideplan

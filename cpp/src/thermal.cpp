@@ -1,0 +1,53 @@
+/// @file thermal.cpp
+/// ThermalEstimator: exact discrete solution of thesis eq. 4.2 per step.
+#include "strideplan/thermal.hpp"
+
+#include <cmath>
+
+namespace strideplan {
+
+namespace {
+[[nodiscard]] bool positive(double x) noexcept { return std::isfinite(x) && x > 0.0; }
+}  // namespace
+
+ThermalEstimator::ThermalEstimator(double C, double H, double R, double T_ambient,
+                                   double dt) noexcept
+    : C_(C),
+      H_(H),
+      R_(R),
+      T_ambient_(T_ambient),
+      dt_(dt),
+      decay_(1.0),
+      gain_(0.0),
+      valid_(positive(C) && positive(H) && std::isfinite(R) && R >= 0.0 &&
+             std::isfinite(T_ambient) && positive(dt)) {
+  if (valid_) {
+    decay_ = std::exp(-H * dt / C);
+    gain_ = (R / H) * (1.0 - decay_);
+  }
+}
+
+Status ThermalEstimator::update(double current, double& temperature) noexcept {
+  if (!valid_ || !std::isfinite(current)) return Status::ErrorThermalInput;
+  theta_ = theta_ * decay_ + (current * current) * gain_;
+  temperature = T_ambient_ + theta_;
+  return Status::Ok;
+}
+
+Status ThermalEstimator::update(double current, double dt, double& temperature) noexcept {
+  if (!valid_ || !std::isfinite(current) || !std::isfinite(dt) || dt < 0.0) {
+    return Status::ErrorThermalInput;
+  }
+  const double decay = std::exp(-H_ * dt / C_);
+  theta_ = theta_ * decay + (current * current) * ((R_ / H_) * (1.0 - decay));
+  temperature = T_ambient_ + theta_;
+  return Status::Ok;
+}
+
+Status ThermalEstimator::reset(double temperature) noexcept {
+  if (!valid_ || !std::isfinite(temperature)) return Status::ErrorThermalInput;
+  theta_ = temperature - T_ambient_;
+  return Status::Ok;
+}
+
+}  // namespace strideplan

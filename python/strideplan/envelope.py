@@ -1,0 +1,252 @@
+"""The state dependent force production envelope (SDFE) of one leg state (thesis 5.2.2).
+
+Body force is affine in the actuator torques (eq. 5.1, 5.2): ``F_b = F_za + T tau``. With the foot
+pinned and the shoulder's motion prescribed, the stance equations (eq. 4.31 in the coordinates
+``U = (sx, sy, u1, u2)``, see :mod:`strideplan.kinematics`) read
+
+    M_U U_ddot + B^T (qd^T H qd - tau_g) = [-F_b ; tau] + J_U^T F_g ,   J_U = [I | J_u]
+
+so with ``n = M_U U_ddot + B^T (c - tau_g)``: the foot force is ``F_g = J_u^-T (n_u - tau)`` and
+``F_b = F_g - n_s``. Hence ``F_zf = -n_s`` (zero foot force), ``T = -J_u^-T`` and
+``Tinv = -J_u^T`` (configuration only), and ``F_za = F_zf + J_u^-T n_u``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .dynamics import bias_forces, gravity_forces, mass_matrix
+from .errors import NonFiniteError, ShapeError, UnreachableStateError
+from .kinematics import stance_chain, stance_state
+from .leg import Leg
+
+__all__ = ["CONSTRAINTS", "Envelope", "envelope_of_state", "sdfe_points"]
+
+FloatArray = NDArray[np.float64]
+
+#: Names of the constraints, indexed like the C++ ``Constraint`` enum.
+CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable")
+
+
+def sdfe_points(
+    leg: Leg,
+    x: ArrayLike,
+    h: ArrayLike,
+    vx: ArrayLike = 0.0,
+    vy: ArrayLike = 0.0,
+    ax: ArrayLike = 0.0,
+    ay: ArrayLike = 0.0,
+) -> dict[str, FloatArray]:
+    """The SDFE parameters of many states at once (inputs broadcast together).
+
+    Returns a dict of arrays: ``F_zf``, ``F_za`` (N, 2), ``T``, ``Tinv`` (N, 2, 2), ``tau_zf``
+    (N, 2) actuator torques at zero foot force, ``u``, ``ud``, ``udd`` (N, 2) and ``valid`` (N,).
+    Invalid states have zeros in every field.
+    """
+    st = stance_state(leg, x, h, vx, vy, ax, ay)
+    chain, b = stance_chain(leg)
+    m_u = b.T @ mass_matrix(chain, st.Q) @ b
+    m_u[:, 2, 2] += leg.drive_inertia[0]
+    m_u[:, 3, 3] += leg.drive_inertia[1]
+    generalised = np.einsum("bij,bj->bi", m_u, st.Udd)
+    generalised += (bias_forces(chain, st.Q, st.Qd) - gravity_forces(chain, st.Q)) @ b
+    n_s, n_u = generalised[:, :2], generalised[:, 2:]
+    valid = st.valid
+    jac = np.where(valid[:, None, None], st.jac_u, np.eye(2))
+    t_mat = -np.linalg.inv(np.swapaxes(jac, 1, 2))
+    tinv = -np.swapaxes(jac, 1, 2)
+    f_zf = -n_s
+    f_za = f_zf - np.einsum("bij,bj->bi", t_mat, n_u)
+    out = {
+        "F_zf": f_zf,
+        "F_za": f_za,
+        "T": t_mat,
+        "Tinv": tinv,
+        "tau_zf": n_u,
+        "u": st.u.copy(),
+        "ud": st.ud.copy(),
+        "udd": st.udd.copy(),
+    }
+    for key, val in out.items():
+        val[~valid] = 0.0
+        out[key] = val
+    out["valid"] = valid
+    return out
+
+
+def _forces(f: ArrayLike) -> tuple[FloatArray, bool]:
+    arr = np.asarray(f, dtype=float)
+    single = arr.ndim == 1
+    arr = np.atleast_2d(arr)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ShapeError(f"forces must have shape (2,) or (n, 2), got {np.shape(f)}")
+    if not np.all(np.isfinite(arr)):
+        raise NonFiniteError("forces must be finite (no NaN or inf)")
+    return arr, single
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """SDFE of one state: the four points, both affine maps, limits and friction (thesis 5.2.2).
+
+    ``F_10`` is the body force with ``tau = (1, 0)`` N m (shoulder), ``F_01`` with ``(0, 1)``
+    (knee); ``T`` maps torques to body force increments, ``Tinv`` back.
+    """
+
+    F_zf: FloatArray
+    F_za: FloatArray
+    T: FloatArray
+    Tinv: FloatArray
+    ts_max: float
+    tk_max: float
+    mu: float
+
+    @property
+    def F_10(self) -> FloatArray:  # noqa: N802 - thesis symbol
+        """Body force with unit shoulder torque and zero knee torque [N]."""
+        return self.F_za + self.T[:, 0]
+
+    @property
+    def F_01(self) -> FloatArray:  # noqa: N802 - thesis symbol
+        """Body force with zero shoulder torque and unit knee torque [N]."""
+        return self.F_za + self.T[:, 1]
+
+    @property
+    def tau_zf(self) -> FloatArray:
+        """Actuator torques that move the leg with zero foot force [N m]."""
+        return self.Tinv @ (self.F_zf - self.F_za)
+
+    def force(self, tau: ArrayLike) -> FloatArray:
+        """Body force for actuator torques ``tau`` ((2,) or (n, 2)), eq. 5.2."""
+        t = np.asarray(tau, dtype=float)
+        return self.F_za + t @ self.T.T
+
+    def torques(self, F: ArrayLike) -> FloatArray:  # noqa: N803
+        """Actuator torques ``(tau_s, tau_k)`` for body force ``F`` ((2,) or (n, 2)) [N m]."""
+        arr, single = _forces(F)
+        tau = (arr - self.F_za) @ self.Tinv.T
+        return tau[0] if single else tau
+
+    def contains(self, F: ArrayLike) -> bool | NDArray[np.bool_]:  # noqa: N803
+        """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.3)."""
+        arr, single = _forces(F)
+        tau = (arr - self.F_za) @ self.Tinv.T
+        d = arr - self.F_zf
+        inside = (
+            (np.abs(tau[:, 0]) <= self.ts_max)
+            & (np.abs(tau[:, 1]) <= self.tk_max)
+            & (d[:, 1] > 0)
+            & (np.abs(d[:, 0]) <= self.mu * d[:, 1])
+        )
+        return bool(inside[0]) if single else inside
+
+    def margin(self, F: ArrayLike) -> tuple[FloatArray | float, list[str] | str]:  # noqa: N803
+        """Signed margin [N] of ``F`` and the binding constraint's name.
+
+        Distances in force space to each constraint line: torque limits
+        ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact
+        ``d_y``, friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is
+        the smallest (positive inside), the binding constraint the one that attains it.
+        """
+        arr, single = _forces(F)
+        tau = (arr - self.F_za) @ self.Tinv.T
+        d = arr - self.F_zf
+        rows = np.linalg.norm(self.Tinv, axis=1)
+        m = np.stack(
+            [
+                (self.ts_max - np.abs(tau[:, 0])) / rows[0],
+                (self.tk_max - np.abs(tau[:, 1])) / rows[1],
+                d[:, 1],
+                (self.mu * d[:, 1] - np.abs(d[:, 0])) / np.sqrt(1 + self.mu**2),
+            ],
+            axis=1,
+        )
+        idx = np.argmin(m, axis=1)
+        val = m[np.arange(m.shape[0]), idx]
+        names = [CONSTRAINTS[i] for i in idx]
+        return (float(val[0]), names[0]) if single else (val, names)
+
+    def polygon(self) -> FloatArray:
+        """Vertices (m, 2), counter-clockwise, of the SDFE: the torque parallelogram cut by the
+        friction cone at ``F_zf`` (empty (0, 2) if they do not meet)."""
+        corners = np.array(
+            [[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float
+        ) * np.array([self.ts_max, self.tk_max])
+        poly = self.force(corners)
+        if np.linalg.det(self.T) < 0:
+            poly = poly[::-1]
+        mu = self.mu
+        # Half-planes a . (F - F_zf) >= 0 of the friction cone.
+        for a in (np.array([-1.0, mu]), np.array([1.0, mu])):
+            poly = _clip(poly, a, self.F_zf)
+            if len(poly) == 0:
+                break
+        return poly
+
+    def area(self) -> float:
+        """Area of the SDFE [N^2]."""
+        p = self.polygon()
+        if len(p) < 3:
+            return 0.0
+        x, y = p[:, 0], p[:, 1]
+        return float(0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def _clip(poly: FloatArray, a: FloatArray, origin: FloatArray) -> FloatArray:
+    """Sutherland-Hodgman clip of a convex polygon by ``a . (p - origin) >= 0``."""
+    out: list[FloatArray] = []
+    n = len(poly)
+    s = (poly - origin) @ a
+    for i in range(n):
+        j = (i + 1) % n
+        if s[i] >= 0:
+            out.append(poly[i])
+        if (s[i] >= 0) != (s[j] >= 0):
+            t = s[i] / (s[i] - s[j])
+            out.append(poly[i] + t * (poly[j] - poly[i]))
+    return np.array(out).reshape(-1, 2)
+
+
+def envelope_of_state(
+    leg: Leg,
+    x: float,
+    h: float,
+    v: float = 0.0,
+    vy: float = 0.0,
+    ax: float = 0.0,
+    ay: float = 0.0,
+    *,
+    limits: tuple[float, float] | None = None,
+) -> Envelope:
+    """:meth:`Leg.envelope`: the SDFE of one state computed directly from the dynamics."""
+    for name, val in (("x", x), ("h", h), ("v", v), ("vy", vy), ("ax", ax), ("ay", ay)):
+        if np.ndim(val) != 0:
+            raise ShapeError(f"{name} must be a scalar; use sdfe_points() for many states")
+        if not np.isfinite(val):
+            raise NonFiniteError(f"{name} must be finite, got {val}")
+    pts = sdfe_points(leg, x, h, v, vy, ax, ay)
+    if not pts["valid"][0]:
+        lo, hi = _reach_hint(leg, h)
+        raise UnreachableStateError(
+            f"the {leg.name} leg cannot reach shoulder position x = {x} m at h = {h} m within its "
+            f"joint limits (or is too close to a singularity); {hi}"
+            if lo is None
+            else f"the {leg.name} leg cannot reach shoulder position x = {x} m at h = {h} m within "
+            f"its joint limits; at this height x must lie in [{lo:.4f}, {hi:.4f}] m"
+        )
+    ts, tk = limits if limits is not None else leg.torque_limits
+    return Envelope(
+        pts["F_zf"][0], pts["F_za"][0], pts["T"][0], pts["Tinv"][0], float(ts), float(tk),
+        leg.friction,
+    )
+
+
+def _reach_hint(leg: Leg, h: float) -> tuple[float | None, float | str]:
+    try:
+        lo, hi = leg.reachable_x(h)
+    except UnreachableStateError:
+        return None, f"no position is reachable at h = {h} m"
+    return lo, hi

@@ -1,0 +1,259 @@
+"""Stance kinematics of a leg: shoulder state relative to the pinned foot -> joint state.
+
+The foot is pinned at the origin and the shoulder is at ``(x, h)`` with velocity ``(vx, vy)`` and
+acceleration ``(ax, ay)`` (DESIGN.md). For the stance dynamics the shoulder's motion is modelled as
+two massless prismatic "carrier" joints (along ``x`` then ``y``) at the root of the chain, so the
+general screw-theory chain of :mod:`strideplan.dynamics` handles the moving base with no special
+case: the generalised force on the carriers is the force the body applies to the leg, ``-F_b``.
+
+Branch and validity. Inverse kinematics is solved by Newton's method from the best point of a grid
+over the joint-limit box, on the branch selected by ``Leg.knee_direction`` (``+1``: the knee lies on
+the ``-x`` side of the shoulder-foot line). A state is *valid* when the solution converges
+(foot residual < 1e-10 m), lies within the joint limits, and the foot Jacobian's condition
+(smallest / largest singular value) is at least ``Leg.singularity_tol``. Invalid states are flagged,
+never returned as NaN: their joint values are the nearest grid point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .dynamics import Chain, forward_kinematics, point_jacobian, point_jacobian_bias
+from .errors import NonFiniteError
+from .leg import Leg
+
+__all__ = ["StanceState", "reachable_x", "stance_chain", "stance_state"]
+
+FloatArray = NDArray[np.float64]
+_GRID = 48
+_NEWTON_ITERS = 40
+_RESIDUAL_TOL = 1e-10
+
+
+def stance_chain(leg: Leg) -> tuple[Chain, FloatArray]:
+    """The chain (carriers + links) and ``B`` with ``Q = B U``, ``U = (sx, sy, u1, u2)``.
+
+    Drive inertias are not in the chain (they act on actuated coordinates ``u``): add
+    ``diag(0, 0, I_d1, I_d2)`` to ``B^T M B``.
+    """
+    cached = leg._cache.get("stance_chain")
+    if cached is not None:
+        return cached  # type: ignore[no-any-return]
+    links = leg.links
+    chain = Chain.make(
+        ["prismatic", "prismatic"] + [lk.joint for lk in links],
+        [0.0, 0.0] + [lk.length for lk in links],
+        [0.0, 0.0] + [lk.com for lk in links],
+        [0.0, 0.0] + [lk.mass for lk in links],
+        [0.0, 0.0] + [lk.inertia for lk in links],
+        axis_angle=[0.0, np.pi / 2] + [lk.axis_angle for lk in links],
+    )
+    n = leg.n_links
+    b = np.zeros((n + 2, 4))
+    b[0, 0] = b[1, 1] = 1.0
+    b[2:, 2:] = leg.C
+    leg._cache["stance_chain"] = (chain, b)
+    return chain, b
+
+
+def _foot_rel(leg: Leg, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Foot position relative to the shoulder, the knee point, and d foot / d u (N, 2, 2)."""
+    chain, b = stance_chain(leg)
+    q = np.concatenate([np.zeros((u.shape[0], 2)), u @ leg.C.T], axis=1)
+    fk = forward_kinematics(chain, q)
+    last = chain.n - 1
+    foot = fk["distal"][:, last]
+    knee = fk["distal"][:, 2]
+    jac = point_jacobian(chain, q, last, chain.length[last]) @ b
+    return foot, knee, jac[:, :, 2:]
+
+
+def _branch_ok(leg: Leg, foot: FloatArray, knee: FloatArray) -> NDArray[np.bool_]:
+    cross = foot[..., 0] * knee[..., 1] - foot[..., 1] * knee[..., 0]
+    return (-leg.knee_direction * cross) > 0 if leg.knee_direction else np.ones_like(cross, bool)
+
+
+def _grid(leg: Leg) -> tuple[FloatArray, FloatArray, FloatArray]:
+    cached = leg._cache.get("ik_grid")
+    if cached is not None:
+        return cached  # type: ignore[no-any-return]
+    axes = []
+    for lo, hi in leg.joint_limits:
+        pad = 0.15 * (hi - lo)
+        axes.append(np.linspace(lo - pad, hi + pad, _GRID))
+    uu = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    foot, knee, _ = _foot_rel(leg, uu)
+    ok = _branch_ok(leg, foot, knee)
+    out = (uu[ok], foot[ok], knee[ok])
+    leg._cache["ik_grid"] = out
+    return out
+
+
+def solve_ik(leg: Leg, x: ArrayLike, h: ArrayLike) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """Actuated coordinates ``u`` (N, 2) placing the shoulder at ``(x, h)`` above the foot.
+
+    Returns ``(u, valid)``; see the module docstring for the validity rule.
+    """
+    x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
+    h = np.atleast_1d(np.asarray(h, dtype=float)).ravel()
+    target = -np.stack(np.broadcast_arrays(x, h), axis=-1)  # foot relative to the shoulder
+    gu, gfoot, _ = _grid(leg)
+    u = np.empty((target.shape[0], 2))
+    for start in range(0, target.shape[0], 512):
+        t = target[start : start + 512]
+        d2 = ((gfoot[None, :, :] - t[:, None, :]) ** 2).sum(-1)
+        u[start : start + 512] = gu[np.argmin(d2, axis=1)]
+    u0 = u.copy()
+    for _ in range(_NEWTON_ITERS):
+        foot, _, jac = _foot_rel(leg, u)
+        r = foot - target
+        det = np.linalg.det(jac)
+        safe = np.abs(det) > 1e-14
+        step = np.zeros_like(u)
+        step[safe] = np.linalg.solve(jac[safe], r[safe][..., None])[..., 0]
+        # Limit each Newton step (0.3 rad) so the iterate stays on its branch.
+        scale = np.maximum(1.0, np.abs(step).max(axis=1) / 0.3)
+        u = u - step / scale[:, None]
+    foot, knee, jac = _foot_rel(leg, u)
+    res = np.linalg.norm(foot - target, axis=1)
+    sv = np.linalg.svd(jac, compute_uv=False)
+    cond = sv[:, -1] / np.maximum(sv[:, 0], 1e-300)
+    lims = np.asarray(leg.joint_limits)
+    within = np.all((u >= lims[:, 0] - 1e-12) & (u <= lims[:, 1] + 1e-12), axis=1)
+    valid = (
+        (res < _RESIDUAL_TOL)
+        & within
+        & (cond >= leg.singularity_tol)
+        & _branch_ok(leg, foot, knee)
+        & np.all(np.isfinite(u), axis=1)
+    )
+    u = np.where(valid[:, None] & np.isfinite(u), u, u0)
+    return u, valid
+
+
+@dataclass(frozen=True)
+class StanceState:
+    """Joint state of a batch of stance states (arrays with leading axis N).
+
+    ``U = (sx, sy, u1, u2)`` and its rates; ``Q = B U`` are the chain coordinates;
+    ``jac_u`` is the foot Jacobian with respect to ``u`` (N, 2, 2); ``valid`` flags states the leg
+    can reach (see the module docstring).
+    """
+
+    U: FloatArray
+    Ud: FloatArray
+    Udd: FloatArray
+    Q: FloatArray
+    Qd: FloatArray
+    Qdd: FloatArray
+    jac_u: FloatArray
+    valid: NDArray[np.bool_]
+
+    @property
+    def u(self) -> FloatArray:
+        """Actuated coordinates (N, 2)."""
+        return self.U[:, 2:]
+
+    @property
+    def ud(self) -> FloatArray:
+        """Actuated rates (N, 2)."""
+        return self.Ud[:, 2:]
+
+    @property
+    def udd(self) -> FloatArray:
+        """Actuated accelerations (N, 2)."""
+        return self.Udd[:, 2:]
+
+
+def _as_batch(*arrays: Any) -> list[FloatArray]:
+    out = [np.atleast_1d(np.asarray(a, dtype=float)) for a in arrays]
+    out = [np.ravel(a) for a in np.broadcast_arrays(*out)]
+    for name, a in zip(("x", "h", "vx", "vy", "ax", "ay"), out):
+        if not np.all(np.isfinite(a)):
+            raise NonFiniteError(f"{name} must be finite, got {a[~np.isfinite(a)][:3]}")
+    return out
+
+
+def stance_state(
+    leg: Leg,
+    x: ArrayLike,
+    h: ArrayLike,
+    vx: ArrayLike = 0.0,
+    vy: ArrayLike = 0.0,
+    ax: ArrayLike = 0.0,
+    ay: ArrayLike = 0.0,
+) -> StanceState:
+    """Joint positions, rates and accelerations for shoulder states (broadcast together).
+
+    The foot stays at rest: ``s_dot + J_u u_dot = 0`` and ``s_ddot + J_u u_ddot + J_dot u_dot = 0``.
+    """
+    x, h, vx, vy, ax, ay = _as_batch(x, h, vx, vy, ax, ay)
+    chain, b = stance_chain(leg)
+    u, valid = solve_ik(leg, x, h)
+    nb = u.shape[0]
+    U = np.concatenate([np.stack([x, h], axis=1), u], axis=1)
+    Q = U @ b.T
+    last = chain.n - 1
+    jac = point_jacobian(chain, Q, last, chain.length[last]) @ b  # (N, 2, 4); [:, :, :2] = I
+    jac_u = jac[:, :, 2:]
+    sd = np.stack([vx, vy], axis=1)
+    sdd = np.stack([ax, ay], axis=1)
+    safe_j = np.where(valid[:, None, None], jac_u, np.eye(2))
+    ud = -np.linalg.solve(safe_j, sd[..., None])[..., 0]
+    Ud = np.concatenate([sd, ud], axis=1)
+    Qd = Ud @ b.T
+    bias = point_jacobian_bias(chain, Q, Qd, last, chain.length[last])
+    udd = -np.linalg.solve(safe_j, (sdd + bias)[..., None])[..., 0]
+    Udd = np.concatenate([sdd, udd], axis=1)
+    zero = ~valid
+    if zero.any():
+        Ud[zero, 2:] = 0.0
+        Udd[zero, 2:] = 0.0
+    del nb
+    return StanceState(U, Ud, Udd, Q, Ud @ b.T, Udd @ b.T, jac_u, valid)
+
+
+def reachable_x(leg: Leg, h: float, *, samples: int = 801) -> tuple[float, float]:
+    """The widest interval of shoulder positions ``x`` that are valid states at height ``h``.
+
+    Found on a scan of ``samples`` points and refined by bisection to 1e-9 m. Raises
+    :class:`~strideplan.errors.UnreachableStateError` if no position is valid.
+    """
+    from .errors import UnreachableStateError
+
+    h = float(h)
+    if not np.isfinite(h):
+        raise NonFiniteError(f"h must be finite, got {h}")
+    reach = sum(lk.length for lk in leg.links)
+    xs = np.linspace(-reach, reach, samples)
+    _, ok = solve_ik(leg, xs, np.full_like(xs, h))
+    if not ok.any():
+        raise UnreachableStateError(
+            f"the {leg.name} leg reaches no shoulder position at height h = {h} m"
+        )
+    # Longest run of valid samples.
+    idx = np.flatnonzero(ok)
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    starts = np.concatenate([[idx[0]], idx[breaks + 1]])
+    ends = np.concatenate([idx[breaks], [idx[-1]]])
+    best = int(np.argmax(ends - starts))
+    i0, i1 = int(starts[best]), int(ends[best])
+
+    def refine(inside: float, outside: float) -> float:
+        for _ in range(60):
+            mid = 0.5 * (inside + outside)
+            if solve_ik(leg, [mid], [h])[1][0]:
+                inside = mid
+            else:
+                outside = mid
+            if abs(outside - inside) < 1e-10:
+                break
+        return inside
+
+    lo = refine(xs[i0], xs[i0 - 1]) if i0 > 0 else float(xs[0])
+    hi = refine(xs[i1], xs[i1 + 1]) if i1 < samples - 1 else float(xs[-1])
+    return float(lo), float(hi)

@@ -1,0 +1,282 @@
+"""Python face of the C++ stride planner (thesis 5.2.3-5.2.4).
+
+:class:`Planner` loads a table into the C++ core once, validates each call's inputs with specific
+exceptions (:mod:`strideplan.errors`), calls the allocation-free ``_core.Planner.plan`` (GIL
+released, forces passed without a copy when they are C-contiguous float64) and returns a frozen
+:class:`Plan`.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _core
+from .errors import ShapeError, raise_for_status
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = ["Plan", "Planner"]
+
+
+@runtime_checkable
+class _TableBytes(Protocol):
+    """Anything that serialises to a ``.sptable`` (e.g. :class:`strideplan.Table`)."""
+
+    def to_bytes(self) -> bytes: ...
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """One planned stride.
+
+    Attributes:
+        feasible: some touchdown keeps every force sample inside its SDFE.
+        touchdown: index ``k`` into the table's x grid of the chosen touchdown, or None.
+        touchdown_x: shoulder position at touchdown ``x_k`` [m] (shoulder relative to the foot),
+            or None.
+        torques: (s, 2) actuator torques (shoulder, knee) of the chosen stride [N m], or None.
+        effort: summed effort ``e`` of the chosen stride (thesis 5.2.3; 1 per sample is no
+            effort), or None.
+        capability: the (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside
+            the SDFE at ``x_i``), or None when planned with ``capability=False``.
+        margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
+        binding: name of the constraint giving each margin ("ShoulderTorque", "KneeTorque",
+            "Contact", "Friction"), or None.
+        velocity: forward speed planned at [m/s].
+        height: shoulder height planned at [m].
+        dt: time between force samples ``dx / v`` [s].
+    """
+
+    feasible: bool
+    touchdown: int | None
+    touchdown_x: float | None
+    torques: NDArray[np.float64] | None
+    effort: float | None
+    capability: NDArray[np.bool_] | None
+    margins: NDArray[np.float64] | None
+    binding: list[str] | None
+    velocity: float
+    height: float
+    dt: float
+
+
+def _load_core_table(table: object) -> Any:
+    """Load ``table`` (a Table-like object or a path) into the C++ core."""
+    if isinstance(table, (str, os.PathLike)):
+        path = os.fspath(table)
+        status, core = _core.load_table(path)
+        raise_for_status(status, _core.to_string(status), path=path)
+        return core
+    if isinstance(table, _TableBytes):
+        status, core = _core.load_table_from_memory(table.to_bytes())
+        raise_for_status(status, _core.to_string(status), table=repr(table))
+        return core
+    msg = f"table must be a strideplan.Table or a path to a .sptable, got {type(table).__name__}"
+    raise TypeError(msg)
+
+
+def _limits(limits: object) -> Any:
+    """A ``_core.TorqueLimits`` from None, a TorqueLimits or a pair ``(ts_max, tk_max)``."""
+    if isinstance(limits, _core.TorqueLimits):
+        return limits
+    ts, tk = (float(v) for v in limits)  # type: ignore[attr-defined]
+    return _core.TorqueLimits(ts, tk)
+
+
+class Planner:
+    """Stride planner on the C++ core (thesis 5.2.3): touchdown of least effort + torques.
+
+    Args:
+        table: a :class:`strideplan.Table` or a path to a ``.sptable`` file.
+        max_samples: most force samples per profile (sizes the workspace once).
+        limits: actuator torque limits ``(ts_max, tk_max)`` [N m] overriding the table's, e.g. a
+            thermal budget (:mod:`strideplan.thermal`); None uses the table's.
+
+    Raises:
+        TableFileError, TableMagicError, TableVersionError, TableTruncatedError,
+        TableChecksumError, TableShapeError, TableNonFiniteError: the table cannot be loaded.
+        StrideplanError: ``limits`` not finite and positive.
+    """
+
+    def __init__(
+        self,
+        table: object,
+        *,
+        max_samples: int = 64,
+        limits: tuple[float, float] | Sequence[float] | None = None,
+    ) -> None:
+        if int(max_samples) < 1:
+            msg = f"max_samples must be >= 1, got {max_samples}"
+            raise ValueError(msg)
+        self._table = _load_core_table(table)
+        self._capacity = _core.Capacity(self._table.n_positions, int(max_samples))
+        if limits is None:
+            self._core = _core.Planner(self._table, self._capacity)
+        else:
+            lim = _limits(limits)
+            self._core = _core.Planner(self._table, self._capacity, lim)
+            status = self._core.set_limits(lim)
+            raise_for_status(
+                status,
+                "torque limits must be finite and positive",
+                ts_max=lim.ts_max,
+                tk_max=lim.tk_max,
+            )
+        self._out = _core.PlanResult(self._capacity)
+        self._x = np.asarray(self._table.x)
+        self._x.flags.writeable = False
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def table(self) -> Any:
+        """The loaded ``_core.EnvelopeTable``."""
+        return self._table
+
+    @property
+    def x(self) -> NDArray[np.float64]:
+        """Shoulder positions of the table's grid (p,) [m]."""
+        return self._x
+
+    @property
+    def heights(self) -> NDArray[np.float64]:
+        """Height rows of the table [m]."""
+        return np.asarray(self._table.heights)
+
+    @property
+    def v_min(self) -> float:
+        """Lowest speed the table answers [m/s]."""
+        return float(self._table.v_min)
+
+    @property
+    def v_max(self) -> float:
+        """Highest speed the table answers [m/s]."""
+        return float(self._table.v_max)
+
+    @property
+    def max_samples(self) -> int:
+        """Most force samples per profile."""
+        return int(self._capacity.samples)
+
+    @property
+    def limits(self) -> tuple[float, float]:
+        """Torque limits in use ``(ts_max, tk_max)`` [N m]."""
+        lim = self._core.limits
+        return (float(lim.ts_max), float(lim.tk_max))
+
+    def __repr__(self) -> str:
+        return (
+            f"Planner(positions={self._table.n_positions}, max_samples={self.max_samples}, "
+            f"heights={self.heights.tolist()}, v=[{self.v_min}, {self.v_max}] m/s, "
+            f"limits={self.limits})"
+        )
+
+    # ------------------------------------------------------------------ planning
+    def plan(
+        self, forces: ArrayLike, *, height: float, velocity: float, capability: bool = True
+    ) -> Plan:
+        """Plan one stride: the feasible touchdown of least actuator effort and its torques.
+
+        Args:
+            forces: (s, 2) demanded body forces ``(F_x, F_y)`` [N], one row per sample, sampled
+                every ``dt = dx / velocity`` along the stride.
+            height: shoulder height [m], on or between the table's rows.
+            velocity: forward speed [m/s], > 0 and inside the table's range.
+            capability: also return the full (p, s) capability matrix (evaluates every entry;
+                False uses the early-exit search only).
+
+        Raises:
+            ShapeError: ``forces`` is not a real numeric (s, 2) array.
+            EmptyProfileError, CapacityError, TooManySamplesError, HeightOutOfRangeError,
+            VelocityOutOfRangeError, NonFiniteForceError: see :mod:`strideplan.errors`.
+        """
+        f = _as_forces(forces)
+        h = float(height)
+        v = float(velocity)
+        out = self._out
+        status = self._core.plan(f, h, v, out, _core.PlanOptions(bool(capability)))
+        if int(status) < 0:
+            raise_for_status(
+                status,
+                _core.to_string(status),
+                **_context(status, self, f, h, v),
+            )
+        dt = float(self._table.dx) / v
+        if not out.feasible:
+            return Plan(
+                feasible=False,
+                touchdown=None,
+                touchdown_x=None,
+                torques=None,
+                effort=None,
+                capability=(out.capability == 1) if capability else None,
+                margins=None,
+                binding=None,
+                velocity=v,
+                height=h,
+                dt=dt,
+            )
+        return Plan(
+            feasible=True,
+            touchdown=int(out.touchdown),
+            touchdown_x=float(out.touchdown_x),
+            torques=out.torques,
+            effort=float(out.effort),
+            capability=(out.capability == 1) if capability else None,
+            margins=out.margins,
+            binding=[c.name for c in out.binding],
+            velocity=v,
+            height=h,
+            dt=dt,
+        )
+
+
+def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
+    """``forces`` as a C-contiguous float64 (s, 2) array (copied only when needed)."""
+    try:
+        a = np.asarray(forces)
+    except (TypeError, ValueError) as exc:
+        msg = f"forces must be a numeric array of shape (s, 2), got {type(forces).__name__}"
+        raise ShapeError(msg) from exc
+    if a.dtype.kind not in "biuf":
+        msg = (
+            f"forces must be a real numeric array of shape (s, 2), got dtype {a.dtype}; "
+            "pass float64 body forces [N]"
+        )
+        raise ShapeError(msg)
+    if a.ndim != 2 or a.shape[1] != 2:
+        msg = (
+            f"forces must have shape (s, 2) (one (F_x, F_y) row per sample), got shape {a.shape}"
+        )
+        raise ShapeError(msg)
+    if a.dtype != np.float64 or not a.flags.c_contiguous:
+        a = np.ascontiguousarray(a, dtype=np.float64)
+    return a
+
+
+def _context(
+    status: Any, planner: Planner, f: NDArray[np.float64], h: float, v: float
+) -> dict[str, object]:
+    """What to show with an error: the offending values and the table's ranges."""
+    name = getattr(status, "name", "")
+    tab = planner.table
+    heights = tab.heights
+    if name == "ErrorHeightOutOfRange":
+        return {"height": h, "table_heights": (float(heights[0]), float(heights[-1]))}
+    if name == "ErrorVelocityOutOfRange":
+        return {"velocity": v, "table_speeds": (float(tab.v_min), float(tab.v_max))}
+    if name == "ErrorNonFiniteForce":
+        bad = np.argwhere(~np.isfinite(f))
+        return {"first_bad_sample": int(bad[0, 0]) if bad.size else None}
+    if name in ("ErrorCapacity", "ErrorTooManySamples", "ErrorEmptyProfile"):
+        return {
+            "samples": int(f.shape[0]),
+            "max_samples": planner.max_samples,
+            "positions": int(tab.n_positions),
+        }
+    return {"height": h, "velocity": v}

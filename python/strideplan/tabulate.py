@@ -1,0 +1,377 @@
+"""The offline step: tabulate the SDFE coefficient sets over a leg's workspace (thesis 5.2.2).
+
+On the stride primitive the joint rates are proportional to ``v`` and the accelerations to ``v^2``,
+so each of the four SDFE points is exactly affine in ``v^2``; with a general shoulder velocity
+``(vx, vy)`` and acceleration ``(ax, ay)`` they are a quadratic form in the velocity plus a linear
+term in the acceleration (DESIGN.md, "A fact worth using"). A table therefore stores, per cell
+``(height row, position)``, the configuration-only maps ``T``/``Tinv`` and the six coefficient
+vectors of ``F_za`` and ``F_zf``: it answers any speed in its range exactly (to float64 rounding).
+The binary format is documented byte by byte in ``tables/README.md``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import struct
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .envelope import Envelope, sdfe_points
+from .errors import (
+    HeightOutOfRangeError,
+    NonFiniteError,
+    ShapeError,
+    TableChecksumError,
+    TableFileError,
+    TableMagicError,
+    TableNonFiniteError,
+    TableShapeError,
+    TableTruncatedError,
+    TableVersionError,
+    UnreachableStateError,
+    VelocityOutOfRangeError,
+)
+from .leg import Leg
+
+__all__ = ["FORMAT_VERSION", "MAGIC", "N_COEFFS", "Table", "load_table", "tabulate"]
+
+FloatArray = NDArray[np.float64]
+MAGIC = b"SPTABLE\x00"
+FORMAT_VERSION = 1
+N_COEFFS = 32
+HEADER_BYTES = 136
+HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
+_HEADER = struct.Struct("<8sIIQIIII8d32s")
+assert _HEADER.size == HEADER_BYTES
+
+# Cell layout (tables/README.md): (slice, key, term) for the coefficient vectors.
+_ZA = {"P0": 4, "xx": 6, "xy": 16, "yy": 18, "ax": 20, "ay": 22}
+_ZF = {"P0": 8, "xx": 10, "xy": 24, "yy": 26, "ax": 28, "ay": 30}
+
+
+def _pad8(n: int) -> int:
+    return (n + 7) // 8 * 8
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """A tabulated leg workspace: heights x positions x coefficient sets.
+
+    Attributes:
+        heights: shoulder heights of the rows (H,) [m], strictly increasing.
+        x0, dx, n_positions: the position grid ``x_i = x0 + i dx`` [m].
+        v_min, v_max: the speed range the table answers [m/s].
+        ts_max, tk_max: actuator torque limits used by the envelope test [N m].
+        mu: friction coefficient.
+        valid: (H, P) bool, cells the leg reaches.
+        coeffs: (H, P, 32) float64 coefficient sets (layout in tables/README.md).
+        leg_json: canonical JSON of the leg (``Leg.to_json()``).
+    """
+
+    heights: FloatArray
+    x0: float
+    dx: float
+    n_positions: int
+    v_min: float
+    v_max: float
+    ts_max: float
+    tk_max: float
+    mu: float
+    valid: NDArray[np.bool_]
+    coeffs: FloatArray
+    leg_json: bytes
+    gravity: float = 9.81
+    _leg: list[Leg] = field(default_factory=list, repr=False)
+
+    # ------------------------------------------------------------ accessors
+    @property
+    def x(self) -> FloatArray:
+        """Shoulder positions of the grid (P,) [m]."""
+        return self.x0 + self.dx * np.arange(self.n_positions)
+
+    @property
+    def n_heights(self) -> int:
+        """Number of height rows."""
+        return int(self.heights.shape[0])
+
+    @property
+    def leg(self) -> Leg:
+        """The leg the table was made for."""
+        if not self._leg:
+            self._leg.append(Leg.from_dict(json.loads(self.leg_json)))
+        return self._leg[0]
+
+    @property
+    def limits(self) -> tuple[float, float]:
+        """``(ts_max, tk_max)`` [N m]."""
+        return (self.ts_max, self.tk_max)
+
+    def __repr__(self) -> str:
+        return (
+            f"Table(leg={self.leg.name!r}, heights={self.heights.tolist()}, "
+            f"x=[{self.x0:.4f} .. {self.x[-1]:.4f}] ({self.n_positions} positions), "
+            f"v=[{self.v_min}, {self.v_max}] m/s, valid={int(self.valid.sum())}/{self.valid.size})"
+        )
+
+    def row_blend(self, height: float) -> tuple[int, int, float]:
+        """Rows and weight ``(r0, r1, w)`` answering ``height`` (tables/README.md rule)."""
+        h = float(height)
+        hs = self.heights
+        if not np.isfinite(h) or h < hs[0] - HEIGHT_TOL or h > hs[-1] + HEIGHT_TOL:
+            raise HeightOutOfRangeError(
+                f"height {h} m is outside the table's rows [{hs[0]}, {hs[-1]}] m; plan inside "
+                "them or tabulate more heights"
+            )
+        near = int(np.argmin(np.abs(hs - h)))
+        if abs(hs[near] - h) <= HEIGHT_TOL:
+            return near, near, 0.0
+        r0 = int(np.searchsorted(hs, h) - 1)
+        w = (h - hs[r0]) / (hs[r0 + 1] - hs[r0])
+        return r0, r0 + 1, float(w)
+
+    def cells(self, height: float) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """Blended coefficient sets (P, 32) and validity (P,) at ``height``."""
+        r0, r1, w = self.row_blend(height)
+        if r0 == r1:
+            return self.coeffs[r0].copy(), self.valid[r0].copy()
+        c = (1.0 - w) * self.coeffs[r0] + w * self.coeffs[r1]
+        return c, self.valid[r0] & self.valid[r1]
+
+    def check_velocity(self, v: float) -> None:
+        """Raise :class:`VelocityOutOfRangeError` unless ``v_min <= v <= v_max``."""
+        if not np.isfinite(v) or v < self.v_min or v > self.v_max:
+            raise VelocityOutOfRangeError(
+                f"speed {v} m/s is outside the table's range [{self.v_min}, {self.v_max}] m/s; "
+                "tabulate a wider speed range"
+            )
+
+    def envelope(
+        self,
+        height: float,
+        i: int,
+        v: float,
+        vy: float = 0.0,
+        ax: float = 0.0,
+        ay: float = 0.0,
+    ) -> Envelope:
+        """The SDFE of cell ``i`` at ``height`` and shoulder state from the coefficient sets."""
+        self.check_velocity(float(np.hypot(v, vy)))
+        if not 0 <= i < self.n_positions:
+            raise IndexError(f"position index {i} outside 0..{self.n_positions - 1}")
+        c, ok = self.cells(height)
+        if not ok[i]:
+            raise UnreachableStateError(
+                f"cell {i} (x = {self.x[i]:.4f} m) at height {height} m is not a valid state"
+            )
+        cell = c[i]
+        basis = {"P0": 1.0, "xx": v * v, "xy": v * vy, "yy": vy * vy, "ax": ax, "ay": ay}
+        f_za = sum(basis[k] * cell[j : j + 2] for k, j in _ZA.items())
+        f_zf = sum(basis[k] * cell[j : j + 2] for k, j in _ZF.items())
+        return Envelope(
+            np.asarray(f_zf), np.asarray(f_za), cell[12:16].reshape(2, 2).copy(),
+            cell[0:4].reshape(2, 2).copy(), self.ts_max, self.tk_max, self.mu,
+        )
+
+    # ------------------------------------------------------------ file I/O
+    def to_bytes(self) -> bytes:
+        """The table file's bytes (format version 1, tables/README.md)."""
+        h, p = self.n_heights, self.n_positions
+        header = _HEADER.pack(
+            MAGIC, FORMAT_VERSION, 0, _file_size(h, p, len(self.leg_json)), h, p, N_COEFFS,
+            len(self.leg_json), self.x0, self.dx, self.v_min, self.v_max, self.ts_max,
+            self.tk_max, self.mu, self.gravity, hashlib.sha256(self.leg_json).digest(),
+        )
+        valid = self.valid.astype(np.uint8).tobytes()
+        body = b"".join(
+            [
+                header,
+                self.heights.astype("<f8").tobytes(),
+                valid + b"\x00" * (_pad8(len(valid)) - len(valid)),
+                np.ascontiguousarray(self.coeffs, dtype="<f8").tobytes(),
+                self.leg_json + b"\x00" * (_pad8(len(self.leg_json)) - len(self.leg_json)),
+            ]
+        )
+        return body + struct.pack("<II", zlib.crc32(body) & 0xFFFFFFFF, 0)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the table to ``path`` (conventionally ``*.sptable``); returns the path."""
+        path = Path(path)
+        path.write_bytes(self.to_bytes())
+        return path
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> Table:
+        """Parse a table file's bytes, raising a specific ``Table*Error`` for each problem."""
+        data = bytes(data)
+        if len(data) < HEADER_BYTES or data[:8] != MAGIC:
+            raise TableMagicError(
+                "not a strideplan table: the file does not start with the magic bytes "
+                "'SPTABLE\\0'; pass a .sptable written by strideplan"
+            )
+        fields = _HEADER.unpack_from(data)
+        (_, version, flags, file_size, h, p, nc, leg_len, x0, dx, v_min, v_max, ts, tk, mu,
+         grav, leg_sha) = fields
+        if version != FORMAT_VERSION:
+            raise TableVersionError(
+                f"table format version {version} is not supported (this strideplan reads "
+                f"version {FORMAT_VERSION}); regenerate the table with `strideplan tabulate`"
+            )
+        if len(data) < file_size:
+            raise TableTruncatedError(
+                f"the table is truncated: {len(data)} bytes, the header announces {file_size}; "
+                "copy or regenerate the file"
+            )
+        crc_stored = struct.unpack_from("<I", data, file_size - 8)[0] if file_size >= 8 else None
+        if crc_stored is None or zlib.crc32(data[: file_size - 8]) & 0xFFFFFFFF != crc_stored:
+            raise TableChecksumError(
+                "the table's CRC-32 does not match its contents: the file is corrupt; copy or "
+                "regenerate it"
+            )
+        problems = []
+        if flags != 0:
+            problems.append(f"flags = {flags} (must be 0)")
+        if h < 1 or p < 2 or nc != N_COEFFS:
+            problems.append(f"sizes H={h}, P={p}, NC={nc} (need H >= 1, P >= 2, NC = 32)")
+        elif file_size != _file_size(h, p, leg_len):
+            problems.append(f"file_size {file_size} != {_file_size(h, p, leg_len)} from H, P, L")
+        if problems:
+            raise TableShapeError("inconsistent table header: " + "; ".join(problems))
+        off = HEADER_BYTES
+        heights = np.frombuffer(data, "<f8", h, off).astype(float)
+        off += 8 * h
+        valid_raw = np.frombuffer(data, np.uint8, h * p, off)
+        off += _pad8(h * p)
+        coeffs = np.frombuffer(data, "<f8", h * p * nc, off).astype(float).reshape(h, p, nc)
+        off += 8 * h * p * nc
+        leg_json = data[off : off + leg_len]
+        reals = np.array([x0, dx, v_min, v_max, ts, tk, mu, grav])
+        if not (np.all(np.isfinite(reals)) and np.all(np.isfinite(heights))
+                and np.all(np.isfinite(coeffs))):
+            raise TableNonFiniteError("the table holds a NaN or infinite value; regenerate it")
+        if not (dx > 0 and np.all(np.diff(heights) > 0) and 0 <= v_min <= v_max
+                and ts > 0 and tk > 0 and mu > 0 and np.all(valid_raw <= 1)):
+            raise TableShapeError(
+                "inconsistent table parameters (dx > 0, increasing heights, 0 <= v_min <= v_max, "
+                "positive limits and friction, valid flags 0/1 required); regenerate the table"
+            )
+        if hashlib.sha256(leg_json).digest() != leg_sha:
+            raise TableShapeError("the leg description does not match its SHA-256 in the header")
+        return cls(heights, float(x0), float(dx), int(p), float(v_min), float(v_max), float(ts),
+                   float(tk), float(mu), valid_raw.astype(bool).reshape(h, p), coeffs,
+                   bytes(leg_json), float(grav))
+
+
+def _file_size(h: int, p: int, leg_len: int) -> int:
+    return HEADER_BYTES + 8 * h + _pad8(h * p) + 8 * h * p * N_COEFFS + _pad8(leg_len) + 8
+
+
+def load_table(path: str | os.PathLike[str]) -> Table:
+    """Read a ``.sptable`` file (see :meth:`Table.from_bytes` for the errors it raises)."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise TableFileError(f"cannot read table file {os.fspath(path)!r}: {exc.strerror}") from exc
+    return Table.from_bytes(data)
+
+
+def _cell_coefficients(leg: Leg, x: FloatArray, h: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """Coefficient sets (N, 32) for states ``(x, h)`` from six basis evaluations each.
+
+    ``P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay`` is recovered exactly from
+    ``P`` at rest, at ``vx = 1``, ``vy = 1``, ``vx = vy = 1``, ``ax = 1`` and ``ay = 1``.
+    """
+    n = x.shape[0]
+    basis = np.array(
+        [[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+        dtype=float,
+    )
+    xs = np.tile(x, 6)
+    hs = np.tile(h, 6)
+    b = np.repeat(basis, n, axis=0)
+    pts = sdfe_points(leg, xs, hs, b[:, 0], b[:, 1], b[:, 2], b[:, 3])
+    out = np.zeros((n, N_COEFFS))
+    valid = pts["valid"][:n]
+    for key, slots in (("F_za", _ZA), ("F_zf", _ZF)):
+        f = pts[key].reshape(6, n, 2)
+        p0 = f[0]
+        pxx = f[1] - p0
+        pyy = f[2] - p0
+        out[:, slots["P0"] : slots["P0"] + 2] = p0
+        out[:, slots["xx"] : slots["xx"] + 2] = pxx
+        out[:, slots["yy"] : slots["yy"] + 2] = pyy
+        out[:, slots["xy"] : slots["xy"] + 2] = f[3] - p0 - pxx - pyy
+        out[:, slots["ax"] : slots["ax"] + 2] = f[4] - p0
+        out[:, slots["ay"] : slots["ay"] + 2] = f[5] - p0
+    out[:, 0:4] = pts["Tinv"][:n].reshape(n, 4)
+    out[:, 12:16] = pts["T"][:n].reshape(n, 4)
+    out[~valid] = 0.0
+    return out, valid
+
+
+def tabulate(
+    leg: Leg,
+    heights: Sequence[float] | ArrayLike,
+    velocities: Sequence[float] | ArrayLike,
+    x: ArrayLike,
+    *,
+    limits: tuple[float, float] | None = None,
+    progress: bool = False,
+) -> Table:
+    """Tabulate the SDFE of ``leg`` over shoulder heights and positions (the offline step).
+
+    Args:
+        leg: the leg design.
+        heights: shoulder heights of the rows [m], strictly increasing.
+        velocities: forward speeds the table must answer [m/s]; the table answers every speed in
+            ``[min, max]`` exactly (the coefficient sets are exact in ``v^2``).
+        x: shoulder positions, equally spaced and increasing (``np.linspace(a, b, p)``) [m].
+        limits: actuator torque limits ``(ts_max, tk_max)`` [N m]; defaults to the leg's peak
+            limits (pass thermal-limit torques from :mod:`strideplan.thermal` instead).
+        progress: show a progress bar over the height rows.
+    """
+    hs = np.asarray(heights, dtype=float)
+    vs = np.asarray(velocities, dtype=float)
+    xs = np.asarray(x, dtype=float)
+    for name, arr in (("heights", hs), ("velocities", vs), ("x", xs)):
+        if arr.ndim != 1 or arr.size == 0:
+            raise ShapeError(f"{name} must be a non-empty 1-D sequence, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise NonFiniteError(f"{name} must be finite")
+    if np.any(np.diff(hs) <= 0):
+        raise ShapeError("heights must be strictly increasing")
+    if np.any(vs < 0):
+        raise VelocityOutOfRangeError("velocities must be >= 0 (forward speed of the shoulder)")
+    if xs.size < 2:
+        raise ShapeError("x needs at least 2 positions")
+    steps = np.diff(xs)
+    dx = float((xs[-1] - xs[0]) / (xs.size - 1))
+    if dx <= 0 or np.max(np.abs(steps - dx)) > 1e-9 * max(1.0, abs(dx)):
+        raise ShapeError("x must be equally spaced and increasing (use np.linspace)")
+    ts, tk = limits if limits is not None else leg.torque_limits
+    if not (np.isfinite(ts) and np.isfinite(tk) and ts > 0 and tk > 0):
+        raise ValueError(f"torque limits must be finite and positive, got {(ts, tk)}")
+    coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
+    valid = np.zeros((hs.size, xs.size), dtype=bool)
+    grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
+    rows: Any = range(hs.size)
+    if progress:
+        from tqdm import tqdm
+
+        rows = tqdm(rows, desc=f"tabulate {leg.name}", unit="row")
+    for r in rows:
+        coeffs[r], valid[r] = _cell_coefficients(leg, grid, np.full_like(grid, hs[r]))
+    if not valid.any():
+        raise UnreachableStateError(
+            f"no tabulated state is reachable by the {leg.name} leg; check heights and x"
+        )
+    x0 = float(xs[0])
+    return Table(hs.copy(), x0, dx, int(xs.size), float(vs.min()), float(vs.max()), float(ts),
+                 float(tk), leg.friction, valid, coeffs, leg.to_json())
