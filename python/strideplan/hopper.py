@@ -61,6 +61,7 @@ __all__ = [
 
 Impedance = Literal["spring", "damper"]
 Disturbance = Literal["horizontal_force", "vertical_force", "velocity", "mass"]
+ForcePhase = Literal["stance", "stride"]
 
 #: Disturbance kind -> (label, unit, default magnitudes).
 DISTURBANCES: dict[str, tuple[str, str, tuple[float, ...]]] = {
@@ -264,34 +265,45 @@ def _stance(
 
 
 def _touchdown_state(
-    l0: float, angle: float, apex_height: float, speed: float, g: float
+    l0: float, angle: float, apex_height: float, speed: float, accel: tuple[float, float]
 ) -> tuple[float, NDArray[np.float64]]:
-    """Flight time from apex to touchdown and the touchdown state (foot at the origin)."""
+    """Flight time from apex to touchdown under the constant acceleration ``accel`` (gravity plus
+    any disturbance force per mass), and the touchdown state (foot at the origin)."""
     y_td = l0 * math.cos(angle)
     drop = apex_height - y_td
     if drop <= 0.0:
         raise HopperError(
             f"apex height {apex_height!r} m is not above the touchdown height {y_td:.4g} m"
         )
-    t_fall = math.sqrt(2.0 * drop / g)
-    return t_fall, np.array([-l0 * math.sin(angle), y_td, speed, -g * t_fall])
+    if accel[1] >= 0.0:
+        raise HopperError("the vertical disturbance force cancels gravity: the body never lands")
+    t_fall = math.sqrt(2.0 * drop / -accel[1])
+    return t_fall, np.array(
+        [-l0 * math.sin(angle), y_td, speed + accel[0] * t_fall, accel[1] * t_fall]
+    )
 
 
-def _apex_after(s_lo: NDArray[np.float64], g: float, impedance: str) -> tuple[float, float]:
-    """Flight time from lift-off to apex, and the apex height."""
+def _apex_after(
+    s_lo: NDArray[np.float64], accel: tuple[float, float], impedance: str
+) -> tuple[float, float, float]:
+    """Flight time from lift-off to apex, the apex height and the apex forward speed."""
     vy = float(s_lo[3])
     if vy <= 0.0:
-        raise HopperError(f"{impedance} hop failed: lift-off with vy={vy:.3g} m/s <= 0 (no apex)")
-    return vy / g, float(s_lo[1] + vy * vy / (2.0 * g))
+        raise HopperError(
+            f"{impedance} hop failed: lift-off with vy={vy:.3g} m/s <= 0 (no apex); use a smaller "
+            "disturbance"
+        )
+    t_rise = vy / -accel[1]
+    return t_rise, float(s_lo[1] + vy * t_rise / 2.0), float(s_lo[2] + accel[0] * t_rise)
 
 
 def _spring_apex_error(
     k: float, l0: float, angle: float, mass: float, apex: float, speed: float, g: float
 ) -> float:
-    _, start = _touchdown_state(l0, angle, apex, speed, g)
+    _, start = _touchdown_state(l0, angle, apex, speed, (0.0, -g))
     stub = HopperDesign(mass, l0, angle, apex, speed, g, k, 1.0, 1.0, 0.0, 0.0, 0.0, None)
     sol, _ = _stance(stub, "spring", mass, k, start, (0.0, 0.0), dense=False)
-    _, y_apex = _apex_after(sol.y_events[0][0], g, "spring")
+    _, y_apex, _ = _apex_after(sol.y_events[0][0], (0.0, -g), "spring")
     return y_apex - apex
 
 
@@ -325,7 +337,7 @@ def design_hopper(
     v = _positive("speed", speed)
     g = _positive("gravity", gravity)
     ratio = _positive("damping_ratio", damping_ratio)
-    _touchdown_state(l0, angle, apex, v, g)  # validates the apex height
+    _touchdown_state(l0, angle, apex, v, (0.0, -g))  # validates the apex height
 
     def err(k: float) -> float:
         try:
@@ -347,7 +359,7 @@ def design_hopper(
             f"angle={math.degrees(angle):.1f} deg, apex={apex} m, speed={v} m/s"
         )
     k = float(k_root)
-    _, start = _touchdown_state(l0, angle, apex, v, g)
+    _, start = _touchdown_state(l0, angle, apex, v, (0.0, -g))
     stub = HopperDesign(m, l0, angle, apex, v, g, k, 1.0, 1.0, 0.0, 0.0, 0.0, None)
     sol, _ = _stance(stub, "spring", m, k, start, (0.0, 0.0), dense=False)
     ts = float(sol.t_events[0][0])
@@ -383,6 +395,7 @@ def simulate_hop(
     vertical_force: float = 0.0,
     velocity_change: float = 0.0,
     mass_change: float = 0.0,
+    force_during: ForcePhase = "stance",
     samples: int = 200,
 ) -> Hop:
     """Simulate one hop from the nominal apex, optionally disturbed.
@@ -394,6 +407,8 @@ def simulate_hop(
         horizontal_force, vertical_force: constant force on the body during stance [N].
         velocity_change: added to the forward speed at the starting apex [m/s].
         mass_change: added to the body mass [kg] (the leg is not retuned).
+        force_during: ``"stance"`` (the disturbance forces act in stance only) or ``"stride"``
+            (all the way from apex to apex, in flight too).
         samples: stance samples in the returned trajectory (flight: ``samples // 4`` each).
 
     Stance is integrated by ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-11) with a terminal
@@ -413,28 +428,29 @@ def simulate_hop(
     mass = d.mass + float(mass_change)
     if mass <= 0.0:
         raise HopperError(f"mass_change={mass_change!r} leaves a non-positive body mass")
+    if force_during not in ("stance", "stride"):
+        raise HopperError(f"force_during must be 'stance' or 'stride', got {force_during!r}")
     v0 = d.speed + float(velocity_change)
     g = d.gravity
-    t_fall, start = _touchdown_state(d.leg_length, d.touchdown_angle, d.apex_height, v0, g)
-    sol, leg_force = _stance(
-        d,
-        impedance,
-        mass,
-        d.stiffness,
-        start,
-        (float(horizontal_force), float(vertical_force)),
-        dense=True,
+    body_force = (float(horizontal_force), float(vertical_force))
+    accel = (0.0, -g)
+    if force_during == "stride":
+        accel = (body_force[0] / mass, body_force[1] / mass - g)
+    t_fall, start = _touchdown_state(
+        d.leg_length, d.touchdown_angle, d.apex_height, v0, accel
     )
+    sol, leg_force = _stance(d, impedance, mass, d.stiffness, start, body_force, dense=True)
     ts = float(sol.t_events[0][0])
     s_lo = np.asarray(sol.y_events[0][0], dtype=np.float64)
-    t_rise, y_apex = _apex_after(s_lo, g, impedance)
+    t_rise, y_apex, vx_apex = _apex_after(s_lo, accel, impedance)
 
     nf = max(samples // 4, 2)
+    ax, ay = accel
     # flight 1: apex -> touchdown (body x relative to this hop's foot)
     t1 = np.linspace(0.0, t_fall, nf)
-    x_apex = start[0] - v0 * t_fall
-    p1 = np.column_stack([x_apex + v0 * t1, d.apex_height - 0.5 * g * t1**2])
-    v1 = np.column_stack([np.full_like(t1, v0), -g * t1])
+    x_apex = start[0] - v0 * t_fall - 0.5 * ax * t_fall**2
+    p1 = np.column_stack([x_apex + v0 * t1 + 0.5 * ax * t1**2, d.apex_height + 0.5 * ay * t1**2])
+    v1 = np.column_stack([v0 + ax * t1, ay * t1])
     # stance
     t2 = np.linspace(0.0, ts, max(samples, 2))
     s2 = sol.sol(t2)
@@ -446,8 +462,10 @@ def simulate_hop(
     f2 = np.column_stack([push * s2[0] / l2, push * s2[1] / l2])
     # flight 2: lift-off -> apex
     t3 = np.linspace(0.0, t_rise, nf)
-    p3 = np.column_stack([s_lo[0] + s_lo[2] * t3, s_lo[1] + s_lo[3] * t3 - 0.5 * g * t3**2])
-    v3 = np.column_stack([np.full_like(t3, s_lo[2]), s_lo[3] - g * t3])
+    p3 = np.column_stack(
+        [s_lo[0] + s_lo[2] * t3 + 0.5 * ax * t3**2, s_lo[1] + s_lo[3] * t3 + 0.5 * ay * t3**2]
+    )
+    v3 = np.column_stack([s_lo[2] + ax * t3, s_lo[3] + ay * t3])
 
     zeros = np.zeros((nf, 2))
     nan = np.full(nf, np.nan)
@@ -455,7 +473,7 @@ def simulate_hop(
         impedance=impedance,
         mass=mass,
         apex_in=(d.apex_height, v0),
-        apex_out=(y_apex, float(s_lo[2])),
+        apex_out=(y_apex, vx_apex),
         touchdown_time=t_fall,
         liftoff_time=t_fall + ts,
         t=np.concatenate([t1, t_fall + t2, t_fall + ts + t3]),
@@ -513,6 +531,7 @@ def hopper_study(
     magnitudes: ArrayLike | None = None,
     *,
     design: HopperDesign | None = None,
+    force_during: ForcePhase = "stance",
 ) -> HopperStudy:
     """Sweep one disturbance and record each leg's apex deviation after one hop.
 
@@ -522,6 +541,8 @@ def hopper_study(
             mass change, kg).
         magnitudes: the values to try (default: :data:`DISTURBANCES`).
         design: the tuned hopper (default :func:`design_hopper` ()).
+        force_during: for the force disturbances, ``"stance"`` or ``"stride"``
+            (:func:`simulate_hop`).
     """
     if disturbance not in DISTURBANCES:
         raise HopperError(
@@ -543,6 +564,7 @@ def hopper_study(
                 imp,  # type: ignore[arg-type]
                 design=d,
                 samples=2,
+                force_during=force_during,
                 **{_KWARG[disturbance]: float(value)},
             )
             out[f"{imp}_height"].append(hop.apex_out[0] - d.apex_height)

@@ -1,0 +1,33 @@
+# C++ tests: one executable per concept, each registered with add_test (doctest from Debian's
+# doctest-dev, never vendored).
+find_package(doctest CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+foreach(name test_envelope test_planner test_table_io test_no_alloc test_no_except)
+  add_executable(strideplan_${name} ${name}.cpp)
+  target_link_libraries(strideplan_${name} PRIVATE strideplan::strideplan doctest::doctest
+                                                   Threads::Threads)
+  strideplan_target_warnings(strideplan_${name})
+  add_test(NAME strideplan.${name} COMMAND strideplan_${name})
+endforeach()
+
+# A throw in any public header fails this build (STYLE 4.5).
+add_executable(strideplan_test_no_exceptions_tu test_no_exceptions_tu.cpp)
+target_link_libraries(strideplan_test_no_exceptions_tu PRIVATE strideplan::strideplan)
+target_compile_options(strideplan_test_no_exceptions_tu PRIVATE -fno-exceptions)
+strideplan_target_warnings(strideplan_test_no_exceptions_tu)
+add_test(NAME strideplan.test_no_exceptions_tu COMMAND strideplan_test_no_exceptions_tu)
+
+# The example controller, run on a synthetic table written by the test writer.
+add_executable(strideplan_make_synthetic_table make_synthetic_table.cpp)
+strideplan_target_warnings(strideplan_make_synthetic_table)
+target_compile_features(strideplan_make_synthetic_table PRIVATE cxx_std_17)
+add_test(NAME strideplan.make_synthetic_table
+         COMMAND strideplan_make_synthetic_table ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
+set_tests_properties(strideplan.make_synthetic_table PROPERTIES FIXTURES_SETUP synthetic_table)
+if(TARGET strideplan_plan_stride)
+  add_test(NAME strideplan.example_plan_stride
+           COMMAND strideplan_plan_stride ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
+  set_tests_properties(strideplan.example_plan_stride PROPERTIES
+                       FIXTURES_REQUIRED synthetic_table PASS_REGULAR_EXPRESSION "1000 cycles")
+endif()

@@ -1,0 +1,234 @@
+// Cross-validates the C++ table reader (cpp/src/table_io.cpp) against an independent writer
+// (table_writer.hpp, own bitwise CRC-32) and tables/README.md: round trip of every field, and
+// every Status the loaders can return, from memory buffers and files.
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <strideplan/strideplan.hpp>
+
+#include "table_writer.hpp"
+
+using strideplan::EnvelopeTable;
+using strideplan::Status;
+
+namespace {
+
+Status load(const std::vector<std::uint8_t>& b, EnvelopeTable& t) {
+  return strideplan::load_table_from_memory(b.data(), b.size(), t);
+}
+Status load(const std::vector<std::uint8_t>& b) {
+  EnvelopeTable t;
+  const Status st = load(b, t);
+  CHECK(t.loaded() == (st == Status::Ok));  // left empty on every error
+  return st;
+}
+std::vector<std::uint8_t> good() { return sptest::write_table(sptest::synthetic_spec(3, 7, {4})); }
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+TEST_CASE("crc32 matches the zlib check value and the test writer") {
+  const std::string s = "123456789";
+  const auto* p = reinterpret_cast<const std::uint8_t*>(s.data());
+  CHECK(strideplan::crc32(p, s.size()) == 0xCBF43926U);
+  CHECK(sptest::crc32_bitwise(p, s.size()) == 0xCBF43926U);
+  CHECK(strideplan::crc32(p + 4, 5, strideplan::crc32(p, 4)) == 0xCBF43926U);  // continuation
+  CHECK(strideplan::crc32(nullptr, 0) == 0U);
+}
+
+TEST_CASE("round trip: every field of the file is read back") {
+  const sptest::TableSpec spec = sptest::synthetic_spec(3, 7, {4, 15});
+  const auto bytes = sptest::write_table(spec);
+  EnvelopeTable t;
+  REQUIRE(load(bytes, t) == Status::Ok);
+  REQUIRE(t.loaded());
+  CHECK(t.n_heights() == 3);
+  CHECK(t.n_positions() == 7);
+  CHECK(t.x0() == spec.x0);
+  CHECK(t.dx() == spec.dx);
+  CHECK(t.x(6) == doctest::Approx(spec.x0 + 6 * spec.dx).epsilon(1e-15));
+  CHECK(t.v_min() == spec.v_min);
+  CHECK(t.v_max() == spec.v_max);
+  CHECK(t.ts_max() == spec.ts_max);
+  CHECK(t.tk_max() == spec.tk_max);
+  CHECK(t.mu() == spec.mu);
+  CHECK(t.gravity() == spec.gravity);
+  CHECK(t.leg_json() == spec.leg_json);
+  for (int r = 0; r < 3; ++r) CHECK(t.height(r) == spec.heights[static_cast<std::size_t>(r)]);
+  for (int r = 0; r < 3; ++r) {
+    for (int i = 0; i < 7; ++i) {
+      const auto cell = static_cast<std::size_t>(r * 7 + i);
+      CHECK(t.valid(r, i) == (spec.valid[cell] == 1));
+      for (int k = 0; k < 32; ++k) {
+        CHECK(t.cell(r, i)[k] == spec.coeffs[cell * 32 + static_cast<std::size_t>(k)]);
+      }
+      for (int k = 0; k < strideplan::kStrideCoeffs; ++k) {
+        CHECK(t.stride_coeff(r, k)[i] == t.cell(r, i)[k]);
+      }
+    }
+  }
+  CHECK_FALSE(t.valid(0, 4));
+  CHECK_FALSE(t.valid(2, 1));
+}
+
+TEST_CASE("trailing bytes after file_size are ignored") {
+  auto b = good();
+  b.push_back(0xAB);
+  b.push_back(0xCD);
+  CHECK(load(b) == Status::Ok);
+}
+
+TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
+  auto b = good();
+  EnvelopeTable t;
+  CHECK(strideplan::load_table_from_memory(nullptr, 0, t) == Status::ErrorTableMagic);
+  CHECK(strideplan::load_table_from_memory(nullptr, 500, t) == Status::ErrorTableMagic);
+  CHECK(load(std::vector<std::uint8_t>{}) == Status::ErrorTableMagic);
+  CHECK(load(std::vector<std::uint8_t>(b.begin(), b.begin() + 135)) == Status::ErrorTableMagic);
+  auto m = b;
+  m[0] = 'X';
+  CHECK(load(m) == Status::ErrorTableMagic);
+  m = b;
+  m[7] = '1';  // the NUL of "SPTABLE\0"
+  CHECK(load(m) == Status::ErrorTableMagic);
+}
+
+TEST_CASE("check 2: format version -> ErrorTableVersion") {
+  for (std::uint32_t v : {0U, 2U, 0xFFFFFFFFU}) {
+    sptest::TableSpec s = sptest::synthetic_spec(2, 5);
+    s.version = v;
+    CHECK(load(sptest::write_table(s)) == Status::ErrorTableVersion);
+  }
+}
+
+TEST_CASE("check 3: fewer bytes than file_size -> ErrorTableTruncated") {
+  const auto b = good();
+  for (std::size_t cut : {std::size_t{1}, std::size_t{8}, b.size() / 2, b.size() - 136}) {
+    CHECK(load(std::vector<std::uint8_t>(b.begin(), b.end() - static_cast<long>(cut))) ==
+          Status::ErrorTableTruncated);
+  }
+  auto m = b;
+  sptest::put_u64(m, 16, std::numeric_limits<std::uint64_t>::max());
+  CHECK(load(m) == Status::ErrorTableTruncated);
+}
+
+TEST_CASE("check 4: CRC-32 -> ErrorTableChecksum") {
+  const auto b = good();
+  for (std::size_t at : {std::size_t{40}, std::size_t{140}, b.size() / 2, b.size() - 9}) {
+    auto m = b;
+    m[at] ^= 0x01;
+    CHECK(load(m) == Status::ErrorTableChecksum);
+  }
+  auto m = b;
+  m[b.size() - 8] ^= 0x80;  // the stored CRC itself
+  CHECK(load(m) == Status::ErrorTableChecksum);
+}
+
+TEST_CASE("check 5: shape -> ErrorTableShape") {
+  using Spec = sptest::TableSpec;
+  auto shape = [](void (*edit)(Spec&)) {
+    Spec s = sptest::synthetic_spec(3, 6);
+    edit(s);
+    return load(sptest::write_table(s));
+  };
+  CHECK(shape([](Spec& s) { s.flags = 1; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.n_coeffs = 31; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = 0.0; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = -0.01; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.heights[2] = s.heights[1]; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.heights[0] = 0.9; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.v_min = -1.0; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.v_max = 0.5; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.ts_max = 0.0; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.tk_max = -3.0; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.mu = 0.0; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.valid[3] = 2; }) == Status::ErrorTableShape);
+  // Sizes: H = 0, P = 1 (the writer lays out what it is given; the sizes then disagree or are
+  // too small), and a file_size that is self-consistent but not the one H, P, L give.
+  CHECK(shape([](Spec& s) {
+          s.heights.clear();
+          s.valid.clear();
+          s.coeffs.clear();
+        }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) {
+          s.positions = 1;
+          s.valid.resize(3);
+          s.coeffs.resize(3 * 32);
+        }) == Status::ErrorTableShape);
+  auto b = good();
+  sptest::put_u32(b, 24, 4);  // H = 4 with the bytes of H = 3
+  sptest::reseal(b);
+  CHECK(load(b) == Status::ErrorTableShape);
+  b = good();
+  sptest::put_u32(b, 36, 200);  // leg_json_bytes beyond the section
+  sptest::reseal(b);
+  CHECK(load(b) == Status::ErrorTableShape);
+  b = good();
+  sptest::put_u32(b, 28, 0xFFFFFFFFU);  // absurd P must not overflow the size arithmetic
+  sptest::reseal(b);
+  CHECK(load(b) == Status::ErrorTableShape);
+  b = good();  // file_size too small to hold the CRC
+  b.resize(140);
+  sptest::put_u64(b, 16, 140);
+  CHECK(load(b) == Status::ErrorTableShape);
+}
+
+TEST_CASE("check 6: a NaN/inf real -> ErrorTableNonFinite") {
+  using Spec = sptest::TableSpec;
+  auto nonfinite = [](void (*edit)(Spec&)) {
+    Spec s = sptest::synthetic_spec(3, 6);
+    edit(s);
+    return load(sptest::write_table(s));
+  };
+  CHECK(nonfinite([](Spec& s) { s.coeffs[77] = kNaN; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.coeffs.back() = -kInf; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.heights[1] = kNaN; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.x0 = kInf; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.dx = kNaN; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.v_max = kInf; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.mu = kNaN; }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) { s.gravity = kNaN; }) == Status::ErrorTableNonFinite);
+  // an invalid cell's coefficients are reals too
+  CHECK(nonfinite([](Spec& s) {
+          s.valid[0] = 0;
+          s.coeffs[0] = kNaN;
+        }) == Status::ErrorTableNonFinite);
+}
+
+TEST_CASE("load_table from a file: Ok, ErrorFileIO, and the memory statuses") {
+  const std::string path = "strideplan_test_table_io.sptable";
+  const auto b = good();
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(b.data(), 1, b.size(), f) == b.size());
+  std::fclose(f);
+  EnvelopeTable t;
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::Ok);
+  CHECK(t.n_positions() == 7);
+  CHECK(strideplan::load_table("/nonexistent/dir/x.sptable", t) == Status::ErrorFileIO);
+  CHECK_FALSE(t.loaded());
+  CHECK(strideplan::load_table(nullptr, t) == Status::ErrorFileIO);
+  CHECK(strideplan::load_table(".", t) == Status::ErrorFileIO);  // a directory
+  f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(b.data(), 1, 100, f) == 100);
+  std::fclose(f);
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableMagic);
+  std::remove(path.c_str());
+}
+
+TEST_CASE("a failed load empties a previously loaded table") {
+  EnvelopeTable t;
+  REQUIRE(load(good(), t) == Status::Ok);
+  auto b = good();
+  b[200] ^= 0xFF;
+  CHECK(load(b, t) == Status::ErrorTableChecksum);
+  CHECK_FALSE(t.loaded());
+  CHECK(t.n_positions() == 0);
+}

@@ -1,0 +1,174 @@
+"""Table files: exactness in speed, the byte format, and every way a file can be bad.
+
+References: the direct dynamics (``leg.envelope``, itself checked against Pinocchio in
+test_dynamics.py) for the exact-in-v^2 claim; zlib's CRC-32 and the documented layout
+(tables/README.md) for the format; the shipped MANIFEST.json for reproducibility.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import strideplan as sp
+from strideplan import errors
+from strideplan.__main__ import main
+
+ROOT = Path(__file__).resolve().parents[2]
+TABLES = ROOT / "tables"
+
+
+@pytest.fixture(scope="module")
+def table() -> sp.Table:
+    return sp.tabulate(sp.Leg.front(), heights=[0.40, 0.45, 0.50], velocities=[1.0, 15.0],
+                       x=np.linspace(-0.28, 0.28, 29))
+
+
+def test_round_trip_is_bit_exact(table, tmp_path):
+    path = table.save(tmp_path / "t.sptable")
+    again = sp.load_table(path)
+    assert again.to_bytes() == path.read_bytes()
+    assert np.array_equal(again.coeffs, table.coeffs)
+    assert np.array_equal(again.valid, table.valid)
+    assert again.leg == table.leg
+
+
+def test_layout_matches_the_documented_offsets(table):
+    data = table.to_bytes()
+    h, p = table.n_heights, table.n_positions
+    assert data[:8] == b"SPTABLE\x00"
+    assert struct.unpack_from("<I", data, 8)[0] == 1
+    assert struct.unpack_from("<Q", data, 16)[0] == len(data)
+    assert struct.unpack_from("<III", data, 24) == (h, p, 32)
+    a = 136 + 8 * h
+    b = a + (h * p + 7) // 8 * 8
+    cell = np.frombuffer(data, "<f8", 32, b + 8 * 32 * (1 * p + 5))
+    assert np.array_equal(cell, table.coeffs[1, 5])
+    assert struct.unpack_from("<I", data, len(data) - 8)[0] == zlib.crc32(data[:-8])
+    leg_json = data[b + 8 * h * p * 32 :][: struct.unpack_from("<I", data, 36)[0]]
+    assert hashlib.sha256(leg_json).digest() == data[104:136]
+
+
+@settings(max_examples=60, deadline=None)
+@given(v=st.floats(1.0, 15.0), vy=st.floats(-1.0, 1.0), ax=st.floats(-30, 30),
+       ay=st.floats(-30, 30), i=st.integers(0, 28), row=st.integers(0, 2))
+def test_any_speed_in_range_is_exact(table, v, vy, ax, ay, i, row):
+    """The table reproduces the direct dynamics at any state, to float64 rounding."""
+    h = float(table.heights[row])
+    if not table.valid[row, i]:
+        return
+    vy = min(vy, np.sqrt(max(table.v_max**2 - v**2, 0.0)))
+    from_table = table.envelope(h, i, v, vy, ax, ay)
+    direct = table.leg.envelope(float(table.x[i]), h, v, vy, ax, ay)
+    for name in ("F_zf", "F_za", "F_10", "F_01"):
+        a, b = getattr(from_table, name), getattr(direct, name)
+        assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(b))), name
+
+
+def _blend_error(spacing: float) -> tuple[float, float]:
+    """Worst torque error (fraction of the limit) at a mid-row height: for |x| <= 0.2 m, and over
+    every cell valid in both rows."""
+    leg = sp.Leg.front()
+    x = np.linspace(-0.28, 0.28, 29)
+    t = sp.tabulate(leg, heights=[0.45 - spacing / 2, 0.45 + spacing / 2], velocities=[1, 15], x=x)
+    ok = np.flatnonzero(t.valid[0] & t.valid[1])
+    interior, edge = 0.0, 0.0
+    for i in ok:
+        env = t.envelope(0.45, int(i), 8.0)
+        ref = leg.envelope(float(t.x[i]), 0.45, 8.0)
+        demand = ref.F_zf + np.array([0.0, 600.0])
+        err = float(np.max(np.abs(env.torques(demand) - ref.torques(demand))
+                           / np.array(leg.torque_limits)))
+        if abs(t.x[i]) <= 0.2:
+            interior = max(interior, err)
+        edge = max(edge, err)
+    return interior, edge
+
+
+def test_height_between_rows_error_is_measured():
+    """Heights between rows are blended linearly (tables/README.md). The torque error for a
+    600 N demand, as a fraction of the limit, is small inside the workspace and falls as the
+    square of the row spacing (linear interpolation); the README quotes these figures."""
+    interior_5, edge_5 = _blend_error(0.05)
+    interior_25, _ = _blend_error(0.025)
+    assert 0 < interior_5 < 0.06
+    assert edge_5 > interior_5  # near the reach limit the state changes fastest with height
+    assert 3.0 < interior_5 / interior_25 < 5.0
+
+
+def test_out_of_range_queries_raise(table):
+    with pytest.raises(errors.VelocityOutOfRangeError, match=r"\[1.0, 15.0\]"):
+        table.envelope(0.45, 10, 20.0)
+    with pytest.raises(errors.HeightOutOfRangeError, match="rows"):
+        table.envelope(0.30, 10, 5.0)
+    with pytest.raises(errors.HeightOutOfRangeError):
+        table.envelope(float("nan"), 10, 5.0)
+
+
+def _rewrite_crc(data: bytearray) -> bytes:
+    struct.pack_into("<I", data, len(data) - 8, zlib.crc32(bytes(data[:-8])))
+    return bytes(data)
+
+
+def test_each_bad_file_raises_its_own_error(table, tmp_path):
+    good = table.to_bytes()
+    bad_magic = bytearray(good)
+    bad_magic[0:8] = b"NOTATABL"
+    bad_version = bytearray(good)
+    struct.pack_into("<I", bad_version, 8, 2)
+    bad_crc = bytearray(good)
+    bad_crc[200] ^= 0xFF
+    bad_shape = bytearray(good)
+    struct.pack_into("<I", bad_shape, 32, 31)
+    bad_nan = bytearray(good)
+    struct.pack_into("<d", bad_nan, 48, float("nan"))
+    cases = {
+        errors.TableMagicError: bytes(bad_magic),
+        errors.TableVersionError: bytes(bad_version),
+        errors.TableTruncatedError: good[:-100],
+        errors.TableChecksumError: bytes(bad_crc),
+        errors.TableShapeError: _rewrite_crc(bad_shape),
+        errors.TableNonFiniteError: _rewrite_crc(bad_nan),
+    }
+    for cls, data in cases.items():
+        path = tmp_path / f"{cls.__name__}.sptable"
+        path.write_bytes(data)
+        with pytest.raises(cls) as info:
+            sp.load_table(path)
+        assert type(info.value) is cls
+        assert len(str(info.value)) > 30  # says what is wrong and what to do
+    with pytest.raises(errors.TableFileError, match="cannot read"):
+        sp.load_table(tmp_path / "missing.sptable")
+    with pytest.raises(errors.TableMagicError):
+        sp.Table.from_bytes(b"")
+
+
+def test_tabulate_rejects_bad_grids():
+    leg = sp.Leg.front()
+    with pytest.raises(errors.ShapeError, match="equally spaced"):
+        sp.tabulate(leg, heights=[0.45], velocities=[0, 5], x=[-0.1, 0.0, 0.2])
+    with pytest.raises(errors.ShapeError, match="increasing"):
+        sp.tabulate(leg, heights=[0.45, 0.40], velocities=[0, 5], x=np.linspace(-0.1, 0.1, 5))
+    with pytest.raises(errors.NonFiniteError):
+        sp.tabulate(leg, heights=[np.nan], velocities=[0, 5], x=np.linspace(-0.1, 0.1, 5))
+    with pytest.raises(errors.UnreachableStateError):
+        sp.tabulate(leg, heights=[0.9], velocities=[0, 5], x=np.linspace(-0.1, 0.1, 5))
+
+
+@pytest.mark.parametrize("name", ["front_leg.sptable", "rear_leg.sptable"])
+def test_shipped_tables_regenerate_to_the_same_bytes(name, tmp_path):
+    manifest = json.loads((TABLES / "MANIFEST.json").read_text())
+    entry = manifest["tables"][name]
+    shipped = (TABLES / name).read_bytes()
+    assert hashlib.sha256(shipped).hexdigest() == entry["sha256"]
+    out = tmp_path / name
+    assert main([*entry["args"], "-o", str(out), "--no-progress"]) == 0
+    assert out.read_bytes() == shipped
