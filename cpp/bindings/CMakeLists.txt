@@ -7,3 +7,7 @@ target_link_libraries(_core PRIVATE strideplan::strideplan)
 target_compile_definitions(_core PRIVATE STRIDEPLAN_VERSION_INFO="${PROJECT_VERSION}")
 strideplan_target_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION strideplan)
+# Ship the tables with the wheel so `strideplan plan` works right after `pip install`.
+file(GLOB STRIDEPLAN_SHIPPED_TABLES ${PROJECT_SOURCE_DIR}/tables/*.sptable)
+install(FILES ${STRIDEPLAN_SHIPPED_TABLES} ${PROJECT_SOURCE_DIR}/tables/MANIFEST.json
+        DESTINATION strideplan/tables)

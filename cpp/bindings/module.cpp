@@ -11,6 +11,7 @@ void bind_envelope(py::module_& m);
 void bind_table(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_thermal(py::module_& m);
+void bind_forcemap(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "strideplan C++ core (real-time envelope test, capability matrix, planner)";
@@ -20,4 +21,5 @@ PYBIND11_MODULE(_core, m) {
   bind_table(m);
   bind_planner(m);
   bind_thermal(m);
+  bind_forcemap(m);
 }

@@ -41,7 +41,15 @@ from .errors import (
 )
 from .leg import Leg
 
-__all__ = ["FORMAT_VERSION", "MAGIC", "N_COEFFS", "Table", "load_table", "tabulate"]
+__all__ = [
+    "FORMAT_VERSION",
+    "MAGIC",
+    "N_COEFFS",
+    "Table",
+    "load_table",
+    "shipped_table",
+    "tabulate",
+]
 
 FloatArray = NDArray[np.float64]
 MAGIC = b"SPTABLE\x00"
@@ -280,6 +288,22 @@ def load_table(path: str | os.PathLike[str]) -> Table:
     except OSError as exc:
         raise TableFileError(f"cannot read table file {os.fspath(path)!r}: {exc.strerror}") from exc
     return Table.from_bytes(data)
+
+
+def shipped_table(name: str = "front") -> Path:
+    """Path of a table shipped with strideplan: ``"front"`` or ``"rear"`` (or a file name).
+
+    Installed wheels carry them in ``strideplan/tables``; a source checkout in ``tables/``.
+    """
+    fname = name if name.endswith(".sptable") else f"{name}_leg.sptable"
+    here = Path(__file__).resolve().parent
+    for folder in (here / "tables", here.parents[1] / "tables"):
+        if (folder / fname).is_file():
+            return folder / fname
+    raise TableFileError(
+        f"no shipped table {fname!r}; shipped tables are 'front' and 'rear' "
+        "(tables/front_leg.sptable, tables/rear_leg.sptable)"
+    )
 
 
 def _cell_coefficients(leg: Leg, x: FloatArray, h: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:

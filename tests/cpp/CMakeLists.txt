@@ -3,8 +3,12 @@
 find_package(doctest CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
-foreach(name test_envelope test_planner test_table_io test_no_alloc test_no_except)
-  add_executable(strideplan_${name} ${name}.cpp)
+# Every tests/cpp/test_<concept>.cpp is one test executable (other concepts add theirs here).
+file(GLOB _strideplan_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(FILTER _strideplan_test_sources EXCLUDE REGEX "test_no_exceptions_tu\\.cpp$")
+foreach(src ${_strideplan_test_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(strideplan_${name} ${src})
   target_link_libraries(strideplan_${name} PRIVATE strideplan::strideplan doctest::doctest
                                                    Threads::Threads)
   strideplan_target_warnings(strideplan_${name})

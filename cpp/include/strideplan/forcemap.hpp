@@ -1,0 +1,64 @@
+/// @file forcemap.hpp
+/// Weighted force map (thesis 5.1, fig 5-4): for each body force on a regular grid, the number of
+/// leg configurations whose SDFE contains it.
+#pragma once
+
+#include <cstdint>
+
+#include "strideplan/status.hpp"
+
+namespace strideplan {
+
+/// Regular grid of body forces: `fx_i = fx0 + i * dfx` (i < nx), `fy_j = fy0 + j * dfy` (j < ny),
+/// both computed exactly like that (one multiply, one add) so callers can rebuild the axes.
+struct ForceGrid {
+  double fx0 = 0.0;  ///< first fore-aft force [N]
+  double dfx = 1.0;  ///< fore-aft spacing [N], > 0
+  int nx = 0;        ///< number of columns, >= 1
+  double fy0 = 0.0;  ///< first vertical force [N]
+  double dfy = 1.0;  ///< vertical spacing [N], > 0
+  int ny = 0;        ///< number of rows, >= 1
+};
+
+/// The SDFE membership test of one configuration, exactly as `strideplan.Envelope.contains`
+/// (DESIGN.md): `tau = Tinv (F - F_za)`, `d = F - F_zf`; inside iff `|tau_s| <= ts_max`,
+/// `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is row-major (4 values), `F_za`
+/// and `F_zf` hold (x, y).
+[[nodiscard]] inline bool sdfe_contains(const double* Tinv, const double* F_za, const double* F_zf,
+                                        double ts_max, double tk_max, double mu, double fx,
+                                        double fy) noexcept {
+  const double ex = fx - F_za[0];
+  const double ey = fy - F_za[1];
+  const double ts = ex * Tinv[0] + ey * Tinv[1];
+  const double tk = ex * Tinv[2] + ey * Tinv[3];
+  const double dx = fx - F_zf[0];
+  const double dy = fy - F_zf[1];
+  return (ts < 0 ? -ts : ts) <= ts_max && (tk < 0 ? -tk : tk) <= tk_max && dy > 0 &&
+         (dx < 0 ? -dx : dx) <= mu * dy;
+}
+
+/// Weighted force map (thesis 5.1, fig 5-4): `counts[j * nx + i]` = number of configurations whose
+/// SDFE contains `(fx_i, fy_j)`, under exactly the test of `sdfe_contains`.
+///
+/// The SDFE is convex, so on one grid row a configuration's feasible `fx` form an interval: it is
+/// intersected analytically from the two torque slabs and the friction cone, its integer endpoints
+/// are then confirmed (and moved if rounding disagrees) with `sdfe_contains`, and the interval is
+/// added to the row through a difference array. Cost ~ n_config * ny * (a few tests) + nx * ny,
+/// independent of the envelope sizes. Never allocates, never throws.
+///
+/// \param[in] n_config number of configurations, >= 0
+/// \param[in] Tinv n_config row-major 2x2 body force -> actuator torque maps (4 * n_config values)
+/// \param[in] F_za n_config body forces at zero actuator torque [N] (2 * n_config values)
+/// \param[in] F_zf n_config body forces at zero foot force [N] (2 * n_config values)
+/// \param[in] ts_max shoulder torque limit [N m], finite, >= 0
+/// \param[in] tk_max knee torque limit [N m], finite, >= 0
+/// \param[in] mu foot friction coefficient, finite, >= 0
+/// \param[in] grid the force grid (finite, positive spacings, nx, ny >= 1)
+/// \param[out] counts ny * nx row-major counts (row j is `fy_j`); untouched on error
+/// \return `Ok`, or `ErrorInvalidArgument` for a negative count, a null pointer, a non-finite or
+///         negative limit, a bad grid, or a non-finite configuration value.
+[[nodiscard]] Status force_map_counts(int n_config, const double* Tinv, const double* F_za,
+                                      const double* F_zf, double ts_max, double tk_max, double mu,
+                                      const ForceGrid& grid, std::int32_t* counts) noexcept;
+
+}  // namespace strideplan

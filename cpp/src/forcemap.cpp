@@ -1,0 +1,112 @@
+/// @file forcemap.cpp
+/// Weighted force map by per-row intervals and a difference array (thesis 5.1).
+#include "strideplan/forcemap.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace strideplan {
+namespace {
+
+/// Intersect `[lo, hi]` with `{fx : |a fx + b| <= lim}`; false if it becomes empty outright.
+bool clip_slab(double a, double b, double lim, double& lo, double& hi) noexcept {
+  if (a == 0.0) return std::fabs(b) <= lim;
+  double l = (-lim - b) / a;
+  double h = (lim - b) / a;
+  if (l > h) std::swap(l, h);
+  lo = std::max(lo, l);
+  hi = std::min(hi, h);
+  return true;
+}
+
+/// Grid index bound of a force, clamped to [-2, n + 1] before the integer conversion.
+int index_of(double t, int n, bool up) noexcept {
+  const double r = up ? std::ceil(t) : std::floor(t);
+  const double c = std::min(std::max(r, -2.0), static_cast<double>(n) + 1.0);
+  return static_cast<int>(c);
+}
+
+bool finite_all(const double* p, std::size_t n) noexcept {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(p[k])) return false;
+  return true;
+}
+
+}  // namespace
+
+Status force_map_counts(int n_config, const double* Tinv, const double* F_za, const double* F_zf,
+                        double ts_max, double tk_max, double mu, const ForceGrid& grid,
+                        std::int32_t* counts) noexcept {
+  const int nx = grid.nx;
+  const int ny = grid.ny;
+  if (n_config < 0 || nx < 1 || ny < 1 || counts == nullptr) return Status::ErrorInvalidArgument;
+  if (n_config > 0 && (Tinv == nullptr || F_za == nullptr || F_zf == nullptr))
+    return Status::ErrorInvalidArgument;
+  if (!std::isfinite(ts_max) || !std::isfinite(tk_max) || !std::isfinite(mu) || ts_max < 0 ||
+      tk_max < 0 || mu < 0)
+    return Status::ErrorInvalidArgument;
+  if (!std::isfinite(grid.fx0) || !std::isfinite(grid.fy0) || !std::isfinite(grid.dfx) ||
+      !std::isfinite(grid.dfy) || !(grid.dfx > 0) || !(grid.dfy > 0))
+    return Status::ErrorInvalidArgument;
+  const auto nc = static_cast<std::size_t>(n_config);
+  if (!finite_all(Tinv, 4 * nc) || !finite_all(F_za, 2 * nc) || !finite_all(F_zf, 2 * nc))
+    return Status::ErrorInvalidArgument;
+
+  const auto snx = static_cast<std::size_t>(nx);
+  std::fill(counts, counts + snx * static_cast<std::size_t>(ny), 0);
+  const double fx0 = grid.fx0;
+  const double dfx = grid.dfx;
+
+  for (std::size_t c = 0; c < nc; ++c) {
+    const double* ti = Tinv + 4 * c;
+    const double* za = F_za + 2 * c;
+    const double* zf = F_zf + 2 * c;
+    auto inside = [&](int i, double fy) noexcept {
+      return sdfe_contains(ti, za, zf, ts_max, tk_max, mu, fx0 + dfx * static_cast<double>(i), fy);
+    };
+    for (int j = 0; j < ny; ++j) {
+      const double fy = grid.fy0 + grid.dfy * static_cast<double>(j);
+      const double dy = fy - zf[1];
+      if (!(dy > 0)) continue;  // contact: the whole row is outside
+      // Friction cone, then the two torque slabs: tau = Tinv (F - F_za) is affine in fx.
+      double lo = zf[0] - mu * dy;
+      double hi = zf[0] + mu * dy;
+      const double ey = fy - za[1];
+      if (!clip_slab(ti[0], ey * ti[1] - ti[0] * za[0], ts_max, lo, hi)) continue;
+      if (!clip_slab(ti[2], ey * ti[3] - ti[2] * za[0], tk_max, lo, hi)) continue;
+      int i0 = std::max(index_of((lo - fx0) / dfx, nx, true), 0);
+      int i1 = std::min(index_of((hi - fx0) / dfx, nx, false), nx - 1);
+      if (i0 > i1) {
+        // Analytically empty or thinner than a cell: rounding may still admit a point at the seam.
+        const int cand[4] = {i1, i1 + 1, i0 - 1, i0};
+        bool found = false;
+        for (int k : cand) {
+          if (k >= 0 && k < nx && inside(k, fy)) {
+            i0 = i1 = k;
+            found = true;
+            break;
+          }
+        }
+        if (!found) continue;
+      }
+      // Confirm the endpoints with the exact test; move them where rounding disagrees.
+      while (i0 <= i1 && !inside(i0, fy)) ++i0;
+      while (i1 >= i0 && !inside(i1, fy)) --i1;
+      if (i0 > i1) continue;
+      while (i0 > 0 && inside(i0 - 1, fy)) --i0;
+      while (i1 < nx - 1 && inside(i1 + 1, fy)) ++i1;
+      std::int32_t* row = counts + static_cast<std::size_t>(j) * snx;
+      row[i0] += 1;
+      if (i1 + 1 < nx) row[i1 + 1] -= 1;
+    }
+  }
+  for (int j = 0; j < ny; ++j) {
+    std::int32_t* row = counts + static_cast<std::size_t>(j) * snx;
+    for (int i = 1; i < nx; ++i) row[i] += row[i - 1];
+  }
+  return Status::Ok;
+}
+
+}  // namespace strideplan
