@@ -17,14 +17,14 @@ int main(int argc, char** argv) {
   }
   const int s = std::min(20, table.n_positions());
   const double h = table.height(table.n_heights() / 2);
-  const double v = std::clamp(3.0, table.v_min(), table.v_max());
+  const double v = std::clamp(2.0, table.v_min(), table.v_max());
   Planner planner(table, Capacity{table.n_positions(), 64});
   PlanResult out(planner.capacity());
   Forces forces(s, 2);
   int feasible = 0;
   double worst_us = 0.0, total_us = 0.0;
   for (int cycle = 0; cycle < 1000; ++cycle) {  // 1 s of a 1 kHz loop (simulated clock)
-    const double peak = 120.0 + 60.0 * std::sin(2.0 * M_PI * cycle / 1000.0);  // body demand [N]
+    const double peak = 100.0 + 40.0 * std::sin(2.0 * M_PI * cycle / 1000.0);  // body demand [N]
     for (int j = 0; j < s; ++j) {  // parabolic vertical force, small fore-aft push
       const double t = (j + 0.5) / s;
       forces(j, 0) = 0.1 * peak * (2.0 * t - 1.0);
@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
               feasible, total_us / 1000.0, worst_us);
   if (out.feasible) {
     std::printf("last: touchdown k=%d x=%.4f m effort=%.4f, tau(mid)=(%.3f, %.3f) N m, "
-                "min margin %.2f N\n", out.touchdown, out.touchdown_x, out.effort,
+                "min margin %.3g N\n", out.touchdown, out.touchdown_x, out.effort,
                 out.torques(s / 2, 0), out.torques(s / 2, 1), out.margins.head(s).minCoeff());
   }
   return 0;

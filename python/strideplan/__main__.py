@@ -18,8 +18,8 @@ import numpy as np
 from .errors import StrideplanError
 
 # Optional verb modules, each with add_parser(subparsers) setting func=run.
-_VERB_MODULES = ("cli_plan", "cli_forcemap", "cli_thermal", "cli_protraction", "cli_hopper",
-                 "cli_bench")
+_VERB_MODULES = ("cli_plan", "cli_validate", "cli_forcemap", "cli_thermal", "cli_protraction",
+                 "cli_hopper", "cli_bench")
 
 
 def _floats(text: str) -> list[float]:

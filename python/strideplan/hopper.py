@@ -15,26 +15,48 @@ Nominal stride: the spring leg's stiffness ``k`` is found by root finding so tha
 symmetric and the apex state (height, forward speed) repeats: a periodic orbit of the SLIP model.
 The damper's command is the thesis's: a fixed function of the time since touchdown chosen so the
 damper delivers the spring's force profile on the nominal stride,
-``ldot_c(t) = ldot_nom(t) + F_nom(t) / b`` (held at its lift-off value after the nominal stance
-time). Then both legs fly the same nominal stride; they differ only in how they answer a
-disturbance.
+``ldot_c(t) = ldot_nom(t) + F_nom(t) / b``. Past the nominal lift-off the command follows the same
+nominal spring-mass motion continued with the leg attached (up to ``COMMAND_HORIZON`` stance
+times, then held), so the damper's force falls through zero at lift-off instead of touching it.
+Both legs then fly the same nominal stride; they differ only in how they answer a disturbance.
+
+Defaults (design_hopper): ``m = 20 kg``, ``l_0 = 1.0 m`` (the thesis gives no leg length),
+touchdown 30 deg from the vertical, apex 1 m, 3 m/s, ``g = 9.81``. Root finding gives
+``k = 1550.43 N/m`` (relative stiffness ``k l_0 / m g = 7.9``), a nominal stance of 0.384 s,
+peak leg force 604 N and 0.39 m of compression. The damper gain is ``b = 2 zeta sqrt(k m)`` with
+``zeta = 1`` (critical damping of the body on the spring's stiffness): 352 N s/m.
 
 Disturbances (apex-to-apex, from the nominal apex), as in figs. 2-5 to 2-8:
-``horizontal_force`` / ``vertical_force``: a constant force [N] on the body during stance;
-``velocity``: a change [m/s] of the forward speed at the starting apex; ``mass``: a change [kg] of
-the body mass (the leg is not retuned).
+``horizontal_force`` / ``vertical_force``: a constant force [N] on the body, by default over the
+whole hop (``force_during="stride"``; ``"stance"`` applies it in stance only); ``velocity``: a
+change [m/s] of the forward speed at the starting apex; ``mass``: a change [kg] of the body mass
+(the leg is not retuned).
+
+What reproduces the thesis's claims (spring less disturbed by body forces and by a velocity
+change; damper's apex height less disturbed by a mass change): the thesis gives no ``b``, and the
+outcome depends on it. A small ``b`` makes the damper a feed-forward force profile in time (mass
+changes then hurt it most); a large ``b`` makes it a leg-length trajectory in time (which rejects
+the radial part of body forces). Judged by the largest apex-height deviation over each default
+sweep, with forces over the whole stride and ``l_0 = 1 m``, all four claims hold for ``zeta`` in
+about [0.88, 1.15] (spring/damper ratios at ``zeta = 1``: 0.72, 0.74, 0.74 and 1.10); magnitude
+by magnitude, only in about [0.985, 1.025]. With forces in stance only the windows just miss: the
+spring wins the vertical-force case only below ``zeta ~ 0.86`` and loses the mass case only above
+``zeta ~ 0.88``. The thesis's explanation of the mass case is reproduced at every ``zeta``: the
+damper's fixed-frequency command keeps its contact time nearly constant, the spring's stretches
+with mass.
 
 Modelling notes. If a disturbed damper touches down with the leg compressing more slowly than
 commanded, ``F_d`` would start negative; the foot then rests on the ground unloaded (zero force)
 until the damper loads it (the stance ends only at a downward zero crossing after that). A damper
-that touches down compressing faster than commanded starts with a force step (no impulse): only a
-velocity disturbance changes the touchdown state, since the body forces act in stance only and
-flight does not depend on the mass.
+that touches down compressing faster than commanded starts with a force step (no impulse). Flight
+does not depend on the mass, so only the velocity disturbance and forces acting in flight change
+the touchdown state.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -65,10 +87,14 @@ ForcePhase = Literal["stance", "stride"]
 
 #: Disturbance kind -> (label, unit, default magnitudes).
 DISTURBANCES: dict[str, tuple[str, str, tuple[float, ...]]] = {
-    "horizontal_force": ("horizontal body force F_dbx", "N", tuple(np.linspace(-40, 40, 9))),
-    "vertical_force": ("vertical body force F_dby", "N", tuple(np.linspace(-40, 40, 9))),
-    "velocity": ("forward velocity change at apex", "m/s", tuple(np.linspace(-0.2, 0.2, 9))),
-    "mass": ("body mass change m_d", "kg", tuple(np.linspace(-4, 4, 9))),
+    "horizontal_force": ("horizontal body force F_dbx", "N", (-20, -15, -10, -5, 0, 5, 10, 15, 20)),
+    "vertical_force": ("vertical body force F_dby", "N", (-40, -30, -20, -10, 0, 10, 20, 30, 40)),
+    "velocity": (
+        "forward velocity change at apex",
+        "m/s",
+        (-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2),
+    ),
+    "mass": ("body mass change m_d", "kg", (-4, -3, -2, -1, 0, 1, 2, 3, 4)),
 }
 
 #: The damper command is defined up to this multiple of the nominal stance time.
@@ -99,7 +125,8 @@ class HopperDesign:
         touchdown_angle: leg angle from the vertical at touchdown [rad].
         apex_height, speed: the nominal apex state [m], [m/s]. gravity: [m/s^2].
         stiffness: ``k`` [N/m], root-found for the periodic orbit.
-        damping: ``b`` [N s/m] = ``damping_ratio * sqrt(k m)``.
+        damping: ``b`` [N s/m] = ``2 damping_ratio sqrt(k m)`` (critical damping of the body on
+            the spring's stiffness when ``damping_ratio = 1``).
         stance_time: nominal stance duration [s]. peak_force: nominal peak leg force [N].
         max_compression: nominal ``l_0 - min l`` [m].
         command_horizon: the damper command ``ldot_c(t)`` follows the nominal spring-mass motion
@@ -203,23 +230,24 @@ def _stance(
     b = design.damping
     fdx, fdy = body_force
 
-    if impedance == "spring":
+    def spring_force(_t: float, s: NDArray[np.float64]) -> float:
+        return float(-stiffness * (math.hypot(s[0], s[1]) - l0))
 
-        def leg_force(_t: float, s: NDArray[np.float64]) -> float:
-            return float(-stiffness * (math.hypot(s[0], s[1]) - l0))
-
-    else:
+    leg_force: Callable[[float, NDArray[np.float64]], float] = spring_force
+    if impedance == "damper":
         nominal = design._nominal
         horizon = design.command_horizon
         k = design.stiffness
 
-        def leg_force(t: float, s: NDArray[np.float64]) -> float:
+        def damper_force(t: float, s: NDArray[np.float64]) -> float:
             l = math.hypot(s[0], s[1])
             ldot = (s[0] * s[2] + s[1] * s[3]) / l
             sn = nominal(min(max(t, 0.0), horizon))
             ln = math.hypot(sn[0], sn[1])
             ldot_c = (sn[0] * sn[2] + sn[1] * sn[3]) / ln - k * (ln - l0) / b
             return float(-b * (ldot - ldot_c))
+
+        leg_force = damper_force
 
     attached = continue_until is not None
 
@@ -324,9 +352,10 @@ def design_hopper(
     ``k`` is the root (brentq, in ``stiffness_bracket``) of ``apex height after one hop - apex
     height`` for the spring leg with ``l_c = leg_length``; the orbit is then symmetric and, the
     SLIP stance being conservative, the apex speed repeats too. The lowest stiffness in the
-    bracket that gives a root is taken (scanning the bracket geometrically). The damper gain is
-    ``b = damping_ratio * sqrt(k m)`` (the spring-mass system's ``m omega``) and its command
-    ``ldot_c(t)`` reproduces the spring's force profile on the nominal stride.
+    bracket that gives a root is taken (scanning the bracket geometrically; for the defaults there
+    is only one). The damper gain is ``b = 2 damping_ratio sqrt(k m)`` (default: critical
+    damping of the body on the spring's stiffness) and its command ``ldot_c(t)`` reproduces the
+    spring's force profile on the nominal stride.
     """
     m = _positive("mass", mass)
     l0 = _positive("leg_length", leg_length)
@@ -336,7 +365,7 @@ def design_hopper(
     apex = _positive("apex_height", apex_height)
     v = _positive("speed", speed)
     g = _positive("gravity", gravity)
-    ratio = _positive("damping_ratio", damping_ratio)
+    zeta = _positive("damping_ratio", damping_ratio)
     _touchdown_state(l0, angle, apex, v, (0.0, -g))  # validates the apex height
 
     def err(k: float) -> float:
@@ -378,7 +407,7 @@ def design_hopper(
         speed=v,
         gravity=g,
         stiffness=k,
-        damping=ratio * math.sqrt(k * m),
+        damping=2.0 * zeta * math.sqrt(k * m),
         stance_time=ts,
         peak_force=float(np.max(-k * (l - l0))),
         max_compression=float(l0 - l.min()),
@@ -395,7 +424,7 @@ def simulate_hop(
     vertical_force: float = 0.0,
     velocity_change: float = 0.0,
     mass_change: float = 0.0,
-    force_during: ForcePhase = "stance",
+    force_during: ForcePhase = "stride",
     samples: int = 200,
 ) -> Hop:
     """Simulate one hop from the nominal apex, optionally disturbed.
@@ -407,8 +436,8 @@ def simulate_hop(
         horizontal_force, vertical_force: constant force on the body during stance [N].
         velocity_change: added to the forward speed at the starting apex [m/s].
         mass_change: added to the body mass [kg] (the leg is not retuned).
-        force_during: ``"stance"`` (the disturbance forces act in stance only) or ``"stride"``
-            (all the way from apex to apex, in flight too).
+        force_during: ``"stride"`` (default: the disturbance forces act all the way from apex to
+            apex, in flight too) or ``"stance"`` (in stance only).
         samples: stance samples in the returned trajectory (flight: ``samples // 4`` each).
 
     Stance is integrated by ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-11) with a terminal
@@ -436,9 +465,7 @@ def simulate_hop(
     accel = (0.0, -g)
     if force_during == "stride":
         accel = (body_force[0] / mass, body_force[1] / mass - g)
-    t_fall, start = _touchdown_state(
-        d.leg_length, d.touchdown_angle, d.apex_height, v0, accel
-    )
+    t_fall, start = _touchdown_state(d.leg_length, d.touchdown_angle, d.apex_height, v0, accel)
     sol, leg_force = _stance(d, impedance, mass, d.stiffness, start, body_force, dense=True)
     ts = float(sol.t_events[0][0])
     s_lo = np.asarray(sol.y_events[0][0], dtype=np.float64)
@@ -531,7 +558,7 @@ def hopper_study(
     magnitudes: ArrayLike | None = None,
     *,
     design: HopperDesign | None = None,
-    force_during: ForcePhase = "stance",
+    force_during: ForcePhase = "stride",
 ) -> HopperStudy:
     """Sweep one disturbance and record each leg's apex deviation after one hop.
 
@@ -541,13 +568,11 @@ def hopper_study(
             mass change, kg).
         magnitudes: the values to try (default: :data:`DISTURBANCES`).
         design: the tuned hopper (default :func:`design_hopper` ()).
-        force_during: for the force disturbances, ``"stance"`` or ``"stride"``
+        force_during: for the force disturbances, ``"stride"`` (default) or ``"stance"``
             (:func:`simulate_hop`).
     """
     if disturbance not in DISTURBANCES:
-        raise HopperError(
-            f"disturbance must be one of {sorted(DISTURBANCES)}, got {disturbance!r}"
-        )
+        raise HopperError(f"disturbance must be one of {sorted(DISTURBANCES)}, got {disturbance!r}")
     label, unit, default = DISTURBANCES[disturbance]
     mags = np.atleast_1d(np.asarray(default if magnitudes is None else magnitudes, dtype=float))
     if mags.ndim != 1 or mags.size == 0:
@@ -558,10 +583,11 @@ def hopper_study(
     out: dict[str, list[float]] = {
         f"{imp}_{q}": [] for imp in ("spring", "damper") for q in ("height", "speed", "stance")
     }
+    legs: tuple[Impedance, Impedance] = ("spring", "damper")
     for value in mags:
-        for imp in ("spring", "damper"):
+        for imp in legs:
             hop = simulate_hop(
-                imp,  # type: ignore[arg-type]
+                imp,
                 design=d,
                 samples=2,
                 force_during=force_during,
@@ -588,9 +614,9 @@ def hopper_study(
 def plot_hopper_study(result: HopperStudy, path: str | Path) -> Path:
     """Plot apex height and speed deviations against the disturbance (spring black, damper red,
     as in thesis figs. 2-5 to 2-8) and save to ``path`` (format from its suffix)."""
-    import matplotlib
+    import matplotlib as mpl
 
-    matplotlib.use("Agg")
+    mpl.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)

@@ -73,11 +73,20 @@ def _load_core_table(table: object) -> Any:
         status, core = _core.load_table(path)
         raise_for_status(status, _core.to_string(status), path=path)
         return core
-    if isinstance(table, _TableBytes):
-        status, core = _core.load_table_from_memory(table.to_bytes())
-        raise_for_status(status, _core.to_string(status), table=repr(table))
+    if isinstance(table, (bytes, bytearray, memoryview)):
+        data = bytes(table)
+    elif isinstance(table, _TableBytes) and not isinstance(table, int):
+        data = table.to_bytes()
+    else:
+        data = None
+    if isinstance(data, bytes):
+        status, core = _core.load_table_from_memory(data)
+        raise_for_status(status, _core.to_string(status), table=type(table).__name__)
         return core
-    msg = f"table must be a strideplan.Table or a path to a .sptable, got {type(table).__name__}"
+    msg = (
+        "table must be a strideplan.Table, the bytes of a .sptable or a path to one, got "
+        f"{type(table).__name__}"
+    )
     raise TypeError(msg)
 
 
@@ -93,7 +102,8 @@ class Planner:
     """Stride planner on the C++ core (thesis 5.2.3): touchdown of least effort + torques.
 
     Args:
-        table: a :class:`strideplan.Table` or a path to a ``.sptable`` file.
+        table: a :class:`strideplan.Table` (anything with ``to_bytes()``), the bytes of a
+            ``.sptable``, or a path to one.
         max_samples: most force samples per profile (sizes the workspace once).
         limits: actuator torque limits ``(ts_max, tk_max)`` [N m] overriding the table's, e.g. a
             thermal budget (:mod:`strideplan.thermal`); None uses the table's.

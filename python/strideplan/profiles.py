@@ -253,7 +253,7 @@ class StrideProfile:
     ) -> StrideProfile:
         ts = _positive("stance_time", stance_time)
         n, step = _grid(ts, n_samples, dt)
-        t = step * np.arange(n)
+        t = step * np.arange(n, dtype=np.float64)
         forces = _evaluate(t / ts, vertical_mean, fore_aft_amplitude, fore_aft_mean)
         return cls(t, forces, ts, step, vertical_mean, fore_aft_amplitude, fore_aft_mean)
 
@@ -328,7 +328,7 @@ class StrideProfile:
                 self.fore_aft_mean,  # type: ignore[arg-type]
             )
         n, step = _grid(self.stance_time, n_samples, dt)
-        t = step * np.arange(n)
+        t = step * np.arange(n, dtype=np.float64)
         forces = np.column_stack([np.interp(t, self.t, self.forces[:, i]) for i in range(2)])
         return StrideProfile(t, forces, self.stance_time, step)
 
@@ -399,7 +399,14 @@ class StrideProfile:
         if offset is not None and not (self.is_analytic and other.is_analytic):
             coeffs = [None, None, None]
         return StrideProfile(
-            self.t, self.forces + other.forces, self.stance_time, self.dt, *coeffs, offset
+            self.t,
+            self.forces + other.forces,
+            self.stance_time,
+            self.dt,
+            vertical_mean=coeffs[0],
+            fore_aft_amplitude=coeffs[1],
+            fore_aft_mean=coeffs[2],
+            offset=offset,
         )
 
 

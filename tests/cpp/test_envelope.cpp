@@ -8,6 +8,8 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/LU>
+
 #include <strideplan/strideplan.hpp>
 
 #include "table_writer.hpp"
@@ -100,8 +102,12 @@ TEST_CASE("margin: distances, binding constraint and tie order") {
   CHECK(b == Constraint::KneeTorque);
   CHECK(e.margin(Vec2(-12.0, 0.0), &b) == doctest::Approx(-2.0));
   CHECK(b == Constraint::ShoulderTorque);
+  // Inside, the cone (mu/sqrt(1+mu^2) d_y < d_y) is always nearer than the contact line;
+  // below the apex the contact line binds.
   e.F_zf = Vec2(0.0, -3.0);
-  CHECK(e.margin(Vec2(0.0, -1.0), &b) == doctest::Approx(2.0));
+  CHECK(e.margin(Vec2(0.0, -1.0), &b) == doctest::Approx(2.0 * 100.0 / std::sqrt(10001.0)));
+  CHECK(b == Constraint::Friction);
+  CHECK(e.margin(Vec2(0.0, -5.0), &b) == doctest::Approx(-2.0));
   CHECK(b == Constraint::Contact);
   e.mu = 0.5;
   e.F_zf = Vec2(0.0, -5.0);
@@ -125,17 +131,17 @@ TEST_CASE("margin is the force-space distance to the binding constraint's line")
     const double m = e.margin(F, &b);
     const Vec2 tau = e.torques(F);
     const Vec2 d = F - e.F_zf;
-    // Moving F by |m| along the binding constraint's normal reaches that constraint's boundary.
+    // Moving F by m along the binding constraint's normal reaches that constraint's line.
     Vec2 nrm;
     double g = 0.0;  // constraint function, zero on the boundary
     switch (b) {
       case Constraint::ShoulderTorque:
         nrm = e.Tinv.row(0).transpose().normalized() * (tau.x() >= 0 ? 1.0 : -1.0);
-        g = e.ts_max - std::abs(e.torques(F + m * nrm).x());
+        g = e.ts_max - (tau.x() >= 0 ? 1.0 : -1.0) * e.torques(F + m * nrm).x();
         break;
       case Constraint::KneeTorque:
         nrm = e.Tinv.row(1).transpose().normalized() * (tau.y() >= 0 ? 1.0 : -1.0);
-        g = e.tk_max - std::abs(e.torques(F + m * nrm).y());
+        g = e.tk_max - (tau.y() >= 0 ? 1.0 : -1.0) * e.torques(F + m * nrm).y();
         break;
       case Constraint::Contact:
         g = (F - Vec2(0.0, m) - e.F_zf).y();
@@ -143,11 +149,13 @@ TEST_CASE("margin is the force-space distance to the binding constraint's line")
       case Constraint::Friction: {
         nrm = Vec2(d.x() >= 0 ? 1.0 : -1.0, -e.mu).normalized();
         const Vec2 d2 = F + m * nrm - e.F_zf;
-        g = e.mu * d2.y() - std::abs(d2.x());
+        g = e.mu * d2.y() - (d.x() >= 0 ? 1.0 : -1.0) * d2.x();  // that side's cone line
         break;
       }
       case Constraint::Unreachable: FAIL("valid envelope reported Unreachable"); break;
     }
+    CAPTURE(static_cast<int>(b));
+    CAPTURE(m);
     CHECK(std::abs(g) < 1e-9 * (1.0 + std::abs(m)));
     // Sign agrees with contains() (contact is strict: m == 0 on that line is outside).
     if (m > 1e-9) CHECK(e.contains(F));

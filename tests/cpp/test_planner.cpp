@@ -228,7 +228,7 @@ TEST_CASE("margins and binding constraints equal Envelope::margin of the chosen 
   std::mt19937 rng(99);
   int checked = 0;
   for (int n = 0; n < 300; ++n) {
-    const double h = 0.41 + 0.001 * n / 3.0, v = 2.0 + 0.04 * n;
+    const double h = 0.41 + 0.0003 * n, v = 2.0 + 0.04 * n;
     const Forces F = random_profile(fx.spec, rng, 12, h, v);
     REQUIRE(planner.plan(F, h, v, out) == Status::Ok);
     if (!out.feasible) continue;
@@ -269,7 +269,7 @@ TEST_CASE("ties in effort go to the smallest touchdown") {
     REQUIRE(planner.plan(F, 0.40, 3.0, out, PlanOptions{full}) == Status::Ok);
     CHECK(out.feasible);
     CHECK(out.touchdown == 4);
-    CHECK(out.capability.at(3, 0) == (full ? Capability::Infeasible : Capability::Infeasible));
+    CHECK(out.capability.at(3, 0) == Capability::Infeasible);  // the hole
   }
 }
 

@@ -1,0 +1,710 @@
+/// @file bench_plan.cpp
+/// Latency of strideplan::Planner::plan (issue 4) with budgets, and same-run baselines:
+/// brute-force inverse dynamics with Pinocchio for every (configuration, sample) pair, and the
+/// SDFE computed directly per plan with Pinocchio (one RNEA per configuration, no table).
+///
+/// Usage: strideplan_bench_plan --cases build/bench/cases.txt [--iters N] [--warmup N]
+///          [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]
+///          [--min-ratio-pinocchio R] [--pin-iters N] [--no-budgets] [--json PATH]
+///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]
+///          (no timing: N plan() calls for valgrind --tool=callgrind, bench/cpp/callgrind_plan.sh)
+/// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search
+/// or NAME_full for PlanOptions{full_capability = true}; a bare US applies to `thesis`.
+/// Exit status: 0 all budgets met, 1 a budget or ratio missed, 2 bad input or the baselines
+/// disagree with the planner.
+///
+/// Case file (written by bench/python/benchlib.py so the Python benches time the same plans):
+///   case NAME TABLE_PATH P S N_DEMANDS
+///   demand H V fx0 fy0 fx1 fy1 ...        (N_DEMANDS lines)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <strideplan/strideplan.hpp>
+
+#ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+#endif
+
+#if defined(__GNUC__) || defined(__clang__)
+#define BENCH_NOINLINE __attribute__((noinline))
+#else
+#define BENCH_NOINLINE
+#endif
+
+namespace sp = strideplan;
+
+namespace {
+
+/// Keeps `v` alive and opaque to the optimiser (Google Benchmark's DoNotOptimize).
+template <class T>
+inline void do_not_optimize(const T& v) {
+  asm volatile("" : : "r,m"(v) : "memory");
+}
+
+using Clock = std::chrono::steady_clock;
+
+// ----------------------------------------------------------------------------- the timed call
+/// The call under test, never inlined into the timing loop (Pinocchio's PINOCCHIO_DONT_INLINE).
+BENCH_NOINLINE sp::Status call_plan(sp::Planner& planner, const double* forces, int s, double h,
+                                    double v, sp::PlanResult& out, const sp::PlanOptions& opt) {
+  return planner.plan(forces, s, h, v, out, opt);
+}
+
+// ----------------------------------------------------------------------------- input
+struct Demand {
+  double h = 0, v = 0;
+  std::vector<double> f;  // s x 2, row-major
+};
+struct CaseIn {
+  std::string name, table;
+  int p = 0, s = 0;
+  std::vector<Demand> demands;
+};
+
+bool read_cases(const std::string& path, std::vector<CaseIn>& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "case") {
+      CaseIn c;
+      int n = 0;
+      if (!(ls >> c.name >> c.table >> c.p >> c.s >> n)) return false;
+      out.push_back(c);
+    } else if (tag == "demand") {
+      if (out.empty()) return false;
+      Demand d;
+      ls >> d.h >> d.v;
+      double x = 0;
+      while (ls >> x) d.f.push_back(x);
+      if (static_cast<int>(d.f.size()) != 2 * out.back().s) return false;
+      out.back().demands.push_back(std::move(d));
+    } else {
+      return false;
+    }
+  }
+  return !out.empty();
+}
+
+// ----------------------------------------------------------------------------- statistics
+struct Stats {
+  double median = 0, p90 = 0, p99 = 0, max = 0, min = 0, mean = 0;  // [us]
+  std::size_t n = 0;
+};
+
+Stats stats_of(std::vector<double> ns) {
+  Stats s;
+  if (ns.empty()) return s;
+  std::sort(ns.begin(), ns.end());
+  const auto at = [&](double q) {
+    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(ns.size()))) - 1U;
+    return ns[std::min(i, ns.size() - 1U)] * 1e-3;
+  };
+  s.n = ns.size();
+  s.median = at(0.5);
+  s.p90 = at(0.9);
+  s.p99 = at(0.99);
+  s.max = ns.back() * 1e-3;
+  s.min = ns.front() * 1e-3;
+  double sum = 0;
+  for (double v : ns) sum += v;
+  s.mean = sum / static_cast<double>(ns.size()) * 1e-3;
+  return s;
+}
+
+double elapsed_ns(Clock::time_point a, Clock::time_point b) {
+  return static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count());
+}
+
+double timer_overhead_ns() {
+  std::vector<double> v(20000);
+  for (auto& x : v) {
+    const auto a = Clock::now();
+    const auto b = Clock::now();
+    x = elapsed_ns(a, b);
+  }
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Evicts L1/L2 (and most of what the planner touched) between calls for the cold-cache figures:
+// writes a buffer twice the L2 size and flushes the table's stride coefficients to memory.
+struct Evictor {
+  std::vector<std::uint8_t> buf = std::vector<std::uint8_t>(16U << 20U, 1);
+  std::uint64_t sum = 0;
+  void run(const sp::EnvelopeTable& t) {
+    for (std::size_t i = 0; i < buf.size(); i += 64) sum += buf[i]++;
+#if defined(__x86_64__) || defined(__i386__)
+    for (int r = 0; r < t.n_heights(); ++r) {
+      for (int c = 0; c < sp::kStrideCoeffs; ++c) {
+        const auto* p = reinterpret_cast<const char*>(t.stride_coeff(r, c));
+        for (int i = 0; i < t.n_positions() * 8; i += 64) __builtin_ia32_clflush(p + i);
+      }
+    }
+    asm volatile("mfence" ::: "memory");
+#endif
+  }
+};
+
+// ----------------------------------------------------------------------------- planner timing
+struct Measured {
+  std::string name;  // case name, "_full" appended for full capability, "_cold" for cold cache
+  int p = 0, s = 0;
+  bool full = false, cold = false;
+  Stats st;
+  double batch_mean_us = 0;  // N calls in one timed loop / N (no timer overhead)
+  double tests_mean = 0;     // point-in-SDFE tests per call (PlanResult::n_tests)
+  int feasible_demands = 0;
+  std::vector<int> touchdowns;  // per demand
+};
+
+Measured time_planner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold,
+                      int warmup, int iters, Evictor* ev) {
+  Measured m;
+  m.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "");
+  m.p = table.n_positions();
+  m.s = c.s;
+  m.full = full;
+  m.cold = cold;
+  sp::Planner planner(table, sp::Capacity{table.n_positions(), c.s});
+  sp::PlanResult out(planner.capacity());
+  const sp::PlanOptions opt{full};
+  const auto nd = c.demands.size();
+  double tests = 0;
+  for (std::size_t d = 0; d < nd; ++d) {
+    const Demand& dm = c.demands[d];
+    const sp::Status st = call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt);
+    if (st != sp::Status::Ok) {
+      std::fprintf(stderr, "plan(%s, demand %zu) returned %s\n", c.name.c_str(), d,
+                   sp::to_string(st));
+      std::exit(2);
+    }
+    m.touchdowns.push_back(out.touchdown);
+    m.feasible_demands += out.feasible ? 1 : 0;
+    tests += static_cast<double>(out.n_tests);
+  }
+  m.tests_mean = tests / static_cast<double>(nd);
+  for (int i = 0; i < warmup; ++i) {
+    const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
+    do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
+  }
+  std::vector<double> ns(static_cast<std::size_t>(iters));
+  for (int i = 0; i < iters; ++i) {
+    const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
+    if (ev != nullptr) ev->run(table);
+    const auto t0 = Clock::now();
+    const sp::Status st = call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt);
+    const auto t1 = Clock::now();
+    do_not_optimize(st);
+    do_not_optimize(out.touchdown);
+    ns[static_cast<std::size_t>(i)] = elapsed_ns(t0, t1);
+  }
+  m.st = stats_of(ns);
+  if (ev == nullptr) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < iters; ++i) {
+      const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
+      do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
+    }
+    m.batch_mean_us = elapsed_ns(t0, Clock::now()) * 1e-3 / iters;
+  }
+  return m;
+}
+
+// ----------------------------------------------------------------------------- Pinocchio baselines
+struct Baseline {
+  std::string name, case_name;
+  Stats st;
+  long rnea_per_plan = 0;
+  int touchdown_mismatches = 0;   // demands whose touchdown differs from the planner's
+  long capability_mismatches = 0;  // entries of R differing from the planner's full R
+  bool available = false;
+};
+
+#ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+/// The front leg's stance chain in Pinocchio (same as bench/python/benchlib.py and
+/// tests/python/pin_models.py): prismatic x, prismatic y shoulder carriers, revolute shoulder
+/// and knee, armature = drive inertias; parameters of Leg.front() (DESIGN.md seed).
+struct PinLeg {
+  double l1 = 0.240, l2 = 0.320;
+  double q1_min = -170.0 * M_PI / 180.0, q1_max = -20.0 * M_PI / 180.0;
+  double q2_min = 10.0 * M_PI / 180.0, q2_max = 117.0 * M_PI / 180.0;
+  double singularity_tol = 0.05;
+  pinocchio::Model model;
+  std::unique_ptr<pinocchio::Data> data;
+
+  PinLeg() {
+    using pinocchio::Inertia;
+    using pinocchio::SE3;
+    model.gravity.linear(Eigen::Vector3d(0.0, -9.81, 0.0));
+    const auto jx = model.addJoint(0, pinocchio::JointModelPX(), SE3::Identity(), "carrier_x");
+    const auto jy = model.addJoint(jx, pinocchio::JointModelPY(), SE3::Identity(), "carrier_y");
+    const auto js = model.addJoint(jy, pinocchio::JointModelRZ(), SE3::Identity(), "shoulder");
+    model.appendBodyToJoint(
+        js, Inertia(0.200, Eigen::Vector3d(0.120, 0, 0), Eigen::Vector3d(1e-12, 1e-12, 9.7e-4).asDiagonal().toDenseMatrix()),
+        SE3::Identity());
+    const auto jk = model.addJoint(js, pinocchio::JointModelRZ(),
+                                   SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(l1, 0, 0)),
+                                   "knee");
+    model.appendBodyToJoint(
+        jk, Inertia(0.180, Eigen::Vector3d(0.160, 0, 0), Eigen::Vector3d(1e-12, 1e-12, 1.5e-3).asDiagonal().toDenseMatrix()),
+        SE3::Identity());
+    model.armature = Eigen::Vector4d(0.0, 0.0, 4.7e-3, 9.9e-4);
+    data = std::make_unique<pinocchio::Data>(model);
+  }
+
+  /// Closed-form IK (elbow behind), joint rates/accelerations with the foot pinned, validity
+  /// (reach, joint limits, Jacobian condition >= singularity_tol), then one RNEA at zero foot
+  /// force: n = (n_s, n_u). Foot Jacobian w.r.t. the actuated joints in J.
+  bool state(double x, double h, double v, Eigen::Vector4d& n, Eigen::Matrix2d& J) {
+    const double dx = -x, dy = -h;
+    const double c2 = (dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    if (!(std::abs(c2) <= 1.0)) return false;
+    const double q2 = std::acos(c2);
+    const double q1 = std::atan2(dy, dx) - std::atan2(l2 * std::sin(q2), l1 + l2 * std::cos(q2));
+    if (q1 < q1_min - 1e-12 || q1 > q1_max + 1e-12 || q2 < q2_min - 1e-12 || q2 > q2_max + 1e-12)
+      return false;
+    const double s1 = std::sin(q1), c1 = std::cos(q1);
+    const double s12 = std::sin(q1 + q2), c12 = std::cos(q1 + q2);
+    J << -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12;
+    const double fro = J.squaredNorm(), det = std::abs(J.determinant());
+    const double disc = std::sqrt(std::max(0.0, fro * fro - 4.0 * det * det));
+    if (std::sqrt((fro - disc) / (fro + disc)) < singularity_tol) return false;
+    const Eigen::Matrix2d Ji = J.inverse();
+    const Eigen::Vector2d ud = -Ji * Eigen::Vector2d(v, 0.0);
+    const double w1 = ud[0], w12 = ud[0] + ud[1];
+    const Eigen::Vector2d bias(-(l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12),
+                               -(l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12));
+    const Eigen::Vector2d udd = -Ji * bias;
+    const Eigen::Vector4d q(x, h, q1, q2), qd(v, 0.0, ud[0], ud[1]), qdd(0.0, 0.0, udd[0], udd[1]);
+    n = pinocchio::rnea(model, *data, q, qd, qdd);
+    return true;
+  }
+};
+
+/// Torques and SDFE test of body force F in a state: F_g = F + n_s, tau = n_u - J^T F_g.
+inline bool pin_test(const Eigen::Vector4d& n, const Eigen::Matrix2d& J, double fx, double fy,
+                     double tsm, double tkm, double mu, double& ts, double& tk) {
+  const double gx = fx + n[0], gy = fy + n[1];
+  ts = n[2] - (J(0, 0) * gx + J(1, 0) * gy);
+  tk = n[3] - (J(0, 1) * gx + J(1, 1) * gy);
+  return std::abs(ts) <= tsm && std::abs(tk) <= tkm && gy > 0.0 && std::abs(gx) <= mu * gy;
+}
+
+struct PinResult {
+  int touchdown = -1;
+  std::vector<std::uint8_t> R;  // p x s
+};
+
+/// Least-effort feasible diagonal of R (ties: smallest k), as DESIGN.md "Planning".
+int pin_select(const std::vector<std::uint8_t>& R, const std::vector<double>& acc, int p, int s) {
+  int best = -1;
+  double best_acc = 0;
+  for (int k = 0; k + s <= p; ++k) {
+    bool ok = true;
+    double a = 0;
+    for (int j = 0; j < s && ok; ++j) {
+      const std::size_t e = static_cast<std::size_t>(k + j) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      ok = R[e] != 0;
+      a += acc[e];
+    }
+    if (ok && (best < 0 || a < best_acc)) {
+      best = k;
+      best_acc = a;
+    }
+  }
+  return best;
+}
+
+/// Brute force: inverse dynamics (IK + rates + RNEA) for every (configuration, sample) pair.
+BENCH_NOINLINE void pin_bruteforce(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d,
+                                   int s, PinResult& r, std::vector<double>& acc) {
+  const int p = t.n_positions();
+  const double tsm = t.ts_max(), tkm = t.tk_max(), mu = t.mu();
+  r.R.assign(static_cast<std::size_t>(p) * static_cast<std::size_t>(s), 0);
+  acc.assign(r.R.size(), 0.0);
+  Eigen::Vector4d n;
+  Eigen::Matrix2d J;
+  for (int i = 0; i < p; ++i) {
+    for (int j = 0; j < s; ++j) {
+      const std::size_t e = static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      if (!leg.state(t.x(i), d.h, d.v, n, J)) continue;
+      double ts = 0, tk = 0;
+      r.R[e] = pin_test(n, J, d.f[2 * j], d.f[2 * j + 1], tsm, tkm, mu, ts, tk) ? 1 : 0;
+      acc[e] = ts * ts / (tsm * tsm) + tk * tk / (tkm * tkm);
+    }
+  }
+  r.touchdown = pin_select(r.R, acc, p, s);
+}
+
+/// Direct SDFE without a table: one IK + RNEA per configuration, then every sample tested.
+BENCH_NOINLINE void pin_direct(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d, int s,
+                               PinResult& r, std::vector<double>& acc) {
+  const int p = t.n_positions();
+  const double tsm = t.ts_max(), tkm = t.tk_max(), mu = t.mu();
+  r.R.assign(static_cast<std::size_t>(p) * static_cast<std::size_t>(s), 0);
+  acc.assign(r.R.size(), 0.0);
+  Eigen::Vector4d n;
+  Eigen::Matrix2d J;
+  for (int i = 0; i < p; ++i) {
+    if (!leg.state(t.x(i), d.h, d.v, n, J)) continue;
+    for (int j = 0; j < s; ++j) {
+      const std::size_t e = static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      double ts = 0, tk = 0;
+      r.R[e] = pin_test(n, J, d.f[2 * j], d.f[2 * j + 1], tsm, tkm, mu, ts, tk) ? 1 : 0;
+      acc[e] = ts * ts / (tsm * tsm) + tk * tk / (tkm * tkm);
+    }
+  }
+  r.touchdown = pin_select(r.R, acc, p, s);
+}
+
+Baseline time_pin(const char* name, bool brute, PinLeg& leg, const CaseIn& c,
+                  const sp::EnvelopeTable& table, int iters) {
+  Baseline b;
+  b.name = name;
+  b.case_name = c.name;
+  b.available = true;
+  const int p = table.n_positions();
+  b.rnea_per_plan = brute ? static_cast<long>(p) * c.s : p;
+  // Agreement with the planner (full capability) on every demand.
+  sp::Planner planner(table, sp::Capacity{p, c.s});
+  sp::PlanResult out(planner.capacity());
+  PinResult r;
+  std::vector<double> acc;
+  for (const Demand& d : c.demands) {
+    (brute ? pin_bruteforce : pin_direct)(leg, table, d, c.s, r, acc);
+    if (planner.plan(d.f.data(), c.s, d.h, d.v, out, sp::PlanOptions{true}) != sp::Status::Ok) {
+      std::exit(2);
+    }
+    b.touchdown_mismatches += r.touchdown != out.touchdown ? 1 : 0;
+    for (int i = 0; i < p; ++i) {
+      for (int j = 0; j < c.s; ++j) {
+        const bool mine = r.R[static_cast<std::size_t>(i * c.s + j)] != 0;
+        b.capability_mismatches += mine != (out.capability.at(i, j) == sp::Capability::Feasible);
+      }
+    }
+  }
+  std::vector<double> ns(static_cast<std::size_t>(iters));
+  for (int i = 0; i < iters; ++i) {
+    const Demand& d = c.demands[static_cast<std::size_t>(i) % c.demands.size()];
+    const auto t0 = Clock::now();
+    (brute ? pin_bruteforce : pin_direct)(leg, table, d, c.s, r, acc);
+    const auto t1 = Clock::now();
+    do_not_optimize(r.touchdown);
+    ns[static_cast<std::size_t>(i)] = elapsed_ns(t0, t1);
+  }
+  b.st = stats_of(ns);
+  return b;
+}
+#endif  // STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+
+// ----------------------------------------------------------------------------- budgets, output
+struct Check {
+  std::string what;
+  double value = 0, limit = 0;
+  bool at_least = false;  // value >= limit (ratios) instead of value <= limit (times)
+  bool pass = true;
+};
+
+bool parse_budget(const char* arg, std::map<std::string, double>& into) {
+  std::string s(arg);
+  std::string key = "thesis";
+  const auto eq = s.find('=');
+  if (eq != std::string::npos) {
+    key = s.substr(0, eq);
+    s = s.substr(eq + 1);
+  }
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0' || !(v > 0)) return false;
+  into[key] = v;
+  return true;
+}
+
+void json_stats(std::FILE* f, const Stats& s) {
+  std::fprintf(f,
+               "\"median_us\": %.4f, \"p90_us\": %.4f, \"p99_us\": %.4f, \"max_us\": %.4f, "
+               "\"min_us\": %.4f, \"mean_us\": %.4f, \"n\": %zu",
+               s.median, s.p90, s.p99, s.max, s.min, s.mean, s.n);
+}
+
+/// N untimed calls of one case (demands cycled) for instruction counting under callgrind: the
+/// script runs N = 0 and N = 1000 and divides the difference of the totals by 1000, and also
+/// reads the inclusive count of call_plan (--toggle-collect) as a cross-check.
+int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n) {
+  for (const CaseIn& c : cases) {
+    if (c.name != name) continue;
+    sp::EnvelopeTable t;
+    if (sp::load_table(c.table.c_str(), t) != sp::Status::Ok) return 2;
+    sp::Planner planner(t, sp::Capacity{t.n_positions(), c.s});
+    sp::PlanResult out(planner.capacity());
+    const sp::PlanOptions opt{full};
+    long tests = 0;
+    for (int i = 0; i < n; ++i) {
+      const Demand& dm = c.demands[static_cast<std::size_t>(i) % c.demands.size()];
+      do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
+      tests += out.n_tests;
+    }
+    std::printf("%d calls of %s%s, %ld SDFE tests\n", n, name.c_str(), full ? "_full" : "", tests);
+    return 0;
+  }
+  std::fprintf(stderr, "no case named %s\n", name.c_str());
+  return 2;
+}
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--pin-iters N]\n"
+               "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
+               "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
+               "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string cases_path, json_path;
+  int iters = 200000, warmup = 20000, pin_iters = 200;
+  double slack = 1.0, min_ratio_pin = 500.0;
+  bool budgets_on = true, cold_on = true, count_full = false;
+  int count_n = -1;
+  std::string count_case = "thesis";
+  // Defaults: the goals of issue 4 for the thesis case (P = 50, s = 20), early-exit search.
+  std::map<std::string, double> bmed{{"thesis", 0.5}}, bp99{{"thesis", 2.0}};
+  bool user_med = false, user_p99 = false;
+  for (int a = 1; a < argc; ++a) {
+    const std::string k = argv[a];
+    const bool has = a + 1 < argc;
+    if (k == "--cases" && has) {
+      cases_path = argv[++a];
+    } else if (k == "--json" && has) {
+      json_path = argv[++a];
+    } else if (k == "--iters" && has) {
+      iters = std::atoi(argv[++a]);
+    } else if (k == "--warmup" && has) {
+      warmup = std::atoi(argv[++a]);
+    } else if (k == "--pin-iters" && has) {
+      pin_iters = std::atoi(argv[++a]);
+    } else if (k == "--slack" && has) {
+      slack = std::atof(argv[++a]);
+    } else if (k == "--min-ratio-pinocchio" && has) {
+      min_ratio_pin = std::atof(argv[++a]);
+    } else if (k == "--budget-median-us" && has) {
+      if (!user_med) bmed.clear();
+      user_med = true;
+      if (!parse_budget(argv[++a], bmed)) return usage(), 2;
+    } else if (k == "--budget-p99-us" && has) {
+      if (!user_p99) bp99.clear();
+      user_p99 = true;
+      if (!parse_budget(argv[++a], bp99)) return usage(), 2;
+    } else if (k == "--count-calls" && has) {
+      count_n = std::atoi(argv[++a]);
+    } else if (k == "--case" && has) {
+      count_case = argv[++a];
+    } else if (k == "--full") {
+      count_full = true;
+    } else if (k == "--no-budgets") {
+      budgets_on = false;
+    } else if (k == "--no-cold") {
+      cold_on = false;
+    } else {
+      usage();
+      return 2;
+    }
+  }
+  std::vector<CaseIn> cases;
+  if (cases_path.empty() || !read_cases(cases_path, cases) || iters < 100 || warmup < 0 ||
+      pin_iters < 1 || !(slack > 0)) {
+    std::fprintf(stderr, "cannot read cases from '%s' (bench/run.sh writes them)\n",
+                 cases_path.c_str());
+    usage();
+    return 2;
+  }
+  if (count_n >= 0) return count_calls(cases, count_case, count_full, count_n);
+
+  const double timer_ns = timer_overhead_ns();
+  std::vector<Measured> ms;
+  std::vector<Baseline> bs;
+  std::map<std::string, std::unique_ptr<sp::EnvelopeTable>> tables;
+  Evictor ev;
+#ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+  PinLeg pin_leg;
+#endif
+  for (const CaseIn& c : cases) {
+    auto& tp = tables[c.table];
+    if (!tp) {
+      tp = std::make_unique<sp::EnvelopeTable>();
+      const sp::Status st = sp::load_table(c.table.c_str(), *tp);
+      if (st != sp::Status::Ok) {
+        std::fprintf(stderr, "load_table(%s): %s\n", c.table.c_str(), sp::to_string(st));
+        return 2;
+      }
+    }
+    const sp::EnvelopeTable& t = *tp;
+    if (t.n_positions() != c.p) {
+      std::fprintf(stderr, "case %s: table has %d positions, case says %d\n", c.name.c_str(),
+                   t.n_positions(), c.p);
+      return 2;
+    }
+    for (bool full : {false, true}) {
+      ms.push_back(time_planner(c, t, full, false, warmup, iters, nullptr));
+      const Measured& m = ms.back();
+      std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f  "
+                  "batch %7.3f  tests %6.1f  feasible %d/%zu\n",
+                  m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max,
+                  m.batch_mean_us, m.tests_mean, m.feasible_demands, c.demands.size());
+    }
+    if (cold_on && c.name == "thesis") {
+      for (bool full : {false, true}) {
+        ms.push_back(time_planner(c, t, full, true, 0, std::max(100, iters / 100), &ev));
+        const Measured& m = ms.back();
+        std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f\n",
+                    m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max);
+      }
+    }
+#ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+    if (c.name != "thesis_blend") {  // Pinocchio has no table rows: same as thesis
+      for (bool brute : {true, false}) {
+        const int it = brute ? pin_iters : std::max(pin_iters, 1000);
+        bs.push_back(time_pin(brute ? "pinocchio_bruteforce" : "pinocchio_direct", brute, pin_leg,
+                              c, t, c.name == "large" ? std::max(1, it / 8) : it));
+        const Baseline& b = bs.back();
+        std::printf("%-22s %-8s median %9.2f us  p99 %9.2f  (%ld RNEA/plan; touchdown "
+                    "mismatches %d, R mismatches %ld)\n",
+                    b.name.c_str(), b.case_name.c_str(), b.st.median, b.st.p99, b.rnea_per_plan,
+                    b.touchdown_mismatches, b.capability_mismatches);
+      }
+    }
+#endif
+  }
+
+  // Checks: time budgets (times slack), ratio to the Pinocchio brute force, agreement.
+  std::vector<Check> checks;
+  bool agree = true;
+  const auto find = [&](const std::string& n) -> const Measured* {
+    for (const auto& m : ms)
+      if (m.name == n) return &m;
+    return nullptr;
+  };
+  if (budgets_on) {
+    for (const auto& [key, lim] : bmed) {
+      if (const Measured* m = find(key)) {
+        checks.push_back({key + " median [us]", m->st.median, lim * slack, false,
+                          m->st.median <= lim * slack});
+      } else {
+        std::fprintf(stderr, "no case named '%s' for --budget-median-us\n", key.c_str());
+        return 2;
+      }
+    }
+    for (const auto& [key, lim] : bp99) {
+      if (const Measured* m = find(key)) {
+        checks.push_back({key + " p99 [us]", m->st.p99, lim * slack, false, m->st.p99 <= lim * slack});
+      } else {
+        std::fprintf(stderr, "no case named '%s' for --budget-p99-us\n", key.c_str());
+        return 2;
+      }
+    }
+  }
+  std::map<std::string, std::map<std::string, double>> ratios;
+  for (const Baseline& b : bs) {
+    agree &= b.touchdown_mismatches == 0 && b.capability_mismatches == 0;
+    const Measured* m = find(b.case_name);
+    const Measured* mf = find(b.case_name + "_full");
+    if (m != nullptr) ratios[b.case_name][b.name + "/plan"] = b.st.median / m->st.median;
+    if (mf != nullptr) ratios[b.case_name][b.name + "/plan_full"] = b.st.median / mf->st.median;
+    if (budgets_on && b.name == "pinocchio_bruteforce" && b.case_name == "thesis" && m != nullptr) {
+      const double r = b.st.median / m->st.median;
+      checks.push_back({"thesis pinocchio_bruteforce/plan [x]", r, min_ratio_pin, true,
+                        r >= min_ratio_pin});
+    }
+  }
+  bool pass = true;
+  for (const Check& k : checks) {
+    pass &= k.pass;
+    std::printf("%s %-40s %10.3f %s %10.3f\n", k.pass ? "PASS" : "FAIL", k.what.c_str(), k.value,
+                k.at_least ? ">=" : "<=", k.limit);
+  }
+  if (!agree) std::printf("FAIL Pinocchio baselines disagree with the planner\n");
+
+  if (!json_path.empty()) {
+    std::FILE* f = std::fopen(json_path.c_str(), "w");
+    if (f == nullptr) {
+      std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+      return 2;
+    }
+    std::fprintf(f, "{\n  \"strideplan_version\": \"%s\",\n", STRIDEPLAN_VERSION_STRING);
+    std::fprintf(f, "  \"iters\": %d, \"warmup\": %d, \"pin_iters\": %d, \"slack\": %g,\n", iters,
+                 warmup, pin_iters, slack);
+    std::fprintf(f, "  \"timer_overhead_ns\": %.1f,\n  \"pinocchio\": %s,\n", timer_ns,
+#ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
+                 "true"
+#else
+                 "false"
+#endif
+    );
+    std::fprintf(f, "  \"cases\": [\n");
+    for (std::size_t i = 0; i < ms.size(); ++i) {
+      const Measured& m = ms[i];
+      std::fprintf(f, "    {\"name\": \"%s\", \"positions\": %d, \"samples\": %d, "
+                      "\"full_capability\": %s, \"cold_cache\": %s, ",
+                   m.name.c_str(), m.p, m.s, m.full ? "true" : "false", m.cold ? "true" : "false");
+      json_stats(f, m.st);
+      std::fprintf(f, ", \"batch_mean_us\": %.4f, \"tests_mean\": %.2f, \"feasible_demands\": %d, "
+                      "\"touchdowns\": [",
+                   m.batch_mean_us, m.tests_mean, m.feasible_demands);
+      for (std::size_t k = 0; k < m.touchdowns.size(); ++k)
+        std::fprintf(f, "%s%d", k ? ", " : "", m.touchdowns[k]);
+      std::fprintf(f, "]}%s\n", i + 1 < ms.size() ? "," : "");
+    }
+    std::fprintf(f, "  ],\n  \"baselines\": [\n");
+    for (std::size_t i = 0; i < bs.size(); ++i) {
+      const Baseline& b = bs[i];
+      std::fprintf(f, "    {\"name\": \"%s\", \"case\": \"%s\", \"rnea_per_plan\": %ld, ",
+                   b.name.c_str(), b.case_name.c_str(), b.rnea_per_plan);
+      json_stats(f, b.st);
+      std::fprintf(f, ", \"touchdown_mismatches\": %d, \"capability_mismatches\": %ld}%s\n",
+                   b.touchdown_mismatches, b.capability_mismatches, i + 1 < bs.size() ? "," : "");
+    }
+    std::fprintf(f, "  ],\n  \"ratios\": {");
+    bool first = true;
+    for (const auto& [cn, rs] : ratios) {
+      std::fprintf(f, "%s\n    \"%s\": {", first ? "" : ",", cn.c_str());
+      first = false;
+      bool f2 = true;
+      for (const auto& [rn, r] : rs) {
+        std::fprintf(f, "%s\"%s\": %.1f", f2 ? "" : ", ", rn.c_str(), r);
+        f2 = false;
+      }
+      std::fprintf(f, "}");
+    }
+    std::fprintf(f, "\n  },\n  \"checks\": [\n");
+    for (std::size_t i = 0; i < checks.size(); ++i) {
+      const Check& k = checks[i];
+      std::fprintf(f, "    {\"what\": \"%s\", \"value\": %.4f, \"limit\": %.4f, \"op\": \"%s\", "
+                      "\"pass\": %s}%s\n",
+                   k.what.c_str(), k.value, k.limit, k.at_least ? ">=" : "<=",
+                   k.pass ? "true" : "false", i + 1 < checks.size() ? "," : "");
+    }
+    std::fprintf(f, "  ],\n  \"baselines_agree\": %s,\n  \"pass\": %s\n}\n",
+                 agree ? "true" : "false", pass && agree ? "true" : "false");
+    std::fclose(f);
+  }
+  if (!agree) return 2;
+  return pass ? 0 : 1;
+}

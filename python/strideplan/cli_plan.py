@@ -1,0 +1,157 @@
+"""``strideplan plan``: plan a stride from a table and show the touchdown, torques and margins."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import StrideplanError
+
+__all__ = ["add_parser", "demand_profile", "run"]
+
+# A 30 kg quadruped galloping: one leg in stance on average, duty factor 0.2, 2.5 strides/s
+# (stance 80 ms, thesis 4.1 and 1.2.4). Sized by the impulse balance of eq. 1.1/1.2.
+DEFAULT_GAIT = (30.0, 1.0, 0.2, 2.5)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Register the ``plan`` verb."""
+    p = sub.add_parser(
+        "plan",
+        help="plan a stride from a table: touchdown, torque profile, margins",
+        description="Plan one stride with the C++ core (thesis 5.2.3-5.2.4): the feasible "
+        "touchdown of least actuator effort for a demanded body-force profile, sized from a "
+        "gait (eq. 1.1/1.2) or read from a CSV, relative to the leg's F_zf along the stride.",
+    )
+    p.add_argument("--table", default="front",
+                   help="'front', 'rear' (shipped tables) or a .sptable path (default: front)")
+    p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
+    p.add_argument("--velocity", type=float, default=5.0, help="forward speed v [m/s]")
+    p.add_argument("--gait", type=float, nargs=4, default=list(DEFAULT_GAIT),
+                   metavar=("MASS", "LEGS_IN_STANCE", "DUTY", "FREQ"),
+                   help="size the profile from body mass [kg], mean legs in stance, duty factor "
+                   "and stride frequency [Hz] (default: 30 1 0.2 2.5)")
+    p.add_argument("--drag", type=float, nargs=3, default=None, metavar=("RHO", "CD", "AREA"),
+                   help="aerodynamic drag rho [kg/m^3], C_D, frontal area [m^2]")
+    p.add_argument("--preload", type=float, default=20.0,
+                   help="vertical foot force added to every sample [N] so the foot stays "
+                   "loaded at touchdown and lift-off (contact needs F_y - F_zf,y > 0)")
+    p.add_argument("--forces", type=Path, default=None,
+                   help="CSV of demanded body forces (s rows of Fx,Fy [N]) instead of a gait")
+    p.add_argument("--plot", type=Path, default=None,
+                   help="save a figure (capability matrix, torques vs limits, leg) to this path")
+    p.add_argument("--json", action="store_true", help="print the plan as JSON")
+    p.set_defaults(func=run)
+
+
+def demand_profile(
+    table: Any, height: float, velocity: float, gait: tuple[float, float, float, float],
+    drag: tuple[float, float, float] | None = None, preload: float = 20.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Foot-force profile sized from a gait, on the table's grid, and its F_zf-relative demand.
+
+    Returns ``(foot_forces, body_forces)``. ``F_zf`` differs between positions, so the demand is
+    built for the touchdown in the middle of the candidates' range and the planner then checks
+    every touchdown against it (as a controller would with a fixed demand).
+    """
+    from .profiles import from_gait
+
+    mass, legs, duty, freq = gait
+    prof = from_gait(mass, legs, duty, freq, speed=velocity, drag=drag, table_dx=table.dx)
+    foot = np.array(prof.forces)
+    foot[:, 1] += preload
+    s = foot.shape[0]
+    p = table.n_positions
+    if s > p:
+        raise StrideplanError(
+            f"the gait's stance ({s} samples at dx = {table.dx:.4f} m) is longer than the "
+            f"table ({p} positions); lower the duty factor or raise the stride frequency"
+        )
+    cells, valid = table.cells(height)
+    ok = np.flatnonzero(valid)
+    if ok.size < s:
+        raise StrideplanError(f"only {ok.size} reachable positions at h = {height} m")
+    k = int(ok[0] + (ok.size - s) // 2)
+    v2 = velocity * velocity
+    f_zf = cells[k : k + s, 8:10] + v2 * cells[k : k + s, 10:12]
+    return foot, foot + f_zf
+
+
+def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
+    print(f"table   : {table}")
+    print(f"stride  : h = {plan.height} m, v = {plan.velocity} m/s, {forces.shape[0]} samples "
+          f"every {plan.dt * 1e3:.3f} ms ({forces.shape[0] - 1} x {table.dx * 100:.2f} cm)")
+    if not plan.feasible:
+        print("result  : INFEASIBLE - no touchdown keeps every sample inside its envelope")
+        if plan.capability is not None:
+            cap = plan.capability
+            s = cap.shape[1]
+            depth = [next((j for j in range(s) if not cap[k + j, j]), s)
+                     for k in range(cap.shape[0] - s + 1)]
+            best = int(np.argmax(depth))
+            print(f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
+                  f"0..{depth[best] - 1} of {s}")
+        return
+    print(f"result  : feasible; touchdown k = {plan.touchdown}, x = {plan.touchdown_x:.4f} m "
+          f"(shoulder behind the foot by {-plan.touchdown_x:.4f} m)")
+    print(f"effort  : {plan.effort:.3f} of {forces.shape[0]} (1 per sample = no effort)")
+    if plan.capability is not None:
+        n_feasible = sum(
+            bool(np.all(plan.capability[np.arange(forces.shape[0]) + k,
+                                        np.arange(forces.shape[0])]))
+            for k in range(table.n_positions - forces.shape[0] + 1)
+        )
+        print(f"window  : {n_feasible} feasible touchdowns of "
+              f"{table.n_positions - forces.shape[0] + 1}")
+    print()
+    print("   j    x [m]    Fx [N]    Fy [N]   tau_s [Nm]  tau_k [Nm]  margin [N]  binding")
+    for j in range(forces.shape[0]):
+        x = table.x[plan.touchdown + j]
+        ts, tk = plan.torques[j]
+        print(f"{j:4d} {x:8.4f} {forces[j, 0]:9.2f} {forces[j, 1]:9.2f} {ts:12.3f} {tk:11.3f} "
+              f"{plan.margins[j]:11.2f}  {plan.binding[j]}")
+    print(f"\nlimits  : |tau_s| <= {table.ts_max} N m, |tau_k| <= {table.tk_max} N m, "
+          f"mu = {table.mu}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``strideplan plan``."""
+    from .planner import Planner
+    from .tabulate import load_table, shipped_table
+
+    path = Path(args.table) if args.table not in ("front", "rear") else shipped_table(args.table)
+    table = load_table(path)
+    if args.forces is not None:
+        try:
+            forces = np.loadtxt(args.forces, delimiter=",", ndmin=2)
+        except (OSError, ValueError) as exc:
+            raise StrideplanError(f"cannot read forces from {args.forces}: {exc}") from exc
+    else:
+        drag = tuple(args.drag) if args.drag else None
+        _, forces = demand_profile(table, args.height, args.velocity, tuple(args.gait),
+                                   drag, args.preload)  # type: ignore[arg-type]
+    planner = Planner(table, max_samples=max(64, forces.shape[0]))
+    plan = planner.plan(forces, height=args.height, velocity=args.velocity)
+    if args.json:
+        out = {
+            "feasible": plan.feasible, "touchdown": plan.touchdown,
+            "touchdown_x": plan.touchdown_x, "effort": plan.effort, "dt": plan.dt,
+            "height": plan.height, "velocity": plan.velocity, "forces": forces.tolist(),
+            "torques": None if plan.torques is None else plan.torques.tolist(),
+            "margins": None if plan.margins is None else plan.margins.tolist(),
+            "binding": plan.binding,
+        }
+        print(json.dumps(out, indent=2))
+    else:
+        _print_plan(plan, table, forces)
+    if args.plot is not None:
+        from .plot import plot_plan
+
+        plot_plan(table, plan, forces, path=args.plot)
+        print(f"figure  : {args.plot}")
+    return 0 if plan.feasible else 1

@@ -1,0 +1,158 @@
+"""``strideplan validate``: plan a stride from a table, verify it, and check it in MuJoCo.
+
+The demanded body force is ``F_j = F_zf(x_{c+j}) + foot_j`` with the foot-force profile
+``foot_y = preload + 4 P tau (1 - tau)`` (parabolic, peak ``P``) and
+``foot_x = A c(tau)``, ``c = -6 tau (1 - tau)(1 - 2 tau)`` (the cubic: braking then propulsion),
+``tau = j / (s - 1)``, on the stride ``x_c .. x_{c+s-1}`` centred on ``x = 0`` (or starting at
+``--reference``). The default cubic amplitude ``A = (2/3) P L / (2 h)`` (``L`` the stance length)
+keeps the foot force close to the shoulder-foot line, where the shoulder needs little torque.
+
+Steps: the C++ planner picks the touchdown; :func:`strideplan.verify.verify_plan` recomputes the
+torques by inverse dynamics (and refines the time step with ``--refine``); MuJoCo
+(:func:`strideplan.mujoco_model.validate_in_mujoco`) applies the torques to the leg with the foot
+pinned and the shoulder driven along the stride line, and the measured body and foot forces are
+printed sample by sample. ``--touchdown K`` forces a touchdown (the torques then come from the
+inverse dynamics, even if the stride is infeasible) to see a predicted violation.
+
+Wire-up (done by ``__main__``): ``cli_validate.add_parser(subparsers)``; ``func`` is :func:`run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .envelope import sdfe_points
+from .leg import Leg
+
+__all__ = ["add_parser", "run", "stride_demand"]
+
+
+def stride_demand(
+    leg: Leg,
+    x: NDArray[np.float64],
+    height: float,
+    velocity: float,
+    *,
+    peak: float,
+    fore_aft: float | None = None,
+    preload: float = 20.0,
+) -> NDArray[np.float64]:
+    """Demanded body forces (s, 2) on the stride at positions ``x`` (module docstring).
+
+    Args:
+        leg: the leg (for ``F_zf``).
+        x: (s,) shoulder positions of the reference stride [m].
+        height, velocity: shoulder height [m] and speed [m/s].
+        peak: peak of the parabolic vertical foot force [N].
+        fore_aft: cubic amplitude ``A`` [N]; None: ``(2/3) peak L / (2 h)``.
+        preload: constant vertical foot force added to the parabola [N] (keeps contact at the
+            first and last samples).
+    """
+    x = np.asarray(x, dtype=float)
+    s = x.size
+    tau = np.linspace(0.0, 1.0, s)
+    length = float(x[-1] - x[0])
+    amp = (2.0 / 3.0) * peak * length / (2.0 * height) if fore_aft is None else float(fore_aft)
+    cubic = -6.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+    foot = np.stack([amp * cubic, preload + 4.0 * peak * tau * (1.0 - tau)], axis=1)
+    return np.asarray(sdfe_points(leg, x, height, velocity)["F_zf"] + foot)
+
+
+def add_parser(subparsers: Any) -> None:
+    """Register the ``validate`` verb on an ``argparse`` subparsers object."""
+    p = subparsers.add_parser(
+        "validate",
+        help="plan a stride, verify it by inverse dynamics and check it in MuJoCo",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--table", default=None, help="a .sptable (default: the shipped front leg)")
+    p.add_argument("--height", type=float, default=0.45, help="shoulder height [m] (default 0.45)")
+    p.add_argument("--velocity", type=float, default=3.0, help="forward speed [m/s] (default 3)")
+    p.add_argument("--samples", type=int, default=15, help="force samples s (default 15)")
+    p.add_argument("--peak", type=float, default=600.0, help="peak vertical foot force [N]")
+    p.add_argument("--fore-aft", type=float, default=None,
+                   help="cubic fore-aft amplitude A [N] (default: along the leg line)")
+    p.add_argument("--preload", type=float, default=20.0, help="vertical foot preload [N]")
+    p.add_argument("--reference", type=int, default=None,
+                   help="table index of the reference stride's first position (default: centred)")
+    p.add_argument("--touchdown", type=int, default=None,
+                   help="force this touchdown index (torques from the inverse dynamics)")
+    p.add_argument("--refine", type=int, default=4, help="time-step refinement factor r")
+    p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s]")
+    p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
+    p.set_defaults(func=run)
+
+
+def _load_table(path: str | None) -> Any:
+    from .tabulate import load_table
+
+    if path is not None:
+        return load_table(path)
+    from .tabulate import shipped_table
+
+    return load_table(shipped_table("front"))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``strideplan validate``; returns 0 when the plan is feasible and validated, else 1."""
+    from .planner import Planner
+    from .verify import stride_torques, verify_plan
+
+    table = _load_table(args.table)
+    leg = table.leg
+    x = np.asarray(table.x)
+    s = int(args.samples)
+    h = float(args.height)
+    v = float(args.velocity)
+    if not 2 <= s <= x.size:
+        print(f"error: --samples must be in [2, {x.size}]")
+        return 2
+    c = (x.size - s) // 2 if args.reference is None else int(args.reference)
+    if not 0 <= c <= x.size - s:
+        print(f"error: --reference must be in [0, {x.size - s}]")
+        return 2
+    forces = stride_demand(leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft,
+                           preload=args.preload)
+    planner = Planner(table, max_samples=max(64, s))
+    plan = planner.plan(forces, height=h, velocity=v)
+    print(f"{leg.name} leg, h = {h} m, v = {v} m/s, {s} samples, dt = {plan.dt * 1e3:.3f} ms")
+    ok = plan.feasible
+    target: Any = plan
+    if args.touchdown is not None:
+        k = int(args.touchdown)
+        if not 0 <= k <= x.size - s:
+            print(f"error: --touchdown must be in [0, {x.size - s}]")
+            return 2
+        target = stride_torques(leg, forces, h, v, float(x[k]), float(table.dx))
+        ok = target.feasible
+        print(f"planner: feasible = {plan.feasible}, touchdown = {plan.touchdown}; "
+              f"forced touchdown {k} (x = {x[k]:+.4f} m): inside SDFE = {target.feasible}")
+        for j in np.flatnonzero(~target.inside):
+            print(f"  sample {j}: outside the SDFE, binding {target.binding[j]}, "
+                  f"margin {target.margins[j]:.2f} N")
+    elif not plan.feasible:
+        print("planner: no feasible touchdown for this demand (use --touchdown K to force one)")
+        return 1
+    else:
+        print(f"planner: touchdown {plan.touchdown} (x = {plan.touchdown_x:+.4f} m), "
+              f"effort {plan.effort:.3f}")
+        ver = verify_plan(leg, plan, forces, h, v, refine=max(1, args.refine), interpolate="foot")
+        print(ver.summary())
+        ok = ok and ver.feasible
+    if args.no_mujoco:
+        return 0 if ok else 1
+    from .mujoco_model import validate_in_mujoco
+
+    val = validate_in_mujoco(leg, target, forces, h, v, timestep=args.timestep)
+    print(f"MuJoCo ({val.steps} steps of {val.timestep:.3e} s):")
+    print(val.table())
+    if args.touchdown is None:
+        if h not in set(np.asarray(table.heights).tolist()):
+            print("note: h lies between table rows, where the table's envelope is interpolated")
+        ok = ok and val.max_error_pct <= 1.0 and bool(np.all(val.in_cone))
+    return 0 if ok else 1

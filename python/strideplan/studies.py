@@ -1,0 +1,341 @@
+"""Leg design studies: shoulder height, speed, and two designs side by side (thesis 4.2.2, 5.1).
+
+* :func:`height_sweep` (figs 4-10..4-13): the along-stride envelopes at shoulder heights
+  0.35..0.50 m; "a higher stride height reduces the range of angles through which the leg may
+  sweep ... the cone of available body forces narrows".
+* :func:`speed_sweep` (figs 4-14..4-17 and 5.1): the along-stride envelopes at 45 cm for speeds
+  2..15 m/s, and the workspace force map's metrics; "as speed is increased the body force production
+  cone rotates ... the capacity to produce propulsive forces is reduced".
+* :func:`compare_designs`: the change in propulsive area and maximum-speed estimate between two
+  designs; :func:`lengthen_link`, :func:`add_point_mass` and :func:`regear_knee` make the usual
+  variants (+1 cm on a link, +100 g near the foot, another gear ratio).
+
+Each returns a :class:`Study` (rows of metrics, the figure) and writes a CSV and the figure when
+given paths. Sweeps show tqdm progress bars (``progress=False`` to silence them).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .errors import InvalidLegError
+from .forcemap import (
+    DEFAULT_HEIGHT,
+    ForceMap,
+    cone_spread,
+    force_map,
+    fx_extent,
+    max_speed,
+    stride_map,
+    stride_states,
+    workspace_states,
+)
+from .leg import Leg, Link
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "Study",
+    "add_point_mass",
+    "compare_designs",
+    "height_sweep",
+    "lengthen_link",
+    "regear_knee",
+    "speed_sweep",
+    "write_csv",
+]
+
+#: Thesis 4.2.2 heights [m] (figs 4-10..4-13) and speeds [m/s] (figs 4-14..4-17).
+HEIGHTS = (0.35, 0.40, 0.45, 0.50)
+SPEEDS = (2.0, 5.0, 10.0, 15.0)
+#: Vertical force [N] at which the along-stride fore-aft range is reported.
+FY_REF = 500.0
+#: Knee gear ratio of the seed front leg (HT05001 through a 5.8:1 planetary).
+SEED_KNEE_RATIO = 5.8
+
+
+@dataclass
+class Study:
+    """Result of a study: one metrics dict per row, the figure, and the files written."""
+
+    rows: list[dict[str, Any]]
+    figure: Figure
+    maps: list[ForceMap] = field(default_factory=list)
+    csv_path: Path | None = None
+    figure_path: Path | None = None
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Write rows of metrics as CSV (header from the first row's keys)."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    with p.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return p
+
+
+def _bar(items: Sequence[Any], desc: str, progress: bool) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(items, desc=desc, disable=not progress, leave=False)
+
+
+def _save(study: Study, figure_path: str | Path | None, csv_path: str | Path | None) -> Study:
+    from .plot import _finish
+
+    if csv_path is not None:
+        study.csv_path = write_csv(study.rows, csv_path)
+    if figure_path is not None:
+        _finish(study.figure, figure_path)
+        study.figure_path = Path(figure_path)
+    return study
+
+
+def _stride_row(fm: ForceMap) -> dict[str, float]:
+    envs = fm.envelopes()
+    lo, hi = fx_extent(envs, FY_REF)
+    return {
+        "stride_length": float(fm.shoulder[-1, 0] - fm.shoulder[0, 0]),
+        "n_states": float(fm.n_configs),
+        "cone_spread_deg": math.degrees(cone_spread(envs)),
+        f"fx_min_at_{FY_REF:g}N": lo,
+        f"fx_max_at_{FY_REF:g}N": hi,
+        "stride_envelope_area": fm.envelope_area,
+        "stride_propulsive_area": fm.propulsive_area,
+        "stride_Fby_max": fm.Fby_max,
+        "stride_vertical_impulse": fm.vertical_impulse,
+    }
+
+
+def _panels(n: int, extra: int = 0) -> tuple[Figure, list[Any]]:
+    from .plot import _figure
+
+    cols = min(math.ceil(math.sqrt(n + extra)), 3)
+    rows = math.ceil((n + extra) / cols)
+    fig = _figure((4.6 * cols, 3.8 * rows))
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel().tolist()
+    for ax in axes[n + extra :]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _share_limits(axes: Sequence[Any]) -> None:
+    """One force scale for every envelope panel, so the cones compare at a glance."""
+    xs = np.array([ax.get_xlim() for ax in axes])
+    ys = np.array([ax.get_ylim() for ax in axes])
+    for ax in axes:
+        ax.set_xlim(xs[:, 0].min(), xs[:, 1].max())
+        ax.set_ylim(ys[:, 0].min(), ys[:, 1].max())
+
+
+def height_sweep(
+    leg: Leg,
+    heights: Sequence[float] = HEIGHTS,
+    *,
+    velocity: float = 2.0,
+    n: int = 50,
+    figure_path: str | Path | None = None,
+    csv_path: str | Path | None = None,
+    progress: bool = True,
+) -> Study:
+    """Shoulder-height sweep (thesis 4.2.2, figs 4-10..4-13): for each height, the ``n`` states of
+    a stride at ``velocity`` (default 2 m/s; the thesis does not state the speed of this study),
+    their envelope outlines and weighted counts, one panel per height; rows hold the stride length,
+    the cone's angular spread (:func:`~strideplan.forcemap.cone_spread`), the fore-aft range at
+    ``F_by = 500 N``, and the along-stride areas, ``F_by,max`` and impulse estimate."""
+    from .plot import plot_stride_envelopes
+
+    fig, axes = _panels(len(heights))
+    rows, maps = [], []
+    for ax, h in zip(axes, _bar(list(heights), "height sweep", progress), strict=False):
+        sh = stride_states(leg, h, n)
+        fm = stride_map(leg, h, velocity, n=n, grid=(200, 200), shoulder=sh)
+        maps.append(fm)
+        rows.append({"height": float(h), "velocity": float(velocity)} | _stride_row(fm))
+        plot_stride_envelopes(leg, h, velocity, n=n, ax=ax, shoulder=sh, colorbar=False)
+        ax.set_title(f"h = {h:.2f} m  (spread {rows[-1]['cone_spread_deg']:.0f} deg)", fontsize=9)
+        ax.set_gid(f"height_{h:.3f}")
+    _share_limits(axes[: len(heights)])
+    fig.suptitle(f"{leg.name} leg: body forces along a stride, v = {velocity:g} m/s")
+    return _save(Study(rows, fig, maps), figure_path, csv_path)
+
+
+def speed_sweep(
+    leg: Leg,
+    velocities: Sequence[float] = SPEEDS,
+    *,
+    height: float = DEFAULT_HEIGHT,
+    n: int = 50,
+    n_configs: int = 400,
+    grid: tuple[int, int] = (300, 300),
+    figure_path: str | Path | None = None,
+    csv_path: str | Path | None = None,
+    progress: bool = True,
+) -> Study:
+    """Speed sweep (thesis 4.2.2 figs 4-14..4-17 at 45 cm, and 5.1): per speed, the along-stride
+    envelopes at ``height`` (one panel each) and the workspace force map's envelope area,
+    propulsive area, ``F_by,max`` and vertical impulse; a last panel plots the propulsive areas
+    against speed with the maximum-speed estimate (:func:`~strideplan.forcemap.max_speed`)."""
+    from .plot import plot_stride_envelopes
+
+    fig, axes = _panels(len(velocities), extra=1)
+    _, ws = workspace_states(leg, n_configs)
+    sh = stride_states(leg, height, n)
+    rows, maps = [], []
+    for ax, v in zip(axes, _bar(list(velocities), "speed sweep", progress), strict=False):
+        fm = force_map(leg, v, grid=grid, shoulder=ws, height=height)
+        st = stride_map(leg, height, v, n=n, grid=(200, 200), shoulder=sh)
+        maps.append(fm)
+        row = {"velocity": float(v), "height": float(height)}
+        row |= {k: val for k, val in fm.metrics().items() if k != "velocity"}
+        row |= _stride_row(st)
+        rows.append(row)
+        plot_stride_envelopes(leg, height, v, n=n, ax=ax, shoulder=sh, colorbar=False)
+        ax.set_title(f"v = {v:g} m/s", fontsize=9)
+        ax.set_gid(f"speed_{v:g}")
+    _share_limits(axes[: len(velocities)])
+    vmax = max_speed(leg, shoulder=ws)
+    for r in rows:
+        r["max_speed_estimate"] = vmax
+    ax = axes[len(velocities)]
+    vs = [r["velocity"] for r in rows]
+    (l1,) = ax.plot(vs, [r["propulsive_area"] for r in rows], "o-", label="workspace")
+    l1.set_gid("propulsive_area_workspace")
+    (l2,) = ax.plot(vs, [r["stride_propulsive_area"] for r in rows], "s-",
+                    label=f"stride at h = {height:.2f} m")
+    l2.set_gid("propulsive_area_stride")
+    if np.isfinite(vmax):
+        vl = ax.axvline(vmax, color="tab:red", ls="--", label=f"max speed est. {vmax:.1f} m/s")
+        vl.set_gid("max_speed")
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("propulsive area [N$^2$]")
+    ax.set_title("propulsive area (F_bx > 0, F_by > 0)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.suptitle(f"{leg.name} leg: speed sweep")
+    return _save(Study(rows, fig, maps), figure_path, csv_path)
+
+
+# ---------------------------------------------------------------------------- design variants
+def lengthen_link(leg: Leg, index: int, delta: float) -> Leg:
+    """``leg`` with link ``index`` longer by ``delta`` [m]: same mass, the COM at the same
+    fraction of the length, inertia scaled by ``(L'/L)^2`` (a uniformly stretched link)."""
+    links = list(leg.links)
+    lk = links[index]
+    new_len = lk.length + float(delta)
+    if new_len <= 0:
+        raise InvalidLegError(f"link {lk.name!r} would have length {new_len} m")
+    s = new_len / lk.length
+    links[index] = Link(lk.name, new_len, lk.com * s, lk.mass, lk.inertia * s * s, lk.joint,
+                        lk.axis_angle)
+    return leg.replace(links=links, name=f"{leg.name} {lk.name}{delta * 100:+g}cm")
+
+
+def add_point_mass(leg: Leg, mass: float, *, link: int = -1, at: float | None = None) -> Leg:
+    """``leg`` with a point mass [kg] on link ``link`` (default the distal one) at distance ``at``
+    [m] from its proximal joint (default 90 % of its length: near the foot). The link's mass,
+    COM and inertia about the new COM are combined exactly (parallel axis theorem)."""
+    links = list(leg.links)
+    idx = link % len(links)
+    lk = links[idx]
+    r = 0.9 * lk.length if at is None else float(at)
+    if not 0 <= r <= lk.length or mass < 0:
+        raise InvalidLegError(f"point mass {mass} kg at {r} m does not fit link {lk.name!r}")
+    m = lk.mass + mass
+    com = (lk.mass * lk.com + mass * r) / m
+    inertia = lk.inertia + lk.mass * (lk.com - com) ** 2 + mass * (r - com) ** 2
+    links[idx] = Link(lk.name, lk.length, com, m, inertia, lk.joint, lk.axis_angle)
+    return leg.replace(links=links, name=f"{leg.name} +{mass * 1000:g}g@{lk.name}")
+
+
+def regear_knee(leg: Leg, ratio: float, *, base_ratio: float = SEED_KNEE_RATIO) -> Leg:
+    """``leg`` with the knee drive's gear ratio changed from ``base_ratio`` to ``ratio``: the knee
+    torque limit scales by ``ratio / base_ratio`` and its reflected drive inertia by the square
+    (same motor; thesis 4.1: 23.2 N m through 5.8:1)."""
+    k = float(ratio) / float(base_ratio)
+    if not k > 0:
+        raise InvalidLegError(f"gear ratio must be > 0, got {ratio}")
+    ts, tk = leg.torque_limits
+    d1, d2 = leg.drive_inertia
+    return leg.replace(torque_limits=(ts, tk * k), drive_inertia=(d1, d2 * k * k),
+                       name=f"{leg.name} knee {ratio:g}:1")
+
+
+def compare_designs(
+    leg_a: Leg,
+    leg_b: Leg,
+    *,
+    velocity: float = 2.0,
+    labels: tuple[str, str] | None = None,
+    n_configs: int = 400,
+    grid: tuple[int, int] = (300, 300),
+    figure_path: str | Path | None = None,
+    csv_path: str | Path | None = None,
+    progress: bool = True,
+) -> Study:
+    """Two designs side by side (thesis 5.1: "a quantitative metric for comparing and evaluating
+    leg designs"): both weighted force maps at ``velocity`` on one common grid, their metrics and
+    maximum-speed estimates, and a row of changes (B - A, absolute and relative). The figure
+    overlays both envelope boundaries and bars the relative changes."""
+    from .plot import _figure
+
+    la, lb = labels or (leg_a.name, leg_b.name)
+    ws = [workspace_states(leg, n_configs)[1] for leg in (leg_a, leg_b)]
+    first = [force_map(leg, velocity, grid=(60, 60), shoulder=w)
+             for leg, w in zip((leg_a, leg_b), ws, strict=True)]
+    fx_range = (min(m.fx[0] for m in first), max(m.fx[-1] for m in first))
+    fy_range = (min(m.fy[0] for m in first), max(m.fy[-1] for m in first))
+    maps, rows = [], []
+    for leg, label, w in _bar([(leg_a, la, ws[0]), (leg_b, lb, ws[1])], "compare", progress):
+        fm = force_map(leg, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range,
+                       shoulder=w)
+        vmax = max_speed(leg, shoulder=w)
+        maps.append(fm)
+        rows.append({"design": label} | fm.metrics() | {"max_speed_estimate": vmax})
+    delta: dict[str, Any] = {"design": "change (B - A)"}
+    rel: dict[str, Any] = {"design": "relative change"}
+    for key, va in rows[0].items():
+        if key == "design":
+            continue
+        vb = rows[1][key]
+        delta[key] = vb - va
+        rel[key] = (vb - va) / va if va not in (0, 0.0) and np.isfinite(va) else math.nan
+    rows += [delta, rel]
+
+    fig = _figure((11.0, 4.6))
+    ax0, ax1 = fig.subplots(1, 2, width_ratios=(1.4, 1.0))
+    for fm, label, color, gid in ((maps[0], la, "tab:blue", "design_a"),
+                                  (maps[1], lb, "tab:red", "design_b")):
+        cs = ax0.contour(fm.fx, fm.fy, fm.counts, levels=[0.5], colors=color, linewidths=1.0)
+        cs.set_gid(f"{gid}_boundary")
+        (proxy,) = ax0.plot([], [], color=color, label=label)
+        proxy.set_gid(f"{gid}_legend")
+    ax0.axvline(0.0, color="k", ls="--", lw=0.8)
+    ax0.set_xlabel("F_bx [N]")
+    ax0.set_ylabel("F_by [N]")
+    ax0.set_title(f"force envelopes at v = {velocity:g} m/s", fontsize=10)
+    ax0.legend(fontsize=8)
+    keys = ["propulsive_area", "envelope_area", "Fby_max", "max_speed_estimate"]
+    vals = [100 * rel[k] if np.isfinite(rel[k]) else 0.0 for k in keys]
+    bars = ax1.bar(range(len(keys)), vals, color=["tab:green" if v >= 0 else "tab:red"
+                                                  for v in vals])
+    for i, (b, v) in enumerate(zip(bars, vals, strict=True)):
+        b.set_gid(f"change_{keys[i]}")
+        ax1.annotate(f"{v:+.2f}%", (b.get_x() + b.get_width() / 2, v), ha="center",
+                     va="bottom" if v >= 0 else "top", fontsize=8)
+    ax1.axhline(0.0, color="k", lw=0.8)
+    ax1.set_xticks(range(len(keys)), ["propulsive\narea", "envelope\narea", "F_by,max",
+                                      "max speed\nestimate"], fontsize=8)
+    ax1.set_ylabel(f"change of {lb} vs {la} [%]")
+    fig.suptitle(f"{la}  vs  {lb}")
+    return _save(Study(rows, fig, maps), figure_path, csv_path)

@@ -1,0 +1,193 @@
+// Proves plan() (and the envelope hot path) never touches the heap (STYLE 4.4): every global
+// operator new/delete form is replaced by a counting one, EIGEN_RUNTIME_NO_MALLOC makes Eigen
+// assert on any allocation in this TU, and 1000 calls per path (feasible, infeasible, every error
+// status; full capability on and off; on and between height rows) must allocate nothing.
+#define EIGEN_RUNTIME_NO_MALLOC
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <new>
+
+#include <strideplan/strideplan.hpp>
+
+#include "table_writer.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+std::atomic<long> g_frees{0};
+void* counted(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* counted_aligned(std::size_t n, std::align_val_t a) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void release(void* p) noexcept {
+  if (p != nullptr) g_frees.fetch_add(1, std::memory_order_relaxed);
+  std::free(p);
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted(n); }
+void* operator new[](std::size_t n) { return counted(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try { return counted(n); } catch (...) { return nullptr; }
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  try { return counted(n); } catch (...) { return nullptr; }
+}
+void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned(n, a); }
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  try { return counted_aligned(n, a); } catch (...) { return nullptr; }
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  try { return counted_aligned(n, a); } catch (...) { return nullptr; }
+}
+void operator delete(void* p) noexcept { release(p); }
+void operator delete[](void* p) noexcept { release(p); }
+void operator delete(void* p, std::size_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t) noexcept { release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { release(p); }
+void operator delete(void* p, std::align_val_t) noexcept { release(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { release(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { release(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { release(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { release(p); }
+
+using strideplan::Capacity;
+using strideplan::EnvelopeTable;
+using strideplan::Forces;
+using strideplan::Planner;
+using strideplan::PlanOptions;
+using strideplan::PlanResult;
+using strideplan::Status;
+
+namespace {
+
+struct Counted {
+  long allocs, frees;
+};
+template <class F>
+Counted count_1000(F&& f) {
+  const long a0 = g_allocs.load(), f0 = g_frees.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = 0; k < 1000; ++k) f();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return {g_allocs.load() - a0, g_frees.load() - f0};
+}
+
+}  // namespace
+
+TEST_CASE("the counter sees allocations (so a zero below means something)") {
+  const long a0 = g_allocs.load();
+  auto* p = new int(3);
+  auto* q = new (std::align_val_t{64}) double[5];
+  CHECK(g_allocs.load() - a0 == 2);
+  delete p;
+  ::operator delete[](q, std::align_val_t{64});
+}
+
+TEST_CASE("plan() allocates nothing on any path") {
+  const auto bytes = sptest::write_table(sptest::synthetic_spec(3, 50, {2 * 50 + 49}));
+  EnvelopeTable table;
+  REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), table) == Status::Ok);
+  Planner planner(table, Capacity{50, 32});
+  PlanResult out(planner.capacity());
+  const int s = 20;
+  // A feasible profile: F_zf along touchdown 10 plus a small parabolic push (at h = 0.45).
+  Forces feasible(s, 2), infeasible(s, 2), nan_force(s, 2);
+  for (int j = 0; j < s; ++j) {
+    strideplan::Envelope e;
+    REQUIRE(table.envelope(0.45, 10 + j, 3.0, 0, 0, 0, e) == Status::Ok);
+    const double t = (j + 0.5) / s;
+    feasible.row(j) << e.F_zf.x(), e.F_zf.y() + 40.0 * t * (1 - t) + 1.0;
+    infeasible.row(j) << 5000.0, 9000.0;
+  }
+  nan_force = feasible;
+  nan_force(s - 1, 1) = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE(planner.plan(feasible, 0.45, 3.0, out) == Status::Ok);
+  REQUIRE(out.feasible);
+  REQUIRE(planner.plan(infeasible, 0.45, 3.0, out) == Status::Ok);
+  REQUIRE_FALSE(out.feasible);
+
+  EnvelopeTable empty;
+  Planner no_table(empty, Capacity{50, 32});
+  Planner few(table, Capacity{49, 32});
+  PlanResult few_out(few.capacity());
+  Planner bad_limits(table, Capacity{50, 32}, strideplan::TorqueLimits{0.0, 1.0});
+  PlanResult small(Capacity{50, 8});
+  Planner wide(table, Capacity{50, 64});
+  PlanResult wide_out(wide.capacity());
+  const Forces too_many = Forces::Constant(51, 2, 1.0);
+  const Forces over_capacity = Forces::Constant(33, 2, 1.0);
+  const Forces none(0, 2);
+
+  struct Case {
+    const char* name;
+    Status expected;
+    std::function<Status()> call;  // built here, outside the counted loop
+  };
+  const Case cases[] = {
+      {"feasible", Status::Ok, [&] { return planner.plan(feasible, 0.45, 3.0, out); }},
+      {"feasible full", Status::Ok,
+       [&] { return planner.plan(feasible, 0.45, 3.0, out, PlanOptions{true}); }},
+      {"feasible blended", Status::Ok, [&] { return planner.plan(feasible, 0.4499, 3.0, out); }},
+      {"infeasible", Status::Ok, [&] { return planner.plan(infeasible, 0.45, 3.0, out); }},
+      {"infeasible full", Status::Ok,
+       [&] { return planner.plan(infeasible, 0.47, 3.0, out, PlanOptions{true}); }},
+      {"no table", Status::ErrorNoTable, [&] { return no_table.plan(feasible, 0.45, 3.0, out); }},
+      {"result capacity", Status::ErrorResultCapacity,
+       [&] { return planner.plan(feasible, 0.45, 3.0, small); }},
+      {"empty", Status::ErrorEmptyProfile, [&] { return planner.plan(none, 0.45, 3.0, out); }},
+      {"capacity samples", Status::ErrorCapacity,
+       [&] { return planner.plan(over_capacity, 0.45, 3.0, out); }},
+      {"capacity positions", Status::ErrorCapacity,
+       [&] { return few.plan(feasible, 0.45, 3.0, few_out); }},
+      {"too many samples", Status::ErrorTooManySamples,
+       [&] { return wide.plan(too_many, 0.45, 3.0, wide_out); }},
+      {"height", Status::ErrorHeightOutOfRange,
+       [&] { return planner.plan(feasible, 0.7, 3.0, out); }},
+      {"velocity", Status::ErrorVelocityOutOfRange,
+       [&] { return planner.plan(feasible, 0.45, -1.0, out); }},
+      {"non-finite", Status::ErrorNonFiniteForce,
+       [&] { return planner.plan(nan_force, 0.45, 3.0, out); }},
+      {"limits", Status::ErrorInvalidArgument,
+       [&] { return bad_limits.plan(feasible, 0.45, 3.0, out); }},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    REQUIRE(c.call() == c.expected);  // warm-up, and the path is the one named
+    bool all_expected = true;
+    const Counted n = count_1000([&] { all_expected &= c.call() == c.expected; });
+    CHECK(all_expected);
+    CHECK(n.allocs == 0);
+    CHECK(n.frees == 0);
+  }
+}
+
+TEST_CASE("envelope lookup, contains, torques, margin allocate nothing") {
+  const auto bytes = sptest::write_table(sptest::synthetic_spec(3, 20));
+  EnvelopeTable table;
+  REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), table) == Status::Ok);
+  strideplan::Envelope e;
+  double sink = 0.0;
+  const Counted n = count_1000([&] {
+    (void)table.envelope(0.43, 7, 3.0, 0.1, 0.2, 0.3, e);
+    const strideplan::Vec2 F(1.0, 20.0);
+    strideplan::Constraint b;
+    sink += e.margin(F, &b) + e.torques(F).sum() + (e.contains(F) ? 1.0 : 0.0);
+  });
+  CHECK(n.allocs == 0);
+  CHECK(sink != 0.0);
+}

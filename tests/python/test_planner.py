@@ -1,0 +1,375 @@
+"""The C++ planner (``strideplan.Planner``) against a plain numpy reference planner.
+
+Cross-validated: the capability matrix R, the touchdown (largest summed effort, ties to the
+smallest k), the torque profile, effort and margins of the C++ core (thesis 5.2.3-5.2.4) against
+``reference_plan`` below, written here from the thesis and DESIGN.md/tables/README.md only (it reads
+the Python ``Table``'s arrays and shares no code with the core). Hypothesis drives >= 10,000
+random cases on the real front-leg table: heights on and between rows, speeds in range, force
+profiles sized from F_zf along a touchdown (mostly feasible) and free parabolic profiles (mostly
+infeasible).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import strideplan as sp
+from strideplan.planner import Plan, Planner
+
+HEIGHT_TOL = 1e-9
+BOUNDARY = 1e-9  # entries this close (relative) to an SDFE boundary may legitimately differ
+
+
+# --------------------------------------------------------------------------- reference planner
+@dataclass
+class RefPlan:
+    R: np.ndarray  # (P, s) bool
+    near: np.ndarray  # (P, s) bool: within BOUNDARY of a constraint
+    touchdown: int | None
+    efforts: np.ndarray  # (P - s + 1,) summed effort, -inf where infeasible
+    torques: np.ndarray | None
+    margins: np.ndarray | None
+
+
+def _cells(table, h):
+    """Blended coefficients (P, 32) and validity (P,) at height h (tables/README.md rule)."""
+    hs = np.asarray(table.heights)
+    on = np.flatnonzero(np.abs(hs - h) <= HEIGHT_TOL)
+    if on.size:
+        return table.coeffs[on[0]], table.valid[on[0]]
+    r = int(np.searchsorted(hs, h)) - 1
+    w = (h - hs[r]) / (hs[r + 1] - hs[r])
+    return (1 - w) * table.coeffs[r] + w * table.coeffs[r + 1], table.valid[r] & table.valid[r + 1]
+
+
+def f_zf(table, h, v):
+    """F_zf (P, 2) on the stride primitive at height h and speed v."""
+    c, _ = _cells(table, h)
+    return c[:, 8:10] + v * v * c[:, 10:12]
+
+
+def reference_plan(table, forces, h, v, limits=None) -> RefPlan:
+    """Brute force over every (position, sample): thesis 5.2.3 with the DESIGN.md conventions."""
+    ts_max, tk_max = limits if limits is not None else (table.ts_max, table.tk_max)
+    mu = table.mu
+    c, ok = _cells(table, h)
+    p, s = c.shape[0], forces.shape[0]
+    tinv = c[:, 0:4].reshape(p, 2, 2)
+    f_za = c[:, 4:6] + v * v * c[:, 6:8]
+    zf = c[:, 8:10] + v * v * c[:, 10:12]
+    tau = np.einsum("pab,psb->psa", tinv, forces[None, :, :] - f_za[:, None, :])  # (P, s, 2)
+    d = forces[None, :, :] - zf[:, None, :]
+    g = np.stack(
+        [
+            ts_max - np.abs(tau[..., 0]),
+            tk_max - np.abs(tau[..., 1]),
+            d[..., 1],
+            mu * d[..., 1] - np.abs(d[..., 0]),
+        ]
+    )
+    R = (g[0] >= 0) & (g[1] >= 0) & (g[2] > 0) & (g[3] >= 0) & ok[:, None]
+    scale = np.stack(
+        [
+            np.full(R.shape, ts_max),
+            np.full(R.shape, tk_max),
+            1 + np.abs(forces[None, :, 1]) + np.abs(zf[:, None, 1]),
+            1 + np.abs(forces[None, :, :]).sum(-1) + np.abs(zf[:, None, :]).sum(-1),
+        ]
+    )
+    near = (np.abs(g) <= BOUNDARY * scale).any(axis=0) & ok[:, None]
+    e = (ts_max**2 - tau[..., 0] ** 2) / (2 * ts_max**2) + (tk_max**2 - tau[..., 1] ** 2) / (
+        2 * tk_max**2
+    )
+    js = np.arange(s)
+    efforts = np.full(p - s + 1, -np.inf)
+    for k in range(p - s + 1):
+        if R[k + js, js].all():
+            efforts[k] = e[k + js, js].sum()
+    if not np.isfinite(efforts).any():
+        return RefPlan(R, near, None, efforts, None, None)
+    k = int(np.argmax(efforts))  # first maximum: ties to the smallest k
+    i = k + js
+    row_norm = np.linalg.norm(tinv[i], axis=2)  # (s, 2): ||Tinv row 0||, ||Tinv row 1||
+    m = np.stack(
+        [
+            g[0][i, js] / row_norm[:, 0],
+            g[1][i, js] / row_norm[:, 1],
+            g[2][i, js],
+            g[3][i, js] / np.sqrt(1 + mu * mu),
+        ]
+    ).min(axis=0)
+    return RefPlan(R, near, k, efforts, tau[i, js].copy(), m)
+
+
+# --------------------------------------------------------------------------- fixtures
+@pytest.fixture(scope="module")
+def table():
+    return sp.tabulate(
+        sp.Leg.front(), heights=[0.40, 0.45, 0.50], velocities=[1, 15],
+        x=np.linspace(-0.25, 0.25, 50),
+    )
+
+
+@pytest.fixture(scope="module")
+def planner(table):
+    return Planner(table, max_samples=50)
+
+
+def heights_strategy():
+    return st.one_of(
+        st.sampled_from([0.40, 0.45, 0.50]),
+        st.floats(0.40, 0.50),
+        st.sampled_from([0.45 + 0.5e-9, 0.45 - 0.5e-9, 0.40 + 0.5e-9, 0.50 - 0.5e-9]),
+    )
+
+
+speeds = st.one_of(st.floats(1.0, 15.0), st.sampled_from([1.0, 15.0]))
+
+
+class Stats:
+    """Counts over a hypothesis run, checked after it (so the cases were not all trivial)."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.feasible = 0
+        self.compared = 0
+
+
+def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -> None:
+    plan = planner.plan(forces, height=h, velocity=v)
+    ref = reference_plan(table, forces, h, v, limits)
+    stats.n += 1
+    assert isinstance(plan, Plan)
+    assert plan.capability.shape == ref.R.shape
+    assert plan.dt == pytest.approx(table.dx / v, rel=1e-15)
+    far = ~ref.near
+    np.testing.assert_array_equal(plan.capability[far], ref.R[far])
+    # The touchdown is only determined when no entry on a diagonal is at a boundary and the
+    # best two efforts are not a numerical tie.
+    s = forces.shape[0]
+    js = np.arange(s)
+    diag_near = np.array([ref.near[k + js, js].any() for k in range(len(ref.efforts))])
+    finite = np.sort(ref.efforts[np.isfinite(ref.efforts)])
+    tie = finite.size >= 2 and finite[-1] - finite[-2] <= 1e-9 * s
+    if diag_near.any() or tie:
+        return
+    stats.compared += 1
+    assert plan.touchdown == ref.touchdown
+    assert plan.feasible == (ref.touchdown is not None)
+    quick = planner.plan(forces, height=h, velocity=v, capability=False)
+    assert quick.capability is None
+    assert quick.touchdown == ref.touchdown
+    if ref.touchdown is None:
+        assert plan.torques is None
+        assert plan.effort is None
+        assert plan.touchdown_x is None
+        return
+    stats.feasible += 1
+    assert plan.touchdown_x == pytest.approx(table.x[ref.touchdown], abs=1e-12)
+    np.testing.assert_allclose(plan.torques, ref.torques, rtol=1e-9, atol=1e-9)
+    np.testing.assert_array_equal(quick.torques, plan.torques)
+    assert plan.effort == pytest.approx(ref.efforts[ref.touchdown], rel=1e-12)
+    np.testing.assert_allclose(plan.margins, ref.margins, rtol=1e-9, atol=1e-9)
+    assert np.all(plan.margins >= 0)
+    assert len(plan.binding) == s
+    assert set(plan.binding) <= {"ShoulderTorque", "KneeTorque", "Contact", "Friction"}
+
+
+# --------------------------------------------------------------------------- hypothesis
+_SETTINGS = {
+    "deadline": None,
+    "derandomize": True,
+    "database": None,
+    "suppress_health_check": [HealthCheck.too_slow],
+}
+N_SIZED = 6000
+N_FREE = 4500
+
+
+def test_profiles_sized_from_F_zf_agree(planner, table):
+    """Profiles F_zf(x_{k0+j}) + a parabolic push inside the cone: many are feasible."""
+    stats = Stats()
+
+    @settings(max_examples=N_SIZED, **_SETTINGS)
+    @given(
+        h=heights_strategy(),
+        v=speeds,
+        s=st.integers(1, 50),
+        k0=st.floats(0.0, 1.0),
+        peak=st.floats(0.5, 400.0),
+        lean=st.floats(-1.0, 1.0),
+        noise=st.floats(0.0, 5.0),
+        seed=st.integers(0, 2**32 - 1),
+    )
+    def case(h, v, s, k0, peak, lean, noise, seed):
+        rng = np.random.default_rng(seed)
+        k = round(k0 * (table.n_positions - s))
+        t = (np.arange(s) + 0.5) / s
+        fy = peak * 4 * t * (1 - t) + 0.5
+        push = np.c_[lean * table.mu * fy * (1 - t), fy] + noise * rng.standard_normal((s, 2))
+        forces = f_zf(table, h, v)[k : k + s] + push
+        _check_against_reference(planner, table, forces, h, v, stats)
+
+    case()
+    assert stats.n >= N_SIZED * 0.99
+    assert stats.compared >= 0.95 * stats.n
+    assert stats.feasible >= 0.3 * stats.n
+
+
+def test_free_parabolic_profiles_agree(planner, table):
+    """Free parabolic vertical and quadratic fore-aft profiles: mostly infeasible."""
+    stats = Stats()
+
+    @settings(max_examples=N_FREE, **_SETTINGS)
+    @given(
+        h=heights_strategy(),
+        v=speeds,
+        s=st.integers(1, 40),
+        fy_peak=st.floats(-50.0, 800.0),
+        fy0=st.floats(-30.0, 60.0),
+        fx=st.tuples(st.floats(-200, 200), st.floats(-300, 300), st.floats(-300, 300)),
+    )
+    def case(h, v, s, fy_peak, fy0, fx):
+        t = (np.arange(s) + 0.5) / s
+        forces = np.c_[fx[0] + fx[1] * t + fx[2] * t * t, fy0 + fy_peak * 4 * t * (1 - t)]
+        _check_against_reference(planner, table, forces, h, v, stats)
+
+    case()
+    assert stats.n >= N_FREE * 0.99
+    assert stats.compared >= 0.95 * stats.n
+    assert stats.feasible >= 10
+    assert stats.compared - stats.feasible >= 0.3 * stats.n
+
+
+def test_at_least_10000_random_cases():
+    assert N_SIZED + N_FREE >= 10_000
+
+
+# --------------------------------------------------------------------------- plain tests
+def _parabola(s, peak, fx=0.0):
+    t = (np.arange(s) + 0.5) / s
+    return np.c_[np.full(s, fx), peak * 4 * t * (1 - t) + 1.0]
+
+
+def test_torque_limit_override_matches_reference(table):
+    weak = Planner(table, max_samples=40, limits=(8.0, 40.0))
+    assert weak.limits == (8.0, 40.0)
+    stats = Stats()
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        s = int(rng.integers(5, 30))
+        k = int(rng.integers(0, 50 - s + 1))
+        h = float(rng.uniform(0.40, 0.50))
+        v = float(rng.uniform(1, 6))
+        t = (np.arange(s) + 0.5) / s
+        forces = f_zf(table, h, v)[k : k + s] + np.c_[np.zeros(s), rng.uniform(5, 200) * t * (1 - t)]
+        _check_against_reference(weak, table, forces, h, v, stats, limits=(8.0, 40.0))
+    assert stats.compared >= 190
+    assert 0 < stats.feasible < stats.compared
+
+
+def test_plan_fields(planner, table):
+    plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    assert plan.feasible
+    assert isinstance(plan.touchdown, int)
+    assert plan.touchdown_x == pytest.approx(table.x[plan.touchdown])
+    assert plan.torques.shape == (20, 2)
+    assert plan.torques.dtype == np.float64
+    assert plan.margins.shape == (20,)
+    assert plan.capability.shape == (50, 20)
+    assert plan.capability.dtype == np.bool_
+    assert plan.capability[plan.touchdown + np.arange(20), np.arange(20)].all()
+    assert 0 < plan.effort <= 20
+    assert plan.velocity == 2.0
+    assert plan.height == 0.45
+    assert plan.dt == pytest.approx(table.dx / 2.0)
+    with pytest.raises(AttributeError):
+        plan.touchdown = 3  # frozen
+
+
+def test_infeasible_plan_has_no_stride(planner):
+    plan = planner.plan(_parabola(20, 5000.0), height=0.45, velocity=2.0)
+    assert not plan.feasible
+    assert plan.touchdown is None
+    assert plan.torques is None
+    assert plan.margins is None
+    assert plan.binding is None
+    assert plan.capability.shape == (50, 20)
+
+
+def test_window_closes_with_speed(planner):
+    """Thesis fig. 5-6: the range of feasible touchdowns shrinks as the speed rises."""
+    f = _parabola(20, 150.0)
+    js = np.arange(20)
+    counts = []
+    for v in (1.0, 3.0, 4.0, 5.0, 6.0, 8.0):
+        plan = planner.plan(f, height=0.45, velocity=v)
+        counts.append(int(sum(plan.capability[k + js, js].all() for k in range(31))))
+        assert plan.feasible == (counts[-1] > 0)
+    assert all(a >= b for a, b in zip(counts, counts[1:]))
+    assert counts[0] > counts[3] > counts[4] == 0
+
+
+def test_path_and_table_give_the_same_plan(table, tmp_path):
+    path = table.save(tmp_path / "front.sptable")
+    a = Planner(table).plan(_parabola(15, 80.0), height=0.43, velocity=3.0)
+    b = Planner(path).plan(_parabola(15, 80.0), height=0.43, velocity=3.0)
+    c = Planner(str(path)).plan(_parabola(15, 80.0), height=0.43, velocity=3.0)
+    assert a.touchdown == b.touchdown == c.touchdown
+    np.testing.assert_array_equal(a.torques, b.torques)
+    np.testing.assert_array_equal(a.capability, c.capability)
+
+
+def test_inputs_that_need_a_copy_give_the_same_plan(planner):
+    f = _parabola(12, 120.0, fx=3.0)
+    base = planner.plan(f, height=0.46, velocity=2.5)
+    fortran = np.asfortranarray(f)
+    strided = np.c_[f, np.zeros(12)][:, :2]
+    as_list = f.tolist()
+    as_int = np.round(f).astype(np.int64)
+    for g in (fortran, strided, as_list, f.astype(np.float32)):
+        plan = planner.plan(g, height=0.46, velocity=2.5)
+        assert plan.touchdown == base.touchdown
+    assert planner.plan(as_int, height=0.46, velocity=2.5).capability.shape == (50, 12)
+
+
+def test_c_contiguous_float64_is_passed_without_copy():
+    from strideplan.planner import _as_forces
+
+    f = np.zeros((7, 2))
+    assert _as_forces(f) is f
+    assert _as_forces(np.asfortranarray(np.zeros((7, 2)))).flags.c_contiguous
+
+
+def test_planners_share_one_table_across_threads(table):
+    from concurrent.futures import ThreadPoolExecutor
+
+    f = _parabola(18, 90.0)
+    want = Planner(table).plan(f, height=0.44, velocity=2.0)
+
+    def run(_):
+        p = Planner(table)
+        return [p.plan(f, height=0.44, velocity=2.0).touchdown for _ in range(200)]
+
+    with ThreadPoolExecutor(4) as ex:
+        results = list(ex.map(run, range(4)))
+    assert all(r == [want.touchdown] * 200 for r in results)
+
+
+def test_core_envelope_matches_python_table_envelope(table):
+    core = Planner(table).table
+    for h, i, v in [(0.45, 10, 2.0), (0.43, 25, 7.5), (0.50, 40, 15.0)]:
+        status, env = core.envelope(h, i, v)
+        assert status.name == "Ok"
+        ref = table.envelope(h, i, v)
+        np.testing.assert_allclose(env.F_zf, ref.F_zf, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(env.F_za, ref.F_za, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(env.Tinv, ref.Tinv, rtol=1e-12, atol=1e-12)
+        F = env.F_zf + np.array([0.0, 30.0])
+        assert env.contains(F) == bool(ref.contains(F))
+        np.testing.assert_allclose(env.torques(F), ref.torques(F), rtol=1e-10, atol=1e-10)

@@ -1,0 +1,202 @@
+# Cross-validated: the swing dynamics against strideplan.dynamics (itself checked against
+# Pinocchio), energy conservation (closed form), the shoulder reaction force against Newton's
+# second law on the leg's centre of mass, and the optimiser against the qualitative findings of
+# thesis 4.2.3 (the leg collapses before it swings, figure 4-21; bang-bang torques as w -> 0).
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import strideplan as sp
+from strideplan import dynamics as dyn
+from strideplan.errors import StrideplanError, UnreachableStateError
+from strideplan.protraction import (
+    ProtractionError,
+    ProtractionResult,
+    optimize_protraction,
+    plot_protraction,
+    simulate_swing,
+    swing_accelerations,
+    swing_endpoint,
+)
+
+FAST = {"n_knots": 6, "n_steps": 30}
+
+
+def _leg_chain(leg: sp.Leg, gravity: float = dyn.GRAVITY) -> dyn.Chain:
+    lk = leg.links
+    return dyn.Chain.make(
+        [k.joint for k in lk],
+        [k.length for k in lk],
+        [k.com for k in lk],
+        [k.mass for k in lk],
+        [k.inertia for k in lk],
+        gravity=gravity,
+    )
+
+
+def _saturation(opt: sp.protraction.ProtractionOptimum, limits: tuple[float, float]) -> float:
+    tau = np.abs(opt.trajectory.tau)
+    return float(np.mean(np.any(tau >= 0.95 * np.asarray(limits), axis=1)))
+
+
+@pytest.fixture(scope="module")
+def result() -> ProtractionResult:
+    return optimize_protraction(sp.Leg.front(), w=0.01, n_seeds=3, seed=1, **FAST)
+
+
+@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
+def test_swing_dynamics_match_screw_theory(leg: sp.Leg) -> None:
+    rng = np.random.default_rng(0)
+    u = rng.uniform(-2, 2, (7, 2))
+    ud = rng.uniform(-10, 10, (7, 2))
+    tau = rng.uniform(-20, 20, (7, 2))
+    chain, c = _leg_chain(leg), leg.C
+    q, qd = u @ c.T, ud @ c.T
+    m_u = np.einsum("ia,bij,jc->bac", c, dyn.mass_matrix(chain, q), c)
+    m_u += np.diag(leg.drive_inertia)
+    rhs = tau + (dyn.gravity_forces(chain, q) - dyn.bias_forces(chain, q, qd)) @ c
+    ref = np.linalg.solve(m_u, rhs[..., None])[..., 0]
+    np.testing.assert_allclose(swing_accelerations(leg, u, ud, tau), ref, rtol=1e-10, atol=1e-9)
+
+
+@pytest.mark.parametrize("gravity", [0.0, dyn.GRAVITY])
+@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
+def test_energy_conserved_without_torque(leg: sp.Leg, gravity: float) -> None:
+    tr = simulate_swing(leg, [-2.0, 0.8], [6.0, -9.0], lambda _t: np.zeros(2), 0.4, gravity=gravity)
+    energy = tr.kinetic + tr.potential
+    assert np.ptp(tr.u[:, 1]) > 0.3  # the links exchange energy: the knee swings freely
+    if gravity:
+        assert np.ptp(tr.kinetic) > 0.1 * tr.kinetic[0]  # and kinetic <-> potential
+    np.testing.assert_allclose(energy, energy[0], rtol=0, atol=1e-8 * max(1.0, abs(energy[0])))
+
+
+@pytest.mark.parametrize("v", [0.0, 4.0])
+@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
+def test_shoulder_force_is_newton(leg: sp.Leg, v: float) -> None:
+    """F_b = m (g - a_com) with a_com from the links' COM Jacobians (closed form)."""
+    knots = np.array([[8.0, -20.0], [-5.0, 10.0], [3.0, 15.0], [-9.0, -4.0]])
+    tr = simulate_swing(leg, [-2.4, 0.5 * leg.knee_direction], [0.0, 0.0], knots, 0.15, v=v)
+    chain, c = _leg_chain(leg), leg.C
+    q, qd, qdd = tr.u @ c.T, tr.ud @ c.T, tr.udd @ c.T
+    ma = np.zeros_like(tr.u)
+    for k, link in enumerate(leg.links):
+        jac = dyn.point_jacobian(chain, q, k, link.com)
+        acc = np.einsum("bri,bi->br", jac, qdd) + dyn.point_jacobian_bias(chain, q, qd, k, link.com)
+        ma += link.mass * acc
+    expected = leg.mass * np.array([0.0, -dyn.GRAVITY]) - ma
+    assert np.abs(ma).max() > 10.0  # a real swing, not a leg at rest
+    np.testing.assert_allclose(tr.shoulder_force, expected, rtol=0, atol=1e-9)
+
+
+def test_endpoints_follow_stride_speed() -> None:
+    leg = sp.Leg.front()
+    u, ud = swing_endpoint(leg, 0.3, 0.45, v=3.0)
+    chain = _leg_chain(leg)
+    jac = dyn.point_jacobian(chain, u, 1, leg.links[1].length)[0]
+    np.testing.assert_allclose(jac @ ud, [-3.0, 0.0], atol=1e-9)  # foot at rest on the ground
+    u0, ud0 = swing_endpoint(leg, -0.3, 0.45)
+    np.testing.assert_allclose(ud0, 0.0)
+    assert u0[0] > u[0]  # the humerus points forward at touchdown
+
+
+def test_optima_reach_target_within_limits(result: ProtractionResult) -> None:
+    leg = result.leg
+    assert result.n_converged >= 2
+    costs = [o.cost for o in result.optima]
+    assert costs == sorted(costs)
+    assert result.weights[0] == pytest.approx(1.0)
+    assert np.all((result.weights > 0) & (result.weights <= 1))
+    lim = np.asarray(result.torque_limits)
+    jl = np.asarray(leg.joint_limits)
+    for opt in result.optima:
+        tr = opt.trajectory
+        assert np.abs(tr.u[-1] - result.target[0]).max() <= result.tol[0]
+        assert np.abs(tr.ud[-1] - result.target[1]).max() <= result.tol[1]
+        np.testing.assert_allclose(tr.u[0], result.start[0])
+        assert np.all(np.abs(tr.tau) <= lim + 1e-9)
+        assert np.all(tr.u >= jl[:, 0] - 1e-3)
+        assert np.all(tr.u <= jl[:, 1] + 1e-3)
+        assert opt.cost == pytest.approx(opt.duration + result.w * opt.effort)
+        dt = np.diff(tr.t)
+        sq = (tr.tau**2).sum(axis=1)
+        assert opt.effort == pytest.approx(np.sum(0.5 * (sq[1:] + sq[:-1]) * dt), rel=1e-3)
+        assert 0.05 < opt.duration < 0.5
+
+
+def test_leg_collapses_before_it_swings(result: ProtractionResult) -> None:
+    """Figure 4-21: the knee flexes early, before the humerus has swung far."""
+    tr = result.best.trajectory
+    bend = tr.knee_bend
+    bend0, bend1 = abs(result.start[0][1]), abs(result.target[0][1])
+    quarter = tr.t <= 0.25 * tr.duration
+    assert bend[quarter].max() > bend0 + np.radians(15.0)
+    assert bend.max() > max(bend0, bend1) + np.radians(45.0)
+    swing = (tr.u[:, 0] - tr.u[0, 0]) / (tr.u[-1, 0] - tr.u[0, 0])
+    assert swing[quarter].max() < 0.1  # the humerus has barely moved forward yet
+    assert tr.t[np.argmax(bend)] < 0.65 * tr.duration
+
+
+def test_bang_bang_as_w_goes_to_zero() -> None:
+    leg = sp.Leg.front()
+    fast = optimize_protraction(leg, w=1e-4, n_seeds=2, seed=2, **FAST)
+    slow = optimize_protraction(leg, w=0.1, n_seeds=2, seed=2, **FAST)
+    sat_fast = _saturation(fast.best, fast.torque_limits)
+    sat_slow = _saturation(slow.best, slow.torque_limits)
+    assert sat_fast > 0.6
+    assert sat_fast > sat_slow + 0.5
+    assert fast.best.duration < 0.6 * slow.best.duration
+
+
+def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
+    from strideplan import cli_protraction
+
+    for suffix in (".png", ".svg"):
+        out = plot_protraction(result, tmp_path / f"swing{suffix}")
+        assert out.stat().st_size > 1000
+    parser = argparse.ArgumentParser()
+    cli_protraction.add_parser(parser.add_subparsers())
+    png = tmp_path / "cli.png"
+    args = parser.parse_args(
+        [
+            "protraction",
+            "--seeds",
+            "1",
+            "--knots",
+            "4",
+            "--steps",
+            "30",
+            "--plot",
+            str(png),
+            "--no-progress",
+        ]
+    )
+    assert args.func(args) == 0
+    assert png.exists()
+    bad = parser.parse_args(["protraction", "--seeds", "1", "--w", "-1", "--no-progress"])
+    assert bad.func(bad) == 2
+
+
+def test_bad_input(result: ProtractionResult) -> None:
+    leg = sp.Leg.front()
+    with pytest.raises(ProtractionError):
+        optimize_protraction(leg, w=-1.0)
+    with pytest.raises(ProtractionError):
+        optimize_protraction(leg, n_knots=1)
+    with pytest.raises(ProtractionError):
+        optimize_protraction(leg, limits=(0.0, 10.0))
+    with pytest.raises(ProtractionError):
+        optimize_protraction(leg, start=[1.0, 2.0, 3.0])
+    with pytest.raises(UnreachableStateError):
+        optimize_protraction(leg, start=(0.6, 0.45))
+    with pytest.raises(ProtractionError):
+        simulate_swing(leg, [0.0, 0.5], [0.0, 0.0], np.zeros((1, 2)), 0.1)
+    with pytest.raises(ProtractionError):
+        simulate_swing(leg, [0.0, 0.5], [0.0, 0.0], np.zeros((3, 2)), -0.1)
+    with pytest.raises(ProtractionError):
+        plot_protraction(result, "x.pdf")
+    assert issubclass(ProtractionError, StrideplanError)
+    assert issubclass(ProtractionError, ValueError)
