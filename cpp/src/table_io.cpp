@@ -38,6 +38,41 @@ constexpr std::size_t kOffVersion = 8, kOffFlags = 12, kOffFileSize = 16, kOffH 
 }  // namespace
 
 struct TableAccess {
+  // The planner layout (detail::RowArray) of every row.
+  static void build_rows(EnvelopeTable& t, std::size_t nh, std::size_t np) {
+    constexpr auto kN = static_cast<std::size_t>(kRowArrays);
+    constexpr auto kC = static_cast<std::size_t>(kCellCoeffs);
+    t.row_stride_ = (np + 3U) / 4U * 4U + 4U;
+    t.rows_.assign(nh * kN * t.row_stride_, 0.0);
+    for (std::size_t r = 0; r < nh; ++r) {
+      Scalar* row = t.rows_.data() + r * kN * t.row_stride_;
+      const auto arr = [&](int a) { return row + static_cast<std::size_t>(a) * t.row_stride_; };
+      for (std::size_t i = 0; i < np; ++i) {
+        const Scalar* c = t.coeffs_.data() + (r * np + i) * kC;
+        if (t.valid_[r * np + i] == 0) {
+          arr(kRowZy)[i] = std::numeric_limits<Scalar>::infinity();
+          continue;
+        }
+        arr(kRowT00)[i] = c[kTinv00];
+        arr(kRowT01)[i] = c[kTinv01];
+        arr(kRowT10)[i] = c[kTinv10];
+        arr(kRowT11)[i] = c[kTinv11];
+        arr(kRowC0)[i] = -(c[kTinv00] * c[kFzaP0x] + c[kTinv01] * c[kFzaP0y]);
+        arr(kRowC1)[i] = -(c[kTinv10] * c[kFzaP0x] + c[kTinv11] * c[kFzaP0y]);
+        arr(kRowC0xx)[i] = -(c[kTinv00] * c[kFzaPxxX] + c[kTinv01] * c[kFzaPxxY]);
+        arr(kRowC1xx)[i] = -(c[kTinv10] * c[kFzaPxxX] + c[kTinv11] * c[kFzaPxxY]);
+        arr(kRowZx)[i] = c[kFzfP0x];
+        arr(kRowZy)[i] = c[kFzfP0y];
+        arr(kRowZxxx)[i] = c[kFzfPxxX];
+        arr(kRowZyxx)[i] = c[kFzfPxxY];
+        arr(kRowFax)[i] = c[kFzaP0x];
+        arr(kRowFay)[i] = c[kFzaP0y];
+        arr(kRowFaxx)[i] = c[kFzaPxxX];
+        arr(kRowFayxx)[i] = c[kFzaPxxY];
+      }
+    }
+  }
+
   static Status parse(const std::uint8_t* d, std::size_t n, EnvelopeTable& t) {
     // 1. at least a header, then magic
     if (d == nullptr) n = 0;
@@ -138,16 +173,7 @@ struct TableAccess {
     for (std::size_t k = 0; k < t.coeffs_.size(); ++k) {
       t.coeffs_[k] = read_f64le(d + off_coeffs + 8U * k);
     }
-    t.soa_stride_ = (np + 3U) / 4U * 4U;
-    t.soa_.assign(nh * static_cast<std::size_t>(kStrideCoeffs) * t.soa_stride_, 0.0);
-    for (std::size_t r = 0; r < nh; ++r) {
-      for (std::size_t c = 0; c < static_cast<std::size_t>(kStrideCoeffs); ++c) {
-        for (std::size_t i = 0; i < np; ++i) {
-          t.soa_[(r * static_cast<std::size_t>(kStrideCoeffs) + c) * t.soa_stride_ + i] =
-              t.coeffs_[(r * np + i) * static_cast<std::size_t>(kCellCoeffs) + c];
-        }
-      }
-    }
+    build_rows(t, nh, np);
     t.leg_json_.assign(reinterpret_cast<const char*>(d + off_json), static_cast<std::size_t>(L));
     std::memcpy(t.sha_.data(), d + kOffSha, t.sha_.size());
     return Status::Ok;

@@ -69,20 +69,31 @@ def apply_variant(leg: Leg, spec: str) -> Leg:
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--leg", default="front", help="front, rear, or a leg JSON file")
     p.add_argument("--friction", type=float, default=None, help="override the foot friction")
-    p.add_argument("--limits", type=float, nargs=2, default=None, metavar=("TS", "TK"),
-                   help="override the actuator torque limits [N m]")
+    p.add_argument(
+        "--limits",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("TS", "TK"),
+        help="override the actuator torque limits [N m]",
+    )
 
 
 def add_parser(subparsers: Any) -> None:
     """Register ``envelope``, ``forcemap``, ``study`` and ``compare``."""
     fmt = argparse.ArgumentDefaultsHelpFormatter
     p = subparsers.add_parser(
-        "envelope", formatter_class=fmt,
+        "envelope",
+        formatter_class=fmt,
         help="one state's SDFE (fig 5-9), or every envelope along a stride (figs 4-10..4-17)",
     )
     _common(p)
-    p.add_argument("--x", type=float, default=None,
-                   help="shoulder x [m]; omit for the whole stride at --height")
+    p.add_argument(
+        "--x",
+        type=float,
+        default=None,
+        help="shoulder x [m]; omit for the whole stride at --height",
+    )
     p.add_argument("--height", type=float, default=0.45, help="shoulder height [m]")
     p.add_argument("--velocity", type=float, default=2.0, help="shoulder speed [m/s]")
     p.add_argument("--n", type=int, default=50, help="states along the stride")
@@ -90,22 +101,28 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(func=run_envelope)
 
     p = subparsers.add_parser(
-        "forcemap", formatter_class=fmt,
+        "forcemap",
+        formatter_class=fmt,
         help="weighted force map over the workspace (thesis 5.1, fig 5-4) and its metrics",
     )
     _common(p)
     p.add_argument("--velocity", type=float, default=2.0, help="shoulder speed [m/s]")
     p.add_argument("--grid", type=int, nargs=2, default=(500, 500), metavar=("NX", "NY"))
     p.add_argument("--configs", type=int, default=400, help="workspace configurations")
-    p.add_argument("--height", type=float, default=0.45,
-                   help="stride height [m] for the stance time of the impulse estimate")
+    p.add_argument(
+        "--height",
+        type=float,
+        default=0.45,
+        help="stride height [m] for the stance time of the impulse estimate",
+    )
     p.add_argument("--max-speed", action="store_true", help="also estimate the maximum speed")
     p.add_argument("--plot", default=None, help="save the map (.png/.svg)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_forcemap)
 
     p = subparsers.add_parser(
-        "study", formatter_class=fmt,
+        "study",
+        formatter_class=fmt,
         help="shoulder-height (0.35-0.50 m) or speed (2-15 m/s) sweep: a figure and a CSV",
     )
     p.add_argument("kind", choices=("height", "speed"))
@@ -120,13 +137,18 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(func=run_study)
 
     p = subparsers.add_parser(
-        "compare", formatter_class=fmt,
+        "compare",
+        formatter_class=fmt,
         help="two leg designs: change in propulsive area and maximum-speed estimate",
     )
     p.add_argument("--leg", default="front", help="design A: front, rear, or a leg JSON file")
     p.add_argument("--other", default=None, help="design B as a leg (else A with --variant)")
-    p.add_argument("--variant", action="append", default=[],
-                   help="link:INDEX:DELTA, mass:KG[:AT], gear:RATIO or friction:MU (repeatable)")
+    p.add_argument(
+        "--variant",
+        action="append",
+        default=[],
+        help="link:INDEX:DELTA, mass:KG[:AT], gear:RATIO or friction:MU (repeatable)",
+    )
     p.add_argument("--velocity", type=float, default=2.0, help="shoulder speed [m/s]")
     p.add_argument("--configs", type=int, default=400, help="workspace configurations")
     p.add_argument("--out", default=".", help="output directory")
@@ -159,15 +181,20 @@ def run_envelope(args: argparse.Namespace) -> int:
             if args.plot:
                 from .plot import plot_sdfe
 
-                plot_sdfe(env, args.plot,
-                          title=f"SDFE at x = {args.x} m, h = {args.height} m, v = {args.velocity}")
+                plot_sdfe(
+                    env,
+                    args.plot,
+                    title=f"SDFE at x = {args.x} m, h = {args.height} m, v = {args.velocity}",
+                )
                 print(f"wrote {args.plot}")
             return 0
         envs = fmod.stride_envelopes(leg, args.height, args.velocity, n=args.n)
         lo, hi = fmod.fx_extent(envs, 500.0)
         print(f"{len(envs)} states along the stride at h = {args.height} m, v = {args.velocity}")
-        print(f"cone spread {math.degrees(fmod.cone_spread(envs)):.1f} deg; "
-              f"F_bx range at F_by = 500 N: [{lo:.1f}, {hi:.1f}] N")
+        print(
+            f"cone spread {math.degrees(fmod.cone_spread(envs)):.1f} deg; "
+            f"F_bx range at F_by = 500 N: [{lo:.1f}, {hi:.1f}] N"
+        )
         if args.plot:
             from .plot import plot_stride_envelopes
 
@@ -185,12 +212,22 @@ def run_forcemap(args: argparse.Namespace) -> int:
     try:
         leg = load_leg(args.leg)
         limits = tuple(args.limits) if args.limits is not None else None
-        fm = force_map(leg, args.velocity, grid=tuple(args.grid), n_configs=args.configs,
-                       limits=limits, friction=args.friction, height=args.height)
+        fm = force_map(
+            leg,
+            args.velocity,
+            grid=tuple(args.grid),
+            n_configs=args.configs,
+            limits=limits,
+            friction=args.friction,
+            height=args.height,
+        )
         metrics: dict[str, Any] = fm.metrics()
         if args.max_speed:
             metrics["max_speed_estimate"] = max_speed(
-                leg, n_configs=args.configs, limits=limits, friction=args.friction,
+                leg,
+                n_configs=args.configs,
+                limits=limits,
+                friction=args.friction,
                 shoulder=fm.shoulder,
             )
         if args.json:
@@ -217,11 +254,23 @@ def run_study(args: argparse.Namespace) -> int:
         out = Path(args.out)
         fig, csv_path = out / f"{args.kind}_sweep.{args.format}", out / f"{args.kind}_sweep.csv"
         if args.kind == "height":
-            st = height_sweep(leg, args.heights, velocity=args.velocity, figure_path=fig,
-                              csv_path=csv_path, progress=not args.no_progress)
+            st = height_sweep(
+                leg,
+                args.heights,
+                velocity=args.velocity,
+                figure_path=fig,
+                csv_path=csv_path,
+                progress=not args.no_progress,
+            )
         else:
-            st = speed_sweep(leg, args.velocities, height=args.height, figure_path=fig,
-                             csv_path=csv_path, progress=not args.no_progress)
+            st = speed_sweep(
+                leg,
+                args.velocities,
+                height=args.height,
+                figure_path=fig,
+                csv_path=csv_path,
+                progress=not args.no_progress,
+            )
     except (StrideplanError, ValueError) as exc:
         return _fail(exc)
     print(f"{len(st.rows)} rows; wrote {csv_path} and {fig}")
@@ -241,8 +290,15 @@ def run_compare(args: argparse.Namespace) -> int:
             raise StrideplanError("give --other or at least one --variant")
         out = Path(args.out)
         fig, csv_path = out / f"compare.{args.format}", out / "compare.csv"
-        st = compare_designs(a, b, velocity=args.velocity, n_configs=args.configs,
-                             figure_path=fig, csv_path=csv_path, progress=not args.no_progress)
+        st = compare_designs(
+            a,
+            b,
+            velocity=args.velocity,
+            n_configs=args.configs,
+            figure_path=fig,
+            csv_path=csv_path,
+            progress=not args.no_progress,
+        )
     except (StrideplanError, ValueError) as exc:
         return _fail(exc)
     ra, rb, rel = st.rows[0], st.rows[1], st.rows[3]

@@ -238,9 +238,7 @@ def propulsive_reach(
     (each SDFE is a convex polygon), so its zero crossing in speed is the maximum-speed estimate.
     With ``support`` only forces with ``F_by >= 0`` count (see :class:`ForceMap`).
     """
-    pts, feas = sdfe_vertices(
-        F_zf, F_za, Tinv, ts_max, tk_max, mu, min_fy=0.0 if support else None
-    )
+    pts, feas = sdfe_vertices(F_zf, F_za, Tinv, ts_max, tk_max, mu, min_fy=0.0 if support else None)
     fx = np.where(feas, pts[..., 0], -np.inf)
     return float(fx.max()) if fx.size else -math.inf
 
@@ -328,8 +326,18 @@ def count_forces(
         if not np.all(np.isfinite(arr)):
             raise NonFiniteError(f"{name} must be finite")
     status, counts = _core.force_map_counts(
-        ti, za, zf, float(ts_max), float(tk_max), float(mu),
-        float(fx0), float(dfx), int(nx), float(fy0), float(dfy), int(ny),
+        ti,
+        za,
+        zf,
+        float(ts_max),
+        float(tk_max),
+        float(mu),
+        float(fx0),
+        float(dfx),
+        int(nx),
+        float(fy0),
+        float(dfy),
+        int(ny),
     )
     raise_for_status(status, _core.to_string(status), nx=nx, ny=ny, dfx=dfx, dfy=dfy)
     return np.asarray(counts)
@@ -392,16 +400,21 @@ class ForceMap:
     def grid(self) -> dict[str, float | int]:
         """The grid as ``fx0, dfx, nx, fy0, dfy, ny``."""
         return {
-            "fx0": float(self.fx[0]), "dfx": float(self.fx[1] - self.fx[0]), "nx": len(self.fx),
-            "fy0": float(self.fy[0]), "dfy": float(self.fy[1] - self.fy[0]), "ny": len(self.fy),
+            "fx0": float(self.fx[0]),
+            "dfx": float(self.fx[1] - self.fx[0]),
+            "nx": len(self.fx),
+            "fy0": float(self.fy[0]),
+            "dfy": float(self.fy[1] - self.fy[0]),
+            "ny": len(self.fy),
         }
 
     def envelopes(self) -> list[Envelope]:
         """The SDFE of each configuration."""
         t = np.linalg.inv(self.Tinv)
         return [
-            Envelope(self.F_zf[i], self.F_za[i], t[i], self.Tinv[i], self.ts_max, self.tk_max,
-                     self.mu)
+            Envelope(
+                self.F_zf[i], self.F_za[i], t[i], self.Tinv[i], self.ts_max, self.tk_max, self.mu
+            )
             for i in range(self.n_configs)
         ]
 
@@ -471,10 +484,23 @@ def _build_map(
         stance_time = float(stance_length) / v if v > 0 else math.inf
     impulse = (2.0 / 3.0) * fby * float(stance_time) if np.isfinite(fby) else math.nan
     return ForceMap(
-        counts=counts, fx=fx, fy=fy, velocity=v, shoulder=sh, F_zf=zf, F_za=za, Tinv=ti,
-        ts_max=ts, tk_max=tk, mu=mu, envelope_area=env_area, propulsive_area=prop_area,
+        counts=counts,
+        fx=fx,
+        fy=fy,
+        velocity=v,
+        shoulder=sh,
+        F_zf=zf,
+        F_za=za,
+        Tinv=ti,
+        ts_max=ts,
+        tk_max=tk,
+        mu=mu,
+        envelope_area=env_area,
+        propulsive_area=prop_area,
         propulsive_area_any=prop_any,
-        Fby_max=fby, stance_time=float(stance_time), vertical_impulse=impulse,
+        Fby_max=fby,
+        stance_time=float(stance_time),
+        vertical_impulse=impulse,
     )
 
 
@@ -512,8 +538,17 @@ def force_map(
     """
     sh = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     return _build_map(
-        leg, sh, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range, limits=limits,
-        friction=friction, stance_time=stance_time, stance_length=stance_length, height=height,
+        leg,
+        sh,
+        velocity,
+        grid=grid,
+        fx_range=fx_range,
+        fy_range=fy_range,
+        limits=limits,
+        friction=friction,
+        stance_time=stance_time,
+        stance_length=stance_length,
+        height=height,
     )
 
 
@@ -545,9 +580,17 @@ def stride_map(
     stride's states if already known (:func:`stride_states`)."""
     sh = stride_states(leg, height, n) if shoulder is None else _shoulders(shoulder)
     return _build_map(
-        leg, sh, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range, limits=limits,
-        friction=friction, stance_time=None,
-        stance_length=float(sh[-1, 0] - sh[0, 0]), height=height,
+        leg,
+        sh,
+        velocity,
+        grid=grid,
+        fx_range=fx_range,
+        fy_range=fy_range,
+        limits=limits,
+        friction=friction,
+        stance_time=None,
+        stance_length=float(sh[-1, 0] - sh[0, 0]),
+        height=height,
     )
 
 
@@ -613,15 +656,20 @@ def brute_force_counts(leg: Leg, fm: ForceMap, *, stride: int = 1) -> IntArray:
     lg = leg.replace(friction=fm.mu) if fm.mu != leg.friction else leg
     out = np.zeros(forces.shape[0], dtype=np.int32)
     for x, h in fm.shoulder:
-        env = envelope_of_state(lg, float(x), float(h), fm.velocity,
-                                limits=(fm.ts_max, fm.tk_max))
+        env = envelope_of_state(lg, float(x), float(h), fm.velocity, limits=(fm.ts_max, fm.tk_max))
         out += np.asarray(env.contains(forces), dtype=np.int32)
     return out.reshape(len(fy), len(fx))
 
 
 def numpy_counts(
-    F_zf: FloatArray, F_za: FloatArray, Tinv: FloatArray, ts: float, tk: float, mu: float,
-    fx: FloatArray, fy: FloatArray,
+    F_zf: FloatArray,
+    F_za: FloatArray,
+    Tinv: FloatArray,
+    ts: float,
+    tk: float,
+    mu: float,
+    fx: FloatArray,
+    fy: FloatArray,
 ) -> IntArray:
     """Vectorised numpy brute force of the count grid (the benchmark's baseline)."""
     gx, gy = np.meshgrid(fx, fy, indexing="xy")
@@ -631,7 +679,5 @@ def numpy_counts(
         t0 = ex * Tinv[c, 0, 0] + ey * Tinv[c, 0, 1]
         t1 = ex * Tinv[c, 1, 0] + ey * Tinv[c, 1, 1]
         dx, dy = gx - F_zf[c, 0], gy - F_zf[c, 1]
-        out += (
-            (np.abs(t0) <= ts) & (np.abs(t1) <= tk) & (dy > 0) & (np.abs(dx) <= mu * dy)
-        )
+        out += (np.abs(t0) <= ts) & (np.abs(t1) <= tk) & (dy > 0) & (np.abs(dx) <= mu * dy)
     return out

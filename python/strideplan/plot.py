@@ -98,12 +98,19 @@ def plot_sdfe(
         (fill,) = ax.fill(*poly.T, color="tab:orange", alpha=0.35, label="SDFE")
         fill.set_gid("sdfe")
     for name, pt, mk in (
-        ("F_zf", env.F_zf, "o"), ("F_za", env.F_za, "s"), ("F_10", env.F_10, "^"),
+        ("F_zf", env.F_zf, "o"),
+        ("F_za", env.F_za, "s"),
+        ("F_10", env.F_10, "^"),
         ("F_01", env.F_01, "v"),
     ):
         (m,) = ax.plot(pt[0], pt[1], mk, color="k", ms=6, label=name)
         m.set_gid(name)
-        ax.annotate(name.replace("_", ""), (float(pt[0]), float(pt[1])), textcoords="offset points", xytext=(5, 5))
+        ax.annotate(
+            name.replace("_", ""),
+            (float(pt[0]), float(pt[1])),
+            textcoords="offset points",
+            xytext=(5, 5),
+        )
     lo = np.minimum(para.min(0), env.F_zf) - 0.1 * span
     hi = np.maximum(para.max(0), env.F_zf) + 0.1 * span
     ax.set_xlim(lo[0], hi[0])
@@ -142,11 +149,22 @@ def plot_stride_envelopes(
 
     from .forcemap import stride_map
 
-    sm = stride_map(leg, h, velocity, n=n, grid=(200, 200), limits=limits, friction=friction,
-                    shoulder=shoulder)
+    sm = stride_map(
+        leg, h, velocity, n=n, grid=(200, 200), limits=limits, friction=friction, shoulder=shoulder
+    )
     fig, ax = _fig_ax(ax)
     levels = np.arange(0.5, max(1, int(sm.counts.max())) + 1.0)
-    cs = ax.contourf(sm.fx, sm.fy, sm.counts, levels=levels, cmap="Blues", alpha=0.7)
+    # vmin below 0 so that forces reached by a single state are visibly grey, not white.
+    cs = ax.contourf(
+        sm.fx,
+        sm.fy,
+        sm.counts,
+        levels=levels,
+        cmap="Greys",
+        alpha=0.8,
+        vmin=-0.4 * levels[-1],
+        vmax=levels[-1],
+    )
     cs.set_gid("stride_counts")
     norm = colors.Normalize(sm.shoulder[0, 0], sm.shoulder[-1, 0])
     cmap = mpl.colormaps["viridis"]
@@ -155,7 +173,9 @@ def plot_stride_envelopes(
         if len(poly) == 0:
             continue
         x = sm.shoulder[i, 0]
-        (ln,) = ax.plot(*_closed(poly).T, color=cmap(norm(x)), lw=0.8, label=f"x = {x:.3f} m")
+        (ln,) = ax.plot(
+            *_closed(poly).T, color=cmap(norm(x)), lw=0.5, alpha=0.8, label=f"x = {x:.3f} m"
+        )
         ln.set_gid(f"envelope_{i}")
     ax.axvline(0.0, color="k", lw=0.5)
     ax.axhline(0.0, color="k", lw=0.5)
@@ -190,8 +210,15 @@ def plot_force_map(
     from matplotlib.colors import LogNorm
 
     vmax = max(2, int(fm.counts.max()))
-    mesh = ax.imshow(masked, cmap="jet", origin="lower", extent=extent, aspect="auto",
-                     interpolation="nearest", norm=LogNorm(vmin=1, vmax=vmax))
+    mesh = ax.imshow(
+        masked,
+        cmap="jet",
+        origin="lower",
+        extent=extent,
+        aspect="auto",
+        interpolation="nearest",
+        norm=LogNorm(vmin=1, vmax=vmax),
+    )
     mesh.set_gid("force_map_counts")
     cb = fig.colorbar(mesh, ax=ax, label="configurations (log scale)")
     cb.ax.set_gid("force_map_colorbar")
@@ -204,13 +231,16 @@ def plot_force_map(
         (pk,) = ax.plot(0.0, fm.Fby_max, "w*", ms=12, mec="k", label="F_by,max")
         pk.set_gid("Fby_max")
     txt = ax.text(
-        0.02, 0.98,
+        0.02,
+        0.98,
         f"configurations {fm.n_configs}\n"
-        f"envelope area {fm.envelope_area:.3g} N$^2$\n"
-        f"propulsive area {fm.propulsive_area:.3g} N$^2$\n"
+        f"envelope area {fm.envelope_area:.3g} N^2\n"
+        f"propulsive area {fm.propulsive_area:.3g} N^2\n"
         f"F_by,max {fm.Fby_max:.0f} N\n"
         f"impulse {fm.vertical_impulse:.1f} N s (t_s {fm.stance_time:.3f} s)",
-        transform=ax.transAxes, va="top", fontsize=8,
+        transform=ax.transAxes,
+        va="top",
+        fontsize=8,
         bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"},
     )
     txt.set_gid("metrics")
@@ -242,8 +272,16 @@ def plot_capability(
     if touchdown is not None and not 0 <= int(touchdown) <= p - s:
         raise ShapeError(f"touchdown must lie in [0, {p - s}], got {touchdown}")
     fig, ax = _fig_ax(ax)
-    im = ax.imshow(r.astype(float), origin="lower", aspect="auto", cmap="Greens", vmin=0,
-                   vmax=1, interpolation="nearest", label="feasible")
+    im = ax.imshow(
+        r.astype(float),
+        origin="lower",
+        aspect="auto",
+        cmap="Greens",
+        vmin=0,
+        vmax=1,
+        interpolation="nearest",
+        label="feasible",
+    )
     im.set_gid("capability")
     if touchdown is not None:
         j = np.arange(s)
@@ -350,4 +388,3 @@ def plot_leg(
     ax.set_title(f"{leg.name} leg at touchdown and lift-off, h = {h:.2f} m")
     ax.legend(loc="upper right", fontsize=8)
     return _finish(fig, path)
-

@@ -212,8 +212,9 @@ def speed_sweep(
     vs = [r["velocity"] for r in rows]
     (l1,) = ax.plot(vs, [r["propulsive_area"] for r in rows], "o-", label="workspace")
     l1.set_gid("propulsive_area_workspace")
-    (l2,) = ax.plot(vs, [r["stride_propulsive_area"] for r in rows], "s-",
-                    label=f"stride at h = {height:.2f} m")
+    (l2,) = ax.plot(
+        vs, [r["stride_propulsive_area"] for r in rows], "s-", label=f"stride at h = {height:.2f} m"
+    )
     l2.set_gid("propulsive_area_stride")
     if np.isfinite(vmax):
         vl = ax.axvline(vmax, color="tab:red", ls="--", label=f"max speed est. {vmax:.1f} m/s")
@@ -236,8 +237,9 @@ def lengthen_link(leg: Leg, index: int, delta: float) -> Leg:
     if new_len <= 0:
         raise InvalidLegError(f"link {lk.name!r} would have length {new_len} m")
     s = new_len / lk.length
-    links[index] = Link(lk.name, new_len, lk.com * s, lk.mass, lk.inertia * s * s, lk.joint,
-                        lk.axis_angle)
+    links[index] = Link(
+        lk.name, new_len, lk.com * s, lk.mass, lk.inertia * s * s, lk.joint, lk.axis_angle
+    )
     return leg.replace(links=links, name=f"{leg.name} {lk.name}{delta * 100:+g}cm")
 
 
@@ -267,8 +269,11 @@ def regear_knee(leg: Leg, ratio: float, *, base_ratio: float = SEED_KNEE_RATIO) 
         raise InvalidLegError(f"gear ratio must be > 0, got {ratio}")
     ts, tk = leg.torque_limits
     d1, d2 = leg.drive_inertia
-    return leg.replace(torque_limits=(ts, tk * k), drive_inertia=(d1, d2 * k * k),
-                       name=f"{leg.name} knee {ratio:g}:1")
+    return leg.replace(
+        torque_limits=(ts, tk * k),
+        drive_inertia=(d1, d2 * k * k),
+        name=f"{leg.name} knee {ratio:g}:1",
+    )
 
 
 def compare_designs(
@@ -291,14 +296,15 @@ def compare_designs(
 
     la, lb = labels or (leg_a.name, leg_b.name)
     ws = [workspace_states(leg, n_configs)[1] for leg in (leg_a, leg_b)]
-    first = [force_map(leg, velocity, grid=(60, 60), shoulder=w)
-             for leg, w in zip((leg_a, leg_b), ws, strict=True)]
+    first = [
+        force_map(leg, velocity, grid=(60, 60), shoulder=w)
+        for leg, w in zip((leg_a, leg_b), ws, strict=True)
+    ]
     fx_range = (min(m.fx[0] for m in first), max(m.fx[-1] for m in first))
     fy_range = (min(m.fy[0] for m in first), max(m.fy[-1] for m in first))
     maps, rows = [], []
     for leg, label, w in _bar([(leg_a, la, ws[0]), (leg_b, lb, ws[1])], "compare", progress):
-        fm = force_map(leg, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range,
-                       shoulder=w)
+        fm = force_map(leg, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range, shoulder=w)
         vmax = max_speed(leg, shoulder=w)
         maps.append(fm)
         rows.append({"design": label} | fm.metrics() | {"max_speed_estimate": vmax})
@@ -314,8 +320,10 @@ def compare_designs(
 
     fig = _figure((11.0, 4.6))
     ax0, ax1 = fig.subplots(1, 2, width_ratios=(1.4, 1.0))
-    for fm, label, color, gid in ((maps[0], la, "tab:blue", "design_a"),
-                                  (maps[1], lb, "tab:red", "design_b")):
+    for fm, label, color, gid in (
+        (maps[0], la, "tab:blue", "design_a"),
+        (maps[1], lb, "tab:red", "design_b"),
+    ):
         cs = ax0.contour(fm.fx, fm.fy, fm.counts, levels=[0.5], colors=color, linewidths=1.0)
         cs.set_gid(f"{gid}_boundary")
         (proxy,) = ax0.plot([], [], color=color, label=label)
@@ -327,15 +335,24 @@ def compare_designs(
     ax0.legend(fontsize=8)
     keys = ["propulsive_area", "envelope_area", "Fby_max", "max_speed_estimate"]
     vals = [100 * rel[k] if np.isfinite(rel[k]) else 0.0 for k in keys]
-    bars = ax1.bar(range(len(keys)), vals, color=["tab:green" if v >= 0 else "tab:red"
-                                                  for v in vals])
+    bars = ax1.bar(
+        range(len(keys)), vals, color=["tab:green" if v >= 0 else "tab:red" for v in vals]
+    )
     for i, (b, v) in enumerate(zip(bars, vals, strict=True)):
         b.set_gid(f"change_{keys[i]}")
-        ax1.annotate(f"{v:+.2f}%", (b.get_x() + b.get_width() / 2, v), ha="center",
-                     va="bottom" if v >= 0 else "top", fontsize=8)
+        ax1.annotate(
+            f"{v:+.2f}%",
+            (b.get_x() + b.get_width() / 2, v),
+            ha="center",
+            va="bottom" if v >= 0 else "top",
+            fontsize=8,
+        )
     ax1.axhline(0.0, color="k", lw=0.8)
-    ax1.set_xticks(range(len(keys)), ["propulsive\narea", "envelope\narea", "F_by,max",
-                                      "max speed\nestimate"], fontsize=8)
+    ax1.set_xticks(
+        range(len(keys)),
+        ["propulsive\narea", "envelope\narea", "F_by,max", "max speed\nestimate"],
+        fontsize=8,
+    )
     ax1.set_ylabel(f"change of {lb} vs {la} [%]")
     fig.suptitle(f"{la}  vs  {lb}")
     return _save(Study(rows, fig, maps), figure_path, csv_path)

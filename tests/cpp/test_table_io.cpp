@@ -68,9 +68,10 @@ TEST_CASE("round trip: every field of the file is read back") {
       for (int k = 0; k < 32; ++k) {
         CHECK(t.cell(r, i)[k] == spec.coeffs[cell * 32 + static_cast<std::size_t>(k)]);
       }
-      for (int k = 0; k < strideplan::kStrideCoeffs; ++k) {
-        CHECK(t.stride_coeff(r, k)[i] == t.cell(r, i)[k]);
-      }
+      // planner layout: Tinv copied, F_zf,P0 kept, unreachable cells marked by Zy = +inf
+      CHECK(t.row_array(r, strideplan::detail::kRowT01)[i] == (t.valid(r, i) ? t.cell(r, i)[1] : 0.0));
+      CHECK(t.row_array(r, strideplan::detail::kRowZy)[i] ==
+            (t.valid(r, i) ? t.cell(r, i)[9] : std::numeric_limits<double>::infinity()));
     }
   }
   CHECK_FALSE(t.valid(0, 4));

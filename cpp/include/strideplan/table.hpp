@@ -20,6 +20,21 @@ namespace strideplan {
 
 namespace detail {
 struct TableAccess;  // the loader (table_io.cpp) fills an EnvelopeTable through this
+
+/// Per-row arrays of the planner layout, derived at load time from the stride-primitive
+/// coefficients (first 12 of a cell). With them the per-call map for an on-row height is four
+/// multiply-adds per position: c = C + v^2 Cxx, z = Z + v^2 Zxx (tables/README.md: P0 + P_xx v^2).
+/// An unreachable cell has all zeros except Zy = +inf, so that its contact test
+/// d_y = F_y - inf > 0 fails without a branch; blends keep the +inf (both weights are > 0).
+enum RowArray : int {
+  kRowT00 = 0, kRowT01, kRowT10, kRowT11,  ///< Tinv
+  kRowC0, kRowC1,                          ///< -Tinv F_za,P0
+  kRowC0xx, kRowC1xx,                      ///< -Tinv F_za,Pxx
+  kRowZx, kRowZy,                          ///< F_zf,P0 (Zy = +inf if unreachable)
+  kRowZxxx, kRowZyxx,                      ///< F_zf,Pxx
+  kRowFax, kRowFay, kRowFaxx, kRowFayxx,   ///< F_za,P0 and F_za,Pxx (for height blends)
+  kRowArrays
+};
 }  // namespace detail
 
 /// Aligned contiguous storage of doubles (16-byte alignment for Eigen/SIMD loads).
@@ -96,12 +111,16 @@ class EnvelopeTable {
   }
   /// All coefficients, H*P*32 doubles, cell (r, i) at offset 32*(r*P + i).
   [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_.data(); }
-  /// Structure-of-arrays copy of stride coefficient c (< kStrideCoeffs) of row r: P contiguous
-  /// doubles, the layout the planner's per-call map build streams through.
-  [[nodiscard]] const Scalar* stride_coeff(int r, int c) const noexcept {
-    return soa_.data() +
-           (static_cast<std::size_t>(r) * kStrideCoeffs + static_cast<std::size_t>(c)) * soa_stride_;
+  /// Planner layout of row r (structure of arrays, see detail::RowArray): `row_stride()`
+  /// contiguous doubles per array, positions 0..P-1 then zero padding. Not API: may change.
+  [[nodiscard]] const Scalar* row_array(int r, int a) const noexcept {
+    return rows_.data() +
+           (static_cast<std::size_t>(r) * detail::kRowArrays + static_cast<std::size_t>(a)) *
+               row_stride_;
   }
+  /// Doubles per planner-layout array: P rounded up to 4, plus 4 so that 4-wide loads starting
+  /// at any position stay inside the array.
+  [[nodiscard]] std::size_t row_stride() const noexcept { return row_stride_; }
   /// UTF-8 JSON description of the leg the table was built for.
   [[nodiscard]] const std::string& leg_json() const noexcept { return leg_json_; }
   /// SHA-256 of leg_json() as stored in the file.
@@ -199,11 +218,11 @@ class EnvelopeTable {
   Scalar tk_max_ = 0.0;
   Scalar mu_ = 0.0;
   Scalar gravity_ = 0.0;
-  std::size_t soa_stride_ = 0;  // P rounded up to a multiple of 4 doubles (32-byte rows)
+  std::size_t row_stride_ = 0;
   std::vector<Scalar> heights_;
   std::vector<std::uint8_t> valid_;
   AlignedScalars coeffs_;
-  AlignedScalars soa_;
+  AlignedScalars rows_;  // planner layout: H x kRowArrays x row_stride_
   std::string leg_json_;
   std::array<std::uint8_t, 32> sha_{};
 };

@@ -1,0 +1,282 @@
+"""Figures (strideplan.plot), studies (strideplan.studies) and their CLI verbs.
+
+Checked: the SVG files hold the expected elements (parsed as XML, found by the artists' gids, with
+the right kind of content: paths, images, text), PNG files have the expected pixel size and are not
+blank, the drawn leg has the right geometry, the study CSVs have the expected rows and columns.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import matplotlib as mpl
+import numpy as np
+import pytest
+
+import strideplan as sp
+from strideplan import cli_forcemap, plot, studies
+from strideplan import forcemap as fmod
+from strideplan.errors import StrideplanError
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+@pytest.fixture(scope="module")
+def leg() -> sp.Leg:
+    return sp.Leg.front()
+
+
+@pytest.fixture(scope="module")
+def small_map(leg: sp.Leg) -> fmod.ForceMap:
+    return fmod.force_map(leg, 2.0, grid=(120, 100), n_configs=80)
+
+
+def _ids(path: Path) -> dict[str, list[ET.Element]]:
+    out: dict[str, list[ET.Element]] = {}
+    for el in ET.parse(path).getroot().iter():
+        if "id" in el.attrib:
+            out.setdefault(el.attrib["id"], []).append(el)
+    return out
+
+
+def _has(el: ET.Element, tag: str) -> bool:
+    return any(e.tag == SVG + tag for e in el.iter())
+
+
+def _text(el: ET.Element) -> str:
+    return " ".join("".join(t.itertext()) for t in el.iter(SVG + "text"))
+
+
+def _check_png(path: Path, size: tuple[float, float], dpi: int = 120) -> None:
+    img = mpl.image.imread(path)
+    assert img.shape[:2] == (round(size[1] * dpi), round(size[0] * dpi))
+    flat = img.reshape(-1, img.shape[2])
+    assert flat.std(axis=0).max() > 0.05
+    assert len(np.unique(flat.round(2), axis=0)) > 30
+
+
+def test_sdfe_figure(tmp_path: Path, leg: sp.Leg) -> None:
+    env = leg.envelope(0.05, 0.45, 2.0)
+    fig = plot.plot_sdfe(env, tmp_path / "sdfe.svg")
+    ids = _ids(tmp_path / "sdfe.svg")
+    for gid in ("torque_parallelogram", "friction_cone", "sdfe", "F_zf", "F_za", "F_10", "F_01"):
+        assert gid in ids, gid
+        assert _has(ids[gid][0], "path"), gid
+    # The drawn parallelogram is the torque box mapped by T; the F_zf marker sits at F_zf.
+    arts = {a.get_gid(): a for a in fig.axes[0].get_children() if a.get_gid()}
+    para = arts["torque_parallelogram"].get_xydata()[:4]
+    np.testing.assert_allclose(
+        np.abs(env.torques(para)), [env.ts_max, env.tk_max] * np.ones((4, 1))
+    )
+    np.testing.assert_allclose(arts["F_zf"].get_xydata()[0], env.F_zf)
+    plot.plot_sdfe(env, tmp_path / "sdfe.png")
+    _check_png(tmp_path / "sdfe.png", (6.4, 4.8))
+    with pytest.raises(StrideplanError, match=r"png or \.svg"):
+        plot.plot_sdfe(env, tmp_path / "sdfe.pdf")
+
+
+def test_stride_envelopes_figure(tmp_path: Path, leg: sp.Leg) -> None:
+    n = 20
+    plot.plot_stride_envelopes(leg, 0.45, 2.0, tmp_path / "stride.svg", n=n)
+    ids = _ids(tmp_path / "stride.svg")
+    env_ids = [k for k in ids if k.startswith("envelope_")]
+    nonempty = sum(len(e.polygon()) > 0 for e in fmod.stride_envelopes(leg, 0.45, 2.0, n=n))
+    assert len(env_ids) == nonempty >= n - 2
+    assert all(_has(ids[k][0], "path") for k in env_ids)
+    assert "stride_counts" in ids
+    assert "stride_colorbar" in ids
+
+
+def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
+    with mpl.rc_context({"svg.fonttype": "none"}):  # keep text as <text> to read it back
+        plot.plot_force_map(small_map, tmp_path / "map.svg")
+    ids = _ids(tmp_path / "map.svg")
+    assert _has(ids["force_map_counts"][0], "image")
+    for gid in ("envelope_boundary", "Fbx_zero", "Fby_max", "force_map_colorbar"):
+        assert gid in ids, gid
+    txt = _text(ids["metrics"][0])
+    assert "propulsive area" in txt
+    assert f"configurations {small_map.n_configs}" in txt
+    plot.plot_force_map(small_map, tmp_path / "map.png")
+    _check_png(tmp_path / "map.png", (7.0, 5.2))
+
+
+def test_capability_figure(tmp_path: Path) -> None:
+    r = np.zeros((30, 8), bool)
+    k = 11
+    r[np.arange(8) + k, np.arange(8)] = True
+    fig = plot.plot_capability(r, k, tmp_path / "cap.svg", x=np.linspace(-0.3, 0.3, 30))
+    ids = _ids(tmp_path / "cap.svg")
+    assert _has(ids["capability"][0], "image")
+    assert _has(ids["chosen_diagonal"][0], "path")
+    line = next(a for a in fig.axes[0].lines if a.get_gid() == "chosen_diagonal")
+    np.testing.assert_array_equal(line.get_ydata(), k + np.arange(8))
+    plot.plot_capability(r, None, tmp_path / "none.svg")
+    assert "chosen_diagonal" not in _ids(tmp_path / "none.svg")
+    with pytest.raises(StrideplanError):
+        plot.plot_capability(r, 25, None)
+
+
+def test_torque_profile_figure(tmp_path: Path) -> None:
+    tau = np.column_stack([np.linspace(-10, 20, 15), np.linspace(50, -80, 15)])
+    fig = plot.plot_torque_profile(tau, (23.2, 134.56), 0.01, tmp_path / "tau.svg")
+    ids = _ids(tmp_path / "tau.svg")
+    for gid in ("tau_shoulder", "tau_knee"):
+        assert _has(ids[gid][0], "path")
+    assert len(ids["limit_shoulder"]) == 2
+    assert len(ids["limit_knee"]) == 2
+    knee = next(a for a in fig.axes[1].lines if a.get_gid() == "tau_knee")
+    np.testing.assert_allclose(knee.get_xdata()[-1], 0.14)
+    np.testing.assert_allclose(knee.get_ydata(), tau[:, 1])
+
+
+@pytest.mark.parametrize("which", ["front", "rear"])
+def test_leg_figure(tmp_path: Path, which: str) -> None:
+    leg = sp.Leg.front() if which == "front" else sp.Leg.rear()
+    h = 0.45 if which == "front" else 0.40
+    lo, hi = leg.reachable_x(h)
+    x_td, x_lo = lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo)
+    fig = plot.plot_leg(leg, x_td, x_lo, h, tmp_path / "leg.svg")
+    ids = _ids(tmp_path / "leg.svg")
+    for gid in ("leg_touchdown", "leg_liftoff", "shoulder_path", "ground", "foot"):
+        assert gid in ids, gid
+    lines = {a.get_gid(): a for a in fig.axes[0].lines}
+    for gid, x in (("leg_touchdown", x_td), ("leg_liftoff", x_lo)):
+        pts = lines[gid].get_xydata()
+        np.testing.assert_allclose(pts[0], [x, h], atol=1e-12)  # shoulder
+        np.testing.assert_allclose(pts[-1], [0.0, 0.0], atol=1e-9)  # foot pinned at the origin
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        np.testing.assert_allclose(seg, [lk.length for lk in leg.links], rtol=1e-9)
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_height_and_speed_studies(tmp_path: Path, leg: sp.Leg) -> None:
+    st = studies.height_sweep(
+        leg,
+        (0.40, 0.50),
+        n=15,
+        figure_path=tmp_path / "h.svg",
+        csv_path=tmp_path / "h.csv",
+        progress=False,
+    )
+    rows = _rows(tmp_path / "h.csv")
+    assert [float(r["height"]) for r in rows] == [0.40, 0.50]
+    assert float(rows[0]["cone_spread_deg"]) > float(rows[1]["cone_spread_deg"])
+    ids = _ids(tmp_path / "h.svg")
+    assert "height_0.400" in ids
+    assert "height_0.500" in ids
+    assert len(st.maps) == 2
+
+    studies.speed_sweep(
+        leg,
+        (2.0, 12.0),
+        n=15,
+        n_configs=80,
+        grid=(80, 80),
+        figure_path=tmp_path / "s.svg",
+        csv_path=tmp_path / "s.csv",
+        progress=False,
+    )
+    rows = _rows(tmp_path / "s.csv")
+    assert len(rows) == 2
+    assert float(rows[0]["propulsive_area"]) > float(rows[1]["propulsive_area"])
+    assert rows[0]["max_speed_estimate"] == rows[1]["max_speed_estimate"]
+    ids = _ids(tmp_path / "s.svg")
+    for gid in (
+        "speed_2",
+        "speed_12",
+        "propulsive_area_workspace",
+        "propulsive_area_stride",
+        "max_speed",
+    ):
+        assert gid in ids, gid
+
+
+def test_compare_designs(tmp_path: Path, leg: sp.Leg) -> None:
+    b = studies.regear_knee(leg, 7.0)
+    assert b.torque_limits[1] == pytest.approx(23.2 * 7.0)
+    assert b.drive_inertia[1] == pytest.approx(9.9e-4 * (7.0 / 5.8) ** 2)
+    longer = studies.lengthen_link(leg, 1, 0.01)
+    assert longer.links[1].length == pytest.approx(0.33)
+    st = studies.compare_designs(
+        leg,
+        b,
+        n_configs=80,
+        grid=(80, 80),
+        figure_path=tmp_path / "c.svg",
+        csv_path=tmp_path / "c.csv",
+        progress=False,
+    )
+    rows = _rows(tmp_path / "c.csv")
+    assert [r["design"] for r in rows] == [
+        "front",
+        "front knee 7:1",
+        "change (B - A)",
+        "relative change",
+    ]
+    # A stronger knee widens the envelope: more propulsive area and a higher speed estimate.
+    assert st.rows[2]["propulsive_area"] > 0
+    assert st.rows[2]["max_speed_estimate"] > 0
+    ids = _ids(tmp_path / "c.svg")
+    for gid in (
+        "design_a_boundary",
+        "design_b_boundary",
+        "change_propulsive_area",
+        "change_max_speed_estimate",
+    ):
+        assert gid in ids, gid
+
+
+def test_cli_verbs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    ap = argparse.ArgumentParser()
+    cli_forcemap.add_parser(ap.add_subparsers(required=True))
+
+    def run(*argv: str) -> int:
+        args = ap.parse_args(list(argv))
+        return int(args.func(args))
+
+    assert run("envelope", "--x", "0.0", "--plot", str(tmp_path / "e.svg")) == 0
+    assert "F_zf" in capsys.readouterr().out
+    assert "sdfe" in _ids(tmp_path / "e.svg")
+    assert (
+        run(
+            "forcemap",
+            "--grid",
+            "60",
+            "50",
+            "--configs",
+            "60",
+            "--json",
+            "--plot",
+            str(tmp_path / "m.png"),
+        )
+        == 0
+    )
+    assert '"propulsive_area"' in capsys.readouterr().out
+    _check_png(tmp_path / "m.png", (7.0, 5.2))
+    assert (
+        run(
+            "compare",
+            "--variant",
+            "mass:0.1",
+            "--configs",
+            "60",
+            "--no-progress",
+            "--out",
+            str(tmp_path),
+            "--format",
+            "svg",
+        )
+        == 0
+    )
+    assert "max_speed_estimate" in capsys.readouterr().out
+    assert len(_rows(tmp_path / "compare.csv")) == 4
+    assert run("compare", "--variant", "nonsense:1") == 2
+    assert run("envelope", "--x", "5.0") == 2
