@@ -143,22 +143,15 @@ double timer_overhead_ns() {
   return v[v.size() / 2];
 }
 
-// Evicts L1/L2 (and most of what the planner touched) between calls for the cold-cache figures:
-// writes a buffer twice the L2 size and flushes the table's stride coefficients to memory.
+// Evicts L1 and L2 between calls for the cold-cache figures (another task ran in between): reads
+// and writes a buffer of 4x the L2 size of this machine (4 MiB per core). The planner's table
+// and workspace then come from L3 or memory.
 struct Evictor {
   std::vector<std::uint8_t> buf = std::vector<std::uint8_t>(16U << 20U, 1);
   std::uint64_t sum = 0;
-  void run(const sp::EnvelopeTable& t) {
+  void run() {
     for (std::size_t i = 0; i < buf.size(); i += 64) sum += buf[i]++;
-#if defined(__x86_64__) || defined(__i386__)
-    for (int r = 0; r < t.n_heights(); ++r) {
-      for (int c = 0; c < sp::kStrideCoeffs; ++c) {
-        const auto* p = reinterpret_cast<const char*>(t.stride_coeff(r, c));
-        for (int i = 0; i < t.n_positions() * 8; i += 64) __builtin_ia32_clflush(p + i);
-      }
-    }
-    asm volatile("mfence" ::: "memory");
-#endif
+    do_not_optimize(sum);
   }
 };
 
@@ -207,7 +200,7 @@ Measured time_planner(const CaseIn& c, const sp::EnvelopeTable& table, bool full
   std::vector<double> ns(static_cast<std::size_t>(iters));
   for (int i = 0; i < iters; ++i) {
     const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
-    if (ev != nullptr) ev->run(table);
+    if (ev != nullptr) ev->run();
     const auto t0 = Clock::now();
     const sp::Status st = call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt);
     const auto t1 = Clock::now();

@@ -260,7 +260,8 @@ def pin_four_points_loop(model: object, xs: FloatArray, hs: FloatArray, v: float
     """The four SDFE points of each state, one state at a time with Python Pinocchio.
 
     Per state: closed-form inverse kinematics of the 2-link leg (elbow behind), joint rates and
-    accelerations from the pinned foot, one RNEA (armature included) for the generalised forces
+    accelerations from the pinned foot (states out of reach are skipped and left zero), one RNEA
+    (armature included) for the generalised forces
     ``n`` at zero foot force, then ``F_zf = -n_s``, ``F_g = J_u^-T (n_u - tau)``,
     ``F_b = F_g - n_s`` for ``tau`` = 0, (1, 0), (0, 1). Returns (N, 4, 2):
     F_zf, F_za, F_10, F_01.
@@ -280,7 +281,9 @@ def pin_four_points_loop(model: object, xs: FloatArray, hs: FloatArray, v: float
         x, h = float(xs[n]), float(hs[n])
         dxf, dyf = -x, -h  # foot relative to the shoulder
         c2 = (dxf * dxf + dyf * dyf - l1 * l1 - l2 * l2) / (2 * l1 * l2)
-        q2 = math.acos(min(1.0, max(-1.0, c2)))
+        if not -1.0 < c2 < 1.0:
+            continue  # out of reach (or the straight, singular leg): an invalid state, zeros
+        q2 = math.acos(c2)
         q1 = math.atan2(dyf, dxf) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
         s1, c1 = math.sin(q1), math.cos(q1)
         s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)

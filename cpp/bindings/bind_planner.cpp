@@ -75,7 +75,10 @@ void bind_planner(py::module_& m) {
       .def_property_readonly("capability", [](const PlanResult& r) {
         const auto& R = r.capability;
         py::array_t<std::uint8_t> a({R.positions(), R.samples()});
-        std::copy(R.data(), R.data() + a.size(), a.mutable_data());
+        auto v = a.mutable_unchecked<2>();
+        for (int i = 0; i < R.positions(); ++i) {
+          for (int j = 0; j < R.samples(); ++j) v(i, j) = static_cast<std::uint8_t>(R.at(i, j));
+        }
         return a;
       });
 

@@ -1,28 +1,200 @@
 /// @file planner.cpp
-/// The planner (thesis 5.2.3, 5.2.4): per call, one affine map per position for (h, v), then
-/// the diagonal search of the capability matrix with early exit, ranked by actuator effort.
+/// The planner (thesis 5.2.3, 5.2.4). Per call: one affine map per position for (h, v) (four
+/// multiply-adds per position on a height row, thanks to the load-time planner layout), then the
+/// diagonal search of the capability matrix, four samples at a time with early exit, ranked by
+/// actuator effort; the torque profile and margins of the chosen stride fall out of the same maps.
 #include "strideplan/planner.hpp"
 
-#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "strideplan/detail/assert.hpp"
+#include "strideplan/detail/lanes.hpp"
 
 namespace strideplan {
 
 namespace {
 
-constexpr std::size_t round4(int n) noexcept {
-  return (static_cast<std::size_t>(n > 0 ? n : 0) + 3U) / 4U * 4U;
+using detail::V4;
+using detail::M4;
+
+std::size_t padded(int n) noexcept {
+  // Rounded up to 4, plus 4: a 4-wide load may start at any index < n.
+  return (static_cast<std::size_t>(n > 0 ? n : 0) + 3U) / 4U * 4U + 4U;
 }
 
 bool limits_valid(const TorqueLimits& l) noexcept {
   return std::isfinite(l.ts_max) && std::isfinite(l.tk_max) && l.ts_max > 0.0 && l.tk_max > 0.0;
 }
 
-// Workspace arrays, each `stride` doubles (positions) except fx, fy (samples).
-enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kSlots };
+// Workspace arrays: the map of this call (positions) then the forces (samples).
+enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };
+
+// The affine maps of one call, per position i: tau = A_i F + c_i, foot force d = F - z_i.
+struct Map {
+  const Scalar* a00;
+  const Scalar* a01;
+  const Scalar* a10;
+  const Scalar* a11;
+  const Scalar* c0;
+  const Scalar* c1;
+  const Scalar* zx;
+  const Scalar* zy;
+};
+
+struct Limits {
+  Scalar tsm, tkm, mu, its2, itk2;
+};
+
+// One point-in-SDFE test, early-exit order of thesis 5.2.3 (torque box, contact, friction).
+// The expressions are the lane expressions of test_diagonal4/test_row4, so every path decides
+// every entry identically.
+inline bool test_cell(const Map& m, int i, Scalar fx, Scalar fy, const Limits& L) noexcept {
+  const Scalar ts = m.a00[i] * fx + m.a01[i] * fy + m.c0[i];
+  if (!(std::abs(ts) <= L.tsm)) return false;
+  const Scalar tk = m.a10[i] * fx + m.a11[i] * fy + m.c1[i];
+  if (!(std::abs(tk) <= L.tkm)) return false;
+  const Scalar dy = fy - m.zy[i];
+  if (!(dy > 0.0)) return false;
+  return std::abs(fx - m.zx[i]) <= L.mu * dy;
+}
+
+// Samples j0..j0+3 at positions i0..i0+3 (one diagonal): all four tests, branch-free; `term`
+// gets (ts/ts_max)^2 + (tk/tk_max)^2 per lane (effort e = 1 - term/2).
+inline M4 test_diagonal4(const Map& m, int i0, const Scalar* fx, const Scalar* fy, int j0,
+                         const Limits& L, V4& term) noexcept {
+  using detail::load4;
+  using detail::splat;
+  using detail::vabs;
+  const V4 Fx = load4(fx + j0);
+  const V4 Fy = load4(fy + j0);
+  const V4 ts = load4(m.a00 + i0) * Fx + load4(m.a01 + i0) * Fy + load4(m.c0 + i0);
+  const V4 tk = load4(m.a10 + i0) * Fx + load4(m.a11 + i0) * Fy + load4(m.c1 + i0);
+  const V4 dx = Fx - load4(m.zx + i0);
+  const V4 dy = Fy - load4(m.zy + i0);
+  term = ts * ts * splat(L.its2) + tk * tk * splat(L.itk2);
+  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
+         (vabs(dx) <= splat(L.mu) * dy);
+}
+
+// Samples j0..j0+3 at the one position i (one row of R).
+inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
+                    const Limits& L) noexcept {
+  using detail::load4;
+  using detail::splat;
+  using detail::vabs;
+  const V4 Fx = load4(fx + j0);
+  const V4 Fy = load4(fy + j0);
+  const V4 ts = splat(m.a00[i]) * Fx + splat(m.a01[i]) * Fy + splat(m.c0[i]);
+  const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
+  const V4 dx = Fx - splat(m.zx[i]);
+  const V4 dy = Fy - splat(m.zy[i]);
+  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
+         (vabs(dx) <= splat(L.mu) * dy);
+}
+
+struct ScanResult {
+  int best = -1;
+  std::int64_t tests = 0;
+};
+
+// Diagonal search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; keep the
+// smallest summed term (= the largest summed effort), replacing only on strictly smaller (ties
+// to the smallest k). Early exit at the first failing group of four samples; the sample that
+// failed is tried first on the next diagonal (neighbouring strides fail at the same phase).
+// With kWriteR, each evaluated entry goes to R in diagonal layout (row k = touchdown k).
+template <bool kWriteR>
+ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
+                          const Limits& L, std::uint8_t* R) noexcept {
+  constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Capability::Feasible);
+  constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Capability::Infeasible);
+  const int last_j0 = (s - 1) / 4 * 4;
+  const M4 tail = detail::tail_mask(s - last_j0);  // lanes past the last sample
+  ScanResult res;
+  Scalar best_term = 0.0;
+  int hint = -1;
+  const int n_touchdowns = p - s + 1;
+  for (int k = 0; k < n_touchdowns; ++k) {
+    std::uint8_t* d = R + static_cast<std::size_t>(k) * static_cast<std::size_t>(s);
+    if (hint >= 0) {
+      ++res.tests;
+      if (!test_cell(m, k + hint, fx[hint], fy[hint], L)) {
+        if (kWriteR) d[hint] = kNo;
+        continue;
+      }
+    }
+    V4 acc = detail::splat(0.0);
+    M4 ok{};
+    int j0 = 0;
+    bool all_ok = true;
+    for (; j0 < s; j0 += 4) {
+      V4 term;
+      ok = test_diagonal4(m, k + j0, fx, fy, j0, L, term);
+      if (j0 == last_j0) {
+        ok |= tail;
+        term = detail::clear_lanes(term, tail);
+      }
+      acc += term;
+      if (!detail::all_lanes(ok)) {
+        all_ok = false;
+        break;
+      }
+    }
+    if (all_ok) {
+      res.tests += s;
+      if (kWriteR) std::memset(d, kYes, static_cast<std::size_t>(s));
+      const Scalar t = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+      if (res.best < 0 || t < best_term) {
+        res.best = k;
+        best_term = t;
+      }
+      continue;
+    }
+    const int lanes = s - j0 < 4 ? s - j0 : 4;
+    res.tests += j0 + lanes;
+    int fail = j0;
+    while (fail < j0 + 3 && ok[fail - j0] != 0) ++fail;
+    if (kWriteR) {
+      std::memset(d, kYes, static_cast<std::size_t>(j0));
+      for (int u = 0; u < lanes; ++u) d[j0 + u] = ok[u] != 0 ? kYes : kNo;
+      if (hint >= j0 + lanes) d[hint] = kYes;  // passed above, not re-tested
+    }
+    hint = fail;
+  }
+  return res;
+}
+
+// out = a + v2 b (one coefficient of the stride primitive at speed v).
+void affine_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
+               Scalar v2, int p) noexcept {
+  for (int i = 0; i < p; ++i) out[i] = a[i] + v2 * b[i];
+}
+
+// out = wa a + wb b (a coefficient blended between two height rows).
+void blend(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
+           Scalar wa, Scalar wb, int p) noexcept {
+  for (int i = 0; i < p; ++i) out[i] = wa * a[i] + wb * b[i];
+}
+
+// out = (wa a + wb b) + v2 (wa axx + wb bxx).
+void blend_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
+              const Scalar* __restrict axx, const Scalar* __restrict bxx, Scalar wa, Scalar wb,
+              Scalar v2, int p) noexcept {
+  for (int i = 0; i < p; ++i) out[i] = (wa * a[i] + wb * b[i]) + v2 * (wa * axx[i] + wb * bxx[i]);
+}
+
+// c = -(A fa): the torque offset of each position from its blended Tinv and F_za.
+void offsets(Scalar* __restrict c0, Scalar* __restrict c1, const Scalar* __restrict a00,
+             const Scalar* __restrict a01, const Scalar* __restrict a10,
+             const Scalar* __restrict a11, const Scalar* __restrict fax,
+             const Scalar* __restrict fay, int p) noexcept {
+  for (int i = 0; i < p; ++i) {
+    c0[i] = -(a00[i] * fax[i] + a01[i] * fay[i]);
+    c1[i] = -(a10[i] * fax[i] + a11[i] * fay[i]);
+  }
+}
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -52,8 +224,9 @@ Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits lim
                 capacity.samples > 0 ? capacity.samples : 0},
       limits_(limits),
       limits_ok_(limits_valid(limits)),
-      stride_(round4(capacity_.positions)) {
-  work_.assign(stride_ * static_cast<std::size_t>(kSlots) + 2U * round4(capacity_.samples), 0.0);
+      stride_(padded(capacity_.positions)),
+      fstride_(padded(capacity_.samples)) {
+  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 2U * fstride_, 0.0);
 }
 
 Status Planner::set_limits(TorqueLimits limits) noexcept {
@@ -80,59 +253,55 @@ Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity
 }
 
 void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
+  using namespace detail;  // RowArray names
   const EnvelopeTable& t = *table_;
   Scalar* const w = work_.data();
-  Scalar* __restrict a00 = w + kA00 * stride_;
-  Scalar* __restrict a01 = w + kA01 * stride_;
-  Scalar* __restrict a10 = w + kA10 * stride_;
-  Scalar* __restrict a11 = w + kA11 * stride_;
   Scalar* __restrict c0 = w + kC0 * stride_;
   Scalar* __restrict c1 = w + kC1 * stride_;
   Scalar* __restrict zx = w + kZx * stride_;
   Scalar* __restrict zy = w + kZy * stride_;
-  constexpr Scalar kInf = std::numeric_limits<Scalar>::infinity();
   const int r = hb.row;
-  const std::uint8_t* va = t.valid_row(r);
-  const Scalar* q[kStrideCoeffs];
-  for (int c = 0; c < kStrideCoeffs; ++c) q[c] = t.stride_coeff(r, c);
+  const auto row = [&](int rr, int a) noexcept { return t.row_array(rr, a); };
+  map_[kC0] = c0;
+  map_[kC1] = c1;
+  map_[kZx] = zx;
+  map_[kZy] = zy;
   if (hb.w == 0.0) {
-    for (int i = 0; i < p; ++i) {
-      const Scalar t00 = q[kTinv00][i], t01 = q[kTinv01][i];
-      const Scalar t10 = q[kTinv10][i], t11 = q[kTinv11][i];
-      const Scalar fax = q[kFzaP0x][i] + v2 * q[kFzaPxxX][i];
-      const Scalar fay = q[kFzaP0y][i] + v2 * q[kFzaPxxY][i];
-      a00[i] = t00;
-      a01[i] = t01;
-      a10[i] = t10;
-      a11[i] = t11;
-      c0[i] = -(t00 * fax + t01 * fay);
-      c1[i] = -(t10 * fax + t11 * fay);
-      zx[i] = q[kFzfP0x][i] + v2 * q[kFzfPxxX][i];
-      // An unreachable cell fails the contact test (d_y = F_y - inf < 0): no branch later.
-      zy[i] = va[i] != 0 ? q[kFzfP0y][i] + v2 * q[kFzfPxxY][i] : kInf;
-    }
+    // On a row: A_i straight from the table, c and z affine in v^2.
+    for (int a = 0; a < 4; ++a) map_[a] = row(r, kRowT00 + a);
+    affine_v2(c0, row(r, kRowC0), row(r, kRowC0xx), v2, p);
+    affine_v2(c1, row(r, kRowC1), row(r, kRowC1xx), v2, p);
+    affine_v2(zx, row(r, kRowZx), row(r, kRowZxxx), v2, p);
+    affine_v2(zy, row(r, kRowZy), row(r, kRowZyxx), v2, p);  // +inf stays +inf: unreachable
     return;
   }
-  const std::uint8_t* vb = t.valid_row(r + 1);
-  const Scalar* u[kStrideCoeffs];
-  for (int c = 0; c < kStrideCoeffs; ++c) u[c] = t.stride_coeff(r + 1, c);
+  // Between rows r and r+1: blend every coefficient, (1-w) c_r + w c_{r+1} (tables/README.md),
+  // then c = -Tinv F_za of the blended cell.
+  Scalar* __restrict a00 = w + kA00 * stride_;
+  Scalar* __restrict a01 = w + kA01 * stride_;
+  Scalar* __restrict a10 = w + kA10 * stride_;
+  Scalar* __restrict a11 = w + kA11 * stride_;
+  map_[kA00] = a00;
+  map_[kA01] = a01;
+  map_[kA10] = a10;
+  map_[kA11] = a11;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
-  for (int i = 0; i < p; ++i) {
-    // Same expression as EnvelopeTable::envelope(): (1-w) c_r + w c_{r+1}.
-    const auto b = [&](int c) noexcept { return wa * q[c][i] + wb * u[c][i]; };
-    const Scalar t00 = b(kTinv00), t01 = b(kTinv01), t10 = b(kTinv10), t11 = b(kTinv11);
-    const Scalar fax = b(kFzaP0x) + b(kFzaPxxX) * v2;
-    const Scalar fay = b(kFzaP0y) + b(kFzaPxxY) * v2;
-    a00[i] = t00;
-    a01[i] = t01;
-    a10[i] = t10;
-    a11[i] = t11;
-    c0[i] = -(t00 * fax + t01 * fay);
-    c1[i] = -(t10 * fax + t11 * fay);
-    zx[i] = b(kFzfP0x) + b(kFzfPxxX) * v2;
-    zy[i] = (va[i] & vb[i]) != 0 ? b(kFzfP0y) + b(kFzfPxxY) * v2 : kInf;
-  }
+  blend(a00, row(r, kRowT00), row(r + 1, kRowT00), wa, wb, p);
+  blend(a01, row(r, kRowT01), row(r + 1, kRowT01), wa, wb, p);
+  blend(a10, row(r, kRowT10), row(r + 1, kRowT10), wa, wb, p);
+  blend(a11, row(r, kRowT11), row(r + 1, kRowT11), wa, wb, p);
+  // F_za of the blended cell goes to the (still free) zx/zy arrays first, then z.
+  blend_v2(zx, row(r, kRowFax), row(r + 1, kRowFax), row(r, kRowFaxx), row(r + 1, kRowFaxx), wa,
+           wb, v2, p);
+  blend_v2(zy, row(r, kRowFay), row(r + 1, kRowFay), row(r, kRowFayxx), row(r + 1, kRowFayxx),
+           wa, wb, v2, p);
+  offsets(c0, c1, a00, a01, a10, a11, zx, zy, p);
+  blend_v2(zx, row(r, kRowZx), row(r + 1, kRowZx), row(r, kRowZxxx), row(r + 1, kRowZxxx), wa,
+           wb, v2, p);
+  // An unreachable row has Zy = +inf: (both weights > 0) the blend is unreachable too.
+  blend_v2(zy, row(r, kRowZy), row(r + 1, kRowZy), row(r, kRowZyxx), row(r + 1, kRowZyxx), wa,
+           wb, v2, p);
 }
 
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,
@@ -173,116 +342,54 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   }
   if (forces == nullptr) return Status::ErrorInvalidArgument;
   Scalar* const w = work_.data();
-  Scalar* __restrict fx = w + kSlots * stride_;
-  Scalar* __restrict fy = fx + round4(capacity_.samples);
+  Scalar* __restrict fx = w + kMapSlots * stride_;
+  Scalar* __restrict fy = fx + fstride_;
   bool finite = true;
   for (int j = 0; j < s; ++j) {
     const Scalar x = forces[j * stride];
     const Scalar y = forces[j * stride + 1];
     fx[j] = x;
     fy[j] = y;
-    finite &= std::isfinite(x) & std::isfinite(y);
+    finite = finite && std::isfinite(x) && std::isfinite(y);
   }
   if (!finite) return Status::ErrorNonFiniteForce;
   if (!limits_ok_) return Status::ErrorInvalidArgument;
+  for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes (masked)
 
   build_maps(hb, velocity * velocity, p);
-  const Scalar* __restrict a00 = w + kA00 * stride_;
-  const Scalar* __restrict a01 = w + kA01 * stride_;
-  const Scalar* __restrict a10 = w + kA10 * stride_;
-  const Scalar* __restrict a11 = w + kA11 * stride_;
-  const Scalar* __restrict c0 = w + kC0 * stride_;
-  const Scalar* __restrict c1 = w + kC1 * stride_;
-  const Scalar* __restrict zx = w + kZx * stride_;
-  const Scalar* __restrict zy = w + kZy * stride_;
+  const Map m{map_[kA00], map_[kA01], map_[kA10], map_[kA11],
+              map_[kC0],  map_[kC1],  map_[kZx],  map_[kZy]};
   const Scalar tsm = limits_.ts_max;
   const Scalar tkm = limits_.tk_max;
   const Scalar mu = t.mu();
-  const Scalar its2 = 1.0 / (tsm * tsm);
-  const Scalar itk2 = 1.0 / (tkm * tkm);
+  const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
 
   CapabilityMatrix& R = out.capability;
-  R.reset(p, s);
-  std::uint8_t* __restrict rd = R.mutable_data();
-  const auto su = static_cast<std::size_t>(s);
-  constexpr auto kYes = static_cast<std::uint8_t>(Capability::Feasible);
-  constexpr auto kNo = static_cast<std::uint8_t>(Capability::Infeasible);
-  const int n_touchdowns = p - s + 1;
-  int best = -1;
-  Scalar best_acc = 0.0;  // summed (ts/tsm)^2 + (tk/tkm)^2: least is largest effort
-  std::int64_t tests = 0;
-
+  ScanResult res;
   if (opt.full_capability) {
-    // Every entry: position-major so that each row of R is written contiguously.
+    // Every entry of R, row by row (contiguous writes), then the same diagonal search as the
+    // fast path (identical arithmetic, so R and the choice agree entry for entry).
+    R.reset(p, s, CapabilityLayout::Rows);
+    std::uint8_t* rd = R.mutable_data();
     for (int i = 0; i < p; ++i) {
-      std::uint8_t* row = rd + static_cast<std::size_t>(i) * su;
-      const Scalar b00 = a00[i], b01 = a01[i], b10 = a10[i], b11 = a11[i];
-      const Scalar d0 = c0[i], d1 = c1[i], ex = zx[i], ey = zy[i];
-      for (int j = 0; j < s; ++j) {
-        const Scalar ts = b00 * fx[j] + b01 * fy[j] + d0;
-        const Scalar tk = b10 * fx[j] + b11 * fy[j] + d1;
-        const Scalar dxf = fx[j] - ex;
-        const Scalar dyf = fy[j] - ey;
-        const bool ok = (std::abs(ts) <= tsm) & (std::abs(tk) <= tkm) & (dyf > 0.0) &
-                        (std::abs(dxf) <= mu * dyf);
-        row[j] = ok ? kYes : kNo;
+      std::uint8_t* row = rd + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
+      for (int j0 = 0; j0 < s; j0 += 4) {
+        const M4 ok = test_row4(m, i, fx, fy, j0, L);
+        const int lanes = s - j0 < 4 ? s - j0 : 4;
+        for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
       }
     }
-    tests = static_cast<std::int64_t>(p) * s;
-    for (int k = 0; k < n_touchdowns; ++k) {
-      bool ok = true;
-      for (int j = 0; j < s && ok; ++j) ok = rd[static_cast<std::size_t>(k + j) * su + static_cast<std::size_t>(j)] == kYes;
-      if (!ok) continue;
-      Scalar acc = 0.0;
-      for (int j = 0; j < s; ++j) {
-        const int i = k + j;
-        const Scalar ts = a00[i] * fx[j] + a01[i] * fy[j] + c0[i];
-        const Scalar tk = a10[i] * fx[j] + a11[i] * fy[j] + c1[i];
-        acc += ts * ts * its2 + tk * tk * itk2;
-      }
-      if (best < 0 || acc < best_acc) {
-        best = k;
-        best_acc = acc;
-      }
-    }
+    res = scan_diagonals<false>(m, p, s, fx, fy, L, nullptr);
+    res.tests += static_cast<std::int64_t>(p) * s;
   } else {
-    // Diagonal search with early exit at the first failing sample (thesis 5.2.3, lines
-    // 1152-1153): torque box, then contact, then friction. Along a diagonal both the
-    // positions k+j and the samples j are contiguous.
-    for (int k = 0; k < n_touchdowns; ++k) {
-      const Scalar* __restrict b00 = a00 + k;
-      const Scalar* __restrict b01 = a01 + k;
-      const Scalar* __restrict b10 = a10 + k;
-      const Scalar* __restrict b11 = a11 + k;
-      const Scalar* __restrict d0 = c0 + k;
-      const Scalar* __restrict d1 = c1 + k;
-      const Scalar* __restrict ex = zx + k;
-      const Scalar* __restrict ey = zy + k;
-      std::uint8_t* diag = rd + static_cast<std::size_t>(k) * su;
-      Scalar acc = 0.0;
-      int j = 0;
-      for (; j < s; ++j) {
-        const Scalar ts = b00[j] * fx[j] + b01[j] * fy[j] + d0[j];
-        const Scalar tk = b10[j] * fx[j] + b11[j] * fy[j] + d1[j];
-        const Scalar dxf = fx[j] - ex[j];
-        const Scalar dyf = fy[j] - ey[j];
-        const bool ok = (std::abs(ts) <= tsm) & (std::abs(tk) <= tkm) & (dyf > 0.0) &
-                        (std::abs(dxf) <= mu * dyf);
-        diag[static_cast<std::size_t>(j) * (su + 1U)] = ok ? kYes : kNo;
-        if (!ok) break;
-        acc += ts * ts * its2 + tk * tk * itk2;
-      }
-      tests += j < s ? j + 1 : s;
-      if (j == s && (best < 0 || acc < best_acc)) {
-        best = k;
-        best_acc = acc;
-      }
-    }
+    R.reset(p, s, CapabilityLayout::Diagonals);
+    res = scan_diagonals<true>(m, p, s, fx, fy, L, R.mutable_data());
   }
-  out.n_tests = tests;
-  if (best < 0) return Status::Ok;
+  out.n_tests = res.tests;
+  if (res.best < 0) return Status::Ok;
 
-  // Torque profile (thesis 5.2.4), margins and binding constraints of the chosen stride.
+  // Torque profile (thesis 5.2.4), effort, margins and binding constraints of the chosen stride.
+  const int best = res.best;
   out.feasible = true;
   out.touchdown = best;
   out.touchdown_x = t.x(best);
@@ -290,24 +397,24 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   Scalar effort = 0.0;
   for (int j = 0; j < s; ++j) {
     const int i = best + j;
-    const Scalar ts = a00[i] * fx[j] + a01[i] * fy[j] + c0[i];
-    const Scalar tk = a10[i] * fx[j] + a11[i] * fy[j] + c1[i];
+    const Scalar ts = m.a00[i] * fx[j] + m.a01[i] * fy[j] + m.c0[i];
+    const Scalar tk = m.a10[i] * fx[j] + m.a11[i] * fy[j] + m.c1[i];
     out.torques(j, 0) = ts;
     out.torques(j, 1) = tk;
-    effort += (tsm * tsm - ts * ts) / (2.0 * tsm * tsm) + (tkm * tkm - tk * tk) / (2.0 * tkm * tkm);
-    const Scalar dxf = fx[j] - zx[i];
-    const Scalar dyf = fy[j] - zy[i];
-    const Scalar m[4] = {
-        (tsm - std::abs(ts)) / std::sqrt(a00[i] * a00[i] + a01[i] * a01[i]),
-        (tkm - std::abs(tk)) / std::sqrt(a10[i] * a10[i] + a11[i] * a11[i]),
+    effort += 1.0 - 0.5 * (ts * ts * L.its2 + tk * tk * L.itk2);
+    const Scalar dxf = fx[j] - m.zx[i];
+    const Scalar dyf = fy[j] - m.zy[i];
+    const Scalar mg[4] = {
+        (tsm - std::abs(ts)) / std::sqrt(m.a00[i] * m.a00[i] + m.a01[i] * m.a01[i]),
+        (tkm - std::abs(tk)) / std::sqrt(m.a10[i] * m.a10[i] + m.a11[i] * m.a11[i]),
         dyf,
         (mu * dyf - std::abs(dxf)) * mu_norm,
     };
     int arg = 0;
     for (int c = 1; c < 4; ++c) {
-      if (m[c] < m[arg]) arg = c;
+      if (mg[c] < mg[arg]) arg = c;
     }
-    out.margins[j] = m[arg];
+    out.margins[j] = mg[arg];
     out.binding[static_cast<std::size_t>(j)] = static_cast<Constraint>(arg);
   }
   out.effort = effort;

@@ -114,6 +114,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except StrideplanError as exc:
         print(f"strideplan {args.verb}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and closed: not an error
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

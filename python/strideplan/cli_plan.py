@@ -72,14 +72,12 @@ def demand_profile(
             f"the gait's stance ({s} samples at dx = {table.dx:.4f} m) is longer than the "
             f"table ({p} positions); lower the duty factor or raise the stride frequency"
         )
-    cells, valid = table.cells(height)
+    _, valid = table.cells(height)
     ok = np.flatnonzero(valid)
     if ok.size < s:
         raise StrideplanError(f"only {ok.size} reachable positions at h = {height} m")
     k = int(ok[0] + (ok.size - s) // 2)
-    v2 = velocity * velocity
-    f_zf = cells[k : k + s, 8:10] + v2 * cells[k : k + s, 10:12]
-    return foot, foot + f_zf
+    return foot, foot + table.f_zf(height, velocity)[k : k + s]
 
 
 def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:

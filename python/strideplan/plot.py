@@ -10,7 +10,7 @@ tests and users can find them: see each function's "gids".
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -387,4 +387,56 @@ def plot_leg(
     ax.set_ylabel("y [m]")
     ax.set_title(f"{leg.name} leg at touchdown and lift-off, h = {h:.2f} m")
     ax.legend(loc="upper right", fontsize=8)
+    return _finish(fig, path)
+
+
+# ----------------------------------------------------------------------------- a whole plan
+def plot_plan(
+    table: Any,
+    plan: Any,
+    forces: ArrayLike,
+    path: str | Path | None = None,
+) -> Figure:
+    """One planned stride (thesis 5.2.3-5.2.4): the capability matrix with the chosen diagonal,
+    the demanded body forces, the torque profile against the limits and the leg at touchdown and
+    lift-off.
+
+    gids: those of :func:`plot_capability` and :func:`plot_leg`, plus ``force_x``, ``force_y``,
+    ``tau_shoulder``, ``tau_knee``, ``limit_shoulder``, ``limit_knee``.
+    """
+    f = np.asarray(forces, dtype=float)
+    s = f.shape[0]
+    fig = _figure((11.0, 8.0))
+    axes = fig.subplots(2, 2)
+    if plan.capability is not None:
+        plot_capability(plan.capability, plan.touchdown, x=table.x, ax=axes[0, 0])
+    t = np.arange(s) * plan.dt * 1e3
+    ax = axes[0, 1]
+    for k, name in enumerate(("x", "y")):
+        (ln,) = ax.plot(t, f[:, k], "o-", ms=3, label=f"F_b{name} demanded")
+        ln.set_gid(f"force_{name}")
+    ax.set_xlabel("time in stance [ms]")
+    ax.set_ylabel("body force [N]")
+    ax.set_title(f"demand at h = {plan.height} m, v = {plan.velocity} m/s")
+    ax.legend(fontsize=8)
+    ax = axes[1, 0]
+    if plan.feasible:
+        limits = (table.ts_max, table.tk_max)
+        for k, (name, color) in enumerate((("shoulder", "tab:blue"), ("knee", "tab:orange"))):
+            frac = plan.torques[:, k] / limits[k]
+            (ln,) = ax.plot(t, frac, "o-", ms=3, color=color,
+                            label=f"tau_{name} / {limits[k]:g} N m")
+            ln.set_gid(f"tau_{name}")
+            for sign in (1, -1):
+                (lim,) = ax.plot([t[0], t[-1]], [sign, sign], "--", color="tab:red", lw=1)
+                lim.set_gid(f"limit_{name}")
+        ax.set_ylim(-1.1, 1.1)
+        ax.set_ylabel("torque / limit")
+        ax.legend(fontsize=8)
+        plot_leg(table.leg, table.x[plan.touchdown], table.x[plan.touchdown + s - 1],
+                 plan.height, ax=axes[1, 1])
+    else:
+        ax.set_title("infeasible: no torque profile", color="tab:red")
+        axes[1, 1].set_axis_off()
+    ax.set_xlabel("time in stance [ms]")
     return _finish(fig, path)

@@ -161,6 +161,18 @@ class Table:
                 "tabulate a wider speed range"
             )
 
+    def f_zf(self, height: float, velocity: float) -> FloatArray:
+        """``F_zf`` on the stride primitive along the x grid (P, 2) [N] (zeros at invalid cells).
+
+        The body force that only moves the leg; add a foot-force profile to it to demand forces
+        the leg can start and end a stride with (``demand = F_zf[k : k + s] + foot``).
+        """
+        self.check_velocity(float(velocity))
+        c, ok = self.cells(height)
+        out = c[:, 8:10] + velocity * velocity * c[:, 10:12]
+        out[~ok] = 0.0
+        return out
+
     def envelope(
         self,
         height: float,

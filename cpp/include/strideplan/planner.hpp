@@ -110,8 +110,10 @@ class Planner {
   Capacity capacity_;
   TorqueLimits limits_;
   bool limits_ok_ = true;
-  std::size_t stride_ = 0;  // positions rounded up to 4 doubles
-  AlignedScalars work_;     // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions) + fx fy (samples)
+  std::size_t stride_ = 0;       // doubles per workspace array (padded for 4-wide loads)
+  std::size_t fstride_ = 0;      // doubles per force array (padded)
+  AlignedScalars work_;          // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
+  const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
 };
 
 }  // namespace strideplan

@@ -1,0 +1,178 @@
+"""Planner latency through Python, beside the numpy reference and the direct SDFE (issue 4).
+
+Run: ``pytest bench/python/test_bench_planner.py`` (pytest-benchmark; ``bench/run.sh`` runs it
+with the C++ bench first and passes its JSON in ``STRIDEPLAN_BENCH_CPP_JSON``). The plans are the
+thesis case of ``bench/cpp/bench_plan.cpp`` (P = 50, s = 20, h = 0.45 m, 8 stride demands at
+3..8 m/s, cycled), read from the same case generator (``benchlib.build_cases``).
+
+Measured in one run, per plan: the C++ core through the binding (``_core.Planner.plan`` into a
+reused ``PlanResult``, early exit and full capability), the public ``strideplan.Planner.plan``
+(which also builds the ``Plan`` record), the numpy reference planner and the SDFE recomputed from
+the leg's dynamics per plan (``sdfe_points``, no table). Asserted: the C++ plan is >= 50x faster
+than the numpy reference (issue 4 goal) and the binding adds <= 2 us to the C++ call (measured
+against the C++ bench's median when its JSON is given, else only reported).
+
+Cross-validated: the reference, the direct planner and the C++ core give the same touchdown and
+the same full capability matrix on every demand.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from itertools import cycle
+from pathlib import Path
+from typing import Any
+
+import benchlib as bl
+import numpy as np
+import pytest
+
+import strideplan as sp
+from strideplan import _core
+
+QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
+# Absolute limits get this slack in quick (CI) mode; ratios are asserted as they are.
+SLACK = float(os.environ.get("STRIDEPLAN_BENCH_SLACK", "4" if QUICK else "1"))
+OVERHEAD_GOAL_US = 2.0
+NUMPY_RATIO_GOAL = 50.0
+RESULTS: dict[str, float] = {}
+
+
+@pytest.fixture(scope="module")
+def case() -> bl.Case:
+    return next(c for c in bl.build_cases() if c.name == "thesis")
+
+
+@pytest.fixture(scope="module")
+def table(case: bl.Case) -> sp.Table:
+    return sp.load_table(case.table)
+
+
+def _core_planner(case: bl.Case, full: bool) -> Any:
+    status, tab = _core.load_table(str(case.table))
+    assert int(status) == 0
+    planner = _core.Planner(tab, _core.Capacity(tab.n_positions, case.samples))
+    out = _core.PlanResult(planner.capacity)
+    opt = _core.PlanOptions(full)
+    inputs = cycle([(d.forces, d.height, d.velocity) for d in case.demands])
+
+    def call() -> Any:
+        f, h, v = next(inputs)
+        return planner.plan(f, h, v, out, opt)
+
+    return call, (planner, tab)
+
+
+def test_agreement(case: bl.Case, table: sp.Table) -> None:
+    """Reference, direct and C++ planners agree on every demand (touchdown and full R)."""
+    ref = bl.ReferencePlanner(table)
+    direct = bl.DirectPlanner(table)
+    planner = sp.Planner(case.table, max_samples=case.samples)
+    for d in case.demands:
+        a = ref.plan(d.forces, d.height, d.velocity)
+        b = direct.plan(d.forces, d.height, d.velocity)
+        c = planner.plan(d.forces, height=d.height, velocity=d.velocity, capability=True)
+        assert a.touchdown == b.touchdown == (c.touchdown if c.feasible else -1)
+        np.testing.assert_array_equal(a.capability, c.capability)
+        np.testing.assert_array_equal(b.capability, c.capability)
+        if c.feasible:
+            np.testing.assert_allclose(a.torques, c.torques, rtol=1e-12, atol=1e-9)
+            assert a.effort == pytest.approx(c.effort, rel=1e-12)
+
+
+@pytest.mark.parametrize("full", [False, True], ids=["early_exit", "full_capability"])
+def test_plan_binding(benchmark: Any, case: bl.Case, full: bool) -> None:
+    """The C++ plan through pybind11: ``_core.Planner.plan(forces, h, v, out, opt)``."""
+    call, _keep = _core_planner(case, full)
+    for _ in range(2000):
+        call()  # warm-up
+    status = benchmark(call)  # calibrated: many calls per round, median of the rounds
+    assert int(status) == 0
+    RESULTS["binding_full" if full else "binding"] = benchmark.stats.stats.median
+
+
+def test_plan_public_api(benchmark: Any, case: bl.Case) -> None:
+    """``strideplan.Planner.plan`` (input checks, Plan record, torques copied), no capability."""
+    planner = sp.Planner(case.table, max_samples=case.samples)
+    inputs = cycle(case.demands)
+
+    def call() -> Any:
+        d = next(inputs)
+        return planner.plan(d.forces, height=d.height, velocity=d.velocity, capability=False)
+
+    plan = benchmark(call)
+    assert plan.feasible
+    RESULTS["public"] = benchmark.stats.stats.median
+
+
+def test_reference_numpy(benchmark: Any, case: bl.Case, table: sp.Table) -> None:
+    """Baseline (b): the numpy reference planner, whole capability matrix per plan."""
+    ref = bl.ReferencePlanner(table)
+    inputs = cycle(case.demands)
+
+    def call() -> bl.RefPlan:
+        d = next(inputs)
+        return ref.plan(d.forces, d.height, d.velocity)
+
+    benchmark.extra_info["what"] = "numpy reference planner (table coefficients)"
+    res = benchmark.pedantic(call, rounds=50 if QUICK else 2000, iterations=1, warmup_rounds=20)
+    assert res.touchdown >= -1
+    RESULTS["numpy"] = benchmark.stats.stats.median
+
+
+def test_direct_sdfe(benchmark: Any, case: bl.Case, table: sp.Table) -> None:
+    """Baseline (c): SDFE recomputed per plan from the dynamics (sdfe_points), no table."""
+    direct = bl.DirectPlanner(table)
+    inputs = cycle(case.demands)
+
+    def call() -> bl.RefPlan:
+        d = next(inputs)
+        return direct.plan(d.forces, d.height, d.velocity)
+
+    res = benchmark.pedantic(call, rounds=8 if QUICK else 64, iterations=1, warmup_rounds=1)
+    assert res.touchdown >= -1
+    RESULTS["direct"] = benchmark.stats.stats.median
+
+
+def _cpp_medians() -> dict[str, float] | None:
+    path = os.environ.get("STRIDEPLAN_BENCH_CPP_JSON")
+    if not path or not Path(path).is_file():
+        return None
+    data = json.loads(Path(path).read_text())
+    return {c["name"]: c["median_us"] * 1e-6 for c in data["cases"]}
+
+
+def test_ratios_and_overhead() -> None:
+    """Issue 4 goals measured in this run: C++ >= 50x numpy reference; binding <= 2 us."""
+    needed = ("binding", "binding_full", "public", "numpy", "direct")
+    if any(k not in RESULTS for k in needed):
+        pytest.skip("run the whole file: the ratios need every benchmark above")
+    cpp = _cpp_medians()
+    # Without the C++ bench's figures the binding call is an upper bound of the C++ time.
+    t_cpp = cpp["thesis"] if cpp else RESULTS["binding"]
+    t_cpp_full = cpp["thesis_full"] if cpp else RESULTS["binding_full"]
+    summary = {
+        "python_binding_us": RESULTS["binding"] * 1e6,
+        "python_binding_full_us": RESULTS["binding_full"] * 1e6,
+        "python_public_api_us": RESULTS["public"] * 1e6,
+        "numpy_reference_us": RESULTS["numpy"] * 1e6,
+        "direct_sdfe_us": RESULTS["direct"] * 1e6,
+        "cpp_us": t_cpp * 1e6,
+        "cpp_full_us": t_cpp_full * 1e6,
+        "cpp_source": "bench_plan.cpp JSON" if cpp else "binding call (upper bound)",
+        "binding_overhead_us": (RESULTS["binding"] - t_cpp) * 1e6 if cpp else None,
+        "binding_overhead_full_us": (RESULTS["binding_full"] - t_cpp_full) * 1e6 if cpp else None,
+        "public_api_overhead_us": (RESULTS["public"] - t_cpp) * 1e6 if cpp else None,
+        "numpy_over_cpp": RESULTS["numpy"] / t_cpp,
+        "numpy_over_cpp_full": RESULTS["numpy"] / t_cpp_full,
+        "direct_over_cpp": RESULTS["direct"] / t_cpp,
+        "numpy_over_binding": RESULTS["numpy"] / RESULTS["binding"],
+        "quick": QUICK,
+        "slack": SLACK,
+    }
+    bl.merge_results(bl.BUILD / "python_summary.json", "planner", summary)
+    print(json.dumps(summary, indent=2))
+    assert summary["numpy_over_cpp"] >= NUMPY_RATIO_GOAL, summary
+    if cpp:
+        assert summary["binding_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary

@@ -1,0 +1,156 @@
+/// @file detail/lanes.hpp
+/// Four-lane double vectors for the planner's inner loop (not API). With GCC/Clang these are
+/// generic vector extensions, lowered to SSE2 pairs on baseline x86-64, AVX with -mavx, NEON on
+/// ARM; elsewhere (or with STRIDEPLAN_PORTABLE_LANES) a plain struct with the same semantics.
+/// Lane arithmetic is IEEE per lane, so results equal the scalar expressions bit for bit.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(STRIDEPLAN_PORTABLE_LANES)
+#define STRIDEPLAN_VECTOR_LANES 1
+#endif
+
+namespace strideplan::detail {
+
+#ifdef STRIDEPLAN_VECTOR_LANES
+
+
+// Two-lane vectors map one to one onto SSE2 / NEON registers (wider generic vectors are
+// lowered lane by lane for comparisons on baseline x86-64); four lanes are a pair of them.
+using V2 = double __attribute__((vector_size(16)));
+using M2 = decltype(V2{} < V2{});
+using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M2{}[0])>>;
+
+/// Four lane masks (all bits set = true).
+struct M4 {
+  M2 lo, hi;
+  [[nodiscard]] MaskLane operator[](int u) const noexcept { return u < 2 ? lo[u] : hi[u - 2]; }
+  friend M4 operator&(M4 a, M4 b) noexcept { return {a.lo & b.lo, a.hi & b.hi}; }
+  M4& operator|=(M4 b) noexcept {
+    lo |= b.lo;
+    hi |= b.hi;
+    return *this;
+  }
+};
+
+/// Four doubles.
+struct V4 {
+  V2 lo, hi;
+  [[nodiscard]] double operator[](int u) const noexcept { return u < 2 ? lo[u] : hi[u - 2]; }
+  friend V4 operator+(V4 a, V4 b) noexcept { return {a.lo + b.lo, a.hi + b.hi}; }
+  friend V4 operator-(V4 a, V4 b) noexcept { return {a.lo - b.lo, a.hi - b.hi}; }
+  friend V4 operator*(V4 a, V4 b) noexcept { return {a.lo * b.lo, a.hi * b.hi}; }
+  friend M4 operator<=(V4 a, V4 b) noexcept { return {a.lo <= b.lo, a.hi <= b.hi}; }
+  friend M4 operator>(V4 a, V4 b) noexcept { return {a.lo > b.lo, a.hi > b.hi}; }
+  V4& operator+=(V4 b) noexcept {
+    lo += b.lo;
+    hi += b.hi;
+    return *this;
+  }
+};
+
+[[nodiscard]] inline V4 load4(const double* p) noexcept {
+  V4 v;
+  std::memcpy(&v.lo, p, sizeof v.lo);
+  std::memcpy(&v.hi, p + 2, sizeof v.hi);
+  return v;
+}
+[[nodiscard]] inline V4 splat(double x) noexcept { return {V2{x, x}, V2{x, x}}; }
+[[nodiscard]] inline V2 bits_and(V2 x, M2 m) noexcept {
+  M2 b;
+  std::memcpy(&b, &x, sizeof b);
+  b &= m;
+  std::memcpy(&x, &b, sizeof x);
+  return x;
+}
+[[nodiscard]] inline V4 vabs(V4 x) noexcept {
+  constexpr auto kMag = static_cast<MaskLane>(0x7FFFFFFFFFFFFFFFLL);
+  const M2 mag{kMag, kMag};
+  return {bits_and(x.lo, mag), bits_and(x.hi, mag)};
+}
+/// Lanes n..3 true (the lanes past the last sample of a group of four).
+[[nodiscard]] inline M4 tail_mask(int n) noexcept {
+  const auto lane = [n](int u) noexcept {
+    return u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
+  };
+  return {M2{lane(0), lane(1)}, M2{lane(2), lane(3)}};
+}
+/// v with the lanes of `mask` set to +0.
+[[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
+  return {bits_and(v.lo, ~mask.lo), bits_and(v.hi, ~mask.hi)};
+}
+/// True when every lane of m is true.
+[[nodiscard]] inline bool all_lanes(M4 m) noexcept {
+  const M2 both = m.lo & m.hi;
+  return (both[0] & both[1]) != 0;
+}
+
+
+#else  // portable lanes
+
+/// Four lane masks (all bits set = true).
+struct M4 {
+  std::int64_t v[4];
+  std::int64_t operator[](int u) const noexcept { return v[u]; }
+  std::int64_t& operator[](int u) noexcept { return v[u]; }
+  friend M4 operator&(M4 a, M4 b) noexcept {
+    return {{a.v[0] & b.v[0], a.v[1] & b.v[1], a.v[2] & b.v[2], a.v[3] & b.v[3]}};
+  }
+  M4& operator|=(M4 b) noexcept {
+    for (int u = 0; u < 4; ++u) v[u] |= b.v[u];
+    return *this;
+  }
+};
+/// Four doubles.
+struct V4 {
+  double v[4];
+  double operator[](int u) const noexcept { return v[u]; }
+#define STRIDEPLAN_LANE_OP(op)                                              \
+  friend V4 operator op(V4 a, V4 b) noexcept {                              \
+    return {{a.v[0] op b.v[0], a.v[1] op b.v[1], a.v[2] op b.v[2], a.v[3] op b.v[3]}}; \
+  }
+  STRIDEPLAN_LANE_OP(+)
+  STRIDEPLAN_LANE_OP(-)
+  STRIDEPLAN_LANE_OP(*)
+#undef STRIDEPLAN_LANE_OP
+#define STRIDEPLAN_LANE_CMP(op)                                                   \
+  friend M4 operator op(V4 a, V4 b) noexcept {                                    \
+    M4 m{};                                                                       \
+    for (int u = 0; u < 4; ++u) m.v[u] = a.v[u] op b.v[u] ? -1 : 0;               \
+    return m;                                                                     \
+  }
+  STRIDEPLAN_LANE_CMP(<=)
+  STRIDEPLAN_LANE_CMP(>)
+#undef STRIDEPLAN_LANE_CMP
+  V4& operator+=(V4 b) noexcept {
+    for (int u = 0; u < 4; ++u) v[u] += b.v[u];
+    return *this;
+  }
+};
+
+[[nodiscard]] inline V4 load4(const double* p) noexcept { return {{p[0], p[1], p[2], p[3]}}; }
+[[nodiscard]] inline V4 splat(double x) noexcept { return {{x, x, x, x}}; }
+[[nodiscard]] inline V4 vabs(V4 x) noexcept {
+  for (double& d : x.v) d = std::fabs(d);
+  return x;
+}
+[[nodiscard]] inline M4 tail_mask(int n) noexcept {
+  M4 m{};
+  for (int u = 0; u < 4; ++u) m.v[u] = u >= n ? -1 : 0;
+  return m;
+}
+[[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
+  for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? 0.0 : v.v[u];
+  return v;
+}
+[[nodiscard]] inline bool all_lanes(M4 m) noexcept {
+  return (m.v[0] & m.v[1] & m.v[2] & m.v[3]) != 0;
+}
+
+#endif
+
+}  // namespace strideplan::detail
