@@ -29,13 +29,34 @@ from .tabulate import Table, load_table, shipped_table, tabulate
 # Studies that pull in scipy.integrate/optimize load on first use (PEP 562), so that
 # `import strideplan` and the CLI stay quick.
 _LAZY = {
-    "hopper": ("Hop", "HopperDesign", "HopperStudy", "design_hopper", "hopper_study",
-               "plot_hopper_study", "simulate_hop"),
+    "hopper": (
+        "Hop",
+        "HopperDesign",
+        "HopperStudy",
+        "design_hopper",
+        "hopper_study",
+        "plot_hopper_study",
+        "simulate_hop",
+    ),
     "mujoco_model": ("MujocoValidation", "validate_in_mujoco"),
-    "protraction": ("ProtractionOptimum", "ProtractionResult", "SwingTrajectory",
-                    "optimize_protraction", "plot_protraction", "simulate_swing"),
-    "thermal": ("CurrentProfile", "MotorThermal", "ThermalEstimator", "ThermalFit",
-                "TorqueLimit", "gallop_current", "half_sine_rms", "thermal_torque_limits"),
+    "protraction": (
+        "ProtractionOptimum",
+        "ProtractionResult",
+        "SwingTrajectory",
+        "optimize_protraction",
+        "plot_protraction",
+        "simulate_swing",
+    ),
+    "thermal": (
+        "CurrentProfile",
+        "MotorThermal",
+        "ThermalEstimator",
+        "ThermalFit",
+        "TorqueLimit",
+        "gallop_current",
+        "half_sine_rms",
+        "thermal_torque_limits",
+    ),
     "verify": ("Refinement", "StrideTorques", "Verification", "stride_torques", "verify_plan"),
 }
 _LAZY_NAMES = {name: module for module, names in _LAZY.items() for name in names}

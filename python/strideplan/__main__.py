@@ -18,15 +18,24 @@ import numpy as np
 from .errors import StrideplanError
 
 # Optional verb modules, each with add_parser(subparsers) setting func=run.
-_VERB_MODULES = ("cli_plan", "cli_validate", "cli_forcemap", "cli_thermal", "cli_protraction",
-                 "cli_hopper", "cli_bench")
+_VERB_MODULES = (
+    "cli_plan",
+    "cli_validate",
+    "cli_forcemap",
+    "cli_thermal",
+    "cli_protraction",
+    "cli_hopper",
+    "cli_bench",
+)
 
 
 def _floats(text: str) -> list[float]:
     try:
         return [float(v) for v in text.replace(",", " ").split()]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers separated by commas, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected numbers separated by commas, got {text!r}"
+        ) from None
 
 
 def _add_tabulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -37,14 +46,32 @@ def _add_tabulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type
         "(thesis 5.2.2). The table answers any speed in [min, max] of --velocities exactly.",
     )
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
-    p.add_argument("--heights", type=_floats, default=[0.35, 0.375, 0.40, 0.425, 0.45, 0.475, 0.50],
-                   help="shoulder heights [m], comma separated")
-    p.add_argument("--velocities", type=_floats, default=[0.0, 15.0],
-                   help="speed range [m/s] (min and max of the list)")
-    p.add_argument("--x", type=_floats, default=[-0.30, 0.30, 50], metavar="START,STOP,COUNT",
-                   help="position grid np.linspace(START, STOP, COUNT) [m]")
-    p.add_argument("--limits", type=_floats, default=None, metavar="TS,TK",
-                   help="actuator torque limits [N m] (default: the leg's peak limits)")
+    p.add_argument(
+        "--heights",
+        type=_floats,
+        default=[0.35, 0.375, 0.40, 0.425, 0.45, 0.475, 0.50],
+        help="shoulder heights [m], comma separated",
+    )
+    p.add_argument(
+        "--velocities",
+        type=_floats,
+        default=[0.0, 15.0],
+        help="speed range [m/s] (min and max of the list)",
+    )
+    p.add_argument(
+        "--x",
+        type=_floats,
+        default=[-0.30, 0.30, 50],
+        metavar="START,STOP,COUNT",
+        help="position grid np.linspace(START, STOP, COUNT) [m]",
+    )
+    p.add_argument(
+        "--limits",
+        type=_floats,
+        default=None,
+        metavar="TS,TK",
+        help="actuator torque limits [N m] (default: the leg's peak limits)",
+    )
     p.add_argument("-o", "--output", type=Path, required=True, help="output .sptable path")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.set_defaults(func=_run_tabulate)
@@ -76,8 +103,14 @@ def _run_tabulate(args: argparse.Namespace) -> int:
     limits = tuple(args.limits) if args.limits else None
     if limits is not None and len(limits) != 2:
         raise StrideplanError("--limits takes two values: TS,TK")
-    table = tabulate(leg, heights=args.heights, velocities=args.velocities, x=x,  # type: ignore[arg-type]
-                     limits=limits, progress=not args.no_progress)  # type: ignore[arg-type]
+    table = tabulate(
+        leg,
+        heights=args.heights,
+        velocities=args.velocities,
+        x=x,  # type: ignore[arg-type]
+        limits=limits,
+        progress=not args.no_progress,
+    )
     path = table.save(args.output)
     print(f"wrote {path} ({path.stat().st_size} bytes): {table}")
     return 0

@@ -28,30 +28,60 @@ def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-ar
         "touchdown of least actuator effort for a demanded body-force profile, sized from a "
         "gait (eq. 1.1/1.2) or read from a CSV, relative to the leg's F_zf along the stride.",
     )
-    p.add_argument("--table", default="front",
-                   help="'front', 'rear' (shipped tables) or a .sptable path (default: front)")
+    p.add_argument(
+        "--table",
+        default="front",
+        help="'front', 'rear' (shipped tables) or a .sptable path (default: front)",
+    )
     p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
     p.add_argument("--velocity", type=float, default=5.0, help="forward speed v [m/s]")
-    p.add_argument("--gait", type=float, nargs=4, default=list(DEFAULT_GAIT),
-                   metavar=("MASS", "LEGS_IN_STANCE", "DUTY", "FREQ"),
-                   help="size the profile from body mass [kg], mean legs in stance, duty factor "
-                   "and stride frequency [Hz] (default: 30 1 0.2 2.5)")
-    p.add_argument("--drag", type=float, nargs=3, default=None, metavar=("RHO", "CD", "AREA"),
-                   help="aerodynamic drag rho [kg/m^3], C_D, frontal area [m^2]")
-    p.add_argument("--preload", type=float, default=20.0,
-                   help="vertical foot force added to every sample [N] so the foot stays "
-                   "loaded at touchdown and lift-off (contact needs F_y - F_zf,y > 0)")
-    p.add_argument("--forces", type=Path, default=None,
-                   help="CSV of demanded body forces (s rows of Fx,Fy [N]) instead of a gait")
-    p.add_argument("--plot", type=Path, default=None,
-                   help="save a figure (capability matrix, torques vs limits, leg) to this path")
+    p.add_argument(
+        "--gait",
+        type=float,
+        nargs=4,
+        default=list(DEFAULT_GAIT),
+        metavar=("MASS", "LEGS_IN_STANCE", "DUTY", "FREQ"),
+        help="size the profile from body mass [kg], mean legs in stance, duty factor "
+        "and stride frequency [Hz] (default: 30 1 0.2 2.5)",
+    )
+    p.add_argument(
+        "--drag",
+        type=float,
+        nargs=3,
+        default=None,
+        metavar=("RHO", "CD", "AREA"),
+        help="aerodynamic drag rho [kg/m^3], C_D, frontal area [m^2]",
+    )
+    p.add_argument(
+        "--preload",
+        type=float,
+        default=20.0,
+        help="vertical foot force added to every sample [N] so the foot stays "
+        "loaded at touchdown and lift-off (contact needs F_y - F_zf,y > 0)",
+    )
+    p.add_argument(
+        "--forces",
+        type=Path,
+        default=None,
+        help="CSV of demanded body forces (s rows of Fx,Fy [N]) instead of a gait",
+    )
+    p.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        help="save a figure (capability matrix, torques vs limits, leg) to this path",
+    )
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
     p.set_defaults(func=run)
 
 
 def demand_profile(
-    table: Any, height: float, velocity: float, gait: tuple[float, float, float, float],
-    drag: tuple[float, float, float] | None = None, preload: float = 20.0,
+    table: Any,
+    height: float,
+    velocity: float,
+    gait: tuple[float, float, float, float],
+    drag: tuple[float, float, float] | None = None,
+    preload: float = 20.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Foot-force profile sized from a gait, on the table's grid, and its F_zf-relative demand.
 
@@ -82,39 +112,53 @@ def demand_profile(
 
 def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
     print(f"table   : {table}")
-    print(f"stride  : h = {plan.height} m, v = {plan.velocity} m/s, {forces.shape[0]} samples "
-          f"every {plan.dt * 1e3:.3f} ms ({forces.shape[0] - 1} x {table.dx * 100:.2f} cm)")
+    print(
+        f"stride  : h = {plan.height} m, v = {plan.velocity} m/s, {forces.shape[0]} samples "
+        f"every {plan.dt * 1e3:.3f} ms ({forces.shape[0] - 1} x {table.dx * 100:.2f} cm)"
+    )
     if not plan.feasible:
         print("result  : INFEASIBLE - no touchdown keeps every sample inside its envelope")
         if plan.capability is not None:
             cap = plan.capability
             s = cap.shape[1]
-            depth = [next((j for j in range(s) if not cap[k + j, j]), s)
-                     for k in range(cap.shape[0] - s + 1)]
+            depth = [
+                next((j for j in range(s) if not cap[k + j, j]), s)
+                for k in range(cap.shape[0] - s + 1)
+            ]
             best = int(np.argmax(depth))
-            print(f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
-                  f"0..{depth[best] - 1} of {s}")
+            print(
+                f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
+                f"0..{depth[best] - 1} of {s}"
+            )
         return
-    print(f"result  : feasible; touchdown k = {plan.touchdown}, x = {plan.touchdown_x:.4f} m "
-          f"(shoulder behind the foot by {-plan.touchdown_x:.4f} m)")
+    print(
+        f"result  : feasible; touchdown k = {plan.touchdown}, x = {plan.touchdown_x:.4f} m "
+        f"(shoulder behind the foot by {-plan.touchdown_x:.4f} m)"
+    )
     print(f"effort  : {plan.effort:.3f} of {forces.shape[0]} (1 per sample = no effort)")
     if plan.capability is not None:
         n_feasible = sum(
-            bool(np.all(plan.capability[np.arange(forces.shape[0]) + k,
-                                        np.arange(forces.shape[0])]))
+            bool(
+                np.all(plan.capability[np.arange(forces.shape[0]) + k, np.arange(forces.shape[0])])
+            )
             for k in range(table.n_positions - forces.shape[0] + 1)
         )
-        print(f"window  : {n_feasible} feasible touchdowns of "
-              f"{table.n_positions - forces.shape[0] + 1}")
+        print(
+            f"window  : {n_feasible} feasible touchdowns of "
+            f"{table.n_positions - forces.shape[0] + 1}"
+        )
     print()
     print("   j    x [m]    Fx [N]    Fy [N]   tau_s [Nm]  tau_k [Nm]  margin [N]  binding")
     for j in range(forces.shape[0]):
         x = table.x[plan.touchdown + j]
         ts, tk = plan.torques[j]
-        print(f"{j:4d} {x:8.4f} {forces[j, 0]:9.2f} {forces[j, 1]:9.2f} {ts:12.3f} {tk:11.3f} "
-              f"{plan.margins[j]:11.2f}  {plan.binding[j]}")
-    print(f"\nlimits  : |tau_s| <= {table.ts_max} N m, |tau_k| <= {table.tk_max} N m, "
-          f"mu = {table.mu}")
+        print(
+            f"{j:4d} {x:8.4f} {forces[j, 0]:9.2f} {forces[j, 1]:9.2f} {ts:12.3f} {tk:11.3f} "
+            f"{plan.margins[j]:11.2f}  {plan.binding[j]}"
+        )
+    print(
+        f"\nlimits  : |tau_s| <= {table.ts_max} N m, |tau_k| <= {table.tk_max} N m, mu = {table.mu}"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -131,15 +175,21 @@ def run(args: argparse.Namespace) -> int:
             raise StrideplanError(f"cannot read forces from {args.forces}: {exc}") from exc
     else:
         drag = tuple(args.drag) if args.drag else None
-        _, forces = demand_profile(table, args.height, args.velocity, tuple(args.gait),
-                                   drag, args.preload)  # type: ignore[arg-type]
+        _, forces = demand_profile(
+            table, args.height, args.velocity, tuple(args.gait), drag, args.preload
+        )
     planner = Planner(table, max_samples=max(64, forces.shape[0]))
     plan = planner.plan(forces, height=args.height, velocity=args.velocity)
     if args.json:
         out = {
-            "feasible": plan.feasible, "touchdown": plan.touchdown,
-            "touchdown_x": plan.touchdown_x, "effort": plan.effort, "dt": plan.dt,
-            "height": plan.height, "velocity": plan.velocity, "forces": forces.tolist(),
+            "feasible": plan.feasible,
+            "touchdown": plan.touchdown,
+            "touchdown_x": plan.touchdown_x,
+            "effort": plan.effort,
+            "dt": plan.dt,
+            "height": plan.height,
+            "velocity": plan.velocity,
+            "forces": forces.tolist(),
             "torques": None if plan.torques is None else plan.torques.tolist(),
             "margins": None if plan.margins is None else plan.margins.tolist(),
             "binding": plan.binding,

@@ -113,6 +113,11 @@ def _perp(a: FloatArray) -> FloatArray:
     return np.stack([-a[..., 1], a[..., 0]], axis=-1)
 
 
+def _f64(a: object) -> FloatArray:
+    """``a`` as a float64 array (keeps numpy's typed API honest for mypy)."""
+    return np.asarray(a, dtype=np.float64)
+
+
 def _unit(theta: FloatArray) -> FloatArray:
     return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
 
@@ -211,14 +216,14 @@ def mass_matrix(chain: Chain, q: ArrayLike) -> FloatArray:
     g, _ = influence_matrices(chain, q)
     nd = _n_diag(chain)
     m = np.einsum("bkri,kr,bkrj->bij", g, nd, g)
-    return m + np.diag(chain.armature)
+    return _f64(m + np.diag(chain.armature))
 
 
 def h_tensor(chain: Chain, q: ArrayLike) -> FloatArray:
     """``H`` (N, n, n, n), eq. 4.28: the velocity-product torques are ``c_i = H[i, j, l] qd_j qd_l``."""
     g, dg = influence_matrices(chain, q)
     nd = _n_diag(chain)
-    return np.einsum("bkri,kr,bkjrl->bijl", g, nd, dg)
+    return _f64(np.einsum("bkri,kr,bkjrl->bijl", g, nd, dg))
 
 
 def bias_forces(chain: Chain, q: ArrayLike, qd: ArrayLike) -> FloatArray:
@@ -227,14 +232,14 @@ def bias_forces(chain: Chain, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     qd = np.atleast_2d(np.asarray(qd, dtype=float))
     nd = _n_diag(chain)
     gdot_qd = np.einsum("bj,bkjrl,bl->bkr", qd, dg, qd)  # G_k-dot qd, eq. 4.13
-    return np.einsum("bkri,kr,bkr->bi", g, nd, gdot_qd)
+    return _f64(np.einsum("bkri,kr,bkr->bi", g, nd, gdot_qd))
 
 
 def gravity_forces(chain: Chain, q: ArrayLike) -> FloatArray:
     """Joint torques of gravity ``sum_k G_k^T F^g_k`` (N, n), eq. 4.30."""
     g, _ = influence_matrices(chain, q)
     weight = -chain.gravity * np.asarray(chain.mass)
-    return np.einsum("bki,k->bi", g[:, :, 1, :], weight)
+    return _f64(np.einsum("bki,k->bi", g[:, :, 1, :], weight))
 
 
 def point_jacobian(chain: Chain, q: ArrayLike, link: int, offset: float) -> FloatArray:
@@ -254,7 +259,7 @@ def point_jacobian_bias(
     fk = forward_kinematics(chain, q)
     p = fk["joint"][:, link] + offset * _unit(fk["theta"][:, link])
     dg = _dpoint_g(chain, fk, link, p)
-    return np.einsum("bj,bjrl,bl->br", qd, dg[:, :, 0:2, :], qd)
+    return _f64(np.einsum("bj,bjrl,bl->br", qd, dg[:, :, 0:2, :], qd))
 
 
 def inverse_dynamics(
@@ -277,7 +282,7 @@ def inverse_dynamics(
     for link, offset, force in point_forces:
         jac = point_jacobian(chain, q, link, offset)
         tau -= np.einsum("bri,br->bi", jac, np.atleast_2d(np.asarray(force, dtype=float)))
-    return tau
+    return _f64(tau)
 
 
 def forward_dynamics(
@@ -295,16 +300,16 @@ def forward_dynamics(
     for link, offset, force in point_forces:
         jac = point_jacobian(chain, q, link, offset)
         rhs += np.einsum("bri,br->bi", jac, np.atleast_2d(np.asarray(force, dtype=float)))
-    return np.linalg.solve(mass_matrix(chain, q), rhs[..., None])[..., 0]
+    return _f64(np.linalg.solve(mass_matrix(chain, q), rhs[..., None])[..., 0])
 
 
 def kinetic_energy(chain: Chain, q: ArrayLike, qd: ArrayLike) -> FloatArray:
     """``0.5 qd^T M qd`` (N,), armature included."""
     qd = np.atleast_2d(np.asarray(qd, dtype=float))
-    return 0.5 * np.einsum("bi,bij,bj->b", qd, mass_matrix(chain, q), qd)
+    return _f64(0.5 * np.einsum("bi,bij,bj->b", qd, mass_matrix(chain, q), qd))
 
 
 def potential_energy(chain: Chain, q: ArrayLike) -> FloatArray:
     """Gravitational potential energy (N,) relative to ``y = 0``."""
     fk = forward_kinematics(chain, q)
-    return chain.gravity * np.einsum("bk,k->b", fk["com"][:, :, 1], np.asarray(chain.mass))
+    return _f64(chain.gravity * np.einsum("bk,k->b", fk["com"][:, :, 1], np.asarray(chain.mass)))

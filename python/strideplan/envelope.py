@@ -105,12 +105,12 @@ class Envelope:
     mu: float
 
     @property
-    def F_10(self) -> FloatArray:  # noqa: N802 - thesis symbol
+    def F_10(self) -> FloatArray:
         """Body force with unit shoulder torque and zero knee torque [N]."""
         return self.F_za + self.T[:, 0]
 
     @property
-    def F_01(self) -> FloatArray:  # noqa: N802 - thesis symbol
+    def F_01(self) -> FloatArray:
         """Body force with zero shoulder torque and unit knee torque [N]."""
         return self.F_za + self.T[:, 1]
 
@@ -124,13 +124,13 @@ class Envelope:
         t = np.asarray(tau, dtype=float)
         return self.F_za + t @ self.T.T
 
-    def torques(self, F: ArrayLike) -> FloatArray:  # noqa: N803
+    def torques(self, F: ArrayLike) -> FloatArray:
         """Actuator torques ``(tau_s, tau_k)`` for body force ``F`` ((2,) or (n, 2)) [N m]."""
         arr, single = _forces(F)
         tau = (arr - self.F_za) @ self.Tinv.T
         return tau[0] if single else tau
 
-    def contains(self, F: ArrayLike) -> bool | NDArray[np.bool_]:  # noqa: N803
+    def contains(self, F: ArrayLike) -> bool | NDArray[np.bool_]:
         """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.3)."""
         arr, single = _forces(F)
         tau = (arr - self.F_za) @ self.Tinv.T
@@ -143,7 +143,7 @@ class Envelope:
         )
         return bool(inside[0]) if single else inside
 
-    def margin(self, F: ArrayLike) -> tuple[FloatArray | float, list[str] | str]:  # noqa: N803
+    def margin(self, F: ArrayLike) -> tuple[FloatArray | float, list[str] | str]:
         """Signed margin [N] of ``F`` and the binding constraint's name.
 
         Distances in force space to each constraint line: torque limits
@@ -172,9 +172,9 @@ class Envelope:
     def polygon(self) -> FloatArray:
         """Vertices (m, 2), counter-clockwise, of the SDFE: the torque parallelogram cut by the
         friction cone at ``F_zf`` (empty (0, 2) if they do not meet)."""
-        corners = np.array(
-            [[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float
-        ) * np.array([self.ts_max, self.tk_max])
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * np.array(
+            [self.ts_max, self.tk_max]
+        )
         poly = self.force(corners)
         if np.linalg.det(self.T) < 0:
             poly = poly[::-1]
@@ -239,7 +239,12 @@ def envelope_of_state(
         )
     ts, tk = limits if limits is not None else leg.torque_limits
     return Envelope(
-        pts["F_zf"][0], pts["F_za"][0], pts["T"][0], pts["Tinv"][0], float(ts), float(tk),
+        pts["F_zf"][0],
+        pts["F_za"][0],
+        pts["T"][0],
+        pts["Tinv"][0],
+        float(ts),
+        float(tk),
         leg.friction,
     )
 

@@ -156,7 +156,9 @@ class Leg:
         di = tuple(_finite_positive("drive_inertia", v, allow_zero=True) for v in drive_inertia)
         tl = tuple(_finite_positive("torque_limits", v) for v in torque_limits)
         if len(di) != 2 or len(tl) != 2:
-            raise InvalidLegError("drive_inertia and torque_limits need one value per actuated joint (2)")
+            raise InvalidLegError(
+                "drive_inertia and torque_limits need one value per actuated joint (2)"
+            )
         jl_list = [tuple(float(v) for v in pair) for pair in joint_limits]
         if len(jl_list) != 2 or any(len(p) != 2 for p in jl_list):
             raise InvalidLegError("joint_limits must be ((u1_min, u1_max), (u2_min, u2_max))")
@@ -197,8 +199,10 @@ class Leg:
             ],
             drive_inertia=(4.7e-3, 9.9e-4),
             torque_limits=(23.2, 23.2 * 5.8),
-            joint_limits=((math.radians(-170.0), math.radians(-20.0)),
-                          (math.radians(10.0), math.radians(117.0))),
+            joint_limits=(
+                (math.radians(-170.0), math.radians(-20.0)),
+                (math.radians(10.0), math.radians(117.0)),
+            ),
             friction=0.9,
             knee_direction=1,
             name="front",
@@ -227,8 +231,10 @@ class Leg:
             coupling=[[1.0, 0.0], [0.0, 1.0], [0.0, -1.0]],
             drive_inertia=(9.9e-4, 9.9e-4),
             torque_limits=(23.2 * 5.8, 23.2 * 5.8),
-            joint_limits=((math.radians(-160.0), math.radians(-10.0)),
-                          (math.radians(-130.0), math.radians(-45.0))),
+            joint_limits=(
+                (math.radians(-160.0), math.radians(-10.0)),
+                (math.radians(-130.0), math.radians(-45.0)),
+            ),
             friction=0.9,
             knee_direction=-1,
             name="rear",
@@ -241,7 +247,7 @@ class Leg:
         return len(self.links)
 
     @property
-    def C(self) -> FloatArray:  # noqa: N802 - the thesis's symbol
+    def C(self) -> FloatArray:
         """Coupling matrix ``C`` (``q = C u``)."""
         return np.array(self.coupling, dtype=float)
 

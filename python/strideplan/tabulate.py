@@ -103,7 +103,7 @@ class Table:
     @property
     def x(self) -> FloatArray:
         """Shoulder positions of the grid (P,) [m]."""
-        return self.x0 + self.dx * np.arange(self.n_positions)
+        return np.asarray(self.x0 + self.dx * np.arange(self.n_positions), dtype=np.float64)
 
     @property
     def n_heights(self) -> int:
@@ -196,8 +196,13 @@ class Table:
         f_za = sum(basis[k] * cell[j : j + 2] for k, j in _ZA.items())
         f_zf = sum(basis[k] * cell[j : j + 2] for k, j in _ZF.items())
         return Envelope(
-            np.asarray(f_zf), np.asarray(f_za), cell[12:16].reshape(2, 2).copy(),
-            cell[0:4].reshape(2, 2).copy(), self.ts_max, self.tk_max, self.mu,
+            np.asarray(f_zf),
+            np.asarray(f_za),
+            cell[12:16].reshape(2, 2).copy(),
+            cell[0:4].reshape(2, 2).copy(),
+            self.ts_max,
+            self.tk_max,
+            self.mu,
         )
 
     # ------------------------------------------------------------ file I/O
@@ -205,9 +210,23 @@ class Table:
         """The table file's bytes (format version 1, tables/README.md)."""
         h, p = self.n_heights, self.n_positions
         header = _HEADER.pack(
-            MAGIC, FORMAT_VERSION, 0, _file_size(h, p, len(self.leg_json)), h, p, N_COEFFS,
-            len(self.leg_json), self.x0, self.dx, self.v_min, self.v_max, self.ts_max,
-            self.tk_max, self.mu, self.gravity, hashlib.sha256(self.leg_json).digest(),
+            MAGIC,
+            FORMAT_VERSION,
+            0,
+            _file_size(h, p, len(self.leg_json)),
+            h,
+            p,
+            N_COEFFS,
+            len(self.leg_json),
+            self.x0,
+            self.dx,
+            self.v_min,
+            self.v_max,
+            self.ts_max,
+            self.tk_max,
+            self.mu,
+            self.gravity,
+            hashlib.sha256(self.leg_json).digest(),
         )
         valid = self.valid.astype(np.uint8).tobytes()
         body = b"".join(
@@ -237,8 +256,25 @@ class Table:
                 "'SPTABLE\\0'; pass a .sptable written by strideplan"
             )
         fields = _HEADER.unpack_from(data)
-        (_, version, flags, file_size, h, p, nc, leg_len, x0, dx, v_min, v_max, ts, tk, mu,
-         grav, leg_sha) = fields
+        (
+            _,
+            version,
+            flags,
+            file_size,
+            h,
+            p,
+            nc,
+            leg_len,
+            x0,
+            dx,
+            v_min,
+            v_max,
+            ts,
+            tk,
+            mu,
+            grav,
+            leg_sha,
+        ) = fields
         if version != FORMAT_VERSION:
             raise TableVersionError(
                 f"table format version {version} is not supported (this strideplan reads "
@@ -273,20 +309,42 @@ class Table:
         off += 8 * h * p * nc
         leg_json = data[off : off + leg_len]
         reals = np.array([x0, dx, v_min, v_max, ts, tk, mu, grav])
-        if not (np.all(np.isfinite(reals)) and np.all(np.isfinite(heights))
-                and np.all(np.isfinite(coeffs))):
+        if not (
+            np.all(np.isfinite(reals))
+            and np.all(np.isfinite(heights))
+            and np.all(np.isfinite(coeffs))
+        ):
             raise TableNonFiniteError("the table holds a NaN or infinite value; regenerate it")
-        if not (dx > 0 and np.all(np.diff(heights) > 0) and 0 <= v_min <= v_max
-                and ts > 0 and tk > 0 and mu > 0 and np.all(valid_raw <= 1)):
+        if not (
+            dx > 0
+            and np.all(np.diff(heights) > 0)
+            and 0 <= v_min <= v_max
+            and ts > 0
+            and tk > 0
+            and mu > 0
+            and np.all(valid_raw <= 1)
+        ):
             raise TableShapeError(
                 "inconsistent table parameters (dx > 0, increasing heights, 0 <= v_min <= v_max, "
                 "positive limits and friction, valid flags 0/1 required); regenerate the table"
             )
         if hashlib.sha256(leg_json).digest() != leg_sha:
             raise TableShapeError("the leg description does not match its SHA-256 in the header")
-        return cls(heights, float(x0), float(dx), int(p), float(v_min), float(v_max), float(ts),
-                   float(tk), float(mu), valid_raw.astype(bool).reshape(h, p), coeffs,
-                   bytes(leg_json), float(grav))
+        return cls(
+            heights,
+            float(x0),
+            float(dx),
+            int(p),
+            float(v_min),
+            float(v_max),
+            float(ts),
+            float(tk),
+            float(mu),
+            valid_raw.astype(bool).reshape(h, p),
+            coeffs,
+            bytes(leg_json),
+            float(grav),
+        )
 
 
 def _file_size(h: int, p: int, leg_len: int) -> int:
@@ -318,7 +376,9 @@ def shipped_table(name: str = "front") -> Path:
     )
 
 
-def _cell_coefficients(leg: Leg, x: FloatArray, h: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+def _cell_coefficients(
+    leg: Leg, x: FloatArray, h: FloatArray
+) -> tuple[FloatArray, NDArray[np.bool_]]:
     """Coefficient sets (N, 32) for states ``(x, h)`` from six basis evaluations each.
 
     ``P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay`` is recovered exactly from
@@ -333,8 +393,8 @@ def _cell_coefficients(leg: Leg, x: FloatArray, h: FloatArray) -> tuple[FloatArr
     hs = np.tile(h, 6)
     b = np.repeat(basis, n, axis=0)
     pts = sdfe_points(leg, xs, hs, b[:, 0], b[:, 1], b[:, 2], b[:, 3])
-    out = np.zeros((n, N_COEFFS))
-    valid = pts["valid"][:n]
+    out: FloatArray = np.zeros((n, N_COEFFS))
+    valid: NDArray[np.bool_] = np.asarray(pts["valid"][:n], dtype=bool)
     for key, slots in (("F_za", _ZA), ("F_zf", _ZF)):
         f = pts[key].reshape(6, n, 2)
         p0 = f[0]
@@ -409,5 +469,17 @@ def tabulate(
             f"no tabulated state is reachable by the {leg.name} leg; check heights and x"
         )
     x0 = float(xs[0])
-    return Table(hs.copy(), x0, dx, int(xs.size), float(vs.min()), float(vs.max()), float(ts),
-                 float(tk), leg.friction, valid, coeffs, leg.to_json())
+    return Table(
+        hs.copy(),
+        x0,
+        dx,
+        int(xs.size),
+        float(vs.min()),
+        float(vs.max()),
+        float(ts),
+        float(tk),
+        leg.friction,
+        valid,
+        coeffs,
+        leg.to_json(),
+    )

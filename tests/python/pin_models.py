@@ -36,7 +36,8 @@ def pin_model(chain: Chain) -> tuple[pin.Model, list[int]]:
         com = body_rot @ np.array([chain.com[k], 0.0, 0.0])
         rot_inertia = np.diag([1e-12, 1e-12, chain.inertia[k]])
         model.appendBodyToJoint(
-            jid, pin.Inertia(chain.mass[k], com, body_rot @ rot_inertia @ body_rot.T),
+            jid,
+            pin.Inertia(chain.mass[k], com, body_rot @ rot_inertia @ body_rot.T),
             pin.SE3.Identity(),
         )
         tip = pin.SE3(body_rot, body_rot @ np.array([chain.length[k], 0.0, 0.0]))

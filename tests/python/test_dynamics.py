@@ -51,8 +51,13 @@ def front_stance_chain() -> Chain:
     chain, _ = stance_chain(sp.Leg.front())
     leg = sp.Leg.front()
     return Chain.make(
-        chain.kinds, chain.length, chain.com, chain.mass, chain.inertia,
-        axis_angle=chain.axis_angle, armature=[0.0, 0.0, *leg.drive_inertia],
+        chain.kinds,
+        chain.length,
+        chain.com,
+        chain.mass,
+        chain.inertia,
+        axis_angle=chain.axis_angle,
+        armature=[0.0, 0.0, *leg.drive_inertia],
     )
 
 
@@ -86,8 +91,9 @@ def test_h_tensor_reproduces_velocity_product_torques():
     q = rng.uniform(-2, 2, (50, 3))
     qd = rng.normal(0, 2, (50, 3))
     h = h_tensor(chain, q)
-    assert np.allclose(np.einsum("bijl,bj,bl->bi", h, qd, qd), bias_forces(chain, q, qd),
-                       rtol=1e-12, atol=1e-12)
+    assert np.allclose(
+        np.einsum("bijl,bj,bl->bi", h, qd, qd), bias_forces(chain, q, qd), rtol=1e-12, atol=1e-12
+    )
 
 
 def test_four_points_match_pinocchio_on_random_stance_states():
@@ -138,7 +144,8 @@ def test_massless_leg_is_the_static_jacobian_map():
     links = [sp.Link(lk.name, lk.length, lk.com, 0.0, 0.0) for lk in leg.links]
     massless = sp.Leg(
         [*links[:-1], sp.Link("tip", links[-1].length, links[-1].com, 1e-300, 0.0)],
-        drive_inertia=(0.0, 0.0), torque_limits=leg.torque_limits,
+        drive_inertia=(0.0, 0.0),
+        torque_limits=leg.torque_limits,
         joint_limits=leg.joint_limits,
     )
     env = massless.envelope(0.05, 0.42, v=8.0)
@@ -158,8 +165,9 @@ def test_forward_dynamics_conserves_energy():
     def rhs(_t, y):
         return np.concatenate([y[3:], forward_dynamics(chain, y[:3], y[3:], np.zeros(3))[0]])
 
-    sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([q0, qd0]), rtol=1e-11, atol=1e-12,
-                    method="DOP853")
+    sol = solve_ivp(
+        rhs, (0.0, 1.0), np.concatenate([q0, qd0]), rtol=1e-11, atol=1e-12, method="DOP853"
+    )
     energy = kinetic_energy(chain, sol.y[:3].T, sol.y[3:].T) + potential_energy(chain, sol.y[:3].T)
     scale = kinetic_energy(chain, q0, qd0)[0] + abs(potential_energy(chain, q0)[0])
     assert np.max(np.abs(energy - energy[0])) / scale <= 1e-6

@@ -11,7 +11,7 @@ README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 def _blocks() -> list[str]:
-    return re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    return re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.DOTALL)
 
 
 def test_tour_runs_and_plans_a_feasible_stride(tmp_path, monkeypatch):
@@ -28,7 +28,13 @@ def test_tour_runs_and_plans_a_feasible_stride(tmp_path, monkeypatch):
 def test_design_tools_snippet_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     scope: dict[str, object] = {}
-    exec(compile("import strideplan as sp\nleg = sp.Leg.front()\n" + _blocks()[1],  # noqa: S102
-                 "README design tools", "exec"), scope)
+    exec(  # noqa: S102
+        compile(
+            "import strideplan as sp\nleg = sp.Leg.front()\n" + _blocks()[1],
+            "README design tools",
+            "exec",
+        ),
+        scope,
+    )
     assert scope["fm"].propulsive_area > 0
     assert (tmp_path / "map.png").stat().st_size > 10_000

@@ -28,8 +28,12 @@ TABLES = ROOT / "tables"
 
 @pytest.fixture(scope="module")
 def table() -> sp.Table:
-    return sp.tabulate(sp.Leg.front(), heights=[0.40, 0.45, 0.50], velocities=[1.0, 15.0],
-                       x=np.linspace(-0.28, 0.28, 29))
+    return sp.tabulate(
+        sp.Leg.front(),
+        heights=[0.40, 0.45, 0.50],
+        velocities=[1.0, 15.0],
+        x=np.linspace(-0.28, 0.28, 29),
+    )
 
 
 def test_round_trip_is_bit_exact(table, tmp_path):
@@ -58,8 +62,14 @@ def test_layout_matches_the_documented_offsets(table):
 
 
 @settings(max_examples=60, deadline=None)
-@given(v=st.floats(1.0, 15.0), vy=st.floats(-1.0, 1.0), ax=st.floats(-30, 30),
-       ay=st.floats(-30, 30), i=st.integers(0, 28), row=st.integers(0, 2))
+@given(
+    v=st.floats(1.0, 15.0),
+    vy=st.floats(-1.0, 1.0),
+    ax=st.floats(-30, 30),
+    ay=st.floats(-30, 30),
+    i=st.integers(0, 28),
+    row=st.integers(0, 2),
+)
 def test_any_speed_in_range_is_exact(table, v, vy, ax, ay, i, row):
     """The table reproduces the direct dynamics at any state, to float64 rounding."""
     h = float(table.heights[row])
@@ -85,8 +95,9 @@ def _blend_error(spacing: float) -> tuple[float, float]:
         env = t.envelope(0.45, int(i), 8.0)
         ref = leg.envelope(float(t.x[i]), 0.45, 8.0)
         demand = ref.F_zf + np.array([0.0, 600.0])
-        err = float(np.max(np.abs(env.torques(demand) - ref.torques(demand))
-                           / np.array(leg.torque_limits)))
+        err = float(
+            np.max(np.abs(env.torques(demand) - ref.torques(demand)) / np.array(leg.torque_limits))
+        )
         if abs(t.x[i]) <= 0.2:
             interior = max(interior, err)
         edge = max(edge, err)
