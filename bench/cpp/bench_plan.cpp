@@ -6,8 +6,8 @@
 /// Usage: strideplan_bench_plan --cases build/bench/cases.txt [--iters N] [--warmup N]
 ///          [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]
 ///          [--min-ratio-pinocchio R] [--pin-iters N] [--no-budgets] [--json PATH]
-///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]
-///          (no timing: N plan() calls for valgrind --tool=callgrind, bench/cpp/callgrind_plan.sh)
+///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full] [--trace-table]
+///          (no timing: N plan() calls for valgrind, bench/cpp/callgrind_plan.sh)
 /// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search
 /// or NAME_full for PlanOptions{full_capability = true}; a bare US applies to `thesis`.
 /// Exit status: 0 all budgets met, 1 a budget or ratio missed, 2 bad input or the baselines
@@ -440,7 +440,16 @@ void json_stats(std::FILE* f, const Stats& s) {
 /// N untimed calls of one case (demands cycled) for instruction counting under callgrind: the
 /// script runs N = 0 and N = 1000 and divides the difference of the totals by 1000, and also
 /// reads the inclusive count of call_plan (--toggle-collect) as a cross-check.
-int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n) {
+/// With `trace`, also prints the address ranges of the table's storage (cell coefficients and
+/// the planner layout) and reads a marker word just before the first and after the last call, so
+/// that a memory trace (valgrind --tool=lackey --trace-mem=yes) can be cut to the plan() calls
+/// and the table bytes they load counted (bench/cpp/callgrind_plan.sh).
+std::uint64_t g_trace_marker = 0;
+/// One load of the marker word, emitted whatever the optimiser thinks of it.
+inline void touch_marker() { asm volatile("movq %0, %%rax" : : "m"(g_trace_marker) : "rax", "memory"); }
+
+int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n,
+                bool trace) {
   for (const CaseIn& c : cases) {
     if (c.name != name) continue;
     sp::EnvelopeTable t;
@@ -448,12 +457,28 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
     sp::Planner planner(t, sp::Capacity{t.n_positions(), c.s});
     sp::PlanResult out(planner.capacity());
     const sp::PlanOptions opt{full};
+    if (trace) {
+      const auto addr = [](const void* q) { return reinterpret_cast<std::uintptr_t>(q); };
+      const std::size_t cells = static_cast<std::size_t>(t.n_heights()) *
+                                static_cast<std::size_t>(t.n_positions());
+      std::printf("TRACE marker %lx\n", static_cast<unsigned long>(addr(&g_trace_marker)));
+      std::printf("TRACE range cell_coefficients %lx %lx\n", static_cast<unsigned long>(addr(t.coeffs())),
+                  static_cast<unsigned long>(addr(t.coeffs() + cells * sp::kCellCoeffs)));
+      const double* lo = t.row_array(0, 0);
+      const double* hi = t.row_array(t.n_heights() - 1, sp::detail::kRowArrays - 1) + t.row_stride();
+      std::printf("TRACE range planner_layout %lx %lx\n", static_cast<unsigned long>(addr(lo)),
+                  static_cast<unsigned long>(addr(hi)));
+      std::printf("TRACE positions %d samples %d heights %d\n", t.n_positions(), c.s, t.n_heights());
+      std::fflush(stdout);
+      touch_marker();  // start of the traced calls
+    }
     long tests = 0;
     for (int i = 0; i < n; ++i) {
       const Demand& dm = c.demands[static_cast<std::size_t>(i) % c.demands.size()];
       do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
       tests += out.n_tests;
     }
+    if (trace) touch_marker();  // end of the traced calls
     std::printf("%d calls of %s%s, %ld SDFE tests\n", n, name.c_str(), full ? "_full" : "", tests);
     return 0;
   }
@@ -475,7 +500,7 @@ int main(int argc, char** argv) {
   std::string cases_path, json_path;
   int iters = 200000, warmup = 20000, pin_iters = 200;
   double slack = 1.0, min_ratio_pin = 500.0;
-  bool budgets_on = true, cold_on = true, count_full = false;
+  bool budgets_on = true, cold_on = true, count_full = false, trace = false;
   int count_n = -1;
   std::string count_case = "thesis";
   // Defaults: the goals of issue 4 for the thesis case (P = 50, s = 20), early-exit search.
@@ -512,6 +537,8 @@ int main(int argc, char** argv) {
       count_case = argv[++a];
     } else if (k == "--full") {
       count_full = true;
+    } else if (k == "--trace-table") {
+      trace = true;
     } else if (k == "--no-budgets") {
       budgets_on = false;
     } else if (k == "--no-cold") {
@@ -529,7 +556,7 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  if (count_n >= 0) return count_calls(cases, count_case, count_full, count_n);
+  if (count_n >= 0) return count_calls(cases, count_case, count_full, count_n, trace);
 
   const double timer_ns = timer_overhead_ns();
   std::vector<Measured> ms;

@@ -97,9 +97,10 @@ def stride_demand(
 def build_cases(quick: bool = False) -> list[Case]:
     """The benchmark cases of issue 4: the thesis case (P = 50, s = 20) and P = 200, s = 40.
 
-    Each has 8 demands (speeds 3..8 m/s, touchdowns spread over the workspace, peaks near the
-    leg's limit) cycled by the timing loop so the branch predictor cannot learn one input; most
-    demands have a band of feasible touchdowns and some none (the planner must scan them all).
+    Each has 8 demands (speeds 3..8 m/s, touchdowns spread over the workspace, vertical peaks
+    300..800 N, fore-aft 0.2..0.4 of it) cycled by the timing loop so that the branch predictor
+    cannot learn one input. Thesis case: all 8 feasible, 1..8 feasible touchdowns of 31; large
+    case: 5 of 8 feasible (the others scan every touchdown and find none).
     """
     del quick  # same inputs in quick mode: only the iteration counts change
     out = []
@@ -312,3 +313,11 @@ def merge_results(path: Path, key: str, value: object) -> None:
     data[key] = value
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+if __name__ == "__main__":
+    # `python bench/python/benchlib.py [CASE_FILE]`: (re)write the case file for bench_plan.cpp
+    # (tabulating the P = 200 table first if it is missing).
+    import sys
+
+    print(write_case_file(build_cases(), Path(sys.argv[1]) if len(sys.argv) > 1 else CASE_FILE))

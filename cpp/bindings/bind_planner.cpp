@@ -72,6 +72,15 @@ void bind_planner(py::module_& m) {
                                return std::vector<Constraint>(
                                    r.binding.begin(), r.binding.begin() + r.n_samples);
                              })
+      .def_property_readonly("binding_codes",
+                             [](const PlanResult& r) {
+                               py::array_t<std::int8_t> a(r.n_samples);
+                               for (int j = 0; j < r.n_samples; ++j) {
+                                 a.mutable_data()[j] = static_cast<std::int8_t>(
+                                     r.binding[static_cast<std::size_t>(j)]);
+                               }
+                               return a;
+                             })
       .def_property_readonly("capability", [](const PlanResult& r) {
         const auto& R = r.capability;
         py::array_t<std::uint8_t> a({R.positions(), R.samples()});

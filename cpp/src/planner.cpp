@@ -95,19 +95,51 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
          (vabs(dx) <= splat(L.mu) * dy);
 }
 
+// Four R entries (bytes 0/1, little-endian lane order) for each 4-bit lane mask.
+constexpr std::uint32_t lane_bytes(unsigned bits) noexcept {
+  return (bits & 1U) | ((bits >> 1 & 1U) << 8) | ((bits >> 2 & 1U) << 16) |
+         ((bits >> 3 & 1U) << 24);
+}
+constexpr std::uint32_t kLaneBytes[16] = {
+    lane_bytes(0),  lane_bytes(1),  lane_bytes(2),  lane_bytes(3),  lane_bytes(4),  lane_bytes(5),
+    lane_bytes(6),  lane_bytes(7),  lane_bytes(8),  lane_bytes(9),  lane_bytes(10), lane_bytes(11),
+    lane_bytes(12), lane_bytes(13), lane_bytes(14), lane_bytes(15)};
+static_assert(static_cast<int>(Capability::Feasible) == 1 &&
+                  static_cast<int>(Capability::Infeasible) == 0,
+              "kLaneBytes writes Capability values");
+
+// Entries 0..n-1 of a diagonal feasible (n small: inline stores, no library call).
+inline void fill_feasible(std::uint8_t* d, int n) noexcept {
+  int q = 0;
+  for (; q + 4 <= n; q += 4) std::memcpy(d + q, &kLaneBytes[15], 4);
+  for (; q < n; ++q) d[q] = 1;
+}
+
+// Index of the lowest clear bit of a 4-bit mask that is not 0xF.
+inline int first_clear_bit(unsigned bits) noexcept {
+  int u = 0;
+  while ((bits >> u & 1U) != 0) ++u;
+  return u;
+}
+
 struct ScanResult {
   int best = -1;
   std::int64_t tests = 0;
 };
 
-// Diagonal search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; keep the
-// smallest summed term (= the largest summed effort), replacing only on strictly smaller (ties
-// to the smallest k). Early exit at the first failing group of four samples; the sample that
-// failed is tried first on the next diagonal (neighbouring strides fail at the same phase).
+// Diagonal search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice
+// is the smallest summed term (= the largest summed effort), ties to the smallest k. Visiting
+// order does not change the choice, only the work: `first` (e.g. the previous call's touchdown)
+// is visited first, then k = 0, 1, ... Work saved:
+//  - early exit at the first failing group of four samples; the sample that failed is tried
+//    alone first on the next diagonal (neighbouring strides fail at the same phase);
+//  - branch and bound: the summed term only grows along a diagonal, so a diagonal stops as soon
+//    as its partial sum cannot beat the best one found (its remaining entries stay
+//    NotEvaluated).
 // With kWriteR, each evaluated entry goes to R in diagonal layout (row k = touchdown k).
 template <bool kWriteR>
 ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
-                          const Limits& L, std::uint8_t* R) noexcept {
+                          const Limits& L, std::uint8_t* R, int first) noexcept {
   constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Capability::Feasible);
   constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Capability::Infeasible);
   const int last_j0 = (s - 1) / 4 * 4;
@@ -116,7 +148,10 @@ ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Sc
   Scalar best_term = 0.0;
   int hint = -1;
   const int n_touchdowns = p - s + 1;
-  for (int k = 0; k < n_touchdowns; ++k) {
+  if (first < 0 || first >= n_touchdowns) first = 0;
+  for (int n = 0; n < n_touchdowns; ++n) {
+    // order: first, then 0, 1, ... skipping first
+    const int k = n == 0 ? first : (n <= first ? n - 1 : n);
     std::uint8_t* d = R + static_cast<std::size_t>(k) * static_cast<std::size_t>(s);
     if (hint >= 0) {
       ++res.tests;
@@ -126,27 +161,41 @@ ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Sc
       }
     }
     V4 acc = detail::splat(0.0);
-    M4 ok{};
+    unsigned bits = 0;
     int j0 = 0;
     bool all_ok = true;
+    bool pruned = false;
     for (; j0 < s; j0 += 4) {
       V4 term;
-      ok = test_diagonal4(m, k + j0, fx, fy, j0, L, term);
+      M4 ok = test_diagonal4(m, k + j0, fx, fy, j0, L, term);
       if (j0 == last_j0) {
         ok |= tail;
         term = detail::clear_lanes(term, tail);
       }
       acc += term;
-      if (!detail::all_lanes(ok)) {
+      bits = detail::lane_bits(ok);
+      if (bits != 0xFU) {
         all_ok = false;
         break;
       }
+      if (res.best >= 0 && j0 != last_j0) {
+        const Scalar part = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        if (part > best_term || (part == best_term && k > res.best)) {
+          pruned = true;
+          break;
+        }
+      }
     }
     if (all_ok) {
-      res.tests += s;
-      if (kWriteR) std::memset(d, kYes, static_cast<std::size_t>(s));
+      const int done = pruned && j0 + 4 < s ? j0 + 4 : s;  // entries evaluated
+      res.tests += done;
+      if (kWriteR) {
+        fill_feasible(d, done);
+        if (hint >= done) d[hint] = kYes;
+      }
+      if (pruned) continue;
       const Scalar t = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-      if (res.best < 0 || t < best_term) {
+      if (res.best < 0 || t < best_term || (t == best_term && k < res.best)) {
         res.best = k;
         best_term = t;
       }
@@ -154,11 +203,14 @@ ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Sc
     }
     const int lanes = s - j0 < 4 ? s - j0 : 4;
     res.tests += j0 + lanes;
-    int fail = j0;
-    while (fail < j0 + 3 && ok[fail - j0] != 0) ++fail;
+    const int fail = j0 + first_clear_bit(bits);
     if (kWriteR) {
-      std::memset(d, kYes, static_cast<std::size_t>(j0));
-      for (int u = 0; u < lanes; ++u) d[j0 + u] = ok[u] != 0 ? kYes : kNo;
+      fill_feasible(d, j0);
+      if (lanes == 4) {
+        std::memcpy(d + j0, &kLaneBytes[bits], 4);
+      } else {
+        for (int u = 0; u < lanes; ++u) d[j0 + u] = (bits >> u & 1U) != 0 ? kYes : kNo;
+      }
       if (hint >= j0 + lanes) d[hint] = kYes;  // passed above, not re-tested
     }
     hint = fail;
@@ -379,13 +431,14 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
         for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
       }
     }
-    res = scan_diagonals<false>(m, p, s, fx, fy, L, nullptr);
+    res = scan_diagonals<false>(m, p, s, fx, fy, L, nullptr, last_touchdown_);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
     R.reset(p, s, CapabilityLayout::Diagonals);
-    res = scan_diagonals<true>(m, p, s, fx, fy, L, R.mutable_data());
+    res = scan_diagonals<true>(m, p, s, fx, fy, L, R.mutable_data(), last_touchdown_);
   }
   out.n_tests = res.tests;
+  if (res.best >= 0) last_touchdown_ = res.best;
   if (res.best < 0) return Status::Ok;
 
   // Torque profile (thesis 5.2.4), effort, margins and binding constraints of the chosen stride.

@@ -13,9 +13,12 @@ __all__ = [
     "CapacityError",
     "EmptyProfileError",
     "HeightOutOfRangeError",
+    "InvalidArgumentError",
     "InvalidLegError",
+    "NoTableError",
     "NonFiniteError",
     "NonFiniteForceError",
+    "ResultCapacityError",
     "ShapeError",
     "StrideplanError",
     "TableChecksumError",
@@ -63,6 +66,14 @@ class CapacityError(StrideplanError, ValueError):
     """More samples than the planner was built for."""
 
 
+class ResultCapacityError(CapacityError):
+    """The result buffer passed to the core is smaller than the planner's capacity."""
+
+
+class InvalidArgumentError(StrideplanError, ValueError):
+    """Another invalid argument to the core (index out of range, non-finite state, bad limits)."""
+
+
 class TooManySamplesError(StrideplanError, ValueError):
     """More force samples than the table has positions: no touchdown can fit the stride."""
 
@@ -93,6 +104,10 @@ class TableFileError(TableError, OSError):
 
 class TableFormatError(TableError, ValueError):
     """The bytes are not a valid strideplan table."""
+
+
+class NoTableError(TableError, ValueError):
+    """The core was asked to plan with an empty (never loaded) table."""
 
 
 class TableMagicError(TableFormatError):
@@ -139,9 +154,12 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
         TooManySamplesError,
         "shorten the profile (fewer samples) or tabulate a longer/finer x grid",
     ),
-    "ErrorResultCapacity": (CapacityError, "use a PlanResult sized by the planner's capacity"),
-    "ErrorNoTable": (TableFormatError, "load a table before planning"),
-    "ErrorInvalidArgument": (StrideplanError, "check the arguments"),
+    "ErrorResultCapacity": (
+        ResultCapacityError,
+        "use a PlanResult sized by the planner's capacity",
+    ),
+    "ErrorNoTable": (NoTableError, "load a table before planning"),
+    "ErrorInvalidArgument": (InvalidArgumentError, "check the arguments"),
     "ErrorFileIO": (TableFileError, "check the path and its permissions"),
     "ErrorTableMagic": (TableMagicError, "the file is not a .sptable; regenerate it"),
     "ErrorTableVersion": (

@@ -15,13 +15,18 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _core
+from . import _core as _core_module
 from .errors import ShapeError, raise_for_status
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
 __all__ = ["Plan", "Planner"]
+
+_core: Any = _core_module  # the compiled extension (no stubs yet)
+
+# Constraint names by their C++ value (strideplan::Constraint).
+_CONSTRAINTS = tuple(c.name for c in sorted(_core.Constraint.__members__.values(), key=int))
 
 
 @runtime_checkable
@@ -139,6 +144,7 @@ class Planner:
                 tk_max=lim.tk_max,
             )
         self._out = _core.PlanResult(self._capacity)
+        self._options = (_core.PlanOptions(False), _core.PlanOptions(True))
         self._x = np.asarray(self._table.x)
         self._x.flags.writeable = False
 
@@ -209,7 +215,7 @@ class Planner:
         h = float(height)
         v = float(velocity)
         out = self._out
-        status = self._core.plan(f, h, v, out, _core.PlanOptions(bool(capability)))
+        status = self._core.plan(f, h, v, out, self._options[bool(capability)])
         if int(status) < 0:
             raise_for_status(
                 status,
@@ -239,7 +245,7 @@ class Planner:
             effort=float(out.effort),
             capability=(out.capability == 1) if capability else None,
             margins=out.margins,
-            binding=[c.name for c in out.binding],
+            binding=[_CONSTRAINTS[c] for c in out.binding_codes.tolist()],
             velocity=v,
             height=h,
             dt=dt,
@@ -260,9 +266,7 @@ def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
         )
         raise ShapeError(msg)
     if a.ndim != 2 or a.shape[1] != 2:
-        msg = (
-            f"forces must have shape (s, 2) (one (F_x, F_y) row per sample), got shape {a.shape}"
-        )
+        msg = f"forces must have shape (s, 2) (one (F_x, F_y) row per sample), got shape {a.shape}"
         raise ShapeError(msg)
     if a.dtype != np.float64 or not a.flags.c_contiguous:
         a = np.ascontiguousarray(a, dtype=np.float64)

@@ -110,7 +110,9 @@ def reference_plan(table, forces, h, v, limits=None) -> RefPlan:
 @pytest.fixture(scope="module")
 def table():
     return sp.tabulate(
-        sp.Leg.front(), heights=[0.40, 0.45, 0.50], velocities=[1, 15],
+        sp.Leg.front(),
+        heights=[0.40, 0.45, 0.50],
+        velocities=[1, 15],
         x=np.linspace(-0.25, 0.25, 50),
     )
 
@@ -267,7 +269,9 @@ def test_torque_limit_override_matches_reference(table):
         h = float(rng.uniform(0.40, 0.50))
         v = float(rng.uniform(1, 6))
         t = (np.arange(s) + 0.5) / s
-        forces = f_zf(table, h, v)[k : k + s] + np.c_[np.zeros(s), rng.uniform(5, 200) * t * (1 - t)]
+        forces = (
+            f_zf(table, h, v)[k : k + s] + np.c_[np.zeros(s), rng.uniform(5, 200) * t * (1 - t)]
+        )
         _check_against_reference(weak, table, forces, h, v, stats, limits=(8.0, 40.0))
     assert stats.compared >= 190
     assert 0 < stats.feasible < stats.compared

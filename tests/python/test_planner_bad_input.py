@@ -22,7 +22,9 @@ from strideplan.planner import Planner
 @pytest.fixture(scope="module")
 def table():
     return sp.tabulate(
-        sp.Leg.front(), heights=[0.40, 0.45, 0.50], velocities=[1, 15],
+        sp.Leg.front(),
+        heights=[0.40, 0.45, 0.50],
+        velocities=[1, 15],
         x=np.linspace(-0.25, 0.25, 50),
     )
 
@@ -266,13 +268,27 @@ def test_status_map_is_total():
     errors.raise_for_status(_core.Status.Ok, "ok")  # no error
 
 
-def test_user_input_errors_have_distinct_classes():
+def test_every_error_status_has_its_own_class():
     names = [
-        "ErrorNonFiniteForce", "ErrorHeightOutOfRange", "ErrorVelocityOutOfRange",
-        "ErrorEmptyProfile", "ErrorCapacity", "ErrorTooManySamples", "ErrorFileIO",
-        "ErrorTableMagic", "ErrorTableVersion", "ErrorTableTruncated", "ErrorTableChecksum",
-        "ErrorTableShape", "ErrorTableNonFinite",
+        "ErrorNonFiniteForce",
+        "ErrorHeightOutOfRange",
+        "ErrorVelocityOutOfRange",
+        "ErrorEmptyProfile",
+        "ErrorCapacity",
+        "ErrorTooManySamples",
+        "ErrorFileIO",
+        "ErrorTableMagic",
+        "ErrorTableVersion",
+        "ErrorTableTruncated",
+        "ErrorTableChecksum",
+        "ErrorTableShape",
+        "ErrorTableNonFinite",
+        "ErrorResultCapacity",
+        "ErrorNoTable",
+        "ErrorInvalidArgument",
+        "ErrorThermalInput",
     ]
+    assert sorted(names) == sorted(s.name for s in NEGATIVE)
     classes = [errors.error_class_for(n) for n in names]
     assert len(set(classes)) == len(classes)
     assert errors.ShapeError not in classes  # shape/dtype is caught in Python, its own class

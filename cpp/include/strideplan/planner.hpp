@@ -19,8 +19,9 @@ namespace strideplan {
 
 /// Options of one plan() call.
 struct PlanOptions {
-  /// Evaluate all p x s entries of R (for display/analysis). Off: the diagonal search exits at
-  /// the first failing sample of each touchdown and leaves unvisited entries NotEvaluated.
+  /// Evaluate all p x s entries of R (for display/analysis). Off: the diagonal search exits
+  /// early and leaves the entries it did not need NotEvaluated (entries off every diagonal
+  /// included).
   bool full_capability = false;
 };
 
@@ -44,8 +45,10 @@ struct PlanResult {
   Torques torques;           ///< (tau_s, tau_k) per sample of the chosen stride [N m]
   Eigen::VectorXd margins;   ///< signed SDFE margin per sample of the chosen stride [N]
   std::vector<Constraint> binding;  ///< constraint giving each margin
-  CapabilityMatrix capability;      ///< R, p x s
-  std::int64_t n_tests = 0;         ///< envelope (point-in-SDFE) tests made by the call
+  CapabilityMatrix capability;      ///< R, p x s (read with capability.at(i, j))
+  /// Point-in-SDFE tests made by the call (work measure; a sample may be tested twice, and
+  /// with full capability the p x s entries plus the diagonal search are counted).
+  std::int64_t n_tests = 0;
 
  private:
   Capacity capacity_{};
@@ -59,6 +62,12 @@ struct PlanResult {
 /// feasible ones the planner picks the largest summed effort
 /// `e = (ts_max^2 - ts^2)/(2 ts_max^2) + (tk_max^2 - tk^2)/(2 tk_max^2)` (ties: smallest k) and
 /// returns its torque profile (thesis 5.2.4).
+///
+/// Work (thesis 5.2.3, lines 1152-1153): per call one affine map per position for (h, v), then
+/// the diagonals four samples at a time with early exit at the first failing group, the last
+/// failing sample tried first on the next diagonal, and branch and bound on the effort. The
+/// previous call's touchdown is visited first (a controller's demand changes little between
+/// cycles): this changes the work and which R entries are NotEvaluated, never the choice.
 ///
 /// Thread safety: the table is only read; each thread needs its own Planner and PlanResult.
 class Planner {
@@ -114,6 +123,7 @@ class Planner {
   std::size_t fstride_ = 0;      // doubles per force array (padded)
   AlignedScalars work_;          // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
   const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
+  int last_touchdown_ = -1;      // visited first next call (changes work, never the choice)
 };
 
 }  // namespace strideplan

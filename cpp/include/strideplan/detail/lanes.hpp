@@ -1,7 +1,8 @@
 /// @file detail/lanes.hpp
 /// Four-lane double vectors for the planner's inner loop (not API). With GCC/Clang these are
 /// generic vector extensions, lowered to SSE2 pairs on baseline x86-64, AVX with -mavx, NEON on
-/// ARM; elsewhere (or with STRIDEPLAN_PORTABLE_LANES) a plain struct with the same semantics.
+/// ARM (as pairs of 2-lane vectors; one 4-lane register when __AVX__ is on); elsewhere (or with
+/// STRIDEPLAN_PORTABLE_LANES) a plain struct with the same semantics.
 /// Lane arithmetic is IEEE per lane, so results equal the scalar expressions bit for bit.
 #pragma once
 
@@ -16,7 +17,41 @@
 
 namespace strideplan::detail {
 
-#ifdef STRIDEPLAN_VECTOR_LANES
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+
+// With AVX (e.g. -march=native on a controller) four lanes are one native register.
+using V4 = double __attribute__((vector_size(32)));
+using M4 = decltype(V4{} < V4{});
+using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
+
+[[nodiscard]] inline V4 load4(const double* p) noexcept {
+  V4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+[[nodiscard]] inline V4 splat(double x) noexcept { return V4{x, x, x, x}; }
+[[nodiscard]] inline V4 bits_and(V4 x, M4 m) noexcept {
+  M4 b;
+  std::memcpy(&b, &x, sizeof b);
+  b &= m;
+  std::memcpy(&x, &b, sizeof x);
+  return x;
+}
+[[nodiscard]] inline V4 vabs(V4 x) noexcept {
+  constexpr auto kMag = static_cast<MaskLane>(0x7FFFFFFFFFFFFFFFLL);
+  return bits_and(x, M4{kMag, kMag, kMag, kMag});
+}
+[[nodiscard]] inline M4 tail_mask(int n) noexcept {
+  M4 m{};
+  for (int u = 0; u < 4; ++u) m[u] = u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
+  return m;
+}
+[[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
+[[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
+  return static_cast<unsigned>(__builtin_ia32_movmskpd256((V4)m));
+}
+
+#elif defined(STRIDEPLAN_VECTOR_LANES)
 
 
 // Two-lane vectors map one to one onto SSE2 / NEON registers (wider generic vectors are
@@ -83,10 +118,16 @@ struct V4 {
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   return {bits_and(v.lo, ~mask.lo), bits_and(v.hi, ~mask.hi)};
 }
-/// True when every lane of m is true.
-[[nodiscard]] inline bool all_lanes(M4 m) noexcept {
-  const M2 both = m.lo & m.hi;
-  return (both[0] & both[1]) != 0;
+/// Bit u set when lane u of m is true.
+[[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
+#if defined(__SSE2__)
+  // movmskpd: the sign bits of the two lanes (a vector cast reinterprets the bits)
+  return static_cast<unsigned>(__builtin_ia32_movmskpd((V2)m.lo)) |
+         (static_cast<unsigned>(__builtin_ia32_movmskpd((V2)m.hi)) << 2);
+#else
+  return static_cast<unsigned>((m.lo[0] & 1) | ((m.lo[1] & 1) << 1) | ((m.hi[0] & 1) << 2) |
+                               ((m.hi[1] & 1) << 3));
+#endif
 }
 
 
@@ -147,8 +188,10 @@ struct V4 {
   for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? 0.0 : v.v[u];
   return v;
 }
-[[nodiscard]] inline bool all_lanes(M4 m) noexcept {
-  return (m.v[0] & m.v[1] & m.v[2] & m.v[3]) != 0;
+[[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
+  unsigned b = 0;
+  for (int u = 0; u < 4; ++u) b |= (m.v[u] != 0 ? 1U : 0U) << u;
+  return b;
 }
 
 #endif

@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# strideplan benchmarks, one command (issue 4): builds the C++ bench in Release, runs the plan()
+# latency bench with its budgets, the instruction counts, the Python benches (binding overhead,
+# numpy reference, direct SDFE, tabulation, force maps) and the prototypes, then writes
+# bench/RESULTS.md with the figures, the machine and the commands.
+#
+#   bench/run.sh            full run (~5 min on 2 cores), writes bench/RESULTS.md
+#   bench/run.sh --quick    CI run (< 3 min): few iterations, time budgets x4 slack (CI is loaded;
+#                           ratios and instruction counts are asserted as they are), no prototypes;
+#                           writes build/bench/RESULTS.quick.md
+#
+# Environment: PYTHON (default: the python on PATH) must import strideplan (pip install -e .)
+# and have pin + pytest-benchmark (the `bench` extra); Eigen and Pinocchio's C++ headers come from
+# its site-packages/cmeel.prefix. BENCH_BUILD (default build/bench). Budgets: see bench/README.md.
+# Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+QUICK=0
+for a in "$@"; do
+  case "$a" in
+    --quick) QUICK=1 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    *) echo "unknown option $a" >&2; exit 2 ;;
+  esac
+done
+[ "${STRIDEPLAN_BENCH_QUICK:-0}" != 0 ] && QUICK=1
+PY=${PYTHON:-$(command -v python || command -v python3)}
+BUILD=${BENCH_BUILD:-build/bench}
+mkdir -p "$BUILD"
+BUILD=$(cd "$BUILD" && pwd)
+LOG=$BUILD/commands.log
+: >"$LOG"
+FAILED=()
+run() {  # run and log a command; remember failures, carry on
+  echo "+ $*" | tee -a "$LOG"
+  "$@"
+  local rc=$?
+  [ $rc -eq 0 ] || { FAILED+=("$* (exit $rc)"); echo "  -> exit $rc" | tee -a "$LOG"; }
+  return 0
+}
+
+if ! "$PY" -c "import strideplan, pinocchio, pytest_benchmark" 2>/dev/null; then
+  echo "$PY cannot import strideplan, pinocchio and pytest_benchmark: pip install -e '.[bench]'" >&2
+  exit 2
+fi
+CMEEL=$("$PY" -c "import sys,os;print(next(os.path.join(p,'cmeel.prefix') for p in sys.path if os.path.isdir(os.path.join(p,'cmeel.prefix'))))")
+BIN_DIR=$(dirname "$PY")
+CMAKE=$([ -x "$BIN_DIR/cmake" ] && echo "$BIN_DIR/cmake" || command -v cmake)
+GEN=()
+{ [ -x "$BIN_DIR/ninja" ] || command -v ninja >/dev/null; } && GEN=(-G Ninja)
+export PATH=$BIN_DIR:$PATH
+
+if [ $QUICK = 1 ]; then
+  ITERS=20000; WARMUP=2000; PIN_ITERS=20; SLACK=4; CALLS=100
+  PYTEST_OPTS=(--benchmark-max-time=0.1 --benchmark-min-rounds=3)
+  export STRIDEPLAN_BENCH_QUICK=1 STRIDEPLAN_BENCH_SLACK=$SLACK
+else
+  ITERS=200000; WARMUP=20000; PIN_ITERS=200; SLACK=1; CALLS=1000
+  PYTEST_OPTS=()
+  export STRIDEPLAN_BENCH_QUICK=0 STRIDEPLAN_BENCH_SLACK=1
+fi
+export STRIDEPLAN_BENCH_BUILD=$BUILD
+
+echo "== build (Release) =="
+run "$CMAKE" -S . -B "$BUILD" "${GEN[@]}" -DCMAKE_BUILD_TYPE=Release -DSTRIDEPLAN_BUILD_BENCH=ON \
+  -DSTRIDEPLAN_BUILD_TESTS=OFF -DSTRIDEPLAN_BUILD_EXAMPLES=OFF -DSTRIDEPLAN_INSTALL=OFF \
+  -DCMAKE_PREFIX_PATH="$CMEEL"
+run "$CMAKE" --build "$BUILD" -j 2
+BENCH=$BUILD/bench/cpp/strideplan_bench_plan
+[ -x "$BENCH" ] || { echo "build failed" >&2; exit 1; }
+
+echo "== cases (tables and stride demands) =="
+run "$PY" bench/python/benchlib.py "$BUILD/cases.txt"
+
+echo "== C++ plan() latency, budgets and Pinocchio baselines =="
+# Budgets (issue 4, thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit; the
+# others are regression guards at about 2x today's figures on the reference machine.
+run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-iters $PIN_ITERS \
+  --slack $SLACK --min-ratio-pinocchio 500 \
+  --budget-median-us thesis=0.5 --budget-p99-us thesis=2.0 \
+  --budget-median-us thesis_full=5 --budget-p99-us thesis_full=10 \
+  --budget-median-us thesis_blend=2 --budget-p99-us thesis_blend=4 \
+  --budget-median-us large=5 --budget-p99-us large=10 \
+  --budget-median-us large_full=30 --budget-p99-us large_full=60 \
+  --json "$BUILD/bench_plan.json"
+
+echo "== instructions per plan() (callgrind) and table bytes per plan (lackey) =="
+if command -v valgrind >/dev/null; then
+  run bench/cpp/callgrind_plan.sh --build "$BUILD" --calls $CALLS --budget-instructions 4000 \
+    --json "$BUILD/callgrind.json"
+else
+  echo "valgrind not installed: instruction counts skipped" | tee -a "$LOG"
+fi
+
+echo "== Python benches (pytest-benchmark) =="
+rm -f "$BUILD/python_summary.json"
+STRIDEPLAN_BENCH_CPP_JSON=$BUILD/bench_plan.json run "$PY" -m pytest bench/python -p no:cacheprovider \
+  -q -rA --benchmark-json="$BUILD/pytest_bench.json" --benchmark-columns=min,median,mean,max,rounds \
+  "${PYTEST_OPTS[@]}"
+
+if [ $QUICK = 0 ]; then
+  echo "== prototypes (proposals for the core, not asserted) =="
+  run "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --iters 100000 \
+    --json "$BUILD/proto_plan.json"
+  if command -v valgrind >/dev/null; then
+    for v in library band_avx2_peak_g4; do
+      for n in 0 $CALLS; do
+        valgrind --tool=callgrind --callgrind-out-file="$BUILD/proto.cg" \
+          "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --count-calls $n \
+          --variant $v 2>&1 | sed -n "s/.*Collected : \([0-9]*\).*/$v $n \1/p"
+      done
+    done >"$BUILD/proto_callgrind.txt"
+    rm -f "$BUILD/proto.cg"
+  fi
+  run "$PY" bench/python/proto_tabulate.py --json "$BUILD/proto_tabulate.json"
+  run "$PY" bench/python/proto_binding.py --json "$BUILD/proto_binding.json"
+fi
+
+echo "== report =="
+OUT=bench/RESULTS.md
+[ $QUICK = 1 ] && OUT=$BUILD/RESULTS.quick.md
+printf '%s\n' "${FAILED[@]:-}" >"$BUILD/failed.txt"
+"$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick $QUICK
+echo "wrote $OUT"
+if [ ${#FAILED[@]} -gt 0 ]; then
+  echo "FAILED steps (a budget or goal missed, or an error):"
+  printf '  %s\n' "${FAILED[@]}"
+  exit 1
+fi
+echo "all budgets and goals met"
