@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .dynamics import bias_forces, gravity_forces, mass_matrix
+from .dynamics import influence_matrices
 from .errors import NonFiniteError, ShapeError, UnreachableStateError
 from .kinematics import stance_chain, stance_state
 from .leg import Leg
@@ -39,20 +39,34 @@ def sdfe_points(
     vy: ArrayLike = 0.0,
     ax: ArrayLike = 0.0,
     ay: ArrayLike = 0.0,
+    *,
+    repeat: int = 1,
 ) -> dict[str, FloatArray]:
     """The SDFE parameters of many states at once (inputs broadcast together).
+
+    ``repeat = r``: the states are ``r`` blocks over the same positions (see
+    :func:`~strideplan.kinematics.stance_state`), so configuration terms are computed once.
 
     Returns a dict of arrays: ``F_zf``, ``F_za`` (N, 2), ``T``, ``Tinv`` (N, 2, 2), ``tau_zf``
     (N, 2) actuator torques at zero foot force, ``u``, ``ud``, ``udd`` (N, 2) and ``valid`` (N,).
     Invalid states have zeros in every field.
     """
-    st = stance_state(leg, x, h, vx, vy, ax, ay)
+    st = stance_state(leg, x, h, vx, vy, ax, ay, repeat=repeat)
     chain, b = stance_chain(leg)
-    m_u = b.T @ mass_matrix(chain, st.Q) @ b
+    n_pos = st.Q.shape[0] // repeat
+    # Configuration-only terms (G, G*, M, gravity) once per position; the velocity terms per
+    # state, as `repeat` blocks (s) over the positions (b).
+    g, dg = influence_matrices(chain, st.Q[:n_pos])
+    nd = np.array([[m, m, i] for m, i in zip(chain.mass, chain.inertia)])
+    m_u = b.T @ np.einsum("bkri,kr,bkrj->bij", g, nd, g) @ b
     m_u[:, 2, 2] += leg.drive_inertia[0]
     m_u[:, 3, 3] += leg.drive_inertia[1]
-    generalised = np.einsum("bij,bj->bi", m_u, st.Udd)
-    generalised += (bias_forces(chain, st.Q, st.Qd) - gravity_forces(chain, st.Q)) @ b
+    tau_g = np.einsum("bki,k->bi", g[:, :, 1, :], -chain.gravity * np.asarray(chain.mass))
+    qd = st.Qd.reshape(repeat, n_pos, -1)
+    gdot_qd = np.einsum("sbj,bkjrl,sbl->sbkr", qd, dg, qd, optimize=True)  # eq. 4.13
+    bias = np.einsum("bkri,kr,sbkr->sbi", g, nd, gdot_qd, optimize=True)  # qd^T H qd, eq. 4.28
+    generalised = np.einsum("bij,sbj->sbi", m_u, st.Udd.reshape(repeat, n_pos, -1))
+    generalised = (generalised + (bias - tau_g) @ b).reshape(repeat * n_pos, -1)
     n_s, n_u = generalised[:, :2], generalised[:, 2:]
     valid = st.valid
     jac = np.where(valid[:, None, None], st.jac_u, np.eye(2))

@@ -93,31 +93,94 @@ def _grid(leg: Leg) -> tuple[FloatArray, FloatArray, FloatArray]:
     return out
 
 
-def solve_ik(leg: Leg, x: ArrayLike, h: ArrayLike) -> tuple[FloatArray, NDArray[np.bool_]]:
+def _two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
+    """``(L1, L2)`` if the foot is ``L1 e(u1) + L2 e(u1 + u2)`` (closed-form IK), else None.
+
+    True for revolute chains whose coupling gives every link the absolute angle ``u1`` or
+    ``u1 + u2``: the plain two-link front leg and the rear leg's parallel four-bar.
+    """
+    if any(lk.joint != "revolute" for lk in leg.links):
+        return None
+    absolute = np.cumsum(leg.C, axis=0)
+    l1 = l2 = 0.0
+    for row, lk in zip(absolute, leg.links):
+        if np.array_equal(row, [1.0, 0.0]):
+            l1 += lk.length
+        elif np.array_equal(row, [1.0, 1.0]):
+            l2 += lk.length
+        else:
+            return None
+    return (l1, l2) if l1 > 0 and l2 > 0 else None
+
+
+def _closed_form_ik(leg: Leg, target: FloatArray, lengths: tuple[float, float]) -> FloatArray:
+    """Law-of-cosines IK on the documented branch; unreachable targets get the nearest pose."""
+    l1, l2 = lengths
+    r2 = (target**2).sum(axis=1)
+    cos_k = np.clip((r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
+    best = np.zeros((target.shape[0], 2))
+    found = np.zeros(target.shape[0], dtype=bool)
+    for sign in (1.0, -1.0):
+        u2 = sign * np.arccos(cos_k)
+        u1 = np.arctan2(target[:, 1], target[:, 0]) - np.arctan2(
+            l2 * np.sin(u2), l1 + l2 * np.cos(u2)
+        )
+        u1 = _wrap_into(u1, leg.joint_limits[0])
+        u = np.stack([u1, u2], axis=1)
+        foot, knee, _ = _foot_rel(leg, u)
+        ok = _branch_ok(leg, foot, knee) & ~found
+        best[ok] = u[ok]
+        found |= ok
+    return best
+
+
+def _wrap_into(angle: FloatArray, limits: tuple[float, float]) -> FloatArray:
+    """``angle`` shifted by whole turns to lie nearest the middle of ``limits``."""
+    mid = 0.5 * (limits[0] + limits[1])
+    return angle - 2 * np.pi * np.round((angle - mid) / (2 * np.pi))
+
+
+def solve_ik(
+    leg: Leg, x: ArrayLike, h: ArrayLike, *, general: bool = False
+) -> tuple[FloatArray, NDArray[np.bool_]]:
     """Actuated coordinates ``u`` (N, 2) placing the shoulder at ``(x, h)`` above the foot.
 
-    Returns ``(u, valid)``; see the module docstring for the validity rule.
+    Returns ``(u, valid)``; see the module docstring for the validity rule. Two-link-equivalent
+    legs are solved in closed form (then polished by Newton); ``general=True`` forces the grid +
+    Newton path used for any other chain (the tests check both agree).
     """
     x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
     h = np.atleast_1d(np.asarray(h, dtype=float)).ravel()
     target = -np.stack(np.broadcast_arrays(x, h), axis=-1)  # foot relative to the shoulder
-    gu, gfoot, _ = _grid(leg)
-    u = np.empty((target.shape[0], 2))
-    for start in range(0, target.shape[0], 512):
-        t = target[start : start + 512]
-        d2 = ((gfoot[None, :, :] - t[:, None, :]) ** 2).sum(-1)
-        u[start : start + 512] = gu[np.argmin(d2, axis=1)]
+    lengths = None if general else _two_link_equivalent(leg)
+    if lengths is not None:
+        u = _closed_form_ik(leg, target, lengths)
+    else:
+        gu, gfoot, _ = _grid(leg)
+        u = np.empty((target.shape[0], 2))
+        g2 = (gfoot**2).sum(axis=1)
+        for start in range(0, target.shape[0], 2048):
+            t = target[start : start + 2048]
+            # |g - t|^2 = |g|^2 - 2 g.t + |t|^2; the last term does not change the argmin.
+            d2 = g2[None, :] - 2.0 * (t @ gfoot.T)
+            u[start : start + 2048] = gu[np.argmin(d2, axis=1)]
     u0 = u.copy()
+    # Newton: the closed form is already exact to rounding (unreachable targets stay invalid).
+    active = np.arange(0 if lengths is not None else u.shape[0])
     for _ in range(_NEWTON_ITERS):
-        foot, _, jac = _foot_rel(leg, u)
-        r = foot - target
+        foot, _, jac = _foot_rel(leg, u[active])
+        r = foot - target[active]
+        moving = np.any(np.abs(r) >= 1e-14, axis=1)
+        active, r, jac = active[moving], r[moving], jac[moving]
+        if active.size == 0:
+            break
         det = np.linalg.det(jac)
         safe = np.abs(det) > 1e-14
-        step = np.zeros_like(u)
+        step = np.zeros_like(r)
         step[safe] = np.linalg.solve(jac[safe], r[safe][..., None])[..., 0]
         # Limit each Newton step (0.3 rad) so the iterate stays on its branch.
         scale = np.maximum(1.0, np.abs(step).max(axis=1) / 0.3)
-        u = u - step / scale[:, None]
+        u[active] -= step / scale[:, None]
     foot, knee, jac = _foot_rel(leg, u)
     res = np.linalg.norm(foot - target, axis=1)
     sv = np.linalg.svd(jac, compute_uv=False)
@@ -186,20 +249,27 @@ def stance_state(
     vy: ArrayLike = 0.0,
     ax: ArrayLike = 0.0,
     ay: ArrayLike = 0.0,
+    *,
+    repeat: int = 1,
 ) -> StanceState:
     """Joint positions, rates and accelerations for shoulder states (broadcast together).
 
     The foot stays at rest: ``s_dot + J_u u_dot = 0`` and ``s_ddot + J_u u_ddot + J_dot u_dot = 0``.
+    ``repeat = r`` declares that the states are ``r`` consecutive blocks over the same positions
+    (one table cell at several velocities): the configuration is then solved once per position.
     """
     x, h, vx, vy, ax, ay = _as_batch(x, h, vx, vy, ax, ay)
     chain, b = stance_chain(leg)
-    u, valid = solve_ik(leg, x, h)
-    nb = u.shape[0]
+    n_pos = x.size // repeat
+    if repeat < 1 or n_pos * repeat != x.size:
+        raise ValueError(f"repeat={repeat} does not divide the {x.size} states")
+    u_pos, valid_pos = solve_ik(leg, x[:n_pos], h[:n_pos])
+    u, valid = np.tile(u_pos, (repeat, 1)), np.tile(valid_pos, repeat)
     U = np.concatenate([np.stack([x, h], axis=1), u], axis=1)
     Q = U @ b.T
     last = chain.n - 1
-    jac = point_jacobian(chain, Q, last, chain.length[last]) @ b  # (N, 2, 4); [:, :, :2] = I
-    jac_u = jac[:, :, 2:]
+    jac_pos = point_jacobian(chain, Q[:n_pos], last, chain.length[last]) @ b  # [:, :, :2] = I
+    jac_u = np.tile(jac_pos[:, :, 2:], (repeat, 1, 1))
     sd = np.stack([vx, vy], axis=1)
     sdd = np.stack([ax, ay], axis=1)
     safe_j = np.where(valid[:, None, None], jac_u, np.eye(2))
@@ -213,7 +283,6 @@ def stance_state(
     if zero.any():
         Ud[zero, 2:] = 0.0
         Udd[zero, 2:] = 0.0
-    del nb
     return StanceState(U, Ud, Udd, Q, Ud @ b.T, Udd @ b.T, jac_u, valid)
 
 

@@ -392,7 +392,7 @@ def _cell_coefficients(
     xs = np.tile(x, 6)
     hs = np.tile(h, 6)
     b = np.repeat(basis, n, axis=0)
-    pts = sdfe_points(leg, xs, hs, b[:, 0], b[:, 1], b[:, 2], b[:, 3])
+    pts = sdfe_points(leg, xs, hs, b[:, 0], b[:, 1], b[:, 2], b[:, 3], repeat=6)
     out: FloatArray = np.zeros((n, N_COEFFS))
     valid: NDArray[np.bool_] = np.asarray(pts["valid"][:n], dtype=bool)
     for key, slots in (("F_za", _ZA), ("F_zf", _ZF)):
@@ -457,13 +457,24 @@ def tabulate(
     coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
-    rows: Any = range(hs.size)
+    # Rows are evaluated in batches of ~4096 cells: numpy's per-call overhead then amortises.
+    per_chunk = max(1, 4096 // xs.size)
+    chunks = [range(r, min(r + per_chunk, hs.size)) for r in range(0, hs.size, per_chunk)]
+    bar: Any = None
     if progress:
         from tqdm import tqdm
 
-        rows = tqdm(rows, desc=f"tabulate {leg.name}", unit="row")
-    for r in rows:
-        coeffs[r], valid[r] = _cell_coefficients(leg, grid, np.full_like(grid, hs[r]))
+        bar = tqdm(total=hs.size, desc=f"tabulate {leg.name}", unit="row")
+    for rows in chunks:
+        hh = np.repeat(hs[rows.start : rows.stop], xs.size)
+        xx = np.tile(grid, len(rows))
+        c, ok = _cell_coefficients(leg, xx, hh)
+        coeffs[rows.start : rows.stop] = c.reshape(len(rows), xs.size, N_COEFFS)
+        valid[rows.start : rows.stop] = ok.reshape(len(rows), xs.size)
+        if bar is not None:
+            bar.update(len(rows))
+    if bar is not None:
+        bar.close()
     if not valid.any():
         raise UnreachableStateError(
             f"no tabulated state is reachable by the {leg.name} leg; check heights and x"

@@ -248,3 +248,18 @@ def test_inverse_kinematics_on_documented_branch():
     foot = -np.stack([np.linspace(-0.25, 0.25, 9), np.full(9, 0.45)], axis=1)
     line_x = foot[:, 0] * elbow[:, 1] / foot[:, 1]
     assert np.all(elbow[:, 0] < line_x)
+
+
+@pytest.mark.parametrize("make", [sp.Leg.front, sp.Leg.rear])
+def test_closed_form_ik_agrees_with_general_newton(make):
+    """Two-link-equivalent legs use the law of cosines; any chain can use grid + Newton."""
+    from strideplan.kinematics import solve_ik
+
+    leg = make()
+    rng = np.random.default_rng(5)
+    x, h = rng.uniform(-0.6, 0.6, 4000), rng.uniform(0.2, 0.6, 4000)
+    u_fast, ok_fast = solve_ik(leg, x, h)
+    u_gen, ok_gen = solve_ik(leg, x, h, general=True)
+    assert ok_fast.sum() > 1000
+    assert np.array_equal(ok_fast, ok_gen)
+    assert np.max(np.abs(u_fast[ok_fast] - u_gen[ok_fast])) < 1e-10
