@@ -9,7 +9,7 @@
 #                           ratios and instruction counts are asserted as they are), no prototypes;
 #                           writes build/bench/RESULTS.quick.md
 #
-# Environment: PYTHON (default: the python on PATH) must import strideplan (pip install -e .)
+# Environment: PYTHON (default python3, as .ci/run) must import strideplan (pip install -e .)
 # and have pin + pytest-benchmark (the `bench` extra); Eigen and Pinocchio's C++ headers come from
 # its site-packages/cmeel.prefix. BENCH_BUILD (default build/bench). Budgets: see bench/README.md.
 # Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs).
@@ -25,12 +25,15 @@ for a in "$@"; do
   esac
 done
 [ "${STRIDEPLAN_BENCH_QUICK:-0}" != 0 ] && QUICK=1
-PY=${PYTHON:-$(command -v python || command -v python3)}
+PY=${PYTHON:-python3}
 BUILD=${BENCH_BUILD:-build/bench}
 mkdir -p "$BUILD"
 BUILD=$(cd "$BUILD" && pwd)
 LOG=$BUILD/commands.log
 : >"$LOG"
+# Results of this run only (report.py reads whatever is there).
+rm -f "$BUILD"/{bench_plan,callgrind,pytest_bench,python_summary,proto_plan,proto_binding,proto_tabulate}.json \
+  "$BUILD/proto_callgrind.txt" "$BUILD/failed.txt"
 FAILED=()
 run() {  # run and log a command; remember failures, carry on
   echo "+ $*" | tee -a "$LOG"
@@ -104,7 +107,7 @@ if [ $QUICK = 0 ]; then
   run "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --iters 100000 \
     --json "$BUILD/proto_plan.json"
   if command -v valgrind >/dev/null; then
-    for v in library band_avx2_peak_g4; do
+    for v in library band_avx2_peak_g4 band_sse2_peak_g4_search; do
       for n in 0 $CALLS; do
         valgrind --tool=callgrind --callgrind-out-file="$BUILD/proto.cg" \
           "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --count-calls $n \
@@ -113,7 +116,6 @@ if [ $QUICK = 0 ]; then
     done >"$BUILD/proto_callgrind.txt"
     rm -f "$BUILD/proto.cg"
   fi
-  run "$PY" bench/python/proto_tabulate.py --json "$BUILD/proto_tabulate.json"
   run "$PY" bench/python/proto_binding.py --json "$BUILD/proto_binding.json"
 fi
 

@@ -5,7 +5,10 @@
 ///
 /// Usage: strideplan_bench_plan --cases build/bench/cases.txt [--iters N] [--warmup N]
 ///          [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]
-///          [--min-ratio-pinocchio R] [--pin-iters N] [--no-budgets] [--json PATH]
+///          [--min-ratio-pinocchio R] [--pin-iters N] [--rounds N] [--no-budgets] [--no-cold]
+///          [--json PATH]
+/// Warm cases are timed in --rounds (10) interleaved blocks (robust to bursts of load on a
+/// shared machine); statistics are over every call.
 ///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full] [--trace-table]
 ///          (no timing: N plan() calls for valgrind, bench/cpp/callgrind_plan.sh)
 /// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search
@@ -162,63 +165,91 @@ struct Measured {
   bool full = false, cold = false;
   Stats st;
   double batch_mean_us = 0;  // N calls in one timed loop / N (no timer overhead)
+  double block_median_min = 0, block_median_max = 0;  // spread of the interleaved blocks [us]
   double tests_mean = 0;     // point-in-SDFE tests per call (PlanResult::n_tests)
   int feasible_demands = 0;
   std::vector<int> touchdowns;  // per demand
 };
 
-Measured time_planner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold,
-                      int warmup, int iters, Evictor* ev) {
-  Measured m;
-  m.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "");
-  m.p = table.n_positions();
-  m.s = c.s;
-  m.full = full;
-  m.cold = cold;
-  sp::Planner planner(table, sp::Capacity{table.n_positions(), c.s});
-  sp::PlanResult out(planner.capacity());
-  const sp::PlanOptions opt{full};
-  const auto nd = c.demands.size();
-  double tests = 0;
-  for (std::size_t d = 0; d < nd; ++d) {
-    const Demand& dm = c.demands[d];
-    const sp::Status st = call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt);
-    if (st != sp::Status::Ok) {
-      std::fprintf(stderr, "plan(%s, demand %zu) returned %s\n", c.name.c_str(), d,
-                   sp::to_string(st));
-      std::exit(2);
+/// Times one (case, mode). Warm runs are timed in blocks interleaved with the other cases
+/// (bench/run.sh: 10 rounds), so that a burst of load from another process on a shared machine
+/// spreads over every case instead of biasing one; each block re-warms for 2 ms first.
+class Runner {
+ public:
+  Runner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold)
+      : c_(&c), planner_(table, sp::Capacity{table.n_positions(), c.s}),
+        out_(planner_.capacity()), opt_{full} {
+    m_.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "");
+    m_.p = table.n_positions();
+    m_.s = c.s;
+    m_.full = full;
+    m_.cold = cold;
+    double tests = 0;
+    for (std::size_t d = 0; d < c.demands.size(); ++d) {
+      const Demand& dm = c.demands[d];
+      const sp::Status st = call_plan(planner_, dm.f.data(), c.s, dm.h, dm.v, out_, opt_);
+      if (st != sp::Status::Ok) {
+        std::fprintf(stderr, "plan(%s, demand %zu) returned %s\n", c.name.c_str(), d,
+                     sp::to_string(st));
+        std::exit(2);
+      }
+      m_.touchdowns.push_back(out_.touchdown);
+      m_.feasible_demands += out_.feasible ? 1 : 0;
+      tests += static_cast<double>(out_.n_tests);
     }
-    m.touchdowns.push_back(out.touchdown);
-    m.feasible_demands += out.feasible ? 1 : 0;
-    tests += static_cast<double>(out.n_tests);
+    m_.tests_mean = tests / static_cast<double>(c.demands.size());
   }
-  m.tests_mean = tests / static_cast<double>(nd);
-  for (int i = 0; i < warmup; ++i) {
-    const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
-    do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
-  }
-  std::vector<double> ns(static_cast<std::size_t>(iters));
-  for (int i = 0; i < iters; ++i) {
-    const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
-    if (ev != nullptr) ev->run();
-    const auto t0 = Clock::now();
-    const sp::Status st = call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt);
-    const auto t1 = Clock::now();
-    do_not_optimize(st);
-    do_not_optimize(out.touchdown);
-    ns[static_cast<std::size_t>(i)] = elapsed_ns(t0, t1);
-  }
-  m.st = stats_of(ns);
-  if (ev == nullptr) {
-    const auto t0 = Clock::now();
-    for (int i = 0; i < iters; ++i) {
-      const Demand& dm = c.demands[static_cast<std::size_t>(i) % nd];
-      do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
+
+  /// `warmup` calls and at least `min_warm`, then `n` single timed calls (demands cycled).
+  void block(int warmup, std::chrono::milliseconds min_warm, int n, Evictor* ev) {
+    const auto nd = c_->demands.size();
+    const auto w0 = Clock::now();
+    for (int i = 0; ev == nullptr && (i < warmup || Clock::now() - w0 < min_warm); ++i) {
+      call(next_++ % nd);
     }
-    m.batch_mean_us = elapsed_ns(t0, Clock::now()) * 1e-3 / iters;
+    std::vector<double> blk(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const Demand& dm = c_->demands[next_++ % nd];
+      if (ev != nullptr) ev->run();
+      const auto t0 = Clock::now();
+      const sp::Status st = call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_);
+      const auto t1 = Clock::now();
+      do_not_optimize(st);
+      do_not_optimize(out_.touchdown);
+      blk[static_cast<std::size_t>(i)] = elapsed_ns(t0, t1);
+    }
+    ns_.insert(ns_.end(), blk.begin(), blk.end());
+    block_medians_.push_back(stats_of(blk).median);
   }
-  return m;
-}
+
+  /// Statistics over every timed call; with `batch`, also a loop of n calls timed as a whole.
+  const Measured& finish(int batch) {
+    m_.st = stats_of(ns_);
+    if (!block_medians_.empty()) {
+      m_.block_median_min = *std::min_element(block_medians_.begin(), block_medians_.end());
+      m_.block_median_max = *std::max_element(block_medians_.begin(), block_medians_.end());
+    }
+    if (batch > 0) {
+      const auto t0 = Clock::now();
+      for (int i = 0; i < batch; ++i) call(next_++ % c_->demands.size());
+      m_.batch_mean_us = elapsed_ns(t0, Clock::now()) * 1e-3 / batch;
+    }
+    return m_;
+  }
+
+ private:
+  void call(std::size_t d) {
+    const Demand& dm = c_->demands[d];
+    do_not_optimize(call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_));
+  }
+  const CaseIn* c_;
+  sp::Planner planner_;
+  sp::PlanResult out_;
+  sp::PlanOptions opt_;
+  Measured m_;
+  std::vector<double> ns_, block_medians_;
+  std::size_t next_ = 0;
+};
 
 // ----------------------------------------------------------------------------- Pinocchio baselines
 struct Baseline {
@@ -441,12 +472,13 @@ void json_stats(std::FILE* f, const Stats& s) {
 /// script runs N = 0 and N = 1000 and divides the difference of the totals by 1000, and also
 /// reads the inclusive count of call_plan (--toggle-collect) as a cross-check.
 /// With `trace`, also prints the address ranges of the table's storage (cell coefficients and
-/// the planner layout) and reads a marker word just before the first and after the last call, so
+/// the planner layout) and writes a marker word just before the first and after the last call, so
 /// that a memory trace (valgrind --tool=lackey --trace-mem=yes) can be cut to the plan() calls
 /// and the table bytes they load counted (bench/cpp/callgrind_plan.sh).
 std::uint64_t g_trace_marker = 0;
-/// One load of the marker word, emitted whatever the optimiser thinks of it.
-inline void touch_marker() { asm volatile("movq %0, %%rax" : : "m"(g_trace_marker) : "rax", "memory"); }
+/// One store to the marker word (a store: valgrind's IR optimiser drops loads whose value is
+/// unused, never stores), emitted whatever the compiler thinks of it.
+inline void touch_marker() { asm volatile("movq $1, %0" : "=m"(g_trace_marker) : : "memory"); }
 
 int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n,
                 bool trace) {
@@ -488,7 +520,8 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
 
 void usage() {
   std::fprintf(stderr,
-               "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--pin-iters N]\n"
+               "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--rounds N]\n"
+               "  [--pin-iters N]\n"
                "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
                "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
                "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n");
@@ -498,7 +531,7 @@ void usage() {
 
 int main(int argc, char** argv) {
   std::string cases_path, json_path;
-  int iters = 200000, warmup = 20000, pin_iters = 200;
+  int iters = 200000, warmup = 20000, pin_iters = 200, rounds_in = 10;
   double slack = 1.0, min_ratio_pin = 500.0;
   bool budgets_on = true, cold_on = true, count_full = false, trace = false;
   int count_n = -1;
@@ -517,6 +550,8 @@ int main(int argc, char** argv) {
       iters = std::atoi(argv[++a]);
     } else if (k == "--warmup" && has) {
       warmup = std::atoi(argv[++a]);
+    } else if (k == "--rounds" && has) {
+      rounds_in = std::atoi(argv[++a]);
     } else if (k == "--pin-iters" && has) {
       pin_iters = std::atoi(argv[++a]);
     } else if (k == "--slack" && has) {
@@ -566,6 +601,9 @@ int main(int argc, char** argv) {
 #ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
   PinLeg pin_leg;
 #endif
+  // Load the tables, build one runner per (case, mode).
+  std::vector<std::unique_ptr<Runner>> warm;
+  std::vector<const sp::EnvelopeTable*> case_table;
   for (const CaseIn& c : cases) {
     auto& tp = tables[c.table];
     if (!tp) {
@@ -582,17 +620,35 @@ int main(int argc, char** argv) {
                    t.n_positions(), c.p);
       return 2;
     }
-    for (bool full : {false, true}) {
-      ms.push_back(time_planner(c, t, full, false, warmup, iters, nullptr));
-      const Measured& m = ms.back();
-      std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f  "
-                  "batch %7.3f  tests %6.1f  feasible %d/%zu\n",
-                  m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max,
-                  m.batch_mean_us, m.tests_mean, m.feasible_demands, c.demands.size());
+    case_table.push_back(&t);
+    for (bool full : {false, true}) warm.push_back(std::make_unique<Runner>(c, t, full, false));
+  }
+  // Warm cases: `rounds` interleaved blocks of iters / rounds calls each; the first block of
+  // each case also does the `warmup` calls (and >= 100 ms: clock ramp-up).
+  const int rounds = std::max(1, std::min(rounds_in, iters / 100));
+  for (int r = 0; r < rounds; ++r) {
+    for (auto& w : warm) {
+      w->block(r == 0 ? warmup : 1000, std::chrono::milliseconds(r == 0 ? 100 : 2),
+               iters / rounds, nullptr);
     }
+  }
+  for (auto& w : warm) {
+    const Measured& m = w->finish(iters);
+    ms.push_back(m);
+    std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f  "
+                "batch %7.3f  tests %6.1f  feasible %d/8  (block medians %.3f..%.3f)\n",
+                m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max,
+                m.batch_mean_us, m.tests_mean, m.feasible_demands, m.block_median_min,
+                m.block_median_max);
+  }
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    const CaseIn& c = cases[ci];
+    const sp::EnvelopeTable& t = *case_table[ci];
     if (cold_on && c.name == "thesis") {
       for (bool full : {false, true}) {
-        ms.push_back(time_planner(c, t, full, true, 0, std::max(100, iters / 100), &ev));
+        Runner cold(c, t, full, true);
+        cold.block(0, std::chrono::milliseconds(0), std::max(100, iters / 100), &ev);
+        ms.push_back(cold.finish(0));
         const Measured& m = ms.back();
         std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f\n",
                     m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max);
@@ -686,8 +742,10 @@ int main(int argc, char** argv) {
                    m.name.c_str(), m.p, m.s, m.full ? "true" : "false", m.cold ? "true" : "false");
       json_stats(f, m.st);
       std::fprintf(f, ", \"batch_mean_us\": %.4f, \"tests_mean\": %.2f, \"feasible_demands\": %d, "
+                      "\"block_median_min_us\": %.4f, \"block_median_max_us\": %.4f, "
                       "\"touchdowns\": [",
-                   m.batch_mean_us, m.tests_mean, m.feasible_demands);
+                   m.batch_mean_us, m.tests_mean, m.feasible_demands, m.block_median_min,
+                   m.block_median_max);
       for (std::size_t k = 0; k < m.touchdowns.size(); ++k)
         std::fprintf(f, "%s%d", k ? ", " : "", m.touchdowns[k]);
       std::fprintf(f, "]}%s\n", i + 1 < ms.size() ? "," : "");

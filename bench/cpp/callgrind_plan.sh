@@ -11,8 +11,8 @@
 #           timing loop; includes the loop's own few instructions)
 #   toggle: --toggle-collect on the non-inlined wrapper call_plan(), divided by N
 # Bytes of table one plan loads: one traced call (lackey --trace-mem), distinct bytes loaded from
-# the table's storage (cell coefficients and the planner layout) after a marker load just before
-# the call; "computed" is the layout's own figure: positions x arrays read x 8 bytes (12 arrays on
+# the table's storage (cell coefficients and the planner layout) between two stores to a marker
+# word around the call; "computed" is the layout's own figure: positions x arrays read x 8 bytes (12 arrays on
 # a height row: Tinv, C, Cxx, Z, Zxx; 24 between rows: both rows' Tinv, F_za, Z and their Pxx).
 # Exit status 1 if the thesis case (early exit) is above --budget-instructions (default 4000).
 set -euo pipefail
@@ -73,12 +73,17 @@ started = False
 words = {k: set() for k in ranges}
 lines = {k: set() for k in ranges}
 for line in open(trace):
-    if line[:2] not in (" L", " M"):
+    kind = line[:2]
+    if kind not in (" L", " M", " S"):
         continue
     addr, size = line[3:].split(",")
     a, n = int(addr, 16), int(size)
-    if not started:
-        started = a == marker
+    if a == marker and kind == " S":  # start marker, then (second store) end marker
+        if started:
+            break
+        started = True
+        continue
+    if not started or kind == " S":
         continue
     for k, (lo, hi) in ranges.items():
         if lo <= a < hi:

@@ -1,18 +1,29 @@
 /// @file proto_plan.cpp
-/// Prototype of a faster Planner::plan (issue 4), for the core engineer to adopt or not: the
-/// library's outputs unchanged (same touchdown, and bit for bit the same effort, torques, margins
-/// and binding; every capability entry both evaluate agrees; the early-exit entries are the
-/// scalar search's: up to and including each touchdown's first failing sample) but
-///   1. the diagonal search run over 4 (AVX2) or 8 (AVX-512) touchdowns at once: for sample j
-///      the positions k + j of consecutive touchdowns k are contiguous in the SoA maps, so one
-///      vector load per map serves 4/8 diagonals; per lane an alive mask and a "samples passed"
-///      counter keep the early exit without branches, and blocks whose lanes all died leave a
-///      live list (the search stops when it is empty);
-///   2. the capability entries written once at the end from each touchdown's first failing
-///      sample, 32 bytes per store (no per-test byte stores, no memset of variable length);
-///   3. the per-call maps and the output stage (torques, margins, binding) vectorised.
-/// Each ISA variant is compiled with __attribute__((target(...))) so that the library could
-/// ship it with runtime dispatch (target_clones / __builtin_cpu_supports) without -march=native.
+/// Prototype of a faster Planner::plan (issue 4), for the core engineer to adopt or not. Outputs
+/// are the library's: same touchdown and, bit for bit, the same effort, torques, margins and
+/// binding; every capability entry both evaluate agrees (checked on every demand: `mismatches`).
+/// Changes, each a variant so that its gain is measured on its own:
+///   1. Band search: the diagonals are searched 4 (AVX2, SSE2 pairs) or 8 (AVX-512) touchdowns at
+///      once. For sample j the positions k + j of consecutive touchdowns k are contiguous in the
+///      SoA maps, so one vector load per map serves 4/8 diagonals. Per lane an alive mask and a
+///      "samples passed" counter keep the early exit without branches; blocks whose lanes all
+///      died leave a live list; the search stops when it is empty.
+///   2. Peak first (`_peak`): the sample of largest |F| is tested first (the stride's peak is
+///      where the envelope binds: it fails most touchdowns), then the others in order. Tests per
+///      plan 188 -> 126 (thesis), 1206 -> 605 (P = 200); the library's own "hint" gets 164/759.
+///   3. Groups (`_g2/_g4/_g8`): after the first sample, G samples per block visit with the
+///      block's state in registers, the live list compacted once per group. Without it each
+///      sample's block list depends on the previous sample's compares through memory (a ~35-cycle
+///      chain per sample) and the search runs at ~27 cycles per 4-lane block visit; with G = 4 the
+///      visits overlap.
+///   4. Capability entries written at the end from each touchdown's samples-passed count: one
+///      precomputed 32-byte row pattern per count, copied (no per-test byte stores).
+///   5. Maps and output stage (torques, margins, binding) 4 lanes wide (AVX2).
+/// The AVX2/AVX-512 code is compiled with __attribute__((target(...))): the library could ship it
+/// behind runtime dispatch (target_clones / __builtin_cpu_supports) and keep the x86-64 baseline
+/// for the wheel. `band_sse2_peak_g4_search` runs changes 1-3 on SSE2 pairs (baseline ISA; its
+/// maps/output stage are still the AVX2 ones), to show the gain without any dispatch.
+/// --stop-after N times the stages: 1 input checks, 2 + maps, 3 + search, 4 + capability entries.
 ///
 /// Usage: strideplan_proto_plan --cases build/bench/cases.txt [--iters N] [--json PATH]
 ///        strideplan_proto_plan --cases FILE --count-calls N --variant NAME [--case NAME]
@@ -50,14 +61,14 @@ inline void do_not_optimize(const T& v) {
 }
 
 enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kSlots };
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
 
 // ----------------------------------------------------------------------------- the prototype
 class ProtoPlanner {
  public:
-  enum class Isa { Avx2, Avx2AllBlocks, Avx2Group2, Avx2Group4, Avx2Group8, Avx512, Avx512Group4 };
+  enum class Isa { Avx2, Avx2AllBlocks, Avx2Group2, Avx2Group4, Avx2Group8, Avx512, Avx512Group4,
+                   Sse2Group4 };
 
   ProtoPlanner(const sp::EnvelopeTable& t, sp::Capacity cap, Isa isa, bool peak_first)
       : t_(&t), cap_(cap), isa_(isa), limits_(t.limits()) {
@@ -70,7 +81,8 @@ class ProtoPlanner {
     fy_.assign(fx_.size(), 0.0);
     exit_.assign(static_cast<std::size_t>(cap.positions) + 16U, 0);
     order_.assign(static_cast<std::size_t>(cap.samples) + 1U, 0);
-    rank_.assign(round_up(static_cast<std::size_t>(cap.samples), 32U) + 32U, 0xFF);
+    rank_.assign(round_up(static_cast<std::size_t>(cap.samples), 64U) + 64U, 0x7F);
+    patterns_.assign(64U * (static_cast<std::size_t>(cap.samples) + 1U) + 64U, 0);
     terms_.assign(fx_.size(), 0.0);
   }
 
@@ -89,11 +101,11 @@ class ProtoPlanner {
   sp::TorqueLimits limits_;
   std::size_t stride_ = 0;
   const double* map_[kSlots] = {};  // this call's maps (table arrays or work)
-  int p_ = 0;
   std::vector<double, sp::AlignedScalars::allocator_type> maps_, fx_, fy_, terms_;
   std::vector<std::int64_t> exit_;  // per touchdown: samples passed (in test order)
   std::vector<int> order_;          // test order of the samples
-  std::vector<std::uint8_t> rank_;  // position of each sample in order_ (32-byte padded)
+  std::vector<std::uint8_t> rank_;  // position of each sample in order_ (64-byte padded)
+  std::vector<std::uint8_t> patterns_;  // row pattern per number of samples passed
   bool peak_first_ = false;
 };
 
@@ -335,6 +347,109 @@ __attribute__((target("avx2"))) int search_avx2_grouped(const double* const* mp,
   return best;
 }
 
+// Baseline x86-64 (SSE2) pairs: 4 touchdowns per block as two 2-lane vectors, so that the same
+// algorithm runs without any runtime dispatch (what the library is built for today).
+struct P4 {
+  __m128d lo, hi;
+};
+inline P4 p4_load(const double* q) { return {_mm_loadu_pd(q), _mm_loadu_pd(q + 2)}; }
+inline P4 p4_splat(double x) { return {_mm_set1_pd(x), _mm_set1_pd(x)}; }
+inline P4 operator+(P4 a, P4 b) { return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)}; }
+inline P4 operator-(P4 a, P4 b) { return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)}; }
+inline P4 operator*(P4 a, P4 b) { return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)}; }
+inline P4 operator&(P4 a, P4 b) { return {_mm_and_pd(a.lo, b.lo), _mm_and_pd(a.hi, b.hi)}; }
+inline P4 p4_le(P4 a, P4 b) { return {_mm_cmple_pd(a.lo, b.lo), _mm_cmple_pd(a.hi, b.hi)}; }
+inline P4 p4_gt(P4 a, P4 b) { return {_mm_cmpgt_pd(a.lo, b.lo), _mm_cmpgt_pd(a.hi, b.hi)}; }
+inline int p4_bits(P4 m) { return _mm_movemask_pd(m.lo) | (_mm_movemask_pd(m.hi) << 2); }
+struct I4 {
+  __m128i lo, hi;
+};
+
+/// search_avx2_grouped on SSE2 pairs.
+template <int G>
+int search_sse2_grouped(const double* const* mp, const double* fxa, const double* fya,
+                        const int* order, int p, int s, double tsm, double tkm, double mu,
+                        std::int64_t* exit_out) noexcept {
+  const int ntd = p - s + 1;
+  const int nb = (ntd + 3) / 4;
+  P4 alive[64], acc[64];
+  I4 cnt[64];
+  int live[64];
+  const P4 vtsm = p4_splat(tsm), vtkm = p4_splat(tkm), vmu = p4_splat(mu);
+  const P4 its2 = p4_splat(1.0 / (tsm * tsm)), itk2 = p4_splat(1.0 / (tkm * tkm));
+  const __m128d am = _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  const P4 absm{am, am};
+  const P4 zero = p4_splat(0.0);
+  const double *a00 = mp[kA00], *a01 = mp[kA01], *a10 = mp[kA10], *a11 = mp[kA11];
+  const double *c0 = mp[kC0], *c1 = mp[kC1], *zx = mp[kZx], *zy = mp[kZy];
+  const auto test = [&](int b, int j, P4& al, P4& ac, I4& cn) __attribute__((always_inline)) {
+    const P4 fx = p4_splat(fxa[j]);
+    const P4 fy = p4_splat(fya[j]);
+    const int i = 4 * b + j;
+    const P4 ts = p4_load(a00 + i) * fx + p4_load(a01 + i) * fy + p4_load(c0 + i);
+    const P4 tk = p4_load(a10 + i) * fx + p4_load(a11 + i) * fy + p4_load(c1 + i);
+    const P4 dxf = fx - p4_load(zx + i);
+    const P4 dyf = fy - p4_load(zy + i);
+    const P4 ok = p4_le(ts & absm, vtsm) & p4_le(tk & absm, vtkm) & p4_gt(dyf, zero) &
+                  p4_le(dxf & absm, vmu * dyf);
+    al = al & ok;
+    cn.lo = _mm_sub_epi64(cn.lo, _mm_castpd_si128(al.lo));
+    cn.hi = _mm_sub_epi64(cn.hi, _mm_castpd_si128(al.hi));
+    ac = ac + (ts * ts * its2 + tk * tk * itk2);
+  };
+  int nlive = 0;
+  for (int b = 0; b < nb; ++b) {
+    const auto lane = [&](int u) { return 4 * b + u < ntd ? -1LL : 0LL; };
+    P4 al{_mm_castsi128_pd(_mm_set_epi64x(lane(1), lane(0))),
+          _mm_castsi128_pd(_mm_set_epi64x(lane(3), lane(2)))};
+    P4 ac = zero;
+    I4 cn{_mm_setzero_si128(), _mm_setzero_si128()};
+    test(b, order[0], al, ac, cn);
+    alive[b] = al;
+    acc[b] = ac;
+    cnt[b] = cn;
+    live[nlive] = b;
+    nlive += p4_bits(al) != 0 ? 1 : 0;
+  }
+  for (int t = 1; t < s && nlive > 0; t += G) {
+    int n2 = 0;
+    for (int q = 0; q < nlive; ++q) {
+      const int b = live[q];
+      P4 al = alive[b], ac = acc[b];
+      I4 cn = cnt[b];
+      for (int g = 0; g < G; ++g) {
+        if (t + g < s) test(b, order[t + g], al, ac, cn);
+      }
+      alive[b] = al;
+      acc[b] = ac;
+      cnt[b] = cn;
+      live[n2] = b;
+      n2 += p4_bits(al) != 0 ? 1 : 0;
+    }
+    nlive = n2;
+  }
+  for (int b = 0; b < nb; ++b) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(exit_out + 4 * b), cnt[b].lo);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(exit_out + 4 * b + 2), cnt[b].hi);
+  }
+  int best = -1;
+  double best_acc = 0.0;
+  for (int q = 0; q < nlive; ++q) {
+    const int b = live[q];
+    alignas(16) double a[4];
+    _mm_store_pd(a, acc[b].lo);
+    _mm_store_pd(a + 2, acc[b].hi);
+    for (int m = p4_bits(alive[b]); m != 0; m &= m - 1) {
+      const int l = __builtin_ctz(static_cast<unsigned>(m));
+      if (best < 0 || a[l] < best_acc) {
+        best = 4 * b + l;
+        best_acc = a[l];
+      }
+    }
+  }
+  return best;
+}
+
 /// Grouped search (as search_avx2_grouped) with 8 touchdowns per AVX-512 vector.
 template <int G>
 __attribute__((target("avx512f,avx2"))) int search_avx512_grouped(
@@ -501,31 +616,44 @@ __attribute__((target("avx512f,avx2"))) int search_avx512_impl(
 /// The capability entries the early-exit search evaluated, in the diagonal layout (row k =
 /// touchdown k): with rank[j] the position of sample j in the test order and e_k the number of
 /// samples touchdown k passed, Feasible where rank < e_k, Infeasible where rank == e_k,
-/// NotEvaluated after. 32 bytes per vector store, no branch on e_k.
-__attribute__((target("avx2"))) void write_diagonals_avx2(std::uint8_t* rd, std::size_t storage,
-                                                          const std::int64_t* ex,
-                                                          const std::uint8_t* rank, int ntd,
-                                                          int s) noexcept {
+/// NotEvaluated after. The row for each e (0..s) is built once (s+1 patterns of up to 64 bytes),
+/// then each touchdown's row is one or two 32-byte copies. Returns the number of tests made,
+/// sum of min(e_k + 1, s).
+__attribute__((target("avx2"))) std::int64_t write_diagonals_avx2(
+    std::uint8_t* rd, std::size_t storage, const std::int64_t* ex, const std::uint8_t* rank,
+    int ntd, int s, std::uint8_t* patterns) noexcept {
   const __m256i yes = _mm256_set1_epi8(1), no = _mm256_setzero_si256(), skip = _mm256_set1_epi8(2);
-  const auto su = static_cast<std::size_t>(s);
-  for (int k = 0; k < ntd; ++k) {
-    std::uint8_t* d = rd + static_cast<std::size_t>(k) * su;
-    const auto e = static_cast<int>(ex[k]);
-    const __m256i ej = _mm256_set1_epi8(static_cast<char>(e));
-    for (int j0 = 0; j0 < s; j0 += 32) {
-      const __m256i rk = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rank + j0));
-      __m256i v = _mm256_blendv_epi8(skip, yes, _mm256_cmpgt_epi8(ej, rk));
-      v = _mm256_blendv_epi8(v, no, _mm256_cmpeq_epi8(ej, rk));
-      const std::size_t at = static_cast<std::size_t>(k) * su + static_cast<std::size_t>(j0);
-      if (at + 32U <= storage) {
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(d + j0), v);  // spills into row k+1,
-      } else {                                                      // rewritten next
-        alignas(32) std::uint8_t tmp[32];
-        _mm256_store_si256(reinterpret_cast<__m256i*>(tmp), v);
-        std::memcpy(d + j0, tmp, std::min<std::size_t>(32U, su - static_cast<std::size_t>(j0)));
-      }
-    }
+  const int chunks = (s + 31) / 32;  // s <= 64 in this prototype
+  const __m256i rk0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rank));
+  const __m256i rk1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rank + 32));
+  for (int e = 0; e <= s; ++e) {
+    const __m256i ev = _mm256_set1_epi8(static_cast<char>(e));
+    __m256i* pat = reinterpret_cast<__m256i*>(patterns + 64 * e);
+    __m256i v = _mm256_blendv_epi8(skip, yes, _mm256_cmpgt_epi8(ev, rk0));
+    _mm256_storeu_si256(pat, _mm256_blendv_epi8(v, no, _mm256_cmpeq_epi8(ev, rk0)));
+    v = _mm256_blendv_epi8(skip, yes, _mm256_cmpgt_epi8(ev, rk1));
+    _mm256_storeu_si256(pat + 1, _mm256_blendv_epi8(v, no, _mm256_cmpeq_epi8(ev, rk1)));
   }
+  const auto su = static_cast<std::size_t>(s);
+  std::int64_t tests = 0;
+  // Rows whose 32/64-byte store stays inside the storage (it spills into the next row, which is
+  // written after it); the last rows are copied exactly.
+  const std::size_t span = 32U * static_cast<std::size_t>(chunks);
+  int k = 0;
+  for (; k < ntd && static_cast<std::size_t>(k) * su + span <= storage; ++k) {
+    const std::int64_t e = ex[k];
+    tests += e < s ? e + 1 : s;
+    const __m256i* pat = reinterpret_cast<const __m256i*>(patterns + 64 * e);
+    __m256i* d = reinterpret_cast<__m256i*>(rd + static_cast<std::size_t>(k) * su);
+    _mm256_storeu_si256(d, _mm256_loadu_si256(pat));
+    if (chunks > 1) _mm256_storeu_si256(d + 1, _mm256_loadu_si256(pat + 1));
+  }
+  for (; k < ntd; ++k) {
+    const std::int64_t e = ex[k];
+    tests += e < s ? e + 1 : s;
+    std::memcpy(rd + static_cast<std::size_t>(k) * su, patterns + 64 * e, su);
+  }
+  return tests;
 }
 
 /// Torques, effort, margins and binding of the chosen stride, 4 samples per vector (same
@@ -626,7 +754,7 @@ PROTO_NOINLINE sp::Status ProtoPlanner::plan(const double* forces, int s_in, dou
     mark_infeasible(out, p, 0);
     return sp::Status::ErrorEmptyProfile;
   }
-  if (s_in > cap_.samples || p > cap_.positions) {
+  if (s_in > cap_.samples || p > cap_.positions || s_in > 64) {  // prototype: s <= 64
     mark_infeasible(out, p, 0);
     return sp::Status::ErrorCapacity;
   }
@@ -650,7 +778,6 @@ PROTO_NOINLINE sp::Status ProtoPlanner::plan(const double* forces, int s_in, dou
   }
   if (!finite) return sp::Status::ErrorNonFiniteForce;
   if (g_stop_after == 1) return sp::Status::Ok;
-  p_ = p;
   const double v2 = velocity * velocity;
   for (int a = 0; a < 4; ++a) {  // on a row, A_i straight from the table's planner layout
     map_[a] = hb.w == 0.0 ? t.row_array(hb.row, sp::detail::kRowT00 + a) : work(kA00 + a);
@@ -682,6 +809,7 @@ PROTO_NOINLINE sp::Status ProtoPlanner::plan(const double* forces, int s_in, dou
   const int* od = order_.data();
   const int best =
       isa_ == Isa::Avx512 ? search_avx512_impl(map_, fx_.data(), fy_.data(), od, p, s, tsm, tkm, mu, exit_.data())
+      : isa_ == Isa::Sse2Group4 ? search_sse2_grouped<4>(map_, fx_.data(), fy_.data(), od, p, s, tsm, tkm, mu, exit_.data())
       : isa_ == Isa::Avx512Group4 ? search_avx512_grouped<4>(map_, fx_.data(), fy_.data(), od, p, s, tsm, tkm, mu, exit_.data())
       : isa_ == Isa::Avx2Group8 ? search_avx2_grouped<8>(map_, fx_.data(), fy_.data(), od, p, s, tsm, tkm, mu, exit_.data())
       : isa_ == Isa::Avx2Group2 ? search_avx2_grouped<2>(map_, fx_.data(), fy_.data(), od, p, s, tsm, tkm, mu, exit_.data())
@@ -693,11 +821,10 @@ PROTO_NOINLINE sp::Status ProtoPlanner::plan(const double* forces, int s_in, dou
   // Capability entries and test count of the scalar early-exit search, from each touchdown's
   // first failing sample.
   const int ntd = p - s + 1;
-  std::int64_t tests = 0;
-  for (int k = 0; k < ntd; ++k) tests += std::min<std::int64_t>(exit_[static_cast<std::size_t>(k)] + 1, s);
   sp::CapabilityMatrix& R = out.capability;
   R.reset(p, s, sp::CapabilityLayout::Diagonals);
-  write_diagonals_avx2(R.mutable_data(), R.storage(), exit_.data(), rank_.data(), ntd, s);
+  const std::int64_t tests = write_diagonals_avx2(R.mutable_data(), R.storage(), exit_.data(),
+                                                  rank_.data(), ntd, s, patterns_.data());
   out.n_tests = tests;
   if (g_stop_after == 4) return sp::Status::Ok;
   if (best < 0) return sp::Status::Ok;
@@ -757,6 +884,7 @@ const Variant kVariants[] = {
     {"band_avx2_peak_g4", false, ProtoPlanner::Isa::Avx2Group4, true},
     {"band_avx2_peak_g8", false, ProtoPlanner::Isa::Avx2Group8, true},
     {"band_avx2_g4", false, ProtoPlanner::Isa::Avx2Group4, false},
+    {"band_sse2_peak_g4_search", false, ProtoPlanner::Isa::Sse2Group4, true},
     {"band_avx512", false, ProtoPlanner::Isa::Avx512, false},
     {"band_avx512_peak", false, ProtoPlanner::Isa::Avx512, true},
     {"band_avx512_peak_g4", false, ProtoPlanner::Isa::Avx512Group4, true},
@@ -839,6 +967,17 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  {  // Warm-up (clock ramp, page faults) before the first timed variant: 0.3 s of library calls.
+    const CaseIn& c = cases.front();
+    sp::EnvelopeTable t;
+    if (sp::load_table(c.table.c_str(), t) != sp::Status::Ok) return 2;
+    sp::Planner lib(t, sp::Capacity{t.n_positions(), c.s});
+    sp::PlanResult out(lib.capacity());
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300); ++i) {
+      do_not_optimize(call_library(lib, c.demands[i % c.demands.size()], c.s, out));
+    }
+  }
   std::FILE* js = json_path.empty() ? nullptr : std::fopen(json_path.c_str(), "w");
   if (js) std::fprintf(js, "{\"results\": [\n");
   bool first = true, all_equal = true;

@@ -184,8 +184,10 @@ def _select(
     ok = cap[rows, j].all(axis=1)
     if not ok.any():
         return RefPlan(False, -1, None, 0.0, cap)
-    e = ((tsm * tsm - ts[rows, j] ** 2) / (2 * tsm * tsm)
-         + (tkm * tkm - tk[rows, j] ** 2) / (2 * tkm * tkm)).sum(axis=1)
+    e = (
+        (tsm * tsm - ts[rows, j] ** 2) / (2 * tsm * tsm)
+        + (tkm * tkm - tk[rows, j] ** 2) / (2 * tkm * tkm)
+    ).sum(axis=1)
     e = np.where(ok, e, -np.inf)
     best = int(np.argmax(e))  # ties: the smallest k
     tq = np.stack([ts[best + np.arange(s), np.arange(s)], tk[best + np.arange(s), np.arange(s)]], 1)
@@ -291,8 +293,9 @@ def pin_four_points_loop(model: object, xs: FloatArray, hs: FloatArray, v: float
         jac = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
         ud = -np.linalg.solve(jac, np.array([v, 0.0]))
         w1, w12 = ud[0], ud[0] + ud[1]
-        bias = -np.array([l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12,
-                          l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12])
+        bias = -np.array(
+            [l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12, l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12]
+        )
         udd = -np.linalg.solve(jac, bias)
         q[:] = (x, h, q1, q2)
         qd[:] = (v, 0.0, ud[0], ud[1])

@@ -32,12 +32,34 @@ NAMES = ("ShoulderTorque", "KneeTorque", "Contact", "Friction", "Unreachable")
 class SlotPlan:
     """Same fields as strideplan's Plan, built without the frozen dataclass's setattr calls."""
 
-    __slots__ = ("binding", "capability", "dt", "effort", "feasible", "height", "margins",
-                 "torques", "touchdown", "touchdown_x", "velocity")
+    __slots__ = (
+        "binding",
+        "capability",
+        "dt",
+        "effort",
+        "feasible",
+        "height",
+        "margins",
+        "torques",
+        "touchdown",
+        "touchdown_x",
+        "velocity",
+    )
 
     def __init__(self, *args: Any) -> None:
-        (self.feasible, self.touchdown, self.touchdown_x, self.torques, self.effort,
-         self.capability, self.margins, self.binding, self.velocity, self.height, self.dt) = args
+        (
+            self.feasible,
+            self.touchdown,
+            self.touchdown_x,
+            self.torques,
+            self.effort,
+            self.capability,
+            self.margins,
+            self.binding,
+            self.velocity,
+            self.height,
+            self.dt,
+        ) = args
 
 
 def run() -> dict[str, float]:
@@ -51,31 +73,56 @@ def run() -> dict[str, float]:
     codes = np.array([int(c) for c in out.binding], dtype=np.int8)
     as_forces = importlib.import_module("strideplan.planner")._as_forces
 
-    def proposed(forces: np.ndarray, height: float, velocity: float) -> SlotPlan:
-        """Planner.plan's feasible path with a __slots__ record."""
+    def proposed(
+        forces: np.ndarray, height: float, velocity: float, lazy: bool = False
+    ) -> SlotPlan:
+        """Planner.plan's feasible path with a __slots__ record (lazy: binding codes kept, the
+        names made on access, as a property of the record would)."""
         f = as_forces(forces)
         h, v = float(height), float(velocity)
         status = core.plan(f, h, v, out, opts[0])
         if int(status) < 0:
             raise RuntimeError(status)
-        return SlotPlan(True, int(out.touchdown), float(out.touchdown_x), out.torques,
-                        float(out.effort), None, out.margins,
-                        [NAMES[c] for c in out.binding_codes.tolist()], v, h, dx / v)
+        return SlotPlan(
+            True,
+            int(out.touchdown),
+            float(out.touchdown_x),
+            out.torques,
+            float(out.effort),
+            None,
+            out.margins,
+            out.binding_codes if lazy else [NAMES[c] for c in out.binding_codes.tolist()],
+            v,
+            h,
+            dx / v,
+        )
 
-    env = {"planner": planner, "core": core, "out": out, "opts": opts, "d": d, "codes": codes,
-           "NAMES": NAMES, "proposed": proposed, "_core": _core, "SlotPlan": SlotPlan,
-           "Plan": importlib.import_module("strideplan.planner").Plan}
+    env = {
+        "planner": planner,
+        "core": core,
+        "out": out,
+        "opts": opts,
+        "d": d,
+        "codes": codes,
+        "NAMES": NAMES,
+        "proposed": proposed,
+        "_core": _core,
+        "SlotPlan": SlotPlan,
+        "Plan": importlib.import_module("strideplan.planner").Plan,
+    }
     stmts = {
         "public_plan": "planner.plan(d.forces, height=d.height, velocity=d.velocity, "
-                       "capability=False)",
+        "capability=False)",
         "core_plan": "core.plan(d.forces, d.height, d.velocity, out, opts[0])",
         "plan_options_per_call": "_core.PlanOptions(False)",
         "binding_enum_list": "out.binding",
         "binding_enum_names": "[c.name for c in out.binding]",
+        "binding_codes_array": "out.binding_codes",
         "binding_codes_names": "[NAMES[c] for c in out.binding_codes.tolist()]",
         "frozen_plan_record": "Plan(True, 1, 1.0, None, 1.0, None, None, None, 1.0, 1.0, 1.0)",
         "slots_plan_record": "SlotPlan(True, 1, 1.0, None, 1.0, None, None, None, 1.0, 1.0, 1.0)",
         "proposed_plan": "proposed(d.forces, d.height, d.velocity)",
+        "proposed_plan_lazy_names": "proposed(d.forces, d.height, d.velocity, lazy=True)",
     }
     res = {}
     for name, stmt in stmts.items():

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import timeit
 from itertools import cycle
 from pathlib import Path
 from typing import Any
@@ -140,10 +141,23 @@ def _cpp_medians() -> dict[str, float] | None:
     if not path or not Path(path).is_file():
         return None
     data = json.loads(Path(path).read_text())
-    return {c["name"]: c["median_us"] * 1e-6 for c in data["cases"]}
+    out = {c["name"]: c["median_us"] * 1e-6 for c in data["cases"]}
+    out.update(
+        {
+            c["name"] + ":quiet": c.get("block_median_min_us", c["median_us"]) * 1e-6
+            for c in data["cases"]
+        }
+    )
+    return out
 
 
-def test_ratios_and_overhead() -> None:
+def _quiet_binding_time(case: bl.Case) -> float:
+    """Best of 7 x 5000 binding calls: the binding's time on a quiet machine (noise only adds)."""
+    call, _keep = _core_planner(case, False)
+    return min(timeit.repeat(call, number=5000, repeat=7)) / 5000
+
+
+def test_ratios_and_overhead(case: bl.Case) -> None:
     """Issue 4 goals measured in this run: C++ >= 50x numpy reference; binding <= 2 us."""
     needed = ("binding", "binding_full", "public", "numpy", "direct")
     if any(k not in RESULTS for k in needed):
@@ -162,6 +176,11 @@ def test_ratios_and_overhead() -> None:
         "cpp_full_us": t_cpp_full * 1e6,
         "cpp_source": "bench_plan.cpp JSON" if cpp else "binding call (upper bound)",
         "binding_overhead_us": (RESULTS["binding"] - t_cpp) * 1e6 if cpp else None,
+        # Quiet-machine estimate: best-of-repeats binding time minus the C++ bench's lowest block
+        # median (both sides measured under the least interference).
+        "binding_overhead_quiet_us": (_quiet_binding_time(case) - cpp["thesis:quiet"]) * 1e6
+        if cpp
+        else None,
         "binding_overhead_full_us": (RESULTS["binding_full"] - t_cpp_full) * 1e6 if cpp else None,
         "public_api_overhead_us": (RESULTS["public"] - t_cpp) * 1e6 if cpp else None,
         "numpy_over_cpp": RESULTS["numpy"] / t_cpp,

@@ -47,8 +47,13 @@ def test_tabulate(benchmark: Any) -> None:
     table = benchmark.pedantic(job, rounds=2 if QUICK else 5, iterations=1, warmup_rounds=0)
     cells = table.valid.size
     t = benchmark.stats.stats.median
-    benchmark.extra_info.update({"cells": cells, "cells_per_second": cells / t,
-                                 "basis_evaluations_per_second": 6 * cells / t})
+    benchmark.extra_info.update(
+        {
+            "cells": cells,
+            "cells_per_second": cells / t,
+            "basis_evaluations_per_second": 6 * cells / t,
+        }
+    )
     RESULTS["tabulate_s"] = t
     RESULTS["cells"] = cells
 
@@ -57,8 +62,13 @@ def test_pinocchio_loop(benchmark: Any, grid: tuple[np.ndarray, np.ndarray]) -> 
     xs, hs = grid
     model = bl.front_leg_pin_model()
     n = xs.size if not QUICK else 100
-    pts = benchmark.pedantic(bl.pin_four_points_loop, args=(model, xs[:n], hs[:n], V),
-                             rounds=2 if QUICK else 5, iterations=1, warmup_rounds=1)
+    pts = benchmark.pedantic(
+        bl.pin_four_points_loop,
+        args=(model, xs[:n], hs[:n], V),
+        rounds=2 if QUICK else 5,
+        iterations=1,
+        warmup_rounds=1,
+    )
     t = benchmark.stats.stats.median
     benchmark.extra_info.update({"states": n, "states_per_second": n / t})
     RESULTS["pin_state_s"] = t / n
@@ -96,5 +106,5 @@ def test_tabulate_ratio() -> None:
     print(summary)
     assert summary["ratio"] >= GOAL_RATIO, (
         f"tabulation is {summary['ratio']:.2f}x the Pinocchio loop, goal {GOAL_RATIO}x "
-        "(see bench/README.md: the time is in the Newton inverse kinematics)"
+        "(bench/README.md: where the time goes)"
     )

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import StrideplanError
+from .leg import Leg
 
 # Optional verb modules, each with add_parser(subparsers) setting func=run.
 _VERB_MODULES = (
@@ -77,11 +78,9 @@ def _add_tabulate(sub: argparse._SubParsersAction) -> None:  # type: ignore[type
     p.set_defaults(func=_run_tabulate)
 
 
-def load_leg(spec: str) -> object:
+def load_leg(spec: str) -> Leg:
     """A leg from ``front``, ``rear`` or a JSON file of :meth:`Leg.to_dict`."""
     import json
-
-    from .leg import Leg
 
     if spec == "front":
         return Leg.front()
@@ -100,14 +99,14 @@ def _run_tabulate(args: argparse.Namespace) -> int:
         raise StrideplanError("--x takes START,STOP,COUNT with an integer COUNT >= 2")
     leg = load_leg(args.leg)
     x = np.linspace(args.x[0], args.x[1], int(args.x[2]))
-    limits = tuple(args.limits) if args.limits else None
-    if limits is not None and len(limits) != 2:
+    if args.limits and len(args.limits) != 2:
         raise StrideplanError("--limits takes two values: TS,TK")
+    limits = (args.limits[0], args.limits[1]) if args.limits else None
     table = tabulate(
         leg,
         heights=args.heights,
         velocities=args.velocities,
-        x=x,  # type: ignore[arg-type]
+        x=x,
         limits=limits,
         progress=not args.no_progress,
     )
