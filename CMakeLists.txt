@@ -22,6 +22,12 @@ configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
 # One .cpp per concept under cpp/src (status, table_io, planner, forcemap, thermal, ...).
 file(GLOB STRIDEPLAN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(strideplan ${STRIDEPLAN_SOURCES})
+# The planner's inner loops again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
+                              PROPERTIES COMPILE_OPTIONS "-mavx2")
+  target_compile_definitions(strideplan PRIVATE STRIDEPLAN_AVX2_KERNEL=1)
+endif()
 add_library(strideplan::strideplan ALIAS strideplan)
 target_compile_features(strideplan PUBLIC cxx_std_17)
 set_target_properties(strideplan PROPERTIES CXX_EXTENSIONS OFF)

@@ -98,6 +98,8 @@ void bind_planner(py::module_& m) {
            "limits"_a, py::keep_alive<1, 2>())
       .def_property_readonly("capacity", &Planner::capacity)
       .def_property_readonly("limits", &Planner::limits)
+      .def_property_readonly("kernel", &Planner::kernel,
+                             "Inner-loop kernel chosen for this CPU: 'avx2' or 'baseline'.")
       .def("set_limits", &Planner::set_limits, "limits"_a)
       .def("reset_limits", &Planner::reset_limits)
       .def(

@@ -11,14 +11,15 @@
 #include <limits>
 
 #include "strideplan/detail/assert.hpp"
-#include "strideplan/detail/lanes.hpp"
+#include "planner_kernels.hpp"
 
 namespace strideplan {
 
 namespace {
 
-using detail::V4;
-using detail::M4;
+using detail::Limits;
+using detail::Map;
+using detail::ScanResult;
 
 std::size_t padded(int n) noexcept {
   // Rounded up to 4, plus 4: a 4-wide load may start at any index < n.
@@ -31,192 +32,6 @@ bool limits_valid(const TorqueLimits& l) noexcept {
 
 // Workspace arrays: the map of this call (positions) then the forces (samples).
 enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };
-
-// The affine maps of one call, per position i: tau = A_i F + c_i, foot force d = F - z_i.
-struct Map {
-  const Scalar* a00;
-  const Scalar* a01;
-  const Scalar* a10;
-  const Scalar* a11;
-  const Scalar* c0;
-  const Scalar* c1;
-  const Scalar* zx;
-  const Scalar* zy;
-};
-
-struct Limits {
-  Scalar tsm, tkm, mu, its2, itk2;
-};
-
-// One point-in-SDFE test, early-exit order of thesis 5.2.3 (torque box, contact, friction).
-// The expressions are the lane expressions of test_diagonal4/test_row4, so every path decides
-// every entry identically.
-inline bool test_cell(const Map& m, int i, Scalar fx, Scalar fy, const Limits& L) noexcept {
-  const Scalar ts = m.a00[i] * fx + m.a01[i] * fy + m.c0[i];
-  if (!(std::abs(ts) <= L.tsm)) return false;
-  const Scalar tk = m.a10[i] * fx + m.a11[i] * fy + m.c1[i];
-  if (!(std::abs(tk) <= L.tkm)) return false;
-  const Scalar dy = fy - m.zy[i];
-  if (!(dy > 0.0)) return false;
-  return std::abs(fx - m.zx[i]) <= L.mu * dy;
-}
-
-// Samples j0..j0+3 at positions i0..i0+3 (one diagonal): all four tests, branch-free; `term`
-// gets (ts/ts_max)^2 + (tk/tk_max)^2 per lane (effort e = 1 - term/2).
-inline M4 test_diagonal4(const Map& m, int i0, const Scalar* fx, const Scalar* fy, int j0,
-                         const Limits& L, V4& term) noexcept {
-  using detail::load4;
-  using detail::splat;
-  using detail::vabs;
-  const V4 Fx = load4(fx + j0);
-  const V4 Fy = load4(fy + j0);
-  const V4 ts = load4(m.a00 + i0) * Fx + load4(m.a01 + i0) * Fy + load4(m.c0 + i0);
-  const V4 tk = load4(m.a10 + i0) * Fx + load4(m.a11 + i0) * Fy + load4(m.c1 + i0);
-  const V4 dx = Fx - load4(m.zx + i0);
-  const V4 dy = Fy - load4(m.zy + i0);
-  term = ts * ts * splat(L.its2) + tk * tk * splat(L.itk2);
-  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
-         (vabs(dx) <= splat(L.mu) * dy);
-}
-
-// Samples j0..j0+3 at the one position i (one row of R).
-inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
-                    const Limits& L) noexcept {
-  using detail::load4;
-  using detail::splat;
-  using detail::vabs;
-  const V4 Fx = load4(fx + j0);
-  const V4 Fy = load4(fy + j0);
-  const V4 ts = splat(m.a00[i]) * Fx + splat(m.a01[i]) * Fy + splat(m.c0[i]);
-  const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
-  const V4 dx = Fx - splat(m.zx[i]);
-  const V4 dy = Fy - splat(m.zy[i]);
-  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
-         (vabs(dx) <= splat(L.mu) * dy);
-}
-
-// Four R entries (bytes 0/1, little-endian lane order) for each 4-bit lane mask.
-constexpr std::uint32_t lane_bytes(unsigned bits) noexcept {
-  return (bits & 1U) | ((bits >> 1 & 1U) << 8) | ((bits >> 2 & 1U) << 16) |
-         ((bits >> 3 & 1U) << 24);
-}
-constexpr std::uint32_t kLaneBytes[16] = {
-    lane_bytes(0),  lane_bytes(1),  lane_bytes(2),  lane_bytes(3),  lane_bytes(4),  lane_bytes(5),
-    lane_bytes(6),  lane_bytes(7),  lane_bytes(8),  lane_bytes(9),  lane_bytes(10), lane_bytes(11),
-    lane_bytes(12), lane_bytes(13), lane_bytes(14), lane_bytes(15)};
-static_assert(static_cast<int>(Capability::Feasible) == 1 &&
-                  static_cast<int>(Capability::Infeasible) == 0,
-              "kLaneBytes writes Capability values");
-
-// Entries 0..n-1 of a diagonal feasible (n small: inline stores, no library call).
-inline void fill_feasible(std::uint8_t* d, int n) noexcept {
-  int q = 0;
-  for (; q + 4 <= n; q += 4) std::memcpy(d + q, &kLaneBytes[15], 4);
-  for (; q < n; ++q) d[q] = 1;
-}
-
-// Index of the lowest clear bit of a 4-bit mask that is not 0xF.
-inline int first_clear_bit(unsigned bits) noexcept {
-  int u = 0;
-  while ((bits >> u & 1U) != 0) ++u;
-  return u;
-}
-
-struct ScanResult {
-  int best = -1;
-  std::int64_t tests = 0;
-};
-
-// Diagonal search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice
-// is the smallest summed term (= the largest summed effort), ties to the smallest k. Visiting
-// order does not change the choice, only the work: `first` (e.g. the previous call's touchdown)
-// is visited first, then k = 0, 1, ... Work saved:
-//  - early exit at the first failing group of four samples; the sample that failed is tried
-//    alone first on the next diagonal (neighbouring strides fail at the same phase);
-//  - branch and bound: the summed term only grows along a diagonal, so a diagonal stops as soon
-//    as its partial sum cannot beat the best one found (its remaining entries stay
-//    NotEvaluated).
-// With kWriteR, each evaluated entry goes to R in diagonal layout (row k = touchdown k).
-template <bool kWriteR>
-ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
-                          const Limits& L, std::uint8_t* R, int first) noexcept {
-  constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Capability::Feasible);
-  constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Capability::Infeasible);
-  const int last_j0 = (s - 1) / 4 * 4;
-  const M4 tail = detail::tail_mask(s - last_j0);  // lanes past the last sample
-  ScanResult res;
-  Scalar best_term = 0.0;
-  int hint = -1;
-  const int n_touchdowns = p - s + 1;
-  if (first < 0 || first >= n_touchdowns) first = 0;
-  for (int n = 0; n < n_touchdowns; ++n) {
-    // order: first, then 0, 1, ... skipping first
-    const int k = n == 0 ? first : (n <= first ? n - 1 : n);
-    std::uint8_t* d = R + static_cast<std::size_t>(k) * static_cast<std::size_t>(s);
-    if (hint >= 0) {
-      ++res.tests;
-      if (!test_cell(m, k + hint, fx[hint], fy[hint], L)) {
-        if (kWriteR) d[hint] = kNo;
-        continue;
-      }
-    }
-    V4 acc = detail::splat(0.0);
-    unsigned bits = 0;
-    int j0 = 0;
-    bool all_ok = true;
-    bool pruned = false;
-    for (; j0 < s; j0 += 4) {
-      V4 term;
-      M4 ok = test_diagonal4(m, k + j0, fx, fy, j0, L, term);
-      if (j0 == last_j0) {
-        ok |= tail;
-        term = detail::clear_lanes(term, tail);
-      }
-      acc += term;
-      bits = detail::lane_bits(ok);
-      if (bits != 0xFU) {
-        all_ok = false;
-        break;
-      }
-      if (res.best >= 0 && j0 != last_j0) {
-        const Scalar part = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-        if (part > best_term || (part == best_term && k > res.best)) {
-          pruned = true;
-          break;
-        }
-      }
-    }
-    if (all_ok) {
-      const int done = pruned && j0 + 4 < s ? j0 + 4 : s;  // entries evaluated
-      res.tests += done;
-      if (kWriteR) {
-        fill_feasible(d, done);
-        if (hint >= done) d[hint] = kYes;
-      }
-      if (pruned) continue;
-      const Scalar t = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-      if (res.best < 0 || t < best_term || (t == best_term && k < res.best)) {
-        res.best = k;
-        best_term = t;
-      }
-      continue;
-    }
-    const int lanes = s - j0 < 4 ? s - j0 : 4;
-    res.tests += j0 + lanes;
-    const int fail = j0 + first_clear_bit(bits);
-    if (kWriteR) {
-      fill_feasible(d, j0);
-      if (lanes == 4) {
-        std::memcpy(d + j0, &kLaneBytes[bits], 4);
-      } else {
-        for (int u = 0; u < lanes; ++u) d[j0 + u] = (bits >> u & 1U) != 0 ? kYes : kNo;
-      }
-      if (hint >= j0 + lanes) d[hint] = kYes;  // passed above, not re-tested
-    }
-    hint = fail;
-  }
-  return res;
-}
 
 // out = a + v2 b (one coefficient of the stride primitive at speed v).
 void affine_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
@@ -277,9 +92,12 @@ Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits lim
       limits_(limits),
       limits_ok_(limits_valid(limits)),
       stride_(padded(capacity_.positions)),
-      fstride_(padded(capacity_.samples)) {
-  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 2U * fstride_, 0.0);
+      fstride_(padded(capacity_.samples)),
+      use_avx2_(detail::kernel_avx2::available()) {
+  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 6U * fstride_, 0.0);
 }
+
+const char* Planner::kernel() const noexcept { return use_avx2_ ? "avx2" : "baseline"; }
 
 Status Planner::set_limits(TorqueLimits limits) noexcept {
   if (!limits_valid(limits)) return Status::ErrorInvalidArgument;
@@ -418,24 +236,25 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;
+  const bool avx2 = use_avx2_;
   if (opt.full_capability) {
-    // Every entry of R, row by row (contiguous writes), then the same diagonal search as the
-    // fast path (identical arithmetic, so R and the choice agree entry for entry).
+    // Every entry of R, row by row, then the same diagonal search as the fast path (identical
+    // arithmetic, so R and the choice agree entry for entry).
     R.reset(p, s, CapabilityLayout::Rows);
-    std::uint8_t* rd = R.mutable_data();
-    for (int i = 0; i < p; ++i) {
-      std::uint8_t* row = rd + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
-      for (int j0 = 0; j0 < s; j0 += 4) {
-        const M4 ok = test_row4(m, i, fx, fy, j0, L);
-        const int lanes = s - j0 < 4 ? s - j0 : 4;
-        for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
-      }
+    if (avx2) {
+      detail::kernel_avx2::fill_rows(m, p, s, fx, fy, L, R.mutable_data());
+      res = detail::kernel_avx2::scan(m, p, s, fx, fy, L, nullptr, last_touchdown_, false);
+    } else {
+      detail::kernel_base::fill_rows(m, p, s, fx, fy, L, R.mutable_data());
+      res = detail::kernel_base::scan(m, p, s, fx, fy, L, nullptr, last_touchdown_, false);
     }
-    res = scan_diagonals<false>(m, p, s, fx, fy, L, nullptr, last_touchdown_);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
     R.reset(p, s, CapabilityLayout::Diagonals);
-    res = scan_diagonals<true>(m, p, s, fx, fy, L, R.mutable_data(), last_touchdown_);
+    res = avx2 ? detail::kernel_avx2::scan(m, p, s, fx, fy, L, R.mutable_data(),
+                                           last_touchdown_, true)
+               : detail::kernel_base::scan(m, p, s, fx, fy, L, R.mutable_data(),
+                                           last_touchdown_, true);
   }
   out.n_tests = res.tests;
   if (res.best >= 0) last_touchdown_ = res.best;
@@ -447,27 +266,40 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   out.touchdown = best;
   out.touchdown_x = t.x(best);
   const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
+  // Three simple loops rather than one: the first two vectorise (sqrt and division four or two
+  // at a time), only the argmin is scalar.
+  Scalar* __restrict ms = fy + fstride_;  // margin candidates: shoulder, knee, contact, friction
+  Scalar* __restrict mk = ms + fstride_;
+  Scalar* __restrict mc = mk + fstride_;
+  Scalar* __restrict mf = mc + fstride_;
+  const Scalar* __restrict a00 = m.a00 + best;
+  const Scalar* __restrict a01 = m.a01 + best;
+  const Scalar* __restrict a10 = m.a10 + best;
+  const Scalar* __restrict a11 = m.a11 + best;
+  const Scalar* __restrict c0 = m.c0 + best;
+  const Scalar* __restrict c1 = m.c1 + best;
+  const Scalar* __restrict zx = m.zx + best;
+  const Scalar* __restrict zy = m.zy + best;
   Scalar effort = 0.0;
   for (int j = 0; j < s; ++j) {
-    const int i = best + j;
-    const Scalar ts = m.a00[i] * fx[j] + m.a01[i] * fy[j] + m.c0[i];
-    const Scalar tk = m.a10[i] * fx[j] + m.a11[i] * fy[j] + m.c1[i];
+    const Scalar ts = a00[j] * fx[j] + a01[j] * fy[j] + c0[j];
+    const Scalar tk = a10[j] * fx[j] + a11[j] * fy[j] + c1[j];
     out.torques(j, 0) = ts;
     out.torques(j, 1) = tk;
     effort += 1.0 - 0.5 * (ts * ts * L.its2 + tk * tk * L.itk2);
-    const Scalar dxf = fx[j] - m.zx[i];
-    const Scalar dyf = fy[j] - m.zy[i];
-    const Scalar mg[4] = {
-        (tsm - std::abs(ts)) / std::sqrt(m.a00[i] * m.a00[i] + m.a01[i] * m.a01[i]),
-        (tkm - std::abs(tk)) / std::sqrt(m.a10[i] * m.a10[i] + m.a11[i] * m.a11[i]),
-        dyf,
-        (mu * dyf - std::abs(dxf)) * mu_norm,
-    };
+    const Scalar dyf = fy[j] - zy[j];
+    ms[j] = (tsm - std::abs(ts)) / std::sqrt(a00[j] * a00[j] + a01[j] * a01[j]);
+    mk[j] = (tkm - std::abs(tk)) / std::sqrt(a10[j] * a10[j] + a11[j] * a11[j]);
+    mc[j] = dyf;
+    mf[j] = (mu * dyf - std::abs(fx[j] - zx[j])) * mu_norm;
+  }
+  for (int j = 0; j < s; ++j) {
     int arg = 0;
-    for (int c = 1; c < 4; ++c) {
-      if (mg[c] < mg[arg]) arg = c;
-    }
-    out.margins[j] = mg[arg];
+    Scalar v = ms[j];
+    if (mk[j] < v) arg = 1, v = mk[j];
+    if (mc[j] < v) arg = 2, v = mc[j];
+    if (mf[j] < v) arg = 3, v = mf[j];
+    out.margins[j] = v;
     out.binding[static_cast<std::size_t>(j)] = static_cast<Constraint>(arg);
   }
   out.effort = effort;

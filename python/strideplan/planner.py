@@ -189,8 +189,13 @@ class Planner:
         return (
             f"Planner(positions={self._table.n_positions}, max_samples={self.max_samples}, "
             f"heights={self.heights.tolist()}, v=[{self.v_min}, {self.v_max}] m/s, "
-            f"limits={self.limits})"
+            f"limits={self.limits}, kernel={self.kernel!r})"
         )
+
+    @property
+    def kernel(self) -> str:
+        """The C++ inner-loop kernel chosen for this CPU: ``"avx2"`` or ``"baseline"``."""
+        return str(self._core.kernel)
 
     # ------------------------------------------------------------------ planning
     def plan(

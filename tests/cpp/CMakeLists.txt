@@ -39,7 +39,8 @@ endif()
 # The planner with the portable (non-vector-extension) lanes of detail/lanes.hpp, so the
 # fallback other compilers get is tested too: the core sources compiled into the test itself.
 add_executable(strideplan_test_planner_portable_lanes test_planner.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp)
 target_include_directories(strideplan_test_planner_portable_lanes PRIVATE
   ${PROJECT_SOURCE_DIR}/cpp/include ${PROJECT_BINARY_DIR}/include)

@@ -90,6 +90,9 @@ class Planner {
   [[nodiscard]] Status set_limits(TorqueLimits limits) noexcept;
   /// Go back to the table's torque limits.
   void reset_limits() noexcept;
+  /// Inner-loop kernel chosen for this CPU at construction: "avx2" or "baseline" (both decide
+  /// every entry identically; AVX2 tests four samples per instruction).
+  [[nodiscard]] const char* kernel() const noexcept;
 
   /// Plan one stride.
   /// \param[in] forces (s, 2) demanded body forces (F_x, F_y) [N], one row per sample
@@ -124,6 +127,7 @@ class Planner {
   AlignedScalars work_;          // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
   const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
   int last_touchdown_ = -1;      // visited first next call (changes work, never the choice)
+  bool use_avx2_ = false;        // AVX2 kernel (CPU has it and the build includes it)
 };
 
 }  // namespace strideplan

@@ -15,7 +15,19 @@
 #define STRIDEPLAN_VECTOR_LANES 1
 #endif
 
+// The lane types differ by ISA: an inline namespace per ISA keeps translation units compiled
+// for different ISAs (planner_kernels_base.cpp, planner_kernels_avx2.cpp) from sharing inline
+// definitions (one definition rule).
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+#define STRIDEPLAN_LANES_ABI lanes_avx
+#elif defined(STRIDEPLAN_VECTOR_LANES)
+#define STRIDEPLAN_LANES_ABI lanes_v2
+#else
+#define STRIDEPLAN_LANES_ABI lanes_portable
+#endif
+
 namespace strideplan::detail {
+inline namespace STRIDEPLAN_LANES_ABI {
 
 #if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
 
@@ -196,4 +208,5 @@ struct V4 {
 
 #endif
 
+}  // namespace STRIDEPLAN_LANES_ABI
 }  // namespace strideplan::detail
