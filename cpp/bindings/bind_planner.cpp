@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <string>
 #include <vector>
 
 #include "strideplan/planner.hpp"
@@ -81,6 +82,33 @@ void bind_planner(py::module_& m) {
                                }
                                return a;
                              })
+      .def(
+          "unpack",
+          [](const PlanResult& r) {
+            // Everything the Python Plan needs in one call (each attribute access costs ~0.1 us).
+            const py::ssize_t s = r.n_samples;
+            py::array_t<double> tq({s, py::ssize_t{2}});
+            py::array_t<double> mg(s);
+            py::bytes codes;
+            if (r.feasible) {
+              auto v = tq.mutable_unchecked<2>();
+              for (py::ssize_t j = 0; j < s; ++j) {
+                v(j, 0) = r.torques(j, 0);
+                v(j, 1) = r.torques(j, 1);
+              }
+              std::copy(r.margins.data(), r.margins.data() + s, mg.mutable_data());
+              std::string c(static_cast<std::size_t>(s), '\0');
+              for (py::ssize_t j = 0; j < s; ++j) {
+                c[static_cast<std::size_t>(j)] =
+                    static_cast<char>(r.binding[static_cast<std::size_t>(j)]);
+              }
+              codes = py::bytes(c);
+            }
+            return py::make_tuple(r.feasible, r.touchdown, r.touchdown_x, r.effort, tq, mg,
+                                  codes);
+          },
+          "(feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding "
+          "codes as bytes) in one call.")
       .def_property_readonly("capability", [](const PlanResult& r) {
         const auto& R = r.capability;
         py::array_t<std::uint8_t> a({R.positions(), R.samples()});

@@ -9,8 +9,7 @@ released, forces passed without a copy when they are C-contiguous float64) and r
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -36,8 +35,7 @@ class _TableBytes(Protocol):
     def to_bytes(self) -> bytes: ...
 
 
-@dataclass(frozen=True, eq=False)
-class Plan:
+class Plan(NamedTuple):
     """One planned stride.
 
     Attributes:
@@ -52,7 +50,7 @@ class Plan:
             the SDFE at ``x_i``), or None when planned with ``capability=False``.
         margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
         binding: name of the constraint giving each margin ("ShoulderTorque", "KneeTorque",
-            "Contact", "Friction"), or None.
+            "Contact", "Friction"), or None (computed on first access).
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].
@@ -65,10 +63,17 @@ class Plan:
     effort: float | None
     capability: NDArray[np.bool_] | None
     margins: NDArray[np.float64] | None
-    binding: list[str] | None
+    binding_codes: bytes | None
     velocity: float
     height: float
     dt: float
+
+    @property
+    def binding(self) -> list[str] | None:
+        """Name of the binding constraint of each sample, or None when infeasible."""
+        if self.binding_codes is None:
+            return None
+        return [_CONSTRAINTS[c] for c in self.binding_codes]
 
 
 def _load_core_table(table: object) -> Any:
@@ -130,6 +135,7 @@ class Planner:
             msg = f"max_samples must be >= 1, got {max_samples}"
             raise ValueError(msg)
         self._table = _load_core_table(table)
+        self._dx = float(self._table.dx)
         self._capacity = _core.Capacity(self._table.n_positions, int(max_samples))
         if limits is None:
             self._core = _core.Planner(self._table, self._capacity)
@@ -227,38 +233,23 @@ class Planner:
                 _core.to_string(status),
                 **_context(status, self, f, h, v),
             )
-        dt = float(self._table.dx) / v
-        if not out.feasible:
-            return Plan(
-                feasible=False,
-                touchdown=None,
-                touchdown_x=None,
-                torques=None,
-                effort=None,
-                capability=(out.capability == 1) if capability else None,
-                margins=None,
-                binding=None,
-                velocity=v,
-                height=h,
-                dt=dt,
-            )
-        return Plan(
-            feasible=True,
-            touchdown=int(out.touchdown),
-            touchdown_x=float(out.touchdown_x),
-            torques=out.torques,
-            effort=float(out.effort),
-            capability=(out.capability == 1) if capability else None,
-            margins=out.margins,
-            binding=[_CONSTRAINTS[c] for c in out.binding_codes.tolist()],
-            velocity=v,
-            height=h,
-            dt=dt,
-        )
+        feasible, k, x_k, effort, torques, margins, codes = out.unpack()
+        cap = (out.capability == 1) if capability else None
+        if not feasible:
+            return Plan(False, None, None, None, None, cap, None, None, v, h, self._dx / v)
+        return Plan(True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v)
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
     """``forces`` as a C-contiguous float64 (s, 2) array (copied only when needed)."""
+    if (
+        type(forces) is np.ndarray
+        and forces.dtype == np.float64
+        and forces.ndim == 2
+        and forces.shape[1] == 2
+        and forces.flags.c_contiguous
+    ):
+        return forces  # the common case, no copy and no further checks
     try:
         a = np.asarray(forces)
     except (TypeError, ValueError) as exc:
