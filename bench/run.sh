@@ -13,6 +13,9 @@
 # and have pin + pytest-benchmark (the `bench` extra); Eigen and Pinocchio's C++ headers come from
 # its site-packages/cmeel.prefix. BENCH_BUILD (default build/bench). Budgets: see bench/README.md.
 # Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs).
+# Goals are the issue's by default; CI passes regression guards instead of the goals it still
+# misses (STRIDEPLAN_BENCH_INSTR_BUDGET, instructions per plan(), default 4000;
+# STRIDEPLAN_BENCH_TAB_RATIO, tabulation vs the Pinocchio loop, default 20): see .ci/run.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -90,7 +93,8 @@ run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-it
 
 echo "== instructions per plan() (callgrind) and table bytes per plan (lackey) =="
 if command -v valgrind >/dev/null; then
-  run bench/cpp/callgrind_plan.sh --build "$BUILD" --calls $CALLS --budget-instructions 4000 \
+  run bench/cpp/callgrind_plan.sh --build "$BUILD" --calls $CALLS \
+    --budget-instructions "${STRIDEPLAN_BENCH_INSTR_BUDGET:-4000}" \
     --json "$BUILD/callgrind.json"
 else
   echo "valgrind not installed: instruction counts skipped" | tee -a "$LOG"

@@ -7,10 +7,11 @@ thesis case of ``bench/cpp/bench_plan.cpp`` (P = 50, s = 20, h = 0.45 m, 8 strid
 
 Measured in one run, per plan: the C++ core through the binding (``_core.Planner.plan`` into a
 reused ``PlanResult``, early exit and full capability), the public ``strideplan.Planner.plan``
-(which also builds the ``Plan`` record), the numpy reference planner and the SDFE recomputed from
-the leg's dynamics per plan (``sdfe_points``, no table). Asserted: the C++ plan is >= 50x faster
-than the numpy reference (issue 4 goal) and the binding adds <= 2 us to the C++ call (measured
-against the C++ bench's median when its JSON is given, else only reported).
+(which also builds the ``Plan`` record), the harness alone (input cycling and the timer, subtracted
+from both), the numpy reference planner and the SDFE recomputed from the leg's dynamics per plan
+(``sdfe_points``, no table). Asserted: the C++ plan is >= 50x faster than the numpy reference
+(issue 4 goal) and the binding adds <= 2 us to the C++ call (measured against the C++ bench's
+median when its JSON is given, else only reported); the public API's overhead is reported.
 
 Cross-validated: the reference, the direct planner and the C++ core give the same touchdown and
 the same full capability matrix on every demand.
@@ -107,6 +108,19 @@ def test_plan_public_api(benchmark: Any, case: bl.Case) -> None:
     RESULTS["public"] = benchmark.stats.stats.median
 
 
+def test_harness(benchmark: Any, case: bl.Case) -> None:
+    """The harness alone (cycling the inputs, pytest-benchmark's timer): subtracted from the
+    binding and public-API times to give the overheads of the call itself."""
+    inputs = cycle([(d.forces, d.height, d.velocity) for d in case.demands])
+
+    def call() -> Any:
+        f, _h, _v = next(inputs)
+        return f
+
+    benchmark(call)
+    RESULTS["harness"] = benchmark.stats.stats.median
+
+
 def test_reference_numpy(benchmark: Any, case: bl.Case, table: sp.Table) -> None:
     """Baseline (b): the numpy reference planner, whole capability matrix per plan."""
     ref = bl.ReferencePlanner(table)
@@ -159,7 +173,7 @@ def _quiet_binding_time(case: bl.Case) -> float:
 
 def test_ratios_and_overhead(case: bl.Case) -> None:
     """Issue 4 goals measured in this run: C++ >= 50x numpy reference; binding <= 2 us."""
-    needed = ("binding", "binding_full", "public", "numpy", "direct")
+    needed = ("binding", "binding_full", "public", "numpy", "direct", "harness")
     if any(k not in RESULTS for k in needed):
         pytest.skip("run the whole file: the ratios need every benchmark above")
     cpp = _cpp_medians()
@@ -175,14 +189,23 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
         "cpp_us": t_cpp * 1e6,
         "cpp_full_us": t_cpp_full * 1e6,
         "cpp_source": "bench_plan.cpp JSON" if cpp else "binding call (upper bound)",
-        "binding_overhead_us": (RESULTS["binding"] - t_cpp) * 1e6 if cpp else None,
+        "harness_us": RESULTS["harness"] * 1e6,
+        # Overheads: Python time - harness time - C++ time.
+        "binding_overhead_us": (RESULTS["binding"] - RESULTS["harness"] - t_cpp) * 1e6
+        if cpp
+        else None,
         # Quiet-machine estimate: best-of-repeats binding time minus the C++ bench's lowest block
         # median (both sides measured under the least interference).
         "binding_overhead_quiet_us": (_quiet_binding_time(case) - cpp["thesis:quiet"]) * 1e6
         if cpp
         else None,
-        "binding_overhead_full_us": (RESULTS["binding_full"] - t_cpp_full) * 1e6 if cpp else None,
-        "public_api_overhead_us": (RESULTS["public"] - t_cpp) * 1e6 if cpp else None,
+        "binding_overhead_full_us": (RESULTS["binding_full"] - RESULTS["harness"] - t_cpp_full)
+        * 1e6
+        if cpp
+        else None,
+        "public_api_overhead_us": (RESULTS["public"] - RESULTS["harness"] - t_cpp) * 1e6
+        if cpp
+        else None,
         "numpy_over_cpp": RESULTS["numpy"] / t_cpp,
         "numpy_over_cpp_full": RESULTS["numpy"] / t_cpp_full,
         "direct_over_cpp": RESULTS["direct"] / t_cpp,

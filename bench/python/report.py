@@ -1,0 +1,386 @@
+"""Write bench/RESULTS.md from the JSON files bench/run.sh leaves in the build directory.
+
+``python bench/python/report.py --build build/bench --out bench/RESULTS.md [--quick 0|1]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import re
+import subprocess
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _load(path: Path) -> Any:
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _sh(*cmd: str) -> str:
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return ""
+
+
+def machine(build: Path) -> list[str]:
+    lscpu = _sh("lscpu")
+    field = {
+        m.group(1).strip(): m.group(2).strip()
+        for m in re.finditer(r"^([^:]+):\s*(.*)$", lscpu, re.MULTILINE)
+    }
+    cache = (build / "CMakeCache.txt").read_text() if (build / "CMakeCache.txt").is_file() else ""
+
+    def cmake_var(name: str) -> str:
+        m = re.search(rf"^{name}:\w+=(.*)$", cache, re.MULTILINE)
+        return m.group(1) if m else "?"
+
+    cxx = cmake_var("CMAKE_CXX_COMPILER")
+    versions = _sh(str(Path(cxx)), "--version").splitlines()[:1] if cxx != "?" else []
+    import numpy as np
+    import pinocchio
+
+    import strideplan
+
+    rev = _sh("git", "-C", str(ROOT), "rev-parse", "--short", "HEAD")
+    dirty = bool(_sh("git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"))
+    return [
+        (
+            f"- CPU: {field.get('Model name', '?')}, {field.get('CPU(s)', '?')} logical CPUs "
+            f"({field.get('Core(s) per socket', '?')} cores/socket, "
+            f"{field.get('Thread(s) per core', '?')} thread/core), L1d {field.get('L1d cache', '?')}, "
+            f"L2 {field.get('L2 cache', '?')}, L3 {field.get('L3 cache', '?')}; "
+            f"{field.get('Hypervisor vendor', 'bare metal')} guest; "
+            f"AVX2 {'yes' if ' avx2 ' in field.get('Flags', '') + ' ' else 'no'}, "
+            f"AVX-512F {'yes' if ' avx512f ' in field.get('Flags', '') + ' ' else 'no'}"
+        ),
+        (f"- OS: {platform.platform()}"),
+        (
+            f"- Compiler: {versions[0] if versions else cxx}; build type "
+            f"{cmake_var('CMAKE_BUILD_TYPE')}; flags `{cmake_var('CMAKE_CXX_FLAGS')} "
+            f"{cmake_var('CMAKE_CXX_FLAGS_RELEASE')}` (no -march: the baseline x86-64 ISA the "
+            "wheel ships)"
+        ),
+        (
+            f"- Python {platform.python_version()}, numpy {np.__version__}, pin "
+            f"{pinocchio.__version__}, strideplan {strideplan.__version__}; git {rev}"
+            f"{' (uncommitted changes)' if dirty else ''}"
+        ),
+    ]
+
+
+def _mark(ok: bool | None) -> str:
+    return "n/a" if ok is None else ("met" if ok else "**missed**")
+
+
+def report(build: Path, quick: bool) -> str:
+    cpp = _load(build / "bench_plan.json")
+    cg = _load(build / "callgrind.json")
+    pyb = _load(build / "pytest_bench.json")
+    summ = _load(build / "python_summary.json") or {}
+    proto = _load(build / "proto_plan.json")
+    pbind = _load(build / "proto_binding.json")
+    cases = {c["name"]: c for c in cpp["cases"]} if cpp else {}
+    base = {(b["name"], b["case"]): b for b in cpp["baselines"]} if cpp else {}
+    cgc = {c["case"]: c for c in cg["cases"]} if cg else {}
+    pl = summ.get("planner", {})
+    tb = summ.get("tabulate", {})
+    out: list[str] = []
+    out.append("# strideplan benchmark results")
+    out.append("")
+    out.append(
+        f"Written by `bench/run.sh{' --quick' if quick else ''}` (see bench/README.md). "
+        "Times are per plan() call on one core of the machine below, measured in one run "
+        "together with their baselines; instruction counts are callgrind's."
+    )
+    if quick:
+        out.append("")
+        out.append(
+            "**Quick (CI) run**: few iterations, time budgets with x4 slack; figures are "
+            "indicative only."
+        )
+    out.append("")
+    # ---------------------------------------------------------------- goals
+    out.append("## Goals (issue 4, issue 2)")
+    out.append("")
+    out.append("| goal | measured | status |")
+    out.append("|---|---|---|")
+    th = cases.get("thesis")
+    if th:
+        out.append(
+            f"| plan() P=50 s=20 median <= 0.5 us | {th['median_us']:.3f} us | "
+            f"{_mark(th['median_us'] <= 0.5)} ({th['median_us'] / 0.5:.2f}x the budget) |"
+        )
+        out.append(
+            f"| plan() P=50 s=20 p99 <= 2 us | {th['p99_us']:.3f} us | "
+            f"{_mark(th['p99_us'] <= 2.0)} |"
+        )
+    if "thesis" in cgc:
+        n = cgc["thesis"]["instructions_per_call_toggle"]
+        out.append(
+            f"| <= 4,000 instructions per plan() | {n:,.0f} | {_mark(n <= 4000)} "
+            f"({n / 4000:.2f}x) |"
+        )
+    bf = base.get(("pinocchio_bruteforce", "thesis"))
+    if bf and th:
+        r = bf["median_us"] / th["median_us"]
+        out.append(f"| >= 500x faster than Pinocchio brute force | {r:,.0f}x | {_mark(r >= 500)} |")
+    if pl:
+        r = pl["numpy_over_cpp"]
+        out.append(f"| >= 50x faster than the numpy reference | {r:,.0f}x | {_mark(r >= 50)} |")
+        ov = pl.get("binding_overhead_us")
+        if ov is not None:
+            out.append(
+                f"| Python overhead <= 2 us (binding `_core.Planner.plan`) | {ov:.2f} us | "
+                f"{_mark(ov <= 2.0)} |"
+            )
+        ov2 = pl.get("public_api_overhead_us")
+        if ov2 is not None:
+            out.append(
+                f"| Python overhead <= 2 us (public `strideplan.Planner.plan`) | "
+                f"{ov2:.2f} us | {_mark(ov2 <= 2.0)} |"
+            )
+    if tb:
+        out.append(
+            f"| tabulation >= 20x a per-state Pinocchio loop (issue 2) | "
+            f"{tb['ratio']:.3f}x | {_mark(tb['ratio'] >= 20)} |"
+        )
+    out.append("")
+    # ---------------------------------------------------------------- C++ latency
+    if cpp:
+        out.append("## plan() latency, C++ (`bench/cpp/bench_plan.cpp`)")
+        out.append("")
+        out.append(
+            f"{cpp['iters']:,} single calls after {cpp['warmup']:,} warm-up calls, 8 stride "
+            "demands cycled, behind a non-inlined wrapper, in 10 blocks interleaved across the "
+            "cases (`block medians`: the spread of their medians shows the load from other "
+            "processes; the lowest is the quiet-machine figure); timer overhead "
+            f"{cpp['timer_overhead_ns']:.0f} ns (included). `batch` = mean of a loop of "
+            "calls timed as a whole. `tests` = point-in-SDFE tests per call. Cold = L1/L2 "
+            "evicted (16 MiB written) before each call."
+        )
+        out.append("")
+        out.append(
+            "| case | P | s | full R | median us | p90 | p99 | max | batch | block medians | "
+            "tests | feasible demands |"
+        )
+        out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for c in cpp["cases"]:
+            batch = f"{c['batch_mean_us']:.3f}" if c["batch_mean_us"] else ""
+            lo, hi = c.get("block_median_min_us", 0.0), c.get("block_median_max_us", 0.0)
+            blocks = f"{lo:.3f}..{hi:.3f}" if hi > 0 and not c["cold_cache"] else ""
+            out.append(
+                f"| {c['name']} | {c['positions']} | {c['samples']} | "
+                f"{'yes' if c['full_capability'] else 'no'} | {c['median_us']:.3f} | "
+                f"{c['p90_us']:.3f} | {c['p99_us']:.3f} | {c['max_us']:.1f} | {batch} | {blocks} | "
+                f"{c['tests_mean']:.0f} | {c['feasible_demands']}/8 |"
+            )
+        out.append("")
+        out.append(
+            "Checks: "
+            + "; ".join(
+                f"{k['what']} {k['value']:.3f} {k['op']} {k['limit']:.3f} "
+                f"{'PASS' if k['pass'] else 'FAIL'}"
+                for k in cpp["checks"]
+            )
+            + "."
+        )
+        out.append("")
+        out.append("### Baselines in the same run")
+        out.append("")
+        out.append(
+            "| baseline | case | median us | p99 us | RNEA per plan | x plan() | "
+            "x plan(full R) | agrees with plan() |"
+        )
+        out.append("|---|---|---|---|---|---|---|---|")
+        for b in cpp["baselines"]:
+            c, cf = cases.get(b["case"]), cases.get(b["case"] + "_full")
+            agree = b["touchdown_mismatches"] == 0 and b["capability_mismatches"] == 0
+            out.append(
+                f"| {b['name']} | {b['case']} | {b['median_us']:.1f} | {b['p99_us']:.1f} | "
+                f"{b['rnea_per_plan']} | {b['median_us'] / c['median_us']:,.0f} | "
+                f"{b['median_us'] / cf['median_us']:,.0f} | "
+                f"{'yes (touchdown, every R entry)' if agree else 'NO'} |"
+            )
+        if pl:
+            for name, key in (
+                ("numpy reference (Python)", "numpy_reference_us"),
+                ("direct SDFE, sdfe_points per plan (Python)", "direct_sdfe_us"),
+            ):
+                t = pl[key]
+                out.append(
+                    f"| {name} | thesis | {t:.1f} | | | {t / pl['cpp_us']:,.0f} | "
+                    f"{t / pl['cpp_full_us']:,.0f} | yes (touchdown, every R entry) |"
+                )
+        out.append("")
+        out.append(
+            "pinocchio_bruteforce: for every (position, sample) pair, closed-form IK, joint "
+            "rates and accelerations, one `pinocchio::rnea` (armature = drive inertias), "
+            "foot force and torques for the demanded body force, SDFE test; then the same "
+            "diagonal search. pinocchio_direct: the SDFE without a table, one RNEA per "
+            "position and plan."
+        )
+        out.append("")
+    # ---------------------------------------------------------------- instructions
+    if cg:
+        out.append("## Instructions and table bytes per plan() (`bench/cpp/callgrind_plan.sh`)")
+        out.append("")
+        out.append(
+            "| case | instructions (toggle on call_plan) | (N - 0 calls difference) | "
+            "table bytes loaded | in 64-byte lines | computed from the layout |"
+        )
+        out.append("|---|---|---|---|---|---|")
+        for c in cg["cases"]:
+            out.append(
+                f"| {c['case']} | {c['instructions_per_call_toggle']:,.0f} | "
+                f"{c['instructions_per_call_diff']:,.0f} | {c['table_bytes_loaded']:,} | "
+                f"{c['table_cache_line_bytes']:,} | {c['table_bytes_computed']:,} |"
+            )
+        out.append("")
+        out.append(
+            "Table bytes: distinct bytes of the table's storage loaded by one call "
+            "(valgrind lackey); computed = positions x arrays x 8 B, 12 arrays on a height "
+            "row (Tinv, C, Cxx, Z, Zxx), 24 between rows."
+        )
+        out.append("")
+    # ---------------------------------------------------------------- python
+    if pl:
+        out.append("## Through Python (`bench/python/test_bench_planner.py`)")
+        out.append("")
+        out.append("| call | median us | over the C++ call (harness subtracted) |")
+        out.append("|---|---|---|")
+        rows = (
+            ("`_core.Planner.plan` (binding), early exit", "python_binding_us", "cpp_us"),
+            ("`_core.Planner.plan` (binding), full R", "python_binding_full_us", "cpp_full_us"),
+            (
+                "`strideplan.Planner.plan` (public API, Plan record)",
+                "python_public_api_us",
+                "cpp_us",
+            ),
+        )
+        harness = pl.get("harness_us", 0.0)
+        for label, key, ref in rows:
+            out.append(f"| {label} | {pl[key]:.3f} | {pl[key] - harness - pl[ref]:+.3f} us |")
+        out.append(f"| harness alone (input cycling, timer; subtracted above) | {harness:.3f} | |")
+        out.append(f"| C++ plan() ({pl['cpp_source']}) | {pl['cpp_us']:.3f} | |")
+        q = pl.get("binding_overhead_quiet_us")
+        if q is not None:
+            out.append(
+                f"| binding overhead, quiet-machine estimate (best of repeats minus the lowest "
+                f"C++ block median) | | {q:+.3f} us |"
+            )
+        out.append("")
+    if tb:
+        out.append("## Tabulation (`bench/python/test_bench_tabulate.py`)")
+        out.append("")
+        out.append(
+            f"The shipped front table's grid, {tb['cells']} cells: `strideplan.tabulate` "
+            f"{tb['tabulate_s'] * 1e3:.0f} ms = {tb['tabulate_cells_per_s']:,.0f} cells/s "
+            f"({tb['tabulate_basis_evaluations_per_s']:,.0f} basis evaluations/s, 6 per "
+            "cell); per-state Pinocchio loop (Python pin: IK, RNEA, the four points) "
+            f"{tb['pin_loop_states_per_s']:,.0f} states/s. Ratio {tb['ratio']:.3f}x "
+            f"(goal {tb['goal']:.0f}x)."
+        )
+        out.append("")
+    # ---------------------------------------------------------------- pytest table (incl. force maps)
+    if pyb:
+        out.append("## All pytest-benchmark results (`pytest bench/python`)")
+        out.append("")
+        out.append("| benchmark | median | min | rounds | extra |")
+        out.append("|---|---|---|---|---|")
+        for b in pyb["benchmarks"]:
+            st = b["stats"]
+            extra = ", ".join(
+                f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                for k, v in b.get("extra_info", {}).items()
+            )
+            out.append(
+                f"| {b['name']} | {st['median'] * 1e6:,.2f} us | {st['min'] * 1e6:,.2f} us "
+                f"| {st['rounds']} | {extra} |"
+            )
+        out.append("")
+    # ---------------------------------------------------------------- prototypes
+    if proto or pbind:
+        out.append("## Prototypes (proposals, not asserted)")
+        out.append("")
+    if proto:
+        out.append(
+            "`bench/cpp/proto_plan.cpp` (same outputs as the library, checked on every "
+            "demand: `mismatches` must be 0):"
+        )
+        out.append("")
+        out.append("| case | variant | median us | p99 us | speed-up | tests | mismatches |")
+        out.append("|---|---|---|---|---|---|---|")
+        for r in proto["results"]:
+            out.append(
+                f"| {r['case']} | {r['variant']} | {r['median_us']:.3f} | {r['p99_us']:.3f} "
+                f"| {r['speedup']:.2f}x | {r['tests_mean']:.0f} | {r['mismatches']} |"
+            )
+        out.append("")
+        txt = build / "proto_callgrind.txt"
+        if txt.is_file():
+            tot: dict[str, dict[int, int]] = {}
+            for line in txt.read_text().split("\n"):
+                f = line.split()
+                if len(f) == 3:
+                    tot.setdefault(f[0], {})[int(f[1])] = int(f[2])
+            parts = []
+            for v, d in tot.items():
+                if len(d) == 2:
+                    n = max(d)
+                    parts.append(f"{v} {(d[n] - d[0]) / n:,.0f}")
+            if parts:
+                out.append(
+                    "Instructions per call (thesis, callgrind, N - 0 calls): "
+                    + "; ".join(parts)
+                    + "."
+                )
+                out.append("")
+    if pbind:
+        out.append(
+            "`bench/python/proto_binding.py`, the public plan() and its pieces (us per call, best of repeats): "
+            + "; ".join(f"{k[:-3]} {v:.3f}" for k, v in pbind.items())
+            + "."
+        )
+        out.append("")
+    # ---------------------------------------------------------------- machine, commands
+    out.append("## Machine")
+    out.append("")
+    out.extend(machine(build))
+    out.append("")
+    out.append("## Commands")
+    out.append("")
+    out.append("```")
+    log = build / "commands.log"
+    if log.is_file():
+        out.extend(line[2:] for line in log.read_text().splitlines() if line.startswith("+ "))
+    out.append("```")
+    failed = (
+        [x for x in (build / "failed.txt").read_text().splitlines() if x.strip()]
+        if (build / "failed.txt").is_file()
+        else []
+    )
+    out.append("")
+    out.append(
+        "Steps that failed (budget or goal missed): "
+        + ("none." if not failed else "; ".join(f"`{x}`" for x in failed))
+    )
+    out.append("")
+    return "\n".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", type=Path, default=ROOT / "build" / "bench")
+    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "RESULTS.md")
+    ap.add_argument("--quick", type=int, default=0)
+    args = ap.parse_args()
+    args.out.write_text(report(args.build, bool(args.quick)))
+
+
+if __name__ == "__main__":
+    main()
