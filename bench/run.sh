@@ -29,6 +29,7 @@ for a in "$@"; do
 done
 [ "${STRIDEPLAN_BENCH_QUICK:-0}" != 0 ] && QUICK=1
 PY=${PYTHON:-python3}
+PY=$(command -v "$PY" || echo "$PY")  # absolute: its folder also holds cmake and ninja in a venv
 BUILD=${BENCH_BUILD:-build/bench}
 mkdir -p "$BUILD"
 BUILD=$(cd "$BUILD" && pwd)
@@ -52,9 +53,9 @@ if ! "$PY" -c "import strideplan, pinocchio, pytest_benchmark" 2>/dev/null; then
 fi
 CMEEL=$("$PY" -c "import sys,os;print(next(os.path.join(p,'cmeel.prefix') for p in sys.path if os.path.isdir(os.path.join(p,'cmeel.prefix'))))")
 BIN_DIR=$(dirname "$PY")
-CMAKE=$([ -x "$BIN_DIR/cmake" ] && echo "$BIN_DIR/cmake" || command -v cmake)
+CMAKE=$([ -f "$BIN_DIR/cmake" ] && [ -x "$BIN_DIR/cmake" ] && echo "$BIN_DIR/cmake" || command -v cmake)
 GEN=()
-{ [ -x "$BIN_DIR/ninja" ] || command -v ninja >/dev/null; } && GEN=(-G Ninja)
+{ [ -f "$BIN_DIR/ninja" ] || command -v ninja >/dev/null; } && GEN=(-G Ninja)
 export PATH=$BIN_DIR:$PATH
 
 if [ $QUICK = 1 ]; then
