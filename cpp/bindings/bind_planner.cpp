@@ -136,7 +136,7 @@ void bind_planner(py::module_& m) {
              PlanResult& out, const PlanOptions& opt) {
             return p.plan(forces, height, velocity, out, opt);
           },
-          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, "opt"_a = PlanOptions{},
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           py::call_guard<py::gil_scoped_release>(),
           "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
           "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.");

@@ -1,0 +1,540 @@
+"""
+strideplan C++ core (real-time envelope test, capability matrix, planner)
+"""
+from __future__ import annotations
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'to_string']
+class Status:
+    """
+    Outcome (>= 0) or error (< 0) of a core call.
+    
+    Members:
+    
+      Ok
+    
+      ErrorNonFiniteForce
+    
+      ErrorHeightOutOfRange
+    
+      ErrorVelocityOutOfRange
+    
+      ErrorEmptyProfile
+    
+      ErrorCapacity
+    
+      ErrorTooManySamples
+    
+      ErrorResultCapacity
+    
+      ErrorNoTable
+    
+      ErrorInvalidArgument
+    
+      ErrorFileIO
+    
+      ErrorTableMagic
+    
+      ErrorTableVersion
+    
+      ErrorTableTruncated
+    
+      ErrorTableChecksum
+    
+      ErrorTableShape
+    
+      ErrorTableNonFinite
+    
+      ErrorThermalInput
+    """
+    ErrorCapacity: typing.ClassVar[Status]
+    ErrorEmptyProfile: typing.ClassVar[Status]
+    ErrorFileIO: typing.ClassVar[Status]
+    ErrorHeightOutOfRange: typing.ClassVar[Status]
+    ErrorInvalidArgument: typing.ClassVar[Status]
+    ErrorNoTable: typing.ClassVar[Status]
+    ErrorNonFiniteForce: typing.ClassVar[Status]
+    ErrorResultCapacity: typing.ClassVar[Status]
+    ErrorTableChecksum: typing.ClassVar[Status]
+    ErrorTableMagic: typing.ClassVar[Status]
+    ErrorTableNonFinite: typing.ClassVar[Status]
+    ErrorTableShape: typing.ClassVar[Status]
+    ErrorTableTruncated: typing.ClassVar[Status]
+    ErrorTableVersion: typing.ClassVar[Status]
+    ErrorThermalInput: typing.ClassVar[Status]
+    ErrorTooManySamples: typing.ClassVar[Status]
+    ErrorVelocityOutOfRange: typing.ClassVar[Status]
+    Ok: typing.ClassVar[Status]
+    __members__: typing.ClassVar[dict[str, Status]]
+    @typing.overload
+    def __eq__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Status) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Constraint:
+    """
+    SDFE constraint that limits a force most.
+    
+    Members:
+    
+      ShoulderTorque
+    
+      KneeTorque
+    
+      Contact
+    
+      Friction
+    
+      Unreachable
+    """
+    Contact: typing.ClassVar[Constraint]
+    Friction: typing.ClassVar[Constraint]
+    KneeTorque: typing.ClassVar[Constraint]
+    ShoulderTorque: typing.ClassVar[Constraint]
+    Unreachable: typing.ClassVar[Constraint]
+    __members__: typing.ClassVar[dict[str, Constraint]]
+    @typing.overload
+    def __eq__(self, other: Constraint) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Constraint) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Envelope:
+    """
+    SDFE of one shoulder state (thesis 5.2.2): F_zf, F_za, F_10, F_01 [N], T, Tinv, torque limits [N m], friction mu; valid=False if unreachable.
+    """
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def contains(self, F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> bool:
+        """
+        True when body force F [N] is inside the SDFE (thesis 5.2.3 test order).
+        """
+    def margin(self, F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> tuple[float, Constraint]:
+        """
+        (signed margin [N], binding Constraint) of body force F.
+        """
+    def torques(self, F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Actuator torques (shoulder, knee) [N m] for body force F [N] (thesis 5.2.4).
+        """
+    @property
+    def F_01(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Body force with tau = (0, 1) N m [N].
+        """
+    @F_01.setter
+    def F_01(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def F_10(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Body force with tau = (1, 0) N m [N].
+        """
+    @F_10.setter
+    def F_10(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def F_za(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Body force with zero actuator torque [N].
+        """
+    @F_za.setter
+    def F_za(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def F_zf(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Body force with zero foot force [N].
+        """
+    @F_zf.setter
+    def F_zf(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def T(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+        """
+        Torque -> body force map (eq. 5.1).
+        """
+    @T.setter
+    def T(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"]) -> None:
+        ...
+    @property
+    def Tinv(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+        """
+        Body force -> torque map.
+        """
+    @Tinv.setter
+    def Tinv(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"]) -> None:
+        ...
+    @property
+    def mu(self) -> float:
+        """
+        Friction coefficient.
+        """
+    @mu.setter
+    def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tk_max(self) -> float:
+        """
+        Knee torque limit [N m].
+        """
+    @tk_max.setter
+    def tk_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ts_max(self) -> float:
+        """
+        Shoulder torque limit [N m].
+        """
+    @ts_max.setter
+    def ts_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def valid(self) -> bool:
+        """
+        False when the state is unreachable.
+        """
+    @valid.setter
+    def valid(self, arg0: bool) -> None:
+        ...
+class TorqueLimits:
+    """
+    Actuator torque limits [N m].
+    """
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def tk_max(self) -> float:
+        ...
+    @tk_max.setter
+    def tk_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ts_max(self) -> float:
+        ...
+    @ts_max.setter
+    def ts_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EnvelopeTable:
+    """
+    A loaded .sptable: SDFE coefficient sets over heights x positions.
+    """
+    def __init__(self) -> None:
+        ...
+    def envelope(self, height: typing.SupportsFloat | typing.SupportsIndex, i: typing.SupportsInt | typing.SupportsIndex, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0, ax: typing.SupportsFloat | typing.SupportsIndex = 0.0, ay: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[Status, Envelope]:
+        """
+        (Status, Envelope) of the state at height [m], position index i, shoulder velocity (vx, vy) [m/s] and acceleration (ax, ay) [m/s^2] (thesis 5.2.2).
+        """
+    @property
+    def coeffs(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def dx(self) -> float:
+        """
+        Position spacing [m].
+        """
+    @property
+    def gravity(self) -> float:
+        """
+        [m/s^2]
+        """
+    @property
+    def heights(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def leg_json(self) -> str:
+        ...
+    @property
+    def leg_sha256(self) -> bytes:
+        ...
+    @property
+    def limits(self) -> TorqueLimits:
+        ...
+    @property
+    def loaded(self) -> bool:
+        ...
+    @property
+    def mu(self) -> float:
+        ...
+    @property
+    def n_heights(self) -> int:
+        ...
+    @property
+    def n_positions(self) -> int:
+        ...
+    @property
+    def tk_max(self) -> float:
+        """
+        [N m]
+        """
+    @property
+    def ts_max(self) -> float:
+        """
+        [N m]
+        """
+    @property
+    def v_max(self) -> float:
+        """
+        [m/s]
+        """
+    @property
+    def v_min(self) -> float:
+        """
+        [m/s]
+        """
+    @property
+    def valid(self) -> numpy.typing.NDArray[numpy.bool]:
+        ...
+    @property
+    def x(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def x0(self) -> float:
+        """
+        First shoulder position [m].
+        """
+class Capacity:
+    """
+    Sizes of a planner's workspace and results.
+    """
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, positions: typing.SupportsInt | typing.SupportsIndex, samples: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def positions(self) -> int:
+        ...
+    @positions.setter
+    def positions(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def samples(self) -> int:
+        ...
+    @samples.setter
+    def samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class PlanOptions:
+    """
+    Options of Planner.plan.
+    """
+    full_capability: bool
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, full_capability: bool) -> None:
+        ...
+class PlanResult:
+    """
+    Caller-owned result of Planner.plan (copies out).
+    """
+    def __init__(self, capacity: Capacity) -> None:
+        ...
+    def unpack(self) -> tuple[bool, int, float, float, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], bytes]:
+        """
+        (feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes) in one call.
+        """
+    @property
+    def binding(self) -> list[Constraint]:
+        ...
+    @property
+    def binding_codes(self) -> numpy.typing.NDArray[numpy.int8]:
+        ...
+    @property
+    def capability(self) -> numpy.typing.NDArray[numpy.uint8]:
+        ...
+    @property
+    def capacity(self) -> Capacity:
+        ...
+    @property
+    def effort(self) -> float:
+        ...
+    @property
+    def feasible(self) -> bool:
+        ...
+    @property
+    def margins(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def n_positions(self) -> int:
+        ...
+    @property
+    def n_samples(self) -> int:
+        ...
+    @property
+    def n_tests(self) -> int:
+        ...
+    @property
+    def torques(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def touchdown(self) -> int:
+        ...
+    @property
+    def touchdown_x(self) -> float:
+        ...
+class Planner:
+    """
+    Stride planner over one EnvelopeTable (thesis 5.2.3).
+    """
+    @typing.overload
+    def __init__(self, table: EnvelopeTable, capacity: Capacity) -> None:
+        ...
+    @typing.overload
+    def __init__(self, table: EnvelopeTable, capacity: Capacity, limits: TorqueLimits) -> None:
+        ...
+    def plan(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
+        """
+        Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.
+        """
+    def reset_limits(self) -> None:
+        ...
+    def set_limits(self, limits: TorqueLimits) -> Status:
+        ...
+    @property
+    def capacity(self) -> Capacity:
+        ...
+    @property
+    def kernel(self) -> str:
+        """
+        Inner-loop kernel chosen for this CPU: 'avx2' or 'baseline'.
+        """
+    @property
+    def limits(self) -> TorqueLimits:
+        ...
+class ThermalEstimator:
+    """
+    Online winding temperature, one time constant model (thesis 4.1, eq. 4.2). Updates return a Status; never throw.
+    """
+    def __init__(self, C: typing.SupportsFloat | typing.SupportsIndex, H: typing.SupportsFloat | typing.SupportsIndex, R: typing.SupportsFloat | typing.SupportsIndex, T_ambient: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def reset(self, temperature: typing.SupportsFloat | typing.SupportsIndex) -> Status:
+        ...
+    @typing.overload
+    def update(self, current: typing.SupportsFloat | typing.SupportsIndex) -> Status:
+        """
+        Fixed-period step with current [A] held over dt.
+        """
+    @typing.overload
+    def update(self, current: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex) -> Status:
+        """
+        Variable-period step [A], [s].
+        """
+    @property
+    def C(self) -> float:
+        ...
+    @property
+    def H(self) -> float:
+        ...
+    @property
+    def R(self) -> float:
+        ...
+    @property
+    def T_ambient(self) -> float:
+        ...
+    @property
+    def decay(self) -> float:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def rise(self) -> float:
+        ...
+    @property
+    def temperature(self) -> float:
+        ...
+    @property
+    def valid(self) -> bool:
+        ...
+def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> int:
+    """
+    CRC-32 (zlib polynomial) as used by the table format.
+    """
+def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex) -> tuple:
+    """
+    Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
+    """
+def load_table(path: str) -> tuple[Status, EnvelopeTable]:
+    """
+    Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files.
+    """
+def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
+    """
+    Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.
+    """
+def to_string(status: Status) -> str:
+    """
+    Message of a status.
+    """
+__version__: str = '0.1.0'
