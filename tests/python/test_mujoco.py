@@ -9,19 +9,19 @@ from __future__ import annotations
 
 import argparse
 
+import mujoco  # a test dependency: a missing engine must fail the suite, never skip it
 import numpy as np
 import pytest
 
 import strideplan as sp
 from strideplan import cli_validate
 from strideplan.cli_validate import stride_demand
+from strideplan.mujoco_model import build_model, leg_mjcf, validate_in_mujoco
 from strideplan.planner import Planner
 from strideplan.tabulate import shipped_table
 from strideplan.verify import stride_torques
 
-pytest.importorskip("mujoco")
-
-from strideplan.mujoco_model import build_model, leg_mjcf, validate_in_mujoco
+assert mujoco.__version__
 
 LEG = sp.Leg.front()
 
