@@ -168,6 +168,8 @@ def run(args: argparse.Namespace) -> int:
 
     path = Path(args.table) if args.table not in ("front", "rear") else shipped_table(args.table)
     table = load_table(path)
+    table.check_velocity(args.velocity)  # range errors first: they say what to fix
+    table.row_blend(args.height)
     if args.forces is not None:
         try:
             forces = np.loadtxt(args.forces, delimiter=",", ndmin=2)

@@ -38,3 +38,33 @@ def test_design_tools_snippet_runs(tmp_path, monkeypatch):
     )
     assert scope["fm"].propulsive_area > 0
     assert (tmp_path / "map.png").stat().st_size > 10_000
+
+
+def test_first_command_plans_a_stride_from_the_shipped_table(tmp_path):
+    """`strideplan plan` (README's first command) as a user runs it, in a fresh process."""
+    import subprocess
+    import sys
+
+    fig = tmp_path / "plan.png"
+    run = subprocess.run(
+        [sys.executable, "-m", "strideplan", "plan", "--plot", str(fig)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "result  : feasible; touchdown k =" in run.stdout
+    assert "tau_s [Nm]" in run.stdout
+    assert fig.stat().st_size > 20_000
+    bad = subprocess.run(
+        [sys.executable, "-m", "strideplan", "plan", "--velocity", "40"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+        check=False,
+    )
+    assert bad.returncode == 2
+    assert "outside the table's range" in bad.stderr
