@@ -12,6 +12,7 @@ void bind_table(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_thermal(py::module_& m);
 void bind_forcemap(py::module_& m);
+void bind_offline(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "strideplan C++ core (real-time envelope test, capability matrix, planner)";
@@ -22,4 +23,5 @@ PYBIND11_MODULE(_core, m) {
   bind_planner(m);
   bind_thermal(m);
   bind_forcemap(m);
+  bind_offline(m);
 }

@@ -2,10 +2,11 @@
 strideplan C++ core (real-time envelope test, capability matrix, planner)
 """
 from __future__ import annotations
+import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'to_string']
+__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -517,6 +518,23 @@ class ThermalEstimator:
     @property
     def valid(self) -> bool:
         ...
+class PlanarChain:
+    """
+    A planar serial chain for the offline dynamics (see strideplan.dynamics.Chain); kinds: 0 revolute, 1 prismatic.
+    """
+    def __init__(self, kinds: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], axis_angle: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], length: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], com: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], mass: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], inertia: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], armature: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], gravity: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n(self) -> int:
+        ...
+def chain_dynamics(chain: PlanarChain, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
+    """
+    (Status, M (N, n, n), gravity torques (N, n), qd^T H qd (R, N, n)) for q (N, n) and qd (R, N, n): R rate blocks over the same configurations (eq. 4.27, 4.28, 4.30).
+    """
+def chain_point(chain: PlanarChain, link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], qd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
+    """
+    (Status, position (N, 2), J (N, 2, n), J-dot qd (R, N, 2)) of the point `offset` along `link` for q (N, n) and qd (R, N, n).
+    """
 def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> int:
     """
     CRC-32 (zlib polynomial) as used by the table format.
@@ -532,6 +550,14 @@ def load_table(path: str) -> tuple[Status, EnvelopeTable]:
 def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """
     Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.
+    """
+def stance_ik_two_link(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, knee_link: typing.SupportsInt | typing.SupportsIndex, l1: typing.SupportsFloat | typing.SupportsIndex, l2: typing.SupportsFloat | typing.SupportsIndex, knee_direction: typing.SupportsInt | typing.SupportsIndex, limits: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], singularity_tol: typing.SupportsFloat | typing.SupportsIndex, target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
+    """
+    Closed-form stance IK of a two-link-equivalent leg: (Status, u (n, 2), valid (n) bool) for foot targets (n, 2) relative to the shoulder; limits (2, 2) rows (lo, hi).
+    """
+def stance_sdfe(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, drive_inertia: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], valid: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], sd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
+    """
+    SDFE parameters of stance states: (Status, ud, udd, F_zf, F_za, tau_zf (R, N, 2), T, Tinv, jac_u (N, 2, 2)) for configurations q (N, n), valid (N) uint8, shoulder velocity sd and acceleration sdd (R, N, 2); coupling B (n, 4), foot at `offset` along `link`. Invalid configurations give zeros.
     """
 def to_string(status: Status) -> str:
     """

@@ -18,9 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .dynamics import influence_matrices
+from . import _core
+from . import kinematics as _kin
 from .errors import NonFiniteError, ShapeError, UnreachableStateError
-from .kinematics import stance_chain, stance_state
+from .kinematics import chain_dynamics_terms, solve_ik, stance_chain, stance_state
 from .leg import Leg
 
 __all__ = ["CONSTRAINTS", "Envelope", "envelope_of_state", "sdfe_points"]
@@ -51,27 +52,25 @@ def sdfe_points(
     (N, 2) actuator torques at zero foot force, ``u``, ``ud``, ``udd`` (N, 2) and ``valid`` (N,).
     Invalid states have zeros in every field.
     """
+    if _kin.USE_COMPILED:
+        return _sdfe_points_compiled(leg, x, h, vx, vy, ax, ay, repeat)
     st = stance_state(leg, x, h, vx, vy, ax, ay, repeat=repeat)
     chain, b = stance_chain(leg)
     n_pos = st.Q.shape[0] // repeat
     # Configuration-only terms (G, G*, M, gravity) once per position; the velocity terms per
     # state, as `repeat` blocks (s) over the positions (b).
-    g, dg = influence_matrices(chain, st.Q[:n_pos])
-    nd = np.array([[m, m, i] for m, i in zip(chain.mass, chain.inertia)])
-    m_u = b.T @ np.einsum("bkri,kr,bkrj->bij", g, nd, g) @ b
+    m_q, tau_g, bias = chain_dynamics_terms(chain, st.Q[:n_pos], st.Qd)
+    m_u = b.T @ m_q @ b
     m_u[:, 2, 2] += leg.drive_inertia[0]
     m_u[:, 3, 3] += leg.drive_inertia[1]
-    tau_g = np.einsum("bki,k->bi", g[:, :, 1, :], -chain.gravity * np.asarray(chain.mass))
-    qd = st.Qd.reshape(repeat, n_pos, -1)
-    gdot_qd = np.einsum("sbj,bkjrl,sbl->sbkr", qd, dg, qd, optimize=True)  # eq. 4.13
-    bias = np.einsum("bkri,kr,sbkr->sbi", g, nd, gdot_qd, optimize=True)  # qd^T H qd, eq. 4.28
     generalised = np.einsum("bij,sbj->sbi", m_u, st.Udd.reshape(repeat, n_pos, -1))
     generalised = (generalised + (bias - tau_g) @ b).reshape(repeat * n_pos, -1)
     n_s, n_u = generalised[:, :2], generalised[:, 2:]
     valid = st.valid
-    jac = np.where(valid[:, None, None], st.jac_u, np.eye(2))
-    t_mat = -np.linalg.inv(np.swapaxes(jac, 1, 2))
-    tinv = -np.swapaxes(jac, 1, 2)
+    # T and Tinv depend on the configuration only: once per position, then tiled over the blocks.
+    jac = np.where(valid[:n_pos, None, None], st.jac_u[:n_pos], np.eye(2))
+    t_mat = np.tile(-np.linalg.inv(np.swapaxes(jac, 1, 2)), (repeat, 1, 1))
+    tinv = np.tile(-np.swapaxes(jac, 1, 2), (repeat, 1, 1))
     f_zf = -n_s
     f_za = f_zf - np.einsum("bij,bj->bi", t_mat, n_u)
     out = {
@@ -89,6 +88,53 @@ def sdfe_points(
         out[key] = val
     out["valid"] = valid
     return out
+
+
+def _sdfe_points_compiled(
+    leg: Leg,
+    x: ArrayLike,
+    h: ArrayLike,
+    vx: ArrayLike,
+    vy: ArrayLike,
+    ax: ArrayLike,
+    ay: ArrayLike,
+    repeat: int,
+) -> dict[str, FloatArray]:
+    """:func:`sdfe_points` with everything after the inverse kinematics in the compiled core
+    (``_core.stance_sdfe``: the same stance equations, state by state)."""
+    xs, hs, vxs, vys, axs, ays = _kin._as_batch(x, h, vx, vy, ax, ay)
+    n_pos = xs.size // repeat
+    if repeat < 1 or n_pos * repeat != xs.size:
+        raise ValueError(f"repeat={repeat} does not divide the {xs.size} states")
+    chain, b = stance_chain(leg)
+    u_pos, valid_pos = solve_ik(leg, xs[:n_pos], hs[:n_pos])
+    q = np.concatenate([np.stack([xs[:n_pos], hs[:n_pos]], axis=1), u_pos], axis=1) @ b.T
+    last = chain.n - 1
+    status, ud, udd, f_zf, f_za, tau_zf, t_mat, tinv, _ = _core.stance_sdfe(
+        _kin._planar_chain(chain),
+        b,
+        last,
+        chain.length[last],
+        np.asarray(leg.drive_inertia, dtype=np.float64),
+        np.ascontiguousarray(q),
+        valid_pos.astype(np.uint8),
+        np.stack([vxs, vys], axis=1).reshape(repeat, n_pos, 2),
+        np.stack([axs, ays], axis=1).reshape(repeat, n_pos, 2),
+    )
+    if status != _core.Status.Ok:
+        raise ValueError(f"stance_sdfe failed: {status}")
+    u = np.where(valid_pos[:, None], u_pos, 0.0)
+    return {
+        "F_zf": f_zf.reshape(-1, 2),
+        "F_za": f_za.reshape(-1, 2),
+        "T": np.tile(t_mat, (repeat, 1, 1)),
+        "Tinv": np.tile(tinv, (repeat, 1, 1)),
+        "tau_zf": tau_zf.reshape(-1, 2),
+        "u": np.tile(u, (repeat, 1)),
+        "ud": ud.reshape(-1, 2),
+        "udd": udd.reshape(-1, 2),
+        "valid": np.tile(valid_pos, repeat),
+    }
 
 
 def _forces(f: ArrayLike) -> tuple[FloatArray, bool]:

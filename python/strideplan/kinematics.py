@@ -16,13 +16,23 @@ never returned as NaN: their joint values are the nearest grid point.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .dynamics import Chain, forward_kinematics, point_jacobian, point_jacobian_bias
+from . import _core
+from .dynamics import (
+    Chain,
+    bias_forces,
+    forward_kinematics,
+    gravity_forces,
+    mass_matrix,
+    point_jacobian,
+    point_jacobian_bias,
+)
 from .errors import NonFiniteError
 from .leg import Leg
 
@@ -32,6 +42,72 @@ FloatArray = NDArray[np.float64]
 _GRID = 48
 _NEWTON_ITERS = 40
 _RESIDUAL_TOL = 1e-10
+#: Evaluate the chain terms with the compiled core (``_core.chain_point``/``chain_dynamics``, and
+#: ``_core.stance_sdfe`` in :func:`strideplan.envelope.sdfe_points`); the numpy functions of
+#: :mod:`strideplan.dynamics` are the reference (``False``: use them; tests compare both paths).
+USE_COMPILED = hasattr(_core, "chain_dynamics")
+
+
+@functools.lru_cache(maxsize=64)
+def _planar_chain(chain: Chain) -> Any:
+    return _core.PlanarChain(
+        [0 if k == "revolute" else 1 for k in chain.kinds],
+        list(chain.axis_angle),
+        list(chain.length),
+        list(chain.com),
+        list(chain.mass),
+        list(chain.inertia),
+        list(chain.armature),
+        chain.gravity,
+    )
+
+
+def _rate_blocks(q: FloatArray, qd: FloatArray | None) -> FloatArray:
+    if qd is None:
+        return np.zeros((0, *q.shape))
+    return np.ascontiguousarray(qd, dtype=np.float64).reshape(-1, *q.shape)
+
+
+def chain_point_terms(
+    chain: Chain, q: ArrayLike, qd: ArrayLike | None, link: int, offset: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Position (N, 2) and Jacobian (N, 2, n) of the point ``offset`` along ``link`` at
+    configurations ``q`` (N, n), and ``J-dot qd`` (R, N, 2) for ``qd`` (R, N, n): ``R`` blocks of
+    rates over the same configurations (``None``: R = 0)."""
+    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=np.float64)))
+    rates = _rate_blocks(q, None if qd is None else np.asarray(qd, dtype=np.float64))
+    if USE_COMPILED:
+        status, pos, jac, jbias = _core.chain_point(_planar_chain(chain), link, offset, q, rates)
+        if status != _core.Status.Ok:
+            raise ValueError(f"chain_point failed: {status}")
+        return pos, jac, jbias
+    fk = forward_kinematics(chain, q)
+    pos = fk["joint"][:, link] + offset * np.stack(
+        [np.cos(fk["theta"][:, link]), np.sin(fk["theta"][:, link])], axis=-1
+    )
+    jac = point_jacobian(chain, q, link, offset)
+    jbias = np.zeros((rates.shape[0], q.shape[0], 2))
+    for s, r in enumerate(rates):
+        jbias[s] = point_jacobian_bias(chain, q, r, link, offset)
+    return pos, jac, jbias
+
+
+def chain_dynamics_terms(
+    chain: Chain, q: ArrayLike, qd: ArrayLike | None
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``M`` (N, n, n), gravity torques (N, n) at ``q`` (N, n) and ``qd^T H qd`` (R, N, n) for
+    ``qd`` (R, N, n) (see :func:`chain_point_terms`)."""
+    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=np.float64)))
+    rates = _rate_blocks(q, None if qd is None else np.asarray(qd, dtype=np.float64))
+    if USE_COMPILED:
+        status, m, tau_g, bias = _core.chain_dynamics(_planar_chain(chain), q, rates)
+        if status != _core.Status.Ok:
+            raise ValueError(f"chain_dynamics failed: {status}")
+        return m, tau_g, bias
+    bias = np.zeros(rates.shape)
+    for s, r in enumerate(rates):
+        bias[s] = bias_forces(chain, q, r)
+    return mass_matrix(chain, q), gravity_forces(chain, q), bias
 
 
 def stance_chain(leg: Leg) -> tuple[Chain, FloatArray]:
@@ -64,8 +140,12 @@ def _foot_rel(leg: Leg, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArr
     """Foot position relative to the shoulder, the knee point, and d foot / d u (N, 2, 2)."""
     chain, b = stance_chain(leg)
     q = np.concatenate([np.zeros((u.shape[0], 2)), u @ leg.C.T], axis=1)
-    fk = forward_kinematics(chain, q)
     last = chain.n - 1
+    if USE_COMPILED:
+        foot, jac, _ = chain_point_terms(chain, q, None, last, chain.length[last])
+        knee = chain_point_terms(chain, q, None, 2, chain.length[2])[0]
+        return foot, knee, (jac @ b)[:, :, 2:]
+    fk = forward_kinematics(chain, q)
     foot = fk["distal"][:, last]
     knee = fk["distal"][:, 2]
     jac = point_jacobian(chain, q, last, chain.length[last]) @ b
@@ -153,6 +233,25 @@ def solve_ik(
     h = np.atleast_1d(np.asarray(h, dtype=float)).ravel()
     target = -np.stack(np.broadcast_arrays(x, h), axis=-1)  # foot relative to the shoulder
     lengths = None if general else _two_link_equivalent(leg)
+    if lengths is not None and USE_COMPILED:
+        chain, b = stance_chain(leg)
+        last = chain.n - 1
+        status, u_c, valid_c = _core.stance_ik_two_link(
+            _planar_chain(chain),
+            b,
+            last,
+            chain.length[last],
+            2,
+            lengths[0],
+            lengths[1],
+            int(leg.knee_direction),
+            np.asarray(leg.joint_limits, dtype=np.float64),
+            float(leg.singularity_tol),
+            np.ascontiguousarray(target),
+        )
+        if status != _core.Status.Ok:
+            raise ValueError(f"stance_ik_two_link failed: {status}")
+        return u_c, valid_c
     if lengths is not None:
         u = _closed_form_ik(leg, target, lengths)
     else:
@@ -268,16 +367,19 @@ def stance_state(
     U = np.concatenate([np.stack([x, h], axis=1), u], axis=1)
     Q = U @ b.T
     last = chain.n - 1
-    jac_pos = point_jacobian(chain, Q[:n_pos], last, chain.length[last]) @ b  # [:, :, :2] = I
+    jac_pos = chain_point_terms(chain, Q[:n_pos], None, last, chain.length[last])[1] @ b
     jac_u = np.tile(jac_pos[:, :, 2:], (repeat, 1, 1))
     sd = np.stack([vx, vy], axis=1)
     sdd = np.stack([ax, ay], axis=1)
-    safe_j = np.where(valid[:, None, None], jac_u, np.eye(2))
-    ud = -np.linalg.solve(safe_j, sd[..., None])[..., 0]
+    # J_u^-1 once per position, applied to the `repeat` blocks (s) of rates over the positions (b).
+    inv_j = np.linalg.inv(np.where(valid_pos[:, None, None], jac_pos[:, :, 2:], np.eye(2)))
+    ud = -np.einsum("bij,sbj->sbi", inv_j, sd.reshape(repeat, n_pos, 2)).reshape(-1, 2)
     Ud = np.concatenate([sd, ud], axis=1)
     Qd = Ud @ b.T
-    bias = point_jacobian_bias(chain, Q, Qd, last, chain.length[last])
-    udd = -np.linalg.solve(safe_j, (sdd + bias)[..., None])[..., 0]
+    # J-dot qd per state (the configuration is the same in every block).
+    bias = chain_point_terms(chain, Q[:n_pos], Qd, last, chain.length[last])[2]
+    rhs = (sdd + bias.reshape(Q.shape[0], 2)).reshape(repeat, n_pos, 2)
+    udd = -np.einsum("bij,sbj->sbi", inv_j, rhs).reshape(-1, 2)
     Udd = np.concatenate([sdd, udd], axis=1)
     zero = ~valid
     if zero.any():
