@@ -75,7 +75,8 @@ def test_any_speed_in_range_is_exact(table, v, vy, ax, ay, i, row):
     h = float(table.heights[row])
     if not table.valid[row, i]:
         return
-    vy = min(vy, np.sqrt(max(table.v_max**2 - v**2, 0.0)))
+    lim = np.sqrt(max(table.v_max**2 - v**2, 0.0))  # keep |(v, vy)| inside the range
+    vy = float(np.clip(vy, -lim, lim))
     from_table = table.envelope(h, i, v, vy, ax, ay)
     direct = table.leg.envelope(float(table.x[i]), h, v, vy, ax, ay)
     for name in ("F_zf", "F_za", "F_10", "F_01"):
