@@ -175,7 +175,9 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
     """Issue 4 goals measured in this run: C++ >= 50x numpy reference; binding <= 2 us."""
     needed = ("binding", "binding_full", "public", "numpy", "direct", "harness")
     if any(k not in RESULTS for k in needed):
-        pytest.skip("run the whole file: the ratios need every benchmark above")
+        pytest.fail(
+            "run the whole file: the ratios need every benchmark above (none may be deselected)"
+        )
     cpp = _cpp_medians()
     # Without the C++ bench's figures the binding call is an upper bound of the C++ time.
     t_cpp = cpp["thesis"] if cpp else RESULTS["binding"]

@@ -91,7 +91,7 @@ def test_pinocchio_loop(benchmark: Any, grid: tuple[np.ndarray, np.ndarray]) -> 
 def test_tabulate_ratio() -> None:
     """Issue 2 goal: tabulation (cells/s) >= 20x the per-state Pinocchio loop (states/s)."""
     if "tabulate_s" not in RESULTS or "pin_state_s" not in RESULTS:
-        pytest.skip("run the whole file")
+        pytest.fail("run the whole file: the ratio needs test_tabulate and test_pinocchio_loop")
     cells_per_s = RESULTS["cells"] / RESULTS["tabulate_s"]
     pin_per_s = 1.0 / RESULTS["pin_state_s"]
     summary = {
