@@ -45,7 +45,7 @@ def test_tabulate(benchmark: Any) -> None:
     def job() -> sp.Table:
         return sp.tabulate(leg, heights=HEIGHTS, velocities=[0.0, 15.0], x=X)
 
-    table = benchmark.pedantic(job, rounds=2 if QUICK else 5, iterations=1, warmup_rounds=0)
+    table = benchmark.pedantic(job, rounds=7 if QUICK else 15, iterations=1, warmup_rounds=1)
     cells = table.valid.size
     t = benchmark.stats.stats.median
     benchmark.extra_info.update(
@@ -66,7 +66,7 @@ def test_pinocchio_loop(benchmark: Any, grid: tuple[np.ndarray, np.ndarray]) -> 
     pts = benchmark.pedantic(
         bl.pin_four_points_loop,
         args=(model, xs[:n], hs[:n], V),
-        rounds=2 if QUICK else 5,
+        rounds=5 if QUICK else 7,
         iterations=1,
         warmup_rounds=1,
     )

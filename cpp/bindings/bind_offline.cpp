@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "strideplan/offline.hpp"
+#include "strideplan/types.hpp"
 
 namespace py = pybind11;
 using strideplan::JointKind;
@@ -153,6 +154,33 @@ void bind_offline(py::module_& m) {
       "SDFE parameters of stance states: (Status, ud, udd, F_zf, F_za, tau_zf (R, N, 2), T, "
       "Tinv, jac_u (N, 2, 2)) for configurations q (N, n), valid (N) uint8, shoulder velocity sd "
       "and acceleration sdd (R, N, 2); coupling B (n, 4), foot at `offset` along `link`. Invalid "
+      "configurations give zeros.");
+
+  m.def(
+      "stance_coefficients",
+      [](const PlanarChain& c, const Doubles& coupling, int link, double offset,
+         const Doubles& drive_inertia, const Doubles& q, const Bytes& valid) -> py::tuple {
+        const auto nq = static_cast<py::ssize_t>(c.n());
+        const bool ok = q.ndim() == 2 && q.shape(1) == nq && coupling.ndim() == 2 &&
+                        coupling.shape(0) == nq && coupling.shape(1) == 4 &&
+                        drive_inertia.ndim() == 1 && drive_inertia.shape(0) == 2 &&
+                        valid.ndim() == 1 && valid.shape(0) == q.shape(0) && link >= 0;
+        const py::ssize_t b = ok ? q.shape(0) : 0;
+        py::array_t<double> coeffs({b, py::ssize_t{strideplan::kCellCoeffs}});
+        Status s = Status::ErrorInvalidArgument;
+        if (ok) {
+          py::gil_scoped_release release;
+          s = strideplan::stance_coefficients(c, coupling.data(), static_cast<std::size_t>(link),
+                                              offset, drive_inertia.data(),
+                                              static_cast<std::size_t>(b), q.data(), valid.data(),
+                                              coeffs.mutable_data());
+        }
+        return py::make_tuple(s, coeffs);
+      },
+      py::arg("chain"), py::arg("coupling"), py::arg("link"), py::arg("offset"),
+      py::arg("drive_inertia"), py::arg("q"), py::arg("valid"),
+      "A table's cell coefficients (Status, coeffs (N, 32)) of configurations q (N, n), valid (N) "
+      "uint8: six basis states per configuration (tables/README.md cell layout); invalid "
       "configurations give zeros.");
 
   m.def(

@@ -5,7 +5,12 @@
 #include "strideplan/offline.hpp"
 
 #include <cmath>
+#include <limits>
 #include <new>
+#include <type_traits>
+#include <utility>
+
+#include "strideplan/types.hpp"
 
 namespace strideplan {
 
@@ -25,12 +30,22 @@ struct V2 {
 V2 sub(V2 a, V2 b) { return {a.x - b.x, a.y - b.y}; }
 V2 perp(V2 a) { return {-a.y, a.x}; }  // z cross a
 
-/// Forward kinematics of one state (forward_kinematics in dynamics.py).
+/// Forward kinematics of one state (forward_kinematics in dynamics.py). Each link keeps its
+/// direction e(theta) (the foot point reuses it) and each prismatic joint memoises its axis: the
+/// shoulder carriers' axes never change, which saves two thirds of the trigonometry.
 struct Kinematics {
   std::vector<double> theta;
-  std::vector<V2> joint, axis, com, distal;
+  std::vector<V2> joint, axis, com, distal, dir;
+  std::vector<double> axis_arg;  // argument of the memoised axis (NaN: none yet)
 
-  explicit Kinematics(std::size_t n) : theta(n), joint(n), axis(n), com(n), distal(n) {}
+  explicit Kinematics(std::size_t n)
+      : theta(n),
+        joint(n),
+        axis(n),
+        com(n),
+        distal(n),
+        dir(n),
+        axis_arg(n, std::numeric_limits<double>::quiet_NaN()) {}
 
   void update(const PlanarChain& c, const double* q) {
     double prev_theta = 0.0;
@@ -43,24 +58,41 @@ struct Kinematics {
         th = prev_theta + q[i];
       } else {
         const double a = prev_theta + c.axis_angle[i];
-        ax = {std::cos(a), std::sin(a)};
+        if (!(a == axis_arg[i])) {
+          axis[i] = {std::cos(a), std::sin(a)};
+          axis_arg[i] = a;
+        }
+        ax = axis[i];
         r = {prev_end.x + q[i] * ax.x, prev_end.y + q[i] * ax.y};
       }
-      const V2 e{std::cos(th), std::sin(th)};
+      // A prismatic link keeps the previous link's direction.
+      const V2 e = c.kinds[i] == JointKind::Revolute
+                       ? V2{std::cos(th), std::sin(th)}
+                       : (i == 0 ? V2{1.0, 0.0} : dir[i - 1]);
       theta[i] = th;
       joint[i] = r;
       axis[i] = ax;
+      dir[i] = e;
       com[i] = {r.x + c.com[i] * e.x, r.y + c.com[i] * e.y};
       distal[i] = {r.x + c.length[i] * e.x, r.y + c.length[i] * e.y};
       prev_theta = th;
       prev_end = distal[i];
     }
   }
+
+  /// The point `offset` along link `link`.
+  V2 point(std::size_t link, double offset) const {
+    return {joint[link].x + offset * dir[link].x, joint[link].y + offset * dir[link].y};
+  }
 };
 
+// The helpers below take the joint count N as a template argument when it is known (0: read it
+// from the chain), so that the stance evaluator's loops have fixed bounds.
+
 /// Influence matrix g (3, n) row-major of point p on link k (_point_g); columns > k are zero.
+template <std::size_t N = 0>
 void point_g(const PlanarChain& c, const Kinematics& fk, std::size_t k, V2 p, double* g) {
-  const std::size_t n = c.n();
+  const std::size_t n = N != 0 ? N : c.n();
   for (std::size_t e = 0; e < 3 * n; ++e) g[e] = 0.0;
   for (std::size_t i = 0; i <= k; ++i) {
     if (c.kinds[i] == JointKind::Revolute) {
@@ -84,8 +116,9 @@ V2 dpos(const PlanarChain& c, const Kinematics& fk, V2 p, std::size_t k, std::si
 
 /// Second-order influence dg (n_j, 3, n_i) of point p on link k (_dpoint_g); entries for j > k or
 /// i > k are zero.
+template <std::size_t N = 0>
 void dpoint_g(const PlanarChain& c, const Kinematics& fk, std::size_t k, V2 p, double* dg) {
-  const std::size_t n = c.n();
+  const std::size_t n = N != 0 ? N : c.n();
   for (std::size_t e = 0; e < 3 * n * n; ++e) dg[e] = 0.0;
   for (std::size_t j = 0; j <= k; ++j) {
     const V2 dp = dpos(c, fk, p, k, j);
@@ -108,13 +141,58 @@ void dpoint_g(const PlanarChain& c, const Kinematics& fk, std::size_t k, V2 p, d
 
 /// out[r] = sum_j sum_l qd_j dg[j, r, l] qd_l for r < rows (G-dot qd, eq. 4.13), dg of a point
 /// on link k (zero for j > k or l > k).
-void contract(const double* dg, const double* qd, std::size_t n, std::size_t k, std::size_t rows,
-              double* out) {
+template <std::size_t N = 0>
+void contract(const double* dg, const double* qd, std::size_t n_runtime, std::size_t k,
+              std::size_t rows, double* out) {
+  const std::size_t n = N != 0 ? N : n_runtime;
   for (std::size_t r = 0; r < rows; ++r) {
     double s = 0.0;
     for (std::size_t j = 0; j <= k; ++j) {
       double t = 0.0;
       for (std::size_t l = 0; l <= k; ++l) t += dg[(j * 3 + r) * n + l] * qd[l];
+      s += qd[j] * t;
+    }
+    out[r] = s;
+  }
+}
+
+/// The structurally nonzero entries of dpoint_g for a point on link k: per row j, the columns l
+/// with dg[j, :, l] != 0 for every configuration. Zero are: j > k or l > k; a prismatic column l
+/// unless a revolute joint j < l turns its axis; a revolute column l for a prismatic j < l (the
+/// point and joint l translate together, dd = axis_j - axis_j = 0 exactly).
+struct DgPattern {
+  std::vector<std::size_t> rows;               // rows j with a nonzero entry
+  std::vector<std::vector<std::size_t>> cols;  // their nonzero columns l, increasing
+
+  DgPattern(const PlanarChain& c, std::size_t k) {
+    for (std::size_t j = 0; j <= k; ++j) {
+      std::vector<std::size_t> ls;
+      for (std::size_t l = 0; l <= k; ++l) {
+        const bool nonzero = c.kinds[l] == JointKind::Revolute
+                                 ? !(c.kinds[j] == JointKind::Prismatic && j < l)
+                                 : (j < l && c.kinds[j] == JointKind::Revolute);
+        if (nonzero) ls.push_back(l);
+      }
+      if (!ls.empty()) {
+        rows.push_back(j);
+        cols.push_back(std::move(ls));
+      }
+    }
+  }
+};
+
+/// contract() over the pattern's entries only: the same sums in the same order without their
+/// +-0 terms, so the same bits.
+template <std::size_t N = 0>
+void contract_sparse(const double* dg, const double* qd, std::size_t n_runtime,
+                     const DgPattern& pat, std::size_t rows, double* out) {
+  const std::size_t n = N != 0 ? N : n_runtime;
+  for (std::size_t r = 0; r < rows; ++r) {
+    double s = 0.0;
+    for (std::size_t m = 0; m < pat.rows.size(); ++m) {
+      const std::size_t j = pat.rows[m];
+      double t = 0.0;
+      for (const std::size_t l : pat.cols[m]) t += dg[(j * 3 + r) * n + l] * qd[l];
       s += qd[j] * t;
     }
     out[r] = s;
@@ -205,8 +283,7 @@ Status chain_point(const PlanarChain& chain, std::size_t link, double offset,
     std::vector<double> dg(3 * n * n);
     for (std::size_t b = 0; b < n_states; ++b) {
       fk.update(chain, q + b * n);
-      const double th = fk.theta[link];
-      const V2 p{fk.joint[link].x + offset * std::cos(th), fk.joint[link].y + offset * std::sin(th)};
+      const V2 p = fk.point(link, offset);
       if (position != nullptr) {
         position[2 * b] = p.x;
         position[2 * b + 1] = p.y;
@@ -229,24 +306,224 @@ Status chain_point(const PlanarChain& chain, std::size_t link, double offset,
   return Status::Ok;
 }
 
+namespace {
+
+/// Per-state SDFE terms of one stance state (StanceEvaluator::rate).
+struct StanceRate {
+  double ud[2];    ///< actuated rates
+  double udd[2];   ///< actuated accelerations
+  double gen[4];   ///< generalised force n = M_U U_ddot + B^T (c - tau_g)
+  double f_zf[2];  ///< F_zf
+  double f_za[2];  ///< F_za
+};
+
+/// One stance configuration's SDFE terms (stance_sdfe, stance_coefficients): `configure` computes
+/// the configuration-only terms once, `rate` the per-state ones for a shoulder velocity and
+/// acceleration. The arithmetic is that of python/strideplan/envelope.py, operation for operation.
+template <std::size_t N>
+class StanceEvaluator {
+ public:
+  static constexpr std::size_t nu = 4;
+
+  StanceEvaluator(const PlanarChain& chain, const double* coupling, std::size_t link,
+                  double offset, const double* drive_inertia)
+      : c_(chain),
+        b_(coupling),
+        link_(link),
+        offset_(offset),
+        di_(drive_inertia),
+        n_(N != 0 ? N : chain.n()),
+        fk_(n_),
+        g_(n_ * 3 * n_),
+        dg_(n_ * 3 * n_ * n_),
+        gp_(3 * n_),
+        dgp_(3 * n_ * n_),
+        mq_(n_ * n_),
+        mu_(nu * nu),
+        tau_g_(n_),
+        qdv_(n_),
+        cc_(n_),
+        cg_(n_),
+        massless_(n_),
+        b_cols_(n_),
+        foot_pattern_(chain, link) {
+    for (std::size_t k = 0; k < n_; ++k) com_pattern_.emplace_back(chain, k);
+    for (std::size_t k = 0; k < n_; ++k)
+      massless_[k] = c_.mass[k] == 0.0 && c_.inertia[k] == 0.0 ? 1 : 0;
+    for (std::size_t i = 0; i < n_; ++i)
+      for (std::size_t e = 0; e < nu; ++e)
+        if (b_[i * nu + e] != 0.0) {
+          b_rows_[e].push_back(i);
+          b_cols_[i].push_back(e);
+        }
+  }
+
+  /// Configuration terms of q (n): foot Jacobian, its inverse, G_k, dG_k, M_U, gravity torques.
+  void configure(const double* q) {
+    const std::size_t n = N != 0 ? N : n_;
+    fk_.update(c_, q);
+    // Foot point: Jacobian J (2, n) (rows 0, 1 of gp) and second-order influence.
+    const V2 p = fk_.point(link_, offset_);
+    point_g<N>(c_, fk_, link_, p, gp_.data());
+    dpoint_g<N>(c_, fk_, link_, p, dgp_.data());
+    // J_u = (J B)[:, 2:4].
+    for (std::size_t r = 0; r < 2; ++r)
+      for (std::size_t a = 0; a < 2; ++a) {
+        double s = 0.0;
+        for (std::size_t i = 0; i < n; ++i) s += gp_[r * n + i] * b_[i * nu + 2 + a];
+        ju[r][a] = s;
+      }
+    const double det = ju[0][0] * ju[1][1] - ju[0][1] * ju[1][0];
+    inv[0][0] = ju[1][1] / det;
+    inv[0][1] = -ju[0][1] / det;
+    inv[1][0] = -ju[1][0] / det;
+    inv[1][1] = ju[0][0] / det;
+    // Configuration terms: G_k, dG_k at the COMs, M, gravity torques.
+    for (std::size_t k = 0; k < n; ++k) {
+      point_g<N>(c_, fk_, k, fk_.com[k], g_.data() + k * 3 * n);
+      if (!massless_[k]) dpoint_g<N>(c_, fk_, k, fk_.com[k], dg_.data() + k * 3 * n * n);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        double s = 0.0;
+        // G_k has no columns past k: only links k >= max(i, j) contribute.
+        for (std::size_t k = i > j ? i : j; k < n; ++k) {
+          if (massless_[k]) continue;
+          const double* gk = g_.data() + k * 3 * n;
+          const double nd[3] = {c_.mass[k], c_.mass[k], c_.inertia[k]};
+          for (std::size_t r = 0; r < 3; ++r) s += gk[r * n + i] * nd[r] * gk[r * n + j];
+        }
+        mq_[i * n + j] = s + (i == j ? c_.armature[i] : 0.0);
+      }
+      double s = 0.0;
+      for (std::size_t k = i; k < n; ++k)
+        if (!massless_[k]) s += g_[k * 3 * n + n + i] * (-c_.gravity * c_.mass[k]);
+      tau_g_[i] = s;
+    }
+    // M_U = B^T M B + diag(0, 0, I_d1, I_d2).
+    for (std::size_t a = 0; a < nu; ++a)
+      for (std::size_t e = 0; e < nu; ++e) {
+        double s = 0.0;
+        for (const std::size_t i : b_rows_[a]) {
+          double t = 0.0;
+          for (const std::size_t j : b_rows_[e]) t += mq_[i * n + j] * b_[j * nu + e];
+          s += b_[i * nu + a] * t;
+        }
+        mu_[a * nu + e] = s + (a == e && a >= 2 ? di_[a - 2] : 0.0);
+      }
+  }
+
+  /// Per-state terms of the configured pose for shoulder velocity sd and acceleration sdd.
+
+  void rate(double sdx, double sdy, double sddx, double sddy, StanceRate& out) {
+    const std::size_t n = N != 0 ? N : n_;
+    // Foot at rest: s_dot + J_u u_dot = 0.
+    const double ud0 = -(inv[0][0] * sdx + inv[0][1] * sdy);
+    const double ud1 = -(inv[1][0] * sdx + inv[1][1] * sdy);
+    const double uds[nu] = {sdx, sdy, ud0, ud1};
+    for (std::size_t i = 0; i < n; ++i) {
+      double t = 0.0;
+      for (const std::size_t a : b_cols_[i]) t += b_[i * nu + a] * uds[a];
+      qdv_[i] = t;
+    }
+    bool at_rest = true;
+    for (std::size_t i = 0; i < n; ++i) at_rest = at_rest && qdv_[i] == 0.0;
+    double jb[2] = {0.0, 0.0};
+    if (!at_rest) contract_sparse<N>(dgp_.data(), qdv_.data(), n, foot_pattern_, 2, jb);
+    const double rx = sddx + jb[0], ry = sddy + jb[1];
+    const double udd0 = -(inv[0][0] * rx + inv[0][1] * ry);
+    const double udd1 = -(inv[1][0] * rx + inv[1][1] * ry);
+    const double udds[nu] = {sddx, sddy, udd0, udd1};
+    // Velocity-product torques c = qd^T H qd (eq. 4.28); massless links (the shoulder
+    // carriers) and states at rest contribute nothing.
+    for (std::size_t i = 0; i < n; ++i) cc_[i] = 0.0;
+    for (std::size_t k = 0; k < n && !at_rest; ++k) {
+      if (massless_[k]) continue;
+      // dG_k's angular row is zero in the plane: G-dot qd has no angular part.
+      double gdot[2];
+      contract_sparse<N>(dg_.data() + k * 3 * n * n, qdv_.data(), n, com_pattern_[k], 2, gdot);
+      const double* gk = g_.data() + k * 3 * n;
+      const double nd[2] = {c_.mass[k], c_.mass[k]};
+      for (std::size_t i = 0; i <= k; ++i)
+        for (std::size_t r = 0; r < 2; ++r) cc_[i] += gk[r * n + i] * nd[r] * gdot[r];
+    }
+    for (std::size_t i = 0; i < n; ++i) cg_[i] = cc_[i] - tau_g_[i];
+    for (std::size_t a = 0; a < nu; ++a) {
+      double t = 0.0;
+      for (std::size_t e2 = 0; e2 < nu; ++e2) t += mu_[a * nu + e2] * udds[e2];
+      double v = 0.0;
+      for (const std::size_t i : b_rows_[a]) v += cg_[i] * b_[i * nu + a];
+      out.gen[a] = t + v;
+    }
+    const double fzx = -out.gen[0], fzy = -out.gen[1];
+    // F_za = F_zf - T n_u with T = -J_u^-T.
+    const double tnx = -(inv[0][0] * out.gen[2] + inv[1][0] * out.gen[3]);
+    const double tny = -(inv[0][1] * out.gen[2] + inv[1][1] * out.gen[3]);
+    out.ud[0] = ud0;
+    out.ud[1] = ud1;
+    out.udd[0] = udd0;
+    out.udd[1] = udd1;
+    out.f_zf[0] = fzx;
+    out.f_zf[1] = fzy;
+    out.f_za[0] = fzx - tnx;
+    out.f_za[1] = fzy - tny;
+  }
+
+  double ju[2][2] = {};   ///< foot Jacobian with respect to the actuated coordinates
+  double inv[2][2] = {};  ///< its inverse
+
+ private:
+  const PlanarChain& c_;
+  const double* b_;
+  std::size_t link_;
+  double offset_;
+  const double* di_;
+  std::size_t n_;
+  Kinematics fk_;
+  std::vector<double> g_, dg_, gp_, dgp_, mq_, mu_, tau_g_, qdv_, cc_, cg_;
+  std::vector<char> massless_;
+  // Structural sparsity, skipped exactly: a sum that starts at +0 and skips terms whose value
+  // is +-0 (a zero factor times a finite one) gives the same bits as the dense sum.
+  std::vector<std::size_t> b_rows_[nu];            // rows i with B[i][e] != 0, per column e
+  std::vector<std::vector<std::size_t>> b_cols_;   // columns e with B[i][e] != 0, per row i
+  DgPattern foot_pattern_;                         // dG of the foot point
+  std::vector<DgPattern> com_pattern_;             // dG_k of each link's COM
+};
+
+/// Calls fn(std::integral_constant<std::size_t, N>) with N = n for the common stance chains
+/// (4: the two-link front leg, 5: the rear leg's three members), N = 0 (run-time size) otherwise.
+template <typename Fn>
+void with_joint_count(std::size_t n, Fn&& fn) {
+  switch (n) {
+    case 4:
+      fn(std::integral_constant<std::size_t, 4>{});
+      break;
+    case 5:
+      fn(std::integral_constant<std::size_t, 5>{});
+      break;
+    default:
+      fn(std::integral_constant<std::size_t, 0>{});
+  }
+}
+
+bool stance_args_ok(const PlanarChain& chain, const double* coupling, std::size_t link,
+                    const double* drive_inertia, std::size_t n_states, const double* q,
+                    const unsigned char* valid) {
+  return sizes_ok(chain, n_states, q, 0, nullptr) && chain.n() >= 2 && link < chain.n() &&
+         coupling != nullptr && drive_inertia != nullptr && (n_states == 0 || valid != nullptr);
+}
+
+}  // namespace
+
 Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t link,
                    double offset, const double* drive_inertia, std::size_t n_states,
                    const double* q, const unsigned char* valid, std::size_t n_rates,
                    const double* sd, const double* sdd, const StanceSdfeOut& out) noexcept {
-  constexpr std::size_t nu = 4;
-  if (!sizes_ok(chain, n_states, q, 0, nullptr) || chain.n() < 2 || link >= chain.n() ||
-      coupling == nullptr || drive_inertia == nullptr ||
-      (n_states > 0 && valid == nullptr) ||
+  if (!stance_args_ok(chain, coupling, link, drive_inertia, n_states, q, valid) ||
       (n_rates > 0 && n_states > 0 && (sd == nullptr || sdd == nullptr)))
     return Status::ErrorInvalidArgument;
   try {
     const std::size_t n = chain.n();
-    Kinematics fk(n);
-    std::vector<double> g(n * 3 * n), dg(n * 3 * n * n), gp(3 * n), dgp(3 * n * n);
-    std::vector<double> mq(n * n), mu(nu * nu), tau_g(n), qdv(n), c(n), cg(n), gdot(3);
-    std::vector<char> massless(n);
-    for (std::size_t k = 0; k < n; ++k)
-      massless[k] = chain.mass[k] == 0.0 && chain.inertia[k] == 0.0 ? 1 : 0;
     auto put2 = [](double* dst, std::size_t idx, double a, double b) {
       if (dst != nullptr) {
         dst[2 * idx] = a;
@@ -261,6 +538,9 @@ Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t
         dst[4 * idx + 3] = d;
       }
     };
+    with_joint_count(n, [&](auto joints) {
+    StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
+    StanceRate r{};
     for (std::size_t b = 0; b < n_states; ++b) {
       if (valid[b] == 0) {
         put4(out.T, b, 0, 0, 0, 0);
@@ -276,111 +556,85 @@ Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t
         }
         continue;
       }
-      fk.update(chain, q + b * n);
-      // Foot point: Jacobian J (2, n) (rows 0, 1 of gp) and second-order influence.
-      const double th = fk.theta[link];
-      const V2 p{fk.joint[link].x + offset * std::cos(th),
-                 fk.joint[link].y + offset * std::sin(th)};
-      point_g(chain, fk, link, p, gp.data());
-      dpoint_g(chain, fk, link, p, dgp.data());
-      // J_u = (J B)[:, 2:4].
-      double ju[2][2];
-      for (std::size_t r = 0; r < 2; ++r)
-        for (std::size_t a = 0; a < 2; ++a) {
-          double s = 0.0;
-          for (std::size_t i = 0; i < n; ++i) s += gp[r * n + i] * coupling[i * nu + 2 + a];
-          ju[r][a] = s;
-        }
-      const double det = ju[0][0] * ju[1][1] - ju[0][1] * ju[1][0];
-      const double inv[2][2] = {{ju[1][1] / det, -ju[0][1] / det},
-                                {-ju[1][0] / det, ju[0][0] / det}};
+      ev.configure(q + b * n);
+      const auto& ju = ev.ju;
+      const auto& inv = ev.inv;
       put4(out.jac_u, b, ju[0][0], ju[0][1], ju[1][0], ju[1][1]);
       // T = -J_u^-T, Tinv = -J_u^T.
       put4(out.T, b, -inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]);
       put4(out.Tinv, b, -ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]);
-      // Configuration terms: G_k, dG_k at the COMs, M, gravity torques.
-      for (std::size_t k = 0; k < n; ++k) {
-        point_g(chain, fk, k, fk.com[k], g.data() + k * 3 * n);
-        if (!massless[k]) dpoint_g(chain, fk, k, fk.com[k], dg.data() + k * 3 * n * n);
-      }
-      for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t j = 0; j < n; ++j) {
-          double s = 0.0;
-          for (std::size_t k = 0; k < n; ++k) {
-            const double* gk = g.data() + k * 3 * n;
-            const double nd[3] = {chain.mass[k], chain.mass[k], chain.inertia[k]};
-            for (std::size_t r = 0; r < 3; ++r) s += gk[r * n + i] * nd[r] * gk[r * n + j];
-          }
-          mq[i * n + j] = s + (i == j ? chain.armature[i] : 0.0);
-        }
-        double s = 0.0;
-        for (std::size_t k = 0; k < n; ++k)
-          s += g[k * 3 * n + n + i] * (-chain.gravity * chain.mass[k]);
-        tau_g[i] = s;
-      }
-      // M_U = B^T M B + diag(0, 0, I_d1, I_d2).
-      for (std::size_t a = 0; a < nu; ++a)
-        for (std::size_t e = 0; e < nu; ++e) {
-          double s = 0.0;
-          for (std::size_t i = 0; i < n; ++i) {
-            double t = 0.0;
-            for (std::size_t j = 0; j < n; ++j) t += mq[i * n + j] * coupling[j * nu + e];
-            s += coupling[i * nu + a] * t;
-          }
-          mu[a * nu + e] = s + (a == e && a >= 2 ? drive_inertia[a - 2] : 0.0);
-        }
       for (std::size_t s = 0; s < n_rates; ++s) {
         const std::size_t e = s * n_states + b;
-        const double sdx = sd[2 * e], sdy = sd[2 * e + 1];
-        // Foot at rest: s_dot + J_u u_dot = 0.
-        const double ud0 = -(inv[0][0] * sdx + inv[0][1] * sdy);
-        const double ud1 = -(inv[1][0] * sdx + inv[1][1] * sdy);
-        const double uds[nu] = {sdx, sdy, ud0, ud1};
-        for (std::size_t i = 0; i < n; ++i) {
-          double t = 0.0;
-          for (std::size_t a = 0; a < nu; ++a) t += coupling[i * nu + a] * uds[a];
-          qdv[i] = t;
-        }
-        bool at_rest = true;
-        for (std::size_t i = 0; i < n; ++i) at_rest = at_rest && qdv[i] == 0.0;
-        double jb[2] = {0.0, 0.0};
-        if (!at_rest) contract(dgp.data(), qdv.data(), n, link, 2, jb);
-        const double rx = sdd[2 * e] + jb[0], ry = sdd[2 * e + 1] + jb[1];
-        const double udd0 = -(inv[0][0] * rx + inv[0][1] * ry);
-        const double udd1 = -(inv[1][0] * rx + inv[1][1] * ry);
-        const double udds[nu] = {sdd[2 * e], sdd[2 * e + 1], udd0, udd1};
-        // Velocity-product torques c = qd^T H qd (eq. 4.28); massless links (the shoulder
-        // carriers) and states at rest contribute nothing.
-        for (std::size_t i = 0; i < n; ++i) c[i] = 0.0;
-        for (std::size_t k = 0; k < n && !at_rest; ++k) {
-          if (massless[k]) continue;
-          contract(dg.data() + k * 3 * n * n, qdv.data(), n, k, 3, gdot.data());
-          const double* gk = g.data() + k * 3 * n;
-          const double nd[3] = {chain.mass[k], chain.mass[k], chain.inertia[k]};
-          for (std::size_t i = 0; i <= k; ++i)
-            for (std::size_t r = 0; r < 3; ++r) c[i] += gk[r * n + i] * nd[r] * gdot[r];
-        }
-        for (std::size_t i = 0; i < n; ++i) cg[i] = c[i] - tau_g[i];
-        // Generalised force n = M_U U_ddot + B^T (c - tau_g).
-        double gen[nu];
-        for (std::size_t a = 0; a < nu; ++a) {
-          double t = 0.0;
-          for (std::size_t e2 = 0; e2 < nu; ++e2) t += mu[a * nu + e2] * udds[e2];
-          double v = 0.0;
-          for (std::size_t i = 0; i < n; ++i) v += cg[i] * coupling[i * nu + a];
-          gen[a] = t + v;
-        }
-        const double fzx = -gen[0], fzy = -gen[1];
-        // F_za = F_zf - T n_u with T = -J_u^-T.
-        const double tnx = -(inv[0][0] * gen[2] + inv[1][0] * gen[3]);
-        const double tny = -(inv[0][1] * gen[2] + inv[1][1] * gen[3]);
-        put2(out.ud, e, ud0, ud1);
-        put2(out.udd, e, udd0, udd1);
-        put2(out.f_zf, e, fzx, fzy);
-        put2(out.f_za, e, fzx - tnx, fzy - tny);
-        put2(out.tau_zf, e, gen[2], gen[3]);
+        ev.rate(sd[2 * e], sd[2 * e + 1], sdd[2 * e], sdd[2 * e + 1], r);
+        put2(out.ud, e, r.ud[0], r.ud[1]);
+        put2(out.udd, e, r.udd[0], r.udd[1]);
+        put2(out.f_zf, e, r.f_zf[0], r.f_zf[1]);
+        put2(out.f_za, e, r.f_za[0], r.f_za[1]);
+        put2(out.tau_zf, e, r.gen[2], r.gen[3]);
       }
     }
+    });
+  } catch (const std::bad_alloc&) {
+    return Status::ErrorInvalidArgument;
+  }
+  return Status::Ok;
+}
+
+Status stance_coefficients(const PlanarChain& chain, const double* coupling, std::size_t link,
+                           double offset, const double* drive_inertia, std::size_t n_states,
+                           const double* q, const unsigned char* valid,
+                           double* coeffs) noexcept {
+  if (!stance_args_ok(chain, coupling, link, drive_inertia, n_states, q, valid) ||
+      (n_states > 0 && coeffs == nullptr))
+    return Status::ErrorInvalidArgument;
+  // Cell layout of tables/README.md (python/strideplan/tabulate.py _ZA, _ZF): P0, xx, xy, yy,
+  // ax, ay slots of F_za and of F_zf.
+  constexpr std::size_t za[6] = {4, 6, 16, 18, 20, 22};
+  constexpr std::size_t zf[6] = {8, 10, 24, 26, 28, 30};
+  // The six basis states (vx, vy, ax, ay) of tabulate._cell_coefficients.
+  constexpr double basis[6][4] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0},
+                                  {1, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  try {
+    const std::size_t n = chain.n();
+    constexpr auto kCells = static_cast<std::size_t>(kCellCoeffs);
+    with_joint_count(n, [&](auto joints) {
+    StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
+    StanceRate r[6];
+    for (std::size_t b = 0; b < n_states; ++b) {
+      double* cell = coeffs + b * kCells;
+      for (std::size_t e = 0; e < kCells; ++e) cell[e] = 0.0;
+      if (valid[b] == 0) continue;
+      ev.configure(q + b * n);
+      for (std::size_t k = 0; k < 6; ++k)
+        ev.rate(basis[k][0], basis[k][1], basis[k][2], basis[k][3], r[k]);
+      // Tinv = -J_u^T at 0:4, T = -J_u^-T at 12:16.
+      const auto& ju = ev.ju;
+      const auto& inv = ev.inv;
+      const double tinv[4] = {-ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]};
+      const double t[4] = {-inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]};
+      for (std::size_t e = 0; e < 4; ++e) {
+        cell[e] = tinv[e];
+        cell[12 + e] = t[e];
+      }
+      // P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay from the basis, with the
+      // subtractions in the numpy reference's order (bit-identical tables).
+      for (int which = 0; which < 2; ++which) {
+        const std::size_t* slot = which == 0 ? za : zf;
+        for (std::size_t d = 0; d < 2; ++d) {
+          auto f = [&](std::size_t k) { return which == 0 ? r[k].f_za[d] : r[k].f_zf[d]; };
+          const double p0 = f(0);
+          const double pxx = f(1) - p0;
+          const double pyy = f(2) - p0;
+          cell[slot[0] + d] = p0;
+          cell[slot[1] + d] = pxx;
+          cell[slot[2] + d] = f(3) - p0 - pxx - pyy;
+          cell[slot[3] + d] = pyy;
+          cell[slot[4] + d] = f(4) - p0;
+          cell[slot[5] + d] = f(5) - p0;
+        }
+      }
+    }
+    });
   } catch (const std::bad_alloc&) {
     return Status::ErrorInvalidArgument;
   }
@@ -406,8 +660,7 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
     auto place = [&](double a0, double a1, V2& foot, V2& knee) {
       for (std::size_t i = 0; i < nq; ++i) q[i] = coupling[i * nu + 2] * a0 + coupling[i * nu + 3] * a1;
       fk.update(chain, q.data());
-      const double th = fk.theta[link];
-      foot = {fk.joint[link].x + offset * std::cos(th), fk.joint[link].y + offset * std::sin(th)};
+      foot = fk.point(link, offset);
       knee = fk.distal[knee_link];
     };
     auto branch_ok = [knee_direction](V2 foot, V2 knee) {
@@ -422,6 +675,7 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
       cos_k = cos_k < -1.0 ? -1.0 : (cos_k > 1.0 ? 1.0 : cos_k);
       double best0 = 0.0, best1 = 0.0;
       V2 foot{}, knee{};
+      bool found = false;
       for (double sign : {1.0, -1.0}) {
         const double a1 = sign * std::acos(cos_k);
         double a0 = std::atan2(ty, tx) - std::atan2(l2 * std::sin(a1), l1 + l2 * std::cos(a1));
@@ -430,12 +684,13 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
         if (branch_ok(foot, knee)) {
           best0 = a0;
           best1 = a1;
+          found = true;
           break;
         }
       }
       u[2 * b] = best0;
       u[2 * b + 1] = best1;
-      place(best0, best1, foot, knee);
+      if (!found) place(best0, best1, foot, knee);  // else fk already holds this pose
       point_g(chain, fk, link, foot, gp.data());
       double ju[2][2];
       for (std::size_t r = 0; r < 2; ++r)

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
+__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -550,6 +550,10 @@ def load_table(path: str) -> tuple[Status, EnvelopeTable]:
 def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """
     Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.
+    """
+def stance_coefficients(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, drive_inertia: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], valid: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8]) -> tuple:
+    """
+    A table's cell coefficients (Status, coeffs (N, 32)) of configurations q (N, n), valid (N) uint8: six basis states per configuration (tables/README.md cell layout); invalid configurations give zeros.
     """
 def stance_ik_two_link(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, knee_link: typing.SupportsInt | typing.SupportsIndex, l1: typing.SupportsFloat | typing.SupportsIndex, l2: typing.SupportsFloat | typing.SupportsIndex, knee_direction: typing.SupportsInt | typing.SupportsIndex, limits: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], singularity_tol: typing.SupportsFloat | typing.SupportsIndex, target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
     """

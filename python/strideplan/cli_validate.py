@@ -75,13 +75,25 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--velocity", type=float, default=3.0, help="forward speed [m/s] (default 3)")
     p.add_argument("--samples", type=int, default=15, help="force samples s (default 15)")
     p.add_argument("--peak", type=float, default=600.0, help="peak vertical foot force [N]")
-    p.add_argument("--fore-aft", type=float, default=None,
-                   help="cubic fore-aft amplitude A [N] (default: along the leg line)")
+    p.add_argument(
+        "--fore-aft",
+        type=float,
+        default=None,
+        help="cubic fore-aft amplitude A [N] (default: along the leg line)",
+    )
     p.add_argument("--preload", type=float, default=20.0, help="vertical foot preload [N]")
-    p.add_argument("--reference", type=int, default=None,
-                   help="table index of the reference stride's first position (default: centred)")
-    p.add_argument("--touchdown", type=int, default=None,
-                   help="force this touchdown index (torques from the inverse dynamics)")
+    p.add_argument(
+        "--reference",
+        type=int,
+        default=None,
+        help="table index of the reference stride's first position (default: centred)",
+    )
+    p.add_argument(
+        "--touchdown",
+        type=int,
+        default=None,
+        help="force this touchdown index (torques from the inverse dynamics)",
+    )
     p.add_argument("--refine", type=int, default=4, help="time-step refinement factor r")
     p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s]")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
@@ -116,8 +128,9 @@ def run(args: argparse.Namespace) -> int:
     if not 0 <= c <= x.size - s:
         print(f"error: --reference must be in [0, {x.size - s}]")
         return 2
-    forces = stride_demand(leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft,
-                           preload=args.preload)
+    forces = stride_demand(
+        leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft, preload=args.preload
+    )
     planner = Planner(table, max_samples=max(64, s))
     plan = planner.plan(forces, height=h, velocity=v)
     print(f"{leg.name} leg, h = {h} m, v = {v} m/s, {s} samples, dt = {plan.dt * 1e3:.3f} ms")
@@ -130,17 +143,23 @@ def run(args: argparse.Namespace) -> int:
             return 2
         target = stride_torques(leg, forces, h, v, float(x[k]), float(table.dx))
         ok = target.feasible
-        print(f"planner: feasible = {plan.feasible}, touchdown = {plan.touchdown}; "
-              f"forced touchdown {k} (x = {x[k]:+.4f} m): inside SDFE = {target.feasible}")
+        print(
+            f"planner: feasible = {plan.feasible}, touchdown = {plan.touchdown}; "
+            f"forced touchdown {k} (x = {x[k]:+.4f} m): inside SDFE = {target.feasible}"
+        )
         for j in np.flatnonzero(~target.inside):
-            print(f"  sample {j}: outside the SDFE, binding {target.binding[j]}, "
-                  f"margin {target.margins[j]:.2f} N")
+            print(
+                f"  sample {j}: outside the SDFE, binding {target.binding[j]}, "
+                f"margin {target.margins[j]:.2f} N"
+            )
     elif not plan.feasible:
         print("planner: no feasible touchdown for this demand (use --touchdown K to force one)")
         return 1
     else:
-        print(f"planner: touchdown {plan.touchdown} (x = {plan.touchdown_x:+.4f} m), "
-              f"effort {plan.effort:.3f}")
+        print(
+            f"planner: touchdown {plan.touchdown} (x = {plan.touchdown_x:+.4f} m), "
+            f"effort {plan.effort:.3f}"
+        )
         ver = verify_plan(leg, plan, forces, h, v, refine=max(1, args.refine), interpolate="foot")
         print(ver.summary())
         ok = ok and ver.feasible

@@ -179,6 +179,13 @@ def _two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
     True for revolute chains whose coupling gives every link the absolute angle ``u1`` or
     ``u1 + u2``: the plain two-link front leg and the rear leg's parallel four-bar.
     """
+    if "two_link" not in leg._cache:
+        leg._cache["two_link"] = _find_two_link_equivalent(leg)
+    out: tuple[float, float] | None = leg._cache["two_link"]
+    return out
+
+
+def _find_two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
     if any(lk.joint != "revolute" for lk in leg.links):
         return None
     absolute = np.cumsum(leg.C, axis=0)

@@ -322,7 +322,11 @@ class Leg:
 
     def to_json(self) -> bytes:
         """Canonical JSON bytes (sorted keys, no spaces): stable across runs, hashed in tables."""
-        return json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":")).encode()
+        cached = self._cache.get("json")
+        if cached is None:  # a Leg is immutable: encode once
+            cached = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":")).encode()
+            self._cache["json"] = cached
+        return bytes(cached)
 
     def sha256(self) -> str:
         """SHA-256 of :meth:`to_json` (hex)."""

@@ -137,8 +137,12 @@ def leg_mjcf(leg: Leg, height: float, *, timestep: float = 1e-5) -> str:
     for _ in leg.links:
         indent = indent[:-2]
         lines.append(f"{indent}</body>")
-    lines += ["    </body>", "  </worldbody>", "  <equality>",
-              '    <connect name="foot_pin" site1="foot" site2="ground"/>']
+    lines += [
+        "    </body>",
+        "  </worldbody>",
+        "  <equality>",
+        '    <connect name="foot_pin" site1="foot" site2="ground"/>',
+    ]
     for i, (m, c) in enumerate(rows):
         if i >= 2:
             lines.append(f'    <joint joint1="q{i}" joint2="q{m}" polycoef="0 {c!r} 0 0 0"/>')

@@ -424,8 +424,9 @@ def plot_plan(
         limits = (table.ts_max, table.tk_max)
         for k, (name, color) in enumerate((("shoulder", "tab:blue"), ("knee", "tab:orange"))):
             frac = plan.torques[:, k] / limits[k]
-            (ln,) = ax.plot(t, frac, "o-", ms=3, color=color,
-                            label=f"tau_{name} / {limits[k]:g} N m")
+            (ln,) = ax.plot(
+                t, frac, "o-", ms=3, color=color, label=f"tau_{name} / {limits[k]:g} N m"
+            )
             ln.set_gid(f"tau_{name}")
             for sign in (1, -1):
                 (lim,) = ax.plot([t[0], t[-1]], [sign, sign], "--", color="tab:red", lw=1)
@@ -433,8 +434,13 @@ def plot_plan(
         ax.set_ylim(-1.1, 1.1)
         ax.set_ylabel("torque / limit")
         ax.legend(fontsize=8)
-        plot_leg(table.leg, table.x[plan.touchdown], table.x[plan.touchdown + s - 1],
-                 plan.height, ax=axes[1, 1])
+        plot_leg(
+            table.leg,
+            table.x[plan.touchdown],
+            table.x[plan.touchdown + s - 1],
+            plan.height,
+            ax=axes[1, 1],
+        )
     else:
         ax.set_title("infeasible: no torque profile", color="tab:red")
         axes[1, 1].set_axis_off()

@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _core
+from . import kinematics as _kin
 from .envelope import Envelope, sdfe_points
 from .errors import (
     HeightOutOfRangeError,
@@ -39,6 +41,7 @@ from .errors import (
     UnreachableStateError,
     VelocityOutOfRangeError,
 )
+from .kinematics import solve_ik, stance_chain
 from .leg import Leg
 
 __all__ = [
@@ -384,6 +387,8 @@ def _cell_coefficients(
     ``P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay`` is recovered exactly from
     ``P`` at rest, at ``vx = 1``, ``vy = 1``, ``vx = vy = 1``, ``ax = 1`` and ``ay = 1``.
     """
+    if _kin.USE_COMPILED:
+        return _cell_coefficients_compiled(leg, x, h)
     n = x.shape[0]
     basis = np.array(
         [[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
@@ -410,6 +415,29 @@ def _cell_coefficients(
     out[:, 12:16] = pts["T"][:n].reshape(n, 4)
     out[~valid] = 0.0
     return out, valid
+
+
+def _cell_coefficients_compiled(
+    leg: Leg, x: FloatArray, h: FloatArray
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """:func:`_cell_coefficients` in the compiled core (``_core.stance_coefficients``: the same
+    six basis evaluations and subtractions, bit for bit)."""
+    chain, b = stance_chain(leg)
+    u, valid = solve_ik(leg, x, h)
+    q = np.concatenate([np.stack([x, h], axis=1), u], axis=1) @ b.T
+    last = chain.n - 1
+    status, coeffs = _core.stance_coefficients(
+        _kin._planar_chain(chain),
+        b,
+        last,
+        chain.length[last],
+        np.asarray(leg.drive_inertia, dtype=np.float64),
+        np.ascontiguousarray(q),
+        valid.astype(np.uint8),
+    )
+    if status != _core.Status.Ok:
+        raise ValueError(f"stance_coefficients failed: {status}")
+    return coeffs, np.asarray(valid, dtype=bool)
 
 
 def tabulate(
@@ -457,8 +485,11 @@ def tabulate(
     coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
-    # Rows are evaluated in batches of ~4096 cells: numpy's per-call overhead then amortises.
+    # Rows are evaluated in batches of ~4096 cells (numpy's per-call overhead then amortises);
+    # the compiled path needs no batching and takes every row at once unless a bar is shown.
     per_chunk = max(1, 4096 // xs.size)
+    if _kin.USE_COMPILED and not progress:
+        per_chunk = hs.size
     chunks = [range(r, min(r + per_chunk, hs.size)) for r in range(0, hs.size, per_chunk)]
     bar: Any = None
     if progress:

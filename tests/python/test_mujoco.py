@@ -128,8 +128,21 @@ def test_cli_validate(capsys):
     parser = argparse.ArgumentParser()
     sub = parser.add_subparsers()
     cli_validate.add_parser(sub)
-    args = parser.parse_args(["validate", "--height", "0.45", "--velocity", "5",
-                              "--samples", "11", "--peak", "500", "--refine", "2"])
+    args = parser.parse_args(
+        [
+            "validate",
+            "--height",
+            "0.45",
+            "--velocity",
+            "5",
+            "--samples",
+            "11",
+            "--peak",
+            "500",
+            "--refine",
+            "2",
+        ]
+    )
     assert args.func(args) == 0
     out = capsys.readouterr().out
     for word in ("touchdown", "max error", "MuJoCo"):

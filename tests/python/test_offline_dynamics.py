@@ -128,3 +128,132 @@ def test_compiled_closed_form_ik_matches_numpy(leg, monkeypatch):
     assert ok_fast.any()
     assert not ok_fast.all()
     assert _rel(u_fast[ok_fast], u_ref[ok_ref]) < TOL
+
+
+def _stance_cases() -> dict[str, tuple[Chain, np.ndarray]]:
+    """Stance chains with their couplings B: the two legs, and carriers + revolute, prismatic
+    (a telescoping member with a driven slide), revolute, which exercises every structural-zero
+    rule of the compiled evaluator's sparse contractions."""
+    cases = {name: stance_chain(getattr(sp.Leg, name)()) for name in ("front", "rear")}
+    tele = Chain.make(
+        ["prismatic", "prismatic", "revolute", "prismatic", "revolute"],
+        [0.0, 0.0, 0.2, 0.1, 0.25],
+        [0.0, 0.0, 0.1, 0.05, 0.12],
+        [0.0, 0.0, 0.7, 0.3, 0.2],
+        [0.0, 0.0, 0.004, 0.001, 0.002],
+        axis_angle=[0.0, np.pi / 2, 0.0, 0.3, 0.0],
+        armature=[0.0, 0.0, 2e-4, 1e-4, 3e-4],
+    )
+    b = np.zeros((5, 4))
+    b[0, 0] = b[1, 1] = b[2, 2] = b[4, 3] = 1.0
+    b[3, 3] = 0.05  # the slide follows the knee: 5 cm per radian
+    cases["telescoping"] = (tele, b)
+    return cases
+
+
+@pytest.mark.parametrize("name", ["front", "rear", "telescoping"])
+def test_stance_coefficients_equal_six_basis_evaluations_bit_for_bit(name):
+    """``_core.stance_coefficients`` (the tabulation kernel) is ``stance_sdfe`` at the six basis
+    states plus the reference subtractions of tabulate._cell_coefficients, to the last bit."""
+    chain, b = _stance_cases()[name]
+    rng = np.random.default_rng(5)
+    n = 500
+    q = np.concatenate(
+        [rng.uniform(-0.3, 0.3, (n, 2)), rng.uniform(-2.0, 2.0, (n, chain.n - 2))], axis=1
+    )
+    valid = (rng.uniform(size=n) > 0.1).astype(np.uint8)
+    last = chain.n - 1
+    args = (kin._planar_chain(chain), b, last, chain.length[last], np.array([3e-3, 2e-3]))
+    status, coeffs = _core.stance_coefficients(*args, q, valid)
+    assert status == _core.Status.Ok
+    basis = np.array(
+        [[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+        dtype=float,
+    )
+    sd = np.repeat(basis[:, None, :2], n, axis=1)
+    sdd = np.repeat(basis[:, None, 2:], n, axis=1)
+    res = _core.stance_sdfe(*args, q, valid, np.ascontiguousarray(sd), np.ascontiguousarray(sdd))
+    assert res[0] == _core.Status.Ok
+    f_zf, f_za, t_mat, tinv = res[3], res[4], res[6], res[7]
+    ref = np.zeros((n, 32))
+    ref[:, 0:4] = tinv.reshape(n, 4)
+    ref[:, 12:16] = t_mat.reshape(n, 4)
+    for f, slot in ((f_za, 4), (f_zf, 8)):
+        p0 = f[0]
+        pxx, pyy = f[1] - p0, f[2] - p0
+        ref[:, slot : slot + 2] = p0
+        ref[:, slot + 2 : slot + 4] = pxx
+        xy = 16 if slot == 4 else 24
+        ref[:, xy : xy + 2] = f[3] - p0 - pxx - pyy
+        ref[:, xy + 2 : xy + 4] = pyy
+        ref[:, xy + 4 : xy + 6] = f[4] - p0
+        ref[:, xy + 6 : xy + 8] = f[5] - p0
+    ref[valid == 0] = 0.0
+    assert np.abs(coeffs[valid == 1]).max() > 1.0  # a real answer, not zeros
+    assert np.array_equal(coeffs.view(np.uint64), ref.view(np.uint64))
+
+
+def test_stance_coefficients_match_the_numpy_dynamics(monkeypatch):
+    """The compiled cell coefficients of a telescoping member against the numpy reference
+    dynamics (dynamics.py, validated against Pinocchio): F_zf and F_za at random shoulder
+    velocities and accelerations, rebuilt from the coefficients, equal the stance equations
+    (generalised force n = M_U U_ddot + B^T (c - tau_g), F_zf = -n_s, F_za = F_zf - T n_u)."""
+    monkeypatch.setattr(kin, "USE_COMPILED", False)
+    chain, b = _stance_cases()["telescoping"]
+    rng = np.random.default_rng(8)
+    n = 200
+    q = np.concatenate(
+        [rng.uniform(-0.3, 0.3, (n, 2)), rng.uniform(-2.0, 2.0, (n, chain.n - 2))], axis=1
+    )
+    last = chain.n - 1
+    di = np.array([3e-3, 2e-3])
+    args = (kin._planar_chain(chain), b, last, chain.length[last], di)
+    status, c = _core.stance_coefficients(*args, q, np.ones(n, np.uint8))
+    assert status == _core.Status.Ok
+    vx, vy, ax, ay = (rng.normal(0, s, n) for s in (5.0, 1.0, 20.0, 20.0))
+    # numpy reference: foot at rest fixes the actuated rates and accelerations.
+    _, jac, _ = chain_point_terms(chain, q, None, last, chain.length[last])
+    ju = jac @ b[:, 2:]
+    sd = np.stack([vx, vy], 1)
+    ud = -np.linalg.solve(ju, sd[..., None])[..., 0]
+    qd = np.einsum("ij,nj->ni", b, np.concatenate([sd, ud], 1))
+    _, _, jdot = chain_point_terms(chain, q, qd[None], last, chain.length[last])
+    sdd = np.stack([ax, ay], 1)
+    udd = -np.linalg.solve(ju, (sdd + jdot[0])[..., None])[..., 0]
+    m_q, tau_g, bias = chain_dynamics_terms(chain, q, qd[None])
+    m_u = b.T @ m_q @ b
+    m_u[:, 2, 2] += di[0]
+    m_u[:, 3, 3] += di[1]
+    gen = np.einsum("nij,nj->ni", m_u, np.concatenate([sdd, udd], 1)) + (bias[0] - tau_g) @ b
+    t_mat = -np.linalg.inv(np.swapaxes(ju, 1, 2))
+    f_zf = -gen[:, :2]
+    f_za = f_zf - np.einsum("nij,nj->ni", t_mat, gen[:, 2:])
+    for f, slot, xy in ((f_za, 4, 16), (f_zf, 8, 24)):
+        rebuilt = (
+            c[:, slot : slot + 2]
+            + c[:, slot + 2 : slot + 4] * (vx**2)[:, None]
+            + c[:, xy : xy + 2] * (vx * vy)[:, None]
+            + c[:, xy + 2 : xy + 4] * (vy**2)[:, None]
+            + c[:, xy + 4 : xy + 6] * ax[:, None]
+            + c[:, xy + 6 : xy + 8] * ay[:, None]
+        )
+        assert _rel(rebuilt, f) < 1e-12
+    assert np.allclose(c[:, 12:16].reshape(n, 2, 2), t_mat, rtol=1e-12, atol=1e-12)
+
+
+def test_stance_coefficients_bad_sizes():
+    chain, b = stance_chain(sp.Leg.front())
+    args = (kin._planar_chain(chain), b, chain.n - 1, 0.32, np.zeros(2))
+    bad = _core.Status.ErrorInvalidArgument
+    assert _core.stance_coefficients(*args, np.zeros((3, chain.n)), np.ones(2, np.uint8))[0] == bad
+    assert _core.stance_coefficients(*args, np.zeros((3, 2)), np.ones(3, np.uint8))[0] == bad
+    assert (
+        _core.stance_coefficients(
+            *args[:2], -1, *args[3:], np.zeros((3, chain.n)), np.ones(3, np.uint8)
+        )[0]
+        == bad
+    )
+    ok, coeffs = _core.stance_coefficients(*args, np.zeros((3, chain.n)), np.zeros(3, np.uint8))
+    assert ok == _core.Status.Ok
+    assert coeffs.shape == (3, 32)
+    assert not coeffs.any()

@@ -47,8 +47,9 @@ def test_table_torques_match_inverse_dynamics_on_rows(table, planner, h, v):
     assert ver.max_rel_error < 1e-6
     assert np.all(ver.rel_error < 1e-6)
     assert ver.max_abs_error < 1e-6 * np.abs(ver.torques_dynamics).max()
-    assert np.allclose(ver.x, table.x[plan.touchdown : plan.touchdown + forces.shape[0]],
-                       rtol=0, atol=1e-12)
+    assert np.allclose(
+        ver.x, table.x[plan.touchdown : plan.touchdown + forces.shape[0]], rtol=0, atol=1e-12
+    )
     # The exactly computed SDFE agrees with the planner on feasibility and margins.
     assert ver.feasible
     assert np.all(ver.inside)
@@ -93,8 +94,9 @@ def test_refinement_converges_with_analytic_profile(table, planner):
         tau = np.asarray(t) / ts
         c = (table.x.size - s) // 2
         fzf_ref = sp.sdfe_points(LEG, table.x[c] + v * np.asarray(t), h, v)["F_zf"]
-        foot = np.stack([amp * -6 * tau * (1 - tau) * (1 - 2 * tau),
-                         20.0 + 4 * peak * tau * (1 - tau)], axis=1)
+        foot = np.stack(
+            [amp * -6 * tau * (1 - tau) * (1 - 2 * tau), 20.0 + 4 * peak * tau * (1 - tau)], axis=1
+        )
         return fzf_ref + foot
 
     mins = []

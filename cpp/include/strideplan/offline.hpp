@@ -78,6 +78,15 @@ Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t
                    const double* q, const unsigned char* valid, std::size_t n_rates,
                    const double* sd, const double* sdd, const StanceSdfeOut& out) noexcept;
 
+/// A table's cell coefficients (tables/README.md cell layout, kCellCoeffs doubles per state) of
+/// stance configurations: the SDFE of six basis states per configuration (rest, vx = 1, vy = 1,
+/// vx = vy = 1, ax = 1, ay = 1) and from them T, Tinv and the P0, xx, xy, yy, ax, ay coefficient
+/// vectors of F_za and F_zf (python/strideplan/tabulate.py _cell_coefficients, bit for bit).
+/// Arguments as stance_sdfe; `coeffs` (n_states, kCellCoeffs); invalid configurations give zeros.
+Status stance_coefficients(const PlanarChain& chain, const double* coupling, std::size_t link,
+                           double offset, const double* drive_inertia, std::size_t n_states,
+                           const double* q, const unsigned char* valid, double* coeffs) noexcept;
+
 /// Closed-form stance inverse kinematics of a two-link-equivalent leg (python/strideplan/
 /// kinematics.py solve_ik: the foot is l1 e(u1) + l2 e(u1 + u2) relative to the shoulder).
 /// `target` (n, 2) foot positions relative to the shoulder; the chain, `coupling` B (nq, 4) and the
