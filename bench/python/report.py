@@ -279,7 +279,7 @@ def report(build: Path, quick: bool) -> str:
         out.append("")
         out.append(
             f"The shipped front table's grid, {tb['cells']} cells: `strideplan.tabulate` "
-            f"{tb['tabulate_s'] * 1e3:.0f} ms = {tb['tabulate_cells_per_s']:,.0f} cells/s "
+            f"{tb['tabulate_s'] * 1e6:,.0f} us = {tb['tabulate_cells_per_s']:,.0f} cells/s "
             f"({tb['tabulate_basis_evaluations_per_s']:,.0f} basis evaluations/s, 6 per "
             "cell); per-state Pinocchio loop (Python pin: IK, RNEA, the four points) "
             f"{tb['pin_loop_states_per_s']:,.0f} states/s. Ratio {tb['ratio']:.3f}x "
