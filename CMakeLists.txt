@@ -22,10 +22,17 @@ configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
 # One .cpp per concept under cpp/src (status, table_io, planner, forcemap, thermal, ...).
 file(GLOB STRIDEPLAN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(strideplan ${STRIDEPLAN_SOURCES})
-# The planner's inner loops again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
+# The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps
+# sqrt scalar (it must set EDOM for negative arguments); results are the same IEEE values.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(STRIDEPLAN_KERNEL_FLAGS "-fno-math-errno")
+endif()
+set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
+                            PROPERTIES COMPILE_OPTIONS "${STRIDEPLAN_KERNEL_FLAGS}")
+# ... and again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
-                              PROPERTIES COMPILE_OPTIONS "-mavx2")
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-fno-math-errno")
   target_compile_definitions(strideplan PRIVATE STRIDEPLAN_AVX2_KERNEL=1)
 endif()
 add_library(strideplan::strideplan ALIAS strideplan)

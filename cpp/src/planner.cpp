@@ -1,8 +1,9 @@
 /// @file planner.cpp
 /// The planner (thesis 5.2.3, 5.2.4). Per call: one affine map per position for (h, v) (four
 /// multiply-adds per position on a height row, thanks to the load-time planner layout), then the
-/// diagonal search of the capability matrix, four samples at a time with early exit, ranked by
-/// actuator effort; the torque profile and margins of the chosen stride fall out of the same maps.
+/// band search of the capability matrix's diagonals, four touchdowns at a time with early exit,
+/// ranked by actuator effort; the torque profile and margins of the chosen stride fall out of the
+/// same maps.
 #include "strideplan/planner.hpp"
 
 #include <cmath>
@@ -33,35 +34,24 @@ bool limits_valid(const TorqueLimits& l) noexcept {
 // Workspace arrays: the map of this call (positions) then the forces (samples).
 enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };
 
-// out = a + v2 b (one coefficient of the stride primitive at speed v).
-void affine_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
-               Scalar v2, int p) noexcept {
-  for (int i = 0; i < p; ++i) out[i] = a[i] + v2 * b[i];
-}
-
-// out = wa a + wb b (a coefficient blended between two height rows).
-void blend(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
-           Scalar wa, Scalar wb, int p) noexcept {
-  for (int i = 0; i < p; ++i) out[i] = wa * a[i] + wb * b[i];
-}
-
-// out = (wa a + wb b) + v2 (wa axx + wb bxx).
-void blend_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
-              const Scalar* __restrict axx, const Scalar* __restrict bxx, Scalar wa, Scalar wb,
-              Scalar v2, int p) noexcept {
-  for (int i = 0; i < p; ++i) out[i] = (wa * a[i] + wb * b[i]) + v2 * (wa * axx[i] + wb * bxx[i]);
-}
-
-// c = -(A fa): the torque offset of each position from its blended Tinv and F_za.
-void offsets(Scalar* __restrict c0, Scalar* __restrict c1, const Scalar* __restrict a00,
-             const Scalar* __restrict a01, const Scalar* __restrict a10,
-             const Scalar* __restrict a11, const Scalar* __restrict fax,
-             const Scalar* __restrict fay, int p) noexcept {
-  for (int i = 0; i < p; ++i) {
-    c0[i] = -(a00[i] * fax[i] + a01[i] * fay[i]);
-    c1[i] = -(a10[i] * fax[i] + a11[i] * fay[i]);
-  }
-}
+// The kernels of this CPU (planner_kernels.hpp): every entry point in one table.
+struct Kernels {
+  decltype(&detail::kernel_base::scan) scan;
+  decltype(&detail::kernel_base::fill_rows) fill_rows;
+  decltype(&detail::kernel_base::affine_v2x4) affine_v2x4;
+  decltype(&detail::kernel_base::blend) blend;
+  decltype(&detail::kernel_base::blend_v2) blend_v2;
+  decltype(&detail::kernel_base::offsets) offsets;
+  decltype(&detail::kernel_base::finish) finish;
+};
+constexpr Kernels kBaseKernels{&detail::kernel_base::scan,      &detail::kernel_base::fill_rows,
+                               &detail::kernel_base::affine_v2x4, &detail::kernel_base::blend,
+                               &detail::kernel_base::blend_v2,  &detail::kernel_base::offsets,
+                               &detail::kernel_base::finish};
+constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,      &detail::kernel_avx2::fill_rows,
+                               &detail::kernel_avx2::affine_v2x4, &detail::kernel_avx2::blend,
+                               &detail::kernel_avx2::blend_v2,  &detail::kernel_avx2::offsets,
+                               &detail::kernel_avx2::finish};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -94,7 +84,11 @@ Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits lim
       stride_(padded(capacity_.positions)),
       fstride_(padded(capacity_.samples)),
       use_avx2_(detail::kernel_avx2::available()) {
-  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 6U * fstride_, 0.0);
+  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 8U * fstride_, 0.0);
+  const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
+  band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
+  live_.assign(blocks, 0);
+  order_.assign(static_cast<std::size_t>(capacity_.samples), 0);
 }
 
 const char* Planner::kernel() const noexcept { return use_avx2_ ? "avx2" : "baseline"; }
@@ -132,6 +126,10 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
   Scalar* __restrict zy = w + kZy * stride_;
   const int r = hb.row;
   const auto row = [&](int rr, int a) noexcept { return t.row_array(rr, a); };
+  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
+  const auto blend = K.blend;
+  const auto blend_v2 = K.blend_v2;
+  const auto offsets = K.offsets;
   map_[kC0] = c0;
   map_[kC1] = c1;
   map_[kZx] = zx;
@@ -139,10 +137,9 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
   if (hb.w == 0.0) {
     // On a row: A_i straight from the table, c and z affine in v^2.
     for (int a = 0; a < 4; ++a) map_[a] = row(r, kRowT00 + a);
-    affine_v2(c0, row(r, kRowC0), row(r, kRowC0xx), v2, p);
-    affine_v2(c1, row(r, kRowC1), row(r, kRowC1xx), v2, p);
-    affine_v2(zx, row(r, kRowZx), row(r, kRowZxxx), v2, p);
-    affine_v2(zy, row(r, kRowZy), row(r, kRowZyxx), v2, p);  // +inf stays +inf: unreachable
+    // +inf (unreachable) stays +inf in zy
+    K.affine_v2x4(c0, c1, zx, zy, row(r, kRowC0), row(r, kRowC1), row(r, kRowZx), row(r, kRowZy),
+                  row(r, kRowC0xx), row(r, kRowC1xx), row(r, kRowZxxx), row(r, kRowZyxx), v2, p);
     return;
   }
   // Between rows r and r+1: blend every coefficient, (1-w) c_r + w c_{r+1} (tables/README.md),
@@ -214,15 +211,23 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   Scalar* const w = work_.data();
   Scalar* __restrict fx = w + kMapSlots * stride_;
   Scalar* __restrict fy = fx + fstride_;
-  bool finite = true;
+  // One pass: copy, finiteness, and the sample of largest demanded force (the peak of the
+  // stride, where the envelope binds: tested first, it fails most touchdowns at once).
+  Scalar zeros = 0.0;
+  int peak = 0;
+  Scalar peak_f2 = -1.0;
   for (int j = 0; j < s; ++j) {
     const Scalar x = forces[j * stride];
     const Scalar y = forces[j * stride + 1];
     fx[j] = x;
     fy[j] = y;
-    finite = finite && std::isfinite(x) && std::isfinite(y);
+    zeros = zeros + (x * 0.0 + y * 0.0);  // stays 0 unless a force is infinite or NaN
+    const Scalar f2 = x * x + y * y;
+    const bool larger = f2 > peak_f2;
+    peak = larger ? j : peak;
+    peak_f2 = larger ? f2 : peak_f2;
   }
-  if (!finite) return Status::ErrorNonFiniteForce;
+  if (!(zeros == 0.0)) return Status::ErrorNonFiniteForce;
   if (!limits_ok_) return Status::ErrorInvalidArgument;
   for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes (masked)
 
@@ -234,30 +239,29 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar mu = t.mu();
   const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
 
+  // Test order: the peak, then the other samples in order.
+  int* const order = order_.data();
+  order[0] = peak;
+  for (int j = 0; j < peak; ++j) order[j + 1] = j;
+  for (int j = peak + 1; j < s; ++j) order[j] = j;
+
   CapabilityMatrix& R = out.capability;
   ScanResult res;
-  const bool avx2 = use_avx2_;
+  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
+  Scalar* const band = band_.data();
+  int* const live = live_.data();
   if (opt.full_capability) {
-    // Every entry of R, row by row, then the same diagonal search as the fast path (identical
+    // Every entry of R, row by row, then the same band search as the fast path (identical
     // arithmetic, so R and the choice agree entry for entry).
     R.reset(p, s, CapabilityLayout::Rows);
-    if (avx2) {
-      detail::kernel_avx2::fill_rows(m, p, s, fx, fy, L, R.mutable_data());
-      res = detail::kernel_avx2::scan(m, p, s, fx, fy, L, nullptr, last_touchdown_, false);
-    } else {
-      detail::kernel_base::fill_rows(m, p, s, fx, fy, L, R.mutable_data());
-      res = detail::kernel_base::scan(m, p, s, fx, fy, L, nullptr, last_touchdown_, false);
-    }
+    K.fill_rows(m, p, s, fx, fy, L, R.mutable_data());
+    res = K.scan(m, p, s, fx, fy, L, nullptr, order, band, live, false);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
     R.reset(p, s, CapabilityLayout::Diagonals);
-    res = avx2 ? detail::kernel_avx2::scan(m, p, s, fx, fy, L, R.mutable_data(),
-                                           last_touchdown_, true)
-               : detail::kernel_base::scan(m, p, s, fx, fy, L, R.mutable_data(),
-                                           last_touchdown_, true);
+    res = K.scan(m, p, s, fx, fy, L, R.mutable_data(), order, band, live, true);
   }
   out.n_tests = res.tests;
-  if (res.best >= 0) last_touchdown_ = res.best;
   if (res.best < 0) return Status::Ok;
 
   // Torque profile (thesis 5.2.4), effort, margins and binding constraints of the chosen stride.
@@ -265,43 +269,8 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   out.feasible = true;
   out.touchdown = best;
   out.touchdown_x = t.x(best);
-  const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
-  // Three simple loops rather than one: the first two vectorise (sqrt and division four or two
-  // at a time), only the argmin is scalar.
-  Scalar* __restrict ms = fy + fstride_;  // margin candidates: shoulder, knee, contact, friction
-  Scalar* __restrict mk = ms + fstride_;
-  Scalar* __restrict mc = mk + fstride_;
-  Scalar* __restrict mf = mc + fstride_;
-  const Scalar* __restrict a00 = m.a00 + best;
-  const Scalar* __restrict a01 = m.a01 + best;
-  const Scalar* __restrict a10 = m.a10 + best;
-  const Scalar* __restrict a11 = m.a11 + best;
-  const Scalar* __restrict c0 = m.c0 + best;
-  const Scalar* __restrict c1 = m.c1 + best;
-  const Scalar* __restrict zx = m.zx + best;
-  const Scalar* __restrict zy = m.zy + best;
-  Scalar effort = 0.0;
-  for (int j = 0; j < s; ++j) {
-    const Scalar ts = a00[j] * fx[j] + a01[j] * fy[j] + c0[j];
-    const Scalar tk = a10[j] * fx[j] + a11[j] * fy[j] + c1[j];
-    out.torques(j, 0) = ts;
-    out.torques(j, 1) = tk;
-    effort += 1.0 - 0.5 * (ts * ts * L.its2 + tk * tk * L.itk2);
-    const Scalar dyf = fy[j] - zy[j];
-    ms[j] = (tsm - std::abs(ts)) / std::sqrt(a00[j] * a00[j] + a01[j] * a01[j]);
-    mk[j] = (tkm - std::abs(tk)) / std::sqrt(a10[j] * a10[j] + a11[j] * a11[j]);
-    mc[j] = dyf;
-    mf[j] = (mu * dyf - std::abs(fx[j] - zx[j])) * mu_norm;
-  }
-  for (int j = 0; j < s; ++j) {
-    int arg = 0;
-    Scalar v = ms[j];
-    if (mk[j] < v) arg = 1, v = mk[j];
-    if (mc[j] < v) arg = 2, v = mc[j];
-    if (mf[j] < v) arg = 3, v = mf[j];
-    out.margins[j] = v;
-    out.binding[static_cast<std::size_t>(j)] = static_cast<Constraint>(arg);
-  }
+  const Scalar effort = K.finish(m, best, s, fx, fy, L, fy + fstride_, out.torques.data(),
+                                 out.margins.data(), out.binding.data());
   out.effort = effort;
   STRIDEPLAN_ASSERT(std::isfinite(effort));
   return Status::Ok;

@@ -33,12 +33,39 @@ struct ScanResult {
   std::int64_t tests = 0;
 };
 
-/// Signature shared by the kernels: the diagonal search (R in diagonal layout when `write_r`).
+/// Workspace of the band search: doubles per block of four touchdowns (alive mask, samples
+/// passed, summed term), and one int per block (the live list).
+inline constexpr int kBandDoublesPerBlock = 12;
+
+/// Signature shared by the kernels. The map helpers: o_n = a_n + v2 b_n (four coefficients at
+/// speed v),
+/// out = wa a + wb b and (wa a + wb b) + v2 (wa axx + wb bxx) (between two height rows),
+/// c = -(A fa) (torque offsets). `finish`: the torques (s, 2) row-major, margins (s) and binding
+/// constraints (s) of touchdown `best`, its summed effort returned; `scratch` holds 6
+/// arrays of (s rounded up to 4) + 4 doubles.
+/// The band search of the diagonals (R in diagonal layout
+/// when `write_r`); `order` (s) is the sample test order, `band` and `live` the workspace for
+/// ceil((p - s + 1) / 4) blocks.
 #define STRIDEPLAN_KERNEL_DECLS                                                                \
   ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,              \
-                  const Limits& L, std::uint8_t* R, int first, bool write_r) noexcept;          \
+                  const Limits& L, std::uint8_t* R, const int* order, Scalar* band, int* live, \
+                  bool write_r) noexcept;                                                      \
   void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,               \
-                 const Limits& L, std::uint8_t* R) noexcept;
+                 const Limits& L, std::uint8_t* R) noexcept;                                   \
+  void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,           \
+                   const Scalar* a1, const Scalar* a2, const Scalar* a3, const Scalar* b0,       \
+                   const Scalar* b1, const Scalar* b2, const Scalar* b3, Scalar v2,              \
+                   int p) noexcept;                                                              \
+  void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb,              \
+             int p) noexcept;                                                                  \
+  void blend_v2(Scalar* out, const Scalar* a, const Scalar* b, const Scalar* axx,              \
+                const Scalar* bxx, Scalar wa, Scalar wb, Scalar v2, int p) noexcept;           \
+  void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01,                   \
+               const Scalar* a10, const Scalar* a11, const Scalar* fax, const Scalar* fay,     \
+               int p) noexcept;                                                                \
+  Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,             \
+                const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,            \
+                Constraint* binding) noexcept;
 
 namespace kernel_base {
 STRIDEPLAN_KERNEL_DECLS

@@ -13,36 +13,9 @@
 namespace strideplan::detail::STRIDEPLAN_KERNEL_NS {
 namespace {
 
-// One point-in-SDFE test, early-exit order of thesis 5.2.3 (torque box, contact, friction).
-// The expressions are the lane expressions of test_diagonal4/test_row4, so every path decides
-// every entry identically.
-inline bool test_cell(const Map& m, int i, Scalar fx, Scalar fy, const Limits& L) noexcept {
-  const Scalar ts = m.a00[i] * fx + m.a01[i] * fy + m.c0[i];
-  if (!(std::abs(ts) <= L.tsm)) return false;
-  const Scalar tk = m.a10[i] * fx + m.a11[i] * fy + m.c1[i];
-  if (!(std::abs(tk) <= L.tkm)) return false;
-  const Scalar dy = fy - m.zy[i];
-  if (!(dy > 0.0)) return false;
-  return std::abs(fx - m.zx[i]) <= L.mu * dy;
-}
-
-// Samples j0..j0+3 at positions i0..i0+3 (one diagonal): all four tests, branch-free; `term`
-// gets (ts/ts_max)^2 + (tk/tk_max)^2 per lane (effort e = 1 - term/2).
-inline M4 test_diagonal4(const Map& m, int i0, const Scalar* fx, const Scalar* fy, int j0,
-                         const Limits& L, V4& term) noexcept {
-  using detail::load4;
-  using detail::splat;
-  using detail::vabs;
-  const V4 Fx = load4(fx + j0);
-  const V4 Fy = load4(fy + j0);
-  const V4 ts = load4(m.a00 + i0) * Fx + load4(m.a01 + i0) * Fy + load4(m.c0 + i0);
-  const V4 tk = load4(m.a10 + i0) * Fx + load4(m.a11 + i0) * Fy + load4(m.c1 + i0);
-  const V4 dx = Fx - load4(m.zx + i0);
-  const V4 dy = Fy - load4(m.zy + i0);
-  term = ts * ts * splat(L.its2) + tk * tk * splat(L.itk2);
-  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
-         (vabs(dx) <= splat(L.mu) * dy);
-}
+// The point-in-SDFE test of thesis 5.2.3 (torque box, contact, friction) as lane expressions;
+// the band search and the row fill use the same expressions, so every path decides every entry
+// identically.
 
 // Samples j0..j0+3 at the one position i (one row of R).
 inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
@@ -80,113 +53,260 @@ inline void fill_feasible(std::uint8_t* d, int n) noexcept {
   for (; q < n; ++q) d[q] = 1;
 }
 
-// Index of the lowest clear bit of a 4-bit mask that is not 0xF.
-inline int first_clear_bit(unsigned bits) noexcept {
-  int u = 0;
-  while ((bits >> u & 1U) != 0) ++u;
-  return u;
-}
-
-
-
-// Diagonal search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice
-// is the smallest summed term (= the largest summed effort), ties to the smallest k. Visiting
-// order does not change the choice, only the work: `first` (e.g. the previous call's touchdown)
-// is visited first, then k = 0, 1, ... Work saved:
-//  - early exit at the first failing group of four samples; the sample that failed is tried
-//    alone first on the next diagonal (neighbouring strides fail at the same phase);
-//  - branch and bound: the summed term only grows along a diagonal, so a diagonal stops as soon
-//    as its partial sum cannot beat the best one found (its remaining entries stay
-//    NotEvaluated).
-// With kWriteR, each evaluated entry goes to R in diagonal layout (row k = touchdown k).
+// Band search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice is
+// the smallest summed term (= the largest summed effort), ties to the smallest k.
+// Four touchdowns per vector: for sample j the positions k + j of touchdowns 4b..4b+3 are
+// contiguous in the maps, so one load per map serves a block of four diagonals. Each block keeps
+// per lane an alive mask, the number of samples passed and the summed term. The samples go in
+// `order` (the largest demanded force first: the stride's peak is where the envelope binds, so
+// it ends most touchdowns at the first test), one test of every block, then groups of four
+// samples per block visit with the block's state in registers (visits of different blocks do not
+// wait for each other); blocks whose lanes all died leave the live list, and the search ends when
+// it is empty. A lane that dies inside a group is masked: the group's remaining tests of it are
+// wasted work, never a different answer. Every lane sums its terms in `order`, so the choice
+// does not depend on the ISA or on which blocks were still alive.
 template <bool kWriteR>
-ScanResult scan_diagonals(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
-                          const Limits& L, std::uint8_t* R, int first) noexcept {
+ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
+                     const Limits& L, std::uint8_t* R, const int* order, Scalar* band,
+                     int* live) noexcept {
+  using detail::clear_lanes;
+  using detail::keep_lanes;
+  using detail::lane_bits;
+  using detail::load4;
+  using detail::splat;
+  using detail::vabs;
   constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Capability::Feasible);
   constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Capability::Infeasible);
-  const int last_j0 = (s - 1) / 4 * 4;
-  const M4 tail = detail::tail_mask(s - last_j0);  // lanes past the last sample
+  const int ntd = p - s + 1;
+  const int nb = (ntd + 3) / 4;
+  const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(L.mu);
+  const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
+  // Block b's state: band[12 b ..] = alive mask (4 lanes), samples passed, summed term.
+  const auto state = [band](int b) noexcept { return band + 12 * static_cast<std::ptrdiff_t>(b); };
+  struct Lanes {
+    M4 alive;
+    V4 passed;
+    V4 sum;
+  };
+  const auto load_state = [&](int b) noexcept {
+    Lanes x;
+    std::memcpy(&x.alive, state(b), sizeof x.alive);
+    x.passed = load4(state(b) + 4);
+    x.sum = load4(state(b) + 8);
+    return x;
+  };
+  const auto store_state = [&](int b, const Lanes& x) noexcept {
+    std::memcpy(state(b), &x.alive, sizeof x.alive);
+    std::memcpy(state(b) + 4, &x.passed, sizeof x.passed);
+    std::memcpy(state(b) + 8, &x.sum, sizeof x.sum);
+  };
+  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4.
+  const auto test = [&](int b, int j, Lanes& x) noexcept {
+    const V4 Fx = splat(fx[j]);
+    const V4 Fy = splat(fy[j]);
+    const int i = 4 * b + j;
+    const V4 ts = load4(m.a00 + i) * Fx + load4(m.a01 + i) * Fy + load4(m.c0 + i);
+    const V4 tk = load4(m.a10 + i) * Fx + load4(m.a11 + i) * Fy + load4(m.c1 + i);
+    const V4 dx = Fx - load4(m.zx + i);
+    const V4 dy = Fy - load4(m.zy + i);
+    const M4 ok = (vabs(ts) <= vtsm) & (vabs(tk) <= vtkm) & (dy > zero) & (vabs(dx) <= vmu * dy);
+    x.alive = x.alive & ok;
+    x.passed += keep_lanes(one, x.alive);
+    x.sum += ts * ts * its2 + tk * tk * itk2;  // read only for lanes alive at the end
+  };
+  int nlive = 0;
+  const M4 all_lanes = detail::head_mask(4);
+  const M4 last_lanes = detail::head_mask(ntd - 4 * (nb - 1));  // lanes past ntd start dead
+  for (int b = 0; b < nb; ++b) {
+    Lanes x{b + 1 < nb ? all_lanes : last_lanes, zero, zero};
+    test(b, order[0], x);
+    store_state(b, x);
+    live[nlive] = b;
+    nlive += lane_bits(x.alive) != 0 ? 1 : 0;
+  }
+  for (int t = 1; t < s && nlive > 0; t += 4) {
+    const int g = s - t < 4 ? s - t : 4;
+    int n2 = 0;
+    for (int q = 0; q < nlive; ++q) {
+      const int b = live[q];
+      Lanes x = load_state(b);
+      if (g == 4) {
+        test(b, order[t], x);
+        test(b, order[t + 1], x);
+        test(b, order[t + 2], x);
+        test(b, order[t + 3], x);
+      } else {
+        for (int u = 0; u < g; ++u) test(b, order[t + u], x);
+      }
+      store_state(b, x);
+      live[n2] = b;
+      n2 += lane_bits(x.alive) != 0 ? 1 : 0;
+    }
+    nlive = n2;
+  }
   ScanResult res;
-  Scalar best_term = 0.0;
-  int hint = -1;
-  const int n_touchdowns = p - s + 1;
-  if (first < 0 || first >= n_touchdowns) first = 0;
-  for (int n = 0; n < n_touchdowns; ++n) {
-    // order: first, then 0, 1, ... skipping first
-    const int k = n == 0 ? first : (n <= first ? n - 1 : n);
-    std::uint8_t* d = R + static_cast<std::size_t>(k) * static_cast<std::size_t>(s);
-    if (hint >= 0) {
-      ++res.tests;
-      if (!test_cell(m, k + hint, fx[hint], fy[hint], L)) {
-        if (kWriteR) d[hint] = kNo;
-        continue;
-      }
-    }
-    V4 acc = detail::splat(0.0);
-    unsigned bits = 0;
-    int j0 = 0;
-    bool all_ok = true;
-    bool pruned = false;
-    for (; j0 < s; j0 += 4) {
-      V4 term;
-      M4 ok = test_diagonal4(m, k + j0, fx, fy, j0, L, term);
-      if (j0 == last_j0) {
-        ok |= tail;
-        term = detail::clear_lanes(term, tail);
-      }
-      acc += term;
-      bits = detail::lane_bits(ok);
-      if (bits != 0xFU) {
-        all_ok = false;
-        break;
-      }
-      if (res.best >= 0 && j0 != last_j0) {
-        const Scalar part = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-        if (part > best_term || (part == best_term && k > res.best)) {
-          pruned = true;
-          break;
+  // The entries the search decided: per touchdown the samples it passed and the one it failed,
+  // min(passed + 1, s) (lanes past the last touchdown passed 0: they count 1, taken off below).
+  const V4 vs = splat(static_cast<Scalar>(s));
+  V4 decided = zero;
+  for (int b = 0; b < nb; ++b) {
+    const V4 c1 = load4(state(b) + 4) + one;
+    decided += keep_lanes(c1, c1 <= vs) + clear_lanes(vs, c1 <= vs);
+  }
+  res.tests = static_cast<std::int64_t>((decided[0] + decided[1]) + (decided[2] + decided[3])) -
+              (4 * nb - ntd);
+  if (kWriteR) {
+    // In `order` (the peak, then the others in sample order) they are [0, jf) and the peak.
+    // Most touchdowns fail the peak (passed 0): one store each, found four at a time.
+    const int peak = order[0];
+    const std::size_t su = static_cast<std::size_t>(s);
+    for (int b = 0; b < nb; ++b) {
+      const V4 passed = load4(state(b) + 4);
+      const int lanes = b + 1 < nb ? 4 : ntd - 4 * b;
+      const unsigned failed_peak = lane_bits(passed <= zero);
+      std::uint8_t* d = R + static_cast<std::size_t>(4 * b) * su;
+      for (int u = 0; u < lanes; ++u, d += su) {
+        if ((failed_peak >> u & 1U) != 0) {
+          d[peak] = kNo;
+          continue;
         }
+        const int c = static_cast<int>(passed[u]);
+        const int jf = c < s ? order[c] : s;
+        fill_feasible(d, jf);
+        d[peak] = kYes;
+        if (c < s) d[jf] = kNo;
       }
     }
-    if (all_ok) {
-      const int done = pruned && j0 + 4 < s ? j0 + 4 : s;  // entries evaluated
-      res.tests += done;
-      if (kWriteR) {
-        fill_feasible(d, done);
-        if (hint >= done) d[hint] = kYes;
-      }
-      if (pruned) continue;
-      const Scalar t = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-      if (res.best < 0 || t < best_term || (t == best_term && k < res.best)) {
-        res.best = k;
+  }
+  Scalar best_term = 0.0;
+  for (int q = 0; q < nlive; ++q) {
+    const int b = live[q];
+    const Lanes x = load_state(b);
+    const unsigned bits = lane_bits(x.alive);
+    for (int u = 0; u < 4; ++u) {
+      if ((bits >> u & 1U) == 0) continue;
+      const Scalar t = x.sum[u];
+      if (res.best < 0 || t < best_term) {
+        res.best = 4 * b + u;
         best_term = t;
       }
-      continue;
     }
-    const int lanes = s - j0 < 4 ? s - j0 : 4;
-    res.tests += j0 + lanes;
-    const int fail = j0 + first_clear_bit(bits);
-    if (kWriteR) {
-      fill_feasible(d, j0);
-      if (lanes == 4) {
-        std::memcpy(d + j0, &kLaneBytes[bits], 4);
-      } else {
-        for (int u = 0; u < lanes; ++u) d[j0 + u] = (bits >> u & 1U) != 0 ? kYes : kNo;
-      }
-      if (hint >= j0 + lanes) d[hint] = kYes;  // passed above, not re-tested
-    }
-    hint = fail;
   }
   return res;
 }
 
-
 }  // namespace
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
-                std::uint8_t* R, int first, bool write_r) noexcept {
-  return write_r ? scan_diagonals<true>(m, p, s, fx, fy, L, R, first)
-                 : scan_diagonals<false>(m, p, s, fx, fy, L, nullptr, first);
+                std::uint8_t* R, const int* order, Scalar* band, int* live,
+                bool write_r) noexcept {
+  return write_r ? scan_band<true>(m, p, s, fx, fy, L, R, order, band, live)
+                 : scan_band<false>(m, p, s, fx, fy, L, nullptr, order, band, live);
+}
+
+// o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
+void affine_v2x4(Scalar* __restrict o0, Scalar* __restrict o1, Scalar* __restrict o2,
+                 Scalar* __restrict o3, const Scalar* __restrict a0, const Scalar* __restrict a1,
+                 const Scalar* __restrict a2, const Scalar* __restrict a3,
+                 const Scalar* __restrict b0, const Scalar* __restrict b1,
+                 const Scalar* __restrict b2, const Scalar* __restrict b3, Scalar v2,
+                 int p) noexcept {
+  for (int i = 0; i < p; ++i) {
+    o0[i] = a0[i] + v2 * b0[i];
+    o1[i] = a1[i] + v2 * b1[i];
+    o2[i] = a2[i] + v2 * b2[i];
+    o3[i] = a3[i] + v2 * b3[i];
+  }
+}
+
+// out = wa a + wb b (a coefficient blended between two height rows).
+void blend(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
+           Scalar wa, Scalar wb, int p) noexcept {
+  for (int i = 0; i < p; ++i) out[i] = wa * a[i] + wb * b[i];
+}
+
+// out = (wa a + wb b) + v2 (wa axx + wb bxx).
+void blend_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
+              const Scalar* __restrict axx, const Scalar* __restrict bxx, Scalar wa, Scalar wb,
+              Scalar v2, int p) noexcept {
+  for (int i = 0; i < p; ++i) out[i] = (wa * a[i] + wb * b[i]) + v2 * (wa * axx[i] + wb * bxx[i]);
+}
+
+// c = -(A fa): the torque offset of each position from its blended Tinv and F_za.
+void offsets(Scalar* __restrict c0, Scalar* __restrict c1, const Scalar* __restrict a00,
+             const Scalar* __restrict a01, const Scalar* __restrict a10,
+             const Scalar* __restrict a11, const Scalar* __restrict fax,
+             const Scalar* __restrict fay, int p) noexcept {
+  for (int i = 0; i < p; ++i) {
+    c0[i] = -(a00[i] * fax[i] + a01[i] * fay[i]);
+    c1[i] = -(a10[i] * fax[i] + a11[i] * fay[i]);
+  }
+}
+
+Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
+              const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,
+              Constraint* binding) noexcept {
+  // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
+  // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits);
+  // the effort is summed in sample order, the argmin is scalar.
+  using detail::load4;
+  using detail::splat;
+  using detail::vabs;
+  using detail::vdiv;
+  using detail::vsqrt;
+  const Scalar mu = L.mu;
+  const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
+  const std::size_t stride = (static_cast<std::size_t>(s) + 3U) / 4U * 4U + 4U;
+  Scalar* const ts_ = scratch;  // ts, tk, effort per sample, then margin candidates ms, mk, mf
+  Scalar* const tk_ = ts_ + stride;
+  Scalar* const e = tk_ + stride;
+  Scalar* const ms = e + stride;
+  Scalar* const mk = ms + stride;
+  Scalar* const mf = mk + stride;
+  const Scalar* const a00 = m.a00 + best;
+  const Scalar* const a01 = m.a01 + best;
+  const Scalar* const a10 = m.a10 + best;
+  const Scalar* const a11 = m.a11 + best;
+  const Scalar* const c0 = m.c0 + best;
+  const Scalar* const c1 = m.c1 + best;
+  const Scalar* const zx = m.zx + best;
+  const Scalar* const zy = m.zy + best;
+  const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
+  const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
+  const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
+  // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
+  // never used.
+  for (int j = 0; j < s; j += 4) {
+    const V4 Fx = load4(fx + j), Fy = load4(fy + j);
+    const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j),
+             b11 = load4(a11 + j);
+    const V4 ts = b00 * Fx + b01 * Fy + load4(c0 + j);
+    const V4 tk = b10 * Fx + b11 * Fy + load4(c1 + j);
+    put(ts_ + j, ts);
+    put(tk_ + j, tk);
+    put(e + j, one - half * (ts * ts * its2 + tk * tk * itk2));
+    const V4 dyf = Fy - load4(zy + j);
+    put(ms + j, vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01)));
+    put(mk + j, vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11)));
+    put(mf + j, (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn);
+  }
+  for (int j = 0; j < s; ++j) {
+    torques[2 * j] = ts_[j];
+    torques[2 * j + 1] = tk_[j];
+  }
+  Scalar effort = 0.0;
+  for (int j = 0; j < s; ++j) effort += e[j];
+  for (int j = 0; j < s; ++j) {
+    int arg = 0;
+    Scalar v = ms[j];
+    if (mk[j] < v) arg = 1, v = mk[j];
+    const Scalar mc = fy[j] - zy[j];  // contact margin
+    if (mc < v) arg = 2, v = mc;
+    if (mf[j] < v) arg = 3, v = mf[j];
+    margins[j] = v;
+    binding[j] = static_cast<Constraint>(arg);
+  }
+  return effort;
 }
 
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,

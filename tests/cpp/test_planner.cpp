@@ -174,7 +174,7 @@ TEST_CASE("plan agrees with the brute-force reference (R, touchdown, torques, ef
     REQUIRE(planner.plan(F, h, v, out, PlanOptions{true}) == Status::Ok);
     REQUIRE(planner.plan(F, h, v, fast) == Status::Ok);
     CHECK(out.n_tests >= 40 * S);  // every entry, plus the diagonal search
-    CHECK(fast.n_tests <= (40 - S + 1) * (S + 1));  // the band, plus one hinted retest each
+    CHECK(fast.n_tests <= (40 - S + 1) * S);  // at most every entry of the band
     bool near_boundary = false;
     std::int64_t evaluated = 0;
     for (int i = 0; i < 40; ++i) {
@@ -195,8 +195,7 @@ TEST_CASE("plan agrees with the brute-force reference (R, touchdown, torques, ef
         CHECK(static_cast<int>(full) == ref.R[k]);
       }
     }
-    CHECK(evaluated <= fast.n_tests);  // a hinted sample may be tested twice
-    CHECK(evaluated >= fast.n_tests - (40 - S + 1));
+    CHECK(evaluated == fast.n_tests);  // n_tests counts the entries the search decided
     if (near_boundary) continue;
     CHECK(out.touchdown == ref.touchdown);
     CHECK(fast.touchdown == ref.touchdown);

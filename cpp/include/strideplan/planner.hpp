@@ -46,8 +46,8 @@ struct PlanResult {
   Eigen::VectorXd margins;   ///< signed SDFE margin per sample of the chosen stride [N]
   std::vector<Constraint> binding;  ///< constraint giving each margin
   CapabilityMatrix capability;      ///< R, p x s (read with capability.at(i, j))
-  /// Point-in-SDFE tests made by the call (work measure; a sample may be tested twice, and
-  /// with full capability the p x s entries plus the diagonal search are counted).
+  /// Capability entries the search decided (work measure: per touchdown the samples it passed
+  /// plus the one it failed; with full capability the p x s entries are added).
   std::int64_t n_tests = 0;
 
  private:
@@ -64,10 +64,10 @@ struct PlanResult {
 /// returns its torque profile (thesis 5.2.4).
 ///
 /// Work (thesis 5.2.3, lines 1152-1153): per call one affine map per position for (h, v), then
-/// the diagonals four samples at a time with early exit at the first failing group, the last
-/// failing sample tried first on the next diagonal, and branch and bound on the effort. The
-/// previous call's touchdown is visited first (a controller's demand changes little between
-/// cycles): this changes the work and which R entries are NotEvaluated, never the choice.
+/// a band search of the diagonals, four touchdowns per vector: every touchdown is tested on the
+/// sample of largest demanded force first (the stride's peak, where the envelope binds), then on
+/// the others in order, and leaves the search at its first failing sample. R entries the search
+/// did not need are NotEvaluated (fast path) or all computed (PlanOptions::full_capability).
 ///
 /// Thread safety: the table is only read; each thread needs its own Planner and PlanResult.
 class Planner {
@@ -126,7 +126,9 @@ class Planner {
   std::size_t fstride_ = 0;      // doubles per force array (padded)
   AlignedScalars work_;          // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
   const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
-  int last_touchdown_ = -1;      // visited first next call (changes work, never the choice)
+  AlignedScalars band_;          // band search state, kBandDoublesPerBlock per 4 touchdowns
+  std::vector<int> live_;        // band search: blocks with a live touchdown
+  std::vector<int> order_;       // sample test order of this call (peak first)
   bool use_avx2_ = false;        // AVX2 kernel (CPU has it and the build includes it)
 };
 

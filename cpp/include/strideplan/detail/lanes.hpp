@@ -58,7 +58,15 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   for (int u = 0; u < 4; ++u) m[u] = u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
   return m;
 }
+[[nodiscard]] inline M4 head_mask(int n) noexcept {
+  M4 m{};
+  for (int u = 0; u < 4; ++u) m[u] = u < n ? static_cast<MaskLane>(-1) : MaskLane{0};
+  return m;
+}
+[[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return __builtin_ia32_sqrtpd256(x); }
+[[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return a / b; }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
+[[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept { return bits_and(v, mask); }
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
   return static_cast<unsigned>(__builtin_ia32_movmskpd256((V4)m));
 }
@@ -126,9 +134,29 @@ struct V4 {
   };
   return {M2{lane(0), lane(1)}, M2{lane(2), lane(3)}};
 }
+/// Lane-wise IEEE square root and division (correctly rounded, as the scalar ones).
+[[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
+#if defined(__SSE2__)
+  return {__builtin_ia32_sqrtpd(x.lo), __builtin_ia32_sqrtpd(x.hi)};
+#else
+  return {V2{std::sqrt(x.lo[0]), std::sqrt(x.lo[1])}, V2{std::sqrt(x.hi[0]), std::sqrt(x.hi[1])}};
+#endif
+}
+[[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return {a.lo / b.lo, a.hi / b.hi}; }
+/// Lanes 0..n-1 true.
+[[nodiscard]] inline M4 head_mask(int n) noexcept {
+  const auto lane = [n](int u) noexcept {
+    return u < n ? static_cast<MaskLane>(-1) : MaskLane{0};
+  };
+  return {M2{lane(0), lane(1)}, M2{lane(2), lane(3)}};
+}
 /// v with the lanes of `mask` set to +0.
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   return {bits_and(v.lo, ~mask.lo), bits_and(v.hi, ~mask.hi)};
+}
+/// v with the lanes outside `mask` set to +0.
+[[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept {
+  return {bits_and(v.lo, mask.lo), bits_and(v.hi, mask.hi)};
 }
 /// Bit u set when lane u of m is true.
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
@@ -196,8 +224,25 @@ struct V4 {
   for (int u = 0; u < 4; ++u) m.v[u] = u >= n ? -1 : 0;
   return m;
 }
+[[nodiscard]] inline M4 head_mask(int n) noexcept {
+  M4 m{};
+  for (int u = 0; u < 4; ++u) m.v[u] = u < n ? -1 : 0;
+  return m;
+}
+[[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
+  for (double& d : x.v) d = std::sqrt(d);
+  return x;
+}
+[[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept {
+  for (int u = 0; u < 4; ++u) a.v[u] /= b.v[u];
+  return a;
+}
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? 0.0 : v.v[u];
+  return v;
+}
+[[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept {
+  for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? v.v[u] : 0.0;
   return v;
 }
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
@@ -207,6 +252,9 @@ struct V4 {
 }
 
 #endif
+
+static_assert(sizeof(V4) == 4 * sizeof(double) && sizeof(M4) == 4 * sizeof(double),
+              "lane types are four 8-byte lanes (the planner stores them with memcpy)");
 
 }  // namespace STRIDEPLAN_LANES_ABI
 }  // namespace strideplan::detail
