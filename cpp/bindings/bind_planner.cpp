@@ -24,6 +24,32 @@ using strideplan::PlanResult;
 using strideplan::Status;
 using strideplan::TorqueLimits;
 
+namespace {
+// Everything the Python Plan needs in one call (each attribute access costs ~0.1 us).
+// With a status: (status, feasible, ...) for plan_unpacked.
+py::tuple unpack_result(const PlanResult& r, const Status* status) {
+  const py::ssize_t s = r.n_samples;
+  py::array_t<double> tq({s, py::ssize_t{2}});
+  py::array_t<double> mg(s);
+  py::bytes codes;
+  if (r.feasible) {
+    std::copy(r.torques.data(), r.torques.data() + 2 * s, tq.mutable_data());  // row-major
+    std::copy(r.margins.data(), r.margins.data() + s, mg.mutable_data());
+    std::string c(static_cast<std::size_t>(s), '\0');
+    for (py::ssize_t j = 0; j < s; ++j) {
+      c[static_cast<std::size_t>(j)] = static_cast<char>(r.binding[static_cast<std::size_t>(j)]);
+    }
+    codes = py::bytes(c);
+  }
+  if (status != nullptr) {
+    return py::make_tuple(static_cast<int>(*status), r.feasible, r.touchdown, r.touchdown_x,
+                          r.effort, tq, mg, codes);
+  }
+  return py::make_tuple(r.feasible, r.touchdown, r.touchdown_x, r.effort, tq, mg, codes);
+}
+py::tuple unpack(const PlanResult& r) { return unpack_result(r, nullptr); }
+}  // namespace
+
 void bind_planner(py::module_& m) {
   py::class_<Capacity>(m, "Capacity", "Sizes of a planner's workspace and results.")
       .def(py::init<>())
@@ -82,33 +108,9 @@ void bind_planner(py::module_& m) {
                                }
                                return a;
                              })
-      .def(
-          "unpack",
-          [](const PlanResult& r) {
-            // Everything the Python Plan needs in one call (each attribute access costs ~0.1 us).
-            const py::ssize_t s = r.n_samples;
-            py::array_t<double> tq({s, py::ssize_t{2}});
-            py::array_t<double> mg(s);
-            py::bytes codes;
-            if (r.feasible) {
-              auto v = tq.mutable_unchecked<2>();
-              for (py::ssize_t j = 0; j < s; ++j) {
-                v(j, 0) = r.torques(j, 0);
-                v(j, 1) = r.torques(j, 1);
-              }
-              std::copy(r.margins.data(), r.margins.data() + s, mg.mutable_data());
-              std::string c(static_cast<std::size_t>(s), '\0');
-              for (py::ssize_t j = 0; j < s; ++j) {
-                c[static_cast<std::size_t>(j)] =
-                    static_cast<char>(r.binding[static_cast<std::size_t>(j)]);
-              }
-              codes = py::bytes(c);
-            }
-            return py::make_tuple(r.feasible, r.touchdown, r.touchdown_x, r.effort, tq, mg,
-                                  codes);
-          },
-          "(feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding "
-          "codes as bytes) in one call.")
+      .def("unpack", &unpack,
+           "(feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding "
+           "codes as bytes) in one call.")
       .def_property_readonly("capability", [](const PlanResult& r) {
         const auto& R = r.capability;
         py::array_t<std::uint8_t> a({R.positions(), R.samples()});
@@ -139,5 +141,16 @@ void bind_planner(py::module_& m) {
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           py::call_guard<py::gil_scoped_release>(),
           "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
-          "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.");
+          "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.")
+      .def(
+          "plan_unpacked",
+          [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
+             PlanResult& out, const PlanOptions& opt) {
+            const Status st = p.plan(forces, height, velocity, out, opt);
+            return unpack_result(out, &st);
+          },
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
+          "plan() then unpack() in one call, the GIL held (the call is shorter than a GIL "
+          "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques, "
+          "margins, binding codes).");
 }

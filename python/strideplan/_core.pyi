@@ -401,7 +401,7 @@ class PlanResult:
     """
     def __init__(self, capacity: Capacity) -> None:
         ...
-    def unpack(self) -> tuple[bool, int, float, float, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], bytes]:
+    def unpack(self) -> tuple:
         """
         (feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes) in one call.
         """
@@ -457,6 +457,10 @@ class Planner:
     def plan(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
         Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.
+        """
+    def plan_unpacked(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
+        """
+        plan() then unpack() in one call, the GIL held (the call is shorter than a GIL hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques, margins, binding codes).
         """
     def reset_limits(self) -> None:
         ...

@@ -76,6 +76,9 @@ class Plan(NamedTuple):
         return [_CONSTRAINTS[c] for c in self.binding_codes]
 
 
+_new_plan = tuple.__new__
+
+
 def _load_core_table(table: object) -> Any:
     """Load ``table`` (a Table-like object or a path) into the C++ core."""
     if isinstance(table, (str, os.PathLike)):
@@ -222,22 +225,33 @@ class Planner:
             EmptyProfileError, CapacityError, TooManySamplesError, HeightOutOfRangeError,
             VelocityOutOfRangeError, NonFiniteForceError: see :mod:`strideplan.errors`.
         """
-        f = _as_forces(forces)
         h = float(height)
         v = float(velocity)
         out = self._out
-        status = self._core.plan(f, h, v, out, self._options[bool(capability)])
-        if int(status) < 0:
-            raise_for_status(
-                status,
-                _core.to_string(status),
-                **_context(status, self, f, h, v),
+        opt = self._options[bool(capability)]
+        try:
+            # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
+            # accepts nothing else without conversion and raises TypeError for anything else.
+            code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
+                forces, h, v, out, opt
             )
-        feasible, k, x_k, effort, torques, margins, codes = out.unpack()
+        except TypeError:
+            code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
+                _as_forces(forces), h, v, out, opt
+            )
+        if code < 0:
+            status = _core.Status(code)
+            f = _as_forces(forces)
+            raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
         cap = (out.capability == 1) if capability else None
+        # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
         if not feasible:
-            return Plan(False, None, None, None, None, cap, None, None, v, h, self._dx / v)
-        return Plan(True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v)
+            return _new_plan(
+                Plan, (False, None, None, None, None, cap, None, None, v, h, self._dx / v)
+            )
+        return _new_plan(
+            Plan, (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v)
+        )
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
