@@ -5,6 +5,7 @@
 #include "strideplan/capability.hpp"
 #include "strideplan/envelope.hpp"
 #include "strideplan/forcemap.hpp"
+#include "strideplan/offline.hpp"
 #include "strideplan/planner.hpp"
 #include "strideplan/status.hpp"
 #include "strideplan/table.hpp"
