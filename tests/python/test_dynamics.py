@@ -263,3 +263,45 @@ def test_closed_form_ik_agrees_with_general_newton(make):
     assert ok_fast.sum() > 1000
     assert np.array_equal(ok_fast, ok_gen)
     assert np.max(np.abs(u_fast[ok_fast] - u_gen[ok_fast])) < 1e-10
+
+
+def test_four_points_of_the_coupled_rear_leg_match_pinocchio():
+    """The rear leg's four-bar (three members, two actuated coordinates, Q = B U): Pinocchio's
+    RNEA on the uncoupled chain at Q = B U, Qd = B Ud, Qdd = B Udd, mapped to the actuated
+    coordinates by B^T (virtual work) plus the drive inertias, against strideplan's four points."""
+    leg = sp.Leg.rear()
+    chain, b = stance_chain(leg)
+    assert b.shape == (5, 4)
+    assert not np.allclose(b, np.eye(5, 4))  # the coupling is really exercised
+    model, tips = pin_model(chain)
+    rng = np.random.default_rng(12)
+    n = 2 * N_STATES
+    x = rng.uniform(-0.3, 0.3, n)
+    h = rng.uniform(0.35, 0.5, n)
+    vx, vy = rng.uniform(0, 15, n), rng.uniform(-1, 1, n)
+    ax, ay = rng.uniform(-20, 20, n), rng.uniform(-20, 20, n)
+    pts = sdfe_points(leg, x, h, vx, vy, ax, ay)
+    st = stance_state(leg, x, h, vx, vy, ax, ay)
+    ok = np.flatnonzero(pts["valid"])[:N_STATES]
+    assert ok.size == N_STATES
+    drive = np.diag([0.0, 0.0, *leg.drive_inertia])
+    worst = 0.0
+    for k in ok:
+        q, qd, qdd = st.Q[k], st.Qd[k], st.Qdd[k]
+        u_dd = np.linalg.lstsq(b, qdd, rcond=None)[0]
+        assert np.allclose(b @ u_dd, qdd, atol=1e-12)
+
+        def generalised(foot: np.ndarray, q=q, qd=qd, qdd=qdd, u_dd=u_dd) -> np.ndarray:
+            tau = pin_inverse_dynamics(model, tips[-1], q, qd, qdd, foot)
+            return b.T @ tau + drive @ u_dd  # [-F_b ; tau_u]
+
+        t0 = generalised(np.zeros(2))
+        jt = np.stack([generalised(e) - t0 for e in np.eye(2)], axis=1)
+        f_zf = -t0[:2]
+        f_za = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], -t0[2:]))
+        f_10 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([1.0, 0.0]) - t0[2:]))
+        f_01 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([0.0, 1.0]) - t0[2:]))
+        env = sp.Envelope(pts["F_zf"][k], pts["F_za"][k], pts["T"][k], pts["Tinv"][k], 1, 1, 1)
+        for mine, ref in ((env.F_zf, f_zf), (env.F_za, f_za), (env.F_10, f_10), (env.F_01, f_01)):
+            worst = max(worst, _rel(mine, ref))
+    assert worst <= 1e-9
