@@ -42,16 +42,17 @@ struct Kernels {
   decltype(&detail::kernel_base::blend) blend;
   decltype(&detail::kernel_base::blend_v2) blend_v2;
   decltype(&detail::kernel_base::offsets) offsets;
+  decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
 };
 constexpr Kernels kBaseKernels{&detail::kernel_base::scan,      &detail::kernel_base::fill_rows,
                                &detail::kernel_base::affine_v2x4, &detail::kernel_base::blend,
                                &detail::kernel_base::blend_v2,  &detail::kernel_base::offsets,
-                               &detail::kernel_base::finish};
+                               &detail::kernel_base::load_forces, &detail::kernel_base::finish};
 constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,      &detail::kernel_avx2::fill_rows,
                                &detail::kernel_avx2::affine_v2x4, &detail::kernel_avx2::blend,
                                &detail::kernel_avx2::blend_v2,  &detail::kernel_avx2::offsets,
-                               &detail::kernel_avx2::finish};
+                               &detail::kernel_avx2::load_forces, &detail::kernel_avx2::finish};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -211,25 +212,14 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   Scalar* const w = work_.data();
   Scalar* __restrict fx = w + kMapSlots * stride_;
   Scalar* __restrict fy = fx + fstride_;
-  // One pass: copy, finiteness, and the sample of largest demanded force (the peak of the
-  // stride, where the envelope binds: tested first, it fails most touchdowns at once).
-  Scalar zeros = 0.0;
+  // Copy, finiteness, and the sample of largest demanded force (the peak of the stride, where
+  // the envelope binds: tested first, it fails most touchdowns at once).
+  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
   int peak = 0;
-  Scalar peak_f2 = -1.0;
-  for (int j = 0; j < s; ++j) {
-    const Scalar x = forces[j * stride];
-    const Scalar y = forces[j * stride + 1];
-    fx[j] = x;
-    fy[j] = y;
-    zeros = zeros + (x * 0.0 + y * 0.0);  // stays 0 unless a force is infinite or NaN
-    const Scalar f2 = x * x + y * y;
-    const bool larger = f2 > peak_f2;
-    peak = larger ? j : peak;
-    peak_f2 = larger ? f2 : peak_f2;
+  if (!K.load_forces(forces, s, static_cast<std::ptrdiff_t>(stride), fx, fy, &peak)) {
+    return Status::ErrorNonFiniteForce;
   }
-  if (!(zeros == 0.0)) return Status::ErrorNonFiniteForce;
   if (!limits_ok_) return Status::ErrorInvalidArgument;
-  for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes (masked)
 
   build_maps(hb, velocity * velocity, p);
   const Map m{map_[kA00], map_[kA01], map_[kA10], map_[kA11],
@@ -247,7 +237,6 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;
-  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
   Scalar* const band = band_.data();
   int* const live = live_.data();
   if (opt.full_capability) {

@@ -6,6 +6,7 @@
 /// contraction (ISO C++ mode), so they decide every entry identically (tests/cpp/test_kernels).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "strideplan/types.hpp"
@@ -41,8 +42,10 @@ inline constexpr int kBandDoublesPerBlock = 12;
 /// speed v),
 /// out = wa a + wb b and (wa a + wb b) + v2 (wa axx + wb bxx) (between two height rows),
 /// c = -(A fa) (torque offsets). `finish`: the torques (s, 2) row-major, margins (s) and binding
-/// constraints (s) of touchdown `best`, its summed effort returned; `scratch` holds 6
+/// constraints (s) of touchdown `best`, its summed effort returned; `scratch` holds 4
 /// arrays of (s rounded up to 4) + 4 doubles.
+/// `load_forces`: forces (s rows `stride` apart) into fx, fy (padded with 4 zeros); false if one
+/// is not finite, else `peak` = the first sample of largest |F|.
 /// The band search of the diagonals (R in diagonal layout
 /// when `write_r`); `order` (s) is the sample test order, `band` and `live` the workspace for
 /// ceil((p - s + 1) / 4) blocks.
@@ -63,6 +66,8 @@ inline constexpr int kBandDoublesPerBlock = 12;
   void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01,                   \
                const Scalar* a10, const Scalar* a11, const Scalar* fax, const Scalar* fay,     \
                int p) noexcept;                                                                \
+  bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy, \
+                   int* peak) noexcept;                                                        \
   Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,             \
                 const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,            \
                 Constraint* binding) noexcept;

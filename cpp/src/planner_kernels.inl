@@ -165,6 +165,13 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
       const int lanes = b + 1 < nb ? 4 : ntd - 4 * b;
       const unsigned failed_peak = lane_bits(passed <= zero);
       std::uint8_t* d = R + static_cast<std::size_t>(4 * b) * su;
+      if (failed_peak == 0xFU && lanes == 4) {
+        d[peak] = kNo;
+        d[su + peak] = kNo;
+        d[2 * su + peak] = kNo;
+        d[3 * su + peak] = kNo;
+        continue;
+      }
       for (int u = 0; u < lanes; ++u, d += su) {
         if ((failed_peak >> u & 1U) != 0) {
           d[peak] = kNo;
@@ -243,13 +250,60 @@ void offsets(Scalar* __restrict c0, Scalar* __restrict c1, const Scalar* __restr
   }
 }
 
+bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,
+                 int* peak) noexcept {
+  using detail::lane_bits;
+  using detail::load4;
+  using detail::select;
+  using detail::splat;
+  using detail::vabs;
+  if (stride == 2) {
+    for (int j = 0; j < s; ++j) {
+      fx[j] = forces[2 * j];
+      fy[j] = forces[2 * j + 1];
+    }
+  } else {
+    for (int j = 0; j < s; ++j) {
+      fx[j] = forces[j * stride];
+      fy[j] = forces[j * stride + 1];
+    }
+  }
+  for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes
+  // Finite: x * 0 + y * 0 stays 0 unless x or y is infinite or NaN. Peak: the first sample of
+  // largest |F|^2 (each lane keeps its first maximum; the lanes' ties go to the smaller index).
+  const V4 zero = splat(0.0);
+  constexpr double kLane[4] = {0.0, 1.0, 2.0, 3.0};
+  V4 zeros = zero, best = splat(-1.0), best_j = zero, j4 = load4(kLane);
+  const V4 four = splat(4.0);
+  for (int j = 0; j < s; j += 4, j4 += four) {
+    const V4 x = load4(fx + j), y = load4(fy + j);
+    zeros += x * zero + y * zero;
+    const V4 f2 = x * x + y * y;
+    const M4 larger = f2 > best;
+    best = select(larger, f2, best);
+    best_j = select(larger, j4, best_j);
+  }
+  if (lane_bits(vabs(zeros) <= zero) != 0xFU) return false;
+  int p = static_cast<int>(best_j[0]);
+  Scalar f = best[0];
+  for (int u = 1; u < 4; ++u) {
+    const int ju = static_cast<int>(best_j[u]);
+    if (best[u] > f || (best[u] == f && ju < p)) {
+      f = best[u];
+      p = ju;
+    }
+  }
+  *peak = p;
+  return true;
+}
+
 Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
               const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,
               Constraint* binding) noexcept {
   // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
-  // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits);
-  // the effort is summed in sample order, the argmin is scalar.
+  // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits).
   using detail::load4;
+  using detail::select;
   using detail::splat;
   using detail::vabs;
   using detail::vdiv;
@@ -257,12 +311,10 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const Scalar mu = L.mu;
   const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
   const std::size_t stride = (static_cast<std::size_t>(s) + 3U) / 4U * 4U + 4U;
-  Scalar* const ts_ = scratch;  // ts, tk, effort per sample, then margin candidates ms, mk, mf
+  Scalar* const ts_ = scratch;  // per sample: ts, tk, margin, binding code (as a double)
   Scalar* const tk_ = ts_ + stride;
-  Scalar* const e = tk_ + stride;
-  Scalar* const ms = e + stride;
-  Scalar* const mk = ms + stride;
-  Scalar* const mf = mk + stride;
+  Scalar* const mg = tk_ + stride;
+  Scalar* const code_ = mg + stride;
   const Scalar* const a00 = m.a00 + best;
   const Scalar* const a01 = m.a01 + best;
   const Scalar* const a10 = m.a10 + best;
@@ -275,7 +327,9 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
-  // never used.
+  // masked out of the effort and never stored.
+  const M4 all = detail::head_mask(4), last = detail::head_mask(s - (s - 1) / 4 * 4);
+  V4 effort4 = splat(0.0);
   for (int j = 0; j < s; j += 4) {
     const V4 Fx = load4(fx + j), Fy = load4(fy + j);
     const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j),
@@ -284,28 +338,35 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     const V4 tk = b10 * Fx + b11 * Fy + load4(c1 + j);
     put(ts_ + j, ts);
     put(tk_ + j, tk);
-    put(e + j, one - half * (ts * ts * its2 + tk * tk * itk2));
+    effort4 += detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2),
+                                  j + 4 <= s ? all : last);
+    // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
+    // smallest wins, ties to the first.
     const V4 dyf = Fy - load4(zy + j);
-    put(ms + j, vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01)));
-    put(mk + j, vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11)));
-    put(mf + j, (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn);
+    const V4 m_knee = vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11));
+    const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
+    V4 v = vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01));
+    V4 code = splat(0.0);
+    M4 lt = v > m_knee;
+    v = select(lt, m_knee, v);
+    code = select(lt, one, code);
+    lt = v > dyf;
+    v = select(lt, dyf, v);
+    code = select(lt, splat(2.0), code);
+    lt = v > m_friction;
+    v = select(lt, m_friction, v);
+    code = select(lt, splat(3.0), code);
+    put(mg + j, v);
+    put(code_ + j, code);
   }
   for (int j = 0; j < s; ++j) {
     torques[2 * j] = ts_[j];
     torques[2 * j + 1] = tk_[j];
+    margins[j] = mg[j];
+    binding[j] = static_cast<Constraint>(static_cast<int>(code_[j]));
   }
-  Scalar effort = 0.0;
-  for (int j = 0; j < s; ++j) effort += e[j];
-  for (int j = 0; j < s; ++j) {
-    int arg = 0;
-    Scalar v = ms[j];
-    if (mk[j] < v) arg = 1, v = mk[j];
-    const Scalar mc = fy[j] - zy[j];  // contact margin
-    if (mc < v) arg = 2, v = mc;
-    if (mf[j] < v) arg = 3, v = mf[j];
-    margins[j] = v;
-    binding[j] = static_cast<Constraint>(arg);
-  }
+  // Summed effort: four lane sums, then pairwise (the same on every ISA).
+  const Scalar effort = (effort4[0] + effort4[1]) + (effort4[2] + effort4[3]);
   return effort;
 }
 

@@ -41,6 +41,10 @@ void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01, const
              const Scalar* a11, const Scalar* fax, const Scalar* fay, int p) noexcept {
   kernel_base::offsets(c0, c1, a00, a01, a10, a11, fax, fay, p);
 }
+bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,
+                 int* peak) noexcept {
+  return kernel_base::load_forces(forces, s, stride, fx, fy, peak);
+}
 Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
               Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
   return kernel_base::finish(m, best, s, fx, fy, L, scratch, torques, margins, binding);

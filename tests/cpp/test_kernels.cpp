@@ -95,6 +95,64 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     k::kernel_avx2::fill_rows(m, p, s, fx.data(), fy.data(), L, r_avx.data());
     REQUIRE(r_base == r_avx);
     feasible += b.best >= 0 ? 1 : 0;
+    // The output stage of any touchdown: same bits on both kernels, and the scalar expressions
+    // (torques, margins with their binding constraint in Envelope::margin's order, effort).
+    const int td = static_cast<int>(rng() % static_cast<unsigned>(p - s + 1));
+    const std::size_t su = static_cast<std::size_t>(s);
+    const std::size_t pad = (su + 3) / 4 * 4 + 4;
+    std::vector<Scalar> scratch(4 * pad), tq_b(2 * su), tq_v(2 * su), mg_b(su), mg_v(su);
+    std::vector<strideplan::Constraint> bd_b(su), bd_v(su);
+    const Scalar e_b = k::kernel_base::finish(m, td, s, fx.data(), fy.data(), L, scratch.data(),
+                                              tq_b.data(), mg_b.data(), bd_b.data());
+    const Scalar e_v = k::kernel_avx2::finish(m, td, s, fx.data(), fy.data(), L, scratch.data(),
+                                              tq_v.data(), mg_v.data(), bd_v.data());
+    REQUIRE(e_b == e_v);
+    REQUIRE(tq_b == tq_v);
+    REQUIRE(mg_b == mg_v);
+    REQUIRE(bd_b == bd_v);
+    Scalar effort = 0.0;
+    for (int j = 0; j < s; ++j) {
+      const std::size_t ju = static_cast<std::size_t>(j);
+      const int i = td + j;
+      const Scalar ts = m.a00[i] * fx[ju] + m.a01[i] * fy[ju] + m.c0[i];
+      const Scalar tk = m.a10[i] * fx[ju] + m.a11[i] * fy[ju] + m.c1[i];
+      REQUIRE(tq_b[2 * ju] == ts);
+      REQUIRE(tq_b[2 * ju + 1] == tk);
+      effort += 1.0 - 0.5 * (ts * ts * L.its2 + tk * tk * L.itk2);
+      const Scalar dy = fy[ju] - m.zy[i];
+      const Scalar cand[4] = {
+          (L.tsm - std::abs(ts)) / std::sqrt(m.a00[i] * m.a00[i] + m.a01[i] * m.a01[i]),
+          (L.tkm - std::abs(tk)) / std::sqrt(m.a10[i] * m.a10[i] + m.a11[i] * m.a11[i]), dy,
+          (L.mu * dy - std::abs(fx[ju] - m.zx[i])) / std::sqrt(1.0 + L.mu * L.mu)};
+      int arg = 0;
+      for (int c = 1; c < 4; ++c) arg = cand[c] < cand[arg] ? c : arg;
+      REQUIRE(static_cast<int>(bd_b[ju]) == arg);
+      REQUIRE(mg_b[ju] == doctest::Approx(cand[arg]).epsilon(1e-14).scale(1.0));
+    }
+    REQUIRE(e_b == doctest::Approx(effort).epsilon(1e-13));
+    // The input pass: finiteness and the first sample of largest |F|.
+    std::vector<Scalar> rows(2 * su), gx(su + 4, -1.0), gy(su + 4, -1.0);
+    for (std::size_t j = 0; j < su; ++j) {
+      rows[2 * j] = fx[j];
+      rows[2 * j + 1] = fy[j];
+    }
+    if (trial % 3 == 0) rows[2 * (rng() % su)] = rows[1];  // ties
+    int ref_peak = 0;
+    for (std::size_t j = 1; j < su; ++j) {
+      const Scalar f2 = rows[2 * j] * rows[2 * j] + rows[2 * j + 1] * rows[2 * j + 1];
+      const Scalar g2 = rows[2 * static_cast<std::size_t>(ref_peak)] * rows[2 * static_cast<std::size_t>(ref_peak)] +
+                        rows[2 * static_cast<std::size_t>(ref_peak) + 1] * rows[2 * static_cast<std::size_t>(ref_peak) + 1];
+      if (f2 > g2) ref_peak = static_cast<int>(j);
+    }
+    int peak_b = -1, peak_v = -1;
+    REQUIRE(k::kernel_base::load_forces(rows.data(), s, 2, gx.data(), gy.data(), &peak_b));
+    REQUIRE(k::kernel_avx2::load_forces(rows.data(), s, 2, gx.data(), gy.data(), &peak_v));
+    REQUIRE(peak_b == ref_peak);
+    REQUIRE(peak_v == ref_peak);
+    REQUIRE(gx[su] == 0.0);  // padding
+    rows[2 * (rng() % su) + (trial & 1)] = trial % 2 ? std::nan("") : -INFINITY;
+    REQUIRE_FALSE(k::kernel_base::load_forces(rows.data(), s, 2, gx.data(), gy.data(), &peak_b));
+    REQUIRE_FALSE(k::kernel_avx2::load_forces(rows.data(), s, 2, gx.data(), gy.data(), &peak_v));
   }
   CHECK(feasible > 100);  // the comparison covers feasible and infeasible demands
   CHECK(feasible < 2900);

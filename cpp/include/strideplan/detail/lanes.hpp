@@ -64,6 +64,16 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   return m;
 }
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return __builtin_ia32_sqrtpd256(x); }
+/// a where m, else b (bitwise).
+[[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
+  M4 ai, bi;
+  std::memcpy(&ai, &a, sizeof ai);
+  std::memcpy(&bi, &b, sizeof bi);
+  const M4 r = (ai & m) | (bi & ~m);
+  V4 out;
+  std::memcpy(&out, &r, sizeof out);
+  return out;
+}
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return a / b; }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
 [[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept { return bits_and(v, mask); }
@@ -143,6 +153,19 @@ struct V4 {
 #endif
 }
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return {a.lo / b.lo, a.hi / b.hi}; }
+/// a where m, else b (bitwise).
+[[nodiscard]] inline V2 select2(M2 m, V2 a, V2 b) noexcept {
+  M2 ai, bi;
+  std::memcpy(&ai, &a, sizeof ai);
+  std::memcpy(&bi, &b, sizeof bi);
+  const M2 r = (ai & m) | (bi & ~m);
+  V2 out;
+  std::memcpy(&out, &r, sizeof out);
+  return out;
+}
+[[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
+  return {select2(m.lo, a.lo, b.lo), select2(m.hi, a.hi, b.hi)};
+}
 /// Lanes 0..n-1 true.
 [[nodiscard]] inline M4 head_mask(int n) noexcept {
   const auto lane = [n](int u) noexcept {
@@ -235,6 +258,10 @@ struct V4 {
 }
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept {
   for (int u = 0; u < 4; ++u) a.v[u] /= b.v[u];
+  return a;
+}
+[[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
+  for (int u = 0; u < 4; ++u) a.v[u] = m.v[u] != 0 ? a.v[u] : b.v[u];
   return a;
 }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
