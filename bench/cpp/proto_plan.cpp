@@ -1,5 +1,8 @@
 /// @file proto_plan.cpp
-/// Prototype of a faster Planner::plan (issue 4), for the core engineer to adopt or not. Outputs
+/// Prototype of a faster Planner::plan (issue 4). The library adopted its band search, peak-first
+/// order and groups of four (cpp/src/planner_kernels.inl) and is now faster than every variant
+/// here; the prototype stays as the same-run measurement of the alternatives (group sizes,
+/// AVX-512, SSE2 pairs, pattern-copied R rows) and as a second implementation. Outputs
 /// are the library's: same touchdown and, bit for bit, the same effort, torques, margins and
 /// binding; every capability entry both evaluate agrees (checked on every demand: `mismatches`).
 /// Changes, each a variant so that its gain is measured on its own:
@@ -657,7 +660,7 @@ __attribute__((target("avx2"))) std::int64_t write_diagonals_avx2(
 }
 
 /// Torques, effort, margins and binding of the chosen stride, 4 samples per vector (same
-/// expressions as Planner::plan_strided; the effort is summed in sample order).
+/// expressions and effort summation order as the library's finish()).
 __attribute__((target("avx2"))) void ProtoPlanner::output_avx2(int best, int s,
                                                                 sp::PlanResult& out) noexcept {
   const double tsm = limits_.ts_max, tkm = limits_.tk_max, mu = t_->mu();
@@ -728,7 +731,10 @@ __attribute__((target("avx2"))) void ProtoPlanner::output_avx2(int best, int s,
     }
   }
   double effort = 0.0;
-  for (int j = 0; j < s; ++j) effort += terms_[static_cast<std::size_t>(j)];
+  // The library's order: four lane sums (sample j in lane j % 4), then pairwise.
+  double lane[4] = {0.0, 0.0, 0.0, 0.0};
+  for (int j = 0; j < s; ++j) lane[j % 4] += terms_[static_cast<std::size_t>(j)];
+  effort = (lane[0] + lane[1]) + (lane[2] + lane[3]);
   out.effort = effort;
 }
 
