@@ -187,7 +187,8 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
       out.torques.rows() < capacity_.samples || out.margins.size() < capacity_.samples ||
       out.binding.size() < static_cast<std::size_t>(capacity_.samples) ||
       out.capability.storage() < static_cast<std::size_t>(capacity_.positions) *
-                                     static_cast<std::size_t>(capacity_.samples)) {
+                                     static_cast<std::size_t>(capacity_.samples) ||
+      out.capability.band_storage() < static_cast<std::size_t>(capacity_.positions)) {
     mark_infeasible(out, 0, 0);
     return Status::ErrorResultCapacity;
   }
@@ -244,11 +245,12 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
     // arithmetic, so R and the choice agree entry for entry).
     R.reset(p, s, CapabilityLayout::Rows);
     K.fill_rows(m, p, s, fx, fy, L, R.mutable_data());
-    res = K.scan(m, p, s, fx, fy, L, nullptr, order, band, live, false);
+    res = K.scan(m, p, s, fx, fy, L, nullptr, order, band, live);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
-    R.reset(p, s, CapabilityLayout::Diagonals);
-    res = K.scan(m, p, s, fx, fy, L, R.mutable_data(), order, band, live, true);
+    // The search's record (samples passed per touchdown): R's entries follow from it.
+    R.reset_band(p, s, peak);
+    res = K.scan(m, p, s, fx, fy, L, R.mutable_band_passed(), order, band, live);
   }
   out.n_tests = res.tests;
   if (res.best < 0) return Status::Ok;

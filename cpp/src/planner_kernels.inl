@@ -33,25 +33,9 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
          (vabs(dx) <= splat(L.mu) * dy);
 }
 
-// Four R entries (bytes 0/1, little-endian lane order) for each 4-bit lane mask.
-constexpr std::uint32_t lane_bytes(unsigned bits) noexcept {
-  return (bits & 1U) | ((bits >> 1 & 1U) << 8) | ((bits >> 2 & 1U) << 16) |
-         ((bits >> 3 & 1U) << 24);
-}
-constexpr std::uint32_t kLaneBytes[16] = {
-    lane_bytes(0),  lane_bytes(1),  lane_bytes(2),  lane_bytes(3),  lane_bytes(4),  lane_bytes(5),
-    lane_bytes(6),  lane_bytes(7),  lane_bytes(8),  lane_bytes(9),  lane_bytes(10), lane_bytes(11),
-    lane_bytes(12), lane_bytes(13), lane_bytes(14), lane_bytes(15)};
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
                   static_cast<int>(Capability::Infeasible) == 0,
-              "kLaneBytes writes Capability values");
-
-// Entries 0..n-1 of a diagonal feasible (n small: inline stores, no library call).
-inline void fill_feasible(std::uint8_t* d, int n) noexcept {
-  int q = 0;
-  for (; q + 4 <= n; q += 4) std::memcpy(d + q, &kLaneBytes[15], 4);
-  for (; q < n; ++q) d[q] = 1;
-}
+              "fill_rows writes Capability values");
 
 // Band search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice is
 // the smallest summed term (= the largest summed effort), ties to the smallest k.
@@ -67,7 +51,7 @@ inline void fill_feasible(std::uint8_t* d, int n) noexcept {
 // does not depend on the ISA or on which blocks were still alive.
 template <bool kWriteR>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
-                     const Limits& L, std::uint8_t* R, const int* order, Scalar* band,
+                     const Limits& L, std::int32_t* passed, const int* order, Scalar* band,
                      int* live) noexcept {
   using detail::clear_lanes;
   using detail::keep_lanes;
@@ -75,8 +59,6 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   using detail::load4;
   using detail::splat;
   using detail::vabs;
-  constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Capability::Feasible);
-  constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Capability::Infeasible);
   const int ntd = p - s + 1;
   const int nb = (ntd + 3) / 4;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(L.mu);
@@ -156,33 +138,11 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   res.tests = static_cast<std::int64_t>((decided[0] + decided[1]) + (decided[2] + decided[3])) -
               (4 * nb - ntd);
   if (kWriteR) {
-    // In `order` (the peak, then the others in sample order) they are [0, jf) and the peak.
-    // Most touchdowns fail the peak (passed 0): one store each, found four at a time.
-    const int peak = order[0];
-    const std::size_t su = static_cast<std::size_t>(s);
+    // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
     for (int b = 0; b < nb; ++b) {
-      const V4 passed = load4(state(b) + 4);
+      const Scalar* c = state(b) + 4;
       const int lanes = b + 1 < nb ? 4 : ntd - 4 * b;
-      const unsigned failed_peak = lane_bits(passed <= zero);
-      std::uint8_t* d = R + static_cast<std::size_t>(4 * b) * su;
-      if (failed_peak == 0xFU && lanes == 4) {
-        d[peak] = kNo;
-        d[su + peak] = kNo;
-        d[2 * su + peak] = kNo;
-        d[3 * su + peak] = kNo;
-        continue;
-      }
-      for (int u = 0; u < lanes; ++u, d += su) {
-        if ((failed_peak >> u & 1U) != 0) {
-          d[peak] = kNo;
-          continue;
-        }
-        const int c = static_cast<int>(passed[u]);
-        const int jf = c < s ? order[c] : s;
-        fill_feasible(d, jf);
-        d[peak] = kYes;
-        if (c < s) d[jf] = kNo;
-      }
+      for (int u = 0; u < lanes; ++u) passed[4 * b + u] = static_cast<std::int32_t>(c[u]);
     }
   }
   Scalar best_term = 0.0;
@@ -205,10 +165,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 }  // namespace
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
-                std::uint8_t* R, const int* order, Scalar* band, int* live,
-                bool write_r) noexcept {
-  return write_r ? scan_band<true>(m, p, s, fx, fy, L, R, order, band, live)
-                 : scan_band<false>(m, p, s, fx, fy, L, nullptr, order, band, live);
+                std::int32_t* passed, const int* order, Scalar* band, int* live) noexcept {
+  return passed != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, order, band, live)
+                           : scan_band<false>(m, p, s, fx, fy, L, nullptr, order, band, live);
 }
 
 // o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.

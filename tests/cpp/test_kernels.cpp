@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../../cpp/src/planner_kernels.hpp"
+#include "strideplan/capability.hpp"
 
 using strideplan::Scalar;
 namespace k = strideplan::detail;
@@ -53,13 +54,21 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     const std::size_t blocks = static_cast<std::size_t>(p - s + 4) / 4;
     std::vector<Scalar> band(blocks * k::kBandDoublesPerBlock, -7.0);
     std::vector<int> live(blocks, -1);
-    const k::ScanResult b = k::kernel_base::scan(m, p, s, fx.data(), fy.data(), L, r_base.data(),
-                                                 order.data(), band.data(), live.data(), true);
-    const k::ScanResult v = k::kernel_avx2::scan(m, p, s, fx.data(), fy.data(), L, r_avx.data(),
-                                                 order.data(), band.data(), live.data(), true);
+    const int ntd = p - s + 1;
+    std::vector<std::int32_t> passed_b(static_cast<std::size_t>(ntd), -1), passed_v = passed_b;
+    const k::ScanResult b = k::kernel_base::scan(m, p, s, fx.data(), fy.data(), L,
+                                                 passed_b.data(), order.data(), band.data(),
+                                                 live.data());
+    const k::ScanResult v = k::kernel_avx2::scan(m, p, s, fx.data(), fy.data(), L,
+                                                 passed_v.data(), order.data(), band.data(),
+                                                 live.data());
     REQUIRE(b.best == v.best);
     REQUIRE(b.tests == v.tests);
-    REQUIRE(r_base == r_avx);
+    REQUIRE(passed_b == passed_v);
+    // The entries R derives from the record (CapabilityLayout::Band).
+    strideplan::CapabilityMatrix cm(strideplan::Capacity{p, s});
+    cm.reset_band(p, s, peak);
+    std::copy(passed_b.begin(), passed_b.end(), cm.mutable_band_passed());
     // Against a scalar brute force: the feasible touchdowns, the smallest summed term (in the
     // same order: ties and rounding alike), every decided entry, the count of decided entries.
     int best = -1;
@@ -68,6 +77,7 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     for (int td = 0; td + s <= p; ++td) {
       bool alive = true;
       Scalar sum = 0.0;
+      int passed = 0;
       for (int t = 0; t < s && alive; ++t) {
         const int j = order[static_cast<std::size_t>(t)];
         const int i = td + j;
@@ -78,10 +88,13 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
         const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
                         std::abs(dx) <= L.mu * dy;
         ++decided;
-        REQUIRE(r_base[static_cast<std::size_t>(td * s + j)] == (ok ? 1 : 0));
+        REQUIRE(cm.at(td + j, j) ==
+                (ok ? strideplan::Capability::Feasible : strideplan::Capability::Infeasible));
         alive = ok;
         sum += ts * ts * L.its2 + tk * tk * L.itk2;
+        passed += ok ? 1 : 0;
       }
+      REQUIRE(passed_b[static_cast<std::size_t>(td)] == passed);
       if (alive && (best < 0 || sum < best_term)) {
         best = td;
         best_term = sum;
@@ -89,8 +102,11 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     }
     REQUIRE(b.best == best);
     REQUIRE(b.tests == decided);
-    REQUIRE(std::count_if(r_base.begin(), r_base.end(), [](std::uint8_t e) { return e != 2; }) ==
-            decided);  // the rest stay NotEvaluated
+    std::int64_t evaluated = 0;
+    for (int i = 0; i < p; ++i) {
+      for (int j = 0; j < s; ++j) evaluated += cm.at(i, j) != strideplan::Capability::NotEvaluated;
+    }
+    REQUIRE(evaluated == decided);  // the rest are NotEvaluated
     k::kernel_base::fill_rows(m, p, s, fx.data(), fy.data(), L, r_base.data());
     k::kernel_avx2::fill_rows(m, p, s, fx.data(), fy.data(), L, r_avx.data());
     REQUIRE(r_base == r_avx);

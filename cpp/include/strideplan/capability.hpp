@@ -23,9 +23,12 @@ enum class Capability : std::uint8_t {
 /// Storage order of the entries.
 enum class CapabilityLayout : std::uint8_t {
   Rows = 0,       ///< entry (i, j) at i*s + j: every entry stored (full capability)
-  Diagonals = 1,  ///< entry (k + j, j) at k*s + j for touchdowns k = 0..p-s: the early-exit
-                  ///< search writes each diagonal contiguously; entries off every diagonal are
-                  ///< NotEvaluated
+  Diagonals = 1,  ///< entry (k + j, j) at k*s + j for touchdowns k = 0..p-s: each diagonal
+                  ///< contiguous; entries off every diagonal are NotEvaluated
+  Band = 2,       ///< the band search's record (the planner's fast path): per touchdown k the
+                  ///< number of samples it passed in the search's test order (band_peak() first,
+                  ///< then the others in order); at() derives entry (k + j, j): Feasible if
+                  ///< passed, Infeasible for the sample that failed, NotEvaluated otherwise
 };
 
 /// The p x s capability matrix with fixed capacity. Read it with at(i, j) (any layout).
@@ -36,7 +39,8 @@ class CapabilityMatrix {
   explicit CapabilityMatrix(Capacity cap)
       : data_(static_cast<std::size_t>(cap.positions > 0 ? cap.positions : 0) *
                   static_cast<std::size_t>(cap.samples > 0 ? cap.samples : 0),
-              static_cast<std::uint8_t>(Capability::NotEvaluated)) {}
+              static_cast<std::uint8_t>(Capability::NotEvaluated)),
+        passed_(static_cast<std::size_t>(cap.positions > 0 ? cap.positions : 0), 0) {}
 
   /// Number of positions p of the last plan.
   [[nodiscard]] int positions() const noexcept { return positions_; }
@@ -46,6 +50,8 @@ class CapabilityMatrix {
   [[nodiscard]] CapabilityLayout layout() const noexcept { return layout_; }
   /// Entries the storage holds.
   [[nodiscard]] std::size_t storage() const noexcept { return data_.size(); }
+  /// Touchdowns the Band record holds.
+  [[nodiscard]] std::size_t band_storage() const noexcept { return passed_.size(); }
   /// Entry (i, j), 0 <= i < positions(), 0 <= j < samples().
   [[nodiscard]] Capability at(int i, int j) const noexcept {
     if (layout_ == CapabilityLayout::Rows) {
@@ -53,7 +59,14 @@ class CapabilityMatrix {
     }
     const int k = i - j;
     if (k < 0 || k > positions_ - samples_) return Capability::NotEvaluated;
-    return static_cast<Capability>(data_[offset(k, j)]);
+    if (layout_ == CapabilityLayout::Diagonals) {
+      return static_cast<Capability>(data_[offset(k, j)]);
+    }
+    // Band: sample j's place in the test order against the samples touchdown k passed.
+    const int rank = j == peak_ ? 0 : (j < peak_ ? j + 1 : j);
+    const int passed = passed_[static_cast<std::size_t>(k)];
+    if (rank < passed) return Capability::Feasible;
+    return rank == passed ? Capability::Infeasible : Capability::NotEvaluated;
   }
   /// True when every sample of touchdown k's diagonal is Feasible.
   [[nodiscard]] bool diagonal_feasible(int k) const noexcept {
@@ -62,8 +75,12 @@ class CapabilityMatrix {
     }
     return samples_ > 0;
   }
-  /// Raw entries in layout() order (values of Capability).
+  /// Raw entries in layout() order (values of Capability; Rows and Diagonals layouts).
   [[nodiscard]] const std::uint8_t* data() const noexcept { return data_.data(); }
+  /// Band layout: samples passed per touchdown k = 0..p-s, in the test order.
+  [[nodiscard]] const std::int32_t* band_passed() const noexcept { return passed_.data(); }
+  /// Band layout: the sample tested first (the others follow in order).
+  [[nodiscard]] int band_peak() const noexcept { return peak_; }
 
   /// Set the view to p x s in `layout` and mark every stored entry NotEvaluated.
   /// Precondition: p * s <= storage() and s <= p.
@@ -77,6 +94,17 @@ class CapabilityMatrix {
   }
   /// Writable entries in layout() order (for the planner).
   [[nodiscard]] std::uint8_t* mutable_data() noexcept { return data_.data(); }
+  /// Set the view to p x s in the Band layout with test order `peak` first (for the planner,
+  /// which then writes p - s + 1 counts to mutable_band_passed()).
+  /// Precondition: p <= band_storage(), s <= p, 0 <= peak < s.
+  void reset_band(int p, int s, int peak) noexcept {
+    positions_ = p;
+    samples_ = s;
+    layout_ = CapabilityLayout::Band;
+    peak_ = peak;
+  }
+  /// Writable Band record (for the planner).
+  [[nodiscard]] std::int32_t* mutable_band_passed() noexcept { return passed_.data(); }
 
  private:
   [[nodiscard]] std::size_t offset(int row, int j) const noexcept {
@@ -84,6 +112,8 @@ class CapabilityMatrix {
            static_cast<std::size_t>(j);
   }
   std::vector<std::uint8_t> data_;
+  std::vector<std::int32_t> passed_;
+  int peak_ = 0;
   int positions_ = 0;
   int samples_ = 0;
   CapabilityLayout layout_ = CapabilityLayout::Rows;

@@ -19,9 +19,9 @@ namespace strideplan {
 
 /// Options of one plan() call.
 struct PlanOptions {
-  /// Evaluate all p x s entries of R (for display/analysis). Off: the diagonal search exits
-  /// early and leaves the entries it did not need NotEvaluated (entries off every diagonal
-  /// included).
+  /// Evaluate all p x s entries of R (for display/analysis; CapabilityLayout::Rows). Off: R is
+  /// the band search's record (CapabilityLayout::Band, p - s + 1 counts): the entries it did not
+  /// need read NotEvaluated (entries off every diagonal included).
   bool full_capability = false;
 };
 
