@@ -22,7 +22,9 @@ const char* to_string(Status s) noexcept {
     case Status::ErrorTableVersion: return "unsupported table format version";
     case Status::ErrorTableTruncated: return "the table file is truncated";
     case Status::ErrorTableChecksum: return "table checksum mismatch: the file is corrupt";
-    case Status::ErrorTableShape: return "inconsistent table header (sizes, grid or parameters)";
+    case Status::ErrorTableShape:
+      return "inconsistent table (sizes, grid or parameters in the header, or a leg description "
+             "that does not match its SHA-256)";
     case Status::ErrorTableNonFinite: return "the table holds a NaN or infinite value";
     case Status::ErrorThermalInput: return "thermal input is non-finite or negative";
   }

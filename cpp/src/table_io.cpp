@@ -3,6 +3,7 @@
 /// escapes (allocation failures included).
 #include "strideplan/table_io.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +15,7 @@
 
 #include "strideplan/detail/byte_io.hpp"
 #include "strideplan/detail/crc32.hpp"
+#include "strideplan/detail/sha256.hpp"
 
 namespace strideplan {
 
@@ -151,6 +153,9 @@ struct TableAccess {
     for (std::uint64_t k = 0; k < NC * cells; ++k) {
       if (!std::isfinite(read_f64le(d + off_coeffs + 8U * k))) return Status::ErrorTableNonFinite;
     }
+    // 7. the leg description matches its SHA-256 (a table made for another leg than it says)
+    const std::array<std::uint8_t, 32> sha = detail::sha256(d + off_json, static_cast<std::size_t>(L));
+    if (std::memcmp(sha.data(), d + kOffSha, sha.size()) != 0) return Status::ErrorTableShape;
 
     // Fill (may throw std::bad_alloc; the caller catches).
     const auto nh = static_cast<std::size_t>(H);

@@ -26,6 +26,7 @@ add_test(NAME strideplan.test_no_exceptions_tu COMMAND strideplan_test_no_except
 add_executable(strideplan_make_synthetic_table make_synthetic_table.cpp)
 strideplan_target_warnings(strideplan_make_synthetic_table)
 target_compile_features(strideplan_make_synthetic_table PRIVATE cxx_std_17)
+target_include_directories(strideplan_make_synthetic_table PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include)
 add_test(NAME strideplan.make_synthetic_table
          COMMAND strideplan_make_synthetic_table ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
 set_tests_properties(strideplan.make_synthetic_table PROPERTIES FIXTURES_SETUP synthetic_table)

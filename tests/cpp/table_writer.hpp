@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "strideplan/detail/sha256.hpp"
+
 namespace sptest {
 
 /// Everything a table file holds.
@@ -24,6 +26,7 @@ struct TableSpec {
   std::vector<std::uint8_t> valid;  // H*P
   std::vector<double> coeffs;       // H*P*32
   std::string leg_json = "{\"name\": \"synthetic\"}";
+  bool sha_of_json = true;  // header's leg_sha256 = SHA-256 of leg_json (false: write `sha`)
   std::uint8_t sha[32] = {};
 };
 
@@ -92,7 +95,13 @@ inline std::vector<std::uint8_t> write_table(const TableSpec& s) {
   put_u32(b, 36, static_cast<std::uint32_t>(s.leg_json.size()));
   const double reals[8] = {s.x0, s.dx, s.v_min, s.v_max, s.ts_max, s.tk_max, s.mu, s.gravity};
   for (std::size_t k = 0; k < 8; ++k) put_f64(b, 40 + 8 * k, reals[k]);
-  std::memcpy(b.data() + 104, s.sha, 32);
+  if (s.sha_of_json) {
+    const auto digest = strideplan::detail::sha256(
+        reinterpret_cast<const std::uint8_t*>(s.leg_json.data()), s.leg_json.size());
+    std::memcpy(b.data() + 104, digest.data(), 32);
+  } else {
+    std::memcpy(b.data() + 104, s.sha, 32);
+  }
   for (std::size_t r = 0; r < H; ++r) put_f64(b, 136 + 8 * r, s.heights[r]);
   for (std::size_t k = 0; k < H * P; ++k) b[o.valid + k] = s.valid[k];
   for (std::size_t k = 0; k < H * P * 32; ++k) put_f64(b, o.coeffs + 8 * k, s.coeffs[k]);

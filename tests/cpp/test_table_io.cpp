@@ -4,12 +4,15 @@
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include <strideplan/strideplan.hpp>
+#include <strideplan/detail/sha256.hpp>
 
 #include "table_writer.hpp"
 
@@ -232,4 +235,54 @@ TEST_CASE("a failed load empties a previously loaded table") {
   CHECK(load(b, t) == Status::ErrorTableChecksum);
   CHECK_FALSE(t.loaded());
   CHECK(t.n_positions() == 0);
+}
+
+namespace {
+std::string hex(const std::array<std::uint8_t, 32>& d) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (const std::uint8_t b : d) {
+    out += digits[b >> 4];
+    out += digits[b & 15];
+  }
+  return out;
+}
+std::string sha_hex(const std::string& m) {
+  return hex(strideplan::detail::sha256(reinterpret_cast<const std::uint8_t*>(m.data()), m.size()));
+}
+}  // namespace
+
+TEST_CASE("SHA-256 of the leg description: FIPS 180-4 examples and every padding case") {
+  // FIPS 180-4 / NIST examples.
+  CHECK(sha_hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  CHECK(sha_hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  CHECK(sha_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") ==
+        "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  CHECK(sha_hex(std::string(1000000, 'a')) ==
+        "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  // One or two padding blocks around the 55/56 and 63/64-byte boundaries (Python hashlib).
+  CHECK(sha_hex(std::string(55, 'x')) == "d5e285683cd4efc02d021a5c62014694958901005d6f71e89e0989fac77e4072");
+  CHECK(sha_hex(std::string(56, 'x')) == "04c26261370ee7541549d16dee320c723e3fd14671e66a099afe0a377c16888e");
+  CHECK(sha_hex(std::string(63, 'x')) == "75220b47218278e656f2013bb8f0c455a25eaf01e86c64924e9d48d89776d6f2");
+  CHECK(sha_hex(std::string(64, 'x')) == "7ce100971f64e7001e8fe5a51973ecdfe1ced42befe7ee8d5fd6219506b5393c");
+  CHECK(sha_hex(std::string(119, 'x')) == "000b48d4edf0fa7bee3c6236ecd2785baa5db4eeb8bb54341b029e0d9fa5fb0c");
+  CHECK(sha_hex(std::string(120, 'x')) == "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98");
+}
+
+TEST_CASE("check 7: a leg description that does not match its SHA-256 -> ErrorTableShape") {
+  using Spec = sptest::TableSpec;
+  Spec ok = sptest::synthetic_spec(3, 7, {4});
+  CHECK(load(sptest::write_table(ok)) == Status::Ok);
+  Spec zeros = ok;
+  zeros.sha_of_json = false;  // an all-zero hash
+  CHECK(load(sptest::write_table(zeros)) == Status::ErrorTableShape);
+  // The description edited after tabulation (the CRC recomputed, so only the hash can tell).
+  Spec edited = ok;
+  edited.sha_of_json = false;
+  const auto original = strideplan::detail::sha256(
+      reinterpret_cast<const std::uint8_t*>(ok.leg_json.data()), ok.leg_json.size());
+  std::memcpy(edited.sha, original.data(), 32);
+  CHECK(load(sptest::write_table(edited)) == Status::Ok);  // same JSON, its own hash
+  edited.leg_json = "{\"name\": \"synthetjc\"}";
+  CHECK(load(sptest::write_table(edited)) == Status::ErrorTableShape);
 }

@@ -198,6 +198,10 @@ def _corrupt(good: bytes, kind: str) -> bytes:
     if kind == "nonfinite_mu":
         struct.pack_into("<d", b, 88, float("inf"))
         return _reseal(b)
+    if kind == "leg_hash":  # the leg description edited after tabulation, CRC recomputed
+        at = bytes(b).index(b'"name":"') + len(b'"name":"')
+        b[at] = ord(chr(b[at]).swapcase())
+        return _reseal(b)
     raise AssertionError(kind)
 
 
@@ -212,6 +216,7 @@ CORRUPTIONS = {
     "shape_dx": errors.TableShapeError,
     "nonfinite": errors.TableNonFiniteError,
     "nonfinite_mu": errors.TableNonFiniteError,
+    "leg_hash": errors.TableShapeError,
 }
 
 

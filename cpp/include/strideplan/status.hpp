@@ -24,7 +24,7 @@ enum class Status : std::int8_t {
   ErrorTableVersion = -12,        ///< unsupported table format version
   ErrorTableTruncated = -13,      ///< fewer bytes than the header announces
   ErrorTableChecksum = -14,       ///< CRC-32 mismatch: the file is corrupt
-  ErrorTableShape = -15,          ///< inconsistent sizes, grid or parameters in the header
+  ErrorTableShape = -15,          ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
   ErrorTableNonFinite = -16,      ///< a stored real is NaN or infinite
   ErrorThermalInput = -20,        ///< thermal estimator: non-finite or negative current/time step
 };
