@@ -8,6 +8,8 @@ energy under forward dynamics; the thesis's trends (figs 4-10..4-17).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -114,21 +116,26 @@ def test_four_points_match_pinocchio_on_random_stance_states():
     worst = 0.0
     for b in ok:
         q, qd, qdd = st.Q[b], st.Qd[b], st.Qdd[b]
-        # tau_pin(F_g) = [-F_b ; tau] ; linear in F_g: recover the points from three solves.
-        t0 = pin_inverse_dynamics(model, tips[-1], q, qd, qdd, np.zeros(2))
-        # Zero foot force: body force F_zf = -t0[:2], actuator torques t0[2:].
-        f_zf = -t0[:2]
-        # Zero actuator torque: F_g solves t0[2:] - J_u^T F_g = 0 -> use two unit foot forces.
-        cols = [pin_inverse_dynamics(model, tips[-1], q, qd, qdd, e) - t0 for e in np.eye(2)]
-        jt = np.stack(cols, axis=1)  # d tau / d F_g (4 x 2)
-        fg_za = np.linalg.solve(jt[2:], -t0[2:])
-        f_za = -(t0[:2] + jt[:2] @ fg_za)
-        f_10 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([1.0, 0.0]) - t0[2:]))
-        f_01 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([0.0, 1.0]) - t0[2:]))
+
+        def generalised(foot: np.ndarray, q=q, qd=qd, qdd=qdd) -> np.ndarray:
+            return pin_inverse_dynamics(model, tips[-1], q, qd, qdd, foot)  # [-F_b ; tau]
+
         env = sp.Envelope(pts["F_zf"][b], pts["F_za"][b], pts["T"][b], pts["Tinv"][b], 1, 1, 1)
-        for mine, ref in ((env.F_zf, f_zf), (env.F_za, f_za), (env.F_10, f_10), (env.F_01, f_01)):
+        for mine, ref in zip((env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised)):
             worst = max(worst, _rel(mine, ref))
     assert worst <= 1e-9
+
+
+def _four_points(generalised: Callable[[np.ndarray], np.ndarray]) -> list[np.ndarray]:
+    """F_zf, F_za, F_10, F_01 from generalised forces ``[-F_b ; tau](F_g)`` (linear in the foot
+    force F_g): zero foot force gives F_zf; the foot force that makes tau zero, (1, 0) or (0, 1)
+    gives the other three (three 2x2 solves)."""
+    t0 = generalised(np.zeros(2))
+    jt = np.stack([generalised(e) - t0 for e in np.eye(2)], axis=1)  # d [-F_b ; tau] / d F_g
+    points = [-t0[:2]]
+    for tau in (np.zeros(2), np.array([1.0, 0.0]), np.array([0.0, 1.0])):
+        points.append(-(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], tau - t0[2:])))
+    return points
 
 
 def test_static_leg_weighs_its_mass_downward():
@@ -295,13 +302,7 @@ def test_four_points_of_the_coupled_rear_leg_match_pinocchio():
             tau = pin_inverse_dynamics(model, tips[-1], q, qd, qdd, foot)
             return b.T @ tau + drive @ u_dd  # [-F_b ; tau_u]
 
-        t0 = generalised(np.zeros(2))
-        jt = np.stack([generalised(e) - t0 for e in np.eye(2)], axis=1)
-        f_zf = -t0[:2]
-        f_za = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], -t0[2:]))
-        f_10 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([1.0, 0.0]) - t0[2:]))
-        f_01 = -(t0[:2] + jt[:2] @ np.linalg.solve(jt[2:], np.array([0.0, 1.0]) - t0[2:]))
         env = sp.Envelope(pts["F_zf"][k], pts["F_za"][k], pts["T"][k], pts["Tinv"][k], 1, 1, 1)
-        for mine, ref in ((env.F_zf, f_zf), (env.F_za, f_za), (env.F_10, f_10), (env.F_01, f_01)):
+        for mine, ref in zip((env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised)):
             worst = max(worst, _rel(mine, ref))
     assert worst <= 1e-9
