@@ -98,12 +98,10 @@ def test_h_tensor_reproduces_velocity_product_torques():
     )
 
 
-def test_four_points_match_pinocchio_on_random_stance_states():
-    """F_zf, F_za, F_10, F_01 from strideplan vs RNEA solved for the body and foot forces."""
-    leg = sp.Leg.front()
-    chain = front_stance_chain()
-    model, tips = pin_model(chain)
-    rng = np.random.default_rng(11)
+def _random_stance_states(leg: sp.Leg, seed: int) -> tuple[dict, object, np.ndarray]:
+    """strideplan's SDFE and stance state of random states across the workspace (speeds to
+    15 m/s, shoulder accelerations to 20 m/s^2), and N_STATES indices of valid ones."""
+    rng = np.random.default_rng(seed)
     n = 2 * N_STATES
     x = rng.uniform(-0.3, 0.3, n)
     h = rng.uniform(0.35, 0.5, n)
@@ -113,6 +111,15 @@ def test_four_points_match_pinocchio_on_random_stance_states():
     st = stance_state(leg, x, h, vx, vy, ax, ay)
     ok = np.flatnonzero(pts["valid"])[:N_STATES]
     assert ok.size == N_STATES
+    return pts, st, ok
+
+
+def test_four_points_match_pinocchio_on_random_stance_states():
+    """F_zf, F_za, F_10, F_01 from strideplan vs RNEA solved for the body and foot forces."""
+    leg = sp.Leg.front()
+    chain = front_stance_chain()
+    model, tips = pin_model(chain)
+    pts, st, ok = _random_stance_states(leg, seed=11)
     worst = 0.0
     for b in ok:
         q, qd, qdd = st.Q[b], st.Qd[b], st.Qdd[b]
@@ -281,16 +288,7 @@ def test_four_points_of_the_coupled_rear_leg_match_pinocchio():
     assert b.shape == (5, 4)
     assert not np.allclose(b, np.eye(5, 4))  # the coupling is really exercised
     model, tips = pin_model(chain)
-    rng = np.random.default_rng(12)
-    n = 2 * N_STATES
-    x = rng.uniform(-0.3, 0.3, n)
-    h = rng.uniform(0.35, 0.5, n)
-    vx, vy = rng.uniform(0, 15, n), rng.uniform(-1, 1, n)
-    ax, ay = rng.uniform(-20, 20, n), rng.uniform(-20, 20, n)
-    pts = sdfe_points(leg, x, h, vx, vy, ax, ay)
-    st = stance_state(leg, x, h, vx, vy, ax, ay)
-    ok = np.flatnonzero(pts["valid"])[:N_STATES]
-    assert ok.size == N_STATES
+    pts, st, ok = _random_stance_states(leg, seed=12)
     drive = np.diag([0.0, 0.0, *leg.drive_inertia])
     worst = 0.0
     for k in ok:
