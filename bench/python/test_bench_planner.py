@@ -220,3 +220,6 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
     assert summary["numpy_over_cpp"] >= NUMPY_RATIO_GOAL, summary
     if cpp:
         assert summary["binding_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary
+        # The 2 us holds for the public call too (one binding call that plans and
+        # unpacks, the Plan record).
+        assert summary["public_api_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary
