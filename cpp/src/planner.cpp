@@ -89,7 +89,6 @@ Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits lim
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
-  order_.assign(static_cast<std::size_t>(capacity_.samples), 0);
 }
 
 const char* Planner::kernel() const noexcept { return use_avx2_ ? "avx2" : "baseline"; }
@@ -230,11 +229,6 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar mu = t.mu();
   const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
 
-  // Test order: the peak, then the other samples in order.
-  int* const order = order_.data();
-  order[0] = peak;
-  for (int j = 0; j < peak; ++j) order[j + 1] = j;
-  for (int j = peak + 1; j < s; ++j) order[j] = j;
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;
@@ -245,12 +239,12 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
     // arithmetic, so R and the choice agree entry for entry).
     R.reset(p, s, CapabilityLayout::Rows);
     K.fill_rows(m, p, s, fx, fy, L, R.mutable_data());
-    res = K.scan(m, p, s, fx, fy, L, nullptr, order, band, live);
+    res = K.scan(m, p, s, fx, fy, L, nullptr, peak, band, live);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
     // The search's record (samples passed per touchdown): R's entries follow from it.
     R.reset_band(p, s, peak);
-    res = K.scan(m, p, s, fx, fy, L, R.mutable_band_passed(), order, band, live);
+    res = K.scan(m, p, s, fx, fy, L, R.mutable_band_passed(), peak, band, live);
   }
   out.n_tests = res.tests;
   if (res.best < 0) return Status::Ok;

@@ -46,13 +46,13 @@ inline constexpr int kBandDoublesPerBlock = 12;
 /// arrays of (s rounded up to 4) + 4 doubles.
 /// `load_forces`: forces (s rows `stride` apart) into fx, fy (padded with 4 zeros); false if one
 /// is not finite, else `peak` = the first sample of largest |F|.
-/// The band search of the diagonals: `order` (s) is the sample test order, `band` and `live` the
-/// workspace for ceil((p - s + 1) / 4) blocks; when `passed` is not null it gets, per touchdown,
-/// the samples passed in that order (CapabilityLayout::Band).
+/// The band search of the diagonals: the samples are tested `peak` first, then the others in
+/// order; `band` and `live` are the workspace for ceil((p - s + 1) / 4) blocks; when `passed`
+/// is not null it gets, per touchdown, the samples passed in that order (CapabilityLayout::Band).
 #define STRIDEPLAN_KERNEL_DECLS                                                                \
   ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,              \
-                  const Limits& L, std::int32_t* passed, const int* order, Scalar* band,       \
-                  int* live) noexcept;                                                         \
+                  const Limits& L, std::int32_t* passed, int peak, Scalar* band, int* live)    \
+      noexcept;                                                                                \
   void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,               \
                  const Limits& L, std::uint8_t* R) noexcept;                                   \
   void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,           \

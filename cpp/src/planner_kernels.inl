@@ -41,17 +41,17 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 // the smallest summed term (= the largest summed effort), ties to the smallest k.
 // Four touchdowns per vector: for sample j the positions k + j of touchdowns 4b..4b+3 are
 // contiguous in the maps, so one load per map serves a block of four diagonals. Each block keeps
-// per lane an alive mask, the number of samples passed and the summed term. The samples go in
-// `order` (the largest demanded force first: the stride's peak is where the envelope binds, so
-// it ends most touchdowns at the first test), one test of every block, then groups of four
-// samples per block visit with the block's state in registers (visits of different blocks do not
-// wait for each other); blocks whose lanes all died leave the live list, and the search ends when
-// it is empty. A lane that dies inside a group is masked: the group's remaining tests of it are
-// wasted work, never a different answer. Every lane sums its terms in `order`, so the choice
-// does not depend on the ISA or on which blocks were still alive.
+// per lane an alive mask, the number of samples passed and the summed term. Test order: `peak`
+// (the largest demanded force: the stride's peak is where the envelope binds, so it ends most
+// touchdowns at the first test) against every block, then the other samples in order, four per
+// block visit with the block's state in registers (visits of different blocks do not wait for
+// each other); blocks whose lanes all died leave the live list, and the search ends when it is
+// empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
+// work, never a different answer. Every lane sums its terms in the test order, so the choice does
+// not depend on the ISA or on which blocks were still alive.
 template <bool kWriteR>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
-                     const Limits& L, std::int32_t* passed, const int* order, Scalar* band,
+                     const Limits& L, std::int32_t* passed, int peak, Scalar* band,
                      int* live) noexcept {
   using detail::clear_lanes;
   using detail::keep_lanes;
@@ -101,24 +101,27 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const M4 last_lanes = detail::head_mask(ntd - 4 * (nb - 1));  // lanes past ntd start dead
   for (int b = 0; b < nb; ++b) {
     Lanes x{b + 1 < nb ? all_lanes : last_lanes, zero, zero};
-    test(b, order[0], x);
+    test(b, peak, x);
     store_state(b, x);
     live[nlive] = b;
     nlive += lane_bits(x.alive) != 0 ? 1 : 0;
   }
+  // Test t >= 1 is sample t - 1, or t when that is past the peak.
+  const auto sample = [peak](int t) noexcept { return t - 1 + (t - 1 >= peak ? 1 : 0); };
   for (int t = 1; t < s && nlive > 0; t += 4) {
     const int g = s - t < 4 ? s - t : 4;
+    const int j0 = sample(t), j1 = sample(t + 1), j2 = sample(t + 2), j3 = sample(t + 3);
     int n2 = 0;
     for (int q = 0; q < nlive; ++q) {
       const int b = live[q];
       Lanes x = load_state(b);
       if (g == 4) {
-        test(b, order[t], x);
-        test(b, order[t + 1], x);
-        test(b, order[t + 2], x);
-        test(b, order[t + 3], x);
+        test(b, j0, x);
+        test(b, j1, x);
+        test(b, j2, x);
+        test(b, j3, x);
       } else {
-        for (int u = 0; u < g; ++u) test(b, order[t + u], x);
+        for (int u = 0; u < g; ++u) test(b, sample(t + u), x);
       }
       store_state(b, x);
       live[n2] = b;
@@ -139,11 +142,10 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
               (4 * nb - ntd);
   if (kWriteR) {
     // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
-    for (int b = 0; b < nb; ++b) {
-      const Scalar* c = state(b) + 4;
-      const int lanes = b + 1 < nb ? 4 : ntd - 4 * b;
-      for (int u = 0; u < lanes; ++u) passed[4 * b + u] = static_cast<std::int32_t>(c[u]);
-    }
+    for (int b = 0; b + 1 < nb; ++b) detail::store_int4(passed + 4 * b, load4(state(b) + 4));
+    std::int32_t last[4];
+    detail::store_int4(last, load4(state(nb - 1) + 4));
+    for (int u = 0; u < ntd - 4 * (nb - 1); ++u) passed[4 * (nb - 1) + u] = last[u];
   }
   Scalar best_term = 0.0;
   for (int q = 0; q < nlive; ++q) {
@@ -165,9 +167,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 }  // namespace
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
-                std::int32_t* passed, const int* order, Scalar* band, int* live) noexcept {
-  return passed != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, order, band, live)
-                           : scan_band<false>(m, p, s, fx, fy, L, nullptr, order, band, live);
+                std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
+  return passed != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
+                           : scan_band<false>(m, p, s, fx, fy, L, nullptr, peak, band, live);
 }
 
 // o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
@@ -216,16 +218,18 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
   using detail::select;
   using detail::splat;
   using detail::vabs;
-  if (stride == 2) {
-    for (int j = 0; j < s; ++j) {
-      fx[j] = forces[2 * j];
-      fy[j] = forces[2 * j + 1];
+  int done = 0;
+  if (stride == 2) {  // contiguous rows: four samples per pair of loads
+    for (; done + 4 <= s; done += 4) {
+      V4 x, y;
+      detail::deinterleave4(forces + 2 * done, x, y);
+      std::memcpy(fx + done, &x, sizeof x);
+      std::memcpy(fy + done, &y, sizeof y);
     }
-  } else {
-    for (int j = 0; j < s; ++j) {
-      fx[j] = forces[j * stride];
-      fy[j] = forces[j * stride + 1];
-    }
+  }
+  for (int j = done; j < s; ++j) {
+    fx[j] = forces[j * stride];
+    fy[j] = forces[j * stride + 1];
   }
   for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes
   // Finite: x * 0 + y * 0 stays 0 unless x or y is infinite or NaN. Peak: the first sample of

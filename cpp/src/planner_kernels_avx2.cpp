@@ -17,8 +17,8 @@ bool available() noexcept { return __builtin_cpu_supports("avx2") != 0; }
 namespace strideplan::detail::kernel_avx2 {
 bool available() noexcept { return false; }
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
-                std::int32_t* passed, const int* order, Scalar* band, int* live) noexcept {
-  return kernel_base::scan(m, p, s, fx, fy, L, passed, order, band, live);
+                std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
+  return kernel_base::scan(m, p, s, fx, fy, L, passed, peak, band, live);
 }
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                std::uint8_t* R) noexcept {

@@ -45,7 +45,8 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     const k::Limits L{23.2, 134.56, 0.9, 1.0 / (23.2 * 23.2), 1.0 / (134.56 * 134.56)};
     const std::size_t cells = static_cast<std::size_t>(p) * static_cast<std::size_t>(s);
     std::vector<std::uint8_t> r_base(cells, 2), r_avx(cells, 2);
-    // Any test order works; the planner's is the peak first. Random orders here.
+    // The test order: `peak` first, then the others in order (the planner's peak is the sample
+    // of largest force; any sample here).
     std::vector<int> order(static_cast<std::size_t>(s));
     for (int j = 0; j < s; ++j) order[static_cast<std::size_t>(j)] = j;
     const int peak = static_cast<int>(rng() % static_cast<unsigned>(s));
@@ -57,10 +58,10 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     const int ntd = p - s + 1;
     std::vector<std::int32_t> passed_b(static_cast<std::size_t>(ntd), -1), passed_v = passed_b;
     const k::ScanResult b = k::kernel_base::scan(m, p, s, fx.data(), fy.data(), L,
-                                                 passed_b.data(), order.data(), band.data(),
+                                                 passed_b.data(), peak, band.data(),
                                                  live.data());
     const k::ScanResult v = k::kernel_avx2::scan(m, p, s, fx.data(), fy.data(), L,
-                                                 passed_v.data(), order.data(), band.data(),
+                                                 passed_v.data(), peak, band.data(),
                                                  live.data());
     REQUIRE(b.best == v.best);
     REQUIRE(b.tests == v.tests);

@@ -128,7 +128,6 @@ class Planner {
   const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
   AlignedScalars band_;          // band search state, kBandDoublesPerBlock per 4 touchdowns
   std::vector<int> live_;        // band search: blocks with a live touchdown
-  std::vector<int> order_;       // sample test order of this call (peak first)
   bool use_avx2_ = false;        // AVX2 kernel (CPU has it and the build includes it)
 };
 

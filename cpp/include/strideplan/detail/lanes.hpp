@@ -58,11 +58,6 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   for (int u = 0; u < 4; ++u) m[u] = u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
   return m;
 }
-[[nodiscard]] inline M4 head_mask(int n) noexcept {
-  M4 m{};
-  for (int u = 0; u < 4; ++u) m[u] = u < n ? static_cast<MaskLane>(-1) : MaskLane{0};
-  return m;
-}
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return __builtin_ia32_sqrtpd256(x); }
 /// a where m, else b (bitwise).
 [[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
@@ -73,6 +68,14 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   V4 out;
   std::memcpy(&out, &r, sizeof out);
   return out;
+}
+/// (x0, y0, x1, y1, x2, y2, x3, y3) at p into x = (x0..x3), y = (y0..y3) (AVX, no AVX2 needed).
+inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
+  const V4 a = load4(p), b = load4(p + 4);
+  const V4 lo = __builtin_ia32_vperm2f128_pd256(a, b, 0x20);  // x0 y0 x2 y2
+  const V4 hi = __builtin_ia32_vperm2f128_pd256(a, b, 0x31);  // x1 y1 x3 y3
+  x = __builtin_ia32_unpcklpd256(lo, hi);
+  y = __builtin_ia32_unpckhpd256(lo, hi);
 }
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return a / b; }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
@@ -166,12 +169,17 @@ struct V4 {
 [[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
   return {select2(m.lo, a.lo, b.lo), select2(m.hi, a.hi, b.hi)};
 }
-/// Lanes 0..n-1 true.
-[[nodiscard]] inline M4 head_mask(int n) noexcept {
-  const auto lane = [n](int u) noexcept {
-    return u < n ? static_cast<MaskLane>(-1) : MaskLane{0};
-  };
-  return {M2{lane(0), lane(1)}, M2{lane(2), lane(3)}};
+/// (x0, y0, x1, y1, x2, y2, x3, y3) at p into x = (x0..x3), y = (y0..y3).
+inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
+#if defined(__SSE2__)
+  V2 q[4];
+  std::memcpy(q, p, sizeof q);
+  x = {__builtin_ia32_unpcklpd(q[0], q[1]), __builtin_ia32_unpcklpd(q[2], q[3])};
+  y = {__builtin_ia32_unpckhpd(q[0], q[1]), __builtin_ia32_unpckhpd(q[2], q[3])};
+#else
+  x = {V2{p[0], p[2]}, V2{p[4], p[6]}};
+  y = {V2{p[1], p[3]}, V2{p[5], p[7]}};
+#endif
 }
 /// v with the lanes of `mask` set to +0.
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
@@ -247,11 +255,6 @@ struct V4 {
   for (int u = 0; u < 4; ++u) m.v[u] = u >= n ? -1 : 0;
   return m;
 }
-[[nodiscard]] inline M4 head_mask(int n) noexcept {
-  M4 m{};
-  for (int u = 0; u < 4; ++u) m.v[u] = u < n ? -1 : 0;
-  return m;
-}
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
   for (double& d : x.v) d = std::sqrt(d);
   return x;
@@ -263,6 +266,12 @@ struct V4 {
 [[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
   for (int u = 0; u < 4; ++u) a.v[u] = m.v[u] != 0 ? a.v[u] : b.v[u];
   return a;
+}
+inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
+  for (int u = 0; u < 4; ++u) {
+    x.v[u] = p[2 * u];
+    y.v[u] = p[2 * u + 1];
+  }
 }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? 0.0 : v.v[u];
@@ -282,6 +291,30 @@ struct V4 {
 
 static_assert(sizeof(V4) == 4 * sizeof(double) && sizeof(M4) == 4 * sizeof(double),
               "lane types are four 8-byte lanes (the planner stores them with memcpy)");
+
+/// Lanes 0..n-1 true (n clamped to 0..4): a table row, the same bits on every lane type.
+[[nodiscard]] inline M4 head_mask(int n) noexcept {
+  static constexpr std::int64_t kHead[5][4] = {
+      {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
+  M4 m;
+  std::memcpy(&m, kHead[n < 0 ? 0 : (n > 4 ? 4 : n)], sizeof m);
+  return m;
+}
+
+/// The four lanes truncated to int32 into out[0..3] (values that fit: counts).
+inline void store_int4(std::int32_t* out, V4 v) noexcept {
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+  const auto i = __builtin_ia32_cvttpd2dq256(v);
+  std::memcpy(out, &i, 4 * sizeof(std::int32_t));
+#elif defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
+  const auto lo = __builtin_ia32_cvttpd2dq(v.lo);  // two ints in the low half
+  const auto hi = __builtin_ia32_cvttpd2dq(v.hi);
+  std::memcpy(out, &lo, 2 * sizeof(std::int32_t));
+  std::memcpy(out + 2, &hi, 2 * sizeof(std::int32_t));
+#else
+  for (int u = 0; u < 4; ++u) out[u] = static_cast<std::int32_t>(v[u]);
+#endif
+}
 
 }  // namespace STRIDEPLAN_LANES_ABI
 }  // namespace strideplan::detail
