@@ -14,6 +14,7 @@ so with ``n = M_U U_ddot + B^T (c - tau_g)``: the foot force is ``F_g = J_u^-T (
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -90,6 +91,33 @@ def sdfe_points(
     return out
 
 
+# Leading arguments of the compiled stance calls: chain, coupling B, foot link, foot offset,
+# drive inertias, configurations q, validity.
+_StanceArgs = tuple[Any, FloatArray, int, float, FloatArray, FloatArray, NDArray[np.uint8]]
+
+
+def _compiled_stance(
+    leg: Leg, x: FloatArray, h: FloatArray
+) -> tuple[FloatArray, NDArray[np.bool_], _StanceArgs]:
+    """Inverse kinematics of shoulder positions ``(x, h)`` and the leading arguments of the
+    compiled stance calls (``_core.stance_sdfe``, ``_core.stance_coefficients``): chain, coupling,
+    foot link and offset, drive inertias, configurations ``q`` (N, n), validity (N) uint8."""
+    chain, b = stance_chain(leg)
+    u, valid = solve_ik(leg, x, h)
+    q = np.concatenate([np.stack([x, h], axis=1), u], axis=1) @ b.T
+    last = chain.n - 1
+    args = (
+        _kin._planar_chain(chain),
+        b,
+        last,
+        chain.length[last],
+        np.asarray(leg.drive_inertia, dtype=np.float64),
+        np.ascontiguousarray(q),
+        valid.astype(np.uint8),
+    )
+    return u, valid, args
+
+
 def _sdfe_points_compiled(
     leg: Leg,
     x: ArrayLike,
@@ -106,18 +134,9 @@ def _sdfe_points_compiled(
     n_pos = xs.size // repeat
     if repeat < 1 or n_pos * repeat != xs.size:
         raise ValueError(f"repeat={repeat} does not divide the {xs.size} states")
-    chain, b = stance_chain(leg)
-    u_pos, valid_pos = solve_ik(leg, xs[:n_pos], hs[:n_pos])
-    q = np.concatenate([np.stack([xs[:n_pos], hs[:n_pos]], axis=1), u_pos], axis=1) @ b.T
-    last = chain.n - 1
+    u_pos, valid_pos, args = _compiled_stance(leg, xs[:n_pos], hs[:n_pos])
     status, ud, udd, f_zf, f_za, tau_zf, t_mat, tinv, _ = _core.stance_sdfe(
-        _kin._planar_chain(chain),
-        b,
-        last,
-        chain.length[last],
-        np.asarray(leg.drive_inertia, dtype=np.float64),
-        np.ascontiguousarray(q),
-        valid_pos.astype(np.uint8),
+        *args,
         np.stack([vxs, vys], axis=1).reshape(repeat, n_pos, 2),
         np.stack([axs, ays], axis=1).reshape(repeat, n_pos, 2),
     )

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _core
 from . import kinematics as _kin
-from .envelope import Envelope, sdfe_points
+from .envelope import Envelope, _compiled_stance, sdfe_points
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
@@ -41,7 +41,6 @@ from .errors import (
     UnreachableStateError,
     VelocityOutOfRangeError,
 )
-from .kinematics import solve_ik, stance_chain
 from .leg import Leg
 
 __all__ = [
@@ -422,19 +421,8 @@ def _cell_coefficients_compiled(
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """:func:`_cell_coefficients` in the compiled core (``_core.stance_coefficients``: the same
     six basis evaluations and subtractions, bit for bit)."""
-    chain, b = stance_chain(leg)
-    u, valid = solve_ik(leg, x, h)
-    q = np.concatenate([np.stack([x, h], axis=1), u], axis=1) @ b.T
-    last = chain.n - 1
-    status, coeffs = _core.stance_coefficients(
-        _kin._planar_chain(chain),
-        b,
-        last,
-        chain.length[last],
-        np.asarray(leg.drive_inertia, dtype=np.float64),
-        np.ascontiguousarray(q),
-        valid.astype(np.uint8),
-    )
+    _, valid, args = _compiled_stance(leg, x, h)
+    status, coeffs = _core.stance_coefficients(*args)
     if status != _core.Status.Ok:
         raise ValueError(f"stance_coefficients failed: {status}")
     return coeffs, np.asarray(valid, dtype=bool)

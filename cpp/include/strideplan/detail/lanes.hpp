@@ -53,11 +53,6 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   constexpr auto kMag = static_cast<MaskLane>(0x7FFFFFFFFFFFFFFFLL);
   return bits_and(x, M4{kMag, kMag, kMag, kMag});
 }
-[[nodiscard]] inline M4 tail_mask(int n) noexcept {
-  M4 m{};
-  for (int u = 0; u < 4; ++u) m[u] = u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
-  return m;
-}
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return __builtin_ia32_sqrtpd256(x); }
 /// a where m, else b (bitwise).
 [[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
@@ -139,13 +134,6 @@ struct V4 {
   constexpr auto kMag = static_cast<MaskLane>(0x7FFFFFFFFFFFFFFFLL);
   const M2 mag{kMag, kMag};
   return {bits_and(x.lo, mag), bits_and(x.hi, mag)};
-}
-/// Lanes n..3 true (the lanes past the last sample of a group of four).
-[[nodiscard]] inline M4 tail_mask(int n) noexcept {
-  const auto lane = [n](int u) noexcept {
-    return u >= n ? static_cast<MaskLane>(-1) : MaskLane{0};
-  };
-  return {M2{lane(0), lane(1)}, M2{lane(2), lane(3)}};
 }
 /// Lane-wise IEEE square root and division (correctly rounded, as the scalar ones).
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
@@ -249,11 +237,6 @@ struct V4 {
 [[nodiscard]] inline V4 vabs(V4 x) noexcept {
   for (double& d : x.v) d = std::fabs(d);
   return x;
-}
-[[nodiscard]] inline M4 tail_mask(int n) noexcept {
-  M4 m{};
-  for (int u = 0; u < 4; ++u) m.v[u] = u >= n ? -1 : 0;
-  return m;
 }
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
   for (double& d : x.v) d = std::sqrt(d);
