@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL
+cmake_minimum_required(VERSION 3.21) # PROJECT_IS_TOP_LEVEL
 project(strideplan VERSION 0.1.0 LANGUAGES CXX)
 
 option(STRIDEPLAN_BUILD_TESTS "Build the C++ tests (needs doctest)" ${PROJECT_IS_TOP_LEVEL})
@@ -6,7 +6,8 @@ option(STRIDEPLAN_BUILD_BENCH "Build the C++ benchmarks" OFF)
 option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${PROJECT_IS_TOP_LEVEL})
 option(STRIDEPLAN_BUILD_PYTHON "Build the strideplan._core extension" OFF)
 option(STRIDEPLAN_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
-set(STRIDEPLAN_SANITIZE "" CACHE STRING "Sanitizers for strideplan's own targets, e.g. address,undefined")
+set(STRIDEPLAN_SANITIZE "" CACHE STRING
+                                 "Sanitizers for strideplan's own targets, e.g. address,undefined")
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -30,7 +31,8 @@ endif()
 set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
                             PROPERTIES COMPILE_OPTIONS "${STRIDEPLAN_KERNEL_FLAGS}")
 # ... and again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES
+                                                           "GNU|Clang")
   set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
                               PROPERTIES COMPILE_OPTIONS "-mavx2;-fno-math-errno")
   target_compile_definitions(strideplan PRIVATE STRIDEPLAN_AVX2_KERNEL=1)
@@ -38,10 +40,11 @@ endif()
 add_library(strideplan::strideplan ALIAS strideplan)
 target_compile_features(strideplan PUBLIC cxx_std_17)
 set_target_properties(strideplan PROPERTIES CXX_EXTENSIONS OFF)
-target_include_directories(strideplan PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(
+  strideplan
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strideplan PUBLIC Eigen3::Eigen)
 strideplan_target_warnings(strideplan)
 
@@ -64,25 +67,34 @@ endif()
 
 if(STRIDEPLAN_INSTALL)
   include(CMakePackageConfigHelpers)
-  install(TARGETS strideplan EXPORT strideplanTargets
+  install(
+    TARGETS strideplan
+    EXPORT strideplanTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY cpp/include/strideplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-    FILES_MATCHING PATTERN "*.hpp")
+    INCLUDES
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(
+    DIRECTORY cpp/include/strideplan
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING
+    PATTERN "*.hpp")
   install(FILES ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strideplan)
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strideplan)
   install(EXPORT strideplanTargets NAMESPACE strideplan::
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
-  configure_package_config_file(cmake/strideplanConfig.cmake.in
-    ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
+  configure_package_config_file(
+    cmake/strideplanConfig.cmake.in ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
-    COMPATIBILITY SameMajorVersion)
+                                   COMPATIBILITY SameMajorVersion)
   install(FILES ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
-    ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
-  install(DIRECTORY tables/ DESTINATION ${CMAKE_INSTALL_DATADIR}/strideplan/tables
-    FILES_MATCHING PATTERN "*.sptable")
+                ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
+  install(
+    DIRECTORY tables/
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/strideplan/tables
+    FILES_MATCHING
+    PATTERN "*.sptable")
 endif()

@@ -8,7 +8,7 @@
 # ship (only the URDF parser needs it; the bench links pinocchio_default): a stub config stands in.
 # Both fixes are scoped to this directory.
 if(POLICY CMP0167)
-  cmake_policy(SET CMP0167 NEW)  # Boost's own BoostConfig.cmake (FindBoost is gone in CMake 4)
+  cmake_policy(SET CMP0167 NEW) # Boost's own BoostConfig.cmake (FindBoost is gone in CMake 4)
 endif()
 find_package(urdfdom_headers CONFIG QUIET)
 if(NOT urdfdom_headers_FOUND)

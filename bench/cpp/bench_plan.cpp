@@ -30,10 +30,9 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <strideplan/strideplan.hpp>
 #include <string>
 #include <vector>
-
-#include <strideplan/strideplan.hpp>
 
 #ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
 #include <pinocchio/algorithm/rnea.hpp>
@@ -166,7 +165,7 @@ struct Measured {
   Stats st;
   double batch_mean_us = 0;  // N calls in one timed loop / N (no timer overhead)
   double block_median_min = 0, block_median_max = 0;  // spread of the interleaved blocks [us]
-  double tests_mean = 0;     // point-in-SDFE tests per call (PlanResult::n_tests)
+  double tests_mean = 0;  // point-in-SDFE tests per call (PlanResult::n_tests)
   int feasible_demands = 0;
   std::vector<int> touchdowns;  // per demand
 };
@@ -177,8 +176,10 @@ struct Measured {
 class Runner {
  public:
   Runner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold)
-      : c_(&c), planner_(table, sp::Capacity{table.n_positions(), c.s}),
-        out_(planner_.capacity()), opt_{full} {
+      : c_(&c),
+        planner_(table, sp::Capacity{table.n_positions(), c.s}),
+        out_(planner_.capacity()),
+        opt_{full} {
     m_.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "");
     m_.p = table.n_positions();
     m_.s = c.s;
@@ -256,7 +257,7 @@ struct Baseline {
   std::string name, case_name;
   Stats st;
   long rnea_per_plan = 0;
-  int touchdown_mismatches = 0;   // demands whose touchdown differs from the planner's
+  int touchdown_mismatches = 0;    // demands whose touchdown differs from the planner's
   long capability_mismatches = 0;  // entries of R differing from the planner's full R
   bool available = false;
 };
@@ -281,13 +282,17 @@ struct PinLeg {
     const auto jy = model.addJoint(jx, pinocchio::JointModelPY(), SE3::Identity(), "carrier_y");
     const auto js = model.addJoint(jy, pinocchio::JointModelRZ(), SE3::Identity(), "shoulder");
     model.appendBodyToJoint(
-        js, Inertia(0.200, Eigen::Vector3d(0.120, 0, 0), Eigen::Vector3d(1e-12, 1e-12, 9.7e-4).asDiagonal().toDenseMatrix()),
+        js,
+        Inertia(0.200, Eigen::Vector3d(0.120, 0, 0),
+                Eigen::Vector3d(1e-12, 1e-12, 9.7e-4).asDiagonal().toDenseMatrix()),
         SE3::Identity());
-    const auto jk = model.addJoint(js, pinocchio::JointModelRZ(),
-                                   SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(l1, 0, 0)),
-                                   "knee");
+    const auto jk =
+        model.addJoint(js, pinocchio::JointModelRZ(),
+                       SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(l1, 0, 0)), "knee");
     model.appendBodyToJoint(
-        jk, Inertia(0.180, Eigen::Vector3d(0.160, 0, 0), Eigen::Vector3d(1e-12, 1e-12, 1.5e-3).asDiagonal().toDenseMatrix()),
+        jk,
+        Inertia(0.180, Eigen::Vector3d(0.160, 0, 0),
+                Eigen::Vector3d(1e-12, 1e-12, 1.5e-3).asDiagonal().toDenseMatrix()),
         SE3::Identity());
     model.armature = Eigen::Vector4d(0.0, 0.0, 4.7e-3, 9.9e-4);
     data = std::make_unique<pinocchio::Data>(model);
@@ -344,7 +349,8 @@ int pin_select(const std::vector<std::uint8_t>& R, const std::vector<double>& ac
     bool ok = true;
     double a = 0;
     for (int j = 0; j < s && ok; ++j) {
-      const std::size_t e = static_cast<std::size_t>(k + j) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      const std::size_t e = static_cast<std::size_t>(k + j) * static_cast<std::size_t>(s) +
+                            static_cast<std::size_t>(j);
       ok = R[e] != 0;
       a += acc[e];
     }
@@ -357,8 +363,8 @@ int pin_select(const std::vector<std::uint8_t>& R, const std::vector<double>& ac
 }
 
 /// Brute force: inverse dynamics (IK + rates + RNEA) for every (configuration, sample) pair.
-BENCH_NOINLINE void pin_bruteforce(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d,
-                                   int s, PinResult& r, std::vector<double>& acc) {
+BENCH_NOINLINE void pin_bruteforce(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d, int s,
+                                   PinResult& r, std::vector<double>& acc) {
   const int p = t.n_positions();
   const double tsm = t.ts_max(), tkm = t.tk_max(), mu = t.mu();
   r.R.assign(static_cast<std::size_t>(p) * static_cast<std::size_t>(s), 0);
@@ -367,7 +373,8 @@ BENCH_NOINLINE void pin_bruteforce(PinLeg& leg, const sp::EnvelopeTable& t, cons
   Eigen::Matrix2d J;
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < s; ++j) {
-      const std::size_t e = static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      const std::size_t e =
+          static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
       if (!leg.state(t.x(i), d.h, d.v, n, J)) continue;
       double ts = 0, tk = 0;
       r.R[e] = pin_test(n, J, d.f[2 * j], d.f[2 * j + 1], tsm, tkm, mu, ts, tk) ? 1 : 0;
@@ -389,7 +396,8 @@ BENCH_NOINLINE void pin_direct(PinLeg& leg, const sp::EnvelopeTable& t, const De
   for (int i = 0; i < p; ++i) {
     if (!leg.state(t.x(i), d.h, d.v, n, J)) continue;
     for (int j = 0; j < s; ++j) {
-      const std::size_t e = static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      const std::size_t e =
+          static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
       double ts = 0, tk = 0;
       r.R[e] = pin_test(n, J, d.f[2 * j], d.f[2 * j + 1], tsm, tkm, mu, ts, tk) ? 1 : 0;
       acc[e] = ts * ts / (tsm * tsm) + tk * tk / (tkm * tkm);
@@ -491,16 +499,19 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
     const sp::PlanOptions opt{full};
     if (trace) {
       const auto addr = [](const void* q) { return reinterpret_cast<std::uintptr_t>(q); };
-      const std::size_t cells = static_cast<std::size_t>(t.n_heights()) *
-                                static_cast<std::size_t>(t.n_positions());
+      const std::size_t cells =
+          static_cast<std::size_t>(t.n_heights()) * static_cast<std::size_t>(t.n_positions());
       std::printf("TRACE marker %lx\n", static_cast<unsigned long>(addr(&g_trace_marker)));
-      std::printf("TRACE range cell_coefficients %lx %lx\n", static_cast<unsigned long>(addr(t.coeffs())),
+      std::printf("TRACE range cell_coefficients %lx %lx\n",
+                  static_cast<unsigned long>(addr(t.coeffs())),
                   static_cast<unsigned long>(addr(t.coeffs() + cells * sp::kCellCoeffs)));
       const double* lo = t.row_array(0, 0);
-      const double* hi = t.row_array(t.n_heights() - 1, sp::detail::kRowArrays - 1) + t.row_stride();
+      const double* hi =
+          t.row_array(t.n_heights() - 1, sp::detail::kRowArrays - 1) + t.row_stride();
       std::printf("TRACE range planner_layout %lx %lx\n", static_cast<unsigned long>(addr(lo)),
                   static_cast<unsigned long>(addr(hi)));
-      std::printf("TRACE positions %d samples %d heights %d\n", t.n_positions(), c.s, t.n_heights());
+      std::printf("TRACE positions %d samples %d heights %d\n", t.n_positions(), c.s,
+                  t.n_heights());
       std::fflush(stdout);
       touch_marker();  // start of the traced calls
     }
@@ -519,12 +530,13 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
 }
 
 void usage() {
-  std::fprintf(stderr,
-               "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--rounds N]\n"
-               "  [--pin-iters N]\n"
-               "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
-               "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
-               "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n");
+  std::fprintf(
+      stderr,
+      "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--rounds N]\n"
+      "  [--pin-iters N]\n"
+      "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
+      "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
+      "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n");
 }
 
 }  // namespace
@@ -628,18 +640,18 @@ int main(int argc, char** argv) {
   const int rounds = std::max(1, std::min(rounds_in, iters / 100));
   for (int r = 0; r < rounds; ++r) {
     for (auto& w : warm) {
-      w->block(r == 0 ? warmup : 1000, std::chrono::milliseconds(r == 0 ? 100 : 2),
-               iters / rounds, nullptr);
+      w->block(r == 0 ? warmup : 1000, std::chrono::milliseconds(r == 0 ? 100 : 2), iters / rounds,
+               nullptr);
     }
   }
   for (auto& w : warm) {
     const Measured& m = w->finish(iters);
     ms.push_back(m);
-    std::printf("%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f  "
-                "batch %7.3f  tests %6.1f  feasible %d/8  (block medians %.3f..%.3f)\n",
-                m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max,
-                m.batch_mean_us, m.tests_mean, m.feasible_demands, m.block_median_min,
-                m.block_median_max);
+    std::printf(
+        "%-22s P=%3d s=%2d  median %7.3f us  p90 %7.3f  p99 %7.3f  max %8.3f  "
+        "batch %7.3f  tests %6.1f  feasible %d/8  (block medians %.3f..%.3f)\n",
+        m.name.c_str(), m.p, m.s, m.st.median, m.st.p90, m.st.p99, m.st.max, m.batch_mean_us,
+        m.tests_mean, m.feasible_demands, m.block_median_min, m.block_median_max);
   }
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     const CaseIn& c = cases[ci];
@@ -661,10 +673,11 @@ int main(int argc, char** argv) {
         bs.push_back(time_pin(brute ? "pinocchio_bruteforce" : "pinocchio_direct", brute, pin_leg,
                               c, t, c.name == "large" ? std::max(1, it / 8) : it));
         const Baseline& b = bs.back();
-        std::printf("%-22s %-8s median %9.2f us  p99 %9.2f  (%ld RNEA/plan; touchdown "
-                    "mismatches %d, R mismatches %ld)\n",
-                    b.name.c_str(), b.case_name.c_str(), b.st.median, b.st.p99, b.rnea_per_plan,
-                    b.touchdown_mismatches, b.capability_mismatches);
+        std::printf(
+            "%-22s %-8s median %9.2f us  p99 %9.2f  (%ld RNEA/plan; touchdown "
+            "mismatches %d, R mismatches %ld)\n",
+            b.name.c_str(), b.case_name.c_str(), b.st.median, b.st.p99, b.rnea_per_plan,
+            b.touchdown_mismatches, b.capability_mismatches);
       }
     }
 #endif
@@ -681,8 +694,8 @@ int main(int argc, char** argv) {
   if (budgets_on) {
     for (const auto& [key, lim] : bmed) {
       if (const Measured* m = find(key)) {
-        checks.push_back({key + " median [us]", m->st.median, lim * slack, false,
-                          m->st.median <= lim * slack});
+        checks.push_back(
+            {key + " median [us]", m->st.median, lim * slack, false, m->st.median <= lim * slack});
       } else {
         std::fprintf(stderr, "no case named '%s' for --budget-median-us\n", key.c_str());
         return 2;
@@ -690,7 +703,8 @@ int main(int argc, char** argv) {
     }
     for (const auto& [key, lim] : bp99) {
       if (const Measured* m = find(key)) {
-        checks.push_back({key + " p99 [us]", m->st.p99, lim * slack, false, m->st.p99 <= lim * slack});
+        checks.push_back(
+            {key + " p99 [us]", m->st.p99, lim * slack, false, m->st.p99 <= lim * slack});
       } else {
         std::fprintf(stderr, "no case named '%s' for --budget-p99-us\n", key.c_str());
         return 2;
@@ -706,8 +720,8 @@ int main(int argc, char** argv) {
     if (mf != nullptr) ratios[b.case_name][b.name + "/plan_full"] = b.st.median / mf->st.median;
     if (budgets_on && b.name == "pinocchio_bruteforce" && b.case_name == "thesis" && m != nullptr) {
       const double r = b.st.median / m->st.median;
-      checks.push_back({"thesis pinocchio_bruteforce/plan [x]", r, min_ratio_pin, true,
-                        r >= min_ratio_pin});
+      checks.push_back(
+          {"thesis pinocchio_bruteforce/plan [x]", r, min_ratio_pin, true, r >= min_ratio_pin});
     }
   }
   bool pass = true;
@@ -737,13 +751,15 @@ int main(int argc, char** argv) {
     std::fprintf(f, "  \"cases\": [\n");
     for (std::size_t i = 0; i < ms.size(); ++i) {
       const Measured& m = ms[i];
-      std::fprintf(f, "    {\"name\": \"%s\", \"positions\": %d, \"samples\": %d, "
-                      "\"full_capability\": %s, \"cold_cache\": %s, ",
+      std::fprintf(f,
+                   "    {\"name\": \"%s\", \"positions\": %d, \"samples\": %d, "
+                   "\"full_capability\": %s, \"cold_cache\": %s, ",
                    m.name.c_str(), m.p, m.s, m.full ? "true" : "false", m.cold ? "true" : "false");
       json_stats(f, m.st);
-      std::fprintf(f, ", \"batch_mean_us\": %.4f, \"tests_mean\": %.2f, \"feasible_demands\": %d, "
-                      "\"block_median_min_us\": %.4f, \"block_median_max_us\": %.4f, "
-                      "\"touchdowns\": [",
+      std::fprintf(f,
+                   ", \"batch_mean_us\": %.4f, \"tests_mean\": %.2f, \"feasible_demands\": %d, "
+                   "\"block_median_min_us\": %.4f, \"block_median_max_us\": %.4f, "
+                   "\"touchdowns\": [",
                    m.batch_mean_us, m.tests_mean, m.feasible_demands, m.block_median_min,
                    m.block_median_max);
       for (std::size_t k = 0; k < m.touchdowns.size(); ++k)
@@ -774,10 +790,12 @@ int main(int argc, char** argv) {
     std::fprintf(f, "\n  },\n  \"checks\": [\n");
     for (std::size_t i = 0; i < checks.size(); ++i) {
       const Check& k = checks[i];
-      std::fprintf(f, "    {\"what\": \"%s\", \"value\": %.4f, \"limit\": %.4f, \"op\": \"%s\", "
-                      "\"pass\": %s}%s\n",
-                   k.what.c_str(), k.value, k.limit, k.at_least ? ">=" : "<=",
-                   k.pass ? "true" : "false", i + 1 < checks.size() ? "," : "");
+      std::fprintf(f,
+                   "    {\"what\": \"%s\", \"value\": %.4f, \"limit\": %.4f, \"op\": \"%s\", "
+                   "\"pass\": %s}%s\n",
+                   k.what.c_str(), k.value, k.limit,
+                   k.at_least ? ">=" : "<=", k.pass ? "true" : "false",
+                   i + 1 < checks.size() ? "," : "");
     }
     std::fprintf(f, "  ],\n  \"baselines_agree\": %s,\n  \"pass\": %s\n}\n",
                  agree ? "true" : "false", pass && agree ? "true" : "false");

@@ -28,8 +28,8 @@ void bind_forcemap(py::module_& m) {
       [](const Doubles& Tinv, const Doubles& F_za, const Doubles& F_zf, double ts_max,
          double tk_max, double mu, double fx0, double dfx, int nx, double fy0, double dfy,
          int ny) -> py::tuple {
-        py::array_t<std::int32_t> counts({static_cast<py::ssize_t>(ny > 0 ? ny : 0),
-                                          static_cast<py::ssize_t>(nx > 0 ? nx : 0)});
+        py::array_t<std::int32_t> counts(
+            {static_cast<py::ssize_t>(ny > 0 ? ny : 0), static_cast<py::ssize_t>(nx > 0 ? nx : 0)});
         const py::ssize_t n = Tinv.ndim() >= 1 ? Tinv.shape(0) : -1;
         if (n < 0 || n > INT32_MAX || !rows_of(Tinv, n, 4) || !rows_of(F_za, n, 2) ||
             !rows_of(F_zf, n, 2) || nx < 1 || ny < 1)
@@ -45,8 +45,8 @@ void bind_forcemap(py::module_& m) {
         return py::make_tuple(s, counts);
       },
       py::arg("Tinv"), py::arg("F_za"), py::arg("F_zf"), py::arg("ts_max"), py::arg("tk_max"),
-      py::arg("mu"), py::arg("fx0"), py::arg("dfx"), py::arg("nx"), py::arg("fy0"),
-      py::arg("dfy"), py::arg("ny"),
+      py::arg("mu"), py::arg("fx0"), py::arg("dfx"), py::arg("nx"), py::arg("fy0"), py::arg("dfy"),
+      py::arg("ny"),
       "Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = "
       "configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy). Tinv (n, 2, 2) or (n, 4) "
       "row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.");

@@ -37,27 +37,27 @@ void bind_offline(py::module_& m) {
   py::class_<PlanarChain>(m, "PlanarChain",
                           "A planar serial chain for the offline dynamics (see "
                           "strideplan.dynamics.Chain); kinds: 0 revolute, 1 prismatic.")
-      .def(py::init([](const std::vector<int>& kinds, std::vector<double> axis_angle,
-                       std::vector<double> length, std::vector<double> com,
-                       std::vector<double> mass, std::vector<double> inertia,
-                       std::vector<double> armature, double gravity) {
-             PlanarChain c;
-             for (int k : kinds) {
-               if (k != 0 && k != 1) throw py::value_error("joint kind must be 0 or 1");
-               c.kinds.push_back(k == 0 ? JointKind::Revolute : JointKind::Prismatic);
-             }
-             c.axis_angle = std::move(axis_angle);
-             c.length = std::move(length);
-             c.com = std::move(com);
-             c.mass = std::move(mass);
-             c.inertia = std::move(inertia);
-             c.armature = std::move(armature);
-             c.gravity = gravity;
-             if (!c.consistent()) throw py::value_error("every per-joint list needs n values");
-             return c;
-           }),
-           py::arg("kinds"), py::arg("axis_angle"), py::arg("length"), py::arg("com"),
-           py::arg("mass"), py::arg("inertia"), py::arg("armature"), py::arg("gravity"))
+      .def(
+          py::init([](const std::vector<int>& kinds, std::vector<double> axis_angle,
+                      std::vector<double> length, std::vector<double> com, std::vector<double> mass,
+                      std::vector<double> inertia, std::vector<double> armature, double gravity) {
+            PlanarChain c;
+            for (int k : kinds) {
+              if (k != 0 && k != 1) throw py::value_error("joint kind must be 0 or 1");
+              c.kinds.push_back(k == 0 ? JointKind::Revolute : JointKind::Prismatic);
+            }
+            c.axis_angle = std::move(axis_angle);
+            c.length = std::move(length);
+            c.com = std::move(com);
+            c.mass = std::move(mass);
+            c.inertia = std::move(inertia);
+            c.armature = std::move(armature);
+            c.gravity = gravity;
+            if (!c.consistent()) throw py::value_error("every per-joint list needs n values");
+            return c;
+          }),
+          py::arg("kinds"), py::arg("axis_angle"), py::arg("length"), py::arg("com"),
+          py::arg("mass"), py::arg("inertia"), py::arg("armature"), py::arg("gravity"))
       .def_property_readonly("n", &PlanarChain::n);
 
   m.def(
@@ -75,9 +75,8 @@ void bind_offline(py::module_& m) {
         {
           py::gil_scoped_release release;
           s = strideplan::chain_dynamics(c, static_cast<std::size_t>(b), q.data(),
-                                         static_cast<std::size_t>(r), qd.data(),
-                                         mm.mutable_data(), tg.mutable_data(),
-                                         bias.mutable_data());
+                                         static_cast<std::size_t>(r), qd.data(), mm.mutable_data(),
+                                         tg.mutable_data(), bias.mutable_data());
         }
         return py::make_tuple(s, mm, tg, bias);
       },
@@ -108,7 +107,8 @@ void bind_offline(py::module_& m) {
         return py::make_tuple(s, pos, jac, jb);
       },
       py::arg("chain"), py::arg("link"), py::arg("offset"), py::arg("q"), py::arg("qd"),
-      "(Status, position (N, 2), J (N, 2, n), J-dot qd (R, N, 2)) of the point `offset` along `link` for q (N, n) "
+      "(Status, position (N, 2), J (N, 2, n), J-dot qd (R, N, 2)) of the point `offset` along "
+      "`link` for q (N, n) "
       "and qd (R, N, n).");
 
   m.def(
@@ -127,9 +127,8 @@ void bind_offline(py::module_& m) {
         const py::ssize_t b = ok ? q.shape(0) : 0;
         const py::ssize_t r = ok ? sd.shape(0) : 0;
         const py::ssize_t two = 2;
-        py::array_t<double> ud({r, b, two}), udd({r, b, two}), f_zf({r, b, two}),
-            f_za({r, b, two}), tau_zf({r, b, two}), t_mat({b, two, two}), tinv({b, two, two}),
-            jac_u({b, two, two});
+        py::array_t<double> ud({r, b, two}), udd({r, b, two}), f_zf({r, b, two}), f_za({r, b, two}),
+            tau_zf({r, b, two}), t_mat({b, two, two}), tinv({b, two, two}), jac_u({b, two, two});
         Status s = Status::ErrorInvalidArgument;
         if (ok) {
           strideplan::StanceSdfeOut out;
@@ -170,10 +169,9 @@ void bind_offline(py::module_& m) {
         Status s = Status::ErrorInvalidArgument;
         if (ok) {
           py::gil_scoped_release release;
-          s = strideplan::stance_coefficients(c, coupling.data(), static_cast<std::size_t>(link),
-                                              offset, drive_inertia.data(),
-                                              static_cast<std::size_t>(b), q.data(), valid.data(),
-                                              coeffs.mutable_data());
+          s = strideplan::stance_coefficients(
+              c, coupling.data(), static_cast<std::size_t>(link), offset, drive_inertia.data(),
+              static_cast<std::size_t>(b), q.data(), valid.data(), coeffs.mutable_data());
         }
         return py::make_tuple(s, coeffs);
       },

@@ -96,8 +96,8 @@ void bind_planner(py::module_& m) {
                              })
       .def_property_readonly("binding",
                              [](const PlanResult& r) {
-                               return std::vector<Constraint>(
-                                   r.binding.begin(), r.binding.begin() + r.n_samples);
+                               return std::vector<Constraint>(r.binding.begin(),
+                                                              r.binding.begin() + r.n_samples);
                              })
       .def_property_readonly("binding_codes",
                              [](const PlanResult& r) {
@@ -135,10 +135,10 @@ void bind_planner(py::module_& m) {
       .def(
           "plan",
           [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
-             PlanResult& out, const PlanOptions& opt) {
-            return p.plan(forces, height, velocity, out, opt);
-          },
-          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
+             PlanResult& out,
+             const PlanOptions& opt) { return p.plan(forces, height, velocity, out, opt); },
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
+          py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           py::call_guard<py::gil_scoped_release>(),
           "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
           "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.")
@@ -149,7 +149,8 @@ void bind_planner(py::module_& m) {
             const Status st = p.plan(forces, height, velocity, out, opt);
             return unpack_result(out, &st);
           },
-          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a, py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
+          py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           "plan() then unpack() in one call, the GIL held (the call is shorter than a GIL "
           "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques, "
           "margins, binding codes).");

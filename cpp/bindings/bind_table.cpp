@@ -58,15 +58,14 @@ void bind_table(py::module_& m) {
       .def_property_readonly("gravity", &EnvelopeTable::gravity, "[m/s^2]")
       .def_property_readonly("limits", &EnvelopeTable::limits)
       .def_property_readonly("leg_json", &EnvelopeTable::leg_json)
-      .def_property_readonly(
-          "leg_sha256",
-          [](const EnvelopeTable& t) {
-            return py::bytes(reinterpret_cast<const char*>(t.leg_sha256().data()), 32);
-          })
-      .def_property_readonly("heights",
+      .def_property_readonly("leg_sha256",
                              [](const EnvelopeTable& t) {
-                               return copy_array(t.heights(), {t.n_heights()});
+                               return py::bytes(
+                                   reinterpret_cast<const char*>(t.leg_sha256().data()), 32);
                              })
+      .def_property_readonly(
+          "heights",
+          [](const EnvelopeTable& t) { return copy_array(t.heights(), {t.n_heights()}); })
       .def_property_readonly("x",
                              [](const EnvelopeTable& t) {
                                py::array_t<double> a(t.n_positions());

@@ -1,12 +1,11 @@
 // plan_stride: a leg controller's stride planning in a simulated 1 kHz loop (thesis 5.2.3).
 // Load the table once at init (may allocate), then plan() every cycle (noexcept, no heap).
 // Usage: plan_stride <table.sptable>
-#include <strideplan/strideplan.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <strideplan/strideplan.hpp>
 
 int main(int argc, char** argv) {
   using namespace strideplan;
@@ -32,7 +31,8 @@ int main(int argc, char** argv) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const Status st = planner.plan(forces, h, v, out);
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     if (st != Status::Ok) return std::fprintf(stderr, "plan: %s\n", to_string(st)), 1;
     worst_us = std::max(worst_us, us);
     total_us += us;
@@ -43,9 +43,11 @@ int main(int argc, char** argv) {
   std::printf("1000 cycles: %d feasible, plan() mean %.3f us, worst %.3f us (budget 1000 us)\n",
               feasible, total_us / 1000.0, worst_us);
   if (out.feasible) {
-    std::printf("last: touchdown k=%d x=%.4f m effort=%.4f, tau(mid)=(%.3f, %.3f) N m, "
-                "min margin %.3g N\n", out.touchdown, out.touchdown_x, out.effort,
-                out.torques(s / 2, 0), out.torques(s / 2, 1), out.margins.head(s).minCoeff());
+    std::printf(
+        "last: touchdown k=%d x=%.4f m effort=%.4f, tau(mid)=(%.3f, %.3f) N m, "
+        "min margin %.3g N\n",
+        out.touchdown, out.touchdown_x, out.effort, out.torques(s / 2, 0), out.torques(s / 2, 1),
+        out.margins.head(s).minCoeff());
   }
   return 0;
 }

@@ -66,9 +66,8 @@ struct Kinematics {
         r = {prev_end.x + q[i] * ax.x, prev_end.y + q[i] * ax.y};
       }
       // A prismatic link keeps the previous link's direction.
-      const V2 e = c.kinds[i] == JointKind::Revolute
-                       ? V2{std::cos(th), std::sin(th)}
-                       : (i == 0 ? V2{1.0, 0.0} : dir[i - 1]);
+      const V2 e = c.kinds[i] == JointKind::Revolute ? V2{std::cos(th), std::sin(th)}
+                                                     : (i == 0 ? V2{1.0, 0.0} : dir[i - 1]);
       theta[i] = th;
       joint[i] = r;
       axis[i] = ax;
@@ -271,9 +270,9 @@ Status chain_dynamics(const PlanarChain& chain, std::size_t n_states, const doub
   return Status::Ok;
 }
 
-Status chain_point(const PlanarChain& chain, std::size_t link, double offset,
-                   std::size_t n_states, const double* q, std::size_t n_rates, const double* qd,
-                   double* position, double* jacobian, double* jacobian_bias) noexcept {
+Status chain_point(const PlanarChain& chain, std::size_t link, double offset, std::size_t n_states,
+                   const double* q, std::size_t n_rates, const double* qd, double* position,
+                   double* jacobian, double* jacobian_bias) noexcept {
   if (!sizes_ok(chain, n_states, q, n_rates, qd) || link >= chain.n())
     return Status::ErrorInvalidArgument;
   try {
@@ -325,8 +324,8 @@ class StanceEvaluator {
  public:
   static constexpr std::size_t nu = 4;
 
-  StanceEvaluator(const PlanarChain& chain, const double* coupling, std::size_t link,
-                  double offset, const double* drive_inertia)
+  StanceEvaluator(const PlanarChain& chain, const double* coupling, std::size_t link, double offset,
+                  const double* drive_inertia)
       : c_(chain),
         b_(coupling),
         link_(link),
@@ -484,10 +483,10 @@ class StanceEvaluator {
   std::vector<char> massless_;
   // Structural sparsity, skipped exactly: a sum that starts at +0 and skips terms whose value
   // is +-0 (a zero factor times a finite one) gives the same bits as the dense sum.
-  std::vector<std::size_t> b_rows_[nu];            // rows i with B[i][e] != 0, per column e
-  std::vector<std::vector<std::size_t>> b_cols_;   // columns e with B[i][e] != 0, per row i
-  DgPattern foot_pattern_;                         // dG of the foot point
-  std::vector<DgPattern> com_pattern_;             // dG_k of each link's COM
+  std::vector<std::size_t> b_rows_[nu];           // rows i with B[i][e] != 0, per column e
+  std::vector<std::vector<std::size_t>> b_cols_;  // columns e with B[i][e] != 0, per row i
+  DgPattern foot_pattern_;                        // dG of the foot point
+  std::vector<DgPattern> com_pattern_;            // dG_k of each link's COM
 };
 
 /// Calls fn(std::integral_constant<std::size_t, N>) with N = n for the common stance chains
@@ -539,40 +538,40 @@ Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t
       }
     };
     with_joint_count(n, [&](auto joints) {
-    StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
-    StanceRate r{};
-    for (std::size_t b = 0; b < n_states; ++b) {
-      if (valid[b] == 0) {
-        put4(out.T, b, 0, 0, 0, 0);
-        put4(out.Tinv, b, 0, 0, 0, 0);
-        put4(out.jac_u, b, 0, 0, 0, 0);
+      StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
+      StanceRate r{};
+      for (std::size_t b = 0; b < n_states; ++b) {
+        if (valid[b] == 0) {
+          put4(out.T, b, 0, 0, 0, 0);
+          put4(out.Tinv, b, 0, 0, 0, 0);
+          put4(out.jac_u, b, 0, 0, 0, 0);
+          for (std::size_t s = 0; s < n_rates; ++s) {
+            const std::size_t e = s * n_states + b;
+            put2(out.ud, e, 0, 0);
+            put2(out.udd, e, 0, 0);
+            put2(out.f_zf, e, 0, 0);
+            put2(out.f_za, e, 0, 0);
+            put2(out.tau_zf, e, 0, 0);
+          }
+          continue;
+        }
+        ev.configure(q + b * n);
+        const auto& ju = ev.ju;
+        const auto& inv = ev.inv;
+        put4(out.jac_u, b, ju[0][0], ju[0][1], ju[1][0], ju[1][1]);
+        // T = -J_u^-T, Tinv = -J_u^T.
+        put4(out.T, b, -inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]);
+        put4(out.Tinv, b, -ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]);
         for (std::size_t s = 0; s < n_rates; ++s) {
           const std::size_t e = s * n_states + b;
-          put2(out.ud, e, 0, 0);
-          put2(out.udd, e, 0, 0);
-          put2(out.f_zf, e, 0, 0);
-          put2(out.f_za, e, 0, 0);
-          put2(out.tau_zf, e, 0, 0);
+          ev.rate(sd[2 * e], sd[2 * e + 1], sdd[2 * e], sdd[2 * e + 1], r);
+          put2(out.ud, e, r.ud[0], r.ud[1]);
+          put2(out.udd, e, r.udd[0], r.udd[1]);
+          put2(out.f_zf, e, r.f_zf[0], r.f_zf[1]);
+          put2(out.f_za, e, r.f_za[0], r.f_za[1]);
+          put2(out.tau_zf, e, r.gen[2], r.gen[3]);
         }
-        continue;
       }
-      ev.configure(q + b * n);
-      const auto& ju = ev.ju;
-      const auto& inv = ev.inv;
-      put4(out.jac_u, b, ju[0][0], ju[0][1], ju[1][0], ju[1][1]);
-      // T = -J_u^-T, Tinv = -J_u^T.
-      put4(out.T, b, -inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]);
-      put4(out.Tinv, b, -ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]);
-      for (std::size_t s = 0; s < n_rates; ++s) {
-        const std::size_t e = s * n_states + b;
-        ev.rate(sd[2 * e], sd[2 * e + 1], sdd[2 * e], sdd[2 * e + 1], r);
-        put2(out.ud, e, r.ud[0], r.ud[1]);
-        put2(out.udd, e, r.udd[0], r.udd[1]);
-        put2(out.f_zf, e, r.f_zf[0], r.f_zf[1]);
-        put2(out.f_za, e, r.f_za[0], r.f_za[1]);
-        put2(out.tau_zf, e, r.gen[2], r.gen[3]);
-      }
-    }
     });
   } catch (const std::bad_alloc&) {
     return Status::ErrorInvalidArgument;
@@ -582,8 +581,7 @@ Status stance_sdfe(const PlanarChain& chain, const double* coupling, std::size_t
 
 Status stance_coefficients(const PlanarChain& chain, const double* coupling, std::size_t link,
                            double offset, const double* drive_inertia, std::size_t n_states,
-                           const double* q, const unsigned char* valid,
-                           double* coeffs) noexcept {
+                           const double* q, const unsigned char* valid, double* coeffs) noexcept {
   if (!stance_args_ok(chain, coupling, link, drive_inertia, n_states, q, valid) ||
       (n_states > 0 && coeffs == nullptr))
     return Status::ErrorInvalidArgument;
@@ -598,42 +596,42 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
     const std::size_t n = chain.n();
     constexpr auto kCells = static_cast<std::size_t>(kCellCoeffs);
     with_joint_count(n, [&](auto joints) {
-    StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
-    StanceRate r[6];
-    for (std::size_t b = 0; b < n_states; ++b) {
-      double* cell = coeffs + b * kCells;
-      for (std::size_t e = 0; e < kCells; ++e) cell[e] = 0.0;
-      if (valid[b] == 0) continue;
-      ev.configure(q + b * n);
-      for (std::size_t k = 0; k < 6; ++k)
-        ev.rate(basis[k][0], basis[k][1], basis[k][2], basis[k][3], r[k]);
-      // Tinv = -J_u^T at 0:4, T = -J_u^-T at 12:16.
-      const auto& ju = ev.ju;
-      const auto& inv = ev.inv;
-      const double tinv[4] = {-ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]};
-      const double t[4] = {-inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]};
-      for (std::size_t e = 0; e < 4; ++e) {
-        cell[e] = tinv[e];
-        cell[12 + e] = t[e];
-      }
-      // P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay from the basis, with the
-      // subtractions in the numpy reference's order (bit-identical tables).
-      for (int which = 0; which < 2; ++which) {
-        const std::size_t* slot = which == 0 ? za : zf;
-        for (std::size_t d = 0; d < 2; ++d) {
-          auto f = [&](std::size_t k) { return which == 0 ? r[k].f_za[d] : r[k].f_zf[d]; };
-          const double p0 = f(0);
-          const double pxx = f(1) - p0;
-          const double pyy = f(2) - p0;
-          cell[slot[0] + d] = p0;
-          cell[slot[1] + d] = pxx;
-          cell[slot[2] + d] = f(3) - p0 - pxx - pyy;
-          cell[slot[3] + d] = pyy;
-          cell[slot[4] + d] = f(4) - p0;
-          cell[slot[5] + d] = f(5) - p0;
+      StanceEvaluator<decltype(joints)::value> ev(chain, coupling, link, offset, drive_inertia);
+      StanceRate r[6];
+      for (std::size_t b = 0; b < n_states; ++b) {
+        double* cell = coeffs + b * kCells;
+        for (std::size_t e = 0; e < kCells; ++e) cell[e] = 0.0;
+        if (valid[b] == 0) continue;
+        ev.configure(q + b * n);
+        for (std::size_t k = 0; k < 6; ++k)
+          ev.rate(basis[k][0], basis[k][1], basis[k][2], basis[k][3], r[k]);
+        // Tinv = -J_u^T at 0:4, T = -J_u^-T at 12:16.
+        const auto& ju = ev.ju;
+        const auto& inv = ev.inv;
+        const double tinv[4] = {-ju[0][0], -ju[1][0], -ju[0][1], -ju[1][1]};
+        const double t[4] = {-inv[0][0], -inv[1][0], -inv[0][1], -inv[1][1]};
+        for (std::size_t e = 0; e < 4; ++e) {
+          cell[e] = tinv[e];
+          cell[12 + e] = t[e];
+        }
+        // P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay from the basis, with the
+        // subtractions in the numpy reference's order (bit-identical tables).
+        for (int which = 0; which < 2; ++which) {
+          const std::size_t* slot = which == 0 ? za : zf;
+          for (std::size_t d = 0; d < 2; ++d) {
+            auto f = [&](std::size_t k) { return which == 0 ? r[k].f_za[d] : r[k].f_zf[d]; };
+            const double p0 = f(0);
+            const double pxx = f(1) - p0;
+            const double pyy = f(2) - p0;
+            cell[slot[0] + d] = p0;
+            cell[slot[1] + d] = pxx;
+            cell[slot[2] + d] = f(3) - p0 - pxx - pyy;
+            cell[slot[3] + d] = pyy;
+            cell[slot[4] + d] = f(4) - p0;
+            cell[slot[5] + d] = f(5) - p0;
+          }
         }
       }
-    }
     });
   } catch (const std::bad_alloc&) {
     return Status::ErrorInvalidArgument;
@@ -658,7 +656,8 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
     const double two_pi = 2.0 * 3.14159265358979323846;
     // Foot and knee positions relative to the shoulder (carriers at zero) for u.
     auto place = [&](double a0, double a1, V2& foot, V2& knee) {
-      for (std::size_t i = 0; i < nq; ++i) q[i] = coupling[i * nu + 2] * a0 + coupling[i * nu + 3] * a1;
+      for (std::size_t i = 0; i < nq; ++i)
+        q[i] = coupling[i * nu + 2] * a0 + coupling[i * nu + 3] * a1;
       fk.update(chain, q.data());
       foot = fk.point(link, offset);
       knee = fk.distal[knee_link];

@@ -11,8 +11,8 @@
 #include <cstring>
 #include <limits>
 
-#include "strideplan/detail/assert.hpp"
 #include "planner_kernels.hpp"
+#include "strideplan/detail/assert.hpp"
 
 namespace strideplan {
 
@@ -45,13 +45,13 @@ struct Kernels {
   decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
 };
-constexpr Kernels kBaseKernels{&detail::kernel_base::scan,      &detail::kernel_base::fill_rows,
+constexpr Kernels kBaseKernels{&detail::kernel_base::scan,        &detail::kernel_base::fill_rows,
                                &detail::kernel_base::affine_v2x4, &detail::kernel_base::blend,
-                               &detail::kernel_base::blend_v2,  &detail::kernel_base::offsets,
+                               &detail::kernel_base::blend_v2,    &detail::kernel_base::offsets,
                                &detail::kernel_base::load_forces, &detail::kernel_base::finish};
-constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,      &detail::kernel_avx2::fill_rows,
+constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,        &detail::kernel_avx2::fill_rows,
                                &detail::kernel_avx2::affine_v2x4, &detail::kernel_avx2::blend,
-                               &detail::kernel_avx2::blend_v2,  &detail::kernel_avx2::offsets,
+                               &detail::kernel_avx2::blend_v2,    &detail::kernel_avx2::offsets,
                                &detail::kernel_avx2::load_forces, &detail::kernel_avx2::finish};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
@@ -111,8 +111,8 @@ Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scal
                       opt);
 }
 
-Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity,
-                     PlanResult& out, const PlanOptions& opt) noexcept {
+Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity, PlanResult& out,
+                     const PlanOptions& opt) noexcept {
   return plan_strided(forces, s, 2, height, velocity, out, opt);
 }
 
@@ -159,16 +159,16 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
   blend(a10, row(r, kRowT10), row(r + 1, kRowT10), wa, wb, p);
   blend(a11, row(r, kRowT11), row(r + 1, kRowT11), wa, wb, p);
   // F_za of the blended cell goes to the (still free) zx/zy arrays first, then z.
-  blend_v2(zx, row(r, kRowFax), row(r + 1, kRowFax), row(r, kRowFaxx), row(r + 1, kRowFaxx), wa,
+  blend_v2(zx, row(r, kRowFax), row(r + 1, kRowFax), row(r, kRowFaxx), row(r + 1, kRowFaxx), wa, wb,
+           v2, p);
+  blend_v2(zy, row(r, kRowFay), row(r + 1, kRowFay), row(r, kRowFayxx), row(r + 1, kRowFayxx), wa,
            wb, v2, p);
-  blend_v2(zy, row(r, kRowFay), row(r + 1, kRowFay), row(r, kRowFayxx), row(r + 1, kRowFayxx),
-           wa, wb, v2, p);
   offsets(c0, c1, a00, a01, a10, a11, zx, zy, p);
-  blend_v2(zx, row(r, kRowZx), row(r + 1, kRowZx), row(r, kRowZxxx), row(r + 1, kRowZxxx), wa,
-           wb, v2, p);
+  blend_v2(zx, row(r, kRowZx), row(r + 1, kRowZx), row(r, kRowZxxx), row(r + 1, kRowZxxx), wa, wb,
+           v2, p);
   // An unreachable row has Zy = +inf: (both weights > 0) the blend is unreachable too.
-  blend_v2(zy, row(r, kRowZy), row(r + 1, kRowZy), row(r, kRowZyxx), row(r + 1, kRowZyxx), wa,
-           wb, v2, p);
+  blend_v2(zy, row(r, kRowZy), row(r + 1, kRowZy), row(r, kRowZyxx), row(r + 1, kRowZyxx), wa, wb,
+           v2, p);
 }
 
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,
@@ -228,7 +228,6 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar tkm = limits_.tk_max;
   const Scalar mu = t.mu();
   const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
-
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;

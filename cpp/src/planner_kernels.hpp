@@ -49,27 +49,24 @@ inline constexpr int kBandDoublesPerBlock = 12;
 /// The band search of the diagonals: the samples are tested `peak` first, then the others in
 /// order; `band` and `live` are the workspace for ceil((p - s + 1) / 4) blocks; when `passed`
 /// is not null it gets, per touchdown, the samples passed in that order (CapabilityLayout::Band).
-#define STRIDEPLAN_KERNEL_DECLS                                                                \
-  ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,              \
-                  const Limits& L, std::int32_t* passed, int peak, Scalar* band, int* live)    \
-      noexcept;                                                                                \
-  void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,               \
-                 const Limits& L, std::uint8_t* R) noexcept;                                   \
-  void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,           \
-                   const Scalar* a1, const Scalar* a2, const Scalar* a3, const Scalar* b0,       \
-                   const Scalar* b1, const Scalar* b2, const Scalar* b3, Scalar v2,              \
-                   int p) noexcept;                                                              \
-  void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb,              \
-             int p) noexcept;                                                                  \
-  void blend_v2(Scalar* out, const Scalar* a, const Scalar* b, const Scalar* axx,              \
-                const Scalar* bxx, Scalar wa, Scalar wb, Scalar v2, int p) noexcept;           \
-  void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01,                   \
-               const Scalar* a10, const Scalar* a11, const Scalar* fax, const Scalar* fay,     \
-               int p) noexcept;                                                                \
-  bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy, \
-                   int* peak) noexcept;                                                        \
-  Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,             \
-                const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,            \
+#define STRIDEPLAN_KERNEL_DECLS                                                                    \
+  ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L, \
+                  std::int32_t* passed, int peak, Scalar* band, int* live) noexcept;               \
+  void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,  \
+                 std::uint8_t* R) noexcept;                                                        \
+  void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,               \
+                   const Scalar* a1, const Scalar* a2, const Scalar* a3, const Scalar* b0,         \
+                   const Scalar* b1, const Scalar* b2, const Scalar* b3, Scalar v2,                \
+                   int p) noexcept;                                                                \
+  void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb, int p) noexcept; \
+  void blend_v2(Scalar* out, const Scalar* a, const Scalar* b, const Scalar* axx,                  \
+                const Scalar* bxx, Scalar wa, Scalar wb, Scalar v2, int p) noexcept;               \
+  void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01, const Scalar* a10,    \
+               const Scalar* a11, const Scalar* fax, const Scalar* fay, int p) noexcept;           \
+  bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,     \
+                   int* peak) noexcept;                                                            \
+  Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,                 \
+                const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,                \
                 Constraint* binding) noexcept;
 
 namespace kernel_base {

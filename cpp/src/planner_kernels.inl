@@ -260,9 +260,8 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
   return true;
 }
 
-Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
-              const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,
-              Constraint* binding) noexcept {
+Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
+              Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
   // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
   // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits).
   using detail::load4;
@@ -295,14 +294,13 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   V4 effort4 = splat(0.0);
   for (int j = 0; j < s; j += 4) {
     const V4 Fx = load4(fx + j), Fy = load4(fy + j);
-    const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j),
-             b11 = load4(a11 + j);
+    const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j), b11 = load4(a11 + j);
     const V4 ts = b00 * Fx + b01 * Fy + load4(c0 + j);
     const V4 tk = b10 * Fx + b11 * Fy + load4(c1 + j);
     put(ts_ + j, ts);
     put(tk_ + j, tk);
-    effort4 += detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2),
-                                  j + 4 <= s ? all : last);
+    effort4 +=
+        detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2), j + 4 <= s ? all : last);
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
     // smallest wins, ties to the first.
     const V4 dyf = Fy - load4(zy + j);

@@ -24,9 +24,9 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
                std::uint8_t* R) noexcept {
   kernel_base::fill_rows(m, p, s, fx, fy, L, R);
 }
-void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,
-                 const Scalar* a1, const Scalar* a2, const Scalar* a3, const Scalar* b0,
-                 const Scalar* b1, const Scalar* b2, const Scalar* b3, Scalar v2, int p) noexcept {
+void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0, const Scalar* a1,
+                 const Scalar* a2, const Scalar* a3, const Scalar* b0, const Scalar* b1,
+                 const Scalar* b2, const Scalar* b3, Scalar v2, int p) noexcept {
   kernel_base::affine_v2x4(o0, o1, o2, o3, a0, a1, a2, a3, b0, b1, b2, b3, v2, p);
 }
 void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb, int p) noexcept {

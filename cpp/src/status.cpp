@@ -6,27 +6,43 @@ namespace strideplan {
 
 const char* to_string(Status s) noexcept {
   switch (s) {
-    case Status::Ok: return "ok";
-    case Status::ErrorNonFiniteForce: return "a force sample is NaN or infinite";
-    case Status::ErrorHeightOutOfRange: return "height is not finite or outside the table's heights";
+    case Status::Ok:
+      return "ok";
+    case Status::ErrorNonFiniteForce:
+      return "a force sample is NaN or infinite";
+    case Status::ErrorHeightOutOfRange:
+      return "height is not finite or outside the table's heights";
     case Status::ErrorVelocityOutOfRange:
       return "velocity is not finite, not positive, or outside the table's speed range";
-    case Status::ErrorEmptyProfile: return "the force profile has no samples";
-    case Status::ErrorCapacity: return "more samples or positions than the planner's capacity";
-    case Status::ErrorTooManySamples: return "more force samples than the table has positions";
-    case Status::ErrorResultCapacity: return "the PlanResult is smaller than the planner's capacity";
-    case Status::ErrorNoTable: return "the table is empty (not loaded)";
-    case Status::ErrorInvalidArgument: return "invalid argument";
-    case Status::ErrorFileIO: return "the table file cannot be opened or read";
-    case Status::ErrorTableMagic: return "not a strideplan table (bad magic bytes)";
-    case Status::ErrorTableVersion: return "unsupported table format version";
-    case Status::ErrorTableTruncated: return "the table file is truncated";
-    case Status::ErrorTableChecksum: return "table checksum mismatch: the file is corrupt";
+    case Status::ErrorEmptyProfile:
+      return "the force profile has no samples";
+    case Status::ErrorCapacity:
+      return "more samples or positions than the planner's capacity";
+    case Status::ErrorTooManySamples:
+      return "more force samples than the table has positions";
+    case Status::ErrorResultCapacity:
+      return "the PlanResult is smaller than the planner's capacity";
+    case Status::ErrorNoTable:
+      return "the table is empty (not loaded)";
+    case Status::ErrorInvalidArgument:
+      return "invalid argument";
+    case Status::ErrorFileIO:
+      return "the table file cannot be opened or read";
+    case Status::ErrorTableMagic:
+      return "not a strideplan table (bad magic bytes)";
+    case Status::ErrorTableVersion:
+      return "unsupported table format version";
+    case Status::ErrorTableTruncated:
+      return "the table file is truncated";
+    case Status::ErrorTableChecksum:
+      return "table checksum mismatch: the file is corrupt";
     case Status::ErrorTableShape:
       return "inconsistent table (sizes, grid or parameters in the header, or a leg description "
              "that does not match its SHA-256)";
-    case Status::ErrorTableNonFinite: return "the table holds a NaN or infinite value";
-    case Status::ErrorThermalInput: return "thermal input is non-finite or negative";
+    case Status::ErrorTableNonFinite:
+      return "the table holds a NaN or infinite value";
+    case Status::ErrorThermalInput:
+      return "thermal input is non-finite or negative";
   }
   return "unknown status";
 }

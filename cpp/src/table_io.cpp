@@ -101,8 +101,8 @@ struct TableAccess {
     }
     // Bound every factor by file_size first so the size arithmetic cannot overflow.
     constexpr auto kIntMax = static_cast<std::uint64_t>(std::numeric_limits<int>::max());
-    if (H > file_size / 8U || P > file_size || H > file_size / P || L > file_size ||
-        H > kIntMax || P > kIntMax || H * P > file_size / (8U * NC)) {
+    if (H > file_size / 8U || P > file_size || H > file_size / P || L > file_size || H > kIntMax ||
+        P > kIntMax || H * P > file_size / (8U * NC)) {
       return Status::ErrorTableShape;
     }
     const std::uint64_t cells = H * P;
@@ -154,7 +154,8 @@ struct TableAccess {
       if (!std::isfinite(read_f64le(d + off_coeffs + 8U * k))) return Status::ErrorTableNonFinite;
     }
     // 7. the leg description matches its SHA-256 (a table made for another leg than it says)
-    const std::array<std::uint8_t, 32> sha = detail::sha256(d + off_json, static_cast<std::size_t>(L));
+    const std::array<std::uint8_t, 32> sha =
+        detail::sha256(d + off_json, static_cast<std::size_t>(L));
     if (std::memcmp(sha.data(), d + kOffSha, sha.size()) != 0) return Status::ErrorTableShape;
 
     // Fill (may throw std::bad_alloc; the caller catches).

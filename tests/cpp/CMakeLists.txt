@@ -26,25 +26,31 @@ add_test(NAME strideplan.test_no_exceptions_tu COMMAND strideplan_test_no_except
 add_executable(strideplan_make_synthetic_table make_synthetic_table.cpp)
 strideplan_target_warnings(strideplan_make_synthetic_table)
 target_compile_features(strideplan_make_synthetic_table PRIVATE cxx_std_17)
-target_include_directories(strideplan_make_synthetic_table PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include)
-add_test(NAME strideplan.make_synthetic_table
-         COMMAND strideplan_make_synthetic_table ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
+target_include_directories(strideplan_make_synthetic_table
+                           PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include)
+add_test(NAME strideplan.make_synthetic_table COMMAND strideplan_make_synthetic_table
+                                                      ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
 set_tests_properties(strideplan.make_synthetic_table PROPERTIES FIXTURES_SETUP synthetic_table)
 if(TARGET strideplan_plan_stride)
   add_test(NAME strideplan.example_plan_stride
            COMMAND strideplan_plan_stride ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
-  set_tests_properties(strideplan.example_plan_stride PROPERTIES
-                       FIXTURES_REQUIRED synthetic_table PASS_REGULAR_EXPRESSION "1000 cycles")
+  set_tests_properties(
+    strideplan.example_plan_stride PROPERTIES FIXTURES_REQUIRED synthetic_table
+                                              PASS_REGULAR_EXPRESSION "1000 cycles")
 endif()
 
 # The planner with the portable (non-vector-extension) lanes of detail/lanes.hpp, so the
 # fallback other compilers get is tested too: the core sources compiled into the test itself.
-add_executable(strideplan_test_planner_portable_lanes test_planner.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
+add_executable(
+  strideplan_test_planner_portable_lanes
+  test_planner.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp)
-target_include_directories(strideplan_test_planner_portable_lanes PRIVATE
-  ${PROJECT_SOURCE_DIR}/cpp/include ${PROJECT_BINARY_DIR}/include)
+target_include_directories(strideplan_test_planner_portable_lanes
+                           PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include ${PROJECT_BINARY_DIR}/include)
 target_compile_definitions(strideplan_test_planner_portable_lanes PRIVATE STRIDEPLAN_PORTABLE_LANES)
 target_compile_features(strideplan_test_planner_portable_lanes PRIVATE cxx_std_17)
 target_link_libraries(strideplan_test_planner_portable_lanes PRIVATE Eigen3::Eigen doctest::doctest
@@ -56,6 +62,6 @@ add_test(NAME strideplan.test_planner_portable_lanes COMMAND strideplan_test_pla
 if(TARGET strideplan_plan_stride AND EXISTS ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
   add_test(NAME strideplan.example_plan_stride_front_leg
            COMMAND strideplan_plan_stride ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
-  set_tests_properties(strideplan.example_plan_stride_front_leg PROPERTIES
-                       PASS_REGULAR_EXPRESSION "1000 cycles: [1-9][0-9]* feasible")
+  set_tests_properties(strideplan.example_plan_stride_front_leg
+                       PROPERTIES PASS_REGULAR_EXPRESSION "1000 cycles: [1-9][0-9]* feasible")
 endif()

@@ -43,10 +43,12 @@ inline std::uint32_t crc32_bitwise(const std::uint8_t* d, std::size_t n) {
 inline std::size_t pad8(std::size_t n) { return (n + 7) / 8 * 8; }
 
 inline void put_u32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
-  for (int k = 0; k < 4; ++k) b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (8 * k));
+  for (int k = 0; k < 4; ++k)
+    b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (8 * k));
 }
 inline void put_u64(std::vector<std::uint8_t>& b, std::size_t at, std::uint64_t v) {
-  for (int k = 0; k < 8; ++k) b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (8 * k));
+  for (int k = 0; k < 8; ++k)
+    b[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(v >> (8 * k));
 }
 inline void put_f64(std::vector<std::uint8_t>& b, std::size_t at, double v) {
   std::uint64_t u;
@@ -153,7 +155,8 @@ inline TableSpec synthetic_spec(int H = 3, int P = 50, std::vector<int> holes = 
   }
   for (const int hole : holes) {
     s.valid[static_cast<std::size_t>(hole)] = 0;
-    for (int k = 0; k < 32; ++k) s.coeffs[static_cast<std::size_t>(hole) * 32 + static_cast<std::size_t>(k)] = 0.0;
+    for (int k = 0; k < 32; ++k)
+      s.coeffs[static_cast<std::size_t>(hole) * 32 + static_cast<std::size_t>(k)] = 0.0;
   }
   return s;
 }

@@ -4,12 +4,10 @@
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 #include <random>
-
-#include <Eigen/LU>
-
 #include <strideplan/strideplan.hpp>
 
 #include "table_writer.hpp"
@@ -74,15 +72,15 @@ TEST_CASE("torques invert the affine map F = F_za + T tau (eq. 5.2)") {
 TEST_CASE("contains: torque box, contact, friction (DESIGN.md conventions)") {
   const Envelope e = box_envelope();
   CHECK(e.contains(Vec2(0.0, 0.0)));
-  CHECK(e.contains(Vec2(10.0, -10.0)));   // on the torque box corner: <= is inside
+  CHECK(e.contains(Vec2(10.0, -10.0)));  // on the torque box corner: <= is inside
   CHECK_FALSE(e.contains(Vec2(10.000001, 0.0)));
   CHECK_FALSE(e.contains(Vec2(0.0, -10.000001)));
   Envelope c = box_envelope();
-  c.F_zf = Vec2(0.0, 5.0);  // contact line inside the box
+  c.F_zf = Vec2(0.0, 5.0);                  // contact line inside the box
   CHECK_FALSE(c.contains(Vec2(0.0, 5.0)));  // d_y = 0 is not contact (strict)
   CHECK(c.contains(Vec2(0.0, 5.5)));
-  c.mu = 0.5;  // cone |d_x| <= 0.5 d_y around (0, 5)
-  CHECK(c.contains(Vec2(1.0, 7.0)));       // d = (1, 2): on the cone
+  c.mu = 0.5;                         // cone |d_x| <= 0.5 d_y around (0, 5)
+  CHECK(c.contains(Vec2(1.0, 7.0)));  // d = (1, 2): on the cone
   CHECK_FALSE(c.contains(Vec2(1.01, 7.0)));
   CHECK_FALSE(c.contains(Vec2(-1.01, 7.0)));
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -152,7 +150,9 @@ TEST_CASE("margin is the force-space distance to the binding constraint's line")
         g = e.mu * d2.y() - (d.x() >= 0 ? 1.0 : -1.0) * d2.x();  // that side's cone line
         break;
       }
-      case Constraint::Unreachable: FAIL("valid envelope reported Unreachable"); break;
+      case Constraint::Unreachable:
+        FAIL("valid envelope reported Unreachable");
+        break;
     }
     CAPTURE(static_cast<int>(b));
     CAPTURE(m);

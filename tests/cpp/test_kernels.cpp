@@ -17,7 +17,8 @@ using strideplan::Scalar;
 namespace k = strideplan::detail;
 
 TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
-  std::printf("avx2 kernel available on this CPU: %s\n", k::kernel_avx2::available() ? "yes" : "no");
+  std::printf("avx2 kernel available on this CPU: %s\n",
+              k::kernel_avx2::available() ? "yes" : "no");
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<Scalar> u(-1.0, 1.0);
   int feasible = 0;
@@ -27,13 +28,13 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     const std::size_t n = static_cast<std::size_t>(p) + 8;
     std::vector<Scalar> a(8 * n), fx(static_cast<std::size_t>(s) + 8, 0.0), fy(fx.size(), 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      a[0 * n + i] = 0.05 * u(rng);          // Tinv rows [m]
+      a[0 * n + i] = 0.05 * u(rng);  // Tinv rows [m]
       a[1 * n + i] = -0.2 + 0.05 * u(rng);
       a[2 * n + i] = 0.2 * u(rng);
       a[3 * n + i] = -0.3 + 0.1 * u(rng);
-      a[4 * n + i] = 5.0 * u(rng);           // torque offsets [N m]
+      a[4 * n + i] = 5.0 * u(rng);  // torque offsets [N m]
       a[5 * n + i] = 20.0 * u(rng);
-      a[6 * n + i] = 10.0 * u(rng);          // F_zf [N]
+      a[6 * n + i] = 10.0 * u(rng);  // F_zf [N]
       a[7 * n + i] = -5.0 + 10.0 * u(rng);
     }
     for (int j = 0; j < s; ++j) {
@@ -57,12 +58,10 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     std::vector<int> live(blocks, -1);
     const int ntd = p - s + 1;
     std::vector<std::int32_t> passed_b(static_cast<std::size_t>(ntd), -1), passed_v = passed_b;
-    const k::ScanResult b = k::kernel_base::scan(m, p, s, fx.data(), fy.data(), L,
-                                                 passed_b.data(), peak, band.data(),
-                                                 live.data());
-    const k::ScanResult v = k::kernel_avx2::scan(m, p, s, fx.data(), fy.data(), L,
-                                                 passed_v.data(), peak, band.data(),
-                                                 live.data());
+    const k::ScanResult b = k::kernel_base::scan(m, p, s, fx.data(), fy.data(), L, passed_b.data(),
+                                                 peak, band.data(), live.data());
+    const k::ScanResult v = k::kernel_avx2::scan(m, p, s, fx.data(), fy.data(), L, passed_v.data(),
+                                                 peak, band.data(), live.data());
     REQUIRE(b.best == v.best);
     REQUIRE(b.tests == v.tests);
     REQUIRE(passed_b == passed_v);
@@ -82,12 +81,14 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
       for (int t = 0; t < s && alive; ++t) {
         const int j = order[static_cast<std::size_t>(t)];
         const int i = td + j;
-        const Scalar ts = m.a00[i] * fx[static_cast<std::size_t>(j)] + m.a01[i] * fy[static_cast<std::size_t>(j)] + m.c0[i];
-        const Scalar tk = m.a10[i] * fx[static_cast<std::size_t>(j)] + m.a11[i] * fy[static_cast<std::size_t>(j)] + m.c1[i];
+        const Scalar ts = m.a00[i] * fx[static_cast<std::size_t>(j)] +
+                          m.a01[i] * fy[static_cast<std::size_t>(j)] + m.c0[i];
+        const Scalar tk = m.a10[i] * fx[static_cast<std::size_t>(j)] +
+                          m.a11[i] * fy[static_cast<std::size_t>(j)] + m.c1[i];
         const Scalar dx = fx[static_cast<std::size_t>(j)] - m.zx[i];
         const Scalar dy = fy[static_cast<std::size_t>(j)] - m.zy[i];
-        const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
-                        std::abs(dx) <= L.mu * dy;
+        const bool ok =
+            std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 && std::abs(dx) <= L.mu * dy;
         ++decided;
         REQUIRE(cm.at(td + j, j) ==
                 (ok ? strideplan::Capability::Feasible : strideplan::Capability::Infeasible));
@@ -157,8 +158,10 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     int ref_peak = 0;
     for (std::size_t j = 1; j < su; ++j) {
       const Scalar f2 = rows[2 * j] * rows[2 * j] + rows[2 * j + 1] * rows[2 * j + 1];
-      const Scalar g2 = rows[2 * static_cast<std::size_t>(ref_peak)] * rows[2 * static_cast<std::size_t>(ref_peak)] +
-                        rows[2 * static_cast<std::size_t>(ref_peak) + 1] * rows[2 * static_cast<std::size_t>(ref_peak) + 1];
+      const Scalar g2 = rows[2 * static_cast<std::size_t>(ref_peak)] *
+                            rows[2 * static_cast<std::size_t>(ref_peak)] +
+                        rows[2 * static_cast<std::size_t>(ref_peak) + 1] *
+                            rows[2 * static_cast<std::size_t>(ref_peak) + 1];
       if (f2 > g2) ref_peak = static_cast<int>(j);
     }
     int peak_b = -1, peak_v = -1;

@@ -43,7 +43,8 @@ std::vector<double> configurations(int n) {
   std::vector<double> q;
   for (int i = 0; i < n; ++i) {
     const double t = (i + 0.5) / n;
-    q.insert(q.end(), {-0.3 + 0.6 * t, 0.35 + 0.15 * t, -2.0 + 1.2 * t, (i % 2 ? 1.0 : -1.0) * (0.3 + 1.5 * t)});
+    q.insert(q.end(), {-0.3 + 0.6 * t, 0.35 + 0.15 * t, -2.0 + 1.2 * t,
+                       (i % 2 ? 1.0 : -1.0) * (0.3 + 1.5 * t)});
   }
   return q;
 }
@@ -143,8 +144,10 @@ TEST_CASE("stance_ik_two_link lands the foot on reachable targets and flags the 
     if (ok[b] == 0) continue;
     ++reached;
     const double q1 = u[2 * b], q12 = q1 + u[2 * b + 1];
-    CHECK(kL1 * std::cos(q1) + kL2 * std::cos(q12) == doctest::Approx(target[2 * b]).epsilon(1e-12).scale(1.0));
-    CHECK(kL1 * std::sin(q1) + kL2 * std::sin(q12) == doctest::Approx(target[2 * b + 1]).epsilon(1e-12).scale(1.0));
+    CHECK(kL1 * std::cos(q1) + kL2 * std::cos(q12) ==
+          doctest::Approx(target[2 * b]).epsilon(1e-12).scale(1.0));
+    CHECK(kL1 * std::sin(q1) + kL2 * std::sin(q12) ==
+          doctest::Approx(target[2 * b + 1]).epsilon(1e-12).scale(1.0));
     // The documented branch: knee direction +1 means the knee is on the -cross side.
     const double kx = kL1 * std::cos(q1), ky = kL1 * std::sin(q1);
     CHECK(-(target[2 * b] * ky - target[2 * b + 1] * kx) > 0.0);

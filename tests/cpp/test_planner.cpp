@@ -9,10 +9,9 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <strideplan/strideplan.hpp>
 #include <thread>
 #include <vector>
-
-#include <strideplan/strideplan.hpp>
 
 #include "table_writer.hpp"
 
@@ -47,7 +46,8 @@ RefCell ref_cell(const sptest::TableSpec& s, double h, int i, double v) {
   }
   if (!on_row) {
     for (int r = 0; r + 1 < H; ++r) {
-      if (h > s.heights[static_cast<std::size_t>(r)] && h < s.heights[static_cast<std::size_t>(r + 1)]) {
+      if (h > s.heights[static_cast<std::size_t>(r)] &&
+          h < s.heights[static_cast<std::size_t>(r + 1)]) {
         r0 = r;
         r1 = r + 1;
         w = (h - s.heights[static_cast<std::size_t>(r)]) /
@@ -59,7 +59,8 @@ RefCell ref_cell(const sptest::TableSpec& s, double h, int i, double v) {
   const double* b = &s.coeffs[static_cast<std::size_t>((r1 * P + i) * 32)];
   auto c = [&](int k) { return (1 - w) * a[k] + w * b[k]; };
   RefCell out{};
-  out.valid = s.valid[static_cast<std::size_t>(r0 * P + i)] && s.valid[static_cast<std::size_t>(r1 * P + i)];
+  out.valid = s.valid[static_cast<std::size_t>(r0 * P + i)] &&
+              s.valid[static_cast<std::size_t>(r1 * P + i)];
   for (int k = 0; k < 4; ++k) out.Ti[k] = c(k);
   for (int k = 0; k < 2; ++k) {
     out.za[k] = c(4 + k) + c(6 + k) * v * v;
@@ -95,8 +96,9 @@ RefPlan ref_plan(const sptest::TableSpec& s, const Forces& F, double h, double v
                       std::abs(dx) <= s.mu * dy;
       rp.R[static_cast<std::size_t>(i * S + j)] = ok ? 1 : 0;
       if (c.valid) {
-        const double sl = std::min({std::abs(tsm - std::abs(ts)) / tsm, std::abs(tkm - std::abs(tk)) / tkm,
-                                    std::abs(dy) / 100.0, std::abs(s.mu * dy - std::abs(dx)) / 100.0});
+        const double sl =
+            std::min({std::abs(tsm - std::abs(ts)) / tsm, std::abs(tkm - std::abs(tk)) / tkm,
+                      std::abs(dy) / 100.0, std::abs(s.mu * dy - std::abs(dx)) / 100.0});
         rp.slack[static_cast<std::size_t>(i * S + j)] = sl;
       }
     }
@@ -173,7 +175,7 @@ TEST_CASE("plan agrees with the brute-force reference (R, touchdown, torques, ef
     const RefPlan ref = ref_plan(fx.spec, F, h, v, fx.spec.ts_max, fx.spec.tk_max);
     REQUIRE(planner.plan(F, h, v, out, PlanOptions{true}) == Status::Ok);
     REQUIRE(planner.plan(F, h, v, fast) == Status::Ok);
-    CHECK(out.n_tests >= 40 * S);  // every entry, plus the diagonal search
+    CHECK(out.n_tests >= 40 * S);             // every entry, plus the diagonal search
     CHECK(fast.n_tests <= (40 - S + 1) * S);  // at most every entry of the band
     bool near_boundary = false;
     std::int64_t evaluated = 0;
@@ -251,7 +253,8 @@ TEST_CASE("ties in effort go to the smallest touchdown") {
   for (int r = 0; r < 2; ++r) {  // every position of a row identical: every diagonal ties
     for (int i = 1; i < 12; ++i) {
       for (int k = 0; k < 32; ++k) {
-        s.coeffs[static_cast<std::size_t>((r * 12 + i) * 32 + k)] = s.coeffs[static_cast<std::size_t>((r * 12) * 32 + k)];
+        s.coeffs[static_cast<std::size_t>((r * 12 + i) * 32 + k)] =
+            s.coeffs[static_cast<std::size_t>((r * 12) * 32 + k)];
       }
     }
   }
@@ -302,9 +305,10 @@ TEST_CASE("input checks return their own status, in the documented order") {
     CHECK(planner.plan(Forces::Constant(8, 2, nan), h, nan, out) == Status::ErrorHeightOutOfRange);
   }
   for (const double v : {nan, inf, 0.0, -3.0, 0.999, 15.001}) {
-    CHECK(planner.plan(Forces::Constant(8, 2, nan), 0.45, v, out) == Status::ErrorVelocityOutOfRange);
+    CHECK(planner.plan(Forces::Constant(8, 2, nan), 0.45, v, out) ==
+          Status::ErrorVelocityOutOfRange);
   }
-  CHECK(planner.plan(F, 0.45, 1.0, out) == Status::Ok);   // v_min and v_max are inside
+  CHECK(planner.plan(F, 0.45, 1.0, out) == Status::Ok);  // v_min and v_max are inside
   CHECK(planner.plan(F, 0.45, 15.0, out) == Status::Ok);
   for (const double bad : {nan, inf, -inf}) {
     for (int k = 0; k < 16; ++k) {

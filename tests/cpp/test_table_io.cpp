@@ -8,11 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <strideplan/detail/sha256.hpp>
+#include <strideplan/strideplan.hpp>
 #include <string>
 #include <vector>
-
-#include <strideplan/strideplan.hpp>
-#include <strideplan/detail/sha256.hpp>
 
 #include "table_writer.hpp"
 
@@ -72,7 +71,8 @@ TEST_CASE("round trip: every field of the file is read back") {
         CHECK(t.cell(r, i)[k] == spec.coeffs[cell * 32 + static_cast<std::size_t>(k)]);
       }
       // planner layout: Tinv copied, F_zf,P0 kept, unreachable cells marked by Zy = +inf
-      CHECK(t.row_array(r, strideplan::detail::kRowT01)[i] == (t.valid(r, i) ? t.cell(r, i)[1] : 0.0));
+      CHECK(t.row_array(r, strideplan::detail::kRowT01)[i] ==
+            (t.valid(r, i) ? t.cell(r, i)[1] : 0.0));
       CHECK(t.row_array(r, strideplan::detail::kRowZy)[i] ==
             (t.valid(r, i) ? t.cell(r, i)[9] : std::numeric_limits<double>::infinity()));
     }
@@ -261,12 +261,18 @@ TEST_CASE("SHA-256 of the leg description: FIPS 180-4 examples and every padding
   CHECK(sha_hex(std::string(1000000, 'a')) ==
         "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
   // One or two padding blocks around the 55/56 and 63/64-byte boundaries (Python hashlib).
-  CHECK(sha_hex(std::string(55, 'x')) == "d5e285683cd4efc02d021a5c62014694958901005d6f71e89e0989fac77e4072");
-  CHECK(sha_hex(std::string(56, 'x')) == "04c26261370ee7541549d16dee320c723e3fd14671e66a099afe0a377c16888e");
-  CHECK(sha_hex(std::string(63, 'x')) == "75220b47218278e656f2013bb8f0c455a25eaf01e86c64924e9d48d89776d6f2");
-  CHECK(sha_hex(std::string(64, 'x')) == "7ce100971f64e7001e8fe5a51973ecdfe1ced42befe7ee8d5fd6219506b5393c");
-  CHECK(sha_hex(std::string(119, 'x')) == "000b48d4edf0fa7bee3c6236ecd2785baa5db4eeb8bb54341b029e0d9fa5fb0c");
-  CHECK(sha_hex(std::string(120, 'x')) == "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98");
+  CHECK(sha_hex(std::string(55, 'x')) ==
+        "d5e285683cd4efc02d021a5c62014694958901005d6f71e89e0989fac77e4072");
+  CHECK(sha_hex(std::string(56, 'x')) ==
+        "04c26261370ee7541549d16dee320c723e3fd14671e66a099afe0a377c16888e");
+  CHECK(sha_hex(std::string(63, 'x')) ==
+        "75220b47218278e656f2013bb8f0c455a25eaf01e86c64924e9d48d89776d6f2");
+  CHECK(sha_hex(std::string(64, 'x')) ==
+        "7ce100971f64e7001e8fe5a51973ecdfe1ced42befe7ee8d5fd6219506b5393c");
+  CHECK(sha_hex(std::string(119, 'x')) ==
+        "000b48d4edf0fa7bee3c6236ecd2785baa5db4eeb8bb54341b029e0d9fa5fb0c");
+  CHECK(sha_hex(std::string(120, 'x')) ==
+        "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98");
 }
 
 TEST_CASE("check 7: a leg description that does not match its SHA-256 -> ErrorTableShape") {

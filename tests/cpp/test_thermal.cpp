@@ -56,17 +56,17 @@ using strideplan::Status;
 using strideplan::ThermalEstimator;
 
 namespace {
-constexpr double kC = 170.7;    // [J/K]
-constexpr double kH = 4.802;    // [W/K]
-constexpr double kR = 0.791;    // [ohm]
-constexpr double kT0 = 23.6;    // [deg C]
+constexpr double kC = 170.7;  // [J/K]
+constexpr double kH = 4.802;  // [W/K]
+constexpr double kR = 0.791;  // [ohm]
+constexpr double kT0 = 23.6;  // [deg C]
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 static_assert(noexcept(std::declval<ThermalEstimator&>().update(1.0, std::declval<double&>())));
-static_assert(
-    noexcept(std::declval<ThermalEstimator&>().update(1.0, 1e-3, std::declval<double&>())));
+static_assert(noexcept(std::declval<ThermalEstimator&>().update(1.0, 1e-3,
+                                                                std::declval<double&>())));
 static_assert(noexcept(std::declval<ThermalEstimator&>().reset(1.0)));
 static_assert(noexcept(ThermalEstimator(kC, kH, kR, kT0, 1e-3)));
 
@@ -117,11 +117,10 @@ TEST_CASE("bad input returns ErrorThermalInput and leaves the state") {
   CHECK(est.reset(kInf) == Status::ErrorThermalInput);
   CHECK(out == 12345.0);
   CHECK(est.temperature() == before);
-  for (const auto& bad : {ThermalEstimator(-1.0, kH, kR, kT0, 1e-3),
-                          ThermalEstimator(kC, 0.0, kR, kT0, 1e-3),
-                          ThermalEstimator(kC, kH, -0.1, kT0, 1e-3),
-                          ThermalEstimator(kC, kH, kR, kNaN, 1e-3),
-                          ThermalEstimator(kC, kH, kR, kT0, 0.0)}) {
+  for (const auto& bad :
+       {ThermalEstimator(-1.0, kH, kR, kT0, 1e-3), ThermalEstimator(kC, 0.0, kR, kT0, 1e-3),
+        ThermalEstimator(kC, kH, -0.1, kT0, 1e-3), ThermalEstimator(kC, kH, kR, kNaN, 1e-3),
+        ThermalEstimator(kC, kH, kR, kT0, 0.0)}) {
     ThermalEstimator e = bad;
     CHECK_FALSE(e.valid());
     CHECK(e.update(1.0, out) == Status::ErrorThermalInput);

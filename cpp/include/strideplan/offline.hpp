@@ -48,9 +48,9 @@ Status chain_dynamics(const PlanarChain& chain, std::size_t n_states, const doub
 ///
 /// Inputs as chain_dynamics. Outputs (each may be null): `position` (n_states, 2) of the point,
 /// `jacobian` (n_states, 2, nq) and `jacobian_bias` (n_rates, n_states, 2) = J-dot qd.
-Status chain_point(const PlanarChain& chain, std::size_t link, double offset,
-                   std::size_t n_states, const double* q, std::size_t n_rates, const double* qd,
-                   double* position, double* jacobian, double* jacobian_bias) noexcept;
+Status chain_point(const PlanarChain& chain, std::size_t link, double offset, std::size_t n_states,
+                   const double* q, std::size_t n_rates, const double* qd, double* position,
+                   double* jacobian, double* jacobian_bias) noexcept;
 
 /// Outputs of stance_sdfe; each pointer may be null to skip it. Per state (n_rates, n_states, 2):
 /// `ud`, `udd` actuated rates and accelerations, `f_zf`, `f_za` SDFE points, `tau_zf` actuator

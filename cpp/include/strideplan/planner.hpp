@@ -4,11 +4,10 @@
 /// PlanResult.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "strideplan/capability.hpp"
 #include "strideplan/status.hpp"
@@ -104,9 +103,8 @@ class Planner {
   ///         ErrorResultCapacity, ErrorEmptyProfile, ErrorCapacity, ErrorTooManySamples,
   ///         ErrorHeightOutOfRange, ErrorVelocityOutOfRange, ErrorNonFiniteForce,
   ///         ErrorInvalidArgument (bad torque limits). On error `out` says infeasible.
-  [[nodiscard]] Status plan(const Eigen::Ref<const Forces>& forces, Scalar height,
-                            Scalar velocity, PlanResult& out,
-                            const PlanOptions& opt = PlanOptions{}) noexcept;
+  [[nodiscard]] Status plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
+                            PlanResult& out, const PlanOptions& opt = PlanOptions{}) noexcept;
 
   /// Same, forces as `s` rows of (F_x, F_y) at `forces[2 j]`, `forces[2 j + 1]` [N].
   [[nodiscard]] Status plan(const Scalar* forces, int s, Scalar height, Scalar velocity,
@@ -122,13 +120,13 @@ class Planner {
   Capacity capacity_;
   TorqueLimits limits_;
   bool limits_ok_ = true;
-  std::size_t stride_ = 0;       // doubles per workspace array (padded for 4-wide loads)
-  std::size_t fstride_ = 0;      // doubles per force array (padded)
-  AlignedScalars work_;          // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
-  const Scalar* map_[8] = {};    // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
-  AlignedScalars band_;          // band search state, kBandDoublesPerBlock per 4 touchdowns
-  std::vector<int> live_;        // band search: blocks with a live touchdown
-  bool use_avx2_ = false;        // AVX2 kernel (CPU has it and the build includes it)
+  std::size_t stride_ = 0;     // doubles per workspace array (padded for 4-wide loads)
+  std::size_t fstride_ = 0;    // doubles per force array (padded)
+  AlignedScalars work_;        // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
+  const Scalar* map_[8] = {};  // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
+  AlignedScalars band_;        // band search state, kBandDoublesPerBlock per 4 touchdowns
+  std::vector<int> live_;      // band search: blocks with a live touchdown
+  bool use_avx2_ = false;      // AVX2 kernel (CPU has it and the build includes it)
 };
 
 }  // namespace strideplan

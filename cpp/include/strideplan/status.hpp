@@ -9,24 +9,25 @@ namespace strideplan {
 /// Result of a core call. An infeasible touchdown is an outcome (`Ok`, see
 /// `PlanResult::feasible`), not an error.
 enum class Status : std::int8_t {
-  Ok = 0,                         ///< call succeeded
-  ErrorNonFiniteForce = -1,       ///< a demanded force sample is NaN or infinite
-  ErrorHeightOutOfRange = -2,     ///< height not finite or outside the table's height rows
-  ErrorVelocityOutOfRange = -3,   ///< speed not finite, not > 0, or outside [v_min, v_max]
-  ErrorEmptyProfile = -4,         ///< zero force samples
-  ErrorCapacity = -5,             ///< more samples (or positions) than the planner was built for
-  ErrorTooManySamples = -6,       ///< more samples than the table has positions
-  ErrorResultCapacity = -7,       ///< the PlanResult passed in is smaller than the planner's capacity
-  ErrorNoTable = -8,              ///< the table is empty (never loaded)
-  ErrorInvalidArgument = -9,      ///< other bad argument (index out of range, non-finite state, bad limits)
-  ErrorFileIO = -10,              ///< the table file cannot be opened or read
-  ErrorTableMagic = -11,          ///< not a strideplan table (bad magic)
-  ErrorTableVersion = -12,        ///< unsupported table format version
-  ErrorTableTruncated = -13,      ///< fewer bytes than the header announces
-  ErrorTableChecksum = -14,       ///< CRC-32 mismatch: the file is corrupt
-  ErrorTableShape = -15,          ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
-  ErrorTableNonFinite = -16,      ///< a stored real is NaN or infinite
-  ErrorThermalInput = -20,        ///< thermal estimator: non-finite or negative current/time step
+  Ok = 0,                        ///< call succeeded
+  ErrorNonFiniteForce = -1,      ///< a demanded force sample is NaN or infinite
+  ErrorHeightOutOfRange = -2,    ///< height not finite or outside the table's height rows
+  ErrorVelocityOutOfRange = -3,  ///< speed not finite, not > 0, or outside [v_min, v_max]
+  ErrorEmptyProfile = -4,        ///< zero force samples
+  ErrorCapacity = -5,            ///< more samples (or positions) than the planner was built for
+  ErrorTooManySamples = -6,      ///< more samples than the table has positions
+  ErrorResultCapacity = -7,  ///< the PlanResult passed in is smaller than the planner's capacity
+  ErrorNoTable = -8,         ///< the table is empty (never loaded)
+  ErrorInvalidArgument =
+      -9,                 ///< other bad argument (index out of range, non-finite state, bad limits)
+  ErrorFileIO = -10,      ///< the table file cannot be opened or read
+  ErrorTableMagic = -11,  ///< not a strideplan table (bad magic)
+  ErrorTableVersion = -12,    ///< unsupported table format version
+  ErrorTableTruncated = -13,  ///< fewer bytes than the header announces
+  ErrorTableChecksum = -14,   ///< CRC-32 mismatch: the file is corrupt
+  ErrorTableShape = -15,      ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
+  ErrorTableNonFinite = -16,  ///< a stored real is NaN or infinite
+  ErrorThermalInput = -20,    ///< thermal estimator: non-finite or negative current/time step
 };
 
 /// Human-readable message for a status (static storage, never allocates).

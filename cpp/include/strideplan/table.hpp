@@ -3,14 +3,13 @@
 /// loaded from a `.sptable` file (tables/README.md) and answering any state exactly in speed.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "strideplan/envelope.hpp"
 #include "strideplan/status.hpp"
@@ -27,12 +26,22 @@ struct TableAccess;  // the loader (table_io.cpp) fills an EnvelopeTable through
 /// An unreachable cell has all zeros except Zy = +inf, so that its contact test
 /// d_y = F_y - inf > 0 fails without a branch; blends keep the +inf (both weights are > 0).
 enum RowArray : int {
-  kRowT00 = 0, kRowT01, kRowT10, kRowT11,  ///< Tinv
-  kRowC0, kRowC1,                          ///< -Tinv F_za,P0
-  kRowC0xx, kRowC1xx,                      ///< -Tinv F_za,Pxx
-  kRowZx, kRowZy,                          ///< F_zf,P0 (Zy = +inf if unreachable)
-  kRowZxxx, kRowZyxx,                      ///< F_zf,Pxx
-  kRowFax, kRowFay, kRowFaxx, kRowFayxx,   ///< F_za,P0 and F_za,Pxx (for height blends)
+  kRowT00 = 0,
+  kRowT01,
+  kRowT10,
+  kRowT11,  ///< Tinv
+  kRowC0,
+  kRowC1,  ///< -Tinv F_za,P0
+  kRowC0xx,
+  kRowC1xx,  ///< -Tinv F_za,Pxx
+  kRowZx,
+  kRowZy,  ///< F_zf,P0 (Zy = +inf if unreachable)
+  kRowZxxx,
+  kRowZyxx,  ///< F_zf,Pxx
+  kRowFax,
+  kRowFay,
+  kRowFaxx,
+  kRowFayxx,  ///< F_za,P0 and F_za,Pxx (for height blends)
   kRowArrays
 };
 }  // namespace detail
@@ -48,14 +57,38 @@ struct HeightBlend {
 
 /// Index of a coefficient inside a cell (tables/README.md, "One cell").
 enum CellCoeff : int {
-  kTinv00 = 0, kTinv01 = 1, kTinv10 = 2, kTinv11 = 3,
-  kFzaP0x = 4, kFzaP0y = 5, kFzaPxxX = 6, kFzaPxxY = 7,
-  kFzfP0x = 8, kFzfP0y = 9, kFzfPxxX = 10, kFzfPxxY = 11,
-  kT00 = 12, kT01 = 13, kT10 = 14, kT11 = 15,
-  kFzaPxyX = 16, kFzaPxyY = 17, kFzaPyyX = 18, kFzaPyyY = 19,
-  kFzaPaxX = 20, kFzaPaxY = 21, kFzaPayX = 22, kFzaPayY = 23,
-  kFzfPxyX = 24, kFzfPxyY = 25, kFzfPyyX = 26, kFzfPyyY = 27,
-  kFzfPaxX = 28, kFzfPaxY = 29, kFzfPayX = 30, kFzfPayY = 31,
+  kTinv00 = 0,
+  kTinv01 = 1,
+  kTinv10 = 2,
+  kTinv11 = 3,
+  kFzaP0x = 4,
+  kFzaP0y = 5,
+  kFzaPxxX = 6,
+  kFzaPxxY = 7,
+  kFzfP0x = 8,
+  kFzfP0y = 9,
+  kFzfPxxX = 10,
+  kFzfPxxY = 11,
+  kT00 = 12,
+  kT01 = 13,
+  kT10 = 14,
+  kT11 = 15,
+  kFzaPxyX = 16,
+  kFzaPxyY = 17,
+  kFzaPyyX = 18,
+  kFzaPyyY = 19,
+  kFzaPaxX = 20,
+  kFzaPaxY = 21,
+  kFzaPayX = 22,
+  kFzaPayY = 23,
+  kFzfPxyX = 24,
+  kFzfPxyY = 25,
+  kFzfPyyX = 26,
+  kFzfPyyY = 27,
+  kFzfPaxX = 28,
+  kFzfPaxY = 29,
+  kFzfPayX = 30,
+  kFzfPayY = 31,
 };
 
 /// The loaded table: a grid of `H` shoulder heights by `P` shoulder positions
@@ -96,7 +129,9 @@ class EnvelopeTable {
   /// Gravitational acceleration used offline [m/s^2].
   [[nodiscard]] Scalar gravity() const noexcept { return gravity_; }
   /// Shoulder height of row r [m].
-  [[nodiscard]] Scalar height(int r) const noexcept { return heights_[static_cast<std::size_t>(r)]; }
+  [[nodiscard]] Scalar height(int r) const noexcept {
+    return heights_[static_cast<std::size_t>(r)];
+  }
   /// All row heights [m], `n_heights()` values, strictly increasing.
   [[nodiscard]] const Scalar* heights() const noexcept { return heights_.data(); }
   /// True when cell (r, i) is a reachable state.
@@ -135,7 +170,8 @@ class EnvelopeTable {
     if (!loaded()) return Status::ErrorNoTable;
     if (!std::isfinite(h)) return Status::ErrorHeightOutOfRange;
     const int last = n_heights_ - 1;
-    if (h < heights_[0] - kHeightTolerance || h > heights_[static_cast<std::size_t>(last)] + kHeightTolerance) {
+    if (h < heights_[0] - kHeightTolerance ||
+        h > heights_[static_cast<std::size_t>(last)] + kHeightTolerance) {
       return Status::ErrorHeightOutOfRange;
     }
     for (int r = 0; r <= last; ++r) {

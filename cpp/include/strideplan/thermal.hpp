@@ -39,13 +39,13 @@ class ThermalEstimator {
   [[nodiscard]] Status reset(double temperature) noexcept;
 
   [[nodiscard]] double temperature() const noexcept { return T_ambient_ + theta_; }  ///< [deg C]
-  [[nodiscard]] double rise() const noexcept { return theta_; }  ///< above ambient [K]
-  [[nodiscard]] bool valid() const noexcept { return valid_; }   ///< parameters accepted
-  [[nodiscard]] double decay() const noexcept { return decay_; } ///< e^{-H dt/C}
-  [[nodiscard]] double dt() const noexcept { return dt_; }       ///< fixed period [s]
-  [[nodiscard]] double C() const noexcept { return C_; }         ///< [J/K]
-  [[nodiscard]] double H() const noexcept { return H_; }         ///< [W/K]
-  [[nodiscard]] double R() const noexcept { return R_; }         ///< [ohm]
+  [[nodiscard]] double rise() const noexcept { return theta_; }           ///< above ambient [K]
+  [[nodiscard]] bool valid() const noexcept { return valid_; }            ///< parameters accepted
+  [[nodiscard]] double decay() const noexcept { return decay_; }          ///< e^{-H dt/C}
+  [[nodiscard]] double dt() const noexcept { return dt_; }                ///< fixed period [s]
+  [[nodiscard]] double C() const noexcept { return C_; }                  ///< [J/K]
+  [[nodiscard]] double H() const noexcept { return H_; }                  ///< [W/K]
+  [[nodiscard]] double R() const noexcept { return R_; }                  ///< [ohm]
   [[nodiscard]] double T_ambient() const noexcept { return T_ambient_; }  ///< [deg C]
 
  private:

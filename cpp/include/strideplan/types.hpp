@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 
 namespace strideplan {
@@ -54,11 +53,16 @@ enum class Constraint : std::int8_t {
 /// Name of a constraint (static storage).
 [[nodiscard]] constexpr const char* to_string(Constraint c) noexcept {
   switch (c) {
-    case Constraint::ShoulderTorque: return "ShoulderTorque";
-    case Constraint::KneeTorque: return "KneeTorque";
-    case Constraint::Contact: return "Contact";
-    case Constraint::Friction: return "Friction";
-    case Constraint::Unreachable: return "Unreachable";
+    case Constraint::ShoulderTorque:
+      return "ShoulderTorque";
+    case Constraint::KneeTorque:
+      return "KneeTorque";
+    case Constraint::Contact:
+      return "Contact";
+    case Constraint::Friction:
+      return "Friction";
+    case Constraint::Unreachable:
+      return "Unreachable";
   }
   return "unknown";
 }

@@ -9,9 +9,9 @@
 #ifdef NDEBUG
 #define STRIDEPLAN_ASSERT(cond) ((void)0)
 #else
-#define STRIDEPLAN_ASSERT(cond)                                                          \
-  ((cond) ? (void)0                                                                      \
-          : (std::fprintf(stderr, "strideplan: assertion failed: %s (%s:%d)\n", #cond, \
-                          __FILE__, __LINE__),                                           \
+#define STRIDEPLAN_ASSERT(cond)                                                                  \
+  ((cond) ? (void)0                                                                              \
+          : (std::fprintf(stderr, "strideplan: assertion failed: %s (%s:%d)\n", #cond, __FILE__, \
+                          __LINE__),                                                             \
              std::abort()))
 #endif

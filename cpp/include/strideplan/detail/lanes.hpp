@@ -81,7 +81,6 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
 
 #elif defined(STRIDEPLAN_VECTOR_LANES)
 
-
 // Two-lane vectors map one to one onto SSE2 / NEON registers (wider generic vectors are
 // lowered lane by lane for comparisons on baseline x86-64); four lanes are a pair of them.
 using V2 = double __attribute__((vector_size(16)));
@@ -189,7 +188,6 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
 #endif
 }
 
-
 #else  // portable lanes
 
 /// Four lane masks (all bits set = true).
@@ -209,19 +207,19 @@ struct M4 {
 struct V4 {
   double v[4];
   double operator[](int u) const noexcept { return v[u]; }
-#define STRIDEPLAN_LANE_OP(op)                                              \
-  friend V4 operator op(V4 a, V4 b) noexcept {                              \
+#define STRIDEPLAN_LANE_OP(op)                                                         \
+  friend V4 operator op(V4 a, V4 b) noexcept {                                         \
     return {{a.v[0] op b.v[0], a.v[1] op b.v[1], a.v[2] op b.v[2], a.v[3] op b.v[3]}}; \
   }
   STRIDEPLAN_LANE_OP(+)
   STRIDEPLAN_LANE_OP(-)
   STRIDEPLAN_LANE_OP(*)
 #undef STRIDEPLAN_LANE_OP
-#define STRIDEPLAN_LANE_CMP(op)                                                   \
-  friend M4 operator op(V4 a, V4 b) noexcept {                                    \
-    M4 m{};                                                                       \
-    for (int u = 0; u < 4; ++u) m.v[u] = a.v[u] op b.v[u] ? -1 : 0;               \
-    return m;                                                                     \
+#define STRIDEPLAN_LANE_CMP(op)                                     \
+  friend M4 operator op(V4 a, V4 b) noexcept {                      \
+    M4 m{};                                                         \
+    for (int u = 0; u < 4; ++u) m.v[u] = a.v[u] op b.v[u] ? -1 : 0; \
+    return m;                                                       \
   }
   STRIDEPLAN_LANE_CMP(<=)
   STRIDEPLAN_LANE_CMP(>)

@@ -46,7 +46,8 @@ inline void compress(std::array<std::uint32_t, 8>& h, const std::uint8_t* block)
   for (int t = 0; t < 64; ++t) {
     const std::uint32_t t1 = k + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) +
                              kRound[static_cast<std::size_t>(t)] + w[t];
-    const std::uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
+    const std::uint32_t t2 =
+        (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
     k = g;
     g = f;
     f = e;
@@ -83,7 +84,8 @@ inline void compress(std::array<std::uint32_t, 8>& h, const std::uint8_t* block)
   const std::size_t blocks = rest + 9 <= 64 ? 1 : 2;
   const std::uint64_t bits = static_cast<std::uint64_t>(size) * 8U;
   for (int i = 0; i < 8; ++i) {
-    tail[64 * blocks - 1 - static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(bits >> (8 * i));
+    tail[64 * blocks - 1 - static_cast<std::size_t>(i)] =
+        static_cast<std::uint8_t>(bits >> (8 * i));
   }
   for (std::size_t b = 0; b < blocks; ++b) sha256_detail::compress(h, tail + 64 * b);
   std::array<std::uint8_t, 32> out{};
