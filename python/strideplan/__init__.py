@@ -25,6 +25,16 @@ from .profiles import (
     parabolic_vertical,
 )
 from .tabulate import Table, load_table, shipped_table, tabulate
+from .thermal import (
+    CurrentProfile,
+    MotorThermal,
+    ThermalEstimator,
+    ThermalFit,
+    TorqueLimit,
+    gallop_current,
+    half_sine_rms,
+    thermal_torque_limits,
+)
 
 # Studies that pull in scipy.integrate/optimize load on first use (PEP 562), so that
 # `import strideplan` and the CLI stay quick.
@@ -46,16 +56,6 @@ _LAZY = {
         "optimize_protraction",
         "plot_protraction",
         "simulate_swing",
-    ),
-    "thermal": (
-        "CurrentProfile",
-        "MotorThermal",
-        "ThermalEstimator",
-        "ThermalFit",
-        "TorqueLimit",
-        "gallop_current",
-        "half_sine_rms",
-        "thermal_torque_limits",
     ),
     "verify": ("Refinement", "StrideTorques", "Verification", "stride_torques", "verify_plan"),
 }
@@ -79,16 +79,6 @@ if TYPE_CHECKING:
         optimize_protraction,
         plot_protraction,
         simulate_swing,
-    )
-    from .thermal import (
-        CurrentProfile,
-        MotorThermal,
-        ThermalEstimator,
-        ThermalFit,
-        TorqueLimit,
-        gallop_current,
-        half_sine_rms,
-        thermal_torque_limits,
     )
     from .verify import Refinement, StrideTorques, Verification, stride_torques, verify_plan
 

@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
                 f"RMS {lim.rms_current:.1f} A, {lim.power:.0f} W, {lim.limited_by})"
             )
         if args.plot:
-            from .plot_thermal import plot_run
+            from .plot.thermal import plot_run
 
             out = plot_run(m, g, args.duration, args.plot, args.t_start)
             print(f"figure: {out}")

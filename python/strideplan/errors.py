@@ -18,6 +18,7 @@ __all__ = [
     "NoTableError",
     "NonFiniteError",
     "NonFiniteForceError",
+    "ProtractionError",
     "ResultCapacityError",
     "ShapeError",
     "StrideplanError",
@@ -92,6 +93,10 @@ class UnreachableStateError(StrideplanError, ValueError):
 
 class ThermalInputError(StrideplanError, ValueError):
     """A current, time step or temperature given to the thermal model is invalid."""
+
+
+class ProtractionError(StrideplanError, ValueError):
+    """Bad input to the protraction (swing) simulator, optimiser or its figure."""
 
 
 class TableError(StrideplanError):

@@ -51,6 +51,8 @@ until the damper loads it (the stance ends only at a downward zero crossing afte
 that touches down compressing faster than commanded starts with a force step (no impulse). Flight
 does not depend on the mass, so only the velocity disturbance and forces acting in flight change
 the touchdown state.
+
+The study's figure, :func:`plot_hopper_study`, lives in :mod:`strideplan.plot.hopper`.
 """
 
 from __future__ import annotations
@@ -59,7 +61,6 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
-from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -68,6 +69,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from .errors import NonFiniteError, StrideplanError
+from .plot.hopper import plot_hopper_study
 
 __all__ = [
     "DISTURBANCES",
@@ -609,31 +611,3 @@ def hopper_study(
         damper_stance_time=np.array(out["damper_stance"]),
         design=d,
     )
-
-
-def plot_hopper_study(result: HopperStudy, path: str | Path) -> Path:
-    """Plot apex height and speed deviations against the disturbance (spring black, damper red,
-    as in thesis figs. 2-5 to 2-8) and save to ``path`` (format from its suffix)."""
-    import matplotlib as mpl
-
-    mpl.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
-    x = result.magnitudes
-    for ax, quantity, ylabel in (
-        (axes[0], "height", "apex height deviation [m]"),
-        (axes[1], "speed", "apex speed deviation [m/s]"),
-    ):
-        ax.plot(x, getattr(result, f"spring_{quantity}"), "k-o", ms=3, label="spring")
-        ax.plot(x, getattr(result, f"damper_{quantity}"), "r-s", ms=3, label="damper")
-        ax.axhline(0.0, color="0.7", lw=0.8)
-        ax.set_xlabel(f"{result.label} [{result.unit}]")
-        ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend()
-    fig.suptitle(f"One-legged hopper: {result.label} (thesis 2.1.2)")
-    out = Path(path)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out

@@ -38,6 +38,8 @@ from .forcemap import (
     workspace_states,
 )
 from .leg import Leg, Link
+from .plot.common import figure, finish
+from .plot.envelope import plot_stride_envelopes
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -92,12 +94,10 @@ def _bar(items: Sequence[Any], desc: str, progress: bool) -> Any:
 
 
 def _save(study: Study, figure_path: str | Path | None, csv_path: str | Path | None) -> Study:
-    from .plot import _finish
-
     if csv_path is not None:
         study.csv_path = write_csv(study.rows, csv_path)
     if figure_path is not None:
-        _finish(study.figure, figure_path)
+        finish(study.figure, figure_path)
         study.figure_path = Path(figure_path)
     return study
 
@@ -119,11 +119,9 @@ def _stride_row(fm: ForceMap) -> dict[str, float]:
 
 
 def _panels(n: int, extra: int = 0) -> tuple[Figure, list[Any]]:
-    from .plot import _figure
-
     cols = min(math.ceil(math.sqrt(n + extra)), 3)
     rows = math.ceil((n + extra) / cols)
-    fig = _figure((4.6 * cols, 3.8 * rows))
+    fig = figure((4.6 * cols, 3.8 * rows))
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel().tolist()
     for ax in axes[n + extra :]:
         ax.set_visible(False)
@@ -154,8 +152,6 @@ def height_sweep(
     their envelope outlines and weighted counts, one panel per height; rows hold the stride length,
     the cone's angular spread (:func:`~strideplan.forcemap.cone_spread`), the fore-aft range at
     ``F_by = 500 N``, and the along-stride areas, ``F_by,max`` and impulse estimate."""
-    from .plot import plot_stride_envelopes
-
     fig, axes = _panels(len(heights))
     rows, maps = [], []
     for ax, h in zip(axes, _bar(list(heights), "height sweep", progress), strict=False):
@@ -187,8 +183,6 @@ def speed_sweep(
     envelopes at ``height`` (one panel each) and the workspace force map's envelope area,
     propulsive area, ``F_by,max`` and vertical impulse; a last panel plots the propulsive areas
     against speed with the maximum-speed estimate (:func:`~strideplan.forcemap.max_speed`)."""
-    from .plot import plot_stride_envelopes
-
     fig, axes = _panels(len(velocities), extra=1)
     _, ws = workspace_states(leg, n_configs)
     sh = stride_states(leg, height, n)
@@ -292,8 +286,6 @@ def compare_designs(
     leg designs"): both weighted force maps at ``velocity`` on one common grid, their metrics and
     maximum-speed estimates, and a row of changes (B - A, absolute and relative). The figure
     overlays both envelope boundaries and bars the relative changes."""
-    from .plot import _figure
-
     la, lb = labels or (leg_a.name, leg_b.name)
     ws = [workspace_states(leg, n_configs)[1] for leg in (leg_a, leg_b)]
     first = [
@@ -318,7 +310,7 @@ def compare_designs(
         rel[key] = (vb - va) / va if va not in (0, 0.0) and np.isfinite(va) else math.nan
     rows += [delta, rel]
 
-    fig = _figure((11.0, 4.6))
+    fig = figure((11.0, 4.6))
     ax0, ax1 = fig.subplots(1, 2, width_ratios=(1.4, 1.0))
     for fm, label, color, gid in (
         (maps[0], la, "tab:blue", "design_a"),

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
+from .common import figure, save
+
 if TYPE_CHECKING:
-    from .thermal import CurrentProfile, MotorThermal
+    from pathlib import Path
+
+    from ..thermal import CurrentProfile, MotorThermal
 
 __all__ = ["plot_limit_curve", "plot_run"]
 
@@ -25,18 +30,12 @@ def plot_run(
 
     The format follows the suffix (``.png``, ``.svg``, ``.pdf``). Shows the exact piecewise
     solution (ripple included), the mean-dissipation curve (eq. 4.3), optionally the model with
-    the copper temperature coefficient, and the limit ``motor.T_limit``. Uses the Agg canvas
-    directly, so it never touches pyplot's global backend.
+    the copper temperature coefficient, and the limit ``motor.T_limit``.
     """
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     t, T = motor.simulate_periodic(profile, duration, T_start)
     p = profile.mean_dissipation(motor.R)
     tm = np.linspace(0.0, float(t[-1]), 400)
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((7.0, 4.0))
     ax = fig.add_subplot()
     ax.plot(t, T, lw=0.6, color="tab:red", label="winding (exact, per step)")
     ax.plot(
@@ -60,9 +59,7 @@ def plot_run(
     ax.grid(True, alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
     ax.set_title(title or f"{motor.name or 'motor'}: RMS {profile.rms():.1f} A")
-    out = Path(path)
-    fig.savefig(out)
-    return out
+    return save(fig, path, dpi=None)
 
 
 def plot_limit_curve(
@@ -77,13 +74,8 @@ def plot_limit_curve(
     One line per starting temperature; the vertical line marks the continuous current
     ``sqrt(H theta_lim / R)`` below which the limit is never reached.
     """
-    import numpy as np
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     i = np.linspace(currents[0], currents[1], 400)
-    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = figure((7.0, 4.0))
     ax = fig.add_subplot()
     for T0 in T_starts:
         ax.semilogy(i, motor.thermal_limit_curve(i, T0), label=f"from {T0:g} °C")
@@ -94,6 +86,4 @@ def plot_limit_curve(
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"{motor.name or 'motor'}: thermal limit curve")
-    out = Path(path)
-    fig.savefig(out)
-    return out
+    return save(fig, path, dpi=None)

@@ -1,37 +1,5 @@
-"""Motor thermal model: one time constant winding model of thesis section 4.1.
-
-The winding is a heat capacity ``C`` [J/K] losing heat through a lumped dissipation factor ``H``
-[W/K] (thesis Figure 4-3)::
-
-    C dtheta/dt = I^2 R - H theta                       (eq. 4.2), theta = T - T_ambient
-    theta(t)    = (I^2 R / H) (1 - exp(-t H / C))       (eq. 4.3), from theta(0) = 0
-    T           = (R - R0) / (alpha R0) + T0            (eq. 4.1), temperature from resistance
-
-For a current held constant over a step ``dt`` eq. 4.2 has the exact discrete solution
-``theta' = theta a + (I^2 R / H)(1 - a)``, ``a = exp(-H dt / C)``; :meth:`MotorThermal.simulate`
-and the C++ :class:`ThermalEstimator` both use it, with the same operation order.
-
-What the model says about the thesis's numbers (HT05001, ``C = 170.7 J/K``, ``H = 4.802 W/K``,
-``R = 0.791 ohm``; reproduced by ``tests/python/test_thermal.py``):
-
-* gallop (half-sine current, 69.5 A peak for 65 ms of a 390 ms stride): RMS current
-  ``69.5 sqrt(65/780) = 20.06 A``, mean dissipation ``318.4 W`` (thesis: 20.1 A, 318 W);
-* 300 W for 39 s: ``+41.62 K`` (thesis: +41.6 C);
-* the thesis says peak running "may be sustained for up to 5 min". The model it fitted does not
-  predict that: from 23.6 C the gallop's steady-state rise is ``P / H = 66.3 K``, so the winding
-  settles at **89.9 C and never reaches the 155 C class F limit** (time constant ``C/H = 35.5 s``;
-  after 5 min it is within 0.02 K of 89.9 C). With the copper temperature coefficient (resistance
-  rising with temperature, ``tempco=True``) it settles at 113.3 C, still below 155 C. Only the
-  adiabatic bound (``H = 0``) gives a finite time, ``C (155 - 23.6) / P = 70.4 s``; reaching
-  155 C in exactly 5 min would take about 631 W, twice the gallop's dissipation. So by the model,
-  the gallop is thermally sustainable indefinitely, better than the thesis's "5 min".
-
-Periodic profiles: :meth:`MotorThermal.time_to_limit_profile` offers ``method="mean"`` (closed
-form with the profile's mean dissipation: ignores the within-stride ripple, about
-``P_mean T_stride / C`` = 0.7 K for the gallop) and ``method="simulate"`` (exact, first crossing
-of the limit including the ripple, by bisection over strides and a closed-form solve within the
-step). :meth:`MotorThermal.torque_limits` uses the same choice.
-"""
+"""Motor thermal model: one time constant winding model (thesis 4.1, eq. 4.1-4.3), its fit to a
+measured trace and the thermal torque limits of a stride pattern."""
 
 from __future__ import annotations
 
@@ -41,62 +9,18 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .errors import ThermalInputError, raise_for_status
+from ..errors import ThermalInputError
+from .checks import finite_array, finite_scalar
+from .currents import CurrentProfile, gallop_current
+from .estimator import ThermalEstimator
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
-__all__ = [
-    "CurrentProfile",
-    "MotorThermal",
-    "ThermalEstimator",
-    "ThermalFit",
-    "TorqueLimit",
-    "gallop_current",
-    "half_sine_rms",
-    "thermal_torque_limits",
-]
+__all__ = ["MotorThermal", "ThermalFit", "TorqueLimit", "thermal_torque_limits"]
 
 Shape = Literal["half_sine", "square"]
 Method = Literal["mean", "simulate"]
-
-
-# ---------------------------------------------------------------------------------------------
-# validation helpers
-def _scalar(x: Any, name: str, *, minimum: float | None = None, strict: bool = False) -> float:
-    """A finite float, optionally ``>= minimum`` (``> minimum`` when ``strict``)."""
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        msg = f"{name} must be a real number, got {x!r}"
-        raise ThermalInputError(msg) from None
-    if not math.isfinite(v):
-        msg = f"{name} must be finite, got {v!r}"
-        raise ThermalInputError(msg)
-    if minimum is not None and (v <= minimum if strict else v < minimum):
-        rel = ">" if strict else ">="
-        msg = f"{name} must be {rel} {minimum}, got {v!r}"
-        raise ThermalInputError(msg)
-    return v
-
-
-def _array(x: Any, name: str, *, ndim: int = 1, minimum: float | None = None) -> NDArray[Any]:
-    """A finite float64 array of the given ndim (``ThermalInputError`` otherwise)."""
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        msg = f"{name} must be an array of real numbers"
-        raise ThermalInputError(msg) from None
-    if a.ndim != ndim:
-        msg = f"{name} must be {ndim}-D, got shape {a.shape}"
-        raise ThermalInputError(msg)
-    if not np.all(np.isfinite(a)):
-        msg = f"{name} must be finite (holds NaN or inf)"
-        raise ThermalInputError(msg)
-    if minimum is not None and a.size and a.min() < minimum:
-        msg = f"{name} must be >= {minimum}, smallest is {a.min()!r}"
-        raise ThermalInputError(msg)
-    return a
 
 
 def _phi(x: float) -> float:
@@ -104,91 +28,9 @@ def _phi(x: float) -> float:
     return 1.0 if x == 0.0 else -math.expm1(-x) / x
 
 
-# ---------------------------------------------------------------------------------------------
-# current profiles
-@dataclass(frozen=True)
-class CurrentProfile:
-    """Piecewise-constant winding current: ``currents[i]`` [A] held for ``dt`` [s].
-
-    Repeated back to back it is a periodic profile of period ``duration``.
-    """
-
-    currents: NDArray[np.float64]
-    dt: float
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "currents", _array(self.currents, "currents"))
-        object.__setattr__(self, "dt", _scalar(self.dt, "dt", minimum=0.0, strict=True))
-        if self.currents.size == 0:
-            msg = "a current profile needs at least one sample"
-            raise ThermalInputError(msg)
-
-    @property
-    def duration(self) -> float:
-        """Period of the profile [s]."""
-        return self.dt * self.currents.size
-
-    @property
-    def times(self) -> NDArray[np.float64]:
-        """Start time of each step [s]."""
-        return self.dt * np.arange(self.currents.size, dtype=np.float64)
-
-    def mean_square(self) -> float:
-        """Time mean of ``I^2`` over the period [A^2]."""
-        return float(np.mean(self.currents**2))
-
-    def rms(self) -> float:
-        """RMS current over the period [A] (thesis 4.1: 20.1 A for the gallop)."""
-        return math.sqrt(self.mean_square())
-
-    def mean_dissipation(self, R: float) -> float:
-        """Mean Joule heating ``<I^2> R`` [W] over the period (thesis 4.1: 318 W)."""
-        return self.mean_square() * _scalar(R, "R", minimum=0.0)
-
-    def scaled(self, factor: float) -> CurrentProfile:
-        """The same shape with every current multiplied by ``factor``."""
-        return CurrentProfile(self.currents * _scalar(factor, "factor"), self.dt)
-
-
-def gallop_current(
-    peak: float = 69.5, contact: float = 0.065, stride: float = 0.390, dt: float = 1e-4
-) -> CurrentProfile:
-    """One stride of the thesis's fast-gallop motor current (Figure 4-1).
-
-    A half sine of amplitude ``peak`` [A] (69.5 A, the HT05001 demagnetisation current) during
-    ``contact`` [s] (65 ms, Hildebrand's 60-70 ms footfall), zero for the rest of the ``stride``
-    [s] (390 ms). Sampled at step midpoints; ``dt`` is rounded so the stride is a whole number of
-    steps. RMS -> ``peak sqrt(contact / (2 stride))`` as ``dt -> 0``.
-    """
-    peak = _scalar(peak, "peak", minimum=0.0)
-    stride = _scalar(stride, "stride", minimum=0.0, strict=True)
-    contact = _scalar(contact, "contact", minimum=0.0, strict=True)
-    dt = _scalar(dt, "dt", minimum=0.0, strict=True)
-    if contact > stride:
-        msg = f"contact ({contact} s) must not exceed the stride ({stride} s)"
-        raise ThermalInputError(msg)
-    n = max(1, round(stride / dt))
-    h = stride / n
-    mid = (np.arange(n) + 0.5) * h
-    current = np.where(
-        mid < contact, peak * np.sin(np.pi * np.minimum(mid, contact) / contact), 0.0
-    )
-    return CurrentProfile(current, h)
-
-
-def half_sine_rms(peak: float, contact: float, stride: float) -> float:
-    """Closed-form RMS [A] of a half sine of amplitude ``peak`` over ``contact`` of each ``stride``."""
-    peak = _scalar(peak, "peak", minimum=0.0)
-    contact = _scalar(contact, "contact", minimum=0.0)
-    stride = _scalar(stride, "stride", minimum=0.0, strict=True)
-    return peak * math.sqrt(contact / (2.0 * stride))
-
-
 _SHAPE_FACTOR = {"half_sine": lambda d: math.sqrt(d / 2.0), "square": math.sqrt}
 
 
-# ---------------------------------------------------------------------------------------------
-# results
 @dataclass(frozen=True)
 class ThermalFit:
     """Least-squares fit of eq. 4.3 to a measured trace (see :meth:`MotorThermal.fit`)."""
@@ -217,7 +59,6 @@ class TorqueLimit:
     limited_by: str  #: "thermal" or "demagnetisation" (the peak-current cap)
 
 
-# ---------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class MotorThermal:
     """One time constant thermal model of a motor winding (thesis 4.1, eq. 4.1-4.3).
@@ -239,14 +80,18 @@ class MotorThermal:
 
     def __post_init__(self) -> None:
         for f in ("C", "H"):
-            object.__setattr__(self, f, _scalar(getattr(self, f), f, minimum=0.0, strict=True))
+            object.__setattr__(
+                self, f, finite_scalar(getattr(self, f), f, minimum=0.0, strict=True)
+            )
         for f in ("R", "kt", "alpha", "peak_current"):
-            object.__setattr__(self, f, _scalar(getattr(self, f), f, minimum=0.0))
+            object.__setattr__(self, f, finite_scalar(getattr(self, f), f, minimum=0.0))
         object.__setattr__(
-            self, "gear_ratio", _scalar(self.gear_ratio, "gear_ratio", minimum=0.0, strict=True)
+            self,
+            "gear_ratio",
+            finite_scalar(self.gear_ratio, "gear_ratio", minimum=0.0, strict=True),
         )
         for f in ("T_ambient", "T_limit"):
-            object.__setattr__(self, f, _scalar(getattr(self, f), f))
+            object.__setattr__(self, f, finite_scalar(getattr(self, f), f))
         if self.T_limit <= self.T_ambient:
             msg = f"T_limit ({self.T_limit}) must exceed T_ambient ({self.T_ambient})"
             raise ThermalInputError(msg)
@@ -278,10 +123,10 @@ class MotorThermal:
         return self.kt * self.gear_ratio * self.peak_current
 
     def _start(self, T_start: float | None) -> float:
-        return self.T_ambient if T_start is None else _scalar(T_start, "T_start")
+        return self.T_ambient if T_start is None else finite_scalar(T_start, "T_start")
 
     def _limit(self, T_limit: float | None) -> float:
-        return self.T_limit if T_limit is None else _scalar(T_limit, "T_limit")
+        return self.T_limit if T_limit is None else finite_scalar(T_limit, "T_limit")
 
     def temperature_from_resistance(
         self, R: ArrayLike, R0: float | None = None, T0: float | None = None
@@ -294,8 +139,8 @@ class MotorThermal:
         if not np.all(np.isfinite(r)) or np.any(r < 0):
             msg = "resistances must be finite and >= 0"
             raise ThermalInputError(msg)
-        r0 = self.R if R0 is None else _scalar(R0, "R0", minimum=0.0, strict=True)
-        t0 = self.T_ambient if T0 is None else _scalar(T0, "T0")
+        r0 = self.R if R0 is None else finite_scalar(R0, "R0", minimum=0.0, strict=True)
+        t0 = self.T_ambient if T0 is None else finite_scalar(T0, "T0")
         if r0 <= 0 or self.alpha <= 0:
             msg = "eq. 4.1 needs R0 > 0 and alpha > 0"
             raise ThermalInputError(msg)
@@ -304,11 +149,11 @@ class MotorThermal:
 
     def resistance_at(self, T: float) -> float:
         """Winding resistance [ohm] at temperature ``T`` (inverse of eq. 4.1)."""
-        return self.R * (1.0 + self.alpha * (_scalar(T, "T") - self.T_ambient))
+        return self.R * (1.0 + self.alpha * (finite_scalar(T, "T") - self.T_ambient))
 
     def dissipation(self, current: float) -> float:
         """Joule heating ``I^2 R`` [W] at the reference resistance."""
-        return _scalar(current, "current") ** 2 * self.R
+        return finite_scalar(current, "current") ** 2 * self.R
 
     # time responses ---------------------------------------------------------------------------
     def step_response(
@@ -318,8 +163,8 @@ class MotorThermal:
 
         Generalised to a start above ambient: ``theta = theta0 e^{-t/tau} + (P/H)(1 - e^{-t/tau})``.
         """
-        tt = _array(np.atleast_1d(t), "t", minimum=0.0)
-        p = _scalar(power, "power", minimum=0.0)
+        tt = finite_array(np.atleast_1d(t), "t", minimum=0.0)
+        p = finite_scalar(power, "power", minimum=0.0)
         th0 = self._start(T_start) - self.T_ambient
         e = np.exp(-tt * self.H / self.C)
         return self.T_ambient + th0 * e + (p / self.H) * (1.0 - e)
@@ -340,12 +185,12 @@ class MotorThermal:
         exact arithmetic). With ``tempco`` the resistance follows ``R (1 + alpha theta)``; eq. 4.2
         stays linear, with effective dissipation ``H - alpha I^2 R``, and is still solved exactly.
         """
-        i = _array(currents, "currents")
+        i = finite_array(currents, "currents")
         n = i.size
         if np.ndim(dt) == 0:
-            h = np.full(n, _scalar(dt, "dt", minimum=0.0))
+            h = np.full(n, finite_scalar(dt, "dt", minimum=0.0))
         else:
-            h = _array(dt, "dt", minimum=0.0)
+            h = finite_array(dt, "dt", minimum=0.0)
             if h.shape != i.shape:
                 msg = f"dt must be a scalar or have the shape of currents {i.shape}, got {h.shape}"
                 raise ThermalInputError(msg)
@@ -382,7 +227,7 @@ class MotorThermal:
         Exact (the same values as :meth:`simulate` on the concatenated profile, to rounding) and
         vectorised over periods, so long runs at fine steps are cheap.
         """
-        duration = _scalar(duration, "duration", minimum=0.0)
+        duration = finite_scalar(duration, "duration", minimum=0.0)
         n = profile.currents.size
         m = max(1, math.ceil(duration / profile.duration - 1e-12))
         e, b = self._stride_response(profile)
@@ -415,7 +260,7 @@ class MotorThermal:
         already there. With ``tempco`` (``P = P0 (1 + alpha theta)``) the rate is
         ``(H - alpha P0)/C`` and a negative rate (thermal runaway) always reaches the limit.
         """
-        p = _scalar(power, "power", minimum=0.0)
+        p = finite_scalar(power, "power", minimum=0.0)
         th0 = self._start(T_start) - self.T_ambient
         thl = self._limit(T_limit) - self.T_ambient
         if th0 >= thl:
@@ -441,7 +286,7 @@ class MotorThermal:
 
         ``inf`` below the continuous current ``sqrt(H theta_lim / R)``.
         """
-        i = _array(np.atleast_1d(currents), "currents")
+        i = finite_array(np.atleast_1d(currents), "currents")
         return np.array([self.time_to_limit_current(float(c), T_start, T_limit) for c in i])
 
     def continuous_current(self, T_limit: float | None = None) -> float:
@@ -534,14 +379,14 @@ class MotorThermal:
         Either way the amplitude is capped at ``peak_current`` (demagnetisation). Torque =
         ``kt * gear_ratio * amplitude``; use it as the planner's ``ts_max``/``tk_max``.
         """
-        d = _scalar(duty_cycle, "duty_cycle", minimum=0.0, strict=True)
+        d = finite_scalar(duty_cycle, "duty_cycle", minimum=0.0, strict=True)
         if d > 1.0:
             msg = f"duty_cycle must be in (0, 1], got {d}"
             raise ThermalInputError(msg)
         if shape not in _SHAPE_FACTOR:
             msg = f"shape must be 'half_sine' or 'square', got {shape!r}"
             raise ThermalInputError(msg)
-        t = _scalar(run_time, "run_time", minimum=0.0, strict=True)
+        t = finite_scalar(run_time, "run_time", minimum=0.0, strict=True)
         th0 = self._start(T_start) - self.T_ambient
         thl = self._limit(T_limit) - self.T_ambient
         factor = _SHAPE_FACTOR[shape](d)
@@ -554,7 +399,7 @@ class MotorThermal:
             p = self.H * (thl - th0 * a) / (-math.expm1(-t / self.tau))
             amp = math.sqrt(p / self.R) / factor
         elif method == "simulate":
-            stride = _scalar(stride, "stride", minimum=0.0, strict=True)
+            stride = finite_scalar(stride, "stride", minimum=0.0, strict=True)
             if shape == "half_sine":
                 unit = gallop_current(1.0, d * stride, stride, dt=min(1e-3, d * stride / 64))
             else:
@@ -608,13 +453,13 @@ class MotorThermal:
         """
         from scipy.optimize import curve_fit
 
-        tt = _array(t, "t")
-        TT = _array(T, "T")
+        tt = finite_array(t, "t")
+        TT = finite_array(T, "T")
         if tt.shape != TT.shape or tt.size < 3:
             msg = f"t and T must have the same shape with >= 3 samples, got {tt.shape}, {TT.shape}"
             raise ThermalInputError(msg)
-        p = _scalar(power, "power", minimum=0.0, strict=True)
-        t0 = float(TT[0]) if T0 is None else _scalar(T0, "T0")
+        p = finite_scalar(power, "power", minimum=0.0, strict=True)
+        t0 = float(TT[0]) if T0 is None else finite_scalar(T0, "T0")
         rise = TT - t0
         k = max(2, tt.size // 20)
         slope = float(np.polyfit(tt[:k], rise[:k], 1)[0])
@@ -671,54 +516,3 @@ def thermal_torque_limits(
         s.torque_limits(duty_cycle, run_time, T_start, **kwargs).torque,
         k.torque_limits(duty_cycle, run_time, T_start, **kwargs).torque,
     )
-
-
-class ThermalEstimator:
-    """Online winding temperature, the C++ ``strideplan::ThermalEstimator`` (eq. 4.2 stepped exactly).
-
-    Identical numbers to :meth:`MotorThermal.simulate`. Errors raise :class:`ThermalInputError`.
-    """
-
-    def __init__(self, C: float, H: float, R: float, T_ambient: float, dt: float) -> None:
-        from . import _core
-
-        _scalar(C, "C", minimum=0.0, strict=True)
-        _scalar(H, "H", minimum=0.0, strict=True)
-        _scalar(R, "R", minimum=0.0)
-        _scalar(T_ambient, "T_ambient")
-        _scalar(dt, "dt", minimum=0.0, strict=True)
-        self._core = _core.ThermalEstimator(
-            float(C), float(H), float(R), float(T_ambient), float(dt)
-        )
-        if not self._core.valid:
-            raise_for_status(_core.Status.ErrorThermalInput, "invalid thermal parameters")
-
-    def update(self, current: float, dt: float | None = None) -> float:
-        """Advance one step with ``current`` [A] held for the fixed period (or ``dt`` [s])."""
-        from . import _core
-
-        s = self._core.update(current) if dt is None else self._core.update(current, dt)
-        raise_for_status(s, _core.to_string(s), current=current, dt=dt)
-        return float(self._core.temperature)
-
-    def run(self, currents: ArrayLike) -> NDArray[np.float64]:
-        """Fixed-period updates over a current sequence; temperatures after each step [deg C]."""
-        i = _array(currents, "currents")
-        return np.array([self.update(c) for c in i.tolist()])
-
-    def reset(self, temperature: float) -> None:
-        """Set the estimate [deg C] (e.g. from a resistance measurement, eq. 4.1)."""
-        from . import _core
-
-        s = self._core.reset(temperature)
-        raise_for_status(s, _core.to_string(s), temperature=temperature)
-
-    @property
-    def temperature(self) -> float:
-        """Current estimate [deg C]."""
-        return float(self._core.temperature)
-
-    @property
-    def dt(self) -> float:
-        """Fixed control period [s]."""
-        return float(self._core.dt)

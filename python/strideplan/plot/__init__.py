@@ -1,0 +1,38 @@
+"""Matplotlib figures, one module per figure family (thesis 2.1.2, 4.1, 4.2.2, 4.2.3, 5.1, 5.2).
+
+* :mod:`.envelope`: one SDFE, the envelopes along a stride, the weighted force map;
+* :mod:`.plan`: the capability matrix, a torque profile, the leg's poses, a whole plan;
+* :mod:`.thermal`: a winding's temperature over a run, the thermal limit curve;
+* :mod:`.protraction`: the optimised swings;
+* :mod:`.hopper`: the spring/damper hopper study;
+* :mod:`.common`: the shared helpers (:func:`~.common.figure`, :func:`~.common.finish`, ...).
+
+matplotlib is imported inside each function and figures are built on the Agg canvas
+(``matplotlib.figure.Figure``, no pyplot state), so importing :mod:`strideplan` never needs it.
+The envelope and plan figures return the Figure and, given ``path``, save it as PNG or SVG (by
+suffix); their artists carry gids (``set_gid``: the ``id`` of their ``<g>`` element in SVG) and
+labels, so tests and users can find them. The thermal, protraction and hopper figures are saved to
+the ``path`` they are given, which they return.
+"""
+
+from __future__ import annotations
+
+from .envelope import plot_force_map, plot_sdfe, plot_stride_envelopes
+from .hopper import plot_hopper_study
+from .plan import plot_capability, plot_leg, plot_plan, plot_torque_profile
+from .protraction import plot_protraction
+from .thermal import plot_limit_curve, plot_run
+
+__all__ = [
+    "plot_capability",
+    "plot_force_map",
+    "plot_hopper_study",
+    "plot_leg",
+    "plot_limit_curve",
+    "plot_plan",
+    "plot_protraction",
+    "plot_run",
+    "plot_sdfe",
+    "plot_stride_envelopes",
+    "plot_torque_profile",
+]

@@ -1,0 +1,76 @@
+"""Helpers shared by the figure modules: Agg figures without pyplot, axes, saving.
+
+matplotlib is imported inside each function, and figures are built as
+``matplotlib.figure.Figure`` (no pyplot state, no global backend switch; saving renders on the
+Agg canvas), so importing :mod:`strideplan` never needs matplotlib.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+
+from ..errors import StrideplanError
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["SUFFIXES", "check_suffix", "closed", "fig_ax", "figure", "finish", "save"]
+
+#: File formats of :func:`finish` (chosen by the path's suffix).
+SUFFIXES = (".png", ".svg")
+
+
+def figure(
+    figsize: tuple[float, float] = (6.4, 4.8),
+    layout: Literal["constrained", "tight"] = "constrained",
+) -> Figure:
+    """A new figure of ``figsize`` [inches], laid out when drawn, outside pyplot."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize, layout=layout)
+
+
+def fig_ax(ax: Axes | None, figsize: tuple[float, float] = (6.4, 4.8)) -> tuple[Figure, Axes]:
+    """``ax`` and its root figure, or a new figure of ``figsize`` with one axes if ``ax`` is None."""
+    if ax is None:
+        fig = figure(figsize)
+        return fig, fig.add_subplot()
+    root = ax.get_figure(root=True)
+    if root is None:
+        raise StrideplanError("the axes belong to no figure")
+    return root, ax
+
+
+def check_suffix(path: str | Path, error: type[StrideplanError] = StrideplanError) -> Path:
+    """``path`` as a Path; raises ``error`` unless it ends in one of :data:`SUFFIXES`."""
+    p = Path(path)
+    if p.suffix.lower() not in SUFFIXES:
+        raise error(f"save figures as .png or .svg, got {p.name!r}")
+    return p
+
+
+def save(fig: Figure, path: str | Path, dpi: int | None = 120) -> Path:
+    """Write ``fig`` to ``path`` (format from its suffix, parent folders created); the path.
+
+    ``dpi=None``: matplotlib's ``savefig.dpi`` setting.
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=dpi)
+    return p
+
+
+def finish(fig: Figure, path: str | Path | None, dpi: int = 120) -> Figure:
+    """``fig``, saved first as PNG or SVG if ``path`` is given (other suffixes raise)."""
+    if path is not None:
+        save(fig, check_suffix(path), dpi)
+    return fig
+
+
+def closed(poly: np.ndarray) -> np.ndarray:
+    """A polygon's vertices (k, 2) with the first repeated at the end, to draw its outline."""
+    return np.vstack([poly, poly[:1]]) if len(poly) else poly

@@ -1,0 +1,209 @@
+"""Figures of force production envelopes (thesis 4.2.2, 5.1, 5.2.2): one SDFE, the envelopes along
+a stride, the weighted force map.
+
+Every function returns the Figure and, given ``path``, saves it as PNG or SVG (by suffix); the
+artists carry gids (the ``id`` of their ``<g>`` element in SVG): see each function's "gids".
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .common import closed, fig_ax, finish
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    from ..envelope import Envelope
+    from ..forcemap import ForceMap
+    from ..leg import Leg
+
+__all__ = ["plot_force_map", "plot_sdfe", "plot_stride_envelopes"]
+
+
+def _force_axes(ax: Axes, title: str) -> None:
+    """Label ``ax`` as the body-force plane ``(F_bx, F_by)`` [N] and give it ``title``."""
+    ax.set(xlabel="F_bx [N]", ylabel="F_by [N]", title=title)
+
+
+def plot_sdfe(
+    env: Envelope,
+    path: str | Path | None = None,
+    *,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """One SDFE (thesis fig 5-9): the torque parallelogram, the friction cone at ``F_zf``, their
+    intersection, and the points ``F_zf``, ``F_za``, ``F_10``, ``F_01``.
+
+    gids: ``torque_parallelogram``, ``friction_cone``, ``sdfe``, ``F_zf``, ``F_za``, ``F_10``,
+    ``F_01``.
+    """
+    fig, ax = fig_ax(ax)
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * [env.ts_max, env.tk_max]
+    para = env.force(corners)
+    (ln,) = ax.plot(*closed(para).T, color="tab:blue", lw=1.5, label="torque limits")
+    ln.set_gid("torque_parallelogram")
+    poly = env.polygon()
+    span = float(np.ptp(np.vstack([para, env.F_zf[None]]), axis=0).max()) or 1.0
+    r = 1.2 * span
+    mu = env.mu
+    rays = env.F_zf + r / np.hypot(1, mu) * np.array([[-mu, 1.0], [0.0, 0.0], [mu, 1.0]])
+    rays[1] = env.F_zf
+    (cone,) = ax.plot(*rays.T, color="tab:green", lw=1.5, ls="--", label=f"friction cone mu={mu}")
+    cone.set_gid("friction_cone")
+    if len(poly):
+        (fill,) = ax.fill(*poly.T, color="tab:orange", alpha=0.35, label="SDFE")
+        fill.set_gid("sdfe")
+    for name, pt, mk in (
+        ("F_zf", env.F_zf, "o"),
+        ("F_za", env.F_za, "s"),
+        ("F_10", env.F_10, "^"),
+        ("F_01", env.F_01, "v"),
+    ):
+        (m,) = ax.plot(pt[0], pt[1], mk, color="k", ms=6, label=name)
+        m.set_gid(name)
+        ax.annotate(
+            name.replace("_", ""),
+            (float(pt[0]), float(pt[1])),
+            textcoords="offset points",
+            xytext=(5, 5),
+        )
+    lo = np.minimum(para.min(0), env.F_zf) - 0.1 * span
+    hi = np.maximum(para.max(0), env.F_zf) + 0.1 * span
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    _force_axes(ax, title or "State dependent force production envelope")
+    ax.legend(loc="best", fontsize=8)
+    return finish(fig, path)
+
+
+def plot_stride_envelopes(
+    leg: Leg,
+    h: float,
+    velocity: float,
+    path: str | Path | None = None,
+    *,
+    n: int = 50,
+    limits: tuple[float, float] | None = None,
+    friction: float | None = None,
+    ax: Axes | None = None,
+    shoulder: ArrayLike | None = None,
+    colorbar: bool = True,
+) -> Figure:
+    """The envelopes of every state of a stride at height ``h`` and speed ``velocity`` (thesis
+    4.2.2, figs 4-10..4-17): the ``n`` SDFE outlines coloured by shoulder position over the
+    weighted count of states that reach each force. ``shoulder``: the stride's states if known
+    (:func:`strideplan.forcemap.stride_states`).
+
+    gids: ``stride_counts`` (filled contours), ``envelope_<i>`` (outline of state ``i``),
+    ``stride_colorbar``.
+    """
+    import matplotlib as mpl
+    from matplotlib import cm, colors
+
+    from ..forcemap import stride_map
+
+    sm = stride_map(
+        leg, h, velocity, n=n, grid=(200, 200), limits=limits, friction=friction, shoulder=shoulder
+    )
+    fig, ax = fig_ax(ax)
+    levels = np.arange(0.5, max(1, int(sm.counts.max())) + 1.0)
+    # vmin below 0 so that forces reached by a single state are visibly grey, not white.
+    cs = ax.contourf(
+        sm.fx,
+        sm.fy,
+        sm.counts,
+        levels=levels,
+        cmap="Greys",
+        alpha=0.8,
+        vmin=-0.4 * levels[-1],
+        vmax=levels[-1],
+    )
+    cs.set_gid("stride_counts")
+    norm = colors.Normalize(sm.shoulder[0, 0], sm.shoulder[-1, 0])
+    cmap = mpl.colormaps["viridis"]
+    for i, env in enumerate(sm.envelopes()):
+        poly = env.polygon()
+        if len(poly) == 0:
+            continue
+        x = sm.shoulder[i, 0]
+        (ln,) = ax.plot(
+            *closed(poly).T, color=cmap(norm(x)), lw=0.5, alpha=0.8, label=f"x = {x:.3f} m"
+        )
+        ln.set_gid(f"envelope_{i}")
+    ax.axvline(0.0, color="k", lw=0.5)
+    ax.axhline(0.0, color="k", lw=0.5)
+    if colorbar:
+        cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="shoulder x [m]")
+        cb.ax.set_gid("stride_colorbar")
+    _force_axes(
+        ax, f"{leg.name} leg: body forces along a stride, h = {h:.2f} m, v = {velocity:g} m/s"
+    )
+    return finish(fig, path)
+
+
+def plot_force_map(
+    fm: ForceMap,
+    path: str | Path | None = None,
+    *,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Figure:
+    """The weighted force map (thesis fig 5-4): configurations per body force, the envelope
+    boundary, the line ``F_bx = 0`` and ``F_by,max`` on it, with the metrics.
+
+    gids: ``force_map_counts``, ``envelope_boundary``, ``Fbx_zero``, ``Fby_max``, ``metrics``,
+    ``force_map_colorbar``.
+    """
+    fig, ax = fig_ax(ax, (7.0, 5.2))
+    masked = np.ma.masked_equal(fm.counts, 0)
+    hx, hy = 0.5 * (fm.fx[1] - fm.fx[0]), 0.5 * (fm.fy[1] - fm.fy[0])
+    extent = (fm.fx[0] - hx, fm.fx[-1] + hx, fm.fy[0] - hy, fm.fy[-1] + hy)
+    # A raster (also inside SVG): 250k vector cells would make a 50 MB file.
+    from matplotlib.colors import LogNorm
+
+    vmax = max(2, int(fm.counts.max()))
+    mesh = ax.imshow(
+        masked,
+        cmap="jet",
+        origin="lower",
+        extent=extent,
+        aspect="auto",
+        interpolation="nearest",
+        norm=LogNorm(vmin=1, vmax=vmax),
+    )
+    mesh.set_gid("force_map_counts")
+    cb = fig.colorbar(mesh, ax=ax, label="configurations (log scale)")
+    cb.ax.set_gid("force_map_colorbar")
+    if fm.counts.max() > 0:
+        cs = ax.contour(fm.fx, fm.fy, fm.counts, levels=[0.5], colors="k", linewidths=0.8)
+        cs.set_gid("envelope_boundary")
+    zl = ax.axvline(0.0, color="k", ls="--", lw=0.8, label="F_bx = 0")
+    zl.set_gid("Fbx_zero")
+    if np.isfinite(fm.Fby_max):
+        (pk,) = ax.plot(0.0, fm.Fby_max, "w*", ms=12, mec="k", label="F_by,max")
+        pk.set_gid("Fby_max")
+    txt = ax.text(
+        0.02,
+        0.98,
+        f"configurations {fm.n_configs}\n"
+        f"envelope area {fm.envelope_area:.3g} N^2\n"
+        f"propulsive area {fm.propulsive_area:.3g} N^2\n"
+        f"F_by,max {fm.Fby_max:.0f} N\n"
+        f"impulse {fm.vertical_impulse:.1f} N s (t_s {fm.stance_time:.3f} s)",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=8,
+        bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"},
+    )
+    txt.set_gid("metrics")
+    _force_axes(ax, title or f"Weighted force map, v = {fm.velocity:g} m/s")
+    ax.legend(loc="upper right", fontsize=8)
+    return finish(fig, path)
