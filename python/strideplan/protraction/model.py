@@ -42,7 +42,6 @@ class SwingModel:
         chain: the leg's links as a chain rooted at the shoulder, gravity along ``-y``.
         C: the coupling ``q = C u`` (n, 2).
         drive: the drive inertias on ``u`` (2, 2), diagonal.
-        gravity: magnitude of gravity [m/s^2].
     """
 
     def __init__(self, leg: Leg, gravity: float) -> None:
@@ -58,7 +57,6 @@ class SwingModel:
         )
         self.C = leg.C
         self.drive = np.diag(np.asarray(leg.drive_inertia, dtype=float))
-        self.gravity = float(gravity)
 
     def mass_bias(self, u: FloatArray, ud: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``M_u`` (N, 2, 2) and the bias ``b = C^T (c - g)`` (N, 2): ``tau = M_u u_dd + b``."""
@@ -90,7 +88,7 @@ class SwingModel:
         com_y = np.stack(
             [self.point(u, k, self.chain.com[k])[:, 1] for k in range(self.chain.n)], axis=1
         )
-        pot = self.gravity * com_y @ np.asarray(self.chain.mass)
+        pot = self.chain.gravity * com_y @ np.asarray(self.chain.mass)
         return kin, pot
 
 
