@@ -17,6 +17,7 @@ import pytest
 
 import strideplan as sp
 from strideplan import forcemap as fmod
+from strideplan.reference.forcemap import numpy_counts
 
 GRID = (500, 500)
 N_CONFIGS = 400
@@ -54,7 +55,7 @@ def test_bench_forcemap_core_vs_numpy(benchmark: Any, case: dict[str, Any]) -> N
     counts = benchmark.pedantic(_core, args=(case,), rounds=20, iterations=1, warmup_rounds=2)
     t_core = benchmark.stats.stats.min
     t0 = time.perf_counter()
-    ref = fmod.numpy_counts(
+    ref = numpy_counts(
         case["zf"],
         case["za"],
         case["ti"],

@@ -2,30 +2,45 @@
 
 Body force is affine in the actuator torques (eq. 5.1, 5.2): ``F_b = F_za + T tau``. With the foot
 pinned and the shoulder's motion prescribed, the stance equations (eq. 4.31 in the coordinates
-``U = (sx, sy, u1, u2)``, see :mod:`strideplan.kinematics`) read
+``U = (sx, sy, u1, u2)``, see :mod:`strideplan.stance`) read
 
     M_U U_ddot + B^T (qd^T H qd - tau_g) = [-F_b ; tau] + J_U^T F_g ,   J_U = [I | J_u]
 
 so with ``n = M_U U_ddot + B^T (c - tau_g)``: the foot force is ``F_g = J_u^-T (n_u - tau)`` and
 ``F_b = F_g - n_s``. Hence ``F_zf = -n_s`` (zero foot force), ``T = -J_u^-T`` and
-``Tinv = -J_u^T`` (configuration only), and ``F_za = F_zf + J_u^-T n_u``.
+``Tinv = -J_u^T`` (configuration only), and ``F_za = F_zf + J_u^-T n_u``. :func:`sdfe_points`
+evaluates them in the compiled core; :mod:`strideplan.reference.stance` is their numpy reference.
+
+A force is inside the SDFE when the torques it needs lie in the torque box and its foot force
+``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains`, the one Python
+form of that test (vectorised over forces and states), with :func:`sdfe_torques` and
+:func:`sdfe_margins`.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from . import kinematics as _kin
 from .errors import NonFiniteError, ShapeError, UnreachableStateError
-from .kinematics import chain_dynamics_terms, solve_ik, stance_chain, stance_state
-from .leg import Leg
+from .stance import as_state_batch, reachable_x, stance_arguments
 
-__all__ = ["CONSTRAINTS", "Envelope", "envelope_of_state", "sdfe_points"]
+if TYPE_CHECKING:
+    from .leg import Leg
+
+__all__ = [
+    "CONSTRAINTS",
+    "Envelope",
+    "envelope_of_state",
+    "sdfe_contains",
+    "sdfe_margins",
+    "sdfe_points",
+    "sdfe_torques",
+]
 
 FloatArray = NDArray[np.float64]
 
@@ -46,95 +61,20 @@ def sdfe_points(
 ) -> dict[str, FloatArray]:
     """The SDFE parameters of many states at once (inputs broadcast together).
 
-    ``repeat = r``: the states are ``r`` blocks over the same positions (see
-    :func:`~strideplan.kinematics.stance_state`), so configuration terms are computed once.
+    The inverse kinematics of :func:`~strideplan.stance.stance_arguments`, then the stance
+    equations above state by state in the compiled core (``_core.stance_sdfe``). ``repeat = r``:
+    the states are ``r`` blocks over the same positions (see
+    :func:`~strideplan.stance.stance_state`), so configuration terms are computed once.
 
     Returns a dict of arrays: ``F_zf``, ``F_za`` (N, 2), ``T``, ``Tinv`` (N, 2, 2), ``tau_zf``
     (N, 2) actuator torques at zero foot force, ``u``, ``ud``, ``udd`` (N, 2) and ``valid`` (N,).
     Invalid states have zeros in every field.
     """
-    if _kin.USE_COMPILED:
-        return _sdfe_points_compiled(leg, x, h, vx, vy, ax, ay, repeat)
-    st = stance_state(leg, x, h, vx, vy, ax, ay, repeat=repeat)
-    chain, b = stance_chain(leg)
-    n_pos = st.Q.shape[0] // repeat
-    # Configuration-only terms (G, G*, M, gravity) once per position; the velocity terms per
-    # state, as `repeat` blocks (s) over the positions (b).
-    m_q, tau_g, bias = chain_dynamics_terms(chain, st.Q[:n_pos], st.Qd)
-    m_u = b.T @ m_q @ b
-    m_u[:, 2, 2] += leg.drive_inertia[0]
-    m_u[:, 3, 3] += leg.drive_inertia[1]
-    generalised = np.einsum("bij,sbj->sbi", m_u, st.Udd.reshape(repeat, n_pos, -1))
-    generalised = (generalised + (bias - tau_g) @ b).reshape(repeat * n_pos, -1)
-    n_s, n_u = generalised[:, :2], generalised[:, 2:]
-    valid = st.valid
-    # T and Tinv depend on the configuration only: once per position, then tiled over the blocks.
-    jac = np.where(valid[:n_pos, None, None], st.jac_u[:n_pos], np.eye(2))
-    t_mat = np.tile(-np.linalg.inv(np.swapaxes(jac, 1, 2)), (repeat, 1, 1))
-    tinv = np.tile(-np.swapaxes(jac, 1, 2), (repeat, 1, 1))
-    f_zf = -n_s
-    f_za = f_zf - np.einsum("bij,bj->bi", t_mat, n_u)
-    out = {
-        "F_zf": f_zf,
-        "F_za": f_za,
-        "T": t_mat,
-        "Tinv": tinv,
-        "tau_zf": n_u,
-        "u": st.u.copy(),
-        "ud": st.ud.copy(),
-        "udd": st.udd.copy(),
-    }
-    for key, val in out.items():
-        val[~valid] = 0.0
-        out[key] = val
-    out["valid"] = valid
-    return out
-
-
-# Leading arguments of the compiled stance calls: chain, coupling B, foot link, foot offset,
-# drive inertias, configurations q, validity.
-_StanceArgs = tuple[Any, FloatArray, int, float, FloatArray, FloatArray, NDArray[np.uint8]]
-
-
-def _compiled_stance(
-    leg: Leg, x: FloatArray, h: FloatArray
-) -> tuple[FloatArray, NDArray[np.bool_], _StanceArgs]:
-    """Inverse kinematics of shoulder positions ``(x, h)`` and the leading arguments of the
-    compiled stance calls (``_core.stance_sdfe``, ``_core.stance_coefficients``): chain, coupling,
-    foot link and offset, drive inertias, configurations ``q`` (N, n), validity (N) uint8."""
-    chain, b = stance_chain(leg)
-    u, valid = solve_ik(leg, x, h)
-    q = np.concatenate([np.stack([x, h], axis=1), u], axis=1) @ b.T
-    last = chain.n - 1
-    args = (
-        _kin._planar_chain(chain),
-        b,
-        last,
-        chain.length[last],
-        np.asarray(leg.drive_inertia, dtype=np.float64),
-        np.ascontiguousarray(q),
-        valid.astype(np.uint8),
-    )
-    return u, valid, args
-
-
-def _sdfe_points_compiled(
-    leg: Leg,
-    x: ArrayLike,
-    h: ArrayLike,
-    vx: ArrayLike,
-    vy: ArrayLike,
-    ax: ArrayLike,
-    ay: ArrayLike,
-    repeat: int,
-) -> dict[str, FloatArray]:
-    """:func:`sdfe_points` with everything after the inverse kinematics in the compiled core
-    (``_core.stance_sdfe``: the same stance equations, state by state)."""
-    xs, hs, vxs, vys, axs, ays = _kin._as_batch(x, h, vx, vy, ax, ay)
+    xs, hs, vxs, vys, axs, ays = as_state_batch(x, h, vx, vy, ax, ay)
     n_pos = xs.size // repeat
     if repeat < 1 or n_pos * repeat != xs.size:
         raise ValueError(f"repeat={repeat} does not divide the {xs.size} states")
-    u_pos, valid_pos, args = _compiled_stance(leg, xs[:n_pos], hs[:n_pos])
+    u_pos, valid_pos, args = stance_arguments(leg, xs[:n_pos], hs[:n_pos])
     status, ud, udd, f_zf, f_za, tau_zf, t_mat, tinv, _ = _core.stance_sdfe(
         *args,
         np.stack([vxs, vys], axis=1).reshape(repeat, n_pos, 2),
@@ -154,6 +94,70 @@ def _sdfe_points_compiled(
         "udd": udd.reshape(-1, 2),
         "valid": np.tile(valid_pos, repeat),
     }
+
+
+# The SDFE test of thesis 5.2.2 on many forces and states: every argument broadcasts over leading
+# axes (forces (..., 2), F_zf and F_za (..., 2), Tinv (..., 2, 2)); the arithmetic is the C++
+# core's (strideplan::Envelope, sdfe_contains), product by product.
+def sdfe_torques(F: ArrayLike, F_za: ArrayLike, Tinv: ArrayLike) -> FloatArray:
+    """Actuator torques ``tau = Tinv (F - F_za)`` (..., 2) of body forces ``F`` (eq. 5.2)."""
+    e = np.subtract(F, F_za, dtype=np.float64)
+    return np.asarray(np.einsum("...ij,...j->...i", np.asarray(Tinv, dtype=np.float64), e))
+
+
+def sdfe_contains(
+    F: ArrayLike,
+    F_zf: ArrayLike,
+    F_za: ArrayLike,
+    Tinv: ArrayLike,
+    ts_max: float,
+    tk_max: float,
+    mu: float,
+) -> NDArray[np.bool_]:
+    """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
+    ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
+    ``|d_x| <= mu d_y`` of the foot force ``d = F - F_zf`` (thesis 5.2.2, DESIGN.md)."""
+    tau = sdfe_torques(F, F_za, Tinv)
+    d = np.subtract(F, F_zf, dtype=np.float64)
+    return np.asarray(
+        (np.abs(tau[..., 0]) <= ts_max)
+        & (np.abs(tau[..., 1]) <= tk_max)
+        & (d[..., 1] > 0)
+        & (np.abs(d[..., 0]) <= mu * d[..., 1])
+    )
+
+
+def sdfe_margins(
+    F: ArrayLike,
+    F_zf: ArrayLike,
+    F_za: ArrayLike,
+    Tinv: ArrayLike,
+    ts_max: float,
+    tk_max: float,
+    mu: float,
+) -> tuple[FloatArray, NDArray[np.intp]]:
+    """Signed margins [N] (...,) of body forces ``F`` to their SDFE boundaries and the index into
+    :data:`CONSTRAINTS` of the binding constraint (ties to the earlier one).
+
+    Distances in force space to each constraint line: torque limits
+    ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact ``d_y``,
+    friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is the
+    smallest (positive inside).
+    """
+    tau = sdfe_torques(F, F_za, Tinv)
+    d = np.subtract(F, F_zf, dtype=np.float64)
+    rows = np.linalg.norm(np.asarray(Tinv, dtype=np.float64), axis=-1)
+    m = np.stack(
+        np.broadcast_arrays(
+            (ts_max - np.abs(tau[..., 0])) / rows[..., 0],
+            (tk_max - np.abs(tau[..., 1])) / rows[..., 1],
+            d[..., 1],
+            (mu * d[..., 1] - np.abs(d[..., 0])) / np.sqrt(1 + mu**2),
+        ),
+        axis=-1,
+    )
+    idx = np.argmin(m, axis=-1)
+    return np.take_along_axis(m, idx[..., None], axis=-1)[..., 0], idx
 
 
 def _forces(f: ArrayLike) -> tuple[FloatArray, bool]:
@@ -206,45 +210,23 @@ class Envelope:
     def torques(self, F: ArrayLike) -> FloatArray:
         """Actuator torques ``(tau_s, tau_k)`` for body force ``F`` ((2,) or (n, 2)) [N m]."""
         arr, single = _forces(F)
-        tau = (arr - self.F_za) @ self.Tinv.T
+        tau = sdfe_torques(arr, self.F_za, self.Tinv)
         return tau[0] if single else tau
 
     def contains(self, F: ArrayLike) -> bool | NDArray[np.bool_]:
-        """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.3)."""
+        """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.2)."""
         arr, single = _forces(F)
-        tau = (arr - self.F_za) @ self.Tinv.T
-        d = arr - self.F_zf
-        inside = (
-            (np.abs(tau[:, 0]) <= self.ts_max)
-            & (np.abs(tau[:, 1]) <= self.tk_max)
-            & (d[:, 1] > 0)
-            & (np.abs(d[:, 0]) <= self.mu * d[:, 1])
+        inside = sdfe_contains(
+            arr, self.F_zf, self.F_za, self.Tinv, self.ts_max, self.tk_max, self.mu
         )
         return bool(inside[0]) if single else inside
 
     def margin(self, F: ArrayLike) -> tuple[FloatArray | float, list[str] | str]:
-        """Signed margin [N] of ``F`` and the binding constraint's name.
-
-        Distances in force space to each constraint line: torque limits
-        ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact
-        ``d_y``, friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is
-        the smallest (positive inside), the binding constraint the one that attains it.
-        """
+        """Signed margin [N] of ``F`` and the binding constraint's name (:func:`sdfe_margins`)."""
         arr, single = _forces(F)
-        tau = (arr - self.F_za) @ self.Tinv.T
-        d = arr - self.F_zf
-        rows = np.linalg.norm(self.Tinv, axis=1)
-        m = np.stack(
-            [
-                (self.ts_max - np.abs(tau[:, 0])) / rows[0],
-                (self.tk_max - np.abs(tau[:, 1])) / rows[1],
-                d[:, 1],
-                (self.mu * d[:, 1] - np.abs(d[:, 0])) / np.sqrt(1 + self.mu**2),
-            ],
-            axis=1,
+        val, idx = sdfe_margins(
+            arr, self.F_zf, self.F_za, self.Tinv, self.ts_max, self.tk_max, self.mu
         )
-        idx = np.argmin(m, axis=1)
-        val = m[np.arange(m.shape[0]), idx]
         names = [CONSTRAINTS[i] for i in idx]
         return (float(val[0]), names[0]) if single else (val, names)
 
@@ -330,7 +312,7 @@ def envelope_of_state(
 
 def _reach_hint(leg: Leg, h: float) -> tuple[float | None, float | str]:
     try:
-        lo, hi = leg.reachable_x(h)
+        lo, hi = reachable_x(leg, h)
     except UnreachableStateError:
         return None, f"no position is reachable at h = {h} m"
     return lo, hi

@@ -3,11 +3,11 @@
 The workspace is swept in joint space with the foot pinned at the origin (thesis fig 5-2): a
 cell-centred grid over the joint-limit box of the actuated coordinates ``u``, the shoulder placed by
 forward kinematics (``shoulder = -foot_rel(u)``), states kept when they are valid
-(:func:`strideplan.kinematics.solve_ik`) and the shoulder is above the ground (``h > 0``). Each
+(:func:`strideplan.stance.solve_ik`) and the shoulder is above the ground (``h > 0``). Each
 state moves on the stride primitive of 5.1: velocity ``(v, 0)``, no acceleration. The *weighted*
 force map (fig 5-4) counts, for every body force of a regular grid, how many of those states'
 SDFEs contain it; the C++ core (:func:`strideplan._core.force_map_counts`) does the counting with
-exactly the test of :meth:`strideplan.envelope.Envelope.contains`.
+exactly the test of :func:`strideplan.envelope.sdfe_contains`.
 
 Metrics (5.1, lines 1061-1066): envelope area, propulsive area (``F_bx > 0``), the largest ``F_by``
 on ``F_bx = 0``, the vertical impulse estimate ``(2/3) F_by,max t_s`` (parabolic vertical force over
@@ -15,15 +15,16 @@ a stance of ``t_s``), and the maximum-speed estimate: the speed at which the pro
 vanishes (:func:`max_speed`).
 
 The same machinery serves the along-stride envelopes of 4.2.2 (figs 4-10..4-17):
-:func:`stride_states` / :func:`stride_map` use the states of one stride (shoulder on the line
-``y = h`` across :func:`~strideplan.kinematics.reachable_x`, fifty positions as in the thesis).
+:func:`stride_envelopes` / :func:`stride_map` use the states of one stride
+(:func:`strideplan.stance.stride_states`: the shoulder on the line ``y = h`` across
+:func:`~strideplan.stance.reachable_x`, fifty positions as in the thesis).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,12 +32,13 @@ from numpy.typing import ArrayLike, NDArray
 from . import _core
 from .envelope import Envelope, sdfe_points
 from .errors import NonFiniteError, ShapeError, StrideplanError, raise_for_status
-from .kinematics import _foot_rel, reachable_x, solve_ik
-from .leg import Leg
+from .stance import foot_rel, reachable_x, solve_ik, stride_states
+
+if TYPE_CHECKING:
+    from .leg import Leg
 
 __all__ = [
     "ForceMap",
-    "brute_force_counts",
     "cone_spread",
     "count_forces",
     "force_map",
@@ -46,7 +48,6 @@ __all__ = [
     "sdfe_vertices",
     "stride_envelopes",
     "stride_map",
-    "stride_states",
     "workspace_states",
 ]
 
@@ -92,27 +93,10 @@ def _joint_grid(leg: Leg, k: int) -> tuple[FloatArray, FloatArray, NDArray[np.bo
     uu = np.stack(
         np.meshgrid(a0 + centres * (a1 - a0), b0 + centres * (b1 - b0), indexing="ij"), axis=-1
     ).reshape(-1, 2)
-    foot, _, _ = _foot_rel(leg, uu)
+    foot, _, _ = foot_rel(leg, uu)
     sh = -foot
     _, valid = solve_ik(leg, sh[:, 0], sh[:, 1])
     return uu, sh, valid & (sh[:, 1] > 0)
-
-
-def stride_states(leg: Leg, h: float, n: int = 50) -> FloatArray:
-    """Shoulder positions (n, 2) of one stride at height ``h``: ``n`` equally spaced ``x`` across
-    :func:`~strideplan.kinematics.reachable_x` (thesis 4.2.2 uses fifty)."""
-    lo, hi = _reach(leg, h)
-    pad = 1e-6 * (hi - lo)
-    x = np.linspace(lo + pad, hi - pad, int(n))
-    return np.stack([x, np.full_like(x, float(h))], axis=1)
-
-
-def _reach(leg: Leg, h: float) -> tuple[float, float]:
-    """:func:`reachable_x`, memoised on the (immutable) leg: it costs ~0.5 s of bisection."""
-    key = f"forcemap.reachable_x:{float(h)!r}"
-    if key not in leg._cache:
-        leg._cache[key] = reachable_x(leg, float(h))
-    return leg._cache[key]  # type: ignore[no-any-return]
 
 
 def _sdfe(leg: Leg, shoulder: FloatArray, velocity: float) -> dict[str, FloatArray]:
@@ -433,77 +417,6 @@ class ForceMap:
         }
 
 
-def _build_map(
-    leg: Leg,
-    shoulder: FloatArray,
-    velocity: float,
-    *,
-    grid: tuple[int, int],
-    fx_range: tuple[float, float] | None,
-    fy_range: tuple[float, float] | None,
-    limits: tuple[float, float] | None,
-    friction: float | None,
-    stance_time: float | None,
-    stance_length: float | None,
-    height: float,
-) -> ForceMap:
-    v = float(velocity)
-    if not np.isfinite(v):
-        raise NonFiniteError(f"velocity must be finite, got {velocity}")
-    nx, ny = (int(g) for g in grid)
-    ts, tk, mu = _limits(leg, limits, friction)
-    p = _sdfe(leg, shoulder, v)
-    sh = shoulder[p["valid"]]
-    zf, za, ti = p["F_zf"], p["F_za"], p["Tinv"]
-    if fx_range is None or fy_range is None:
-        pts, feas = sdfe_vertices(zf, za, ti, ts, tk, mu)
-        good = pts[feas]
-        if good.size == 0:
-            good = np.array([[-1.0, -1.0], [1.0, 1.0]])
-        lo, hi = good.min(axis=0), good.max(axis=0)
-        pad = _RANGE_MARGIN * (hi - lo) + 1e-6
-        fx_range = fx_range or (float(lo[0] - pad[0]), float(hi[0] + pad[0]))
-        fy_range = fy_range or (float(lo[1] - pad[1]), float(hi[1] + pad[1]))
-    fx0, dfx = _axis(*fx_range, nx)
-    fy0, dfy = _axis(*fy_range, ny)
-    counts = count_forces(
-        zf, za, ti, ts_max=ts, tk_max=tk, mu=mu, fx0=fx0, dfx=dfx, nx=nx, fy0=fy0, dfy=dfy, ny=ny
-    )
-    fx = fx0 + dfx * np.arange(nx, dtype=np.float64)
-    fy = fy0 + dfy * np.arange(ny, dtype=np.float64)
-    cell = dfx * dfy
-    covered = counts > 0
-    env_area = float(covered.sum() * cell)
-    prop_area = float(covered[fy > 0][:, fx > 0].sum() * cell)
-    prop_any = float(covered[:, fx > 0].sum() * cell)
-    fby = _fby_on_zero(zf, za, ti, ts, tk, mu) if len(zf) else math.nan
-    if stance_time is None:
-        if stance_length is None:
-            lo_x, hi_x = _reach(leg, height)
-            stance_length = hi_x - lo_x
-        stance_time = float(stance_length) / v if v > 0 else math.inf
-    impulse = (2.0 / 3.0) * fby * float(stance_time) if np.isfinite(fby) else math.nan
-    return ForceMap(
-        counts=counts,
-        fx=fx,
-        fy=fy,
-        velocity=v,
-        shoulder=sh,
-        F_zf=zf,
-        F_za=za,
-        Tinv=ti,
-        ts_max=ts,
-        tk_max=tk,
-        mu=mu,
-        envelope_area=env_area,
-        propulsive_area=prop_area,
-        propulsive_area_any=prop_any,
-        Fby_max=fby,
-        stance_time=float(stance_time),
-        vertical_impulse=impulse,
-    )
-
-
 def force_map(
     leg: Leg,
     velocity: float = 2.0,
@@ -536,19 +449,61 @@ def force_map(
         shoulder: (N, 2) shoulder positions to use instead of the workspace sweep (e.g. reuse
             :func:`workspace_states` across speeds).
     """
-    sh = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
-    return _build_map(
-        leg,
-        sh,
-        velocity,
-        grid=grid,
-        fx_range=fx_range,
-        fy_range=fy_range,
-        limits=limits,
-        friction=friction,
-        stance_time=stance_time,
-        stance_length=stance_length,
-        height=height,
+    shoulder_all = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
+    v = float(velocity)
+    if not np.isfinite(v):
+        raise NonFiniteError(f"velocity must be finite, got {velocity}")
+    nx, ny = (int(g) for g in grid)
+    ts, tk, mu = _limits(leg, limits, friction)
+    p = _sdfe(leg, shoulder_all, v)
+    sh = shoulder_all[p["valid"]]
+    zf, za, ti = p["F_zf"], p["F_za"], p["Tinv"]
+    if fx_range is None or fy_range is None:
+        pts, feas = sdfe_vertices(zf, za, ti, ts, tk, mu)
+        good = pts[feas]
+        if good.size == 0:
+            good = np.array([[-1.0, -1.0], [1.0, 1.0]])
+        lo, hi = good.min(axis=0), good.max(axis=0)
+        pad = _RANGE_MARGIN * (hi - lo) + 1e-6
+        fx_range = fx_range or (float(lo[0] - pad[0]), float(hi[0] + pad[0]))
+        fy_range = fy_range or (float(lo[1] - pad[1]), float(hi[1] + pad[1]))
+    fx0, dfx = _axis(*fx_range, nx)
+    fy0, dfy = _axis(*fy_range, ny)
+    counts = count_forces(
+        zf, za, ti, ts_max=ts, tk_max=tk, mu=mu, fx0=fx0, dfx=dfx, nx=nx, fy0=fy0, dfy=dfy, ny=ny
+    )
+    fx = fx0 + dfx * np.arange(nx, dtype=np.float64)
+    fy = fy0 + dfy * np.arange(ny, dtype=np.float64)
+    cell = dfx * dfy
+    covered = counts > 0
+    env_area = float(covered.sum() * cell)
+    prop_area = float(covered[fy > 0][:, fx > 0].sum() * cell)
+    prop_any = float(covered[:, fx > 0].sum() * cell)
+    fby = _fby_on_zero(zf, za, ti, ts, tk, mu) if len(zf) else math.nan
+    if stance_time is None:
+        if stance_length is None:
+            lo_x, hi_x = reachable_x(leg, height)
+            stance_length = hi_x - lo_x
+        stance_time = float(stance_length) / v if v > 0 else math.inf
+    impulse = (2.0 / 3.0) * fby * float(stance_time) if np.isfinite(fby) else math.nan
+    return ForceMap(
+        counts=counts,
+        fx=fx,
+        fy=fy,
+        velocity=v,
+        shoulder=sh,
+        F_zf=zf,
+        F_za=za,
+        Tinv=ti,
+        ts_max=ts,
+        tk_max=tk,
+        mu=mu,
+        envelope_area=env_area,
+        propulsive_area=prop_area,
+        propulsive_area_any=prop_any,
+        Fby_max=fby,
+        stance_time=float(stance_time),
+        vertical_impulse=impulse,
     )
 
 
@@ -577,20 +532,19 @@ def stride_map(
     """Weighted map of the ``n`` states of one stride at ``height`` (thesis 4.2.2, figs 4-10..4-17:
     "contours of greater magnitude indicating that forces ... may be generated in a larger number
     of configurations"). The stance time is the stride length over the speed. ``shoulder``: the
-    stride's states if already known (:func:`stride_states`)."""
+    stride's states if already known (:func:`~strideplan.stance.stride_states`)."""
     sh = stride_states(leg, height, n) if shoulder is None else _shoulders(shoulder)
-    return _build_map(
+    return force_map(
         leg,
-        sh,
         velocity,
         grid=grid,
         fx_range=fx_range,
         fy_range=fy_range,
         limits=limits,
         friction=friction,
-        stance_time=None,
         stance_length=float(sh[-1, 0] - sh[0, 0]),
         height=height,
+        shoulder=sh,
     )
 
 
@@ -613,7 +567,7 @@ def max_speed(
     (:func:`propulsive_reach`), which is > 0 exactly while the propulsive area is. On the stride
     primitive ``F_zf`` and ``F_za`` are exactly affine in ``v^2`` and ``Tinv`` does not depend on
     ``v`` (DESIGN.md), so the dynamics are evaluated twice and each bisection step is exact.
-    ``shoulder`` (N, 2) replaces the workspace sweep (e.g. :func:`stride_states`); ``support``
+    ``shoulder`` (N, 2) replaces the workspace sweep (e.g. :func:`~strideplan.stance.stride_states`); ``support``
     as in :func:`propulsive_reach` (the definition of :attr:`ForceMap.propulsive_area`). Returns 0 if
     there is no propulsion even at rest and ``inf`` if it persists past ``v_max``.
     """
@@ -642,42 +596,3 @@ def max_speed(
         else:
             hi = mid
     return 0.5 * (lo + hi)
-
-
-# ----------------------------------------------------------------------------- reference
-def brute_force_counts(leg: Leg, fm: ForceMap, *, stride: int = 1) -> IntArray:
-    """Reference counts made with :meth:`Leg.envelope` and :meth:`Envelope.contains` on every
-    ``stride``-th grid point (for tests): each configuration's SDFE is recomputed from its shoulder
-    state, and every grid force is tested."""
-    from .envelope import envelope_of_state
-
-    fx, fy = fm.fx[::stride], fm.fy[::stride]
-    forces = np.stack(np.meshgrid(fx, fy, indexing="xy"), axis=-1).reshape(-1, 2)
-    lg = leg.replace(friction=fm.mu) if fm.mu != leg.friction else leg
-    out = np.zeros(forces.shape[0], dtype=np.int32)
-    for x, h in fm.shoulder:
-        env = envelope_of_state(lg, float(x), float(h), fm.velocity, limits=(fm.ts_max, fm.tk_max))
-        out += np.asarray(env.contains(forces), dtype=np.int32)
-    return out.reshape(len(fy), len(fx))
-
-
-def numpy_counts(
-    F_zf: FloatArray,
-    F_za: FloatArray,
-    Tinv: FloatArray,
-    ts: float,
-    tk: float,
-    mu: float,
-    fx: FloatArray,
-    fy: FloatArray,
-) -> IntArray:
-    """Vectorised numpy brute force of the count grid (the benchmark's baseline)."""
-    gx, gy = np.meshgrid(fx, fy, indexing="xy")
-    out = np.zeros(gx.shape, dtype=np.int32)
-    for c in range(F_zf.shape[0]):
-        ex, ey = gx - F_za[c, 0], gy - F_za[c, 1]
-        t0 = ex * Tinv[c, 0, 0] + ey * Tinv[c, 0, 1]
-        t1 = ex * Tinv[c, 1, 0] + ey * Tinv[c, 1, 1]
-        dx, dy = gx - F_zf[c, 0], gy - F_zf[c, 1]
-        out += (np.abs(t0) <= ts) & (np.abs(t1) <= tk) & (dy > 0) & (np.abs(dx) <= mu * dy)
-    return out

@@ -23,7 +23,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .envelope import Envelope, envelope_of_state
 from .errors import InvalidLegError
+from .stance import reachable_x
 
 __all__ = ["Leg", "Link"]
 
@@ -332,22 +334,19 @@ class Leg:
         """SHA-256 of :meth:`to_json` (hex)."""
         return hashlib.sha256(self.to_json()).hexdigest()
 
-    # Methods implemented in other modules, attached here for the DESIGN.md API.
+    # Methods implemented in the physics modules, attached here for the DESIGN.md API.
     def envelope(
         self, x: float, h: float, v: float = 0.0, vy: float = 0.0, ax: float = 0.0, ay: float = 0.0
-    ) -> Any:
+    ) -> Envelope:
         """SDFE of one state computed directly from the dynamics (thesis 5.2.2).
 
         Shoulder at ``(x, h)`` relative to the foot, velocity ``(v, vy)``, acceleration
         ``(ax, ay)``. Raises :class:`~strideplan.errors.UnreachableStateError` for a state the leg
-        cannot reach within its joint limits. Returns a :class:`strideplan.envelope.Envelope`.
+        cannot reach within its joint limits (:func:`strideplan.envelope.envelope_of_state`).
         """
-        from .envelope import envelope_of_state
-
         return envelope_of_state(self, x, h, v, vy, ax, ay)
 
     def reachable_x(self, h: float) -> tuple[float, float]:
-        """The interval of shoulder positions ``x`` the leg reaches at height ``h`` [m]."""
-        from .kinematics import reachable_x
-
+        """The interval of shoulder positions ``x`` the leg reaches at height ``h`` [m]
+        (:func:`strideplan.stance.reachable_x`)."""
         return reachable_x(self, h)

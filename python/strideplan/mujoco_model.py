@@ -42,15 +42,17 @@ These are compared with the demanded body forces and the friction cone ``|F_gx| 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ShapeError, UnreachableStateError
-from .kinematics import stance_state
-from .leg import Leg
-from .verify import PlanLike
+from .stance import stance_state
+
+if TYPE_CHECKING:
+    from .leg import Leg
+    from .verify import PlanLike
 
 __all__ = [
     "CARRIER_MASS",

@@ -341,8 +341,8 @@ def plot_torque_profile(
 
 # ----------------------------------------------------------------------------------- the leg
 def _joint_points(leg: Leg, x: float, h: float) -> np.ndarray:
-    from .dynamics import forward_kinematics
-    from .kinematics import solve_ik, stance_chain
+    from .reference.dynamics import forward_kinematics
+    from .stance import solve_ik, stance_chain
 
     u, ok = solve_ik(leg, [x], [h])
     if not ok[0]:

@@ -48,10 +48,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .dynamics import GRAVITY, Chain, forward_kinematics, influence_matrices, inverse_dynamics
+from .chain import GRAVITY, Chain
 from .errors import StrideplanError
-from .kinematics import reachable_x, stance_chain, stance_state
 from .leg import Leg
+from .reference.dynamics import forward_kinematics, influence_matrices, inverse_dynamics
+from .stance import reachable_x, stance_chain, stance_state
 
 __all__ = [
     "ProtractionError",

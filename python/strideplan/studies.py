@@ -34,10 +34,10 @@ from .forcemap import (
     fx_extent,
     max_speed,
     stride_map,
-    stride_states,
     workspace_states,
 )
 from .leg import Leg, Link
+from .stance import stride_states
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

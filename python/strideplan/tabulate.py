@@ -25,8 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from . import kinematics as _kin
-from .envelope import Envelope, _compiled_stance, sdfe_points
+from .envelope import Envelope
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
@@ -42,6 +41,7 @@ from .errors import (
     VelocityOutOfRangeError,
 )
 from .leg import Leg
+from .stance import stance_arguments
 
 __all__ = [
     "FORMAT_VERSION",
@@ -381,47 +381,14 @@ def shipped_table(name: str = "front") -> Path:
 def _cell_coefficients(
     leg: Leg, x: FloatArray, h: FloatArray
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """Coefficient sets (N, 32) for states ``(x, h)`` from six basis evaluations each.
+    """Coefficient sets (N, 32) and validity (N,) of the table cells at states ``(x, h)``.
 
     ``P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay`` is recovered exactly from
-    ``P`` at rest, at ``vx = 1``, ``vy = 1``, ``vx = vy = 1``, ``ax = 1`` and ``ay = 1``.
+    the SDFE points at rest, at ``vx = 1``, ``vy = 1``, ``vx = vy = 1``, ``ax = 1`` and ``ay = 1``:
+    six evaluations of the stance equations and their differences, in the compiled core
+    (``_core.stance_coefficients``; layout in tables/README.md).
     """
-    if _kin.USE_COMPILED:
-        return _cell_coefficients_compiled(leg, x, h)
-    n = x.shape[0]
-    basis = np.array(
-        [[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
-        dtype=float,
-    )
-    xs = np.tile(x, 6)
-    hs = np.tile(h, 6)
-    b = np.repeat(basis, n, axis=0)
-    pts = sdfe_points(leg, xs, hs, b[:, 0], b[:, 1], b[:, 2], b[:, 3], repeat=6)
-    out: FloatArray = np.zeros((n, N_COEFFS))
-    valid: NDArray[np.bool_] = np.asarray(pts["valid"][:n], dtype=bool)
-    for key, slots in (("F_za", _ZA), ("F_zf", _ZF)):
-        f = pts[key].reshape(6, n, 2)
-        p0 = f[0]
-        pxx = f[1] - p0
-        pyy = f[2] - p0
-        out[:, slots["P0"] : slots["P0"] + 2] = p0
-        out[:, slots["xx"] : slots["xx"] + 2] = pxx
-        out[:, slots["yy"] : slots["yy"] + 2] = pyy
-        out[:, slots["xy"] : slots["xy"] + 2] = f[3] - p0 - pxx - pyy
-        out[:, slots["ax"] : slots["ax"] + 2] = f[4] - p0
-        out[:, slots["ay"] : slots["ay"] + 2] = f[5] - p0
-    out[:, 0:4] = pts["Tinv"][:n].reshape(n, 4)
-    out[:, 12:16] = pts["T"][:n].reshape(n, 4)
-    out[~valid] = 0.0
-    return out, valid
-
-
-def _cell_coefficients_compiled(
-    leg: Leg, x: FloatArray, h: FloatArray
-) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """:func:`_cell_coefficients` in the compiled core (``_core.stance_coefficients``: the same
-    six basis evaluations and subtractions, bit for bit)."""
-    _, valid, args = _compiled_stance(leg, x, h)
+    _, valid, args = stance_arguments(leg, x, h)
     status, coeffs = _core.stance_coefficients(*args)
     if status != _core.Status.Ok:
         raise ValueError(f"stance_coefficients failed: {status}")
@@ -473,11 +440,8 @@ def tabulate(
     coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
-    # Rows are evaluated in batches of ~4096 cells (numpy's per-call overhead then amortises);
-    # the compiled path needs no batching and takes every row at once unless a bar is shown.
-    per_chunk = max(1, 4096 // xs.size)
-    if _kin.USE_COMPILED and not progress:
-        per_chunk = hs.size
+    # Every row at once; with a progress bar, batches of ~4096 cells so that the bar moves.
+    per_chunk = max(1, 4096 // xs.size) if progress else hs.size
     chunks = [range(r, min(r + per_chunk, hs.size)) for r in range(0, hs.size, per_chunk)]
     bar: Any = None
     if progress:

@@ -23,14 +23,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, Union
+from typing import TYPE_CHECKING, Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .envelope import CONSTRAINTS, sdfe_points
+from .envelope import CONSTRAINTS, sdfe_contains, sdfe_margins, sdfe_points, sdfe_torques
 from .errors import ShapeError, UnreachableStateError
-from .leg import Leg
+
+if TYPE_CHECKING:
+    from .leg import Leg
 
 __all__ = [
     "Refinement",
@@ -108,28 +110,11 @@ def _evaluate(
             f"h = {height} m (outside the joint limits or too close to a singularity)"
         )
     tinv, f_za, f_zf = pts["Tinv"], pts["F_za"], pts["F_zf"]
-    tau = np.einsum("nij,nj->ni", tinv, forces - f_za)
     ts, tk = leg.torque_limits
     mu = leg.friction
-    d = forces - f_zf
-    rows = np.linalg.norm(tinv, axis=2)
-    m = np.stack(
-        [
-            (ts - np.abs(tau[:, 0])) / rows[:, 0],
-            (tk - np.abs(tau[:, 1])) / rows[:, 1],
-            d[:, 1],
-            (mu * d[:, 1] - np.abs(d[:, 0])) / np.sqrt(1 + mu**2),
-        ],
-        axis=1,
-    )
-    idx = np.argmin(m, axis=1)
-    margins = m[np.arange(m.shape[0]), idx]
-    inside = (
-        (np.abs(tau[:, 0]) <= ts)
-        & (np.abs(tau[:, 1]) <= tk)
-        & (d[:, 1] > 0)
-        & (np.abs(d[:, 0]) <= mu * d[:, 1])
-    )
+    tau = sdfe_torques(forces, f_za, tinv)
+    margins, idx = sdfe_margins(forces, f_zf, f_za, tinv, ts, tk, mu)
+    inside = sdfe_contains(forces, f_zf, f_za, tinv, ts, tk, mu)
     effort = (ts**2 - tau[:, 0] ** 2) / (2 * ts**2) + (tk**2 - tau[:, 1] ** 2) / (2 * tk**2)
     return tau, f_zf, margins, [CONSTRAINTS[i] for i in idx], inside, effort
 

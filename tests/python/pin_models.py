@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from strideplan.dynamics import Chain
+from strideplan.chain import Chain
 
 
 def pin_model(chain: Chain) -> tuple[pin.Model, list[int]]:

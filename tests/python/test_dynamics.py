@@ -17,8 +17,9 @@ from pin_models import pin_inverse_dynamics, pin_model
 from scipy.integrate import solve_ivp
 
 import strideplan as sp
-from strideplan.dynamics import (
-    Chain,
+from strideplan.chain import Chain
+from strideplan.envelope import sdfe_points
+from strideplan.reference.dynamics import (
     bias_forces,
     forward_dynamics,
     h_tensor,
@@ -27,8 +28,7 @@ from strideplan.dynamics import (
     mass_matrix,
     potential_energy,
 )
-from strideplan.envelope import sdfe_points
-from strideplan.kinematics import stance_chain, stance_state
+from strideplan.stance import solve_ik, stance_chain, stance_state
 
 N_STATES = 1000
 
@@ -267,8 +267,6 @@ def test_inverse_kinematics_on_documented_branch():
 @pytest.mark.parametrize("make", [sp.Leg.front, sp.Leg.rear])
 def test_closed_form_ik_agrees_with_general_newton(make):
     """Two-link-equivalent legs use the law of cosines; any chain can use grid + Newton."""
-    from strideplan.kinematics import solve_ik
-
     leg = make()
     rng = np.random.default_rng(5)
     x, h = rng.uniform(-0.6, 0.6, 4000), rng.uniform(0.2, 0.6, 4000)

@@ -19,6 +19,7 @@ import strideplan as sp
 from strideplan import _core
 from strideplan import forcemap as fmod
 from strideplan.errors import NonFiniteError, ShapeError, StrideplanError
+from strideplan.reference.forcemap import brute_force_counts, numpy_counts
 from strideplan.studies import add_point_mass
 
 
@@ -43,7 +44,7 @@ def test_counts_equal_envelope_contains_brute_force(
     fm = fmod.force_map(
         leg, velocity, grid=(41, 33), n_configs=60, limits=limits, friction=friction
     )
-    ref = fmod.brute_force_counts(leg, fm)
+    ref = brute_force_counts(leg, fm)
     assert fm.counts.dtype == np.int32
     assert fm.counts.shape == (33, 41)
     assert fm.counts.max() > 1  # overlapping envelopes: a real weighting
@@ -52,12 +53,12 @@ def test_counts_equal_envelope_contains_brute_force(
 
 def test_stride_map_equals_brute_force(leg: sp.Leg) -> None:
     fm = fmod.stride_map(leg, 0.45, 5.0, n=20, grid=(37, 29))
-    np.testing.assert_array_equal(fm.counts, fmod.brute_force_counts(leg, fm))
+    np.testing.assert_array_equal(fm.counts, brute_force_counts(leg, fm))
 
 
 def test_core_equals_numpy_on_the_full_workspace(leg: sp.Leg, workspace: np.ndarray) -> None:
     fm = fmod.force_map(leg, 2.0, grid=(250, 250), shoulder=workspace)
-    ref = fmod.numpy_counts(fm.F_zf, fm.F_za, fm.Tinv, fm.ts_max, fm.tk_max, fm.mu, fm.fx, fm.fy)
+    ref = numpy_counts(fm.F_zf, fm.F_za, fm.Tinv, fm.ts_max, fm.tk_max, fm.mu, fm.fx, fm.fy)
     np.testing.assert_array_equal(fm.counts, ref)
     assert 350 <= fm.n_configs <= 450
 
@@ -84,7 +85,7 @@ def test_core_equals_numpy_on_random_sdfes(mu: float) -> None:
     )
     fx = fx0 + dfx * np.arange(nx, dtype=float)
     fy = fy0 + dfy * np.arange(ny, dtype=float)
-    ref = fmod.numpy_counts(zf, za, ti, 8.0, 5.0, mu, fx, fy)
+    ref = numpy_counts(zf, za, ti, 8.0, 5.0, mu, fx, fy)
     np.testing.assert_array_equal(counts, ref)
     assert counts.sum() > 0
 
@@ -207,8 +208,9 @@ def test_max_speed_is_where_the_propulsive_area_vanishes(
     assert 5.0 < vmax < 100.0
     lim = (*leg.torque_limits, leg.friction)
     for v, positive in ((vmax - 0.05, True), (vmax + 0.05, False)):
-        p = fmod._sdfe(leg, workspace, v)
-        reach = fmod.propulsive_reach(p["F_zf"], p["F_za"], p["Tinv"], *lim)
+        p = sp.sdfe_points(leg, workspace[:, 0], workspace[:, 1], v)
+        ok = p["valid"]
+        reach = fmod.propulsive_reach(p["F_zf"][ok], p["F_za"][ok], p["Tinv"][ok], *lim)
         assert (reach > 0) is positive
     past = fmod.force_map(leg, vmax + 0.5, grid=(300, 300), shoulder=workspace)
     assert past.propulsive_area == 0.0

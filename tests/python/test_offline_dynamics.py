@@ -1,5 +1,13 @@
-"""The compiled offline dynamics (``_core.chain_dynamics``/``chain_point``) against the numpy
-reference of :mod:`strideplan.dynamics` (itself validated against Pinocchio in test_dynamics.py)."""
+"""The compiled offline path against the numpy references, which are validated against Pinocchio
+in test_dynamics.py.
+
+Cross-validated, to 1e-12 relative: the compiled chain terms (``strideplan.chain``:
+``_core.chain_point``/``chain_dynamics``) against :mod:`strideplan.reference.dynamics`; the
+compiled closed-form IK, the stance state, the SDFE points (``_core.stance_sdfe``) and the table
+coefficients (``_core.stance_coefficients``) against :mod:`strideplan.reference.stance`. Bit for
+bit: ``stance_coefficients`` against ``stance_sdfe`` at the six basis states. Also: the compiled
+calls reject bad sizes.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +15,13 @@ import numpy as np
 import pytest
 
 import strideplan as sp
-import strideplan.kinematics as kin
-from strideplan import _core
-from strideplan.dynamics import Chain
+from strideplan import _core, stance
+from strideplan import chain as compiled
+from strideplan.chain import Chain, planar_chain
 from strideplan.envelope import sdfe_points
-from strideplan.kinematics import chain_dynamics_terms, chain_point_terms, stance_chain
+from strideplan.reference import dynamics as ref_dyn
+from strideplan.reference import stance as ref_stance
+from strideplan.stance import stance_chain
 
 TOL = 1e-12
 
@@ -40,63 +50,67 @@ CHAINS = {
 }
 
 
-def _both(monkeypatch: pytest.MonkeyPatch, fn, *args):  # type: ignore[no-untyped-def]
-    monkeypatch.setattr(kin, "USE_COMPILED", True)
-    fast = fn(*args)
-    monkeypatch.setattr(kin, "USE_COMPILED", False)
-    ref = fn(*args)
-    monkeypatch.setattr(kin, "USE_COMPILED", True)
-    return fast, ref
-
-
 @pytest.mark.parametrize("name", sorted(CHAINS))
-def test_compiled_chain_terms_match_numpy(name, monkeypatch):
+def test_compiled_chain_terms_match_numpy(name):
     chain = CHAINS[name]()
     rng = np.random.default_rng(7)
     q = rng.uniform(-1.5, 1.5, (300, chain.n))
     qd = rng.uniform(-3.0, 3.0, (4, 300, chain.n))
-    fast, ref = _both(monkeypatch, chain_dynamics_terms, chain, q, qd)
+    fast = compiled.chain_dynamics_terms(chain, q, qd)
+    ref = ref_dyn.chain_dynamics_terms(chain, q, qd)
     for a, b in zip(fast, ref):
         assert a.shape == b.shape
         assert _rel(a, b) < TOL
     for link in range(chain.n):
         offset = 0.7 * chain.length[link] + 0.01
-        fast, ref = _both(monkeypatch, chain_point_terms, chain, q, qd, link, offset)
+        fast = compiled.chain_point_terms(chain, q, qd, link, offset)
+        ref = ref_dyn.chain_point_terms(chain, q, qd, link, offset)
         for a, b in zip(fast, ref):
             assert a.shape == b.shape
             assert _rel(a, b) < TOL
 
 
-@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
-def test_compiled_sdfe_points_match_numpy(leg, monkeypatch):
-    rng = np.random.default_rng(3)
-    n = 400
+def _random_states(n: int, seed: int) -> tuple[np.ndarray, ...]:
+    rng = np.random.default_rng(seed)
     x = rng.uniform(-0.25, 0.25, n)
     h = rng.uniform(0.35, 0.5, n)
-    args = (leg, x, h, rng.uniform(0, 15, n), rng.uniform(-2, 2, n), rng.normal(size=n), 0.5)
-    fast, ref = _both(monkeypatch, sdfe_points, *args)
+    return x, h, rng.uniform(0, 15, n), rng.uniform(-2, 2, n), rng.normal(size=n), 0.5
+
+
+@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
+def test_compiled_sdfe_points_match_numpy(leg):
+    args = _random_states(400, seed=3)
+    fast = sdfe_points(leg, *args)
+    ref = ref_stance.sdfe_points(leg, *args)
     assert np.array_equal(fast["valid"], ref["valid"])
     assert fast["valid"].any()
+    assert fast.keys() == ref.keys()
     for key in ref.keys() - {"valid"}:
         assert _rel(fast[key], ref[key]) < TOL, key
 
 
 @pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
-def test_compiled_tabulate_matches_numpy(leg, monkeypatch):
-    fast, ref = _both(
-        monkeypatch,
-        sp.tabulate,
-        leg,
-        [0.38, 0.42, 0.47],
-        [0, 15],
-        np.linspace(-0.25, 0.25, 40),
-    )
+def test_stance_state_matches_numpy(leg):
+    args = _random_states(400, seed=4)
+    fast = stance.stance_state(leg, *args)
+    ref = ref_stance.stance_state(leg, *args)
     assert np.array_equal(fast.valid, ref.valid)
-    assert _rel(fast.coeffs, ref.coeffs) < TOL
+    assert fast.valid.any()
+    for key in ("U", "Ud", "Udd", "Q", "Qd", "Qdd", "jac_u"):
+        assert _rel(getattr(fast, key), getattr(ref, key)) < TOL, key
+
+
+@pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
+def test_compiled_tabulate_matches_numpy(leg):
+    heights, x = [0.38, 0.42, 0.47], np.linspace(-0.25, 0.25, 40)
+    fast = sp.tabulate(leg, heights, [0, 15], x)
+    ref, ok = ref_stance.cell_coefficients(leg, np.tile(fast.x, 3), np.repeat(heights, x.size))
+    assert np.array_equal(fast.valid, ok.reshape(3, -1))
+    assert _rel(fast.coeffs, ref.reshape(fast.coeffs.shape)) < TOL
 
 
 def test_bad_sizes_return_invalid_argument():
-    chain = kin._planar_chain(prismatic_chain())
+    chain = planar_chain(prismatic_chain())
     q = np.zeros((5, 4))
     bad = _core.Status.ErrorInvalidArgument
     assert _core.chain_dynamics(chain, np.zeros((5, 3)), np.zeros((0, 5, 3)))[0] == bad
@@ -105,7 +119,7 @@ def test_bad_sizes_return_invalid_argument():
     assert _core.chain_point(chain, -1, 0.1, q, np.zeros((0, 5, 4)))[0] == bad
     assert _core.chain_point(chain, 3, 0.1, q, np.zeros((1, 5, 4)))[0] == _core.Status.Ok
     chain5, b = stance_chain(sp.Leg.front())
-    args = (kin._planar_chain(chain5), b, chain5.n - 1, 0.2, np.zeros(2))
+    args = (planar_chain(chain5), b, chain5.n - 1, 0.2, np.zeros(2))
     sd = np.zeros((2, 3, 2))
     ok = _core.stance_sdfe(*args, np.zeros((3, chain5.n)), np.ones(3, np.uint8), sd, sd)
     assert ok[0] == _core.Status.Ok
@@ -118,12 +132,13 @@ def test_bad_sizes_return_invalid_argument():
 
 
 @pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
-def test_compiled_closed_form_ik_matches_numpy(leg, monkeypatch):
+def test_compiled_closed_form_ik_matches_numpy(leg):
     rng = np.random.default_rng(11)
     n = 3000
     x = rng.uniform(-0.6, 0.6, n)  # includes unreachable and out-of-limit states
     h = rng.uniform(0.05, 0.7, n)
-    (u_fast, ok_fast), (u_ref, ok_ref) = _both(monkeypatch, kin.solve_ik, leg, x, h)
+    u_fast, ok_fast = stance.solve_ik(leg, x, h)
+    u_ref, ok_ref = ref_stance.solve_ik(leg, x, h)
     assert np.array_equal(ok_fast, ok_ref)
     assert ok_fast.any()
     assert not ok_fast.all()
@@ -154,7 +169,7 @@ def _stance_cases() -> dict[str, tuple[Chain, np.ndarray]]:
 @pytest.mark.parametrize("name", ["front", "rear", "telescoping"])
 def test_stance_coefficients_equal_six_basis_evaluations_bit_for_bit(name):
     """``_core.stance_coefficients`` (the tabulation kernel) is ``stance_sdfe`` at the six basis
-    states plus the reference subtractions of tabulate._cell_coefficients, to the last bit."""
+    states plus the subtractions of ``reference.stance.basis_coefficients``, to the last bit."""
     chain, b = _stance_cases()[name]
     rng = np.random.default_rng(5)
     n = 500
@@ -163,42 +178,26 @@ def test_stance_coefficients_equal_six_basis_evaluations_bit_for_bit(name):
     )
     valid = (rng.uniform(size=n) > 0.1).astype(np.uint8)
     last = chain.n - 1
-    args = (kin._planar_chain(chain), b, last, chain.length[last], np.array([3e-3, 2e-3]))
+    args = (planar_chain(chain), b, last, chain.length[last], np.array([3e-3, 2e-3]))
     status, coeffs = _core.stance_coefficients(*args, q, valid)
     assert status == _core.Status.Ok
-    basis = np.array(
-        [[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
-        dtype=float,
-    )
-    sd = np.repeat(basis[:, None, :2], n, axis=1)
-    sdd = np.repeat(basis[:, None, 2:], n, axis=1)
+    sd = np.repeat(ref_stance.BASIS[:, None, :2], n, axis=1)
+    sdd = np.repeat(ref_stance.BASIS[:, None, 2:], n, axis=1)
     res = _core.stance_sdfe(*args, q, valid, np.ascontiguousarray(sd), np.ascontiguousarray(sdd))
     assert res[0] == _core.Status.Ok
     f_zf, f_za, t_mat, tinv = res[3], res[4], res[6], res[7]
-    ref = np.zeros((n, 32))
-    ref[:, 0:4] = tinv.reshape(n, 4)
-    ref[:, 12:16] = t_mat.reshape(n, 4)
-    for f, slot in ((f_za, 4), (f_zf, 8)):
-        p0 = f[0]
-        pxx, pyy = f[1] - p0, f[2] - p0
-        ref[:, slot : slot + 2] = p0
-        ref[:, slot + 2 : slot + 4] = pxx
-        xy = 16 if slot == 4 else 24
-        ref[:, xy : xy + 2] = f[3] - p0 - pxx - pyy
-        ref[:, xy + 2 : xy + 4] = pyy
-        ref[:, xy + 4 : xy + 6] = f[4] - p0
-        ref[:, xy + 6 : xy + 8] = f[5] - p0
+    ref = ref_stance.basis_coefficients(f_za, f_zf, t_mat, tinv)
     ref[valid == 0] = 0.0
     assert np.abs(coeffs[valid == 1]).max() > 1.0  # a real answer, not zeros
     assert np.array_equal(coeffs.view(np.uint64), ref.view(np.uint64))
 
 
-def test_stance_coefficients_match_the_numpy_dynamics(monkeypatch):
-    """The compiled cell coefficients of a telescoping member against the numpy reference
-    dynamics (dynamics.py, validated against Pinocchio): F_zf and F_za at random shoulder
-    velocities and accelerations, rebuilt from the coefficients, equal the stance equations
-    (generalised force n = M_U U_ddot + B^T (c - tau_g), F_zf = -n_s, F_za = F_zf - T n_u)."""
-    monkeypatch.setattr(kin, "USE_COMPILED", False)
+def test_stance_coefficients_match_the_numpy_dynamics():
+    """The compiled cell coefficients of a telescoping member against the numpy stance equations
+    (``reference.stance.stance_sdfe`` on reference/dynamics.py, validated against Pinocchio):
+    F_zf and F_za at random shoulder velocities and accelerations, rebuilt from the coefficients,
+    equal the stance equations (generalised force n = M_U U_ddot + B^T (c - tau_g),
+    F_zf = -n_s, F_za = F_zf - T n_u)."""
     chain, b = _stance_cases()["telescoping"]
     rng = np.random.default_rng(8)
     n = 200
@@ -207,27 +206,13 @@ def test_stance_coefficients_match_the_numpy_dynamics(monkeypatch):
     )
     last = chain.n - 1
     di = np.array([3e-3, 2e-3])
-    args = (kin._planar_chain(chain), b, last, chain.length[last], di)
+    args = (planar_chain(chain), b, last, chain.length[last], di)
     status, c = _core.stance_coefficients(*args, q, np.ones(n, np.uint8))
     assert status == _core.Status.Ok
     vx, vy, ax, ay = (rng.normal(0, s, n) for s in (5.0, 1.0, 20.0, 20.0))
-    # numpy reference: foot at rest fixes the actuated rates and accelerations.
-    _, jac, _ = chain_point_terms(chain, q, None, last, chain.length[last])
-    ju = jac @ b[:, 2:]
-    sd = np.stack([vx, vy], 1)
-    ud = -np.linalg.solve(ju, sd[..., None])[..., 0]
-    qd = np.einsum("ij,nj->ni", b, np.concatenate([sd, ud], 1))
-    _, _, jdot = chain_point_terms(chain, q, qd[None], last, chain.length[last])
-    sdd = np.stack([ax, ay], 1)
-    udd = -np.linalg.solve(ju, (sdd + jdot[0])[..., None])[..., 0]
-    m_q, tau_g, bias = chain_dynamics_terms(chain, q, qd[None])
-    m_u = b.T @ m_q @ b
-    m_u[:, 2, 2] += di[0]
-    m_u[:, 3, 3] += di[1]
-    gen = np.einsum("nij,nj->ni", m_u, np.concatenate([sdd, udd], 1)) + (bias[0] - tau_g) @ b
-    t_mat = -np.linalg.inv(np.swapaxes(ju, 1, 2))
-    f_zf = -gen[:, :2]
-    f_za = f_zf - np.einsum("nij,nj->ni", t_mat, gen[:, 2:])
+    sd, sdd = np.stack([vx, vy], 1), np.stack([ax, ay], 1)
+    ref = ref_stance.stance_sdfe(chain, b, di, q, np.ones(n, bool), sd, sdd)
+    f_za, f_zf, t_mat = ref["F_za"], ref["F_zf"], ref["T"]
     for f, slot, xy in ((f_za, 4, 16), (f_zf, 8, 24)):
         rebuilt = (
             c[:, slot : slot + 2]
@@ -243,7 +228,7 @@ def test_stance_coefficients_match_the_numpy_dynamics(monkeypatch):
 
 def test_stance_coefficients_bad_sizes():
     chain, b = stance_chain(sp.Leg.front())
-    args = (kin._planar_chain(chain), b, chain.n - 1, 0.32, np.zeros(2))
+    args = (planar_chain(chain), b, chain.n - 1, 0.32, np.zeros(2))
     bad = _core.Status.ErrorInvalidArgument
     assert _core.stance_coefficients(*args, np.zeros((3, chain.n)), np.ones(2, np.uint8))[0] == bad
     assert _core.stance_coefficients(*args, np.zeros((3, 2)), np.ones(3, np.uint8))[0] == bad

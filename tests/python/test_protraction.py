@@ -1,5 +1,5 @@
-# Cross-validated: the swing dynamics against strideplan.dynamics (itself checked against
-# Pinocchio), energy conservation (closed form), the shoulder reaction force against Newton's
+# Cross-validated: the swing dynamics against the numpy screw theory of
+# strideplan.reference.dynamics (itself checked against Pinocchio), energy conservation (closed form), the shoulder reaction force against Newton's
 # second law on the leg's centre of mass, and the optimiser against the qualitative findings of
 # thesis 4.2.3 (the leg collapses before it swings, figure 4-21; bang-bang torques as w -> 0).
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import strideplan as sp
-from strideplan import dynamics as dyn
+from strideplan.chain import GRAVITY, Chain
 from strideplan.errors import StrideplanError, UnreachableStateError
 from strideplan.protraction import (
     ProtractionError,
@@ -22,13 +22,14 @@ from strideplan.protraction import (
     swing_accelerations,
     swing_endpoint,
 )
+from strideplan.reference import dynamics as dyn
 
 FAST = {"n_knots": 6, "n_steps": 30}
 
 
-def _leg_chain(leg: sp.Leg, gravity: float = dyn.GRAVITY) -> dyn.Chain:
+def _leg_chain(leg: sp.Leg, gravity: float = GRAVITY) -> Chain:
     lk = leg.links
-    return dyn.Chain.make(
+    return Chain.make(
         [k.joint for k in lk],
         [k.length for k in lk],
         [k.com for k in lk],
@@ -63,7 +64,7 @@ def test_swing_dynamics_match_screw_theory(leg: sp.Leg) -> None:
     np.testing.assert_allclose(swing_accelerations(leg, u, ud, tau), ref, rtol=1e-10, atol=1e-9)
 
 
-@pytest.mark.parametrize("gravity", [0.0, dyn.GRAVITY])
+@pytest.mark.parametrize("gravity", [0.0, GRAVITY])
 @pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
 def test_energy_conserved_without_torque(leg: sp.Leg, gravity: float) -> None:
     tr = simulate_swing(leg, [-2.0, 0.8], [6.0, -9.0], lambda _t: np.zeros(2), 0.4, gravity=gravity)
@@ -87,7 +88,7 @@ def test_shoulder_force_is_newton(leg: sp.Leg, v: float) -> None:
         jac = dyn.point_jacobian(chain, q, k, link.com)
         acc = np.einsum("bri,bi->br", jac, qdd) + dyn.point_jacobian_bias(chain, q, qd, k, link.com)
         ma += link.mass * acc
-    expected = leg.mass * np.array([0.0, -dyn.GRAVITY]) - ma
+    expected = leg.mass * np.array([0.0, -GRAVITY]) - ma
     assert np.abs(ma).max() > 10.0  # a real swing, not a leg at rest
     np.testing.assert_allclose(tr.shoulder_force, expected, rtol=0, atol=1e-9)
 

@@ -1,113 +1,70 @@
-"""Stance kinematics of a leg: shoulder state relative to the pinned foot -> joint state.
+"""The stance model of a leg: the 4.2.2 stance simulator ("moment method") in one place.
 
 The foot is pinned at the origin and the shoulder is at ``(x, h)`` with velocity ``(vx, vy)`` and
 acceleration ``(ax, ay)`` (DESIGN.md). For the stance dynamics the shoulder's motion is modelled as
-two massless prismatic "carrier" joints (along ``x`` then ``y``) at the root of the chain, so the
-general screw-theory chain of :mod:`strideplan.dynamics` handles the moving base with no special
-case: the generalised force on the carriers is the force the body applies to the leg, ``-F_b``.
+two massless prismatic "carrier" joints (along ``x`` then ``y``) at the root of the chain
+(:func:`stance_chain`), so the general screw-theory chain of :mod:`strideplan.chain` handles the
+moving base with no special case: the generalised force on the carriers is the force the body
+applies to the leg, ``-F_b``. This module turns shoulder states into joint states
+(:func:`solve_ik`, :func:`stance_state`), bounds the stride (:func:`reachable_x`,
+:func:`stride_states`) and prepares the compiled stance equations that give the SDFE
+(:func:`stance_arguments`, used by :func:`strideplan.envelope.sdfe_points` and
+:func:`strideplan.tabulate.tabulate`).
 
-Branch and validity. Inverse kinematics is solved by Newton's method from the best point of a grid
-over the joint-limit box, on the branch selected by ``Leg.knee_direction`` (``+1``: the knee lies on
-the ``-x`` side of the shoulder-foot line). A state is *valid* when the solution converges
-(foot residual < 1e-10 m), lies within the joint limits, and the foot Jacobian's condition
-(smallest / largest singular value) is at least ``Leg.singularity_tol``. Invalid states are flagged,
-never returned as NaN: their joint values are the nearest grid point.
+Branch and validity. Inverse kinematics is solved on the branch selected by
+``Leg.knee_direction`` (``+1``: the knee lies on the ``-x`` side of the shoulder-foot line): in
+closed form by the compiled core for legs equivalent to two links, otherwise by Newton's method
+from the best point of a grid over the joint-limit box. A state is *valid* when the solution
+converges (foot residual < 1e-10 m), lies within the joint limits, and the foot Jacobian's
+condition (smallest / largest singular value) is at least ``Leg.singularity_tol``
+(:func:`newton_ik`). Invalid states are flagged, never returned as NaN: their joint values are the
+starting guess.
 """
 
 from __future__ import annotations
 
-import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .dynamics import (
-    Chain,
-    bias_forces,
-    forward_kinematics,
-    gravity_forces,
-    mass_matrix,
-    point_jacobian,
-    point_jacobian_bias,
-)
-from .errors import NonFiniteError
-from .leg import Leg
+from .chain import Chain, chain_point_terms, planar_chain
+from .errors import NonFiniteError, UnreachableStateError
 
-__all__ = ["StanceState", "reachable_x", "stance_chain", "stance_state"]
+if TYPE_CHECKING:
+    from .leg import Leg
+
+__all__ = [
+    "FootFunction",
+    "StanceArgs",
+    "StanceState",
+    "as_state_batch",
+    "branch_ok",
+    "foot_rel",
+    "ik_targets",
+    "newton_ik",
+    "reachable_x",
+    "solve_ik",
+    "stance_arguments",
+    "stance_chain",
+    "stance_state",
+    "stride_states",
+    "two_link_equivalent",
+]
 
 FloatArray = NDArray[np.float64]
+#: ``foot_rel``-like evaluation: actuated coordinates (N, 2) -> foot relative to the shoulder
+#: (N, 2), knee point (N, 2), d foot / d u (N, 2, 2).
+FootFunction = Callable[["Leg", FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
+#: Leading arguments of the compiled stance calls: chain, coupling B, foot link, foot offset,
+#: drive inertias, configurations q, validity.
+StanceArgs = tuple[Any, FloatArray, int, float, FloatArray, FloatArray, NDArray[np.uint8]]
 _GRID = 48
 _NEWTON_ITERS = 40
 _RESIDUAL_TOL = 1e-10
-#: Evaluate the chain terms with the compiled core (``_core.chain_point``/``chain_dynamics``, and
-#: ``_core.stance_sdfe`` in :func:`strideplan.envelope.sdfe_points`); the numpy functions of
-#: :mod:`strideplan.dynamics` are the reference (``False``: use them; tests compare both paths).
-USE_COMPILED = hasattr(_core, "chain_dynamics")
-
-
-@functools.lru_cache(maxsize=64)
-def _planar_chain(chain: Chain) -> Any:
-    return _core.PlanarChain(
-        [0 if k == "revolute" else 1 for k in chain.kinds],
-        list(chain.axis_angle),
-        list(chain.length),
-        list(chain.com),
-        list(chain.mass),
-        list(chain.inertia),
-        list(chain.armature),
-        chain.gravity,
-    )
-
-
-def _rate_blocks(q: FloatArray, qd: FloatArray | None) -> FloatArray:
-    if qd is None:
-        return np.zeros((0, *q.shape))
-    return np.ascontiguousarray(qd, dtype=np.float64).reshape(-1, *q.shape)
-
-
-def chain_point_terms(
-    chain: Chain, q: ArrayLike, qd: ArrayLike | None, link: int, offset: float
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Position (N, 2) and Jacobian (N, 2, n) of the point ``offset`` along ``link`` at
-    configurations ``q`` (N, n), and ``J-dot qd`` (R, N, 2) for ``qd`` (R, N, n): ``R`` blocks of
-    rates over the same configurations (``None``: R = 0)."""
-    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=np.float64)))
-    rates = _rate_blocks(q, None if qd is None else np.asarray(qd, dtype=np.float64))
-    if USE_COMPILED:
-        status, pos, jac, jbias = _core.chain_point(_planar_chain(chain), link, offset, q, rates)
-        if status != _core.Status.Ok:
-            raise ValueError(f"chain_point failed: {status}")
-        return pos, jac, jbias
-    fk = forward_kinematics(chain, q)
-    pos = fk["joint"][:, link] + offset * np.stack(
-        [np.cos(fk["theta"][:, link]), np.sin(fk["theta"][:, link])], axis=-1
-    )
-    jac = point_jacobian(chain, q, link, offset)
-    jbias = np.zeros((rates.shape[0], q.shape[0], 2))
-    for s, r in enumerate(rates):
-        jbias[s] = point_jacobian_bias(chain, q, r, link, offset)
-    return pos, jac, jbias
-
-
-def chain_dynamics_terms(
-    chain: Chain, q: ArrayLike, qd: ArrayLike | None
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``M`` (N, n, n), gravity torques (N, n) at ``q`` (N, n) and ``qd^T H qd`` (R, N, n) for
-    ``qd`` (R, N, n) (see :func:`chain_point_terms`)."""
-    q = np.ascontiguousarray(np.atleast_2d(np.asarray(q, dtype=np.float64)))
-    rates = _rate_blocks(q, None if qd is None else np.asarray(qd, dtype=np.float64))
-    if USE_COMPILED:
-        status, m, tau_g, bias = _core.chain_dynamics(_planar_chain(chain), q, rates)
-        if status != _core.Status.Ok:
-            raise ValueError(f"chain_dynamics failed: {status}")
-        return m, tau_g, bias
-    bias = np.zeros(rates.shape)
-    for s, r in enumerate(rates):
-        bias[s] = bias_forces(chain, q, r)
-    return mass_matrix(chain, q), gravity_forces(chain, q), bias
 
 
 def stance_chain(leg: Leg) -> tuple[Chain, FloatArray]:
@@ -136,23 +93,19 @@ def stance_chain(leg: Leg) -> tuple[Chain, FloatArray]:
     return chain, b
 
 
-def _foot_rel(leg: Leg, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Foot position relative to the shoulder, the knee point, and d foot / d u (N, 2, 2)."""
+def foot_rel(leg: Leg, u: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Foot position relative to the shoulder (N, 2), the knee point (N, 2) and d foot / d u
+    (N, 2, 2) at actuated coordinates ``u`` (N, 2)."""
     chain, b = stance_chain(leg)
     q = np.concatenate([np.zeros((u.shape[0], 2)), u @ leg.C.T], axis=1)
     last = chain.n - 1
-    if USE_COMPILED:
-        foot, jac, _ = chain_point_terms(chain, q, None, last, chain.length[last])
-        knee = chain_point_terms(chain, q, None, 2, chain.length[2])[0]
-        return foot, knee, (jac @ b)[:, :, 2:]
-    fk = forward_kinematics(chain, q)
-    foot = fk["distal"][:, last]
-    knee = fk["distal"][:, 2]
-    jac = point_jacobian(chain, q, last, chain.length[last]) @ b
-    return foot, knee, jac[:, :, 2:]
+    foot, jac, _ = chain_point_terms(chain, q, None, last, chain.length[last])
+    knee = chain_point_terms(chain, q, None, 2, chain.length[2])[0]
+    return foot, knee, (jac @ b)[:, :, 2:]
 
 
-def _branch_ok(leg: Leg, foot: FloatArray, knee: FloatArray) -> NDArray[np.bool_]:
+def branch_ok(leg: Leg, foot: FloatArray, knee: FloatArray) -> NDArray[np.bool_]:
+    """Whether the knee lies on the side of the shoulder-foot line ``Leg.knee_direction`` names."""
     cross = foot[..., 0] * knee[..., 1] - foot[..., 1] * knee[..., 0]
     return (-leg.knee_direction * cross) > 0 if leg.knee_direction else np.ones_like(cross, bool)
 
@@ -166,14 +119,14 @@ def _grid(leg: Leg) -> tuple[FloatArray, FloatArray, FloatArray]:
         pad = 0.15 * (hi - lo)
         axes.append(np.linspace(lo - pad, hi + pad, _GRID))
     uu = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
-    foot, knee, _ = _foot_rel(leg, uu)
-    ok = _branch_ok(leg, foot, knee)
+    foot, knee, _ = foot_rel(leg, uu)
+    ok = branch_ok(leg, foot, knee)
     out = (uu[ok], foot[ok], knee[ok])
     leg._cache["ik_grid"] = out
     return out
 
 
-def _two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
+def two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
     """``(L1, L2)`` if the foot is ``L1 e(u1) + L2 e(u1 + u2)`` (closed-form IK), else None.
 
     True for revolute chains whose coupling gives every link the absolute angle ``u1`` or
@@ -200,31 +153,11 @@ def _find_two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
     return (l1, l2) if l1 > 0 and l2 > 0 else None
 
 
-def _closed_form_ik(leg: Leg, target: FloatArray, lengths: tuple[float, float]) -> FloatArray:
-    """Law-of-cosines IK on the documented branch; unreachable targets get the nearest pose."""
-    l1, l2 = lengths
-    r2 = (target**2).sum(axis=1)
-    cos_k = np.clip((r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
-    best = np.zeros((target.shape[0], 2))
-    found = np.zeros(target.shape[0], dtype=bool)
-    for sign in (1.0, -1.0):
-        u2 = sign * np.arccos(cos_k)
-        u1 = np.arctan2(target[:, 1], target[:, 0]) - np.arctan2(
-            l2 * np.sin(u2), l1 + l2 * np.cos(u2)
-        )
-        u1 = _wrap_into(u1, leg.joint_limits[0])
-        u = np.stack([u1, u2], axis=1)
-        foot, knee, _ = _foot_rel(leg, u)
-        ok = _branch_ok(leg, foot, knee) & ~found
-        best[ok] = u[ok]
-        found |= ok
-    return best
-
-
-def _wrap_into(angle: FloatArray, limits: tuple[float, float]) -> FloatArray:
-    """``angle`` shifted by whole turns to lie nearest the middle of ``limits``."""
-    mid = 0.5 * (limits[0] + limits[1])
-    return angle - 2 * np.pi * np.round((angle - mid) / (2 * np.pi))
+def ik_targets(x: ArrayLike, h: ArrayLike) -> FloatArray:
+    """Foot positions relative to the shoulder (N, 2) for shoulders at ``(x, h)`` (broadcast)."""
+    x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
+    h = np.atleast_1d(np.asarray(h, dtype=float)).ravel()
+    return -np.stack(np.broadcast_arrays(x, h), axis=-1)
 
 
 def solve_ik(
@@ -233,35 +166,13 @@ def solve_ik(
     """Actuated coordinates ``u`` (N, 2) placing the shoulder at ``(x, h)`` above the foot.
 
     Returns ``(u, valid)``; see the module docstring for the validity rule. Two-link-equivalent
-    legs are solved in closed form (then polished by Newton); ``general=True`` forces the grid +
-    Newton path used for any other chain (the tests check both agree).
+    legs are solved in closed form by the compiled core (``_core.stance_ik_two_link``);
+    ``general=True`` forces the grid + Newton path used for any other chain (the tests check both
+    agree).
     """
-    x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
-    h = np.atleast_1d(np.asarray(h, dtype=float)).ravel()
-    target = -np.stack(np.broadcast_arrays(x, h), axis=-1)  # foot relative to the shoulder
-    lengths = None if general else _two_link_equivalent(leg)
-    if lengths is not None and USE_COMPILED:
-        chain, b = stance_chain(leg)
-        last = chain.n - 1
-        status, u_c, valid_c = _core.stance_ik_two_link(
-            _planar_chain(chain),
-            b,
-            last,
-            chain.length[last],
-            2,
-            lengths[0],
-            lengths[1],
-            int(leg.knee_direction),
-            np.asarray(leg.joint_limits, dtype=np.float64),
-            float(leg.singularity_tol),
-            np.ascontiguousarray(target),
-        )
-        if status != _core.Status.Ok:
-            raise ValueError(f"stance_ik_two_link failed: {status}")
-        return u_c, valid_c
-    if lengths is not None:
-        u = _closed_form_ik(leg, target, lengths)
-    else:
+    target = ik_targets(x, h)
+    lengths = None if general else two_link_equivalent(leg)
+    if lengths is None:
         gu, gfoot, _ = _grid(leg)
         u = np.empty((target.shape[0], 2))
         g2 = (gfoot**2).sum(axis=1)
@@ -270,12 +181,47 @@ def solve_ik(
             # |g - t|^2 = |g|^2 - 2 g.t + |t|^2; the last term does not change the argmin.
             d2 = g2[None, :] - 2.0 * (t @ gfoot.T)
             u[start : start + 2048] = gu[np.argmin(d2, axis=1)]
+        return newton_ik(leg, target, u)
+    chain, b = stance_chain(leg)
+    last = chain.n - 1
+    status, u_c, valid_c = _core.stance_ik_two_link(
+        planar_chain(chain),
+        b,
+        last,
+        chain.length[last],
+        2,
+        lengths[0],
+        lengths[1],
+        int(leg.knee_direction),
+        np.asarray(leg.joint_limits, dtype=np.float64),
+        float(leg.singularity_tol),
+        np.ascontiguousarray(target),
+    )
+    if status != _core.Status.Ok:
+        raise ValueError(f"stance_ik_two_link failed: {status}")
+    return u_c, valid_c
+
+
+def newton_ik(
+    leg: Leg,
+    target: FloatArray,
+    u: FloatArray,
+    *,
+    iterations: int = _NEWTON_ITERS,
+    foot: FootFunction = foot_rel,
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """Newton's method from ``u`` (N, 2) towards the foot positions ``target`` (N, 2), then the
+    validity rule of the module docstring: returns ``(u, valid)``, invalid states at their start.
+
+    ``iterations = 0`` only applies the rule (to a start that is already exact, such as a closed
+    form); ``foot`` evaluates the foot (default :func:`foot_rel`).
+    """
+    u = u.copy()
     u0 = u.copy()
-    # Newton: the closed form is already exact to rounding (unreachable targets stay invalid).
-    active = np.arange(0 if lengths is not None else u.shape[0])
-    for _ in range(_NEWTON_ITERS):
-        foot, _, jac = _foot_rel(leg, u[active])
-        r = foot - target[active]
+    active = np.arange(u.shape[0] if iterations > 0 else 0)
+    for _ in range(iterations):
+        pos, _, jac = foot(leg, u[active])
+        r = pos - target[active]
         moving = np.any(np.abs(r) >= 1e-14, axis=1)
         active, r, jac = active[moving], r[moving], jac[moving]
         if active.size == 0:
@@ -287,8 +233,8 @@ def solve_ik(
         # Limit each Newton step (0.3 rad) so the iterate stays on its branch.
         scale = np.maximum(1.0, np.abs(step).max(axis=1) / 0.3)
         u[active] -= step / scale[:, None]
-    foot, knee, jac = _foot_rel(leg, u)
-    res = np.linalg.norm(foot - target, axis=1)
+    pos, knee, jac = foot(leg, u)
+    res = np.linalg.norm(pos - target, axis=1)
     sv = np.linalg.svd(jac, compute_uv=False)
     cond = sv[:, -1] / np.maximum(sv[:, 0], 1e-300)
     lims = np.asarray(leg.joint_limits)
@@ -297,7 +243,7 @@ def solve_ik(
         (res < _RESIDUAL_TOL)
         & within
         & (cond >= leg.singularity_tol)
-        & _branch_ok(leg, foot, knee)
+        & branch_ok(leg, pos, knee)
         & np.all(np.isfinite(u), axis=1)
     )
     u = np.where(valid[:, None] & np.isfinite(u), u, u0)
@@ -338,7 +284,9 @@ class StanceState:
         return self.Udd[:, 2:]
 
 
-def _as_batch(*arrays: Any) -> list[FloatArray]:
+def as_state_batch(*arrays: ArrayLike) -> list[FloatArray]:
+    """Shoulder state arrays ``x, h, vx, vy, ax, ay`` (any leading subset) broadcast together and
+    flattened; raises :class:`~strideplan.errors.NonFiniteError` for a NaN or infinite value."""
     out = [np.atleast_1d(np.asarray(a, dtype=float)) for a in arrays]
     out = [np.ravel(a) for a in np.broadcast_arrays(*out)]
     for name, a in zip(("x", "h", "vx", "vy", "ax", "ay"), out):
@@ -364,7 +312,7 @@ def stance_state(
     ``repeat = r`` declares that the states are ``r`` consecutive blocks over the same positions
     (one table cell at several velocities): the configuration is then solved once per position.
     """
-    x, h, vx, vy, ax, ay = _as_batch(x, h, vx, vy, ax, ay)
+    x, h, vx, vy, ax, ay = as_state_batch(x, h, vx, vy, ax, ay)
     chain, b = stance_chain(leg)
     n_pos = x.size // repeat
     if repeat < 1 or n_pos * repeat != x.size:
@@ -398,14 +346,21 @@ def stance_state(
 def reachable_x(leg: Leg, h: float, *, samples: int = 801) -> tuple[float, float]:
     """The widest interval of shoulder positions ``x`` that are valid states at height ``h``.
 
-    Found on a scan of ``samples`` points and refined by bisection to 1e-9 m. Raises
+    Found on a scan of ``samples`` points and refined by bisection to 1e-9 m, once per leg,
+    height and ``samples`` (memoised on the immutable leg: the bisection costs ~0.5 s). Raises
     :class:`~strideplan.errors.UnreachableStateError` if no position is valid.
     """
-    from .errors import UnreachableStateError
-
     h = float(h)
     if not np.isfinite(h):
         raise NonFiniteError(f"h must be finite, got {h}")
+    key = f"reachable_x:{h!r}:{int(samples)}"
+    if key not in leg._cache:
+        leg._cache[key] = _scan_reachable_x(leg, h, int(samples))
+    out: tuple[float, float] = leg._cache[key]
+    return out
+
+
+def _scan_reachable_x(leg: Leg, h: float, samples: int) -> tuple[float, float]:
     reach = sum(lk.length for lk in leg.links)
     xs = np.linspace(-reach, reach, samples)
     _, ok = solve_ik(leg, xs, np.full_like(xs, h))
@@ -435,3 +390,35 @@ def reachable_x(leg: Leg, h: float, *, samples: int = 801) -> tuple[float, float
     lo = refine(xs[i0], xs[i0 - 1]) if i0 > 0 else float(xs[0])
     hi = refine(xs[i1], xs[i1 + 1]) if i1 < samples - 1 else float(xs[-1])
     return float(lo), float(hi)
+
+
+def stride_states(leg: Leg, h: float, n: int = 50) -> FloatArray:
+    """Shoulder positions (n, 2) of one stride at height ``h``: ``n`` equally spaced ``x`` across
+    :func:`reachable_x` (thesis 4.2.2 uses fifty)."""
+    lo, hi = reachable_x(leg, h)
+    pad = 1e-6 * (hi - lo)
+    x = np.linspace(lo + pad, hi - pad, int(n))
+    return np.stack([x, np.full_like(x, float(h))], axis=1)
+
+
+def stance_arguments(
+    leg: Leg, x: FloatArray, h: FloatArray
+) -> tuple[FloatArray, NDArray[np.bool_], StanceArgs]:
+    """Inverse kinematics of shoulder positions ``(x, h)`` (N,) and the leading arguments of the
+    compiled stance equations (``_core.stance_sdfe``, ``_core.stance_coefficients``, thesis
+    5.2.2): returns ``(u, valid, args)``, ``args`` = chain, coupling, foot link and offset, drive
+    inertias, configurations ``q`` (N, n), validity (N) as uint8."""
+    chain, b = stance_chain(leg)
+    u, valid = solve_ik(leg, x, h)
+    q = np.concatenate([np.stack([x, h], axis=1), u], axis=1) @ b.T
+    last = chain.n - 1
+    args = (
+        planar_chain(chain),
+        b,
+        last,
+        chain.length[last],
+        np.asarray(leg.drive_inertia, dtype=np.float64),
+        np.ascontiguousarray(q),
+        valid.astype(np.uint8),
+    )
+    return u, valid, args

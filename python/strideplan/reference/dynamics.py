@@ -1,9 +1,9 @@
-"""Planar serial-chain dynamics by screw theory (thesis 4.2.1, eq. 4.4-4.32), vectorised over states.
+"""Planar serial-chain dynamics by screw theory in numpy (thesis 4.2.1, eq. 4.4-4.32), vectorised
+over states: the reference the compiled chain evaluation (:mod:`strideplan.chain`) is held against.
 
-A :class:`Chain` is a list of links joined by revolute or prismatic joints, rooted at the world
-origin. For every link ``k`` the first-order influence coefficient matrix ``G_k`` (eq. 4.9) maps
-joint rates to the centre-of-mass twist ``(x_dot, y_dot, omega)``; its partial derivatives
-``dG_k/dq_j`` form the second-order matrix ``G*_k`` (eq. 4.14). From them
+For every link ``k`` of a :class:`~strideplan.chain.Chain` the first-order influence coefficient
+matrix ``G_k`` (eq. 4.9) maps joint rates to the centre-of-mass twist ``(x_dot, y_dot, omega)``;
+its partial derivatives ``dG_k/dq_j`` form the second-order matrix ``G*_k`` (eq. 4.14). From them
 
     M = sum_k G_k^T N_k G_k                         (eq. 4.27)
     H = sum_k (G_k^T N_k) (x) G*_k,  c = qd^T H qd  (eq. 4.28; ``H[i, j, l]`` below)
@@ -12,23 +12,24 @@ joint rates to the centre-of-mass twist ``(x_dot, y_dot, omega)``; its partial d
 Every function takes arrays with a leading batch axis ``N`` (one row per state) and loops only over
 links and joints, never over states.
 
-Joint coordinates: a revolute joint's coordinate is the link's counter-clockwise angle relative to
-the previous link (the first link's is absolute, from ``+x``); a prismatic joint's coordinate is the
-slide along an axis at ``axis_angle`` from the previous link's direction, and the link keeps the
-previous link's orientation.
+Joint coordinates as in :mod:`strideplan.chain`. :func:`chain_point_terms` and
+:func:`chain_dynamics_terms` take and return what the compiled functions of the same names in
+:mod:`strideplan.chain` do.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..chain import Chain, rate_blocks
+
 __all__ = [
-    "Chain",
     "bias_forces",
+    "chain_dynamics_terms",
+    "chain_point_terms",
     "forward_dynamics",
     "forward_kinematics",
     "gravity_forces",
@@ -43,69 +44,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-GRAVITY = 9.81
-
-
-@dataclass(frozen=True)
-class Chain:
-    """A planar serial chain rooted at the origin.
-
-    Attributes:
-        kinds: ``"revolute"`` or ``"prismatic"`` per joint.
-        axis_angle: prismatic axis relative to the previous link's direction [rad] (unused for
-            revolute joints).
-        length, com, mass, inertia: per link [m, m, kg, kg m^2]; ``com`` from the proximal joint.
-        armature: rotor inertia reflected to each joint coordinate, added to ``M``'s diagonal.
-        gravity: magnitude of gravity along ``-y`` [m/s^2].
-    """
-
-    kinds: tuple[str, ...]
-    axis_angle: tuple[float, ...]
-    length: tuple[float, ...]
-    com: tuple[float, ...]
-    mass: tuple[float, ...]
-    inertia: tuple[float, ...]
-    armature: tuple[float, ...]
-    gravity: float = GRAVITY
-
-    @classmethod
-    def make(
-        cls,
-        kinds: Sequence[str],
-        length: Sequence[float],
-        com: Sequence[float],
-        mass: Sequence[float],
-        inertia: Sequence[float],
-        *,
-        axis_angle: Sequence[float] | None = None,
-        armature: Sequence[float] | None = None,
-        gravity: float = GRAVITY,
-    ) -> Chain:
-        """Build a chain from per-link sequences (zeros for omitted axis angles/armature)."""
-        n = len(kinds)
-        for k in kinds:
-            if k not in ("revolute", "prismatic"):
-                raise ValueError(f"joint kind must be 'revolute' or 'prismatic', got {k!r}")
-        fields = [length, com, mass, inertia]
-        if any(len(f) != n for f in fields):
-            raise ValueError("every per-link sequence must have one value per joint")
-        ax = tuple(float(a) for a in (axis_angle if axis_angle is not None else [0.0] * n))
-        arm = tuple(float(a) for a in (armature if armature is not None else [0.0] * n))
-        return cls(
-            tuple(kinds),
-            ax,
-            tuple(float(v) for v in length),
-            tuple(float(v) for v in com),
-            tuple(float(v) for v in mass),
-            tuple(float(v) for v in inertia),
-            arm,
-            float(gravity),
-        )
-
-    @property
-    def n(self) -> int:
-        """Number of joints."""
-        return len(self.kinds)
 
 
 def _perp(a: FloatArray) -> FloatArray:
@@ -313,3 +251,32 @@ def potential_energy(chain: Chain, q: ArrayLike) -> FloatArray:
     """Gravitational potential energy (N,) relative to ``y = 0``."""
     fk = forward_kinematics(chain, q)
     return _f64(chain.gravity * np.einsum("bk,k->b", fk["com"][:, :, 1], np.asarray(chain.mass)))
+
+
+def chain_point_terms(
+    chain: Chain, q: ArrayLike, qd: ArrayLike | None, link: int, offset: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Position (N, 2), Jacobian (N, 2, n) and ``J-dot qd`` (R, N, 2) of a point, as
+    :func:`strideplan.chain.chain_point_terms`."""
+    q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+    rates = rate_blocks(q, qd)
+    fk = forward_kinematics(chain, q)
+    pos = fk["joint"][:, link] + offset * _unit(fk["theta"][:, link])
+    jac = point_jacobian(chain, q, link, offset)
+    jbias = np.zeros((rates.shape[0], q.shape[0], 2))
+    for s, r in enumerate(rates):
+        jbias[s] = point_jacobian_bias(chain, q, r, link, offset)
+    return pos, jac, jbias
+
+
+def chain_dynamics_terms(
+    chain: Chain, q: ArrayLike, qd: ArrayLike | None
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``M`` (N, n, n), gravity torques (N, n) and ``qd^T H qd`` (R, N, n), as
+    :func:`strideplan.chain.chain_dynamics_terms`."""
+    q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+    rates = rate_blocks(q, qd)
+    bias = np.zeros(rates.shape)
+    for s, r in enumerate(rates):
+        bias[s] = bias_forces(chain, q, r)
+    return mass_matrix(chain, q), gravity_forces(chain, q), bias
