@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _core
 from .errors import NonFiniteError, ShapeError, UnreachableStateError
-from .stance import as_state_batch, reachable_x, stance_arguments
+from .stance import as_state_batch, block_size, reachable_x, stance_arguments
 
 if TYPE_CHECKING:
     from .leg import Leg
@@ -71,9 +71,7 @@ def sdfe_points(
     Invalid states have zeros in every field.
     """
     xs, hs, vxs, vys, axs, ays = as_state_batch(x, h, vx, vy, ax, ay)
-    n_pos = xs.size // repeat
-    if repeat < 1 or n_pos * repeat != xs.size:
-        raise ValueError(f"repeat={repeat} does not divide the {xs.size} states")
+    n_pos = block_size(xs.size, repeat)
     u_pos, valid_pos, args = stance_arguments(leg, xs[:n_pos], hs[:n_pos])
     status, ud, udd, f_zf, f_za, tau_zf, t_mat, tinv, _ = _core.stance_sdfe(
         *args,

@@ -192,6 +192,8 @@ def sdfe_vertices(
     pts = np.stack([px, py], axis=-1)
     tau = np.einsum("nrj,nmj->nmr", ti, pts - za[:, None, :])
     d = pts - zf[:, None, :]
+    # The candidates lie on boundary lines by construction, so they are tested with a tolerance
+    # (and contact as d_y >= 0), not with the strict membership test of sdfe_contains.
     scale = 1.0 + np.abs(pts).max(axis=-1)
     tol = 1e-9
     feas = (
@@ -449,14 +451,14 @@ def force_map(
         shoulder: (N, 2) shoulder positions to use instead of the workspace sweep (e.g. reuse
             :func:`workspace_states` across speeds).
     """
-    shoulder_all = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
+    shoulders = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     v = float(velocity)
     if not np.isfinite(v):
         raise NonFiniteError(f"velocity must be finite, got {velocity}")
     nx, ny = (int(g) for g in grid)
     ts, tk, mu = _limits(leg, limits, friction)
-    p = _sdfe(leg, shoulder_all, v)
-    sh = shoulder_all[p["valid"]]
+    p = _sdfe(leg, shoulders, v)
+    sh = shoulders[p["valid"]]
     zf, za, ti = p["F_zf"], p["F_za"], p["Tinv"]
     if fx_range is None or fy_range is None:
         pts, feas = sdfe_vertices(zf, za, ti, ts, tk, mu)
@@ -567,9 +569,10 @@ def max_speed(
     (:func:`propulsive_reach`), which is > 0 exactly while the propulsive area is. On the stride
     primitive ``F_zf`` and ``F_za`` are exactly affine in ``v^2`` and ``Tinv`` does not depend on
     ``v`` (DESIGN.md), so the dynamics are evaluated twice and each bisection step is exact.
-    ``shoulder`` (N, 2) replaces the workspace sweep (e.g. :func:`~strideplan.stance.stride_states`); ``support``
-    as in :func:`propulsive_reach` (the definition of :attr:`ForceMap.propulsive_area`). Returns 0 if
-    there is no propulsion even at rest and ``inf`` if it persists past ``v_max``.
+    ``shoulder`` (N, 2) replaces the workspace sweep (e.g.
+    :func:`~strideplan.stance.stride_states`); ``support`` as in :func:`propulsive_reach` (the
+    definition of :attr:`ForceMap.propulsive_area`). Returns 0 if there is no propulsion even at
+    rest and ``inf`` if it persists past ``v_max``.
     """
     sh = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     ts, tk, mu = _limits(leg, limits, friction)

@@ -42,6 +42,7 @@ __all__ = [
     "StanceArgs",
     "StanceState",
     "as_state_batch",
+    "block_size",
     "branch_ok",
     "foot_rel",
     "ik_targets",
@@ -295,6 +296,15 @@ def as_state_batch(*arrays: ArrayLike) -> list[FloatArray]:
     return out
 
 
+def block_size(n_states: int, repeat: int) -> int:
+    """States per block when ``n_states`` are ``repeat`` consecutive blocks over the same
+    positions; raises ValueError unless ``repeat >= 1`` divides ``n_states``."""
+    n_pos = n_states // repeat if repeat >= 1 else 0
+    if repeat < 1 or n_pos * repeat != n_states:
+        raise ValueError(f"repeat={repeat} does not divide the {n_states} states")
+    return n_pos
+
+
 def stance_state(
     leg: Leg,
     x: ArrayLike,
@@ -314,9 +324,7 @@ def stance_state(
     """
     x, h, vx, vy, ax, ay = as_state_batch(x, h, vx, vy, ax, ay)
     chain, b = stance_chain(leg)
-    n_pos = x.size // repeat
-    if repeat < 1 or n_pos * repeat != x.size:
-        raise ValueError(f"repeat={repeat} does not divide the {x.size} states")
+    n_pos = block_size(x.size, repeat)
     u_pos, valid_pos = solve_ik(leg, x[:n_pos], h[:n_pos])
     u, valid = np.tile(u_pos, (repeat, 1)), np.tile(valid_pos, repeat)
     U = np.concatenate([np.stack([x, h], axis=1), u], axis=1)
@@ -347,7 +355,7 @@ def reachable_x(leg: Leg, h: float, *, samples: int = 801) -> tuple[float, float
     """The widest interval of shoulder positions ``x`` that are valid states at height ``h``.
 
     Found on a scan of ``samples`` points and refined by bisection to 1e-9 m, once per leg,
-    height and ``samples`` (memoised on the immutable leg: the bisection costs ~0.5 s). Raises
+    height and ``samples`` (memoised on the immutable leg). Raises
     :class:`~strideplan.errors.UnreachableStateError` if no position is valid.
     """
     h = float(h)

@@ -1,5 +1,9 @@
 """Chain dynamics and the four SDFE points, cross-validated against Pinocchio and closed forms.
 
+Under test: the numpy screw theory of ``strideplan.reference.dynamics`` (mass matrix, ``H``,
+inverse and forward dynamics; the compiled chain terms are held against it in
+test_offline_dynamics.py), and the working path's stance state and four SDFE points
+(``strideplan.stance.stance_state``, the compiled ``sdfe_points``) and inverse kinematics.
 Independent references: Pinocchio (``pin``: CRBA mass matrix, RNEA inverse dynamics with an external
 foot force, armature) on >= 1000 random states of the front leg and of a 3-link chain with a
 prismatic joint; closed forms (static weight, massless leg = static Jacobian map); conservation of

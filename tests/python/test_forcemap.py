@@ -1,8 +1,9 @@
 """Force maps (thesis 5.1, fig 5-4) and the along-stride envelopes (4.2.2).
 
 Cross-validated: the C++ weighted counts against a brute force made with ``Leg.envelope(...)``
-and ``Envelope.contains`` (exact equality), and against a numpy brute force on random and
-degenerate SDFEs (exact equality); the metrics against their definitions; the maximum-speed
+and ``Envelope.contains`` (``strideplan.reference.forcemap.brute_force_counts``, exact equality),
+and against a numpy brute force with its own SDFE test on random and degenerate SDFEs
+(``reference.forcemap.numpy_counts``, exact equality); the metrics against their definitions; the maximum-speed
 estimate against the sign change of the propulsive reach. Thesis trends at the seed parameters:
 the propulsive area falls with speed (5.1, figs 4-14..4-17), a higher shoulder narrows the force
 cone (figs 4-10..4-13), added distal mass lowers the maximum-speed estimate.

@@ -1,7 +1,8 @@
 # Cross-validated: the swing dynamics against the numpy screw theory of
-# strideplan.reference.dynamics (itself checked against Pinocchio), energy conservation (closed form), the shoulder reaction force against Newton's
-# second law on the leg's centre of mass, and the optimiser against the qualitative findings of
-# thesis 4.2.3 (the leg collapses before it swings, figure 4-21; bang-bang torques as w -> 0).
+# strideplan.reference.dynamics (itself checked against Pinocchio), energy conservation (closed
+# form), the shoulder reaction force against Newton's second law on the leg's centre of mass, and
+# the optimiser against the qualitative findings of thesis 4.2.3 (the leg collapses before it
+# swings, figure 4-21; bang-bang torques as w -> 0).
 from __future__ import annotations
 
 import argparse

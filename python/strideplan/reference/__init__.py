@@ -9,5 +9,6 @@
 * :mod:`~strideplan.reference.forcemap`: brute-force weighted force map counts (thesis 5.1); the
   reference of :func:`strideplan.forcemap.count_forces`.
 
-They are written for clarity, not speed. The working path never imports this package.
+They are written for clarity, not speed. They are for tests and benchmarks: the library's working
+path calls the compiled core and is not to import this package.
 """

@@ -171,10 +171,11 @@ def stance_sdfe(
 
 
 def _shoulder_states(
-    leg: Leg, *state: ArrayLike
+    leg: Leg, state: tuple[ArrayLike, ...]
 ) -> tuple[Chain, FloatArray, FloatArray, FloatArray, BoolArray, FloatArray, FloatArray]:
-    """Stance chain and coupling, ``U`` and ``Q`` (N, 2 + ...), validity, ``sd``, ``sdd``."""
-    x, h, vx, vy, ax, ay = as_state_batch(*state)
+    """Stance chain and coupling, ``U`` and ``Q``, validity, ``sd`` and ``sdd`` (N, 2) of the
+    shoulder states ``x, h[, vx, vy, ax, ay]`` (omitted rates are zero)."""
+    x, h, vx, vy, ax, ay = as_state_batch(*state, *(0.0,) * (6 - len(state)))
     chain, b = stance_chain(leg)
     u, valid = solve_ik(leg, x, h)
     big_u = np.concatenate([np.stack([x, h], axis=1), u], axis=1)
@@ -182,35 +183,20 @@ def _shoulder_states(
     return chain, b, big_u, big_u @ b.T, valid, sd, sdd
 
 
-def stance_state(
-    leg: Leg,
-    x: ArrayLike,
-    h: ArrayLike,
-    vx: ArrayLike = 0.0,
-    vy: ArrayLike = 0.0,
-    ax: ArrayLike = 0.0,
-    ay: ArrayLike = 0.0,
-) -> StanceState:
-    """Joint states of shoulder states (broadcast together), as
+def stance_state(leg: Leg, *state: ArrayLike) -> StanceState:
+    """Joint states of the shoulder states ``x, h[, vx, vy, ax, ay]`` (broadcast together), as
     :func:`strideplan.stance.stance_state`."""
-    chain, b, big_u, q, valid, sd, sdd = _shoulder_states(leg, x, h, vx, vy, ax, ay)
+    chain, b, big_u, q, valid, sd, sdd = _shoulder_states(leg, state)
     ju, ud, udd = joint_rates(chain, b, q, valid, sd, sdd)
     ud_all = np.concatenate([sd, ud], axis=1)
     udd_all = np.concatenate([sdd, udd], axis=1)
     return StanceState(big_u, ud_all, udd_all, q, ud_all @ b.T, udd_all @ b.T, ju, valid)
 
 
-def sdfe_points(
-    leg: Leg,
-    x: ArrayLike,
-    h: ArrayLike,
-    vx: ArrayLike = 0.0,
-    vy: ArrayLike = 0.0,
-    ax: ArrayLike = 0.0,
-    ay: ArrayLike = 0.0,
-) -> dict[str, NDArray[Any]]:
-    """The SDFE parameters of many states, the same dict as :func:`strideplan.sdfe_points`."""
-    chain, b, big_u, q, valid, sd, sdd = _shoulder_states(leg, x, h, vx, vy, ax, ay)
+def sdfe_points(leg: Leg, *state: ArrayLike) -> dict[str, NDArray[Any]]:
+    """The SDFE parameters of the shoulder states ``x, h[, vx, vy, ax, ay]``, the same dict as
+    :func:`strideplan.sdfe_points`."""
+    chain, b, big_u, q, valid, sd, sdd = _shoulder_states(leg, state)
     out: dict[str, NDArray[Any]] = dict(stance_sdfe(chain, b, leg.drive_inertia, q, valid, sd, sdd))
     out["u"] = np.where(valid[:, None], big_u[:, 2:], 0.0)
     out["valid"] = valid
