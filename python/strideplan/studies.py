@@ -34,12 +34,12 @@ from .forcemap import (
     fx_extent,
     max_speed,
     stride_map,
-    stride_states,
     workspace_states,
 )
 from .leg import Leg, Link
 from .plot.common import figure, finish
 from .plot.envelope import plot_stride_envelopes
+from .stance import stride_states
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -100,7 +100,7 @@ def plot_stride_envelopes(
     """The envelopes of every state of a stride at height ``h`` and speed ``velocity`` (thesis
     4.2.2, figs 4-10..4-17): the ``n`` SDFE outlines coloured by shoulder position over the
     weighted count of states that reach each force. ``shoulder``: the stride's states if known
-    (:func:`strideplan.forcemap.stride_states`).
+    (:func:`strideplan.stance.stride_states`).
 
     gids: ``stride_counts`` (filled contours), ``envelope_<i>`` (outline of state ``i``),
     ``stride_colorbar``.

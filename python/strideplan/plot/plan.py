@@ -11,8 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..chain import chain_point_terms
 from ..errors import ShapeError, UnreachableStateError
-from ..kinematics import chain_point_terms, solve_ik, stance_chain
+from ..stance import solve_ik, stance_chain
 from .common import fig_ax, figure, finish
 
 if TYPE_CHECKING:

@@ -4,7 +4,7 @@ Lift-off and touchdown are given as shoulder positions ``(x, h)`` relative to th
 ``x > 0`` at lift-off, the shoulder ahead of the foot, which trails behind it; ``x < 0`` at
 touchdown) or directly as ``(u, ud)``. The leg's rates at the ends follow the stride speed ``v``:
 the foot at rest on the ground at both ends (lift-off without slip, touchdown with ground-speed
-matching), i.e. ``ud`` from :func:`strideplan.kinematics.stance_state` with ``vx = v``. The default
+matching), i.e. ``ud`` from :func:`strideplan.stance.stance_state` with ``vx = v``. The default
 ``v = 0`` is the thesis's fixed shoulder: the leg at rest relative to the shoulder at both ends.
 """
 
@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ProtractionError, UnreachableStateError
-from ..kinematics import reachable_x, stance_state
 from ..leg import Leg
+from ..stance import reachable_x, stance_state
 
 __all__ = ["default_endpoints", "resolve_endpoint", "swing_endpoint"]
 
@@ -42,7 +42,7 @@ def default_endpoints(leg: Leg, h: float = 0.45) -> tuple[float, float]:
     """Default lift-off and touchdown shoulder positions ``(x_liftoff, x_touchdown)`` at ``h``.
 
     ``+-0.3 m`` (foot 0.3 m behind / ahead of the shoulder), pulled in to 95 % of the reachable
-    interval (:func:`~strideplan.kinematics.reachable_x`) for legs that cannot reach that far.
+    interval (:func:`~strideplan.stance.reachable_x`) for legs that cannot reach that far.
     """
     lo, hi = reachable_x(leg, h)
     return min(0.3, 0.95 * hi), max(-0.3, 0.95 * lo)

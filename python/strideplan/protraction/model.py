@@ -8,9 +8,9 @@ dynamics (eq. 4.32) of the leg chain reduced to ``u``:
 
 where ``M_q``, ``c = q_d^T H q_d`` and ``g`` are the chain's mass matrix, velocity-product torques
 and gravity torques (eq. 4.27, 4.28, 4.30), evaluated by the compiled chain dynamics
-(:func:`strideplan.kinematics.chain_dynamics_terms`); the drive inertias act as armature on ``u``.
+(:func:`strideplan.stance.chain_dynamics_terms`); the drive inertias act as armature on ``u``.
 Because the body does not rotate and its velocity is constant, the relative motion does not depend
-on ``v`` (Galilean invariance: the prismatic carriers of :func:`strideplan.kinematics.stance_chain`
+on ``v`` (Galilean invariance: the prismatic carriers of :func:`strideplan.stance.stance_chain`
 have constant influence coefficients). The shoulder reaction force ``F_b`` (the force the leg
 applies to the body at the shoulder, DESIGN.md) is read from the carrier rows of the full equations
 of motion (eq. 4.31) of the carrier chain with the prescribed base motion: the generalised force on
@@ -25,10 +25,10 @@ import dataclasses
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..dynamics import GRAVITY, Chain
+from ..chain import GRAVITY, Chain, chain_dynamics_terms, chain_point_terms
 from ..errors import ProtractionError
-from ..kinematics import chain_dynamics_terms, chain_point_terms, stance_chain
 from ..leg import Leg
+from ..stance import stance_chain
 
 __all__ = ["SwingModel", "shoulder_reaction", "swing_accelerations"]
 
@@ -117,7 +117,7 @@ def shoulder_reaction(
 ) -> FloatArray:
     """Force ``F_b`` (N, 2) the swinging leg applies to the body at the shoulder (fig 4-18).
 
-    Inverse dynamics (eq. 4.31) of the carrier chain (:func:`~strideplan.kinematics.stance_chain`)
+    Inverse dynamics (eq. 4.31) of the carrier chain (:func:`~strideplan.stance.stance_chain`)
     with the shoulder moving at constant velocity ``(v, 0)``: the carrier rows of
     ``B^T (M Q_dd + c - g)`` are the force the body applies to the leg, ``-F_b``.
     """

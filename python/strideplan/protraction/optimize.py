@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..dynamics import GRAVITY
+from ..chain import GRAVITY
 from ..errors import ProtractionError
 from ..leg import Leg
 from .endpoints import default_endpoints, resolve_endpoint

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..dynamics import GRAVITY
+from ..chain import GRAVITY
 from ..errors import ProtractionError
 from ..leg import Leg
 from .model import SwingModel, shoulder_reaction
