@@ -198,7 +198,7 @@ def test_plot_writes_a_figure(tmp_path, studies: dict[str, HopperStudy]) -> None
 def test_cli_runs_one_study_and_saves_its_figure(tmp_path, capsys) -> None:
     import argparse
 
-    from strideplan import cli_hopper
+    from strideplan.cli import hopper as cli_hopper
 
     parser = argparse.ArgumentParser(prog="strideplan")
     cli_hopper.add_parser(parser.add_subparsers())

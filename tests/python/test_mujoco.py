@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import strideplan as sp
-from strideplan import cli_validate
-from strideplan.cli_validate import stride_demand
+from strideplan.cli import validate as cli_validate
+from strideplan.cli.validate import stride_demand
 from strideplan.mujoco_model import build_model, leg_mjcf, validate_in_mujoco
 from strideplan.planner import Planner
 from strideplan.tabulate import shipped_table

@@ -17,8 +17,9 @@ import numpy as np
 import pytest
 
 import strideplan as sp
-from strideplan import cli_forcemap, plot, studies
 from strideplan import forcemap as fmod
+from strideplan import plot, studies
+from strideplan.cli import forcemap as cli_forcemap
 from strideplan.errors import StrideplanError
 
 SVG = "{http://www.w3.org/2000/svg}"

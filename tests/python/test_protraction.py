@@ -152,7 +152,7 @@ def test_bang_bang_as_w_goes_to_zero() -> None:
 
 
 def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
-    from strideplan import cli_protraction
+    from strideplan.cli import protraction as cli_protraction
 
     for suffix in (".png", ".svg"):
         out = plot_protraction(result, tmp_path / f"swing{suffix}")

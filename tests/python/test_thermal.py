@@ -192,7 +192,7 @@ def test_plot_and_cli(tmp_path: object) -> None:
     import argparse
     from pathlib import Path
 
-    from strideplan import cli_thermal
+    from strideplan.cli import thermal as cli_thermal
 
     out = Path(str(tmp_path)) / "run.png"
     parser = argparse.ArgumentParser()

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import strideplan as sp
-from strideplan.cli_validate import stride_demand
+from strideplan.cli.validate import stride_demand
 from strideplan.planner import Planner
 from strideplan.tabulate import shipped_table
 from strideplan.verify import stride_torques, verify_plan

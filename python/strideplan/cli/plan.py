@@ -1,16 +1,20 @@
-"""``strideplan plan``: plan a stride from a table and show the touchdown, torques and margins."""
+"""``strideplan plan``: plan a stride from a table and show the touchdown, torques and margins.
+
+The C++ core picks the feasible touchdown of least actuator effort (thesis 5.2.3-5.2.4) for a
+demanded body-force profile, sized from a gait (eq. 1.1/1.2) or read from a CSV.
+"""
 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import StrideplanError
+from ..errors import StrideplanError
+from .common import print_json
 
 __all__ = ["add_parser", "demand_profile", "run"]
 
@@ -19,9 +23,9 @@ __all__ = ["add_parser", "demand_profile", "run"]
 DEFAULT_GAIT = (30.0, 1.0, 0.2, 2.5)
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``plan`` verb."""
-    p = sub.add_parser(
+    p = subparsers.add_parser(
         "plan",
         help="plan a stride from a table: touchdown, torque profile, margins",
         description="Plan one stride with the C++ core (thesis 5.2.3-5.2.4): the feasible "
@@ -89,7 +93,7 @@ def demand_profile(
     built for the touchdown in the middle of the candidates' range and the planner then checks
     every touchdown against it (as a controller would with a fixed demand).
     """
-    from .profiles import from_gait
+    from ..profiles import from_gait
 
     mass, legs, duty, freq = gait
     prof = from_gait(mass, legs, duty, freq, speed=velocity, drag=drag, table_dx=table.dx)
@@ -163,8 +167,8 @@ def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan plan``."""
-    from .planner import Planner
-    from .tabulate import load_table, shipped_table
+    from ..planner import Planner
+    from ..tabulate import load_table, shipped_table
 
     path = Path(args.table) if args.table not in ("front", "rear") else shipped_table(args.table)
     table = load_table(path)
@@ -196,11 +200,11 @@ def run(args: argparse.Namespace) -> int:
             "margins": None if plan.margins is None else plan.margins.tolist(),
             "binding": plan.binding,
         }
-        print(json.dumps(out, indent=2))
+        print_json(out)
     else:
         _print_plan(plan, table, forces)
     if args.plot is not None:
-        from .plot import plot_plan
+        from ..plot import plot_plan
 
         plot_plan(table, plan, forces, path=args.plot)
         print(f"figure  : {args.plot}")

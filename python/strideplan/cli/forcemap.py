@@ -1,7 +1,8 @@
 """``strideplan envelope | forcemap | study | compare``: the leg design tools (thesis 4.2.2, 5.1).
 
-Wire-up (done by ``__main__``): ``cli_forcemap.add_parser(subparsers)`` registers the four verbs;
-each parser's ``func`` is its ``run_*`` function, which returns the exit code (0 ok, 2 bad input).
+``envelope`` prints one state's SDFE or the envelopes along a stride, ``forcemap`` the weighted
+force map's metrics, ``study`` a shoulder-height or speed sweep, ``compare`` two leg designs. Each
+returns exit code 0, or 2 on bad input.
 
 Legs: ``--leg front`` / ``--leg rear`` (the presets) or a JSON file written by ``Leg.to_dict``.
 Design variants for ``compare --variant`` (repeatable, applied in order to the base leg):
@@ -12,40 +13,30 @@ default 90 % of its length), ``gear:RATIO`` (knee gear ratio; seed 5.8), ``frict
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 from typing import Any
 
-from .errors import StrideplanError
-from .leg import Leg
+from ..errors import StrideplanError
+from ..leg import Leg
+from .common import exit_2_on, load_leg, print_json
 
 __all__ = [
     "add_parser",
     "apply_variant",
-    "load_leg",
     "run_compare",
     "run_envelope",
     "run_forcemap",
     "run_study",
 ]
 
-
-def load_leg(spec: str) -> Leg:
-    """``front``, ``rear`` or the path of a JSON leg description (``Leg.to_dict``)."""
-    if spec == "front":
-        return Leg.front()
-    if spec == "rear":
-        return Leg.rear()
-    p = Path(spec)
-    if not p.is_file():
-        raise StrideplanError(f"--leg must be 'front', 'rear' or a JSON file; {spec!r} is none")
-    return Leg.from_dict(json.loads(p.read_text()))
+# Bad input of these verbs: a library error or a value numpy or a leg file rejects.
+_reports_bad_input = exit_2_on(StrideplanError, ValueError, prefix="error: ")
 
 
 def apply_variant(leg: Leg, spec: str) -> Leg:
     """Apply one ``compare --variant`` spec (see the module docstring)."""
-    from .studies import add_point_mass, lengthen_link, regear_knee
+    from ..studies import add_point_mass, lengthen_link, regear_knee
 
     kind, _, rest = spec.partition(":")
     vals = rest.split(":") if rest else []
@@ -66,7 +57,7 @@ def apply_variant(leg: Leg, spec: str) -> Leg:
     )
 
 
-def _common(p: argparse.ArgumentParser) -> None:
+def _add_leg_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--leg", default="front", help="front, rear, or a leg JSON file")
     p.add_argument("--friction", type=float, default=None, help="override the foot friction")
     p.add_argument(
@@ -79,7 +70,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     )
 
 
-def add_parser(subparsers: Any) -> None:
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register ``envelope``, ``forcemap``, ``study`` and ``compare``."""
     fmt = argparse.ArgumentDefaultsHelpFormatter
     p = subparsers.add_parser(
@@ -87,7 +78,7 @@ def add_parser(subparsers: Any) -> None:
         formatter_class=fmt,
         help="one state's SDFE (fig 5-9), or every envelope along a stride (figs 4-10..4-17)",
     )
-    _common(p)
+    _add_leg_options(p)
     p.add_argument(
         "--x",
         type=float,
@@ -105,7 +96,7 @@ def add_parser(subparsers: Any) -> None:
         formatter_class=fmt,
         help="weighted force map over the workspace (thesis 5.1, fig 5-4) and its metrics",
     )
-    _common(p)
+    _add_leg_options(p)
     p.add_argument("--velocity", type=float, default=2.0, help="shoulder speed [m/s]")
     p.add_argument("--grid", type=int, nargs=2, default=(500, 500), metavar=("NX", "NY"))
     p.add_argument("--configs", type=int, default=400, help="workspace configurations")
@@ -157,150 +148,137 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(func=run_compare)
 
 
-def _fail(exc: Exception) -> int:
-    print(f"error: {exc}")
-    return 2
-
-
+@_reports_bad_input
 def run_envelope(args: argparse.Namespace) -> int:
     """Print one SDFE's points (or the stride's envelope summary) and optionally plot it."""
-    from . import forcemap as fmod
+    from .. import forcemap as fmod
 
-    try:
-        leg = load_leg(args.leg)
-        if args.friction is not None:
-            leg = leg.replace(friction=args.friction)
-        if args.limits is not None:
-            leg = leg.replace(torque_limits=tuple(args.limits))
-        if args.x is not None:
-            env = leg.envelope(args.x, args.height, args.velocity)
-            for name in ("F_zf", "F_za", "F_10", "F_01"):
-                val = getattr(env, name)
-                print(f"{name:5s} = ({val[0]:10.3f}, {val[1]:10.3f}) N")
-            print(f"area  = {env.area():.6g} N^2")
-            if args.plot:
-                from .plot import plot_sdfe
-
-                plot_sdfe(
-                    env,
-                    args.plot,
-                    title=f"SDFE at x = {args.x} m, h = {args.height} m, v = {args.velocity}",
-                )
-                print(f"wrote {args.plot}")
-            return 0
-        envs = fmod.stride_envelopes(leg, args.height, args.velocity, n=args.n)
-        lo, hi = fmod.fx_extent(envs, 500.0)
-        print(f"{len(envs)} states along the stride at h = {args.height} m, v = {args.velocity}")
-        print(
-            f"cone spread {math.degrees(fmod.cone_spread(envs)):.1f} deg; "
-            f"F_bx range at F_by = 500 N: [{lo:.1f}, {hi:.1f}] N"
-        )
+    leg = load_leg(args.leg)
+    if args.friction is not None:
+        leg = leg.replace(friction=args.friction)
+    if args.limits is not None:
+        leg = leg.replace(torque_limits=tuple(args.limits))
+    if args.x is not None:
+        env = leg.envelope(args.x, args.height, args.velocity)
+        for name in ("F_zf", "F_za", "F_10", "F_01"):
+            val = getattr(env, name)
+            print(f"{name:5s} = ({val[0]:10.3f}, {val[1]:10.3f}) N")
+        print(f"area  = {env.area():.6g} N^2")
         if args.plot:
-            from .plot import plot_stride_envelopes
+            from ..plot import plot_sdfe
 
-            plot_stride_envelopes(leg, args.height, args.velocity, args.plot, n=args.n)
+            plot_sdfe(
+                env,
+                args.plot,
+                title=f"SDFE at x = {args.x} m, h = {args.height} m, v = {args.velocity}",
+            )
             print(f"wrote {args.plot}")
-    except (StrideplanError, ValueError) as exc:
-        return _fail(exc)
+        return 0
+    envs = fmod.stride_envelopes(leg, args.height, args.velocity, n=args.n)
+    lo, hi = fmod.fx_extent(envs, 500.0)
+    print(f"{len(envs)} states along the stride at h = {args.height} m, v = {args.velocity}")
+    print(
+        f"cone spread {math.degrees(fmod.cone_spread(envs)):.1f} deg; "
+        f"F_bx range at F_by = 500 N: [{lo:.1f}, {hi:.1f}] N"
+    )
+    if args.plot:
+        from ..plot import plot_stride_envelopes
+
+        plot_stride_envelopes(leg, args.height, args.velocity, args.plot, n=args.n)
+        print(f"wrote {args.plot}")
     return 0
 
 
+@_reports_bad_input
 def run_forcemap(args: argparse.Namespace) -> int:
     """Compute the weighted force map, print its metrics, optionally plot it."""
-    from .forcemap import force_map, max_speed
+    from ..forcemap import force_map, max_speed
 
-    try:
-        leg = load_leg(args.leg)
-        limits = tuple(args.limits) if args.limits is not None else None
-        fm = force_map(
+    leg = load_leg(args.leg)
+    limits = tuple(args.limits) if args.limits is not None else None
+    fm = force_map(
+        leg,
+        args.velocity,
+        grid=tuple(args.grid),
+        n_configs=args.configs,
+        limits=limits,
+        friction=args.friction,
+        height=args.height,
+    )
+    metrics: dict[str, Any] = fm.metrics()
+    if args.max_speed:
+        metrics["max_speed_estimate"] = max_speed(
             leg,
-            args.velocity,
-            grid=tuple(args.grid),
             n_configs=args.configs,
             limits=limits,
             friction=args.friction,
-            height=args.height,
+            shoulder=fm.shoulder,
         )
-        metrics: dict[str, Any] = fm.metrics()
-        if args.max_speed:
-            metrics["max_speed_estimate"] = max_speed(
-                leg,
-                n_configs=args.configs,
-                limits=limits,
-                friction=args.friction,
-                shoulder=fm.shoulder,
-            )
-        if args.json:
-            print(json.dumps(metrics, indent=2))
-        else:
-            for k, v in metrics.items():
-                print(f"{k:20s} {v:.6g}")
-        if args.plot:
-            from .plot import plot_force_map
+    if args.json:
+        print_json(metrics)
+    else:
+        for k, v in metrics.items():
+            print(f"{k:20s} {v:.6g}")
+    if args.plot:
+        from ..plot import plot_force_map
 
-            plot_force_map(fm, args.plot)
-            print(f"wrote {args.plot}")
-    except (StrideplanError, ValueError) as exc:
-        return _fail(exc)
+        plot_force_map(fm, args.plot)
+        print(f"wrote {args.plot}")
     return 0
 
 
+@_reports_bad_input
 def run_study(args: argparse.Namespace) -> int:
     """Run a height or speed sweep; write ``<kind>_sweep.csv`` and the figure into ``--out``."""
-    from .studies import height_sweep, speed_sweep
+    from ..studies import height_sweep, speed_sweep
 
-    try:
-        leg = load_leg(args.leg)
-        out = Path(args.out)
-        fig, csv_path = out / f"{args.kind}_sweep.{args.format}", out / f"{args.kind}_sweep.csv"
-        if args.kind == "height":
-            st = height_sweep(
-                leg,
-                args.heights,
-                velocity=args.velocity,
-                figure_path=fig,
-                csv_path=csv_path,
-                progress=not args.no_progress,
-            )
-        else:
-            st = speed_sweep(
-                leg,
-                args.velocities,
-                height=args.height,
-                figure_path=fig,
-                csv_path=csv_path,
-                progress=not args.no_progress,
-            )
-    except (StrideplanError, ValueError) as exc:
-        return _fail(exc)
-    print(f"{len(st.rows)} rows; wrote {csv_path} and {fig}")
-    return 0
-
-
-def run_compare(args: argparse.Namespace) -> int:
-    """Compare design A with design B (``--other`` or A with ``--variant``s)."""
-    from .studies import compare_designs
-
-    try:
-        a = load_leg(args.leg)
-        b = load_leg(args.other) if args.other else a
-        for spec in args.variant:
-            b = apply_variant(b, spec)
-        if b is a:
-            raise StrideplanError("give --other or at least one --variant")
-        out = Path(args.out)
-        fig, csv_path = out / f"compare.{args.format}", out / "compare.csv"
-        st = compare_designs(
-            a,
-            b,
+    leg = load_leg(args.leg)
+    out = Path(args.out)
+    fig, csv_path = out / f"{args.kind}_sweep.{args.format}", out / f"{args.kind}_sweep.csv"
+    if args.kind == "height":
+        st = height_sweep(
+            leg,
+            args.heights,
             velocity=args.velocity,
-            n_configs=args.configs,
             figure_path=fig,
             csv_path=csv_path,
             progress=not args.no_progress,
         )
-    except (StrideplanError, ValueError) as exc:
-        return _fail(exc)
+    else:
+        st = speed_sweep(
+            leg,
+            args.velocities,
+            height=args.height,
+            figure_path=fig,
+            csv_path=csv_path,
+            progress=not args.no_progress,
+        )
+    print(f"{len(st.rows)} rows; wrote {csv_path} and {fig}")
+    return 0
+
+
+@_reports_bad_input
+def run_compare(args: argparse.Namespace) -> int:
+    """Compare design A with design B (``--other`` or A with ``--variant``s)."""
+    from ..studies import compare_designs
+
+    a = load_leg(args.leg)
+    b = load_leg(args.other) if args.other else a
+    for spec in args.variant:
+        b = apply_variant(b, spec)
+    if b is a:
+        raise StrideplanError("give --other or at least one --variant")
+    out = Path(args.out)
+    fig, csv_path = out / f"compare.{args.format}", out / "compare.csv"
+    st = compare_designs(
+        a,
+        b,
+        velocity=args.velocity,
+        n_configs=args.configs,
+        figure_path=fig,
+        csv_path=csv_path,
+        progress=not args.no_progress,
+    )
     ra, rb, rel = st.rows[0], st.rows[1], st.rows[3]
     for key in ("propulsive_area", "envelope_area", "Fby_max", "max_speed_estimate"):
         print(f"{key:20s} {ra[key]:12.6g} -> {rb[key]:12.6g}  ({100 * rel[key]:+.2f} %)")

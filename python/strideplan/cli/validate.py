@@ -1,4 +1,4 @@
-"""``strideplan validate``: plan a stride from a table, verify it, and check it in MuJoCo.
+"""``strideplan validate``: plan a stride from a table, verify it (thesis 5.2.4), check it in MuJoCo.
 
 The demanded body force is ``F_j = F_zf(x_{c+j}) + foot_j`` with the foot-force profile
 ``foot_y = preload + 4 P tau (1 - tau)`` (parabolic, peak ``P``) and
@@ -13,8 +13,6 @@ torques by inverse dynamics (and refines the time step with ``--refine``); MuJoC
 pinned and the shoulder driven along the stride line, and the measured body and foot forces are
 printed sample by sample. ``--touchdown K`` forces a touchdown (the torques then come from the
 inverse dynamics, even if the stride is infeasible) to see a predicted violation.
-
-Wire-up (done by ``__main__``): ``cli_validate.add_parser(subparsers)``; ``func`` is :func:`run`.
 """
 
 from __future__ import annotations
@@ -25,8 +23,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .envelope import sdfe_points
-from .leg import Leg
+from ..envelope import sdfe_points
+from ..leg import Leg
+from .common import fail
 
 __all__ = ["add_parser", "run", "stride_demand"]
 
@@ -62,8 +61,8 @@ def stride_demand(
     return np.asarray(sdfe_points(leg, x, height, velocity)["F_zf"] + foot)
 
 
-def add_parser(subparsers: Any) -> None:
-    """Register the ``validate`` verb on an ``argparse`` subparsers object."""
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the ``validate`` verb."""
     p = subparsers.add_parser(
         "validate",
         help="plan a stride, verify it by inverse dynamics and check it in MuJoCo",
@@ -101,19 +100,19 @@ def add_parser(subparsers: Any) -> None:
 
 
 def _load_table(path: str | None) -> Any:
-    from .tabulate import load_table
+    from ..tabulate import load_table
 
     if path is not None:
         return load_table(path)
-    from .tabulate import shipped_table
+    from ..tabulate import shipped_table
 
     return load_table(shipped_table("front"))
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan validate``; returns 0 when the plan is feasible and validated, else 1."""
-    from .planner import Planner
-    from .verify import stride_torques, verify_plan
+    from ..planner import Planner
+    from ..verify import stride_torques, verify_plan
 
     table = _load_table(args.table)
     leg = table.leg
@@ -122,12 +121,10 @@ def run(args: argparse.Namespace) -> int:
     h = float(args.height)
     v = float(args.velocity)
     if not 2 <= s <= x.size:
-        print(f"error: --samples must be in [2, {x.size}]")
-        return 2
+        return fail(f"error: --samples must be in [2, {x.size}]")
     c = (x.size - s) // 2 if args.reference is None else int(args.reference)
     if not 0 <= c <= x.size - s:
-        print(f"error: --reference must be in [0, {x.size - s}]")
-        return 2
+        return fail(f"error: --reference must be in [0, {x.size - s}]")
     forces = stride_demand(
         leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft, preload=args.preload
     )
@@ -139,8 +136,7 @@ def run(args: argparse.Namespace) -> int:
     if args.touchdown is not None:
         k = int(args.touchdown)
         if not 0 <= k <= x.size - s:
-            print(f"error: --touchdown must be in [0, {x.size - s}]")
-            return 2
+            return fail(f"error: --touchdown must be in [0, {x.size - s}]")
         target = stride_torques(leg, forces, h, v, float(x[k]), float(table.dx))
         ok = target.feasible
         print(
@@ -165,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
         ok = ok and ver.feasible
     if args.no_mujoco:
         return 0 if ok else 1
-    from .mujoco_model import validate_in_mujoco
+    from ..mujoco_model import validate_in_mujoco
 
     val = validate_in_mujoco(leg, target, forces, h, v, timestep=args.timestep)
     print(f"MuJoCo ({val.steps} steps of {val.timestep:.3e} s):")

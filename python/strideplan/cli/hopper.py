@@ -3,24 +3,21 @@
 Runs the four disturbance sweeps (horizontal and vertical body force, forward velocity, body mass),
 prints the apex deviations after one hop for both leg impedances, and with ``--plot DIR`` saves the
 figures (like thesis figs. 2-5 to 2-8: spring black, damper red).
-
-Wire-up (done by ``__main__``): ``cli_hopper.add_parser(subparsers)``; the parser's ``func`` is
-:func:`run`.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
-from .hopper import DISTURBANCES, HopperError, design_hopper, hopper_study, plot_hopper_study
+from ..hopper import DISTURBANCES, HopperError, design_hopper, hopper_study, plot_hopper_study
+from .common import exit_2_on
 
 __all__ = ["add_parser", "run"]
 
 
-def add_parser(subparsers: Any) -> None:
-    """Register the ``hopper`` verb on an ``argparse`` subparsers object."""
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the ``hopper`` verb."""
     p = subparsers.add_parser(
         "hopper",
         help="one-legged hopper (thesis 2.1.2): spring vs damper leg under four disturbances",
@@ -56,6 +53,7 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(func=run)
 
 
+@exit_2_on(HopperError, prefix="strideplan hopper: ")
 def run(args: argparse.Namespace) -> int:
     """Run the studies and print the apex deviations; return 0, or 2 on bad input."""
     import math
@@ -63,22 +61,18 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     kinds = args.disturbance or list(DISTURBANCES)
-    try:
-        design = design_hopper(
-            args.mass,
-            args.leg_length,
-            math.radians(args.angle),
-            args.apex,
-            args.speed,
-            damping_ratio=args.damping_ratio,
-        )
-        results = [
-            hopper_study(kind, design=design, force_during=args.force_during)
-            for kind in tqdm(kinds, desc="hopper studies", unit="study", disable=args.no_progress)
-        ]
-    except HopperError as e:
-        print(f"strideplan hopper: {e}")
-        return 2
+    design = design_hopper(
+        args.mass,
+        args.leg_length,
+        math.radians(args.angle),
+        args.apex,
+        args.speed,
+        damping_ratio=args.damping_ratio,
+    )
+    results = [
+        hopper_study(kind, design=design, force_during=args.force_during)
+        for kind in tqdm(kinds, desc="hopper studies", unit="study", disable=args.no_progress)
+    ]
     d = design
     print(
         f"hopper: m = {d.mass:g} kg, l_0 = {d.leg_length:g} m, touchdown "
@@ -110,10 +104,3 @@ def run(args: argparse.Namespace) -> int:
             out = plot_hopper_study(r, out_dir / f"hopper_{r.disturbance}.png")
             print(f"  figure: {out}")
     return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    parser = argparse.ArgumentParser(prog="strideplan")
-    add_parser(parser.add_subparsers())
-    ns = parser.parse_args()
-    raise SystemExit(ns.func(ns))

@@ -1,0 +1,113 @@
+"""``strideplan protraction``: fast, low-effort swing torque profiles (thesis 4.2.3)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from ..errors import StrideplanError
+from .common import exit_2_on, load_leg
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the ``protraction`` verb."""
+    p = subparsers.add_parser(
+        "protraction",
+        help="protraction (swing) optimisation from random seeds (thesis 4.2.3)",
+        description=__doc__,
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--leg", choices=("front", "rear"), default="front", help="preset leg")
+    p.add_argument("--seeds", type=int, default=16, help="number of random seeds")
+    p.add_argument("--w", type=float, default=0.01, help="effort weight in J = t + w * effort")
+    p.add_argument("--knots", type=int, default=8, help="torque knots per joint")
+    p.add_argument("--steps", type=int, default=42, help="RK4 steps of the shooting integrator")
+    p.add_argument("--seed", type=int, default=0, help="random generator seed")
+    p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
+    p.add_argument("--x-liftoff", type=float, default=None, help="shoulder x at lift-off [m]")
+    p.add_argument("--x-touchdown", type=float, default=None, help="shoulder x at touchdown [m]")
+    p.add_argument(
+        "--speed", type=float, default=0.0, help="stride speed v [m/s] (foot at rest at both ends)"
+    )
+    p.add_argument(
+        "--no-joint-limits", action="store_true", help="do not enforce joint limits in the swing"
+    )
+    p.add_argument("--plot", default=None, help="save the overlay figure (.png/.svg)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(func=run)
+
+
+@exit_2_on(StrideplanError, prefix="strideplan protraction: ")
+def run(args: argparse.Namespace) -> int:
+    """Optimise, print a summary of the optima; return 0, 1 if no seed converged, 2 on bad input."""
+    from tqdm import tqdm
+
+    from ..protraction import default_endpoints, optimize_protraction, plot_protraction
+
+    leg = load_leg(args.leg)
+    x_lift, x_td = default_endpoints(leg, args.height)
+    x_lift = x_lift if args.x_liftoff is None else args.x_liftoff
+    x_td = x_td if args.x_touchdown is None else args.x_touchdown
+    bar = tqdm(total=args.seeds, desc="seeds", unit="seed", disable=args.no_progress)
+    n_ok = 0
+
+    def on_seed(_i: int, opt: Any) -> None:
+        nonlocal n_ok
+        n_ok += opt is not None
+        bar.update(1)
+        bar.set_postfix(converged=n_ok)
+
+    try:
+        result = optimize_protraction(
+            leg,
+            start=(x_lift, args.height),
+            target=(x_td, args.height),
+            w=args.w,
+            n_seeds=args.seeds,
+            n_knots=args.knots,
+            n_steps=args.steps,
+            seed=args.seed,
+            v=args.speed,
+            joint_limits=not args.no_joint_limits,
+            on_seed=on_seed,
+        )
+    finally:
+        bar.close()
+    print(
+        f"protraction of the {leg.name} leg: shoulder x {x_lift:+.3f} -> {x_td:+.3f} m at "
+        f"h = {args.height:g} m, v = {args.speed:g} m/s, w = {args.w:g}"
+    )
+    u0, u1 = (np.degrees(result.start[0]), np.degrees(result.target[0]))
+    print(
+        f"  lift-off u = ({u0[0]:.1f}, {u0[1]:.1f}) deg, touchdown u = ({u1[0]:.1f}, "
+        f"{u1[1]:.1f}) deg; torque limits {result.torque_limits[0]:g}, "
+        f"{result.torque_limits[1]:g} N m"
+    )
+    print(
+        f"  converged {result.n_converged}/{result.n_seeds} seeds (terminal tolerance "
+        f"{result.tol[0]:g} rad, {result.tol[1]:g} rad/s)"
+    )
+    if not result.optima:
+        return 1
+    print("  rank  seed  t_f [ms]  J [s]     effort [N^2 m^2 s]  weight")
+    for k, (opt, wgt) in enumerate(zip(result.optima, result.weights)):
+        print(
+            f"  {k:4d}  {opt.seed:4d}  {1e3 * opt.duration:8.2f}  {opt.cost:.5f}  "
+            f"{opt.effort:18.3f}  {wgt:.3f}"
+        )
+    best = result.best
+    bend = np.degrees(best.trajectory.knee_bend)
+    peak = float(np.max(np.abs(best.trajectory.shoulder_force), axis=0).max())
+    print(
+        f"  best: knee bend {bend[0]:.1f} -> max {bend.max():.1f} deg at "
+        f"{1e3 * best.trajectory.t[int(np.argmax(bend))]:.1f} ms; peak |F_b| component "
+        f"{peak:.1f} N"
+    )
+    if args.plot:
+        out = plot_protraction(result, args.plot)
+        print(f"figure: {out}")
+    return 0
