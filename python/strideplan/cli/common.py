@@ -1,4 +1,4 @@
-"""What the verbs share: the leg ``--leg`` names, bad input as exit code 2, JSON output."""
+"""Shared by the verbs: registration, the leg of ``--leg``, exit code 2 on bad input, JSON output."""
 
 from __future__ import annotations
 
@@ -12,10 +12,31 @@ from typing import Any
 from ..errors import StrideplanError
 from ..leg import Leg
 
-__all__ = ["Run", "exit_2_on", "fail", "load_leg", "print_json"]
+__all__ = ["Run", "add_verb", "exit_2_on", "fail", "load_leg", "print_json"]
 
 Run = Callable[[argparse.Namespace], int]
 """A verb's ``func``: runs the verb on its parsed arguments and returns the exit code."""
+
+
+def add_verb(
+    subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+    name: str,
+    run: Run,
+    *,
+    help: str,
+    description: str | None = None,
+    formatter_class: type[argparse.HelpFormatter] = argparse.ArgumentDefaultsHelpFormatter,
+) -> argparse.ArgumentParser:
+    """Add the parser of the verb ``name``, which ``run`` runs; return it to add the options.
+
+    ``help`` is the verb's line in the top-level help, ``description`` its own help's text. The
+    default formatter appends each option's default to its help.
+    """
+    parser = subparsers.add_parser(
+        name, help=help, description=description, formatter_class=formatter_class
+    )
+    parser.set_defaults(func=run)
+    return parser
 
 
 def load_leg(spec: str) -> Leg:

@@ -13,13 +13,14 @@ default 90 % of its length), ``gear:RATIO`` (knee gear ratio; seed 5.8), ``frict
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 from pathlib import Path
 from typing import Any
 
 from ..errors import StrideplanError
 from ..leg import Leg
-from .common import exit_2_on, load_leg, print_json
+from .common import add_verb, exit_2_on, load_leg, print_json
 
 __all__ = [
     "add_parser",
@@ -72,10 +73,10 @@ def _add_leg_options(p: argparse.ArgumentParser) -> None:
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register ``envelope``, ``forcemap``, ``study`` and ``compare``."""
-    fmt = argparse.ArgumentDefaultsHelpFormatter
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "envelope",
-        formatter_class=fmt,
+        run_envelope,
         help="one state's SDFE (fig 5-9), or every envelope along a stride (figs 4-10..4-17)",
     )
     _add_leg_options(p)
@@ -89,11 +90,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--velocity", type=float, default=2.0, help="shoulder speed [m/s]")
     p.add_argument("--n", type=int, default=50, help="states along the stride")
     p.add_argument("--plot", default=None, help="save the figure (.png/.svg)")
-    p.set_defaults(func=run_envelope)
 
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "forcemap",
-        formatter_class=fmt,
+        run_forcemap,
         help="weighted force map over the workspace (thesis 5.1, fig 5-4) and its metrics",
     )
     _add_leg_options(p)
@@ -109,11 +110,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--max-speed", action="store_true", help="also estimate the maximum speed")
     p.add_argument("--plot", default=None, help="save the map (.png/.svg)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
-    p.set_defaults(func=run_forcemap)
 
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "study",
-        formatter_class=fmt,
+        run_study,
         help="shoulder-height (0.35-0.50 m) or speed (2-15 m/s) sweep: a figure and a CSV",
     )
     p.add_argument("kind", choices=("height", "speed"))
@@ -125,11 +126,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--out", default=".", help="output directory")
     p.add_argument("--format", choices=("png", "svg"), default="png")
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=run_study)
 
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "compare",
-        formatter_class=fmt,
+        run_compare,
         help="two leg designs: change in propulsive area and maximum-speed estimate",
     )
     p.add_argument("--leg", default="front", help="design A: front, rear, or a leg JSON file")
@@ -145,7 +146,12 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--out", default=".", help="output directory")
     p.add_argument("--format", choices=("png", "svg"), default="png")
     p.add_argument("--no-progress", action="store_true")
-    p.set_defaults(func=run_compare)
+
+
+def _figure_and_csv(args: argparse.Namespace, stem: str) -> tuple[Path, Path]:
+    """The paths of the figure (``--format``) and the CSV named ``stem`` in ``--out``."""
+    out = Path(args.out)
+    return out / f"{stem}.{args.format}", out / f"{stem}.csv"
 
 
 @_reports_bad_input
@@ -233,26 +239,12 @@ def run_study(args: argparse.Namespace) -> int:
     from ..studies import height_sweep, speed_sweep
 
     leg = load_leg(args.leg)
-    out = Path(args.out)
-    fig, csv_path = out / f"{args.kind}_sweep.{args.format}", out / f"{args.kind}_sweep.csv"
+    fig, csv_path = _figure_and_csv(args, f"{args.kind}_sweep")
     if args.kind == "height":
-        st = height_sweep(
-            leg,
-            args.heights,
-            velocity=args.velocity,
-            figure_path=fig,
-            csv_path=csv_path,
-            progress=not args.no_progress,
-        )
+        sweep = functools.partial(height_sweep, leg, args.heights, velocity=args.velocity)
     else:
-        st = speed_sweep(
-            leg,
-            args.velocities,
-            height=args.height,
-            figure_path=fig,
-            csv_path=csv_path,
-            progress=not args.no_progress,
-        )
+        sweep = functools.partial(speed_sweep, leg, args.velocities, height=args.height)
+    st = sweep(figure_path=fig, csv_path=csv_path, progress=not args.no_progress)
     print(f"{len(st.rows)} rows; wrote {csv_path} and {fig}")
     return 0
 
@@ -268,8 +260,7 @@ def run_compare(args: argparse.Namespace) -> int:
         b = apply_variant(b, spec)
     if b is a:
         raise StrideplanError("give --other or at least one --variant")
-    out = Path(args.out)
-    fig, csv_path = out / f"compare.{args.format}", out / "compare.csv"
+    fig, csv_path = _figure_and_csv(args, "compare")
     st = compare_designs(
         a,
         b,

@@ -11,18 +11,19 @@ import argparse
 from pathlib import Path
 
 from ..hopper import DISTURBANCES, HopperError, design_hopper, hopper_study, plot_hopper_study
-from .common import exit_2_on
+from .common import add_verb, exit_2_on
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``hopper`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "hopper",
+        run,
         help="one-legged hopper (thesis 2.1.2): spring vs damper leg under four disturbances",
         description=__doc__,
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument(
         "--disturbance",
@@ -50,7 +51,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     p.add_argument("--plot", metavar="DIR", default=None, help="save one figure per study here")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
 
 
 @exit_2_on(HopperError, prefix="strideplan hopper: ")

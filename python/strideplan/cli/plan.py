@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import StrideplanError
-from .common import print_json
+from .common import add_verb, print_json
 
 __all__ = ["add_parser", "demand_profile", "run"]
 
@@ -25,12 +25,15 @@ DEFAULT_GAIT = (30.0, 1.0, 0.2, 2.5)
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``plan`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "plan",
+        run,
         help="plan a stride from a table: touchdown, torque profile, margins",
         description="Plan one stride with the C++ core (thesis 5.2.3-5.2.4): the feasible "
         "touchdown of least actuator effort for a demanded body-force profile, sized from a "
         "gait (eq. 1.1/1.2) or read from a CSV, relative to the leg's F_zf along the stride.",
+        formatter_class=argparse.HelpFormatter,
     )
     p.add_argument(
         "--table",
@@ -76,7 +79,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="save a figure (capability matrix, torques vs limits, leg) to this path",
     )
     p.add_argument("--json", action="store_true", help="print the plan as JSON")
-    p.set_defaults(func=run)
 
 
 def demand_profile(

@@ -8,18 +8,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import StrideplanError
-from .common import exit_2_on, load_leg
+from .common import add_verb, exit_2_on, load_leg
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``protraction`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "protraction",
+        run,
         help="protraction (swing) optimisation from random seeds (thesis 4.2.3)",
         description=__doc__,
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--leg", choices=("front", "rear"), default="front", help="preset leg")
     p.add_argument("--seeds", type=int, default=16, help="number of random seeds")
@@ -38,7 +39,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     p.add_argument("--plot", default=None, help="save the overlay figure (.png/.svg)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    p.set_defaults(func=run)
 
 
 @exit_2_on(StrideplanError, prefix="strideplan protraction: ")

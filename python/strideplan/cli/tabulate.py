@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import StrideplanError
-from .common import load_leg
+from .common import add_verb, load_leg
 
 __all__ = ["add_parser", "run"]
 
@@ -28,11 +28,14 @@ def _floats(text: str) -> list[float]:
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``tabulate`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "tabulate",
+        run,
         help="tabulate a leg's SDFE coefficient sets into a .sptable (the offline step)",
         description="Tabulate the four SDFE points of a leg over shoulder heights and positions "
         "(thesis 5.2.2). The table answers any speed in [min, max] of --velocities exactly.",
+        formatter_class=argparse.HelpFormatter,
     )
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
     p.add_argument(
@@ -63,7 +66,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     p.add_argument("-o", "--output", type=Path, required=True, help="output .sptable path")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:

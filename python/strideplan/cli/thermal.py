@@ -10,18 +10,19 @@ import math
 
 from ..errors import ThermalInputError
 from ..thermal import MotorThermal, gallop_current, half_sine_rms
-from .common import exit_2_on
+from .common import add_verb, exit_2_on
 
 __all__ = ["add_parser", "run"]
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``thermal`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "thermal",
+        run,
         help="motor thermal model (thesis 4.1): gallop RMS, time to limit, torque limits",
         description=__doc__,
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--peak", type=float, default=69.5, help="half-sine current amplitude [A]")
     p.add_argument("--contact", type=float, default=0.065, help="contact time per stride [s]")
@@ -36,7 +37,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--R", dest="R", type=float, default=0.791, help="winding resistance [ohm]")
     p.add_argument("--plot", default=None, help="save a temperature-vs-time figure (.png/.svg)")
     p.add_argument("--duration", type=float, default=300.0, help="plotted run length [s]")
-    p.set_defaults(func=run)
 
 
 def _fmt_time(t: float) -> str:

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from ..envelope import sdfe_points
 from ..leg import Leg
-from .common import fail
+from .common import add_verb, fail
 
 __all__ = ["add_parser", "run", "stride_demand"]
 
@@ -63,8 +63,10 @@ def stride_demand(
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the ``validate`` verb."""
-    p = subparsers.add_parser(
+    p = add_verb(
+        subparsers,
         "validate",
+        run,
         help="plan a stride, verify it by inverse dynamics and check it in MuJoCo",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -96,7 +98,6 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--refine", type=int, default=4, help="time-step refinement factor r")
     p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s]")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
-    p.set_defaults(func=run)
 
 
 def _load_table(path: str | None) -> Any:
