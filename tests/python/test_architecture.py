@@ -1,0 +1,179 @@
+"""The package's import graph follows the layer rule of docs/architecture.md.
+
+Checked facts: every module imports on its own in a fresh interpreter; every module is placed in
+exactly one layer of the architecture table; a module imports (at run time, function-level imports
+included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below; the run-time
+graph has no cycle; no module imports a private name of another module; the working path never
+imports the numpy reference.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import strideplan
+
+PACKAGE = Path(strideplan.__file__).resolve().parent
+DOC = Path(__file__).resolve().parents[2] / "docs" / "architecture.md"
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+#: Every module of the package: its Python files and the compiled extension.
+MODULES = sorted({_module_name(p) for p in PACKAGE.rglob("*.py")} | {"strideplan._core"})
+
+
+def _layers() -> dict[str, int]:
+    """Layer index of every module, from the table rows ``| N | name | `module`, ... |``."""
+    layer_of: dict[str, int] = {}
+    for line in DOC.read_text(encoding="utf-8").splitlines():
+        m = re.match(r"\|\s*(\d+)\s*\|[^|]*\|([^|]*)\|", line)
+        if not m:
+            continue
+        for name in re.findall(r"`([A-Za-z_][\w.]*)`", m.group(2)):
+            full = "strideplan" if name == "strideplan" else f"strideplan.{name}"
+            assert full not in layer_of, f"{full} is listed twice in {DOC.name}"
+            layer_of[full] = int(m.group(1))
+    return layer_of
+
+
+def _layer(module: str, layer_of: dict[str, int]) -> int:
+    """A listed module's layer; a subpackage's members share its layer unless listed."""
+    probe = module
+    while probe:
+        if probe in layer_of:
+            return layer_of[probe]
+        probe = probe.rpartition(".")[0]
+    msg = f"{module} is not placed in a layer of {DOC.name}"
+    raise AssertionError(msg)
+
+
+def _is_type_checking(node: ast.If) -> bool:
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
+
+
+def _imports(module: str) -> list[tuple[str, list[str]]]:
+    """Run-time imports of package modules: ``(target module, imported names)``."""
+    if module == "strideplan._core":
+        return []
+    path = PACKAGE.parent.joinpath(*module.split("."))
+    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found: list[tuple[str, list[str]]] = []
+
+    def visit(node: ast.AST) -> None:
+        if isinstance(node, ast.If) and _is_type_checking(node):
+            for child in node.orelse:
+                visit(child)
+            return
+        if isinstance(node, ast.Import):
+            found.extend((a.name, []) for a in node.names if a.name.startswith("strideplan"))
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            if target.startswith("strideplan"):
+                names = [a.name for a in node.names]
+                # `from . import errors`: the names are modules themselves.
+                subs = [f"{target}.{n}" for n in names if f"{target}.{n}" in MODULES]
+                found.extend((s, []) for s in subs)
+                rest = [n for n in names if f"{target}.{n}" not in MODULES]
+                if rest or not subs:
+                    found.append((target, rest))
+        for child in ast.iter_child_nodes(node):
+            visit(child)
+
+    visit(tree)
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    return {m: {t for t, _ in _imports(m) if t in MODULES and t != m} for m in MODULES}
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_module_imports_in_isolation(module: str) -> None:
+    done = subprocess.run(
+        [sys.executable, "-c", f"import {module}"], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_every_module_has_a_layer() -> None:
+    layer_of = _layers()
+    for module in MODULES:
+        _layer(module, layer_of)
+    stale = sorted(set(layer_of) - set(MODULES))
+    assert not stale, f"{DOC.name} lists modules that do not exist: {stale}"
+
+
+def test_imports_follow_the_layer_rule() -> None:
+    layer_of = _layers()
+    violations = [
+        f"{m} (layer {_layer(m, layer_of)}) imports {t} (layer {_layer(t, layer_of)})"
+        for m, targets in _graph().items()
+        for t in targets
+        if _layer(t, layer_of) > _layer(m, layer_of)
+    ]
+    assert not violations, "\n".join(violations)
+
+
+def test_no_import_cycle() -> None:
+    graph = _graph()
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def dfs(node: str) -> list[str] | None:
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == 1:
+                return [*stack[stack.index(nxt) :], nxt]
+            if nxt not in state and (cycle := dfs(nxt)):
+                return cycle
+        stack.pop()
+        state[node] = 2
+        return None
+
+    for module in MODULES:
+        if module not in state:
+            cycle = dfs(module)
+            assert cycle is None, " -> ".join(cycle)
+
+
+def test_no_private_names_across_modules() -> None:
+    bad = [
+        f"{m} imports {n} from {t}"
+        for m in MODULES
+        for t, names in _imports(m)
+        for n in names
+        if n.startswith("_") and not n.startswith("__") and t != m
+    ]
+    assert not bad, "\n".join(bad)
+
+
+def test_working_path_never_imports_the_reference() -> None:
+    bad = [
+        f"{m} imports {t}"
+        for m, targets in _graph().items()
+        if not m.startswith("strideplan.reference")
+        for t in targets
+        if t.startswith("strideplan.reference")
+    ]
+    assert not bad, "\n".join(bad)
