@@ -14,15 +14,13 @@ from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _core as _core_module
+from . import _core
 from .errors import ShapeError, raise_for_status
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
 __all__ = ["Plan", "Planner"]
-
-_core: Any = _core_module  # the compiled extension (no stubs yet)
 
 # Constraint names by their C++ value (strideplan::Constraint).
 _CONSTRAINTS = tuple(c.name for c in sorted(_core.Constraint.__members__.values(), key=int))
@@ -233,7 +231,11 @@ class Planner:
             # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
             # accepts nothing else without conversion and raises TypeError for anything else.
             code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
-                forces, h, v, out, opt
+                forces,  # type: ignore[arg-type]  # any ArrayLike; non-float64 raises TypeError
+                h,
+                v,
+                out,
+                opt,
             )
         except TypeError:
             code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
