@@ -1,21 +1,21 @@
 #!/usr/bin/env bash
-# strideplan benchmarks, one command (issue 4): builds the C++ bench in Release, runs the plan()
-# latency bench with its budgets, the instruction counts, the Python benches (binding overhead,
-# numpy reference, direct SDFE, tabulation, force maps) and the prototypes, then writes
-# bench/RESULTS.md with the figures, the machine and the commands.
+# strideplan benchmarks, one command: builds the C++ bench in Release, runs the plan() latency
+# bench with its budgets, the instruction counts and the Python benches (binding overhead, numpy
+# reference, direct SDFE, tabulation, force maps), then writes bench/RESULTS.md with the figures,
+# the machine and the commands.
 #
 #   bench/run.sh            full run (~5 min on 2 cores), writes bench/RESULTS.md
 #   bench/run.sh --quick    CI run (< 3 min): few iterations, time budgets x4 slack (CI is loaded;
-#                           ratios and instruction counts are asserted as they are), no prototypes;
-#                           writes build/bench/RESULTS.quick.md
+#                           ratios and instruction counts are asserted as they are); writes
+#                           build/bench/RESULTS.quick.md
 #
 # Environment: PYTHON (default python3, as .ci/run) must import strideplan (pip install -e .)
 # and have pin + pytest-benchmark (the `bench` extra); Eigen and Pinocchio's C++ headers come from
 # its site-packages/cmeel.prefix. BENCH_BUILD (default build/bench). Budgets: see bench/README.md.
 # Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs).
-# Goals are the issue's by default; CI passes regression guards instead of the goals it still
-# misses (STRIDEPLAN_BENCH_INSTR_BUDGET, instructions per plan(), default 4000;
-# STRIDEPLAN_BENCH_TAB_RATIO, tabulation vs the Pinocchio loop, default 20): see .ci/run.
+# The goals (bench/README.md) are the defaults; a caller may pass regression guards instead
+# (STRIDEPLAN_BENCH_INSTR_BUDGET, instructions per plan(), default 4000;
+# STRIDEPLAN_BENCH_TAB_RATIO, tabulation vs the Pinocchio loop, default 20): .ci/run does.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -23,7 +23,7 @@ QUICK=0
 for a in "$@"; do
   case "$a" in
     --quick) QUICK=1 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "unknown option $a" >&2; exit 2 ;;
   esac
 done
@@ -36,8 +36,7 @@ BUILD=$(cd "$BUILD" && pwd)
 LOG=$BUILD/commands.log
 : >"$LOG"
 # Results of this run only (report.py reads whatever is there).
-rm -f "$BUILD"/{bench_plan,callgrind,pytest_bench,python_summary,proto_plan,proto_binding,proto_tabulate}.json \
-  "$BUILD/proto_callgrind.txt" "$BUILD/failed.txt"
+rm -f "$BUILD"/{bench_plan,callgrind,pytest_bench,python_summary}.json "$BUILD/failed.txt"
 FAILED=()
 run() {  # run and log a command; remember failures, carry on
   echo "+ $*" | tee -a "$LOG"
@@ -81,8 +80,8 @@ echo "== cases (tables and stride demands) =="
 run "$PY" bench/python/benchlib.py "$BUILD/cases.txt"
 
 echo "== C++ plan() latency, budgets and Pinocchio baselines =="
-# Budgets (issue 4, thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit; the
-# others are regression guards at about 2x today's figures on the reference machine.
+# Budgets (thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit; the others
+# are regression guards at about 2x the figures of bench/README.md on the reference machine.
 run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-iters $PIN_ITERS \
   --slack $SLACK --min-ratio-pinocchio 500 \
   --budget-median-us thesis=0.5 --budget-p99-us thesis=2.0 \
@@ -106,23 +105,6 @@ rm -f "$BUILD/python_summary.json"
 STRIDEPLAN_BENCH_CPP_JSON=$BUILD/bench_plan.json run "$PY" -m pytest bench/python -p no:cacheprovider \
   -q -rA --benchmark-json="$BUILD/pytest_bench.json" --benchmark-columns=min,median,mean,max,rounds \
   "${PYTEST_OPTS[@]}"
-
-if [ $QUICK = 0 ]; then
-  echo "== prototypes (proposals for the core, not asserted) =="
-  run "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --iters 100000 \
-    --json "$BUILD/proto_plan.json"
-  if command -v valgrind >/dev/null; then
-    for v in library band_avx2_peak_g4 band_sse2_peak_g4_search; do
-      for n in 0 $CALLS; do
-        valgrind --tool=callgrind --callgrind-out-file="$BUILD/proto.cg" \
-          "$BUILD/bench/cpp/strideplan_proto_plan" --cases "$BUILD/cases.txt" --count-calls $n \
-          --variant $v 2>&1 | sed -n "s/.*Collected : \([0-9]*\).*/$v $n \1/p"
-      done
-    done >"$BUILD/proto_callgrind.txt"
-    rm -f "$BUILD/proto.cg"
-  fi
-  run "$PY" bench/python/proto_binding.py --json "$BUILD/proto_binding.json"
-fi
 
 echo "== report =="
 OUT=bench/RESULTS.md

@@ -1,6 +1,6 @@
-# strideplan benchmarks (STRIDEPLAN_BUILD_BENCH=ON): bench_plan (latency of Planner::plan with
-# budgets and same-run baselines) and the prototypes of proposed core changes (proto_*.cpp).
-# Build them in Release: bench/run.sh does `cmake -S . -B build/bench -DSTRIDEPLAN_BUILD_BENCH=ON`.
+# strideplan benchmark (STRIDEPLAN_BUILD_BENCH=ON): bench_plan, the latency of Planner::plan with
+# budgets and same-run baselines.
+# Build it in Release: bench/run.sh does `cmake -S . -B build/bench -DSTRIDEPLAN_BUILD_BENCH=ON`.
 
 # Brute-force baseline with Pinocchio's C++ RNEA (the `pin` wheel ships headers and libraries
 # under site-packages/cmeel.prefix, already on CMAKE_PREFIX_PATH via StrideplanEigen.cmake).
@@ -33,12 +33,3 @@ if(STRIDEPLAN_BENCH_PINOCCHIO)
 else()
   message(STATUS "strideplan bench: Pinocchio not found, brute-force baseline OFF")
 endif()
-
-# Prototypes: the planner's algorithm copied with one change each (never linked into the core).
-file(GLOB _strideplan_protos CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proto_*.cpp)
-foreach(src ${_strideplan_protos})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(strideplan_${name} ${src})
-  target_link_libraries(strideplan_${name} PRIVATE strideplan::strideplan)
-  target_compile_features(strideplan_${name} PRIVATE cxx_std_17)
-endforeach()

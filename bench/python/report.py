@@ -1,12 +1,17 @@
 """Write bench/RESULTS.md from the JSON files bench/run.sh leaves in the build directory.
 
 ``python bench/python/report.py --build build/bench --out bench/RESULTS.md [--quick 0|1]``
+
+The report names no path of the machine it ran on: paths in the logged commands are written
+relative to the repository (the build directory as ``$BENCH_BUILD`` when it lies outside it), and
+tools by their name.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import re
 import subprocess
@@ -41,6 +46,7 @@ def machine(build: Path) -> list[str]:
 
     cxx = cmake_var("CMAKE_CXX_COMPILER")
     versions = _sh(str(Path(cxx)), "--version").splitlines()[:1] if cxx != "?" else []
+    compiler = versions[0] if versions else Path(cxx).name
     import numpy as np
     import pinocchio
 
@@ -60,7 +66,7 @@ def machine(build: Path) -> list[str]:
         ),
         (f"- OS: {platform.platform()}"),
         (
-            f"- Compiler: {versions[0] if versions else cxx}; build type "
+            f"- Compiler: {compiler}; build type "
             f"{cmake_var('CMAKE_BUILD_TYPE')}; flags `{cmake_var('CMAKE_CXX_FLAGS')} "
             f"{cmake_var('CMAKE_CXX_FLAGS_RELEASE')}` (no -march: the baseline x86-64 ISA the "
             "wheel ships)"
@@ -73,6 +79,18 @@ def machine(build: Path) -> list[str]:
     ]
 
 
+def portable_command(cmd: str, build: Path) -> str:
+    """`cmd` without the machine's paths: the build directory relative to the repository (or
+    ``$BENCH_BUILD`` outside it), other repository paths relative, Python's site-packages as
+    ``<site-packages>``, and any other absolute path (the interpreter, cmake) by its name."""
+    b = build.resolve()
+    b_rel = os.path.relpath(b, ROOT) if b.is_relative_to(ROOT) else "$BENCH_BUILD"
+    cmd = re.sub(rf"{re.escape(str(b))}(?=/|\s|$)", b_rel, cmd)
+    cmd = cmd.replace(f"{ROOT}/", "")
+    cmd = re.sub(r"(?<![\w.$])/\S*/site-packages/", "<site-packages>/", cmd)
+    return re.sub(r"(?<![\w.$<>])/(?:[^\s/=]+/)*([^\s/=]+)", r"\1", cmd)
+
+
 def _mark(ok: bool | None) -> str:
     return "n/a" if ok is None else ("met" if ok else "**missed**")
 
@@ -82,8 +100,6 @@ def report(build: Path, quick: bool) -> str:
     cg = _load(build / "callgrind.json")
     pyb = _load(build / "pytest_bench.json")
     summ = _load(build / "python_summary.json") or {}
-    proto = _load(build / "proto_plan.json")
-    pbind = _load(build / "proto_binding.json")
     cases = {c["name"]: c for c in cpp["cases"]} if cpp else {}
     base = {(b["name"], b["case"]): b for b in cpp["baselines"]} if cpp else {}
     cgc = {c["case"]: c for c in cg["cases"]} if cg else {}
@@ -105,7 +121,7 @@ def report(build: Path, quick: bool) -> str:
         )
     out.append("")
     # ---------------------------------------------------------------- goals
-    out.append("## Goals (issue 4, issue 2)")
+    out.append("## Goals")
     out.append("")
     out.append("| goal | measured | status |")
     out.append("|---|---|---|")
@@ -146,7 +162,7 @@ def report(build: Path, quick: bool) -> str:
             )
     if tb:
         out.append(
-            f"| tabulation >= 20x a per-state Pinocchio loop (issue 2) | "
+            f"| tabulation >= 20x a per-state Pinocchio loop | "
             f"{tb['ratio']:.3f}x | {_mark(tb['ratio'] >= 20)} |"
         )
     out.append("")
@@ -303,50 +319,6 @@ def report(build: Path, quick: bool) -> str:
                 f"| {st['rounds']} | {extra} |"
             )
         out.append("")
-    # ---------------------------------------------------------------- prototypes
-    if proto or pbind:
-        out.append("## Prototypes (proposals, not asserted)")
-        out.append("")
-    if proto:
-        out.append(
-            "`bench/cpp/proto_plan.cpp` (same outputs as the library, checked on every "
-            "demand: `mismatches` must be 0):"
-        )
-        out.append("")
-        out.append("| case | variant | median us | p99 us | speed-up | tests | mismatches |")
-        out.append("|---|---|---|---|---|---|---|")
-        for r in proto["results"]:
-            out.append(
-                f"| {r['case']} | {r['variant']} | {r['median_us']:.3f} | {r['p99_us']:.3f} "
-                f"| {r['speedup']:.2f}x | {r['tests_mean']:.0f} | {r['mismatches']} |"
-            )
-        out.append("")
-        txt = build / "proto_callgrind.txt"
-        if txt.is_file():
-            tot: dict[str, dict[int, int]] = {}
-            for line in txt.read_text().split("\n"):
-                f = line.split()
-                if len(f) == 3:
-                    tot.setdefault(f[0], {})[int(f[1])] = int(f[2])
-            parts = []
-            for v, d in tot.items():
-                if len(d) == 2:
-                    n = max(d)
-                    parts.append(f"{v} {(d[n] - d[0]) / n:,.0f}")
-            if parts:
-                out.append(
-                    "Instructions per call (thesis, callgrind, N - 0 calls): "
-                    + "; ".join(parts)
-                    + "."
-                )
-                out.append("")
-    if pbind:
-        out.append(
-            "`bench/python/proto_binding.py`, the public plan() and its pieces (us per call, best of repeats): "
-            + "; ".join(f"{k[:-3]} {v:.3f}" for k, v in pbind.items())
-            + "."
-        )
-        out.append("")
     # ---------------------------------------------------------------- machine, commands
     out.append("## Machine")
     out.append("")
@@ -357,7 +329,11 @@ def report(build: Path, quick: bool) -> str:
     out.append("```")
     log = build / "commands.log"
     if log.is_file():
-        out.extend(line[2:] for line in log.read_text().splitlines() if line.startswith("+ "))
+        out.extend(
+            portable_command(line[2:], build)
+            for line in log.read_text().splitlines()
+            if line.startswith("+ ")
+        )
     out.append("```")
     failed = (
         [x for x in (build / "failed.txt").read_text().splitlines() if x.strip()]
@@ -367,7 +343,7 @@ def report(build: Path, quick: bool) -> str:
     out.append("")
     out.append(
         "Steps that failed (budget or goal missed): "
-        + ("none." if not failed else "; ".join(f"`{x}`" for x in failed))
+        + ("none." if not failed else "; ".join(f"`{portable_command(x, build)}`" for x in failed))
     )
     out.append("")
     return "\n".join(out)

@@ -25,9 +25,9 @@ using strideplan::Status;
 using strideplan::TorqueLimits;
 
 namespace {
-// Everything the Python Plan needs in one call (each attribute access costs ~0.1 us).
-// With a status: (status, feasible, ...) for plan_unpacked.
-py::tuple unpack_result(const PlanResult& r, const Status* status) {
+// Everything the Python Plan needs in one call (each attribute access costs ~0.1 us):
+// (status, feasible, ...) for plan_unpacked.
+py::tuple unpack_result(const PlanResult& r, Status status) {
   const py::ssize_t s = r.n_samples;
   py::array_t<double> tq({s, py::ssize_t{2}});
   py::array_t<double> mg(s);
@@ -41,13 +41,9 @@ py::tuple unpack_result(const PlanResult& r, const Status* status) {
     }
     codes = py::bytes(c);
   }
-  if (status != nullptr) {
-    return py::make_tuple(static_cast<int>(*status), r.feasible, r.touchdown, r.touchdown_x,
-                          r.effort, tq, mg, codes);
-  }
-  return py::make_tuple(r.feasible, r.touchdown, r.touchdown_x, r.effort, tq, mg, codes);
+  return py::make_tuple(static_cast<int>(status), r.feasible, r.touchdown, r.touchdown_x, r.effort,
+                        tq, mg, codes);
 }
-py::tuple unpack(const PlanResult& r) { return unpack_result(r, nullptr); }
 }  // namespace
 
 void bind_planner(py::module_& m) {
@@ -108,9 +104,6 @@ void bind_planner(py::module_& m) {
                                }
                                return a;
                              })
-      .def("unpack", &unpack,
-           "(feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding "
-           "codes as bytes) in one call.")
       .def_property_readonly("capability", [](const PlanResult& r) {
         const auto& R = r.capability;
         py::array_t<std::uint8_t> a({R.positions(), R.samples()});
@@ -147,11 +140,11 @@ void bind_planner(py::module_& m) {
           [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
             const Status st = p.plan(forces, height, velocity, out, opt);
-            return unpack_result(out, &st);
+            return unpack_result(out, st);
           },
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
-          "plan() then unpack() in one call, the GIL held (the call is shorter than a GIL "
-          "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques, "
-          "margins, binding codes).");
+          "plan() and its results in one call, the GIL held (the call is shorter than a GIL "
+          "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), "
+          "margins (s,), binding codes as bytes).");
 }

@@ -236,7 +236,7 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   if (opt.full_capability) {
     // Every entry of R, row by row, then the same band search as the fast path (identical
     // arithmetic, so R and the choice agree entry for entry).
-    R.reset(p, s, CapabilityLayout::Rows);
+    R.reset(p, s);
     K.fill_rows(m, p, s, fx, fy, L, R.mutable_data());
     res = K.scan(m, p, s, fx, fy, L, nullptr, peak, band, live);
     res.tests += static_cast<std::int64_t>(p) * s;

@@ -401,10 +401,6 @@ class PlanResult:
     """
     def __init__(self, capacity: Capacity) -> None:
         ...
-    def unpack(self) -> tuple:
-        """
-        (feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes) in one call.
-        """
     @property
     def binding(self) -> list[Constraint]:
         ...
@@ -460,7 +456,7 @@ class Planner:
         """
     def plan_unpacked(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """
-        plan() then unpack() in one call, the GIL held (the call is shorter than a GIL hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques, margins, binding codes).
+        plan() and its results in one call, the GIL held (the call is shorter than a GIL hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes).
         """
     def reset_limits(self) -> None:
         ...

@@ -22,13 +22,11 @@ enum class Capability : std::uint8_t {
 
 /// Storage order of the entries.
 enum class CapabilityLayout : std::uint8_t {
-  Rows = 0,       ///< entry (i, j) at i*s + j: every entry stored (full capability)
-  Diagonals = 1,  ///< entry (k + j, j) at k*s + j for touchdowns k = 0..p-s: each diagonal
-                  ///< contiguous; entries off every diagonal are NotEvaluated
-  Band = 2,       ///< the band search's record (the planner's fast path): per touchdown k the
-                  ///< number of samples it passed in the search's test order (band_peak() first,
-                  ///< then the others in order); at() derives entry (k + j, j): Feasible if
-                  ///< passed, Infeasible for the sample that failed, NotEvaluated otherwise
+  Rows = 0,  ///< entry (i, j) at i*s + j: every entry stored (full capability)
+  Band = 2,  ///< the band search's record (the planner's fast path): per touchdown k the
+             ///< number of samples it passed in the search's test order (band_peak() first,
+             ///< then the others in order); at() derives entry (k + j, j): Feasible if
+             ///< passed, Infeasible for the sample that failed, NotEvaluated otherwise
 };
 
 /// The p x s capability matrix with fixed capacity. Read it with at(i, j) (any layout).
@@ -59,9 +57,6 @@ class CapabilityMatrix {
     }
     const int k = i - j;
     if (k < 0 || k > positions_ - samples_) return Capability::NotEvaluated;
-    if (layout_ == CapabilityLayout::Diagonals) {
-      return static_cast<Capability>(data_[offset(k, j)]);
-    }
     // Band: sample j's place in the test order against the samples touchdown k passed.
     const int rank = j == peak_ ? 0 : (j < peak_ ? j + 1 : j);
     const int passed = passed_[static_cast<std::size_t>(k)];
@@ -75,24 +70,23 @@ class CapabilityMatrix {
     }
     return samples_ > 0;
   }
-  /// Raw entries in layout() order (values of Capability; Rows and Diagonals layouts).
+  /// Raw entries, row by row (values of Capability; Rows layout).
   [[nodiscard]] const std::uint8_t* data() const noexcept { return data_.data(); }
   /// Band layout: samples passed per touchdown k = 0..p-s, in the test order.
   [[nodiscard]] const std::int32_t* band_passed() const noexcept { return passed_.data(); }
   /// Band layout: the sample tested first (the others follow in order).
   [[nodiscard]] int band_peak() const noexcept { return peak_; }
 
-  /// Set the view to p x s in `layout` and mark every stored entry NotEvaluated.
+  /// Set the view to p x s in the Rows layout and mark every entry NotEvaluated.
   /// Precondition: p * s <= storage() and s <= p.
-  void reset(int p, int s, CapabilityLayout layout) noexcept {
+  void reset(int p, int s) noexcept {
     positions_ = p;
     samples_ = s;
-    layout_ = layout;
-    const int rows = layout == CapabilityLayout::Rows ? p : p - s + 1;
-    const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(s);
+    layout_ = CapabilityLayout::Rows;
+    const std::size_t n = static_cast<std::size_t>(p) * static_cast<std::size_t>(s);
     std::memset(data_.data(), static_cast<int>(Capability::NotEvaluated), n);
   }
-  /// Writable entries in layout() order (for the planner).
+  /// Writable entries, row by row (for the planner).
   [[nodiscard]] std::uint8_t* mutable_data() noexcept { return data_.data(); }
   /// Set the view to p x s in the Band layout with test order `peak` first (for the planner,
   /// which then writes p - s + 1 counts to mutable_band_passed()).
