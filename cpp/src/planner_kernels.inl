@@ -9,28 +9,28 @@
 #include "planner_kernels.hpp"
 #include "strideplan/capability.hpp"
 #include "strideplan/detail/lanes.hpp"
+#include "strideplan/detail/sdfe_test.hpp"
 
 namespace strideplan::detail::STRIDEPLAN_KERNEL_NS {
 namespace {
 
-// The point-in-SDFE test of thesis 5.2.3 (torque box, contact, friction) as lane expressions;
-// the band search and the row fill use the same expressions, so every path decides every entry
-// identically.
+// The point-in-SDFE test of thesis 5.2.3 on four lanes: the maps' torque coordinates
+// tau = A F + c (the six multiplications), then detail::sdfe_inside (torque box, contact,
+// friction). The row fill and the band search differ only in which operand is broadcast, so
+// every path decides every entry identically.
 
 // Samples j0..j0+3 at the one position i (one row of R).
 inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
-                    const Limits& L) noexcept {
+                    const SdfeBounds<V4>& bounds) noexcept {
   using detail::load4;
   using detail::splat;
-  using detail::vabs;
   const V4 Fx = load4(fx + j0);
   const V4 Fy = load4(fy + j0);
   const V4 ts = splat(m.a00[i]) * Fx + splat(m.a01[i]) * Fy + splat(m.c0[i]);
   const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
   const V4 dx = Fx - splat(m.zx[i]);
   const V4 dy = Fy - splat(m.zy[i]);
-  return (vabs(ts) <= splat(L.tsm)) & (vabs(tk) <= splat(L.tkm)) & (dy > splat(0.0)) &
-         (vabs(dx) <= splat(L.mu) * dy);
+  return detail::sdfe_inside(ts, tk, dx, dy, bounds);
 }
 
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
@@ -58,10 +58,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   using detail::lane_bits;
   using detail::load4;
   using detail::splat;
-  using detail::vabs;
   const int ntd = p - s + 1;
   const int nb = (ntd + 3) / 4;
-  const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(L.mu);
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
   // Block b's state: band[12 b ..] = alive mask (4 lanes), samples passed, summed term.
   const auto state = [band](int b) noexcept { return band + 12 * static_cast<std::ptrdiff_t>(b); };
@@ -91,7 +90,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 tk = load4(m.a10 + i) * Fx + load4(m.a11 + i) * Fy + load4(m.c1 + i);
     const V4 dx = Fx - load4(m.zx + i);
     const V4 dy = Fy - load4(m.zy + i);
-    const M4 ok = (vabs(ts) <= vtsm) & (vabs(tk) <= vtkm) & (dy > zero) & (vabs(dx) <= vmu * dy);
+    const M4 ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
     x.alive = x.alive & ok;
     x.passed += keep_lanes(one, x.alive);
     x.sum += ts * ts * its2 + tk * tk * itk2;  // read only for lanes alive at the end
@@ -334,10 +333,12 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                std::uint8_t* R) noexcept {
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
+  using detail::splat;
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
   for (int i = 0; i < p; ++i) {
     std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
     for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = test_row4(m, i, fx, fy, j0, L);
+      const M4 ok = test_row4(m, i, fx, fy, j0, bounds);
       const int lanes = s - j0 < 4 ? s - j0 : 4;
       for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
     }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "strideplan/detail/sdfe_test.hpp"
 #include "strideplan/types.hpp"
 
 namespace strideplan {
@@ -33,17 +34,16 @@ struct Envelope {
   /// \param[in] F demanded body force [N]
   [[nodiscard]] Vec2 torques(const Vec2& F) const noexcept { return Tinv * (F - F_za); }
 
-  /// True when body force `F` [N] is inside the SDFE; tests in the early-exit order of thesis
-  /// 5.2.3 (torque box, then contact, then friction). NaN forces are never inside.
+  /// True when body force `F` [N] is inside the SDFE: the test of thesis 5.2.3 in its order
+  /// (torque box, then contact, then friction; detail::sdfe_inside, which the planner's kernels
+  /// share). NaN forces are never inside.
   /// \param[in] F demanded body force [N]
   [[nodiscard]] bool contains(const Vec2& F) const noexcept {
     if (!valid) return false;
     const Vec2 tau = torques(F);
-    if (!(std::abs(tau.x()) <= ts_max)) return false;
-    if (!(std::abs(tau.y()) <= tk_max)) return false;
     const Vec2 d = F - F_zf;
-    if (!(d.y() > 0.0)) return false;
-    return std::abs(d.x()) <= mu * d.y();
+    return detail::sdfe_inside(tau.x(), tau.y(), d.x(), d.y(),
+                               detail::SdfeBounds<Scalar>{ts_max, tk_max, mu});
   }
 
   /// Signed distance [N] from `F` to the nearest constraint of the SDFE in force space

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "strideplan/detail/sdfe_test.hpp"
 #include "strideplan/status.hpp"
 
 namespace strideplan {
@@ -21,9 +22,9 @@ struct ForceGrid {
 };
 
 /// The SDFE membership test of one configuration, exactly as `strideplan.Envelope.contains`
-/// (DESIGN.md): `tau = Tinv (F - F_za)`, `d = F - F_zf`; inside iff `|tau_s| <= ts_max`,
-/// `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is row-major (4 values), `F_za`
-/// and `F_zf` hold (x, y).
+/// (DESIGN.md): `tau = Tinv (F - F_za)`, `d = F - F_zf`, then detail::sdfe_inside: inside iff
+/// `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is
+/// row-major (4 values), `F_za` and `F_zf` hold (x, y).
 [[nodiscard]] inline bool sdfe_contains(const double* Tinv, const double* F_za, const double* F_zf,
                                         double ts_max, double tk_max, double mu, double fx,
                                         double fy) noexcept {
@@ -31,10 +32,8 @@ struct ForceGrid {
   const double ey = fy - F_za[1];
   const double ts = ex * Tinv[0] + ey * Tinv[1];
   const double tk = ex * Tinv[2] + ey * Tinv[3];
-  const double dx = fx - F_zf[0];
-  const double dy = fy - F_zf[1];
-  return (ts < 0 ? -ts : ts) <= ts_max && (tk < 0 ? -tk : tk) <= tk_max && dy > 0 &&
-         (dx < 0 ? -dx : dx) <= mu * dy;
+  return detail::sdfe_inside(ts, tk, fx - F_zf[0], fy - F_zf[1],
+                             detail::SdfeBounds<double>{ts_max, tk_max, mu});
 }
 
 /// Weighted force map (thesis 5.1, fig 5-4): `counts[j * nx + i]` = number of configurations whose

@@ -1,0 +1,47 @@
+/// @file detail/sdfe_test.hpp
+/// The point-in-SDFE decision of thesis 5.2.3, written once for one state (`double`) and for the
+/// four lanes of detail/lanes.hpp (not API). Envelope::contains, sdfe_contains (forcemap.hpp) and
+/// the planner kernels' row and band tests all instantiate it, so every path decides a force on
+/// a boundary the same way.
+#pragma once
+
+#include <cmath>
+
+#include "strideplan/detail/lanes.hpp"
+
+namespace strideplan::detail {
+
+/// |x| of one value (the lane types have their own vabs in detail/lanes.hpp).
+[[nodiscard]] inline double vabs(double x) noexcept { return std::abs(x); }
+
+/// The limits of the SDFE test: one value each (T = double) or the same value in every lane.
+template <class T>
+struct SdfeBounds {
+  T ts_max;  ///< shoulder actuator torque limit [N m]
+  T tk_max;  ///< knee actuator torque limit [N m]
+  T mu;      ///< foot friction coefficient [-]
+};
+
+/// True (per lane: all bits set) when a body force is inside the SDFE (thesis 5.2.3), given the
+/// force already transformed into torque coordinates (the six multiplications; how depends on
+/// the caller's storage: `Tinv (F - F_za)` for an Envelope, `A F + c` for the planner's maps) and
+/// its foot force `d = F - F_zf`. The tests in the thesis's order: the rectangular torque box
+/// (shoulder, knee), which rejects most points, then ground contact `d_y > 0` (strict), then
+/// the friction cone `|d_x| <= mu d_y`. Every comparison is false for NaN, so a NaN force is
+/// never inside. Per lane the four tests are all evaluated (masks, no branches); on one state
+/// the compiler may stop at the first false one, with the same result.
+/// \param[in] ts, tk actuator torques (shoulder, knee) the force needs [N m]
+/// \param[in] dx, dy foot force d = F - F_zf [N]
+/// \param[in] b torque limits [N m] and friction coefficient
+template <class T>
+[[nodiscard]] inline auto sdfe_inside(T ts, T tk, T dx, T dy, const SdfeBounds<T>& b) noexcept
+    -> decltype(T{} <= T{}) {
+  using Mask = decltype(T{} <= T{});
+  const Mask shoulder = vabs(ts) <= b.ts_max;
+  const Mask knee = vabs(tk) <= b.tk_max;
+  const Mask contact = dy > T{};
+  const Mask friction = vabs(dx) <= b.mu * dy;
+  return static_cast<Mask>(shoulder & knee & contact & friction);
+}
+
+}  // namespace strideplan::detail
