@@ -1,5 +1,5 @@
 /// @file bench_plan.cpp
-/// Latency of strideplan::Planner::plan (issue 4) with budgets, and same-run baselines:
+/// Latency of strideplan::Planner::plan with budgets, and same-run baselines:
 /// brute-force inverse dynamics with Pinocchio for every (configuration, sample) pair, and the
 /// SDFE computed directly per plan with Pinocchio (one RNEA per configuration, no table).
 ///
@@ -548,7 +548,8 @@ int main(int argc, char** argv) {
   bool budgets_on = true, cold_on = true, count_full = false, trace = false;
   int count_n = -1;
   std::string count_case = "thesis";
-  // Defaults: the goals of issue 4 for the thesis case (P = 50, s = 20), early-exit search.
+  // Defaults: the latency goals of the thesis case (P = 50, s = 20, early-exit search):
+  // median 0.5 us, p99 2 us (bench/README.md).
   std::map<std::string, double> bmed{{"thesis", 0.5}}, bp99{{"thesis", 2.0}};
   bool user_med = false, user_p99 = false;
   for (int a = 1; a < argc; ++a) {

@@ -2,11 +2,11 @@
 
 * the benchmark cases (tables, heights, speeds and stride demands), written to a plain-text case file
   that ``bench/cpp/bench_plan.cpp`` reads, so C++ and Python time exactly the same plans;
-* the numpy reference planner (baseline b of issue 4): the whole capability matrix with array
+* the numpy reference planner (baseline b): the whole capability matrix with array
   operations from the table's coefficients, then the diagonal search;
 * the direct planner (baseline c): the SDFE recomputed each plan from the leg's dynamics with
   :func:`strideplan.sdfe_points` (no table), then the same tests;
-* the per-state Pinocchio loop used as the tabulation baseline (issue 2).
+* the per-state Pinocchio loop used as the tabulation baseline.
 
 Cross-validated: the reference and direct planners against the C++ planner (same touchdown,
 same capability matrix) in ``test_bench_planner.py``.
@@ -95,7 +95,7 @@ def stride_demand(
 
 
 def build_cases(quick: bool = False) -> list[Case]:
-    """The benchmark cases of issue 4: the thesis case (P = 50, s = 20) and P = 200, s = 40.
+    """The benchmark cases: the thesis case (P = 50, s = 20) and P = 200, s = 40.
 
     Each has 8 demands (speeds 3..8 m/s, touchdowns spread over the workspace, vertical peaks
     300..800 N, fore-aft 0.2..0.4 of it) cycled by the timing loop so that the branch predictor

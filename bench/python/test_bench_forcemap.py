@@ -1,6 +1,6 @@
 """Weighted force map throughput (thesis 5.1, fig 5-4): C++ core vs a numpy brute force.
 
-Run: ``pytest bench/python/test_bench_forcemap.py`` (pytest-benchmark). The case is the issue's
+Run: ``pytest bench/python/test_bench_forcemap.py`` (pytest-benchmark). The case is a
 500 x 500 force grid over 400 workspace configurations of the front leg at 2 m/s. Reported:
 configuration x force tests per second (``extra_info``), the C++ time, the numpy time measured in
 the same run, and their ratio. Budgets: the C++ map well under a second (< 0.25 s asserted) and

@@ -1,4 +1,4 @@
-"""Planner latency through Python, beside the numpy reference and the direct SDFE (issue 4).
+"""Planner latency through Python, beside the numpy reference and the direct SDFE.
 
 Run: ``pytest bench/python/test_bench_planner.py`` (pytest-benchmark; ``bench/run.sh`` runs it
 with the C++ bench first and passes its JSON in ``STRIDEPLAN_BENCH_CPP_JSON``). The plans are the
@@ -10,7 +10,7 @@ reused ``PlanResult``, early exit and full capability), the public ``strideplan.
 (which also builds the ``Plan`` record), the harness alone (input cycling and the timer, subtracted
 from both), the numpy reference planner and the SDFE recomputed from the leg's dynamics per plan
 (``sdfe_points``, no table). Asserted: the C++ plan is >= 50x faster than the numpy reference
-(issue 4 goal) and the binding adds <= 2 us to the C++ call (measured against the C++ bench's
+(a goal of bench/README.md) and the binding adds <= 2 us to the C++ call (measured against the C++ bench's
 median when its JSON is given, else only reported); the public API's overhead is reported.
 
 Cross-validated: the reference, the direct planner and the C++ core give the same touchdown and
@@ -220,6 +220,6 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
     assert summary["numpy_over_cpp"] >= NUMPY_RATIO_GOAL, summary
     if cpp:
         assert summary["binding_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary
-        # The issue's 2 us holds for the public call too (one binding call that plans and
-        # unpacks, the Plan record).
+        # The 2 us goal holds for the public call too (one binding call that plans and returns
+        # the results, the Plan record).
         assert summary["public_api_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary

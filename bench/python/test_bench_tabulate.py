@@ -1,4 +1,4 @@
-"""Tabulation throughput (issue 2) beside a per-state Pinocchio loop, in the same run.
+"""Tabulation throughput beside a per-state Pinocchio loop, in the same run.
 
 Run: ``pytest bench/python/test_bench_tabulate.py`` (pytest-benchmark; part of bench/run.sh).
 The job is the shipped front table's grid: 7 heights (0.35..0.50 m) x 50 positions
@@ -6,7 +6,7 @@ The job is the shipped front table's grid: 7 heights (0.35..0.50 m) x 50 positio
 coefficient set (exact for any speed, from 6 basis evaluations of the dynamics per cell); the
 baseline computes the four SDFE points (F_zf, F_za, F_10, F_01) of the same 350 states at one
 speed, one state at a time with Python Pinocchio (closed-form IK, one RNEA, three 2x2 solves:
-``benchlib.pin_four_points_loop``). Throughput is states (cells) per second; the goal of issue 2
+``benchlib.pin_four_points_loop``). Throughput is states (cells) per second; the goal (bench/README.md)
 is tabulation >= 20x the Pinocchio loop.
 
 Cross-validated: the loop's four points equal the table's envelope at 5 m/s (relative 1e-9).

@@ -26,8 +26,9 @@ inline constexpr std::size_t kTableHeaderBytes = 136;
 /// at least 136 bytes and the magic (ErrorTableMagic), format version (ErrorTableVersion),
 /// file_size bytes present (ErrorTableTruncated), CRC-32 (ErrorTableChecksum), shape
 /// (ErrorTableShape; parameter checks such as dx > 0 judge finite values only), finite reals
-/// (ErrorTableNonFinite). Bytes after file_size are ignored. Out of memory gives ErrorFileIO.
-/// The leg JSON's SHA-256 is stored but not verified (the CRC-32 guards corruption).
+/// (ErrorTableNonFinite), the leg JSON against its stored SHA-256 (ErrorTableShape: the CRC-32
+/// guards corruption, the digest a description edited after tabulation). Bytes after file_size
+/// are ignored. Out of memory gives ErrorFileIO.
 /// \param[in] data the bytes (no alignment needed)
 /// \param[in] size number of bytes available at data
 /// \param[out] out the table; left empty on any error
