@@ -15,6 +15,12 @@
 #define STRIDEPLAN_VECTOR_LANES 1
 #endif
 
+// The x86 shuffles, square roots and conversions through the SSE2/AVX intrinsics, which GCC and
+// Clang both provide (their __builtin_ia32_* names differ).
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 // The lane types differ by ISA: an inline namespace per ISA keeps translation units compiled
 // for different ISAs (planner_kernels_base.cpp, planner_kernels_avx2.cpp) from sharing inline
 // definitions (one definition rule).
@@ -53,7 +59,7 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
   constexpr auto kMag = static_cast<MaskLane>(0x7FFFFFFFFFFFFFFFLL);
   return bits_and(x, M4{kMag, kMag, kMag, kMag});
 }
-[[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return __builtin_ia32_sqrtpd256(x); }
+[[nodiscard]] inline V4 vsqrt(V4 x) noexcept { return _mm256_sqrt_pd(x); }
 /// a where m, else b (bitwise).
 [[nodiscard]] inline V4 select(M4 m, V4 a, V4 b) noexcept {
   M4 ai, bi;
@@ -67,16 +73,16 @@ using MaskLane = std::remove_cv_t<std::remove_reference_t<decltype(M4{}[0])>>;
 /// (x0, y0, x1, y1, x2, y2, x3, y3) at p into x = (x0..x3), y = (y0..y3) (AVX, no AVX2 needed).
 inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
   const V4 a = load4(p), b = load4(p + 4);
-  const V4 lo = __builtin_ia32_vperm2f128_pd256(a, b, 0x20);  // x0 y0 x2 y2
-  const V4 hi = __builtin_ia32_vperm2f128_pd256(a, b, 0x31);  // x1 y1 x3 y3
-  x = __builtin_ia32_unpcklpd256(lo, hi);
-  y = __builtin_ia32_unpckhpd256(lo, hi);
+  const V4 lo = _mm256_permute2f128_pd(a, b, 0x20);  // x0 y0 x2 y2
+  const V4 hi = _mm256_permute2f128_pd(a, b, 0x31);  // x1 y1 x3 y3
+  x = _mm256_unpacklo_pd(lo, hi);
+  y = _mm256_unpackhi_pd(lo, hi);
 }
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return a / b; }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
 [[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept { return bits_and(v, mask); }
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
-  return static_cast<unsigned>(__builtin_ia32_movmskpd256((V4)m));
+  return static_cast<unsigned>(_mm256_movemask_pd((V4)m));
 }
 
 #elif defined(STRIDEPLAN_VECTOR_LANES)
@@ -137,7 +143,7 @@ struct V4 {
 /// Lane-wise IEEE square root and division (correctly rounded, as the scalar ones).
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
 #if defined(__SSE2__)
-  return {__builtin_ia32_sqrtpd(x.lo), __builtin_ia32_sqrtpd(x.hi)};
+  return {_mm_sqrt_pd(x.lo), _mm_sqrt_pd(x.hi)};
 #else
   return {V2{std::sqrt(x.lo[0]), std::sqrt(x.lo[1])}, V2{std::sqrt(x.hi[0]), std::sqrt(x.hi[1])}};
 #endif
@@ -161,8 +167,8 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
 #if defined(__SSE2__)
   V2 q[4];
   std::memcpy(q, p, sizeof q);
-  x = {__builtin_ia32_unpcklpd(q[0], q[1]), __builtin_ia32_unpcklpd(q[2], q[3])};
-  y = {__builtin_ia32_unpckhpd(q[0], q[1]), __builtin_ia32_unpckhpd(q[2], q[3])};
+  x = {_mm_unpacklo_pd(q[0], q[1]), _mm_unpacklo_pd(q[2], q[3])};
+  y = {_mm_unpackhi_pd(q[0], q[1]), _mm_unpackhi_pd(q[2], q[3])};
 #else
   x = {V2{p[0], p[2]}, V2{p[4], p[6]}};
   y = {V2{p[1], p[3]}, V2{p[5], p[7]}};
@@ -180,8 +186,8 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
 #if defined(__SSE2__)
   // movmskpd: the sign bits of the two lanes (a vector cast reinterprets the bits)
-  return static_cast<unsigned>(__builtin_ia32_movmskpd((V2)m.lo)) |
-         (static_cast<unsigned>(__builtin_ia32_movmskpd((V2)m.hi)) << 2);
+  return static_cast<unsigned>(_mm_movemask_pd((V2)m.lo)) |
+         (static_cast<unsigned>(_mm_movemask_pd((V2)m.hi)) << 2);
 #else
   return static_cast<unsigned>((m.lo[0] & 1) | ((m.lo[1] & 1) << 1) | ((m.hi[0] & 1) << 2) |
                                ((m.hi[1] & 1) << 3));
@@ -285,11 +291,11 @@ static_assert(sizeof(V4) == 4 * sizeof(double) && sizeof(M4) == 4 * sizeof(doubl
 /// The four lanes truncated to int32 into out[0..3] (values that fit: counts).
 inline void store_int4(std::int32_t* out, V4 v) noexcept {
 #if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
-  const auto i = __builtin_ia32_cvttpd2dq256(v);
+  const auto i = _mm256_cvttpd_epi32(v);
   std::memcpy(out, &i, 4 * sizeof(std::int32_t));
 #elif defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
-  const auto lo = __builtin_ia32_cvttpd2dq(v.lo);  // two ints in the low half
-  const auto hi = __builtin_ia32_cvttpd2dq(v.hi);
+  const auto lo = _mm_cvttpd_epi32(v.lo);  // two ints in the low half
+  const auto hi = _mm_cvttpd_epi32(v.hi);
   std::memcpy(out, &lo, 2 * sizeof(std::int32_t));
   std::memcpy(out + 2, &hi, 2 * sizeof(std::int32_t));
 #else
