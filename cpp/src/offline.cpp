@@ -168,7 +168,7 @@ struct DgPattern {
       std::vector<std::size_t> ls;
       for (std::size_t l = 0; l <= k; ++l) {
         const bool nonzero = c.kinds[l] == JointKind::Revolute
-                                 ? !(c.kinds[j] == JointKind::Prismatic && j < l)
+                                 ? (c.kinds[j] != JointKind::Prismatic || j >= l)
                                  : (j < l && c.kinds[j] == JointKind::Revolute);
         if (nonzero) ls.push_back(l);
       }
@@ -322,7 +322,7 @@ struct StanceRate {
 template <std::size_t N>
 class StanceEvaluator {
  public:
-  static constexpr std::size_t nu = 4;
+  static constexpr std::size_t kNu = 4;
 
   StanceEvaluator(const PlanarChain& chain, const double* coupling, std::size_t link, double offset,
                   const double* drive_inertia)
@@ -338,7 +338,7 @@ class StanceEvaluator {
         gp_(3 * n_),
         dgp_(3 * n_ * n_),
         mq_(n_ * n_),
-        mu_(nu * nu),
+        mu_(kNu * kNu),
         tau_g_(n_),
         qdv_(n_),
         cc_(n_),
@@ -350,8 +350,8 @@ class StanceEvaluator {
     for (std::size_t k = 0; k < n_; ++k)
       massless_[k] = c_.mass[k] == 0.0 && c_.inertia[k] == 0.0 ? 1 : 0;
     for (std::size_t i = 0; i < n_; ++i)
-      for (std::size_t e = 0; e < nu; ++e)
-        if (b_[i * nu + e] != 0.0) {
+      for (std::size_t e = 0; e < kNu; ++e)
+        if (b_[i * kNu + e] != 0.0) {
           b_rows_[e].push_back(i);
           b_cols_[i].push_back(e);
         }
@@ -369,7 +369,7 @@ class StanceEvaluator {
     for (std::size_t r = 0; r < 2; ++r)
       for (std::size_t a = 0; a < 2; ++a) {
         double s = 0.0;
-        for (std::size_t i = 0; i < n; ++i) s += gp_[r * n + i] * b_[i * nu + 2 + a];
+        for (std::size_t i = 0; i < n; ++i) s += gp_[r * n + i] * b_[i * kNu + 2 + a];
         ju[r][a] = s;
       }
     const double det = ju[0][0] * ju[1][1] - ju[0][1] * ju[1][0];
@@ -380,14 +380,14 @@ class StanceEvaluator {
     // Configuration terms: G_k, dG_k at the COMs, M, gravity torques.
     for (std::size_t k = 0; k < n; ++k) {
       point_g<N>(c_, fk_, k, fk_.com[k], g_.data() + k * 3 * n);
-      if (!massless_[k]) dpoint_g<N>(c_, fk_, k, fk_.com[k], dg_.data() + k * 3 * n * n);
+      if (massless_[k] == 0) dpoint_g<N>(c_, fk_, k, fk_.com[k], dg_.data() + k * 3 * n * n);
     }
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = 0; j < n; ++j) {
         double s = 0.0;
         // G_k has no columns past k: only links k >= max(i, j) contribute.
         for (std::size_t k = i > j ? i : j; k < n; ++k) {
-          if (massless_[k]) continue;
+          if (massless_[k] != 0) continue;
           const double* gk = g_.data() + k * 3 * n;
           const double nd[3] = {c_.mass[k], c_.mass[k], c_.inertia[k]};
           for (std::size_t r = 0; r < 3; ++r) s += gk[r * n + i] * nd[r] * gk[r * n + j];
@@ -396,19 +396,19 @@ class StanceEvaluator {
       }
       double s = 0.0;
       for (std::size_t k = i; k < n; ++k)
-        if (!massless_[k]) s += g_[k * 3 * n + n + i] * (-c_.gravity * c_.mass[k]);
+        if (massless_[k] == 0) s += g_[k * 3 * n + n + i] * (-c_.gravity * c_.mass[k]);
       tau_g_[i] = s;
     }
     // M_U = B^T M B + diag(0, 0, I_d1, I_d2).
-    for (std::size_t a = 0; a < nu; ++a)
-      for (std::size_t e = 0; e < nu; ++e) {
+    for (std::size_t a = 0; a < kNu; ++a)
+      for (std::size_t e = 0; e < kNu; ++e) {
         double s = 0.0;
         for (const std::size_t i : b_rows_[a]) {
           double t = 0.0;
-          for (const std::size_t j : b_rows_[e]) t += mq_[i * n + j] * b_[j * nu + e];
-          s += b_[i * nu + a] * t;
+          for (const std::size_t j : b_rows_[e]) t += mq_[i * n + j] * b_[j * kNu + e];
+          s += b_[i * kNu + a] * t;
         }
-        mu_[a * nu + e] = s + (a == e && a >= 2 ? di_[a - 2] : 0.0);
+        mu_[a * kNu + e] = s + (a == e && a >= 2 ? di_[a - 2] : 0.0);
       }
   }
 
@@ -419,10 +419,10 @@ class StanceEvaluator {
     // Foot at rest: s_dot + J_u u_dot = 0.
     const double ud0 = -(inv[0][0] * sdx + inv[0][1] * sdy);
     const double ud1 = -(inv[1][0] * sdx + inv[1][1] * sdy);
-    const double uds[nu] = {sdx, sdy, ud0, ud1};
+    const double uds[kNu] = {sdx, sdy, ud0, ud1};
     for (std::size_t i = 0; i < n; ++i) {
       double t = 0.0;
-      for (const std::size_t a : b_cols_[i]) t += b_[i * nu + a] * uds[a];
+      for (const std::size_t a : b_cols_[i]) t += b_[i * kNu + a] * uds[a];
       qdv_[i] = t;
     }
     bool at_rest = true;
@@ -432,12 +432,12 @@ class StanceEvaluator {
     const double rx = sddx + jb[0], ry = sddy + jb[1];
     const double udd0 = -(inv[0][0] * rx + inv[0][1] * ry);
     const double udd1 = -(inv[1][0] * rx + inv[1][1] * ry);
-    const double udds[nu] = {sddx, sddy, udd0, udd1};
+    const double udds[kNu] = {sddx, sddy, udd0, udd1};
     // Velocity-product torques c = qd^T H qd (eq. 4.28); massless links (the shoulder
     // carriers) and states at rest contribute nothing.
     for (std::size_t i = 0; i < n; ++i) cc_[i] = 0.0;
     for (std::size_t k = 0; k < n && !at_rest; ++k) {
-      if (massless_[k]) continue;
+      if (massless_[k] != 0) continue;
       // dG_k's angular row is zero in the plane: G-dot qd has no angular part.
       double gdot[2];
       contract_sparse<N>(dg_.data() + k * 3 * n * n, qdv_.data(), n, com_pattern_[k], 2, gdot);
@@ -447,11 +447,11 @@ class StanceEvaluator {
         for (std::size_t r = 0; r < 2; ++r) cc_[i] += gk[r * n + i] * nd[r] * gdot[r];
     }
     for (std::size_t i = 0; i < n; ++i) cg_[i] = cc_[i] - tau_g_[i];
-    for (std::size_t a = 0; a < nu; ++a) {
+    for (std::size_t a = 0; a < kNu; ++a) {
       double t = 0.0;
-      for (std::size_t e2 = 0; e2 < nu; ++e2) t += mu_[a * nu + e2] * udds[e2];
+      for (std::size_t e2 = 0; e2 < kNu; ++e2) t += mu_[a * kNu + e2] * udds[e2];
       double v = 0.0;
-      for (const std::size_t i : b_rows_[a]) v += cg_[i] * b_[i * nu + a];
+      for (const std::size_t i : b_rows_[a]) v += cg_[i] * b_[i * kNu + a];
       out.gen[a] = t + v;
     }
     const double fzx = -out.gen[0], fzy = -out.gen[1];
@@ -483,7 +483,7 @@ class StanceEvaluator {
   std::vector<char> massless_;
   // Structural sparsity, skipped exactly: a sum that starts at +0 and skips terms whose value
   // is +-0 (a zero factor times a finite one) gives the same bits as the dense sum.
-  std::vector<std::size_t> b_rows_[nu];           // rows i with B[i][e] != 0, per column e
+  std::vector<std::size_t> b_rows_[kNu];          // rows i with B[i][e] != 0, per column e
   std::vector<std::vector<std::size_t>> b_cols_;  // columns e with B[i][e] != 0, per row i
   DgPattern foot_pattern_;                        // dG of the foot point
   std::vector<DgPattern> com_pattern_;            // dG_k of each link's COM
@@ -587,11 +587,11 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
     return Status::ErrorInvalidArgument;
   // Cell layout of tables/README.md (python/strideplan/tabulate.py _ZA, _ZF): P0, xx, xy, yy,
   // ax, ay slots of F_za and of F_zf.
-  constexpr std::size_t za[6] = {4, 6, 16, 18, 20, 22};
-  constexpr std::size_t zf[6] = {8, 10, 24, 26, 28, 30};
+  constexpr std::size_t kZa[6] = {4, 6, 16, 18, 20, 22};
+  constexpr std::size_t kZf[6] = {8, 10, 24, 26, 28, 30};
   // The six basis states (vx, vy, ax, ay) of tabulate._cell_coefficients.
-  constexpr double basis[6][4] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0},
-                                  {1, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  constexpr double kBasis[6][4] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0},
+                                   {1, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
   try {
     const std::size_t n = chain.n();
     constexpr auto kCells = static_cast<std::size_t>(kCellCoeffs);
@@ -604,7 +604,7 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
         if (valid[b] == 0) continue;
         ev.configure(q + b * n);
         for (std::size_t k = 0; k < 6; ++k)
-          ev.rate(basis[k][0], basis[k][1], basis[k][2], basis[k][3], r[k]);
+          ev.rate(kBasis[k][0], kBasis[k][1], kBasis[k][2], kBasis[k][3], r[k]);
         // Tinv = -J_u^T at 0:4, T = -J_u^-T at 12:16.
         const auto& ju = ev.ju;
         const auto& inv = ev.inv;
@@ -617,7 +617,7 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
         // P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay from the basis, with the
         // subtractions in the numpy reference's order (bit-identical tables).
         for (int which = 0; which < 2; ++which) {
-          const std::size_t* slot = which == 0 ? za : zf;
+          const std::size_t* slot = which == 0 ? kZa : kZf;
           for (std::size_t d = 0; d < 2; ++d) {
             auto f = [&](std::size_t k) { return which == 0 ? r[k].f_za[d] : r[k].f_zf[d]; };
             const double p0 = f(0);
@@ -644,7 +644,7 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
                           int knee_direction, const double* limits, double singularity_tol,
                           std::size_t n, const double* target, double* u,
                           unsigned char* valid) noexcept {
-  constexpr std::size_t nu = 4;
+  constexpr std::size_t kNu = 4;
   if (chain.n() < 2 || !chain.consistent() || link >= chain.n() || knee_link >= chain.n() ||
       coupling == nullptr || limits == nullptr ||
       (n > 0 && (target == nullptr || u == nullptr || valid == nullptr)))
@@ -657,7 +657,7 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
     // Foot and knee positions relative to the shoulder (carriers at zero) for u.
     auto place = [&](double a0, double a1, V2& foot, V2& knee) {
       for (std::size_t i = 0; i < nq; ++i)
-        q[i] = coupling[i * nu + 2] * a0 + coupling[i * nu + 3] * a1;
+        q[i] = coupling[i * kNu + 2] * a0 + coupling[i * kNu + 3] * a1;
       fk.update(chain, q.data());
       foot = fk.point(link, offset);
       knee = fk.distal[knee_link];
@@ -695,7 +695,7 @@ Status stance_ik_two_link(const PlanarChain& chain, const double* coupling, std:
       for (std::size_t r = 0; r < 2; ++r)
         for (std::size_t a = 0; a < 2; ++a) {
           double s = 0.0;
-          for (std::size_t i = 0; i < nq; ++i) s += gp[r * nq + i] * coupling[i * nu + 2 + a];
+          for (std::size_t i = 0; i < nq; ++i) s += gp[r * nq + i] * coupling[i * kNu + 2 + a];
           ju[r][a] = s;
         }
       // Singular values of J_u in closed form: Q + R and |Q - R|.

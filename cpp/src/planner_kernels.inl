@@ -272,10 +272,10 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const Scalar mu = L.mu;
   const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
   const std::size_t stride = (static_cast<std::size_t>(s) + 3U) / 4U * 4U + 4U;
-  Scalar* const ts_ = scratch;  // per sample: ts, tk, margin, binding code (as a double)
-  Scalar* const tk_ = ts_ + stride;
-  Scalar* const mg = tk_ + stride;
-  Scalar* const code_ = mg + stride;
+  Scalar* const ts_buf = scratch;  // per sample: ts, tk, margin, binding code (as a double)
+  Scalar* const tk_buf = ts_buf + stride;
+  Scalar* const mg = tk_buf + stride;
+  Scalar* const code_buf = mg + stride;
   const Scalar* const a00 = m.a00 + best;
   const Scalar* const a01 = m.a01 + best;
   const Scalar* const a10 = m.a10 + best;
@@ -296,8 +296,8 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j), b11 = load4(a11 + j);
     const V4 ts = b00 * Fx + b01 * Fy + load4(c0 + j);
     const V4 tk = b10 * Fx + b11 * Fy + load4(c1 + j);
-    put(ts_ + j, ts);
-    put(tk_ + j, tk);
+    put(ts_buf + j, ts);
+    put(tk_buf + j, tk);
     effort4 +=
         detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2), j + 4 <= s ? all : last);
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
@@ -317,13 +317,13 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     v = select(lt, m_friction, v);
     code = select(lt, splat(3.0), code);
     put(mg + j, v);
-    put(code_ + j, code);
+    put(code_buf + j, code);
   }
   for (int j = 0; j < s; ++j) {
-    torques[2 * j] = ts_[j];
-    torques[2 * j + 1] = tk_[j];
+    torques[2 * j] = ts_buf[j];
+    torques[2 * j + 1] = tk_buf[j];
     margins[j] = mg[j];
-    binding[j] = static_cast<Constraint>(static_cast<int>(code_[j]));
+    binding[j] = static_cast<Constraint>(static_cast<int>(code_buf[j]));
   }
   // Summed effort: four lane sums, then pairwise (the same on every ISA).
   const Scalar effort = (effort4[0] + effort4[1]) + (effort4[2] + effort4[3]);

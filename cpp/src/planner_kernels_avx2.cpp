@@ -9,7 +9,7 @@
 #include "planner_kernels.inl"
 
 namespace strideplan::detail::kernel_avx2 {
-bool available() noexcept { return __builtin_cpu_supports("avx2") != 0; }
+bool available() noexcept { return __builtin_cpu_supports("avx2"); }
 }  // namespace strideplan::detail::kernel_avx2
 
 #else

@@ -142,7 +142,7 @@ struct V4 {
 }
 /// Lane-wise IEEE square root and division (correctly rounded, as the scalar ones).
 [[nodiscard]] inline V4 vsqrt(V4 x) noexcept {
-#if defined(__SSE2__)
+#ifdef __SSE2__
   return {_mm_sqrt_pd(x.lo), _mm_sqrt_pd(x.hi)};
 #else
   return {V2{std::sqrt(x.lo[0]), std::sqrt(x.lo[1])}, V2{std::sqrt(x.hi[0]), std::sqrt(x.hi[1])}};
@@ -164,7 +164,7 @@ struct V4 {
 }
 /// (x0, y0, x1, y1, x2, y2, x3, y3) at p into x = (x0..x3), y = (y0..y3).
 inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
-#if defined(__SSE2__)
+#ifdef __SSE2__
   V2 q[4];
   std::memcpy(q, p, sizeof q);
   x = {_mm_unpacklo_pd(q[0], q[1]), _mm_unpacklo_pd(q[2], q[3])};
@@ -184,7 +184,7 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
 }
 /// Bit u set when lane u of m is true.
 [[nodiscard]] inline unsigned lane_bits(M4 m) noexcept {
-#if defined(__SSE2__)
+#ifdef __SSE2__
   // movmskpd: the sign bits of the two lanes (a vector cast reinterprets the bits)
   return static_cast<unsigned>(_mm_movemask_pd((V2)m.lo)) |
          (static_cast<unsigned>(_mm_movemask_pd((V2)m.hi)) << 2);
