@@ -1,7 +1,8 @@
 /// @file bind_offline.cpp
-/// Offline planar chain dynamics (offline.hpp): numpy in, (Status, arrays) out; shapes checked
-/// here, the mathematics in the core. Used by strideplan/envelope.py and strideplan/kinematics.py
-/// (the numpy reference is strideplan/dynamics.py).
+/// Offline planar chain dynamics and stance model (chain_dynamics.hpp, stance.hpp): numpy in,
+/// (Status, arrays) out; shapes checked here, the mathematics in the core. Used by
+/// strideplan/chain.py, strideplan/stance.py, strideplan/envelope.py and strideplan/tabulate.py
+/// (the numpy references are strideplan/reference/dynamics.py and strideplan/reference/stance.py).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -10,7 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "strideplan/offline.hpp"
+#include "strideplan/chain_dynamics.hpp"
+#include "strideplan/stance.hpp"
 #include "strideplan/types.hpp"
 
 namespace py = pybind11;
@@ -36,7 +38,7 @@ std::pair<py::ssize_t, py::ssize_t> batch_of(const PlanarChain& c, const Doubles
 void bind_offline(py::module_& m) {
   py::class_<PlanarChain>(m, "PlanarChain",
                           "A planar serial chain for the offline dynamics (see "
-                          "strideplan.dynamics.Chain); kinds: 0 revolute, 1 prismatic.")
+                          "strideplan.chain.Chain); kinds: 0 revolute, 1 prismatic.")
       .def(
           py::init([](const std::vector<int>& kinds, std::vector<double> axis_angle,
                       std::vector<double> length, std::vector<double> com, std::vector<double> mass,

@@ -1,6 +1,6 @@
 /// @file bind_thermal.cpp
 /// ThermalEstimator (thesis eq. 4.2, stepped exactly). Names only; the Python wrapper in
-/// strideplan/thermal.py validates and raises.
+/// strideplan/thermal/estimator.py validates and raises.
 #include <pybind11/pybind11.h>
 
 #include "strideplan/thermal.hpp"

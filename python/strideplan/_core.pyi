@@ -520,7 +520,7 @@ class ThermalEstimator:
         ...
 class PlanarChain:
     """
-    A planar serial chain for the offline dynamics (see strideplan.dynamics.Chain); kinds: 0 revolute, 1 prismatic.
+    A planar serial chain for the offline dynamics (see strideplan.chain.Chain); kinds: 0 revolute, 1 prismatic.
     """
     def __init__(self, kinds: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], axis_angle: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], length: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], com: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], mass: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], inertia: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], armature: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], gravity: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...

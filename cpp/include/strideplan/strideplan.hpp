@@ -3,10 +3,11 @@
 #pragma once
 
 #include "strideplan/capability.hpp"
+#include "strideplan/chain_dynamics.hpp"
 #include "strideplan/envelope.hpp"
 #include "strideplan/forcemap.hpp"
-#include "strideplan/offline.hpp"
 #include "strideplan/planner.hpp"
+#include "strideplan/stance.hpp"
 #include "strideplan/status.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/table_io.hpp"

@@ -1,5 +1,5 @@
-/// @file test_offline.cpp
-/// The offline stance dynamics (offline.hpp) against closed forms, so that the sanitizer build
+/// @file test_stance.cpp
+/// The stance model (stance.hpp) against closed forms, so that the sanitizer build
 /// runs them too (the numpy and Pinocchio comparisons are in tests/python/test_offline_dynamics.py
 /// and test_dynamics.py). Closed forms: at rest F_zf is the leg's weight, downward (thesis 5.2.2);
 /// T = -J_u^-T and Tinv = -J_u^T with the two-link Jacobian; a massless leg has F_zf = F_za = 0 at

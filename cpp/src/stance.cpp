@@ -1,309 +1,27 @@
-/// @file offline.cpp
-/// Planar chain dynamics for the offline tabulation (see offline.hpp). The same mathematics, term
-/// for term, as python/strideplan/dynamics.py: first-order influence matrices G_k (eq. 4.9), their
-/// partial derivatives dG_k/dq_j (eq. 4.14), M = sum G^T N G, c = qd^T H qd.
-#include "strideplan/offline.hpp"
+/// @file stance.cpp
+/// The stance model (thesis 4.2.2, 5.2.2; see stance.hpp): the SDFE parameters of stance states,
+/// a table's cell coefficients from six basis states, and the closed-form inverse kinematics of a
+/// two-link-equivalent leg, on the chain terms of chain_terms.hpp.
+#include "strideplan/stance.hpp"
 
 #include <cmath>
-#include <limits>
+#include <cstddef>
 #include <new>
 #include <type_traits>
-#include <utility>
+#include <vector>
 
+#include "chain_terms.hpp"
 #include "strideplan/types.hpp"
 
 namespace strideplan {
 
-bool PlanarChain::consistent() const noexcept {
-  const std::size_t k = kinds.size();
-  return axis_angle.size() == k && length.size() == k && com.size() == k && mass.size() == k &&
-         inertia.size() == k && armature.size() == k;
-}
-
-namespace {
-
-struct V2 {
-  double x;
-  double y;
-};
-
-V2 sub(V2 a, V2 b) { return {a.x - b.x, a.y - b.y}; }
-V2 perp(V2 a) { return {-a.y, a.x}; }  // z cross a
-
-/// Forward kinematics of one state (forward_kinematics in dynamics.py). Each link keeps its
-/// direction e(theta) (the foot point reuses it) and each prismatic joint memoises its axis: the
-/// shoulder carriers' axes never change, which saves two thirds of the trigonometry.
-struct Kinematics {
-  std::vector<double> theta;
-  std::vector<V2> joint, axis, com, distal, dir;
-  std::vector<double> axis_arg;  // argument of the memoised axis (NaN: none yet)
-
-  explicit Kinematics(std::size_t n)
-      : theta(n),
-        joint(n),
-        axis(n),
-        com(n),
-        distal(n),
-        dir(n),
-        axis_arg(n, std::numeric_limits<double>::quiet_NaN()) {}
-
-  void update(const PlanarChain& c, const double* q) {
-    double prev_theta = 0.0;
-    V2 prev_end{0.0, 0.0};
-    for (std::size_t i = 0; i < c.n(); ++i) {
-      double th = prev_theta;
-      V2 r = prev_end;
-      V2 ax{0.0, 0.0};
-      if (c.kinds[i] == JointKind::Revolute) {
-        th = prev_theta + q[i];
-      } else {
-        const double a = prev_theta + c.axis_angle[i];
-        if (!(a == axis_arg[i])) {
-          axis[i] = {std::cos(a), std::sin(a)};
-          axis_arg[i] = a;
-        }
-        ax = axis[i];
-        r = {prev_end.x + q[i] * ax.x, prev_end.y + q[i] * ax.y};
-      }
-      // A prismatic link keeps the previous link's direction.
-      const V2 e = c.kinds[i] == JointKind::Revolute ? V2{std::cos(th), std::sin(th)}
-                                                     : (i == 0 ? V2{1.0, 0.0} : dir[i - 1]);
-      theta[i] = th;
-      joint[i] = r;
-      axis[i] = ax;
-      dir[i] = e;
-      com[i] = {r.x + c.com[i] * e.x, r.y + c.com[i] * e.y};
-      distal[i] = {r.x + c.length[i] * e.x, r.y + c.length[i] * e.y};
-      prev_theta = th;
-      prev_end = distal[i];
-    }
-  }
-
-  /// The point `offset` along link `link`.
-  V2 point(std::size_t link, double offset) const {
-    return {joint[link].x + offset * dir[link].x, joint[link].y + offset * dir[link].y};
-  }
-};
-
-// The helpers below take the joint count N as a template argument when it is known (0: read it
-// from the chain), so that the stance evaluator's loops have fixed bounds.
-
-/// Influence matrix g (3, n) row-major of point p on link k (_point_g); columns > k are zero.
-template <std::size_t N = 0>
-void point_g(const PlanarChain& c, const Kinematics& fk, std::size_t k, V2 p, double* g) {
-  const std::size_t n = N != 0 ? N : c.n();
-  for (std::size_t e = 0; e < 3 * n; ++e) g[e] = 0.0;
-  for (std::size_t i = 0; i <= k; ++i) {
-    if (c.kinds[i] == JointKind::Revolute) {
-      const V2 d = sub(p, fk.joint[i]);
-      g[i] = -d.y;
-      g[n + i] = d.x;
-      g[2 * n + i] = 1.0;
-    } else {
-      g[i] = fk.axis[i].x;
-      g[n + i] = fk.axis[i].y;
-    }
-  }
-}
-
-/// d p / d q_j of a point p on link k (_dpos).
-V2 dpos(const PlanarChain& c, const Kinematics& fk, V2 p, std::size_t k, std::size_t j) {
-  if (j > k) return {0.0, 0.0};
-  if (c.kinds[j] == JointKind::Revolute) return perp(sub(p, fk.joint[j]));
-  return fk.axis[j];
-}
-
-/// Second-order influence dg (n_j, 3, n_i) of point p on link k (_dpoint_g); entries for j > k or
-/// i > k are zero.
-template <std::size_t N = 0>
-void dpoint_g(const PlanarChain& c, const Kinematics& fk, std::size_t k, V2 p, double* dg) {
-  const std::size_t n = N != 0 ? N : c.n();
-  for (std::size_t e = 0; e < 3 * n * n; ++e) dg[e] = 0.0;
-  for (std::size_t j = 0; j <= k; ++j) {
-    const V2 dp = dpos(c, fk, p, k, j);
-    double* row = dg + j * 3 * n;
-    for (std::size_t i = 0; i <= k; ++i) {
-      if (c.kinds[i] == JointKind::Revolute) {
-        // r_i moves with q_j only for joints j proximal to i.
-        const V2 dr = j < i ? dpos(c, fk, fk.joint[i], i - 1, j) : V2{0.0, 0.0};
-        const V2 dd = sub(dp, dr);
-        row[i] = -dd.y;
-        row[n + i] = dd.x;
-      } else if (j < i && c.kinds[j] == JointKind::Revolute) {
-        const V2 pa = perp(fk.axis[i]);
-        row[i] = pa.x;
-        row[n + i] = pa.y;
-      }
-    }
-  }
-}
-
-/// out[r] = sum_j sum_l qd_j dg[j, r, l] qd_l for r < rows (G-dot qd, eq. 4.13), dg of a point
-/// on link k (zero for j > k or l > k).
-template <std::size_t N = 0>
-void contract(const double* dg, const double* qd, std::size_t n_runtime, std::size_t k,
-              std::size_t rows, double* out) {
-  const std::size_t n = N != 0 ? N : n_runtime;
-  for (std::size_t r = 0; r < rows; ++r) {
-    double s = 0.0;
-    for (std::size_t j = 0; j <= k; ++j) {
-      double t = 0.0;
-      for (std::size_t l = 0; l <= k; ++l) t += dg[(j * 3 + r) * n + l] * qd[l];
-      s += qd[j] * t;
-    }
-    out[r] = s;
-  }
-}
-
-/// The structurally nonzero entries of dpoint_g for a point on link k: per row j, the columns l
-/// with dg[j, :, l] != 0 for every configuration. Zero are: j > k or l > k; a prismatic column l
-/// unless a revolute joint j < l turns its axis; a revolute column l for a prismatic j < l (the
-/// point and joint l translate together, dd = axis_j - axis_j = 0 exactly).
-struct DgPattern {
-  std::vector<std::size_t> rows;               // rows j with a nonzero entry
-  std::vector<std::vector<std::size_t>> cols;  // their nonzero columns l, increasing
-
-  DgPattern(const PlanarChain& c, std::size_t k) {
-    for (std::size_t j = 0; j <= k; ++j) {
-      std::vector<std::size_t> ls;
-      for (std::size_t l = 0; l <= k; ++l) {
-        const bool nonzero = c.kinds[l] == JointKind::Revolute
-                                 ? (c.kinds[j] != JointKind::Prismatic || j >= l)
-                                 : (j < l && c.kinds[j] == JointKind::Revolute);
-        if (nonzero) ls.push_back(l);
-      }
-      if (!ls.empty()) {
-        rows.push_back(j);
-        cols.push_back(std::move(ls));
-      }
-    }
-  }
-};
-
-/// contract() over the pattern's entries only: the same sums in the same order without their
-/// +-0 terms, so the same bits.
-template <std::size_t N = 0>
-void contract_sparse(const double* dg, const double* qd, std::size_t n_runtime,
-                     const DgPattern& pat, std::size_t rows, double* out) {
-  const std::size_t n = N != 0 ? N : n_runtime;
-  for (std::size_t r = 0; r < rows; ++r) {
-    double s = 0.0;
-    for (std::size_t m = 0; m < pat.rows.size(); ++m) {
-      const std::size_t j = pat.rows[m];
-      double t = 0.0;
-      for (const std::size_t l : pat.cols[m]) t += dg[(j * 3 + r) * n + l] * qd[l];
-      s += qd[j] * t;
-    }
-    out[r] = s;
-  }
-}
-
-bool sizes_ok(const PlanarChain& c, std::size_t n_states, const double* q, std::size_t n_rates,
-              const double* qd) {
-  if (c.n() == 0 || !c.consistent()) return false;
-  if (n_states > 0 && q == nullptr) return false;
-  if (n_rates > 0 && n_states > 0 && qd == nullptr) return false;
-  return true;
-}
-
-}  // namespace
-
-Status chain_dynamics(const PlanarChain& chain, std::size_t n_states, const double* q,
-                      std::size_t n_rates, const double* qd, double* mass_matrix,
-                      double* gravity_torques, double* bias) noexcept {
-  if (!sizes_ok(chain, n_states, q, n_rates, qd)) return Status::ErrorInvalidArgument;
-  try {
-    const std::size_t n = chain.n();
-    Kinematics fk(n);
-    std::vector<double> g(n * 3 * n);       // G_k (3, n) per link
-    std::vector<double> dg(n * 3 * n * n);  // dG_k (n_j, 3, n_i) per link
-    std::vector<double> gdot(3);
-    for (std::size_t b = 0; b < n_states; ++b) {
-      const double* qb = q + b * n;
-      fk.update(chain, qb);
-      for (std::size_t k = 0; k < n; ++k) {
-        point_g(chain, fk, k, fk.com[k], g.data() + k * 3 * n);
-        if (bias != nullptr && n_rates > 0)
-          dpoint_g(chain, fk, k, fk.com[k], dg.data() + k * 3 * n * n);
-      }
-      if (mass_matrix != nullptr) {
-        double* mb = mass_matrix + b * n * n;
-        for (std::size_t i = 0; i < n; ++i) {
-          for (std::size_t j = 0; j < n; ++j) {
-            double s = 0.0;
-            for (std::size_t k = 0; k < n; ++k) {
-              const double* gk = g.data() + k * 3 * n;
-              const double nd[3] = {chain.mass[k], chain.mass[k], chain.inertia[k]};
-              for (std::size_t r = 0; r < 3; ++r) s += gk[r * n + i] * nd[r] * gk[r * n + j];
-            }
-            mb[i * n + j] = s + (i == j ? chain.armature[i] : 0.0);
-          }
-        }
-      }
-      if (gravity_torques != nullptr) {
-        double* tb = gravity_torques + b * n;
-        for (std::size_t i = 0; i < n; ++i) {
-          double s = 0.0;
-          for (std::size_t k = 0; k < n; ++k)
-            s += g[k * 3 * n + n + i] * (-chain.gravity * chain.mass[k]);
-          tb[i] = s;
-        }
-      }
-      if (bias != nullptr) {
-        for (std::size_t s = 0; s < n_rates; ++s) {
-          const double* qds = qd + (s * n_states + b) * n;
-          double* cb = bias + (s * n_states + b) * n;
-          for (std::size_t i = 0; i < n; ++i) cb[i] = 0.0;
-          for (std::size_t k = 0; k < n; ++k) {
-            contract(dg.data() + k * 3 * n * n, qds, n, k, 3, gdot.data());
-            const double* gk = g.data() + k * 3 * n;
-            const double nd[3] = {chain.mass[k], chain.mass[k], chain.inertia[k]};
-            for (std::size_t i = 0; i < n; ++i)
-              for (std::size_t r = 0; r < 3; ++r) cb[i] += gk[r * n + i] * nd[r] * gdot[r];
-          }
-        }
-      }
-    }
-  } catch (const std::bad_alloc&) {
-    return Status::ErrorInvalidArgument;
-  }
-  return Status::Ok;
-}
-
-Status chain_point(const PlanarChain& chain, std::size_t link, double offset, std::size_t n_states,
-                   const double* q, std::size_t n_rates, const double* qd, double* position,
-                   double* jacobian, double* jacobian_bias) noexcept {
-  if (!sizes_ok(chain, n_states, q, n_rates, qd) || link >= chain.n())
-    return Status::ErrorInvalidArgument;
-  try {
-    const std::size_t n = chain.n();
-    Kinematics fk(n);
-    std::vector<double> g(3 * n);
-    std::vector<double> dg(3 * n * n);
-    for (std::size_t b = 0; b < n_states; ++b) {
-      fk.update(chain, q + b * n);
-      const V2 p = fk.point(link, offset);
-      if (position != nullptr) {
-        position[2 * b] = p.x;
-        position[2 * b + 1] = p.y;
-      }
-      if (jacobian != nullptr) {
-        point_g(chain, fk, link, p, g.data());
-        double* jb = jacobian + b * 2 * n;
-        for (std::size_t e = 0; e < 2 * n; ++e) jb[e] = g[e];
-      }
-      if (jacobian_bias != nullptr && n_rates > 0) {
-        dpoint_g(chain, fk, link, p, dg.data());
-        for (std::size_t s = 0; s < n_rates; ++s)
-          contract(dg.data(), qd + (s * n_states + b) * n, n, link, 2,
-                   jacobian_bias + (s * n_states + b) * 2);
-      }
-    }
-  } catch (const std::bad_alloc&) {
-    return Status::ErrorInvalidArgument;
-  }
-  return Status::Ok;
-}
+using detail::contract_sparse;
+using detail::DgPattern;
+using detail::dpoint_g;
+using detail::Kinematics;
+using detail::point_g;
+using detail::sizes_ok;
+using detail::V2;
 
 namespace {
 
@@ -318,7 +36,8 @@ struct StanceRate {
 
 /// One stance configuration's SDFE terms (stance_sdfe, stance_coefficients): `configure` computes
 /// the configuration-only terms once, `rate` the per-state ones for a shoulder velocity and
-/// acceleration. The arithmetic is that of python/strideplan/envelope.py, operation for operation.
+/// acceleration. The equations are those of stance_sdfe in python/strideplan/reference/stance.py
+/// (the numpy reference; tests/python/test_offline_dynamics.py holds the two to 1e-12 relative).
 template <std::size_t N>
 class StanceEvaluator {
  public:
@@ -589,7 +308,7 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
   // ax, ay slots of F_za and of F_zf.
   constexpr std::size_t kZa[6] = {4, 6, 16, 18, 20, 22};
   constexpr std::size_t kZf[6] = {8, 10, 24, 26, 28, 30};
-  // The six basis states (vx, vy, ax, ay) of tabulate._cell_coefficients.
+  // The six basis states (vx, vy, ax, ay): BASIS in python/strideplan/reference/stance.py.
   constexpr double kBasis[6][4] = {{0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0},
                                    {1, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
   try {
@@ -615,7 +334,8 @@ Status stance_coefficients(const PlanarChain& chain, const double* coupling, std
           cell[12 + e] = t[e];
         }
         // P(s) = P0 + Pxx vx^2 + Pxy vx vy + Pyy vy^2 + Pax ax + Pay ay from the basis, with the
-        // subtractions in the numpy reference's order (bit-identical tables).
+        // subtractions in the order of basis_coefficients (reference/stance.py): the same bits as
+        // stance_sdfe at the basis states followed by that function.
         for (int which = 0; which < 2; ++which) {
           const std::size_t* slot = which == 0 ? kZa : kZf;
           for (std::size_t d = 0; d < 2; ++d) {
