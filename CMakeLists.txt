@@ -1,7 +1,14 @@
 cmake_minimum_required(VERSION 3.21) # PROJECT_IS_TOP_LEVEL
 project(strideplan VERSION 0.1.0 LANGUAGES CXX)
 
-option(STRIDEPLAN_BUILD_TESTS "Build the C++ tests (needs doctest)" ${PROJECT_IS_TOP_LEVEL})
+# Bare metal (CMAKE_SYSTEM_NAME Generic, e.g. cmake/toolchains/arm-none-eabi-cortex-m7.cmake):
+# no operating system for the tests and the desktop example; the firmware example instead.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(_strideplan_hosted OFF)
+else()
+  set(_strideplan_hosted ${PROJECT_IS_TOP_LEVEL})
+endif()
+option(STRIDEPLAN_BUILD_TESTS "Build the C++ tests (needs doctest)" ${_strideplan_hosted})
 option(STRIDEPLAN_BUILD_BENCH "Build the C++ benchmarks" OFF)
 option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${PROJECT_IS_TOP_LEVEL})
 option(STRIDEPLAN_BUILD_PYTHON "Build the strideplan._core extension" OFF)
@@ -22,6 +29,11 @@ configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
 
 # One .cpp per concept under cpp/src (status, table_io, planner, forcemap, thermal, ...).
 file(GLOB STRIDEPLAN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  # Bare metal gets the real-time core only: the offline kernels (stance dynamics and
+  # tabulation, force maps) are desktop code and report allocation failures as exceptions.
+  list(FILTER STRIDEPLAN_SOURCES EXCLUDE REGEX "/(offline|forcemap)\\.cpp$")
+endif()
 add_library(strideplan ${STRIDEPLAN_SOURCES})
 # The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps
 # sqrt scalar (it must set EDOM for negative arguments); results are the same IEEE values.
@@ -37,6 +49,14 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID
                               PROPERTIES COMPILE_OPTIONS "-mavx2;-fno-math-errno")
   target_compile_definitions(strideplan PRIVATE STRIDEPLAN_AVX2_KERNEL=1)
 endif()
+# The same arithmetic on every target: GCC contracts a * b + c into one fused multiply-add
+# wherever the ISA has one (aarch64, Cortex-M7's FPv5, x86 with -mfma) even in ISO C++ mode, and
+# Clang within an expression; a fused result is rounded once instead of twice, so the planner's
+# decisions and torques would differ in their last bits between machines. Off for the core's own
+# sources (private: a parent project's flags are its own).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(strideplan PRIVATE -ffp-contract=off)
+endif()
 add_library(strideplan::strideplan ALIAS strideplan)
 target_compile_features(strideplan PUBLIC cxx_std_17)
 set_target_properties(strideplan PROPERTIES CXX_EXTENSIONS OFF)
@@ -50,6 +70,10 @@ strideplan_target_warnings(strideplan)
 
 if(STRIDEPLAN_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)
+endif()
+
+if(PROJECT_IS_TOP_LEVEL)
+  enable_testing() # the tests and the examples' runs (the firmware's on bare metal)
 endif()
 
 if(STRIDEPLAN_BUILD_EXAMPLES)

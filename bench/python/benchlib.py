@@ -94,21 +94,23 @@ def stride_demand(
     return np.ascontiguousarray(fzf + d)
 
 
-def build_cases(quick: bool = False) -> list[Case]:
+def build_cases(quick: bool = False, shipped_only: bool = False) -> list[Case]:
     """The benchmark cases: the thesis case (P = 50, s = 20) and P = 200, s = 40.
 
     Each has 8 demands (speeds 3..8 m/s, touchdowns spread over the workspace, vertical peaks
     300..800 N, fore-aft 0.2..0.4 of it) cycled by the timing loop so that the branch predictor
     cannot learn one input. Thesis case: all 8 feasible, 1..8 feasible touchdowns of 31; large
-    case: 5 of 8 feasible (the others scan every touchdown and find none).
+    case: 5 of 8 feasible (the others scan every touchdown and find none). ``shipped_only``: the
+    cases on the shipped table (thesis, thesis_blend), without tabulating the large table.
     """
     del quick  # same inputs in quick mode: only the iteration counts change
     out = []
     specs = [
         ("thesis", SHIPPED_FRONT, 20, 0.45),  # on a height row
         ("thesis_blend", SHIPPED_FRONT, 20, 0.4375),  # between two rows: blended coefficients
-        ("large", large_table(), 40, 0.45),
     ]
+    if not shipped_only:
+        specs.append(("large", large_table(), 40, 0.45))
     for name, path, s, h in specs:
         table = sp.load_table(path)
         p = table.n_positions

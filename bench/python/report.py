@@ -355,7 +355,15 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "RESULTS.md")
     ap.add_argument("--quick", type=int, default=0)
     args = ap.parse_args()
-    args.out.write_text(report(args.build, bool(args.quick)))
+    text = report(args.build, bool(args.quick))
+    # The Cortex-M7 footprint is measured by tests/cross/run.sh, not by this run: keep its section.
+    old = args.out.read_text() if args.out.is_file() else ""
+    mark = "\n## Cortex-M7 footprint"
+    if mark in old:
+        section = old[old.index(mark) + 1 :]
+        nxt = section.find("\n## ", 1)
+        text = text.rstrip("\n") + "\n\n" + (section if nxt < 0 else section[: nxt + 1])
+    args.out.write_text(text)
 
 
 if __name__ == "__main__":

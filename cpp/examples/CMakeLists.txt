@@ -1,4 +1,9 @@
 # The example controller; also what tests/consumer builds against an installed/added strideplan.
+# On bare metal (CMAKE_SYSTEM_NAME Generic) the firmware image instead.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_subdirectory(firmware)
+  return()
+endif()
 add_executable(strideplan_plan_stride plan_stride.cpp)
 target_link_libraries(strideplan_plan_stride PRIVATE strideplan::strideplan)
 strideplan_target_warnings(strideplan_plan_stride)

@@ -17,6 +17,17 @@
 #include "strideplan/detail/crc32.hpp"
 #include "strideplan/detail/sha256.hpp"
 
+// Allocation failures become ErrorFileIO where C++ exceptions exist. Built without them
+// (-fno-exceptions, e.g. firmware), there is nothing to catch: an allocation that fails ends the
+// program (operator new cannot return), which at init time is the only choice left anyway.
+#if defined(__cpp_exceptions)
+#define STRIDEPLAN_TRY try
+#define STRIDEPLAN_CATCH_ALL catch (...)
+#else
+#define STRIDEPLAN_TRY if (true)
+#define STRIDEPLAN_CATCH_ALL else
+#endif
+
 namespace strideplan {
 
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) noexcept {
@@ -191,12 +202,13 @@ struct TableAccess {
 Status load_table_from_memory(const std::uint8_t* data, std::size_t size,
                               EnvelopeTable& out) noexcept {
   out = EnvelopeTable{};
-  try {
+  STRIDEPLAN_TRY {
     EnvelopeTable t;
     const Status st = detail::TableAccess::parse(data, size, t);
     if (st == Status::Ok) out = std::move(t);
     return st;
-  } catch (...) {  // std::bad_alloc, std::length_error: nothing may escape
+  }
+  STRIDEPLAN_CATCH_ALL {  // std::bad_alloc, std::length_error: nothing may escape
     out = EnvelopeTable{};
     return Status::ErrorFileIO;
   }
@@ -208,7 +220,7 @@ Status load_table(const char* path, EnvelopeTable& out) noexcept {
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) return Status::ErrorFileIO;
   Status st = Status::ErrorFileIO;
-  try {
+  STRIDEPLAN_TRY {
     std::vector<std::uint8_t> bytes;
     std::uint8_t chunk[1 << 14];
     for (;;) {
@@ -217,9 +229,8 @@ Status load_table(const char* path, EnvelopeTable& out) noexcept {
       if (got < sizeof chunk) break;
     }
     if (std::ferror(f) == 0) st = load_table_from_memory(bytes.data(), bytes.size(), out);
-  } catch (...) {
-    st = Status::ErrorFileIO;
   }
+  STRIDEPLAN_CATCH_ALL { st = Status::ErrorFileIO; }
   std::fclose(f);
   return st;
 }

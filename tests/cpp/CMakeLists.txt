@@ -3,6 +3,12 @@
 find_package(doctest CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
+# The tests write the core's expressions out (e.g. tau = A F + c) and compare bits with its
+# results, so they compile with the core's arithmetic: no fused multiply-adds (CMakeLists.txt).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+endif()
+
 # Every tests/cpp/test_<concept>.cpp is one test executable (other concepts add theirs here).
 file(GLOB _strideplan_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(FILTER _strideplan_test_sources EXCLUDE REGEX "test_no_exceptions_tu\\.cpp$")
@@ -65,3 +71,15 @@ if(TARGET strideplan_plan_stride AND EXISTS ${PROJECT_SOURCE_DIR}/tables/front_l
   set_tests_properties(strideplan.example_plan_stride_front_leg
                        PROPERTIES PASS_REGULAR_EXPRESSION "1000 cycles: [1-9][0-9]* feasible")
 endif()
+
+# Every bit of the planner's results on the benchmark demands (plan_digest.hpp): CI diffs this
+# program's output on x86-64 with the aarch64 build's under qemu and with the firmware's
+# (tests/cross/run.sh).
+add_executable(strideplan_plan_digest plan_digest.cpp)
+target_link_libraries(strideplan_plan_digest PRIVATE strideplan::strideplan)
+strideplan_target_warnings(strideplan_plan_digest)
+add_test(NAME strideplan.plan_digest
+         COMMAND strideplan_plan_digest ${CMAKE_CURRENT_SOURCE_DIR}/bench_demands.txt
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(strideplan.plan_digest PROPERTIES PASS_REGULAR_EXPRESSION
+                                                       "thesis 0 status=0 feasible=1")
