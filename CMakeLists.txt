@@ -32,7 +32,7 @@ file(GLOB STRIDEPLAN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.c
 if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
   # Bare metal gets the real-time core only: the offline kernels (stance dynamics and
   # tabulation, force maps) are desktop code and report allocation failures as exceptions.
-  list(FILTER STRIDEPLAN_SOURCES EXCLUDE REGEX "/(offline|forcemap)\\.cpp$")
+  list(FILTER STRIDEPLAN_SOURCES EXCLUDE REGEX "/(chain_dynamics|stance|forcemap)\\.cpp$")
 endif()
 add_library(strideplan ${STRIDEPLAN_SOURCES})
 # The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps
