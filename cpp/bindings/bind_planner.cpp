@@ -16,6 +16,7 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 using strideplan::Capacity;
 using strideplan::Constraint;
+using strideplan::ConstraintRows;
 using strideplan::EnvelopeTable;
 using strideplan::Forces;
 using strideplan::Planner;
@@ -146,5 +147,26 @@ void bind_planner(py::module_& m) {
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           "plan() and its results in one call, the GIL held (the call is shorter than a GIL "
           "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), "
-          "margins (s,), binding codes as bytes).");
+          "margins (s,), binding codes as bytes).")
+      .def("constraints", &Planner::constraints, "k"_a, "n_samples"_a, "height"_a, "velocity"_a,
+           "out"_a,
+           "Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at "
+           "x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a "
+           "Status; never throws.")
+      .def(
+          "constraints_arrays",
+          [](const Planner& p, int k, int n_samples, double height, double velocity,
+             ConstraintRows& out) {
+            const Status st = p.constraints(k, n_samples, height, velocity, out);
+            const py::ssize_t s = out.n_samples;
+            constexpr py::ssize_t rows = strideplan::kConstraintRows;
+            py::array_t<double> A({s, rows, py::ssize_t{2}});
+            py::array_t<double> b({s, rows});
+            std::copy(out.A.data(), out.A.data() + 2 * rows * s, A.mutable_data());  // row-major
+            std::copy(out.b.data(), out.b.data() + rows * s, b.mutable_data());
+            return py::make_tuple(static_cast<int>(st), A, b);
+          },
+          "k"_a, "n_samples"_a, "height"_a, "velocity"_a, "out"_a,
+          "constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); "
+          "s = 0 on error.");
 }

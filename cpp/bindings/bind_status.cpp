@@ -26,6 +26,8 @@ void bind_status(py::module_& m) {
       .value("ErrorTableChecksum", Status::ErrorTableChecksum)
       .value("ErrorTableShape", Status::ErrorTableShape)
       .value("ErrorTableNonFinite", Status::ErrorTableNonFinite)
-      .value("ErrorThermalInput", Status::ErrorThermalInput);
+      .value("ErrorThermalInput", Status::ErrorThermalInput)
+      .value("ErrorTouchdownOutOfRange", Status::ErrorTouchdownOutOfRange)
+      .value("ErrorRowsCapacity", Status::ErrorRowsCapacity);
   m.def("to_string", &strideplan::to_string, py::arg("status"), "Message of a status.");
 }

@@ -8,6 +8,7 @@ namespace py = pybind11;
 
 void bind_status(py::module_& m);
 void bind_envelope(py::module_& m);
+void bind_constraints(py::module_& m);
 void bind_table(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_thermal(py::module_& m);
@@ -19,6 +20,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = STRIDEPLAN_VERSION_INFO;
   bind_status(m);
   bind_envelope(m);
+  bind_constraints(m);
   bind_table(m);
   bind_planner(m);
   bind_thermal(m);

@@ -43,6 +43,10 @@ const char* to_string(Status s) noexcept {
       return "the table holds a NaN or infinite value";
     case Status::ErrorThermalInput:
       return "thermal input is non-finite or negative";
+    case Status::ErrorTouchdownOutOfRange:
+      return "touchdown index out of range: need 0 <= k and k + samples <= the table's positions";
+    case Status::ErrorRowsCapacity:
+      return "the ConstraintRows is smaller than the number of samples asked for";
   }
   return "unknown status";
 }

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from . import errors
+from . import constraints, errors
 from ._core import __version__
 from .envelope import Envelope, sdfe_points
 from .leg import Leg, Link
@@ -123,6 +123,7 @@ __all__ = [
     "TorqueLimit",
     "Verification",
     "__version__",
+    "constraints",
     "cubic_fore_aft",
     "design_hopper",
     "errors",

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Capacity', 'Constraint', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'crc32', 'force_map_counts', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -48,6 +48,10 @@ class Status:
       ErrorTableNonFinite
     
       ErrorThermalInput
+    
+      ErrorTouchdownOutOfRange
+    
+      ErrorRowsCapacity
     """
     ErrorCapacity: typing.ClassVar[Status]
     ErrorEmptyProfile: typing.ClassVar[Status]
@@ -57,6 +61,7 @@ class Status:
     ErrorNoTable: typing.ClassVar[Status]
     ErrorNonFiniteForce: typing.ClassVar[Status]
     ErrorResultCapacity: typing.ClassVar[Status]
+    ErrorRowsCapacity: typing.ClassVar[Status]
     ErrorTableChecksum: typing.ClassVar[Status]
     ErrorTableMagic: typing.ClassVar[Status]
     ErrorTableNonFinite: typing.ClassVar[Status]
@@ -65,6 +70,7 @@ class Status:
     ErrorTableVersion: typing.ClassVar[Status]
     ErrorThermalInput: typing.ClassVar[Status]
     ErrorTooManySamples: typing.ClassVar[Status]
+    ErrorTouchdownOutOfRange: typing.ClassVar[Status]
     ErrorVelocityOutOfRange: typing.ClassVar[Status]
     Ok: typing.ClassVar[Status]
     __members__: typing.ClassVar[dict[str, Status]]
@@ -258,6 +264,93 @@ class Envelope:
     @valid.setter
     def valid(self, arg0: bool) -> None:
         ...
+class ConstraintRow:
+    """
+    One row of an SDFE's halfspaces A F <= b (thesis 5.2.2).
+    
+    Members:
+    
+      ShoulderTorqueMax
+    
+      ShoulderTorqueMin
+    
+      KneeTorqueMax
+    
+      KneeTorqueMin
+    
+      Contact
+    
+      FrictionForward
+    
+      FrictionBackward
+    """
+    Contact: typing.ClassVar[ConstraintRow]
+    FrictionBackward: typing.ClassVar[ConstraintRow]
+    FrictionForward: typing.ClassVar[ConstraintRow]
+    KneeTorqueMax: typing.ClassVar[ConstraintRow]
+    KneeTorqueMin: typing.ClassVar[ConstraintRow]
+    ShoulderTorqueMax: typing.ClassVar[ConstraintRow]
+    ShoulderTorqueMin: typing.ClassVar[ConstraintRow]
+    __members__: typing.ClassVar[dict[str, ConstraintRow]]
+    @typing.overload
+    def __eq__(self, other: ConstraintRow) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ConstraintRow) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ConstraintRows:
+    """
+    Caller-owned halfspaces of a stride's samples (copies out).
+    """
+    def __init__(self, max_samples: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def A(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (s, m, 2) row normals of the last fill.
+        """
+    @property
+    def b(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        (s, m) right-hand sides of the last fill.
+        """
+    @property
+    def capacity(self) -> int:
+        ...
+    @property
+    def n_samples(self) -> int:
+        ...
+    @property
+    def touchdown(self) -> int:
+        ...
 class TorqueLimits:
     """
     Actuator torque limits [N m].
@@ -450,6 +543,14 @@ class Planner:
     @typing.overload
     def __init__(self, table: EnvelopeTable, capacity: Capacity, limits: TorqueLimits) -> None:
         ...
+    def constraints(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows) -> Status:
+        """
+        Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a Status; never throws.
+        """
+    def constraints_arrays(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows) -> tuple[int, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+        """
+        constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); s = 0 on error.
+        """
     def plan(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
         Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.
@@ -535,6 +636,10 @@ def chain_point(chain: PlanarChain, link: typing.SupportsInt | typing.SupportsIn
     """
     (Status, position (N, 2), J (N, 2, n), J-dot qd (R, N, 2)) of the point `offset` along `link` for q (N, n) and qd (R, N, n).
     """
+def constraint_of(row: ConstraintRow) -> Constraint:
+    """
+    The SDFE constraint (Constraint) a halfspace row comes from.
+    """
 def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> int:
     """
     CRC-32 (zlib polynomial) as used by the table format.
@@ -542,6 +647,10 @@ def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> in
 def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex) -> tuple:
     """
     Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
+    """
+def halfspaces(envelope: Envelope) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    (Status, A (7, 2), b (7,)): the SDFE of one state as A F <= b, one row per ConstraintRow (thesis 5.2.2); an unreachable state gives A = 0, b = -1.
     """
 def load_table(path: str) -> tuple[Status, EnvelopeTable]:
     """
@@ -567,4 +676,5 @@ def to_string(status: Status) -> str:
     """
     Message of a status.
     """
+CONSTRAINT_ROWS: int = 7
 __version__: str = '0.1.0'

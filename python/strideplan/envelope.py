@@ -14,19 +14,21 @@ evaluates them in the compiled core; :mod:`strideplan.reference.stance` is their
 A force is inside the SDFE when the torques it needs lie in the torque box and its foot force
 ``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains`, the one Python
 form of that test (vectorised over forces and states), with :func:`sdfe_torques` and
-:func:`sdfe_margins`.
+:func:`sdfe_margins`. :meth:`Envelope.halfspaces` writes the same envelope as seven halfspaces
+``A F <= b`` (rows :data:`ROW_NAMES`, from the compiled core) for a QP.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .errors import NonFiniteError, ShapeError, UnreachableStateError
+from .errors import NonFiniteError, ShapeError, UnreachableStateError, raise_for_status
 from .stance import as_state_batch, block_size, reachable_x, stance_arguments
 
 if TYPE_CHECKING:
@@ -34,7 +36,11 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONSTRAINTS",
+    "ROW_CONSTRAINTS",
+    "ROW_CONSTRAINT_CODES",
+    "ROW_NAMES",
     "Envelope",
+    "Halfspaces",
     "envelope_of_state",
     "sdfe_contains",
     "sdfe_margins",
@@ -46,6 +52,40 @@ FloatArray = NDArray[np.float64]
 
 #: Names of the constraints, indexed like the C++ ``Constraint`` enum.
 CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable")
+
+_ROWS = sorted(_core.ConstraintRow.__members__.values(), key=int)
+#: Names of the rows of an SDFE's halfspaces ``A F <= b``, indexed like the C++ ``ConstraintRow``
+#: enum (thesis 5.2.2): both torque limits of each actuator, contact, both sides of the cone.
+ROW_NAMES = tuple(re.sub(r"(?<!^)(?=[A-Z])", "_", r.name).lower() for r in _ROWS)
+#: The constraint (a name of :data:`CONSTRAINTS`, the vocabulary of :meth:`Envelope.margin`) each
+#: row comes from.
+ROW_CONSTRAINT_CODES = tuple(int(_core.constraint_of(r)) for r in _ROWS)
+#: The constraint each row comes from, by name (:data:`CONSTRAINTS`).
+ROW_CONSTRAINTS = tuple(CONSTRAINTS[c] for c in ROW_CONSTRAINT_CODES)
+
+
+class Halfspaces(NamedTuple):
+    """An SDFE (or one per sample of a stride) as halfspaces: ``F`` is inside iff ``A @ F <= b``.
+
+    One state: ``A`` (m, 2), ``b`` (m,); a stride: ``A`` (s, m, 2), ``b`` (s, m), sample j inside
+    iff ``A[j] @ F[j] <= b[j]``. Row r is :data:`ROW_NAMES` ``[r]`` (m = 7). The strict contact
+    test ``d_y > 0`` is the non-strict row ``-F_y <= -F_zf_y``. ``(b - A F) / |A row|`` is the
+    signed distance [N] to each row's line; its minimum is :meth:`Envelope.margin`. An unreachable
+    state has ``A = 0``, ``b = -1`` (no force meets any row).
+    """
+
+    A: FloatArray
+    b: FloatArray
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Name of each row (:data:`ROW_NAMES`)."""
+        return ROW_NAMES
+
+    @property
+    def constraints(self) -> tuple[str, ...]:
+        """The constraint each row comes from (:data:`ROW_CONSTRAINTS`)."""
+        return ROW_CONSTRAINTS
 
 
 def sdfe_points(
@@ -227,6 +267,34 @@ class Envelope:
         )
         names = [CONSTRAINTS[i] for i in idx]
         return (float(val[0]), names[0]) if single else (val, names)
+
+    def halfspaces(self) -> Halfspaces:
+        """The SDFE as seven halfspaces ``A F <= b`` (``A`` (7, 2), ``b`` (7,)), rows
+        :data:`ROW_NAMES`, computed by the compiled core from ``Tinv``, ``F_za``, ``F_zf``, the
+        limits and ``mu`` (thesis 5.2.2): a force is inside exactly when every row holds (to
+        rounding; the contact row admits ``d_y = 0``).
+
+        Raises:
+            InvalidArgumentError: a non-finite map or point, or limits not finite and positive.
+        """
+        e = _core.Envelope()
+        e.F_zf = np.asarray(self.F_zf, dtype=np.float64)
+        e.F_za = np.asarray(self.F_za, dtype=np.float64)
+        e.T = np.asarray(self.T, dtype=np.float64)
+        e.Tinv = np.asarray(self.Tinv, dtype=np.float64)
+        e.ts_max = float(self.ts_max)
+        e.tk_max = float(self.tk_max)
+        e.mu = float(self.mu)
+        e.valid = True
+        status, A, b = _core.halfspaces(e)
+        raise_for_status(
+            status,
+            _core.to_string(status),
+            ts_max=self.ts_max,
+            tk_max=self.tk_max,
+            mu=self.mu,
+        )
+        return Halfspaces(A, b)
 
     def polygon(self) -> FloatArray:
         """Vertices (m, 2), counter-clockwise, of the SDFE: the torque parallelogram cut by the

@@ -13,6 +13,7 @@ __all__ = [
     "CapacityError",
     "EmptyProfileError",
     "HeightOutOfRangeError",
+    "InfeasiblePlanError",
     "InvalidArgumentError",
     "InvalidLegError",
     "NoTableError",
@@ -20,6 +21,7 @@ __all__ = [
     "NonFiniteForceError",
     "ProtractionError",
     "ResultCapacityError",
+    "RowsCapacityError",
     "ShapeError",
     "StrideplanError",
     "TableChecksumError",
@@ -33,6 +35,7 @@ __all__ = [
     "TableVersionError",
     "ThermalInputError",
     "TooManySamplesError",
+    "TouchdownOutOfRangeError",
     "UnreachableStateError",
     "VelocityOutOfRangeError",
     "raise_for_status",
@@ -69,6 +72,18 @@ class CapacityError(StrideplanError, ValueError):
 
 class ResultCapacityError(CapacityError):
     """The result buffer passed to the core is smaller than the planner's capacity."""
+
+
+class RowsCapacityError(CapacityError):
+    """The constraint-row buffer passed to the core holds fewer samples than asked for."""
+
+
+class TouchdownOutOfRangeError(StrideplanError, ValueError):
+    """A touchdown index k is negative or its stride runs past the table's last position."""
+
+
+class InfeasiblePlanError(StrideplanError, ValueError):
+    """The plan has no feasible touchdown, so it has no stride to constrain or follow."""
 
 
 class InvalidArgumentError(StrideplanError, ValueError):
@@ -178,6 +193,14 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorThermalInput": (
         ThermalInputError,
         "currents and time steps must be finite, time steps positive",
+    ),
+    "ErrorTouchdownOutOfRange": (
+        TouchdownOutOfRangeError,
+        "pick a touchdown k with 0 <= k <= positions - samples",
+    ),
+    "ErrorRowsCapacity": (
+        RowsCapacityError,
+        "use a ConstraintRows sized for at least as many samples as asked for",
     ),
 }
 

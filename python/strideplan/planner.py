@@ -3,11 +3,14 @@
 :class:`Planner` loads a table into the C++ core once, validates each call's inputs with specific
 exceptions (:mod:`strideplan.errors`), calls the allocation-free ``_core.Planner.plan`` (GIL
 released, forces passed without a copy when they are C-contiguous float64) and returns a frozen
-:class:`Plan`.
+:class:`Plan`. :meth:`Planner.constraints` and :meth:`Plan.constraints` give the same envelopes as
+halfspaces ``A F <= b`` per sample of a stride (thesis 5.2.2-5.2.3), for a model predictive
+controller (:mod:`strideplan.constraints`).
 """
 
 from __future__ import annotations
 
+import operator
 import os
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, runtime_checkable
 
@@ -15,7 +18,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .errors import ShapeError, raise_for_status
+from .envelope import Halfspaces
+from .errors import InfeasiblePlanError, ShapeError, StrideplanError, raise_for_status
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -52,6 +56,7 @@ class Plan(NamedTuple):
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].
+        planner: the :class:`Planner` that made the plan (for :meth:`constraints`), or None.
     """
 
     feasible: bool
@@ -65,6 +70,7 @@ class Plan(NamedTuple):
     velocity: float
     height: float
     dt: float
+    planner: Planner | None = None
 
     @property
     def binding(self) -> list[str] | None:
@@ -72,6 +78,29 @@ class Plan(NamedTuple):
         if self.binding_codes is None:
             return None
         return [_CONSTRAINTS[c] for c in self.binding_codes]
+
+    def constraints(self) -> Halfspaces:
+        """The SDFEs of the chosen stride as halfspaces: ``(A, b)``, ``A`` (s, m, 2), ``b`` (s, m),
+        sample j inside iff ``A[j] @ F[j] <= b[j]`` (:meth:`Planner.constraints` at this plan's
+        touchdown, height and speed; rows :data:`strideplan.constraints.ROW_NAMES`).
+
+        Raises:
+            InfeasiblePlanError: the plan has no feasible touchdown.
+            StrideplanError: the plan was not made by a :class:`Planner`.
+        """
+        if not self.feasible or self.touchdown is None or self.torques is None:
+            msg = (
+                "this plan is infeasible (no touchdown keeps every sample inside its SDFE), so "
+                "it has no stride to constrain; call planner.constraints(k, n_samples, "
+                "height=..., velocity=...) for a touchdown k of your choice"
+            )
+            raise InfeasiblePlanError(msg)
+        if self.planner is None:
+            msg = "this Plan was not made by a Planner; use Planner.constraints(k, n_samples, ...)"
+            raise StrideplanError(msg)
+        return self.planner.constraints(
+            self.touchdown, len(self.torques), height=self.height, velocity=self.velocity
+        )
 
 
 _new_plan = tuple.__new__
@@ -154,6 +183,8 @@ class Planner:
         self._options = (_core.PlanOptions(False), _core.PlanOptions(True))
         self._x = np.asarray(self._table.x)
         self._x.flags.writeable = False
+        # Constraint rows for the longest stride the table holds (k + s <= p), sized once.
+        self._rows = _core.ConstraintRows(int(self._table.n_positions))
 
     # ------------------------------------------------------------------ properties
     @property
@@ -249,11 +280,55 @@ class Planner:
         # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
         if not feasible:
             return _new_plan(
-                Plan, (False, None, None, None, None, cap, None, None, v, h, self._dx / v)
+                Plan, (False, None, None, None, None, cap, None, None, v, h, self._dx / v, self)
             )
         return _new_plan(
-            Plan, (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v)
+            Plan, (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v, self)
         )
+
+    def constraints(self, k: int, n_samples: int, *, height: float, velocity: float) -> Halfspaces:
+        """The SDFEs of the stride at touchdown ``k`` as halfspaces (thesis 5.2.2-5.2.3).
+
+        Sample j is at ``x[k + j]``; its rows are the ones :meth:`plan` tests there (same table
+        rows, height blend, speed terms and torque limits), so ``A[j] @ F[j] <= b[j]`` for every
+        j is ``plan`` finding touchdown k feasible for ``F``, up to rounding and the contact row
+        admitting ``d_y = 0``.
+
+        Args:
+            k: touchdown index, ``0 <= k <= p - n_samples``.
+            n_samples: stride samples ``s >= 1``.
+            height: shoulder height [m], on or between the table's rows.
+            velocity: forward speed [m/s], > 0 and inside the table's range.
+
+        Returns:
+            ``(A, b)``: ``A`` (s, m, 2), ``b`` (s, m), m = 7 rows named
+            :data:`strideplan.constraints.ROW_NAMES` (also ``result.names``).
+
+        Raises:
+            TypeError: ``k`` or ``n_samples`` is not an integer.
+            EmptyProfileError, TouchdownOutOfRangeError, HeightOutOfRangeError,
+            VelocityOutOfRangeError: see :mod:`strideplan.errors`.
+        """
+        kk = operator.index(k)
+        s = operator.index(n_samples)
+        h = float(height)
+        v = float(velocity)
+        code, A, b = self._core.constraints_arrays(kk, s, h, v, self._rows)
+        if code < 0:
+            status = _core.Status(code)
+            tab = self._table
+            context: dict[str, object] = {"k": kk, "n_samples": s}
+            if status.name == "ErrorHeightOutOfRange":
+                context = {
+                    "height": h,
+                    "table_heights": (float(tab.heights[0]), float(tab.heights[-1])),
+                }
+            elif status.name == "ErrorVelocityOutOfRange":
+                context = {"velocity": v, "table_speeds": (float(tab.v_min), float(tab.v_max))}
+            else:
+                context["positions"] = int(tab.n_positions)
+            raise_for_status(status, _core.to_string(status), **context)
+        return Halfspaces(A, b)
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:

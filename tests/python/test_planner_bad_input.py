@@ -292,6 +292,8 @@ def test_every_error_status_has_its_own_class():
         "ErrorNoTable",
         "ErrorInvalidArgument",
         "ErrorThermalInput",
+        "ErrorTouchdownOutOfRange",
+        "ErrorRowsCapacity",
     ]
     assert sorted(names) == sorted(s.name for s in NEGATIVE)
     classes = [errors.error_class_for(n) for n in names]

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "strideplan/capability.hpp"
+#include "strideplan/constraints.hpp"
 #include "strideplan/status.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/types.hpp"
@@ -109,6 +110,23 @@ class Planner {
   /// Same, forces as `s` rows of (F_x, F_y) at `forces[2 j]`, `forces[2 j + 1]` [N].
   [[nodiscard]] Status plan(const Scalar* forces, int s, Scalar height, Scalar velocity,
                             PlanResult& out, const PlanOptions& opt = PlanOptions{}) noexcept;
+
+  /// The halfspaces `A F <= b` of every sample of the stride at touchdown k (thesis 5.2.2,
+  /// 5.2.3): sample j at x_{k+j}, at (h, v), with this planner's torque limits and the table's
+  /// friction. The numbers are the ones plan() tests: the same table rows, height blend and
+  /// v^2 terms, so a force sequence meeting every row is one plan() finds feasible at k (up to
+  /// rounding and the non-strict contact row). Does not touch the workspace (const).
+  /// \param[in] k touchdown index, 0 <= k and k + n_samples <= p
+  /// \param[in] n_samples stride samples s, >= 1
+  /// \param[in] height shoulder height h [m], on or between the table's rows
+  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max] and > 0
+  /// \param[out] out rows of samples 0..s-1 (see ConstraintRows); its capacity must be >= s
+  /// \return Ok or, checked in this order: ErrorNoTable, ErrorEmptyProfile,
+  ///         ErrorTouchdownOutOfRange, ErrorRowsCapacity, ErrorHeightOutOfRange,
+  ///         ErrorVelocityOutOfRange, ErrorInvalidArgument (bad torque limits). On error
+  ///         `out.n_samples == 0` and `out.touchdown == -1`.
+  [[nodiscard]] Status constraints(int k, int n_samples, Scalar height, Scalar velocity,
+                                   ConstraintRows& out) const noexcept;
 
  private:
   [[nodiscard]] Status plan_strided(const Scalar* forces, Eigen::Index s, Eigen::Index stride,

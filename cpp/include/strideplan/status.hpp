@@ -28,6 +28,8 @@ enum class Status : std::int8_t {
   ErrorTableShape = -15,      ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
   ErrorTableNonFinite = -16,  ///< a stored real is NaN or infinite
   ErrorThermalInput = -20,    ///< thermal estimator: non-finite or negative current/time step
+  ErrorTouchdownOutOfRange = -21,  ///< touchdown k < 0 or k + s > p (constraint rows)
+  ErrorRowsCapacity = -22,         ///< the ConstraintRows passed in holds fewer samples than asked
 };
 
 /// Human-readable message for a status (static storage, never allocates).

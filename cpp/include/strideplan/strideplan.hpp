@@ -3,6 +3,7 @@
 #pragma once
 
 #include "strideplan/capability.hpp"
+#include "strideplan/constraints.hpp"
 #include "strideplan/envelope.hpp"
 #include "strideplan/forcemap.hpp"
 #include "strideplan/offline.hpp"

@@ -1,0 +1,171 @@
+/// @file constraints.cpp
+/// The SDFE as seven halfspaces in body-force space (thesis 5.2.2), for one Envelope and for the
+/// samples of a stride (thesis 5.2.3), from the same affine maps the point-in-envelope test uses:
+/// `tau = A F + c` with `A = Tinv`, `c = -Tinv F_za`, and the foot force `d = F - z`, `z = F_zf`.
+#include "strideplan/constraints.hpp"
+
+#include <cmath>
+#include <cstddef>
+
+#include "strideplan/planner.hpp"
+#include "strideplan/table.hpp"
+
+namespace strideplan {
+
+namespace {
+
+// The affine maps of one state and its limits: everything a row needs.
+struct StateMap {
+  Scalar a00, a01, a10, a11;  // Tinv [N m / N]
+  Scalar c0, c1;              // -Tinv F_za [N m]
+  Scalar zx, zy;              // F_zf [N]
+};
+
+constexpr int row_index(ConstraintRow r) noexcept { return static_cast<int>(r); }
+
+// The one place the rows are written (Envelope and stride alike). `A` points at 2 m doubles
+// (row-major), `b` at m. Torque box |A_r F + c_r| <= limit as two rows each; contact
+// d_y = F_y - z_y >= 0 as -F_y <= -z_y; friction |d_x| <= mu d_y as +-(F_x - z_x) - mu (F_y - z_y)
+// <= 0.
+void write_rows(const StateMap& s, Scalar ts_max, Scalar tk_max, Scalar mu, Scalar* A,
+                Scalar* b) noexcept {
+  const auto row = [A, b](ConstraintRow r, Scalar ax, Scalar ay, Scalar rhs) noexcept {
+    const int i = row_index(r);
+    A[2 * i] = ax;
+    A[2 * i + 1] = ay;
+    b[i] = rhs;
+  };
+  row(ConstraintRow::ShoulderTorqueMax, s.a00, s.a01, ts_max - s.c0);
+  row(ConstraintRow::ShoulderTorqueMin, -s.a00, -s.a01, ts_max + s.c0);
+  row(ConstraintRow::KneeTorqueMax, s.a10, s.a11, tk_max - s.c1);
+  row(ConstraintRow::KneeTorqueMin, -s.a10, -s.a11, tk_max + s.c1);
+  row(ConstraintRow::Contact, 0.0, -1.0, -s.zy);
+  row(ConstraintRow::FrictionForward, 1.0, -mu, s.zx - mu * s.zy);
+  row(ConstraintRow::FrictionBackward, -1.0, -mu, -s.zx - mu * s.zy);
+}
+
+// An unreachable state: 0 <= -1 in every row, so no force meets any of them (finite numbers, so
+// a QP solver reports the problem infeasible instead of meeting an infinity).
+void write_unreachable(Scalar* A, Scalar* b) noexcept {
+  for (int i = 0; i < kConstraintRows; ++i) {
+    A[2 * i] = 0.0;
+    A[2 * i + 1] = 0.0;
+    b[i] = -1.0;
+  }
+}
+
+bool limits_valid(Scalar ts_max, Scalar tk_max, Scalar mu) noexcept {
+  return std::isfinite(ts_max) && std::isfinite(tk_max) && std::isfinite(mu) && ts_max > 0.0 &&
+         tk_max > 0.0 && mu >= 0.0;
+}
+
+void mark_empty(ConstraintRows& out) noexcept {
+  out.touchdown = -1;
+  out.n_samples = 0;
+}
+
+}  // namespace
+
+ConstraintRows::ConstraintRows(int max_samples)
+    : A(ConstraintMatrix::Zero(
+          static_cast<Eigen::Index>(max_samples > 0 ? max_samples : 0) * kConstraintRows, 2)),
+      b(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(max_samples > 0 ? max_samples : 0) *
+                              kConstraintRows)),
+      capacity_(max_samples > 0 ? max_samples : 0) {}
+
+Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
+  Scalar* const A = out.A.data();
+  Scalar* const b = out.b.data();
+  write_unreachable(A, b);
+  if (!limits_valid(e.ts_max, e.tk_max, e.mu)) return Status::ErrorInvalidArgument;
+  if (!e.valid) return Status::Ok;
+  if (!e.Tinv.allFinite() || !e.F_za.allFinite() || !e.F_zf.allFinite()) {
+    return Status::ErrorInvalidArgument;
+  }
+  const Vec2 c = -(e.Tinv * e.F_za);
+  const StateMap s{e.Tinv(0, 0), e.Tinv(0, 1), e.Tinv(1, 0), e.Tinv(1, 1),
+                   c.x(),        c.y(),        e.F_zf.x(),   e.F_zf.y()};
+  write_rows(s, e.ts_max, e.tk_max, e.mu, A, b);
+  return Status::Ok;
+}
+
+Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity,
+                            ConstraintRows& out) const noexcept {
+  mark_empty(out);
+  const EnvelopeTable& t = *table_;
+  if (!t.loaded()) return Status::ErrorNoTable;
+  if (n_samples <= 0) return Status::ErrorEmptyProfile;
+  const int p = t.n_positions();
+  if (k < 0 || k > p - n_samples) return Status::ErrorTouchdownOutOfRange;
+  const Eigen::Index rows = static_cast<Eigen::Index>(n_samples) * kConstraintRows;
+  if (n_samples > out.capacity() || out.A.rows() < rows || out.b.size() < rows) {
+    return Status::ErrorRowsCapacity;
+  }
+  HeightBlend hb;
+  if (t.locate_height(height, hb) != Status::Ok) return Status::ErrorHeightOutOfRange;
+  if (!std::isfinite(velocity) || !(velocity > 0.0) || velocity < t.v_min() ||
+      velocity > t.v_max()) {
+    return Status::ErrorVelocityOutOfRange;
+  }
+  if (!limits_ok_) return Status::ErrorInvalidArgument;
+
+  // The planner's maps (Planner::build_maps and the kernels' affine_v2x4, blend, blend_v2,
+  // offsets), position by position, in the same expression order: the rows hold the numbers
+  // plan() tests, bit for bit.
+  using namespace detail;  // RowArray names
+  const Scalar v2 = velocity * velocity;
+  const Scalar ts = limits_.ts_max;
+  const Scalar tk = limits_.tk_max;
+  const Scalar mu = t.mu();
+  const int r = hb.row;
+  const bool on_row = hb.w == 0.0;
+  const Scalar wb = hb.w;
+  const Scalar wa = 1.0 - wb;
+  const auto at = [&t](int rr, int a, int i) noexcept {
+    return t.row_array(rr, a)[static_cast<std::size_t>(i)];
+  };
+  Scalar* const A = out.A.data();
+  Scalar* const b = out.b.data();
+  for (int j = 0; j < n_samples; ++j) {
+    const int i = k + j;
+    Scalar* const a_j = A + static_cast<std::ptrdiff_t>(2 * kConstraintRows) * j;
+    Scalar* const b_j = b + static_cast<std::ptrdiff_t>(kConstraintRows) * j;
+    if (!t.valid(r, i) || (!on_row && !t.valid(r + 1, i))) {
+      write_unreachable(a_j, b_j);
+      continue;
+    }
+    StateMap s{};
+    if (on_row) {
+      s.a00 = at(r, kRowT00, i);
+      s.a01 = at(r, kRowT01, i);
+      s.a10 = at(r, kRowT10, i);
+      s.a11 = at(r, kRowT11, i);
+      s.c0 = at(r, kRowC0, i) + v2 * at(r, kRowC0xx, i);
+      s.c1 = at(r, kRowC1, i) + v2 * at(r, kRowC1xx, i);
+      s.zx = at(r, kRowZx, i) + v2 * at(r, kRowZxxx, i);
+      s.zy = at(r, kRowZy, i) + v2 * at(r, kRowZyxx, i);
+    } else {
+      const auto blend = [&](int a) noexcept { return wa * at(r, a, i) + wb * at(r + 1, a, i); };
+      const auto blend_v2 = [&](int a, int axx) noexcept {
+        return (wa * at(r, a, i) + wb * at(r + 1, a, i)) +
+               v2 * (wa * at(r, axx, i) + wb * at(r + 1, axx, i));
+      };
+      s.a00 = blend(kRowT00);
+      s.a01 = blend(kRowT01);
+      s.a10 = blend(kRowT10);
+      s.a11 = blend(kRowT11);
+      const Scalar fax = blend_v2(kRowFax, kRowFaxx);
+      const Scalar fay = blend_v2(kRowFay, kRowFayxx);
+      s.c0 = -(s.a00 * fax + s.a01 * fay);
+      s.c1 = -(s.a10 * fax + s.a11 * fay);
+      s.zx = blend_v2(kRowZx, kRowZxxx);
+      s.zy = blend_v2(kRowZy, kRowZyxx);
+    }
+    write_rows(s, ts, tk, mu, a_j, b_j);
+  }
+  out.touchdown = k;
+  out.n_samples = n_samples;
+  return Status::Ok;
+}
+
+}  // namespace strideplan

@@ -1,0 +1,384 @@
+// Cross-validates the SDFE halfspaces (constraints.hpp, thesis 5.2.2-5.2.3): halfspaces() against
+// closed forms on hand-built envelopes and against Envelope::contains / margin on random forces;
+// Planner::constraints against the planner's own capability matrix (full R) and margins on the
+// synthetic table, heights on and between rows, and against halfspaces() of
+// EnvelopeTable::envelope; every bad argument against its Status; and no allocation on any path
+// (the counting operator new of test_no_alloc.cpp, same pattern).
+#define EIGEN_RUNTIME_NO_MALLOC
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <Eigen/LU>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <random>
+#include <strideplan/strideplan.hpp>
+
+#include "table_writer.hpp"
+
+namespace {
+std::atomic<long> g_allocs{0};
+void* counted(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* counted_aligned(std::size_t n, std::align_val_t a) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted(n); }
+void* operator new[](std::size_t n) { return counted(n); }
+void* operator new(std::size_t n, std::align_val_t a) { return counted_aligned(n, a); }
+void* operator new[](std::size_t n, std::align_val_t a) { return counted_aligned(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using strideplan::Capability;
+using strideplan::Capacity;
+using strideplan::Constraint;
+using strideplan::ConstraintRow;
+using strideplan::ConstraintRows;
+using strideplan::Envelope;
+using strideplan::EnvelopeTable;
+using strideplan::Forces;
+using strideplan::Halfspaces;
+using strideplan::kConstraintRows;
+using strideplan::Mat2;
+using strideplan::Planner;
+using strideplan::PlanOptions;
+using strideplan::PlanResult;
+using strideplan::Status;
+using strideplan::Vec2;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Envelope skew_envelope() {
+  Envelope e;
+  e.T << -4.0, 0.5, 1.5, -3.0;
+  e.Tinv = e.T.inverse();
+  e.F_za = Vec2(-3.0, -11.0);
+  e.F_zf = Vec2(-1.0, -2.0);
+  e.F_10 = e.F_za + e.T.col(0);
+  e.F_01 = e.F_za + e.T.col(1);
+  e.ts_max = 23.2;
+  e.tk_max = 134.56;
+  e.mu = 0.9;
+  e.valid = true;
+  return e;
+}
+
+// Slack b_r - A_r F of row r of one state's rows at A (2 m doubles), b (m).
+double slack(const double* A, const double* b, int r, const Vec2& F) {
+  return b[r] - (A[2 * r] * F.x() + A[2 * r + 1] * F.y());
+}
+
+// All rows hold; `near` when some row is within 1e-9 (relative) of its boundary.
+bool rows_hold(const double* A, const double* b, const Vec2& F, bool& near) {
+  bool in = true;
+  near = false;
+  for (int r = 0; r < kConstraintRows; ++r) {
+    const double sl = slack(A, b, r, F);
+    in = in && sl >= 0.0;
+    near = near || std::abs(sl) <= 1e-9 * (1.0 + std::abs(b[r]) + F.cwiseAbs().sum());
+  }
+  return in;
+}
+
+// Smallest scaled slack (the margin) and its row.
+double min_scaled(const double* A, const double* b, const Vec2& F, int& arg) {
+  double best = kInf;
+  arg = -1;
+  for (int r = 0; r < kConstraintRows; ++r) {
+    const double n = std::hypot(A[2 * r], A[2 * r + 1]);
+    const double v = slack(A, b, r, F) / n;
+    if (v < best) {
+      best = v;
+      arg = r;
+    }
+  }
+  return best;
+}
+
+struct Loaded {
+  EnvelopeTable table;
+  explicit Loaded(const sptest::TableSpec& s) {
+    const auto bytes = sptest::write_table(s);
+    REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), table) == Status::Ok);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("row names and the constraints they come from") {
+  CHECK(kConstraintRows == 7);
+  CHECK(strideplan::constraint_of(ConstraintRow::ShoulderTorqueMax) == Constraint::ShoulderTorque);
+  CHECK(strideplan::constraint_of(ConstraintRow::ShoulderTorqueMin) == Constraint::ShoulderTorque);
+  CHECK(strideplan::constraint_of(ConstraintRow::KneeTorqueMax) == Constraint::KneeTorque);
+  CHECK(strideplan::constraint_of(ConstraintRow::KneeTorqueMin) == Constraint::KneeTorque);
+  CHECK(strideplan::constraint_of(ConstraintRow::Contact) == Constraint::Contact);
+  CHECK(strideplan::constraint_of(ConstraintRow::FrictionForward) == Constraint::Friction);
+  CHECK(strideplan::constraint_of(ConstraintRow::FrictionBackward) == Constraint::Friction);
+  CHECK(std::string(strideplan::to_string(ConstraintRow::FrictionBackward)) == "FrictionBackward");
+  static_assert(noexcept(strideplan::halfspaces(std::declval<const Envelope&>(),
+                                                std::declval<Halfspaces&>())));
+  static_assert(noexcept(std::declval<const Planner&>().constraints(
+      0, 1, 0.4, 1.0, std::declval<ConstraintRows&>())));
+}
+
+TEST_CASE("halfspaces of a hand-made envelope: closed form") {
+  // Tinv = diag(2, 4), F_za = (1, 2): tau = (2 (F_x - 1), 4 (F_y - 2)); F_zf = (0, -10).
+  Envelope e;
+  e.Tinv << 2.0, 0.0, 0.0, 4.0;
+  e.T = e.Tinv.inverse();
+  e.F_za = Vec2(1.0, 2.0);
+  e.F_zf = Vec2(0.0, -10.0);
+  e.ts_max = 3.0;
+  e.tk_max = 5.0;
+  e.mu = 0.5;
+  e.valid = true;
+  Halfspaces h;
+  REQUIRE(strideplan::halfspaces(e, h) == Status::Ok);
+  strideplan::HalfspaceMatrix A;
+  A << 2, 0, -2, 0, 0, 4, 0, -4, 0, -1, 1, -0.5, -1, -0.5;
+  strideplan::HalfspaceVector b;
+  b << 5, 1, 13, -3, 10, 5, 5;
+  CHECK(h.A == A);
+  CHECK(h.b == b);
+  // Corners of the box meet two rows with equality.
+  const Vec2 corner(2.5, 3.25);  // tau = (3, 5)
+  CHECK(slack(h.A.data(), h.b.data(), 0, corner) == 0.0);
+  CHECK(slack(h.A.data(), h.b.data(), 2, corner) == 0.0);
+}
+
+TEST_CASE("halfspaces equal Envelope::contains and name Envelope::margin's constraint") {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.4, 1.4);
+  const Envelope e = skew_envelope();
+  Halfspaces h;
+  REQUIRE(strideplan::halfspaces(e, h) == Status::Ok);
+  int checked = 0, inside = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const Vec2 tau(u(rng) * e.ts_max, u(rng) * e.tk_max);
+    const Vec2 F = e.F_za + e.T * tau;
+    bool near = false;
+    const bool in = rows_hold(h.A.data(), h.b.data(), F, near);
+    if (near) continue;
+    ++checked;
+    inside += in ? 1 : 0;
+    CHECK(in == e.contains(F));
+    Constraint c = Constraint::Unreachable;
+    const double m = e.margin(F, &c);
+    int arg = -1;
+    const double ms = min_scaled(h.A.data(), h.b.data(), F, arg);
+    CHECK(ms == doctest::Approx(m).epsilon(1e-9));
+    CHECK(strideplan::constraint_of(static_cast<ConstraintRow>(arg)) == c);
+  }
+  CHECK(checked > 19000);
+  CHECK(inside > 1000);
+  CHECK(inside < checked - 1000);
+}
+
+TEST_CASE("halfspaces: unreachable and bad envelopes") {
+  Halfspaces h;
+  Envelope e = skew_envelope();
+  e.valid = false;
+  CHECK(strideplan::halfspaces(e, h) == Status::Ok);
+  CHECK(h.A.isZero());
+  CHECK((h.b.array() == -1.0).all());
+  e = skew_envelope();
+  e.Tinv(0, 1) = kNaN;
+  CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
+  CHECK((h.b.array() == -1.0).all());
+  for (const double bad : {0.0, -1.0, kNaN, kInf}) {
+    e = skew_envelope();
+    e.ts_max = bad;
+    CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
+    e = skew_envelope();
+    e.tk_max = bad;
+    CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
+  }
+  e = skew_envelope();
+  e.mu = -0.1;
+  CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
+  e = skew_envelope();
+  e.F_zf.y() = kInf;
+  CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
+}
+
+TEST_CASE("stride rows decide what the planner decides (full R), on and between rows") {
+  const Loaded L(sptest::synthetic_spec(3, 50, {1 * 50 + 30}));
+  const EnvelopeTable& t = L.table;
+  Planner planner(t, Capacity{50, 32});
+  PlanResult out(planner.capacity());
+  ConstraintRows rows(32);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uh(0.40, 0.50), uv(1.0, 15.0), n01(-1.0, 1.0);
+  long checked = 0, inside = 0, margins = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const double h = trial % 3 == 0 ? 0.45 : uh(rng);
+    const double v = uv(rng);
+    const int s = 4 + trial % 20;
+    const int k = static_cast<int>(rng() % static_cast<unsigned>(50 - s + 1));
+    Forces F(s, 2);
+    for (int j = 0; j < s; ++j) {
+      Envelope e;
+      REQUIRE(t.envelope(h, k + j, v, 0, 0, 0, e) == Status::Ok);
+      const double tt = (j + 0.5) / s;
+      F.row(j) << e.F_zf.x() + (trial % 2 ? 3.0 * n01(rng) : 0.0),
+          e.F_zf.y() + 1.0 + 60.0 * tt * (1 - tt) * (trial % 2 ? 2.0 : 1.0);
+    }
+    REQUIRE(planner.plan(F, h, v, out, PlanOptions{true}) == Status::Ok);
+    REQUIRE(planner.constraints(k, s, h, v, rows) == Status::Ok);
+    CHECK(rows.touchdown == k);
+    CHECK(rows.n_samples == s);
+    for (int j = 0; j < s; ++j) {
+      const double* A = rows.A.data() + 2 * kConstraintRows * j;
+      const double* b = rows.b.data() + kConstraintRows * j;
+      const Vec2 f = F.row(j).transpose();
+      bool near = false;
+      const bool in = rows_hold(A, b, f, near);
+      // The envelope the table gives for this state: the same rows to rounding.
+      Envelope e;
+      REQUIRE(t.envelope(h, k + j, v, 0, 0, 0, e) == Status::Ok);
+      Halfspaces hs;
+      REQUIRE(strideplan::halfspaces(e, hs) == Status::Ok);
+      for (int r = 0; r < kConstraintRows; ++r) {
+        CHECK(A[2 * r] == doctest::Approx(hs.A(r, 0)).epsilon(1e-12));
+        CHECK(A[2 * r + 1] == doctest::Approx(hs.A(r, 1)).epsilon(1e-12));
+        CHECK(b[r] == doctest::Approx(hs.b(r)).epsilon(1e-9));
+      }
+      if (near) continue;
+      ++checked;
+      inside += in ? 1 : 0;
+      CHECK(in == (out.capability.at(k + j, j) == Capability::Feasible));
+    }
+    if (out.feasible) {
+      REQUIRE(planner.constraints(out.touchdown, s, h, v, rows) == Status::Ok);
+      for (int j = 0; j < s; ++j) {
+        int arg = -1;
+        const double m = min_scaled(rows.A.data() + 2 * kConstraintRows * j,
+                                    rows.b.data() + kConstraintRows * j, F.row(j).transpose(), arg);
+        CHECK(m == doctest::Approx(out.margins[j]).epsilon(1e-9));
+        CHECK(strideplan::constraint_of(static_cast<ConstraintRow>(arg)) ==
+              out.binding[static_cast<std::size_t>(j)]);
+        ++margins;
+      }
+    }
+  }
+  CHECK(checked > 2000);
+  CHECK(inside > 500);
+  CHECK(inside < checked - 500);
+  CHECK(margins > 500);
+}
+
+TEST_CASE("unreachable cells meet no row, on and between rows") {
+  const Loaded L(sptest::synthetic_spec(3, 50, {1 * 50 + 30}));
+  Planner planner(L.table, Capacity{50, 32});
+  ConstraintRows rows(32);
+  for (const double h : {0.45, 0.43, 0.47}) {
+    REQUIRE(planner.constraints(28, 5, h, 3.0, rows) == Status::Ok);
+    const int j = 2;  // position 30
+    CHECK(rows.A.middleRows(kConstraintRows * j, kConstraintRows).isZero());
+    CHECK((rows.b.segment(kConstraintRows * j, kConstraintRows).array() == -1.0).all());
+    CHECK_FALSE(rows.A.middleRows(kConstraintRows * 1, kConstraintRows).isZero());
+  }
+}
+
+TEST_CASE("every bad argument returns its status and clears the rows") {
+  const Loaded L(sptest::synthetic_spec(3, 50));
+  const EnvelopeTable& t = L.table;
+  Planner planner(t, Capacity{50, 32});
+  ConstraintRows rows(32);
+  ConstraintRows small(4);
+  EnvelopeTable empty;
+  Planner no_table(empty, Capacity{50, 32});
+  Planner bad_limits(t, Capacity{50, 32}, strideplan::TorqueLimits{0.0, 1.0});
+  struct Case {
+    const char* name;
+    Status expected;
+    Status got;
+  };
+  REQUIRE(planner.constraints(0, 5, 0.45, 3.0, rows) == Status::Ok);
+  const Case cases[] = {
+      {"no table", Status::ErrorNoTable, no_table.constraints(0, 5, 0.45, 3.0, rows)},
+      {"zero samples", Status::ErrorEmptyProfile, planner.constraints(0, 0, 0.45, 3.0, rows)},
+      {"negative samples", Status::ErrorEmptyProfile, planner.constraints(0, -3, 0.45, 3.0, rows)},
+      {"k < 0", Status::ErrorTouchdownOutOfRange, planner.constraints(-1, 5, 0.45, 3.0, rows)},
+      {"k + s > p", Status::ErrorTouchdownOutOfRange, planner.constraints(46, 5, 0.45, 3.0, rows)},
+      {"s > p", Status::ErrorTouchdownOutOfRange, planner.constraints(0, 51, 0.45, 3.0, rows)},
+      {"rows too small", Status::ErrorRowsCapacity, planner.constraints(0, 5, 0.45, 3.0, small)},
+      {"default rows", Status::ErrorRowsCapacity,
+       [&] {
+         ConstraintRows none;
+         return planner.constraints(0, 1, 0.45, 3.0, none);
+       }()},
+      {"height above", Status::ErrorHeightOutOfRange, planner.constraints(0, 5, 0.7, 3.0, rows)},
+      {"height NaN", Status::ErrorHeightOutOfRange, planner.constraints(0, 5, kNaN, 3.0, rows)},
+      {"velocity high", Status::ErrorVelocityOutOfRange,
+       planner.constraints(0, 5, 0.45, 20.0, rows)},
+      {"velocity < 0", Status::ErrorVelocityOutOfRange,
+       planner.constraints(0, 5, 0.45, -1.0, rows)},
+      {"velocity inf", Status::ErrorVelocityOutOfRange,
+       planner.constraints(0, 5, 0.45, kInf, rows)},
+      {"velocity NaN", Status::ErrorVelocityOutOfRange,
+       planner.constraints(0, 5, 0.45, kNaN, rows)},
+      {"limits", Status::ErrorInvalidArgument, bad_limits.constraints(0, 5, 0.45, 3.0, rows)},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    CHECK(c.got == c.expected);
+    CHECK(std::string(strideplan::to_string(c.got)) != "unknown status");
+  }
+  CHECK(rows.n_samples == 0);
+  CHECK(rows.touchdown == -1);
+  CHECK(planner.constraints(45, 5, 0.45, 3.0, rows) == Status::Ok);  // the last touchdown
+}
+
+TEST_CASE("constraints() allocates nothing on any path") {
+  {
+    const long a0 = g_allocs.load();
+    auto* p = new int(3);
+    CHECK(g_allocs.load() - a0 == 1);  // the counter sees allocations: a zero below means something
+    delete p;
+  }
+  const Loaded L(sptest::synthetic_spec(3, 50, {2 * 50 + 49}));
+  Planner planner(L.table, Capacity{50, 32});
+  ConstraintRows rows(32);
+  ConstraintRows small(2);
+  const Envelope e = skew_envelope();
+  Halfspaces h;
+  REQUIRE(planner.constraints(10, 20, 0.45, 3.0, rows) == Status::Ok);
+  const long before = g_allocs.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  int ok = 0;
+  for (int n = 0; n < 1000; ++n) {
+    ok += planner.constraints(10, 20, 0.45, 3.0, rows) == Status::Ok ? 1 : 0;
+    ok += planner.constraints(10, 20, 0.4499, 3.0, rows) == Status::Ok ? 1 : 0;  // blended
+    ok += planner.constraints(30, 20, 0.47, 3.0, rows) == Status::Ok ? 1 : 0;    // with a hole
+    ok += planner.constraints(-1, 20, 0.45, 3.0, rows) == Status::Ok ? 1 : 0;
+    ok += planner.constraints(0, 20, 0.45, 3.0, small) == Status::Ok ? 1 : 0;
+    ok += planner.constraints(0, 20, 0.9, 3.0, rows) == Status::Ok ? 1 : 0;
+    ok += planner.constraints(0, 20, 0.45, kNaN, rows) == Status::Ok ? 1 : 0;
+    ok += strideplan::halfspaces(e, h) == Status::Ok ? 1 : 0;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(g_allocs.load() == before);
+  CHECK(ok == 4000);
+}
