@@ -2,3 +2,8 @@
 add_executable(strideplan_plan_stride plan_stride.cpp)
 target_link_libraries(strideplan_plan_stride PRIVATE strideplan::strideplan)
 strideplan_target_warnings(strideplan_plan_stride)
+
+# A model predictive controller's QP constraint rows from the planner, allocation-free.
+add_executable(strideplan_mpc_constraints mpc_constraints.cpp)
+target_link_libraries(strideplan_mpc_constraints PRIVATE strideplan::strideplan)
+strideplan_target_warnings(strideplan_mpc_constraints)

@@ -39,6 +39,15 @@ if(TARGET strideplan_plan_stride)
                                               PASS_REGULAR_EXPRESSION "1000 cycles")
 endif()
 
+if(TARGET strideplan_mpc_constraints)
+  add_test(NAME strideplan.example_mpc_constraints
+           COMMAND strideplan_mpc_constraints ${CMAKE_CURRENT_BINARY_DIR}/synthetic.sptable)
+  set_tests_properties(
+    strideplan.example_mpc_constraints
+    PROPERTIES FIXTURES_REQUIRED synthetic_table PASS_REGULAR_EXPRESSION
+               "1000 cycles: [1-9][0-9]* feasible.*allocations in the loop: 0")
+endif()
+
 # The planner with the portable (non-vector-extension) lanes of detail/lanes.hpp, so the
 # fallback other compilers get is tested too: the core sources compiled into the test itself.
 add_executable(

@@ -136,10 +136,10 @@ TEST_CASE("row names and the constraints they come from") {
   CHECK(strideplan::constraint_of(ConstraintRow::FrictionForward) == Constraint::Friction);
   CHECK(strideplan::constraint_of(ConstraintRow::FrictionBackward) == Constraint::Friction);
   CHECK(std::string(strideplan::to_string(ConstraintRow::FrictionBackward)) == "FrictionBackward");
-  static_assert(noexcept(strideplan::halfspaces(std::declval<const Envelope&>(),
-                                                std::declval<Halfspaces&>())));
-  static_assert(noexcept(std::declval<const Planner&>().constraints(
-      0, 1, 0.4, 1.0, std::declval<ConstraintRows&>())));
+  static_assert(noexcept(
+      strideplan::halfspaces(std::declval<const Envelope&>(), std::declval<Halfspaces&>())));
+  static_assert(noexcept(
+      std::declval<const Planner&>().constraints(0, 1, 0.4, 1.0, std::declval<ConstraintRows&>())));
 }
 
 TEST_CASE("halfspaces of a hand-made envelope: closed form") {
@@ -241,8 +241,11 @@ TEST_CASE("stride rows decide what the planner decides (full R), on and between 
       Envelope e;
       REQUIRE(t.envelope(h, k + j, v, 0, 0, 0, e) == Status::Ok);
       const double tt = (j + 0.5) / s;
-      F.row(j) << e.F_zf.x() + (trial % 2 ? 3.0 * n01(rng) : 0.0),
-          e.F_zf.y() + 1.0 + 60.0 * tt * (1 - tt) * (trial % 2 ? 2.0 : 1.0);
+      if (trial % 2 == 0) {  // mostly feasible: a small parabolic push along F_zf
+        F.row(j) << e.F_zf.x(), e.F_zf.y() + 1.0 + 60.0 * tt * (1 - tt);
+      } else {  // often outside: random pushes around F_zf (contact and cone both cut)
+        F.row(j) << e.F_zf.x() + 20.0 * n01(rng), e.F_zf.y() + 5.0 + 20.0 * n01(rng);
+      }
     }
     REQUIRE(planner.plan(F, h, v, out, PlanOptions{true}) == Status::Ok);
     REQUIRE(planner.constraints(k, s, h, v, rows) == Status::Ok);
