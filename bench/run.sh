@@ -89,6 +89,7 @@ run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-it
   --budget-median-us thesis_blend=2 --budget-p99-us thesis_blend=4 \
   --budget-median-us large=5 --budget-p99-us large=10 \
   --budget-median-us large_full=30 --budget-p99-us large_full=60 \
+  --budget-median-us thesis_constraints=0.3 --budget-p99-us thesis_constraints=2 \
   --json "$BUILD/bench_plan.json"
 
 echo "== instructions per plan() (callgrind) and table bytes per plan (lackey) =="

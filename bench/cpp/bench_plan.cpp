@@ -11,8 +11,11 @@
 /// shared machine); statistics are over every call.
 ///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full] [--trace-table]
 ///          (no timing: N plan() calls for valgrind, bench/cpp/callgrind_plan.sh)
-/// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search
-/// or NAME_full for PlanOptions{full_capability = true}; a bare US applies to `thesis`.
+/// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search,
+/// NAME_full for PlanOptions{full_capability = true}, or NAME_constraints for
+/// Planner::constraints (the SDFE halfspaces of every sample of the demand's planned stride,
+/// thesis 5.2.2); a bare US applies to `thesis`. --count-calls with --constraints counts
+/// Planner::constraints calls instead of plan().
 /// Exit status: 0 all budgets met, 1 a budget or ratio missed, 2 bad input or the baselines
 /// disagree with the planner.
 ///
@@ -62,6 +65,13 @@ using Clock = std::chrono::steady_clock;
 BENCH_NOINLINE sp::Status call_plan(sp::Planner& planner, const double* forces, int s, double h,
                                     double v, sp::PlanResult& out, const sp::PlanOptions& opt) {
   return planner.plan(forces, s, h, v, out, opt);
+}
+
+/// The halfspaces of a stride (Planner::constraints), likewise never inlined; its name matches
+/// callgrind_plan.sh's `*call_plan*` toggle.
+BENCH_NOINLINE sp::Status call_plan_constraints(const sp::Planner& planner, int k, int s, double h,
+                                                double v, sp::ConstraintRows& rows) {
+  return planner.constraints(k, s, h, v, rows);
 }
 
 // ----------------------------------------------------------------------------- input
@@ -159,7 +169,8 @@ struct Evictor {
 
 // ----------------------------------------------------------------------------- planner timing
 struct Measured {
-  std::string name;  // case name, "_full" appended for full capability, "_cold" for cold cache
+  std::string name;  // case name, "_full" for full capability, "_cold" for cold cache,
+                     // "_constraints" for Planner::constraints
   int p = 0, s = 0;
   bool full = false, cold = false;
   Stats st;
@@ -175,12 +186,16 @@ struct Measured {
 /// spreads over every case instead of biasing one; each block re-warms for 2 ms first.
 class Runner {
  public:
-  Runner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold)
+  Runner(const CaseIn& c, const sp::EnvelopeTable& table, bool full, bool cold,
+         bool constraints = false)
       : c_(&c),
         planner_(table, sp::Capacity{table.n_positions(), c.s}),
         out_(planner_.capacity()),
-        opt_{full} {
-    m_.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "");
+        rows_(c.s),
+        opt_{full},
+        constraints_(constraints) {
+    m_.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "") +
+              (constraints ? "_constraints" : "");
     m_.p = table.n_positions();
     m_.s = c.s;
     m_.full = full;
@@ -198,7 +213,7 @@ class Runner {
       m_.feasible_demands += out_.feasible ? 1 : 0;
       tests += static_cast<double>(out_.n_tests);
     }
-    m_.tests_mean = tests / static_cast<double>(c.demands.size());
+    m_.tests_mean = constraints ? 0.0 : tests / static_cast<double>(c.demands.size());
   }
 
   /// `warmup` calls and at least `min_warm`, then `n` single timed calls (demands cycled).
@@ -212,8 +227,11 @@ class Runner {
     for (int i = 0; i < n; ++i) {
       const Demand& dm = c_->demands[next_++ % nd];
       if (ev != nullptr) ev->run();
+      const std::size_t d = (next_ - 1) % nd;
       const auto t0 = Clock::now();
-      const sp::Status st = call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_);
+      const sp::Status st =
+          constraints_ ? call_plan_constraints(planner_, touchdown(d), c_->s, dm.h, dm.v, rows_)
+                       : call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_);
       const auto t1 = Clock::now();
       do_not_optimize(st);
       do_not_optimize(out_.touchdown);
@@ -241,12 +259,20 @@ class Runner {
  private:
   void call(std::size_t d) {
     const Demand& dm = c_->demands[d];
-    do_not_optimize(call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_));
+    if (constraints_) {
+      do_not_optimize(call_plan_constraints(planner_, touchdown(d), c_->s, dm.h, dm.v, rows_));
+    } else {
+      do_not_optimize(call_plan(planner_, dm.f.data(), c_->s, dm.h, dm.v, out_, opt_));
+    }
   }
+  // The planned touchdown of demand d (0 for an infeasible demand: its rows cost the same).
+  int touchdown(std::size_t d) const { return std::max(0, m_.touchdowns[d]); }
   const CaseIn* c_;
   sp::Planner planner_;
   sp::PlanResult out_;
+  sp::ConstraintRows rows_;
   sp::PlanOptions opt_;
+  bool constraints_ = false;
   Measured m_;
   std::vector<double> ns_, block_medians_;
   std::size_t next_ = 0;
@@ -489,7 +515,7 @@ std::uint64_t g_trace_marker = 0;
 inline void touch_marker() { asm volatile("movq $1, %0" : "=m"(g_trace_marker) : : "memory"); }
 
 int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n,
-                bool trace) {
+                bool trace, bool constraints) {
   for (const CaseIn& c : cases) {
     if (c.name != name) continue;
     sp::EnvelopeTable t;
@@ -510,19 +536,35 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
           t.row_array(t.n_heights() - 1, sp::detail::kRowArrays - 1) + t.row_stride();
       std::printf("TRACE range planner_layout %lx %lx\n", static_cast<unsigned long>(addr(lo)),
                   static_cast<unsigned long>(addr(hi)));
-      std::printf("TRACE positions %d samples %d heights %d\n", t.n_positions(), c.s,
-                  t.n_heights());
+      // Positions whose table columns a call reads: all for plan(), the stride's for the rows.
+      std::printf("TRACE positions %d samples %d heights %d\n", constraints ? c.s : t.n_positions(),
+                  c.s, t.n_heights());
       std::fflush(stdout);
-      touch_marker();  // start of the traced calls
+      if (!constraints) touch_marker();  // start of the traced calls
     }
     long tests = 0;
+    sp::ConstraintRows rows(c.s);
+    std::vector<int> ks;  // planned touchdown per demand, for the constraint rows
+    if (constraints) {
+      for (const Demand& dm : c.demands) {
+        if (planner.plan(dm.f.data(), c.s, dm.h, dm.v, out) != sp::Status::Ok) return 2;
+        ks.push_back(std::max(0, out.touchdown));
+      }
+      if (trace) touch_marker();  // the traced calls start after the plans
+    }
     for (int i = 0; i < n; ++i) {
-      const Demand& dm = c.demands[static_cast<std::size_t>(i) % c.demands.size()];
-      do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
-      tests += out.n_tests;
+      const std::size_t d = static_cast<std::size_t>(i) % c.demands.size();
+      const Demand& dm = c.demands[d];
+      if (constraints) {
+        do_not_optimize(call_plan_constraints(planner, ks[d], c.s, dm.h, dm.v, rows));
+      } else {
+        do_not_optimize(call_plan(planner, dm.f.data(), c.s, dm.h, dm.v, out, opt));
+        tests += out.n_tests;
+      }
     }
     if (trace) touch_marker();  // end of the traced calls
-    std::printf("%d calls of %s%s, %ld SDFE tests\n", n, name.c_str(), full ? "_full" : "", tests);
+    std::printf("%d calls of %s%s, %ld SDFE tests\n", n, name.c_str(),
+                constraints ? "_constraints" : (full ? "_full" : ""), tests);
     return 0;
   }
   std::fprintf(stderr, "no case named %s\n", name.c_str());
@@ -530,13 +572,13 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
 }
 
 void usage() {
-  std::fprintf(
-      stderr,
-      "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--rounds N]\n"
-      "  [--pin-iters N]\n"
-      "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
-      "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
-      "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n");
+  std::fprintf(stderr,
+               "usage: strideplan_bench_plan --cases FILE [--iters N] [--warmup N] [--rounds N]\n"
+               "  [--pin-iters N]\n"
+               "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
+               "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
+               "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n"
+               "         [--constraints] [--trace-table]\n");
 }
 
 }  // namespace
@@ -546,6 +588,7 @@ int main(int argc, char** argv) {
   int iters = 200000, warmup = 20000, pin_iters = 200, rounds_in = 10;
   double slack = 1.0, min_ratio_pin = 500.0;
   bool budgets_on = true, cold_on = true, count_full = false, trace = false;
+  bool count_constraints = false;
   int count_n = -1;
   std::string count_case = "thesis";
   // Defaults: the latency goals of the thesis case (P = 50, s = 20, early-exit search):
@@ -585,6 +628,8 @@ int main(int argc, char** argv) {
       count_case = argv[++a];
     } else if (k == "--full") {
       count_full = true;
+    } else if (k == "--constraints") {
+      count_constraints = true;
     } else if (k == "--trace-table") {
       trace = true;
     } else if (k == "--no-budgets") {
@@ -604,7 +649,9 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  if (count_n >= 0) return count_calls(cases, count_case, count_full, count_n, trace);
+  if (count_n >= 0) {
+    return count_calls(cases, count_case, count_full, count_n, trace, count_constraints);
+  }
 
   const double timer_ns = timer_overhead_ns();
   std::vector<Measured> ms;
@@ -635,6 +682,7 @@ int main(int argc, char** argv) {
     }
     case_table.push_back(&t);
     for (bool full : {false, true}) warm.push_back(std::make_unique<Runner>(c, t, full, false));
+    warm.push_back(std::make_unique<Runner>(c, t, false, false, true));  // NAME_constraints
   }
   // Warm cases: `rounds` interleaved blocks of iters / rounds calls each; the first block of
   // each case also does the `warmup` calls (and >= 100 ms: clock ramp-up).

@@ -45,10 +45,11 @@ total() {  # total Ir of a callgrind run
 }
 
 rows=()
-for spec in thesis: thesis:--full thesis_blend: large: large:--full; do
+for spec in thesis: thesis:--full thesis_blend: large: large:--full thesis:--constraints \
+  thesis_blend:--constraints; do
   name=${spec%%:*}
   flag=${spec#*:}
-  label=$name${flag:+_full}
+  label=$name${flag:+_${flag#--}}
   zero=$(total "$BIN" --cases "$CASES" --count-calls 0 --case "$name" $flag)
   many=$(total "$BIN" --cases "$CASES" --count-calls "$CALLS" --case "$name" $flag)
   tog=$(valgrind --tool=callgrind --toggle-collect='*call_plan*' --callgrind-out-file="$TMP/tg.out" \

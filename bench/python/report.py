@@ -141,6 +141,17 @@ def report(build: Path, quick: bool) -> str:
             f"| <= 4,000 instructions per plan() | {n:,.0f} | {_mark(n <= 4000)} "
             f"({n / 4000:.2f}x) |"
         )
+    tc = cases.get("thesis_constraints")
+    if tc:
+        out.append(
+            f"| SDFE halfspaces of a 20-sample stride (`Planner::constraints`) median <= 0.3 us | "
+            f"{tc['median_us']:.3f} us | {_mark(tc['median_us'] <= 0.3)} |"
+        )
+    if "thesis_constraints" in cgc:
+        n = cgc["thesis_constraints"]["instructions_per_call_toggle"]
+        out.append(
+            f"| instructions per `Planner::constraints` (s = 20), measured | {n:,.0f} | n/a |"
+        )
     bf = base.get(("pinocchio_bruteforce", "thesis"))
     if bf and th:
         r = bf["median_us"] / th["median_us"]
