@@ -4,6 +4,7 @@
 
 #include "strideplan/capability.hpp"
 #include "strideplan/chain_dynamics.hpp"
+#include "strideplan/constraints.hpp"
 #include "strideplan/envelope.hpp"
 #include "strideplan/forcemap.hpp"
 #include "strideplan/planner.hpp"
