@@ -1,8 +1,9 @@
 """``strideplan envelope | forcemap | study | compare``: the leg design tools (thesis 4.2.2, 5.1).
 
 ``envelope`` prints one state's SDFE or the envelopes along a stride, ``forcemap`` the weighted
-force map's metrics, ``study`` a shoulder-height or speed sweep, ``compare`` two leg designs. Each
-returns exit code 0, or 2 on bad input.
+force map's metrics, ``study`` a shoulder-height or speed sweep or the stance-force MPC study
+(``study mpc``, :mod:`strideplan.cli.mpc`), ``compare`` two leg designs. Each returns exit code 0,
+or 2 on bad input.
 
 Legs: ``--leg front`` / ``--leg rear`` (the presets) or a JSON file written by ``Leg.to_dict``.
 Design variants for ``compare --variant`` (repeatable, applied in order to the base leg):
@@ -20,6 +21,7 @@ from typing import Any
 
 from ..errors import StrideplanError
 from ..leg import Leg
+from . import mpc as mpc_cli
 from .common import add_verb, exit_2_on, load_leg, print_json
 
 __all__ = [
@@ -115,9 +117,10 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         subparsers,
         "study",
         run_study,
-        help="shoulder-height (0.35-0.50 m) or speed (2-15 m/s) sweep: a figure and a CSV",
+        help="shoulder-height (0.35-0.50 m) or speed (2-15 m/s) sweep: a figure and a CSV; "
+        "mpc: a stance-force MPC (OSQP), force box vs SDFE halfspaces, over speed",
     )
-    p.add_argument("kind", choices=("height", "speed"))
+    p.add_argument("kind", choices=("height", "speed", "mpc"))
     p.add_argument("--leg", default="front", help="front, rear, or a leg JSON file")
     p.add_argument("--heights", type=float, nargs="+", default=[0.35, 0.40, 0.45, 0.50])
     p.add_argument("--velocities", type=float, nargs="+", default=[2.0, 5.0, 10.0, 15.0])
@@ -126,6 +129,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--out", default=".", help="output directory")
     p.add_argument("--format", choices=("png", "svg"), default="png")
     p.add_argument("--no-progress", action="store_true")
+    mpc_cli.add_options(p)
 
     p = add_verb(
         subparsers,
@@ -235,8 +239,16 @@ def run_forcemap(args: argparse.Namespace) -> int:
 
 @_reports_bad_input
 def run_study(args: argparse.Namespace) -> int:
-    """Run a height or speed sweep; write ``<kind>_sweep.csv`` and the figure into ``--out``."""
+    """Run a height or speed sweep (``<kind>_sweep.csv`` and the figure into ``--out``) or the
+    MPC study (:func:`strideplan.cli.mpc.run`)."""
     from ..studies import height_sweep, speed_sweep
+
+    if args.kind == "mpc":
+        return mpc_cli.run(args)
+    given = [k for k, unset in mpc_cli.MPC_ONLY.items() if getattr(args, k) != unset]
+    if given:
+        opts = ", ".join("--" + k for k in given)
+        raise StrideplanError(f"{opts}: options of study mpc, not of study {args.kind}")
 
     leg = load_leg(args.leg)
     fig, csv_path = _figure_and_csv(args, f"{args.kind}_sweep")

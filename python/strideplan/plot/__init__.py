@@ -5,6 +5,7 @@
 * :mod:`.thermal`: a winding's temperature over a run, the thermal limit curve;
 * :mod:`.protraction`: the optimised swings;
 * :mod:`.hopper`: the spring/damper hopper study;
+* :mod:`.mpc`: the stance-force MPC study (torque / limit along the stride, both variants);
 * :mod:`.common`: the shared helpers (:func:`~.common.figure`, :func:`~.common.finish`, ...).
 
 matplotlib is imported inside each function and figures are built on the Agg canvas
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 from .envelope import plot_force_map, plot_sdfe, plot_stride_envelopes
 from .hopper import plot_hopper_study
+from .mpc import plot_mpc_study
 from .plan import plot_capability, plot_leg, plot_plan, plot_torque_profile
 from .protraction import plot_protraction
 from .thermal import plot_limit_curve, plot_run
@@ -29,6 +31,7 @@ __all__ = [
     "plot_hopper_study",
     "plot_leg",
     "plot_limit_curve",
+    "plot_mpc_study",
     "plot_plan",
     "plot_protraction",
     "plot_run",
