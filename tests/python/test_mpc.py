@@ -121,7 +121,7 @@ def test_impulses_met_and_foot_force_inside_the_cone(study: mpc.MpcStudy, leg: s
 
 def test_mujoco_replay_within_one_percent_of_peak(study: mpc.MpcStudy) -> None:
     r = study.replays[6.0]
-    prob, f = _forces(study, 6.0, "sdfe")
+    _, f = _forces(study, 6.0, "sdfe")
     assert np.array_equal(r.demanded, f)
     assert r.max_error_pct < 1.0
     assert bool(r.in_cone.all())
