@@ -30,7 +30,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
     g = MpcGait()
     grp = p.add_argument_group(
         "study mpc",
-        "stance-force MPC over a speed grid (also uses --leg, --height, --no-progress)",
+        "stance-force MPC over a speed grid (also uses --leg and --height)",
     )
     grp.add_argument(
         "--speeds",
