@@ -95,13 +95,14 @@ def test_plan_binding(benchmark: Any, case: bl.Case, full: bool) -> None:
 
 
 def test_plan_public_api(benchmark: Any, case: bl.Case) -> None:
-    """``strideplan.Planner.plan`` (input checks, Plan record, torques copied), no capability."""
+    """``strideplan.Planner.plan`` as called by default (input checks, Plan record, torques
+    copied; the capability matrix left for first access)."""
     planner = sp.Planner(case.table, max_samples=case.samples)
     inputs = cycle(case.demands)
 
     def call() -> Any:
         d = next(inputs)
-        return planner.plan(d.forces, height=d.height, velocity=d.velocity, capability=False)
+        return planner.plan(d.forces, height=d.height, velocity=d.velocity)
 
     plan = benchmark(call)
     assert plan.feasible

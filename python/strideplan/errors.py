@@ -13,14 +13,18 @@ __all__ = [
     "CapacityError",
     "EmptyProfileError",
     "HeightOutOfRangeError",
+    "HopperError",
     "InvalidArgumentError",
     "InvalidLegError",
     "NoTableError",
     "NonFiniteError",
     "NonFiniteForceError",
+    "OutputPathError",
+    "ProfileError",
     "ProtractionError",
     "ResultCapacityError",
     "ShapeError",
+    "SizeLimitError",
     "StrideplanError",
     "TableChecksumError",
     "TableError",
@@ -97,6 +101,23 @@ class ThermalInputError(StrideplanError, ValueError):
 
 class ProtractionError(StrideplanError, ValueError):
     """Bad input to the protraction (swing) simulator, optimiser or its figure."""
+
+
+class ProfileError(StrideplanError, ValueError):
+    """A stride profile parameter is invalid (non-positive stance time, duty factor outside
+    (0, 1), a ``dt`` that does not divide the stance time, ...)."""
+
+
+class HopperError(StrideplanError, ValueError):
+    """A hopper parameter is invalid, or a disturbed hop fails (the body falls, no apex)."""
+
+
+class SizeLimitError(StrideplanError, ValueError):
+    """A computation would need more cells, positions or samples than its limit allows."""
+
+
+class OutputPathError(StrideplanError, OSError):
+    """An output file cannot be written where asked (missing folder, unsupported file type)."""
 
 
 class TableError(StrideplanError):

@@ -329,7 +329,7 @@ def count_forces(
     return np.asarray(counts)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class ForceMap:
     """A weighted force map (thesis 5.1, fig 5-4) and its metrics.
 
@@ -371,6 +371,15 @@ class ForceMap:
     stance_time: float
     vertical_impulse: float
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __repr__(self) -> str:
+        ny, nx = self.counts.shape
+        return (
+            f"ForceMap(velocity={self.velocity:g} m/s, configs={self.n_configs}, grid={nx}x{ny}, "
+            f"F_bx=[{self.fx[0]:.1f}, {self.fx[-1]:.1f}] N, F_by=[{self.fy[0]:.1f}, "
+            f"{self.fy[-1]:.1f}] N, envelope_area={self.envelope_area:.4g} N^2, "
+            f"propulsive_area={self.propulsive_area:.4g} N^2, Fby_max={self.Fby_max:.4g} N)"
+        )
 
     @property
     def n_configs(self) -> int:

@@ -68,7 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from .errors import NonFiniteError, StrideplanError
+from .errors import HopperError, NonFiniteError
 from .plot.hopper import plot_hopper_study
 
 __all__ = [
@@ -103,10 +103,6 @@ DISTURBANCES: dict[str, tuple[str, str, tuple[float, ...]]] = {
 COMMAND_HORIZON = 3.0
 _RTOL = 1e-11
 _ATOL = 1e-12
-
-
-class HopperError(StrideplanError, ValueError):
-    """A hopper parameter is invalid, or a disturbed hop fails (the body falls, no apex)."""
 
 
 def _positive(name: str, value: float) -> float:

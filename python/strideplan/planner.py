@@ -33,7 +33,22 @@ class _TableBytes(Protocol):
     def to_bytes(self) -> bytes: ...
 
 
-class Plan(NamedTuple):
+class _PlanFields(NamedTuple):
+    feasible: bool
+    touchdown: int | None
+    touchdown_x: float | None
+    torques: NDArray[np.float64] | None
+    effort: float | None
+    capability_matrix: NDArray[np.bool_] | None
+    margins: NDArray[np.float64] | None
+    binding_codes: bytes | None
+    velocity: float
+    height: float
+    dt: float
+    pending: list[Any] | None
+
+
+class Plan(_PlanFields):
     """One planned stride.
 
     Attributes:
@@ -45,26 +60,33 @@ class Plan(NamedTuple):
         effort: summed effort ``e`` of the chosen stride (thesis 5.2.3; 1 per sample is no
             effort), or None.
         capability: the (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside
-            the SDFE at ``x_i``), or None when planned with ``capability=False``.
+            the SDFE at ``x_i``). Computed on first access by default (the plan itself uses the
+            early-exit search); None when planned with ``capability=False``.
         margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
         binding: name of the constraint giving each margin ("ShoulderTorque", "KneeTorque",
             "Contact", "Friction"), or None (computed on first access).
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].
+
+    ``capability_matrix`` holds ``R`` once computed; ``pending`` what computes it on first
+    access (the planner and a copy of the forces), or None.
     """
 
-    feasible: bool
-    touchdown: int | None
-    touchdown_x: float | None
-    torques: NDArray[np.float64] | None
-    effort: float | None
-    capability: NDArray[np.bool_] | None
-    margins: NDArray[np.float64] | None
-    binding_codes: bytes | None
-    velocity: float
-    height: float
-    dt: float
+    __slots__ = ()
+
+    @property
+    def capability(self) -> NDArray[np.bool_] | None:
+        """The (p, s) boolean capability matrix ``R``, or None (planned with capability=False)."""
+        if self.capability_matrix is not None:
+            return self.capability_matrix
+        pending = self.pending
+        if pending is None:
+            return None
+        if len(pending) == 4:  # planner, forces, height, velocity: evaluate R once
+            planner, forces, h, v = pending
+            pending[:] = [planner._full_capability(forces, h, v)]
+        return pending[0]  # type: ignore[no-any-return]
 
     @property
     def binding(self) -> list[str] | None:
@@ -72,6 +94,20 @@ class Plan(NamedTuple):
         if self.binding_codes is None:
             return None
         return [_CONSTRAINTS[c] for c in self.binding_codes]
+
+    def __repr__(self) -> str:
+        if not self.feasible:
+            head = "Plan(feasible=False"
+        else:
+            head = (
+                f"Plan(feasible=True, touchdown={self.touchdown}, "
+                f"touchdown_x={self.touchdown_x:.4f}, effort={self.effort:.4f}"
+            )
+        s = "?" if self.torques is None else self.torques.shape[0]
+        return (
+            f"{head}, samples={s}, height={self.height}, velocity={self.velocity}, "
+            f"dt={self.dt:.6g})"
+        )
 
 
 _new_plan = tuple.__new__
@@ -206,7 +242,12 @@ class Planner:
 
     # ------------------------------------------------------------------ planning
     def plan(
-        self, forces: ArrayLike, *, height: float, velocity: float, capability: bool = True
+        self,
+        forces: ArrayLike,
+        *,
+        height: float,
+        velocity: float,
+        capability: bool | None = None,
     ) -> Plan:
         """Plan one stride: the feasible touchdown of least actuator effort and its torques.
 
@@ -215,8 +256,9 @@ class Planner:
                 every ``dt = dx / velocity`` along the stride.
             height: shoulder height [m], on or between the table's rows.
             velocity: forward speed [m/s], > 0 and inside the table's range.
-            capability: also return the full (p, s) capability matrix (evaluates every entry;
-                False uses the early-exit search only).
+            capability: None (default): plan with the early-exit search only and evaluate the
+                full (p, s) capability matrix on the first access of ``plan.capability``;
+                True: evaluate it with the plan; False: never (``plan.capability`` is None).
 
         Raises:
             ShapeError: ``forces`` is not a real numeric (s, 2) array.
@@ -226,7 +268,7 @@ class Planner:
         h = float(height)
         v = float(velocity)
         out = self._out
-        opt = self._options[bool(capability)]
+        opt = self._options[capability is True]
         try:
             # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
             # accepts nothing else without conversion and raises TypeError for anything else.
@@ -238,22 +280,39 @@ class Planner:
                 opt,
             )
         except TypeError:
+            forces = _as_forces(forces)
             code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
-                _as_forces(forces), h, v, out, opt
+                forces, h, v, out, opt
             )
         if code < 0:
             status = _core.Status(code)
             f = _as_forces(forces)
             raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
-        cap = (out.capability == 1) if capability else None
+        if capability is None:
+            cap = None
+            # The binding took ``forces`` as they are, so they are a float64 (s, 2) array; their
+            # bytes (a copy: the caller may reuse the array) are what R is evaluated from.
+            pending: list[Any] | None = [self, forces.tobytes(), h, v]  # type: ignore[union-attr]
+        else:
+            cap = (out.capability == 1) if capability else None
+            pending = None
         # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
         if not feasible:
             return _new_plan(
-                Plan, (False, None, None, None, None, cap, None, None, v, h, self._dx / v)
+                Plan, (False, None, None, None, None, cap, None, None, v, h, self._dx / v, pending)
             )
         return _new_plan(
-            Plan, (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v)
+            Plan, (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v, pending)
         )
+
+    def _full_capability(self, forces: bytes, height: float, velocity: float) -> NDArray[np.bool_]:
+        """The full capability matrix of a profile this planner has planned once already."""
+        out = _core.PlanResult(self._capacity)
+        f = np.frombuffer(forces, dtype=np.float64).reshape(-1, 2)
+        status = self._core.plan(f, height, velocity, out, self._options[1])
+        raise_for_status(status, _core.to_string(status))
+        cap: NDArray[np.bool_] = np.asarray(out.capability) == 1
+        return cap
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import NonFiniteError, ShapeError, StrideplanError
+from .errors import NonFiniteError, ProfileError, ShapeError
 
 __all__ = [
     "DEFAULT_SAMPLES",
@@ -61,11 +61,6 @@ FORE_AFT_RATIO = 0.3
 _GRAVITY = 9.81
 _CUBIC_PEAK = 1.0 / math.sqrt(3.0)  # max |c(tau)|
 _CUBIC_BRAKING = 3.0 / 16.0  # integral of -c over the braking half, tau in [0, 1/2]
-
-
-class ProfileError(StrideplanError, ValueError):
-    """A stride profile parameter is invalid (non-positive stance time, duty factor outside
-    (0, 1), a ``dt`` that does not divide the stance time, ...)."""
 
 
 def _unit_parabola(tau: NDArray[np.float64]) -> NDArray[np.float64]:

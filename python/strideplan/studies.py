@@ -17,6 +17,7 @@ given paths. Sweeps show tqdm progress bars (``progress=False`` to silence them)
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -37,6 +38,7 @@ from .forcemap import (
     workspace_states,
 )
 from .leg import Leg, Link
+from .outputs import atomic_write
 from .plot.common import figure, finish
 from .plot.envelope import plot_stride_envelopes
 from .stance import stride_states
@@ -64,7 +66,7 @@ FY_REF = 500.0
 SEED_KNEE_RATIO = 5.8
 
 
-@dataclass
+@dataclass(repr=False)
 class Study:
     """Result of a study: one metrics dict per row, the figure, and the files written."""
 
@@ -74,17 +76,26 @@ class Study:
     csv_path: Path | None = None
     figure_path: Path | None = None
 
+    def __repr__(self) -> str:
+        names = [str(r.get("design", r.get("height", r.get("velocity", "")))) for r in self.rows]
+        shown = ", ".join(names[:6]) + (", ..." if len(names) > 6 else "")
+        files = [str(p) for p in (self.csv_path, self.figure_path) if p is not None]
+        return (
+            f"Study(rows={len(self.rows)} [{shown}], maps={len(self.maps)}, "
+            f"files={files or 'none'})"
+        )
+
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Write rows of metrics as CSV (header from the first row's keys)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    with p.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    return p
+    """Write rows of metrics as CSV (header from the first row's keys) atomically, replacing an
+    existing file; the folder must exist (:class:`~strideplan.errors.OutputPathError`)."""
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=list(rows[0]))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    data = text.getvalue().encode()
+    return atomic_write(path, lambda fh: fh.write(data))
 
 
 def _bar(items: Sequence[Any], desc: str, progress: bool) -> Any:

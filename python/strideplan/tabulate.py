@@ -41,6 +41,7 @@ from .errors import (
     VelocityOutOfRangeError,
 )
 from .leg import Leg
+from .outputs import atomic_write
 from .stance import stance_arguments
 
 __all__ = [
@@ -125,8 +126,12 @@ class Table:
         return (self.ts_max, self.tk_max)
 
     def __repr__(self) -> str:
+        hs = self.heights
+        heights = (
+            str(hs.tolist()) if hs.size <= 8 else f"[{hs[0]:g} .. {hs[-1]:g}] ({hs.size} rows)"
+        )
         return (
-            f"Table(leg={self.leg.name!r}, heights={self.heights.tolist()}, "
+            f"Table(leg={self.leg.name!r}, heights={heights}, "
             f"x=[{self.x0:.4f} .. {self.x[-1]:.4f}] ({self.n_positions} positions), "
             f"v=[{self.v_min}, {self.v_max}] m/s, valid={int(self.valid.sum())}/{self.valid.size})"
         )
@@ -243,10 +248,11 @@ class Table:
         return body + struct.pack("<II", zlib.crc32(body) & 0xFFFFFFFF, 0)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the table to ``path`` (conventionally ``*.sptable``); returns the path."""
-        path = Path(path)
-        path.write_bytes(self.to_bytes())
-        return path
+        """Write the table to ``path`` (conventionally ``*.sptable``) atomically, replacing an
+        existing file; returns the path. The folder must exist
+        (:class:`~strideplan.errors.OutputPathError`)."""
+        data = self.to_bytes()
+        return atomic_write(path, lambda fh: fh.write(data))
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Table:

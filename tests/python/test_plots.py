@@ -20,7 +20,7 @@ import strideplan as sp
 from strideplan import forcemap as fmod
 from strideplan import plot, studies
 from strideplan.cli import forcemap as cli_forcemap
-from strideplan.errors import StrideplanError
+from strideplan.errors import OutputPathError, StrideplanError
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -75,8 +75,23 @@ def test_sdfe_figure(tmp_path: Path, leg: sp.Leg) -> None:
     np.testing.assert_allclose(arts["F_zf"].get_xydata()[0], env.F_zf)
     plot.plot_sdfe(env, tmp_path / "sdfe.png")
     _check_png(tmp_path / "sdfe.png", (6.4, 4.8))
-    with pytest.raises(StrideplanError, match=r"png or \.svg"):
-        plot.plot_sdfe(env, tmp_path / "sdfe.pdf")
+    plot.plot_sdfe(env, tmp_path / "sdfe.pdf")
+    assert (tmp_path / "sdfe.pdf").read_bytes().startswith(b"%PDF")
+    with pytest.raises(StrideplanError, match=r"\.png, \.svg or \.pdf"):
+        plot.plot_sdfe(env, tmp_path / "sdfe.jpg")
+
+
+def test_save_checks_the_folder_and_replaces_atomically(tmp_path: Path, leg: sp.Leg) -> None:
+    """No folder is created; an existing file is replaced whole; no temporary file is left."""
+    env = leg.envelope(0.05, 0.45, 2.0)
+    with pytest.raises(OutputPathError, match="does not exist"):
+        plot.plot_sdfe(env, tmp_path / "missing" / "sdfe.png")
+    assert not (tmp_path / "missing").exists()
+    out = tmp_path / "sdfe.png"
+    out.write_bytes(b"old")
+    plot.plot_sdfe(env, out)
+    assert out.read_bytes().startswith(b"\x89PNG")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sdfe.png"]
 
 
 def test_stride_envelopes_figure(tmp_path: Path, leg: sp.Leg) -> None:

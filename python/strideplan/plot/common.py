@@ -13,15 +13,25 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from ..errors import StrideplanError
+from ..outputs import FIGURE_SUFFIXES, atomic_write, check_output
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-__all__ = ["SUFFIXES", "check_suffix", "closed", "fig_ax", "figure", "finish", "save"]
+__all__ = [
+    "SUFFIXES",
+    "check_figure_path",
+    "check_suffix",
+    "closed",
+    "fig_ax",
+    "figure",
+    "finish",
+    "save",
+]
 
 #: File formats of :func:`finish` (chosen by the path's suffix).
-SUFFIXES = (".png", ".svg")
+SUFFIXES = FIGURE_SUFFIXES
 
 
 def figure(
@@ -49,23 +59,30 @@ def check_suffix(path: str | Path, error: type[StrideplanError] = StrideplanErro
     """``path`` as a Path; raises ``error`` unless it ends in one of :data:`SUFFIXES`."""
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES:
-        raise error(f"save figures as .png or .svg, got {p.name!r}")
+        raise error(f"save figures as .png, .svg or .pdf, got {p.name!r}")
     return p
+
+
+def check_figure_path(path: str | Path) -> Path:
+    """``path`` checked to be a writable figure file (suffix and folder) before any work is done.
+
+    Raises :class:`~strideplan.errors.OutputPathError`.
+    """
+    return check_output(path, SUFFIXES)
 
 
 def save(fig: Figure, path: str | Path, dpi: int | None = 120) -> Path:
-    """Write ``fig`` to ``path`` (format from its suffix, parent folders created); the path.
+    """Write ``fig`` to ``path`` atomically (format from its suffix; an existing file is
+    replaced); the path. The folder must exist (:class:`~strideplan.errors.OutputPathError`).
 
     ``dpi=None``: matplotlib's ``savefig.dpi`` setting.
     """
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=dpi)
-    return p
+    fmt = Path(path).suffix.lower().lstrip(".")
+    return atomic_write(path, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi), SUFFIXES)
 
 
 def finish(fig: Figure, path: str | Path | None, dpi: int = 120) -> Figure:
-    """``fig``, saved first as PNG or SVG if ``path`` is given (other suffixes raise)."""
+    """``fig``, saved first as PNG, SVG or PDF if ``path`` is given (other suffixes raise)."""
     if path is not None:
         save(fig, check_suffix(path), dpi)
     return fig
