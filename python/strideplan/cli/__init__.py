@@ -14,12 +14,23 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import cast
 
 from .. import __version__
 from ..errors import StrideplanError
 from . import forcemap, hopper, plan, protraction, tabulate, thermal, validate
+from .common import HelpFormatter, Parser, join_list_values, report_error
 
 __all__ = ["build_parser", "main"]
+
+_DESCRIPTION = """\
+Real-time stride planning for legged robots from state dependent force production envelopes.
+
+Start with `strideplan plan` (a stride planned from the shipped front-leg table); each verb's
+--help says what it does, with units. SI units throughout (m, s, N, N m); angles in degrees.
+Exit codes: 0 done, 1 a negative answer (infeasible stride, failed check), 2 bad input.
+List options take numbers separated by commas, negatives included: --x -0.3,0.3,50 or
+--x=-0.3,0.3,50."""
 
 # In the order of the help's verb list.
 _ADD_PARSERS = (
@@ -35,26 +46,33 @@ _ADD_PARSERS = (
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every verb."""
-    parser = argparse.ArgumentParser(prog="strideplan", description=__doc__.splitlines()[0])
+    parser = Parser(prog="strideplan", description=_DESCRIPTION, formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"strideplan {__version__}")
-    sub = parser.add_subparsers(dest="verb", metavar="VERB")
+    # The verbs' parsers are Parsers too (argparse makes them of the top parser's class).
+    sub = cast(
+        "argparse._SubParsersAction[argparse.ArgumentParser]",
+        parser.add_subparsers(dest="verb", metavar="VERB"),
+    )
     for add_parser in _ADD_PARSERS:
         add_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``strideplan`` command: run one verb, return its exit code."""
+    """Entry point of the ``strideplan`` command: run one verb, return its exit code.
+
+    Exit codes: 0 done, 1 the answer is negative (an infeasible stride, a failed check), 2 bad
+    input (one line on stderr).
+    """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_list_values(parser, sys.argv[1:] if argv is None else argv))
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
     try:
         return int(args.func(args))
     except StrideplanError as exc:
-        print(f"strideplan {args.verb}: error: {exc}", file=sys.stderr)
-        return 2
+        return report_error(args.verb, exc)
     except BrokenPipeError:  # output piped into `head` and closed: not an error
         sys.stderr.close()
         return 0

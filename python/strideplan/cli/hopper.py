@@ -1,17 +1,14 @@
-"""``strideplan hopper``: the one-legged hopper study of thesis 2.1.2 (spring vs damper leg).
-
-Runs the four disturbance sweeps (horizontal and vertical body force, forward velocity, body mass),
-prints the apex deviations after one hop for both leg impedances, and with ``--plot DIR`` saves the
-figures (like thesis figs. 2-5 to 2-8: spring black, damper red).
-"""
+"""``strideplan hopper``: the one-legged hopper study of thesis 2.1.2 (spring vs damper leg)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from ..errors import StrideplanError
 from ..hopper import DISTURBANCES, HopperError, design_hopper, hopper_study, plot_hopper_study
-from .common import add_verb, exit_2_on
+from ..outputs import FIGURE_SUFFIXES
+from .common import add_verb, check_folder, exit_2_on
 
 __all__ = ["add_parser", "run"]
 
@@ -22,8 +19,17 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         subparsers,
         "hopper",
         run,
-        help="one-legged hopper (thesis 2.1.2): spring vs damper leg under four disturbances",
-        description=__doc__,
+        help="one-legged hopper: spring vs damper leg under four disturbances",
+        description="""\
+A one-legged hopper (thesis 2.1.2) with a spring leg and with a damper leg, both tuned to
+the same nominal hop, is disturbed four ways (a horizontal and a vertical body force, a
+change of forward velocity, a change of body mass). Printed per disturbance: the deviation
+of the apex height [m] and speed [m/s] after one hop for both legs, and which leg is
+disturbed less. With --plot FOLDER, one figure per disturbance (spring black, damper red)
+is written there as hopper_<disturbance>.<format> (existing files are replaced).
+
+The hopper has its own nominal speed (3 m/s, the thesis's hopper study), not the 5 m/s
+of the leg verbs.""",
     )
     p.add_argument(
         "--disturbance",
@@ -33,15 +39,20 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="run only this study (repeatable; default: all four)",
     )
     p.add_argument("--mass", type=float, default=20.0, help="body mass [kg]")
-    p.add_argument("--leg-length", type=float, default=1.0, help="leg length l_0 = l_c [m]")
-    p.add_argument("--angle", type=float, default=30.0, help="touchdown angle from vertical [deg]")
+    p.add_argument("--leg-length", type=float, default=1.0, help="rest leg length [m]")
+    p.add_argument(
+        "--angle",
+        type=float,
+        default=30.0,
+        help="touchdown angle of the leg from the vertical [deg], in (0, 90)",
+    )
     p.add_argument("--apex", type=float, default=1.0, help="nominal apex height [m]")
     p.add_argument("--speed", type=float, default=3.0, help="nominal forward speed [m/s]")
     p.add_argument(
         "--damping-ratio",
         type=float,
         default=1.0,
-        help="damper gain b = 2 zeta sqrt(k m): this zeta",
+        help="damping ratio zeta of the damper leg (gain b = 2 zeta sqrt(k m))",
     )
     p.add_argument(
         "--force-during",
@@ -49,17 +60,34 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         default="stride",
         help="when the disturbance forces act",
     )
-    p.add_argument("--plot", metavar="DIR", default=None, help="save one figure per study here")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--plot",
+        metavar="FOLDER",
+        default=None,
+        help="save one figure per study into this existing folder (default: no figures)",
+    )
+    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
-@exit_2_on(HopperError, prefix="strideplan hopper: ")
+@exit_2_on(HopperError, verb="hopper")
 def run(args: argparse.Namespace) -> int:
     """Run the studies and print the apex deviations; return 0, or 2 on bad input."""
     import math
 
     from tqdm import tqdm
 
+    out_dir = None
+    if args.plot is not None:
+        plot = Path(args.plot)
+        if not plot.is_dir() and plot.suffix.lower() in FIGURE_SUFFIXES:
+            raise StrideplanError(
+                f"--plot takes a folder (one figure per study), got the file name {args.plot!r}; "
+                "choose the file type with --format"
+            )
+        out_dir = check_folder(plot)
+    if not (math.isfinite(args.angle) and 0.0 < args.angle < 90.0):
+        raise StrideplanError(f"--angle must be in (0, 90) degrees, got {args.angle:g}")
     kinds = args.disturbance or list(DISTURBANCES)
     design = design_hopper(
         args.mass,
@@ -98,9 +126,7 @@ def run(args: argparse.Namespace) -> int:
         s, dmp = r.max_deviation("spring"), r.max_deviation("damper")
         less = "spring" if s < dmp else "damper"
         print(f"  max |dy|: spring {s:.4f} m, damper {dmp:.4f} m -> {less} disturbed less")
-        if args.plot:
-            out_dir = Path(args.plot)
-            out_dir.mkdir(parents=True, exist_ok=True)
-            out = plot_hopper_study(r, out_dir / f"hopper_{r.disturbance}.png")
+        if out_dir is not None:
+            out = plot_hopper_study(r, out_dir / f"hopper_{r.disturbance}.{args.format}")
             print(f"  figure: {out}")
     return 0

@@ -7,6 +7,7 @@ demanded body-force profile, sized from a gait (eq. 1.1/1.2) or read from a CSV.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -14,13 +15,25 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import StrideplanError
-from .common import add_verb, print_json
+from .common import (
+    DEFAULT_VELOCITY,
+    FIGURE_HELP,
+    add_verb,
+    check_figure,
+    check_size,
+    note,
+    print_json,
+)
 
-__all__ = ["add_parser", "demand_profile", "run"]
+__all__ = ["MAX_SAMPLES", "add_parser", "demand_profile", "read_forces", "run"]
 
 # A 30 kg quadruped galloping: one leg in stance on average, duty factor 0.2, 2.5 strides/s
 # (stance 80 ms, thesis 4.1 and 1.2.4). Sized by the impulse balance of eq. 1.1/1.2.
 DEFAULT_GAIT = (30.0, 1.0, 0.2, 2.5)
+
+
+#: Most force samples of a profile unless --max-samples says otherwise (the gait default has 34).
+MAX_SAMPLES = 1000
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -30,18 +43,27 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "plan",
         run,
         help="plan a stride from a table: touchdown, torque profile, margins",
-        description="Plan one stride with the C++ core (thesis 5.2.3-5.2.4): the feasible "
-        "touchdown of least actuator effort for a demanded body-force profile, sized from a "
-        "gait (eq. 1.1/1.2) or read from a CSV, relative to the leg's F_zf along the stride.",
-        formatter_class=argparse.HelpFormatter,
+        description="""\
+Plan one stride: find the touchdown from which the leg delivers a demanded body-force
+profile within its torque limits and friction cone, with the least actuator effort, and
+print the joint torques, the margin of every sample to its envelope and the binding
+constraint. The demand is sized from a gait (body mass, legs in stance, duty factor,
+stride frequency) on top of the leg's own F_zf along the stride, or read from a CSV.
+
+Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
     )
     p.add_argument(
         "--table",
         default="front",
-        help="'front', 'rear' (shipped tables) or a .sptable path (default: front)",
+        help="'front', 'rear' (the shipped tables) or a .sptable path",
     )
     p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
-    p.add_argument("--velocity", type=float, default=5.0, help="forward speed v [m/s]")
+    p.add_argument(
+        "--velocity",
+        type=float,
+        default=DEFAULT_VELOCITY,
+        help="forward speed v [m/s] (5 m/s: the thesis's demand case)",
+    )
     p.add_argument(
         "--gait",
         type=float,
@@ -57,28 +79,36 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         nargs=3,
         default=None,
         metavar=("RHO", "CD", "AREA"),
-        help="aerodynamic drag rho [kg/m^3], C_D, frontal area [m^2]",
+        help="add aerodynamic drag: air density [kg/m^3], drag coefficient, frontal area [m^2] "
+        "(default: none)",
     )
     p.add_argument(
         "--preload",
         type=float,
         default=20.0,
-        help="vertical foot force added to every sample [N] so the foot stays "
-        "loaded at touchdown and lift-off (contact needs F_y - F_zf,y > 0)",
+        help="vertical foot force added to every sample [N], > 0: keeps the foot loaded at "
+        "touchdown and lift-off, where the gait's vertical force is zero",
     )
     p.add_argument(
         "--forces",
         type=Path,
         default=None,
-        help="CSV of demanded body forces (s rows of Fx,Fy [N]) instead of a gait",
+        help="CSV of demanded body forces instead of a gait: one row Fx,Fy [N] per sample, "
+        "an optional header line 'Fx,Fy' (default: from --gait)",
     )
     p.add_argument(
         "--plot",
         type=Path,
         default=None,
-        help="save a figure (capability matrix, torques vs limits, leg) to this path",
+        help=f"save a figure (capability matrix, demand, torques vs limits, leg) {FIGURE_HELP}",
     )
-    p.add_argument("--json", action="store_true", help="print the plan as JSON")
+    p.add_argument("--json", action="store_true", help="print the plan as JSON on stdout alone")
+    p.add_argument(
+        "--max-samples",
+        type=int,
+        default=MAX_SAMPLES,
+        help="refuse profiles of more force samples than this",
+    )
 
 
 def demand_profile(
@@ -97,6 +127,11 @@ def demand_profile(
     """
     from ..profiles import from_gait
 
+    if not preload > 0:
+        raise StrideplanError(
+            f"--preload must be > 0 N (got {preload:g}): the gait's vertical force is zero at "
+            "touchdown and lift-off, where contact needs a positive foot force"
+        )
     mass, legs, duty, freq = gait
     prof = from_gait(mass, legs, duty, freq, speed=velocity, drag=drag, table_dx=table.dx)
     foot = np.array(prof.forces)
@@ -132,10 +167,13 @@ def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
                 for k in range(cap.shape[0] - s + 1)
             ]
             best = int(np.argmax(depth))
-            print(
-                f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
-                f"0..{depth[best] - 1} of {s}"
-            )
+            if depth[best] == 0:
+                print(f"closest : no touchdown holds even the first of the {s} samples")
+            else:
+                print(
+                    f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
+                    f"0..{depth[best] - 1} of {s}"
+                )
         return
     print(
         f"result  : feasible; touchdown k = {plan.touchdown}, x = {plan.touchdown_x:.4f} m "
@@ -167,25 +205,49 @@ def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
     )
 
 
+def read_forces(path: Path) -> NDArray[np.float64]:
+    """Demanded body forces (s, 2) [N] from a CSV of ``Fx,Fy`` rows (optional header line)."""
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise StrideplanError(f"cannot read forces from {str(path)!r}: {exc}") from exc
+    rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    if rows and not any(c.isdigit() for c in rows[0].split(",")[0]):
+        rows = rows[1:]  # a header such as "Fx,Fy"
+    if not rows:
+        raise StrideplanError(f"{str(path)!r} holds no force samples: write one Fx,Fy row each")
+    try:
+        forces = np.array([[float(v) for v in r.split(",")] for r in rows], dtype=np.float64)
+    except ValueError as exc:
+        raise StrideplanError(f"{str(path)!r}: every row must be two numbers Fx,Fy: {exc}") from exc
+    if forces.ndim != 2 or forces.shape[1] != 2:
+        raise StrideplanError(f"{str(path)!r}: every row must hold two numbers, Fx,Fy [N]")
+    return forces
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan plan``."""
     from ..planner import Planner
     from ..tabulate import load_table, shipped_table
 
+    plot = check_figure(args.plot)
     path = Path(args.table) if args.table not in ("front", "rear") else shipped_table(args.table)
     table = load_table(path)
     table.check_velocity(args.velocity)  # range errors first: they say what to fix
     table.row_blend(args.height)
     if args.forces is not None:
-        try:
-            forces = np.loadtxt(args.forces, delimiter=",", ndmin=2)
-        except (OSError, ValueError) as exc:
-            raise StrideplanError(f"cannot read forces from {args.forces}: {exc}") from exc
+        forces = read_forces(args.forces)
     else:
         drag = tuple(args.drag) if args.drag else None
+        _mass, _legs, duty, freq = args.gait
+        # Samples of the gait's stance: duty / freq seconds at v, every dx.
+        stance = duty / freq if freq > 0 and duty > 0 else 0.0
+        n = math.ceil(stance * args.velocity / table.dx) + 1 if stance > 0 else 0
+        check_size("force samples of the gait's stance", n, args.max_samples, "--max-samples")
         _, forces = demand_profile(
             table, args.height, args.velocity, tuple(args.gait), drag, args.preload
         )
+    check_size("force samples", forces.shape[0], args.max_samples, "--max-samples")
     planner = Planner(table, max_samples=max(64, forces.shape[0]))
     plan = planner.plan(forces, height=args.height, velocity=args.velocity)
     if args.json:
@@ -205,9 +267,9 @@ def run(args: argparse.Namespace) -> int:
         print_json(out)
     else:
         _print_plan(plan, table, forces)
-    if args.plot is not None:
+    if plot is not None:
         from ..plot import plot_plan
 
-        plot_plan(table, plan, forces, path=args.plot)
-        print(f"figure  : {args.plot}")
+        plot_plan(table, plan, forces, path=plot)
+        note(args, f"figure  : {plot}")
     return 0 if plan.feasible else 1

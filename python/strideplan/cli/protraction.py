@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import StrideplanError
-from .common import add_verb, exit_2_on, load_leg
+from .common import FIGURE_HELP, add_verb, check_figure, exit_2_on, load_leg
 
 __all__ = ["add_parser", "run"]
 
@@ -19,35 +19,65 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         subparsers,
         "protraction",
         run,
-        help="protraction (swing) optimisation from random seeds (thesis 4.2.3)",
-        description=__doc__,
+        help="swing (protraction) torque profiles: fast and low-effort, from random seeds",
+        description="""\
+Optimise the swing of a preset leg (thesis 4.2.3): the joint torque profiles that bring the
+foot from lift-off to touchdown, with the shoulder moving along the stride line, minimising
+J = t + w * effort (time [s] plus the weighted integral of squared torques [N^2 m^2 s])
+within the torque and joint limits. Each of --seeds random starting guesses is optimised;
+the converged optima are printed by cost (duration [ms], J, effort; angles in degrees).
+
+Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     )
-    p.add_argument("--leg", choices=("front", "rear"), default="front", help="preset leg")
-    p.add_argument("--seeds", type=int, default=16, help="number of random seeds")
-    p.add_argument("--w", type=float, default=0.01, help="effort weight in J = t + w * effort")
-    p.add_argument("--knots", type=int, default=8, help="torque knots per joint")
+    p.add_argument(
+        "--leg", choices=("front", "rear"), default="front", help="preset leg: front or rear"
+    )
+    p.add_argument("--seeds", type=int, default=16, help="number of random starting guesses")
+    p.add_argument(
+        "--w", type=float, default=0.01, help="effort weight w in J = t + w * effort [1/(N^2 m^2)]"
+    )
+    p.add_argument(
+        "--knots", type=int, default=8, help="torque profile knots per joint (piecewise linear)"
+    )
     p.add_argument("--steps", type=int, default=42, help="RK4 steps of the shooting integrator")
     p.add_argument("--seed", type=int, default=0, help="random generator seed")
     p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
-    p.add_argument("--x-liftoff", type=float, default=None, help="shoulder x at lift-off [m]")
-    p.add_argument("--x-touchdown", type=float, default=None, help="shoulder x at touchdown [m]")
     p.add_argument(
-        "--speed", type=float, default=0.0, help="stride speed v [m/s] (foot at rest at both ends)"
+        "--x-liftoff",
+        type=float,
+        default=None,
+        help="shoulder x relative to the foot at lift-off [m] (default: +0.3, or 95 %% of "
+        "the leg's reach at --height if shorter)",
+    )
+    p.add_argument(
+        "--x-touchdown",
+        type=float,
+        default=None,
+        help="shoulder x relative to the foot at touchdown [m] (default: -0.3, or 95 %% of "
+        "the leg's reach at --height if shorter)",
+    )
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=0.0,
+        help="shoulder speed v at lift-off and touchdown [m/s], where the foot is at rest on "
+        "the ground (0: the leg starts and ends at rest)",
     )
     p.add_argument(
         "--no-joint-limits", action="store_true", help="do not enforce joint limits in the swing"
     )
-    p.add_argument("--plot", default=None, help="save the overlay figure (.png/.svg)")
+    p.add_argument("--plot", default=None, help=f"save the overlay figure {FIGURE_HELP}")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
-@exit_2_on(StrideplanError, prefix="strideplan protraction: ")
+@exit_2_on(StrideplanError, verb="protraction")
 def run(args: argparse.Namespace) -> int:
     """Optimise, print a summary of the optima; return 0, 1 if no seed converged, 2 on bad input."""
     from tqdm import tqdm
 
     from ..protraction import default_endpoints, optimize_protraction, plot_protraction
 
+    plot = check_figure(args.plot)
     leg = load_leg(args.leg)
     x_lift, x_td = default_endpoints(leg, args.height)
     x_lift = x_lift if args.x_liftoff is None else args.x_liftoff
@@ -107,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         f"{1e3 * best.trajectory.t[int(np.argmax(bend))]:.1f} ms; peak |F_b| component "
         f"{peak:.1f} N"
     )
-    if args.plot:
-        out = plot_protraction(result, args.plot)
+    if plot is not None:
+        out = plot_protraction(result, plot)
         print(f"figure: {out}")
     return 0

@@ -12,18 +12,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import StrideplanError
-from .common import add_verb, load_leg
+from .common import add_verb, check_output_file, check_size, float_list, load_leg
 
-__all__ = ["add_parser", "run"]
+__all__ = ["MAX_CELLS", "add_parser", "run"]
 
 
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.replace(",", " ").split()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected numbers separated by commas, got {text!r}"
-        ) from None
+#: Most cells (heights x positions) a table may have unless --max-cells says otherwise: the
+#: shipped tables have 350; a million cells is a 250 MB file that a planner must hold in memory.
+MAX_CELLS = 100_000
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -32,39 +28,57 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         subparsers,
         "tabulate",
         run,
-        help="tabulate a leg's SDFE coefficient sets into a .sptable (the offline step)",
-        description="Tabulate the four SDFE points of a leg over shoulder heights and positions "
-        "(thesis 5.2.2). The table answers any speed in [min, max] of --velocities exactly.",
-        formatter_class=argparse.HelpFormatter,
+        help="tabulate a leg's force envelopes into a .sptable file (the offline step)",
+        description="""\
+Tabulate the four points of a leg's force envelope (SDFE: F_zf, F_za, F_10, F_01) over a
+grid of shoulder heights and positions, for `strideplan plan` and the C++ planner. The
+table answers any speed between the smallest and the largest of --velocities exactly.
+
+Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
     )
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
     p.add_argument(
         "--heights",
-        type=_floats,
+        type=float_list,
         default=[0.35, 0.375, 0.40, 0.425, 0.45, 0.475, 0.50],
-        help="shoulder heights [m], comma separated",
+        metavar="H,H,...",
+        help="shoulder heights [m], comma separated, increasing",
     )
     p.add_argument(
         "--velocities",
-        type=_floats,
+        type=float_list,
         default=[0.0, 15.0],
-        help="speed range [m/s] (min and max of the list)",
+        metavar="V,V,...",
+        help="speed range [m/s]: the table answers speeds from the smallest to the largest",
     )
     p.add_argument(
         "--x",
-        type=_floats,
+        type=float_list,
         default=[-0.30, 0.30, 50],
         metavar="START,STOP,COUNT",
-        help="position grid np.linspace(START, STOP, COUNT) [m]",
+        help="shoulder positions [m] relative to the foot: COUNT equally spaced from START to "
+        "STOP (negative: shoulder behind the foot; --x -0.3,0.3,50 or --x=-0.3,0.3,50)",
     )
     p.add_argument(
         "--limits",
-        type=_floats,
+        type=float_list,
         default=None,
         metavar="TS,TK",
-        help="actuator torque limits [N m] (default: the leg's peak limits)",
+        help="actuator torque limits shoulder,knee [N m] (default: the leg's peak limits)",
     )
-    p.add_argument("-o", "--output", type=Path, required=True, help="output .sptable path")
+    p.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        required=True,
+        help="output .sptable path (the folder must exist; an existing file is replaced)",
+    )
+    p.add_argument(
+        "--max-cells",
+        type=int,
+        default=MAX_CELLS,
+        help="refuse tables of more cells (heights x positions) than this",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -74,10 +88,17 @@ def run(args: argparse.Namespace) -> int:
 
     if len(args.x) != 3 or args.x[2] != int(args.x[2]) or args.x[2] < 2:
         raise StrideplanError("--x takes START,STOP,COUNT with an integer COUNT >= 2")
+    if not args.x[0] < args.x[1]:
+        raise StrideplanError(f"--x needs START < STOP, got {args.x[0]:g} and {args.x[1]:g}")
+    if args.limits is not None and len(args.limits) != 2:
+        raise StrideplanError("--limits takes two values: TS,TK [N m]")
+    n = int(args.x[2])
+    check_size(
+        "table cells (heights x positions)", len(args.heights) * n, args.max_cells, "--max-cells"
+    )
+    out = check_output_file(args.output)
     leg = load_leg(args.leg)
-    x = np.linspace(args.x[0], args.x[1], int(args.x[2]))
-    if args.limits and len(args.limits) != 2:
-        raise StrideplanError("--limits takes two values: TS,TK")
+    x = np.linspace(args.x[0], args.x[1], n)
     limits = (args.limits[0], args.limits[1]) if args.limits else None
     table = tabulate(
         leg,
@@ -87,6 +108,6 @@ def run(args: argparse.Namespace) -> int:
         limits=limits,
         progress=not args.no_progress,
     )
-    path = table.save(args.output)
+    path = table.save(out)
     print(f"wrote {path} ({path.stat().st_size} bytes): {table}")
     return 0

@@ -1,7 +1,4 @@
-"""``strideplan thermal``: gallop RMS current, dissipation, time to the limit, thermal torque limits.
-
-The motor thermal model of thesis 4.1 for the half-sine gallop current.
-"""
+"""``strideplan thermal``: gallop RMS current, dissipation, time to the limit, thermal torque limits."""
 
 from __future__ import annotations
 
@@ -10,7 +7,7 @@ import math
 
 from ..errors import ThermalInputError
 from ..thermal import MotorThermal, gallop_current, half_sine_rms
-from .common import add_verb, exit_2_on
+from .common import FIGURE_HELP, add_verb, check_figure, exit_2_on
 
 __all__ = ["add_parser", "run"]
 
@@ -21,8 +18,14 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         subparsers,
         "thermal",
         run,
-        help="motor thermal model (thesis 4.1): gallop RMS, time to limit, torque limits",
-        description=__doc__,
+        help="motor thermal model: gallop RMS current, time to the limit, torque limits",
+        description="""\
+The motor thermal model of thesis 4.1 (one time constant: heat capacity C, dissipation
+factor H, winding resistance R; defaults: the HT05001 motor, insulation class F) for a
+gallop's current, a half sine of --peak amperes for --contact seconds every --stride
+seconds. Printed: the RMS current [A], the mean dissipation [W], the steady-state
+temperature [C], the time to the winding limit from --t-start [s], the continuous current
+[A], and the shoulder and knee torque limits [N m] that reach the limit after --run-time.""",
     )
     p.add_argument("--peak", type=float, default=69.5, help="half-sine current amplitude [A]")
     p.add_argument("--contact", type=float, default=0.065, help="contact time per stride [s]")
@@ -31,11 +34,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--t-limit", type=float, default=155.0, help="winding limit [C] (class F)")
     p.add_argument("--t-ambient", type=float, default=23.6, help="ambient temperature [C]")
     p.add_argument("--run-time", type=float, default=300.0, help="run time for torque limits [s]")
-    p.add_argument("--duty", type=float, default=None, help="duty cycle (default contact/stride)")
+    p.add_argument(
+        "--duty", type=float, default=None, help="duty cycle (default: contact / stride)"
+    )
     p.add_argument("--C", dest="C", type=float, default=170.7, help="heat capacity [J/K]")
     p.add_argument("--H", dest="H", type=float, default=4.802, help="dissipation factor [W/K]")
     p.add_argument("--R", dest="R", type=float, default=0.791, help="winding resistance [ohm]")
-    p.add_argument("--plot", default=None, help="save a temperature-vs-time figure (.png/.svg)")
+    p.add_argument("--plot", default=None, help=f"save a temperature-vs-time figure {FIGURE_HELP}")
     p.add_argument("--duration", type=float, default=300.0, help="plotted run length [s]")
 
 
@@ -43,9 +48,10 @@ def _fmt_time(t: float) -> str:
     return "never (steady state below the limit)" if math.isinf(t) else f"{t:.1f} s"
 
 
-@exit_2_on(ThermalInputError, prefix="strideplan thermal: ")
+@exit_2_on(ThermalInputError, verb="thermal")
 def run(args: argparse.Namespace) -> int:
     """Print the thermal summary; return 0, or 2 on bad input."""
+    plot = check_figure(args.plot)
     m = MotorThermal.ht05001(
         C=args.C, H=args.H, R=args.R, T_ambient=args.t_ambient, T_limit=args.t_limit
     )
@@ -83,9 +89,9 @@ def run(args: argparse.Namespace) -> int:
             f"  {name:8s} {lim.torque:7.2f} N m  (peak {lim.peak_current:.1f} A, "
             f"RMS {lim.rms_current:.1f} A, {lim.power:.0f} W, {lim.limited_by})"
         )
-    if args.plot:
+    if plot is not None:
         from ..plot.thermal import plot_run
 
-        out = plot_run(m, g, args.duration, args.plot, args.t_start)
+        out = plot_run(m, g, args.duration, plot, args.t_start)
         print(f"figure: {out}")
     return 0

@@ -18,6 +18,8 @@ inverse dynamics, even if the stride is infeasible) to see a predicted violation
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import math
 from typing import Any
 
 import numpy as np
@@ -25,7 +27,7 @@ from numpy.typing import NDArray
 
 from ..envelope import sdfe_points
 from ..leg import Leg
-from .common import add_verb, fail
+from .common import DEFAULT_VELOCITY, add_verb, fail
 
 __all__ = ["add_parser", "run", "stride_demand"]
 
@@ -68,21 +70,41 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "validate",
         run,
         help="plan a stride, verify it by inverse dynamics and check it in MuJoCo",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="""\
+Plan a stride from a table, then check the plan twice: the joint torques recomputed by
+inverse dynamics from the leg's model (on a time step --refine times finer), and the
+stride simulated in MuJoCo (the torques applied, the foot pinned, the shoulder driven
+along the stride line), its body and foot forces printed sample by sample against the
+demand. The demand is the leg's F_zf along a reference stride plus a foot force: a
+parabola of peak --peak [N] on top of --preload [N] (vertical) and a braking-then-
+propelling cubic of amplitude --fore-aft [N] (fore-aft).
+
+--touchdown K plans from a given touchdown instead (torques from the inverse dynamics,
+even when the stride is infeasible) to see a predicted violation in the simulation.
+Needs MuJoCo (pip install mujoco) unless --no-mujoco.
+
+Exit code 0: feasible and validated (force error <= 1 %, foot inside its friction cone);
+1: infeasible or a check failed; 2: bad input.""",
     )
     p.add_argument("--table", default=None, help="a .sptable (default: the shipped front leg)")
-    p.add_argument("--height", type=float, default=0.45, help="shoulder height [m] (default 0.45)")
-    p.add_argument("--velocity", type=float, default=3.0, help="forward speed [m/s] (default 3)")
-    p.add_argument("--samples", type=int, default=15, help="force samples s (default 15)")
+    p.add_argument("--height", type=float, default=0.45, help="shoulder height [m]")
+    p.add_argument(
+        "--velocity",
+        type=float,
+        default=DEFAULT_VELOCITY,
+        help="forward speed [m/s] (5 m/s: the thesis's demand case)",
+    )
+    p.add_argument("--samples", type=int, default=15, help="force samples s of the stride")
     p.add_argument("--peak", type=float, default=600.0, help="peak vertical foot force [N]")
     p.add_argument(
         "--fore-aft",
         type=float,
         default=None,
-        help="cubic fore-aft amplitude A [N] (default: along the leg line)",
+        help="fore-aft cubic amplitude [N] (default: keeps the foot force along the leg)",
     )
-    p.add_argument("--preload", type=float, default=20.0, help="vertical foot preload [N]")
+    p.add_argument(
+        "--preload", type=float, default=20.0, help="vertical foot force added to every sample [N]"
+    )
     p.add_argument(
         "--reference",
         type=int,
@@ -93,10 +115,12 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--touchdown",
         type=int,
         default=None,
-        help="force this touchdown index (torques from the inverse dynamics)",
+        help="plan from this touchdown index (torques from the inverse dynamics)",
     )
-    p.add_argument("--refine", type=int, default=4, help="time-step refinement factor r")
-    p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s]")
+    p.add_argument(
+        "--refine", type=int, default=4, help="time-step refinement of the inverse dynamics, >= 1"
+    )
+    p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s], > 0")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
 
 
@@ -115,6 +139,16 @@ def run(args: argparse.Namespace) -> int:
     from ..planner import Planner
     from ..verify import stride_torques, verify_plan
 
+    if not (math.isfinite(args.timestep) and 0 < args.timestep <= 1e-3):
+        return fail(f"--timestep must be in (0, 1e-3] s, got {args.timestep:g}", "validate")
+    if args.refine < 1:
+        return fail(f"--refine must be >= 1, got {args.refine}", "validate")
+    if not args.no_mujoco and importlib.util.find_spec("mujoco") is None:
+        return fail(
+            "the MuJoCo check needs the mujoco package: pip install 'mujoco>=3' "
+            "(or skip the check with --no-mujoco)",
+            "validate",
+        )
     table = _load_table(args.table)
     leg = table.leg
     x = np.asarray(table.x)
@@ -122,10 +156,10 @@ def run(args: argparse.Namespace) -> int:
     h = float(args.height)
     v = float(args.velocity)
     if not 2 <= s <= x.size:
-        return fail(f"error: --samples must be in [2, {x.size}]")
+        return fail(f"--samples must be in [2, {x.size}]", "validate")
     c = (x.size - s) // 2 if args.reference is None else int(args.reference)
     if not 0 <= c <= x.size - s:
-        return fail(f"error: --reference must be in [0, {x.size - s}]")
+        return fail(f"--reference must be in [0, {x.size - s}]", "validate")
     forces = stride_demand(
         leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft, preload=args.preload
     )
@@ -137,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     if args.touchdown is not None:
         k = int(args.touchdown)
         if not 0 <= k <= x.size - s:
-            return fail(f"error: --touchdown must be in [0, {x.size - s}]")
+            return fail(f"--touchdown must be in [0, {x.size - s}]", "validate")
         target = stride_torques(leg, forces, h, v, float(x[k]), float(table.dx))
         ok = target.feasible
         print(
@@ -157,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
             f"planner: touchdown {plan.touchdown} (x = {plan.touchdown_x:+.4f} m), "
             f"effort {plan.effort:.3f}"
         )
-        ver = verify_plan(leg, plan, forces, h, v, refine=max(1, args.refine), interpolate="foot")
+        ver = verify_plan(leg, plan, forces, h, v, refine=args.refine, interpolate="foot")
         print(ver.summary())
         ok = ok and ver.feasible
     if args.no_mujoco:
