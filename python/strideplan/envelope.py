@@ -203,7 +203,8 @@ class Envelope:
     def force(self, tau: ArrayLike) -> FloatArray:
         """Body force for actuator torques ``tau`` ((2,) or (n, 2)), eq. 5.2."""
         t = np.asarray(tau, dtype=float)
-        return self.F_za + t @ self.T.T
+        force: FloatArray = self.F_za + t @ self.T.T
+        return force
 
     def torques(self, F: ArrayLike) -> FloatArray:
         """Actuator torques ``(tau_s, tau_k)`` for body force ``F`` ((2,) or (n, 2)) [N m]."""

@@ -376,7 +376,7 @@ def design_hopper(
     grid = np.geomspace(lo, hi, 40)
     values = [err(k) for k in grid]
     k_root = None
-    for k_a, k_b, e_a, e_b in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+    for k_a, k_b, e_a, e_b in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True):
         if math.isfinite(e_a) and math.isfinite(e_b) and e_a * e_b <= 0.0:
             k_root = brentq(err, k_a, k_b, xtol=1e-12, rtol=1e-14, maxiter=200)
             break

@@ -226,7 +226,9 @@ class StrideProfile:
                 raise ProfileError(
                     "give all of vertical_mean, fore_aft_amplitude, fore_aft_mean, or none"
                 )
-            for name, c in zip(("vertical_mean", "fore_aft_amplitude", "fore_aft_mean"), coeffs):
+            for name, c in zip(
+                ("vertical_mean", "fore_aft_amplitude", "fore_aft_mean"), coeffs, strict=True
+            ):
                 object.__setattr__(self, name, _finite(name, c))  # type: ignore[arg-type]
         offset = None if self.offset is None else _readonly(_as_samples("offset", self.offset, n))
         object.__setattr__(self, "t", _readonly(t))

@@ -144,7 +144,7 @@ def _find_two_link_equivalent(leg: Leg) -> tuple[float, float] | None:
         return None
     absolute = np.cumsum(leg.C, axis=0)
     l1 = l2 = 0.0
-    for row, lk in zip(absolute, leg.links):
+    for row, lk in zip(absolute, leg.links, strict=True):
         if np.array_equal(row, [1.0, 0.0]):
             l1 += lk.length
         elif np.array_equal(row, [1.0, 1.0]):
@@ -290,7 +290,7 @@ def as_state_batch(*arrays: ArrayLike) -> list[FloatArray]:
     flattened; raises :class:`~strideplan.errors.NonFiniteError` for a NaN or infinite value."""
     out = [np.atleast_1d(np.asarray(a, dtype=float)) for a in arrays]
     out = [np.ravel(a) for a in np.broadcast_arrays(*out)]
-    for name, a in zip(("x", "h", "vx", "vy", "ax", "ay"), out):
+    for name, a in zip(("x", "h", "vx", "vy", "ax", "ay"), out, strict=True):
         if not np.all(np.isfinite(a)):
             raise NonFiniteError(f"{name} must be finite, got {a[~np.isfinite(a)][:3]}")
     return out

@@ -12,6 +12,7 @@ energy under forward dynamics; the thesis's trends (figs 4-10..4-17).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -132,7 +133,9 @@ def test_four_points_match_pinocchio_on_random_stance_states():
             return pin_inverse_dynamics(model, tips[-1], q, qd, qdd, foot)  # [-F_b ; tau]
 
         env = sp.Envelope(pts["F_zf"][b], pts["F_za"][b], pts["T"][b], pts["Tinv"][b], 1, 1, 1)
-        for mine, ref in zip((env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised)):
+        for mine, ref in zip(
+            (env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised), strict=True
+        ):
             worst = max(worst, _rel(mine, ref))
     assert worst <= 1e-9
 
@@ -226,7 +229,7 @@ def test_envelope_shrinks_and_moves_backward_with_speed():
         fwd = [_clip(p, np.array([1.0, 0.0]), np.zeros(2)) for p in polys]
         propulsive.append(sum(_centroid_x(p)[1] for p in fwd if len(p) > 2))
     for series in (areas, centres, propulsive):
-        assert all(a > b for a, b in zip(series, series[1:])), series
+        assert all(a > b for a, b in itertools.pairwise(series)), series
 
 
 def test_higher_shoulder_narrows_reachable_range():
@@ -238,11 +241,11 @@ def test_higher_shoulder_narrows_reachable_range():
     """
     leg = sp.Leg.front()
     widths = [np.diff(leg.reachable_x(h))[0] for h in (0.375, 0.40, 0.45, 0.50)]
-    assert all(a > b for a, b in zip(widths, widths[1:]))
+    assert all(a > b for a, b in itertools.pairwise(widths))
     (lo, hi), knee = leg.joint_limits
     open_leg = leg.replace(joint_limits=((lo - 0.5, hi), knee))
     widths = [np.diff(open_leg.reachable_x(h))[0] for h in (0.35, 0.40, 0.45, 0.50)]
-    assert all(a > b for a, b in zip(widths, widths[1:]))
+    assert all(a > b for a, b in itertools.pairwise(widths))
 
 
 def test_unreachable_state_is_flagged_not_nan():
@@ -303,6 +306,8 @@ def test_four_points_of_the_coupled_rear_leg_match_pinocchio():
             return b.T @ tau + drive @ u_dd  # [-F_b ; tau_u]
 
         env = sp.Envelope(pts["F_zf"][k], pts["F_za"][k], pts["T"][k], pts["Tinv"][k], 1, 1, 1)
-        for mine, ref in zip((env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised)):
+        for mine, ref in zip(
+            (env.F_zf, env.F_za, env.F_10, env.F_01), _four_points(generalised), strict=True
+        ):
             worst = max(worst, _rel(mine, ref))
     assert worst <= 1e-9

@@ -11,6 +11,7 @@ cone (figs 4-10..4-13), added distal mass lowers the maximum-speed estimate.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -190,7 +191,7 @@ def test_propulsive_area_falls_with_speed(leg: sp.Leg, workspace: np.ndarray) ->
         ).propulsive_area
         for v in (2.0, 5.0, 10.0, 15.0)
     ]
-    assert all(a > b for a, b in zip(areas, areas[1:], strict=False)), areas
+    assert all(a > b for a, b in itertools.pairwise(areas)), areas
     assert areas[-1] < 0.3 * areas[0]
 
 
@@ -198,7 +199,7 @@ def test_higher_shoulder_narrows_the_force_cone(leg: sp.Leg) -> None:
     spreads = [
         fmod.cone_spread(fmod.stride_envelopes(leg, h, 2.0)) for h in (0.35, 0.40, 0.45, 0.50)
     ]
-    assert all(a > b for a, b in zip(spreads, spreads[1:], strict=False)), np.degrees(spreads)
+    assert all(a > b for a, b in itertools.pairwise(spreads)), np.degrees(spreads)
     assert math.degrees(spreads[0] - spreads[-1]) > 20
 
 

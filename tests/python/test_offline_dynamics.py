@@ -58,14 +58,14 @@ def test_compiled_chain_terms_match_numpy(name):
     qd = rng.uniform(-3.0, 3.0, (4, 300, chain.n))
     fast = compiled.chain_dynamics_terms(chain, q, qd)
     ref = ref_dyn.chain_dynamics_terms(chain, q, qd)
-    for a, b in zip(fast, ref):
+    for a, b in zip(fast, ref, strict=True):
         assert a.shape == b.shape
         assert _rel(a, b) < TOL
     for link in range(chain.n):
         offset = 0.7 * chain.length[link] + 0.01
         fast = compiled.chain_point_terms(chain, q, qd, link, offset)
         ref = ref_dyn.chain_point_terms(chain, q, qd, link, offset)
-        for a, b in zip(fast, ref):
+        for a, b in zip(fast, ref, strict=True):
             assert a.shape == b.shape
             assert _rel(a, b) < TOL
 

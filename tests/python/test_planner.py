@@ -11,6 +11,7 @@ infeasible).
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -315,7 +316,7 @@ def test_window_closes_with_speed(planner):
         plan = planner.plan(f, height=0.45, velocity=v)
         counts.append(int(sum(plan.capability[k + js, js].all() for k in range(31))))
         assert plan.feasible == (counts[-1] > 0)
-    assert all(a >= b for a, b in zip(counts, counts[1:]))
+    assert all(a >= b for a, b in itertools.pairwise(counts))
     assert counts[0] > counts[3] > counts[4] == 0
 
 

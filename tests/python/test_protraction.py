@@ -199,6 +199,6 @@ def test_bad_input(result: ProtractionResult) -> None:
     with pytest.raises(ProtractionError):
         simulate_swing(leg, [0.0, 0.5], [0.0, 0.0], np.zeros((3, 2)), -0.1)
     with pytest.raises(ProtractionError):
-        plot_protraction(result, "x.pdf")
+        plot_protraction(result, "x.jpg")
     assert issubclass(ProtractionError, StrideplanError)
     assert issubclass(ProtractionError, ValueError)

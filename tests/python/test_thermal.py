@@ -109,7 +109,7 @@ def test_thermal_limit_curve() -> None:
     assert math.isinf(t[0])
     assert math.isinf(t[1])
     assert np.all(np.diff(t[2:]) < 0)
-    for c, tt in zip(i[2:], t[2:]):
+    for c, tt in zip(i[2:], t[2:], strict=True):
         assert HT.step_response(tt, c * c * HT.R)[0] == pytest.approx(155.0, abs=1e-9)
 
 
@@ -141,7 +141,7 @@ def test_cpp_estimator_matches_python() -> None:
     # variable step
     dt = rng.uniform(1e-4, 5e-3, 20_000)
     est2 = ThermalEstimator(HT.C, HT.H, HT.R, HT.T_ambient, 1e-3)
-    T2 = np.array([est2.update(c, d) for c, d in zip(i[:20_000], dt)])
+    T2 = np.array([est2.update(c, d) for c, d in zip(i[:20_000], dt, strict=True)])
     np.testing.assert_allclose(T2, HT.simulate(i[:20_000], dt)[1:], rtol=0, atol=1e-9)
     est2.reset(80.0)
     assert est2.temperature == 80.0

@@ -7,6 +7,8 @@ dynamics to round-off there; between rows the table interpolates and is only app
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -106,7 +108,7 @@ def test_refinement_converges_with_analytic_profile(table, planner):
         if ver.refined is not None:
             assert np.allclose(ver.refined.torques[::r], ver.torques_dynamics, atol=1e-9)
         mins.append(float(m.min()))
-    assert all(b <= a + 1e-9 for a, b in zip(mins, mins[1:]))  # nested instants
+    assert all(b <= a + 1e-9 for a, b in itertools.pairwise(mins))  # nested instants
     steps = np.abs(np.diff(mins))
     assert steps[-1] <= steps[-2] + 1e-9
 

@@ -65,7 +65,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     input (one line on stderr).
     """
     parser = build_parser()
-    args = parser.parse_args(join_list_values(parser, sys.argv[1:] if argv is None else argv))
+    args, extra = parser.parse_known_args(
+        join_list_values(parser, sys.argv[1:] if argv is None else argv)
+    )
+    if extra:  # reported by the verb's parser, whose usage the user needs
+        verbs = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        target = verbs.choices.get(args.verb, parser) if args.verb else parser
+        target.error(f"unrecognized arguments: {' '.join(extra)}")
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

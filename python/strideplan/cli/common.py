@@ -185,12 +185,9 @@ def load_leg(spec: str) -> Leg:
         ) from exc
     try:
         return Leg.from_dict(data)
-    except StrideplanError:
-        raise
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+    except (StrideplanError, KeyError, TypeError, ValueError, AttributeError) as exc:
         raise StrideplanError(
-            f"the leg file {spec!r} does not describe a leg ({type(exc).__name__}: {exc}); "
-            "write it with Leg.to_dict()"
+            f"the leg file {spec!r} does not describe a leg ({exc}); write it with Leg.to_dict()"
         ) from exc
 
 

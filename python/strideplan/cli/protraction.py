@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     if not result.optima:
         return 1
     print("  rank  seed  t_f [ms]  J [s]     effort [N^2 m^2 s]  weight")
-    for k, (opt, wgt) in enumerate(zip(result.optima, result.weights)):
+    for k, (opt, wgt) in enumerate(zip(result.optima, result.weights, strict=True)):
         print(
             f"  {k:4d}  {opt.seed:4d}  {1e3 * opt.duration:8.2f}  {opt.cost:.5f}  "
             f"{opt.effort:18.3f}  {wgt:.3f}"

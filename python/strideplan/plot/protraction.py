@@ -33,7 +33,7 @@ def plot_protraction(result: ProtractionResult, path: str | Path, *, n_poses: in
     axes = fig.subplots(2, 2)
     names = ("shoulder", "knee")
     for j, ax in enumerate(axes[0]):
-        for opt, wgt in zip(reversed(result.optima), reversed(result.weights)):
+        for opt, wgt in zip(reversed(result.optima), reversed(result.weights), strict=True):
             tr = opt.trajectory
             ax.plot(1e3 * tr.t, tr.tau[:, j], color="k", alpha=float(0.1 + 0.9 * wgt), lw=1.2)
         lim = result.torque_limits[j]

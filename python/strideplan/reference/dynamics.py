@@ -146,7 +146,7 @@ def influence_matrices(chain: Chain, q: ArrayLike) -> tuple[FloatArray, FloatArr
 
 
 def _n_diag(chain: Chain) -> FloatArray:
-    return np.array([[m, m, inertia] for m, inertia in zip(chain.mass, chain.inertia)])
+    return np.array([[m, m, inertia] for m, inertia in zip(chain.mass, chain.inertia, strict=True)])
 
 
 def mass_matrix(chain: Chain, q: ArrayLike) -> FloatArray:

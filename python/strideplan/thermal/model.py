@@ -202,11 +202,13 @@ class MotorThermal:
             decay = np.exp(-H * h / C)
             gain = (R / H) * (1.0 - decay)
             sq = i * i
-            for k, (d, g, s) in enumerate(zip(decay.tolist(), gain.tolist(), sq.tolist())):
+            for k, (d, g, s) in enumerate(
+                zip(decay.tolist(), gain.tolist(), sq.tolist(), strict=True)
+            ):
                 theta = theta * d + s * g
                 out[k + 1] = theta
         else:
-            for k, (ik, hk) in enumerate(zip(i.tolist(), h.tolist())):
+            for k, (ik, hk) in enumerate(zip(i.tolist(), h.tolist(), strict=True)):
                 p0 = ik * ik * R
                 rate = (H - self.alpha * p0) / C
                 theta = theta * math.exp(-rate * hk) + (p0 / C) * hk * _phi(rate * hk)
