@@ -321,8 +321,9 @@ def compare_designs(
         rel[key] = (vb - va) / va if va not in (0, 0.0) and np.isfinite(va) else math.nan
     rows += [delta, rel]
 
-    fig = figure((11.0, 4.6))
-    ax0, ax1 = fig.subplots(1, 2, width_ratios=(1.4, 1.0))
+    fig = figure((16.0, 4.8))
+    fig.get_layout_engine().set(wspace=0.06)  # type: ignore[call-arg, union-attr]
+    ax0, axd, ax1 = fig.subplots(1, 3, width_ratios=(1.2, 1.3, 0.9))
     for fm, label, color, gid in (
         (maps[0], la, "tab:blue", "design_a"),
         (maps[1], lb, "tab:red", "design_b"),
@@ -331,11 +332,12 @@ def compare_designs(
         cs.set_gid(f"{gid}_boundary")
         (proxy,) = ax0.plot([], [], color=color, label=label)
         proxy.set_gid(f"{gid}_legend")
-    ax0.axvline(0.0, color="k", ls="--", lw=0.8)
+    ax0.axvline(0.0, color="k", ls="--", lw=0.8, label="F_bx = 0")
     ax0.set_xlabel("F_bx [N]")
     ax0.set_ylabel("F_by [N]")
     ax0.set_title(f"force envelopes at v = {velocity:g} m/s", fontsize=10)
     ax0.legend(fontsize=8)
+    _difference_map(fig, axd, maps[0], maps[1])
     keys = ["propulsive_area", "envelope_area", "Fby_max", "max_speed_estimate"]
     vals = [100 * rel[k] if np.isfinite(rel[k]) else 0.0 for k in keys]
     bars = ax1.bar(
@@ -356,6 +358,61 @@ def compare_designs(
         ["propulsive\narea", "envelope\narea", "F_by,max", "max speed\nestimate"],
         fontsize=8,
     )
-    ax1.set_ylabel(f"change of {lb} vs {la} [%]")
-    fig.suptitle(f"{la}  vs  {lb}")
+    ax1.set_ylabel("change of B vs A [%]")
+    ax1.set_title("relative change of the metrics", fontsize=10)
+    fig.suptitle(f"A: {la}  vs  B: {lb}")
+    for ax in (ax0, axd):
+        _force_ticks(ax)
     return _save(Study(rows, fig, maps), figure_path, csv_path)
+
+
+def _force_ticks(ax: Any) -> None:
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]))
+
+
+def _difference_map(fig: Figure, ax: Any, a: ForceMap, b: ForceMap) -> None:
+    """Configurations of B minus those of A per body force, on their common grid, with the
+    forces only one design reaches outlined; a diverging map centred on no change."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    diff = b.counts.astype(np.int64) - a.counts.astype(np.int64)
+    # The scale of the typical change (a few cells change a lot where a boundary moves): the
+    # 95th percentile of the changed cells, larger ones drawn at the colour bar's ends.
+    changed = np.abs(diff[diff != 0])
+    lim = max(1, int(np.ceil(np.percentile(changed, 95)))) if changed.size else 1
+    hx, hy = 0.5 * (a.fx[1] - a.fx[0]), 0.5 * (a.fy[1] - a.fy[0])
+    extent = (a.fx[0] - hx, a.fx[-1] + hx, a.fy[0] - hy, a.fy[-1] + hy)
+    shown = np.ma.masked_where((a.counts == 0) & (b.counts == 0), diff)
+    im = ax.imshow(
+        shown,
+        cmap="RdBu_r",
+        norm=TwoSlopeNorm(vcenter=0.0, vmin=-lim, vmax=lim),
+        origin="lower",
+        extent=extent,
+        aspect="auto",
+        interpolation="nearest",
+    )
+    im.set_gid("difference_map")
+    cb = fig.colorbar(im, ax=ax, label="configurations B - A", extend="both")
+    cb.ax.set_gid("difference_colorbar")
+    only_b = (b.counts > 0) & (a.counts == 0)
+    only_a = (a.counts > 0) & (b.counts == 0)
+    for mask, color, what, gid in (
+        (only_b, "tab:red", f"only B ({only_b.sum()} cells)", "only_b"),
+        (only_a, "tab:blue", f"only A ({only_a.sum()} cells)", "only_a"),
+    ):
+        if mask.any() and not mask.all():
+            cs = ax.contour(
+                a.fx, a.fy, mask.astype(float), levels=[0.5], colors=color, linewidths=0.8
+            )
+            cs.set_gid(f"{gid}_outline")
+        (proxy,) = ax.plot([], [], color=color, lw=0.8, label=what)
+        proxy.set_gid(f"{gid}_legend")
+    ax.axvline(0.0, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("F_bx [N]")
+    ax.set_ylabel("F_by [N]")
+    ax.set_title("difference map (B - A)", fontsize=10)
+    ax.legend(fontsize=7, loc="upper right")

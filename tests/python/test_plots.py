@@ -73,6 +73,18 @@ def test_sdfe_figure(tmp_path: Path, leg: sp.Leg) -> None:
         np.abs(env.torques(para)), [env.ts_max, env.tk_max] * np.ones((4, 1))
     )
     np.testing.assert_allclose(arts["F_zf"].get_xydata()[0], env.F_zf)
+    # The four points at their own scale: the inset's view holds them and is far smaller than
+    # the main view; the title names the unit.
+    assert "points_inset" in ids
+    inset = next(a for a in fig.axes[0].child_axes if a.get_gid() == "points_inset")
+    pts = np.array([env.F_zf, env.F_za, env.F_10, env.F_01])
+    (x0, x1), (y0, y1) = inset.get_xlim(), inset.get_ylim()
+    assert np.all((pts[:, 0] > x0) & (pts[:, 0] < x1) & (pts[:, 1] > y0) & (pts[:, 1] < y1))
+    main_span = np.ptp(fig.axes[0].get_xlim())
+    assert (x1 - x0) < 0.2 * main_span
+    for name in ("F_zf", "F_za", "F_10", "F_01"):
+        assert f"inset_{name}" in ids, name
+    assert "[N]" in fig.axes[0].get_title()
     plot.plot_sdfe(env, tmp_path / "sdfe.png")
     _check_png(tmp_path / "sdfe.png", (6.4, 4.8))
     plot.plot_sdfe(env, tmp_path / "sdfe.pdf")
@@ -104,6 +116,7 @@ def test_stride_envelopes_figure(tmp_path: Path, leg: sp.Leg) -> None:
     assert all(_has(ids[k][0], "path") for k in env_ids)
     assert "stride_counts" in ids
     assert "stride_colorbar" in ids
+    assert "stride_counts_colorbar" in ids  # the grey levels have a key too
 
 
 def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
@@ -113,6 +126,11 @@ def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
     assert _has(ids["force_map_counts"][0], "image")
     for gid in ("envelope_boundary", "Fbx_zero", "Fby_max", "force_map_colorbar"):
         assert gid in ids, gid
+    fig = plot.plot_force_map(small_map)
+    (image,) = fig.axes[0].images
+    assert image.get_cmap().name == "viridis"  # perceptual, not jet
+    for ax in fig.axes[:1]:  # at most six labelled ticks: four-digit labels do not collide
+        assert len(ax.get_xticks()) <= 8
     txt = _text(ids["metrics"][0])
     assert "propulsive area" in txt
     assert f"configurations {small_map.n_configs}" in txt
@@ -128,6 +146,11 @@ def test_capability_figure(tmp_path: Path) -> None:
     ids = _ids(tmp_path / "cap.svg")
     assert _has(ids["capability"][0], "image")
     assert _has(ids["chosen_diagonal"][0], "path")
+    assert "capability_key" in ids
+    key = fig.axes[0].get_legend()
+    labels = [t.get_text() for t in key.get_texts()]
+    assert labels[:2] == ["inside its envelope", "outside"]
+    assert labels[2].startswith("chosen touchdown")
     line = next(a for a in fig.axes[0].lines if a.get_gid() == "chosen_diagonal")
     np.testing.assert_array_equal(line.get_ydata(), k + np.arange(8))
     plot.plot_capability(r, None, tmp_path / "none.svg")
@@ -246,8 +269,21 @@ def test_compare_designs(tmp_path: Path, leg: sp.Leg) -> None:
         "design_b_boundary",
         "change_propulsive_area",
         "change_max_speed_estimate",
+        "difference_map",
+        "difference_colorbar",
+        "only_b_legend",
     ):
         assert gid in ids, gid
+    # The difference map is B's counts minus A's on their common grid.
+    diff_ax = st.figure.axes[1]
+    (image,) = diff_ax.images
+    a, bm = st.maps
+    np.testing.assert_array_equal(a.fx, bm.fx)
+    data = np.ma.getdata(image.get_array())
+    mask = np.ma.getmaskarray(image.get_array())
+    expected = bm.counts.astype(int) - a.counts.astype(int)
+    np.testing.assert_array_equal(data[~mask], expected[~mask])
+    assert np.all(mask == ((a.counts == 0) & (bm.counts == 0)))
 
 
 def test_cli_verbs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -296,3 +332,20 @@ def test_cli_verbs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert len(_rows(tmp_path / "compare.csv")) == 4
     assert run("compare", "--variant", "nonsense:1") == 2
     assert run("envelope", "--x", "5.0") == 2
+
+
+def test_plan_figure_keys(tmp_path: Path) -> None:
+    """The whole-plan figure: the capability key, the limit lines named in the torque legend."""
+    table = sp.load_table(sp.shipped_table("front"))
+    forces = table.f_zf(0.45, 5.0)[15:35] + np.stack(
+        [np.zeros(20), 20.0 + 300.0 * np.sin(np.linspace(0.0, np.pi, 20))], axis=1
+    )
+    plan = sp.Planner(table).plan(forces, height=0.45, velocity=5.0)
+    assert plan.feasible
+    fig = plot.plot_plan(table, plan, forces, tmp_path / "plan.svg")
+    ids = _ids(tmp_path / "plan.svg")
+    for gid in ("capability", "capability_key", "chosen_diagonal", "limit_shoulder"):
+        assert gid in ids, gid
+    torque_ax = fig.axes[2]
+    labels = [t.get_text() for t in torque_ax.get_legend().get_texts()]
+    assert any(lbl.startswith("limits") for lbl in labels), labels

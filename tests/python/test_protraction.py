@@ -156,9 +156,12 @@ def test_bang_bang_as_w_goes_to_zero() -> None:
 def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
     from strideplan.cli import protraction as cli_protraction
 
-    for suffix in (".png", ".svg"):
+    for suffix in (".png", ".svg", ".pdf"):
         out = plot_protraction(result, tmp_path / f"swing{suffix}")
         assert out.stat().st_size > 1000
+    svg = (tmp_path / "swing.svg").read_text()
+    for gid in ("swing_time_colorbar", "swing_pose_0", "torque_limit_shoulder"):
+        assert f'id="{gid}"' in svg, gid  # the time key, the poses, the limits in the legend
     parser = argparse.ArgumentParser()
     cli_protraction.add_parser(parser.add_subparsers())
     png = tmp_path / "cli.png"

@@ -1,13 +1,13 @@
 """Figures of force production envelopes (thesis 4.2.2, 5.1, 5.2.2): one SDFE, the envelopes along
 a stride, the weighted force map.
 
-Every function returns the Figure and, given ``path``, saves it as PNG or SVG (by suffix); the
-artists carry gids (the ``id`` of their ``<g>`` element in SVG): see each function's "gids".
+Every function returns the Figure and, given ``path``, saves it as PNG, SVG or PDF (by suffix);
+the artists carry gids (the ``id`` of their ``<g>`` element in SVG): see each function's "gids".
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,8 +28,13 @@ __all__ = ["plot_force_map", "plot_sdfe", "plot_stride_envelopes"]
 
 
 def _force_axes(ax: Axes, title: str) -> None:
-    """Label ``ax`` as the body-force plane ``(F_bx, F_by)`` [N] and give it ``title``."""
+    """Label ``ax`` as the body-force plane ``(F_bx, F_by)`` [N] and give it ``title``; at most
+    six ticks per axis, so four-digit force labels never collide."""
+    from matplotlib.ticker import MaxNLocator
+
     ax.set(xlabel="F_bx [N]", ylabel="F_by [N]", title=title)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=6, steps=[1, 2, 2.5, 5, 10]))
 
 
 def plot_sdfe(
@@ -42,8 +47,12 @@ def plot_sdfe(
     """One SDFE (thesis fig 5-9): the torque parallelogram, the friction cone at ``F_zf``, their
     intersection, and the points ``F_zf``, ``F_za``, ``F_10``, ``F_01``.
 
+    The four points lie within a few newtons of each other while the envelope spans thousands, so
+    an inset draws them at their own scale (with the unit-torque directions ``F_10 - F_za`` and
+    ``F_01 - F_za``).
+
     gids: ``torque_parallelogram``, ``friction_cone``, ``sdfe``, ``F_zf``, ``F_za``, ``F_10``,
-    ``F_01``.
+    ``F_01``, ``points_inset`` (its axes; its markers ``inset_F_zf``, ...).
     """
     fig, ax = fig_ax(ax)
     corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * [env.ts_max, env.tk_max]
@@ -61,27 +70,58 @@ def plot_sdfe(
     if len(poly):
         (fill,) = ax.fill(*poly.T, color="tab:orange", alpha=0.35, label="SDFE")
         fill.set_gid("sdfe")
-    for name, pt, mk in (
-        ("F_zf", env.F_zf, "o"),
-        ("F_za", env.F_za, "s"),
-        ("F_10", env.F_10, "^"),
-        ("F_01", env.F_01, "v"),
-    ):
-        (m,) = ax.plot(pt[0], pt[1], mk, color="k", ms=6, label=name)
+    points = (
+        ("F_zf", env.F_zf, "o", "tab:green"),
+        ("F_za", env.F_za, "s", "tab:blue"),
+        ("F_10", env.F_10, "^", "tab:purple"),
+        ("F_01", env.F_01, "v", "tab:red"),
+    )
+    for name, pt, mk, color in points:
+        (m,) = ax.plot(pt[0], pt[1], mk, color=color, mec="k", ms=6, label=name)
         m.set_gid(name)
-        ax.annotate(
-            name.replace("_", ""),
-            (float(pt[0]), float(pt[1])),
-            textcoords="offset points",
-            xytext=(5, 5),
-        )
     lo = np.minimum(para.min(0), env.F_zf) - 0.1 * span
     hi = np.maximum(para.max(0), env.F_zf) + 0.1 * span
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
-    _force_axes(ax, title or "State dependent force production envelope")
-    ax.legend(loc="best", fontsize=8)
+    _force_axes(ax, title or "State dependent force production envelope [N]")
+    ax.legend(loc="lower left", fontsize=8)
+    _points_inset(ax, points, env.F_za)
     return finish(fig, path)
+
+
+def _points_inset(ax: Axes, points: Any, f_za: np.ndarray) -> None:
+    """The four SDFE points at their own scale, in an inset of ``ax`` (upper right)."""
+    from matplotlib.ticker import MaxNLocator
+
+    pts = np.array([p[1] for p in points])
+    lo, hi = pts.min(0), pts.max(0)
+    pad = 0.25 * float(max(np.ptp(pts, axis=0).max(), 1e-9))
+    ins = ax.inset_axes((0.6, 0.58, 0.38, 0.38))
+    ins.set_gid("points_inset")
+    for name, pt, mk, color in points:
+        (m,) = ins.plot(pt[0], pt[1], mk, color=color, mec="k", ms=6)
+        m.set_gid(f"inset_{name}")
+        ins.annotate(
+            name,
+            (float(pt[0]), float(pt[1])),
+            textcoords="offset points",
+            xytext=(4, 3),
+            fontsize=7,
+        )
+    for name in ("F_10", "F_01"):
+        end = next(p[1] for p in points if p[0] == name)
+        ins.annotate(
+            "",
+            tuple(end),
+            (float(f_za[0]), float(f_za[1])),
+            arrowprops={"arrowstyle": "->", "color": "0.4", "lw": 0.8},
+        )
+    ins.set_xlim(lo[0] - pad, hi[0] + pad)
+    ins.set_ylim(lo[1] - pad, hi[1] + pad)
+    ins.set_title(f"the four points [N] (span {np.ptp(pts, axis=0).max():.3g} N)", fontsize=7)
+    ins.tick_params(labelsize=6)
+    ins.xaxis.set_major_locator(MaxNLocator(nbins=3))
+    ins.yaxis.set_major_locator(MaxNLocator(nbins=3))
 
 
 def plot_stride_envelopes(
@@ -103,10 +143,12 @@ def plot_stride_envelopes(
     (:func:`strideplan.stance.stride_states`).
 
     gids: ``stride_counts`` (filled contours), ``envelope_<i>`` (outline of state ``i``),
-    ``stride_colorbar``.
+    ``stride_colorbar`` (shoulder x of the outlines), ``stride_counts_colorbar`` (states that
+    reach each force).
     """
     import matplotlib as mpl
     from matplotlib import cm, colors
+    from matplotlib.ticker import MaxNLocator
 
     from ..forcemap import stride_map
 
@@ -143,6 +185,10 @@ def plot_stride_envelopes(
     if colorbar:
         cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="shoulder x [m]")
         cb.ax.set_gid("stride_colorbar")
+        cc = fig.colorbar(cs, ax=ax, label="states reaching the force", pad=0.02)
+        ticks = MaxNLocator(nbins=6, integer=True).tick_values(1, levels[-1] - 0.5)
+        cc.set_ticks([t for t in ticks if levels[0] <= t <= levels[-1]])
+        cc.ax.set_gid("stride_counts_colorbar")
     _force_axes(
         ax, f"{leg.name} leg: body forces along a stride, h = {h:.2f} m, v = {velocity:g} m/s"
     )
@@ -172,7 +218,7 @@ def plot_force_map(
     vmax = max(2, int(fm.counts.max()))
     mesh = ax.imshow(
         masked,
-        cmap="jet",
+        cmap="viridis",
         origin="lower",
         extent=extent,
         aspect="auto",
@@ -188,7 +234,7 @@ def plot_force_map(
     zl = ax.axvline(0.0, color="k", ls="--", lw=0.8, label="F_bx = 0")
     zl.set_gid("Fbx_zero")
     if np.isfinite(fm.Fby_max):
-        (pk,) = ax.plot(0.0, fm.Fby_max, "w*", ms=12, mec="k", label="F_by,max")
+        (pk,) = ax.plot(0.0, fm.Fby_max, "*", color="tab:red", ms=12, mec="k", label="F_by,max")
         pk.set_gid("Fby_max")
     txt = ax.text(
         0.02,
@@ -204,6 +250,6 @@ def plot_force_map(
         bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"},
     )
     txt.set_gid("metrics")
-    _force_axes(ax, title or f"Weighted force map, v = {fm.velocity:g} m/s")
+    _force_axes(ax, title or f"Weighted force map [N], v = {fm.velocity:g} m/s")
     ax.legend(loc="upper right", fontsize=8)
     return finish(fig, path)

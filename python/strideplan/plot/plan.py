@@ -1,8 +1,8 @@
 """Figures of a planned stride (thesis 5.2.3-5.2.4, figs 5-1, 5-2): the capability matrix, the
 torque profile against the limits, the leg at touchdown and lift-off, and all of them together.
 
-Every function returns the Figure and, given ``path``, saves it as PNG or SVG (by suffix); the
-artists carry gids (the ``id`` of their ``<g>`` element in SVG): see each function's "gids".
+Every function returns the Figure and, given ``path``, saves it as PNG, SVG or PDF (by suffix);
+the artists carry gids (the ``id`` of their ``<g>`` element in SVG): see each function's "gids".
 """
 
 from __future__ import annotations
@@ -39,8 +39,15 @@ def plot_capability(
     """The capability matrix ``R`` (p positions x s samples, thesis 5.2.3) with the chosen
     touchdown's diagonal (sample ``j`` at position ``touchdown + j``).
 
-    gids: ``capability``, ``chosen_diagonal`` (absent when ``touchdown`` is None).
+    A key names the two colours (sample inside / outside its envelope at that position).
+
+    gids: ``capability``, ``capability_key`` (the legend), ``chosen_diagonal`` (absent when
+    ``touchdown`` is None).
     """
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import MaxNLocator
+
     r = np.asarray(capability, dtype=bool)
     if r.ndim != 2:
         raise ShapeError(f"capability must be a (p, s) array, got shape {r.shape}")
@@ -48,26 +55,36 @@ def plot_capability(
     if touchdown is not None and not 0 <= int(touchdown) <= p - s:
         raise ShapeError(f"touchdown must lie in [0, {p - s}], got {touchdown}")
     fig, ax = fig_ax(ax)
+    inside, outside = "tab:green", "0.92"
     im = ax.imshow(
         r.astype(float),
         origin="lower",
         aspect="auto",
-        cmap="Greens",
+        cmap=ListedColormap([outside, inside]),
         vmin=0,
         vmax=1,
         interpolation="nearest",
-        label="feasible",
     )
     im.set_gid("capability")
+    handles: list[Any] = [
+        Patch(facecolor=inside, edgecolor="0.5", label="inside its envelope"),
+        Patch(facecolor=outside, edgecolor="0.5", label="outside"),
+    ]
     if touchdown is not None:
         j = np.arange(s)
-        (ln,) = ax.plot(j, int(touchdown) + j, "r-", lw=2, label=f"touchdown k = {touchdown}")
+        (ln,) = ax.plot(
+            j, int(touchdown) + j, "r-", lw=2, label=f"chosen touchdown k = {touchdown}"
+        )
         ln.set_gid("chosen_diagonal")
-        ax.legend(loc="upper left", fontsize=8)
-    else:
+        handles.append(ln)
+    key = ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9)
+    key.set_gid("capability_key")
+    if touchdown is None:
         ax.set_title("no feasible touchdown", color="tab:red")
     ax.set_xlabel("force sample j")
     ax.set_ylabel("position index i")
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
     if x is not None:
         xs = np.asarray(x, dtype=float)
         sec = ax.secondary_yaxis(
@@ -106,7 +123,7 @@ def plot_torque_profile(
         lines = ax.plot([t[0], t[-1]], [lim, lim], "r--", [t[0], t[-1]], [-lim, -lim], "r--")
         for ll in lines:
             ll.set_gid(f"limit_{name}")
-        lines[0].set_label(f"+-{lim:g} N m")
+        lines[0].set_label(f"limit +-{lim:g} N m")
         ax.set_ylabel(f"{name} torque [N m]")
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time in stance [s]")
@@ -161,7 +178,7 @@ def plot_leg(
         ylabel="y [m]",
         title=f"{leg.name} leg at touchdown and lift-off, h = {h:.2f} m",
     )
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="best", fontsize=7)
     return finish(fig, path)
 
 
@@ -207,9 +224,12 @@ def plot_plan(
             for sign in (1, -1):
                 (lim,) = ax.plot([t[0], t[-1]], [sign, sign], "--", color="tab:red", lw=1)
                 lim.set_gid(f"limit_{name}")
+                if k == 0 and sign == 1:
+                    lim.set_label("limits (|torque| = limit)")
         ax.set_ylim(-1.1, 1.1)
         ax.set_ylabel("torque / limit")
-        ax.legend(fontsize=8)
+        ax.set_title("actuator torques against their limits")
+        ax.legend(fontsize=7, loc="lower left")
         plot_leg(
             table.leg,
             table.x[plan.touchdown],

@@ -22,11 +22,14 @@ def plot_protraction(result: ProtractionResult, path: str | Path, *, n_poses: in
 
     Top: shoulder and knee torques of every optimum (opacity = weight, limits dashed). Bottom left:
     the cheapest optimum's leg drawn at ``n_poses`` instants with the foot path (shoulder fixed at
-    the origin); bottom right: its shoulder reaction force ``F_b`` (fig 4-18). PNG or SVG by the
-    suffix of ``path`` (:class:`~strideplan.errors.ProtractionError` otherwise). Returns the path
-    written.
+    the origin), coloured by time with its key; bottom right: its shoulder reaction force ``F_b``
+    (fig 4-18). PNG, SVG or PDF by the suffix of ``path``
+    (:class:`~strideplan.errors.ProtractionError` otherwise). Returns the path written.
+
+    gids: ``torque_limit_<joint>``, ``swing_pose_<n>``, ``swing_time_colorbar``.
     """
     import matplotlib as mpl
+    from matplotlib import cm, colors
 
     out = check_suffix(path, ProtractionError)
     fig = figure((11, 8), layout="tight")
@@ -37,8 +40,13 @@ def plot_protraction(result: ProtractionResult, path: str | Path, *, n_poses: in
             tr = opt.trajectory
             ax.plot(1e3 * tr.t, tr.tau[:, j], color="k", alpha=float(0.1 + 0.9 * wgt), lw=1.2)
         lim = result.torque_limits[j]
-        ax.axhline(lim, color="r", ls="--", lw=0.8)
-        ax.axhline(-lim, color="r", ls="--", lw=0.8)
+        for sign in (1, -1):
+            ln = ax.axhline(sign * lim, color="r", ls="--", lw=0.8)
+            ln.set_gid(f"torque_limit_{names[j]}")
+            if sign == 1:
+                ln.set_label(f"limit +-{lim:g} N m")
+        ax.plot([], [], color="k", lw=1.2, label="optima (opacity = weight)")
+        ax.legend(fontsize=7, loc="upper right")
         ax.set(
             xlabel="time [ms]",
             ylabel=f"{names[j]} torque [N m]",
@@ -58,9 +66,13 @@ def plot_protraction(result: ProtractionResult, path: str | Path, *, n_poses: in
         tr = result.best.trajectory
         idx = np.linspace(0, tr.t.size - 1, n_poses).round().astype(int)
         cmap = mpl.colormaps["viridis"]
+        norm = colors.Normalize(0.0, 1e3 * float(tr.t[-1]))
         for n, i in enumerate(idx):
             pts = np.array([[0.0, 0.0], tr.knee[i], tr.foot[i]])
-            ax.plot(pts[:, 0], pts[:, 1], "-o", color=cmap(n / max(1, n_poses - 1)), ms=3)
+            (pose,) = ax.plot(pts[:, 0], pts[:, 1], "-o", color=cmap(norm(1e3 * tr.t[i])), ms=3)
+            pose.set_gid(f"swing_pose_{n}")
+        cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="time [ms]")
+        cb.ax.set_gid("swing_time_colorbar")
         ax.plot(tr.foot[:, 0], tr.foot[:, 1], ":", color="0.4", lw=1)
         ax.plot(0.0, 0.0, "ks", ms=6)
         ax2.plot(1e3 * tr.t, tr.shoulder_force[:, 0], label="F_bx")
