@@ -177,3 +177,29 @@ def test_working_path_never_imports_the_reference() -> None:
         if t.startswith("strideplan.reference")
     ]
     assert not bad, "\n".join(bad)
+
+
+def test_every_exception_lives_in_errors() -> None:
+    """Each exception class of the package is defined in strideplan.errors (other modules may
+    re-export it under its name)."""
+    import importlib
+    import inspect
+
+    from strideplan import errors
+
+    stray = []
+    for module in MODULES:
+        mod = importlib.import_module(module)
+        for name, obj in vars(mod).items():
+            if (
+                inspect.isclass(obj)
+                and issubclass(obj, BaseException)
+                and obj.__module__.startswith("strideplan")
+                and obj.__module__ != "strideplan.errors"
+            ):
+                stray.append(f"{module}.{name}")
+    assert not stray, stray
+    for name in errors.__all__:
+        obj = getattr(errors, name)
+        if inspect.isclass(obj):
+            assert issubclass(obj, errors.StrideplanError), name

@@ -217,7 +217,7 @@ def test_plan_reads_a_csv_with_the_header_its_help_names(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     table = sp.load_table(sp.shipped_table("front"))
-    forces = [*table.f_zf(0.45, 5.0)[20:30], 0.0, 300.0]
+    forces = table.f_zf(0.45, 5.0)[20:30] + np.array([0.0, 300.0])
     csv = tmp_path / "forces.csv"
     csv.write_text("Fx,Fy\n" + "\n".join(f"{fx},{fy}" for fx, fy in forces) + "\n")
     code, out, err = _run(capsys, ["plan", "--forces", str(csv), "--json"])
@@ -252,7 +252,7 @@ def test_help_is_written_for_users(capsys: pytest.CaptureFixture[str], verb: str
     assert parser.description, f"{verb} has no description"
     code, out, _err = _run(capsys, [verb, "--help"])
     assert code == 0
-    for markup in ("``", ":func:", ":class:", ":mod:", "DESIGN.md", "issue", "(default: None)"):
+    for markup in ("`", ":func:", ":class:", ":mod:", "DESIGN.md", "issue", "(default: None)"):
         assert markup not in out, (verb, markup)
     for action in parser._actions:
         if action.option_strings and action.dest != "help":

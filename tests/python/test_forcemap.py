@@ -223,3 +223,27 @@ def test_added_distal_mass_lowers_the_max_speed(leg: sp.Leg) -> None:
     heavy = add_point_mass(leg, 0.1)
     assert heavy.mass == pytest.approx(leg.mass + 0.1)
     assert fmod.max_speed(heavy) < fmod.max_speed(leg) - 0.1
+
+
+def test_large_results_have_short_reprs() -> None:
+    """A ForceMap, a Study and a Table print in one line, not their arrays."""
+    from strideplan import studies
+
+    leg = sp.Leg.front()
+    fm = fmod.force_map(leg, 2.0, grid=(300, 300), n_configs=60)
+    assert len(repr(fm)) < 300
+    assert "ForceMap(velocity=2 m/s" in repr(fm)
+    st = studies.compare_designs(
+        leg, studies.add_point_mass(leg, 0.1), n_configs=40, grid=(60, 60), progress=False
+    )
+    assert len(repr(st)) < 300
+    assert repr(st).count("\n") == 0
+    table = sp.tabulate(
+        leg,
+        heights=np.linspace(0.4, 0.5, 20),
+        velocities=[0, 5],
+        x=np.linspace(-0.2, 0.2, 10),
+        progress=False,
+    )
+    assert len(repr(table)) < 300
+    assert "(20 rows)" in repr(table)

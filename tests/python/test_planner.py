@@ -297,6 +297,33 @@ def test_plan_fields(planner, table):
         plan.touchdown = 3  # frozen
 
 
+def test_capability_is_evaluated_on_first_access(planner):
+    """The default plan takes the early-exit search; R comes on first access, once, from the
+    forces as they were planned (the caller may reuse the array), equal to the eager one."""
+    forces = _parabola(20, 100.0)
+    lazy = planner.plan(forces, height=0.45, velocity=2.0)
+    eager = planner.plan(forces, height=0.45, velocity=2.0, capability=True)
+    assert lazy.capability_matrix is None  # not evaluated yet
+    kept = forces.copy()
+    forces[:] = 1e6  # the caller reuses its buffer
+    planner.plan(forces, height=0.45, velocity=2.0)  # and the planner plans something else
+    np.testing.assert_array_equal(lazy.capability, eager.capability)
+    assert lazy.capability is lazy.capability  # evaluated once
+    assert lazy.touchdown == eager.touchdown
+    np.testing.assert_array_equal(lazy.torques, eager.torques)
+    listed = planner.plan(kept.tolist(), height=0.45, velocity=2.0)  # converted inputs too
+    np.testing.assert_array_equal(listed.capability, eager.capability)
+    assert planner.plan(kept, height=0.45, velocity=2.0, capability=False).capability is None
+
+
+def test_plan_repr_is_short(planner):
+    plan = planner.plan(_parabola(60, 100.0)[:40], height=0.45, velocity=2.0)
+    text = repr(plan)
+    assert len(text) < 200
+    assert text.startswith("Plan(feasible=")
+    assert "samples=40" in text
+
+
 def test_infeasible_plan_has_no_stride(planner):
     plan = planner.plan(_parabola(20, 5000.0), height=0.45, velocity=2.0)
     assert not plan.feasible

@@ -26,7 +26,7 @@ __all__ = ["build_parser", "main"]
 _DESCRIPTION = """\
 Real-time stride planning for legged robots from state dependent force production envelopes.
 
-Start with `strideplan plan` (a stride planned from the shipped front-leg table); each verb's
+Start with "strideplan plan" (a stride planned from the shipped front-leg table); each verb's
 --help says what it does, with units. SI units throughout (m, s, N, N m); angles in degrees.
 Exit codes: 0 done, 1 a negative answer (infeasible stride, failed check), 2 bad input.
 List options take numbers separated by commas, negatives included: --x -0.3,0.3,50 or

@@ -69,10 +69,12 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             or default is argparse.SUPPRESS
             or isinstance(default, bool)
             or action.option_strings == []
+            or (isinstance(default, (list, tuple)) and not default)
         ):
             return text
         if isinstance(default, (list, tuple)):
-            shown = ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in default)
+            sep = "," if action.type is float_list else " "
+            shown = sep.join(f"{v:g}" if isinstance(v, float) else str(v) for v in default)
         else:
             shown = f"{default:g}" if isinstance(default, float) else str(default)
         return f"{text} (default: {shown.replace('%', '%%')})"

@@ -121,12 +121,14 @@ def _add_leg_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _velocity_option(p: argparse.ArgumentParser, what: str = "shoulder speed v") -> None:
+def _velocity_option(
+    p: argparse.ArgumentParser, what: str = "shoulder speed v", bound: str = "> 0"
+) -> None:
     p.add_argument(
         "--velocity",
         type=float,
         default=DEFAULT_VELOCITY,
-        help=f"{what} [m/s], > 0 (5 m/s: the thesis's demand case)",
+        help=f"{what} [m/s], {bound} (default: 5 m/s, the thesis's demand case)",
     )
 
 
@@ -152,7 +154,7 @@ and the range of fore-aft force at a vertical force of 500 N.""",
         help="shoulder x relative to the foot [m] (negative: behind); omit for the whole stride",
     )
     p.add_argument("--height", type=float, default=0.45, help="shoulder height [m]")
-    _velocity_option(p)
+    _velocity_option(p, bound=">= 0")
     p.add_argument("--n", type=int, default=50, help="states along the stride, >= 2")
     p.add_argument("--plot", default=None, help=f"save the figure {FIGURE_HELP}")
 

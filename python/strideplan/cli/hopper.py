@@ -28,8 +28,8 @@ of the apex height [m] and speed [m/s] after one hop for both legs, and which le
 disturbed less. With --plot FOLDER, one figure per disturbance (spring black, damper red)
 is written there as hopper_<disturbance>.<format> (existing files are replaced).
 
-The hopper has its own nominal speed (3 m/s, the thesis's hopper study), not the 5 m/s
-of the leg verbs.""",
+The hopper has its own nominal hop (forward speed --speed, 3 m/s by default), independent
+of the 5 m/s default of the leg verbs.""",
     )
     p.add_argument(
         "--disturbance",

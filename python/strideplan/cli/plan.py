@@ -62,7 +62,7 @@ Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
         "--velocity",
         type=float,
         default=DEFAULT_VELOCITY,
-        help="forward speed v [m/s] (5 m/s: the thesis's demand case)",
+        help="forward speed v [m/s] (default: 5 m/s, the thesis's demand case)",
     )
     p.add_argument(
         "--gait",

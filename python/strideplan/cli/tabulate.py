@@ -31,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="tabulate a leg's force envelopes into a .sptable file (the offline step)",
         description="""\
 Tabulate the four points of a leg's force envelope (SDFE: F_zf, F_za, F_10, F_01) over a
-grid of shoulder heights and positions, for `strideplan plan` and the C++ planner. The
+grid of shoulder heights and positions, for "strideplan plan" and the C++ planner. The
 table answers any speed between the smallest and the largest of --velocities exactly.
 
 Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",

@@ -92,7 +92,7 @@ Exit code 0: feasible and validated (force error <= 1 %, foot inside its frictio
         "--velocity",
         type=float,
         default=DEFAULT_VELOCITY,
-        help="forward speed [m/s] (5 m/s: the thesis's demand case)",
+        help="forward speed [m/s] (default: 5 m/s, the thesis's demand case)",
     )
     p.add_argument("--samples", type=int, default=15, help="force samples s of the stride")
     p.add_argument("--peak", type=float, default=600.0, help="peak vertical foot force [N]")
@@ -115,7 +115,8 @@ Exit code 0: feasible and validated (force error <= 1 %, foot inside its frictio
         "--touchdown",
         type=int,
         default=None,
-        help="plan from this touchdown index (torques from the inverse dynamics)",
+        help="plan from this touchdown index (torques from the inverse dynamics; default: the "
+        "planner's choice)",
     )
     p.add_argument(
         "--refine", type=int, default=4, help="time-step refinement of the inverse dynamics, >= 1"
