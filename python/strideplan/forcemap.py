@@ -115,6 +115,8 @@ def stride_envelopes(
     friction: float | None = None,
 ) -> list[Envelope]:
     """The SDFE of every state along a stride at height ``h`` and speed ``velocity`` (4.2.2)."""
+    if int(n) < 2:
+        raise StrideplanError(f"a stride needs n >= 2 states, got {n}")
     sh = stride_states(leg, h, n)
     p = _sdfe(leg, sh, velocity)
     ts, tk, mu = _limits(leg, limits, friction)
@@ -464,6 +466,10 @@ def force_map(
     v = float(velocity)
     if not np.isfinite(v):
         raise NonFiniteError(f"velocity must be finite, got {velocity}")
+    if v < 0:
+        raise StrideplanError(
+            f"velocity must be >= 0 m/s (the shoulder moves forward, in +x), got {velocity}"
+        )
     nx, ny = (int(g) for g in grid)
     ts, tk, mu = _limits(leg, limits, friction)
     p = _sdfe(leg, shoulders, v)

@@ -247,3 +247,12 @@ def test_large_results_have_short_reprs() -> None:
     )
     assert len(repr(table)) < 300
     assert "(20 rows)" in repr(table)
+
+
+def test_nonsense_inputs_are_refused() -> None:
+    """A backward speed would give an infinite stance time; an empty stride no envelopes."""
+    leg = sp.Leg.front()
+    with pytest.raises(StrideplanError, match=">= 0 m/s"):
+        fmod.force_map(leg, -2.0, grid=(20, 20), n_configs=20)
+    with pytest.raises(StrideplanError, match="n >= 2"):
+        fmod.stride_envelopes(leg, 0.45, 5.0, n=0)
