@@ -63,17 +63,21 @@ def _temporary_beside(path: Path) -> Iterator[tuple[IO[bytes], Path]]:
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh, tmp_path
-        os.chmod(tmp_path, 0o666 & ~_umask())
+        os.chmod(tmp_path, 0o666 & ~_UMASK)  # mkstemp makes 0600; give a new file's mode
         os.replace(tmp_path, path)
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
 
 
-def _umask() -> int:
+def _read_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+# Read once at import (reading it means setting it), not while other threads create files.
+_UMASK = _read_umask()
 
 
 def atomic_write(
