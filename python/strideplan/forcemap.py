@@ -115,6 +115,8 @@ def stride_envelopes(
     friction: float | None = None,
 ) -> list[Envelope]:
     """The SDFE of every state along a stride at height ``h`` and speed ``velocity`` (4.2.2)."""
+    if int(n) < 2:
+        raise StrideplanError(f"a stride needs n >= 2 states, got {n}")
     sh = stride_states(leg, h, n)
     p = _sdfe(leg, sh, velocity)
     ts, tk, mu = _limits(leg, limits, friction)
@@ -329,7 +331,7 @@ def count_forces(
     return np.asarray(counts)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class ForceMap:
     """A weighted force map (thesis 5.1, fig 5-4) and its metrics.
 
@@ -371,6 +373,15 @@ class ForceMap:
     stance_time: float
     vertical_impulse: float
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def __repr__(self) -> str:
+        ny, nx = self.counts.shape
+        return (
+            f"ForceMap(velocity={self.velocity:g} m/s, configs={self.n_configs}, grid={nx}x{ny}, "
+            f"F_bx=[{self.fx[0]:.1f}, {self.fx[-1]:.1f}] N, F_by=[{self.fy[0]:.1f}, "
+            f"{self.fy[-1]:.1f}] N, envelope_area={self.envelope_area:.4g} N^2, "
+            f"propulsive_area={self.propulsive_area:.4g} N^2, Fby_max={self.Fby_max:.4g} N)"
+        )
 
     @property
     def n_configs(self) -> int:
@@ -455,6 +466,10 @@ def force_map(
     v = float(velocity)
     if not np.isfinite(v):
         raise NonFiniteError(f"velocity must be finite, got {velocity}")
+    if v < 0:
+        raise StrideplanError(
+            f"velocity must be >= 0 m/s (the shoulder moves forward, in +x), got {velocity}"
+        )
     nx, ny = (int(g) for g in grid)
     ts, tk, mu = _limits(leg, limits, friction)
     p = _sdfe(leg, shoulders, v)

@@ -68,7 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from .errors import NonFiniteError, StrideplanError
+from .errors import HopperError, NonFiniteError
 from .plot.hopper import plot_hopper_study
 
 __all__ = [
@@ -103,10 +103,6 @@ DISTURBANCES: dict[str, tuple[str, str, tuple[float, ...]]] = {
 COMMAND_HORIZON = 3.0
 _RTOL = 1e-11
 _ATOL = 1e-12
-
-
-class HopperError(StrideplanError, ValueError):
-    """A hopper parameter is invalid, or a disturbed hop fails (the body falls, no apex)."""
 
 
 def _positive(name: str, value: float) -> float:
@@ -380,7 +376,7 @@ def design_hopper(
     grid = np.geomspace(lo, hi, 40)
     values = [err(k) for k in grid]
     k_root = None
-    for k_a, k_b, e_a, e_b in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+    for k_a, k_b, e_a, e_b in zip(grid[:-1], grid[1:], values[:-1], values[1:], strict=True):
         if math.isfinite(e_a) and math.isfinite(e_b) and e_a * e_b <= 0.0:
             k_root = brentq(err, k_a, k_b, xtol=1e-12, rtol=1e-14, maxiter=200)
             break

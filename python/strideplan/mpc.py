@@ -35,6 +35,7 @@ replays chosen ``"sdfe"`` solutions in MuJoCo (:func:`~.mujoco_model.validate_in
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 from collections.abc import Sequence
@@ -709,7 +710,7 @@ def mpc_study(
     tab = table if isinstance(table, Table) else load_table(table)
     planner = Planner(tab)
     vs = [float(v) for v in speeds]
-    if not vs or any(b <= a for a, b in zip(vs, vs[1:], strict=False)):
+    if not vs or any(b <= a for a, b in itertools.pairwise(vs)):
         msg = f"speeds must be a non-empty ascending list, got {vs}"
         raise StrideplanError(msg)
     problems: list[MpcProblem] = []

@@ -81,7 +81,7 @@ def test_row_names_are_one_vocabulary():
         "friction",
     )
     # The same codes as the C++ Constraint enum (Plan.binding_codes) and Envelope.margin's names.
-    for code, name in zip(ROW_CONSTRAINT_CODES, ROW_CONSTRAINTS):
+    for code, name in zip(ROW_CONSTRAINT_CODES, ROW_CONSTRAINTS, strict=True):
         assert CONSTRAINTS[code] == name
         assert _core.Constraint(code).name.lower() == name.replace("_", "")
 
@@ -156,8 +156,8 @@ def test_halfspaces_agree_with_contains_and_margin():
         np.testing.assert_allclose(slack[np.arange(len(F)), r], margin, rtol=1e-9, atol=1e-9)
         gap = np.sort(slack, axis=1)
         tie = gap[:, 1] - gap[:, 0] <= 1e-9 * (1 + np.abs(gap[:, 0]))
-        same = [ROW_CONSTRAINTS[i] == n for i, n in zip(r, names)]
-        assert all(s for s, t in zip(same, tie) if not t)
+        same = [ROW_CONSTRAINTS[i] == n for i, n in zip(r, names, strict=True)]
+        assert all(s for s, t in zip(same, tie, strict=True) if not t)
         checked += len(F)
         inside += int(contains.sum())
     assert checked >= 10_000

@@ -11,6 +11,7 @@ cone (figs 4-10..4-13), added distal mass lowers the maximum-speed estimate.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -190,7 +191,7 @@ def test_propulsive_area_falls_with_speed(leg: sp.Leg, workspace: np.ndarray) ->
         ).propulsive_area
         for v in (2.0, 5.0, 10.0, 15.0)
     ]
-    assert all(a > b for a, b in zip(areas, areas[1:], strict=False)), areas
+    assert all(a > b for a, b in itertools.pairwise(areas)), areas
     assert areas[-1] < 0.3 * areas[0]
 
 
@@ -198,7 +199,7 @@ def test_higher_shoulder_narrows_the_force_cone(leg: sp.Leg) -> None:
     spreads = [
         fmod.cone_spread(fmod.stride_envelopes(leg, h, 2.0)) for h in (0.35, 0.40, 0.45, 0.50)
     ]
-    assert all(a > b for a, b in zip(spreads, spreads[1:], strict=False)), np.degrees(spreads)
+    assert all(a > b for a, b in itertools.pairwise(spreads)), np.degrees(spreads)
     assert math.degrees(spreads[0] - spreads[-1]) > 20
 
 
@@ -222,3 +223,36 @@ def test_added_distal_mass_lowers_the_max_speed(leg: sp.Leg) -> None:
     heavy = add_point_mass(leg, 0.1)
     assert heavy.mass == pytest.approx(leg.mass + 0.1)
     assert fmod.max_speed(heavy) < fmod.max_speed(leg) - 0.1
+
+
+def test_large_results_have_short_reprs() -> None:
+    """A ForceMap, a Study and a Table print in one line, not their arrays."""
+    from strideplan import studies
+
+    leg = sp.Leg.front()
+    fm = fmod.force_map(leg, 2.0, grid=(300, 300), n_configs=60)
+    assert len(repr(fm)) < 300
+    assert "ForceMap(velocity=2 m/s" in repr(fm)
+    st = studies.compare_designs(
+        leg, studies.add_point_mass(leg, 0.1), n_configs=40, grid=(60, 60), progress=False
+    )
+    assert len(repr(st)) < 300
+    assert repr(st).count("\n") == 0
+    table = sp.tabulate(
+        leg,
+        heights=np.linspace(0.4, 0.5, 20),
+        velocities=[0, 5],
+        x=np.linspace(-0.2, 0.2, 10),
+        progress=False,
+    )
+    assert len(repr(table)) < 300
+    assert "(20 rows)" in repr(table)
+
+
+def test_nonsense_inputs_are_refused() -> None:
+    """A backward speed would give an infinite stance time; an empty stride no envelopes."""
+    leg = sp.Leg.front()
+    with pytest.raises(StrideplanError, match=">= 0 m/s"):
+        fmod.force_map(leg, -2.0, grid=(20, 20), n_configs=20)
+    with pytest.raises(StrideplanError, match="n >= 2"):
+        fmod.stride_envelopes(leg, 0.45, 5.0, n=0)

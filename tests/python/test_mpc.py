@@ -86,7 +86,11 @@ def test_box_variant_over_limits_at_every_touchdown_at_6(
 def test_sdfe_variant_has_no_sample_over_a_limit_up_to_its_feasibility_limit(
     study: mpc.MpcStudy, leg: sp.Leg
 ) -> None:
-    feasible = [p.velocity for p, s in zip(study.problems, study.solutions) if s["sdfe"].feasible]
+    feasible = [
+        p.velocity
+        for p, s in zip(study.problems, study.solutions, strict=True)
+        if s["sdfe"].feasible
+    ]
     assert feasible == [2.0, 4.0, 6.0, 8.0]
     assert study.sdfe_limit == 8.0
     assert study.first_infeasible == 9.0
