@@ -149,6 +149,7 @@ def test_a_real_process_reports_one_line(tmp_path: Path) -> None:
 JSON_ARGS: dict[str, list[str]] = {
     "plan": [],
     "forcemap": ["--configs", "30", "--grid", "40", "40", "--max-speed"],
+    "study": ["mpc", "--speeds", "4", "--repeats", "1"],
 }
 
 

@@ -155,7 +155,9 @@ def test_cli_json_and_bad_input(tmp_path, capsys) -> None:
         ["study", "height", "--json"],
     ):
         assert main(argv) == 2
-        lines = capsys.readouterr().out.strip().splitlines()
+        captured = capsys.readouterr()
+        assert captured.out == ""
+        lines = captured.err.strip().splitlines()
         assert len(lines) == 1
-        assert lines[0].startswith("error: ")
+        assert "error: " in lines[0]
     assert not (tmp_path / "x.gif").exists()
