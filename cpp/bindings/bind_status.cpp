@@ -26,6 +26,7 @@ void bind_status(py::module_& m) {
       .value("ErrorTableChecksum", Status::ErrorTableChecksum)
       .value("ErrorTableShape", Status::ErrorTableShape)
       .value("ErrorTableNonFinite", Status::ErrorTableNonFinite)
+      .value("ErrorTableMisaligned", Status::ErrorTableMisaligned)
       .value("ErrorThermalInput", Status::ErrorThermalInput);
   m.def("to_string", &strideplan::to_string, py::arg("status"), "Message of a status.");
 }

@@ -13,6 +13,7 @@
 
 #include "planner_kernels.hpp"
 #include "strideplan/detail/assert.hpp"
+#include "strideplan/table_io.hpp"
 
 namespace strideplan {
 
@@ -73,11 +74,11 @@ PlanResult::PlanResult(Capacity cap)
       capability(cap),
       capacity_{cap.positions > 0 ? cap.positions : 0, cap.samples > 0 ? cap.samples : 0} {}
 
-Planner::Planner(const EnvelopeTable& table, Capacity capacity)
+Planner::Planner(const TableView& table, Capacity capacity)
     : Planner(table, capacity, table.limits()) {}
 
-Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits limits)
-    : table_(&table),
+Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
+    : table_(table),
       capacity_{capacity.positions > 0 ? capacity.positions : 0,
                 capacity.samples > 0 ? capacity.samples : 0},
       limits_(limits),
@@ -89,6 +90,34 @@ Planner::Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits lim
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
+  if (table_.loaded() && !table_.has_planner_layout()) {
+    layout_.assign(table_.planner_layout_size(), 0.0);
+    const Status st = attach_planner_layout(table_, layout_.data(), layout_.size());
+    STRIDEPLAN_ASSERT(st == Status::Ok);
+    static_cast<void>(st);
+  }
+}
+
+Planner::Planner(const Planner& other)
+    : table_(other.table_),
+      layout_(other.layout_),
+      capacity_(other.capacity_),
+      limits_(other.limits_),
+      limits_ok_(other.limits_ok_),
+      stride_(other.stride_),
+      fstride_(other.fstride_),
+      work_(other.work_),
+      band_(other.band_),
+      live_(other.live_),
+      use_avx2_(other.use_avx2_) {
+  // The copy reads its own layout, not the original's.
+  if (!layout_.empty())
+    static_cast<void>(attach_planner_layout(table_, layout_.data(), layout_.size()));
+}
+
+Planner& Planner::operator=(const Planner& other) {
+  if (this != &other) *this = Planner(other);
+  return *this;
 }
 
 const char* Planner::kernel() const noexcept { return use_avx2_ ? "avx2" : "baseline"; }
@@ -101,7 +130,7 @@ Status Planner::set_limits(TorqueLimits limits) noexcept {
 }
 
 void Planner::reset_limits() noexcept {
-  limits_ = table_->limits();
+  limits_ = table_.limits();
   limits_ok_ = limits_valid(limits_);
 }
 
@@ -118,7 +147,7 @@ Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity
 
 void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
   using namespace detail;  // RowArray names
-  const EnvelopeTable& t = *table_;
+  const TableView& t = table_;
   Scalar* const w = work_.data();
   Scalar* __restrict c0 = w + kC0 * stride_;
   Scalar* __restrict c1 = w + kC1 * stride_;
@@ -174,7 +203,7 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,
                              Scalar height, Scalar velocity, PlanResult& out,
                              const PlanOptions& opt) noexcept {
-  const EnvelopeTable& t = *table_;
+  const TableView& t = table_;
   // Input checks, in the documented order.
   if (!t.loaded()) {
     mark_infeasible(out, 0, 0);

@@ -41,6 +41,9 @@ const char* to_string(Status s) noexcept {
              "that does not match its SHA-256)";
     case Status::ErrorTableNonFinite:
       return "the table holds a NaN or infinite value";
+    case Status::ErrorTableMisaligned:
+      return "the table buffer is not 8-byte aligned (or the host is big-endian), so it cannot be "
+             "read in place; align it (alignas(8)) or load a copy";
     case Status::ErrorThermalInput:
       return "thermal input is non-finite or negative";
   }

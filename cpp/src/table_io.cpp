@@ -3,6 +3,7 @@
 /// escapes (allocation failures included).
 #include "strideplan/table_io.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <initializer_list>
 #include <limits>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -39,43 +41,24 @@ constexpr std::size_t kOffVersion = 8, kOffFlags = 12, kOffFileSize = 16, kOffH 
 
 }  // namespace
 
-struct TableAccess {
-  // The planner layout (detail::RowArray) of every row.
-  static void build_rows(EnvelopeTable& t, std::size_t nh, std::size_t np) {
-    constexpr auto kN = static_cast<std::size_t>(kRowArrays);
-    constexpr auto kC = static_cast<std::size_t>(kCellCoeffs);
-    t.row_stride_ = (np + 3U) / 4U * 4U + 4U;
-    t.rows_.assign(nh * kN * t.row_stride_, 0.0);
-    for (std::size_t r = 0; r < nh; ++r) {
-      Scalar* row = t.rows_.data() + r * kN * t.row_stride_;
-      const auto arr = [&](int a) { return row + static_cast<std::size_t>(a) * t.row_stride_; };
-      for (std::size_t i = 0; i < np; ++i) {
-        const Scalar* c = t.coeffs_.data() + (r * np + i) * kC;
-        if (t.valid_[r * np + i] == 0) {
-          arr(kRowZy)[i] = std::numeric_limits<Scalar>::infinity();
-          continue;
-        }
-        arr(kRowT00)[i] = c[kTinv00];
-        arr(kRowT01)[i] = c[kTinv01];
-        arr(kRowT10)[i] = c[kTinv10];
-        arr(kRowT11)[i] = c[kTinv11];
-        arr(kRowC0)[i] = -(c[kTinv00] * c[kFzaP0x] + c[kTinv01] * c[kFzaP0y]);
-        arr(kRowC1)[i] = -(c[kTinv10] * c[kFzaP0x] + c[kTinv11] * c[kFzaP0y]);
-        arr(kRowC0xx)[i] = -(c[kTinv00] * c[kFzaPxxX] + c[kTinv01] * c[kFzaPxxY]);
-        arr(kRowC1xx)[i] = -(c[kTinv10] * c[kFzaPxxX] + c[kTinv11] * c[kFzaPxxY]);
-        arr(kRowZx)[i] = c[kFzfP0x];
-        arr(kRowZy)[i] = c[kFzfP0y];
-        arr(kRowZxxx)[i] = c[kFzfPxxX];
-        arr(kRowZyxx)[i] = c[kFzfPxxY];
-        arr(kRowFax)[i] = c[kFzaP0x];
-        arr(kRowFay)[i] = c[kFzaP0y];
-        arr(kRowFaxx)[i] = c[kFzaPxxX];
-        arr(kRowFayxx)[i] = c[kFzaPxxY];
-      }
-    }
-  }
+// Where the sections of a checked table lie (tables/README.md, "Layout"), and its header reals.
+struct Layout {
+  std::uint64_t file_size = 0, H = 0, P = 0, L = 0;
+  std::uint64_t off_valid = 0, off_coeffs = 0, off_json = 0;
+  double x0 = 0, dx = 0, v_min = 0, v_max = 0, ts_max = 0, tk_max = 0, mu = 0, gravity = 0;
+};
 
-  static Status parse(const std::uint8_t* d, std::size_t n, EnvelopeTable& t) {
+#if defined(__BYTE_ORDER__) && defined(__ORDER_LITTLE_ENDIAN__) && \
+    __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+constexpr bool kHostLittleEndian = false;
+#else
+constexpr bool kHostLittleEndian = true;
+#endif
+
+struct TableAccess {
+  // Every check of tables/README.md, in its order, on bytes of any alignment (byte_io.hpp).
+  // `exact`: the buffer is a whole file, which must hold file_size bytes and no more (check 5).
+  static Status check(const std::uint8_t* d, std::size_t n, bool exact, Layout& out) noexcept {
     // 1. at least a header, then magic
     if (d == nullptr) n = 0;
     if (n < kTableHeaderBytes || std::memcmp(d, kMagic, sizeof kMagic) != 0) {
@@ -111,15 +94,19 @@ struct TableAccess {
     const std::uint64_t off_json = off_coeffs + 8U * NC * cells;
     const std::uint64_t off_crc = off_json + pad8(L);
     if (off_crc + 8U != file_size) return Status::ErrorTableShape;
+    // A file longer than its header says is a wrong or damaged file (a memory region may be
+    // larger than the table it holds).
+    if (exact && file_size != static_cast<std::uint64_t>(n)) return Status::ErrorTableShape;
 
-    const double x0 = read_f64le(d + kOffX0);
-    const double dx = read_f64le(d + kOffDx);
-    const double v_min = read_f64le(d + kOffVmin);
-    const double v_max = read_f64le(d + kOffVmax);
-    const double ts_max = read_f64le(d + kOffTs);
-    const double tk_max = read_f64le(d + kOffTk);
-    const double mu = read_f64le(d + kOffMu);
-    const double gravity = read_f64le(d + kOffG);
+    Layout lay;
+    lay.x0 = read_f64le(d + kOffX0);
+    lay.dx = read_f64le(d + kOffDx);
+    lay.v_min = read_f64le(d + kOffVmin);
+    lay.v_max = read_f64le(d + kOffVmax);
+    lay.ts_max = read_f64le(d + kOffTs);
+    lay.tk_max = read_f64le(d + kOffTk);
+    lay.mu = read_f64le(d + kOffMu);
+    lay.gravity = read_f64le(d + kOffG);
     // Parameter checks only judge finite values: NaN/inf is reported by check 6 as non-finite
     // (as strideplan.load_table does in Python).
     const auto bad = [](bool violated, std::initializer_list<double> vals) noexcept {
@@ -128,8 +115,10 @@ struct TableAccess {
       }
       return violated;
     };
-    if (bad(dx <= 0.0, {dx}) || bad(v_min < 0.0, {v_min}) || bad(v_max < v_min, {v_min, v_max}) ||
-        bad(ts_max <= 0.0, {ts_max}) || bad(tk_max <= 0.0, {tk_max}) || bad(mu <= 0.0, {mu})) {
+    if (bad(lay.dx <= 0.0, {lay.dx}) || bad(lay.v_min < 0.0, {lay.v_min}) ||
+        bad(lay.v_max < lay.v_min, {lay.v_min, lay.v_max}) ||
+        bad(lay.ts_max <= 0.0, {lay.ts_max}) || bad(lay.tk_max <= 0.0, {lay.tk_max}) ||
+        bad(lay.mu <= 0.0, {lay.mu})) {
       return Status::ErrorTableShape;
     }
     for (std::uint64_t r = 0; r + 1U < H; ++r) {
@@ -141,7 +130,8 @@ struct TableAccess {
       if (d[off_valid + k] > 1U) return Status::ErrorTableShape;
     }
     // 6. every real finite
-    const double header_reals[] = {x0, dx, v_min, v_max, ts_max, tk_max, mu, gravity};
+    const double header_reals[] = {lay.x0,     lay.dx,     lay.v_min, lay.v_max,
+                                   lay.ts_max, lay.tk_max, lay.mu,    lay.gravity};
     for (const double v : header_reals) {
       if (!std::isfinite(v)) return Status::ErrorTableNonFinite;
     }
@@ -158,48 +148,212 @@ struct TableAccess {
         detail::sha256(d + off_json, static_cast<std::size_t>(L));
     if (std::memcmp(sha.data(), d + kOffSha, sha.size()) != 0) return Status::ErrorTableShape;
 
-    // Fill (may throw std::bad_alloc; the caller catches).
-    const auto nh = static_cast<std::size_t>(H);
-    const auto np = static_cast<std::size_t>(P);
-    const auto ncell = static_cast<std::size_t>(cells);
-    t.n_heights_ = static_cast<int>(H);
-    t.n_positions_ = static_cast<int>(P);
-    t.x0_ = x0;
-    t.dx_ = dx;
-    t.v_min_ = v_min;
-    t.v_max_ = v_max;
-    t.ts_max_ = ts_max;
-    t.tk_max_ = tk_max;
-    t.mu_ = mu;
-    t.gravity_ = gravity;
-    t.heights_.resize(nh);
-    for (std::size_t r = 0; r < nh; ++r) t.heights_[r] = read_f64le(d + kTableHeaderBytes + 8U * r);
-    t.valid_.assign(d + off_valid, d + off_valid + ncell);
-    t.coeffs_.resize(ncell * static_cast<std::size_t>(kCellCoeffs));
-    for (std::size_t k = 0; k < t.coeffs_.size(); ++k) {
-      t.coeffs_[k] = read_f64le(d + off_coeffs + 8U * k);
-    }
-    build_rows(t, nh, np);
-    t.leg_json_.assign(reinterpret_cast<const char*>(d + off_json), static_cast<std::size_t>(L));
-    std::memcpy(t.sha_.data(), d + kOffSha, t.sha_.size());
+    lay.file_size = file_size;
+    lay.H = H;
+    lay.P = P;
+    lay.L = L;
+    lay.off_valid = off_valid;
+    lay.off_coeffs = off_coeffs;
+    lay.off_json = off_json;
+    out = lay;
     return Status::Ok;
+  }
+
+  // A view over checked bytes `d` (8-byte aligned, f64 fields in host order), no layout.
+  static void set_view(TableView& v, const std::uint8_t* d, const Layout& lay) noexcept {
+    v = TableView{};
+    v.n_heights_ = static_cast<int>(lay.H);
+    v.n_positions_ = static_cast<int>(lay.P);
+    v.x0_ = lay.x0;
+    v.dx_ = lay.dx;
+    v.v_min_ = lay.v_min;
+    v.v_max_ = lay.v_max;
+    v.ts_max_ = lay.ts_max;
+    v.tk_max_ = lay.tk_max;
+    v.mu_ = lay.mu;
+    v.gravity_ = lay.gravity;
+    v.row_stride_ = (static_cast<std::size_t>(lay.P) + 3U) / 4U * 4U + 4U;
+    // The format puts every f64 field at a multiple of 8 from the start (tables/README.md).
+    v.heights_ = reinterpret_cast<const Scalar*>(d + kTableHeaderBytes);
+    v.valid_ = d + lay.off_valid;
+    v.coeffs_ = reinterpret_cast<const Scalar*>(d + lay.off_coeffs);
+    v.leg_json_ = reinterpret_cast<const char*>(d + lay.off_json);
+    v.leg_json_size_ = static_cast<std::size_t>(lay.L);
+    v.sha_ = d + kOffSha;
+    v.bytes_ = d;
+    v.file_size_ = static_cast<std::size_t>(lay.file_size);
+  }
+
+  // The planner layout (detail::RowArray) of every row into `out` (planner_layout_size()).
+  static void build_rows(const TableView& t, Scalar* out) noexcept {
+    constexpr auto kN = static_cast<std::size_t>(kRowArrays);
+    constexpr auto kC = static_cast<std::size_t>(kCellCoeffs);
+    const auto nh = static_cast<std::size_t>(t.n_heights_);
+    const auto np = static_cast<std::size_t>(t.n_positions_);
+    const std::size_t stride = t.row_stride_;
+    std::fill(out, out + nh * kN * stride, 0.0);
+    for (std::size_t r = 0; r < nh; ++r) {
+      Scalar* row = out + r * kN * stride;
+      const auto arr = [&](int a) noexcept { return row + static_cast<std::size_t>(a) * stride; };
+      for (std::size_t i = 0; i < np; ++i) {
+        const Scalar* c = t.coeffs_ + (r * np + i) * kC;
+        if (t.valid_[r * np + i] == 0) {
+          arr(kRowZy)[i] = std::numeric_limits<Scalar>::infinity();
+          continue;
+        }
+        arr(kRowT00)[i] = c[kTinv00];
+        arr(kRowT01)[i] = c[kTinv01];
+        arr(kRowT10)[i] = c[kTinv10];
+        arr(kRowT11)[i] = c[kTinv11];
+        arr(kRowC0)[i] = -(c[kTinv00] * c[kFzaP0x] + c[kTinv01] * c[kFzaP0y]);
+        arr(kRowC1)[i] = -(c[kTinv10] * c[kFzaP0x] + c[kTinv11] * c[kFzaP0y]);
+        arr(kRowC0xx)[i] = -(c[kTinv00] * c[kFzaPxxX] + c[kTinv01] * c[kFzaPxxY]);
+        arr(kRowC1xx)[i] = -(c[kTinv10] * c[kFzaPxxX] + c[kTinv11] * c[kFzaPxxY]);
+        arr(kRowZx)[i] = c[kFzfP0x];
+        arr(kRowZy)[i] = c[kFzfP0y];
+        arr(kRowZxxx)[i] = c[kFzfPxxX];
+        arr(kRowZyxx)[i] = c[kFzfPxxY];
+        arr(kRowFax)[i] = c[kFzaP0x];
+        arr(kRowFay)[i] = c[kFzaP0y];
+        arr(kRowFaxx)[i] = c[kFzaPxxX];
+        arr(kRowFayxx)[i] = c[kFzaPxxY];
+      }
+    }
+  }
+
+  static void set_rows(TableView& v, const Scalar* rows) noexcept { v.rows_ = rows; }
+
+  // An owned copy of checked bytes: f64 fields decoded to host order, so the view reads them in
+  // place on any host (may throw std::bad_alloc; the caller catches).
+  static void fill(const std::uint8_t* d, const Layout& lay, EnvelopeTable& t) {
+    const auto n = static_cast<std::size_t>(lay.file_size);
+    t.storage_.assign(n / 8U, 0.0);  // file_size is a multiple of 8
+    auto* dst = reinterpret_cast<std::uint8_t*>(t.storage_.data());
+    std::memcpy(dst, d, n);
+    const auto decode = [&](std::uint64_t off, std::uint64_t count) noexcept {
+      for (std::uint64_t k = 0; k < count; ++k) {
+        const double v = read_f64le(d + off + 8U * k);
+        std::memcpy(dst + off + 8U * k, &v, sizeof v);
+      }
+    };
+    decode(kTableHeaderBytes, lay.H);
+    decode(lay.off_coeffs, lay.H * lay.P * static_cast<std::uint64_t>(kCellCoeffs));
+    set_view(t, dst, lay);
+    t.layout_.assign(t.planner_layout_size(), 0.0);
+    build_rows(t, t.layout_.data());
+    t.rows_ = t.layout_.data();
+    t.leg_json_str_.assign(t.leg_json_, t.leg_json_size_);
+    std::memcpy(t.sha_arr_.data(), d + kOffSha, t.sha_arr_.size());
+  }
+
+  // After copying `src` into `dst`: point dst's view at dst's own storage.
+  static void rebase(EnvelopeTable& dst, const EnvelopeTable& src) noexcept {
+    if (!src.loaded()) {
+      static_cast<TableView&>(dst) = TableView{};
+      return;
+    }
+    const auto* from = reinterpret_cast<const std::uint8_t*>(src.storage_.data());
+    const auto* to = reinterpret_cast<const std::uint8_t*>(dst.storage_.data());
+    const auto moved = [&](const auto* p) noexcept {
+      using T = std::remove_pointer_t<decltype(p)>;
+      return reinterpret_cast<T*>(to + (reinterpret_cast<const std::uint8_t*>(p) - from));
+    };
+    dst.heights_ = moved(src.heights_);
+    dst.valid_ = moved(src.valid_);
+    dst.coeffs_ = moved(src.coeffs_);
+    dst.leg_json_ = moved(src.leg_json_);
+    dst.sha_ = moved(src.sha_);
+    dst.bytes_ = to;
+    dst.rows_ = dst.layout_.data();
+  }
+
+  static void copy(EnvelopeTable& dst, const EnvelopeTable& src) {
+    dst.storage_ = src.storage_;
+    dst.layout_ = src.layout_;
+    dst.leg_json_str_ = src.leg_json_str_;
+    dst.sha_arr_ = src.sha_arr_;
+    static_cast<TableView&>(dst) = static_cast<const TableView&>(src);
+    rebase(dst, src);
+  }
+
+  static void move(EnvelopeTable& dst, EnvelopeTable& src) noexcept {
+    // The vectors hand their buffers over, so the view's pointers stay valid.
+    dst.storage_ = std::move(src.storage_);
+    dst.layout_ = std::move(src.layout_);
+    dst.leg_json_str_ = std::move(src.leg_json_str_);
+    dst.sha_arr_ = src.sha_arr_;
+    static_cast<TableView&>(dst) = static_cast<const TableView&>(src);
+    static_cast<TableView&>(src) = TableView{};
+    src.storage_.clear();
+    src.layout_.clear();
+    src.leg_json_str_.clear();
   }
 };
 
 }  // namespace detail
 
-Status load_table_from_memory(const std::uint8_t* data, std::size_t size,
-                              EnvelopeTable& out) noexcept {
+EnvelopeTable::EnvelopeTable(const EnvelopeTable& other) : TableView() {
+  detail::TableAccess::copy(*this, other);
+}
+EnvelopeTable::EnvelopeTable(EnvelopeTable&& other) noexcept : TableView() {
+  detail::TableAccess::move(*this, other);
+}
+EnvelopeTable& EnvelopeTable::operator=(const EnvelopeTable& other) {
+  if (this != &other) detail::TableAccess::copy(*this, other);
+  return *this;
+}
+EnvelopeTable& EnvelopeTable::operator=(EnvelopeTable&& other) noexcept {
+  if (this != &other) detail::TableAccess::move(*this, other);
+  return *this;
+}
+
+namespace {
+
+Status load_bytes(const std::uint8_t* data, std::size_t size, bool exact,
+                  EnvelopeTable& out) noexcept {
   out = EnvelopeTable{};
+  detail::Layout lay;
+  const Status st = detail::TableAccess::check(data, size, exact, lay);
+  if (st != Status::Ok) return st;
   try {
     EnvelopeTable t;
-    const Status st = detail::TableAccess::parse(data, size, t);
-    if (st == Status::Ok) out = std::move(t);
-    return st;
+    detail::TableAccess::fill(data, lay, t);
+    out = std::move(t);
+    return Status::Ok;
   } catch (...) {  // std::bad_alloc, std::length_error: nothing may escape
     out = EnvelopeTable{};
     return Status::ErrorFileIO;
   }
+}
+
+}  // namespace
+
+Status load_table_from_memory(const std::uint8_t* data, std::size_t size,
+                              EnvelopeTable& out) noexcept {
+  return load_bytes(data, size, false, out);
+}
+
+Status view_table(const std::uint8_t* data, std::size_t size, TableView& out) noexcept {
+  out = TableView{};
+  if (!detail::kHostLittleEndian ||
+      reinterpret_cast<std::uintptr_t>(data) % kTableAlignment != 0U) {
+    return Status::ErrorTableMisaligned;
+  }
+  detail::Layout lay;
+  const Status st = detail::TableAccess::check(data, size, false, lay);
+  if (st == Status::Ok) detail::TableAccess::set_view(out, data, lay);
+  return st;
+}
+
+Status attach_planner_layout(TableView& view, Scalar* buffer, std::size_t size) noexcept {
+  if (!view.loaded()) return Status::ErrorNoTable;
+  if (buffer == nullptr || size < view.planner_layout_size()) return Status::ErrorCapacity;
+  if (reinterpret_cast<std::uintptr_t>(buffer) % kTableAlignment != 0U) {
+    return Status::ErrorTableMisaligned;
+  }
+  detail::TableAccess::build_rows(view, buffer);
+  detail::TableAccess::set_rows(view, buffer);
+  return Status::Ok;
 }
 
 Status load_table(const char* path, EnvelopeTable& out) noexcept {
@@ -216,7 +370,7 @@ Status load_table(const char* path, EnvelopeTable& out) noexcept {
       bytes.insert(bytes.end(), chunk, chunk + got);
       if (got < sizeof chunk) break;
     }
-    if (std::ferror(f) == 0) st = load_table_from_memory(bytes.data(), bytes.size(), out);
+    if (std::ferror(f) == 0) st = load_bytes(bytes.data(), bytes.size(), true, out);
   } catch (...) {
     st = Status::ErrorFileIO;
   }

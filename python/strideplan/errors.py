@@ -27,6 +27,7 @@ __all__ = [
     "TableFileError",
     "TableFormatError",
     "TableMagicError",
+    "TableMisalignedError",
     "TableNonFiniteError",
     "TableShapeError",
     "TableTruncatedError",
@@ -139,6 +140,10 @@ class TableNonFiniteError(TableFormatError):
     """A stored real is NaN or infinite."""
 
 
+class TableMisalignedError(TableError, ValueError):
+    """A buffer to be read in place is not 8-byte aligned (or the host is big-endian)."""
+
+
 # Status name (as exposed by strideplan._core.Status) -> (exception class, fix-it hint).
 _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorNonFiniteForce": (
@@ -175,6 +180,10 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorTableChecksum": (TableChecksumError, "the file is corrupt; copy or regenerate it"),
     "ErrorTableShape": (TableShapeError, "the header is inconsistent; regenerate the table"),
     "ErrorTableNonFinite": (TableNonFiniteError, "the table holds NaN/inf; regenerate it"),
+    "ErrorTableMisaligned": (
+        TableMisalignedError,
+        "place the table at an 8-byte aligned address (alignas(8)) or load a copy",
+    ),
     "ErrorThermalInput": (
         ThermalInputError,
         "currents and time steps must be finite, time steps positive",

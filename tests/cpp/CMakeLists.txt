@@ -14,6 +14,8 @@ foreach(src ${_strideplan_test_sources})
   strideplan_target_warnings(strideplan_${name})
   add_test(NAME strideplan.${name} COMMAND strideplan_${name})
 endforeach()
+target_compile_definitions(strideplan_test_table_view
+                           PRIVATE STRIDEPLAN_TABLES_DIR="${PROJECT_SOURCE_DIR}/tables")
 
 # A throw in any public header fails this build (STYLE 4.5).
 add_executable(strideplan_test_no_exceptions_tu test_no_exceptions_tu.cpp)

@@ -7,7 +7,9 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <new>
@@ -205,4 +207,63 @@ TEST_CASE("envelope lookup, contains, torques, margin allocate nothing") {
   });
   CHECK(n.allocs == 0);
   CHECK(sink != 0.0);
+}
+
+TEST_CASE("a table used in place: validation, layout and plan allocate nothing") {
+  // The bytes in caller-owned, 8-byte aligned memory (as in flash or a static array), and the
+  // planner layout in a caller-owned array: only the Planner's own workspace is allocated, once,
+  // at its construction (STYLE 4.2), between the counted phases.
+  const auto file = sptest::write_table(sptest::synthetic_spec(3, 50, {2 * 50 + 49}));
+  std::vector<std::uint64_t> words((file.size() + 7) / 8);
+  std::memcpy(words.data(), file.data(), file.size());
+  const auto* bytes = reinterpret_cast<const std::uint8_t*>(words.data());
+  std::vector<double> layout(3 * strideplan::detail::kRowArrays * 56 + 64);
+
+  strideplan::TableView view;
+  Status viewed = Status::ErrorNoTable;
+  Status attached = Status::ErrorNoTable;
+  const long a0 = g_allocs.load(), f0 = g_frees.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  viewed = strideplan::view_table(bytes, file.size(), view);
+  attached = strideplan::attach_planner_layout(view, layout.data(), layout.size());
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(g_allocs.load() - a0 == 0);
+  CHECK(g_frees.load() - f0 == 0);
+  REQUIRE(viewed == Status::Ok);
+  REQUIRE(attached == Status::Ok);
+  const auto* at = reinterpret_cast<const std::uint8_t*>(view.coeffs());
+  CHECK((at > bytes && at < bytes + file.size()));  // read in place, not copied
+  CHECK(layout.size() >= view.planner_layout_size());
+
+  // A failed validation allocates nothing either (its Status is built, never a message).
+  auto bad = words;
+  reinterpret_cast<std::uint8_t*>(bad.data())[300] ^= 1U;
+  strideplan::TableView bad_view;
+  const Counted nb = count_1000([&] {
+    (void)strideplan::view_table(reinterpret_cast<const std::uint8_t*>(bad.data()), file.size(),
+                                 bad_view);
+    (void)strideplan::view_table(bytes + 1, file.size() - 1, bad_view);
+  });
+  CHECK(nb.allocs == 0);
+
+  Planner planner(view, Capacity{50, 32});
+  PlanResult out(planner.capacity());
+  const int s = 20;
+  Forces feasible(s, 2);
+  for (int j = 0; j < s; ++j) {
+    strideplan::Envelope e;
+    REQUIRE(view.envelope(0.45, 10 + j, 3.0, 0, 0, 0, e) == Status::Ok);
+    const double t = (j + 0.5) / s;
+    feasible.row(j) << e.F_zf.x(), e.F_zf.y() + 40.0 * t * (1 - t) + 1.0;
+  }
+  REQUIRE(planner.plan(feasible, 0.45, 3.0, out) == Status::Ok);
+  REQUIRE(out.feasible);
+  bool ok = true;
+  const Counted n = count_1000([&] {
+    ok &= planner.plan(feasible, 0.45, 3.0, out) == Status::Ok;
+    ok &= planner.plan(feasible, 0.4499, 3.0, out, PlanOptions{true}) == Status::Ok;
+  });
+  CHECK(ok);
+  CHECK(n.allocs == 0);
+  CHECK(n.frees == 0);
 }

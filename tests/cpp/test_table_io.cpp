@@ -20,13 +20,30 @@ using strideplan::Status;
 
 namespace {
 
+// The bytes of b at an 8-byte aligned address (a std::vector<uint8_t> promises no alignment).
+struct Aligned {
+  explicit Aligned(const std::vector<std::uint8_t>& b) : words((b.size() + 7) / 8 + 1, 0U) {
+    if (!b.empty()) std::memcpy(words.data(), b.data(), b.size());
+  }
+  [[nodiscard]] const std::uint8_t* data() const {
+    return reinterpret_cast<const std::uint8_t*>(words.data());
+  }
+  std::vector<std::uint64_t> words;
+};
+
 Status load(const std::vector<std::uint8_t>& b, EnvelopeTable& t) {
   return strideplan::load_table_from_memory(b.data(), b.size(), t);
 }
+// Loads b, and checks that the in-place view of the same bytes gives the same Status (every
+// corruption below goes through here).
 Status load(const std::vector<std::uint8_t>& b) {
   EnvelopeTable t;
   const Status st = load(b, t);
   CHECK(t.loaded() == (st == Status::Ok));  // left empty on every error
+  const Aligned a(b);
+  strideplan::TableView v;
+  CHECK(strideplan::view_table(a.data(), b.size(), v) == st);
+  CHECK(v.loaded() == (st == Status::Ok));
   return st;
 }
 std::vector<std::uint8_t> good() { return sptest::write_table(sptest::synthetic_spec(3, 7, {4})); }
@@ -81,11 +98,38 @@ TEST_CASE("round trip: every field of the file is read back") {
   CHECK_FALSE(t.valid(2, 1));
 }
 
-TEST_CASE("trailing bytes after file_size are ignored") {
+TEST_CASE("trailing bytes after file_size are ignored in memory (view and copy)") {
   auto b = good();
   b.push_back(0xAB);
   b.push_back(0xCD);
   CHECK(load(b) == Status::Ok);
+}
+
+TEST_CASE("a file longer than its file_size is rejected -> ErrorTableShape") {
+  const std::string path = "strideplan_test_table_io_trailing.sptable";
+  auto b = good();
+  for (const std::size_t extra : {std::size_t{1}, std::size_t{8}, std::size_t{4096}}) {
+    auto m = b;
+    m.resize(b.size() + extra, 0U);
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    REQUIRE(f != nullptr);
+    REQUIRE(std::fwrite(m.data(), 1, m.size(), f) == m.size());
+    std::fclose(f);
+    EnvelopeTable t;
+    CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableShape);
+    CHECK_FALSE(t.loaded());
+  }
+  // the other checks keep their place: a bad CRC is still a checksum error
+  auto m = b;
+  m[200] ^= 0x01;
+  m.push_back(0);
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(m.data(), 1, m.size(), f) == m.size());
+  std::fclose(f);
+  EnvelopeTable t;
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableChecksum);
+  std::remove(path.c_str());
 }
 
 TEST_CASE("check 1: size and magic -> ErrorTableMagic") {

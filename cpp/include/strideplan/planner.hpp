@@ -53,7 +53,8 @@ struct PlanResult {
   Capacity capacity_{};
 };
 
-/// Stride planner over one EnvelopeTable (thesis 5.2.3).
+/// Stride planner over one table (thesis 5.2.3): a loaded EnvelopeTable or a TableView over
+/// caller-owned bytes; both are planned on with the same code, bit for bit.
 ///
 /// For a profile of `s` body-force samples taken every `dt = dx / v` along the stride primitive
 /// (shoulder on the line at height h, forward speed v), touchdown k applies sample j at
@@ -71,17 +72,24 @@ struct PlanResult {
 /// Thread safety: the table is only read; each thread needs its own Planner and PlanResult.
 class Planner {
  public:
-  /// Sizes the workspace (allocates, once). Keeps a pointer to `table`, which must outlive the
-  /// planner. Uses the table's torque limits.
-  Planner(const EnvelopeTable& table, Capacity capacity);
+  /// Sizes the workspace (allocates, once). Keeps a copy of the view, so the memory it reads
+  /// (an EnvelopeTable, or the bytes of view_table) must outlive the planner, unchanged. A view
+  /// without a planner layout gets one built in the workspace here. Uses the table's torque
+  /// limits.
+  Planner(const TableView& table, Capacity capacity);
   /// As above with other torque limits, e.g. a thermal budget (thesis 4.1). Invalid limits
   /// (not finite or <= 0) make every plan() return ErrorInvalidArgument.
-  Planner(const EnvelopeTable& table, Capacity capacity, TorqueLimits limits);
+  Planner(const TableView& table, Capacity capacity, TorqueLimits limits);
+  Planner(const Planner& other);
+  Planner(Planner&& other) noexcept = default;
+  Planner& operator=(const Planner& other);
+  Planner& operator=(Planner&& other) noexcept = default;
+  ~Planner() = default;
 
   /// Capacity the planner was built for.
   [[nodiscard]] Capacity capacity() const noexcept { return capacity_; }
   /// The table planned on.
-  [[nodiscard]] const EnvelopeTable& table() const noexcept { return *table_; }
+  [[nodiscard]] const TableView& table() const noexcept { return table_; }
   /// Torque limits in use [N m].
   [[nodiscard]] TorqueLimits limits() const noexcept { return limits_; }
   /// Replace the torque limits [N m] (e.g. each cycle from a thermal budget).
@@ -116,7 +124,8 @@ class Planner {
                                     const PlanOptions& opt) noexcept;
   void build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept;
 
-  const EnvelopeTable* table_;
+  TableView table_;        // the table (its planner layout in layout_ if it had none)
+  AlignedScalars layout_;  // planner layout built here for a view that had none
   Capacity capacity_;
   TorqueLimits limits_;
   bool limits_ok_ = true;

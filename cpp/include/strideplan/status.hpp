@@ -22,12 +22,14 @@ enum class Status : std::int8_t {
       -9,                 ///< other bad argument (index out of range, non-finite state, bad limits)
   ErrorFileIO = -10,      ///< the table file cannot be opened or read
   ErrorTableMagic = -11,  ///< not a strideplan table (bad magic)
-  ErrorTableVersion = -12,    ///< unsupported table format version
-  ErrorTableTruncated = -13,  ///< fewer bytes than the header announces
-  ErrorTableChecksum = -14,   ///< CRC-32 mismatch: the file is corrupt
-  ErrorTableShape = -15,      ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
-  ErrorTableNonFinite = -16,  ///< a stored real is NaN or infinite
-  ErrorThermalInput = -20,    ///< thermal estimator: non-finite or negative current/time step
+  ErrorTableVersion = -12,     ///< unsupported table format version
+  ErrorTableTruncated = -13,   ///< fewer bytes than the header announces
+  ErrorTableChecksum = -14,    ///< CRC-32 mismatch: the file is corrupt
+  ErrorTableShape = -15,       ///< inconsistent sizes, grid or parameters, or a leg hash mismatch
+  ErrorTableNonFinite = -16,   ///< a stored real is NaN or infinite
+  ErrorTableMisaligned = -17,  ///< a buffer to use in place is not 8-byte aligned (or the host is
+                               ///< big-endian): copy it with load_table_from_memory instead
+  ErrorThermalInput = -20,     ///< thermal estimator: non-finite or negative current/time step
 };
 
 /// Human-readable message for a status (static storage, never allocates).

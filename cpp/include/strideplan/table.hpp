@@ -1,6 +1,7 @@
 /// @file table.hpp
-/// EnvelopeTable: the SDFE coefficient sets of a leg over its stride workspace (thesis 5.2.2),
-/// loaded from a `.sptable` file (tables/README.md) and answering any state exactly in speed.
+/// The SDFE coefficient sets of a leg over its stride workspace (thesis 5.2.2), read from the
+/// `.sptable` format (tables/README.md) and answering any state exactly in speed: TableView reads
+/// a validated table where it lies, EnvelopeTable is a TableView over storage it owns.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,7 +19,7 @@
 namespace strideplan {
 
 namespace detail {
-struct TableAccess;  // the loader (table_io.cpp) fills an EnvelopeTable through this
+struct TableAccess;  // table_io.cpp fills views and tables through this
 
 /// Per-row arrays of the planner layout, derived at load time from the stride-primitive
 /// coefficients (first 12 of a cell). With them the per-call map for an on-row height is four
@@ -91,18 +92,26 @@ enum CellCoeff : int {
   kFzfPayY = 31,
 };
 
-/// The loaded table: a grid of `H` shoulder heights by `P` shoulder positions
-/// `x_i = x0 + i dx`; per cell 32 coefficients from which `F_za`, `F_zf` follow exactly for any
-/// shoulder velocity and acceleration, plus `T` and `Tinv` (thesis eq. 5.1, 5.2).
-///
-/// Read-only after loading: one table may be shared by many planners on many threads. Built
-/// only by `load_table` / `load_table_from_memory` (table_io.hpp); a default-constructed table is
-/// empty (`loaded() == false`).
-class EnvelopeTable {
- public:
-  EnvelopeTable() = default;
+/// Alignment a table buffer needs to be used in place (TableView): the f64 fields of the format
+/// start at multiples of 8 bytes from the buffer's start (tables/README.md, "Layout").
+inline constexpr std::size_t kTableAlignment = 8;
 
-  /// True once a table has been loaded successfully.
+/// A validated table read where it lies: a grid of `H` shoulder heights by `P` shoulder
+/// positions `x_i = x0 + i dx`; per cell 32 coefficients from which `F_za`, `F_zf` follow
+/// exactly for any shoulder velocity and acceleration, plus `T` and `Tinv` (thesis eq. 5.1, 5.2).
+///
+/// Non-owning and trivially copyable: the heights, valid flags, coefficients and leg description
+/// are read in the memory it was made over (a loaded EnvelopeTable's storage, or caller-owned
+/// const bytes: flash, a memory-mapped file, a static array; see `view_table`), which must
+/// outlive the view and every Planner over it, unchanged. Also carries, when it has one, the
+/// planner layout (detail::RowArray) the Planner reads per call: an EnvelopeTable always has it;
+/// a view over bytes has it once `attach_planner_layout` gave it memory, else the Planner builds
+/// it into its own workspace at construction. A default-constructed view is empty.
+class TableView {
+ public:
+  TableView() = default;
+
+  /// True once a table has been validated (loaded or viewed) successfully.
   [[nodiscard]] bool loaded() const noexcept { return n_positions_ >= 2 && n_heights_ >= 1; }
   /// Number of height rows `H`.
   [[nodiscard]] int n_heights() const noexcept { return n_heights_; }
@@ -133,33 +142,43 @@ class EnvelopeTable {
     return heights_[static_cast<std::size_t>(r)];
   }
   /// All row heights [m], `n_heights()` values, strictly increasing.
-  [[nodiscard]] const Scalar* heights() const noexcept { return heights_.data(); }
+  [[nodiscard]] const Scalar* heights() const noexcept { return heights_; }
   /// True when cell (r, i) is a reachable state.
   [[nodiscard]] bool valid(int r, int i) const noexcept { return valid_[index(r, i)] != 0; }
   /// Valid flags of row r (`n_positions()` bytes, 0 or 1).
-  [[nodiscard]] const std::uint8_t* valid_row(int r) const noexcept {
-    return valid_.data() + index(r, 0);
-  }
+  [[nodiscard]] const std::uint8_t* valid_row(int r) const noexcept { return valid_ + index(r, 0); }
   /// The 32 coefficients of cell (r, i) in the file's cell layout (tables/README.md).
   [[nodiscard]] const Scalar* cell(int r, int i) const noexcept {
-    return coeffs_.data() + index(r, i) * static_cast<std::size_t>(kCellCoeffs);
+    return coeffs_ + index(r, i) * static_cast<std::size_t>(kCellCoeffs);
   }
   /// All coefficients, H*P*32 doubles, cell (r, i) at offset 32*(r*P + i).
-  [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_.data(); }
+  [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_; }
+  /// True when the planner layout is attached (row_array() may be called).
+  [[nodiscard]] bool has_planner_layout() const noexcept { return rows_ != nullptr; }
   /// Planner layout of row r (structure of arrays, see detail::RowArray): `row_stride()`
   /// contiguous doubles per array, positions 0..P-1 then zero padding. Not API: may change.
   [[nodiscard]] const Scalar* row_array(int r, int a) const noexcept {
-    return rows_.data() +
+    return rows_ +
            (static_cast<std::size_t>(r) * detail::kRowArrays + static_cast<std::size_t>(a)) *
                row_stride_;
   }
   /// Doubles per planner-layout array: P rounded up to 4, plus 4 so that 4-wide loads starting
   /// at any position stay inside the array.
   [[nodiscard]] std::size_t row_stride() const noexcept { return row_stride_; }
-  /// UTF-8 JSON description of the leg the table was built for.
-  [[nodiscard]] const std::string& leg_json() const noexcept { return leg_json_; }
-  /// SHA-256 of leg_json() as stored in the file.
-  [[nodiscard]] const std::array<std::uint8_t, 32>& leg_sha256() const noexcept { return sha_; }
+  /// Doubles of the planner layout (H x detail::kRowArrays x row_stride()); 0 when empty.
+  [[nodiscard]] std::size_t planner_layout_size() const noexcept {
+    return static_cast<std::size_t>(n_heights_) * detail::kRowArrays * row_stride_;
+  }
+  /// UTF-8 JSON description of the leg (`leg_json_size()` bytes, not NUL-terminated).
+  [[nodiscard]] const char* leg_json_data() const noexcept { return leg_json_; }
+  /// Bytes of the leg description.
+  [[nodiscard]] std::size_t leg_json_size() const noexcept { return leg_json_size_; }
+  /// SHA-256 of the leg description as stored in the table (32 bytes).
+  [[nodiscard]] const std::uint8_t* leg_sha256_data() const noexcept { return sha_; }
+  /// The table's bytes as validated (`file_size` bytes: the header's own size).
+  [[nodiscard]] const std::uint8_t* bytes() const noexcept { return bytes_; }
+  /// The header's `file_size` [bytes]; a view may sit in a larger region.
+  [[nodiscard]] std::size_t file_size() const noexcept { return file_size_; }
 
   /// Row(s) to use for shoulder height `h` [m] (tables/README.md, "Heights between rows").
   /// \param[in] h shoulder height [m]
@@ -255,12 +274,46 @@ class EnvelopeTable {
   Scalar mu_ = 0.0;
   Scalar gravity_ = 0.0;
   std::size_t row_stride_ = 0;
-  std::vector<Scalar> heights_;
-  std::vector<std::uint8_t> valid_;
-  AlignedScalars coeffs_;
-  AlignedScalars rows_;  // planner layout: H x kRowArrays x row_stride_
-  std::string leg_json_;
-  std::array<std::uint8_t, 32> sha_{};
+  const Scalar* heights_ = nullptr;
+  const std::uint8_t* valid_ = nullptr;
+  const Scalar* coeffs_ = nullptr;
+  const Scalar* rows_ = nullptr;  // planner layout: H x kRowArrays x row_stride(), or none
+  const char* leg_json_ = nullptr;
+  std::size_t leg_json_size_ = 0;
+  const std::uint8_t* sha_ = nullptr;
+  const std::uint8_t* bytes_ = nullptr;
+  std::size_t file_size_ = 0;
+};
+
+/// The loaded table: a TableView over storage it owns (an 8-byte aligned copy of the file's
+/// `file_size` bytes, the planner layout, and the leg description as a string).
+///
+/// Read-only after loading: one table may be shared by many planners on many threads. Built
+/// only by `load_table` / `load_table_from_memory` (table_io.hpp); a default-constructed table is
+/// empty (`loaded() == false`). Copies own their storage; a moved-from table is empty.
+class EnvelopeTable : public TableView {
+ public:
+  EnvelopeTable() = default;
+  EnvelopeTable(const EnvelopeTable& other);
+  EnvelopeTable(EnvelopeTable&& other) noexcept;
+  EnvelopeTable& operator=(const EnvelopeTable& other);
+  EnvelopeTable& operator=(EnvelopeTable&& other) noexcept;
+  ~EnvelopeTable() = default;
+
+  /// The table as a view (what a Planner reads); valid while this table lives, unchanged.
+  [[nodiscard]] const TableView& view() const noexcept { return *this; }
+  /// UTF-8 JSON description of the leg the table was built for.
+  [[nodiscard]] const std::string& leg_json() const noexcept { return leg_json_str_; }
+  /// SHA-256 of leg_json() as stored in the file.
+  [[nodiscard]] const std::array<std::uint8_t, 32>& leg_sha256() const noexcept { return sha_arr_; }
+
+ private:
+  friend struct detail::TableAccess;
+
+  AlignedScalars storage_;  // the file's bytes, f64 fields in host order (8-byte aligned)
+  AlignedScalars layout_;   // planner layout: H x kRowArrays x row_stride()
+  std::string leg_json_str_;
+  std::array<std::uint8_t, 32> sha_arr_{};
 };
 
 }  // namespace strideplan

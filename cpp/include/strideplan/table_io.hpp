@@ -1,6 +1,7 @@
 /// @file table_io.hpp
-/// Loading `.sptable` files (format version 1, tables/README.md). Init time: may allocate, never
-/// throws; every failed check of "Checks a reader must make" returns its own Status.
+/// Reading `.sptable` files (format version 1, tables/README.md): loading into an EnvelopeTable
+/// (init time: may allocate) or validating a TableView in place (no allocation). Never throws;
+/// every failed check of "Checks a reader must make" returns its own Status.
 #pragma once
 
 #include <cstddef>
@@ -16,24 +17,51 @@ inline constexpr std::uint32_t kTableFormatVersion = 1;
 /// Size of the fixed header [bytes].
 inline constexpr std::size_t kTableHeaderBytes = 136;
 
-/// Load a table from a file.
+/// Load a table from a file. The file must hold exactly `file_size` bytes: trailing bytes mean a
+/// wrong or damaged file (ErrorTableShape, in check 5's place; tables/README.md).
 /// \param[in] path file name (NUL-terminated)
 /// \param[out] out the table; left empty (`loaded() == false`) on any error
 /// \return Ok, ErrorFileIO, or one of the errors of load_table_from_memory()
 [[nodiscard]] Status load_table(const char* path, EnvelopeTable& out) noexcept;
 
-/// Load a table from a memory buffer (firmware without a file system). Checks, in this order:
-/// at least 136 bytes and the magic (ErrorTableMagic), format version (ErrorTableVersion),
-/// file_size bytes present (ErrorTableTruncated), CRC-32 (ErrorTableChecksum), shape
-/// (ErrorTableShape; parameter checks such as dx > 0 judge finite values only), finite reals
-/// (ErrorTableNonFinite), the leg JSON against its stored SHA-256 (ErrorTableShape: the CRC-32
-/// guards corruption, the digest a description edited after tabulation). Bytes after file_size
-/// are ignored. Out of memory gives ErrorFileIO.
+/// Load a table from a memory buffer (a copy is made: the buffer may be freed afterwards).
+/// Checks, in this order: at least 136 bytes and the magic (ErrorTableMagic), format version
+/// (ErrorTableVersion), file_size bytes present (ErrorTableTruncated), CRC-32
+/// (ErrorTableChecksum), shape (ErrorTableShape; parameter checks such as dx > 0 judge finite
+/// values only), finite reals (ErrorTableNonFinite), the leg JSON against its stored SHA-256
+/// (ErrorTableShape: the CRC-32 guards corruption, the digest a description edited after
+/// tabulation). Bytes after file_size are ignored. Out of memory gives ErrorFileIO.
 /// \param[in] data the bytes (no alignment needed)
 /// \param[in] size number of bytes available at data
 /// \param[out] out the table; left empty on any error
 [[nodiscard]] Status load_table_from_memory(const std::uint8_t* data, std::size_t size,
                                             EnvelopeTable& out) noexcept;
+
+/// Validate a table where it lies and read it in place (flash, a memory-mapped file, a static
+/// array): every check of load_table_from_memory(), in the same order with the same Status for
+/// the same bytes, after one more: `data` must be aligned to kTableAlignment (8) bytes, since the
+/// f64 fields are read where they are, and the host little-endian (ErrorTableMisaligned). No
+/// copy, no allocation, bounded loops. The buffer may be a larger region (bytes after file_size
+/// are not read); it must outlive the view, and every Planner over it, unchanged. The view has
+/// no planner layout: attach_planner_layout() gives it one in caller memory, else a Planner
+/// builds one in its workspace.
+/// \param[in] data the table's first byte, 8-byte aligned
+/// \param[in] size bytes available at data
+/// \param[out] out the view; left empty on any error
+[[nodiscard]] Status view_table(const std::uint8_t* data, std::size_t size,
+                                TableView& out) noexcept;
+
+/// Build the planner layout of `view` (the per-row arrays the Planner reads each call, derived
+/// from the cells' stride-primitive coefficients) in caller memory and attach it, e.g. a static
+/// array shared by several planners. No allocation.
+/// \param[in,out] view a validated view
+/// \param[out] buffer `view.planner_layout_size()` doubles or more, 8-byte aligned (any Scalar
+///             array is); written once here, then only read, so it must outlive the view
+/// \param[in] size doubles available at buffer
+/// \return Ok, ErrorNoTable (empty view), ErrorCapacity (buffer too small), or
+///         ErrorTableMisaligned (buffer not 8-byte aligned); the view is unchanged on error
+[[nodiscard]] Status attach_planner_layout(TableView& view, Scalar* buffer,
+                                           std::size_t size) noexcept;
 
 /// CRC-32 (zlib / IEEE 802.3, reflected 0xEDB88320, init and final xor 0xFFFFFFFF) of a buffer;
 /// `crc` continues a previous result (0 to start).
