@@ -16,6 +16,7 @@ endif()
 include(GNUInstallDirs)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEigen.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanWarnings.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake) # strideplan_embed_table()
 
 configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp @ONLY)
@@ -91,6 +92,7 @@ if(STRIDEPLAN_INSTALL)
                                    COMPATIBILITY SameMajorVersion)
   install(FILES ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
                 ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
+                ${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
   install(
     DIRECTORY tables/

@@ -2,3 +2,12 @@
 add_executable(strideplan_plan_stride plan_stride.cpp)
 target_link_libraries(strideplan_plan_stride PRIVATE strideplan::strideplan)
 strideplan_target_warnings(strideplan_plan_stride)
+
+# The same loop on a table compiled into the executable (as firmware does), read in place.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
+  add_executable(strideplan_plan_embedded plan_embedded.cpp)
+  target_link_libraries(strideplan_plan_embedded PRIVATE strideplan::strideplan)
+  strideplan_embed_table(strideplan_plan_embedded ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable
+                         strideplan_table)
+  strideplan_target_warnings(strideplan_plan_embedded)
+endif()

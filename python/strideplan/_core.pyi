@@ -47,6 +47,8 @@ class Status:
     
       ErrorTableNonFinite
     
+      ErrorTableMisaligned
+    
       ErrorThermalInput
     """
     ErrorCapacity: typing.ClassVar[Status]
@@ -59,6 +61,7 @@ class Status:
     ErrorResultCapacity: typing.ClassVar[Status]
     ErrorTableChecksum: typing.ClassVar[Status]
     ErrorTableMagic: typing.ClassVar[Status]
+    ErrorTableMisaligned: typing.ClassVar[Status]
     ErrorTableNonFinite: typing.ClassVar[Status]
     ErrorTableShape: typing.ClassVar[Status]
     ErrorTableTruncated: typing.ClassVar[Status]

@@ -250,8 +250,15 @@ class Table:
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Table:
-        """Parse a table file's bytes, raising a specific ``Table*Error`` for each problem."""
-        data = bytes(data)
+        """Parse a table's bytes, raising a specific ``Table*Error`` for each problem.
+
+        ``data`` may be longer than the table (a memory region): bytes after the header's
+        ``file_size`` are ignored. :func:`load_table` rejects them in a file.
+        """
+        return cls._parse(bytes(data), whole_file=False)
+
+    @classmethod
+    def _parse(cls, data: bytes, *, whole_file: bool) -> Table:
         if len(data) < HEADER_BYTES or data[:8] != MAGIC:
             raise TableMagicError(
                 "not a strideplan table: the file does not start with the magic bytes "
@@ -300,6 +307,11 @@ class Table:
             problems.append(f"sizes H={h}, P={p}, NC={nc} (need H >= 1, P >= 2, NC = 32)")
         elif file_size != _file_size(h, p, leg_len):
             problems.append(f"file_size {file_size} != {_file_size(h, p, leg_len)} from H, P, L")
+        elif whole_file and len(data) != file_size:
+            problems.append(
+                f"the file holds {len(data)} bytes, its header {file_size}: trailing bytes mean "
+                "a wrong or damaged file"
+            )
         if problems:
             raise TableShapeError("inconsistent table header: " + "; ".join(problems))
         off = HEADER_BYTES
@@ -354,12 +366,16 @@ def _file_size(h: int, p: int, leg_len: int) -> int:
 
 
 def load_table(path: str | os.PathLike[str]) -> Table:
-    """Read a ``.sptable`` file (see :meth:`Table.from_bytes` for the errors it raises)."""
+    """Read a ``.sptable`` file (see :meth:`Table.from_bytes` for the errors it raises).
+
+    The file must hold exactly ``file_size`` bytes (``TableShapeError`` otherwise), as for the
+    C++ ``strideplan::load_table``.
+    """
     try:
         data = Path(path).read_bytes()
     except OSError as exc:
         raise TableFileError(f"cannot read table file {os.fspath(path)!r}: {exc.strerror}") from exc
-    return Table.from_bytes(data)
+    return Table._parse(data, whole_file=True)
 
 
 def shipped_table(name: str = "front") -> Path:

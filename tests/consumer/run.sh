@@ -2,7 +2,8 @@
 # Consumer checks (STYLE 4.6/4.10): build cpp/examples/plan_stride.cpp against strideplan
 #   1. installed to a temporary prefix and found with find_package(strideplan CONFIG), and
 #   2. added with add_subdirectory,
-# then run both on a table.
+# then run both on a table; and cpp/examples/plan_embedded.cpp with the same table compiled in
+# by strideplan_embed_table(), checked against the file.
 # Usage: tests/consumer/run.sh [WORK_DIR [TABLE]]
 #   WORK_DIR  build/install directory (kept); default a temporary directory, removed at exit
 #   TABLE     default tables/front_leg.sptable, else a synthetic table written by
@@ -39,14 +40,17 @@ test -f "$work/prefix/include/strideplan/version.hpp"
 
 echo "== consumer 1: find_package(strideplan CONFIG)"
 cmake -S "$repo/tests/consumer/find_package" -B "$work/fp" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix${prefix_path:+;$prefix_path}" >"$work/fp-configure.log"
+  -DSTRIDEPLAN_TABLE="$table" -DCMAKE_PREFIX_PATH="$work/prefix${prefix_path:+;$prefix_path}" >"$work/fp-configure.log"
 cmake --build "$work/fp" -j"$jobs" >"$work/fp-build.log"
 "$work/fp/plan_stride" "$table"
+"$work/fp/plan_embedded" "$table"
 
 echo "== consumer 2: add_subdirectory(strideplan)"
 cmake -S "$repo/tests/consumer/add_subdirectory" -B "$work/as" -DCMAKE_BUILD_TYPE=Release \
+  -DSTRIDEPLAN_TABLE="$table" \
   ${prefix_path:+-DCMAKE_PREFIX_PATH="$prefix_path"} >"$work/as-configure.log"
 cmake --build "$work/as" -j"$jobs" >"$work/as-build.log"
 "$work/as/plan_stride" "$table"
+"$work/as/plan_embedded" "$table"
 
 echo "== consumer checks passed"

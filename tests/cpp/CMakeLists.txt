@@ -67,3 +67,12 @@ if(TARGET strideplan_plan_stride AND EXISTS ${PROJECT_SOURCE_DIR}/tables/front_l
   set_tests_properties(strideplan.example_plan_stride_front_leg
                        PROPERTIES PASS_REGULAR_EXPRESSION "1000 cycles: [1-9][0-9]* feasible")
 endif()
+
+# The embedded table (strideplan_embed_table): its bytes are the file's, it validates in place and
+# every plan on it equals the plan on the loaded file.
+if(TARGET strideplan_plan_embedded)
+  add_test(NAME strideplan.example_plan_embedded
+           COMMAND strideplan_plan_embedded ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
+  set_tests_properties(strideplan.example_plan_embedded
+                       PROPERTIES PASS_REGULAR_EXPRESSION "1000 plans identical to the file's")
+endif()

@@ -259,7 +259,7 @@ NEGATIVE = [s for s in _core.Status.__members__.values() if int(s) < 0]
 
 
 def test_status_map_is_total():
-    assert len(NEGATIVE) >= 17
+    assert len(NEGATIVE) >= 18
     for status in NEGATIVE:
         cls = errors.error_class_for(status.name)
         assert issubclass(cls, errors.StrideplanError)
@@ -288,6 +288,7 @@ def test_every_error_status_has_its_own_class():
         "ErrorTableChecksum",
         "ErrorTableShape",
         "ErrorTableNonFinite",
+        "ErrorTableMisaligned",
         "ErrorResultCapacity",
         "ErrorNoTable",
         "ErrorInvalidArgument",

@@ -2,7 +2,8 @@
 
 Verbs: ``tabulate`` (the offline step), ``plan`` (plan a stride from a table), ``validate`` (plan,
 verify and simulate a stride), ``envelope``, ``forcemap``, ``study``, ``compare`` (design tools),
-``thermal``, ``protraction``, ``hopper``. ``strideplan <verb> --help`` documents each. Benchmarks
+``thermal``, ``protraction``, ``hopper``, ``export-c`` (a table as a C++ header for firmware).
+``strideplan <verb> --help`` documents each. Benchmarks
 are not a verb: ``bench/run.sh`` runs them.
 
 Each verb module's ``add_parser(subparsers)`` registers its verbs, with ``func`` set to the
@@ -17,7 +18,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import StrideplanError
-from . import forcemap, hopper, plan, protraction, tabulate, thermal, validate
+from . import export_c, forcemap, hopper, plan, protraction, tabulate, thermal, validate
 
 __all__ = ["build_parser", "main"]
 
@@ -30,6 +31,7 @@ _ADD_PARSERS = (
     thermal.add_parser,
     protraction.add_parser,
     hopper.add_parser,
+    export_c.add_parser,
 )
 
 

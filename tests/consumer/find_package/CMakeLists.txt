@@ -10,3 +10,11 @@ endif()
 
 add_executable(plan_stride ${CMAKE_CURRENT_SOURCE_DIR}/../../../cpp/examples/plan_stride.cpp)
 target_link_libraries(plan_stride PRIVATE strideplan::strideplan)
+
+# A table compiled in with strideplan_embed_table() (from the installed package), read in place.
+if(NOT COMMAND strideplan_embed_table)
+  message(FATAL_ERROR "strideplan_embed_table() is not defined")
+endif()
+add_executable(plan_embedded ${CMAKE_CURRENT_SOURCE_DIR}/../../../cpp/examples/plan_embedded.cpp)
+target_link_libraries(plan_embedded PRIVATE strideplan::strideplan)
+strideplan_embed_table(plan_embedded ${STRIDEPLAN_TABLE} strideplan_table)

@@ -1,0 +1,76 @@
+# strideplan_embed_table(TARGET TABLE [NAME])
+#
+# Compiles a table into a firmware image: writes NAME.h into the build tree, holding the bytes
+# of TABLE (a .sptable) as `alignas(8) inline constexpr std::uint8_t NAME[]` and
+# `NAME_size`, and adds its folder to TARGET's include path, so a source can
+#   #include "NAME.h"
+#   strideplan::TableView view;
+#   strideplan::view_table(NAME, NAME_size, view);   // validated in place (tables/README.md)
+# NAME defaults to TABLE's file name without extension and must be a C identifier. Pure CMake
+# (file(READ ... HEX)): no Python when the firmware is built. The header is byte for byte the
+# one `strideplan export-c TABLE -o NAME.h` writes. It is regenerated when TABLE changes (the
+# table is a configure dependency) and rewritten only when its text changes.
+include_guard(GLOBAL)
+
+function(strideplan_embed_table target table)
+  if(ARGC GREATER 3)
+    message(FATAL_ERROR "strideplan_embed_table(TARGET TABLE [NAME]): too many arguments")
+  endif()
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "strideplan_embed_table: ${target} is not a target")
+  endif()
+  get_filename_component(_path "${table}" ABSOLUTE BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+  get_filename_component(_file "${_path}" NAME)
+  if(ARGC EQUAL 3)
+    set(_name "${ARGV2}")
+  else()
+    get_filename_component(_name "${_path}" NAME_WLE)
+  endif()
+  if(NOT _name MATCHES "^[A-Za-z_][A-Za-z0-9_]*$" OR _name MATCHES "^__")
+    message(FATAL_ERROR "strideplan_embed_table: array name '${_name}' is not a C identifier; "
+                        "pass NAME (letters, digits, _)")
+  endif()
+  if(NOT EXISTS "${_path}" OR IS_DIRECTORY "${_path}")
+    message(FATAL_ERROR "strideplan_embed_table: table file ${_path} not found")
+  endif()
+  file(SIZE "${_path}" _size)
+  file(READ "${_path}" _hex HEX)
+  # The magic "SPTABLE\0" (format check 1); every other check is view_table's, at run time.
+  if(_size LESS 136 OR NOT _hex MATCHES "^53505441424c4500")
+    message(FATAL_ERROR "strideplan_embed_table: ${_path} is not a strideplan table")
+  endif()
+  # 12 bytes per line: "  0x53, 0x50, ...,"
+  string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1, " _body "${_hex}")
+  string(REPEAT "0x[0-9a-f][0-9a-f], " 12 _line) # (CMake regexes have no {n})
+  string(REGEX REPLACE "(${_line})" "\\1\n" _body "${_body}")
+  string(REPLACE ", \n" ",\n  " _body "${_body}")
+  string(REGEX REPLACE ", $" "," _body "${_body}")
+  string(REGEX REPLACE ",\n  $" "," _body "${_body}")
+  set(_dir "${CMAKE_CURRENT_BINARY_DIR}/strideplan_embed/${target}")
+  string(
+    CONCAT
+      _text
+      "// ${_name}: the strideplan table ${_file} (${_size} bytes) as a const byte array.\n"
+      "// Generated (strideplan export-c or strideplan_embed_table); do not edit. Use it in\n"
+      "// place: strideplan::view_table(${_name}, ${_name}_size, view) (8-byte aligned).\n"
+      "#pragma once\n"
+      "\n"
+      "#include <cstddef>\n"
+      "#include <cstdint>\n"
+      "\n"
+      "alignas(8) inline constexpr std::uint8_t ${_name}[${_size}] = {\n"
+      "  ${_body}\n"
+      "};\n"
+      "inline constexpr std::size_t ${_name}_size = ${_size};\n")
+  set(_header "${_dir}/${_name}.h")
+  set(_old "")
+  if(EXISTS "${_header}")
+    file(READ "${_header}" _old)
+  endif()
+  if(NOT _old STREQUAL _text)
+    file(WRITE "${_header}" "${_text}")
+  endif()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_path}")
+  target_include_directories(${target} PRIVATE "${_dir}")
+  target_sources(${target} PRIVATE "${_header}")
+endfunction()
