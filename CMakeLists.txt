@@ -90,10 +90,11 @@ if(STRIDEPLAN_INSTALL)
     INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
                                    COMPATIBILITY SameMajorVersion)
-  install(FILES ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
-                ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
-                ${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake
-          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
+  install(
+    FILES ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
+          ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
+          ${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
   install(
     DIRECTORY tables/
     DESTINATION ${CMAKE_INSTALL_DATADIR}/strideplan/tables

@@ -48,20 +48,19 @@ function(strideplan_embed_table target table)
   string(REGEX REPLACE ",\n  $" "," _body "${_body}")
   set(_dir "${CMAKE_CURRENT_BINARY_DIR}/strideplan_embed/${target}")
   string(
-    CONCAT
-      _text
-      "// ${_name}: the strideplan table ${_file} (${_size} bytes) as a const byte array.\n"
-      "// Generated (strideplan export-c or strideplan_embed_table); do not edit. Use it in\n"
-      "// place: strideplan::view_table(${_name}, ${_name}_size, view) (8-byte aligned).\n"
-      "#pragma once\n"
-      "\n"
-      "#include <cstddef>\n"
-      "#include <cstdint>\n"
-      "\n"
-      "alignas(8) inline constexpr std::uint8_t ${_name}[${_size}] = {\n"
-      "  ${_body}\n"
-      "};\n"
-      "inline constexpr std::size_t ${_name}_size = ${_size};\n")
+    CONCAT _text
+           "// ${_name}: the strideplan table ${_file} (${_size} bytes) as a const byte array.\n"
+           "// Generated (strideplan export-c or strideplan_embed_table); do not edit. Use it in\n"
+           "// place: strideplan::view_table(${_name}, ${_name}_size, view) (8-byte aligned).\n"
+           "#pragma once\n"
+           "\n"
+           "#include <cstddef>\n"
+           "#include <cstdint>\n"
+           "\n"
+           "alignas(8) inline constexpr std::uint8_t ${_name}[${_size}] = {\n"
+           "  ${_body}\n"
+           "};\n"
+           "inline constexpr std::size_t ${_name}_size = ${_size};\n")
   set(_header "${_dir}/${_name}.h")
   set(_old "")
   if(EXISTS "${_header}")

@@ -79,8 +79,7 @@ int main(int argc, char** argv) {
     feasible += out.feasible ? 1 : 0;
     if (argc >= 2) {
       if (on_file.plan(st.forces, st.h, st.v, ref) != Status::Ok || !same(out, ref)) {
-        return std::fprintf(stderr, "cycle %d: the view and the file plan differently\n", cycle),
-               1;
+        return std::fprintf(stderr, "cycle %d: the view and the file plan differently\n", cycle), 1;
       }
       ++identical;
     }
