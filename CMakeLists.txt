@@ -28,14 +28,14 @@ include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake) # strideplan_embed_ta
 configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp @ONLY)
 
-# One .cpp per concept under cpp/src (status, table_io, planner, forcemap, thermal, ...).
-file(GLOB STRIDEPLAN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
-if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
-  # Bare metal gets the real-time core only: the offline kernels (stance dynamics and
-  # tabulation, force maps) are desktop code and report allocation failures as exceptions.
-  list(FILTER STRIDEPLAN_SOURCES EXCLUDE REGEX "/(offline|forcemap)\\.cpp$")
-endif()
-add_library(strideplan ${STRIDEPLAN_SOURCES})
+# The real-time core, what a controller links (strideplan::strideplan): table reading and
+# validation (and the in-place view), the envelope test, capability matrix, planner, status and
+# the online thermal estimator. One .cpp per concept.
+add_library(
+  strideplan
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp ${PROJECT_SOURCE_DIR}/cpp/src/thermal.cpp)
 # The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps
 # sqrt scalar (it must set EDOM for negative arguments); results are the same IEEE values.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -68,6 +68,26 @@ target_include_directories(
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strideplan PUBLIC Eigen3::Eigen)
 strideplan_target_warnings(strideplan)
+
+# The offline kernels (strideplan::offline): chain and stance dynamics, the tabulation
+# coefficients and the force-map counter, for the Python extension and whoever asks for them;
+# never in a controller. Their headers (cpp/offline/include) are not installed. Desktop code
+# (allocation failures are exceptions), so bare-metal builds have none.
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_library(
+    strideplan_offline
+    ${PROJECT_SOURCE_DIR}/cpp/offline/chain_dynamics.cpp
+    ${PROJECT_SOURCE_DIR}/cpp/offline/stance.cpp ${PROJECT_SOURCE_DIR}/cpp/offline/forcemap.cpp)
+  add_library(strideplan::offline ALIAS strideplan_offline)
+  set_target_properties(strideplan_offline PROPERTIES CXX_EXTENSIONS OFF)
+  target_include_directories(strideplan_offline
+                             PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/offline/include>)
+  target_link_libraries(strideplan_offline PUBLIC strideplan::strideplan)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(strideplan_offline PRIVATE -ffp-contract=off) # as the core, above
+  endif()
+  strideplan_target_warnings(strideplan_offline)
+endif()
 
 if(STRIDEPLAN_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)

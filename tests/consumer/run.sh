@@ -53,4 +53,20 @@ cmake --build "$work/as" -j"$jobs" >"$work/as-build.log"
 "$work/as/plan_stride" "$table"
 "$work/as/plan_embedded" "$table"
 
+echo "== a controller linking strideplan::strideplan holds no offline code"
+# The offline kernels' entry points (chain dynamics, stance model and tabulation coefficients,
+# force-map counter) live in strideplan::offline; none may reach a controller's binary.
+offline_symbols='strideplan::(chain_dynamics|chain_point|stance_sdfe|stance_coefficients|stance_ik_two_link|force_map_counts|PlanarChain)'
+for exe in "$work/fp/plan_stride" "$work/fp/plan_embedded" "$work/as/plan_stride" \
+  "$work/as/plan_embedded"; do
+  test "$(nm -C "$exe" | grep -c strideplan::)" -gt 0 # the check can see strideplan's symbols
+  if nm -C "$exe" | grep -E "$offline_symbols"; then
+    echo "$exe holds offline code (above)" >&2
+    exit 1
+  fi
+done
+test ! -e "$work/prefix/include/strideplan/stance.hpp" # offline headers are not installed
+test ! -e "$work/prefix/include/strideplan/chain_dynamics.hpp"
+test ! -e "$work/prefix/include/strideplan/forcemap.hpp"
+
 echo "== consumer checks passed"

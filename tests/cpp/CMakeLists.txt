@@ -9,17 +9,26 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-ffp-contract=off)
 endif()
 
-# Every tests/cpp/test_<concept>.cpp is one test executable (other concepts add theirs here).
-file(GLOB _strideplan_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-list(FILTER _strideplan_test_sources EXCLUDE REGEX "test_no_exceptions_tu\\.cpp$")
-foreach(src ${_strideplan_test_sources})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(strideplan_${name} ${src})
+# Each tests/cpp/test_<concept>.cpp is one test executable (a new concept adds its name here).
+set(_strideplan_tests
+    test_envelope
+    test_kernels
+    test_no_alloc
+    test_no_except
+    test_planner
+    test_stance
+    test_table_io
+    test_table_view
+    test_thermal)
+foreach(name ${_strideplan_tests})
+  add_executable(strideplan_${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   target_link_libraries(strideplan_${name} PRIVATE strideplan::strideplan doctest::doctest
                                                    Threads::Threads)
   strideplan_target_warnings(strideplan_${name})
   add_test(NAME strideplan.${name} COMMAND strideplan_${name})
 endforeach()
+# The offline kernels' test links them (strideplan::offline); the others the core alone.
+target_link_libraries(strideplan_test_stance PRIVATE strideplan::offline)
 target_compile_definitions(strideplan_test_table_view
                            PRIVATE STRIDEPLAN_TABLES_DIR="${PROJECT_SOURCE_DIR}/tables")
 

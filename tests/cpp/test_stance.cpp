@@ -11,6 +11,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "strideplan/chain_dynamics.hpp"
+#include "strideplan/stance.hpp"
 #include "strideplan/strideplan.hpp"
 
 using strideplan::JointKind;

@@ -1,13 +1,11 @@
 /// @file strideplan.hpp
-/// Umbrella header: every public header of strideplan, one include per line.
+/// Umbrella header: every public header of the real-time core (target strideplan::strideplan),
+/// one include per line. The offline kernels (strideplan::offline) have their own headers.
 #pragma once
 
 #include "strideplan/capability.hpp"
-#include "strideplan/chain_dynamics.hpp"
 #include "strideplan/envelope.hpp"
-#include "strideplan/forcemap.hpp"
 #include "strideplan/planner.hpp"
-#include "strideplan/stance.hpp"
 #include "strideplan/status.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/table_io.hpp"
