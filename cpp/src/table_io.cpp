@@ -22,7 +22,7 @@
 // Allocation failures become ErrorFileIO where C++ exceptions exist. Built without them
 // (-fno-exceptions, e.g. firmware), there is nothing to catch: an allocation that fails ends the
 // program (operator new cannot return), which at init time is the only choice left anyway.
-#if defined(__cpp_exceptions)
+#ifdef __cpp_exceptions
 #define STRIDEPLAN_TRY try
 #define STRIDEPLAN_CATCH_ALL catch (...)
 #else
@@ -54,7 +54,7 @@ constexpr std::size_t kOffVersion = 8, kOffFlags = 12, kOffFileSize = 16, kOffH 
 
 // Where the sections of a checked table lie (tables/README.md, "Layout"), and its header reals.
 struct Layout {
-  std::uint64_t file_size = 0, H = 0, P = 0, L = 0;
+  std::uint64_t file_size = 0, n_heights = 0, n_positions = 0, leg_bytes = 0;
   std::uint64_t off_valid = 0, off_coeffs = 0, off_json = 0;
   double x0 = 0, dx = 0, v_min = 0, v_max = 0, ts_max = 0, tk_max = 0, mu = 0, gravity = 0;
 };
@@ -160,9 +160,9 @@ struct TableAccess {
     if (std::memcmp(sha.data(), d + kOffSha, sha.size()) != 0) return Status::ErrorTableShape;
 
     lay.file_size = file_size;
-    lay.H = H;
-    lay.P = P;
-    lay.L = L;
+    lay.n_heights = H;
+    lay.n_positions = P;
+    lay.leg_bytes = L;
     lay.off_valid = off_valid;
     lay.off_coeffs = off_coeffs;
     lay.off_json = off_json;
@@ -173,8 +173,8 @@ struct TableAccess {
   // A view over checked bytes `d` (8-byte aligned, f64 fields in host order), no layout.
   static void set_view(TableView& v, const std::uint8_t* d, const Layout& lay) noexcept {
     v = TableView{};
-    v.n_heights_ = static_cast<int>(lay.H);
-    v.n_positions_ = static_cast<int>(lay.P);
+    v.n_heights_ = static_cast<int>(lay.n_heights);
+    v.n_positions_ = static_cast<int>(lay.n_positions);
     v.x0_ = lay.x0;
     v.dx_ = lay.dx;
     v.v_min_ = lay.v_min;
@@ -183,13 +183,13 @@ struct TableAccess {
     v.tk_max_ = lay.tk_max;
     v.mu_ = lay.mu;
     v.gravity_ = lay.gravity;
-    v.row_stride_ = (static_cast<std::size_t>(lay.P) + 3U) / 4U * 4U + 4U;
+    v.row_stride_ = (static_cast<std::size_t>(lay.n_positions) + 3U) / 4U * 4U + 4U;
     // The format puts every f64 field at a multiple of 8 from the start (tables/README.md).
     v.heights_ = reinterpret_cast<const Scalar*>(d + kTableHeaderBytes);
     v.valid_ = d + lay.off_valid;
     v.coeffs_ = reinterpret_cast<const Scalar*>(d + lay.off_coeffs);
     v.leg_json_ = reinterpret_cast<const char*>(d + lay.off_json);
-    v.leg_json_size_ = static_cast<std::size_t>(lay.L);
+    v.leg_json_size_ = static_cast<std::size_t>(lay.leg_bytes);
     v.sha_ = d + kOffSha;
     v.bytes_ = d;
     v.file_size_ = static_cast<std::size_t>(lay.file_size);
@@ -247,8 +247,9 @@ struct TableAccess {
         std::memcpy(dst + off + 8U * k, &v, sizeof v);
       }
     };
-    decode(kTableHeaderBytes, lay.H);
-    decode(lay.off_coeffs, lay.H * lay.P * static_cast<std::uint64_t>(kCellCoeffs));
+    decode(kTableHeaderBytes, lay.n_heights);
+    decode(lay.off_coeffs,
+           lay.n_heights * lay.n_positions * static_cast<std::uint64_t>(kCellCoeffs));
     set_view(t, dst, lay);
     t.layout_.assign(t.planner_layout_size(), 0.0);
     build_rows(t, t.layout_.data());
@@ -303,10 +304,10 @@ struct TableAccess {
 
 }  // namespace detail
 
-EnvelopeTable::EnvelopeTable(const EnvelopeTable& other) : TableView() {
+EnvelopeTable::EnvelopeTable(const EnvelopeTable& other) : TableView(other) {
   detail::TableAccess::copy(*this, other);
 }
-EnvelopeTable::EnvelopeTable(EnvelopeTable&& other) noexcept : TableView() {
+EnvelopeTable::EnvelopeTable(EnvelopeTable&& other) noexcept {
   detail::TableAccess::move(*this, other);
 }
 EnvelopeTable& EnvelopeTable::operator=(const EnvelopeTable& other) {
