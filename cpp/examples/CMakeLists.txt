@@ -12,3 +12,11 @@ strideplan_target_warnings(strideplan_plan_stride)
 add_executable(strideplan_mpc_constraints mpc_constraints.cpp)
 target_link_libraries(strideplan_mpc_constraints PRIVATE strideplan::strideplan)
 strideplan_target_warnings(strideplan_mpc_constraints)
+# The same loop on a table compiled into the executable (as firmware does), read in place.
+if(EXISTS ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
+  add_executable(strideplan_plan_embedded plan_embedded.cpp)
+  target_link_libraries(strideplan_plan_embedded PRIVATE strideplan::strideplan)
+  strideplan_embed_table(strideplan_plan_embedded ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable
+                         strideplan_table)
+  strideplan_target_warnings(strideplan_plan_embedded)
+endif()

@@ -92,7 +92,7 @@ Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
 Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity,
                             ConstraintRows& out) const noexcept {
   mark_empty(out);
-  const EnvelopeTable& t = *table_;
+  const TableView& t = table_;
   if (!t.loaded()) return Status::ErrorNoTable;
   if (n_samples <= 0) return Status::ErrorEmptyProfile;
   const int p = t.n_positions();

@@ -47,6 +47,8 @@ class Status:
     
       ErrorTableNonFinite
     
+      ErrorTableMisaligned
+    
       ErrorThermalInput
     
       ErrorTouchdownOutOfRange
@@ -64,6 +66,7 @@ class Status:
     ErrorRowsCapacity: typing.ClassVar[Status]
     ErrorTableChecksum: typing.ClassVar[Status]
     ErrorTableMagic: typing.ClassVar[Status]
+    ErrorTableMisaligned: typing.ClassVar[Status]
     ErrorTableNonFinite: typing.ClassVar[Status]
     ErrorTableShape: typing.ClassVar[Status]
     ErrorTableTruncated: typing.ClassVar[Status]
