@@ -60,7 +60,7 @@ def test_name_option_and_identifier_check(
     src = TABLES / "front_leg.sptable"
     out = tmp_path / "front-leg.h"
     assert main(["export-c", str(src), "-o", str(out)]) == 2  # stem is not an identifier
-    lines = capsys.readouterr().out.strip().splitlines()
+    lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1
     assert "C identifier" in lines[0]
     assert not out.exists()
@@ -88,7 +88,7 @@ def test_bad_tables_exit_2_with_one_line(
             src.write_bytes(data)
         out = tmp_path / "t.h"
         assert main(["export-c", str(src), "-o", str(out)]) == 2, fname
-        lines = capsys.readouterr().out.strip().splitlines()
+        lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1, fname
         assert lines[0].startswith("strideplan export-c: "), fname
         assert not out.exists()
@@ -96,7 +96,7 @@ def test_bad_tables_exit_2_with_one_line(
         main(["export-c", str(TABLES / "front_leg.sptable"), "-o", str(tmp_path / "no" / "t.h")])
         == 2
     )
-    assert len(capsys.readouterr().out.strip().splitlines()) == 1
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
 def test_trailing_bytes_in_a_file_are_rejected_by_both_readers(tmp_path: Path) -> None:

@@ -9,12 +9,11 @@ header, byte for byte, without Python.
 from __future__ import annotations
 
 import argparse
-import os
 import re
-import tempfile
 from pathlib import Path
 
 from ..errors import StrideplanError
+from ..outputs import atomic_write
 from .common import add_verb, exit_2_on
 
 __all__ = ["add_parser", "header_text", "run"]
@@ -64,7 +63,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("--name", default=None, help="array name, a C identifier (default: NAME)")
 
 
-@exit_2_on(StrideplanError, OSError, prefix="strideplan export-c: ")
+@exit_2_on(StrideplanError, OSError, verb="export-c")
 def run(args: argparse.Namespace) -> int:
     """Check the table as a file (every check of the format), then write the header atomically."""
     from ..tabulate import load_table
@@ -77,17 +76,7 @@ def run(args: argparse.Namespace) -> int:
     load_table(args.table)  # raises a Table*Error for a bad or damaged file
     data = args.table.read_bytes()
     text = header_text(data, name, args.table.name)
-    out = args.output
-    # Temp file in the target's folder, then rename: a reader never sees half a header.
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    # Temp file beside the target, then rename: a reader never sees half a header.
+    out = atomic_write(args.output, lambda fh: fh.write(text.encode("ascii")), (".h", ".hpp"))
     print(f"wrote {out} ({name}, {len(data)} bytes)")
     return 0
