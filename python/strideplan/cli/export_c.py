@@ -54,9 +54,10 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "export-c",
         run,
         help="write a table as a C++ header (aligned const byte array) for firmware",
-        description="Write TABLE as a C++17 header: `alignas(8) inline constexpr std::uint8_t "
-        "NAME[]` with the file's bytes and `NAME_size`, to read in place with "
-        "strideplan::view_table. NAME is --name, else the output file's stem.",
+        description="Write TABLE as a C++17 header for firmware: an 8-byte aligned constant byte "
+        "array NAME holding the file's bytes and its size NAME_size, to read in place with "
+        "strideplan::view_table (no copy). NAME is --name, else the output file's stem. The "
+        "table is checked first (every check of the format); an existing header is replaced.",
     )
     p.add_argument("table", type=Path, help="the .sptable to embed")
     p.add_argument("-o", "--output", type=Path, required=True, help="output header NAME.h")
