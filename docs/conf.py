@@ -18,14 +18,16 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "python"))
 os.environ.setdefault("MPLBACKEND", "Agg")
-
-import strideplan  # noqa: E402
+try:  # an installed package, or the sources on PYTHONPATH
+    import strideplan
+except ImportError:  # a source checkout whose python/ holds the built extension
+    sys.path.insert(0, str(ROOT / "python"))
+    import strideplan
 
 project = "strideplan"
 author = "strideplan developers"
-copyright = "strideplan developers, BSD-3-Clause"  # noqa: A001
+copyright = "strideplan developers, BSD-3-Clause"
 release = strideplan.__version__
 version = release
 
@@ -62,7 +64,7 @@ if os.environ.get("STRIDEPLAN_DOCS_SKIP_DOXYGEN") != "1":
     (ROOT / "build" / "doxygen").mkdir(parents=True, exist_ok=True)
     subprocess.run(["doxygen", str(ROOT / "docs" / "Doxyfile")], cwd=ROOT, check=True)
 sys.path.insert(0, str(ROOT / "docs"))
-from _cpp_api import write_cpp_api  # noqa: E402
+from _cpp_api import write_cpp_api
 
 write_cpp_api(DOXYGEN_XML, ROOT / "docs" / "api" / "cpp.rst")
 breathe_projects = {"strideplan": str(DOXYGEN_XML)}

@@ -20,7 +20,7 @@ PRELOAD = 20.0  # vertical foot force added to every sample [N]
 
 table = sp.load_table(sp.shipped_table("front"))
 profile = sp.from_gait(MASS, LEGS_IN_STANCE, DUTY, FREQ, speed=SPEED, table_dx=table.dx)
-foot = np.asarray(profile.forces) + [0.0, PRELOAD]
+foot = np.asarray(profile.forces) + np.array([0.0, PRELOAD])
 s = foot.shape[0]
 
 # Demand: the foot force on top of F_zf along the stride of the middle reachable touchdown.

@@ -291,7 +291,7 @@ struct Baseline {
 #ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
 /// The front leg's stance chain in Pinocchio (same as bench/python/benchlib.py and
 /// tests/python/pin_models.py): prismatic x, prismatic y shoulder carriers, revolute shoulder
-/// and knee, armature = drive inertias; parameters of Leg.front() (DESIGN.md seed).
+/// and knee, armature = drive inertias; parameters of Leg.front() (docs/design.md).
 struct PinLeg {
   double l1 = 0.240, l2 = 0.320;
   double q1_min = -170.0 * M_PI / 180.0, q1_max = -20.0 * M_PI / 180.0;
@@ -367,7 +367,7 @@ struct PinResult {
   std::vector<std::uint8_t> R;  // p x s
 };
 
-/// Least-effort feasible diagonal of R (ties: smallest k), as DESIGN.md "Planning".
+/// Least-effort feasible diagonal of R (ties: smallest k), as docs/design.md "Planning".
 int pin_select(const std::vector<std::uint8_t>& R, const std::vector<double>& acc, int p, int s) {
   int best = -1;
   double best_acc = 0;

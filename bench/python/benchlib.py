@@ -82,7 +82,7 @@ def stride_demand(
     vertical of peak ``peak`` [N] and a zero-impulse cubic fore-aft (braking then propulsion)
     of ``fore_aft`` times the vertical, sampled at the middle of each of the ``s`` intervals
     ``tau_j = (j + 1/2) / s`` (the endpoints of the parabola are zero foot force, which the
-    strict contact test of DESIGN.md rejects).
+    strict contact test of docs/design.md rejects).
     """
     tau = (np.arange(s) + 0.5) / s
     p = 4.0 * tau * (1.0 - tau)  # unit-peak parabola

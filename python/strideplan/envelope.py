@@ -154,7 +154,8 @@ def sdfe_contains(
 ) -> NDArray[np.bool_]:
     """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
-    ``|d_x| <= mu d_y`` of the foot force ``d = F - F_zf`` (thesis 5.2.2, DESIGN.md)."""
+    ``|d_x| <= mu d_y`` of the foot force ``d = F - F_zf`` (thesis 5.2.2; docs/design.md, "The
+    SDFE and its membership rule")."""
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
     return np.asarray(

@@ -579,12 +579,12 @@ def max_speed(
 ) -> float:
     """Maximum-speed estimate [m/s]: the speed at which the propulsive area vanishes (thesis 5.1).
 
-    "When this area vanishes altogether it becomes impossible to maintain the current velocity"
-    (an overestimate). Found by bisection on the largest ``F_bx`` any configuration's SDFE reaches
+    "When this area vanishes altogether it becomes impossible to maintain the current velocity" (an
+    overestimate). Found by bisection on the largest ``F_bx`` any configuration's SDFE reaches
     (:func:`propulsive_reach`), which is > 0 exactly while the propulsive area is. On the stride
     primitive ``F_zf`` and ``F_za`` are exactly affine in ``v^2`` and ``Tinv`` does not depend on
-    ``v`` (DESIGN.md), so the dynamics are evaluated twice and each bisection step is exact.
-    ``shoulder`` (N, 2) replaces the workspace sweep (e.g.
+    ``v`` (docs/design.md, "A fact worth using"), so the dynamics are evaluated twice and each
+    bisection step is exact. ``shoulder`` (N, 2) replaces the workspace sweep (e.g.
     :func:`~strideplan.stance.stride_states`); ``support`` as in :func:`propulsive_reach` (the
     definition of :attr:`ForceMap.propulsive_area`). Returns 0 if there is no propulsion even at
     rest and ``inf`` if it persists past ``v_max``.

@@ -6,9 +6,10 @@ revolute or a prismatic joint. The chain's joint coordinates ``q`` (one per link
 *actuated* coordinates ``u`` (two for a leg in stance) through a linear coupling ``q = C u``; this
 models the rear leg's four-bar, which keeps the metatarsal parallel to the femur (thesis 3.3.2).
 
-Conventions (DESIGN.md): SI units and radians; ``x`` forward, ``y`` up; a revolute coordinate is the
-counter-clockwise angle of a link relative to the previous one (the first link's angle is measured
-from the forward horizontal); actuated coordinates are ordered proximal to distal (shoulder, knee).
+Conventions (docs/design.md, "Conventions"): SI units and radians; ``x`` forward, ``y`` up; a
+revolute coordinate is the counter-clockwise angle of a link relative to the previous one (the first
+link's angle is measured from the forward horizontal); actuated coordinates are ordered proximal to
+distal (shoulder, knee).
 """
 
 from __future__ import annotations
@@ -187,7 +188,8 @@ class Leg:
     # ---------------------------------------------------------------- presets
     @classmethod
     def front(cls) -> Leg:
-        """The MIT Cheetah front leg (thesis Table 4.1, Table 3.3, DESIGN.md seed parameters).
+        """The MIT Cheetah front leg (thesis Table 4.1, Table 3.3; docs/design.md,
+        "Seed parameters: the front leg").
 
         Humerus 0.240 m / 0.200 kg / 9.7e-4 kg m^2, radius + foot 0.320 m / 0.180 kg / 1.5e-3 kg m^2,
         COMs at mid-length; drive inertias 4.7e-3 (shoulder) and 9.9e-4 (knee) kg m^2; HT05001 peak
@@ -334,7 +336,7 @@ class Leg:
         """SHA-256 of :meth:`to_json` (hex)."""
         return hashlib.sha256(self.to_json()).hexdigest()
 
-    # Methods implemented in the physics modules, attached here for the DESIGN.md API.
+    # Methods implemented in the physics modules, offered on the leg itself (public API).
     def envelope(
         self, x: float, h: float, v: float = 0.0, vy: float = 0.0, ax: float = 0.0, ay: float = 0.0
     ) -> Envelope:

@@ -3,7 +3,7 @@
 Model (:func:`leg_mjcf`). MuJoCo works in 3-D; the leg moves in MuJoCo's ``x-y`` plane, which *is*
 strideplan's sagittal plane with no remapping: ``x`` forward, ``y`` up, gravity ``(0, -9.81, 0)``,
 every hinge about ``+z = x cross y``, so a MuJoCo hinge angle is strideplan's joint coordinate and a
-positive motor torque turns the distal link counter-clockwise (DESIGN.md conventions).
+positive motor torque turns the distal link counter-clockwise (docs/design.md, "Conventions").
 
 * ``carrier``: the shoulder, a body on a single ``slide`` joint along ``x`` at the fixed height
   ``y = h`` (the stride line; ``vy = 0``, so no vertical carrier is needed: the world holds the

@@ -12,9 +12,9 @@ written in normalised stance time ``tau = t / t_s`` (``0 <= tau <= 1``):
   equal impulses (its extremes are ``-+1/sqrt(3)`` at ``tau = 1/2 -+ 1/(2 sqrt(3))``); the
   asymmetry term (``profDesign``'s ``u5``) sets the net fore-aft impulse ``Fx_mean t_s``.
 
-Both start and end at zero force. Forces are body forces (DESIGN.md: the force the leg applies to
-the body at the shoulder; ``x`` forward, ``y`` up), so a braking-then-propulsion stride has
-``F_x < 0`` first.
+Both start and end at zero force. Forces are body forces (docs/design.md, "Conventions": the force
+the leg applies to the body at the shoulder; ``x`` forward, ``y`` up), so a braking-then-propulsion
+stride has ``F_x < 0`` first.
 
 Sizing from the gait uses the thesis's impulse balance (eq. 1.1 and 1.2, section 1.2.4): over a
 stride of period ``T = 1/f`` gravity takes ``m g T`` of vertical momentum and drag
@@ -27,7 +27,7 @@ number of legs in stance) gives the mean force of one leg while it is in stance:
 
 Samples are taken every ``dt`` from touchdown to lift-off, ``t_j = j dt`` (``j = 0 .. s-1``,
 ``(s - 1) dt = t_s``), the grid ``Planner.plan`` expects when ``dt = dx / v`` for a table whose
-positions are ``dx`` apart (DESIGN.md, "Planning").
+positions are ``dx`` apart (docs/design.md, "Planning").
 """
 
 from __future__ import annotations
@@ -139,7 +139,7 @@ def for_table(
 ) -> TableSampling:
     """Snap a stance (given by its length or its duration) to a table's x spacing.
 
-    The samples must fall on the table's positions (DESIGN.md "Planning": sample ``j`` at
+    The samples must fall on the table's positions (docs/design.md, "Planning": sample ``j`` at
     ``x_{k+j}``), so ``dt = table_dx / velocity`` and the stance covers a whole number of steps,
     the one nearest the request (at least one).
     """
@@ -439,10 +439,10 @@ def parabolic_vertical(
 ) -> StrideProfile:
     """Vertical body force ``F_y(t) = 4 F_peak (t/t_s)(1 - t/t_s)``, ``F_x = 0``.
 
-    Set by its ``peak`` [N] or its ``impulse`` [N s] (``impulse = (2/3) peak stance_time``,
-    DESIGN.md's vertical impulse estimate; ``profDesign``'s ``f1y``). Sampled at ``n_samples``
-    points (default 21) or every ``dt`` (which must divide ``stance_time``; see
-    :func:`for_table`).
+    Set by its ``peak`` [N] or its ``impulse`` [N s] (``impulse = (2/3) peak stance_time``, the
+    vertical impulse estimate of docs/design.md, "Stride profiles"; ``profDesign``'s ``f1y``).
+    Sampled at ``n_samples`` points (default 21) or every ``dt`` (which must divide ``stance_time``;
+    see :func:`for_table`).
     """
     ts = _positive("stance_time", stance_time)
     mean = _mean_from("vertical", peak, impulse, ts, 1.5)

@@ -1,11 +1,11 @@
 """The stance model of a leg: the 4.2.2 stance simulator ("moment method") in one place.
 
 The foot is pinned at the origin and the shoulder is at ``(x, h)`` with velocity ``(vx, vy)`` and
-acceleration ``(ax, ay)`` (DESIGN.md). For the stance dynamics the shoulder's motion is modelled as
-two massless prismatic "carrier" joints (along ``x`` then ``y``) at the root of the chain
-(:func:`stance_chain`), so the general screw-theory chain of :mod:`strideplan.chain` handles the
-moving base with no special case: the generalised force on the carriers is the force the body
-applies to the leg, ``-F_b``. This module turns shoulder states into joint states
+acceleration ``(ax, ay)`` (docs/design.md, "Conventions"). For the stance dynamics the shoulder's
+motion is modelled as two massless prismatic "carrier" joints (along ``x`` then ``y``) at the root
+of the chain (:func:`stance_chain`), so the general screw-theory chain of :mod:`strideplan.chain`
+handles the moving base with no special case: the generalised force on the carriers is the force the
+body applies to the leg, ``-F_b``. This module turns shoulder states into joint states
 (:func:`solve_ik`, :func:`stance_state`), bounds the stride (:func:`reachable_x`,
 :func:`stride_states`) and prepares the compiled stance equations that give the SDFE
 (:func:`stance_arguments`, used by :func:`strideplan.envelope.sdfe_points` and

@@ -3,7 +3,7 @@
 On the stride primitive the joint rates are proportional to ``v`` and the accelerations to ``v^2``,
 so each of the four SDFE points is exactly affine in ``v^2``; with a general shoulder velocity
 ``(vx, vy)`` and acceleration ``(ax, ay)`` they are a quadratic form in the velocity plus a linear
-term in the acceleration (DESIGN.md, "A fact worth using"). A table therefore stores, per cell
+term in the acceleration (docs/design.md, "A fact worth using"). A table therefore stores, per cell
 ``(height row, position)``, the configuration-only maps ``T``/``Tinv`` and the six coefficient
 vectors of ``F_za`` and ``F_zf``: it answers any speed in its range exactly (to float64 rounding).
 The binary format is documented byte by byte in ``tables/README.md``.

@@ -78,7 +78,7 @@ class StrideTorques:
         margins: (s,) signed distance of each sample to its SDFE boundary [N] (positive inside).
         binding: (s,) name of the constraint giving each margin (:data:`CONSTRAINTS`).
         inside: (s,) whether each sample is inside its SDFE.
-        effort: summed effort ``e`` of the stride (DESIGN.md).
+        effort: summed effort ``e`` of the stride (docs/design.md, "Effort").
     """
 
     touchdown_x: float

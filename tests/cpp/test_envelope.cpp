@@ -69,7 +69,7 @@ TEST_CASE("torques invert the affine map F = F_za + T tau (eq. 5.2)") {
   CHECK(e.torques(e.F_za).norm() < 1e-12);
 }
 
-TEST_CASE("contains: torque box, contact, friction (DESIGN.md conventions)") {
+TEST_CASE("contains: torque box, contact, friction (docs/design.md, SDFE)") {
   const Envelope e = box_envelope();
   CHECK(e.contains(Vec2(0.0, 0.0)));
   CHECK(e.contains(Vec2(10.0, -10.0)));  // on the torque box corner: <= is inside

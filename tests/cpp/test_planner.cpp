@@ -1,8 +1,8 @@
-// Cross-validates Planner::plan (thesis 5.2.3-5.2.4) against a brute-force reference written
-// here from tables/README.md and DESIGN.md (raw coefficients of the test writer, no core code):
-// capability matrix R, touchdown (largest summed effort, ties to the smallest k), torques,
-// effort, margins; plus the documented order of input checks, torque-limit overrides, strided
-// input, and planners on many threads sharing one const table.
+// Cross-validates Planner::plan (thesis 5.2.3-5.2.4) against a brute-force reference written here
+// from tables/README.md and docs/design.md (raw coefficients of the test writer, no core code):
+// capability matrix R, touchdown (largest summed effort, ties to the smallest k), torques, effort,
+// margins; plus the documented order of input checks, torque-limit overrides, strided input, and
+// planners on many threads sharing one const table.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 

@@ -253,7 +253,7 @@ def test_help_is_written_for_users(capsys: pytest.CaptureFixture[str], verb: str
     assert parser.description, f"{verb} has no description"
     code, out, _err = _run(capsys, [verb, "--help"])
     assert code == 0
-    for markup in ("`", ":func:", ":class:", ":mod:", "DESIGN.md", "issue", "(default: None)"):
+    for markup in ("`", ":func:", ":class:", ":mod:", "design.md", "issue", "(default: None)"):
         assert markup not in out, (verb, markup)
     for action in parser._actions:
         if action.option_strings and action.dest != "help":

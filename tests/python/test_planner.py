@@ -1,10 +1,10 @@
 """The C++ planner (``strideplan.Planner``) against a plain numpy reference planner.
 
-Cross-validated: the capability matrix R, the touchdown (largest summed effort, ties to the
-smallest k), the torque profile, effort and margins of the C++ core (thesis 5.2.3-5.2.4) against
-``reference_plan`` below, written here from the thesis and DESIGN.md/tables/README.md only (it reads
-the Python ``Table``'s arrays and shares no code with the core). Hypothesis drives >= 10,000
-random cases on the real front-leg table: heights on and between rows, speeds in range, force
+Cross-validated: the capability matrix R, the touchdown (largest summed effort, ties to the smallest
+k), the torque profile, effort and margins of the C++ core (thesis 5.2.3-5.2.4) against
+``reference_plan`` below, written here from the thesis and docs/design.md and tables/README.md only
+(it reads the Python ``Table``'s arrays and shares no code with the core). Hypothesis drives >=
+10,000 random cases on the real front-leg table: heights on and between rows, speeds in range, force
 profiles sized from F_zf along a touchdown (mostly feasible) and free parabolic profiles (mostly
 infeasible).
 """
@@ -55,7 +55,8 @@ def f_zf(table, h, v):
 
 
 def reference_plan(table, forces, h, v, limits=None) -> RefPlan:
-    """Brute force over every (position, sample): thesis 5.2.3 with the DESIGN.md conventions."""
+    """Brute force over every (position, sample): thesis 5.2.3 with the conventions of
+    docs/design.md."""
     ts_max, tk_max = limits if limits is not None else (table.ts_max, table.tk_max)
     mu = table.mu
     c, ok = _cells(table, h)

@@ -1,7 +1,7 @@
 # Stride profiles (strideplan.profiles) cross-validated against closed forms: the parabola's
 # impulse (2/3) F_peak t_s by numerical quadrature of a finely sampled profile, the impulse balance
 # of thesis eq. 1.1/1.2 (weight support m g T, drag 0.5 rho C_D A v^2 T), the zero end forces of
-# profDesign's shapes, and the dt = dx / v grid of DESIGN.md "Planning".
+# profDesign's shapes, and the dt = dx / v grid of docs/design.md, "Planning".
 from __future__ import annotations
 
 import math

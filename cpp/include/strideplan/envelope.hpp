@@ -16,7 +16,7 @@ namespace strideplan {
 /// Body force is affine in the actuator torques, `F = F_za + T tau` (eq. 5.1, 5.2), so
 /// `F_10 = F_za + T[:,0]`, `F_01 = F_za + T[:,1]` and `tau = Tinv (F - F_za)`. A force is inside
 /// when `|tau_s| <= ts_max`, `|tau_k| <= tk_max` and the foot force `d = F - F_zf` has `d_y > 0`
-/// and `|d_x| <= mu d_y` (DESIGN.md conventions). An invalid (unreachable) state has
+/// and `|d_x| <= mu d_y` (docs/design.md, SDFE). An invalid (unreachable) state has
 /// `valid == false`, all points zero, contains nothing and has margin `-inf`.
 struct Envelope {
   Vec2 F_zf = Vec2::Zero();  ///< body force with zero foot force [N]

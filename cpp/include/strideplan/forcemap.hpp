@@ -22,8 +22,8 @@ struct ForceGrid {
 };
 
 /// The SDFE membership test of one configuration, exactly as `strideplan.Envelope.contains`
-/// (DESIGN.md): `tau = Tinv (F - F_za)`, `d = F - F_zf`, then detail::sdfe_inside: inside iff
-/// `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is
+/// (docs/design.md, SDFE): `tau = Tinv (F - F_za)`, `d = F - F_zf`, then detail::sdfe_inside:
+/// inside iff `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is
 /// row-major (4 values), `F_za` and `F_zf` hold (x, y).
 [[nodiscard]] inline bool sdfe_contains(const double* Tinv, const double* F_za, const double* F_zf,
                                         double ts_max, double tk_max, double mu, double fx,

@@ -1,11 +1,12 @@
 """Lift-off and touchdown states of a swing (thesis 4.2.3).
 
-Lift-off and touchdown are given as shoulder positions ``(x, h)`` relative to the foot (DESIGN.md:
-``x > 0`` at lift-off, the shoulder ahead of the foot, which trails behind it; ``x < 0`` at
-touchdown) or directly as ``(u, ud)``. The leg's rates at the ends follow the stride speed ``v``:
-the foot at rest on the ground at both ends (lift-off without slip, touchdown with ground-speed
-matching), i.e. ``ud`` from :func:`strideplan.stance.stance_state` with ``vx = v``. The default
-``v = 0`` is the thesis's fixed shoulder: the leg at rest relative to the shoulder at both ends.
+Lift-off and touchdown are given as shoulder positions ``(x, h)`` relative to the foot
+(docs/design.md, "Conventions": ``x > 0`` at lift-off, the shoulder ahead of the foot, which trails
+behind it; ``x < 0`` at touchdown) or directly as ``(u, ud)``. The leg's rates at the ends follow
+the stride speed ``v``: the foot at rest on the ground at both ends (lift-off without slip,
+touchdown with ground-speed matching), i.e. ``ud`` from :func:`strideplan.stance.stance_state` with
+``vx = v``. The default ``v = 0`` is the thesis's fixed shoulder: the leg at rest relative to the
+shoulder at both ends.
 """
 
 from __future__ import annotations

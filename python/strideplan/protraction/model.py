@@ -10,12 +10,12 @@ where ``M_q``, ``c = q_d^T H q_d`` and ``g`` are the chain's mass matrix, veloci
 and gravity torques (eq. 4.27, 4.28, 4.30), evaluated by the compiled chain dynamics
 (:func:`strideplan.stance.chain_dynamics_terms`); the drive inertias act as armature on ``u``.
 Because the body does not rotate and its velocity is constant, the relative motion does not depend
-on ``v`` (Galilean invariance: the prismatic carriers of :func:`strideplan.stance.stance_chain`
-have constant influence coefficients). The shoulder reaction force ``F_b`` (the force the leg
-applies to the body at the shoulder, DESIGN.md) is read from the carrier rows of the full equations
-of motion (eq. 4.31) of the carrier chain with the prescribed base motion: the generalised force on
-the carriers is the force the body applies to the leg, ``-F_b``. As in the thesis, ``F_b`` is
-assumed not to disturb the body.
+on ``v`` (Galilean invariance: the prismatic carriers of :func:`strideplan.stance.stance_chain` have
+constant influence coefficients). The shoulder reaction force ``F_b`` (the force the leg applies to
+the body at the shoulder, docs/design.md "Conventions") is read from the carrier rows of the full
+equations of motion (eq. 4.31) of the carrier chain with the prescribed base motion: the generalised
+force on the carriers is the force the body applies to the leg, ``-F_b``. As in the thesis, ``F_b``
+is assumed not to disturb the body.
 """
 
 from __future__ import annotations

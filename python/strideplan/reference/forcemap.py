@@ -52,7 +52,7 @@ def numpy_counts(
     fy: FloatArray,
 ) -> IntArray:
     """Counts (ny, nx) on the grid ``fx`` x ``fy`` of the SDFEs ``(F_zf, F_za, Tinv)``, the SDFE
-    test (DESIGN.md) written out per configuration."""
+    test (docs/design.md, "The SDFE and its membership rule") written out per configuration."""
     gx, gy = np.meshgrid(fx, fy, indexing="xy")
     out = np.zeros(gx.shape, dtype=np.int32)
     for c in range(F_zf.shape[0]):
