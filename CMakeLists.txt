@@ -21,6 +21,15 @@ if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYP
 endif()
 
 include(GNUInstallDirs)
+# Where the install rules put things: GNUInstallDirs for a source install; pyproject.toml points
+# them inside the Python package (strideplan/include, strideplan/lib, ...) for the wheel.
+set(STRIDEPLAN_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR} CACHE STRING
+                                                                    "Headers' install directory")
+set(STRIDEPLAN_INSTALL_LIBDIR ${CMAKE_INSTALL_LIBDIR} CACHE STRING "Library's install directory")
+set(STRIDEPLAN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan
+    CACHE STRING "CMake package configuration's install directory")
+option(STRIDEPLAN_INSTALL_TABLES "Install tables/*.sptable to DATADIR/strideplan/tables" ON)
+
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEigen.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanWarnings.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake) # strideplan_embed_table()
@@ -69,7 +78,7 @@ target_include_directories(
   strideplan
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
          $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+         $<INSTALL_INTERFACE:${STRIDEPLAN_INSTALL_INCLUDEDIR}>)
 target_link_libraries(strideplan PUBLIC Eigen3::Eigen)
 strideplan_target_warnings(strideplan)
 
@@ -119,33 +128,35 @@ if(STRIDEPLAN_INSTALL)
   install(
     TARGETS strideplan
     EXPORT strideplanTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${STRIDEPLAN_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${STRIDEPLAN_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
     INCLUDES
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    DESTINATION ${STRIDEPLAN_INSTALL_INCLUDEDIR})
   install(
     DIRECTORY cpp/include/strideplan
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    DESTINATION ${STRIDEPLAN_INSTALL_INCLUDEDIR}
     FILES_MATCHING
     PATTERN "*.hpp")
   install(FILES ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp
-          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strideplan)
+          DESTINATION ${STRIDEPLAN_INSTALL_INCLUDEDIR}/strideplan)
   install(EXPORT strideplanTargets NAMESPACE strideplan::
-          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
+          DESTINATION ${STRIDEPLAN_INSTALL_CMAKEDIR})
   configure_package_config_file(
     cmake/strideplanConfig.cmake.in ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
+    INSTALL_DESTINATION ${STRIDEPLAN_INSTALL_CMAKEDIR})
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
                                    COMPATIBILITY SameMajorVersion)
   install(
     FILES ${PROJECT_BINARY_DIR}/strideplanConfig.cmake
           ${PROJECT_BINARY_DIR}/strideplanConfigVersion.cmake
           ${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan)
-  install(
-    DIRECTORY tables/
-    DESTINATION ${CMAKE_INSTALL_DATADIR}/strideplan/tables
-    FILES_MATCHING
-    PATTERN "*.sptable")
+    DESTINATION ${STRIDEPLAN_INSTALL_CMAKEDIR})
+  if(STRIDEPLAN_INSTALL_TABLES)
+    install(
+      DIRECTORY tables/
+      DESTINATION ${CMAKE_INSTALL_DATADIR}/strideplan/tables
+      FILES_MATCHING
+      PATTERN "*.sptable")
+  endif()
 endif()

@@ -267,3 +267,34 @@ def test_one_default_speed() -> None:
         (action,) = [a for a in verbs[verb]._actions if a.dest == "velocity"]
         assert action.default == 5.0, verb
         assert "5 m/s" in (action.help or ""), verb
+
+
+@pytest.mark.parametrize(
+    ("option", "marker"),
+    [
+        ("--cmake-dir", "lib/cmake/strideplan/strideplanConfig.cmake"),
+        ("--include-dir", "include/strideplan/strideplan.hpp"),
+    ],
+)
+def test_cpp_package_dirs(
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    option: str,
+    marker: str,
+) -> None:
+    """``--cmake-dir`` / ``--include-dir`` print the wheel's C++ package directories and exit 0;
+    without the package (a source tree) one line on stderr and exit code 2."""
+    from strideplan import commands
+
+    monkeypatch.setattr(commands, "_PACKAGE", tmp_path)
+    code, out, err = _run(capsys, [option])
+    assert code == 2
+    assert out == ""
+    assert err.startswith("strideplan: error: ")
+    assert err.count("\n") == 1
+    (tmp_path / marker).parent.mkdir(parents=True)
+    (tmp_path / marker).write_text("")
+    code, out, err = _run(capsys, [option])
+    assert (code, err) == (0, "")
+    assert Path(out.strip()) == (tmp_path / marker).parents[1 if option == "--include-dir" else 0]

@@ -4,7 +4,8 @@ Verbs: ``tabulate`` (the offline step), ``plan`` (plan a stride from a table), `
 verify and simulate a stride), ``envelope``, ``forcemap``, ``study``, ``compare`` (design tools),
 ``thermal``, ``protraction``, ``hopper``, ``export-c`` (a table as a C++ header for firmware).
 ``strideplan <verb> --help`` documents each. Benchmarks
-are not a verb: ``bench/run.sh`` runs them.
+are not a verb: ``bench/run.sh`` runs them. Top-level ``--cmake-dir`` and ``--include-dir`` print
+where the wheel's C++ package lies (:mod:`strideplan.commands`), as ``--version`` prints and exits.
 
 Each verb module's ``add_parser(subparsers)`` registers its verbs, with ``func`` set to the
 function that runs the verb and returns the exit code; :func:`main` dispatches to it.
@@ -14,10 +15,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
-from typing import cast
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, cast
 
-from .. import __version__
+from .. import __version__, commands
 from ..errors import StrideplanError
 from . import export_c, forcemap, hopper, plan, protraction, tabulate, thermal, validate
 from .common import HelpFormatter, Parser, join_list_values, report_error
@@ -46,10 +48,40 @@ _ADD_PARSERS = (
 )
 
 
+class _PrintPath(argparse.Action):
+    """An option that prints a directory of the installed C++ package and exits 0 (as
+    ``--version``); one line on stderr and exit code 2 if the package holds none."""
+
+    def __init__(self, option_strings: list[str], dest: str, get: Callable[[], Path], **kw: Any):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kw)
+        self.get = get
+
+    def __call__(self, parser: argparse.ArgumentParser, *_: object) -> None:
+        try:
+            path = self.get()
+        except FileNotFoundError as exc:
+            parser.exit(report_error(None, exc))
+        print(path)
+        parser.exit(0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every verb."""
     parser = Parser(prog="strideplan", description=_DESCRIPTION, formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"strideplan {__version__}")
+    parser.add_argument(
+        "--cmake-dir",
+        action=_PrintPath,
+        get=commands.get_cmake_dir,
+        help="print the directory of the C++ package's strideplanConfig.cmake and exit; "
+        'pass it to CMake: -DCMAKE_PREFIX_PATH="$(strideplan --cmake-dir)" (README "C++ usage")',
+    )
+    parser.add_argument(
+        "--include-dir",
+        action=_PrintPath,
+        get=commands.get_include,
+        help="print the directory of the C++ headers (strideplan/strideplan.hpp) and exit",
+    )
     # The verbs' parsers are Parsers too (argparse makes them of the top parser's class).
     sub = cast(
         "argparse._SubParsersAction[argparse.ArgumentParser]",
