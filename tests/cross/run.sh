@@ -4,7 +4,8 @@
 #      (tests/cpp/plan_digest.cpp) of the aarch64 build must equal the native build's, bit for bit;
 #   2. Cortex-M7 bare metal (MinSizeRel): the firmware image (cpp/examples/firmware) runs on
 #      qemu-system-arm's MPS2-AN500; its digest of the thesis case must equal the native build's
-#      lines of that case; its footprint is printed and guarded.
+#      lines of that case; its footprint is printed and guarded (the table, read in place from
+#      flash, must take no heap).
 #
 #   tests/cross/run.sh OUT_DIR NATIVE_BUILD_DIR
 #
@@ -50,7 +51,7 @@ grep '^thesis ' "$OUT/digest.native.txt" >"$OUT/digest.native.thesis.txt"
 grep -v '^#' "$OUT/firmware.txt" | diff -u "$OUT/digest.native.thesis.txt" - >"$OUT/firmware.diff" \
   || { head -40 "$OUT/firmware.diff"; fail "Cortex-M7 plans differ from the native build's"; }
 echo "firmware digest: $(grep -vc '^#' "$OUT/firmware.txt") lines, identical to the native build's"
-GUARDS=()
+GUARDS=(--guard table_heap=0)
 [ -n "${STRIDEPLAN_FW_PLANNER_FLASH_MAX:-}" ] && GUARDS+=(--guard "planner_flash=$STRIDEPLAN_FW_PLANNER_FLASH_MAX")
 [ -n "${STRIDEPLAN_FW_PLANNER_RAM_MAX:-}" ] && GUARDS+=(--guard "planner_ram=$STRIDEPLAN_FW_PLANNER_RAM_MAX")
 "$PY" cpp/examples/firmware/footprint.py "$FW.map" "$OUT/firmware.txt" "${GUARDS[@]}" \

@@ -5,11 +5,14 @@
 Parts, by the input file of each section the linker kept: ``planner`` (libstrideplan.a: the
 planner, its kernels, the table loader, status strings), ``runtime`` (what newlib, libstdc++
 and libgcc contribute: malloc, memcpy, operator new, soft helpers), ``table`` (the embedded
-table bytes, ``kTable``), ``demands`` (the embedded demands, ``kDemands``) and ``application``
+table bytes, ``kTable``, read in place), ``layout`` (the table's planner layout, the static
+``planner_layout`` buffer), ``demands`` (the embedded demands, ``kDemands``) and ``application``
 (the rest of the firmware: startup, semihosting, digest text). Flash is code + read-only data +
 initialised data; static RAM is .data + .bss. RUN_OUTPUT is the image's output under QEMU: its
-``# footprint`` line gives the heap and stack figures measured at run time. ``--guard``: exit 1
-when a figure (``planner_flash``, ``planner_ram``, ...) exceeds BYTES.
+``# footprint`` line gives the heap and stack figures measured at run time: ``planner_ram`` is
+the Planner's and PlanResult's heap and objects, ``table_ram`` the table's (heap, none when it is
+read in place, + the planner layout, here static). ``--guard``: exit 1 when a figure
+(``planner_flash``, ``planner_ram``, ...) exceeds BYTES.
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ def part(section: str, origin: str) -> str:
         return "runtime"
     if section.endswith(".kTable"):
         return "table"
+    if section.endswith(".planner_layout"):
+        return "layout"
     if section.endswith(".kDemands"):
         return "demands"
     return "application"
@@ -102,6 +107,8 @@ def main(argv: list[str]) -> int:
         figures["planner_ram"] = (
             run["planner_result_heap"] + run["planner_object"] + run["result_object"]
         )
+        figures["planner_layout"] = run.get("planner_layout", 0)
+        figures["table_ram"] = run["table_heap"] + figures["planner_layout"]
         figures["plan_stack"] = run["plan_stack"]
         figures["table_heap"] = run["table_heap"]
     for name in sorted(figures):
