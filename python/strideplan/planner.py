@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Halfspaces
+from .envelope import CONSTRAINTS, Halfspaces
 from .errors import InfeasiblePlanError, ShapeError, StrideplanError, raise_for_status
 
 if TYPE_CHECKING:
@@ -26,8 +26,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Plan", "Planner"]
 
-# Constraint names by their C++ value (strideplan::Constraint).
-_CONSTRAINTS = tuple(c.name for c in sorted(_core.Constraint.__members__.values(), key=int))
+# Constraint names by their C++ value (strideplan::Constraint): the vocabulary of
+# Envelope.margin and strideplan.constraints (snake_case of the C++ enumerators).
+_CONSTRAINTS = CONSTRAINTS
 
 
 @runtime_checkable
@@ -68,8 +69,8 @@ class Plan(_PlanFields):
             the SDFE at ``x_i``). Computed on first access by default (the plan itself uses the
             early-exit search); None when planned with ``capability=False``.
         margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
-        binding: name of the constraint giving each margin ("ShoulderTorque", "KneeTorque",
-            "Contact", "Friction"), or None (computed on first access).
+        binding: name of the constraint giving each margin ("shoulder_torque", "knee_torque",
+            "contact", "friction": the names of ``Envelope.margin``), or None.
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].

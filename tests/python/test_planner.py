@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import strideplan as sp
+from strideplan import _core
 from strideplan.planner import Plan, Planner
 
 HEIGHT_TOL = 1e-9
@@ -181,7 +182,11 @@ def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -
     np.testing.assert_allclose(plan.margins, ref.margins, rtol=1e-9, atol=1e-9)
     assert np.all(plan.margins >= 0)
     assert len(plan.binding) == s
-    assert set(plan.binding) <= {"ShoulderTorque", "KneeTorque", "Contact", "Friction"}
+    assert set(plan.binding) <= {"shoulder_torque", "knee_torque", "contact", "friction"}
+    # one vocabulary: the C++ enumerator of each code, in snake_case, is the Python name
+    for code, name in zip(plan.binding_codes, plan.binding, strict=True):
+        camel = "".join(w.capitalize() for w in name.split("_"))
+        assert _core.Constraint(code).name == camel
 
 
 # --------------------------------------------------------------------------- hypothesis
