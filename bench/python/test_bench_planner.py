@@ -173,7 +173,7 @@ def _quiet_binding_time(case: bl.Case) -> float:
 
 
 def test_ratios_and_overhead(case: bl.Case) -> None:
-    """Issue 4 goals measured in this run: C++ >= 50x numpy reference; binding <= 2 us."""
+    """Goals measured in this run: C++ >= 50x the numpy reference; binding <= 2 us."""
     needed = ("binding", "binding_full", "public", "numpy", "direct", "harness")
     if any(k not in RESULTS for k in needed):
         pytest.fail(

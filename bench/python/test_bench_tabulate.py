@@ -24,7 +24,7 @@ import pytest
 import strideplan as sp
 
 QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
-# Issue 2 goal; CI sets a regression guard while the goal is missed (bench/run.sh).
+# The tabulation goal (bench/README.md), asserted by CI as it is (bench/run.sh).
 GOAL_RATIO = float(os.environ.get("STRIDEPLAN_BENCH_TAB_RATIO", "20"))
 HEIGHTS = np.round(np.arange(0.35, 0.50 + 1e-9, 0.025), 6)
 X = np.linspace(-0.30, 0.30, 50)
@@ -89,7 +89,7 @@ def test_pinocchio_loop(benchmark: Any, grid: tuple[np.ndarray, np.ndarray]) -> 
 
 
 def test_tabulate_ratio() -> None:
-    """Issue 2 goal: tabulation (cells/s) >= 20x the per-state Pinocchio loop (states/s)."""
+    """Goal: tabulation (cells/s) >= 20x the per-state Pinocchio loop (states/s)."""
     if "tabulate_s" not in RESULTS or "pin_state_s" not in RESULTS:
         pytest.fail("run the whole file: the ratio needs test_tabulate and test_pinocchio_loop")
     cells_per_s = RESULTS["cells"] / RESULTS["tabulate_s"]
