@@ -63,6 +63,9 @@ def _temporary_beside(path: Path) -> Iterator[tuple[IO[bytes], Path]]:
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh, tmp_path
+            # On disk before the rename: a crash leaves the old file or the whole new one.
+            fh.flush()
+            os.fsync(fh.fileno())
         os.chmod(tmp_path, 0o666 & ~_UMASK)  # mkstemp makes 0600; give a new file's mode
         os.replace(tmp_path, path)
     except BaseException:
