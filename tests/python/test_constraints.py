@@ -14,6 +14,7 @@ margin and its row names the binding constraint. The OSQP layout against the per
 from __future__ import annotations
 
 import numpy as np
+import osqp
 import pytest
 import scipy.sparse
 
@@ -311,7 +312,6 @@ def test_osqp_layout_block_structure(planner, table):
 
 def test_osqp_projects_a_demand_into_the_envelopes(planner, table):
     """The nearest force sequence to an infeasible demand, under the rows, is one plan() takes."""
-    osqp = pytest.importorskip("osqp")
     h, v, s = 0.45, 2.0, 20
     plan = planner.plan(_parabola(s, 100.0), height=h, velocity=v)
     assert plan.feasible
