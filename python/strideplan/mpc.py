@@ -50,7 +50,8 @@ from .constraints import osqp_layout
 from .errors import StrideplanError, UnreachableStateError
 from .forcemap import DEFAULT_HEIGHT
 from .planner import Planner
-from .plot.mpc import check_figure_path, plot_mpc_study
+from .plot.common import check_figure_path
+from .plot.mpc import plot_mpc_study
 from .profiles import FORE_AFT_RATIO, StrideProfile, cubic_fore_aft, from_gait
 from .studies import write_csv as _write_rows
 from .tabulate import Table, load_table

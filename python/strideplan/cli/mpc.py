@@ -114,7 +114,7 @@ def _clean(value: Any) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study mpc``: the table on stdout (or JSON), the CSV and the figure."""
     from ..mpc import DEFAULT_SPEEDS, MpcGait, mpc_study
-    from ..plot.mpc import check_figure_path
+    from ..plot.common import check_figure_path
     from ..tabulate import load_table, shipped_table
 
     plot = _output(args.plot, "--plot")

@@ -16,30 +16,19 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import StrideplanError
-from .common import figure, save
+from .common import check_figure_path, figure, save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..mpc import MpcStudy
 
-__all__ = ["FIGURE_SUFFIXES", "PANEL_SPEEDS", "check_figure_path", "plot_mpc_study"]
+__all__ = ["PANEL_SPEEDS", "plot_mpc_study"]
 
-#: Figure formats of :func:`plot_mpc_study` (by the path's suffix).
-FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 #: Speeds [m/s] given a panel when the study has them.
 PANEL_SPEEDS = (2.0, 4.0, 6.0, 8.0)
 _COLORS = {"box": "tab:red", "sdfe": "tab:blue"}
 _LABELS = {"box": "box (friction + 0 <= F_y <= F_max)", "sdfe": "SDFE halfspaces"}
-
-
-def check_figure_path(path: str | Path) -> Path:
-    """``path`` as a Path; raises :class:`StrideplanError` unless it ends in .png, .svg or .pdf."""
-    p = Path(path)
-    if p.suffix.lower() not in FIGURE_SUFFIXES:
-        msg = f"save the figure as .png, .svg or .pdf, got {p.name!r}"
-        raise StrideplanError(msg)
-    return p
 
 
 def _panel_speeds(study: MpcStudy, speeds: Sequence[float] | None) -> list[int]:
