@@ -16,6 +16,7 @@ __all__ = [
     "HopperError",
     "InfeasiblePlanError",
     "InvalidArgumentError",
+    "InvalidDesignError",
     "InvalidLegError",
     "NoTableError",
     "NonFiniteError",
@@ -25,9 +26,12 @@ __all__ = [
     "ProtractionError",
     "ResultCapacityError",
     "RowsCapacityError",
+    "SchedulerUnreachableError",
     "ShapeError",
     "SizeLimitError",
     "StrideplanError",
+    "SweepConfigError",
+    "SweepDatasetError",
     "TableChecksumError",
     "TableError",
     "TableFileError",
@@ -134,6 +138,24 @@ class SizeLimitError(StrideplanError, ValueError):
 
 class OutputPathError(StrideplanError, OSError):
     """An output file cannot be written where asked (missing folder, unsupported file type)."""
+
+
+class InvalidDesignError(StrideplanError, ValueError):
+    """A design of a sweep cannot be built (a parameter breaks the leg's rules) or cannot reach
+    its stride at its shoulder height; the sweep records it as invalid with this reason."""
+
+
+class SweepConfigError(StrideplanError, ValueError):
+    """A sweep's design space, metrics or settings are malformed (unknown parameter or metric,
+    an empty or inverted range, a bad value); the message names the offending key."""
+
+
+class SweepDatasetError(StrideplanError, ValueError):
+    """A sweep's output folder holds another sweep's results, or cannot be read as a dataset."""
+
+
+class SchedulerUnreachableError(StrideplanError, OSError):
+    """No Dask scheduler answers at the address given to a sweep."""
 
 
 class TableError(StrideplanError):

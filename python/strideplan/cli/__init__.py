@@ -2,7 +2,8 @@
 
 Verbs: ``tabulate`` (the offline step), ``plan`` (plan a stride from a table), ``validate`` (plan,
 verify and simulate a stride), ``envelope``, ``forcemap``, ``study``, ``compare`` (design tools),
-``thermal``, ``protraction``, ``hopper``, ``export-c`` (a table as a C++ header for firmware).
+``thermal``, ``protraction``, ``hopper``, ``export-c`` (a table as a C++ header for firmware),
+``sweep`` (a design-space sweep on Dask).
 ``strideplan <verb> --help`` documents each. Benchmarks
 are not a verb: ``bench/run.sh`` runs them. Top-level ``--cmake-dir`` and ``--include-dir`` print
 where the wheel's C++ package lies (:mod:`strideplan.commands`), as ``--version`` prints and exits.
@@ -21,7 +22,7 @@ from typing import Any, cast
 
 from .. import __version__, commands
 from ..errors import StrideplanError
-from . import export_c, forcemap, hopper, plan, protraction, tabulate, thermal, validate
+from . import export_c, forcemap, hopper, plan, protraction, sweep, tabulate, thermal, validate
 from .common import HelpFormatter, Parser, join_list_values, report_error
 
 __all__ = ["build_parser", "main"]
@@ -45,6 +46,7 @@ _ADD_PARSERS = (
     protraction.add_parser,
     hopper.add_parser,
     export_c.add_parser,
+    sweep.add_parser,
 )
 
 

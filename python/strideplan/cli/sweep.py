@@ -1,0 +1,123 @@
+"""``strideplan sweep CONFIG``: a design-space sweep on Dask (docs/sweeps.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import (
+    OutputPathError,
+    SchedulerUnreachableError,
+    SweepConfigError,
+    SweepDatasetError,
+)
+from .common import add_verb, check_figure, exit_2_on
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the ``sweep`` verb."""
+    p = add_verb(
+        subparsers,
+        "sweep",
+        run,
+        help="sweep a design space of legs on Dask: metrics per design to a Parquet dataset",
+        description="""\
+Evaluate every design of the space a TOML file describes (parameters with ranges around
+a base leg, sampled on a grid or a Sobol/Halton sequence) with its metrics (leg mass,
+inertia at the foot, force-map areas, top speed, gallop winding temperature, ...) and
+write one row per design to a Parquet dataset folder. By default on a local Dask
+cluster, one worker process per core; --scheduler connects to a running "dask
+scheduler" whose workers may be on other machines. A rerun skips every design already
+written, so an interrupted sweep goes on where it stopped. Invalid designs (that cannot
+reach their stride) and designs whose metric failed are written with the reason. The
+file format, and how to start a scheduler and workers: docs/sweeps.md.""",
+    )
+    p.add_argument("config", help="the sweep's TOML file")
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="tcp://HOST:PORT of a running dask scheduler (default: a local cluster)",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: one per core)"
+    )
+    p.add_argument("--serial", action="store_true", help="evaluate in this process, without Dask")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+@exit_2_on(
+    SweepConfigError,
+    SweepDatasetError,
+    SchedulerUnreachableError,
+    OutputPathError,
+    verb="sweep",
+)
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep; print the counts, throughput, and the Pareto set when asked."""
+    from ..sweep import load_config, read_results
+    from ..sweep import run as run_sweep
+
+    cfg = load_config(args.config)
+    fig = check_figure(cfg.figure)
+    if args.workers is not None and args.workers < 1:
+        raise SweepConfigError(f"--workers: must be >= 1, got {args.workers}")
+    if args.serial and args.scheduler:
+        raise SweepConfigError("--serial and --scheduler: give one or other")
+    print(
+        f"sweep: {len(cfg.designs)} designs of {len(cfg.space.names)} parameters "
+        f"({', '.join(cfg.space.names)}), metrics {', '.join(m.name for m in cfg.metrics)}"
+    )
+    try:
+        rep = run_sweep(
+            cfg.space,
+            cfg.designs,
+            cfg.metrics,
+            cfg.out,
+            settings=cfg.settings,
+            scheduler="serial" if args.serial else args.scheduler,
+            workers=args.workers,
+            chunk_size=cfg.chunk_size,
+            progress=not args.no_progress,
+            on_dashboard=lambda link: print(f"dashboard: {link}", flush=True),
+        )
+    except KeyboardInterrupt:
+        print(
+            f"strideplan sweep: interrupted; the finished chunks are in {cfg.out}: rerun the "
+            "same command to compute only what is missing",
+            file=sys.stderr,
+        )
+        return 130
+    print(
+        f"designs: {rep.n_designs} ({rep.n_skipped} already written, {rep.n_computed} computed: "
+        f"{rep.n_ok} ok, {rep.n_invalid} invalid, {rep.n_error} error)"
+    )
+    if rep.n_computed:
+        where = f"{rep.workers} workers" if rep.workers else "this process"
+        print(f"time: {rep.seconds:.1f} s, {rep.designs_per_s:.1f} designs/s on {where}")
+    print(f"results: {rep.path}")
+    if cfg.pareto or fig is not None:
+        res = read_results(cfg.out)
+        objectives = cfg.pareto or {}
+        front = res.pareto(objectives) if objectives else None
+        if front is not None:
+            goals = ", ".join(f"{k} ({v})" for k, v in objectives.items())
+            print(f"pareto set for {goals}: {len(front)} of {len(res.ok())} ok designs")
+            for row in front.rows()[:10]:
+                vals = ", ".join(f"{n}={row[n]:.4g}" for n in objectives)
+                params = ", ".join(
+                    f"{n}={row[n]}" if isinstance(row[n], str) else f"{n}={row[n]:.4g}"
+                    for n in res.parameters
+                )
+                print(f"  {row['hash'][:12]}  {vals}  <- {params}")
+            if len(front) > 10:
+                print(f"  ... {len(front) - 10} more (strideplan.sweep.read_results)")
+        if fig is not None:
+            from ..plot.sweep import plot_parallel
+
+            cols = res.parameters + list(objectives or res.metrics[:4])
+            plot_parallel(res.ok(), [c for c in cols if c != "motor"], front=front, path=fig)
+            print(f"figure: {fig}")
+    return 0
