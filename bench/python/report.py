@@ -105,6 +105,7 @@ def report(build: Path, quick: bool) -> str:
     cgc = {c["case"]: c for c in cg["cases"]} if cg else {}
     pl = summ.get("planner", {})
     tb = summ.get("tabulate", {})
+    sw = summ.get("sweep", {})
     out: list[str] = []
     out.append("# strideplan benchmark results")
     out.append("")
@@ -175,6 +176,11 @@ def report(build: Path, quick: bool) -> str:
         out.append(
             f"| tabulation >= 20x a per-state Pinocchio loop | "
             f"{tb['ratio']:.3f}x | {_mark(tb['ratio'] >= 20)} |"
+        )
+    if sw:
+        out.append(
+            f"| design sweep: 2 Dask workers >= {sw['goal_speedup']:g}x the designs/s of 1 | "
+            f"{sw['speedup']:.2f}x | {_mark(sw['speedup'] >= sw['goal_speedup'])} |"
         )
     out.append("")
     # ---------------------------------------------------------------- C++ latency
@@ -312,6 +318,34 @@ def report(build: Path, quick: bool) -> str:
             f"{tb['pin_loop_states_per_s']:,.0f} states/s. Ratio {tb['ratio']:.3f}x "
             f"(goal {tb['goal']:.0f}x)."
         )
+        out.append("")
+    if sw:
+        out.append("## Design sweeps on Dask (`bench/python/test_bench_sweep.py`)")
+        out.append("")
+        out.append(
+            f"{sw['designs']} designs of the front leg (Sobol), metrics {', '.join(sw['metrics'])} "
+            f"(force maps at {', '.join(f'{v:g}' for v in sw['speeds'])} m/s on a "
+            f"{sw['grid'][0]} x {sw['grid'][1]} grid, {sw['n_configs']} configurations), run by "
+            "`strideplan.sweep.run` on a local Dask cluster of worker processes, Parquet writes "
+            f"included, on {sw['cores']} cores; both runs write the same rows, to the bit."
+        )
+        out.append("")
+        out.append("| workers | designs/s | seconds |")
+        out.append("|---|---|---|")
+        for n in (1, 2):
+            out.append(f"| {n} | {sw[f'designs_per_s_{n}']:.2f} | {sw[f'seconds_{n}']:.1f} |")
+        out.append(f"| speedup | {sw['speedup']:.2f}x | (goal {sw['goal_speedup']:g}x) |")
+        out.append("")
+        out.append(
+            "Cost of one design in one process (medians; `force_map` includes the workspace "
+            "sweep that `top_speed` reuses; `tabulate` is the shipped front table's grid, the "
+            "step a planner-based top speed adds):"
+        )
+        out.append("")
+        out.append("| step | ms |")
+        out.append("|---|---|")
+        for k, v in sw["cost_s"].items():
+            out.append(f"| {k} | {v * 1e3:.2f} |")
         out.append("")
     # ---------------------------------------------------------------- pytest table (incl. force maps)
     if pyb:

@@ -199,6 +199,26 @@ def test_gallop_temperature_closed_form() -> None:
     assert "demagnetisation" in rows[2]["error"]
 
 
+def test_example_config_is_valid() -> None:
+    cfg = sweep.load_config(Path(__file__).resolve().parents[2] / "examples" / "sweep_front.toml")
+    assert len(cfg.designs) == 64
+    assert cfg.space.names == [
+        "length.radius",
+        "point_mass",
+        "gear.knee",
+        "motor",
+        "shoulder_height",
+    ]
+    assert [m.name for m in cfg.metrics] == [
+        "leg_mass",
+        "foot_inertia",
+        "force_map",
+        "top_speed",
+        "gallop_temperature",
+    ]
+    assert set(cfg.pareto) == {"propulsive_area_v5", "top_speed", "leg_mass"}
+
+
 def test_metric_registry() -> None:
     assert {"leg_mass", "foot_inertia", "force_map", "top_speed", "gallop_temperature"} <= set(
         sweep.METRICS

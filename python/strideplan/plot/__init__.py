@@ -6,6 +6,7 @@
 * :mod:`.protraction`: the optimised swings;
 * :mod:`.hopper`: the spring/damper hopper study;
 * :mod:`.mpc`: the stance-force MPC study (torque / limit along the stride, both variants);
+* :mod:`.sweep`: a design sweep's parallel coordinates and scatter matrix, Pareto set in colour;
 * :mod:`.common`: the shared helpers (:func:`~.common.figure`, :func:`~.common.finish`, ...).
 
 matplotlib is imported inside each function and figures are built on the Agg canvas
@@ -23,6 +24,7 @@ from .hopper import plot_hopper_study
 from .mpc import plot_mpc_study
 from .plan import plot_capability, plot_leg, plot_plan, plot_torque_profile
 from .protraction import plot_protraction
+from .sweep import plot_parallel, plot_scatter_matrix
 from .thermal import plot_limit_curve, plot_run
 
 __all__ = [
@@ -32,9 +34,11 @@ __all__ = [
     "plot_leg",
     "plot_limit_curve",
     "plot_mpc_study",
+    "plot_parallel",
     "plot_plan",
     "plot_protraction",
     "plot_run",
+    "plot_scatter_matrix",
     "plot_sdfe",
     "plot_stride_envelopes",
     "plot_torque_profile",

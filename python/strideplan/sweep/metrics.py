@@ -18,7 +18,11 @@ registration (see docs/sweeps.md). The built-in metrics use the library's own fu
 * ``gallop_temperature`` [deg C]: each joint's winding temperature after running the thesis's
   gallop (4.1: half-sine current, 65 ms of each 390 ms stride) for ``gallop_duration`` from
   ambient, the joint torque being the base leg's peak torque (the current the gallop draws is that
-  torque over the design's ``kt * ratio``), and the hotter of the two.
+  torque over the design's ``kt * ratio``), and the hotter of the two; a design whose motor would
+  need more than its demagnetisation current is invalid.
+
+Where the supply and planner models exist, a required bus voltage and a planner-based top speed
+are one :func:`register_metric` each (a function of the leg and :class:`Context`).
 """
 
 from __future__ import annotations

@@ -7,30 +7,26 @@ Every parameter changes one aspect of a *base* leg (the thesis's front or rear l
 :func:`~strideplan.studies.regear_knee`), so a design of the sweep is exactly the leg the studies
 would build. The vocabulary (``LINK`` is a link's name, e.g. ``humerus`` or ``radius``):
 
-=========================  =======  ==============================================================
-``length.LINK``            m        link length; mass kept, COM at the same fraction, inertia
-                                    scaled by ``(L'/L)^2`` (a uniformly stretched link)
-``mass.LINK``              kg       link mass; COM kept, inertia scaled with the mass
-``com.LINK``               m        COM distance from the proximal joint; inertia about it kept
-``point_mass``             kg       a point mass on the distal link (the thesis's "+100 g near
-                                    the foot"), at ``point_mass_at`` of its length (default 0.9)
-``point_mass_at``          1        where that mass sits, as a fraction of the distal link
-``drive_inertia.shoulder`` kg m^2   reflected drive inertia of the shoulder (at its base ratio)
-``drive_inertia.knee``     kg m^2   reflected drive inertia of the knee (at the base knee ratio)
-``gear.knee``              1        knee gear ratio; knee torque limit scales with it, its drive
-                                    inertia with its square (the same motor; thesis 4.1)
-``motor``                  name     a motor of the catalogue (:mod:`.motors`): both joints' torque
-                                    limits become ``kt * ratio * peak_current``; its thermal
-                                    constants drive the gallop temperature metric
-``torque_limit.shoulder``  N m      shoulder torque limit (not with ``motor``)
-``torque_limit.knee``      N m      knee torque limit (not with ``motor``)
-``friction``               1        foot friction coefficient
-``shoulder_height``        m        stride height of the metrics (stance length, constraints)
-=========================  =======  ==============================================================
+* ``length.LINK`` [m]: link length; mass kept, COM at the same fraction, inertia scaled by
+  ``(L'/L)^2`` (a uniformly stretched link);
+* ``mass.LINK`` [kg]: link mass; COM kept, inertia scaled with the mass;
+* ``com.LINK`` [m]: COM distance from the proximal joint; inertia about it kept;
+* ``point_mass`` [kg]: a point mass on the distal link (the thesis's "+100 g near the foot"), at
+  ``point_mass_at`` (a fraction, default 0.9) of its length;
+* ``drive_inertia.shoulder``, ``drive_inertia.knee`` [kg m^2]: reflected drive inertias (at the
+  base ratios);
+* ``gear.knee``: knee gear ratio; the knee torque limit scales with it, its drive inertia with its
+  square (the same motor; thesis 4.1);
+* ``motor``: a motor of the catalogue (:mod:`.motors`): both joints' torque limits become
+  ``kt * ratio * peak_current``; its thermal constants drive the gallop temperature metric;
+* ``torque_limit.shoulder``, ``torque_limit.knee`` [N m]: torque limits (not with ``motor``);
+* ``friction``: foot friction coefficient;
+* ``shoulder_height`` [m]: stride height of the metrics (stance length, constraints).
 
-A design that cannot be built (a COM off its link, ...) or cannot reach its stride (the
-shoulder cannot pass over the foot at ``shoulder_height``) is *invalid*: :func:`build_leg` raises
-:class:`~strideplan.errors.InvalidDesignError` with the reason, and the sweep records it.
+A design that cannot be built (a COM off its link, ...) or whose foot cannot stand under the
+shoulder at ``shoulder_height`` within the joint limits (the middle of every stride) is
+*invalid*: :func:`build_leg` raises :class:`~strideplan.errors.InvalidDesignError` with the
+reason, and the sweep records it.
 """
 
 from __future__ import annotations
