@@ -326,8 +326,10 @@ def report(build: Path, quick: bool) -> str:
             f"{sw['designs']} designs of the front leg (Sobol), metrics {', '.join(sw['metrics'])} "
             f"(force maps at {', '.join(f'{v:g}' for v in sw['speeds'])} m/s on a "
             f"{sw['grid'][0]} x {sw['grid'][1]} grid, {sw['n_configs']} configurations), run by "
-            "`strideplan.sweep.run` on a local Dask cluster of worker processes, Parquet writes "
-            f"included, on {sw['cores']} cores; both runs write the same rows, to the bit."
+            "`strideplan.sweep.run` through a `dask scheduler` with one, then two single-threaded "
+            "`dask worker` processes on 127.0.0.1 (each in its own session), Parquet writes "
+            f"included, on {sw['cores']} cores; both runs write the same rows, to the bit. Each "
+            "count is run twice, interleaved, and the faster run kept."
         )
         out.append("")
         out.append("| workers | designs/s | seconds |")
@@ -337,7 +339,17 @@ def report(build: Path, quick: bool) -> str:
         out.append(f"| speedup | {sw['speedup']:.2f}x | (goal {sw['goal_speedup']:g}x) |")
         out.append("")
         out.append(
-            "Cost of one design in one process (medians; `force_map` includes the workspace "
+            f"Worker CPU per design: {sw['worker_cpu_s_per_design_1'] * 1e3:.0f} ms with one "
+            f"worker, {sw['worker_cpu_s_per_design_2'] * 1e3:.0f} ms with two; load average "
+            f"{sw['load_average']:.1f} at the end of the bench. This machine schedules with "
+            "Linux autogroups (one CPU share per session), so on a shared machine two workers "
+            "get less than twice the CPU of one; with the CPU figures above, an idle machine "
+            "would give at most "
+            f"{2 * sw['worker_cpu_s_per_design_1'] / sw['worker_cpu_s_per_design_2']:.2f}x."
+        )
+        out.append("")
+        out.append(
+            "Cost of one design on the worker (medians; `force_map` includes the workspace "
             "sweep that `top_speed` reuses; `tabulate` is the shipped front table's grid, the "
             "step a planner-based top speed adds):"
         )

@@ -5,30 +5,45 @@ designs of the front leg (radius length, a point mass near the foot, the knee ge
 shoulder height; scrambled Sobol) with the full metric set of ``examples/sweep_front.toml``
 (leg mass, inertia at the foot, force maps at 2 and 5 m/s on a 200 x 200 grid over 200 workspace
 configurations, the force-map top speed, the gallop winding temperature), run by
-:func:`strideplan.sweep.run` on a ``LocalCluster`` of one worker process and then of two (workers
-warmed up: strideplan imported before the clock starts; the clock covers submission, evaluation
-and the Parquet writes). The goal (bench/README.md): two workers >= 1.7x one on this 2-core
-machine. Cross-validated: both runs write the same rows, to the bit.
+:func:`strideplan.sweep.run` through a ``dask scheduler`` on 127.0.0.1 with one ``dask worker``
+process and then two, with the malloc settings of the sweep's own local cluster
+(``execution.WORKER_MALLOC``; workers warmed up: strideplan imported before the clock starts; the
+clock covers submission, evaluation and the Parquet writes). Each process is started in its own
+session, as workers on other machines would be: this machine schedules with Linux autogroups
+(``/proc/sys/kernel/sched_autogroup_enabled``), which give every session one share of the CPUs,
+so on a machine shared with other work, workers of one session (a ``LocalCluster``) split one
+share and two of them measure no faster than one. Also reported: the workers' CPU seconds per
+design in each run (same work, so the same figure unless running in parallel costs more) and the
+load average. Each is run twice, interleaved, and the faster run of each kept (once
+in quick mode). The goal (bench/README.md): two workers >= 1.7x one on this 2-core machine. Cross-validated: both runs write the same rows, to the bit.
 
-Also measured, in this process: the cost of one design broken down (building the leg; each
+Also measured, on the one worker: the cost of one design broken down (building the leg; each
 metric; and the tabulation of the shipped front table's grid, which a planner-based top speed
 adds per design), medians over the designs.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import statistics
+import subprocess
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import benchlib as bl
+import cloudpickle
 import numpy as np
 
 import strideplan as sp
 from strideplan import sweep
+from strideplan.sweep.execution import WORKER_MALLOC
+
+# The workers run this module's _cost by value (they cannot import the bench folder).
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
 QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
 #: Two workers against one (bench/README.md); a caller may pass another guard.
@@ -52,28 +67,119 @@ def _space() -> sweep.DesignSpace:
     )
 
 
+def _cost(
+    designs: list[sweep.Design], space: sweep.DesignSpace, settings: sweep.Settings
+) -> dict[str, float]:
+    """Seconds per design of each step, medians (run on a worker: its malloc settings)."""
+    cost: dict[str, list[float]] = {}
+    mets = sweep.metrics.resolve_metrics(METRICS)
+    for d in designs:
+        tm: dict[str, float] = {}
+        t0 = time.perf_counter()
+        row = sweep.evaluate(d, space, mets, settings, timings=tm)
+        tm["total"] = time.perf_counter() - t0
+        if row["status"] != "ok":
+            raise AssertionError(row["error"])
+        leg, _, _ = sweep.build_leg(space, d)
+        t0 = time.perf_counter()
+        sp.tabulate(leg, heights=HEIGHTS, velocities=[0.0, 15.0], x=X)
+        tm["tabulate"] = time.perf_counter() - t0
+        for k, v in tm.items():
+            cost.setdefault(k, []).append(v)
+    return {k: statistics.median(v) for k, v in cost.items()}
+
+
+def _spawn(env: dict[str, str], *args: str) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-m", *args],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its own session, as on another machine (see the docstring)
+    )
+
+
+def _stop(p: subprocess.Popen[bytes]) -> None:
+    p.terminate()
+    try:
+        p.wait(10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait(10)
+
+
+#: The per-design cost breakdown measured on a worker.
+COST: dict[str, dict[str, float]] = {}
+#: CPU seconds the workers spent in the last timed run of each worker count.
+WORKER_CPU: dict[int, float] = {}
+
+
+def _cpu(procs: list[subprocess.Popen[bytes]]) -> float:
+    import psutil  # a dependency of distributed
+
+    return sum(sum(psutil.Process(p.pid).cpu_times()[:2]) for p in procs)
+
+
 def _timed_run(
     workers: int, designs: list[sweep.Design], settings: sweep.Settings, out: Path
 ) -> sweep.SweepReport:
-    from dask.distributed import Client, LocalCluster
+    """A ``dask scheduler`` and ``workers`` single-threaded ``dask worker`` processes on
+    127.0.0.1, each in its own session with the local cluster's malloc settings; the sweep run
+    from this process through the scheduler's address."""
+    from dask.distributed import Client
 
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        client.wait_for_workers(workers)
-        client.run(lambda: __import__("strideplan.sweep"))  # imports before the clock
-        return sweep.run(
-            _space(),
-            designs,
-            METRICS,
-            out,
-            settings=settings,
-            scheduler=cluster.scheduler_address,
-            progress=False,
+    env = dict(os.environ) | {k: str(v) for k, v in WORKER_MALLOC.items()}
+    sfile = out.parent / f"{out.name}.scheduler.json"
+    procs = [
+        _spawn(
+            env,
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--no-dashboard",
+            "--scheduler-file",
+            str(sfile),
         )
+    ]
+    try:
+        deadline = time.monotonic() + 60
+        while not sfile.is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.1)
+        address = json.loads(sfile.read_text())["address"]
+        procs += [
+            _spawn(
+                env,
+                "distributed.cli.dask_worker",
+                "--scheduler-file",
+                str(sfile),
+                "--nthreads",
+                "1",
+                "--no-nanny",
+                "--no-dashboard",
+                "--host",
+                "127.0.0.1",
+            )
+            for _ in range(workers)
+        ]
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(workers, timeout=60)
+            client.run(lambda: __import__("strideplan.sweep"))  # imports before the clock
+            if workers == 1 and "cost" not in COST:
+                # The cost breakdown, on the worker (4 designs in quick mode, 12 else).
+                few = designs[: 4 if QUICK else 12]
+                COST["cost"] = client.submit(_cost, few, _space(), settings, pure=False).result()
+        cpu0 = _cpu(procs[1:])
+        rep = sweep.run(
+            _space(), designs, METRICS, out, settings=settings, scheduler=address, progress=False
+        )
+        WORKER_CPU[workers] = _cpu(procs[1:]) - cpu0
+        return rep
+    finally:
+        for p in reversed(procs):
+            _stop(p)
 
 
 def test_bench_sweep_throughput(tmp_path: Path) -> None:
@@ -82,27 +188,17 @@ def test_bench_sweep_throughput(tmp_path: Path) -> None:
     fx, fy = sweep.default_force_range(space, SETTINGS)
     settings = replace(SETTINGS, fx_range=fx, fy_range=fy)
 
-    # Cost of one design, in this process.
-    cost: dict[str, list[float]] = {}
-    mets = sweep.metrics.resolve_metrics(METRICS)
-    for d in designs[: 4 if QUICK else 12]:
-        tm: dict[str, float] = {}
-        t0 = time.perf_counter()
-        row = sweep.evaluate(d, space, mets, settings, timings=tm)
-        tm["total"] = time.perf_counter() - t0
-        assert row["status"] == "ok", row["error"]
-        leg, _, _ = sweep.build_leg(space, d)
-        t0 = time.perf_counter()
-        sp.tabulate(leg, heights=HEIGHTS, velocities=[0.0, 15.0], x=X)
-        tm["tabulate"] = time.perf_counter() - t0
-        for k, v in tm.items():
-            cost.setdefault(k, []).append(v)
-    per_design = {k: statistics.median(v) for k, v in cost.items()}
-
-    reports = {n: _timed_run(n, designs, settings, tmp_path / f"w{n}") for n in (1, 2)}
-    rows = {
-        n: {r["hash"]: r for r in sweep.read_results(tmp_path / f"w{n}").rows()} for n in (1, 2)
-    }
+    # Interleaved repeats, the best of each: the machine is shared, and a run that other work
+    # slowed down says nothing about the sweep.
+    reports: dict[int, sweep.SweepReport] = {}
+    cpu: dict[int, float] = {}
+    for rep in range(1 if QUICK else 2):
+        for n in (1, 2):
+            r = _timed_run(n, designs, settings, tmp_path / f"w{n}-{rep}")
+            if n not in reports or r.designs_per_s > reports[n].designs_per_s:
+                reports[n] = r
+                cpu[n] = WORKER_CPU[n] / len(designs)
+    rows = {n: {r["hash"]: r for r in sweep.read_results(reports[n].path).rows()} for n in (1, 2)}
     assert rows[1].keys() == rows[2].keys()
     for h, r in rows[1].items():
         for k, v in r.items():
@@ -114,6 +210,7 @@ def test_bench_sweep_throughput(tmp_path: Path) -> None:
             )
             assert same, (k, v, w)
     rate = {n: rep.designs_per_s for n, rep in reports.items()}
+    per_design = COST["cost"]
     speedup = rate[2] / rate[1]
     summary: dict[str, Any] = {
         "designs": N_DESIGNS,
@@ -126,6 +223,9 @@ def test_bench_sweep_throughput(tmp_path: Path) -> None:
         "seconds_1": reports[1].seconds,
         "seconds_2": reports[2].seconds,
         "speedup": speedup,
+        "worker_cpu_s_per_design_1": cpu[1],
+        "worker_cpu_s_per_design_2": cpu[2],
+        "load_average": os.getloadavg()[0],
         "goal_speedup": GOAL_SPEEDUP,
         "cost_s": per_design,
         "cores": len(os.sched_getaffinity(0)),
@@ -133,7 +233,8 @@ def test_bench_sweep_throughput(tmp_path: Path) -> None:
     bl.merge_results(bl.BUILD / "python_summary.json", "sweep", summary)
     print(
         f"\nsweep of {N_DESIGNS} designs: 1 worker {rate[1]:.2f} designs/s, 2 workers "
-        f"{rate[2]:.2f} designs/s, speedup {speedup:.2f}x; per design "
+        f"{rate[2]:.2f} designs/s, speedup {speedup:.2f}x; worker CPU per design "
+        f"{1e3 * cpu[1]:.0f} / {1e3 * cpu[2]:.0f} ms; per design "
         + ", ".join(f"{k} {1e3 * v:.1f} ms" for k, v in per_design.items())
     )
     assert speedup >= GOAL_SPEEDUP, summary

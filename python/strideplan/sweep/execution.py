@@ -42,6 +42,11 @@ META = "sweep.json"
 PART_GLOB = "part-*.parquet"
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 5.0
+#: glibc malloc settings of the local workers. Dask's nanny sets ``MALLOC_TRIM_THRESHOLD_=65536``,
+#: which also freezes the mmap threshold at 128 KiB: every force grid and SDFE batch is then mapped
+#: and unmapped afresh, and the metrics take about 1.5x the CPU time (bench/README.md). These keep
+#: such arrays in the heap (docs/sweeps.md gives the same for workers started by hand).
+WORKER_MALLOC = {"MALLOC_TRIM_THRESHOLD_": 64 << 20, "MALLOC_MMAP_THRESHOLD_": 32 << 20}
 
 
 @dataclass(frozen=True)
@@ -181,15 +186,18 @@ def _cores() -> int:
 
 def _connect(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
     """A Dask client and the local cluster it owns (None for a scheduler given by address)."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
-        cluster = LocalCluster(  # type: ignore[no-untyped-call]
-            n_workers=workers or _cores(),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-        )
+        environ = dask.config.get("distributed.nanny.pre-spawn-environ", {}) | WORKER_MALLOC
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+            cluster = LocalCluster(  # type: ignore[no-untyped-call]
+                n_workers=workers or _cores(),
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+            )
         return Client(cluster), cluster  # type: ignore[no-untyped-call]
     try:
         return Client(scheduler, timeout=CONNECT_TIMEOUT), None  # type: ignore[no-untyped-call]

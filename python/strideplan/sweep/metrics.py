@@ -14,7 +14,7 @@ registration (see docs/sweeps.md). The built-in metrics use the library's own fu
   ``propulsive_area_v2``, ``Fby_max_v2``, ... for 2 m/s) on the sweep's one force grid, so the
   areas of all designs compare cell for cell;
 * ``top_speed`` [m/s]: the force-map maximum-speed estimate
-  (:func:`strideplan.forcemap.max_speed`, 5.1);
+  (:func:`strideplan.forcemap.max_speed`, 5.1), as ``top_speed_forcemap`` and ``top_speed``;
 * ``gallop_temperature`` [deg C]: each joint's winding temperature after running the thesis's
   gallop (4.1: half-sine current, 65 ms of each 390 ms stride) for ``gallop_duration`` from
   ambient, the joint torque being the base leg's peak torque (the current the gallop draws is that
@@ -263,10 +263,13 @@ def _force_map(leg: Leg, ctx: Context) -> dict[str, float]:
     return out
 
 
-@register_metric("top_speed")
+@register_metric("top_speed", columns=["top_speed", "top_speed_forcemap"])
 def _top_speed(leg: Leg, ctx: Context) -> dict[str, float]:
-    """Maximum-speed estimate [m/s]: where the propulsive area vanishes (thesis 5.1)."""
-    return {"top_speed": max_speed(leg, shoulder=ctx.workspace(leg))}
+    """Top speed [m/s]: ``top_speed_forcemap`` is the force-map estimate, where the propulsive
+    area vanishes (thesis 5.1); ``top_speed`` is the best estimate the library has, today the
+    same (a planner-based estimate takes its place where one exists)."""
+    v = max_speed(leg, shoulder=ctx.workspace(leg))
+    return {"top_speed": v, "top_speed_forcemap": v}
 
 
 @register_metric(

@@ -172,7 +172,7 @@ class SweepResults:
         """Designs ``a`` and ``b`` (their parameter values) side by side, as the rows of
         :func:`strideplan.studies.compare_designs`: each design's force-map metrics at
         ``velocity`` (default: the first swept speed) and ``max_speed_estimate`` (the
-        ``top_speed`` column), then the change (B - A) and the relative change."""
+        ``top_speed_forcemap`` column), then the change (B - A) and the relative change."""
         tags = sorted({c.rsplit("_v", 1)[1] for c in self.metrics if "_v" in c})
         tag = speed_tag(velocity) if velocity is not None else (f"v{tags[0]}" if tags else "")
         keys = [
@@ -192,7 +192,7 @@ class SweepResults:
                 raise SweepConfigError(f"the sweep has no force-map metrics at {tag[1:]} m/s")
             row: dict[str, Any] = {"design": label, "velocity": float(tag[1:])}
             row |= {k: r[f"{k}_{tag}"] for k in keys}
-            row["max_speed_estimate"] = r.get("top_speed", math.nan)
+            row["max_speed_estimate"] = r.get("top_speed_forcemap", math.nan)
             rows.append(row)
         delta: dict[str, Any] = {"design": "change (B - A)"}
         rel: dict[str, Any] = {"design": "relative change"}
