@@ -48,7 +48,7 @@ cloudpickle.register_pickle_by_value(sys.modules[__name__])
 QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
 #: Two workers against one (bench/README.md); a caller may pass another guard.
 GOAL_SPEEDUP = float(os.environ.get("STRIDEPLAN_BENCH_SWEEP_SPEEDUP", "1.7"))
-N_DESIGNS = 32 if QUICK else 96
+N_DESIGNS = 64 if QUICK else 96
 METRICS = ["leg_mass", "foot_inertia", "force_map", "top_speed", "gallop_temperature"]
 SETTINGS = sweep.Settings(speeds=(2.0, 5.0), grid=(200, 200), n_configs=200)
 #: The shipped front table's grid (bench/python/test_bench_tabulate.py).
