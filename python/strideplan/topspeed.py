@@ -1,0 +1,313 @@
+"""Top-speed estimates of a leg: the force-map criterion of 5.1 and one from the planner.
+
+* **Force map** (thesis 5.1, :func:`strideplan.forcemap.max_speed`): the speed at which the
+  propulsive area (``F_bx > 0``) of the union of every workspace state's SDFE vanishes. Each state
+  is judged alone and any forward force counts, however little it supports the body; the body
+  force with zero foot force, ``F_zf``, is the leg's own inertial reaction on the stance primitive
+  and is affine in ``v^2``, so a state where it points forward keeps the propulsive area alive at
+  any speed. The answer therefore depends on which forces count (``support``: ``F_by >= 0`` only)
+  and, for a leg whose ``F_zf`` barely grows with speed (the rear leg), it says nothing about
+  running (docs/top-speed.md).
+* **Planner** (:func:`planner_top_speed`): the highest speed at which the planner finds a
+  feasible touchdown for the stance a gait demands: the foot-force profile that supports the
+  body's weight at the gait's duty factor (eq. 1.1/1.2, :meth:`strideplan.mpc.MpcGait.profile`: a
+  stance of fixed length ``L`` lasts ``L / v``, so ``beta = f L / v`` and the mean vertical force
+  ``m g / (legs beta)`` grows with speed), on top of ``F_zf`` of each state of that touchdown. Every
+  constraint of the table and planner applies (torque limits, contact, friction, and whatever else
+  the caller's planner enforces, e.g. supply limits): the estimate is only as limited as the
+  planner it is given.
+
+:func:`top_speed_study` tabulates both criteria for several legs and planner variants
+(``strideplan study top-speed``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import StrideplanError
+from .forcemap import DEFAULT_HEIGHT, max_speed
+from .leg import Leg
+from .mpc import MpcGait, touchdowns
+from .planner import Planner
+from .stance import reachable_x, stride_states
+from .studies import SEED_KNEE_RATIO
+from .studies import write_csv as _write_rows
+from .tabulate import Table, tabulate
+
+__all__ = [
+    "DEFAULT_DX",
+    "TABLE_V_MAX",
+    "PlannerFactory",
+    "PlannerTopSpeed",
+    "TopSpeedStudy",
+    "feasible_touchdowns",
+    "peak_torque_planner",
+    "planner_top_speed",
+    "scaled_drive_inertia",
+    "top_speed_study",
+]
+
+#: Highest speed of the tables :func:`peak_torque_planner` builds [m/s].
+TABLE_V_MAX = 40.0
+#: Position spacing of those tables [m].
+DEFAULT_DX = 0.01
+
+#: Rotor inertia of the HT05001 [kg m^2] (thesis Table 3.3).
+ROTOR_INERTIA = 2.2e-4
+#: The thesis's drive inertia of its geared (5.8:1) knee [kg m^2] (Table 4.1); the presets use it
+#: at every geared joint.
+SEED_GEARED_INERTIA = 9.9e-4
+
+#: Builds the table and planner of one variant for a leg (e.g. a supply-limited one).
+PlannerFactory = Callable[[Leg], tuple[Table, Planner]]
+
+
+def peak_torque_planner(
+    leg: Leg, *, height: float = DEFAULT_HEIGHT, v_max: float = TABLE_V_MAX, dx: float = DEFAULT_DX
+) -> tuple[Table, Planner]:
+    """A one-row table of ``leg`` at ``height`` over its reach and the planner on it.
+
+    The leg's peak torque limits, speeds ``0..v_max``, positions every ``dx`` across 98 % of
+    :func:`~strideplan.stance.reachable_x` (the cells at the very edge of the reach are near the
+    straight-leg singularity).
+    """
+    lo, hi = reachable_x(leg, height)
+    n = max(2, int(math.floor(0.98 * (hi - lo) / dx)) + 1)
+    mid = 0.5 * (lo + hi)
+    x = mid + dx * (np.arange(n) - (n - 1) / 2.0)
+    table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x)
+    return table, Planner(table, max_samples=table.n_positions)
+
+
+def scaled_drive_inertia(
+    leg: Leg, *, rotor_inertia: float = ROTOR_INERTIA, ratio: float = SEED_KNEE_RATIO
+) -> Leg:
+    """``leg`` with the N^2-scaled rotor inertia at its geared joints (docs/top-speed.md).
+
+    A rotor driven through an ``N:1`` gearbox adds ``N^2 J_rotor`` at the joint (thesis 3.2.1:
+    "rotor inertia, when driven from the output through a gearbox scales with N^2"):
+    ``5.8^2 * 2.2e-4 = 7.4e-3 kg m^2``, 7.5 times the 9.9e-4 kg m^2 of the thesis's Table 4.1 that
+    the presets use. The joints whose drive inertia is that seed value (the front knee; both
+    joints of the rear leg) get the scaled value; the others (the front shoulder's 4.7e-3, a direct
+    drive carrying the knee motor) keep theirs.
+    """
+    scaled = ratio * ratio * rotor_inertia
+    inertia = tuple(
+        scaled if math.isclose(j, SEED_GEARED_INERTIA, rel_tol=1e-9) else j
+        for j in leg.drive_inertia
+    )
+    return leg.replace(drive_inertia=inertia, name=f"{leg.name}, N^2 rotor inertia")
+
+
+def _demand(table: Table, gait: MpcGait, height: float, velocity: float) -> NDArray[np.float64]:
+    """The gait's foot-force samples (s, 2) at ``velocity``, preload included."""
+    prof = gait.profile(table.dx, velocity)
+    foot = np.array(prof.forces, dtype=np.float64)
+    foot[:, 1] += gait.preload
+    return foot
+
+
+def feasible_touchdowns(
+    table: Table,
+    planner: Planner,
+    velocity: float,
+    *,
+    height: float = DEFAULT_HEIGHT,
+    gait: MpcGait | None = None,
+) -> list[int]:
+    """The touchdowns ``k`` from which the planner can deliver the gait's stance at ``velocity``.
+
+    For each ``k`` whose samples are all reachable cells, the demand is
+    ``F_zf(x_{k+j}) + foot_j`` (the foot-force profile of the gait on top of the body force that
+    only moves the leg, at the states of that touchdown); ``k`` is feasible when the planner's
+    capability matrix for that demand holds its whole diagonal ``k`` (thesis 5.2.3).
+    """
+    g = MpcGait() if gait is None else gait
+    v = float(velocity)
+    table.check_velocity(v)
+    foot = _demand(table, g, height, v)
+    s = foot.shape[0]
+    if s > planner.max_samples:
+        msg = f"the stance has {s} samples but the planner holds {planner.max_samples}"
+        raise StrideplanError(msg)
+    f_zf = table.f_zf(height, v)
+    ok: list[int] = []
+    for k in touchdowns(table, height, s):
+        plan = planner.plan(f_zf[k : k + s] + foot, height=height, velocity=v, capability=True)
+        cap = plan.capability
+        if cap is not None and bool(np.all(cap[k + np.arange(s), np.arange(s)])):
+            ok.append(k)
+    return ok
+
+
+@dataclass(frozen=True)
+class PlannerTopSpeed:
+    """The planner's top-speed estimate for one leg, table and gait.
+
+    Attributes:
+        speed: the highest feasible speed [m/s] (0 if none; ``v_max`` of the table when still
+            feasible there: see ``limited_by_table``).
+        limited_by_table: the stance was still feasible at the table's top speed.
+        touchdowns: the feasible touchdowns at ``speed``.
+        next_infeasible: a speed above ``speed`` (by at most ``tol``, or the next grid speed) at
+            which no touchdown is feasible (``nan`` when ``limited_by_table``).
+        speeds, n_feasible: the scanned grid [m/s] and the number of feasible touchdowns at each.
+        height: shoulder height [m]; gait: the stride.
+    """
+
+    speed: float
+    limited_by_table: bool
+    touchdowns: list[int]
+    next_infeasible: float
+    speeds: NDArray[np.float64]
+    n_feasible: NDArray[np.int64]
+    height: float
+    gait: MpcGait
+
+
+def planner_top_speed(
+    table: Table,
+    planner: Planner | None = None,
+    *,
+    height: float = DEFAULT_HEIGHT,
+    gait: MpcGait | None = None,
+    step: float = 0.25,
+    tol: float = 0.01,
+) -> PlannerTopSpeed:
+    """The highest speed at which ``planner`` can deliver the gait's stance (module docstring).
+
+    The multiples of ``step`` above the gait's lowest speed (``f L``: duty factor 1) up to the
+    table's ``v_max`` are scanned
+    (:func:`feasible_touchdowns`); the highest feasible one is refined by bisection towards the
+    next grid speed to ``tol``. Feasibility need not be monotone in speed; the scan reports the
+    highest feasible speed of its grid (``n_feasible`` shows the whole picture).
+
+    Args:
+        table: the leg's table (its ``F_zf``, grid and reachable cells).
+        planner: the planner to ask (default ``Planner(table)``); pass one with other limits
+            (thermal budgets, supply limits) to get their top speed.
+        height: shoulder height [m]; gait: the stride (default :class:`~strideplan.mpc.MpcGait`).
+        step, tol: scan step and bisection tolerance [m/s].
+    """
+    if not (math.isfinite(step) and step > 0 and math.isfinite(tol) and tol > 0):
+        msg = f"step and tol must be finite and > 0, got {step}, {tol}"
+        raise StrideplanError(msg)
+    g = MpcGait() if gait is None else gait
+    pl = planner if planner is not None else Planner(table, max_samples=table.n_positions)
+    # The gait exists above v = f L (duty factor beta = f L / v < 1).
+    v_gait = g.stride_frequency * g.stance_length
+    v_lo = step * (math.floor(max(float(table.v_min), v_gait) / step + 1e-9) + 1)
+    n = int(math.floor((float(table.v_max) - v_lo) / step + 1e-9)) + 1
+    speeds = v_lo + step * np.arange(n)
+    counts = np.array(
+        [len(feasible_touchdowns(table, pl, float(v), height=height, gait=g)) for v in speeds],
+        dtype=np.int64,
+    )
+    hits = np.flatnonzero(counts > 0)
+    if hits.size == 0:
+        return PlannerTopSpeed(0.0, False, [], float(speeds[0]), speeds, counts, float(height), g)
+    i = int(hits[-1])
+    lo = float(speeds[i])
+    if i == n - 1:
+        ks = feasible_touchdowns(table, pl, lo, height=height, gait=g)
+        return PlannerTopSpeed(lo, True, ks, math.nan, speeds, counts, float(height), g)
+    hi = float(speeds[i + 1])
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if feasible_touchdowns(table, pl, mid, height=height, gait=g):
+            lo = mid
+        else:
+            hi = mid
+    ks = feasible_touchdowns(table, pl, lo, height=height, gait=g)
+    return PlannerTopSpeed(lo, False, ks, hi, speeds, counts, float(height), g)
+
+
+@dataclass(frozen=True)
+class TopSpeedStudy:
+    """Both top-speed criteria for several legs (:func:`top_speed_study`).
+
+    Attributes:
+        rows: one dict per leg: ``leg``; ``forcemap_support``, ``forcemap_all`` (force-map
+            criterion over the workspace, only forces with ``F_by >= 0`` counting, or all);
+            ``forcemap_stride`` (the same over the states of one stride at ``height``); and
+            ``planner_<variant>`` for each planner variant [m/s] (``inf``: propulsion persists
+            past the search range; a planner speed equal to its table's ``v_max`` is a lower
+            bound, flagged ``planner_<variant>_at_table_max``).
+        height: shoulder height [m]; gait: the stride; variants: the planner variants' names.
+    """
+
+    rows: list[dict[str, Any]]
+    height: float
+    gait: MpcGait
+    variants: list[str] = field(default_factory=list)
+
+    def table(self) -> str:
+        """The rows as a Markdown table."""
+        cols = ["forcemap_support", "forcemap_all", "forcemap_stride"]
+        cols += [f"planner_{v}" for v in self.variants]
+        head = "| leg | " + " | ".join(cols) + " |"
+        lines = [head, "|---" * (len(cols) + 1) + "|"]
+        for r in self.rows:
+            cells = []
+            for c in cols:
+                val = float(r[c])
+                txt = "inf" if math.isinf(val) else f"{val:.2f}"
+                if r.get(f"{c}_at_table_max"):
+                    txt = f">= {txt}"
+                cells.append(txt)
+            lines.append(f"| {r['leg']} | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def write_csv(self, path: str | Path) -> Path:
+        """Write the rows as CSV (atomically); returns the path."""
+        return _write_rows(self.rows, path)
+
+
+def top_speed_study(
+    legs: Sequence[Leg],
+    *,
+    variants: Mapping[str, PlannerFactory] | None = None,
+    height: float = DEFAULT_HEIGHT,
+    gait: MpcGait | None = None,
+    step: float = 0.25,
+    n_configs: int = 400,
+) -> TopSpeedStudy:
+    """Both top-speed criteria for each leg (module docstring), as one table.
+
+    Args:
+        legs: the legs.
+        variants: planner variants by name: each builds the table and planner for a leg
+            (default ``{"peak": peak_torque_planner}``; add e.g. a supply-limited one).
+        height: shoulder height of the stride [m]; gait: the stride (default ``MpcGait()``).
+        step: scan step of :func:`planner_top_speed` [m/s]; n_configs: workspace states of the
+            force-map criterion.
+    """
+    g = MpcGait() if gait is None else gait
+    facts: Mapping[str, PlannerFactory] = (
+        variants
+        if variants is not None
+        else {"peak": lambda leg: peak_torque_planner(leg, height=height)}
+    )
+    rows: list[dict[str, Any]] = []
+    for leg in legs:
+        row: dict[str, Any] = {
+            "leg": leg.name,
+            "forcemap_support": max_speed(leg, n_configs=n_configs, support=True),
+            "forcemap_all": max_speed(leg, n_configs=n_configs, support=False),
+            "forcemap_stride": max_speed(leg, shoulder=stride_states(leg, height, 50)),
+        }
+        for name, make in facts.items():
+            table, planner = make(leg)
+            res = planner_top_speed(table, planner, height=height, gait=g, step=step)
+            row[f"planner_{name}"] = res.speed
+            row[f"planner_{name}_at_table_max"] = res.limited_by_table
+        rows.append(row)
+    return TopSpeedStudy(rows=rows, height=float(height), gait=g, variants=list(facts))
