@@ -80,7 +80,7 @@ def peak_torque_planner(
     straight-leg singularity).
     """
     lo, hi = reachable_x(leg, height)
-    n = max(2, int(math.floor(0.98 * (hi - lo) / dx)) + 1)
+    n = max(2, math.floor(0.98 * (hi - lo) / dx) + 1)
     mid = 0.5 * (lo + hi)
     x = mid + dx * (np.arange(n) - (n - 1) / 2.0)
     table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x)
@@ -107,7 +107,7 @@ def scaled_drive_inertia(
     return leg.replace(drive_inertia=inertia, name=f"{leg.name}, N^2 rotor inertia")
 
 
-def _demand(table: Table, gait: MpcGait, height: float, velocity: float) -> NDArray[np.float64]:
+def _demand(table: Table, gait: MpcGait, velocity: float) -> NDArray[np.float64]:
     """The gait's foot-force samples (s, 2) at ``velocity``, preload included."""
     prof = gait.profile(table.dx, velocity)
     foot = np.array(prof.forces, dtype=np.float64)
@@ -133,7 +133,7 @@ def feasible_touchdowns(
     g = MpcGait() if gait is None else gait
     v = float(velocity)
     table.check_velocity(v)
-    foot = _demand(table, g, height, v)
+    foot = _demand(table, g, v)
     s = foot.shape[0]
     if s > planner.max_samples:
         msg = f"the stance has {s} samples but the planner holds {planner.max_samples}"
@@ -205,7 +205,7 @@ def planner_top_speed(
     # The gait exists above v = f L (duty factor beta = f L / v < 1).
     v_gait = g.stride_frequency * g.stance_length
     v_lo = step * (math.floor(max(float(table.v_min), v_gait) / step + 1e-9) + 1)
-    n = int(math.floor((float(table.v_max) - v_lo) / step + 1e-9)) + 1
+    n = math.floor((float(table.v_max) - v_lo) / step + 1e-9) + 1
     speeds = v_lo + step * np.arange(n)
     counts = np.array(
         [len(feasible_touchdowns(table, pl, float(v), height=height, gait=g)) for v in speeds],

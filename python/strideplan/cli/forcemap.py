@@ -215,9 +215,7 @@ estimate). Writes <kind>_sweep.csv and <kind>_sweep.<format> into --out (existin
 are replaced). study mpc: the stance-force MPC study (docs/mpc.md), options below.
 study top-speed: the force-map and planner top-speed estimates (docs/top-speed.md).""",
     )
-    p.add_argument(
-        "kind", choices=("height", "speed", "mpc", "top-speed"), help="what to study"
-    )
+    p.add_argument("kind", choices=("height", "speed", "mpc", "top-speed"), help="what to study")
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
     p.add_argument(
         "--heights",
