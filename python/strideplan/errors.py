@@ -11,6 +11,7 @@ from typing import Any
 
 __all__ = [
     "CapacityError",
+    "ClearanceError",
     "EmptyProfileError",
     "HeightOutOfRangeError",
     "HopperError",
@@ -117,6 +118,11 @@ class ThermalInputError(StrideplanError, ValueError):
 
 class ProtractionError(StrideplanError, ValueError):
     """Bad input to the protraction (swing) simulator, optimiser or its figure."""
+
+
+class ClearanceError(ProtractionError):
+    """A swing's foot clearance cannot be met: more than the leg can lift its foot above the
+    ground within its joint limits, not finite, or negative."""
 
 
 class ProfileError(StrideplanError, ValueError):

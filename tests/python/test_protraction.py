@@ -2,7 +2,9 @@
 # strideplan.reference.dynamics (itself checked against Pinocchio), energy conservation (closed
 # form), the shoulder reaction force against Newton's second law on the leg's centre of mass, and
 # the optimiser against the qualitative findings of thesis 4.2.3 (the leg collapses before it
-# swings, figure 4-21; bang-bang torques as w -> 0).
+# swings, figure 4-21; bang-bang torques as w -> 0); the foot constraints on an independent
+# re-simulation (DOP853 at a finer output grid than the optimiser's checks), not on the
+# optimiser's own constraint values.
 from __future__ import annotations
 
 import argparse
@@ -13,12 +15,14 @@ import pytest
 
 import strideplan as sp
 from strideplan.chain import GRAVITY, Chain
-from strideplan.errors import StrideplanError, UnreachableStateError
+from strideplan.errors import ClearanceError, StrideplanError, UnreachableStateError
 from strideplan.protraction import (
     ProtractionError,
     ProtractionResult,
     optimize_protraction,
     plot_protraction,
+    protraction_speeds,
+    reachable_clearance,
     simulate_swing,
     swing_accelerations,
     swing_endpoint,
@@ -143,9 +147,12 @@ def test_leg_collapses_before_it_swings(result: ProtractionResult) -> None:
 
 
 def test_bang_bang_as_w_goes_to_zero() -> None:
+    """Minimum time with torque bounds only is bang-bang; the foot constraints (state constraints,
+    with arcs that ride them) are off, as in the thesis's formulation."""
     leg = sp.Leg.front()
-    fast = optimize_protraction(leg, w=1e-4, n_seeds=2, seed=2, **FAST)
-    slow = optimize_protraction(leg, w=0.1, n_seeds=2, seed=2, **FAST)
+    free = {"above_ground": False, "clearance": None, **FAST}
+    fast = optimize_protraction(leg, w=1e-4, n_seeds=2, seed=2, **free)
+    slow = optimize_protraction(leg, w=0.1, n_seeds=2, seed=2, **free)
     sat_fast = _saturation(fast.best, fast.torque_limits)
     sat_slow = _saturation(slow.best, slow.torque_limits)
     assert sat_fast > 0.6
@@ -205,3 +212,77 @@ def test_bad_input(result: ProtractionResult) -> None:
         plot_protraction(result, "x.jpg")
     assert issubclass(ProtractionError, StrideplanError)
     assert issubclass(ProtractionError, ValueError)
+
+
+def _foot_heights(res: ProtractionResult, opt: sp.protraction.ProtractionOptimum) -> np.ndarray:
+    """Foot height above the ground along an independent DOP853 re-simulation (2001 samples)."""
+    tr = simulate_swing(
+        res.leg, res.start[0], res.start[1], opt.knots, opt.duration, v=res.v, n_out=2001
+    )
+    ground = tr.foot[0, 1]
+    return np.asarray(tr.foot[:, 1] - ground)
+
+
+def test_foot_clear_of_the_ground_at_four_speeds() -> None:
+    """Continued in speed, the swing converges at 2, 5, 8 and 10 m/s from most starts, and the
+    re-simulated foot stays at or above the ground (0.1 mm: the check's tolerance) with the
+    mid-swing clearance met. Reduced: 6 knots, 2 random seeds per speed."""
+    leg = sp.Leg.front()
+    results = protraction_speeds(leg, (2.0, 5.0, 8.0, 10.0), n_seeds=2, n_knots=6, seed=0)
+    for res in results:
+        starts = res.n_seeds + res.n_initial
+        assert 2 * res.n_converged > starts, (res.v, res.n_converged, starts)
+        assert res.n_random_converged >= 1, res.v
+        for opt in res.optima:
+            height = _foot_heights(res, opt)
+            assert height.min() >= -1e-4, (res.v, height.min())
+            mid = float(np.interp(0.5, np.linspace(0.0, 1.0, height.size), height))
+            assert mid >= 0.03 - 1e-4
+            # lift-off and touchdown are on the ground
+            assert abs(height[0]) < 1e-12
+            assert abs(height[-1]) < 1e-4
+    # Faster strides cost more: the end rates grow with the speed.
+    costs = [r.best.cost for r in results]
+    assert costs == sorted(costs)
+
+
+def test_without_foot_constraints_the_foot_digs_in() -> None:
+    """The thesis's formulation (no ground) puts the foot below the ground for part of the swing;
+    with the constraints the same seeds keep it above."""
+    leg = sp.Leg.front()
+    kw = {"n_seeds": 2, "seed": 0, "v": 2.0, **FAST}
+    free = optimize_protraction(leg, above_ground=False, clearance=None, **kw)
+    held = optimize_protraction(leg, **kw)
+    assert _foot_heights(free, free.best).min() < -1e-3
+    assert _foot_heights(held, held.best).min() >= -1e-4
+    assert held.best.cost >= free.best.cost - 1e-6  # a constraint cannot make it cheaper
+
+
+def test_clearance_errors() -> None:
+    leg = sp.Leg.front()
+    u0 = swing_endpoint(leg, 0.3, 0.45)[0]
+    last = len(leg.links) - 1
+    ground = float(
+        sp.protraction.model.SwingModel(leg, GRAVITY).point(u0[None], last, leg.links[last].length)[
+            0, 1
+        ]
+    )
+    reach = reachable_clearance(leg, ground)
+    # the reach is where the joint-limit box puts the foot highest: no grid point beats it
+    (a0, a1), (b0, b1) = leg.joint_limits
+    grid = np.stack(np.meshgrid(np.linspace(a0, a1, 60), np.linspace(b0, b1, 60)), -1).reshape(
+        -1, 2
+    )
+    y = sp.protraction.model.SwingModel(leg, GRAVITY).point(grid, last, leg.links[last].length)[
+        :, 1
+    ]
+    assert y.max() - ground <= reach + 1e-9
+    assert 0.1 < reach <= sum(lk.length for lk in leg.links) - ground
+    with pytest.raises(ClearanceError, match="more than the front leg can lift"):
+        optimize_protraction(leg, clearance=reach + 0.01, n_seeds=1)
+    for bad in (-0.01, float("nan"), float("inf")):
+        with pytest.raises(ClearanceError):
+            optimize_protraction(leg, clearance=bad, n_seeds=1)
+    with pytest.raises(ClearanceError, match="one level"):
+        optimize_protraction(leg, start=(0.3, 0.45), target=(-0.3, 0.40), n_seeds=1)
+    assert issubclass(ClearanceError, ProtractionError)

@@ -24,7 +24,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
 Optimise the swing of a preset leg (thesis 4.2.3): the joint torque profiles that bring the
 foot from lift-off to touchdown, with the shoulder moving along the stride line, minimising
 J = t + w * effort (time [s] plus the weighted integral of squared torques [N^2 m^2 s])
-within the torque and joint limits. Each of --seeds random starting guesses is optimised;
+within the torque and joint limits, with the foot at or above the ground throughout and at
+least --clearance above it at mid-swing. Each of --seeds random starting guesses is optimised;
 the converged optima are printed by cost (duration [ms], J, effort; angles in degrees).
 
 Exit code 0: some seed converged; 1: none did; 2: bad input.""",
@@ -39,7 +40,12 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     p.add_argument(
         "--knots", type=int, default=8, help="torque profile knots per joint (piecewise linear)"
     )
-    p.add_argument("--steps", type=int, default=42, help="RK4 steps of the shooting integrator")
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help="RK4 steps of the shooting integrator (default: max(70, 14 * speed))",
+    )
     p.add_argument("--seed", type=int, default=0, help="random generator seed")
     p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
     p.add_argument(
@@ -65,6 +71,17 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     )
     p.add_argument(
         "--no-joint-limits", action="store_true", help="do not enforce joint limits in the swing"
+    )
+    p.add_argument(
+        "--clearance",
+        type=float,
+        default=0.03,
+        help="least foot height above the ground at mid-swing [m] (negative: none)",
+    )
+    p.add_argument(
+        "--below-ground",
+        action="store_true",
+        help="let the foot go below the ground (off by default: the foot stays at or above it)",
     )
     p.add_argument("--plot", default=None, help=f"save the overlay figure {FIGURE_HELP}")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -103,6 +120,8 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             v=args.speed,
             joint_limits=not args.no_joint_limits,
+            above_ground=not args.below_ground,
+            clearance=None if args.clearance < 0 else args.clearance,
             on_seed=on_seed,
         )
     finally:
@@ -130,6 +149,10 @@ def run(args: argparse.Namespace) -> int:
             f"{opt.effort:18.3f}  {wgt:.3f}"
         )
     best = result.best
+    print(
+        f"  best: foot {1e3 * best.min_foot_height:.2f} mm above the ground at its lowest, "
+        f"{1e3 * best.mid_foot_height:.1f} mm at mid-swing"
+    )
     bend = np.degrees(best.trajectory.knee_bend)
     peak = float(np.max(np.abs(best.trajectory.shoulder_force), axis=0).max())
     print(

@@ -4,20 +4,28 @@
   reaction force ``F_b`` (fig 4-18);
 * :mod:`.endpoints`: lift-off and touchdown states from shoulder positions and the stride speed;
 * :mod:`.simulate`: the swing simulator (DOP853) and its :class:`SwingTrajectory`;
-* :mod:`.optimize`: the minimum ``t_f + w * effort`` swing from many random seeds (SLSQP);
+* :mod:`.optimize`: the minimum ``t_f + w * effort`` swing from many random seeds (SLSQP), with
+  the foot kept above the ground and a mid-swing clearance; continuation in speed;
 * the figure, :func:`plot_protraction`, lives in :mod:`strideplan.plot.protraction`.
 """
 
 from __future__ import annotations
 
-from ..errors import ProtractionError
+from ..errors import ClearanceError, ProtractionError
 from ..plot.protraction import plot_protraction
 from .endpoints import default_endpoints, swing_endpoint
 from .model import shoulder_reaction, swing_accelerations
-from .optimize import ProtractionOptimum, ProtractionResult, optimize_protraction
+from .optimize import (
+    ProtractionOptimum,
+    ProtractionResult,
+    optimize_protraction,
+    protraction_speeds,
+    reachable_clearance,
+)
 from .simulate import SwingTrajectory, simulate_swing
 
 __all__ = [
+    "ClearanceError",
     "ProtractionError",
     "ProtractionOptimum",
     "ProtractionResult",
@@ -25,6 +33,8 @@ __all__ = [
     "default_endpoints",
     "optimize_protraction",
     "plot_protraction",
+    "protraction_speeds",
+    "reachable_clearance",
     "shoulder_reaction",
     "simulate_swing",
     "swing_accelerations",

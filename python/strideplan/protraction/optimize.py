@@ -2,41 +2,62 @@
 
 Minimise ``J = t_f + w * integral(tau_s^2 + tau_k^2) dt`` (``w = 0.01``) over the duration ``t_f``
 and the actuator torques, from a lift-off state to a touchdown state
-(:mod:`~strideplan.protraction.endpoints`), within the rectangular torque limits. Single shooting:
-the torques are piecewise linear between ``n_knots`` knots equally spaced in normalised time
+(:mod:`~strideplan.protraction.endpoints`), within the rectangular torque limits, the joint limits,
+with the foot at or above the ground throughout and at least ``clearance`` above it at mid-swing.
+The torques are piecewise linear between ``n_knots`` knots equally spaced in normalised time
 ``s = t / t_f`` (so the bounds on the knots are the torque limits everywhere and the effort
-integral is exact); the dynamics (eq. 4.32) are integrated in ``s`` by a fixed-step RK4 whose steps
-align with the knots, which makes the terminal state a smooth function of the decision variables
-(its Jacobian is taken by central differences, all perturbations integrated as one vectorised
-batch). SLSQP (scipy) solves from many random seeds, as the thesis did with fmincon; each optimum
-is then re-simulated with scipy's DOP853 (:func:`~strideplan.protraction.simulate.simulate_swing`)
-and kept only if it meets the terminal tolerance there.
+integral is exact). Multiple shooting: each knot interval is integrated by a fixed-step RK4 from
+its own start state, a decision variable, and continuity is an equality constraint; a segment
+depends on nine variables, so the constraint Jacobian is taken by central differences of all
+segments and all their perturbations as one vectorised batch. Single shooting (one integration
+from lift-off) was the first method: at speed its terminal state is so sensitive to the early
+torques that SLSQP stalls (docs/protraction.md). SLSQP (scipy) solves from many random seeds, as
+the thesis did with fmincon; :func:`protraction_speeds` continues in speed (each speed's best
+optimum seeds the next). Each optimum is then re-simulated with scipy's DOP853
+(:func:`~strideplan.protraction.simulate.simulate_swing`) and kept only if it meets the terminal
+tolerance, the joint limits and the foot-height constraints there.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from threadpoolctl import threadpool_limits
 
 from ..chain import GRAVITY
-from ..errors import ProtractionError
+from ..errors import ClearanceError, ProtractionError
 from ..leg import Leg
 from .endpoints import default_endpoints, resolve_endpoint
 from .model import SwingModel
 from .simulate import SwingTrajectory, simulate_swing
 
-__all__ = ["ProtractionOptimum", "ProtractionResult", "optimize_protraction"]
+__all__ = [
+    "DEFAULT_CLEARANCE",
+    "HEIGHT_TOL",
+    "ProtractionOptimum",
+    "ProtractionResult",
+    "optimize_protraction",
+    "protraction_speeds",
+    "reachable_clearance",
+]
 
 FloatArray = NDArray[np.float64]
 _T_REF = 0.1  # s, scale of the duration variable
 _VEL_SCALE = 0.05  # s, weights rate errors against angle errors in the terminal constraints
 _T_BOUNDS = (0.02, 2.0)  # s
-_KS_RHO = 500.0  # 1/rad, sharpness of the aggregated joint-limit constraints
+_KS_RHO = 1000.0  # 1/rad, sharpness of the aggregated joint-limit constraints
+_GROUND_MATCH = 1e-3  # m: lift-off and touchdown feet closer than this are on one level
+_N_OUT = 401  # samples of the DOP853 re-simulation the checks read
+#: Default least foot height above the ground at mid-swing [m].
+DEFAULT_CLEARANCE = 0.03
+#: Default tolerance [m] of the foot-height checks on the re-simulated swing (0.1 mm).
+HEIGHT_TOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -53,8 +74,10 @@ class ProtractionOptimum:
         violation_u, violation_ud: terminal errors of the re-simulated swing, max over joints
             [rad, rad/s].
         joint_limit_violation: largest excursion past a joint limit along the swing (0 if none).
-        seed: index of the random seed that produced it.
+        seed: index of the random seed that produced it (``-1 - j``: the ``j``-th ``initial``).
         iterations: SLSQP iterations.
+        min_foot_height: lowest foot height above the ground along the re-simulated swing [m].
+        mid_foot_height: foot height above the ground at ``t_f / 2`` on it [m].
     """
 
     duration: float
@@ -68,6 +91,8 @@ class ProtractionOptimum:
     joint_limit_violation: float
     seed: int
     iterations: int
+    min_foot_height: float = math.nan
+    mid_foot_height: float = math.nan
 
     def torque(self, t: ArrayLike) -> FloatArray:
         """Actuator torques (n, 2) at times ``t`` [s]."""
@@ -88,6 +113,9 @@ class ProtractionResult:
         torque_limits: ``(ts_max, tk_max)`` used [N m].
         tol: terminal tolerance ``(rad, rad/s)`` an optimum met to be kept.
         leg: the leg.
+        v: stride speed [m/s]; above_ground, clearance: the foot constraints used.
+        n_initial: starting guesses from ``initial`` tried before the ``n_seeds`` random ones.
+        elapsed: wall time of the optimisation [s].
     """
 
     optima: list[ProtractionOptimum]
@@ -99,6 +127,16 @@ class ProtractionResult:
     torque_limits: tuple[float, float]
     tol: tuple[float, float]
     leg: Leg = field(repr=False)
+    v: float = 0.0
+    above_ground: bool = True
+    clearance: float | None = None
+    n_initial: int = 0
+    elapsed: float = math.nan
+
+    @property
+    def n_random_converged(self) -> int:
+        """Converged optima that started from a random seed."""
+        return sum(1 for o in self.optima if o.seed >= 0)
 
     @property
     def n_converged(self) -> int:
@@ -114,7 +152,19 @@ class ProtractionResult:
 
 
 class _Shooting:
-    """Fixed-step RK4 single shooting in normalised time, vectorised over decision vectors."""
+    """Multiple shooting in normalised time: RK4 per knot interval, vectorised over segments.
+
+    Decision vector ``z = (t_f / _T_REF, knots_s / ts_max, knots_k / tk_max, w_1 .. w_{S-1})``:
+    ``S = K - 1`` segments (one per knot interval), ``w_i = (u, _VEL_SCALE ud)`` the state at the
+    start of segment ``i`` (``w_0`` is the lift-off state, fixed). Each segment is integrated by
+    ``m`` RK4 steps from its own start state under its two knots' linear torque, so a segment's
+    end state, nodes and node rates depend on nine variables only (``t_f``, two knot pairs, its
+    start state): their Jacobian is taken by central differences of all segments and all
+    perturbations in one vectorised batch. Constraints (feasible: ``eq = 0``, ``ineq >= 0``): the
+    continuity defects and the terminal state (eq); the joint limits (aggregated per segment) and
+    the foot height above the ground at every node and at the cubic-Hermite midpoint between
+    nodes, and the mid-swing clearance at ``s = 1/2`` (a node by construction) (ineq).
+    """
 
     def __init__(
         self,
@@ -123,42 +173,76 @@ class _Shooting:
         target: tuple[FloatArray, FloatArray],
         limits: FloatArray,
         n_knots: int,
-        n_steps: int,
+        substeps: int,
         joint_limits: FloatArray | None,
         w: float,
+        ground_y: float | None,
+        above_ground: bool,
+        clearance: float | None,
     ) -> None:
         self.model = model
         self.u0, self.ud0 = start
         self.u1, self.ud1 = target
         self.lim = limits
         self.k = n_knots
-        self.n = n_steps
+        self.segs = n_knots - 1
+        self.m = substeps
+        self.n = self.segs * substeps
         self.jl = joint_limits
         self.w = w
-        h = 1.0 / n_steps
-        s = np.arange(n_steps) * h
-        knots_s = np.linspace(0.0, 1.0, n_knots)
-        eye = np.eye(n_knots)
-
-        def interp(x: NDArray[np.floating[Any]]) -> FloatArray:
-            return np.stack([np.interp(x, knots_s, eye[i]) for i in range(n_knots)], axis=-1)
-
-        self.W = np.stack([interp(s), interp(s + h / 2), interp(s + h)], axis=1)  # (n, 3, K)
+        self.ground_y = ground_y
+        self.above_ground = above_ground and ground_y is not None
+        self.clearance = clearance if ground_y is not None else None
+        self.nz = 1 + 2 * n_knots + 4 * (self.segs - 1)
+        # s = 1/2 as (segment, node): a segment boundary (node m-1 of the segment before it)
+        # when S is even, the middle node of the middle segment (m even) when S is odd.
+        if self.segs % 2 == 0:
+            self.mid = (self.segs // 2 - 1, substeps - 1)
+        else:
+            self.mid = (self.segs // 2, substeps // 2 - 1)
+        last = model.chain.n - 1
+        self._foot = (last, float(model.chain.length[last]))
         # Effort quadratic form of a piecewise-linear profile on [0, 1]: integral = p^T Q p.
         hk = 1.0 / (n_knots - 1)
         q = np.zeros((n_knots, n_knots))
         for i in range(n_knots - 1):
             q[i : i + 2, i : i + 2] += hk / 6.0 * np.array([[2.0, 1.0], [1.0, 2.0]])
         self.Q = q
+        # Global columns of each segment's nine local variables (t, tau_a, tau_b, u, ud);
+        # -1: none (segment 0's start state is fixed).
+        cols = np.full((self.segs, 9), -1, dtype=np.int64)
+        for i in range(self.segs):
+            cols[i, 0] = 0
+            cols[i, 1:5] = [1 + i, 1 + n_knots + i, 2 + i, 2 + n_knots + i]
+            if i > 0:
+                cols[i, 5:9] = 1 + 2 * n_knots + 4 * (i - 1) + np.arange(4)
+        self.cols = cols
         self._cache_x: bytes | None = None
         self._cache: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = None
 
+    # -------------------------------------------------------------------- decision vector
     def split(self, z: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Duration (B,) [s] and actuator knot torques (B, K, 2) from decision vectors (B, nz)."""
         t = z[:, 0] * _T_REF
-        p = z[:, 1:].reshape(z.shape[0], 2, self.k).transpose(0, 2, 1)
+        p = z[:, 1 : 1 + 2 * self.k].reshape(z.shape[0], 2, self.k).transpose(0, 2, 1)
         return t, p * self.lim
 
+    def pack(self, t_f: float, knots: FloatArray, u: FloatArray, ud: FloatArray) -> FloatArray:
+        """``z`` from a duration, knots (K, 2) and the states (S, 2) at the segment starts."""
+        p = np.clip(knots / self.lim, -1.0, 1.0)
+        w = np.concatenate([u[1:], _VEL_SCALE * ud[1:]], axis=1)
+        return np.concatenate([[t_f / _T_REF], p[:, 0], p[:, 1], w.reshape(-1)])
+
+    def _local(self, z: FloatArray) -> FloatArray:
+        """The nine local variables (S, 9) of every segment, in ``z``'s units."""
+        loc = np.zeros((self.segs, 9))
+        have = self.cols >= 0
+        loc[have] = z[self.cols[have]]
+        loc[0, 5:7] = self.u0
+        loc[0, 7:9] = _VEL_SCALE * self.ud0
+        return loc
+
+    # -------------------------------------------------------------------- cost
     def effort(self, z: FloatArray) -> tuple[float, FloatArray]:
         """``effort`` [N^2 m^2 s] and its gradient wrt ``z``."""
         t, tau = self.split(z[None, :])
@@ -179,66 +263,150 @@ class _Shooting:
         g[0] += _T_REF
         return g
 
-    def simulate(self, z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Terminal ``u``, ``ud`` (B, 2) and node ``u`` (B, n, 2) for decision vectors (B, nz).
+    # -------------------------------------------------------------------- dynamics
+    def _integrate(self, loc: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Node ``u`` and ``ud`` (B, m, 2) of segments with local variables ``loc`` (B, 9).
 
-        RK4 in ``s = t / t_f``: ``du/ds = t_f ud``, ``dud/ds = t_f u_dd`` (eq. 4.32). A diverging
-        trial point gives non-finite values, which SLSQP rejects; no warning is raised.
+        RK4 in ``s = t / t_f`` over one knot interval: ``du/ds = t_f ud``, ``dud/ds = t_f u_dd``
+        (eq. 4.32), the torque linear between the interval's knots. A diverging trial point gives
+        non-finite values, which SLSQP rejects; no warning is raised.
         """
-        t, tau_k = self.split(z)
-        nb = z.shape[0]
-        u = np.repeat(self.u0[None], nb, 0)
-        ud = np.repeat(self.ud0[None], nb, 0)
-        h = 1.0 / self.n
-        tt = t[:, None]
-        nodes = np.empty((nb, self.n, 2))
-        acc = self.model.accel
+        t = (loc[:, 0] * _T_REF)[:, None]
+        tau_a = loc[:, 1:3] * self.lim
+        tau_b = loc[:, 3:5] * self.lim
+        u = loc[:, 5:7].copy()
+        ud = loc[:, 7:9] / _VEL_SCALE
+        h = 1.0 / (self.segs * self.m)
+        nb = loc.shape[0]
+        nodes_u = np.empty((nb, self.m, 2))
+        nodes_ud = np.empty((nb, self.m, 2))
+
+        def acc(uu: FloatArray, vv: FloatArray, sig: float) -> FloatArray:
+            tau = (1.0 - sig) * tau_a + sig * tau_b
+            bad = ~(np.all(np.isfinite(uu), axis=1) & np.all(np.isfinite(vv), axis=1))
+            if np.any(bad):
+                uu, vv = np.where(bad[:, None], 0.0, uu), np.where(bad[:, None], 0.0, vv)
+                out = self.model.accel(uu, vv, tau)
+                out[bad] = np.nan
+                return out
+            return self.model.accel(uu, vv, tau)
+
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            for i in range(self.n):
-                tau0, tau_m, tau1 = (np.einsum("k,bkj->bj", self.W[i, m], tau_k) for m in range(3))
-                k1u, k1v = tt * ud, tt * acc(u, ud, tau0)
+            for i in range(self.m):
+                s0, s1 = i / self.m, (i + 1) / self.m
+                sm = 0.5 * (s0 + s1)
+                k1u, k1v = t * ud, t * acc(u, ud, s0)
                 u2, v2 = u + 0.5 * h * k1u, ud + 0.5 * h * k1v
-                k2u, k2v = tt * v2, tt * acc(u2, v2, tau_m)
+                k2u, k2v = t * v2, t * acc(u2, v2, sm)
                 u3, v3 = u + 0.5 * h * k2u, ud + 0.5 * h * k2v
-                k3u, k3v = tt * v3, tt * acc(u3, v3, tau_m)
+                k3u, k3v = t * v3, t * acc(u3, v3, sm)
                 u4, v4 = u + h * k3u, ud + h * k3v
-                k4u, k4v = tt * v4, tt * acc(u4, v4, tau1)
+                k4u, k4v = t * v4, t * acc(u4, v4, s1)
                 u = u + h / 6.0 * (k1u + 2 * k2u + 2 * k3u + k4u)
                 ud = ud + h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-                nodes[:, i] = u
-        return u, ud, nodes
+                nodes_u[:, i] = u
+                nodes_ud[:, i] = ud
+        return nodes_u, nodes_ud
 
-    def constraints(self, z: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Equality (B, 4) and inequality (B, 4 or 0) constraint values (feasible: ``>= 0``).
+    def _points(self, loc: FloatArray, nodes_u: FloatArray, nodes_ud: FloatArray) -> FloatArray:
+        """``u`` (B, 2m, 2) at each node and at the cubic-Hermite midpoint before it."""
+        dt = (loc[:, 0] * _T_REF / (self.segs * self.m))[:, None, None]
+        prev_u = np.concatenate([loc[:, None, 5:7], nodes_u[:, :-1]], axis=1)
+        prev_ud = np.concatenate([loc[:, None, 7:9] / _VEL_SCALE, nodes_ud[:, :-1]], axis=1)
+        mids = 0.5 * (prev_u + nodes_u) + dt / 8.0 * (prev_ud - nodes_ud)
+        return np.stack([mids, nodes_u], axis=2).reshape(loc.shape[0], 2 * self.m, 2)
 
-        The joint limits at every node are aggregated, per joint and side, into a smooth lower
-        bound of their minimum margin (Kreisselmeier-Steinhauser, ``rho = _KS_RHO``): four
-        constraints instead of ``4 n``, conservative by at most ``log(n) / rho``.
-        """
-        u, ud, nodes = self.simulate(z)
-        eq = np.concatenate([u - self.u1, (ud - self.ud1) * _VEL_SCALE], axis=1)
-        if self.jl is None:
-            return eq, np.zeros((z.shape[0], 0))
-        margins = np.concatenate([nodes - self.jl[:, 0], self.jl[:, 1] - nodes], axis=2)
-        lo = np.min(margins, axis=1, keepdims=True)
-        with np.errstate(over="ignore", invalid="ignore"):
-            soft = lo[:, 0] - np.log(np.sum(np.exp(-_KS_RHO * (margins - lo)), axis=1)) / _KS_RHO
-        return eq, soft
+    def _outputs(self, loc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """End states (B, 4) in ``z``'s units, inequality values (B, g), foot heights (B, m)."""
+        nodes_u, nodes_ud = self._integrate(loc)
+        end = np.concatenate([nodes_u[:, -1], _VEL_SCALE * nodes_ud[:, -1]], axis=1)
+        pts = self._points(loc, nodes_u, nodes_ud)
+        parts = []
+        if self.jl is not None:
+            # Per joint and side, the segment's margins aggregated into a smooth lower bound of
+            # their minimum (Kreisselmeier-Steinhauser): four rows per segment instead of 8 m,
+            # conservative by at most log(2 m) / _KS_RHO.
+            margins = np.concatenate([pts - self.jl[:, 0], self.jl[:, 1] - pts], axis=2)
+            lo = np.min(margins, axis=1, keepdims=True)
+            with np.errstate(over="ignore", invalid="ignore"):
+                soft = (
+                    lo[:, 0] - np.log(np.sum(np.exp(-_KS_RHO * (margins - lo)), axis=1)) / _KS_RHO
+                )
+            parts.append(soft)
+        heights = np.zeros((loc.shape[0], self.m))
+        if self.ground_y is not None:
+            flat = pts.reshape(-1, 2)
+            with np.errstate(invalid="ignore"):
+                ok = np.all(np.isfinite(flat), axis=1)
+                y = np.full(flat.shape[0], np.nan)
+                if np.any(ok):
+                    y[ok] = self.model.point(flat[ok], *self._foot)[:, 1]
+            y = y.reshape(loc.shape[0], 2 * self.m) - self.ground_y
+            heights = y[:, 1::2]
+            if self.above_ground:
+                parts.append(y)
+        ineq = np.concatenate(parts, axis=1) if parts else np.zeros((loc.shape[0], 0))
+        return end, ineq, heights
 
+    def simulate_nodes(self, z: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Node ``u``, ``ud`` (S, m, 2) of the segments of one decision vector."""
+        return self._integrate(self._local(z))
+
+    # -------------------------------------------------------------------- constraints
     def _evaluate(self, z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         key = z.tobytes()
         if self._cache_x == key and self._cache is not None:
             return self._cache
-        nz = z.size
-        eps = 1e-6 * np.maximum(1.0, np.abs(z))
-        batch = np.repeat(z[None], 2 * nz + 1, 0)
-        batch[1 : nz + 1] += np.diag(eps)
-        batch[nz + 1 :] -= np.diag(eps)
-        eq, ineq = self.constraints(batch)
-        jeq = ((eq[1 : nz + 1] - eq[nz + 1 :]) / (2 * eps[:, None])).T
-        jin = ((ineq[1 : nz + 1] - ineq[nz + 1 :]) / (2 * eps[:, None])).T
+        loc = self._local(z)
+        segs, nl = self.segs, 9
+        eps = 1e-6 * np.maximum(1.0, np.abs(loc))
+        batch = np.repeat(loc[:, None, :], 2 * nl + 1, axis=1)  # (S, 19, 9)
+        idx = np.arange(nl)
+        batch[:, 1 + idx, idx] += eps
+        batch[:, 1 + nl + idx, idx] -= eps
+        end, ineq, heights = self._outputs(batch.reshape(-1, nl))
+        end = end.reshape(segs, 2 * nl + 1, 4)
+        ineq = ineq.reshape(segs, 2 * nl + 1, -1)
+        heights = heights.reshape(segs, 2 * nl + 1, self.m)
+        two_eps = 2.0 * eps[:, :, None]  # (S, 9, 1)
+        d_end = (end[:, 1 : 1 + nl] - end[:, 1 + nl :]) / two_eps  # (S, 9, 4)
+        d_ineq = (ineq[:, 1 : 1 + nl] - ineq[:, 1 + nl :]) / two_eps  # (S, 9, g)
+        d_h = (heights[:, 1 : 1 + nl] - heights[:, 1 + nl :]) / two_eps  # (S, 9, m)
+        # Equalities: continuity defects end_i - w_{i+1}, and the terminal state.
+        target = np.concatenate([self.u1, _VEL_SCALE * self.ud1])
+        nxt = np.concatenate([loc[1:, 5:9], target[None]], axis=0)
+        eq = (end[:, 0] - nxt).reshape(-1)
+        jeq = np.zeros((4 * segs, self.nz))
+        for i in range(segs):
+            rows = slice(4 * i, 4 * i + 4)
+            have = self.cols[i] >= 0
+            jeq[rows][:, self.cols[i][have]] += d_end[i][have].T
+            if i + 1 < segs:
+                jeq[rows][:, self.cols[i + 1][5:9]] -= np.eye(4)
+        # Inequalities: per-segment values; the touchdown node's ground height (0 by the
+        # terminal constraint) is left out; then the mid-swing clearance.
+        g = ineq.shape[2]
+        keep = np.ones((segs, g), dtype=bool)
+        if self.above_ground:
+            keep[-1, -1] = False
+        vals = [ineq[:, 0][keep]]
+        jin_rows = []
+        for i in range(segs):
+            have = self.cols[i] >= 0
+            block = np.zeros((g, self.nz))
+            block[:, self.cols[i][have]] = d_ineq[i][have].T
+            jin_rows.append(block[keep[i]])
+        if self.clearance is not None:
+            si, ni = self.mid
+            vals.append(np.array([heights[si, 0, ni] - self.clearance]))
+            row = np.zeros((1, self.nz))
+            have = self.cols[si] >= 0
+            row[0, self.cols[si][have]] = d_h[si][have][:, ni]
+            jin_rows.append(row)
+        ineq0 = np.concatenate(vals)
+        jin = np.concatenate(jin_rows, axis=0) if jin_rows else np.zeros((0, self.nz))
         self._cache_x = key
-        self._cache = (eq[0], jeq, ineq[0], jin)
+        self._cache = (eq, jeq, ineq0, jin)
         return self._cache
 
     def eq(self, z: FloatArray) -> FloatArray:
@@ -254,6 +422,47 @@ class _Shooting:
         return self._evaluate(z)[3]
 
 
+def _ground(
+    model: SwingModel, start: tuple[FloatArray, FloatArray], target: tuple[FloatArray, FloatArray]
+) -> float:
+    """Height of the ground relative to the shoulder: the foot's at lift-off and touchdown."""
+    last = model.chain.n - 1
+    feet = model.point(np.stack([start[0], target[0]]), last, float(model.chain.length[last]))
+    if abs(feet[0, 1] - feet[1, 1]) > _GROUND_MATCH:
+        raise ClearanceError(
+            f"the foot is {1e3 * feet[0, 1]:.1f} mm from the shoulder at lift-off but "
+            f"{1e3 * feet[1, 1]:.1f} mm at touchdown: a ground clearance needs both on one level "
+            "(give endpoints at one height, or clearance=None and above_ground=False)"
+        )
+    return float(feet[0, 1])
+
+
+def reachable_clearance(leg: Leg, ground_y: float, *, joint_limits: bool = True) -> float:
+    """Highest foot height above the ground [m] the leg reaches, shoulder fixed (``ground_y``:
+    the ground's height relative to the shoulder). Within the joint limits: a 401 x 401 grid of
+    the joint-limit box refined by a bounded scipy minimisation; without them the leg's length."""
+    if not joint_limits:
+        return float(sum(lk.length for lk in leg.links)) - ground_y
+    from scipy.optimize import minimize
+
+    model = SwingModel(leg, GRAVITY)
+    last = model.chain.n - 1
+    length = float(model.chain.length[last])
+    jl = np.asarray(leg.joint_limits, dtype=float)
+    grid = np.stack(
+        np.meshgrid(*(np.linspace(lo, hi, 401) for lo, hi in jl), indexing="ij"), -1
+    ).reshape(-1, 2)
+    y = model.point(grid, last, length)[:, 1]
+    best = grid[int(np.argmax(y))]
+    res = minimize(
+        lambda u: -float(model.point(u[None], last, length)[0, 1]),
+        best,
+        method="L-BFGS-B",
+        bounds=[tuple(b) for b in jl],
+    )
+    return max(float(y.max()), -float(res.fun)) - ground_y
+
+
 def optimize_protraction(
     leg: Leg | None = None,
     start: Any = None,
@@ -262,13 +471,17 @@ def optimize_protraction(
     w: float = 0.01,
     n_seeds: int = 16,
     n_knots: int = 8,
-    n_steps: int = 42,
+    n_steps: int | None = None,
     seed: int | None = 0,
     limits: Sequence[float] | None = None,
     h: float = 0.45,
     v: float = 0.0,
     joint_limits: bool = True,
+    above_ground: bool = True,
+    clearance: float | None = DEFAULT_CLEARANCE,
+    initial: Sequence[ProtractionOptimum] = (),
     tol: tuple[float, float] = (1e-3, 1e-2),
+    height_tol: float = HEIGHT_TOL,
     maxiter: int = 200,
     weight_scale: float = 0.05,
     on_seed: Callable[[int, ProtractionOptimum | None], None] | None = None,
@@ -277,8 +490,9 @@ def optimize_protraction(
 
     Minimises ``J = t_f + w * integral(tau_s^2 + tau_k^2) dt`` subject to the swing dynamics
     (eq. 4.32), ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max`` (exact: piecewise-linear torques with
-    bounded knots), the terminal state equal to ``target`` and, if ``joint_limits``, the leg's joint
-    limits at every integration node. See the module docstring for the method.
+    bounded knots), the terminal state equal to ``target``, if ``joint_limits`` the leg's joint
+    limits, if ``above_ground`` the foot at or above the ground after lift-off, and the foot at
+    least ``clearance`` above the ground at mid-swing. See the module docstring for the method.
 
     Args:
         leg: the leg (default :meth:`Leg.front`).
@@ -287,16 +501,27 @@ def optimize_protraction(
             ``v``). Default: :func:`default_endpoints` at height ``h``, i.e. ``x = +0.3`` m at
             lift-off and ``-0.3`` m at touchdown for the front leg.
         w: effort weight [s / (N^2 m^2 s)] (thesis: 0.01).
-        n_seeds: number of random starting guesses (duration uniform in 0.08-0.4 s, knots uniform
-            within +-60 % of the limits).
+        n_seeds: number of random starting guesses (module docstring).
         n_knots: torque knots per joint (>= 2).
-        n_steps: RK4 steps of the shooting integrator (rounded up to a multiple of ``n_knots - 1``).
+        n_steps: RK4 steps of the shooting integrator (rounded up to a multiple of ``n_knots - 1``,
+            with an even number per knot interval when ``n_knots`` is even, so that mid-swing is a
+            node). Default ``max(70, 14 |v|)``: the end rates grow with the speed, and so does
+            the step count the DOP853 re-simulation needs to meet ``tol`` (docs/protraction.md).
         seed: seed of the random generator (``None``: fresh entropy).
         limits: torque limits ``(ts_max, tk_max)`` [N m] (default ``leg.torque_limits``).
         h: shoulder height for the default endpoints [m].
         v: stride speed [m/s] setting the endpoint rates (0: at rest relative to the shoulder).
         joint_limits: enforce ``leg.joint_limits`` along the swing.
+        above_ground: keep the foot at or above the ground (the level of the foot at lift-off and
+            touchdown) throughout the swing.
+        clearance: least foot height above the ground at mid-swing (``t = t_f / 2``) [m]; ``None``
+            for none. Raises :class:`~strideplan.errors.ClearanceError` if the leg cannot lift its
+            foot that high at all.
+        initial: optima (e.g. at a neighbouring speed) tried as starting guesses before the
+            random seeds; their results have ``seed = -1, -2, ...``.
         tol: terminal tolerance ``(rad, rad/s)`` checked on the DOP853 re-simulation.
+        height_tol: how far [m] the re-simulated foot may be below the ground or below
+            ``clearance`` at mid-swing and the optimum still be kept.
         maxiter: SLSQP iteration limit per seed.
         weight_scale: overlay weights decay by ``e`` every ``weight_scale * J_min`` of extra cost.
         on_seed: called after each seed with its index and optimum (``None`` if it failed).
@@ -306,20 +531,35 @@ def optimize_protraction(
     """
     from scipy.optimize import minimize
 
+    t_start = time.perf_counter()
     leg = Leg.front() if leg is None else leg
     if not isinstance(leg, Leg):
         raise ProtractionError(f"leg must be a strideplan.Leg, got {type(leg).__name__}")
-    for name, val in (("w", w), ("h", h), ("v", v), ("weight_scale", weight_scale)):
+    for name, val in (
+        ("w", w),
+        ("h", h),
+        ("v", v),
+        ("weight_scale", weight_scale),
+        ("height_tol", height_tol),
+    ):
         if not math.isfinite(val):
             raise ProtractionError(f"{name} must be finite, got {val}")
     if w < 0:
         raise ProtractionError(f"w must be >= 0, got {w}")
-    if weight_scale <= 0:
-        raise ProtractionError(f"weight_scale must be > 0, got {weight_scale}")
-    if n_seeds < 1 or n_knots < 2 or n_steps < 1 or maxiter < 1:
-        raise ProtractionError("n_seeds, n_steps and maxiter must be >= 1 and n_knots >= 2")
+    if weight_scale <= 0 or height_tol <= 0:
+        raise ProtractionError(
+            f"weight_scale and height_tol must be > 0, got {weight_scale}, {height_tol}"
+        )
+    if n_steps is None:
+        n_steps = max(70, math.ceil(14 * abs(v))) if math.isfinite(v) else 70
+    if n_seeds < 0 or n_knots < 2 or n_steps < 1 or maxiter < 1:
+        raise ProtractionError("n_steps and maxiter must be >= 1, n_seeds >= 0, n_knots >= 2")
+    if n_seeds + len(initial) < 1:
+        raise ProtractionError("give n_seeds >= 1 or an initial optimum")
     if len(tol) != 2 or not all(t > 0 for t in tol):
         raise ProtractionError(f"tol must be (rad > 0, rad/s > 0), got {tol}")
+    if clearance is not None and not (math.isfinite(clearance) and clearance >= 0):
+        raise ClearanceError(f"clearance must be finite and >= 0 m (or None), got {clearance}")
     lim = np.asarray(leg.torque_limits if limits is None else limits, dtype=float)
     if lim.shape != (2,) or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
         raise ProtractionError(f"limits must be two finite positive torques, got {limits!r}")
@@ -328,33 +568,67 @@ def optimize_protraction(
         x_lift, x_td = default_endpoints(leg, h)
     u0, ud0 = resolve_endpoint(leg, start, x_lift, h, v, "start")
     u1, ud1 = resolve_endpoint(leg, target, x_td, h, v, "target")
-    seg = n_knots - 1
-    n_steps = seg * max(1, math.ceil(n_steps / seg))
+    segs = n_knots - 1
+    m = max(1, math.ceil(n_steps / segs))
+    if segs % 2 == 1 and m % 2 == 1:
+        m += 1
     model = SwingModel(leg, GRAVITY)
+    ground_y: float | None = None
+    if above_ground or clearance is not None:
+        ground_y = _ground(model, (u0, ud0), (u1, ud1))
+    if clearance is not None:
+        reach = reachable_clearance(leg, float(ground_y or 0.0), joint_limits=joint_limits)
+        if clearance >= reach:
+            raise ClearanceError(
+                f"a mid-swing clearance of {clearance:g} m is more than the {leg.name} leg can "
+                f"lift its foot above the ground ({reach:.3f} m"
+                f"{' within its joint limits' if joint_limits else ''}); ask for less"
+            )
     jl = np.asarray(leg.joint_limits, dtype=float) if joint_limits else None
-    prob = _Shooting(model, (u0, ud0), (u1, ud1), lim, n_knots, n_steps, jl, w)
+    prob = _Shooting(
+        model,
+        (u0, ud0),
+        (u1, ud1),
+        lim,
+        n_knots,
+        m,
+        jl,
+        w,
+        ground_y,
+        above_ground,
+        clearance,
+    )
     rng = np.random.default_rng(seed)
-    bounds = [(_T_BOUNDS[0] / _T_REF, _T_BOUNDS[1] / _T_REF)] + [(-1.0, 1.0)] * (2 * n_knots)
+    n_loc = prob.nz - 1 - 2 * n_knots
+    bounds = (
+        [(_T_BOUNDS[0] / _T_REF, _T_BOUNDS[1] / _T_REF)]
+        + [(-1.0, 1.0)] * (2 * n_knots)
+        + [(None, None)] * n_loc
+    )
     cons: list[dict[str, Any]] = [{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}]
-    if jl is not None:
+    if prob.ineq(_random_seed(prob, np.random.default_rng(0))).size:
         cons.append({"type": "ineq", "fun": prob.ineq, "jac": prob.ineq_jac})
+    checks = _Checks(tol, jl, ground_y, above_ground, clearance, height_tol)
+    starts = [(-1 - j, _warm_seed(prob, opt)) for j, opt in enumerate(initial)]
     optima: list[ProtractionOptimum] = []
-    for i in range(n_seeds):
-        z0 = _random_seed(prob, rng)
-        res = minimize(
-            prob.cost,
-            z0,
-            jac=prob.cost_grad,
-            method="SLSQP",
-            bounds=bounds,
-            constraints=cons,
-            options={"maxiter": maxiter, "ftol": 1e-10},
-        )
-        opt = _accept(leg, prob, res, i, v, tol, jl) if res.success else None
-        if opt is not None:
-            optima.append(opt)
-        if on_seed is not None:
-            on_seed(i, opt)
+    with threadpool_limits(limits=1, user_api="blas"):
+        # SLSQP's small dense subproblems gain nothing from BLAS threads, and on a shared
+        # machine the threads' contention made each iteration ~50 times slower (bench/README.md).
+        for index, z0 in _starts(prob, rng, starts, n_seeds):
+            res = minimize(
+                prob.cost,
+                z0,
+                jac=prob.cost_grad,
+                method="SLSQP",
+                bounds=bounds,
+                constraints=cons,
+                options={"maxiter": maxiter, "ftol": 1e-10},
+            )
+            opt = _accept(leg, prob, res, index, v, checks) if res.success else None
+            if opt is not None:
+                optima.append(opt)
+            if on_seed is not None:
+                on_seed(index, opt)
     optima.sort(key=lambda o: o.cost)
     if optima:
         j = np.array([o.cost for o in optima])
@@ -371,64 +645,152 @@ def optimize_protraction(
         torque_limits=(float(lim[0]), float(lim[1])),
         tol=(float(tol[0]), float(tol[1])),
         leg=leg,
+        v=float(v),
+        above_ground=bool(above_ground),
+        clearance=None if clearance is None else float(clearance),
+        n_initial=len(starts),
+        elapsed=time.perf_counter() - t_start,
     )
+
+
+def protraction_speeds(
+    leg: Leg | None = None,
+    speeds: Sequence[float] = (2.0, 5.0, 8.0, 10.0),
+    *,
+    on_speed: Callable[[float, ProtractionResult], None] | None = None,
+    **kwargs: Any,
+) -> list[ProtractionResult]:
+    """:func:`optimize_protraction` at each speed, continued in speed: the previous speed's best
+    optimum is the first starting guess at the next (``initial``), beside the random seeds.
+
+    ``kwargs`` go to :func:`optimize_protraction` (``v`` and ``initial`` are set here). A speed
+    where nothing converged passes on the last optimum found.
+    """
+    if "v" in kwargs or "initial" in kwargs:
+        raise ProtractionError("protraction_speeds sets v and initial itself")
+    results: list[ProtractionResult] = []
+    prev: list[ProtractionOptimum] = []
+    for v in speeds:
+        res = optimize_protraction(leg, v=float(v), initial=prev, **kwargs)
+        results.append(res)
+        if res.optima:
+            prev = [res.best]
+        if on_speed is not None:
+            on_speed(float(v), res)
+    return results
+
+
+def _starts(
+    prob: _Shooting,
+    rng: np.random.Generator,
+    initial: list[tuple[int, FloatArray]],
+    n_seeds: int,
+) -> Iterator[tuple[int, FloatArray]]:
+    """The starting guesses: the ``initial`` ones, then ``n_seeds`` random ones."""
+    yield from initial
+    for i in range(n_seeds):
+        yield i, _random_seed(prob, rng)
+
+
+def _path_seed(
+    prob: _Shooting, t_f: float, bump_a: FloatArray, bump_b: FloatArray, sigma: float
+) -> FloatArray:
+    """``z`` of a smooth path between the end states: the knots its inverse dynamics, clipped.
+
+    ``u(s) = u0 + (u1 - u0)(3 s^2 - 2 s^3)`` plus lead-in and lead-out terms that carry the end
+    rates and die out within ``sigma`` of each end (``sigma r (1 - r)^2``, ``r = s / sigma``),
+    plus bumps ``a sin^2(pi s) + b sin^2(pi s) cos(pi s)`` per joint (zero value and slope at
+    both ends).
+    """
+    s = np.linspace(0.0, 1.0, prob.k)[:, None]
+
+    def lead(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        r = np.clip(x / sigma, 0.0, 1.0)
+        on = x < sigma
+        return (
+            np.where(on, sigma * r * (1 - r) ** 2, 0.0),
+            np.where(on, (1 - r) * (1 - 3 * r), 0.0),
+            np.where(on, (6 * r - 4) / sigma, 0.0),
+        )
+
+    f0, d0, a0 = lead(s)
+    g0, e0, b0 = lead(1.0 - s)
+    ps, cs = np.sin(np.pi * s), np.cos(np.pi * s)
+    du = prob.u1 - prob.u0
+    vel0, vel1 = t_f * prob.ud0, t_f * prob.ud1
+    u = prob.u0 + du * (3 * s**2 - 2 * s**3) + vel0 * f0 - vel1 * g0
+    u = u + bump_a * ps**2 + bump_b * ps**2 * cs
+    dudx = du * (6 * s - 6 * s**2) + vel0 * d0 + vel1 * e0
+    dudx = dudx + np.pi * (bump_a * 2 * ps * cs + bump_b * (2 * ps * cs**2 - ps**3))
+    ddu = du * (6 - 12 * s) + vel0 * a0 - vel1 * b0
+    ddu = ddu + np.pi**2 * (bump_a * 2 * (cs**2 - ps**2) + bump_b * (2 * cs**3 - 7 * ps**2 * cs))
+    m_u, bias = prob.model.mass_bias(u, dudx / t_f)
+    tau = np.einsum("bij,bj->bi", m_u, ddu / t_f**2) + bias
+    return prob.pack(t_f, np.clip(tau, -prob.lim, prob.lim), u[:-1], dudx[:-1] / t_f)
 
 
 def _random_seed(prob: _Shooting, rng: np.random.Generator) -> FloatArray:
-    """A random starting guess: the torques that drive a random path between the end states.
-
-    Duration uniform in 0.08-0.35 s; the path is the cubic Hermite between the end states plus
-    random bumps ``a sin^2(pi s) + b sin^2(pi s) cos(pi s)`` per joint (zero value and slope at
-    both ends, amplitudes within +-0.8 rad); the knot torques are its inverse dynamics
-    (eq. 4.31), clipped to the limits. Random knot torques alone fling the leg far off, which
-    leaves SLSQP with incompatible linearisations; this keeps the seeds diverse but plausible.
-    """
+    """A random starting guess (:func:`_path_seed`): duration uniform in 0.08-0.35 s, the end
+    rates dying out within 10-35 % of the swing, shoulder bumps within +-0.8 rad, the knee bent
+    further by 0.2-1.2 rad at mid-swing (the leg collapses to swing, thesis 4.2.3) with a
+    +-0.5 rad asymmetric part. Random knot torques alone fling the leg far off; a path keeps the
+    seeds diverse but plausible, and its states at the segment starts are the shooting states."""
     t_f = rng.uniform(0.08, 0.35)
-    s = np.linspace(0.0, 1.0, prob.k)[:, None]
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-    d00, d10 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1
-    d01, d11 = -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
-    a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
-    a, b = rng.uniform(-0.8, 0.8, (2, 1, 2))
-    ps, cs = np.sin(np.pi * s), np.cos(np.pi * s)
-    bump = a * ps**2 + b * ps**2 * cs
-    dbump = np.pi * (a * 2 * ps * cs + b * (2 * ps * cs**2 - ps**3))
-    ddbump = np.pi**2 * (
-        a * 2 * (cs**2 - ps**2) + b * (2 * cs**3 - 4 * ps**2 * cs - 3 * ps**2 * cs)
-    )
-    vel0, vel1 = t_f * prob.ud0, t_f * prob.ud1
-    u = h00 * prob.u0 + h10 * vel0 + h01 * prob.u1 + h11 * vel1 + bump
-    du = d00 * prob.u0 + d10 * vel0 + d01 * prob.u1 + d11 * vel1 + dbump
-    ddu = a00 * prob.u0 + a10 * vel0 + a01 * prob.u1 + a11 * vel1 + ddbump
-    m_u, bias = prob.model.mass_bias(u, du / t_f)
-    tau = np.einsum("bij,bj->bi", m_u, ddu / t_f**2) + bias
-    p = np.clip(tau / prob.lim, -1.0, 1.0)
-    return np.concatenate([[t_f / _T_REF], p[:, 0], p[:, 1]])
+    sigma = rng.uniform(0.1, 0.35)
+    bend = 1.0 if prob.u0[1] >= 0 else -1.0
+    a = np.array([rng.uniform(-0.8, 0.8), bend * rng.uniform(0.2, 1.2)])
+    b = np.array([rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.5)])
+    return _path_seed(prob, t_f, a, b, sigma)
+
+
+def _warm_seed(prob: _Shooting, opt: ProtractionOptimum) -> FloatArray:
+    """``z`` from an optimum (e.g. at another speed): its duration, its torques at the knots and
+    its re-simulated states at the segment starts."""
+    t_f = opt.duration
+    tr = opt.trajectory
+    times = np.linspace(0.0, t_f, prob.k)
+    knots = opt.torque(times)
+    ts = times[:-1]
+    u = np.stack([np.interp(ts, tr.t, tr.u[:, j]) for j in range(2)], axis=1)
+    ud = np.stack([np.interp(ts, tr.t, tr.ud[:, j]) for j in range(2)], axis=1)
+    u[0], ud[0] = prob.u0, prob.ud0
+    return prob.pack(t_f, knots, u, ud)
+
+
+@dataclass(frozen=True)
+class _Checks:
+    """What a re-simulated optimum must meet to be kept."""
+
+    tol: tuple[float, float]
+    jl: FloatArray | None
+    ground_y: float | None
+    above_ground: bool
+    clearance: float | None
+    height_tol: float
 
 
 def _accept(
-    leg: Leg,
-    prob: _Shooting,
-    res: Any,
-    index: int,
-    v: float,
-    tol: tuple[float, float],
-    jl: FloatArray | None,
+    leg: Leg, prob: _Shooting, res: Any, index: int, v: float, chk: _Checks
 ) -> ProtractionOptimum | None:
-    """Re-simulate an SLSQP solution with DOP853; the optimum if it meets ``tol``, else None."""
+    """Re-simulate an SLSQP solution with DOP853; the optimum if it meets the checks, else None."""
     z = np.array(res.x, dtype=float)
-    z[1:] = np.clip(z[1:], -1.0, 1.0)  # SLSQP may step a hair past a bound
+    z[1 : 1 + 2 * prob.k] = np.clip(z[1 : 1 + 2 * prob.k], -1.0, 1.0)  # a hair past a bound
     t, tau = prob.split(z[None])
     duration = float(t[0])
     knots = tau[0]
-    traj = simulate_swing(leg, prob.u0, prob.ud0, knots, duration, v=v)
+    traj = simulate_swing(leg, prob.u0, prob.ud0, knots, duration, v=v, n_out=_N_OUT)
     err_u = float(np.max(np.abs(traj.u[-1] - prob.u1)))
     err_ud = float(np.max(np.abs(traj.ud[-1] - prob.ud1)))
     excess = 0.0
-    if jl is not None:
-        excess = float(max(0.0, np.max(jl[:, 0] - traj.u), np.max(traj.u - jl[:, 1])))
-    if err_u > tol[0] or err_ud > tol[1] or excess > tol[0]:
+    if chk.jl is not None:
+        excess = float(max(0.0, np.max(chk.jl[:, 0] - traj.u), np.max(traj.u - chk.jl[:, 1])))
+    height = traj.foot[:, 1] - (chk.ground_y if chk.ground_y is not None else traj.foot[0, 1])
+    mid = float(np.interp(0.5 * duration, traj.t, height))
+    if err_u > chk.tol[0] or err_ud > chk.tol[1] or excess > chk.tol[0]:
+        return None
+    if chk.above_ground and float(height.min()) < -chk.height_tol:
+        return None
+    if chk.clearance is not None and mid < chk.clearance - chk.height_tol:
         return None
     effort = float(prob.effort(z)[0])
     return ProtractionOptimum(
@@ -443,4 +805,6 @@ def _accept(
         joint_limit_violation=excess,
         seed=index,
         iterations=int(res.nit),
+        min_foot_height=float(height.min()),
+        mid_foot_height=mid,
     )

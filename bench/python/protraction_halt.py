@@ -1,0 +1,51 @@
+"""Thesis 4.2.3's "very small torques required to halt protraction", checked on the model.
+
+``python bench/python/protraction_halt.py`` optimises the front leg's swing at rest (fixed
+shoulder, w = 0.01, 4 seeds) without and with the foot constraints and prints, for the best
+optimum: the peak shoulder torque driving the humerus forward and braking it, their impulses, and
+a free run (zero torque for 50 ms) from the instant of peak shoulder speed: whether the elbow
+extends and the shoulder slows, the mechanism the thesis gives (docs/protraction.md).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+import strideplan as sp
+from strideplan.protraction import optimize_protraction, simulate_swing
+
+
+def main() -> None:
+    leg = sp.Leg.front()
+    cases: list[tuple[str, dict[str, Any]]] = [
+        ("no foot constraints (thesis)", {"above_ground": False, "clearance": None}),
+        ("foot constraints (default)", {}),
+    ]
+    for name, kw in cases:
+        res = optimize_protraction(leg, n_seeds=4, seed=0, **kw)
+        best = res.best
+        tr = best.trajectory
+        forward = np.sign(res.target[0][0] - res.start[0][0])
+        tau = forward * tr.tau[:, 0]
+        dt = np.gradient(tr.t)
+        drive = float(np.sum(np.clip(tau, 0.0, None) * dt))
+        brake = float(np.sum(np.clip(-tau, 0.0, None) * dt))
+        print(f"{name}: J = {best.cost:.4f} s, t_f = {1e3 * best.duration:.1f} ms")
+        print(
+            f"  shoulder torque: drive peak {tau.max():.2f} N m, brake peak {-tau.min():.2f} N m; "
+            f"impulses {drive:.3f} / {brake:.3f} N m s"
+        )
+        i = int(np.argmax(forward * tr.ud[:, 0]))
+        free = simulate_swing(leg, tr.u[i], tr.ud[i], lambda _t: np.zeros(2), 0.05)
+        rate = forward * free.ud[:, 0]
+        bend = np.degrees(free.knee_bend)
+        print(
+            f"  free run from t = {1e3 * tr.t[i]:.0f} ms: shoulder {rate[0]:.1f} -> {rate[-1]:.1f} "
+            f"rad/s in 50 ms, knee bend {bend[0]:.0f} -> {bend[-1]:.0f} deg"
+        )
+
+
+if __name__ == "__main__":
+    main()
