@@ -43,7 +43,9 @@ def main() -> None:
 
     def row(v: float, r: ProtractionResult) -> None:
         if not r.optima:
-            print(f"| {v:g} | 0/{r.n_seeds} | 0/{r.n_initial} | {r.elapsed:.1f} | - | - | - | - | - | - |")
+            print(
+                f"| {v:g} | 0/{r.n_seeds} | 0/{r.n_initial} | {r.elapsed:.1f} | - | - | - | - | - | - |"
+            )
             return
         b = r.best
         drive, brake = halt_ratio(r)

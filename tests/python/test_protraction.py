@@ -226,9 +226,9 @@ def _foot_heights(res: ProtractionResult, opt: sp.protraction.ProtractionOptimum
 def test_foot_clear_of_the_ground_at_four_speeds() -> None:
     """Continued in speed, the swing converges at 2, 5, 8 and 10 m/s from most starts, and the
     re-simulated foot stays at or above the ground (0.1 mm: the check's tolerance) with the
-    mid-swing clearance met. Reduced: 6 knots, 2 random seeds per speed."""
+    mid-swing clearance met. Reduced: 2 random seeds per speed (docs: 12)."""
     leg = sp.Leg.front()
-    results = protraction_speeds(leg, (2.0, 5.0, 8.0, 10.0), n_seeds=2, n_knots=6, seed=0)
+    results = protraction_speeds(leg, (2.0, 5.0, 8.0, 10.0), n_seeds=2, seed=0)
     for res in results:
         starts = res.n_seeds + res.n_initial
         assert 2 * res.n_converged > starts, (res.v, res.n_converged, starts)

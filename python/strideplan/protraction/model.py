@@ -57,9 +57,15 @@ class SwingModel:
         )
         self.C = leg.C
         self.drive = np.diag(np.asarray(leg.drive_inertia, dtype=float))
+        # q = u (the front leg's coupling): skip the products with C, which cost more than the
+        # dynamics in the optimiser's many small batches.
+        self._identity = self.C.shape == (2, 2) and bool(np.array_equal(self.C, np.eye(2)))
 
     def mass_bias(self, u: FloatArray, ud: FloatArray) -> tuple[FloatArray, FloatArray]:
         """``M_u`` (N, 2, 2) and the bias ``b = C^T (c - g)`` (N, 2): ``tau = M_u u_dd + b``."""
+        if self._identity:
+            m_q, grav_q, vel_q = chain_dynamics_terms(self.chain, u, ud[None])
+            return m_q + self.drive, vel_q[0] - grav_q
         q = u @ self.C.T
         qd = ud @ self.C.T
         m_q, grav_q, vel_q = chain_dynamics_terms(self.chain, q, qd[None])
@@ -71,10 +77,11 @@ class SwingModel:
         m_u, bias = self.mass_bias(u, ud)
         rhs = tau - bias
         a, b, c, d = m_u[:, 0, 0], m_u[:, 0, 1], m_u[:, 1, 0], m_u[:, 1, 1]
-        det = a * d - b * c
-        return np.stack(
-            [(d * rhs[:, 0] - b * rhs[:, 1]) / det, (a * rhs[:, 1] - c * rhs[:, 0]) / det], axis=1
-        )
+        inv_det = 1.0 / (a * d - b * c)
+        out = np.empty_like(rhs)
+        out[:, 0] = (d * rhs[:, 0] - b * rhs[:, 1]) * inv_det
+        out[:, 1] = (a * rhs[:, 1] - c * rhs[:, 0]) * inv_det
+        return out
 
     def point(self, u: FloatArray, link: int, offset: float) -> FloatArray:
         """Position (N, 2) relative to the shoulder of the point ``offset`` [m] along ``link``."""

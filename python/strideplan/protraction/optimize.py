@@ -282,14 +282,8 @@ class _Shooting:
         nodes_ud = np.empty((nb, self.m, 2))
 
         def acc(uu: FloatArray, vv: FloatArray, sig: float) -> FloatArray:
-            tau = (1.0 - sig) * tau_a + sig * tau_b
-            bad = ~(np.all(np.isfinite(uu), axis=1) & np.all(np.isfinite(vv), axis=1))
-            if np.any(bad):
-                uu, vv = np.where(bad[:, None], 0.0, uu), np.where(bad[:, None], 0.0, vv)
-                out = self.model.accel(uu, vv, tau)
-                out[bad] = np.nan
-                return out
-            return self.model.accel(uu, vv, tau)
+            # Non-finite states (a diverging trial point) propagate as NaN through the dynamics.
+            return self.model.accel(uu, vv, (1.0 - sig) * tau_a + sig * tau_b)
 
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             for i in range(self.m):
@@ -335,12 +329,8 @@ class _Shooting:
             parts.append(soft)
         heights = np.zeros((loc.shape[0], self.m))
         if self.ground_y is not None:
-            flat = pts.reshape(-1, 2)
-            with np.errstate(invalid="ignore"):
-                ok = np.all(np.isfinite(flat), axis=1)
-                y = np.full(flat.shape[0], np.nan)
-                if np.any(ok):
-                    y[ok] = self.model.point(flat[ok], *self._foot)[:, 1]
+            with np.errstate(invalid="ignore", over="ignore"):
+                y = self.model.point(pts.reshape(-1, 2), *self._foot)[:, 1]
             y = y.reshape(loc.shape[0], 2 * self.m) - self.ground_y
             heights = y[:, 1::2]
             if self.above_ground:
