@@ -48,6 +48,7 @@ __all__ = [
     "PlannerFactory",
     "PlannerTopSpeed",
     "TopSpeedStudy",
+    "default_forcemap_criteria",
     "feasible_touchdowns",
     "peak_torque_planner",
     "planner_top_speed",
@@ -235,23 +236,24 @@ class TopSpeedStudy:
     """Both top-speed criteria for several legs (:func:`top_speed_study`).
 
     Attributes:
-        rows: one dict per leg: ``leg``; ``forcemap_support``, ``forcemap_all`` (force-map
-            criterion over the workspace, only forces with ``F_by >= 0`` counting, or all);
-            ``forcemap_stride`` (the same over the states of one stride at ``height``); and
+        rows: one dict per leg: ``leg``; ``forcemap_<criterion>`` for each force-map criterion
+            (default: ``support``, ``all``, ``stride``, :func:`default_forcemap_criteria`) and
             ``planner_<variant>`` for each planner variant [m/s] (``inf``: propulsion persists
             past the search range; a planner speed equal to its table's ``v_max`` is a lower
             bound, flagged ``planner_<variant>_at_table_max``).
-        height: shoulder height [m]; gait: the stride; variants: the planner variants' names.
+        height: shoulder height [m]; gait: the stride; variants, forcemap_variants: the names
+            of the planner variants and force-map criteria, in column order.
     """
 
     rows: list[dict[str, Any]]
     height: float
     gait: MpcGait
     variants: list[str] = field(default_factory=list)
+    forcemap_variants: list[str] = field(default_factory=list)
 
     def table(self) -> str:
         """The rows as a Markdown table."""
-        cols = ["forcemap_support", "forcemap_all", "forcemap_stride"]
+        cols = [f"forcemap_{v}" for v in self.forcemap_variants]
         cols += [f"planner_{v}" for v in self.variants]
         head = "| leg | " + " | ".join(cols) + " |"
         lines = [head, "|---" * (len(cols) + 1) + "|"]
@@ -271,10 +273,23 @@ class TopSpeedStudy:
         return _write_rows(self.rows, path)
 
 
+def default_forcemap_criteria(
+    height: float = DEFAULT_HEIGHT, n_configs: int = 400
+) -> dict[str, Callable[[Leg], float]]:
+    """The force-map criterion three ways: over the workspace counting only ``F_by >= 0``
+    (``support``), counting every force (``all``), over one stride at ``height`` (``stride``)."""
+    return {
+        "support": lambda leg: max_speed(leg, n_configs=n_configs, support=True),
+        "all": lambda leg: max_speed(leg, n_configs=n_configs, support=False),
+        "stride": lambda leg: max_speed(leg, shoulder=stride_states(leg, height, 50)),
+    }
+
+
 def top_speed_study(
     legs: Sequence[Leg],
     *,
     variants: Mapping[str, PlannerFactory] | None = None,
+    forcemap: Mapping[str, Callable[[Leg], float]] | None = None,
     height: float = DEFAULT_HEIGHT,
     gait: MpcGait | None = None,
     step: float = 0.25,
@@ -286,6 +301,8 @@ def top_speed_study(
         legs: the legs.
         variants: planner variants by name: each builds the table and planner for a leg
             (default ``{"peak": peak_torque_planner}``; add e.g. a supply-limited one).
+        forcemap: force-map criteria by name, each ``leg -> speed`` (default
+            :func:`default_forcemap_criteria`; add e.g. one with other limits).
         height: shoulder height of the stride [m]; gait: the stride (default ``MpcGait()``).
         step: scan step of :func:`planner_top_speed` [m/s]; n_configs: workspace states of the
             force-map criterion.
@@ -296,18 +313,18 @@ def top_speed_study(
         if variants is not None
         else {"peak": lambda leg: peak_torque_planner(leg, height=height)}
     )
+    crit = forcemap if forcemap is not None else default_forcemap_criteria(height, n_configs)
     rows: list[dict[str, Any]] = []
     for leg in legs:
-        row: dict[str, Any] = {
-            "leg": leg.name,
-            "forcemap_support": max_speed(leg, n_configs=n_configs, support=True),
-            "forcemap_all": max_speed(leg, n_configs=n_configs, support=False),
-            "forcemap_stride": max_speed(leg, shoulder=stride_states(leg, height, 50)),
-        }
+        row: dict[str, Any] = {"leg": leg.name}
+        for name, speed in crit.items():
+            row[f"forcemap_{name}"] = speed(leg)
         for name, make in facts.items():
             table, planner = make(leg)
             res = planner_top_speed(table, planner, height=height, gait=g, step=step)
             row[f"planner_{name}"] = res.speed
             row[f"planner_{name}_at_table_max"] = res.limited_by_table
         rows.append(row)
-    return TopSpeedStudy(rows=rows, height=float(height), gait=g, variants=list(facts))
+    return TopSpeedStudy(
+        rows=rows, height=float(height), gait=g, variants=list(facts), forcemap_variants=list(crit)
+    )
