@@ -596,7 +596,7 @@ def optimize_protraction(
         + [(None, None)] * n_loc
     )
     cons: list[dict[str, Any]] = [{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}]
-    if prob.ineq(_random_seed(prob, np.random.default_rng(0))).size:
+    if jl is not None or prob.above_ground or prob.clearance is not None:
         cons.append({"type": "ineq", "fun": prob.ineq, "jac": prob.ineq_jac})
     checks = _Checks(tol, jl, ground_y, above_ground, clearance, height_tol)
     starts = [(-1 - j, _warm_seed(prob, opt)) for j, opt in enumerate(initial)]
