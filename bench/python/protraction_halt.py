@@ -1,6 +1,6 @@
 """Thesis 4.2.3's "very small torques required to halt protraction", checked on the model.
 
-``python bench/python/protraction_halt.py`` optimises the front leg's swing at rest (fixed
+``python bench/python/protraction_halt.py [--leg rear]`` optimises the front (or rear) leg's swing at rest (fixed
 shoulder, w = 0.01, 4 seeds) without and with the foot constraints and prints, for the best
 optimum: the peak shoulder torque driving the humerus forward and braking it, their impulses, and
 a free run (zero torque for 50 ms) from the instant of peak shoulder speed: whether the elbow
@@ -9,6 +9,7 @@ extends and the shoulder slows, the mechanism the thesis gives (docs/protraction
 
 from __future__ import annotations
 
+import argparse
 from typing import Any
 
 import numpy as np
@@ -18,7 +19,9 @@ from strideplan.protraction import optimize_protraction, simulate_swing
 
 
 def main() -> None:
-    leg = sp.Leg.front()
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--leg", choices=("front", "rear"), default="front")
+    leg = sp.Leg.front() if ap.parse_args().leg == "front" else sp.Leg.rear()
     cases: list[tuple[str, dict[str, Any]]] = [
         ("no foot constraints (thesis)", {"above_ground": False, "clearance": None}),
         ("foot constraints (default)", {}),
