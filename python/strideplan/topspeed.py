@@ -53,6 +53,7 @@ __all__ = [
     "peak_torque_planner",
     "planner_top_speed",
     "scaled_drive_inertia",
+    "table_grid",
     "top_speed_study",
 ]
 
@@ -71,19 +72,26 @@ SEED_GEARED_INERTIA = 9.9e-4
 PlannerFactory = Callable[[Leg], tuple[Table, Planner]]
 
 
+def table_grid(
+    leg: Leg, *, height: float = DEFAULT_HEIGHT, dx: float = DEFAULT_DX
+) -> NDArray[np.float64]:
+    """Positions every ``dx`` across 98 % of :func:`~strideplan.stance.reachable_x` at
+    ``height``, centred (the cells at the very edge of the reach are near the straight-leg
+    singularity): the x grid of the tables this module builds."""
+    lo, hi = reachable_x(leg, height)
+    n = max(2, math.floor(0.98 * (hi - lo) / dx) + 1)
+    mid = 0.5 * (lo + hi)
+    return np.asarray(mid + dx * (np.arange(n) - (n - 1) / 2.0), dtype=np.float64)
+
+
 def peak_torque_planner(
     leg: Leg, *, height: float = DEFAULT_HEIGHT, v_max: float = TABLE_V_MAX, dx: float = DEFAULT_DX
 ) -> tuple[Table, Planner]:
     """A one-row table of ``leg`` at ``height`` over its reach and the planner on it.
 
-    The leg's peak torque limits, speeds ``0..v_max``, positions every ``dx`` across 98 % of
-    :func:`~strideplan.stance.reachable_x` (the cells at the very edge of the reach are near the
-    straight-leg singularity).
+    The leg's peak torque limits, speeds ``0..v_max``, the positions of :func:`table_grid`.
     """
-    lo, hi = reachable_x(leg, height)
-    n = max(2, math.floor(0.98 * (hi - lo) / dx) + 1)
-    mid = 0.5 * (lo + hi)
-    x = mid + dx * (np.arange(n) - (n - 1) / 2.0)
+    x = table_grid(leg, height=height, dx=dx)
     table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x)
     return table, Planner(table, max_samples=table.n_positions)
 
