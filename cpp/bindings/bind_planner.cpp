@@ -1,12 +1,19 @@
 /// @file bind_planner.cpp
-/// Capacity, PlanOptions, PlanResult, Planner. plan() takes forces with noconvert (so Eigen::Ref
-/// never builds a hidden copy) and releases the GIL for the C++ call.
+/// Capacity, PlanOptions, PlanResult, Planner. plan() takes forces as a C-contiguous float64
+/// (s, 2) array without conversion (never a hidden copy) and releases the GIL for the C++ call.
+///
+/// Threads: the Python Planner wraps the C++ Planner with a mutex (SharedPlanner), so one planner
+/// shared by threads serialises its calls instead of racing on the workspace; plan_unpacked
+/// copies the results out before it lets the next call in, so each call's results are its own.
+/// A thread blocks on that mutex only with the GIL released (lock_with_gil_released), so a
+/// thread holding the mutex and waiting for the GIL never deadlocks with one holding the GIL.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -26,9 +33,62 @@ using strideplan::Status;
 using strideplan::TorqueLimits;
 
 namespace {
+
+// The C++ Planner and the mutex serialising Python calls on it.
+class SharedPlanner : public Planner {
+ public:
+  using Planner::Planner;
+  std::mutex& mutex() const { return mutex_; }
+
+ private:
+  mutable std::mutex mutex_;
+};
+
+// The planner's mutex, waited for with the GIL released (the GIL is held again on return).
+std::unique_lock<std::mutex> lock_with_gil_released(const SharedPlanner& p) {
+  std::unique_lock<std::mutex> lock(p.mutex(), std::try_to_lock);
+  if (!lock.owns_lock()) {
+    const py::gil_scoped_release nogil;
+    lock.lock();
+  }
+  return lock;
+}
+
+// A C-contiguous float64 array of shape (s, 2), else TypeError (the Python layer converts or
+// raises ShapeError): a 1-D (2,) array is not a one-sample profile.
+using ForceArray = py::array_t<double, py::array::c_style>;
+void check_forces(const ForceArray& f) {
+  if (f.ndim() != 2 || f.shape(1) != 2) {
+    throw py::type_error("forces must be a C-contiguous float64 array of shape (s, 2)");
+  }
+}
+
+// plan() on `f` with the planner's mutex held and the GIL released for the C++ work.
+Status plan_locked(SharedPlanner& p, const ForceArray& f, double height, double velocity,
+                   PlanResult& out, const PlanOptions& opt, std::unique_lock<std::mutex>& lock) {
+  check_forces(f);
+  const double* data = f.data();
+  const py::ssize_t s = f.shape(0);
+  const py::gil_scoped_release nogil;
+  if (!lock.owns_lock()) lock.lock();
+  const Eigen::Map<const Forces> forces(data, static_cast<Eigen::Index>(s), 2);
+  return p.plan(forces, height, velocity, out, opt);
+}
+
+// The capability matrix of a result as a (p, s) uint8 array.
+py::array_t<std::uint8_t> capability_array(const PlanResult& r) {
+  const auto& R = r.capability;
+  py::array_t<std::uint8_t> a({R.positions(), R.samples()});
+  auto v = a.mutable_unchecked<2>();
+  for (int i = 0; i < R.positions(); ++i) {
+    for (int j = 0; j < R.samples(); ++j) v(i, j) = static_cast<std::uint8_t>(R.at(i, j));
+  }
+  return a;
+}
+
 // Everything the Python Plan needs in one call (each attribute access costs ~0.1 us):
 // (status, feasible, ...) for plan_unpacked.
-py::tuple unpack_result(const PlanResult& r, Status status) {
+py::tuple unpack_result(const PlanResult& r, Status status, bool with_capability) {
   const py::ssize_t s = r.n_samples;
   py::array_t<double> tq({s, py::ssize_t{2}});
   py::array_t<double> mg(s);
@@ -42,8 +102,10 @@ py::tuple unpack_result(const PlanResult& r, Status status) {
     }
     codes = py::bytes(c);
   }
+  py::object cap = py::none();
+  if (with_capability && status == Status::Ok) cap = capability_array(r);
   return py::make_tuple(static_cast<int>(status), r.feasible, r.touchdown, r.touchdown_x, r.effort,
-                        tq, mg, codes);
+                        tq, mg, codes, cap);
 }
 }  // namespace
 
@@ -105,58 +167,79 @@ void bind_planner(py::module_& m) {
                                }
                                return a;
                              })
-      .def_property_readonly("capability", [](const PlanResult& r) {
-        const auto& R = r.capability;
-        py::array_t<std::uint8_t> a({R.positions(), R.samples()});
-        auto v = a.mutable_unchecked<2>();
-        for (int i = 0; i < R.positions(); ++i) {
-          for (int j = 0; j < R.samples(); ++j) v(i, j) = static_cast<std::uint8_t>(R.at(i, j));
-        }
-        return a;
-      });
+      .def_property_readonly("capability", &capability_array);
 
-  py::class_<Planner>(m, "Planner", "Stride planner over one EnvelopeTable (thesis 5.2.3).")
+  py::class_<SharedPlanner>(
+      m, "Planner",
+      "Stride planner over one EnvelopeTable (thesis 5.2.3). Safe to share between threads: "
+      "calls on one planner take turns (a mutex), calls on different planners run in parallel "
+      "(plan releases the GIL).")
       .def(py::init<const EnvelopeTable&, Capacity>(), "table"_a, "capacity"_a,
            py::keep_alive<1, 2>())
       .def(py::init<const EnvelopeTable&, Capacity, TorqueLimits>(), "table"_a, "capacity"_a,
            "limits"_a, py::keep_alive<1, 2>())
       .def_property_readonly("capacity", &Planner::capacity)
-      .def_property_readonly("limits", &Planner::limits)
+      .def_property_readonly("limits",
+                             [](const SharedPlanner& p) {
+                               const auto lock = lock_with_gil_released(p);
+                               return p.limits();
+                             })
       .def_property_readonly("kernel", &Planner::kernel,
                              "Inner-loop kernel chosen for this CPU: 'avx2' or 'baseline'.")
-      .def("set_limits", &Planner::set_limits, "limits"_a)
-      .def("reset_limits", &Planner::reset_limits)
+      .def(
+          "set_limits",
+          [](SharedPlanner& p, const TorqueLimits& limits) {
+            const auto lock = lock_with_gil_released(p);
+            return p.set_limits(limits);
+          },
+          "limits"_a)
+      .def("reset_limits",
+           [](SharedPlanner& p) {
+             const auto lock = lock_with_gil_released(p);
+             p.reset_limits();
+           })
       .def(
           "plan",
-          [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
-             PlanResult& out,
-             const PlanOptions& opt) { return p.plan(forces, height, velocity, out, opt); },
-          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
-          py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
-          py::call_guard<py::gil_scoped_release>(),
-          "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
-          "into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.")
-      .def(
-          "plan_unpacked",
-          [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,
+          [](SharedPlanner& p, const ForceArray& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
-            const Status st = p.plan(forces, height, velocity, out, opt);
-            return unpack_result(out, st);
+            std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
+            return plan_locked(p, forces, height, velocity, out, opt, lock);
           },
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
-          "plan() and its results in one call, the GIL held (the call is shorter than a GIL "
-          "hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), "
-          "margins (s,), binding codes as bytes).")
-      .def("constraints", &Planner::constraints, "k"_a, "n_samples"_a, "height"_a, "velocity"_a,
-           "out"_a,
+          "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
+          "into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a "
+          "Status; never throws. Calls on one planner take turns; `out` belongs to the caller.")
+      .def(
+          "plan_unpacked",
+          [](SharedPlanner& p, const ForceArray& forces, double height, double velocity,
+             PlanResult& out, const PlanOptions& opt) {
+            std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
+            const Status st = plan_locked(p, forces, height, velocity, out, opt, lock);
+            return unpack_result(out, st, opt.full_capability);  // still under the mutex
+          },
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
+          py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
+          "plan() and its results in one call, copied out before the next call on this planner "
+          "may start (the GIL released for the C++ work): (status as int, feasible, touchdown, "
+          "touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the "
+          "capability matrix (p, s) uint8 with opt.full_capability, else None).")
+      .def(
+          "constraints",
+          [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,
+             ConstraintRows& out) {
+            const auto lock = lock_with_gil_released(p);
+            return p.constraints(k, n_samples, height, velocity, out);
+          },
+          "k"_a, "n_samples"_a, "height"_a, "velocity"_a, "out"_a,
            "Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at "
            "x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a "
            "Status; never throws.")
       .def(
           "constraints_arrays",
-          [](const Planner& p, int k, int n_samples, double height, double velocity,
+          [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,
              ConstraintRows& out) {
+            const auto lock = lock_with_gil_released(p);
             const Status st = p.constraints(k, n_samples, height, velocity, out);
             const py::ssize_t s = out.n_samples;
             constexpr py::ssize_t rows = strideplan::kConstraintRows;

@@ -30,6 +30,8 @@ py::array_t<double> copy_array(const double* data, std::initializer_list<py::ssi
 }  // namespace
 
 void bind_table(py::module_& m) {
+  m.attr("MIN_TORQUE_LIMIT") = strideplan::kMinTorqueLimit;
+  m.attr("MAX_TORQUE_LIMIT") = strideplan::kMaxTorqueLimit;
   py::class_<strideplan::TorqueLimits>(m, "TorqueLimits", "Actuator torque limits [N m].")
       .def(py::init<>())
       .def(py::init([](double ts_max, double tk_max) {

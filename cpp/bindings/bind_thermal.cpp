@@ -9,6 +9,7 @@ namespace py = pybind11;
 using strideplan::ThermalEstimator;
 
 void bind_thermal(py::module_& m) {
+  m.attr("MAX_CURRENT") = strideplan::kMaxCurrent;
   py::class_<ThermalEstimator>(m, "ThermalEstimator",
                                "Online winding temperature, one time constant model (thesis 4.1, "
                                "eq. 4.2). Updates return a Status; never throw.")

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "strideplan/types.hpp"
+
 namespace strideplan {
 namespace {
 
@@ -21,7 +23,8 @@ bool clip_slab(double a, double b, double lim, double& lo, double& hi) noexcept 
   return true;
 }
 
-/// Grid index bound of a force, clamped to [-2, n + 1] before the integer conversion.
+/// Grid index bound of a force, clamped to [-2, n + 1] before the integer conversion (`t` is
+/// never NaN: the caller drops NaN interval bounds).
 int index_of(double t, int n, bool up) noexcept {
   const double r = up ? std::ceil(t) : std::floor(t);
   const double c = std::min(std::max(r, -2.0), static_cast<double>(n) + 1.0);
@@ -44,11 +47,17 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
   if (n_config < 0 || nx < 1 || ny < 1 || counts == nullptr) return Status::ErrorInvalidArgument;
   if (n_config > 0 && (Tinv == nullptr || F_za == nullptr || F_zf == nullptr))
     return Status::ErrorInvalidArgument;
-  if (!std::isfinite(ts_max) || !std::isfinite(tk_max) || !std::isfinite(mu) || ts_max < 0 ||
-      tk_max < 0 || mu < 0)
+  if (!torque_limit_valid(ts_max) || !torque_limit_valid(tk_max) || !std::isfinite(mu) || mu < 0)
     return Status::ErrorInvalidArgument;
   if (!std::isfinite(grid.fx0) || !std::isfinite(grid.fy0) || !std::isfinite(grid.dfx) ||
       !std::isfinite(grid.dfy) || !(grid.dfx > 0) || !(grid.dfy > 0))
+    return Status::ErrorInvalidArgument;
+  // Every grid force, and its difference to any grid force, finite: the last grid points (the
+  // grid is monotone) within kMaxForce, so no interval bound below becomes inf or NaN.
+  const double fx_last = grid.fx0 + grid.dfx * static_cast<double>(nx - 1);
+  const double fy_last = grid.fy0 + grid.dfy * static_cast<double>(ny - 1);
+  if (!(std::fabs(grid.fx0) <= kMaxForce) || !(std::fabs(fx_last) <= kMaxForce) ||
+      !(std::fabs(grid.fy0) <= kMaxForce) || !(std::fabs(fy_last) <= kMaxForce))
     return Status::ErrorInvalidArgument;
   const auto nc = static_cast<std::size_t>(n_config);
   if (!finite_all(Tinv, 4 * nc) || !finite_all(F_za, 2 * nc) || !finite_all(F_zf, 2 * nc))
@@ -76,6 +85,9 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
       const double ey = fy - za[1];
       if (!clip_slab(ti[0], ey * ti[1] - ti[0] * za[0], ts_max, lo, hi)) continue;
       if (!clip_slab(ti[2], ey * ti[3] - ti[2] * za[0], tk_max, lo, hi)) continue;
+      // A bound that is NaN (configuration values so large that their products overflow) admits
+      // nothing the exact test would: sdfe_contains sees the same overflow.
+      if (std::isnan(lo) || std::isnan(hi)) continue;
       int i0 = std::max(index_of((lo - fx0) / dfx, nx, true), 0);
       int i1 = std::min(index_of((hi - fx0) / dfx, nx, false), nx - 1);
       if (i0 > i1) {

@@ -28,9 +28,7 @@ std::size_t padded(int n) noexcept {
   return (static_cast<std::size_t>(n > 0 ? n : 0) + 3U) / 4U * 4U + 4U;
 }
 
-bool limits_valid(const TorqueLimits& l) noexcept {
-  return std::isfinite(l.ts_max) && std::isfinite(l.tk_max) && l.ts_max > 0.0 && l.tk_max > 0.0;
-}
+bool limits_valid(const TorqueLimits& l) noexcept { return torque_limits_valid(l); }
 
 // Workspace arrays: the map of this call (positions) then the forces (samples).
 enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <initializer_list>
 #include <limits>
 #include <new>
 #include <type_traits>
@@ -67,8 +66,9 @@ constexpr bool kHostLittleEndian = true;
 #endif
 
 struct TableAccess {
-  // Every check of tables/README.md, in its order, on bytes of any alignment (byte_io.hpp).
-  // `exact`: the buffer is a whole file, which must hold file_size bytes and no more (check 5).
+  // Every check of tables/README.md ("Checks a reader must make"), in its numbered order, on
+  // bytes of any alignment (byte_io.hpp). `exact`: the buffer is a whole file, which must hold
+  // file_size bytes and no more (step 6).
   static Status check(const std::uint8_t* d, std::size_t n, bool exact, Layout& out) noexcept {
     // 1. at least a header, then magic
     if (d == nullptr) n = 0;
@@ -80,11 +80,12 @@ struct TableAccess {
     // 3. the bytes announced are present
     const std::uint64_t file_size = read_u64le(d + kOffFileSize);
     if (file_size > static_cast<std::uint64_t>(n)) return Status::ErrorTableTruncated;
-    if (file_size < kTableHeaderBytes + 8U) return Status::ErrorTableShape;  // no room for the CRC
+    // 4. room for a header and the CRC trailer
+    if (file_size < kTableHeaderBytes + 8U) return Status::ErrorTableShape;
     const std::size_t crc_at = static_cast<std::size_t>(file_size) - 8U;
-    // 4. checksum
+    // 5. checksum
     if (crc32_update(0, d, crc_at) != read_u32le(d + crc_at)) return Status::ErrorTableChecksum;
-    // 5. shape
+    // 6. structure: flags, sizes, file_size from them (and of the whole file)
     const std::uint32_t flags = read_u32le(d + kOffFlags);
     const std::uint64_t H = read_u32le(d + kOffH);
     const std::uint64_t P = read_u32le(d + kOffP);
@@ -109,6 +110,7 @@ struct TableAccess {
     // larger than the table it holds).
     if (exact && file_size != static_cast<std::uint64_t>(n)) return Status::ErrorTableShape;
 
+    // 7. every real finite
     Layout lay;
     lay.x0 = read_f64le(d + kOffX0);
     lay.dx = read_f64le(d + kOffDx);
@@ -118,29 +120,6 @@ struct TableAccess {
     lay.tk_max = read_f64le(d + kOffTk);
     lay.mu = read_f64le(d + kOffMu);
     lay.gravity = read_f64le(d + kOffG);
-    // Parameter checks only judge finite values: NaN/inf is reported by check 6 as non-finite
-    // (as strideplan.load_table does in Python).
-    const auto bad = [](bool violated, std::initializer_list<double> vals) noexcept {
-      for (const double v : vals) {
-        if (!std::isfinite(v)) return false;
-      }
-      return violated;
-    };
-    if (bad(lay.dx <= 0.0, {lay.dx}) || bad(lay.v_min < 0.0, {lay.v_min}) ||
-        bad(lay.v_max < lay.v_min, {lay.v_min, lay.v_max}) ||
-        bad(lay.ts_max <= 0.0, {lay.ts_max}) || bad(lay.tk_max <= 0.0, {lay.tk_max}) ||
-        bad(lay.mu <= 0.0, {lay.mu})) {
-      return Status::ErrorTableShape;
-    }
-    for (std::uint64_t r = 0; r + 1U < H; ++r) {
-      const double lo = read_f64le(d + kTableHeaderBytes + 8U * r);
-      const double hi = read_f64le(d + kTableHeaderBytes + 8U * (r + 1U));
-      if (bad(hi <= lo, {lo, hi})) return Status::ErrorTableShape;
-    }
-    for (std::uint64_t k = 0; k < cells; ++k) {
-      if (d[off_valid + k] > 1U) return Status::ErrorTableShape;
-    }
-    // 6. every real finite
     const double header_reals[] = {lay.x0,     lay.dx,     lay.v_min, lay.v_max,
                                    lay.ts_max, lay.tk_max, lay.mu,    lay.gravity};
     for (const double v : header_reals) {
@@ -154,7 +133,21 @@ struct TableAccess {
     for (std::uint64_t k = 0; k < NC * cells; ++k) {
       if (!std::isfinite(read_f64le(d + off_coeffs + 8U * k))) return Status::ErrorTableNonFinite;
     }
-    // 7. the leg description matches its SHA-256 (a table made for another leg than it says)
+    // 8. parameters: grid, speeds, torque limits in the physical range (types.hpp), friction,
+    // heights strictly increasing, valid bytes 0 or 1
+    if (!(lay.dx > 0.0) || !(lay.v_min >= 0.0) || !(lay.v_max >= lay.v_min) ||
+        !torque_limit_valid(lay.ts_max) || !torque_limit_valid(lay.tk_max) || !(lay.mu > 0.0)) {
+      return Status::ErrorTableShape;
+    }
+    for (std::uint64_t r = 0; r + 1U < H; ++r) {
+      const double lo = read_f64le(d + kTableHeaderBytes + 8U * r);
+      const double hi = read_f64le(d + kTableHeaderBytes + 8U * (r + 1U));
+      if (!(hi > lo)) return Status::ErrorTableShape;
+    }
+    for (std::uint64_t k = 0; k < cells; ++k) {
+      if (d[off_valid + k] > 1U) return Status::ErrorTableShape;
+    }
+    // 9. the leg description matches its SHA-256 (a table made for another leg than it says)
     const std::array<std::uint8_t, 32> sha =
         detail::sha256(d + off_json, static_cast<std::size_t>(L));
     if (std::memcmp(sha.data(), d + kOffSha, sha.size()) != 0) return Status::ErrorTableShape;

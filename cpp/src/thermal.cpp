@@ -8,6 +8,7 @@ namespace strideplan {
 
 namespace {
 [[nodiscard]] bool positive(double x) noexcept { return std::isfinite(x) && x > 0.0; }
+[[nodiscard]] bool current_ok(double i) noexcept { return std::fabs(i) <= kMaxCurrent; }
 }  // namespace
 
 ThermalEstimator::ThermalEstimator(double C, double H, double R, double T_ambient,
@@ -28,14 +29,14 @@ ThermalEstimator::ThermalEstimator(double C, double H, double R, double T_ambien
 }
 
 Status ThermalEstimator::update(double current, double& temperature) noexcept {
-  if (!valid_ || !std::isfinite(current)) return Status::ErrorThermalInput;
+  if (!valid_ || !current_ok(current)) return Status::ErrorThermalInput;
   theta_ = theta_ * decay_ + (current * current) * gain_;
   temperature = T_ambient_ + theta_;
   return Status::Ok;
 }
 
 Status ThermalEstimator::update(double current, double dt, double& temperature) noexcept {
-  if (!valid_ || !std::isfinite(current) || !std::isfinite(dt) || dt < 0.0) {
+  if (!valid_ || !current_ok(current) || !std::isfinite(dt) || dt < 0.0) {
     return Status::ErrorThermalInput;
   }
   const double decay = std::exp(-H_ * dt / C_);

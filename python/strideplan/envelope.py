@@ -28,7 +28,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .errors import NonFiniteError, ShapeError, UnreachableStateError, raise_for_status
+from .errors import (
+    InvalidArgumentError,
+    NonFiniteError,
+    ShapeError,
+    UnreachableStateError,
+    raise_for_status,
+)
 from .stance import as_state_batch, block_size, reachable_x, stance_arguments
 
 if TYPE_CHECKING:
@@ -39,6 +45,7 @@ __all__ = [
     "ROW_CONSTRAINTS",
     "ROW_CONSTRAINT_CODES",
     "ROW_NAMES",
+    "TORQUE_LIMIT_RANGE",
     "Envelope",
     "Halfspaces",
     "envelope_of_state",
@@ -46,12 +53,50 @@ __all__ = [
     "sdfe_margins",
     "sdfe_points",
     "sdfe_torques",
+    "torque_limit_valid",
+    "torque_limits",
 ]
 
 FloatArray = NDArray[np.float64]
 
 #: Names of the constraints, indexed like the C++ ``Constraint`` enum.
 CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable")
+
+#: Physical range ``(min, max)`` of an actuator torque limit [N m], the C++ core's
+#: ``kMinTorqueLimit``/``kMaxTorqueLimit`` (types.hpp): every limit strideplan accepts (tables,
+#: planners, force maps, tabulation) lies in it, so no effort or envelope overflows.
+TORQUE_LIMIT_RANGE = (float(_core.MIN_TORQUE_LIMIT), float(_core.MAX_TORQUE_LIMIT))
+
+
+def torque_limit_valid(limit: float) -> bool:
+    """True when ``limit`` [N m] lies in :data:`TORQUE_LIMIT_RANGE` (NaN does not)."""
+    lo, hi = TORQUE_LIMIT_RANGE
+    return bool(lo <= limit <= hi)
+
+
+def torque_limits(limits: object, what: str = "torque limits") -> tuple[float, float]:
+    """``(ts_max, tk_max)`` [N m] as floats, checked against :data:`TORQUE_LIMIT_RANGE`.
+
+    Raises:
+        InvalidArgumentError: not two real numbers, or one outside the physical range.
+    """
+    try:
+        ts, tk = limits  # type: ignore[misc]
+        if isinstance(ts, (str, bytes)) or isinstance(tk, (str, bytes)):
+            raise TypeError
+        pair = (float(ts), float(tk))
+    except (TypeError, ValueError):
+        msg = f"{what} must be two numbers (ts_max, tk_max) [N m], got {limits!r}"
+        raise InvalidArgumentError(msg) from None
+    if not all(torque_limit_valid(v) for v in pair):
+        lo, hi = TORQUE_LIMIT_RANGE
+        msg = (
+            f"{what} must lie in the physical range [{lo:g}, {hi:g}] N m, got {pair}; pass the "
+            "actuators' torque limits in N m"
+        )
+        raise InvalidArgumentError(msg)
+    return pair
+
 
 _ROWS = sorted(_core.ConstraintRow.__members__.values(), key=int)
 #: Names of the rows of an SDFE's halfspaces ``A F <= b``, indexed like the C++ ``ConstraintRow``

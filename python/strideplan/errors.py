@@ -7,6 +7,7 @@ derive from :class:`StrideplanError`; most also derive from the matching built-i
 
 from __future__ import annotations
 
+import numbers
 from typing import Any
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "TouchdownOutOfRangeError",
     "UnreachableStateError",
     "VelocityOutOfRangeError",
+    "as_real",
     "raise_for_status",
 ]
 
@@ -255,3 +257,18 @@ def raise_for_status(status: Any, message: str | None = None, **context: object)
         parts.append(", ".join(f"{k}={v!r}" for k, v in context.items()))
     parts.append(hint)
     raise cls("; ".join(parts))
+
+
+def as_real(value: object, name: str, error: type[StrideplanError] = InvalidArgumentError) -> float:
+    """``value`` as a float if it is a real number (a Python or numpy int/float, a 0-d array),
+    else raise ``error`` naming ``name``: ``float()`` alone also takes ``"0.4"`` and ``b"0.4"``."""
+    if type(value) is float:
+        return value
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return float(value)
+    if getattr(value, "shape", None) == () and getattr(value, "dtype", None) is not None:
+        kind = value.dtype.kind  # type: ignore[attr-defined]
+        if kind in "iuf":
+            return float(value)  # type: ignore[arg-type]
+    msg = f"{name} must be a real number, got {type(value).__name__} {value!r}"
+    raise error(msg)

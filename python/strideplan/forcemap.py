@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Envelope, sdfe_points
+from .envelope import Envelope, sdfe_points, torque_limits
 from .errors import NonFiniteError, ShapeError, StrideplanError, raise_for_status
 from .stance import foot_rel, reachable_x, solve_ik, stride_states
 
@@ -99,6 +99,20 @@ def _joint_grid(leg: Leg, k: int) -> tuple[FloatArray, FloatArray, NDArray[np.bo
     return uu, sh, valid & (sh[:, 1] > 0)
 
 
+def _speed(velocity: float, name: str = "velocity") -> float:
+    """A forward shoulder speed [m/s]: a finite real ``>= 0`` (the shoulder moves in +x)."""
+    if isinstance(velocity, (str, bytes)):
+        raise StrideplanError(f"{name} must be a real number [m/s], got {velocity!r}")
+    v = float(velocity)
+    if not np.isfinite(v):
+        raise NonFiniteError(f"{name} must be finite, got {velocity}")
+    if v < 0:
+        raise StrideplanError(
+            f"{name} must be >= 0 m/s (the shoulder moves forward, in +x), got {velocity}"
+        )
+    return v
+
+
 def _sdfe(leg: Leg, shoulder: FloatArray, velocity: float) -> dict[str, FloatArray]:
     pts = sdfe_points(leg, shoulder[:, 0], shoulder[:, 1], float(velocity))
     ok = pts["valid"]
@@ -117,8 +131,9 @@ def stride_envelopes(
     """The SDFE of every state along a stride at height ``h`` and speed ``velocity`` (4.2.2)."""
     if int(n) < 2:
         raise StrideplanError(f"a stride needs n >= 2 states, got {n}")
+    v = _speed(velocity)
     sh = stride_states(leg, h, n)
-    p = _sdfe(leg, sh, velocity)
+    p = _sdfe(leg, sh, v)
     ts, tk, mu = _limits(leg, limits, friction)
     return [
         Envelope(p["F_zf"][i], p["F_za"][i], p["T"][i], p["Tinv"][i], ts, tk, mu)
@@ -129,12 +144,11 @@ def stride_envelopes(
 def _limits(
     leg: Leg, limits: tuple[float, float] | None, friction: float | None
 ) -> tuple[float, float, float]:
-    ts, tk = limits if limits is not None else leg.torque_limits
-    mu = leg.friction if friction is None else friction
-    vals = (float(ts), float(tk), float(mu))
-    if not all(np.isfinite(vals)) or min(vals) < 0:
-        raise StrideplanError(f"limits and friction must be finite and >= 0, got {vals}")
-    return vals
+    ts, tk = torque_limits(limits if limits is not None else leg.torque_limits)
+    mu = float(leg.friction if friction is None else friction)
+    if not (math.isfinite(mu) and mu >= 0.0):
+        raise StrideplanError(f"friction must be finite and >= 0, got {mu}")
+    return ts, tk, mu
 
 
 # ------------------------------------------------------------------------- SDFE vertex geometry
@@ -463,13 +477,7 @@ def force_map(
             :func:`workspace_states` across speeds).
     """
     shoulders = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
-    v = float(velocity)
-    if not np.isfinite(v):
-        raise NonFiniteError(f"velocity must be finite, got {velocity}")
-    if v < 0:
-        raise StrideplanError(
-            f"velocity must be >= 0 m/s (the shoulder moves forward, in +x), got {velocity}"
-        )
+    v = _speed(velocity)
     nx, ny = (int(g) for g in grid)
     ts, tk, mu = _limits(leg, limits, friction)
     p = _sdfe(leg, shoulders, v)
@@ -589,6 +597,9 @@ def max_speed(
     definition of :attr:`ForceMap.propulsive_area`). Returns 0 if there is no propulsion even at
     rest and ``inf`` if it persists past ``v_max``.
     """
+    v_max = _speed(v_max, "v_max")
+    if not (np.isfinite(tol) and tol > 0):
+        raise StrideplanError(f"tol must be finite and > 0 m/s, got {tol}")
     sh = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     ts, tk, mu = _limits(leg, limits, friction)
     p0 = _sdfe(leg, sh, 0.0)

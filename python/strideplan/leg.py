@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .envelope import Envelope, envelope_of_state
+from .envelope import TORQUE_LIMIT_RANGE, Envelope, envelope_of_state, torque_limit_valid
 from .errors import InvalidLegError
 from .stance import reachable_x
 
@@ -161,6 +161,11 @@ class Leg:
         if len(di) != 2 or len(tl) != 2:
             raise InvalidLegError(
                 "drive_inertia and torque_limits need one value per actuated joint (2)"
+            )
+        if not all(torque_limit_valid(v) for v in tl):
+            lo, hi = TORQUE_LIMIT_RANGE
+            raise InvalidLegError(
+                f"torque_limits must lie in the physical range [{lo:g}, {hi:g}] N m, got {tl}"
             )
         jl_list = [tuple(float(v) for v in pair) for pair in joint_limits]
         if len(jl_list) != 2 or any(len(p) != 2 for p in jl_list):

@@ -1,9 +1,10 @@
 """Python face of the C++ stride planner (thesis 5.2.3-5.2.4).
 
 :class:`Planner` loads a table into the C++ core once, validates each call's inputs with specific
-exceptions (:mod:`strideplan.errors`), calls the allocation-free ``_core.Planner.plan`` (GIL
-released, forces passed without a copy when they are C-contiguous float64) and returns a frozen
-:class:`Plan`. :meth:`Planner.constraints` and :meth:`Plan.constraints` give the same envelopes as
+exceptions (:mod:`strideplan.errors`), calls the allocation-free C++ planner (GIL released,
+forces passed without a copy when they are C-contiguous float64) and returns a frozen
+:class:`Plan` holding that call's own results (a planner may be shared by threads).
+:meth:`Planner.constraints` and :meth:`Plan.constraints` give the same envelopes as
 halfspaces ``A F <= b`` per sample of a stride (thesis 5.2.2-5.2.3), for a model predictive
 controller (:mod:`strideplan.constraints`).
 """
@@ -18,8 +19,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import CONSTRAINTS, Halfspaces
-from .errors import InfeasiblePlanError, ShapeError, StrideplanError, raise_for_status
+from .envelope import CONSTRAINTS, Halfspaces, torque_limits
+from .errors import (
+    InfeasiblePlanError,
+    ShapeError,
+    SizeLimitError,
+    StrideplanError,
+    as_real,
+    raise_for_status,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -142,6 +150,10 @@ class Plan(_PlanFields):
 
 _new_plan = tuple.__new__
 
+#: Most force samples a planner may be sized for: far beyond any table's positions (a profile
+#: has at most as many samples as the table has positions), and inside the C++ ``int``.
+MAX_SAMPLES = 1 << 20
+
 
 def _load_core_table(table: object) -> Any:
     """Load ``table`` (a Table-like object or a path) into the C++ core."""
@@ -168,11 +180,11 @@ def _load_core_table(table: object) -> Any:
 
 
 def _limits(limits: object) -> Any:
-    """A ``_core.TorqueLimits`` from None, a TorqueLimits or a pair ``(ts_max, tk_max)``."""
+    """A ``_core.TorqueLimits`` from a TorqueLimits or a pair ``(ts_max, tk_max)``, checked to
+    lie in the physical range (:data:`strideplan.envelope.TORQUE_LIMIT_RANGE`)."""
     if isinstance(limits, _core.TorqueLimits):
-        return limits
-    ts, tk = (float(v) for v in limits)  # type: ignore[attr-defined]
-    return _core.TorqueLimits(ts, tk)
+        limits = (limits.ts_max, limits.tk_max)
+    return _core.TorqueLimits(*torque_limits(limits))
 
 
 class Planner:
@@ -188,7 +200,14 @@ class Planner:
     Raises:
         TableFileError, TableMagicError, TableVersionError, TableTruncatedError,
         TableChecksumError, TableShapeError, TableNonFiniteError: the table cannot be loaded.
-        StrideplanError: ``limits`` not finite and positive.
+        InvalidArgumentError: ``limits`` outside the physical range
+            :data:`strideplan.envelope.TORQUE_LIMIT_RANGE` (1e-6 to 1e6 N m).
+        SizeLimitError: ``max_samples`` not an integer in ``[1, MAX_SAMPLES]``.
+
+    Threads: a planner may be shared by threads. Its calls take turns (a lock held for the C++
+    work and the copying out of its results), so each :class:`Plan` is its own call's; the GIL
+    is released during the C++ work, so planners on separate threads plan in parallel
+    (docs/plan-a-stride.md, "Threads").
     """
 
     def __init__(
@@ -198,24 +217,25 @@ class Planner:
         max_samples: int = 64,
         limits: tuple[float, float] | Sequence[float] | None = None,
     ) -> None:
-        if int(max_samples) < 1:
-            msg = f"max_samples must be >= 1, got {max_samples}"
-            raise ValueError(msg)
+        try:
+            n_samples = operator.index(max_samples)
+        except TypeError:
+            msg = f"max_samples must be an integer, got {type(max_samples).__name__}"
+            raise SizeLimitError(msg) from None
+        if not 1 <= n_samples <= MAX_SAMPLES:
+            msg = (
+                f"max_samples must be in [1, {MAX_SAMPLES}], got {max_samples}; a profile has at "
+                "most as many samples as the table has positions"
+            )
+            raise SizeLimitError(msg)
         self._table = _load_core_table(table)
         self._dx = float(self._table.dx)
-        self._capacity = _core.Capacity(self._table.n_positions, int(max_samples))
+        self._capacity = _core.Capacity(self._table.n_positions, n_samples)
         if limits is None:
             self._core = _core.Planner(self._table, self._capacity)
         else:
             lim = _limits(limits)
             self._core = _core.Planner(self._table, self._capacity, lim)
-            status = self._core.set_limits(lim)
-            raise_for_status(
-                status,
-                "torque limits must be finite and positive",
-                ts_max=lim.ts_max,
-                tk_max=lim.tk_max,
-            )
         self._out = _core.PlanResult(self._capacity)
         self._options = (_core.PlanOptions(False), _core.PlanOptions(True))
         self._x = np.asarray(self._table.x)
@@ -297,24 +317,25 @@ class Planner:
             EmptyProfileError, CapacityError, TooManySamplesError, HeightOutOfRangeError,
             VelocityOutOfRangeError, NonFiniteForceError: see :mod:`strideplan.errors`.
         """
-        h = float(height)
-        v = float(velocity)
-        out = self._out
+        h = height if type(height) is float else as_real(height, "height [m]")
+        v = velocity if type(velocity) is float else as_real(velocity, "velocity [m/s]")
         opt = self._options[capability is True]
         try:
             # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
             # accepts nothing else without conversion and raises TypeError for anything else.
-            code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
-                forces,  # type: ignore[arg-type]  # any ArrayLike; non-float64 raises TypeError
+            # Its results are copied out under the planner's lock: they are this call's own even
+            # when threads share the planner.
+            code, feasible, k, x_k, effort, torques, margins, codes, R = self._core.plan_unpacked(
+                forces,  # type: ignore[arg-type]  # any ArrayLike; others raise TypeError
                 h,
                 v,
-                out,
+                self._out,
                 opt,
             )
         except TypeError:
             forces = _as_forces(forces)
-            code, feasible, k, x_k, effort, torques, margins, codes = self._core.plan_unpacked(
-                forces, h, v, out, opt
+            code, feasible, k, x_k, effort, torques, margins, codes, R = self._core.plan_unpacked(
+                forces, h, v, self._out, opt
             )
         if code < 0:
             status = _core.Status(code)
@@ -326,7 +347,7 @@ class Planner:
             # bytes (a copy: the caller may reuse the array) are what R is evaluated from.
             pending: list[Any] | None = [self, forces.tobytes(), h, v]  # type: ignore[union-attr]
         else:
-            cap = (out.capability == 1) if capability else None
+            cap = (R == 1) if capability else None
             pending = None
         # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
         if not feasible:
@@ -341,11 +362,12 @@ class Planner:
 
     def _full_capability(self, forces: bytes, height: float, velocity: float) -> NDArray[np.bool_]:
         """The full capability matrix of a profile this planner has planned once already."""
-        out = _core.PlanResult(self._capacity)
+        out = _core.PlanResult(self._capacity)  # this call's own: threads may share the planner
         f = np.frombuffer(forces, dtype=np.float64).reshape(-1, 2)
-        status = self._core.plan(f, height, velocity, out, self._options[1])
+        code, *_, R = self._core.plan_unpacked(f, height, velocity, out, self._options[1])
+        status = _core.Status(code)
         raise_for_status(status, _core.to_string(status))
-        cap: NDArray[np.bool_] = np.asarray(out.capability) == 1
+        cap: NDArray[np.bool_] = np.asarray(R) == 1
         return cap
 
     def constraints(self, k: int, n_samples: int, *, height: float, velocity: float) -> Halfspaces:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Envelope
+from .envelope import TORQUE_LIMIT_RANGE, Envelope, torque_limit_valid, torque_limits
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
@@ -39,6 +39,7 @@ from .errors import (
     TableVersionError,
     UnreachableStateError,
     VelocityOutOfRangeError,
+    as_real,
 )
 from .leg import Leg
 from .outputs import atomic_write
@@ -138,19 +139,23 @@ class Table:
 
     def row_blend(self, height: float) -> tuple[int, int, float]:
         """Rows and weight ``(r0, r1, w)`` answering ``height`` (tables/README.md rule)."""
-        h = float(height)
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
         hs = self.heights
-        if not np.isfinite(h) or h < hs[0] - HEIGHT_TOL or h > hs[-1] + HEIGHT_TOL:
-            raise HeightOutOfRangeError(
-                f"height {h} m is outside the table's rows [{hs[0]}, {hs[-1]}] m; plan inside "
-                "them or tabulate more heights"
-            )
-        near = int(np.argmin(np.abs(hs - h)))
-        if abs(hs[near] - h) <= HEIGHT_TOL:
-            return near, near, 0.0
-        r0 = int(np.searchsorted(hs, h) - 1)
-        w = (h - hs[r0]) / (hs[r0 + 1] - hs[r0])
-        return r0, r0 + 1, float(w)
+        # The C++ TableView::locate_height rule, step for step: the first row within HEIGHT_TOL
+        # alone, else the two rows strictly around h, else out of range.
+        if np.isfinite(h):
+            on_row = np.flatnonzero(np.abs(h - hs) <= HEIGHT_TOL)
+            if on_row.size:
+                r = int(on_row[0])
+                return r, r, 0.0
+            if hs[0] < h < hs[-1]:
+                r0 = int(np.searchsorted(hs, h) - 1)
+                w = (h - hs[r0]) / (hs[r0 + 1] - hs[r0])
+                return r0, r0 + 1, float(w)
+        raise HeightOutOfRangeError(
+            f"height {h} m is outside the table's rows [{hs[0]}, {hs[-1]}] m (by more than "
+            f"{HEIGHT_TOL:g} m); plan inside them or tabulate more heights"
+        )
 
     def cells(self, height: float) -> tuple[FloatArray, NDArray[np.bool_]]:
         """Blended coefficient sets (P, 32) and validity (P,) at ``height``."""
@@ -174,7 +179,8 @@ class Table:
         The body force that only moves the leg; add a foot-force profile to it to demand forces
         the leg can start and end a stride with (``demand = F_zf[k : k + s] + foot``).
         """
-        self.check_velocity(float(velocity))
+        velocity = as_real(velocity, "velocity [m/s]", VelocityOutOfRangeError)
+        self.check_velocity(velocity)
         c, ok = self.cells(height)
         out = c[:, 8:10] + velocity * velocity * c[:, 10:12]
         out[~ok] = 0.0
@@ -295,17 +301,27 @@ class Table:
                 f"table format version {version} is not supported (this strideplan reads "
                 f"version {FORMAT_VERSION}); regenerate the table with `strideplan tabulate`"
             )
+        # The numbered checks of tables/README.md, in their order (the C++ reader's order).
+        # 3. the bytes announced are present
         if len(data) < file_size:
             raise TableTruncatedError(
                 f"the table is truncated: {len(data)} bytes, the header announces {file_size}; "
                 "copy or regenerate the file"
             )
-        crc_stored = struct.unpack_from("<I", data, file_size - 8)[0] if file_size >= 8 else None
-        if crc_stored is None or zlib.crc32(data[: file_size - 8]) & 0xFFFFFFFF != crc_stored:
+        # 4. room for a header and the CRC trailer
+        if file_size < HEADER_BYTES + 8:
+            raise TableShapeError(
+                f"inconsistent table header: file_size {file_size} is smaller than a header and "
+                f"its CRC trailer ({HEADER_BYTES + 8} bytes); regenerate the table"
+            )
+        # 5. checksum
+        crc_stored = struct.unpack_from("<I", data, file_size - 8)[0]
+        if zlib.crc32(data[: file_size - 8]) & 0xFFFFFFFF != crc_stored:
             raise TableChecksumError(
                 "the table's CRC-32 does not match its contents: the file is corrupt; copy or "
                 "regenerate it"
             )
+        # 6. structure: flags, sizes, file_size from them (and of the whole file)
         problems = []
         if flags != 0:
             problems.append(f"flags = {flags} (must be 0)")
@@ -328,6 +344,7 @@ class Table:
         coeffs = np.frombuffer(data, "<f8", h * p * nc, off).astype(float).reshape(h, p, nc)
         off += 8 * h * p * nc
         leg_json = data[off : off + leg_len]
+        # 7. every real finite
         reals = np.array([x0, dx, v_min, v_max, ts, tk, mu, grav])
         if not (
             np.all(np.isfinite(reals))
@@ -335,19 +352,24 @@ class Table:
             and np.all(np.isfinite(coeffs))
         ):
             raise TableNonFiniteError("the table holds a NaN or infinite value; regenerate it")
+        # 8. parameters
         if not (
             dx > 0
-            and np.all(np.diff(heights) > 0)
             and 0 <= v_min <= v_max
-            and ts > 0
-            and tk > 0
+            and torque_limit_valid(ts)
+            and torque_limit_valid(tk)
             and mu > 0
+            and np.all(np.diff(heights) > 0)
             and np.all(valid_raw <= 1)
         ):
             raise TableShapeError(
                 "inconsistent table parameters (dx > 0, increasing heights, 0 <= v_min <= v_max, "
-                "positive limits and friction, valid flags 0/1 required); regenerate the table"
+                f"torque limits in [{TORQUE_LIMIT_RANGE[0]:g}, {TORQUE_LIMIT_RANGE[1]:g}] N m, "
+                "positive "
+                f"friction, valid flags 0/1 required; got dx={dx!r}, v=[{v_min!r}, {v_max!r}], "
+                f"limits=({ts!r}, {tk!r}), mu={mu!r}); regenerate the table"
             )
+        # 9. the leg description matches its SHA-256
         if hashlib.sha256(leg_json).digest() != leg_sha:
             raise TableShapeError("the leg description does not match its SHA-256 in the header")
         return cls(
@@ -456,9 +478,7 @@ def tabulate(
     dx = float((xs[-1] - xs[0]) / (xs.size - 1))
     if dx <= 0 or np.max(np.abs(steps - dx)) > 1e-9 * max(1.0, abs(dx)):
         raise ShapeError("x must be equally spaced and increasing (use np.linspace)")
-    ts, tk = limits if limits is not None else leg.torque_limits
-    if not (np.isfinite(ts) and np.isfinite(tk) and ts > 0 and tk > 0):
-        raise ValueError(f"torque limits must be finite and positive, got {(ts, tk)}")
+    ts, tk = torque_limits(limits if limits is not None else leg.torque_limits)
     coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx

@@ -344,6 +344,10 @@ TEST_CASE("torque limits: override, set_limits, invalid limits") {
   CHECK(fewer > 0);
   CHECK(weak.set_limits({std::nan(""), 3.0}) == Status::ErrorInvalidArgument);
   CHECK(weak.set_limits({1.0, 0.0}) == Status::ErrorInvalidArgument);
+  // Finite, positive, but outside the physical range: 1e200 squared is inf and a denormal's
+  // inverse square is inf, so the effort would be 0 * inf.
+  CHECK(weak.set_limits({1e200, 1e200}) == Status::ErrorInvalidArgument);
+  CHECK(weak.set_limits({5e-324, 30.0}) == Status::ErrorInvalidArgument);
   CHECK(weak.limits().ts_max == 5.0);
   CHECK(weak.set_limits({6.0, 31.0}) == Status::Ok);
   CHECK(weak.limits().tk_max == 31.0);
@@ -353,6 +357,16 @@ TEST_CASE("torque limits: override, set_limits, invalid limits") {
   CHECK(broken.plan(Forces::Constant(4, 2, 1.0), 0.45, 3.0, a) == Status::ErrorInvalidArgument);
   CHECK(broken.set_limits({1.0, 2.0}) == Status::Ok);
   CHECK(broken.plan(Forces::Constant(4, 2, 1.0), 0.45, 3.0, a) == Status::Ok);
+  Planner huge(fx.table, Capacity{40, 16}, strideplan::TorqueLimits{1e200, 1e200});
+  CHECK(huge.plan(Forces::Constant(4, 2, 1e160), 0.45, 3.0, a) == Status::ErrorInvalidArgument);
+  // At the top of the range, demands as large as the limits allow give a finite effort.
+  Planner top(fx.table, Capacity{40, 16},
+              strideplan::TorqueLimits{strideplan::kMaxTorqueLimit, strideplan::kMaxTorqueLimit});
+  Forces big = random_profile(fx.spec, rng, 4, 0.45, 3.0);
+  big.col(1).array() += 1e5;  // inside the friction cone and the torque box, far past the leg
+  REQUIRE(top.plan(big, 0.45, 3.0, a) == Status::Ok);
+  CHECK(a.feasible);
+  CHECK(std::isfinite(a.effort));
 }
 
 TEST_CASE("strided Ref input and the pointer overload give the same plan") {

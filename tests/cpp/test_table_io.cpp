@@ -196,6 +196,13 @@ TEST_CASE("check 5: shape -> ErrorTableShape") {
   CHECK(shape([](Spec& s) { s.ts_max = 0.0; }) == Status::ErrorTableShape);
   CHECK(shape([](Spec& s) { s.tk_max = -3.0; }) == Status::ErrorTableShape);
   CHECK(shape([](Spec& s) { s.mu = 0.0; }) == Status::ErrorTableShape);
+  // Torque limits outside the physical range (types.hpp): a denormal or a 1e200 limit made the
+  // planner's effort 0 * inf.
+  CHECK(shape([](Spec& s) { s.ts_max = 5e-324; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.tk_max = 1e200; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.ts_max = strideplan::kMaxTorqueLimit * 1.000001; }) ==
+        Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.ts_max = strideplan::kMinTorqueLimit; }) == Status::Ok);
   CHECK(shape([](Spec& s) { s.valid[3] = 2; }) == Status::ErrorTableShape);
   // Sizes: H = 0, P = 1 (the writer lays out what it is given; the sizes then disagree or are
   // too small), and a file_size that is self-consistent but not the one H, P, L give.
@@ -242,6 +249,16 @@ TEST_CASE("check 6: a NaN/inf real -> ErrorTableNonFinite") {
   CHECK(nonfinite([](Spec& s) { s.v_max = kInf; }) == Status::ErrorTableNonFinite);
   CHECK(nonfinite([](Spec& s) { s.mu = kNaN; }) == Status::ErrorTableNonFinite);
   CHECK(nonfinite([](Spec& s) { s.gravity = kNaN; }) == Status::ErrorTableNonFinite);
+  // Step 7 (finite) comes before step 8 (parameters): a NaN x0 beside a negative dx is
+  // non-finite, whichever field a reader looks at first.
+  CHECK(nonfinite([](Spec& s) {
+          s.x0 = kNaN;
+          s.dx = -1.0;
+        }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) {
+          s.ts_max = -1.0;
+          s.coeffs[5] = kInf;
+        }) == Status::ErrorTableNonFinite);
   // an invalid cell's coefficients are reals too
   CHECK(nonfinite([](Spec& s) {
           s.valid[0] = 0;

@@ -203,6 +203,7 @@ def test_list_options_take_negative_numbers(
                 "20,100",
                 "-o",
                 str(out),
+                "--force",  # the second spelling replaces the first one's table
                 "--no-progress",
             ],
         )

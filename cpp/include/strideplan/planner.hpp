@@ -70,7 +70,11 @@ struct PlanResult {
 /// the others in order, and leaves the search at its first failing sample. R entries the search
 /// did not need are NotEvaluated (fast path) or all computed (PlanOptions::full_capability).
 ///
-/// Thread safety: the table is only read; each thread needs its own Planner and PlanResult.
+/// Thread safety: plan() writes the planner's workspace and the PlanResult, so a Planner and a
+/// PlanResult belong to one thread at a time (no locks on the real-time path); the table is only
+/// read, so any number of planners on any threads may share one table (or view). constraints()
+/// and the accessors only read: concurrent with each other they are safe, concurrent with
+/// plan(), set_limits() or reset_limits() on the same planner they are not.
 class Planner {
  public:
   /// Sizes the workspace (allocates, once). Keeps a copy of the view, so the memory it reads
@@ -78,8 +82,9 @@ class Planner {
   /// without a planner layout gets one built in the workspace here. Uses the table's torque
   /// limits.
   Planner(const TableView& table, Capacity capacity);
-  /// As above with other torque limits, e.g. a thermal budget (thesis 4.1). Invalid limits
-  /// (not finite or <= 0) make every plan() return ErrorInvalidArgument.
+  /// As above with other torque limits, e.g. a thermal budget (thesis 4.1). Limits outside the
+  /// physical range [kMinTorqueLimit, kMaxTorqueLimit] (types.hpp; NaN included) make every
+  /// plan() return ErrorInvalidArgument.
   Planner(const TableView& table, Capacity capacity, TorqueLimits limits);
   Planner(const Planner& other);
   Planner(Planner&& other) noexcept = default;
@@ -94,7 +99,8 @@ class Planner {
   /// Torque limits in use [N m].
   [[nodiscard]] TorqueLimits limits() const noexcept { return limits_; }
   /// Replace the torque limits [N m] (e.g. each cycle from a thermal budget).
-  /// \return Ok, or ErrorInvalidArgument (limits unchanged) if not finite or <= 0
+  /// \return Ok, or ErrorInvalidArgument (limits unchanged) if either is outside
+  ///         [kMinTorqueLimit, kMaxTorqueLimit] (types.hpp)
   [[nodiscard]] Status set_limits(TorqueLimits limits) noexcept;
   /// Go back to the table's torque limits.
   void reset_limits() noexcept;

@@ -187,12 +187,12 @@ class TableView {
   ///         than kHeightTolerance)
   [[nodiscard]] Status locate_height(Scalar h, HeightBlend& out) const noexcept {
     if (!loaded()) return Status::ErrorNoTable;
+    // One rule, in this order (tables/README.md, "Heights between rows"; Table.row_blend in
+    // Python computes the same): the first row with |h - h_r| <= kHeightTolerance alone, else
+    // the blend of the rows strictly around h, else out of range. Range and row are decided by
+    // the same subtraction, so no height passes one test and fails the other.
     if (!std::isfinite(h)) return Status::ErrorHeightOutOfRange;
     const int last = n_heights_ - 1;
-    if (h < heights_[0] - kHeightTolerance ||
-        h > heights_[static_cast<std::size_t>(last)] + kHeightTolerance) {
-      return Status::ErrorHeightOutOfRange;
-    }
     for (int r = 0; r <= last; ++r) {
       if (std::abs(h - heights_[static_cast<std::size_t>(r)]) <= kHeightTolerance) {
         out = HeightBlend{r, 0.0};
@@ -207,7 +207,7 @@ class TableView {
         return Status::Ok;
       }
     }
-    return Status::ErrorHeightOutOfRange;  // unreachable for a well-formed table
+    return Status::ErrorHeightOutOfRange;  // below the first row or above the last
   }
 
   /// The SDFE of one general shoulder state at position index i (thesis 5.2.2): exact for any

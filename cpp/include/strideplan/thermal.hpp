@@ -7,6 +7,11 @@
 
 namespace strideplan {
 
+/// Largest winding current magnitude the thermal model accepts [A]: far beyond any motor, and
+/// small enough that `I^2 R` stays finite for any physical resistance (a 1e200 A current made
+/// the temperature inf, then NaN).
+inline constexpr double kMaxCurrent = 1e6;
+
 /// Single time constant winding model `C dtheta/dt = I^2 R - H theta` (thesis eq. 4.2), with
 /// `theta = T - T_ambient`. Each update applies the exact solution over one step of constant
 /// current: `theta' = theta e^{-H dt/C} + (I^2 R / H)(1 - e^{-H dt/C})` (eq. 4.3 with an initial
@@ -24,13 +29,14 @@ class ThermalEstimator {
   ThermalEstimator(double C, double H, double R, double T_ambient, double dt) noexcept;
 
   /// One fixed-period step with winding current `current` [A] held over `dt`.
-  /// \param[in] current winding current [A] (sign irrelevant, must be finite)
+  /// \param[in] current winding current [A] (sign irrelevant), |current| <= kMaxCurrent
   /// \param[out] temperature winding temperature after the step [deg C]; untouched on error
-  /// \return `Ok`, or `ErrorThermalInput` (state unchanged) for a non-finite current.
+  /// \return `Ok`, or `ErrorThermalInput` (state unchanged) for a current that is not finite or
+  ///         exceeds kMaxCurrent.
   [[nodiscard]] Status update(double current, double& temperature) noexcept;
 
   /// Variable-period step (recomputes the decay factor: one `exp`).
-  /// \param[in] current winding current [A]
+  /// \param[in] current winding current [A], |current| <= kMaxCurrent
   /// \param[in] dt step length [s], finite and >= 0
   /// \param[out] temperature winding temperature after the step [deg C]; untouched on error
   [[nodiscard]] Status update(double current, double dt, double& temperature) noexcept;

@@ -31,9 +31,28 @@ inline constexpr Scalar kHeightTolerance = 1e-9;
 /// Symmetric actuator torque limits [N m] (the SDFE's parallelogram, thesis 5.2.2). The table
 /// carries its own; a planner may be given lower ones, e.g. a thermal budget (thesis 4.1).
 struct TorqueLimits {
-  Scalar ts_max = 0.0;  ///< shoulder actuator torque limit [N m], > 0
-  Scalar tk_max = 0.0;  ///< knee actuator torque limit [N m], > 0
+  Scalar ts_max = 0.0;  ///< shoulder actuator torque limit [N m], in the physical range below
+  Scalar tk_max = 0.0;  ///< knee actuator torque limit [N m], in the physical range below
 };
+
+/// Physical range of an actuator torque limit [N m], for every limit the core accepts (tables,
+/// planners, force maps): a micro-actuator's 1 uN m to a joint of 1 MN m. Inside it the effort
+/// `e` (planner.hpp) and the SDFE arithmetic cannot overflow or lose all precision: a feasible
+/// torque is at most its limit, so `tau^2 / limit^2 <= 1` with both factors far from the
+/// double range's ends (a denormal or 1e200 limit made the effort `0 * inf`).
+inline constexpr Scalar kMinTorqueLimit = 1e-6;
+/// Upper end of the physical torque-limit range [N m] (see kMinTorqueLimit).
+inline constexpr Scalar kMaxTorqueLimit = 1e6;
+
+/// True when `limit` [N m] lies in [kMinTorqueLimit, kMaxTorqueLimit] (NaN does not).
+[[nodiscard]] constexpr bool torque_limit_valid(Scalar limit) noexcept {
+  return limit >= kMinTorqueLimit && limit <= kMaxTorqueLimit;
+}
+
+/// True when both limits are in the physical range (torque_limit_valid).
+[[nodiscard]] constexpr bool torque_limits_valid(const TorqueLimits& l) noexcept {
+  return torque_limit_valid(l.ts_max) && torque_limit_valid(l.tk_max);
+}
 
 /// Sizes a planner and its results are built for (STYLE 4.2): nothing is resized in `plan()`.
 struct Capacity {

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import StrideplanError
+from ..errors import OutputPathError, StrideplanError
 from .common import add_verb, check_output_file, check_size, float_list, load_leg
 
 __all__ = ["MAX_CELLS", "add_parser", "run"]
@@ -71,7 +71,14 @@ Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
         "--output",
         type=Path,
         required=True,
-        help="output .sptable path (the folder must exist; an existing file is replaced)",
+        help="output .sptable path (the folder must exist; an existing file is kept unless "
+        "--force: it is replaced only then, atomically)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an existing output file (written to a temporary file beside it, then "
+        "renamed over it: an interrupted run leaves the old file intact)",
     )
     p.add_argument(
         "--max-cells",
@@ -97,6 +104,10 @@ def run(args: argparse.Namespace) -> int:
         "table cells (heights x positions)", len(args.heights) * n, args.max_cells, "--max-cells"
     )
     out = check_output_file(args.output)
+    if out.exists() and not args.force:
+        raise OutputPathError(
+            f"{str(out)!r} exists; pass --force to replace it, or choose another -o path"
+        )
     leg = load_leg(args.leg)
     x = np.linspace(args.x[0], args.x[1], n)
     limits = (args.limits[0], args.limits[1]) if args.limits else None

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ThermalInputError
-from .checks import finite_array, finite_scalar
+from .checks import current_array, finite_scalar
 
 __all__ = ["CurrentProfile", "gallop_current", "half_sine_rms"]
 
@@ -26,7 +26,7 @@ class CurrentProfile:
     dt: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "currents", finite_array(self.currents, "currents"))
+        object.__setattr__(self, "currents", current_array(self.currents))
         object.__setattr__(self, "dt", finite_scalar(self.dt, "dt", minimum=0.0, strict=True))
         if self.currents.size == 0:
             msg = "a current profile needs at least one sample"

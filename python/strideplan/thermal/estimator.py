@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import _core
 from ..errors import raise_for_status
-from .checks import finite_array, finite_scalar
+from .checks import current_array, finite_scalar
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
@@ -42,7 +42,7 @@ class ThermalEstimator:
 
     def run(self, currents: ArrayLike) -> NDArray[np.float64]:
         """Fixed-period updates over a current sequence; temperatures after each step [deg C]."""
-        i = finite_array(currents, "currents")
+        i = current_array(currents)
         return np.array([self.update(c) for c in i.tolist()])
 
     def reset(self, temperature: float) -> None:

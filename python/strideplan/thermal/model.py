@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from ..errors import ThermalInputError
-from .checks import finite_array, finite_scalar
+from .checks import current_array, current_scalar, finite_array, finite_scalar
 from .currents import CurrentProfile, gallop_current
 from .estimator import ThermalEstimator
 
@@ -153,7 +153,7 @@ class MotorThermal:
 
     def dissipation(self, current: float) -> float:
         """Joule heating ``I^2 R`` [W] at the reference resistance."""
-        return finite_scalar(current, "current") ** 2 * self.R
+        return current_scalar(current) ** 2 * self.R
 
     # time responses ---------------------------------------------------------------------------
     def step_response(
@@ -185,7 +185,7 @@ class MotorThermal:
         exact arithmetic). With ``tempco`` the resistance follows ``R (1 + alpha theta)``; eq. 4.2
         stays linear, with effective dissipation ``H - alpha I^2 R``, and is still solved exactly.
         """
-        i = finite_array(currents, "currents")
+        i = current_array(currents)
         n = i.size
         if np.ndim(dt) == 0:
             h = np.full(n, finite_scalar(dt, "dt", minimum=0.0))
@@ -288,7 +288,7 @@ class MotorThermal:
 
         ``inf`` below the continuous current ``sqrt(H theta_lim / R)``.
         """
-        i = finite_array(np.atleast_1d(currents), "currents")
+        i = current_array(np.atleast_1d(currents))
         return np.array([self.time_to_limit_current(float(c), T_start, T_limit) for c in i])
 
     def continuous_current(self, T_limit: float | None = None) -> float:
