@@ -211,7 +211,17 @@ class MotorThermal:
             for k, (ik, hk) in enumerate(zip(i.tolist(), h.tolist(), strict=True)):
                 p0 = ik * ik * R
                 rate = (H - self.alpha * p0) / C
-                theta = theta * math.exp(-rate * hk) + (p0 / C) * hk * _phi(rate * hk)
+                try:
+                    theta = theta * math.exp(-rate * hk) + (p0 / C) * hk * _phi(rate * hk)
+                except OverflowError:
+                    theta = math.inf
+                if not math.isfinite(theta):
+                    msg = (
+                        f"thermal runaway: with the resistance's temperature coefficient, "
+                        f"{ik:g} A held {hk:g} s heats the winding beyond any float temperature "
+                        f"(step {k}); lower the current or the step"
+                    )
+                    raise ThermalInputError(msg)
                 out[k + 1] = theta
         return out + self.T_ambient
 

@@ -1,0 +1,135 @@
+"""Faults while a table is written: no table is ever lost.
+
+``strideplan tabulate -o existing.sptable --force`` is killed (SIGKILL) while it writes, and run
+with a file-size limit smaller than the new table (``ulimit -f``: the write fails as on a full
+disk). Afterwards the existing table must be intact (the same bytes) and loadable by both readers,
+or, for a kill after the rename, the new table complete; the failed run must exit with status 2 and
+one line on stderr. Without ``--force`` an existing table is not replaced at all.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import strideplan as sp
+from strideplan import _core
+from strideplan.cli import main
+
+# A table of 1 x 600 cells (154 kB): larger than the file-size limits below, quick to make.
+BIG = ["--heights", "0.45", "--x=-0.3,0.3,600", "--no-progress"]
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "strideplan", "tabulate", *args]
+
+
+@pytest.fixture
+def existing(tmp_path: Path) -> tuple[Path, bytes]:
+    """A different, small table already at the output path."""
+    table = sp.tabulate(
+        sp.Leg.front(), heights=[0.45], velocities=[0.0, 5.0], x=np.linspace(-0.1, 0.1, 6)
+    )
+    path = table.save(tmp_path / "existing.sptable")
+    return path, path.read_bytes()
+
+
+def _intact_or_replaced(path: Path, old: bytes) -> str:
+    """'old' if ``path`` holds the old table, 'new' if a complete new one; fails otherwise."""
+    data = path.read_bytes()
+    sp.load_table(path)  # raises on anything partial
+    status, _table = _core.load_table(str(path))
+    assert status == _core.Status.Ok
+    return "old" if data == old else "new"
+
+
+def test_an_existing_table_is_kept_without_force(existing, capsys):
+    path, old = existing
+    assert main(["tabulate", "-o", str(path), "--x=-0.3,0.3,20", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "exists" in err and "--force" in err
+    assert len(err.strip().splitlines()) == 1
+    assert path.read_bytes() == old
+
+
+def test_sigkill_mid_write_leaves_the_old_table(existing):
+    """Kill the writer as soon as its temporary file appears (it is being written), twice:
+    every time the old table is there, whole."""
+    path, old = existing
+    folder = path.parent
+    killed_mid_write = 0
+    for _attempt in range(5):
+        proc = subprocess.Popen(_cli("-o", str(path), "--force", *BIG), stdout=subprocess.DEVNULL)
+        deadline = time.monotonic() + 120
+        while proc.poll() is None and time.monotonic() < deadline:
+            if any(p.name.startswith(".existing.sptable.") for p in folder.iterdir()):
+                proc.send_signal(signal.SIGKILL)
+                killed_mid_write += 1
+                break
+        proc.wait()
+        state = _intact_or_replaced(path, old)
+        if proc.returncode == -signal.SIGKILL:
+            assert state == "old"
+        else:  # finished before the kill: the new table, complete
+            assert proc.returncode == 0 and state == "new"
+            path.write_bytes(old)
+        for p in folder.iterdir():  # a killed writer's temporary file is left behind; clear it
+            if p.name.startswith(".existing.sptable."):
+                p.unlink()
+        if killed_mid_write >= 2:
+            break
+    assert killed_mid_write >= 2
+
+
+def _limit_file_size(limit: int) -> None:
+    resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+def test_a_write_beyond_the_file_size_limit_keeps_the_old_table(existing):
+    """``ulimit -f`` smaller than the new table: the write fails (EFBIG, as ENOSPC on a full
+    disk); exit status 2, one line naming the file, the old table intact, no temporary file."""
+    path, old = existing
+    run = subprocess.run(
+        _cli("-o", str(path), "--force", *BIG),
+        capture_output=True,
+        text=True,
+        preexec_fn=lambda: _limit_file_size(64 * 1024),
+    )
+    assert run.returncode == 2, run.stderr
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and "cannot write" in lines[0] and "Traceback" not in run.stderr
+    assert _intact_or_replaced(path, old) == "old"
+    assert [p.name for p in path.parent.iterdir()] == [path.name]
+
+
+def test_table_save_beyond_the_file_size_limit_keeps_the_old_table(existing):
+    """The same fault under ``Table.save`` in a process of its own: OutputPathError."""
+    path, old = existing
+    code = (
+        "import numpy as np, strideplan as sp\n"
+        "from strideplan.errors import OutputPathError\n"
+        "t = sp.tabulate(sp.Leg.front(), [0.45], [0, 5], np.linspace(-0.3, 0.3, 600))\n"
+        "try:\n"
+        f"    t.save({str(path)!r})\n"
+        "except OutputPathError as e:\n"
+        "    print('refused:', e)\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={**os.environ},
+        preexec_fn=lambda: _limit_file_size(64 * 1024),
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.startswith("refused: cannot write")
+    assert _intact_or_replaced(path, old) == "old"
+    assert [p.name for p in path.parent.iterdir()] == [path.name]
