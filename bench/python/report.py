@@ -105,6 +105,7 @@ def report(build: Path, quick: bool) -> str:
     cgc = {c["case"]: c for c in cg["cases"]} if cg else {}
     pl = summ.get("planner", {})
     tb = summ.get("tabulate", {})
+    thr = summ.get("threads", {})
     out: list[str] = []
     out.append("# strideplan benchmark results")
     out.append("")
@@ -171,6 +172,12 @@ def report(build: Path, quick: bool) -> str:
                 f"| Python overhead <= 2 us (public `strideplan.Planner.plan`) | "
                 f"{ov2:.2f} us | {_mark(ov2 <= 2.0)} |"
             )
+    if "large" in thr:
+        r = thr["large"]["ratio_2_over_1"]
+        out.append(
+            f"| Python planners on 2 threads >= 1.7x one thread's throughput (1 ms calls) | "
+            f"{r:.2f}x | {_mark(r >= 1.7)} |"
+        )
     if tb:
         out.append(
             f"| tabulation >= 20x a per-state Pinocchio loop | "
@@ -299,6 +306,29 @@ def report(build: Path, quick: bool) -> str:
             out.append(
                 f"| binding overhead, quiet-machine estimate (best of repeats minus the lowest "
                 f"C++ block median) | | {q:+.3f} us |"
+            )
+        out.append("")
+    if thr:
+        out.append("## Planners on threads (`bench/python/test_bench_threads.py`)")
+        out.append("")
+        out.append(
+            "Public `strideplan.Planner.plan` calls per second, median of 5 rounds: one thread "
+            "(one planner), two threads with a planner each, two threads sharing one planner "
+            "(its calls take turns)."
+        )
+        out.append("")
+        out.append(
+            "| call | us per call, 1 thread | 1 thread /s | 2 threads /s | ratio | shared /s | ratio |"
+        )
+        out.append("|---|---|---|---|---|---|---|")
+        for name, r in thr.items():
+            what = f"{name}: P = {r['positions']:.0f}, s = {r['samples']:.0f}, " + (
+                "full capability" if r["full_capability"] else "early exit"
+            )
+            out.append(
+                f"| {what} | {r['us_per_call_1_thread']:,.1f} | {r['calls_per_s_1_thread']:,.0f} "
+                f"| {r['calls_per_s_2_threads']:,.0f} | {r['ratio_2_over_1']:.2f}x "
+                f"| {r['calls_per_s_2_threads_shared']:,.0f} | {r['ratio_shared_over_1']:.2f}x |"
             )
         out.append("")
     if tb:

@@ -75,13 +75,19 @@ Status plan_locked(SharedPlanner& p, const ForceArray& f, double height, double 
   return p.plan(forces, height, velocity, out, opt);
 }
 
-// The capability matrix of a result as a (p, s) uint8 array.
+// The capability matrix of a result as a (p, s) uint8 array, filled with the GIL released (p x s
+// entries: as long as a plan with the full matrix).
 py::array_t<std::uint8_t> capability_array(const PlanResult& r) {
   const auto& R = r.capability;
-  py::array_t<std::uint8_t> a({R.positions(), R.samples()});
-  auto v = a.mutable_unchecked<2>();
-  for (int i = 0; i < R.positions(); ++i) {
-    for (int j = 0; j < R.samples(); ++j) v(i, j) = static_cast<std::uint8_t>(R.at(i, j));
+  const int np = R.positions();
+  const int ns = R.samples();
+  py::array_t<std::uint8_t> a({np, ns});
+  std::uint8_t* dst = a.mutable_data();
+  {
+    const py::gil_scoped_release nogil;
+    for (int i = 0; i < np; ++i) {
+      for (int j = 0; j < ns; ++j) *dst++ = static_cast<std::uint8_t>(R.at(i, j));
+    }
   }
   return a;
 }

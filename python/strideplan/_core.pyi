@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -538,7 +538,7 @@ class PlanResult:
         ...
 class Planner:
     """
-    Stride planner over one EnvelopeTable (thesis 5.2.3).
+    Stride planner over one EnvelopeTable (thesis 5.2.3). Safe to share between threads: calls on one planner take turns (a mutex), calls on different planners run in parallel (plan releases the GIL).
     """
     @typing.overload
     def __init__(self, table: EnvelopeTable, capacity: Capacity) -> None:
@@ -554,13 +554,13 @@ class Planner:
         """
         constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); s = 0 on error.
         """
-    def plan(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
+    def plan(self, forces: numpy.typing.NDArray[numpy.float64], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
-        Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws.
+        Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws. Calls on one planner take turns; `out` belongs to the caller.
         """
-    def plan_unpacked(self, forces: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]", "flags.c_contiguous"], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
+    def plan_unpacked(self, forces: numpy.typing.NDArray[numpy.float64], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """
-        plan() and its results in one call, the GIL held (the call is shorter than a GIL hand-off): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes).
+        plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the capability matrix (p, s) uint8 with opt.full_capability, else None).
         """
     def reset_limits(self) -> None:
         ...
@@ -680,4 +680,7 @@ def to_string(status: Status) -> str:
     Message of a status.
     """
 CONSTRAINT_ROWS: int = 7
+MAX_CURRENT: float = 1000000.0
+MAX_TORQUE_LIMIT: float = 1000000.0
+MIN_TORQUE_LIMIT: float = 1e-06
 __version__: str = '0.1.0'

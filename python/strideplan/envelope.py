@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -80,8 +80,9 @@ def torque_limits(limits: object, what: str = "torque limits") -> tuple[float, f
     Raises:
         InvalidArgumentError: not two real numbers, or one outside the physical range.
     """
+    given: Any = limits
     try:
-        ts, tk = limits  # type: ignore[misc]
+        ts, tk = given
         if isinstance(ts, (str, bytes)) or isinstance(tk, (str, bytes)):
             raise TypeError
         pair = (float(ts), float(tk))

@@ -395,8 +395,8 @@ class Planner:
         """
         kk = operator.index(k)
         s = operator.index(n_samples)
-        h = float(height)
-        v = float(velocity)
+        h = as_real(height, "height [m]")
+        v = as_real(velocity, "velocity [m/s]")
         code, A, b = self._core.constraints_arrays(kk, s, h, v, self._rows)
         if code < 0:
             status = _core.Status(code)

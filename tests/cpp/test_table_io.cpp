@@ -132,7 +132,7 @@ TEST_CASE("a file longer than its file_size is rejected -> ErrorTableShape") {
   std::remove(path.c_str());
 }
 
-TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
+TEST_CASE("step 1: size and magic -> ErrorTableMagic") {
   auto b = good();
   EnvelopeTable t;
   CHECK(strideplan::load_table_from_memory(nullptr, 0, t) == Status::ErrorTableMagic);
@@ -147,7 +147,7 @@ TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
   CHECK(load(m) == Status::ErrorTableMagic);
 }
 
-TEST_CASE("check 2: format version -> ErrorTableVersion") {
+TEST_CASE("step 2: format version -> ErrorTableVersion") {
   for (std::uint32_t v : {0U, 2U, 0xFFFFFFFFU}) {
     sptest::TableSpec s = sptest::synthetic_spec(2, 5);
     s.version = v;
@@ -155,7 +155,7 @@ TEST_CASE("check 2: format version -> ErrorTableVersion") {
   }
 }
 
-TEST_CASE("check 3: fewer bytes than file_size -> ErrorTableTruncated") {
+TEST_CASE("step 3: fewer bytes than file_size -> ErrorTableTruncated") {
   const auto b = good();
   for (std::size_t cut : {std::size_t{1}, std::size_t{8}, b.size() / 2, b.size() - 136}) {
     CHECK(load(std::vector<std::uint8_t>(b.begin(), b.end() - static_cast<long>(cut))) ==
@@ -166,7 +166,7 @@ TEST_CASE("check 3: fewer bytes than file_size -> ErrorTableTruncated") {
   CHECK(load(m) == Status::ErrorTableTruncated);
 }
 
-TEST_CASE("check 4: CRC-32 -> ErrorTableChecksum") {
+TEST_CASE("step 5: CRC-32 -> ErrorTableChecksum") {
   const auto b = good();
   for (std::size_t at : {std::size_t{40}, std::size_t{140}, b.size() / 2, b.size() - 9}) {
     auto m = b;
@@ -178,7 +178,7 @@ TEST_CASE("check 4: CRC-32 -> ErrorTableChecksum") {
   CHECK(load(m) == Status::ErrorTableChecksum);
 }
 
-TEST_CASE("check 5: shape -> ErrorTableShape") {
+TEST_CASE("steps 4, 6, 8: shape -> ErrorTableShape") {
   using Spec = sptest::TableSpec;
   auto shape = [](void (*edit)(Spec&)) {
     Spec s = sptest::synthetic_spec(3, 6);
@@ -234,7 +234,7 @@ TEST_CASE("check 5: shape -> ErrorTableShape") {
   CHECK(load(b) == Status::ErrorTableShape);
 }
 
-TEST_CASE("check 6: a NaN/inf real -> ErrorTableNonFinite") {
+TEST_CASE("step 7: a NaN/inf real -> ErrorTableNonFinite") {
   using Spec = sptest::TableSpec;
   auto nonfinite = [](void (*edit)(Spec&)) {
     Spec s = sptest::synthetic_spec(3, 6);
@@ -336,7 +336,7 @@ TEST_CASE("SHA-256 of the leg description: FIPS 180-4 examples and every padding
         "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98");
 }
 
-TEST_CASE("check 7: a leg description that does not match its SHA-256 -> ErrorTableShape") {
+TEST_CASE("step 9: a leg description that does not match its SHA-256 -> ErrorTableShape") {
   using Spec = sptest::TableSpec;
   Spec ok = sptest::synthetic_spec(3, 7, {4});
   CHECK(load(sptest::write_table(ok)) == Status::Ok);

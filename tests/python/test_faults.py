@@ -55,7 +55,8 @@ def test_an_existing_table_is_kept_without_force(existing, capsys):
     path, old = existing
     assert main(["tabulate", "-o", str(path), "--x=-0.3,0.3,20", "--no-progress"]) == 2
     err = capsys.readouterr().err
-    assert "exists" in err and "--force" in err
+    assert "exists" in err
+    assert "--force" in err
     assert len(err.strip().splitlines()) == 1
     assert path.read_bytes() == old
 
@@ -79,7 +80,8 @@ def test_sigkill_mid_write_leaves_the_old_table(existing):
         if proc.returncode == -signal.SIGKILL:
             assert state == "old"
         else:  # finished before the kill: the new table, complete
-            assert proc.returncode == 0 and state == "new"
+            assert proc.returncode == 0
+            assert state == "new"
             path.write_bytes(old)
         for p in folder.iterdir():  # a killed writer's temporary file is left behind; clear it
             if p.name.startswith(".existing.sptable."):
@@ -99,13 +101,16 @@ def test_a_write_beyond_the_file_size_limit_keeps_the_old_table(existing):
     path, old = existing
     run = subprocess.run(
         _cli("-o", str(path), "--force", *BIG),
+        check=False,
         capture_output=True,
         text=True,
         preexec_fn=lambda: _limit_file_size(64 * 1024),
     )
     assert run.returncode == 2, run.stderr
     lines = run.stderr.strip().splitlines()
-    assert len(lines) == 1 and "cannot write" in lines[0] and "Traceback" not in run.stderr
+    assert len(lines) == 1
+    assert "cannot write" in lines[0]
+    assert "Traceback" not in run.stderr
     assert _intact_or_replaced(path, old) == "old"
     assert [p.name for p in path.parent.iterdir()] == [path.name]
 
@@ -124,6 +129,7 @@ def test_table_save_beyond_the_file_size_limit_keeps_the_old_table(existing):
     )
     run = subprocess.run(
         [sys.executable, "-c", code],
+        check=False,
         capture_output=True,
         text=True,
         env={**os.environ},

@@ -79,7 +79,7 @@ def test_effort_at_the_top_of_the_range_is_finite_and_its_closed_form(table):
     ``sum_j (ts_max^2 - ts_j^2)/(2 ts_max^2) + (tk_max^2 - tk_j^2)/(2 tk_max^2)`` of the torques
     returned, not 0 * inf."""
     top = TORQUE_LIMIT_RANGE[1]
-    f = _forces(table) + [0.0, 1e5]
+    f = _forces(table) + np.array([0.0, 1e5])
     plan = sp.Planner(table, limits=(top, top)).plan(f, height=0.45, velocity=3.0)
     assert plan.feasible
     ts, tk = plan.torques[:, 0], plan.torques[:, 1]
@@ -113,7 +113,8 @@ def test_one_height_rule_for_python_and_cpp(table):
         np.testing.assert_allclose(py.F_za, env.F_za, rtol=1e-13, atol=1e-9)
         np.testing.assert_allclose(py.F_zf, env.F_zf, rtol=1e-13, atol=1e-9)
         accepted += 1
-    assert accepted > 0 and rejected > 0
+    assert accepted > 0
+    assert rejected > 0
     # The case of the report: 1e-9 below the first row is out of range for both.
     h0 = table.heights[0] - 1e-9
     with pytest.raises(errors.HeightOutOfRangeError):
@@ -161,7 +162,7 @@ def test_force_map_speeds_must_be_forward():
         lambda: fmod.max_speed(leg, v_max=-1.0, n_configs=20),
         lambda: fmod.stride_envelopes(leg, 0.45, b"2"),  # type: ignore[arg-type]
     ):
-        with pytest.raises(errors.StrideplanError, match="velocity|v_max"):
+        with pytest.raises(errors.StrideplanError, match=r"velocity|v_max"):
             call()
 
 
@@ -212,7 +213,8 @@ def test_a_one_dimensional_force_pair_is_a_shape_error_however_it_is_laid_out(ta
     wide[:, ::2] = f
     a = planner.plan(f, height=0.45, velocity=3.0)
     b = planner.plan(wide[:, ::2], height=0.45, velocity=3.0)
-    assert a.touchdown == b.touchdown and a.effort == b.effort
+    assert a.touchdown == b.touchdown
+    assert a.effort == b.effort
 
 
 @pytest.mark.parametrize("bad", [b"0.45", "0.45", None, [0.45]])

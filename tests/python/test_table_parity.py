@@ -57,7 +57,7 @@ def _python_verdict(read: Callable[[], object]) -> str:
         read()
     except StrideplanError as exc:
         return _CLASS_TO_STATUS.get(type(exc), f"unmapped {type(exc).__name__}")
-    except Exception as exc:  # a crash of the Python reader is a disagreement too
+    except Exception as exc:  # noqa: BLE001  # a crash of the Python reader is a disagreement too
         return f"crash {type(exc).__name__}: {exc}"
     return "Ok"
 
@@ -125,11 +125,10 @@ def _mutate(base: bytes, rng: np.random.Generator) -> bytes:
         elif kind == 9:  # the leg description edited (SHA-256 resealed or not)
             if json_at < len(b) - 8:
                 b[int(rng.integers(json_at, len(b) - 8))] = int(rng.integers(0, 256))
-        else:  # magic or version
-            if rng.random() < 0.5 and len(b) >= 8:
-                b[int(rng.integers(0, 8))] ^= 1 << int(rng.integers(0, 8))
-            else:
-                put("<I", 8, int(rng.choice((0, 2, 3, 2**32 - 1))))
+        elif rng.random() < 0.5 and len(b) >= 8:  # magic
+            b[int(rng.integers(0, 8))] ^= 1 << int(rng.integers(0, 8))
+        else:  # version
+            put("<I", 8, int(rng.choice((0, 2, 3, 2**32 - 1))))
         kind = int(rng.integers(0, 11)) if rng.random() < 0.3 else kind
     if seal:
         _reseal(b, sha=rng.random() < 0.5)

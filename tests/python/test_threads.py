@@ -84,7 +84,7 @@ def test_a_shared_planner_gives_each_call_its_own_results(table):
                 got = _fields(planner.plan(f, height=h, velocity=v, capability=modes[m]))
                 if got != expected[(t, c, m)]:
                     wrong[t] += 1
-        except BaseException as exc:  # reported below, not lost in the thread
+        except BaseException as exc:  # noqa: BLE001  # reported below, not lost in the thread
             errors.append(exc)
 
     threads = [threading.Thread(target=work, args=(t,)) for t in range(N_THREADS)]

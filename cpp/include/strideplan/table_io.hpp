@@ -18,19 +18,22 @@ inline constexpr std::uint32_t kTableFormatVersion = 1;
 inline constexpr std::size_t kTableHeaderBytes = 136;
 
 /// Load a table from a file. The file must hold exactly `file_size` bytes: trailing bytes mean a
-/// wrong or damaged file (ErrorTableShape, in check 5's place; tables/README.md).
+/// wrong or damaged file (ErrorTableShape, step 6; tables/README.md).
 /// \param[in] path file name (NUL-terminated)
 /// \param[out] out the table; left empty (`loaded() == false`) on any error
 /// \return Ok, ErrorFileIO, or one of the errors of load_table_from_memory()
 [[nodiscard]] Status load_table(const char* path, EnvelopeTable& out) noexcept;
 
 /// Load a table from a memory buffer (a copy is made: the buffer may be freed afterwards).
-/// Checks, in this order: at least 136 bytes and the magic (ErrorTableMagic), format version
-/// (ErrorTableVersion), file_size bytes present (ErrorTableTruncated), CRC-32
-/// (ErrorTableChecksum), shape (ErrorTableShape; parameter checks such as dx > 0 judge finite
-/// values only), finite reals (ErrorTableNonFinite), the leg JSON against its stored SHA-256
-/// (ErrorTableShape: the CRC-32 guards corruption, the digest a description edited after
-/// tabulation). Bytes after file_size are ignored. Out of memory gives ErrorFileIO.
+/// Checks, in the numbered order of tables/README.md (the Python reader's order): 1. at least
+/// 136 bytes and the magic (ErrorTableMagic), 2. format version (ErrorTableVersion), 3.
+/// file_size bytes present (ErrorTableTruncated), 4. file_size room for a header and the CRC
+/// (ErrorTableShape), 5. CRC-32 (ErrorTableChecksum), 6. structure: flags, sizes, file_size
+/// (ErrorTableShape), 7. finite reals (ErrorTableNonFinite), 8. parameters: dx, speeds, torque
+/// limits in [kMinTorqueLimit, kMaxTorqueLimit], friction, heights increasing, valid bytes
+/// (ErrorTableShape), 9. the leg JSON against its stored SHA-256 (ErrorTableShape: the CRC-32
+/// guards corruption, the digest a description edited after tabulation). Bytes after
+/// file_size are ignored. Out of memory gives ErrorFileIO.
 /// \param[in] data the bytes (no alignment needed)
 /// \param[in] size number of bytes available at data
 /// \param[out] out the table; left empty on any error

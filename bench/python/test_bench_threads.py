@@ -1,0 +1,121 @@
+"""Python planners on threads: throughput of 2 threads against 1, in the same run.
+
+Run: ``pytest bench/python/test_bench_threads.py`` (part of bench/run.sh). The public
+``strideplan.Planner.plan`` releases the GIL for the C++ work, so planners on separate threads
+plan in parallel; the Python work of a call (argument checks, the Plan record, copying the
+results out) still holds it. Two sizes of call:
+
+* ``large``: a 1 x 1200 table (x = linspace(-0.30, 0.30, 1200)), 400-sample profiles, full
+  capability matrix (``capability=True``: 320,400 entries, about 1 ms of C++ per call) — the work
+  is long beside the ~3 us of Python, so two threads should nearly double the throughput. Goal
+  (bench/README.md): >= 1.7x one thread's, asserted as it is (no slack);
+* ``thesis``: the shipped front table, 20 samples, early exit (about 0.5 us of C++) — the
+  Python part dominates, so threads do not scale; reported, not asserted.
+
+Each figure is the median of 5 rounds; a round times N calls on one thread (one planner), then
+N calls on each of 2 threads (a planner each) started together, and one planner shared by the 2
+threads (its calls take turns: about 1x, reported). Throughput = calls / wall time.
+
+Cross-validated: every threaded call's touchdown and effort equal the single-thread plan's.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import threading
+import time
+from collections.abc import Callable
+
+import benchlib as bl
+import numpy as np
+import pytest
+
+import strideplan as sp
+
+QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
+GOAL_RATIO = 1.7
+ROUNDS = 5
+RESULTS: dict[str, dict[str, float]] = {}
+
+
+def _profile(table: sp.Table, s: int, h: float, v: float) -> np.ndarray:
+    t = (np.arange(s) + 0.5) / s
+    start = (table.n_positions - s) // 3
+    f = table.f_zf(h, v)[start : start + s] + np.c_[np.zeros(s), 150 * t * (1 - t) + 5.0]
+    return np.ascontiguousarray(f)
+
+
+def _cases() -> dict[str, tuple[sp.Table, np.ndarray, bool, int]]:
+    large = sp.tabulate(
+        sp.Leg.front(), heights=[0.45], velocities=[0, 10], x=np.linspace(-0.3, 0.3, 1200)
+    )
+    thesis = sp.load_table(bl.SHIPPED_FRONT)
+    return {
+        # name: (table, forces, full capability, calls per thread and round)
+        "large": (large, _profile(large, 400, 0.45, 3.0), True, 20 if QUICK else 200),
+        "thesis": (thesis, _profile(thesis, 20, 0.45, 5.0), False, 5000 if QUICK else 50_000),
+    }
+
+
+def _wall(workers: list[Callable[[], None]]) -> float:
+    """Wall time of running ``workers`` on threads started together."""
+    gate = threading.Barrier(len(workers) + 1)
+
+    def run(work: Callable[[], None]) -> None:
+        gate.wait()
+        work()
+
+    threads = [threading.Thread(target=run, args=(w,)) for w in workers]
+    for t in threads:
+        t.start()
+    gate.wait()
+    t0 = time.perf_counter()
+    for t in threads:
+        t.join()
+    return time.perf_counter() - t0
+
+
+@pytest.mark.parametrize("name", ["large", "thesis"])
+def test_two_threads_against_one(name: str) -> None:
+    table, forces, full, n = _cases()[name]
+    planners = [sp.Planner(table, max_samples=forces.shape[0]) for _ in range(2)]
+    ref = planners[0].plan(forces, height=0.45, velocity=3.0 if name == "large" else 5.0)
+    assert ref.feasible
+    v = ref.velocity
+    wrong = [0]
+
+    def calls(planner: sp.Planner) -> Callable[[], None]:
+        def work() -> None:
+            for _ in range(n):
+                p = planner.plan(forces, height=0.45, velocity=v, capability=full)
+                if p.touchdown != ref.touchdown or p.effort != ref.effort:
+                    wrong[0] += 1
+
+        return work
+
+    one, two, shared = [], [], []
+    for _ in range(ROUNDS):
+        t1 = _wall([calls(planners[0])])
+        t2 = _wall([calls(planners[0]), calls(planners[1])])
+        ts = _wall([calls(planners[0]), calls(planners[0])])
+        one.append(n / t1)
+        two.append(2 * n / t2)
+        shared.append(2 * n / ts)
+    assert wrong == [0]
+    res = {
+        "calls_per_s_1_thread": statistics.median(one),
+        "calls_per_s_2_threads": statistics.median(two),
+        "calls_per_s_2_threads_shared": statistics.median(shared),
+        "ratio_2_over_1": statistics.median([b / a for a, b in zip(one, two, strict=True)]),
+        "ratio_shared_over_1": statistics.median([b / a for a, b in zip(one, shared, strict=True)]),
+        "us_per_call_1_thread": 1e6 / statistics.median(one),
+        "positions": float(table.n_positions),
+        "samples": float(forces.shape[0]),
+        "full_capability": float(full),
+    }
+    RESULTS[name] = res
+    bl.merge_results(bl.BUILD / "python_summary.json", "threads", RESULTS)
+    print(name, res)
+    if name == "large":
+        assert res["ratio_2_over_1"] >= GOAL_RATIO, res
