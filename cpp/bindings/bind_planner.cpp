@@ -238,9 +238,9 @@ void bind_planner(py::module_& m) {
             return p.constraints(k, n_samples, height, velocity, out);
           },
           "k"_a, "n_samples"_a, "height"_a, "velocity"_a, "out"_a,
-           "Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at "
-           "x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a "
-           "Status; never throws.")
+          "Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at "
+          "x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a "
+          "Status; never throws.")
       .def(
           "constraints_arrays",
           [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,

@@ -55,8 +55,7 @@ void write_unreachable(Scalar* A, Scalar* b) noexcept {
 }
 
 bool limits_valid(Scalar ts_max, Scalar tk_max, Scalar mu) noexcept {
-  return torque_limit_valid(ts_max) && torque_limit_valid(tk_max) && std::isfinite(mu) &&
-         mu >= 0.0;
+  return torque_limit_valid(ts_max) && torque_limit_valid(tk_max) && std::isfinite(mu) && mu >= 0.0;
 }
 
 void mark_empty(ConstraintRows& out) noexcept {
