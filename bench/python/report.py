@@ -330,6 +330,11 @@ def report(build: Path, quick: bool) -> str:
                 f"| {r['calls_per_s_2_threads']:,.0f} | {r['ratio_2_over_1']:.2f}x "
                 f"| {r['calls_per_s_2_threads_shared']:,.0f} | {r['ratio_shared_over_1']:.2f}x |"
             )
+        if "machine_sha256" in thr:
+            m = thr["machine_sha256"]["ratio_2_over_1"]
+            out.append(
+                f"| baseline: `hashlib.sha256` of 16 MiB (GIL released) | | | | {m:.2f}x | | |"
+            )
         out.append("")
     if tb:
         out.append("## Tabulation (`bench/python/test_bench_tabulate.py`)")

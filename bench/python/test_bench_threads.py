@@ -14,13 +14,16 @@ results out) still holds it. Two sizes of call:
 
 Each figure is the median of 5 rounds; a round times N calls on one thread (one planner), then
 N calls on each of 2 threads (a planner each) started together, and one planner shared by the 2
-threads (its calls take turns: about 1x, reported). Throughput = calls / wall time.
+threads (its calls take turns: about 1x, reported). Throughput = calls / wall time. Baseline in
+the same run: ``hashlib.sha256`` of 16 MiB on 2 threads against 1 (it releases the GIL too), what
+the machine offers two threads at that moment (about 1x when other work holds the cores).
 
 Cross-validated: every threaded call's touchdown and effort equal the single-thread plan's.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import statistics
 import threading
@@ -119,3 +122,22 @@ def test_two_threads_against_one(name: str) -> None:
     print(name, res)
     if name == "large":
         assert res["ratio_2_over_1"] >= GOAL_RATIO, res
+
+
+def test_machine_baseline_two_threads() -> None:
+    """What two threads get on this machine now: sha256 (GIL released) on 2 threads vs 1."""
+    data = b"\x5a" * (1 << 24)
+    n = 2 if QUICK else 8
+
+    def work() -> None:
+        for _ in range(n):
+            hashlib.sha256(data).digest()
+
+    ratios = []
+    for _ in range(ROUNDS):
+        t1 = _wall([work])
+        t2 = _wall([work, work])
+        ratios.append(2 * t1 / t2)
+    RESULTS["machine_sha256"] = {"ratio_2_over_1": statistics.median(ratios)}
+    bl.merge_results(bl.BUILD / "python_summary.json", "threads", RESULTS)
+    print("machine", RESULTS["machine_sha256"])
