@@ -10,6 +10,7 @@ on separate threads is measured in bench/python/test_bench_threads.py.
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 
@@ -97,9 +98,11 @@ def test_a_shared_planner_gives_each_call_its_own_results(table):
 
 
 def test_the_binding_releases_the_gil_while_planning():
-    """While one thread is inside a long plan call (a large profile, full capability matrix),
-    another thread runs Python code. With the GIL held for the call it could not: no tick of the
-    other thread could fall in the middle half of any call (deterministically zero)."""
+    """While one thread is inside the binding call the public ``Planner.plan`` makes
+    (``plan_unpacked``: a large profile, the full capability matrix, a few ms of C++), another
+    thread runs Python code. With the GIL held for the call it could not: with a switch interval
+    longer than the call, (almost) no tick of the other thread falls in the middle half of a
+    call."""
     big = sp.tabulate(
         sp.Leg.front(), heights=[0.45], velocities=[0, 5], x=np.linspace(-0.3, 0.3, 1200)
     )
@@ -117,20 +120,26 @@ def test_the_binding_releases_the_gil_while_planning():
         while not stop.is_set():
             ticks.append(time.perf_counter())
 
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(0.02)  # longer than a call: no forced GIL hand-off inside one
     other = threading.Thread(target=tick)
     other.start()
     calls = []
     try:
         running.wait()
-        for _ in range(30):
+        for _ in range(20):
             t0 = time.perf_counter()
-            assert core.plan(f, 0.45, 2.0, out, opt) == _core.Status.Ok
+            assert core.plan_unpacked(f, 0.45, 2.0, out, opt)[0] == 0
             calls.append((t0, time.perf_counter()))
     finally:
         stop.set()
         other.join()
+        sys.setswitchinterval(interval)
     stamps = np.asarray(ticks)
     inside = sum(
         int(np.any((stamps > a + 0.25 * (b - a)) & (stamps < a + 0.75 * (b - a)))) for a, b in calls
     )
-    assert inside >= 3, (inside, len(calls))
+    # Released: most calls (all on a quiet machine; 9 of 20 measured on a loaded one, where the
+    # ticking thread also waits for a core). Held: none, or one when the load stretches a call
+    # past the switch interval (1 of 20 measured with the GIL held, load 9 on 2 cores).
+    assert inside >= len(calls) // 4, (inside, len(calls))
