@@ -115,7 +115,7 @@ def _speed(velocity: float, name: str = "velocity") -> float:
 
 def _sdfe(leg: Leg, shoulder: FloatArray, velocity: float) -> dict[str, FloatArray]:
     pts = sdfe_points(leg, shoulder[:, 0], shoulder[:, 1], float(velocity))
-    ok = pts["valid"]
+    ok = np.asarray(pts["valid"], dtype=bool)
     return {key: pts[key][ok] for key in ("F_zf", "F_za", "T", "Tinv")} | {"valid": ok}
 
 
@@ -481,7 +481,7 @@ def force_map(
     nx, ny = (int(g) for g in grid)
     ts, tk, mu = _limits(leg, limits, friction)
     p = _sdfe(leg, shoulders, v)
-    sh = shoulders[p["valid"]]
+    sh = shoulders[np.asarray(p["valid"], dtype=bool)]
     zf, za, ti = p["F_zf"], p["F_za"], p["Tinv"]
     if fx_range is None or fy_range is None:
         pts, feas = sdfe_vertices(zf, za, ti, ts, tk, mu)

@@ -283,9 +283,13 @@ class StrideProfile:
         """Foot-force impulse ``(J_x, J_y)`` over the stance [N s]: exact for an analytic
         profile (``(Fx_mean, Fy_mean) t_s``), the trapezoid rule otherwise."""
         if self.is_analytic:
-            return np.array([self.fore_aft_mean, self.vertical_mean]) * self.stance_time
+            means: NDArray[np.float64] = np.array([self.fore_aft_mean, self.vertical_mean])
+            return means * self.stance_time
         f = self.foot_forces
-        return np.asarray(self.dt * (f[1:] + f[:-1]).sum(axis=0) / 2.0, dtype=np.float64)
+        out: NDArray[np.float64] = np.asarray(
+            self.dt * (f[1:] + f[:-1]).sum(axis=0) / 2.0, dtype=np.float64
+        )
+        return out
 
     def evaluate(self, t: ArrayLike) -> NDArray[np.float64]:
         """Analytic foot-force profile at times ``t`` since touchdown, shape ``t.shape + (2,)``;

@@ -167,7 +167,8 @@ class MotorThermal:
         p = finite_scalar(power, "power", minimum=0.0)
         th0 = self._start(T_start) - self.T_ambient
         e = np.exp(-tt * self.H / self.C)
-        return self.T_ambient + th0 * e + (p / self.H) * (1.0 - e)
+        out: NDArray[np.float64] = self.T_ambient + th0 * e + (p / self.H) * (1.0 - e)
+        return out
 
     def simulate(
         self,
@@ -480,7 +481,8 @@ class MotorThermal:
 
         def model(x: NDArray[Any], C: float, H: float, *T0f: float) -> NDArray[Any]:
             base = T0f[0] if T0f else t0
-            return base + (p / H) * (-np.expm1(-x * H / C))
+            out: NDArray[Any] = base + (p / H) * (-np.expm1(-x * H / C))
+            return out
 
         p0 = [C0, H0, t0] if fit_T0 else [C0, H0]
         lower = [1e-12, 1e-12, -np.inf] if fit_T0 else [1e-12, 1e-12]
