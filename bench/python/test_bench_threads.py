@@ -7,8 +7,9 @@ results out) still holds it. Two sizes of call:
 
 * ``large``: a 1 x 1200 table (x = linspace(-0.30, 0.30, 1200)), 400-sample profiles, full
   capability matrix (``capability=True``: 320,400 entries, about 1 ms of C++ per call) — the work
-  is long beside the ~3 us of Python, so two threads should nearly double the throughput. Goal
-  (bench/README.md): >= 1.7x one thread's, asserted as it is (no slack);
+  is long beside the ~3 us of Python, so two threads can nearly double the throughput when the
+  machine has a second core free. Goal (bench/README.md): >= 1.7x one thread's, asserted as it
+  is (no slack);
 * ``thesis``: the shipped front table, 20 samples, early exit (about 0.5 us of C++) — the
   Python part dominates, so threads do not scale; reported, not asserted.
 
