@@ -47,6 +47,7 @@ add_library(
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/supply.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/thermal.cpp)
 # The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps

@@ -181,6 +181,21 @@ struct Measured {
   std::vector<int> touchdowns;  // per demand
 };
 
+/// A case named `*_supply` plans with the thesis's HT05001 drives on a 48 V bus
+/// (strideplan.supply.Supply.thesis("front", 48.0): 0.334 N m/A, 0.791 ohm terminal to terminal,
+/// 69.5 A; shoulder direct, knee 5.8:1).
+bool with_supply(const std::string& name) {
+  const std::string tail = "_supply";
+  return name.size() > tail.size() &&
+         name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+}
+sp::Status apply_supply(const std::string& name, sp::Planner& planner) {
+  if (!with_supply(name)) return sp::Status::Ok;
+  const sp::MotorDrive direct{0.334, 0.334, 0.791, 1.0, 69.5, 0.0};
+  const sp::MotorDrive geared{0.334, 0.334, 0.791, 5.8, 69.5, 0.0};
+  return planner.set_supply(sp::Supply{48.0, direct, geared});
+}
+
 /// Times one (case, mode). Warm runs are timed in blocks interleaved with the other cases
 /// (bench/run.sh: 10 rounds), so that a burst of load from another process on a shared machine
 /// spreads over every case instead of biasing one; each block re-warms for 2 ms first.
@@ -194,6 +209,10 @@ class Runner {
         rows_(c.s),
         opt_{full},
         constraints_(constraints) {
+    if (apply_supply(c.name, planner_) != sp::Status::Ok) {
+      std::fprintf(stderr, "case %s: set_supply failed\n", c.name.c_str());
+      std::exit(2);
+    }
     m_.name = c.name + (full ? "_full" : "") + (cold ? "_cold" : "") +
               (constraints ? "_constraints" : "");
     m_.p = table.n_positions();
@@ -521,6 +540,7 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
     sp::EnvelopeTable t;
     if (sp::load_table(c.table.c_str(), t) != sp::Status::Ok) return 2;
     sp::Planner planner(t, sp::Capacity{t.n_positions(), c.s});
+    if (apply_supply(c.name, planner) != sp::Status::Ok) return 2;
     sp::PlanResult out(planner.capacity());
     const sp::PlanOptions opt{full};
     if (trace) {

@@ -45,7 +45,7 @@ total() {  # total Ir of a callgrind run
 }
 
 rows=()
-for spec in thesis: thesis:--full thesis_blend: large: large:--full thesis:--constraints \
+for spec in thesis: thesis:--full thesis_blend: thesis_supply: large: large:--full thesis:--constraints \
   thesis_blend:--constraints; do
   name=${spec%%:*}
   flag=${spec#*:}

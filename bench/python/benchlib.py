@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[2]
 BUILD = Path(os.environ.get("STRIDEPLAN_BENCH_BUILD", ROOT / "build" / "bench"))
 SHIPPED_FRONT = ROOT / "tables" / "front_leg.sptable"
 LARGE_TABLE = BUILD / "front_p200.sptable"
+FRONT_V2 = BUILD / "front_leg_v2.sptable"
 CASE_FILE = BUILD / "cases.txt"
 
 FloatArray = NDArray[np.float64]
@@ -72,6 +73,25 @@ def large_table(path: Path = LARGE_TABLE) -> Path:
     return path
 
 
+def front_v2_table(path: Path = FRONT_V2) -> Path:
+    """The shipped front table's grid in format version 2 (its joint rates added, the other 32
+    coefficients bit for bit the shipped ones), for the supply-limited case; cached."""
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        t = sp.load_table(SHIPPED_FRONT)
+        table = sp.tabulate(
+            t.leg,
+            heights=t.heights,
+            velocities=[t.v_min, t.v_max],
+            x=t.x,
+            format_version=2,
+        )
+        if not np.array_equal(table.coeffs[..., :32], t.coeffs):
+            raise RuntimeError("the version-2 front table does not reproduce the shipped one")
+        table.save(path)
+    return path
+
+
 def stride_demand(
     table: sp.Table, height: float, velocity: float, s: int, k0: int, peak: float, fore_aft: float
 ) -> FloatArray:
@@ -95,13 +115,16 @@ def stride_demand(
 
 
 def build_cases(quick: bool = False, shipped_only: bool = False) -> list[Case]:
-    """The benchmark cases: the thesis case (P = 50, s = 20) and P = 200, s = 40.
+    """The benchmark cases: the thesis case (P = 50, s = 20) and P = 200, s = 40; and the
+    thesis case on the version-2 front table with the 48 V supply limit (``thesis_supply``:
+    bench_plan.cpp sets the thesis's HT05001 drives for a case named ``*_supply``; same demands).
 
     Each has 8 demands (speeds 3..8 m/s, touchdowns spread over the workspace, vertical peaks
     300..800 N, fore-aft 0.2..0.4 of it) cycled by the timing loop so that the branch predictor
     cannot learn one input. Thesis case: all 8 feasible, 1..8 feasible touchdowns of 31; large
     case: 5 of 8 feasible (the others scan every touchdown and find none). ``shipped_only``: the
-    cases on the shipped table (thesis, thesis_blend), without tabulating the large table.
+    cases on the shipped table (thesis, thesis_blend), without tabulating the large and the
+    version-2 tables.
     """
     del quick  # same inputs in quick mode: only the iteration counts change
     out = []
@@ -110,6 +133,7 @@ def build_cases(quick: bool = False, shipped_only: bool = False) -> list[Case]:
         ("thesis_blend", SHIPPED_FRONT, 20, 0.4375),  # between two rows: blended coefficients
     ]
     if not shipped_only:
+        specs.append(("thesis_supply", front_v2_table(), 20, 0.45))  # the thesis case, 48 V
         specs.append(("large", large_table(), 40, 0.45))
     for name, path, s, h in specs:
         table = sp.load_table(path)

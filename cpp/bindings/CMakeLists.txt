@@ -11,6 +11,7 @@ pybind11_add_module(
   bind_offline.cpp
   bind_planner.cpp
   bind_status.cpp
+  bind_supply.cpp
   bind_table.cpp
   bind_thermal.cpp)
 target_link_libraries(_core PRIVATE strideplan::strideplan strideplan::offline)

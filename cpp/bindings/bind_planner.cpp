@@ -126,6 +126,10 @@ void bind_planner(py::module_& m) {
                              "Inner-loop kernel chosen for this CPU: 'avx2' or 'baseline'.")
       .def("set_limits", &Planner::set_limits, "limits"_a)
       .def("reset_limits", &Planner::reset_limits)
+      .def("set_supply", &Planner::set_supply, "supply"_a,
+           "Add the supply limit (needs a version-2 table); returns a Status.")
+      .def("clear_supply", &Planner::clear_supply)
+      .def_property_readonly("has_supply", &Planner::has_supply)
       .def(
           "plan",
           [](Planner& p, const Eigen::Ref<const Forces>& forces, double height, double velocity,

@@ -29,6 +29,9 @@ void bind_status(py::module_& m) {
       .value("ErrorTableMisaligned", Status::ErrorTableMisaligned)
       .value("ErrorThermalInput", Status::ErrorThermalInput)
       .value("ErrorTouchdownOutOfRange", Status::ErrorTouchdownOutOfRange)
-      .value("ErrorRowsCapacity", Status::ErrorRowsCapacity);
+      .value("ErrorRowsCapacity", Status::ErrorRowsCapacity)
+      .value("ErrorSupplyInvalid", Status::ErrorSupplyInvalid)
+      .value("ErrorSupplyCurrent", Status::ErrorSupplyCurrent)
+      .value("ErrorTableNoJointRates", Status::ErrorTableNoJointRates);
   m.def("to_string", &strideplan::to_string, py::arg("status"), "Message of a status.");
 }

@@ -84,9 +84,11 @@ void bind_table(py::module_& m) {
                              })
       .def_property_readonly("coeffs",
                              [](const EnvelopeTable& t) {
-                               return copy_array(t.coeffs(), {t.n_heights(), t.n_positions(),
-                                                              strideplan::kCellCoeffs});
+                               return copy_array(t.coeffs(),
+                                                 {t.n_heights(), t.n_positions(), t.n_coeffs()});
                              })
+      .def_property_readonly("format_version", &EnvelopeTable::format_version)
+      .def_property_readonly("has_joint_rates", &EnvelopeTable::has_joint_rates)
       .def(
           "envelope",
           [](const EnvelopeTable& t, double height, int i, double vx, double vy, double ax,

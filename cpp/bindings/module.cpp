@@ -12,6 +12,7 @@ void bind_constraints(py::module_& m);
 void bind_table(py::module_& m);
 void bind_planner(py::module_& m);
 void bind_thermal(py::module_& m);
+void bind_supply(py::module_& m);
 void bind_forcemap(py::module_& m);
 void bind_offline(py::module_& m);
 
@@ -22,6 +23,7 @@ PYBIND11_MODULE(_core, m) {
   bind_envelope(m);
   bind_constraints(m);
   bind_table(m);
+  bind_supply(m);  // before the planner, whose set_supply takes a Supply
   bind_planner(m);
   bind_thermal(m);
   bind_forcemap(m);

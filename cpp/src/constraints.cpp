@@ -27,18 +27,19 @@ constexpr int row_index(ConstraintRow r) noexcept { return static_cast<int>(r); 
 // (row-major), `b` at m. Torque box |A_r F + c_r| <= limit as two rows each; contact
 // d_y = F_y - z_y >= 0 as -F_y <= -z_y; friction |d_x| <= mu d_y as +-(F_x - z_x) - mu (F_y - z_y)
 // <= 0.
-void write_rows(const StateMap& s, Scalar ts_max, Scalar tk_max, Scalar mu, Scalar* A,
-                Scalar* b) noexcept {
+// Torque intervals ts_lo <= tau_s <= ts_hi, tk_lo <= tau_k <= tk_hi (symmetric: lo = -max).
+void write_rows(const StateMap& s, Scalar ts_lo, Scalar ts_hi, Scalar tk_lo, Scalar tk_hi,
+                Scalar mu, Scalar* A, Scalar* b) noexcept {
   const auto row = [A, b](ConstraintRow r, Scalar ax, Scalar ay, Scalar rhs) noexcept {
     const int i = row_index(r);
     A[2 * i] = ax;
     A[2 * i + 1] = ay;
     b[i] = rhs;
   };
-  row(ConstraintRow::ShoulderTorqueMax, s.a00, s.a01, ts_max - s.c0);
-  row(ConstraintRow::ShoulderTorqueMin, -s.a00, -s.a01, ts_max + s.c0);
-  row(ConstraintRow::KneeTorqueMax, s.a10, s.a11, tk_max - s.c1);
-  row(ConstraintRow::KneeTorqueMin, -s.a10, -s.a11, tk_max + s.c1);
+  row(ConstraintRow::ShoulderTorqueMax, s.a00, s.a01, ts_hi - s.c0);
+  row(ConstraintRow::ShoulderTorqueMin, -s.a00, -s.a01, -ts_lo + s.c0);
+  row(ConstraintRow::KneeTorqueMax, s.a10, s.a11, tk_hi - s.c1);
+  row(ConstraintRow::KneeTorqueMin, -s.a10, -s.a11, -tk_lo + s.c1);
   row(ConstraintRow::Contact, 0.0, -1.0, -s.zy);
   row(ConstraintRow::FrictionForward, 1.0, -mu, s.zx - mu * s.zy);
   row(ConstraintRow::FrictionBackward, -1.0, -mu, -s.zx - mu * s.zy);
@@ -85,7 +86,7 @@ Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
   const Vec2 c = -(e.Tinv * e.F_za);
   const StateMap s{e.Tinv(0, 0), e.Tinv(0, 1), e.Tinv(1, 0), e.Tinv(1, 1),
                    c.x(),        c.y(),        e.F_zf.x(),   e.F_zf.y()};
-  write_rows(s, e.ts_max, e.tk_max, e.mu, A, b);
+  write_rows(s, -e.ts_max, e.ts_max, -e.tk_max, e.tk_max, e.mu, A, b);
   return Status::Ok;
 }
 
@@ -161,7 +162,19 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       s.zx = blend_v2(kRowZx, kRowZxxx);
       s.zy = blend_v2(kRowZy, kRowZyxx);
     }
-    write_rows(s, ts, tk, mu, a_j, b_j);
+    if (supply_on_) {
+      // Build_supply's interval at this position (same rate blend and expression order).
+      const Scalar gs =
+          on_row ? at(r, kRowRateS, i) : wa * at(r, kRowRateS, i) + wb * at(r + 1, kRowRateS, i);
+      const Scalar gk =
+          on_row ? at(r, kRowRateK, i) : wa * at(r, kRowRateK, i) + wb * at(r + 1, kRowRateK, i);
+      Scalar ts_lo = 0.0, ts_hi = 0.0, tk_lo = 0.0, tk_hi = 0.0;
+      drive_interval(drive_[0], ts, gs * velocity, ts_lo, ts_hi);
+      drive_interval(drive_[1], tk, gk * velocity, tk_lo, tk_hi);
+      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, a_j, b_j);
+    } else {
+      write_rows(s, -ts, ts, -tk, tk, mu, a_j, b_j);
+    }
   }
   out.touchdown = k;
   out.n_samples = n_samples;

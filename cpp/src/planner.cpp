@@ -90,6 +90,7 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
+  if (table_.has_joint_rates()) bounds_.assign(4U * stride_, 0.0);
   if (table_.loaded() && !table_.has_planner_layout()) {
     layout_.assign(table_.planner_layout_size(), 0.0);
     const Status st = attach_planner_layout(table_, layout_.data(), layout_.size());
@@ -109,7 +110,11 @@ Planner::Planner(const Planner& other)
       work_(other.work_),
       band_(other.band_),
       live_(other.live_),
-      use_avx2_(other.use_avx2_) {
+      use_avx2_(other.use_avx2_),
+      supply_on_(other.supply_on_),
+      supply_(other.supply_),
+      drive_{other.drive_[0], other.drive_[1]},
+      bounds_(other.bounds_) {
   // The copy reads its own layout, not the original's.
   if (!layout_.empty())
     static_cast<void>(attach_planner_layout(table_, layout_.data(), layout_.size()));
@@ -132,6 +137,49 @@ Status Planner::set_limits(TorqueLimits limits) noexcept {
 void Planner::reset_limits() noexcept {
   limits_ = table_.limits();
   limits_ok_ = limits_valid(limits_);
+}
+
+Status Planner::set_supply(const Supply& supply) noexcept {
+  if (!table_.has_joint_rates() || bounds_.size() < 4U * stride_) {
+    return Status::ErrorTableNoJointRates;
+  }
+  detail::DriveBounds s, k;
+  const Status st = supply_bounds(supply, table_.limits(), s, k);
+  if (st != Status::Ok) return st;
+  supply_ = supply;
+  drive_[0] = s;
+  drive_[1] = k;
+  supply_on_ = true;
+  return Status::Ok;
+}
+
+void Planner::clear_supply() noexcept { supply_on_ = false; }
+
+// The torque interval of each position at speed v: joint rates qd = g v from the (blended) rate
+// rows, then detail::drive_interval within the torque limits in use.
+void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
+  using namespace detail;  // RowArray names
+  const TableView& t = table_;
+  Scalar* const ts_lo = bounds_.data();
+  Scalar* const ts_hi = ts_lo + stride_;
+  Scalar* const tk_lo = ts_hi + stride_;
+  Scalar* const tk_hi = tk_lo + stride_;
+  const int r = hb.row;
+  const Scalar* const gs0 = t.row_array(r, kRowRateS);
+  const Scalar* const gk0 = t.row_array(r, kRowRateK);
+  const bool on_row = hb.w == 0.0;
+  const Scalar* const gs1 = on_row ? gs0 : t.row_array(r + 1, kRowRateS);
+  const Scalar* const gk1 = on_row ? gk0 : t.row_array(r + 1, kRowRateK);
+  const Scalar wb = hb.w;
+  const Scalar wa = 1.0 - wb;
+  const Scalar tsm = limits_.ts_max;
+  const Scalar tkm = limits_.tk_max;
+  for (int i = 0; i < p; ++i) {
+    const Scalar gs = on_row ? gs0[i] : wa * gs0[i] + wb * gs1[i];
+    const Scalar gk = on_row ? gk0[i] : wa * gk0[i] + wb * gk1[i];
+    drive_interval(drive_[0], tsm, gs * v, ts_lo[i], ts_hi[i]);
+    drive_interval(drive_[1], tkm, gk * v, tk_lo[i], tk_hi[i]);
+  }
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
@@ -256,7 +304,14 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar tsm = limits_.ts_max;
   const Scalar tkm = limits_.tk_max;
   const Scalar mu = t.mu();
-  const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
+  Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
+  if (supply_on_) {
+    build_supply(hb, velocity, p);
+    L.ts_lo = bounds_.data();
+    L.ts_hi = L.ts_lo + stride_;
+    L.tk_lo = L.ts_hi + stride_;
+    L.tk_hi = L.tk_lo + stride_;
+  }
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;

@@ -25,8 +25,14 @@ struct Map {
   const Scalar* zy;
 };
 
+// Torque limits, friction and effort weights; with a supply limit (supply.hpp) also this call's
+// torque interval per position (null without one: the symmetric box |tau| <= tsm, tkm).
 struct Limits {
   Scalar tsm, tkm, mu, its2, itk2;
+  const Scalar* ts_lo = nullptr;
+  const Scalar* ts_hi = nullptr;
+  const Scalar* tk_lo = nullptr;
+  const Scalar* tk_hi = nullptr;
 };
 
 struct ScanResult {

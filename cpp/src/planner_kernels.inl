@@ -20,8 +20,9 @@ namespace {
 // every path decides every entry identically.
 
 // Samples j0..j0+3 at the one position i (one row of R).
+template <bool kSupply>
 inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
-                    const SdfeBounds<V4>& bounds) noexcept {
+                    const SdfeBounds<V4>& bounds, const Limits& L) noexcept {
   using detail::load4;
   using detail::splat;
   const V4 Fx = load4(fx + j0);
@@ -30,7 +31,13 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
   const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
   const V4 dx = Fx - splat(m.zx[i]);
   const V4 dy = Fy - splat(m.zy[i]);
-  return detail::sdfe_inside(ts, tk, dx, dy, bounds);
+  if constexpr (kSupply) {
+    return detail::sdfe_inside_interval(ts, tk, dx, dy, splat(L.ts_lo[i]), splat(L.ts_hi[i]),
+                                        splat(L.tk_lo[i]), splat(L.tk_hi[i]), bounds.mu);
+  } else {
+    static_cast<void>(L);
+    return detail::sdfe_inside(ts, tk, dx, dy, bounds);
+  }
 }
 
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
@@ -49,7 +56,7 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 // empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
 // work, never a different answer. Every lane sums its terms in the test order, so the choice does
 // not depend on the ISA or on which blocks were still alive.
-template <bool kWriteR>
+template <bool kWriteR, bool kSupply>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
                      const Limits& L, std::int32_t* passed, int peak, Scalar* band,
                      int* live) noexcept {
@@ -90,7 +97,13 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 tk = load4(m.a10 + i) * Fx + load4(m.a11 + i) * Fy + load4(m.c1 + i);
     const V4 dx = Fx - load4(m.zx + i);
     const V4 dy = Fy - load4(m.zy + i);
-    const M4 ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
+    M4 ok;
+    if constexpr (kSupply) {
+      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(L.ts_lo + i), load4(L.ts_hi + i),
+                                        load4(L.tk_lo + i), load4(L.tk_hi + i), bounds.mu);
+    } else {
+      ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
+    }
     x.alive = x.alive & ok;
     x.passed += keep_lanes(one, x.alive);
     x.sum += ts * ts * its2 + tk * tk * itk2;  // read only for lanes alive at the end
@@ -167,8 +180,13 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                 std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
-  return passed != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
-                           : scan_band<false>(m, p, s, fx, fy, L, nullptr, peak, band, live);
+  if (L.ts_lo != nullptr) {
+    return passed != nullptr
+               ? scan_band<true, true>(m, p, s, fx, fy, L, passed, peak, band, live)
+               : scan_band<false, true>(m, p, s, fx, fy, L, nullptr, peak, band, live);
+  }
+  return passed != nullptr ? scan_band<true, false>(m, p, s, fx, fy, L, passed, peak, band, live)
+                           : scan_band<false, false>(m, p, s, fx, fy, L, nullptr, peak, band, live);
 }
 
 // o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
@@ -286,6 +304,7 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const Scalar* const zy = m.zy + best;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
+  const bool supply = L.ts_lo != nullptr;
   const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
@@ -303,9 +322,18 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
     // smallest wins, ties to the first.
     const V4 dyf = Fy - load4(zy + j);
-    const V4 m_knee = vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11));
     const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
-    V4 v = vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01));
+    V4 m_knee, v;
+    if (supply) {
+      // Distance to the nearer end of each torque interval (negative outside it).
+      const V4 s_hi = load4(L.ts_hi + best + j) - ts, s_lo = ts - load4(L.ts_lo + best + j);
+      const V4 k_hi = load4(L.tk_hi + best + j) - tk, k_lo = tk - load4(L.tk_lo + best + j);
+      m_knee = vdiv(select(k_hi > k_lo, k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
+      v = vdiv(select(s_hi > s_lo, s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
+    } else {
+      m_knee = vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11));
+      v = vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01));
+    }
     V4 code = splat(0.0);
     M4 lt = v > m_knee;
     v = select(lt, m_knee, v);
@@ -335,10 +363,12 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
   using detail::splat;
   const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
+  const bool supply = L.ts_lo != nullptr;
   for (int i = 0; i < p; ++i) {
     std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
     for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = test_row4(m, i, fx, fy, j0, bounds);
+      const M4 ok = supply ? test_row4<true>(m, i, fx, fy, j0, bounds, L)
+                           : test_row4<false>(m, i, fx, fy, j0, bounds, L);
       const int lanes = s - j0 < 4 ? s - j0 : 4;
       for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
     }

@@ -50,6 +50,14 @@ const char* to_string(Status s) noexcept {
       return "touchdown index out of range: need 0 <= k and k + samples <= the table's positions";
     case Status::ErrorRowsCapacity:
       return "the ConstraintRows is smaller than the number of samples asked for";
+    case Status::ErrorSupplyInvalid:
+      return "a supply parameter is not finite or not positive (bus voltage, torque and back-EMF "
+             "constants, resistance, gear ratio and current limit > 0; friction >= 0)";
+    case Status::ErrorSupplyCurrent:
+      return "a drive's current limit implies a larger torque (gear ratio x kt x i_max) than the "
+             "table's torque limit";
+    case Status::ErrorTableNoJointRates:
+      return "a supply limit needs the joint rates of a version-2 table";
   }
   return "unknown status";
 }

@@ -1,6 +1,6 @@
 /// @file table_io.cpp
-/// Reader of `.sptable` format version 1 (tables/README.md): every check a Status, no exception
-/// escapes (allocation failures included).
+/// Reader of `.sptable` format versions 1 and 2 (tables/README.md): every check a Status, no
+/// exception escapes (allocation failures included).
 #include "strideplan/table_io.hpp"
 
 #include <algorithm>
@@ -54,7 +54,7 @@ constexpr std::size_t kOffVersion = 8, kOffFlags = 12, kOffFileSize = 16, kOffH 
 
 // Where the sections of a checked table lie (tables/README.md, "Layout"), and its header reals.
 struct Layout {
-  std::uint64_t file_size = 0, n_heights = 0, n_positions = 0, leg_bytes = 0;
+  std::uint64_t file_size = 0, n_heights = 0, n_positions = 0, n_coeffs = 0, leg_bytes = 0;
   std::uint64_t off_valid = 0, off_coeffs = 0, off_json = 0;
   double x0 = 0, dx = 0, v_min = 0, v_max = 0, ts_max = 0, tk_max = 0, mu = 0, gravity = 0;
 };
@@ -76,7 +76,10 @@ struct TableAccess {
       return Status::ErrorTableMagic;
     }
     // 2. version
-    if (read_u32le(d + kOffVersion) != kTableFormatVersion) return Status::ErrorTableVersion;
+    const std::uint32_t version = read_u32le(d + kOffVersion);
+    if (version < kTableFormatVersionMin || version > kTableFormatVersion) {
+      return Status::ErrorTableVersion;
+    }
     // 3. the bytes announced are present
     const std::uint64_t file_size = read_u64le(d + kOffFileSize);
     if (file_size > static_cast<std::uint64_t>(n)) return Status::ErrorTableTruncated;
@@ -90,7 +93,9 @@ struct TableAccess {
     const std::uint64_t P = read_u32le(d + kOffP);
     const std::uint64_t NC = read_u32le(d + kOffNC);
     const std::uint64_t L = read_u32le(d + kOffL);
-    if (flags != 0U || H < 1U || P < 2U || NC != static_cast<std::uint64_t>(kCellCoeffs)) {
+    const auto nc_of_version =
+        static_cast<std::uint64_t>(version == 1U ? kCellCoeffs : kCellCoeffsV2);
+    if (flags != 0U || H < 1U || P < 2U || NC != nc_of_version) {
       return Status::ErrorTableShape;
     }
     // Bound every factor by file_size first so the size arithmetic cannot overflow.
@@ -162,6 +167,7 @@ struct TableAccess {
     lay.file_size = file_size;
     lay.n_heights = H;
     lay.n_positions = P;
+    lay.n_coeffs = NC;
     lay.leg_bytes = L;
     lay.off_valid = off_valid;
     lay.off_coeffs = off_coeffs;
@@ -175,6 +181,7 @@ struct TableAccess {
     v = TableView{};
     v.n_heights_ = static_cast<int>(lay.n_heights);
     v.n_positions_ = static_cast<int>(lay.n_positions);
+    v.n_coeffs_ = static_cast<int>(lay.n_coeffs);
     v.x0_ = lay.x0;
     v.dx_ = lay.dx;
     v.v_min_ = lay.v_min;
@@ -197,8 +204,9 @@ struct TableAccess {
 
   // The planner layout (detail::RowArray) of every row into `out` (planner_layout_size()).
   static void build_rows(const TableView& t, Scalar* out) noexcept {
-    constexpr auto kN = static_cast<std::size_t>(kRowArrays);
-    constexpr auto kC = static_cast<std::size_t>(kCellCoeffs);
+    const auto kN = static_cast<std::size_t>(t.row_arrays());
+    const auto kC = static_cast<std::size_t>(t.n_coeffs_);
+    const bool rates = t.has_joint_rates();
     const auto nh = static_cast<std::size_t>(t.n_heights_);
     const auto np = static_cast<std::size_t>(t.n_positions_);
     const std::size_t stride = t.row_stride_;
@@ -228,6 +236,10 @@ struct TableAccess {
         arr(kRowFay)[i] = c[kFzaP0y];
         arr(kRowFaxx)[i] = c[kFzaPxxX];
         arr(kRowFayxx)[i] = c[kFzaPxxY];
+        if (rates) {
+          arr(kRowRateS)[i] = c[kCellCoeffs];
+          arr(kRowRateK)[i] = c[kCellCoeffs + 1];
+        }
       }
     }
   }
@@ -248,8 +260,7 @@ struct TableAccess {
       }
     };
     decode(kTableHeaderBytes, lay.n_heights);
-    decode(lay.off_coeffs,
-           lay.n_heights * lay.n_positions * static_cast<std::uint64_t>(kCellCoeffs));
+    decode(lay.off_coeffs, lay.n_heights * lay.n_positions * lay.n_coeffs);
     set_view(t, dst, lay);
     t.layout_.assign(t.planner_layout_size(), 0.0);
     build_rows(t, t.layout_.data());

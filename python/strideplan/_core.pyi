@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'Status', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'to_string']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -54,6 +54,12 @@ class Status:
       ErrorTouchdownOutOfRange
     
       ErrorRowsCapacity
+    
+      ErrorSupplyInvalid
+    
+      ErrorSupplyCurrent
+    
+      ErrorTableNoJointRates
     """
     ErrorCapacity: typing.ClassVar[Status]
     ErrorEmptyProfile: typing.ClassVar[Status]
@@ -64,9 +70,12 @@ class Status:
     ErrorNonFiniteForce: typing.ClassVar[Status]
     ErrorResultCapacity: typing.ClassVar[Status]
     ErrorRowsCapacity: typing.ClassVar[Status]
+    ErrorSupplyCurrent: typing.ClassVar[Status]
+    ErrorSupplyInvalid: typing.ClassVar[Status]
     ErrorTableChecksum: typing.ClassVar[Status]
     ErrorTableMagic: typing.ClassVar[Status]
     ErrorTableMisaligned: typing.ClassVar[Status]
+    ErrorTableNoJointRates: typing.ClassVar[Status]
     ErrorTableNonFinite: typing.ClassVar[Status]
     ErrorTableShape: typing.ClassVar[Status]
     ErrorTableTruncated: typing.ClassVar[Status]
@@ -397,10 +406,16 @@ class EnvelopeTable:
         Position spacing [m].
         """
     @property
+    def format_version(self) -> int:
+        ...
+    @property
     def gravity(self) -> float:
         """
         [m/s^2]
         """
+    @property
+    def has_joint_rates(self) -> bool:
+        ...
     @property
     def heights(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
@@ -456,6 +471,62 @@ class EnvelopeTable:
         """
         First shoulder position [m].
         """
+class MotorDrive:
+    """
+    One actuator's motor, gear and drive (supply.hpp).
+    """
+    def __init__(self, kt: typing.SupportsFloat | typing.SupportsIndex, ke: typing.SupportsFloat | typing.SupportsIndex, resistance: typing.SupportsFloat | typing.SupportsIndex, gear_ratio: typing.SupportsFloat | typing.SupportsIndex, i_max: typing.SupportsFloat | typing.SupportsIndex, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        ...
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gear_ratio(self) -> float:
+        ...
+    @gear_ratio.setter
+    def gear_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def i_max(self) -> float:
+        ...
+    @i_max.setter
+    def i_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ke(self) -> float:
+        ...
+    @ke.setter
+    def ke(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kt(self) -> float:
+        ...
+    @kt.setter
+    def kt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def resistance(self) -> float:
+        ...
+    @resistance.setter
+    def resistance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Supply:
+    """
+    Bus voltage and both actuators' drives (supply.hpp).
+    """
+    knee: MotorDrive
+    shoulder: MotorDrive
+    def __init__(self, bus_voltage: typing.SupportsFloat | typing.SupportsIndex, shoulder: MotorDrive, knee: MotorDrive) -> None:
+        ...
+    @property
+    def bus_voltage(self) -> float:
+        ...
+    @bus_voltage.setter
+    def bus_voltage(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class Capacity:
     """
     Sizes of a planner's workspace and results.
@@ -546,6 +617,8 @@ class Planner:
     @typing.overload
     def __init__(self, table: EnvelopeTable, capacity: Capacity, limits: TorqueLimits) -> None:
         ...
+    def clear_supply(self) -> None:
+        ...
     def constraints(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows) -> Status:
         """
         Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a Status; never throws.
@@ -566,8 +639,15 @@ class Planner:
         ...
     def set_limits(self, limits: TorqueLimits) -> Status:
         ...
+    def set_supply(self, supply: Supply) -> Status:
+        """
+        Add the supply limit (needs a version-2 table); returns a Status.
+        """
     @property
     def capacity(self) -> Capacity:
+        ...
+    @property
+    def has_supply(self) -> bool:
         ...
     @property
     def kernel(self) -> str:
@@ -675,9 +755,14 @@ def stance_sdfe(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.Arra
     """
     SDFE parameters of stance states: (Status, ud, udd, F_zf, F_za, tau_zf (R, N, 2), T, Tinv, jac_u (N, 2, 2)) for configurations q (N, n), valid (N) uint8, shoulder velocity sd and acceleration sdd (R, N, 2); coupling B (n, 4), foot at `offset` along `link`. Invalid configurations give zeros.
     """
+def supply_bounds(supply: Supply, limits: TorqueLimits) -> tuple[Status, tuple, tuple]:
+    """
+    (status, shoulder, knee): each actuator's interval constants (ic, av, kv, b) = (N kt i_max, N kt V_bus / R, b + N^2 kt ke / R, b).
+    """
 def to_string(status: Status) -> str:
     """
     Message of a status.
     """
 CONSTRAINT_ROWS: int = 7
+SUPPLY_CURRENT_TOLERANCE: float = 0.001
 __version__: str = '0.1.0'

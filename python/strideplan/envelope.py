@@ -151,19 +151,31 @@ def sdfe_contains(
     ts_max: float,
     tk_max: float,
     mu: float,
+    *,
+    interval: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> NDArray[np.bool_]:
     """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
     ``|d_x| <= mu d_y`` of the foot force ``d = F - F_zf`` (thesis 5.2.2; docs/design.md, "The
-    SDFE and its membership rule")."""
+    SDFE and its membership rule").
+
+    ``interval = (lo, hi)`` (..., 2) [N m]: the torque test is ``lo <= tau <= hi`` per actuator
+    instead (a supply limit, :mod:`strideplan.supply`; the C++ ``sdfe_inside_interval``).
+    """
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
-    return np.asarray(
-        (np.abs(tau[..., 0]) <= ts_max)
-        & (np.abs(tau[..., 1]) <= tk_max)
-        & (d[..., 1] > 0)
-        & (np.abs(d[..., 0]) <= mu * d[..., 1])
-    )
+    if interval is None:
+        box = (np.abs(tau[..., 0]) <= ts_max) & (np.abs(tau[..., 1]) <= tk_max)
+    else:
+        lo = np.asarray(interval[0], dtype=np.float64)
+        hi = np.asarray(interval[1], dtype=np.float64)
+        box = (
+            (lo[..., 0] <= tau[..., 0])
+            & (tau[..., 0] <= hi[..., 0])
+            & (lo[..., 1] <= tau[..., 1])
+            & (tau[..., 1] <= hi[..., 1])
+        )
+    return np.asarray(box & (d[..., 1] > 0) & (np.abs(d[..., 0]) <= mu * d[..., 1]))
 
 
 def sdfe_margins(
@@ -174,6 +186,8 @@ def sdfe_margins(
     ts_max: float,
     tk_max: float,
     mu: float,
+    *,
+    interval: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Signed margins [N] (...,) of body forces ``F`` to their SDFE boundaries and the index into
     :data:`CONSTRAINTS` of the binding constraint (ties to the earlier one).
@@ -181,15 +195,24 @@ def sdfe_margins(
     Distances in force space to each constraint line: torque limits
     ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact ``d_y``,
     friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is the
-    smallest (positive inside).
+    smallest (positive inside). With ``interval = (lo, hi)`` the torque distances are to the
+    nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``.
     """
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
     rows = np.linalg.norm(np.asarray(Tinv, dtype=np.float64), axis=-1)
+    if interval is None:
+        room_s = ts_max - np.abs(tau[..., 0])
+        room_k = tk_max - np.abs(tau[..., 1])
+    else:
+        lo = np.asarray(interval[0], dtype=np.float64)
+        hi = np.asarray(interval[1], dtype=np.float64)
+        room_s = np.minimum(hi[..., 0] - tau[..., 0], tau[..., 0] - lo[..., 0])
+        room_k = np.minimum(hi[..., 1] - tau[..., 1], tau[..., 1] - lo[..., 1])
     m = np.stack(
         np.broadcast_arrays(
-            (ts_max - np.abs(tau[..., 0])) / rows[..., 0],
-            (tk_max - np.abs(tau[..., 1])) / rows[..., 1],
+            room_s / rows[..., 0],
+            room_k / rows[..., 1],
             d[..., 1],
             (mu * d[..., 1] - np.abs(d[..., 0])) / np.sqrt(1 + mu**2),
         ),
@@ -216,6 +239,10 @@ class Envelope:
 
     ``F_10`` is the body force with ``tau = (1, 0)`` N m (shoulder), ``F_01`` with ``(0, 1)``
     (knee); ``T`` maps torques to body force increments, ``Tinv`` back.
+
+    ``tau_lo``, ``tau_hi`` (2,) [N m]: when set (a supply limit at this state's joint rates,
+    :mod:`strideplan.supply`), the torque box is ``tau_lo <= tau <= tau_hi`` instead of
+    ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``.
     """
 
     F_zf: FloatArray
@@ -225,6 +252,19 @@ class Envelope:
     ts_max: float
     tk_max: float
     mu: float
+    tau_lo: FloatArray | None = None
+    tau_hi: FloatArray | None = None
+
+    @property
+    def interval(self) -> tuple[FloatArray, FloatArray]:
+        """The torque interval ``(lo, hi)`` (2,) each [N m] of the torque box."""
+        if self.tau_lo is None or self.tau_hi is None:
+            lim = np.array([self.ts_max, self.tk_max])
+            return -lim, lim
+        return np.asarray(self.tau_lo), np.asarray(self.tau_hi)
+
+    def _interval_arg(self) -> tuple[FloatArray, FloatArray] | None:
+        return None if self.tau_lo is None else self.interval
 
     @property
     def F_10(self) -> FloatArray:
@@ -257,7 +297,14 @@ class Envelope:
         """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.2)."""
         arr, single = _forces(F)
         inside = sdfe_contains(
-            arr, self.F_zf, self.F_za, self.Tinv, self.ts_max, self.tk_max, self.mu
+            arr,
+            self.F_zf,
+            self.F_za,
+            self.Tinv,
+            self.ts_max,
+            self.tk_max,
+            self.mu,
+            interval=self._interval_arg(),
         )
         return bool(inside[0]) if single else inside
 
@@ -265,7 +312,14 @@ class Envelope:
         """Signed margin [N] of ``F`` and the binding constraint's name (:func:`sdfe_margins`)."""
         arr, single = _forces(F)
         val, idx = sdfe_margins(
-            arr, self.F_zf, self.F_za, self.Tinv, self.ts_max, self.tk_max, self.mu
+            arr,
+            self.F_zf,
+            self.F_za,
+            self.Tinv,
+            self.ts_max,
+            self.tk_max,
+            self.mu,
+            interval=self._interval_arg(),
         )
         names = [CONSTRAINTS[i] for i in idx]
         return (float(val[0]), names[0]) if single else (val, names)
@@ -276,16 +330,30 @@ class Envelope:
         limits and ``mu`` (thesis 5.2.2): a force is inside exactly when every row holds (to
         rounding; the contact row admits ``d_y = 0``).
 
+        With a torque interval the rows are those of the symmetric envelope centred on it:
+        ``F_za`` moved by ``T m`` (``m`` the interval's centre), half-widths as limits; an empty
+        interval gives the unreachable rows ``0 <= -1``.
+
         Raises:
             InvalidArgumentError: a non-finite map or point, or limits not finite and positive.
         """
         e = _core.Envelope()
         e.F_zf = np.asarray(self.F_zf, dtype=np.float64)
-        e.F_za = np.asarray(self.F_za, dtype=np.float64)
         e.T = np.asarray(self.T, dtype=np.float64)
         e.Tinv = np.asarray(self.Tinv, dtype=np.float64)
-        e.ts_max = float(self.ts_max)
-        e.tk_max = float(self.tk_max)
+        if self.tau_lo is not None:
+            lo, hi = self.interval
+            half = 0.5 * (hi - lo)
+            if not np.all(half > 0):
+                A = np.zeros((len(ROW_NAMES), 2))
+                return Halfspaces(A, -np.ones(len(ROW_NAMES)))
+            e.F_za = np.asarray(self.F_za + self.T @ (0.5 * (hi + lo)), dtype=np.float64)
+            e.ts_max = float(half[0])
+            e.tk_max = float(half[1])
+        else:
+            e.F_za = np.asarray(self.F_za, dtype=np.float64)
+            e.ts_max = float(self.ts_max)
+            e.tk_max = float(self.tk_max)
         e.mu = float(self.mu)
         e.valid = True
         status, A, b = _core.halfspaces(e)
@@ -301,9 +369,10 @@ class Envelope:
     def polygon(self) -> FloatArray:
         """Vertices (m, 2), counter-clockwise, of the SDFE: the torque parallelogram cut by the
         friction cone at ``F_zf`` (empty (0, 2) if they do not meet)."""
-        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * np.array(
-            [self.ts_max, self.tk_max]
-        )
+        lo, hi = self.interval
+        if np.any(lo > hi):
+            return np.zeros((0, 2))
+        corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
         poly = self.force(corners)
         if np.linalg.det(self.T) < 0:
             poly = poly[::-1]

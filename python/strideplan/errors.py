@@ -28,12 +28,15 @@ __all__ = [
     "ShapeError",
     "SizeLimitError",
     "StrideplanError",
+    "SupplyCurrentError",
+    "SupplyInputError",
     "TableChecksumError",
     "TableError",
     "TableFileError",
     "TableFormatError",
     "TableMagicError",
     "TableMisalignedError",
+    "TableNoJointRatesError",
     "TableNonFiniteError",
     "TableShapeError",
     "TableTruncatedError",
@@ -136,6 +139,14 @@ class OutputPathError(StrideplanError, OSError):
     """An output file cannot be written where asked (missing folder, unsupported file type)."""
 
 
+class SupplyInputError(StrideplanError, ValueError):
+    """A supply parameter is not finite or not positive (:mod:`strideplan.supply`)."""
+
+
+class SupplyCurrentError(SupplyInputError):
+    """A drive's current limit implies more torque than the torque limit it is used with."""
+
+
 class TableError(StrideplanError):
     """Base class of table file problems."""
 
@@ -174,6 +185,10 @@ class TableShapeError(TableFormatError):
 
 class TableNonFiniteError(TableFormatError):
     """A stored real is NaN or infinite."""
+
+
+class TableNoJointRatesError(TableError, ValueError):
+    """A supply limit was asked of a table without joint rates (format version 1)."""
 
 
 class TableMisalignedError(TableError, ValueError):
@@ -231,6 +246,18 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorRowsCapacity": (
         RowsCapacityError,
         "use a ConstraintRows sized for at least as many samples as asked for",
+    ),
+    "ErrorSupplyInvalid": (
+        SupplyInputError,
+        "give finite positive supply parameters (friction may be 0)",
+    ),
+    "ErrorSupplyCurrent": (
+        SupplyCurrentError,
+        "lower the current limit to at most torque limit / (gear ratio x kt)",
+    ),
+    "ErrorTableNoJointRates": (
+        TableNoJointRatesError,
+        "tabulate the table in format version 2 (strideplan tabulate --format-version 2)",
     ),
 }
 

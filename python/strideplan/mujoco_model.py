@@ -19,7 +19,11 @@ positive motor torque turns the distal link counter-clockwise (docs/design.md, "
 * the foot (the last link's distal end, a site) is pinned to the world origin by a site-to-site
   ``connect`` equality constraint, made as stiff as MuJoCo allows (``solimp`` 0.9999, time
   constant four time steps). Contacts are disabled; the model has no geoms that collide.
-* two ``motor`` actuators, gear 1, unlimited, on the actuated joints (shoulder, knee).
+* two ``motor`` actuators, gear 1, unlimited, on the actuated joints (shoulder, knee); or, with a
+  :class:`strideplan.supply.Supply`, two ``general`` actuators whose control is the terminal
+  voltage ``V`` and whose force is MuJoCo's own back-EMF motor law ``tau = (N k_t / R) V - (N^2
+  k_t k_e / R + b) qd`` (``gainprm`` and the velocity term of an affine ``biasprm``; docs/supply.md),
+  the control clamped by MuJoCo to ``|V| <= V_bus`` (``ctrlrange``).
 
 With the shoulder prescribed and the foot pinned the stance chain has no free degree of freedom, so
 whatever torques are applied, the leg follows the stride's kinematics and the torques only decide
@@ -52,6 +56,7 @@ from .stance import stance_state
 
 if TYPE_CHECKING:
     from .leg import Leg
+    from .supply import Supply
     from .verify import PlanLike
 
 __all__ = [
@@ -88,8 +93,31 @@ def _coupling_rows(leg: Leg) -> list[tuple[int, float]]:
     return rows
 
 
-def leg_mjcf(leg: Leg, height: float, *, timestep: float = 1e-5) -> str:
-    """The MJCF text of ``leg`` in stance at shoulder height ``height`` (module docstring).
+def _actuator_lines(supply: Supply | None) -> list[str]:
+    if supply is None:
+        return [
+            '    <motor name="shoulder" joint="q0" gear="1"/>',
+            '    <motor name="knee" joint="q1" gear="1"/>',
+        ]
+    lines = []
+    for name, joint, d in (("shoulder", "q0", supply.shoulder), ("knee", "q1", supply.knee)):
+        assert d.ke is not None
+        gain = d.gear_ratio * d.kt / d.resistance
+        damping = d.gear_ratio * d.gear_ratio * d.kt * d.ke / d.resistance + d.friction
+        v = supply.bus_voltage
+        lines.append(
+            f'    <general name="{name}" joint="{joint}" gear="1" dyntype="none" '
+            f'gaintype="fixed" gainprm="{gain!r}" biastype="affine" '
+            f'biasprm="0 0 {-damping!r}" ctrllimited="true" ctrlrange="{-v!r} {v!r}"/>'
+        )
+    return lines
+
+
+def leg_mjcf(
+    leg: Leg, height: float, *, timestep: float = 1e-5, supply: Supply | None = None
+) -> str:
+    """The MJCF text of ``leg`` in stance at shoulder height ``height`` (module docstring);
+    with ``supply`` the actuators are voltage-controlled back-EMF motors.
 
     Raises:
         NotImplementedError: a prismatic link or a coupling MuJoCo joint equalities cannot express.
@@ -151,8 +179,7 @@ def leg_mjcf(leg: Leg, height: float, *, timestep: float = 1e-5) -> str:
     lines += [
         "  </equality>",
         "  <actuator>",
-        '    <motor name="shoulder" joint="q0" gear="1"/>',
-        '    <motor name="knee" joint="q1" gear="1"/>',
+        *_actuator_lines(supply),
         "  </actuator>",
         "</mujoco>",
     ]
@@ -174,11 +201,13 @@ class MujocoLeg:
     foot_eq: int
 
 
-def build_model(leg: Leg, height: float, *, timestep: float = 1e-5) -> MujocoLeg:
+def build_model(
+    leg: Leg, height: float, *, timestep: float = 1e-5, supply: Supply | None = None
+) -> MujocoLeg:
     """Compile :func:`leg_mjcf` into a MuJoCo model."""
     import mujoco
 
-    xml = leg_mjcf(leg, height, timestep=timestep)
+    xml = leg_mjcf(leg, height, timestep=timestep, supply=supply)
     model = mujoco.MjModel.from_xml_string(xml)
     jnt = [model.joint(f"q{i}") for i in range(leg.n_links)]
     return MujocoLeg(
@@ -211,6 +240,9 @@ class MujocoValidation:
         foot_drift: largest distance of the foot from the origin at the samples [m].
         joint_error: largest difference of the actuated joints from the exact stride [rad].
         timestep: simulation step [s]; ``steps``: number of steps simulated.
+        voltages: (s, 2) terminal voltages commanded at the samples [V] (those the torques need
+            at MuJoCo's joint rates, before MuJoCo's clamp to ``|V| <= V_bus``), or None without
+            a supply; ``max_voltage``: largest ``|V|`` commanded over every step [V] (0 without).
     """
 
     t: FloatArray
@@ -227,6 +259,8 @@ class MujocoValidation:
     joint_error: float
     timestep: float
     steps: int
+    voltages: FloatArray | None = None
+    max_voltage: float = 0.0
 
     @property
     def error_norm(self) -> FloatArray:
@@ -286,6 +320,7 @@ def validate_in_mujoco(
     *,
     timestep: float = 1e-5,
     torques: ArrayLike | None = None,
+    supply: Supply | None = None,
 ) -> MujocoValidation:
     """Simulate the planned stride in MuJoCo and measure body and foot forces (module docstring).
 
@@ -297,6 +332,9 @@ def validate_in_mujoco(
         height, velocity: shoulder height [m] and forward speed [m/s] of the stride.
         timestep: largest simulation step [s]; the step used divides ``dt`` exactly.
         torques: (s, 2) actuator torques to apply instead of the plan's [N m].
+        supply: drive the joints by voltage through MuJoCo's back-EMF actuators: every step the
+            voltage ``V = R i + k_e N qd`` that makes the (interpolated) torque at MuJoCo's
+            current joint rate, clamped by MuJoCo to ``|V| <= V_bus``.
 
     Raises:
         ValueError: the plan has no touchdown or no torques.
@@ -321,7 +359,7 @@ def validate_in_mujoco(
     s = f.shape[0]
     n_sub = max(1, int(np.ceil(dt / float(timestep) - 1e-9)))
     step = dt / n_sub
-    ml = build_model(leg, h, timestep=step)
+    ml = build_model(leg, h, timestep=step, supply=supply)
     model = ml.model
     data = mujoco.MjData(model)
     x0 = float(plan.touchdown_x)
@@ -342,10 +380,23 @@ def validate_in_mujoco(
     jerr = 0.0
     foot_site = model.site("foot").id
     u_adr = [ml.joint_qpos[0], ml.joint_qpos[1]]
+    u_dof = [ml.joint_dof[0], ml.joint_dof[1]]
+    volts = np.zeros((s, 2))
+    vmax = 0.0
+
+    def command(torque: FloatArray) -> FloatArray:
+        # The control that makes `torque`: itself, or the voltage at MuJoCo's joint rates.
+        nonlocal vmax
+        if supply is None:
+            return torque
+        u = supply.voltages(torque, data.qvel[u_dof])
+        vmax = max(vmax, float(np.abs(u).max()))
+        return u
 
     def measure(j: int) -> None:
         nonlocal drift, jerr
-        data.ctrl[:] = tau[j]
+        data.ctrl[:] = command(tau[j])
+        volts[j] = data.ctrl
         mujoco.mj_forward(model, data)
         mujoco.mj_rnePostConstraint(model, data)
         body[j] = -data.cfrc_int[ml.first_link_body, 3:5]
@@ -363,7 +414,7 @@ def validate_in_mujoco(
             break
         for i in range(n_sub):
             a = i / n_sub
-            data.ctrl[:] = (1.0 - a) * tau[j] + a * tau[j + 1]
+            data.ctrl[:] = command((1.0 - a) * tau[j] + a * tau[j + 1])
             tk = t[j] + i * step
             data.qpos[0] = x0 + v * tk
             data.qvel[ml.carrier_dof] = v
@@ -388,4 +439,6 @@ def validate_in_mujoco(
         joint_error=jerr,
         timestep=step,
         steps=steps,
+        voltages=volts if supply is not None else None,
+        max_voltage=vmax,
     )

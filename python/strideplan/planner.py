@@ -24,6 +24,8 @@ from .errors import InfeasiblePlanError, ShapeError, StrideplanError, raise_for_
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+    from .supply import Supply
+
 __all__ = ["Plan", "Planner"]
 
 # Constraint names by their C++ value (strideplan::Constraint): the vocabulary of
@@ -139,6 +141,43 @@ class Plan(_PlanFields):
             self.touchdown, len(self.torques), height=self.height, velocity=self.velocity
         )
 
+    def joint_rates(self) -> NDArray[np.float64]:
+        """Actuated joint rates (s, 2) [rad/s] of the chosen stride's samples (a version-2
+        table: :meth:`Planner.joint_rates` at this plan's touchdown, height and speed).
+
+        Raises:
+            InfeasiblePlanError: the plan has no feasible touchdown.
+            TableNoJointRatesError: the table has no joint rates (format version 1).
+        """
+        if not self.feasible or self.touchdown is None or self.torques is None:
+            raise InfeasiblePlanError("this plan is infeasible: it has no stride and no rates")
+        if self.planner is None:
+            raise StrideplanError("this Plan was not made by a Planner")
+        k = self.touchdown
+        rates = self.planner.joint_rates(height=self.height, velocity=self.velocity)
+        return rates[k : k + len(self.torques)]
+
+    def required_bus_voltage(self, supply: Supply | None = None) -> float:
+        """The lowest bus voltage [V] at which this stride (its touchdown and torques) stays
+        within the drives: ``max |R i + k_e N qd|`` over samples and actuators
+        (:func:`strideplan.supply.required_bus_voltage`), ``inf`` if a current limit is exceeded.
+        ``supply`` defaults to the planner's.
+
+        Raises:
+            InfeasiblePlanError, TableNoJointRatesError; StrideplanError: no supply given and
+            the planner has none.
+        """
+        from .supply import required_bus_voltage
+
+        sup = supply
+        if sup is None and self.planner is not None:
+            sup = self.planner.supply
+        if sup is None:
+            raise StrideplanError("give a Supply (the planner has none) to compute a voltage")
+        rates = self.joint_rates()
+        assert self.torques is not None
+        return required_bus_voltage(sup, self.torques, rates)
+
 
 _new_plan = tuple.__new__
 
@@ -184,11 +223,15 @@ class Planner:
         max_samples: most force samples per profile (sizes the workspace once).
         limits: actuator torque limits ``(ts_max, tk_max)`` [N m] overriding the table's, e.g. a
             thermal budget (:mod:`strideplan.thermal`); None uses the table's.
+        supply: a :class:`strideplan.supply.Supply`: plan within the torques its drives make at
+            each position's joint rates (back-EMF and bus voltage; a version-2 table), combined
+            with ``limits``; None (default): no supply limit, plans unchanged.
 
     Raises:
         TableFileError, TableMagicError, TableVersionError, TableTruncatedError,
         TableChecksumError, TableShapeError, TableNonFiniteError: the table cannot be loaded.
         StrideplanError: ``limits`` not finite and positive.
+        TableNoJointRatesError, SupplyInputError, SupplyCurrentError: ``supply`` cannot be used.
     """
 
     def __init__(
@@ -197,6 +240,7 @@ class Planner:
         *,
         max_samples: int = 64,
         limits: tuple[float, float] | Sequence[float] | None = None,
+        supply: Supply | None = None,
     ) -> None:
         if int(max_samples) < 1:
             msg = f"max_samples must be >= 1, got {max_samples}"
@@ -222,6 +266,69 @@ class Planner:
         self._x.flags.writeable = False
         # Constraint rows for the longest stride the table holds (k + s <= p), sized once.
         self._rows = _core.ConstraintRows(int(self._table.n_positions))
+        self._supply: Supply | None = None
+        self._view: Any = None  # a strideplan.Table over the core table's arrays, for the rates
+        if supply is not None:
+            self.set_supply(supply)
+
+    # ------------------------------------------------------------------ supply limit
+    @property
+    def supply(self) -> Supply | None:
+        """The supply limit in use, or None."""
+        return self._supply
+
+    def set_supply(self, supply: Supply | None) -> None:
+        """Use ``supply`` (a :class:`strideplan.supply.Supply`) from the next plan on; None
+        removes the supply limit.
+
+        Raises:
+            TableNoJointRatesError: the table is format version 1 (no joint rates).
+            SupplyInputError, SupplyCurrentError: a parameter the C++ core rejects.
+        """
+        if supply is None:
+            self._core.clear_supply()
+            self._supply = None
+            return
+        status = self._core.set_supply(supply.to_core())
+        t = self._table
+        raise_for_status(
+            status,
+            _core.to_string(status),
+            format_version=int(t.format_version),
+            bus_voltage=supply.bus_voltage,
+            table_limits=(float(t.ts_max), float(t.tk_max)),
+        )
+        self._supply = supply
+
+    def joint_rates(self, *, height: float, velocity: float) -> NDArray[np.float64]:
+        """Actuated joint rates (p, 2) [rad/s] along the grid at ``height`` and forward speed
+        ``velocity``: the table's rates per unit speed, rows blended as every coefficient
+        (tables/README.md), times the speed; zeros at invalid cells.
+
+        Raises:
+            TableNoJointRatesError: the table is format version 1.
+            HeightOutOfRangeError: ``height`` outside the table's rows.
+        """
+        from .supply import joint_rates
+        from .tabulate import Table
+
+        if self._view is None:
+            t = self._table
+            self._view = Table(
+                np.asarray(t.heights),
+                float(t.x0),
+                float(t.dx),
+                int(t.n_positions),
+                float(t.v_min),
+                float(t.v_max),
+                float(t.ts_max),
+                float(t.tk_max),
+                float(t.mu),
+                np.asarray(t.valid, dtype=bool),
+                np.asarray(t.coeffs),
+                b"",
+            )
+        return joint_rates(self._view, height, velocity)
 
     # ------------------------------------------------------------------ properties
     @property

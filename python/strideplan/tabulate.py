@@ -19,13 +19,13 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Envelope
+from .envelope import Envelope, sdfe_points
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
@@ -44,10 +44,15 @@ from .leg import Leg
 from .outputs import atomic_write
 from .stance import stance_arguments
 
+if TYPE_CHECKING:
+    from .supply import Supply
+
 __all__ = [
     "FORMAT_VERSION",
+    "FORMAT_VERSIONS",
     "MAGIC",
     "N_COEFFS",
+    "N_COEFFS_V2",
     "Table",
     "load_table",
     "shipped_table",
@@ -56,8 +61,11 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 MAGIC = b"SPTABLE\x00"
-FORMAT_VERSION = 1
-N_COEFFS = 32
+FORMAT_VERSION = 2  # the newest format this strideplan reads and writes
+FORMAT_VERSIONS = (1, 2)  # the versions it reads and writes
+N_COEFFS = 32  # coefficients per cell in version 1
+N_COEFFS_V2 = 34  # version 2: version 1's 32, then the joint rates per unit forward speed
+_NC = {1: N_COEFFS, 2: N_COEFFS_V2}
 HEADER_BYTES = 136
 HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
 _HEADER = struct.Struct("<8sIIQIIII8d32s")
@@ -83,7 +91,10 @@ class Table:
         ts_max, tk_max: actuator torque limits used by the envelope test [N m].
         mu: friction coefficient.
         valid: (H, P) bool, cells the leg reaches.
-        coeffs: (H, P, 32) float64 coefficient sets (layout in tables/README.md).
+        coeffs: (H, P, NC) float64 coefficient sets (layout in tables/README.md): NC = 32 in
+            format version 1; 34 in version 2, whose last two are the actuated joint rates per
+            unit forward shoulder speed (shoulder, knee) [rad/m], what a supply limit needs
+            (:mod:`strideplan.supply`).
         leg_json: canonical JSON of the leg (``Leg.to_json()``).
     """
 
@@ -107,6 +118,11 @@ class Table:
     def x(self) -> FloatArray:
         """Shoulder positions of the grid (P,) [m]."""
         return np.asarray(self.x0 + self.dx * np.arange(self.n_positions), dtype=np.float64)
+
+    @property
+    def format_version(self) -> int:
+        """Format version of the table: 1 (32 coefficients per cell) or 2 (34, joint rates)."""
+        return 2 if self.coeffs.shape[-1] == N_COEFFS_V2 else 1
 
     @property
     def n_heights(self) -> int:
@@ -153,7 +169,7 @@ class Table:
         return r0, r0 + 1, float(w)
 
     def cells(self, height: float) -> tuple[FloatArray, NDArray[np.bool_]]:
-        """Blended coefficient sets (P, 32) and validity (P,) at ``height``."""
+        """Blended coefficient sets (P, NC) and validity (P,) at ``height``."""
         r0, r1, w = self.row_blend(height)
         if r0 == r1:
             return self.coeffs[r0].copy(), self.valid[r0].copy()
@@ -188,8 +204,17 @@ class Table:
         vy: float = 0.0,
         ax: float = 0.0,
         ay: float = 0.0,
+        *,
+        supply: Supply | None = None,
+        limits: tuple[float, float] | None = None,
     ) -> Envelope:
-        """The SDFE of cell ``i`` at ``height`` and shoulder state from the coefficient sets."""
+        """The SDFE of cell ``i`` at ``height`` and shoulder state from the coefficient sets.
+
+        ``limits``: torque limits in use (e.g. a thermal budget), default the table's.
+        ``supply``: add the supply limit at this state's joint rates (a version-2 table, on the
+        stride primitive: ``vy = ax = ay = 0``): the envelope's torque box becomes the interval of
+        :func:`strideplan.supply.torque_interval`, as the planner's with the same supply.
+        """
         self.check_velocity(float(np.hypot(v, vy)))
         if not 0 <= i < self.n_positions:
             raise IndexError(f"position index {i} outside 0..{self.n_positions - 1}")
@@ -202,28 +227,41 @@ class Table:
         basis = {"P0": 1.0, "xx": v * v, "xy": v * vy, "yy": vy * vy, "ax": ax, "ay": ay}
         f_za = sum(basis[k] * cell[j : j + 2] for k, j in _ZA.items())
         f_zf = sum(basis[k] * cell[j : j + 2] for k, j in _ZF.items())
+        ts, tk = limits if limits is not None else self.limits
+        lo = hi = None
+        if supply is not None:
+            from .supply import joint_rates, torque_interval
+
+            if vy != 0.0 or ax != 0.0 or ay != 0.0:
+                raise ValueError("a supply limit is tabulated on the stride primitive only")
+            rates = joint_rates(self, height, v)[i]
+            lo, hi = torque_interval(supply, rates, (ts, tk), table_limits=self.limits)
         return Envelope(
             np.asarray(f_zf),
             np.asarray(f_za),
             cell[12:16].reshape(2, 2).copy(),
             cell[0:4].reshape(2, 2).copy(),
-            self.ts_max,
-            self.tk_max,
+            float(ts),
+            float(tk),
             self.mu,
+            lo,
+            hi,
         )
 
     # ------------------------------------------------------------ file I/O
     def to_bytes(self) -> bytes:
-        """The table file's bytes (format version 1, tables/README.md)."""
+        """The table file's bytes (format version 1 or 2 as :attr:`format_version`,
+        tables/README.md)."""
         h, p = self.n_heights, self.n_positions
+        version = self.format_version
         header = _HEADER.pack(
             MAGIC,
-            FORMAT_VERSION,
+            version,
             0,
-            _file_size(h, p, len(self.leg_json)),
+            _file_size(h, p, len(self.leg_json), version),
             h,
             p,
-            N_COEFFS,
+            _NC[version],
             len(self.leg_json),
             self.x0,
             self.dx,
@@ -290,10 +328,10 @@ class Table:
             grav,
             leg_sha,
         ) = fields
-        if version != FORMAT_VERSION:
+        if version not in FORMAT_VERSIONS:
             raise TableVersionError(
                 f"table format version {version} is not supported (this strideplan reads "
-                f"version {FORMAT_VERSION}); regenerate the table with `strideplan tabulate`"
+                f"versions {FORMAT_VERSIONS}); regenerate the table with `strideplan tabulate`"
             )
         if len(data) < file_size:
             raise TableTruncatedError(
@@ -309,10 +347,15 @@ class Table:
         problems = []
         if flags != 0:
             problems.append(f"flags = {flags} (must be 0)")
-        if h < 1 or p < 2 or nc != N_COEFFS:
-            problems.append(f"sizes H={h}, P={p}, NC={nc} (need H >= 1, P >= 2, NC = 32)")
-        elif file_size != _file_size(h, p, leg_len):
-            problems.append(f"file_size {file_size} != {_file_size(h, p, leg_len)} from H, P, L")
+        if h < 1 or p < 2 or nc != _NC[version]:
+            problems.append(
+                f"sizes H={h}, P={p}, NC={nc} (need H >= 1, P >= 2, NC = {_NC[version]} in "
+                f"version {version})"
+            )
+        elif file_size != _file_size(h, p, leg_len, version):
+            problems.append(
+                f"file_size {file_size} != {_file_size(h, p, leg_len, version)} from H, P, L"
+            )
         elif whole_file and len(data) != file_size:
             problems.append(
                 f"the file holds {len(data)} bytes, its header {file_size}: trailing bytes mean "
@@ -367,8 +410,9 @@ class Table:
         )
 
 
-def _file_size(h: int, p: int, leg_len: int) -> int:
-    return HEADER_BYTES + 8 * h + _pad8(h * p) + 8 * h * p * N_COEFFS + _pad8(leg_len) + 8
+def _file_size(h: int, p: int, leg_len: int, version: int = 1) -> int:
+    nc = _NC[version]
+    return HEADER_BYTES + 8 * h + _pad8(h * p) + 8 * h * p * nc + _pad8(leg_len) + 8
 
 
 def load_table(path: str | os.PathLike[str]) -> Table:
@@ -425,6 +469,7 @@ def tabulate(
     *,
     limits: tuple[float, float] | None = None,
     progress: bool = False,
+    format_version: int = 1,
 ) -> Table:
     """Tabulate the SDFE of ``leg`` over shoulder heights and positions (the offline step).
 
@@ -437,7 +482,15 @@ def tabulate(
         limits: actuator torque limits ``(ts_max, tk_max)`` [N m]; defaults to the leg's peak
             limits (pass thermal-limit torques from :mod:`strideplan.thermal` instead).
         progress: show a progress bar over the height rows.
+        format_version: 1 (default; the shipped tables' format) or 2, which adds per cell the
+            actuated joint rates per unit forward speed that a supply limit needs
+            (:mod:`strideplan.supply`).
     """
+    if format_version not in FORMAT_VERSIONS:
+        raise TableVersionError(
+            f"format_version must be one of {FORMAT_VERSIONS}, got {format_version!r}"
+        )
+    nc = _NC[format_version]
     hs = np.asarray(heights, dtype=float)
     vs = np.asarray(velocities, dtype=float)
     xs = np.asarray(x, dtype=float)
@@ -459,7 +512,7 @@ def tabulate(
     ts, tk = limits if limits is not None else leg.torque_limits
     if not (np.isfinite(ts) and np.isfinite(tk) and ts > 0 and tk > 0):
         raise ValueError(f"torque limits must be finite and positive, got {(ts, tk)}")
-    coeffs = np.zeros((hs.size, xs.size, N_COEFFS))
+    coeffs = np.zeros((hs.size, xs.size, nc))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
     # Every row at once; with a progress bar, batches of ~4096 cells so that the bar moves.
@@ -474,7 +527,11 @@ def tabulate(
         hh = np.repeat(hs[rows.start : rows.stop], xs.size)
         xx = np.tile(grid, len(rows))
         c, ok = _cell_coefficients(leg, xx, hh)
-        coeffs[rows.start : rows.stop] = c.reshape(len(rows), xs.size, N_COEFFS)
+        if format_version == 2:
+            # Joint rates per unit forward speed: the rates at vx = 1 (they are linear in v).
+            rates = sdfe_points(leg, xx, hh, 1.0)["ud"]
+            c = np.concatenate([c, np.where(ok[:, None], rates, 0.0)], axis=1)
+        coeffs[rows.start : rows.stop] = c.reshape(len(rows), xs.size, nc)
         valid[rows.start : rows.stop] = ok.reshape(len(rows), xs.size)
         if bar is not None:
             bar.update(len(rows))

@@ -18,6 +18,7 @@ set(_strideplan_tests
     test_no_except
     test_planner
     test_stance
+    test_supply
     test_table_io
     test_table_view
     test_thermal)

@@ -65,11 +65,11 @@ inline std::uint64_t get_u64(const std::vector<std::uint8_t>& b, std::size_t at)
 struct Offsets {
   std::size_t valid, coeffs, json, crc, size;
 };
-inline Offsets offsets(std::size_t H, std::size_t P, std::size_t L) {
+inline Offsets offsets(std::size_t H, std::size_t P, std::size_t L, std::size_t NC = 32) {
   Offsets o{};
   o.valid = 136 + 8 * H;
   o.coeffs = o.valid + pad8(H * P);
-  o.json = o.coeffs + 8 * H * P * 32;
+  o.json = o.coeffs + 8 * H * P * NC;
   o.crc = o.json + pad8(L);
   o.size = o.crc + 8;
   return o;
@@ -84,7 +84,10 @@ inline void reseal(std::vector<std::uint8_t>& b) {
 /// Serialise a spec.
 inline std::vector<std::uint8_t> write_table(const TableSpec& s) {
   const std::size_t H = s.heights.size(), P = static_cast<std::size_t>(s.positions);
-  const Offsets o = offsets(H, P, s.leg_json.size());
+  // Cells as many doubles as the spec's coefficients hold (32, or 34 for version 2), whatever
+  // n_coeffs the header claims.
+  const std::size_t NC = H * P > 0 ? s.coeffs.size() / (H * P) : 32;
+  const Offsets o = offsets(H, P, s.leg_json.size(), NC);
   std::vector<std::uint8_t> b(o.size, 0);
   const char magic[8] = {'S', 'P', 'T', 'A', 'B', 'L', 'E', '\0'};
   std::memcpy(b.data(), magic, 8);
@@ -106,7 +109,7 @@ inline std::vector<std::uint8_t> write_table(const TableSpec& s) {
   }
   for (std::size_t r = 0; r < H; ++r) put_f64(b, 136 + 8 * r, s.heights[r]);
   for (std::size_t k = 0; k < H * P; ++k) b[o.valid + k] = s.valid[k];
-  for (std::size_t k = 0; k < H * P * 32; ++k) put_f64(b, o.coeffs + 8 * k, s.coeffs[k]);
+  for (std::size_t k = 0; k < H * P * NC; ++k) put_f64(b, o.coeffs + 8 * k, s.coeffs[k]);
   std::memcpy(b.data() + o.json, s.leg_json.data(), s.leg_json.size());
   put_u32(b, o.crc, crc32_bitwise(b.data(), o.crc));
   return b;
@@ -157,6 +160,27 @@ inline TableSpec synthetic_spec(int H = 3, int P = 50, std::vector<int> holes = 
     s.valid[static_cast<std::size_t>(hole)] = 0;
     for (int k = 0; k < 32; ++k)
       s.coeffs[static_cast<std::size_t>(hole) * 32 + static_cast<std::size_t>(k)] = 0.0;
+  }
+  return s;
+}
+
+/// The synthetic table in format version 2: each cell's 32 coefficients, then joint rates per
+/// unit speed g_s, g_k [rad/m] of realistic size (a 0.5 m leg: ~2 rad/m at the shoulder, ~4 at
+/// the knee, varying with x and h); zeros in invalid cells.
+inline TableSpec synthetic_spec_v2(int H = 3, int P = 50, std::vector<int> holes = {}) {
+  TableSpec v1 = synthetic_spec(H, P, holes);
+  TableSpec s = v1;
+  s.version = 2;
+  s.n_coeffs = 34;
+  const auto NP = static_cast<std::size_t>(H * P);
+  s.coeffs.assign(NP * 34, 0.0);
+  for (std::size_t cell = 0; cell < NP; ++cell) {
+    for (std::size_t k = 0; k < 32; ++k) s.coeffs[cell * 34 + k] = v1.coeffs[cell * 32 + k];
+    if (s.valid[cell] == 0) continue;
+    const double x = s.x0 + static_cast<double>(cell % static_cast<std::size_t>(P)) * s.dx;
+    const double h = s.heights[cell / static_cast<std::size_t>(P)];
+    s.coeffs[cell * 34 + 32] = -2.0 - 1.5 * x + 2.0 * (h - 0.45);
+    s.coeffs[cell * 34 + 33] = 4.0 * x + 1.0 - 3.0 * (h - 0.45);
   }
   return s;
 }

@@ -148,7 +148,7 @@ TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
 }
 
 TEST_CASE("check 2: format version -> ErrorTableVersion") {
-  for (std::uint32_t v : {0U, 2U, 0xFFFFFFFFU}) {
+  for (std::uint32_t v : {0U, 3U, 0xFFFFFFFFU}) {
     sptest::TableSpec s = sptest::synthetic_spec(2, 5);
     s.version = v;
     CHECK(load(sptest::write_table(s)) == Status::ErrorTableVersion);

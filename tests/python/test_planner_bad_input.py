@@ -176,7 +176,7 @@ def _corrupt(good: bytes, kind: str) -> bytes:
     if kind == "short":
         return bytes(b[:100])
     if kind == "version":
-        struct.pack_into("<I", b, 8, 2)
+        struct.pack_into("<I", b, 8, 3)
         return bytes(b)
     if kind == "truncated":
         return bytes(b[:-17])
@@ -295,6 +295,9 @@ def test_every_error_status_has_its_own_class():
         "ErrorThermalInput",
         "ErrorTouchdownOutOfRange",
         "ErrorRowsCapacity",
+        "ErrorSupplyInvalid",
+        "ErrorSupplyCurrent",
+        "ErrorTableNoJointRates",
     ]
     assert sorted(names) == sorted(s.name for s in NEGATIVE)
     classes = [errors.error_class_for(n) for n in names]

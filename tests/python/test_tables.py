@@ -135,7 +135,7 @@ def test_each_bad_file_raises_its_own_error(table, tmp_path):
     bad_magic = bytearray(good)
     bad_magic[0:8] = b"NOTATABL"
     bad_version = bytearray(good)
-    struct.pack_into("<I", bad_version, 8, 2)
+    struct.pack_into("<I", bad_version, 8, 3)
     bad_crc = bytearray(good)
     bad_crc[200] ^= 0xFF
     bad_shape = bytearray(good)

@@ -12,6 +12,7 @@
 #include "strideplan/capability.hpp"
 #include "strideplan/constraints.hpp"
 #include "strideplan/status.hpp"
+#include "strideplan/supply.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/types.hpp"
 
@@ -98,6 +99,21 @@ class Planner {
   [[nodiscard]] Status set_limits(TorqueLimits limits) noexcept;
   /// Go back to the table's torque limits.
   void reset_limits() noexcept;
+  /// Add the supply limit (supply.hpp, docs/supply.md): at forward speed v each position's joint
+  /// rates qd = g v (g per unit speed, from a version-2 table) give each actuator the torque
+  /// interval of its drive at the bus voltage, intersected with the torque limits in use (peak
+  /// or thermal budget, set_limits). plan() and constraints() then test that interval; with no
+  /// supply (the default) they are unchanged, bit for bit.
+  /// \return Ok; ErrorTableNoJointRates (a version-1 table or no table), ErrorSupplyInvalid,
+  ///         ErrorSupplyCurrent (see supply_bounds, against the table's torque limits). On error
+  ///         the supply in use (or none) is unchanged.
+  [[nodiscard]] Status set_supply(const Supply& supply) noexcept;
+  /// Remove the supply limit.
+  void clear_supply() noexcept;
+  /// True while a supply limit is set.
+  [[nodiscard]] bool has_supply() const noexcept { return supply_on_; }
+  /// The supply limit in use (meaningful when has_supply()).
+  [[nodiscard]] const Supply& supply() const noexcept { return supply_; }
   /// Inner-loop kernel chosen for this CPU at construction: "avx2" or "baseline" (both decide
   /// every entry identically; AVX2 tests four samples per instruction).
   [[nodiscard]] const char* kernel() const noexcept;
@@ -141,6 +157,7 @@ class Planner {
                                     Scalar height, Scalar velocity, PlanResult& out,
                                     const PlanOptions& opt) noexcept;
   void build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept;
+  void build_supply(const HeightBlend& hb, Scalar v, int p) noexcept;
 
   TableView table_;        // the table (its planner layout in layout_ if it had none)
   AlignedScalars layout_;  // planner layout built here for a view that had none
@@ -154,6 +171,11 @@ class Planner {
   AlignedScalars band_;        // band search state, kBandDoublesPerBlock per 4 touchdowns
   std::vector<int> live_;      // band search: blocks with a live touchdown
   bool use_avx2_ = false;      // AVX2 kernel (CPU has it and the build includes it)
+  bool supply_on_ = false;     // supply limit set (set_supply)
+  Supply supply_{};
+  detail::DriveBounds drive_[2] = {};  // shoulder, knee interval constants of supply_
+  AlignedScalars bounds_;  // this call's torque intervals ts_lo ts_hi tk_lo tk_hi (positions);
+                           // sized only for a table with joint rates
 };
 
 }  // namespace strideplan

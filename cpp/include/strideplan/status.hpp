@@ -32,6 +32,9 @@ enum class Status : std::int8_t {
   ErrorThermalInput = -20,     ///< thermal estimator: non-finite or negative current/time step
   ErrorTouchdownOutOfRange = -21,  ///< touchdown k < 0 or k + s > p (constraint rows)
   ErrorRowsCapacity = -22,         ///< the ConstraintRows passed in holds fewer samples than asked
+  ErrorSupplyInvalid = -30,      ///< a supply parameter is not finite or not positive (supply.hpp)
+  ErrorSupplyCurrent = -31,      ///< a drive's current limit implies more torque than its limit
+  ErrorTableNoJointRates = -32,  ///< a supply limit needs a version-2 table (joint rates)
 };
 
 /// Human-readable message for a status (static storage, never allocates).

@@ -8,6 +8,7 @@
 #include "strideplan/envelope.hpp"
 #include "strideplan/planner.hpp"
 #include "strideplan/status.hpp"
+#include "strideplan/supply.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/table_io.hpp"
 #include "strideplan/thermal.hpp"

@@ -42,8 +42,12 @@ enum RowArray : int {
   kRowFax,
   kRowFay,
   kRowFaxx,
-  kRowFayxx,  ///< F_za,P0 and F_za,Pxx (for height blends)
-  kRowArrays
+  kRowFayxx,   ///< F_za,P0 and F_za,Pxx (for height blends)
+  kRowArrays,  ///< arrays per row of a version-1 table's layout
+  /// Version 2 only: actuated joint rates per unit forward speed (shoulder, knee) [rad/m].
+  kRowRateS = kRowArrays,
+  kRowRateK,
+  kRowArraysV2  ///< arrays per row of a version-2 table's layout
 };
 }  // namespace detail
 
@@ -147,27 +151,40 @@ class TableView {
   [[nodiscard]] bool valid(int r, int i) const noexcept { return valid_[index(r, i)] != 0; }
   /// Valid flags of row r (`n_positions()` bytes, 0 or 1).
   [[nodiscard]] const std::uint8_t* valid_row(int r) const noexcept { return valid_ + index(r, 0); }
-  /// The 32 coefficients of cell (r, i) in the file's cell layout (tables/README.md).
+  /// The coefficients of cell (r, i) in the file's cell layout (tables/README.md): 32 in
+  /// version 1, 34 in version 2 (`n_coeffs()`).
   [[nodiscard]] const Scalar* cell(int r, int i) const noexcept {
-    return coeffs_ + index(r, i) * static_cast<std::size_t>(kCellCoeffs);
+    return coeffs_ + index(r, i) * static_cast<std::size_t>(n_coeffs_);
   }
-  /// All coefficients, H*P*32 doubles, cell (r, i) at offset 32*(r*P + i).
+  /// Format version of the table's bytes (1 or 2).
+  [[nodiscard]] int format_version() const noexcept { return n_coeffs_ == kCellCoeffsV2 ? 2 : 1; }
+  /// Coefficients per cell `NC` (32 in version 1, 34 in version 2).
+  [[nodiscard]] int n_coeffs() const noexcept { return n_coeffs_; }
+  /// True when the cells carry the joint rates per unit speed (version 2) a supply limit needs.
+  [[nodiscard]] bool has_joint_rates() const noexcept { return n_coeffs_ == kCellCoeffsV2; }
+  /// All coefficients, H*P*NC doubles, cell (r, i) at offset NC*(r*P + i).
   [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_; }
   /// True when the planner layout is attached (row_array() may be called).
   [[nodiscard]] bool has_planner_layout() const noexcept { return rows_ != nullptr; }
   /// Planner layout of row r (structure of arrays, see detail::RowArray): `row_stride()`
   /// contiguous doubles per array, positions 0..P-1 then zero padding. Not API: may change.
   [[nodiscard]] const Scalar* row_array(int r, int a) const noexcept {
-    return rows_ +
-           (static_cast<std::size_t>(r) * detail::kRowArrays + static_cast<std::size_t>(a)) *
-               row_stride_;
+    return rows_ + (static_cast<std::size_t>(r) * static_cast<std::size_t>(row_arrays()) +
+                    static_cast<std::size_t>(a)) *
+                       row_stride_;
   }
   /// Doubles per planner-layout array: P rounded up to 4, plus 4 so that 4-wide loads starting
   /// at any position stay inside the array.
   [[nodiscard]] std::size_t row_stride() const noexcept { return row_stride_; }
-  /// Doubles of the planner layout (H x detail::kRowArrays x row_stride()); 0 when empty.
+  /// Arrays per row of the planner layout: detail::kRowArrays (version 1), or
+  /// detail::kRowArraysV2 with the joint rates (version 2).
+  [[nodiscard]] int row_arrays() const noexcept {
+    return has_joint_rates() ? detail::kRowArraysV2 : detail::kRowArrays;
+  }
+  /// Doubles of the planner layout (H x row_arrays() x row_stride()); 0 when empty.
   [[nodiscard]] std::size_t planner_layout_size() const noexcept {
-    return static_cast<std::size_t>(n_heights_) * detail::kRowArrays * row_stride_;
+    return static_cast<std::size_t>(n_heights_) * static_cast<std::size_t>(row_arrays()) *
+           row_stride_;
   }
   /// UTF-8 JSON description of the leg (`leg_json_size()` bytes, not NUL-terminated).
   [[nodiscard]] const char* leg_json_data() const noexcept { return leg_json_; }
@@ -265,6 +282,7 @@ class TableView {
 
   int n_heights_ = 0;
   int n_positions_ = 0;
+  int n_coeffs_ = kCellCoeffs;
   Scalar x0_ = 0.0;
   Scalar dx_ = 0.0;
   Scalar v_min_ = 0.0;
@@ -277,7 +295,7 @@ class TableView {
   const Scalar* heights_ = nullptr;
   const std::uint8_t* valid_ = nullptr;
   const Scalar* coeffs_ = nullptr;
-  const Scalar* rows_ = nullptr;  // planner layout: H x kRowArrays x row_stride(), or none
+  const Scalar* rows_ = nullptr;  // planner layout: H x row_arrays() x row_stride(), or none
   const char* leg_json_ = nullptr;
   std::size_t leg_json_size_ = 0;
   const std::uint8_t* sha_ = nullptr;
@@ -311,7 +329,7 @@ class EnvelopeTable : public TableView {
   friend struct detail::TableAccess;
 
   AlignedScalars storage_;  // the file's bytes, f64 fields in host order (8-byte aligned)
-  AlignedScalars layout_;   // planner layout: H x kRowArrays x row_stride()
+  AlignedScalars layout_;   // planner layout: H x row_arrays() x row_stride()
   std::string leg_json_str_;
   std::array<std::uint8_t, 32> sha_arr_{};
 };

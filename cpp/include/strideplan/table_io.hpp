@@ -1,7 +1,7 @@
 /// @file table_io.hpp
-/// Reading `.sptable` files (format version 1, tables/README.md): loading into an EnvelopeTable
-/// (init time: may allocate) or validating a TableView in place (no allocation). Never throws;
-/// every failed check of "Checks a reader must make" returns its own Status.
+/// Reading `.sptable` files (format versions 1 and 2, tables/README.md): loading into an
+/// EnvelopeTable (init time: may allocate) or validating a TableView in place (no allocation).
+/// Never throws; every failed check of "Checks a reader must make" returns its own Status.
 #pragma once
 
 #include <cstddef>
@@ -12,8 +12,10 @@
 
 namespace strideplan {
 
-/// Format version this reader understands.
-inline constexpr std::uint32_t kTableFormatVersion = 1;
+/// Newest format version this reader understands (it reads versions 1 and 2).
+inline constexpr std::uint32_t kTableFormatVersion = 2;
+/// Oldest format version this reader understands.
+inline constexpr std::uint32_t kTableFormatVersionMin = 1;
 /// Size of the fixed header [bytes].
 inline constexpr std::size_t kTableHeaderBytes = 136;
 

@@ -23,6 +23,9 @@ using Torques = Eigen::Matrix<Scalar, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
 /// Coefficients per table cell in format version 1 (tables/README.md, "One cell").
 inline constexpr int kCellCoeffs = 32;
+/// Coefficients per table cell in format version 2: version 1's 32, then the actuated joint rates
+/// per unit forward shoulder speed (tables/README.md, "Version 2").
+inline constexpr int kCellCoeffsV2 = 34;
 /// Coefficients of a cell the stride primitive (`vy = ax = ay = 0`) needs: the first 12.
 inline constexpr int kStrideCoeffs = 12;
 /// A height within this distance of a table row uses that row alone [m].

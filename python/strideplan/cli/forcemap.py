@@ -25,6 +25,7 @@ import numpy as np
 from ..errors import StrideplanError
 from ..leg import Leg
 from . import mpc as mpc_cli
+from . import voltage as voltage_cli
 from .common import (
     DEFAULT_VELOCITY,
     FIGURE_HELP,
@@ -211,9 +212,10 @@ Sweep the envelopes along a stride over shoulder heights (study height: one pane
 height at --velocity; the thesis's heights 0.35-0.50 m) or over speeds (study speed: one
 panel per speed at --height, the workspace force map's metrics and the maximum-speed
 estimate). Writes <kind>_sweep.csv and <kind>_sweep.<format> into --out (existing files
-are replaced). study mpc: the stance-force MPC study (docs/mpc.md), options below.""",
+are replaced). study mpc: the stance-force MPC study (docs/mpc.md), options below.
+study voltage: the bus voltage the gallop needs over speed (docs/supply.md).""",
     )
-    p.add_argument("kind", choices=("height", "speed", "mpc"), help="what to study")
+    p.add_argument("kind", choices=("height", "speed", "mpc", "voltage"), help="what to study")
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
     p.add_argument(
         "--heights",
@@ -237,6 +239,7 @@ are replaced). study mpc: the stance-force MPC study (docs/mpc.md), options belo
     p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     mpc_cli.add_options(p)
+    voltage_cli.add_options(p)
 
     p = add_verb(
         subparsers,
@@ -440,6 +443,20 @@ def run_study(args: argparse.Namespace) -> int:
     MPC study (:func:`strideplan.cli.mpc.run`)."""
     from ..studies import height_sweep, speed_sweep
 
+    if args.kind == "voltage":
+        given = [
+            k
+            for k, unset in mpc_cli.MPC_ONLY.items()
+            if k != "speeds" and getattr(args, k) != unset
+        ]
+        if given:
+            opts = ", ".join("--" + k for k in given)
+            raise StrideplanError(f"{opts}: options of study mpc, not of study voltage")
+        return voltage_cli.run(args)
+    given = [k for k, unset in voltage_cli.VOLTAGE_ONLY.items() if getattr(args, k) != unset]
+    if given:
+        opts = ", ".join("--" + k.replace("_", "-") for k in given)
+        raise StrideplanError(f"{opts}: options of study voltage, not of study {args.kind}")
     if args.kind == "mpc":
         return mpc_cli.run(args)
     given = [k for k, unset in mpc_cli.MPC_ONLY.items() if getattr(args, k) != unset]

@@ -79,6 +79,14 @@ Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
         default=MAX_CELLS,
         help="refuse tables of more cells (heights x positions) than this",
     )
+    p.add_argument(
+        "--format-version",
+        type=int,
+        choices=(1, 2),
+        default=1,
+        help="table format: 1 (default), or 2 with the joint rates a supply limit needs "
+        "(docs/supply.md)",
+    )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -107,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         x=x,
         limits=limits,
         progress=not args.no_progress,
+        format_version=args.format_version,
     )
     path = table.save(out)
     print(f"wrote {path} ({path.stat().st_size} bytes): {table}")

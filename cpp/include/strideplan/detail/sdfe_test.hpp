@@ -44,4 +44,23 @@ template <class T>
   return static_cast<Mask>(shoulder & knee & contact & friction);
 }
 
+/// The same decision with a torque interval per actuator instead of the symmetric box: the
+/// supply limit (supply.hpp) makes the interval at a joint rate asymmetric, `lo <= tau <= hi`
+/// (empty when lo > hi). Same operations otherwise, in the same order (torque box first); with
+/// `lo = -max`, `hi = max` it decides every finite force as sdfe_inside does.
+/// \param[in] ts, tk actuator torques (shoulder, knee) the force needs [N m]
+/// \param[in] dx, dy foot force d = F - F_zf [N]
+/// \param[in] ts_lo, ts_hi, tk_lo, tk_hi torque intervals [N m]
+/// \param[in] mu friction coefficient
+template <class T>
+[[nodiscard]] inline auto sdfe_inside_interval(T ts, T tk, T dx, T dy, T ts_lo, T ts_hi, T tk_lo,
+                                               T tk_hi, T mu) noexcept -> decltype(T{} <= T{}) {
+  using Mask = decltype(T{} <= T{});
+  const Mask shoulder = static_cast<Mask>((ts_lo <= ts) & (ts <= ts_hi));
+  const Mask knee = static_cast<Mask>((tk_lo <= tk) & (tk <= tk_hi));
+  const Mask contact = dy > T{};
+  const Mask friction = vabs(dx) <= mu * dy;
+  return static_cast<Mask>(shoulder & knee & contact & friction);
+}
+
 }  // namespace strideplan::detail
