@@ -80,11 +80,13 @@ echo "== cases (tables and stride demands) =="
 run "$PY" bench/python/benchlib.py "$BUILD/cases.txt"
 
 echo "== C++ plan() latency, budgets and Pinocchio baselines =="
-# Budgets (thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit; the others
+# Budgets (thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit, and the same
+# with the 48 V supply limit on (thesis_supply, on the version-2 front table); the others
 # are regression guards at about 2x the figures of bench/README.md on the reference machine.
 run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-iters $PIN_ITERS \
   --slack $SLACK --min-ratio-pinocchio 500 \
   --budget-median-us thesis=0.5 --budget-p99-us thesis=2.0 \
+  --budget-median-us thesis_supply=0.5 --budget-p99-us thesis_supply=2.0 \
   --budget-median-us thesis_full=5 --budget-p99-us thesis_full=10 \
   --budget-median-us thesis_blend=2 --budget-p99-us thesis_blend=4 \
   --budget-median-us large=5 --budget-p99-us large=10 \

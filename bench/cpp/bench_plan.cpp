@@ -550,10 +550,10 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
       std::printf("TRACE marker %lx\n", static_cast<unsigned long>(addr(&g_trace_marker)));
       std::printf("TRACE range cell_coefficients %lx %lx\n",
                   static_cast<unsigned long>(addr(t.coeffs())),
-                  static_cast<unsigned long>(addr(t.coeffs() + cells * sp::kCellCoeffs)));
+                  static_cast<unsigned long>(
+                      addr(t.coeffs() + cells * static_cast<std::size_t>(t.n_coeffs()))));
       const double* lo = t.row_array(0, 0);
-      const double* hi =
-          t.row_array(t.n_heights() - 1, sp::detail::kRowArrays - 1) + t.row_stride();
+      const double* hi = t.row_array(t.n_heights() - 1, t.row_arrays() - 1) + t.row_stride();
       std::printf("TRACE range planner_layout %lx %lx\n", static_cast<unsigned long>(addr(lo)),
                   static_cast<unsigned long>(addr(hi)));
       // Positions whose table columns a call reads: all for plan(), the stride's for the rows.

@@ -105,7 +105,8 @@ for row in sys.argv[4:]:
     label, zero, many, tog = f[0], int(f[1]), int(f[2]), int(f[3])
     kv = dict(x.split("=") for x in f[4:])
     pos = int(kv["positions"])
-    arrays = 24 if "blend" in label else 12
+    # 12 arrays on a height row, 24 between rows, 14 with the supply limit (the two rate rows)
+    arrays = 24 if "blend" in label else (14 if "supply" in label else 12)
     cc_b, cc_l = map(int, kv["cell_coefficients"].split("/"))
     pl_b, pl_l = map(int, kv["planner_layout"].split("/"))
     res.append({

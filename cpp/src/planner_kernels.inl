@@ -19,10 +19,12 @@ namespace {
 // friction). The row fill and the band search differ only in which operand is broadcast, so
 // every path decides every entry identically.
 
-// Samples j0..j0+3 at the one position i (one row of R).
-template <bool kSupply>
-inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
-                    const SdfeBounds<V4>& bounds, const Limits& L) noexcept {
+// Samples j0..j0+3 at the one position i (one row of R), the torque test as the interval
+// [lo, hi] of this position: (-max, max) without a supply, which decides every value as
+// |tau| <= max does (NaN included), so one body serves both (R is the full-matrix path, not the
+// search: code size over the few instructions per row).
+inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0, V4 ts_lo,
+                    V4 ts_hi, V4 tk_lo, V4 tk_hi, V4 mu) noexcept {
   using detail::load4;
   using detail::splat;
   const V4 Fx = load4(fx + j0);
@@ -31,13 +33,7 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
   const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
   const V4 dx = Fx - splat(m.zx[i]);
   const V4 dy = Fy - splat(m.zy[i]);
-  if constexpr (kSupply) {
-    return detail::sdfe_inside_interval(ts, tk, dx, dy, splat(L.ts_lo[i]), splat(L.ts_hi[i]),
-                                        splat(L.tk_lo[i]), splat(L.tk_hi[i]), bounds.mu);
-  } else {
-    static_cast<void>(L);
-    return detail::sdfe_inside(ts, tk, dx, dy, bounds);
-  }
+  return detail::sdfe_inside_interval(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu);
 }
 
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
@@ -56,7 +52,7 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 // empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
 // work, never a different answer. Every lane sums its terms in the test order, so the choice does
 // not depend on the ISA or on which blocks were still alive.
-template <bool kWriteR, bool kSupply>
+template <bool kSupply>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
                      const Limits& L, std::int32_t* passed, int peak, Scalar* band,
                      int* live) noexcept {
@@ -88,7 +84,8 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     std::memcpy(state(b) + 4, &x.passed, sizeof x.passed);
     std::memcpy(state(b) + 8, &x.sum, sizeof x.sum);
   };
-  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4.
+  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4 (the torque box as |tau| <= max
+  // without a supply: the same decisions, fewer operations on the hot path).
   const auto test = [&](int b, int j, Lanes& x) noexcept {
     const V4 Fx = splat(fx[j]);
     const V4 Fy = splat(fy[j]);
@@ -152,7 +149,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   }
   res.tests = static_cast<std::int64_t>((decided[0] + decided[1]) + (decided[2] + decided[3])) -
               (4 * nb - ntd);
-  if (kWriteR) {
+  if (passed != nullptr) {
     // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
     for (int b = 0; b + 1 < nb; ++b) detail::store_int4(passed + 4 * b, load4(state(b) + 4));
     std::int32_t last[4];
@@ -180,13 +177,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                 std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
-  if (L.ts_lo != nullptr) {
-    return passed != nullptr
-               ? scan_band<true, true>(m, p, s, fx, fy, L, passed, peak, band, live)
-               : scan_band<false, true>(m, p, s, fx, fy, L, nullptr, peak, band, live);
-  }
-  return passed != nullptr ? scan_band<true, false>(m, p, s, fx, fy, L, passed, peak, band, live)
-                           : scan_band<false, false>(m, p, s, fx, fy, L, nullptr, peak, band, live);
+  // One instantiation per torque test (the record is written, or not, after the search).
+  return L.ts_lo != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
+                            : scan_band<false>(m, p, s, fx, fy, L, passed, peak, band, live);
 }
 
 // o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
@@ -362,13 +355,16 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
                std::uint8_t* R) noexcept {
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
   using detail::splat;
-  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
   const bool supply = L.ts_lo != nullptr;
+  const V4 mu = splat(L.mu);
   for (int i = 0; i < p; ++i) {
     std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
+    const V4 ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm),
+             ts_hi = splat(supply ? L.ts_hi[i] : L.tsm);
+    const V4 tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm),
+             tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
     for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = supply ? test_row4<true>(m, i, fx, fy, j0, bounds, L)
-                           : test_row4<false>(m, i, fx, fy, j0, bounds, L);
+      const M4 ok = test_row4(m, i, fx, fy, j0, ts_lo, ts_hi, tk_lo, tk_hi, mu);
       const int lanes = s - j0 < 4 ? s - j0 : 4;
       for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
     }

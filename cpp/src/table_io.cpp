@@ -204,18 +204,18 @@ struct TableAccess {
 
   // The planner layout (detail::RowArray) of every row into `out` (planner_layout_size()).
   static void build_rows(const TableView& t, Scalar* out) noexcept {
-    const auto kN = static_cast<std::size_t>(t.row_arrays());
-    const auto kC = static_cast<std::size_t>(t.n_coeffs_);
+    const auto n_arrays = static_cast<std::size_t>(t.row_arrays());
+    const auto n_coeffs = static_cast<std::size_t>(t.n_coeffs_);
     const bool rates = t.has_joint_rates();
     const auto nh = static_cast<std::size_t>(t.n_heights_);
     const auto np = static_cast<std::size_t>(t.n_positions_);
     const std::size_t stride = t.row_stride_;
-    std::fill(out, out + nh * kN * stride, 0.0);
+    std::fill(out, out + nh * n_arrays * stride, 0.0);
     for (std::size_t r = 0; r < nh; ++r) {
-      Scalar* row = out + r * kN * stride;
+      Scalar* row = out + r * n_arrays * stride;
       const auto arr = [&](int a) noexcept { return row + static_cast<std::size_t>(a) * stride; };
       for (std::size_t i = 0; i < np; ++i) {
-        const Scalar* c = t.coeffs_ + (r * np + i) * kC;
+        const Scalar* c = t.coeffs_ + (r * np + i) * n_coeffs;
         if (t.valid_[r * np + i] == 0) {
           arr(kRowZy)[i] = std::numeric_limits<Scalar>::infinity();
           continue;

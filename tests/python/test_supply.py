@@ -382,3 +382,14 @@ def test_study_voltage_cli(tmp_path, capsys):
     assert main(["study", "voltage", "--bus-voltage", "-1", "--out", str(tmp_path)]) == 2
     assert "--bus-voltage" in capsys.readouterr().err
     assert main(["study", "height", "--bus-voltage", "40", "--out", str(tmp_path)]) == 2
+
+
+def test_tabulate_cli_writes_version_2(tmp_path):
+    from strideplan.__main__ import main
+
+    out = tmp_path / "t.sptable"
+    args = ["tabulate", "--heights", "0.45", "--velocities", "0,5", "--x=-0.1,0.1,5"]
+    assert main([*args, "--format-version", "2", "-o", str(out), "--no-progress"]) == 0
+    assert sp.load_table(out).format_version == 2
+    assert main([*args, "-o", str(out), "--no-progress"]) == 0
+    assert sp.load_table(out).format_version == 1

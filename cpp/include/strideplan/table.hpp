@@ -42,9 +42,12 @@ enum RowArray : int {
   kRowFax,
   kRowFay,
   kRowFaxx,
-  kRowFayxx,   ///< F_za,P0 and F_za,Pxx (for height blends)
-  kRowArrays,  ///< arrays per row of a version-1 table's layout
-  /// Version 2 only: actuated joint rates per unit forward speed (shoulder, knee) [rad/m].
+  kRowFayxx,  ///< F_za,P0 and F_za,Pxx (for height blends)
+  kRowArrays  ///< arrays per row of a version-1 table's layout
+};
+/// The arrays a version-2 table adds after those of RowArray: the actuated joint rates per unit
+/// forward speed (shoulder, knee) [rad/m], for the supply limit.
+enum RowArrayV2 : int {
   kRowRateS = kRowArrays,
   kRowRateK,
   kRowArraysV2  ///< arrays per row of a version-2 table's layout
@@ -179,7 +182,8 @@ class TableView {
   /// Arrays per row of the planner layout: detail::kRowArrays (version 1), or
   /// detail::kRowArraysV2 with the joint rates (version 2).
   [[nodiscard]] int row_arrays() const noexcept {
-    return has_joint_rates() ? detail::kRowArraysV2 : detail::kRowArrays;
+    return has_joint_rates() ? static_cast<int>(detail::kRowArraysV2)
+                             : static_cast<int>(detail::kRowArrays);
   }
   /// Doubles of the planner layout (H x row_arrays() x row_stride()); 0 when empty.
   [[nodiscard]] std::size_t planner_layout_size() const noexcept {

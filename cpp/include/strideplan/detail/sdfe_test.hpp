@@ -47,7 +47,7 @@ template <class T>
 /// The same decision with a torque interval per actuator instead of the symmetric box: the
 /// supply limit (supply.hpp) makes the interval at a joint rate asymmetric, `lo <= tau <= hi`
 /// (empty when lo > hi). Same operations otherwise, in the same order (torque box first); with
-/// `lo = -max`, `hi = max` it decides every finite force as sdfe_inside does.
+/// `lo = -max`, `hi = max` it decides every force as sdfe_inside does (NaN and inf included).
 /// \param[in] ts, tk actuator torques (shoulder, knee) the force needs [N m]
 /// \param[in] dx, dy foot force d = F - F_zf [N]
 /// \param[in] ts_lo, ts_hi, tk_lo, tk_hi torque intervals [N m]
