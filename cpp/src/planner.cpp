@@ -45,15 +45,26 @@ struct Kernels {
   decltype(&detail::kernel_base::offsets) offsets;
   decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
+  decltype(&detail::kernel_base::supply_intervals) supply_intervals;
 };
-constexpr Kernels kBaseKernels{&detail::kernel_base::scan,        &detail::kernel_base::fill_rows,
-                               &detail::kernel_base::affine_v2x4, &detail::kernel_base::blend,
-                               &detail::kernel_base::blend_v2,    &detail::kernel_base::offsets,
-                               &detail::kernel_base::load_forces, &detail::kernel_base::finish};
-constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,        &detail::kernel_avx2::fill_rows,
-                               &detail::kernel_avx2::affine_v2x4, &detail::kernel_avx2::blend,
-                               &detail::kernel_avx2::blend_v2,    &detail::kernel_avx2::offsets,
-                               &detail::kernel_avx2::load_forces, &detail::kernel_avx2::finish};
+constexpr Kernels kBaseKernels{&detail::kernel_base::scan,
+                               &detail::kernel_base::fill_rows,
+                               &detail::kernel_base::affine_v2x4,
+                               &detail::kernel_base::blend,
+                               &detail::kernel_base::blend_v2,
+                               &detail::kernel_base::offsets,
+                               &detail::kernel_base::load_forces,
+                               &detail::kernel_base::finish,
+                               &detail::kernel_base::supply_intervals};
+constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,
+                               &detail::kernel_avx2::fill_rows,
+                               &detail::kernel_avx2::affine_v2x4,
+                               &detail::kernel_avx2::blend,
+                               &detail::kernel_avx2::blend_v2,
+                               &detail::kernel_avx2::offsets,
+                               &detail::kernel_avx2::load_forces,
+                               &detail::kernel_avx2::finish,
+                               &detail::kernel_avx2::supply_intervals};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -90,7 +101,7 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
-  if (table_.has_joint_rates()) bounds_.assign(4U * stride_, 0.0);
+  if (table_.has_joint_rates()) bounds_.assign(5U * stride_, 0.0);
   if (table_.loaded() && !table_.has_planner_layout()) {
     layout_.assign(table_.planner_layout_size(), 0.0);
     const Status st = attach_planner_layout(table_, layout_.data(), layout_.size());
@@ -140,7 +151,7 @@ void Planner::reset_limits() noexcept {
 }
 
 Status Planner::set_supply(const Supply& supply) noexcept {
-  if (!table_.has_joint_rates() || bounds_.size() < 4U * stride_) {
+  if (!table_.has_joint_rates() || bounds_.size() < 5U * stride_) {
     return Status::ErrorTableNoJointRates;
   }
   detail::DriveBounds s, k;
@@ -165,21 +176,17 @@ void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
   Scalar* const tk_lo = ts_hi + stride_;
   Scalar* const tk_hi = tk_lo + stride_;
   const int r = hb.row;
-  const Scalar* const gs0 = t.row_array(r, kRowRateS);
-  const Scalar* const gk0 = t.row_array(r, kRowRateK);
-  const bool on_row = hb.w == 0.0;
-  const Scalar* const gs1 = on_row ? gs0 : t.row_array(r + 1, kRowRateS);
-  const Scalar* const gk1 = on_row ? gk0 : t.row_array(r + 1, kRowRateK);
+  Scalar* const rate = tk_hi + stride_;  // scratch: blended rates
+  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
-  const Scalar tsm = limits_.ts_max;
-  const Scalar tkm = limits_.tk_max;
-  for (int i = 0; i < p; ++i) {
-    const Scalar gs = on_row ? gs0[i] : wa * gs0[i] + wb * gs1[i];
-    const Scalar gk = on_row ? gk0[i] : wa * gk0[i] + wb * gk1[i];
-    drive_interval(drive_[0], tsm, gs * v, ts_lo[i], ts_hi[i]);
-    drive_interval(drive_[1], tkm, gk * v, tk_lo[i], tk_hi[i]);
-  }
+  const auto rates = [&](int a) noexcept -> const Scalar* {
+    if (hb.w == 0.0) return t.row_array(r, a);
+    K.blend(rate, t.row_array(r, a), t.row_array(r + 1, a), wa, wb, p);
+    return rate;
+  };
+  K.supply_intervals(ts_lo, ts_hi, rates(kRowRateS), v, drive_[0], limits_.ts_max, p);
+  K.supply_intervals(tk_lo, tk_hi, rates(kRowRateK), v, drive_[1], limits_.tk_max, p);
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,

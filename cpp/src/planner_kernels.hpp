@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "strideplan/supply.hpp"
 #include "strideplan/types.hpp"
 
 namespace strideplan::detail {
@@ -50,6 +51,9 @@ inline constexpr int kBandDoublesPerBlock = 12;
 /// c = -(A fa) (torque offsets). `finish`: the torques (s, 2) row-major, margins (s) and binding
 /// constraints (s) of touchdown `best`, its summed effort returned; `scratch` holds 4
 /// arrays of (s rounded up to 4) + 4 doubles.
+/// `supply_intervals`: the torque interval [lo, hi] of one actuator at each position, joint rate
+/// qd = g v (g the rates per unit speed of a row, or blended), detail::drive_interval's
+/// expressions four positions at a time.
 /// `load_forces`: forces (s rows `stride` apart) into fx, fy (padded with 4 zeros); false if one
 /// is not finite, else `peak` = the first sample of largest |F|.
 /// The band search of the diagonals: the samples are tested `peak` first, then the others in
@@ -73,7 +77,9 @@ inline constexpr int kBandDoublesPerBlock = 12;
                    int* peak) noexcept;                                                            \
   Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,                 \
                 const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,                \
-                Constraint* binding) noexcept;
+                Constraint* binding) noexcept;                                                     \
+  void supply_intervals(Scalar* lo, Scalar* hi, const Scalar* g, Scalar v, const DriveBounds& d,   \
+                        Scalar tau_max, int p) noexcept;
 
 namespace kernel_base {
 STRIDEPLAN_KERNEL_DECLS

@@ -65,6 +65,11 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const int nb = (ntd + 3) / 4;
   const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
+  // The intervals' arrays in locals: the band state's stores cannot alias them then.
+  [[maybe_unused]] const Scalar* const ts_lo = L.ts_lo;
+  [[maybe_unused]] const Scalar* const ts_hi = L.ts_hi;
+  [[maybe_unused]] const Scalar* const tk_lo = L.tk_lo;
+  [[maybe_unused]] const Scalar* const tk_hi = L.tk_hi;
   // Block b's state: band[12 b ..] = alive mask (4 lanes), samples passed, summed term.
   const auto state = [band](int b) noexcept { return band + 12 * static_cast<std::ptrdiff_t>(b); };
   struct Lanes {
@@ -96,8 +101,8 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 dy = Fy - load4(m.zy + i);
     M4 ok;
     if constexpr (kSupply) {
-      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(L.ts_lo + i), load4(L.ts_hi + i),
-                                        load4(L.tk_lo + i), load4(L.tk_hi + i), bounds.mu);
+      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
+                                        load4(tk_lo + i), load4(tk_hi + i), bounds.mu);
     } else {
       ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
     }
@@ -298,6 +303,7 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const bool supply = L.ts_lo != nullptr;
+  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm);
   const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
@@ -316,17 +322,16 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     // smallest wins, ties to the first.
     const V4 dyf = Fy - load4(zy + j);
     const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
-    V4 m_knee, v;
-    if (supply) {
-      // Distance to the nearer end of each torque interval (negative outside it).
-      const V4 s_hi = load4(L.ts_hi + best + j) - ts, s_lo = ts - load4(L.ts_lo + best + j);
-      const V4 k_hi = load4(L.tk_hi + best + j) - tk, k_lo = tk - load4(L.tk_lo + best + j);
-      m_knee = vdiv(select(k_hi > k_lo, k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
-      v = vdiv(select(s_hi > s_lo, s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
-    } else {
-      m_knee = vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11));
-      v = vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01));
-    }
+    // Distance to the nearer end of each torque interval, min(hi - tau, tau - lo) (negative
+    // outside it): the supply's intervals, or (-max, max), where it is max - |tau| bit for bit
+    // (tau - (-max) is tau + max, and rounding keeps the smaller of the two the smaller).
+    const int at = best + j;
+    const V4 s_hi = (supply ? load4(L.ts_hi + at) : vtsm) - ts;
+    const V4 s_lo = ts - (supply ? load4(L.ts_lo + at) : n_tsm);
+    const V4 k_hi = (supply ? load4(L.tk_hi + at) : vtkm) - tk;
+    const V4 k_lo = tk - (supply ? load4(L.tk_lo + at) : n_tkm);
+    const V4 m_knee = vdiv(select(k_hi > k_lo, k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
+    V4 v = vdiv(select(s_hi > s_lo, s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
     V4 code = splat(0.0);
     M4 lt = v > m_knee;
     v = select(lt, m_knee, v);
@@ -349,6 +354,32 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   // Summed effort: four lane sums, then pairwise (the same on every ISA).
   const Scalar effort = (effort4[0] + effort4[1]) + (effort4[2] + effort4[3]);
   return effort;
+}
+
+void supply_intervals(Scalar* __restrict lo, Scalar* __restrict hi, const Scalar* __restrict g,
+                      Scalar v, const DriveBounds& d, Scalar tau_max, int p) noexcept {
+  // detail::drive_interval (supply.hpp) per lane: the same operations in the same order, the
+  // comparisons written as select (a < b as b > a), so every ISA and the scalar form agree.
+  using detail::load4;
+  using detail::select;
+  using detail::splat;
+  const V4 vv = splat(v), b = splat(d.b), kv = splat(d.kv);
+  const V4 n_ic = splat(-d.ic), n_av = splat(-d.av), ic = splat(d.ic), av = splat(d.av);
+  const V4 tmax = splat(tau_max), n_tmax = splat(-tau_max);
+  const auto put = [](Scalar* dst, V4 x) noexcept { std::memcpy(dst, &x, sizeof x); };
+  for (int i = 0; i < p; i += 4) {
+    const V4 qd = load4(g + i) * vv;
+    const V4 fr = b * qd;
+    const V4 emf = kv * qd;
+    const V4 lo_i = n_ic - fr;
+    const V4 lo_v = n_av - emf;
+    const V4 hi_i = ic - fr;
+    const V4 hi_v = av - emf;
+    const V4 l1 = select(lo_i > n_tmax, lo_i, n_tmax);
+    const V4 h1 = select(tmax > hi_i, hi_i, tmax);
+    put(lo + i, select(lo_v > l1, lo_v, l1));
+    put(hi + i, select(h1 > hi_v, hi_v, h1));
+  }
 }
 
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,

@@ -48,6 +48,10 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
               Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
   return kernel_base::finish(m, best, s, fx, fy, L, scratch, torques, margins, binding);
 }
+void supply_intervals(Scalar* lo, Scalar* hi, const Scalar* g, Scalar v, const DriveBounds& d,
+                      Scalar tau_max, int p) noexcept {
+  kernel_base::supply_intervals(lo, hi, g, v, d, tau_max, p);
+}
 }  // namespace strideplan::detail::kernel_avx2
 
 #endif

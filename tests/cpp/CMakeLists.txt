@@ -76,7 +76,8 @@ add_executable(
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp)
+  ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/supply.cpp)
 target_include_directories(strideplan_test_planner_portable_lanes
                            PRIVATE ${PROJECT_SOURCE_DIR}/cpp/include ${PROJECT_BINARY_DIR}/include)
 target_compile_definitions(strideplan_test_planner_portable_lanes PRIVATE STRIDEPLAN_PORTABLE_LANES)

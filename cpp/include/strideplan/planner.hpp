@@ -174,8 +174,8 @@ class Planner {
   bool supply_on_ = false;     // supply limit set (set_supply)
   Supply supply_{};
   detail::DriveBounds drive_[2] = {};  // shoulder, knee interval constants of supply_
-  AlignedScalars bounds_;  // this call's torque intervals ts_lo ts_hi tk_lo tk_hi (positions);
-                           // sized only for a table with joint rates
+  AlignedScalars bounds_;  // this call's torque intervals ts_lo ts_hi tk_lo tk_hi and blended
+                           // rates (positions); sized only for a table with joint rates
 };
 
 }  // namespace strideplan
