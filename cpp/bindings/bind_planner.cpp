@@ -30,6 +30,7 @@ using strideplan::Planner;
 using strideplan::PlanOptions;
 using strideplan::PlanResult;
 using strideplan::Status;
+using strideplan::Supply;
 using strideplan::TorqueLimits;
 
 namespace {
@@ -204,6 +205,23 @@ void bind_planner(py::module_& m) {
              const auto lock = lock_with_gil_released(p);
              p.reset_limits();
            })
+      .def(
+          "set_supply",
+          [](SharedPlanner& p, const Supply& supply) {
+            const auto lock = lock_with_gil_released(p);
+            return p.set_supply(supply);
+          },
+          "supply"_a, "Add the supply limit (needs a version-2 table); returns a Status.")
+      .def("clear_supply",
+           [](SharedPlanner& p) {
+             const auto lock = lock_with_gil_released(p);
+             p.clear_supply();
+           })
+      .def_property_readonly("has_supply",
+                             [](const SharedPlanner& p) {
+                               const auto lock = lock_with_gil_released(p);
+                               return p.has_supply();
+                             })
       .def(
           "plan",
           [](SharedPlanner& p, const ForceArray& forces, double height, double velocity,

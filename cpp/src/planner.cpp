@@ -43,15 +43,26 @@ struct Kernels {
   decltype(&detail::kernel_base::offsets) offsets;
   decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
+  decltype(&detail::kernel_base::supply_intervals) supply_intervals;
 };
-constexpr Kernels kBaseKernels{&detail::kernel_base::scan,        &detail::kernel_base::fill_rows,
-                               &detail::kernel_base::affine_v2x4, &detail::kernel_base::blend,
-                               &detail::kernel_base::blend_v2,    &detail::kernel_base::offsets,
-                               &detail::kernel_base::load_forces, &detail::kernel_base::finish};
-constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,        &detail::kernel_avx2::fill_rows,
-                               &detail::kernel_avx2::affine_v2x4, &detail::kernel_avx2::blend,
-                               &detail::kernel_avx2::blend_v2,    &detail::kernel_avx2::offsets,
-                               &detail::kernel_avx2::load_forces, &detail::kernel_avx2::finish};
+constexpr Kernels kBaseKernels{&detail::kernel_base::scan,
+                               &detail::kernel_base::fill_rows,
+                               &detail::kernel_base::affine_v2x4,
+                               &detail::kernel_base::blend,
+                               &detail::kernel_base::blend_v2,
+                               &detail::kernel_base::offsets,
+                               &detail::kernel_base::load_forces,
+                               &detail::kernel_base::finish,
+                               &detail::kernel_base::supply_intervals};
+constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,
+                               &detail::kernel_avx2::fill_rows,
+                               &detail::kernel_avx2::affine_v2x4,
+                               &detail::kernel_avx2::blend,
+                               &detail::kernel_avx2::blend_v2,
+                               &detail::kernel_avx2::offsets,
+                               &detail::kernel_avx2::load_forces,
+                               &detail::kernel_avx2::finish,
+                               &detail::kernel_avx2::supply_intervals};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -88,6 +99,7 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
+  if (table_.has_joint_rates()) bounds_.assign(5U * stride_, 0.0);
   if (table_.loaded() && !table_.has_planner_layout()) {
     layout_.assign(table_.planner_layout_size(), 0.0);
     const Status st = attach_planner_layout(table_, layout_.data(), layout_.size());
@@ -107,7 +119,11 @@ Planner::Planner(const Planner& other)
       work_(other.work_),
       band_(other.band_),
       live_(other.live_),
-      use_avx2_(other.use_avx2_) {
+      use_avx2_(other.use_avx2_),
+      supply_on_(other.supply_on_),
+      supply_(other.supply_),
+      drive_{other.drive_[0], other.drive_[1]},
+      bounds_(other.bounds_) {
   // The copy reads its own layout, not the original's.
   if (!layout_.empty())
     static_cast<void>(attach_planner_layout(table_, layout_.data(), layout_.size()));
@@ -130,6 +146,45 @@ Status Planner::set_limits(TorqueLimits limits) noexcept {
 void Planner::reset_limits() noexcept {
   limits_ = table_.limits();
   limits_ok_ = limits_valid(limits_);
+}
+
+Status Planner::set_supply(const Supply& supply) noexcept {
+  if (!table_.has_joint_rates() || bounds_.size() < 5U * stride_) {
+    return Status::ErrorTableNoJointRates;
+  }
+  detail::DriveBounds s, k;
+  const Status st = supply_bounds(supply, table_.limits(), s, k);
+  if (st != Status::Ok) return st;
+  supply_ = supply;
+  drive_[0] = s;
+  drive_[1] = k;
+  supply_on_ = true;
+  return Status::Ok;
+}
+
+void Planner::clear_supply() noexcept { supply_on_ = false; }
+
+// The torque interval of each position at speed v: joint rates qd = g v from the (blended) rate
+// rows, then detail::drive_interval within the torque limits in use.
+void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
+  using namespace detail;  // RowArray names
+  const TableView& t = table_;
+  Scalar* const ts_lo = bounds_.data();
+  Scalar* const ts_hi = ts_lo + stride_;
+  Scalar* const tk_lo = ts_hi + stride_;
+  Scalar* const tk_hi = tk_lo + stride_;
+  const int r = hb.row;
+  Scalar* const rate = tk_hi + stride_;  // scratch: blended rates
+  const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
+  const Scalar wb = hb.w;
+  const Scalar wa = 1.0 - wb;
+  const auto rates = [&](int a) noexcept -> const Scalar* {
+    if (hb.w == 0.0) return t.row_array(r, a);
+    K.blend(rate, t.row_array(r, a), t.row_array(r + 1, a), wa, wb, p);
+    return rate;
+  };
+  K.supply_intervals(ts_lo, ts_hi, rates(kRowRateS), v, drive_[0], limits_.ts_max, p);
+  K.supply_intervals(tk_lo, tk_hi, rates(kRowRateK), v, drive_[1], limits_.tk_max, p);
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
@@ -254,7 +309,14 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar tsm = limits_.ts_max;
   const Scalar tkm = limits_.tk_max;
   const Scalar mu = t.mu();
-  const Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
+  Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
+  if (supply_on_) {
+    build_supply(hb, velocity, p);
+    L.ts_lo = bounds_.data();
+    L.ts_hi = L.ts_lo + stride_;
+    L.tk_lo = L.ts_hi + stride_;
+    L.tk_hi = L.tk_lo + stride_;
+  }
 
   CapabilityMatrix& R = out.capability;
   ScanResult res;

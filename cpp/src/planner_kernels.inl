@@ -19,9 +19,12 @@ namespace {
 // friction). The row fill and the band search differ only in which operand is broadcast, so
 // every path decides every entry identically.
 
-// Samples j0..j0+3 at the one position i (one row of R).
-inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0,
-                    const SdfeBounds<V4>& bounds) noexcept {
+// Samples j0..j0+3 at the one position i (one row of R), the torque test as the interval
+// [lo, hi] of this position: (-max, max) without a supply, which decides every value as
+// |tau| <= max does (NaN included), so one body serves both (R is the full-matrix path, not the
+// search: code size over the few instructions per row).
+inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0, V4 ts_lo,
+                    V4 ts_hi, V4 tk_lo, V4 tk_hi, V4 mu) noexcept {
   using detail::load4;
   using detail::splat;
   const V4 Fx = load4(fx + j0);
@@ -30,7 +33,7 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
   const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
   const V4 dx = Fx - splat(m.zx[i]);
   const V4 dy = Fy - splat(m.zy[i]);
-  return detail::sdfe_inside(ts, tk, dx, dy, bounds);
+  return detail::sdfe_inside_interval(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu);
 }
 
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
@@ -49,7 +52,7 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 // empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
 // work, never a different answer. Every lane sums its terms in the test order, so the choice does
 // not depend on the ISA or on which blocks were still alive.
-template <bool kWriteR>
+template <bool kSupply>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
                      const Limits& L, std::int32_t* passed, int peak, Scalar* band,
                      int* live) noexcept {
@@ -62,6 +65,11 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const int nb = (ntd + 3) / 4;
   const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
+  // The intervals' arrays in locals: the band state's stores cannot alias them then.
+  [[maybe_unused]] const Scalar* const ts_lo = L.ts_lo;
+  [[maybe_unused]] const Scalar* const ts_hi = L.ts_hi;
+  [[maybe_unused]] const Scalar* const tk_lo = L.tk_lo;
+  [[maybe_unused]] const Scalar* const tk_hi = L.tk_hi;
   // Block b's state: band[12 b ..] = alive mask (4 lanes), samples passed, summed term.
   const auto state = [band](int b) noexcept { return band + 12 * static_cast<std::ptrdiff_t>(b); };
   struct Lanes {
@@ -81,7 +89,8 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     std::memcpy(state(b) + 4, &x.passed, sizeof x.passed);
     std::memcpy(state(b) + 8, &x.sum, sizeof x.sum);
   };
-  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4.
+  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4 (the torque box as |tau| <= max
+  // without a supply: the same decisions, fewer operations on the hot path).
   const auto test = [&](int b, int j, Lanes& x) noexcept {
     const V4 Fx = splat(fx[j]);
     const V4 Fy = splat(fy[j]);
@@ -90,7 +99,13 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 tk = load4(m.a10 + i) * Fx + load4(m.a11 + i) * Fy + load4(m.c1 + i);
     const V4 dx = Fx - load4(m.zx + i);
     const V4 dy = Fy - load4(m.zy + i);
-    const M4 ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
+    M4 ok;
+    if constexpr (kSupply) {
+      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
+                                        load4(tk_lo + i), load4(tk_hi + i), bounds.mu);
+    } else {
+      ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
+    }
     x.alive = x.alive & ok;
     x.passed += keep_lanes(one, x.alive);
     x.sum += ts * ts * its2 + tk * tk * itk2;  // read only for lanes alive at the end
@@ -139,7 +154,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   }
   res.tests = static_cast<std::int64_t>((decided[0] + decided[1]) + (decided[2] + decided[3])) -
               (4 * nb - ntd);
-  if (kWriteR) {
+  if (passed != nullptr) {
     // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
     for (int b = 0; b + 1 < nb; ++b) detail::store_int4(passed + 4 * b, load4(state(b) + 4));
     std::int32_t last[4];
@@ -167,8 +182,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                 std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
-  return passed != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
-                           : scan_band<false>(m, p, s, fx, fy, L, nullptr, peak, band, live);
+  // One instantiation per torque test (the record is written, or not, after the search).
+  return L.ts_lo != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
+                            : scan_band<false>(m, p, s, fx, fy, L, passed, peak, band, live);
 }
 
 // o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
@@ -286,6 +302,8 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const Scalar* const zy = m.zy + best;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
+  const bool supply = L.ts_lo != nullptr;
+  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm);
   const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
@@ -303,9 +321,17 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
     // smallest wins, ties to the first.
     const V4 dyf = Fy - load4(zy + j);
-    const V4 m_knee = vdiv(vtkm - vabs(tk), vsqrt(b10 * b10 + b11 * b11));
     const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
-    V4 v = vdiv(vtsm - vabs(ts), vsqrt(b00 * b00 + b01 * b01));
+    // Distance to the nearer end of each torque interval, min(hi - tau, tau - lo) (negative
+    // outside it): the supply's intervals, or (-max, max), where it is max - |tau| bit for bit
+    // (tau - (-max) is tau + max, and rounding keeps the smaller of the two the smaller).
+    const int at = best + j;
+    const V4 s_hi = (supply ? load4(L.ts_hi + at) : vtsm) - ts;
+    const V4 s_lo = ts - (supply ? load4(L.ts_lo + at) : n_tsm);
+    const V4 k_hi = (supply ? load4(L.tk_hi + at) : vtkm) - tk;
+    const V4 k_lo = tk - (supply ? load4(L.tk_lo + at) : n_tkm);
+    const V4 m_knee = vdiv(select(k_hi > k_lo, k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
+    V4 v = vdiv(select(s_hi > s_lo, s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
     V4 code = splat(0.0);
     M4 lt = v > m_knee;
     v = select(lt, m_knee, v);
@@ -330,15 +356,46 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   return effort;
 }
 
+void supply_intervals(Scalar* __restrict lo, Scalar* __restrict hi, const Scalar* __restrict g,
+                      Scalar v, const DriveBounds& d, Scalar tau_max, int p) noexcept {
+  // detail::drive_interval (supply.hpp) per lane: the same operations in the same order, the
+  // comparisons written as select (a < b as b > a), so every ISA and the scalar form agree.
+  using detail::load4;
+  using detail::select;
+  using detail::splat;
+  const V4 vv = splat(v), b = splat(d.b), kv = splat(d.kv);
+  const V4 n_ic = splat(-d.ic), n_av = splat(-d.av), ic = splat(d.ic), av = splat(d.av);
+  const V4 tmax = splat(tau_max), n_tmax = splat(-tau_max);
+  const auto put = [](Scalar* dst, V4 x) noexcept { std::memcpy(dst, &x, sizeof x); };
+  for (int i = 0; i < p; i += 4) {
+    const V4 qd = load4(g + i) * vv;
+    const V4 fr = b * qd;
+    const V4 emf = kv * qd;
+    const V4 lo_i = n_ic - fr;
+    const V4 lo_v = n_av - emf;
+    const V4 hi_i = ic - fr;
+    const V4 hi_v = av - emf;
+    const V4 l1 = select(lo_i > n_tmax, lo_i, n_tmax);
+    const V4 h1 = select(tmax > hi_i, hi_i, tmax);
+    put(lo + i, select(lo_v > l1, lo_v, l1));
+    put(hi + i, select(h1 > hi_v, hi_v, h1));
+  }
+}
+
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                std::uint8_t* R) noexcept {
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
   using detail::splat;
-  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
+  const bool supply = L.ts_lo != nullptr;
+  const V4 mu = splat(L.mu);
   for (int i = 0; i < p; ++i) {
     std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
+    const V4 ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm),
+             ts_hi = splat(supply ? L.ts_hi[i] : L.tsm);
+    const V4 tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm),
+             tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
     for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = test_row4(m, i, fx, fy, j0, bounds);
+      const M4 ok = test_row4(m, i, fx, fy, j0, ts_lo, ts_hi, tk_lo, tk_hi, mu);
       const int lanes = s - j0 < 4 ? s - j0 : 4;
       for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
     }

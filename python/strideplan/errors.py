@@ -34,12 +34,15 @@ __all__ = [
     "StrideplanError",
     "SweepConfigError",
     "SweepDatasetError",
+    "SupplyCurrentError",
+    "SupplyInputError",
     "TableChecksumError",
     "TableError",
     "TableFileError",
     "TableFormatError",
     "TableMagicError",
     "TableMisalignedError",
+    "TableNoJointRatesError",
     "TableNonFiniteError",
     "TableShapeError",
     "TableTruncatedError",
@@ -166,6 +169,14 @@ class SchedulerUnreachableError(StrideplanError, OSError):
     """No Dask scheduler answers at the address given to a sweep."""
 
 
+class SupplyInputError(StrideplanError, ValueError):
+    """A supply parameter is not finite or not positive (:mod:`strideplan.supply`)."""
+
+
+class SupplyCurrentError(SupplyInputError):
+    """A drive's current limit implies more torque than the torque limit it is used with."""
+
+
 class TableError(StrideplanError):
     """Base class of table file problems."""
 
@@ -204,6 +215,10 @@ class TableShapeError(TableFormatError):
 
 class TableNonFiniteError(TableFormatError):
     """A stored real is NaN or infinite."""
+
+
+class TableNoJointRatesError(TableError, ValueError):
+    """A supply limit was asked of a table without joint rates (format version 1)."""
 
 
 class TableMisalignedError(TableError, ValueError):
@@ -261,6 +276,18 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorRowsCapacity": (
         RowsCapacityError,
         "use a ConstraintRows sized for at least as many samples as asked for",
+    ),
+    "ErrorSupplyInvalid": (
+        SupplyInputError,
+        "give finite positive supply parameters (friction may be 0)",
+    ),
+    "ErrorSupplyCurrent": (
+        SupplyCurrentError,
+        "lower the current limit to at most torque limit / (gear ratio x kt)",
+    ),
+    "ErrorTableNoJointRates": (
+        TableNoJointRatesError,
+        "tabulate the table in format version 2 (strideplan tabulate --format-version 2)",
     ),
 }
 
