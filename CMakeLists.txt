@@ -15,6 +15,8 @@ option(STRIDEPLAN_BUILD_PYTHON "Build the strideplan._core extension" OFF)
 option(STRIDEPLAN_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 set(STRIDEPLAN_SANITIZE "" CACHE STRING
                                  "Sanitizers for strideplan's own targets, e.g. address,undefined")
+option(STRIDEPLAN_WERROR "Compiler warnings of strideplan's own targets are errors" OFF)
+option(STRIDEPLAN_FUZZ "Build the libFuzzer targets of tests/fuzz (Clang)" OFF)
 
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -33,6 +35,19 @@ option(STRIDEPLAN_INSTALL_TABLES "Install tables/*.sptable to DATADIR/strideplan
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEigen.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanWarnings.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake) # strideplan_embed_table()
+
+# Fuzzing: every target of this build (core and offline library included) gets libFuzzer's
+# coverage instrumentation and ASan/UBSan, so the fuzzer is guided by the library's branches and
+# a memory error or undefined behaviour anywhere is a finding; the fuzz executables link
+# libFuzzer itself (tests/fuzz/CMakeLists.txt).
+if(STRIDEPLAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "STRIDEPLAN_FUZZ needs Clang (libFuzzer), e.g. CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp @ONLY)
@@ -117,6 +132,9 @@ endif()
 if(STRIDEPLAN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+if(STRIDEPLAN_BUILD_TESTS OR STRIDEPLAN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(STRIDEPLAN_BUILD_BENCH)

@@ -2,6 +2,9 @@
 function(strideplan_target_warnings tgt)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wshadow)
+    if(STRIDEPLAN_WERROR)
+      target_compile_options(${tgt} PRIVATE -Werror)
+    endif()
     if(STRIDEPLAN_SANITIZE)
       target_compile_options(${tgt} PRIVATE -fsanitize=${STRIDEPLAN_SANITIZE}
                                             -fno-omit-frame-pointer -fno-sanitize-recover=all)

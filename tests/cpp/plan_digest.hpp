@@ -80,7 +80,10 @@ void write_plan(Put&& put, const char* name, int demand, strideplan::Status st,
   for (int j = 0; j < r.n_samples; ++j) {
     Line l;
     head(l).str("j=").num(j).str(" ts=").bits(r.torques(j, 0)).str(" tk=").bits(r.torques(j, 1));
-    l.str(" margin=").bits(r.margins[j]).str(" binding=").num(static_cast<int>(r.binding[j]));
+    l.str(" margin=")
+        .bits(r.margins[j])
+        .str(" binding=")
+        .num(static_cast<int>(r.binding[static_cast<std::size_t>(j)]));
     put(l.c_str());
   }
 }

@@ -330,7 +330,7 @@ TEST_CASE("every bad argument returns its status and clears the rows") {
 TEST_CASE("constraints() allocates nothing on any path") {
   {
     const long a0 = g_allocs.load();
-    auto* p = new int(3);
+    int* volatile p = new int(3);      // volatile: no allocation elision (Clang elides new/delete)
     CHECK(g_allocs.load() - a0 == 1);  // the counter sees allocations: a zero below means something
     delete p;
   }

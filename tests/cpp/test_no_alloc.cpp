@@ -44,8 +44,9 @@ Counted count_1000(F&& f) {
 
 TEST_CASE("the counter sees allocations (so a zero below means something)") {
   const long a0 = g_allocs.load();
-  auto* p = new int(3);
-  auto* q = new (std::align_val_t{64}) double[5];
+  // volatile: the pointers escape, so the compiler may not elide the allocations (Clang does)
+  int* volatile p = new int(3);
+  double* volatile q = new (std::align_val_t{64}) double[5];
   CHECK(g_allocs.load() - a0 == 2);
   delete p;
   ::operator delete[](q, std::align_val_t{64});

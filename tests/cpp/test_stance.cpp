@@ -74,7 +74,8 @@ TEST_CASE("stance_coefficients: static weight, the two-link Jacobian maps, zeros
     CHECK(cell[8] == doctest::Approx(0.0).epsilon(1e-12).scale(weight));
     CHECK(cell[9] == doctest::Approx(-weight).epsilon(1e-12));
     // Tinv (0:4) = -J_u^T with J_u = d foot / d (u1, u2), T (12:16) its inverse.
-    const double q1 = q[4 * b + 2], q12 = q1 + q[4 * b + 3];
+    const auto qb = static_cast<std::size_t>(4 * b);
+    const double q1 = q[qb + 2], q12 = q1 + q[qb + 3];
     const double j00 = -kL1 * std::sin(q1) - kL2 * std::sin(q12), j01 = -kL2 * std::sin(q12);
     const double j10 = kL1 * std::cos(q1) + kL2 * std::cos(q12), j11 = kL2 * std::cos(q12);
     CHECK(cell[0] == doctest::Approx(-j00).epsilon(1e-12));

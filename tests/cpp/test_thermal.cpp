@@ -113,7 +113,7 @@ TEST_CASE("no heap allocation per update, on success and error paths") {
   CHECK(e3 == Status::ErrorThermalInput);
   CHECK(after == before);
   // the counter works
-  int* p = new int(3);
+  int* volatile p = new int(3);  // volatile: no allocation elision (Clang elides new/delete)
   CHECK(g_allocs.load() == after + 1);
   delete p;
 }
