@@ -20,7 +20,8 @@ set(_strideplan_tests
     test_stance
     test_table_io
     test_table_view
-    test_thermal)
+    test_thermal
+    test_threads)
 foreach(name ${_strideplan_tests})
   add_executable(strideplan_${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   target_link_libraries(strideplan_${name} PRIVATE strideplan::strideplan doctest::doctest

@@ -1,7 +1,7 @@
 /// @file fuzz_thermal.cpp
 /// libFuzzer target: the online thermal estimator (strideplan::ThermalEstimator, thesis eq. 4.2)
 /// with fuzzer-chosen parameters and a sequence of fixed-step updates, variable-step updates and
-/// resets, against its contract: parameters accepted exactly when documented valid; each call Ok
+/// resets, against its contract: only documented-valid parameters accepted; each call Ok
 /// or ErrorThermalInput as documented, the state unchanged on error; an Ok step gives a finite
 /// temperature, the exact-step formula's, never below ambient when the rise was not.
 #include <cmath>
@@ -23,14 +23,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const bool valid = std::isfinite(C) && C > 0.0 && std::isfinite(H) && H > 0.0 &&
                      std::isfinite(R) && R >= 0.0 && std::isfinite(Ta) && std::isfinite(dt) &&
                      dt > 0.0;
-  FUZZ_CHECK(est.valid() == valid);
+  // Accepted parameters are documented-valid (a narrower accepted range is allowed: parameters
+  // whose derived coefficients would overflow).
+  FUZZ_CHECK(!est.valid() || valid);
+  // ... but every physical motor is accepted.
+  const auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
+  if (in(C, 1e-3, 1e6) && in(H, 1e-3, 1e6) && in(R, 0.0, 1e3) && in(Ta, -273.15, 1e3) &&
+      in(dt, 1e-6, 10.0)) {
+    FUZZ_CHECK(est.valid());
+  }
   for (int step = 0; step < 64 && !r.empty(); ++step) {
     const std::uint8_t op = r.u8() % 3;
     const double before = est.temperature();
     const double rise = est.rise();
     double T = -12345.0;
     Status st = Status::Ok;
-    bool accept = valid;
+    bool accept = est.valid();
     if (op == 0) {
       const double i = r.num(60.0);
       st = est.update(i, T);
