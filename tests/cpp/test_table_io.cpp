@@ -132,7 +132,7 @@ TEST_CASE("a file longer than its file_size is rejected -> ErrorTableShape") {
   std::remove(path.c_str());
 }
 
-TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
+TEST_CASE("step 1: size and magic -> ErrorTableMagic") {
   auto b = good();
   EnvelopeTable t;
   CHECK(strideplan::load_table_from_memory(nullptr, 0, t) == Status::ErrorTableMagic);
@@ -147,7 +147,7 @@ TEST_CASE("check 1: size and magic -> ErrorTableMagic") {
   CHECK(load(m) == Status::ErrorTableMagic);
 }
 
-TEST_CASE("check 2: format version -> ErrorTableVersion") {
+TEST_CASE("step 2: format version -> ErrorTableVersion") {
   for (std::uint32_t v : {0U, 2U, 0xFFFFFFFFU}) {
     sptest::TableSpec s = sptest::synthetic_spec(2, 5);
     s.version = v;
@@ -155,7 +155,7 @@ TEST_CASE("check 2: format version -> ErrorTableVersion") {
   }
 }
 
-TEST_CASE("check 3: fewer bytes than file_size -> ErrorTableTruncated") {
+TEST_CASE("step 3: fewer bytes than file_size -> ErrorTableTruncated") {
   const auto b = good();
   for (std::size_t cut : {std::size_t{1}, std::size_t{8}, b.size() / 2, b.size() - 136}) {
     CHECK(load(std::vector<std::uint8_t>(b.begin(), b.end() - static_cast<long>(cut))) ==
@@ -166,7 +166,7 @@ TEST_CASE("check 3: fewer bytes than file_size -> ErrorTableTruncated") {
   CHECK(load(m) == Status::ErrorTableTruncated);
 }
 
-TEST_CASE("check 4: CRC-32 -> ErrorTableChecksum") {
+TEST_CASE("step 5: CRC-32 -> ErrorTableChecksum") {
   const auto b = good();
   for (std::size_t at : {std::size_t{40}, std::size_t{140}, b.size() / 2, b.size() - 9}) {
     auto m = b;
@@ -178,7 +178,7 @@ TEST_CASE("check 4: CRC-32 -> ErrorTableChecksum") {
   CHECK(load(m) == Status::ErrorTableChecksum);
 }
 
-TEST_CASE("check 5: shape -> ErrorTableShape") {
+TEST_CASE("steps 4, 6, 8: shape -> ErrorTableShape") {
   using Spec = sptest::TableSpec;
   auto shape = [](void (*edit)(Spec&)) {
     Spec s = sptest::synthetic_spec(3, 6);
@@ -196,6 +196,13 @@ TEST_CASE("check 5: shape -> ErrorTableShape") {
   CHECK(shape([](Spec& s) { s.ts_max = 0.0; }) == Status::ErrorTableShape);
   CHECK(shape([](Spec& s) { s.tk_max = -3.0; }) == Status::ErrorTableShape);
   CHECK(shape([](Spec& s) { s.mu = 0.0; }) == Status::ErrorTableShape);
+  // Torque limits outside the physical range (types.hpp): a denormal or a 1e200 limit made the
+  // planner's effort 0 * inf.
+  CHECK(shape([](Spec& s) { s.ts_max = 5e-324; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.tk_max = 1e200; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.ts_max = strideplan::kMaxTorqueLimit * 1.000001; }) ==
+        Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.ts_max = strideplan::kMinTorqueLimit; }) == Status::Ok);
   CHECK(shape([](Spec& s) { s.valid[3] = 2; }) == Status::ErrorTableShape);
   // Sizes: H = 0, P = 1 (the writer lays out what it is given; the sizes then disagree or are
   // too small), and a file_size that is self-consistent but not the one H, P, L give.
@@ -227,7 +234,7 @@ TEST_CASE("check 5: shape -> ErrorTableShape") {
   CHECK(load(b) == Status::ErrorTableShape);
 }
 
-TEST_CASE("check 6: a NaN/inf real -> ErrorTableNonFinite") {
+TEST_CASE("step 7: a NaN/inf real -> ErrorTableNonFinite") {
   using Spec = sptest::TableSpec;
   auto nonfinite = [](void (*edit)(Spec&)) {
     Spec s = sptest::synthetic_spec(3, 6);
@@ -242,6 +249,16 @@ TEST_CASE("check 6: a NaN/inf real -> ErrorTableNonFinite") {
   CHECK(nonfinite([](Spec& s) { s.v_max = kInf; }) == Status::ErrorTableNonFinite);
   CHECK(nonfinite([](Spec& s) { s.mu = kNaN; }) == Status::ErrorTableNonFinite);
   CHECK(nonfinite([](Spec& s) { s.gravity = kNaN; }) == Status::ErrorTableNonFinite);
+  // Step 7 (finite) comes before step 8 (parameters): a NaN x0 beside a negative dx is
+  // non-finite, whichever field a reader looks at first.
+  CHECK(nonfinite([](Spec& s) {
+          s.x0 = kNaN;
+          s.dx = -1.0;
+        }) == Status::ErrorTableNonFinite);
+  CHECK(nonfinite([](Spec& s) {
+          s.ts_max = -1.0;
+          s.coeffs[5] = kInf;
+        }) == Status::ErrorTableNonFinite);
   // an invalid cell's coefficients are reals too
   CHECK(nonfinite([](Spec& s) {
           s.valid[0] = 0;
@@ -319,7 +336,7 @@ TEST_CASE("SHA-256 of the leg description: FIPS 180-4 examples and every padding
         "13f05a0b594787f5ecd315edc96141bd3243203d1b7d4f0836f37308b276ba98");
 }
 
-TEST_CASE("check 7: a leg description that does not match its SHA-256 -> ErrorTableShape") {
+TEST_CASE("step 9: a leg description that does not match its SHA-256 -> ErrorTableShape") {
   using Spec = sptest::TableSpec;
   Spec ok = sptest::synthetic_spec(3, 7, {4});
   CHECK(load(sptest::write_table(ok)) == Status::Ok);
