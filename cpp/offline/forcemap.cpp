@@ -12,11 +12,13 @@
 namespace strideplan {
 namespace {
 
-/// Intersect `[lo, hi]` with `{fx : |a fx + b| <= lim}`; false if it becomes empty outright.
-bool clip_slab(double a, double b, double lim, double& lo, double& hi) noexcept {
-  if (a == 0.0) return std::fabs(b) <= lim;
-  double l = (-lim - b) / a;
-  double h = (lim - b) / a;
+/// Intersect `[lo, hi]` with `{fx : |a (fx - x0) + c| <= lim}`; false if it becomes empty
+/// outright. The slab in the torque test's own terms (`tau = Tinv (F - F_za)`, x0 = F_za,x,
+/// c = Tinv_1 (F_y - F_za,y)): no product such as `a x0` that overflows where the test does not.
+bool clip_slab(double a, double x0, double c, double lim, double& lo, double& hi) noexcept {
+  if (a == 0.0) return std::fabs(c) <= lim;
+  double l = x0 + (-lim - c) / a;
+  double h = x0 + (lim - c) / a;
   if (l > h) std::swap(l, h);
   lo = std::max(lo, l);
   hi = std::min(hi, h);
@@ -83,8 +85,8 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
       double lo = zf[0] - mu * dy;
       double hi = zf[0] + mu * dy;
       const double ey = fy - za[1];
-      if (!clip_slab(ti[0], ey * ti[1] - ti[0] * za[0], ts_max, lo, hi)) continue;
-      if (!clip_slab(ti[2], ey * ti[3] - ti[2] * za[0], tk_max, lo, hi)) continue;
+      if (!clip_slab(ti[0], za[0], ey * ti[1], ts_max, lo, hi)) continue;
+      if (!clip_slab(ti[2], za[0], ey * ti[3], tk_max, lo, hi)) continue;
       // A bound that is NaN (configuration values so large that their products overflow) admits
       // nothing the exact test would: sdfe_contains sees the same overflow.
       if (std::isnan(lo) || std::isnan(hi)) continue;

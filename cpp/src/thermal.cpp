@@ -22,6 +22,12 @@ ThermalEstimator::ThermalEstimator(double C, double H, double R, double T_ambien
       gain_(0.0),
       valid_(positive(C) && positive(H) && std::isfinite(R) && R >= 0.0 &&
              std::isfinite(T_ambient) && positive(dt)) {
+  // Each step is a convex combination of the rise and I^2 R / H (weights e^{-H dt/C} and its
+  // complement), so the rise stays within [min, max] of its start and the steady-state rise at
+  // kMaxCurrent: when that rise, and the temperature it gives, are finite, every estimate is.
+  // (A denormal H made R / H infinite and the gain inf * 0 = NaN.)
+  const double rise_max = (R / H) * kMaxCurrent * kMaxCurrent;
+  valid_ = valid_ && std::isfinite(rise_max) && std::isfinite(T_ambient + rise_max);
   if (valid_) {
     decay_ = std::exp(-H * dt / C);
     gain_ = (R / H) * (1.0 - decay_);
@@ -46,8 +52,11 @@ Status ThermalEstimator::update(double current, double dt, double& temperature) 
 }
 
 Status ThermalEstimator::reset(double temperature) noexcept {
-  if (!valid_ || !std::isfinite(temperature)) return Status::ErrorThermalInput;
-  theta_ = temperature - T_ambient_;
+  const double theta = temperature - T_ambient_;
+  if (!valid_ || !std::isfinite(theta) || !std::isfinite(T_ambient_ + theta)) {
+    return Status::ErrorThermalInput;
+  }
+  theta_ = theta;
   return Status::Ok;
 }
 

@@ -24,8 +24,9 @@ class ThermalEstimator {
   /// \param[in] R winding resistance [ohm] (terminal to terminal, HT05001: 0.791)
   /// \param[in] T_ambient ambient temperature [deg C]; the estimate starts there
   /// \param[in] dt fixed control period [s] used by `update(current, temperature)`
-  /// Invalid parameters (non-finite, C/H/dt <= 0, R < 0) leave the estimator invalid: `valid()`
-  /// is false and every update returns `Status::ErrorThermalInput`.
+  /// Invalid parameters (non-finite, C/H/dt <= 0, R < 0, or a steady-state rise at kMaxCurrent,
+  /// `R kMaxCurrent^2 / H`, or the temperature it gives, that overflows) leave the estimator
+  /// invalid: `valid()` is false and every update returns `Status::ErrorThermalInput`.
   ThermalEstimator(double C, double H, double R, double T_ambient, double dt) noexcept;
 
   /// One fixed-period step with winding current `current` [A] held over `dt`.
@@ -42,6 +43,8 @@ class ThermalEstimator {
   [[nodiscard]] Status update(double current, double dt, double& temperature) noexcept;
 
   /// Set the estimate (e.g. from a winding resistance measurement, eq. 4.1) [deg C].
+  /// \return `Ok`, or `ErrorThermalInput` (state unchanged) when the temperature, or its rise
+  ///         above ambient, is not finite.
   [[nodiscard]] Status reset(double temperature) noexcept;
 
   [[nodiscard]] double temperature() const noexcept { return T_ambient_ + theta_; }  ///< [deg C]
