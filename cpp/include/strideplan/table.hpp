@@ -107,6 +107,9 @@ inline constexpr std::size_t kTableAlignment = 8;
 /// planner layout (detail::RowArray) the Planner reads per call: an EnvelopeTable always has it;
 /// a view over bytes has it once `attach_planner_layout` gave it memory, else the Planner builds
 /// it into its own workspace at construction. A default-constructed view is empty.
+///
+/// Threads: a validated view is only read (by planners, envelope(), the accessors), so one view
+/// and its attached layout may be shared by any number of threads and planners without locks.
 class TableView {
  public:
   TableView() = default;
