@@ -39,6 +39,13 @@ bool finite_all(const double* p, std::size_t n) noexcept {
   return true;
 }
 
+/// Every |p[k]| <= bound (NaN fails).
+bool within(const double* p, std::size_t n, double bound) noexcept {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(std::fabs(p[k]) <= bound)) return false;
+  return true;
+}
+
 }  // namespace
 
 Status force_map_counts(int n_config, const double* Tinv, const double* F_za, const double* F_zf,
@@ -61,8 +68,15 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
   if (!(std::fabs(grid.fx0) <= kMaxForce) || !(std::fabs(fx_last) <= kMaxForce) ||
       !(std::fabs(grid.fy0) <= kMaxForce) || !(std::fabs(fy_last) <= kMaxForce))
     return Status::ErrorInvalidArgument;
+  // Spacings of at least kMinForceStep (distinct grid forces, wider than the rounding of the
+  // interval bounds below) and F_za, F_zf within kMaxForce: the analytic intervals then differ
+  // from the exact test's by less than a cell, which the endpoint checks correct (F_za of 1e139
+  // and a denormal spacing gave a count of 0 where sdfe_contains admits the force).
+  if (!(grid.dfx >= kMinForceStep) || !(grid.dfy >= kMinForceStep))
+    return Status::ErrorInvalidArgument;
   const auto nc = static_cast<std::size_t>(n_config);
-  if (!finite_all(Tinv, 4 * nc) || !finite_all(F_za, 2 * nc) || !finite_all(F_zf, 2 * nc))
+  if (!finite_all(Tinv, 4 * nc) || !within(F_za, 2 * nc, kMaxForce) ||
+      !within(F_zf, 2 * nc, kMaxForce))
     return Status::ErrorInvalidArgument;
 
   const auto snx = static_cast<std::size_t>(nx);

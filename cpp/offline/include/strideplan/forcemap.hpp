@@ -13,6 +13,9 @@ namespace strideplan {
 /// Largest body force a force-map grid may reach [N]: beyond any leg (a 1 GN load), and small
 /// enough that grid forces, their differences and a friction cone's width stay finite.
 inline constexpr double kMaxForce = 1e9;
+/// Smallest force-map grid spacing [N]: grid forces within kMaxForce stay distinct, and the
+/// rounding of the counter's interval bounds stays below one cell.
+inline constexpr double kMinForceStep = 1e-6;
 
 /// Regular grid of body forces: `fx_i = fx0 + i * dfx` (i < nx), `fy_j = fy0 + j * dfy` (j < ny),
 /// both computed exactly like that (one multiply, one add) so callers can rebuild the axes.
@@ -51,17 +54,19 @@ struct ForceGrid {
 ///
 /// \param[in] n_config number of configurations, >= 0
 /// \param[in] Tinv n_config row-major 2x2 body force -> actuator torque maps (4 * n_config values)
-/// \param[in] F_za n_config body forces at zero actuator torque [N] (2 * n_config values)
-/// \param[in] F_zf n_config body forces at zero foot force [N] (2 * n_config values)
+/// \param[in] F_za n_config body forces at zero actuator torque [N] (2 * n_config values, each
+///            within +-kMaxForce)
+/// \param[in] F_zf n_config body forces at zero foot force [N] (2 * n_config values, each
+///            within +-kMaxForce)
 /// \param[in] ts_max shoulder torque limit [N m], in [kMinTorqueLimit, kMaxTorqueLimit]
 /// \param[in] tk_max knee torque limit [N m], in [kMinTorqueLimit, kMaxTorqueLimit]
 /// \param[in] mu foot friction coefficient, finite, >= 0
-/// \param[in] grid the force grid (finite, positive spacings, nx, ny >= 1, every grid force
-///            within +-kMaxForce)
+/// \param[in] grid the force grid (finite, spacings >= kMinForceStep, nx, ny >= 1, every grid
+///            force within +-kMaxForce)
 /// \param[out] counts ny * nx row-major counts (row j is `fy_j`); untouched on error
 /// \return `Ok`, or `ErrorInvalidArgument` for a negative count, a null pointer, a non-finite or
 ///         a torque limit outside the physical range (types.hpp), a non-finite or negative
-///         friction, a bad grid, or a non-finite configuration value.
+///         friction, a bad grid, or a non-finite or out-of-range configuration value.
 [[nodiscard]] Status force_map_counts(int n_config, const double* Tinv, const double* F_za,
                                       const double* F_zf, double ts_max, double tk_max, double mu,
                                       const ForceGrid& grid, std::int32_t* counts) noexcept;
