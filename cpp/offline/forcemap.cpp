@@ -12,11 +12,13 @@
 namespace strideplan {
 namespace {
 
-/// Intersect `[lo, hi]` with `{fx : |a fx + b| <= lim}`; false if it becomes empty outright.
-bool clip_slab(double a, double b, double lim, double& lo, double& hi) noexcept {
-  if (a == 0.0) return std::fabs(b) <= lim;
-  double l = (-lim - b) / a;
-  double h = (lim - b) / a;
+/// Intersect `[lo, hi]` with `{fx : |a (fx - x0) + c| <= lim}`; false if it becomes empty
+/// outright. The slab in the torque test's own terms (`tau = Tinv (F - F_za)`, x0 = F_za,x,
+/// c = Tinv_1 (F_y - F_za,y)): no product such as `a x0` that overflows where the test does not.
+bool clip_slab(double a, double x0, double c, double lim, double& lo, double& hi) noexcept {
+  if (a == 0.0) return std::fabs(c) <= lim;
+  double l = x0 + (-lim - c) / a;
+  double h = x0 + (lim - c) / a;
   if (l > h) std::swap(l, h);
   lo = std::max(lo, l);
   hi = std::min(hi, h);
@@ -34,6 +36,13 @@ int index_of(double t, int n, bool up) noexcept {
 bool finite_all(const double* p, std::size_t n) noexcept {
   for (std::size_t k = 0; k < n; ++k)
     if (!std::isfinite(p[k])) return false;
+  return true;
+}
+
+/// Every |p[k]| <= bound (NaN fails).
+bool within(const double* p, std::size_t n, double bound) noexcept {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(std::fabs(p[k]) <= bound)) return false;
   return true;
 }
 
@@ -59,8 +68,15 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
   if (!(std::fabs(grid.fx0) <= kMaxForce) || !(std::fabs(fx_last) <= kMaxForce) ||
       !(std::fabs(grid.fy0) <= kMaxForce) || !(std::fabs(fy_last) <= kMaxForce))
     return Status::ErrorInvalidArgument;
+  // Spacings of at least kMinForceStep (distinct grid forces, wider than the rounding of the
+  // interval bounds below) and F_za, F_zf within kMaxForce: the analytic intervals then differ
+  // from the exact test's by less than a cell, which the endpoint checks correct (F_za of 1e139
+  // and a denormal spacing gave a count of 0 where sdfe_contains admits the force).
+  if (!(grid.dfx >= kMinForceStep) || !(grid.dfy >= kMinForceStep))
+    return Status::ErrorInvalidArgument;
   const auto nc = static_cast<std::size_t>(n_config);
-  if (!finite_all(Tinv, 4 * nc) || !finite_all(F_za, 2 * nc) || !finite_all(F_zf, 2 * nc))
+  if (!finite_all(Tinv, 4 * nc) || !within(F_za, 2 * nc, kMaxForce) ||
+      !within(F_zf, 2 * nc, kMaxForce))
     return Status::ErrorInvalidArgument;
 
   const auto snx = static_cast<std::size_t>(nx);
@@ -83,8 +99,8 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
       double lo = zf[0] - mu * dy;
       double hi = zf[0] + mu * dy;
       const double ey = fy - za[1];
-      if (!clip_slab(ti[0], ey * ti[1] - ti[0] * za[0], ts_max, lo, hi)) continue;
-      if (!clip_slab(ti[2], ey * ti[3] - ti[2] * za[0], tk_max, lo, hi)) continue;
+      if (!clip_slab(ti[0], za[0], ey * ti[1], ts_max, lo, hi)) continue;
+      if (!clip_slab(ti[2], za[0], ey * ti[3], tk_max, lo, hi)) continue;
       // A bound that is NaN (configuration values so large that their products overflow) admits
       // nothing the exact test would: sdfe_contains sees the same overflow.
       if (std::isnan(lo) || std::isnan(hi)) continue;
