@@ -40,6 +40,7 @@ from .planner import Planner
 from .stance import reachable_x, stride_states
 from .studies import SEED_KNEE_RATIO
 from .studies import write_csv as _write_rows
+from .supply import Supply
 from .tabulate import Table, tabulate
 
 __all__ = [
@@ -53,6 +54,7 @@ __all__ = [
     "peak_torque_planner",
     "planner_top_speed",
     "scaled_drive_inertia",
+    "supply_planner",
     "table_grid",
     "top_speed_study",
 ]
@@ -94,6 +96,27 @@ def peak_torque_planner(
     x = table_grid(leg, height=height, dx=dx)
     table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x)
     return table, Planner(table, max_samples=table.n_positions)
+
+
+def supply_planner(
+    leg: Leg,
+    *,
+    bus_voltage: float = 48.0,
+    height: float = DEFAULT_HEIGHT,
+    v_max: float = TABLE_V_MAX,
+    dx: float = DEFAULT_DX,
+) -> tuple[Table, Planner]:
+    """As :func:`peak_torque_planner`, with the supply limit of the thesis's HT05001 drives at
+    ``bus_voltage`` [V] (:meth:`strideplan.supply.Supply.thesis`, docs/supply.md) on top of the
+    peak torques: a version-2 table (joint rates per unit speed) and a planner with that supply.
+
+    The drives are the front or rear leg's by the name the leg starts with (a variant such as
+    :func:`scaled_drive_inertia` keeps its base leg's motors).
+    """
+    supply = Supply.thesis(leg.name.split(",")[0].strip(), bus_voltage)
+    x = table_grid(leg, height=height, dx=dx)
+    table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x, format_version=2)
+    return table, Planner(table, max_samples=table.n_positions, supply=supply)
 
 
 def scaled_drive_inertia(

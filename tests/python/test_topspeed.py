@@ -19,6 +19,7 @@ from strideplan.topspeed import (
     peak_torque_planner,
     planner_top_speed,
     scaled_drive_inertia,
+    supply_planner,
 )
 
 H = 0.45
@@ -99,6 +100,30 @@ def test_scaled_drive_inertia() -> None:
     assert scaled_drive_inertia(rear).drive_inertia == pytest.approx((n2, n2))
 
 
+@pytest.mark.parametrize("name", ["front", "rear"])
+def test_supply_top_speed(name: str) -> None:
+    """With the 48 V supply: lower than with the peak torques alone; at the reported speed a
+    chosen stride needs at most 48 V (Plan.required_bus_voltage, from the drive equations), just
+    above it no touchdown is left; a supply of 1e9 V gives the peak-torque top speed."""
+    leg = sp.Leg.front() if name == "front" else sp.Leg.rear()
+    gait = MpcGait()
+    table, peak = peak_torque_planner(leg, height=H, v_max=20.0)
+    v_peak = planner_top_speed(table, peak, height=H, step=1.0, tol=0.02).speed
+    table2, supplied = supply_planner(leg, bus_voltage=48.0, height=H, v_max=20.0)
+    res = planner_top_speed(table2, supplied, height=H, step=1.0, tol=0.02)
+    assert 2.0 < res.speed < v_peak - 0.2
+    foot = gait.profile(table2.dx, res.speed)
+    s = foot.n_samples
+    f = np.array(foot.forces, dtype=np.float64) + np.array([0.0, gait.preload])
+    for k in res.touchdowns:
+        plan = supplied.plan(table2.f_zf(H, res.speed)[k : k + s] + f, height=H, velocity=res.speed)
+        assert plan.feasible
+        assert plan.required_bus_voltage() <= 48.0 * (1 + 1e-9)
+    assert not feasible_touchdowns(table2, supplied, res.next_infeasible, height=H)
+    _, unlimited = supply_planner(leg, bus_voltage=1e9, height=H, v_max=20.0)
+    assert planner_top_speed(table2, unlimited, height=H, step=1.0, tol=0.02).speed == v_peak
+
+
 def test_cli(capsys: pytest.CaptureFixture[str]) -> None:
     from strideplan.__main__ import main
 
@@ -108,6 +133,7 @@ def test_cli(capsys: pytest.CaptureFixture[str]) -> None:
     assert row["leg"] == "rear"
     assert row["forcemap_all"] is None  # infinite: propulsion past the search range
     assert 3.0 < row["planner_peak"] < 15.0
+    assert 2.0 < row["planner_supply_48V"] < row["planner_peak"]
     assert main(["study", "top-speed", "--step", "0"]) == 2
     assert "--step" in capsys.readouterr().err
 

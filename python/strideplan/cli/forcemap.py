@@ -458,14 +458,14 @@ def run_study(args: argparse.Namespace) -> int:
             opts = ", ".join("--" + k for k in given)
             raise StrideplanError(f"{opts}: options of study mpc, not of study voltage")
         return voltage_cli.run(args)
+    if args.kind == "top-speed":  # its planner variants use --bus-voltage too
+        return topspeed_cli.run(args)
     given = [k for k, unset in voltage_cli.VOLTAGE_ONLY.items() if getattr(args, k) != unset]
     if given:
         opts = ", ".join("--" + k.replace("_", "-") for k in given)
         raise StrideplanError(f"{opts}: options of study voltage, not of study {args.kind}")
     if args.kind == "mpc":
         return mpc_cli.run(args)
-    if args.kind == "top-speed":
-        return topspeed_cli.run(args)
     given = [k for k, unset in mpc_cli.MPC_ONLY.items() if getattr(args, k) != unset]
     if given:
         opts = ", ".join("--" + k for k in given)

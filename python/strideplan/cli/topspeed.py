@@ -24,7 +24,8 @@ def add_options(p: argparse.ArgumentParser) -> None:
     grp = p.add_argument_group(
         "study top-speed",
         "both top-speed criteria (also uses --leg as a comma list, --height, the gait options "
-        "of study mpc, --json and --csv)",
+        "of study mpc, --json and --csv; the planner's with and without the supply limit of "
+        "--bus-voltage, default 48 V)",
     )
     grp.add_argument(
         "--step", type=float, default=0.25, help="speed step of the planner's scan [m/s]"
@@ -40,7 +41,12 @@ def add_options(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study top-speed``: the table on stdout (or JSON) and the CSV."""
     from ..mpc import MpcGait
-    from ..topspeed import scaled_drive_inertia, top_speed_study
+    from ..topspeed import (
+        peak_torque_planner,
+        scaled_drive_inertia,
+        supply_planner,
+        top_speed_study,
+    )
 
     csv_path = None if args.csv is None else check_output_file(args.csv)
     if not (math.isfinite(args.step) and args.step > 0):
@@ -58,7 +64,15 @@ def run(args: argparse.Namespace) -> int:
         fore_aft_impulse=args.fore_aft_impulse,
         preload=args.preload,
     )
-    study = top_speed_study(legs, height=args.height, gait=gait, step=args.step)
+    volts = 48.0 if args.bus_voltage is None else float(args.bus_voltage)
+    if not (math.isfinite(volts) and volts > 0):
+        raise StrideplanError(f"--bus-voltage must be a finite voltage > 0 V, got {volts:g}")
+    h = args.height
+    variants = {
+        "peak": lambda leg: peak_torque_planner(leg, height=h),
+        f"supply_{volts:g}V": lambda leg: supply_planner(leg, bus_voltage=volts, height=h),
+    }
+    study = top_speed_study(legs, variants=variants, height=h, gait=gait, step=args.step)
     if csv_path is not None:
         study.write_csv(csv_path)
     if args.json:
