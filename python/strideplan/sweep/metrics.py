@@ -41,6 +41,7 @@ from ..forcemap import force_map, max_speed, workspace_states
 from ..leg import Leg
 from ..stance import foot_rel, solve_ik, stance_chain
 from ..thermal import MotorThermal, gallop_current
+from ..topspeed import peak_torque_planner, planner_top_speed
 from .space import Design, DesignSpace, base_ratios, build_leg
 
 __all__ = [
@@ -263,13 +264,18 @@ def _force_map(leg: Leg, ctx: Context) -> dict[str, float]:
     return out
 
 
-@register_metric("top_speed", columns=["top_speed", "top_speed_forcemap"])
+@register_metric("top_speed", columns=["top_speed", "top_speed_planner", "top_speed_forcemap"])
 def _top_speed(leg: Leg, ctx: Context) -> dict[str, float]:
-    """Top speed [m/s]: ``top_speed_forcemap`` is the force-map estimate, where the propulsive
-    area vanishes (thesis 5.1); ``top_speed`` is the best estimate the library has, today the
-    same (a planner-based estimate takes its place where one exists)."""
-    v = max_speed(leg, shoulder=ctx.workspace(leg))
-    return {"top_speed": v, "top_speed_forcemap": v}
+    """Top speed [m/s]: ``top_speed_planner`` the highest speed at which the planner delivers
+    the weight-supporting gait stance at the design's stride height with its peak torques
+    (:func:`strideplan.topspeed.planner_top_speed`, docs/top-speed.md; 0 when none);
+    ``top_speed_forcemap`` the force-map estimate, where the propulsive area vanishes (thesis
+    5.1); ``top_speed`` the planner's where it finds a feasible speed, else the force map's."""
+    v_map = max_speed(leg, shoulder=ctx.workspace(leg))
+    table, planner = peak_torque_planner(leg, height=ctx.height)
+    v_plan = planner_top_speed(table, planner, height=ctx.height).speed
+    best = v_plan if v_plan > 0 else v_map
+    return {"top_speed": best, "top_speed_planner": v_plan, "top_speed_forcemap": v_map}
 
 
 @register_metric(
