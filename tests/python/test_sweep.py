@@ -199,6 +199,22 @@ def test_gallop_temperature_closed_form() -> None:
     assert "demagnetisation" in rows[2]["error"]
 
 
+def test_bus_voltage_is_the_voltage_study() -> None:
+    """The base design's bus voltage equals ``voltage_study``'s for the thesis's drives (same
+    gallop, table and planner; Supply.thesis), to the bit; another knee gear changes it."""
+    from strideplan.voltage import voltage_study
+
+    speeds = (3.0, 4.0)
+    space = sweep.DesignSpace([sweep.Parameter("gear.knee", values=(5.8, 7.0))])
+    metrics = sweep.metrics.resolve_metrics(["bus_voltage"])
+    rows = [sweep.evaluate(d, space, metrics, Settings(speeds=speeds)) for d in space.grid()]
+    study = voltage_study(sp.Leg.front(), speeds, height=0.45)
+    for v, ref in zip(speeds, study.rows, strict=True):
+        assert ref["feasible"]
+        assert rows[0][f"bus_voltage_v{v:g}"] == ref["v_required"]
+        assert 5.0 < rows[1][f"bus_voltage_v{v:g}"] != ref["v_required"]
+
+
 def test_example_config_is_valid() -> None:
     cfg = sweep.load_config(Path(__file__).resolve().parents[2] / "examples" / "sweep_front.toml")
     assert len(cfg.designs) == 64

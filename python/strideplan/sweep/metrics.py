@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -39,9 +39,13 @@ from ..chain import chain_dynamics_terms
 from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
 from ..forcemap import force_map, max_speed, workspace_states
 from ..leg import Leg
+from ..mpc import MpcGait
+from ..planner import Planner
 from ..stance import foot_rel, solve_ik, stance_chain
+from ..supply import Drive, Supply
 from ..thermal import MotorThermal, gallop_current
 from ..topspeed import peak_torque_planner, planner_top_speed
+from ..voltage import gallop_demand, voltage_table
 from .space import Design, DesignSpace, base_ratios, build_leg
 
 __all__ = [
@@ -303,6 +307,40 @@ def _gallop_temperature(leg: Leg, ctx: Context) -> dict[str, float]:
         _, temps = ctx.motor.simulate_periodic(profile, s.gallop_duration)
         out[f"gallop_temperature_{joint}"] = float(temps[-1])
     out["gallop_temperature"] = max(out.values())
+    return out
+
+
+def _bus_voltage_columns(s: Settings) -> list[str]:
+    return [f"bus_voltage_{speed_tag(v)}" for v in s.speeds]
+
+
+@register_metric("bus_voltage", columns=_bus_voltage_columns)
+def _bus_voltage(leg: Leg, ctx: Context) -> dict[str, float]:
+    """Bus voltage [V] the gallop's planned stride needs at each speed: the planner's stride
+    for the gallop's stance (:func:`strideplan.voltage.gallop_demand`, planned without a supply
+    limit) and :meth:`Plan.required_bus_voltage` with the design's motor at both joints through
+    the design's gear ratios (``max |R i + k_e N qd|``, docs/supply.md); ``nan`` where the
+    planner finds no stride at that speed, ``inf`` where a current limit is exceeded."""
+    ratios = base_ratios(ctx.space.base)
+    if "gear.knee" in ctx.design.values:
+        ratios = (ratios[0], float(ctx.design.values["gear.knee"]))
+    shoulder, knee = (Drive.from_motor(replace(ctx.motor, gear_ratio=r)) for r in ratios)
+    supply = Supply(48.0, shoulder, knee)  # the bus voltage does not enter the requirement
+    speeds = ctx.settings.speeds
+    table = voltage_table(leg, height=ctx.height, v_max=max(speeds))
+    gait = MpcGait()
+    n = max(gait.profile(table.dx, v).n_samples for v in speeds)
+    planner = Planner(table, max_samples=n)
+    out: dict[str, float] = {}
+    for v in speeds:
+        plan = planner.plan(
+            gallop_demand(table, gait, ctx.height, v),
+            height=ctx.height,
+            velocity=v,
+            capability=False,
+        )
+        volts = plan.required_bus_voltage(supply) if plan.feasible else math.nan
+        out[f"bus_voltage_{speed_tag(v)}"] = volts
     return out
 
 
