@@ -60,6 +60,14 @@ def tables() -> dict[str, sp.Table]:
             sp.Leg.front(), [0.40, 0.45], [0.0, 15.0], np.linspace(-0.10, 0.10, 6)
         ),
         "rear_1x4": sp.tabulate(sp.Leg.rear(), [0.42], [1.0, 8.0], np.linspace(-0.05, 0.05, 4)),
+        # Format version 2: the joint rates per unit speed of the supply limit.
+        "front_2x6_v2": sp.tabulate(
+            sp.Leg.front(),
+            [0.40, 0.45],
+            [0.0, 15.0],
+            np.linspace(-0.10, 0.10, 6),
+            format_version=2,
+        ),
         "front_3x5": sp.tabulate(
             sp.Leg.front(), [0.30, 0.45, 0.52], [0.5, 10.0], np.linspace(-0.40, 0.40, 5)
         ),

@@ -13,7 +13,10 @@
 ///   view with a caller-owned layout (attach_planner_layout) return the same bits;
 /// - the fast band search and PlanOptions::full_capability choose the same touchdown and effort;
 /// - a feasible plan has a touchdown k with k + s <= p, a finite effort, finite torques and
-///   margins, and every entry of its diagonal Feasible; an error leaves the result infeasible.
+///   margins, and every entry of its diagonal Feasible; an error leaves the result infeasible;
+/// - on a table with joint rates (format version 2), a supply limit only narrows the torque
+///   intervals: the same Status, every entry Feasible with it is Feasible without it, and a
+///   feasible supply-limited plan is finite.
 #pragma once
 
 #include <algorithm>
@@ -118,6 +121,41 @@ inline bool same_plan(const strideplan::PlanResult& a, const strideplan::PlanRes
   return true;
 }
 
+/// The supply invariant of the file comment: HT05001-like drives (thesis Table 3.3) on a 48 V
+/// bus, their current limits at half the torque limits in use (a valid supply for any table).
+inline void check_supply(const strideplan::TableView& view, const strideplan::Capacity& cap,
+                         const Demand& d, const strideplan::PlanResult& plain) {
+  using strideplan::Capability;
+  using strideplan::Status;
+  strideplan::Planner limited(view, cap);
+  if (d.set_limits) {  // as the planners of check_plans: refused limits leave the table's
+    const Status a = limited.set_limits(d.limits);
+    FUZZ_CHECK(a == Status::Ok || a == Status::ErrorInvalidArgument);
+  }
+  const strideplan::TorqueLimits lim = limited.limits();
+  strideplan::Supply sup;
+  sup.bus_voltage = 48.0;
+  sup.shoulder = {0.334, 0.334, 0.791, 1.0, 0.5 * lim.ts_max / 0.334, 0.0};
+  sup.knee = {0.334, 0.334, 0.791, 5.8, 0.5 * lim.tk_max / (5.8 * 0.334), 0.0};
+  FUZZ_CHECK(limited.set_supply(sup) == Status::Ok);
+  strideplan::PlanOptions opt;
+  opt.full_capability = true;
+  strideplan::PlanResult r(cap);
+  FUZZ_CHECK(limited.plan(d.forces.data(), d.s, d.height, d.velocity, r, opt) == Status::Ok);
+  for (int i = 0; i < plain.n_positions; ++i) {
+    for (int j = 0; j < d.s; ++j) {
+      if (r.capability.at(i, j) == Capability::Feasible) {
+        FUZZ_CHECK(plain.capability.at(i, j) == Capability::Feasible);
+      }
+    }
+  }
+  if (!r.feasible) return;
+  FUZZ_CHECK(std::isfinite(r.effort) && r.capability.diagonal_feasible(r.touchdown));
+  for (int j = 0; j < d.s; ++j) {
+    FUZZ_CHECK(std::isfinite(r.torques(j, 0)) && std::isfinite(r.torques(j, 1)));
+  }
+}
+
 /// Plan `d` on three planners over the same table (see the file comment) and check the result.
 inline void check_plans(const strideplan::EnvelopeTable& table, const strideplan::TableView& view,
                         const Demand& d) {
@@ -160,6 +198,7 @@ inline void check_plans(const strideplan::EnvelopeTable& table, const strideplan
     return;
   }
   FUZZ_CHECK(r1.n_samples == sp && r1.n_positions == table.n_positions());
+  if (view.has_joint_rates()) check_supply(view, cap, d, full);
   if (!r1.feasible) {
     FUZZ_CHECK(r1.touchdown == -1);
     for (int k = 0; k + sp <= r1.n_positions; ++k)
