@@ -4,8 +4,8 @@
 alike. Both follow the numbered checks of tables/README.md; the Python exception maps to the C++
 status by ``strideplan.errors`` (its class must be exactly the status's class).
 
-The tables mutated are the ones the package writes today (``tabulate(...).to_bytes()`` and the
-shipped tables). Mutations: random bytes, header fields set to edge values, reals set to NaN, inf,
+The tables mutated are the ones the package writes today (``tabulate(...).to_bytes()`` in format
+versions 1 and 2, and the shipped tables). Mutations: random bytes, header fields set to edge values, reals set to NaN, inf,
 denormals, negatives, valid flags, sizes, truncations and extensions; most of them with the CRC
 (and sometimes the leg's SHA-256) recomputed so they reach the checks behind the checksum.
 """
@@ -137,11 +137,12 @@ def _mutate(base: bytes, rng: np.random.Generator) -> bytes:
 
 @pytest.fixture(scope="module")
 def tables() -> list[bytes]:
-    """Tables as the package writes them: a small tabulation and a shipped table."""
-    small = sp.tabulate(
-        sp.Leg.front(), heights=[0.42, 0.45], velocities=[0.0, 10.0], x=np.linspace(-0.1, 0.1, 5)
-    )
-    return [small.to_bytes(), sp.shipped_table("front").read_bytes()]
+    """Tables as the package writes them: a small tabulation in format versions 1 and 2 (joint
+    rates per unit speed) and a shipped table."""
+    grid = {"heights": [0.42, 0.45], "velocities": [0.0, 10.0], "x": np.linspace(-0.1, 0.1, 5)}
+    small = sp.tabulate(sp.Leg.front(), **grid)
+    small2 = sp.tabulate(sp.Leg.front(), format_version=2, **grid)
+    return [small.to_bytes(), sp.shipped_table("front").read_bytes(), small2.to_bytes()]
 
 
 def test_both_readers_accept_the_package_tables(tables: list[bytes]) -> None:
@@ -155,7 +156,8 @@ def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
     verdicts: Counter[str] = Counter()
     disagreements = []
     for n in range(N_MUTATIONS):
-        base = tables[0] if n % 10 else tables[1]  # one in ten on the larger shipped table
+        # one in ten on the larger shipped table, the others alternately version 1 and 2
+        base = tables[1] if n % 10 == 0 else tables[0 if n % 2 else 2]
         data = _mutate(base, rng)
         cpp = _cpp_verdict(data)
         py = _python_verdict(lambda d=data: sp.Table.from_bytes(d))
