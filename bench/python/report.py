@@ -328,6 +328,8 @@ def report(build: Path, quick: bool) -> str:
         )
         out.append("|---|---|---|---|---|---|---|")
         for name, r in thr.items():
+            if "positions" not in r:  # the machine baseline, reported below
+                continue
             what = f"{name}: P = {r['positions']:.0f}, s = {r['samples']:.0f}, " + (
                 "full capability" if r["full_capability"] else "early exit"
             )
