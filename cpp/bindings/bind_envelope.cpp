@@ -22,7 +22,10 @@ void bind_envelope(py::module_& m) {
       .value("KneeTorque", Constraint::KneeTorque)
       .value("Contact", Constraint::Contact)
       .value("Friction", Constraint::Friction)
-      .value("Unreachable", Constraint::Unreachable);
+      .value("Unreachable", Constraint::Unreachable)
+      .value("Load", Constraint::Load);
+  m.attr("RATED_LOAD_FRONT") = strideplan::kRatedLoadFront;
+  m.attr("RATED_LOAD_REAR") = strideplan::kRatedLoadRear;
 
   py::class_<Envelope>(m, "Envelope",
                        "SDFE of one shoulder state (thesis 5.2.2): F_zf, F_za, F_10, F_01 [N], "
@@ -37,6 +40,8 @@ void bind_envelope(py::module_& m) {
       .def_readwrite("ts_max", &Envelope::ts_max, "Shoulder torque limit [N m].")
       .def_readwrite("tk_max", &Envelope::tk_max, "Knee torque limit [N m].")
       .def_readwrite("mu", &Envelope::mu, "Friction coefficient.")
+      .def_readwrite("load_max", &Envelope::load_max,
+                     "Structural load limit on the vertical foot force d_y [N] (inf: none).")
       .def_readwrite("valid", &Envelope::valid, "False when the state is unreachable.")
       .def("torques", &Envelope::torques, "F"_a,
            "Actuator torques (shoulder, knee) [N m] for body force F [N] (thesis 5.2.4).")

@@ -217,6 +217,23 @@ void bind_planner(py::module_& m) {
              const auto lock = lock_with_gil_released(p);
              p.clear_supply();
            })
+      .def(
+          "set_load_limit",
+          [](SharedPlanner& p, double load) {
+            const auto lock = lock_with_gil_released(p);
+            return p.set_load_limit(load);
+          },
+          "load"_a, "Add the structural load limit d_y <= load [N]; returns a Status.")
+      .def("clear_load_limit",
+           [](SharedPlanner& p) {
+             const auto lock = lock_with_gil_released(p);
+             p.clear_load_limit();
+           })
+      .def_property_readonly("load_limit",
+                             [](const SharedPlanner& p) {
+                               const auto lock = lock_with_gil_released(p);
+                               return p.load_limit();
+                             })
       .def_property_readonly("has_supply",
                              [](const SharedPlanner& p) {
                                const auto lock = lock_with_gil_released(p);

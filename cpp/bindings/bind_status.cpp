@@ -32,6 +32,7 @@ void bind_status(py::module_& m) {
       .value("ErrorRowsCapacity", Status::ErrorRowsCapacity)
       .value("ErrorSupplyInvalid", Status::ErrorSupplyInvalid)
       .value("ErrorSupplyCurrent", Status::ErrorSupplyCurrent)
-      .value("ErrorTableNoJointRates", Status::ErrorTableNoJointRates);
+      .value("ErrorTableNoJointRates", Status::ErrorTableNoJointRates)
+      .value("ErrorLoadInvalid", Status::ErrorLoadInvalid);
   m.def("to_string", &strideplan::to_string, py::arg("status"), "Message of a status.");
 }

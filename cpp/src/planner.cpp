@@ -122,6 +122,7 @@ Planner::Planner(const Planner& other)
       use_avx2_(other.use_avx2_),
       supply_on_(other.supply_on_),
       supply_(other.supply_),
+      load_max_(other.load_max_),
       drive_{other.drive_[0], other.drive_[1]},
       bounds_(other.bounds_) {
   // The copy reads its own layout, not the original's.
@@ -163,6 +164,14 @@ Status Planner::set_supply(const Supply& supply) noexcept {
 }
 
 void Planner::clear_supply() noexcept { supply_on_ = false; }
+
+Status Planner::set_load_limit(Scalar load) noexcept {
+  if (!std::isfinite(load) || !(load > 0.0)) return Status::ErrorLoadInvalid;
+  load_max_ = load;
+  return Status::Ok;
+}
+
+void Planner::clear_load_limit() noexcept { load_max_ = std::numeric_limits<Scalar>::infinity(); }
 
 // The torque interval of each position at speed v: joint rates qd = g v from the (blended) rate
 // rows, then detail::drive_interval within the torque limits in use.
@@ -310,6 +319,7 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar tkm = limits_.tk_max;
   const Scalar mu = t.mu();
   Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
+  L.dy_max = load_max_;
   if (supply_on_) {
     build_supply(hb, velocity, p);
     L.ts_lo = bounds_.data();

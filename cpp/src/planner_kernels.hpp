@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "strideplan/supply.hpp"
 #include "strideplan/types.hpp"
@@ -27,13 +28,15 @@ struct Map {
 };
 
 // Torque limits, friction and effort weights; with a supply limit (supply.hpp) also this call's
-// torque interval per position (null without one: the symmetric box |tau| <= tsm, tkm).
+// torque interval per position (null without one: the symmetric box |tau| <= tsm, tkm); the
+// structural load limit on the vertical foot force d_y (+inf: none).
 struct Limits {
   Scalar tsm, tkm, mu, its2, itk2;
   const Scalar* ts_lo = nullptr;
   const Scalar* ts_hi = nullptr;
   const Scalar* tk_lo = nullptr;
   const Scalar* tk_hi = nullptr;
+  Scalar dy_max = std::numeric_limits<Scalar>::infinity();
 };
 
 struct ScanResult {

@@ -16,7 +16,7 @@ namespace {
 
 // The point-in-SDFE test of thesis 5.2.3 on four lanes: the maps' torque coordinates
 // tau = A F + c (the six multiplications), then detail::sdfe_inside (torque box, contact,
-// friction). The row fill and the band search differ only in which operand is broadcast, so
+// friction, structural load). The row fill and the band search differ only in which operand is broadcast, so
 // every path decides every entry identically.
 
 // Samples j0..j0+3 at the one position i (one row of R), the torque test as the interval
@@ -24,7 +24,7 @@ namespace {
 // |tau| <= max does (NaN included), so one body serves both (R is the full-matrix path, not the
 // search: code size over the few instructions per row).
 inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0, V4 ts_lo,
-                    V4 ts_hi, V4 tk_lo, V4 tk_hi, V4 mu) noexcept {
+                    V4 ts_hi, V4 tk_lo, V4 tk_hi, V4 mu, V4 dy_max) noexcept {
   using detail::load4;
   using detail::splat;
   const V4 Fx = load4(fx + j0);
@@ -33,7 +33,7 @@ inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int
   const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
   const V4 dx = Fx - splat(m.zx[i]);
   const V4 dy = Fy - splat(m.zy[i]);
-  return detail::sdfe_inside_interval(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu);
+  return detail::sdfe_inside_interval(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu, dy_max);
 }
 
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
@@ -63,7 +63,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   using detail::splat;
   const int ntd = p - s + 1;
   const int nb = (ntd + 3) / 4;
-  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu)};
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.dy_max)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
   // The intervals' arrays in locals: the band state's stores cannot alias them then.
   [[maybe_unused]] const Scalar* const ts_lo = L.ts_lo;
@@ -102,7 +102,8 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     M4 ok;
     if constexpr (kSupply) {
       ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
-                                        load4(tk_lo + i), load4(tk_hi + i), bounds.mu);
+                                        load4(tk_lo + i), load4(tk_hi + i), bounds.mu,
+                                        bounds.dy_max);
     } else {
       ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
     }
@@ -303,7 +304,7 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const bool supply = L.ts_lo != nullptr;
-  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm);
+  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vdym = splat(L.dy_max);
   const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
@@ -318,8 +319,8 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     put(tk_buf + j, tk);
     effort4 +=
         detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2), j + 4 <= s ? all : last);
-    // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction): the
-    // smallest wins, ties to the first.
+    // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction, load):
+    // the smallest wins, ties to the first (the load's dy_max - d_y is +inf without a limit).
     const V4 dyf = Fy - load4(zy + j);
     const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
     // Distance to the nearer end of each torque interval, min(hi - tau, tau - lo) (negative
@@ -342,6 +343,10 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     lt = v > m_friction;
     v = select(lt, m_friction, v);
     code = select(lt, splat(3.0), code);
+    const V4 m_load = vdym - dyf;
+    lt = v > m_load;
+    v = select(lt, m_load, v);
+    code = select(lt, splat(static_cast<double>(Constraint::Load)), code);
     put(mg + j, v);
     put(code_buf + j, code);
   }
@@ -387,7 +392,7 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
   using detail::splat;
   const bool supply = L.ts_lo != nullptr;
-  const V4 mu = splat(L.mu);
+  const V4 mu = splat(L.mu), dy_max = splat(L.dy_max);
   for (int i = 0; i < p; ++i) {
     std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
     const V4 ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm),
@@ -395,7 +400,7 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
     const V4 tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm),
              tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
     for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = test_row4(m, i, fx, fy, j0, ts_lo, ts_hi, tk_lo, tk_hi, mu);
+      const M4 ok = test_row4(m, i, fx, fy, j0, ts_lo, ts_hi, tk_lo, tk_hi, mu, dy_max);
       const int lanes = s - j0 < 4 ? s - j0 : 4;
       for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
     }

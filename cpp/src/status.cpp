@@ -58,6 +58,8 @@ const char* to_string(Status s) noexcept {
              "table's torque limit";
     case Status::ErrorTableNoJointRates:
       return "a supply limit needs the joint rates of a version-2 table";
+    case Status::ErrorLoadInvalid:
+      return "a structural load limit must be finite and positive [N]";
   }
   return "unknown status";
 }

@@ -42,6 +42,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONSTRAINTS",
+    "RATED_LOAD_FRONT",
+    "RATED_LOAD_REAR",
     "ROW_CONSTRAINTS",
     "ROW_CONSTRAINT_CODES",
     "ROW_NAMES",
@@ -60,7 +62,16 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 #: Names of the constraints, indexed like the C++ ``Constraint`` enum.
-CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable")
+CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable", "load")
+
+#: Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4; the C++ ``kRatedLoadFront``,
+#: ``kRatedLoadRear``): the largest foot force each leg is built to carry, for a load limit
+#: (docs/structural-load.md).
+RATED_LOAD_FRONT = float(_core.RATED_LOAD_FRONT)
+RATED_LOAD_REAR = float(_core.RATED_LOAD_REAR)
+
+# Column of the load margin in sdfe_margins (after the four SDFE constraints) -> its name's index.
+_LOAD = CONSTRAINTS.index("load")
 
 #: Physical range ``(min, max)`` of an actuator torque limit [N m], the C++ core's
 #: ``kMinTorqueLimit``/``kMaxTorqueLimit`` (types.hpp): every limit strideplan accepts (tables,
@@ -199,6 +210,7 @@ def sdfe_contains(
     mu: float,
     *,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
+    load_max: float = np.inf,
 ) -> NDArray[np.bool_]:
     """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
@@ -207,6 +219,8 @@ def sdfe_contains(
 
     ``interval = (lo, hi)`` (..., 2) [N m]: the torque test is ``lo <= tau <= hi`` per actuator
     instead (a supply limit, :mod:`strideplan.supply`; the C++ ``sdfe_inside_interval``).
+    ``load_max`` [N]: the structural load limit ``d_y <= load_max``, tested last (``inf``: none,
+    docs/structural-load.md).
     """
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
@@ -221,7 +235,9 @@ def sdfe_contains(
             & (lo[..., 1] <= tau[..., 1])
             & (tau[..., 1] <= hi[..., 1])
         )
-    return np.asarray(box & (d[..., 1] > 0) & (np.abs(d[..., 0]) <= mu * d[..., 1]))
+    return np.asarray(
+        box & (d[..., 1] > 0) & (np.abs(d[..., 0]) <= mu * d[..., 1]) & (d[..., 1] <= load_max)
+    )
 
 
 def sdfe_margins(
@@ -234,6 +250,7 @@ def sdfe_margins(
     mu: float,
     *,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
+    load_max: float = np.inf,
 ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Signed margins [N] (...,) of body forces ``F`` to their SDFE boundaries and the index into
     :data:`CONSTRAINTS` of the binding constraint (ties to the earlier one).
@@ -242,7 +259,8 @@ def sdfe_margins(
     ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact ``d_y``,
     friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is the
     smallest (positive inside). With ``interval = (lo, hi)`` the torque distances are to the
-    nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``.
+    nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``. With a load limit the last candidate
+    is ``load_max - d_y`` (index of ``"load"``; ``inf`` without one, so it never binds).
     """
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
@@ -261,11 +279,13 @@ def sdfe_margins(
             room_k / rows[..., 1],
             d[..., 1],
             (mu * d[..., 1] - np.abs(d[..., 0])) / np.sqrt(1 + mu**2),
+            load_max - d[..., 1],
         ),
         axis=-1,
     )
     idx = np.argmin(m, axis=-1)
-    return np.take_along_axis(m, idx[..., None], axis=-1)[..., 0], idx
+    val = np.take_along_axis(m, idx[..., None], axis=-1)[..., 0]
+    return val, np.where(idx == 4, _LOAD, idx)
 
 
 def _forces(f: ArrayLike) -> tuple[FloatArray, bool]:
@@ -289,6 +309,9 @@ class Envelope:
     ``tau_lo``, ``tau_hi`` (2,) [N m]: when set (a supply limit at this state's joint rates,
     :mod:`strideplan.supply`), the torque box is ``tau_lo <= tau <= tau_hi`` instead of
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``.
+
+    ``load_max`` [N]: the structural load limit on the vertical foot force, ``d_y <= load_max``
+    (``inf``, the default: none; e.g. :data:`RATED_LOAD_FRONT`; docs/structural-load.md).
     """
 
     F_zf: FloatArray
@@ -300,6 +323,7 @@ class Envelope:
     mu: float
     tau_lo: FloatArray | None = None
     tau_hi: FloatArray | None = None
+    load_max: float = np.inf
 
     @property
     def interval(self) -> tuple[FloatArray, FloatArray]:
@@ -340,7 +364,7 @@ class Envelope:
         return tau[0] if single else tau
 
     def contains(self, F: ArrayLike) -> bool | NDArray[np.bool_]:
-        """Whether ``F`` is inside the SDFE (torque box, contact, friction; thesis 5.2.2)."""
+        """Whether ``F`` is inside the SDFE (torque box, contact, friction, load; thesis 5.2.2)."""
         arr, single = _forces(F)
         inside = sdfe_contains(
             arr,
@@ -351,6 +375,7 @@ class Envelope:
             self.tk_max,
             self.mu,
             interval=self._interval_arg(),
+            load_max=self.load_max,
         )
         return bool(inside[0]) if single else inside
 
@@ -366,6 +391,7 @@ class Envelope:
             self.tk_max,
             self.mu,
             interval=self._interval_arg(),
+            load_max=self.load_max,
         )
         names = [CONSTRAINTS[i] for i in idx]
         return (float(val[0]), names[0]) if single else (val, names)

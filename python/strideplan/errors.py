@@ -20,6 +20,7 @@ __all__ = [
     "InvalidArgumentError",
     "InvalidDesignError",
     "InvalidLegError",
+    "LoadLimitError",
     "NoTableError",
     "NonFiniteError",
     "NonFiniteForceError",
@@ -169,6 +170,10 @@ class SchedulerUnreachableError(StrideplanError, OSError):
     """No Dask scheduler answers at the address given to a sweep."""
 
 
+class LoadLimitError(StrideplanError, ValueError):
+    """A structural load limit is not finite or not positive (docs/structural-load.md)."""
+
+
 class SupplyInputError(StrideplanError, ValueError):
     """A supply parameter is not finite or not positive (:mod:`strideplan.supply`)."""
 
@@ -288,6 +293,10 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     "ErrorTableNoJointRates": (
         TableNoJointRatesError,
         "tabulate the table in format version 2 (strideplan tabulate --format-version 2)",
+    ),
+    "ErrorLoadInvalid": (
+        LoadLimitError,
+        "give the load limit as a finite force > 0 [N] (None removes it)",
     ),
 }
 

@@ -22,6 +22,7 @@ from . import _core
 from .envelope import CONSTRAINTS, Halfspaces, torque_limits
 from .errors import (
     InfeasiblePlanError,
+    LoadLimitError,
     ShapeError,
     SizeLimitError,
     StrideplanError,
@@ -80,7 +81,7 @@ class Plan(_PlanFields):
             early-exit search); None when planned with ``capability=False``.
         margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
         binding: name of the constraint giving each margin ("shoulder_torque", "knee_torque",
-            "contact", "friction": the names of ``Envelope.margin``), or None.
+            "contact", "friction", "load": the names of ``Envelope.margin``), or None.
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].
@@ -238,6 +239,10 @@ class Planner:
         supply: a :class:`strideplan.supply.Supply`: plan within the torques its drives make at
             each position's joint rates (back-EMF and bus voltage; a version-2 table), combined
             with ``limits``; None (default): no supply limit, plans unchanged.
+        load_limit: structural load limit [N] on each sample's vertical foot force
+            ``d_y = F_y - F_zf,y`` (the leg's rated force, e.g.
+            :data:`strideplan.envelope.RATED_LOAD_FRONT`; docs/structural-load.md); binds as
+            ``"load"``. None (default): no load limit, plans unchanged bit for bit.
 
     Raises:
         TableFileError, TableMagicError, TableVersionError, TableTruncatedError,
@@ -246,6 +251,7 @@ class Planner:
             :data:`strideplan.envelope.TORQUE_LIMIT_RANGE` (1e-6 to 1e6 N m).
         SizeLimitError: ``max_samples`` not an integer in ``[1, MAX_SAMPLES]``.
         TableNoJointRatesError, SupplyInputError, SupplyCurrentError: ``supply`` cannot be used.
+        LoadLimitError: ``load_limit`` not a finite force > 0.
 
     Threads: a planner may be shared by threads. Its calls take turns (a lock held for the C++
     work and the copying out of its results), so each :class:`Plan` is its own call's; the GIL
@@ -260,6 +266,7 @@ class Planner:
         max_samples: int = 64,
         limits: tuple[float, float] | Sequence[float] | None = None,
         supply: Supply | None = None,
+        load_limit: float | None = None,
     ) -> None:
         try:
             n_samples = operator.index(max_samples)
@@ -290,6 +297,29 @@ class Planner:
         self._view: Any = None  # a strideplan.Table over the core table's arrays, for the rates
         if supply is not None:
             self.set_supply(supply)
+        if load_limit is not None:
+            self.set_load_limit(load_limit)
+
+    # ------------------------------------------------------------------ structural load limit
+    @property
+    def load_limit(self) -> float | None:
+        """The structural load limit in use [N], or None."""
+        load = float(self._core.load_limit)
+        return None if load == float("inf") else load
+
+    def set_load_limit(self, load: float | None) -> None:
+        """Limit each sample's vertical foot force ``d_y <= load`` [N] from the next plan on (the
+        leg's rated force, docs/structural-load.md); None removes the limit.
+
+        Raises:
+            LoadLimitError: ``load`` is not a finite force > 0.
+        """
+        if load is None:
+            self._core.clear_load_limit()
+            return
+        value = as_real(load, "load_limit", LoadLimitError)
+        status = self._core.set_load_limit(value)
+        raise_for_status(status, _core.to_string(status), load_limit=load)
 
     # ------------------------------------------------------------------ supply limit
     @property

@@ -14,6 +14,7 @@ set(_strideplan_tests
     test_constraints
     test_envelope
     test_kernels
+    test_load
     test_no_alloc
     test_no_except
     test_planner

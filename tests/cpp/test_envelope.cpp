@@ -153,6 +153,9 @@ TEST_CASE("margin is the force-space distance to the binding constraint's line")
       case Constraint::Unreachable:
         FAIL("valid envelope reported Unreachable");
         break;
+      case Constraint::Load:
+        FAIL("envelope without a load limit reported Load");
+        break;
     }
     CAPTURE(static_cast<int>(b));
     CAPTURE(m);

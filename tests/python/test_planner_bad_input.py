@@ -298,6 +298,7 @@ def test_every_error_status_has_its_own_class():
         "ErrorSupplyInvalid",
         "ErrorSupplyCurrent",
         "ErrorTableNoJointRates",
+        "ErrorLoadInvalid",
     ]
     assert sorted(names) == sorted(s.name for s in NEGATIVE)
     classes = [errors.error_class_for(n) for n in names]

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "strideplan/capability.hpp"
@@ -120,6 +121,16 @@ class Planner {
   [[nodiscard]] bool has_supply() const noexcept { return supply_on_; }
   /// The supply limit in use (meaningful when has_supply()).
   [[nodiscard]] const Supply& supply() const noexcept { return supply_; }
+  /// Add the structural load limit (docs/structural-load.md): plan() then also requires each
+  /// sample's vertical foot force `d_y = F_y - F_zf,y <= load` (the leg's rated force, e.g.
+  /// kRatedLoadFront), binding Constraint::Load where it is the nearest constraint. Without one
+  /// (the default) plans are unchanged, bit for bit.
+  /// \return Ok, or ErrorLoadInvalid (load not finite or not > 0; the limit in use unchanged)
+  [[nodiscard]] Status set_load_limit(Scalar load) noexcept;
+  /// Remove the structural load limit.
+  void clear_load_limit() noexcept;
+  /// The load limit in use [N], +inf when none.
+  [[nodiscard]] Scalar load_limit() const noexcept { return load_max_; }
   /// Inner-loop kernel chosen for this CPU at construction: "avx2" or "baseline" (both decide
   /// every entry identically; AVX2 tests four samples per instruction).
   [[nodiscard]] const char* kernel() const noexcept;
@@ -179,6 +190,7 @@ class Planner {
   bool use_avx2_ = false;      // AVX2 kernel (CPU has it and the build includes it)
   bool supply_on_ = false;     // supply limit set (set_supply)
   Supply supply_{};
+  Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // d_y limit (set_load_limit)
   detail::DriveBounds drive_[2] = {};  // shoulder, knee interval constants of supply_
   AlignedScalars bounds_;  // this call's torque intervals ts_lo ts_hi tk_lo tk_hi and blended
                            // rates (positions); sized only for a table with joint rates

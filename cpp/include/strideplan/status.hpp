@@ -35,6 +35,7 @@ enum class Status : std::int8_t {
   ErrorSupplyInvalid = -30,      ///< a supply parameter is not finite or not positive (supply.hpp)
   ErrorSupplyCurrent = -31,      ///< a drive's current limit implies more torque than its limit
   ErrorTableNoJointRates = -32,  ///< a supply limit needs a version-2 table (joint rates)
+  ErrorLoadInvalid = -33,        ///< a structural load limit is not finite or not positive
 };
 
 /// Human-readable message for a status (static storage, never allocates).

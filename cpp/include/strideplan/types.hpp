@@ -63,6 +63,11 @@ struct Capacity {
   int samples = 0;    ///< most force samples `s` per profile
 };
 
+/// Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4): the largest foot force
+/// each leg is built to carry, for Planner::set_load_limit and Envelope::load_max.
+inline constexpr Scalar kRatedLoadFront = 1000.0;
+inline constexpr Scalar kRatedLoadRear = 1250.0;
+
 /// The constraint of the SDFE that limits a force most (the argmin of the signed margin).
 enum class Constraint : std::int8_t {
   ShoulderTorque = 0,  ///< |tau_s| <= ts_max
@@ -70,6 +75,7 @@ enum class Constraint : std::int8_t {
   Contact = 2,         ///< foot force pushes on the ground: d_y > 0
   Friction = 3,        ///< foot force inside the friction cone: |d_x| <= mu d_y
   Unreachable = 4,     ///< the state is outside the leg's workspace (invalid cell)
+  Load = 5,            ///< structural load: vertical foot force d_y <= the leg's rated force
 };
 
 /// Name of a constraint (static storage).
@@ -85,6 +91,8 @@ enum class Constraint : std::int8_t {
       return "Friction";
     case Constraint::Unreachable:
       return "Unreachable";
+    case Constraint::Load:
+      return "Load";
   }
   return "unknown";
 }

@@ -20,6 +20,7 @@ struct SdfeBounds {
   T ts_max;  ///< shoulder actuator torque limit [N m]
   T tk_max;  ///< knee actuator torque limit [N m]
   T mu;      ///< foot friction coefficient [-]
+  T dy_max;  ///< structural load limit on the vertical foot force d_y [N] (+inf: none)
 };
 
 /// True (per lane: all bits set) when a body force is inside the SDFE (thesis 5.2.3), given the
@@ -27,12 +28,14 @@ struct SdfeBounds {
 /// the caller's storage: `Tinv (F - F_za)` for an Envelope, `A F + c` for the planner's maps) and
 /// its foot force `d = F - F_zf`. The tests in the thesis's order: the rectangular torque box
 /// (shoulder, knee), which rejects most points, then ground contact `d_y > 0` (strict), then
-/// the friction cone `|d_x| <= mu d_y`. Every comparison is false for NaN, so a NaN force is
-/// never inside. Per lane the four tests are all evaluated (masks, no branches); on one state
+/// the friction cone `|d_x| <= mu d_y`, then the structural load `d_y <= dy_max` (the leg's
+/// rated force, +inf when none: then it holds for every force the other tests admit, so the
+/// decision is the three-test one bit for bit). Every comparison is false for NaN, so a NaN force is
+/// never inside. Per lane the five tests are all evaluated (masks, no branches); on one state
 /// the compiler may stop at the first false one, with the same result.
 /// \param[in] ts, tk actuator torques (shoulder, knee) the force needs [N m]
 /// \param[in] dx, dy foot force d = F - F_zf [N]
-/// \param[in] b torque limits [N m] and friction coefficient
+/// \param[in] b torque limits [N m], friction coefficient and load limit [N]
 template <class T>
 [[nodiscard]] inline auto sdfe_inside(T ts, T tk, T dx, T dy, const SdfeBounds<T>& b) noexcept
     -> decltype(T{} <= T{}) {
@@ -41,7 +44,8 @@ template <class T>
   const Mask knee = vabs(tk) <= b.tk_max;
   const Mask contact = dy > T{};
   const Mask friction = vabs(dx) <= b.mu * dy;
-  return static_cast<Mask>(shoulder & knee & contact & friction);
+  const Mask load = dy <= b.dy_max;
+  return static_cast<Mask>(shoulder & knee & contact & friction & load);
 }
 
 /// The same decision with a torque interval per actuator instead of the symmetric box: the
@@ -52,15 +56,18 @@ template <class T>
 /// \param[in] dx, dy foot force d = F - F_zf [N]
 /// \param[in] ts_lo, ts_hi, tk_lo, tk_hi torque intervals [N m]
 /// \param[in] mu friction coefficient
+/// \param[in] dy_max load limit on d_y [N] (+inf: none)
 template <class T>
 [[nodiscard]] inline auto sdfe_inside_interval(T ts, T tk, T dx, T dy, T ts_lo, T ts_hi, T tk_lo,
-                                               T tk_hi, T mu) noexcept -> decltype(T{} <= T{}) {
+                                               T tk_hi, T mu, T dy_max) noexcept
+    -> decltype(T{} <= T{}) {
   using Mask = decltype(T{} <= T{});
   const Mask shoulder = static_cast<Mask>((ts_lo <= ts) & (ts <= ts_hi));
   const Mask knee = static_cast<Mask>((tk_lo <= tk) & (tk <= tk_hi));
   const Mask contact = dy > T{};
   const Mask friction = vabs(dx) <= mu * dy;
-  return static_cast<Mask>(shoulder & knee & contact & friction);
+  const Mask load = dy <= dy_max;
+  return static_cast<Mask>(shoulder & knee & contact & friction & load);
 }
 
 }  // namespace strideplan::detail

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 
 #include "strideplan/detail/sdfe_test.hpp"
 #include "strideplan/status.hpp"
@@ -30,17 +31,19 @@ struct ForceGrid {
 
 /// The SDFE membership test of one configuration, exactly as `strideplan.Envelope.contains`
 /// (docs/design.md, SDFE): `tau = Tinv (F - F_za)`, `d = F - F_zf`, then detail::sdfe_inside:
-/// inside iff `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0` and `|d_x| <= mu d_y`. `Tinv` is
-/// row-major (4 values), `F_za` and `F_zf` hold (x, y).
-[[nodiscard]] inline bool sdfe_contains(const double* Tinv, const double* F_za, const double* F_zf,
-                                        double ts_max, double tk_max, double mu, double fx,
-                                        double fy) noexcept {
+/// inside iff `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0`, `|d_x| <= mu d_y` and
+/// `d_y <= load_max` (the structural load limit, +inf: none). `Tinv` is row-major (4 values),
+/// `F_za` and `F_zf` hold (x, y).
+[[nodiscard]] inline bool sdfe_contains(
+    const double* Tinv, const double* F_za, const double* F_zf, double ts_max, double tk_max,
+    double mu, double fx, double fy,
+    double load_max = std::numeric_limits<double>::infinity()) noexcept {
   const double ex = fx - F_za[0];
   const double ey = fy - F_za[1];
   const double ts = ex * Tinv[0] + ey * Tinv[1];
   const double tk = ex * Tinv[2] + ey * Tinv[3];
   return detail::sdfe_inside(ts, tk, fx - F_zf[0], fy - F_zf[1],
-                             detail::SdfeBounds<double>{ts_max, tk_max, mu});
+                             detail::SdfeBounds<double>{ts_max, tk_max, mu, load_max});
 }
 
 /// Weighted force map (thesis 5.1, fig 5-4): `counts[j * nx + i]` = number of configurations whose
