@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 
 #include <cstdint>
+#include <limits>
 
 #include "strideplan/forcemap.hpp"
 
@@ -27,7 +28,7 @@ void bind_forcemap(py::module_& m) {
       "force_map_counts",
       [](const Doubles& Tinv, const Doubles& F_za, const Doubles& F_zf, double ts_max,
          double tk_max, double mu, double fx0, double dfx, int nx, double fy0, double dfy,
-         int ny) -> py::tuple {
+         int ny, double load_max) -> py::tuple {
         py::array_t<std::int32_t> counts(
             {static_cast<py::ssize_t>(ny > 0 ? ny : 0), static_cast<py::ssize_t>(nx > 0 ? nx : 0)});
         const py::ssize_t n = Tinv.ndim() >= 1 ? Tinv.shape(0) : -1;
@@ -40,14 +41,15 @@ void bind_forcemap(py::module_& m) {
           py::gil_scoped_release release;
           s = strideplan::force_map_counts(static_cast<int>(n), Tinv.data(), F_za.data(),
                                            F_zf.data(), ts_max, tk_max, mu, grid,
-                                           counts.mutable_data());
+                                           counts.mutable_data(), load_max);
         }
         return py::make_tuple(s, counts);
       },
       py::arg("Tinv"), py::arg("F_za"), py::arg("F_zf"), py::arg("ts_max"), py::arg("tk_max"),
       py::arg("mu"), py::arg("fx0"), py::arg("dfx"), py::arg("nx"), py::arg("fy0"), py::arg("dfy"),
-      py::arg("ny"),
+      py::arg("ny"), py::arg("load_max") = std::numeric_limits<double>::infinity(),
       "Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = "
-      "configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy). Tinv (n, 2, 2) or (n, 4) "
+      "configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy), with the load limit "
+      "d_y <= load_max (inf: none). Tinv (n, 2, 2) or (n, 4) "
       "row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.");
 }

@@ -50,9 +50,10 @@ bool within(const double* p, std::size_t n, double bound) noexcept {
 
 Status force_map_counts(int n_config, const double* Tinv, const double* F_za, const double* F_zf,
                         double ts_max, double tk_max, double mu, const ForceGrid& grid,
-                        std::int32_t* counts) noexcept {
+                        std::int32_t* counts, double load_max) noexcept {
   const int nx = grid.nx;
   const int ny = grid.ny;
+  if (!(load_max > 0.0)) return Status::ErrorLoadInvalid;
   if (n_config < 0 || nx < 1 || ny < 1 || counts == nullptr) return Status::ErrorInvalidArgument;
   if (n_config > 0 && (Tinv == nullptr || F_za == nullptr || F_zf == nullptr))
     return Status::ErrorInvalidArgument;
@@ -89,12 +90,14 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
     const double* za = F_za + 2 * c;
     const double* zf = F_zf + 2 * c;
     auto inside = [&](int i, double fy) noexcept {
-      return sdfe_contains(ti, za, zf, ts_max, tk_max, mu, fx0 + dfx * static_cast<double>(i), fy);
+      return sdfe_contains(ti, za, zf, ts_max, tk_max, mu, fx0 + dfx * static_cast<double>(i), fy,
+                           load_max);
     };
     for (int j = 0; j < ny; ++j) {
       const double fy = grid.fy0 + grid.dfy * static_cast<double>(j);
       const double dy = fy - zf[1];
-      if (!(dy > 0)) continue;  // contact: the whole row is outside
+      if (!(dy > 0)) continue;          // contact: the whole row is outside
+      if (!(dy <= load_max)) continue;  // structural load: so is it
       // Friction cone, then the two torque slabs: tau = Tinv (F - F_za) is affine in fx.
       double lo = zf[0] - mu * dy;
       double hi = zf[0] + mu * dy;

@@ -31,7 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _core
 from .envelope import Envelope, sdfe_points, torque_limits
-from .errors import NonFiniteError, ShapeError, StrideplanError, raise_for_status
+from .errors import (
+    LoadLimitError,
+    NonFiniteError,
+    ShapeError,
+    StrideplanError,
+    as_real,
+    raise_for_status,
+)
 from .stance import foot_rel, reachable_x, solve_ik, stride_states
 
 if TYPE_CHECKING:
@@ -316,9 +323,16 @@ def count_forces(
     fy0: float,
     dfy: float,
     ny: int,
+    load_max: float = math.inf,
 ) -> IntArray:
     """Weighted force map counts (ny, nx) of given SDFEs on the grid ``fx0 + i dfx``,
-    ``fy0 + j dfy`` (thesis 5.1, fig 5-4), computed by the C++ core."""
+    ``fy0 + j dfy`` (thesis 5.1, fig 5-4), computed by the C++ core; ``load_max`` [N]: the
+    structural load limit ``d_y <= load_max`` of :func:`strideplan.envelope.sdfe_contains`
+    (``inf``: none).
+
+    Raises:
+        LoadLimitError: ``load_max`` NaN or not > 0.
+    """
     zf = np.ascontiguousarray(F_zf, dtype=np.float64).reshape(-1, 2)
     za = np.ascontiguousarray(F_za, dtype=np.float64).reshape(-1, 2)
     ti = np.ascontiguousarray(Tinv, dtype=np.float64).reshape(-1, 2, 2)
@@ -340,8 +354,11 @@ def count_forces(
         float(fy0),
         float(dfy),
         int(ny),
+        as_real(load_max, "load_limit", LoadLimitError),
     )
-    raise_for_status(status, _core.to_string(status), nx=nx, ny=ny, dfx=dfx, dfy=dfy)
+    raise_for_status(
+        status, _core.to_string(status), nx=nx, ny=ny, dfx=dfx, dfy=dfy, load_limit=load_max
+    )
     return np.asarray(counts)
 
 
@@ -458,6 +475,7 @@ def force_map(
     stance_length: float | None = None,
     height: float = DEFAULT_HEIGHT,
     shoulder: ArrayLike | None = None,
+    load_limit: float | None = None,
 ) -> ForceMap:
     """The weighted force map of ``leg`` over its workspace at shoulder speed ``velocity`` (5.1).
 
@@ -475,7 +493,19 @@ def force_map(
         height: stride height [m] for the default stance length.
         shoulder: (N, 2) shoulder positions to use instead of the workspace sweep (e.g. reuse
             :func:`workspace_states` across speeds).
+        load_limit: structural load limit [N] on the vertical foot force ``d_y``
+            (docs/structural-load.md): counts and areas admit only ``d_y <= load_limit``
+            (``Fby_max`` and the impulse estimate do not use it). None: no limit.
+
+    Raises:
+        LoadLimitError: ``load_limit`` not a finite force > 0.
     """
+    load_max = math.inf
+    if load_limit is not None:
+        load_max = as_real(load_limit, "load_limit", LoadLimitError)
+        if not (math.isfinite(load_max) and load_max > 0):
+            msg = f"load_limit must be a finite force > 0 [N] (None: no limit), got {load_limit}"
+            raise LoadLimitError(msg)
     shoulders = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     v = _speed(velocity)
     nx, ny = (int(g) for g in grid)
@@ -495,7 +525,19 @@ def force_map(
     fx0, dfx = _axis(*fx_range, nx)
     fy0, dfy = _axis(*fy_range, ny)
     counts = count_forces(
-        zf, za, ti, ts_max=ts, tk_max=tk, mu=mu, fx0=fx0, dfx=dfx, nx=nx, fy0=fy0, dfy=dfy, ny=ny
+        zf,
+        za,
+        ti,
+        ts_max=ts,
+        tk_max=tk,
+        mu=mu,
+        fx0=fx0,
+        dfx=dfx,
+        nx=nx,
+        fy0=fy0,
+        dfy=dfy,
+        ny=ny,
+        load_max=load_max,
     )
     fx = fx0 + dfx * np.arange(nx, dtype=np.float64)
     fy = fy0 + dfy * np.arange(ny, dtype=np.float64)
