@@ -101,7 +101,12 @@ def osqp_layout(A: ArrayLike | Halfspaces, b: ArrayLike | None = None) -> OsqpLa
     rows = (m * np.arange(s)[:, None, None] + np.arange(m)[None, None, :]).repeat(2, axis=1)
     indptr = np.arange(0, 2 * s * m + 1, m)
     A_qp = scipy.sparse.csc_matrix((data, rows.reshape(-1), indptr), shape=(s * m, 2 * s))
-    names = ROW_NAMES if m == len(ROW_NAMES) else tuple(f"row{r}" for r in range(m))
+    if m == len(ROW_NAMES):
+        names = ROW_NAMES
+    elif m == len(ROW_NAMES) + 1:  # a planner with a load limit: the load row last
+        names = (*ROW_NAMES, "load")
+    else:
+        names = tuple(f"row{r}" for r in range(m))
     return OsqpLayout(
         A=A_qp,
         l=np.full(s * m, -np.inf),

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import CONSTRAINTS, Halfspaces, torque_limits
+from .envelope import CONSTRAINTS, ROW_NAMES, Halfspaces, torque_limits
 from .errors import (
     InfeasiblePlanError,
     LoadLimitError,
@@ -523,7 +523,9 @@ class Planner:
 
         Returns:
             ``(A, b)``: ``A`` (s, m, 2), ``b`` (s, m), m = 7 rows named
-            :data:`strideplan.constraints.ROW_NAMES` (also ``result.names``).
+            :data:`strideplan.constraints.ROW_NAMES` (also ``result.names``); with a load limit
+            m = 8, the last row ``"load"``: ``F_y <= F_zf,y + load_limit`` (added here from the
+            contact row; the C++ ``Planner::constraints`` returns the seven).
 
         Raises:
             TypeError: ``k`` or ``n_samples`` is not an integer.
@@ -549,6 +551,14 @@ class Planner:
             else:
                 context["positions"] = int(tab.n_positions)
             raise_for_status(status, _core.to_string(status), **context)
+        load = self.load_limit
+        if load is not None:
+            # The load row d_y <= load as F_y <= F_zf,y + load: the contact row negated
+            # (-F_y <= -F_zf,y), its bound moved by the limit.
+            c = ROW_NAMES.index("contact")
+            a_load = np.broadcast_to(np.array([0.0, 1.0]), (A.shape[0], 1, 2))
+            A = np.concatenate([A, a_load], axis=1)
+            b = np.concatenate([b, (load - b[:, c])[:, None]], axis=1)
         return Halfspaces(A, b)
 
 

@@ -16,6 +16,7 @@ import strideplan as sp
 from strideplan import forcemap
 from strideplan.cli.validate import stride_demand
 from strideplan.envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR, sdfe_contains, sdfe_margins
+from strideplan.constraints import osqp_layout
 from strideplan.errors import LoadLimitError
 from strideplan.planner import Planner
 from strideplan.tabulate import Table, tabulate
@@ -184,3 +185,27 @@ def test_force_map_shrinks_with_the_limit_and_matches_the_direct_test():
         assert np.array_equal(m.counts, direct.sum(axis=-1))
     assert areas[0] == free.envelope_area
     assert all(a > b for a, b in zip(areas, areas[1:], strict=False))
+
+
+def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
+    h, v, s, L = 0.425, 3.0, 13, 400.0
+    pl = Planner(table, max_samples=20, load_limit=L)
+    k = (table.x.size - s) // 2
+    A, b = pl.constraints(k, s, height=h, velocity=v)
+    assert A.shape == (s, 8, 2) and b.shape == (s, 8)
+    assert osqp_layout(A, b).names[7] == "load[0]"
+    rng = np.random.default_rng(11)
+    checked = binds = 0
+    for j in range(s):
+        env = dataclasses.replace(table.envelope(h, k + j, v), load_max=L)
+        F = env.F_zf + rng.uniform([-600.0, -100.0], [600.0, 1500.0], (500, 2))
+        rows = np.all(F @ A[j].T <= b[j], axis=1)
+        margin, names = env.margin(F)
+        sure = np.abs(margin) > 1e-6
+        assert np.array_equal(rows[sure], env.contains(F)[sure])
+        checked += int(sure.sum())
+        binds += sum(n == "load" for n in names)
+    assert checked > 5000
+    assert binds > 0
+    # Without the limit the seven rows of before.
+    assert Planner(table, max_samples=20).constraints(k, s, height=h, velocity=v)[0].shape[1] == 7
