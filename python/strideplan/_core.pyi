@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -60,12 +60,15 @@ class Status:
       ErrorSupplyCurrent
     
       ErrorTableNoJointRates
+    
+      ErrorLoadInvalid
     """
     ErrorCapacity: typing.ClassVar[Status]
     ErrorEmptyProfile: typing.ClassVar[Status]
     ErrorFileIO: typing.ClassVar[Status]
     ErrorHeightOutOfRange: typing.ClassVar[Status]
     ErrorInvalidArgument: typing.ClassVar[Status]
+    ErrorLoadInvalid: typing.ClassVar[Status]
     ErrorNoTable: typing.ClassVar[Status]
     ErrorNonFiniteForce: typing.ClassVar[Status]
     ErrorResultCapacity: typing.ClassVar[Status]
@@ -135,10 +138,13 @@ class Constraint:
       Friction
     
       Unreachable
+    
+      Load
     """
     Contact: typing.ClassVar[Constraint]
     Friction: typing.ClassVar[Constraint]
     KneeTorque: typing.ClassVar[Constraint]
+    Load: typing.ClassVar[Constraint]
     ShoulderTorque: typing.ClassVar[Constraint]
     Unreachable: typing.ClassVar[Constraint]
     __members__: typing.ClassVar[dict[str, Constraint]]
@@ -243,6 +249,14 @@ class Envelope:
         """
     @Tinv.setter
     def Tinv(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"]) -> None:
+        ...
+    @property
+    def load_max(self) -> float:
+        """
+        Structural load limit on the vertical foot force d_y [N] (inf: none).
+        """
+    @load_max.setter
+    def load_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mu(self) -> float:
@@ -617,6 +631,8 @@ class Planner:
     @typing.overload
     def __init__(self, table: EnvelopeTable, capacity: Capacity, limits: TorqueLimits) -> None:
         ...
+    def clear_load_limit(self) -> None:
+        ...
     def clear_supply(self) -> None:
         ...
     def constraints(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows) -> Status:
@@ -639,6 +655,10 @@ class Planner:
         ...
     def set_limits(self, limits: TorqueLimits) -> Status:
         ...
+    def set_load_limit(self, load: typing.SupportsFloat | typing.SupportsIndex) -> Status:
+        """
+        Add the structural load limit d_y <= load [N]; returns a Status.
+        """
     def set_supply(self, supply: Supply) -> Status:
         """
         Add the supply limit (needs a version-2 table); returns a Status.
@@ -656,6 +676,9 @@ class Planner:
         """
     @property
     def limits(self) -> TorqueLimits:
+        ...
+    @property
+    def load_limit(self) -> float:
         ...
 class ThermalEstimator:
     """
@@ -727,9 +750,9 @@ def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> in
     """
     CRC-32 (zlib polynomial) as used by the table format.
     """
-def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex) -> tuple:
+def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ...) -> tuple:
     """
-    Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
+    Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy), with the load limit d_y <= load_max (inf: none). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
     """
 def halfspaces(envelope: Envelope) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
@@ -767,5 +790,7 @@ CONSTRAINT_ROWS: int = 7
 MAX_CURRENT: float = 1000000.0
 MAX_TORQUE_LIMIT: float = 1000000.0
 MIN_TORQUE_LIMIT: float = 1e-06
+RATED_LOAD_FRONT: float = 1000.0
+RATED_LOAD_REAR: float = 1250.0
 SUPPLY_CURRENT_TOLERANCE: float = 0.001
 __version__: str = '0.1.0'
