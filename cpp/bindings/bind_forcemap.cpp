@@ -27,8 +27,8 @@ void bind_forcemap(py::module_& m) {
   m.def(
       "force_map_counts",
       [](const Doubles& Tinv, const Doubles& F_za, const Doubles& F_zf, double ts_max,
-         double tk_max, double mu, double fx0, double dfx, int nx, double fy0, double dfy,
-         int ny, double load_max) -> py::tuple {
+         double tk_max, double mu, double fx0, double dfx, int nx, double fy0, double dfy, int ny,
+         double load_max) -> py::tuple {
         py::array_t<std::int32_t> counts(
             {static_cast<py::ssize_t>(ny > 0 ? ny : 0), static_cast<py::ssize_t>(nx > 0 ? nx : 0)});
         const py::ssize_t n = Tinv.ndim() >= 1 ? Tinv.shape(0) : -1;

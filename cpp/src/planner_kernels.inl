@@ -16,8 +16,8 @@ namespace {
 
 // The point-in-SDFE test of thesis 5.2.3 on four lanes: the maps' torque coordinates
 // tau = A F + c (the six multiplications), then detail::sdfe_inside (torque box, contact,
-// friction, structural load). The row fill and the band search differ only in which operand is broadcast, so
-// every path decides every entry identically.
+// friction, structural load). The row fill and the band search differ only in which operand is
+// broadcast, so every path decides every entry identically.
 
 // Samples j0..j0+3 at the one position i (one row of R), the torque test as the interval
 // [lo, hi] of this position: (-max, max) without a supply, which decides every value as

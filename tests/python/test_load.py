@@ -7,6 +7,7 @@ largest ``d_y``; bad limits raise :class:`LoadLimitError`."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -15,8 +16,8 @@ import pytest
 import strideplan as sp
 from strideplan import forcemap
 from strideplan.cli.validate import stride_demand
-from strideplan.envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR, sdfe_contains, sdfe_margins
 from strideplan.constraints import osqp_layout
+from strideplan.envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR, sdfe_contains, sdfe_margins
 from strideplan.errors import LoadLimitError
 from strideplan.planner import Planner
 from strideplan.tabulate import Table, tabulate
@@ -62,14 +63,17 @@ def test_off_is_bit_identical(table):
     assert np.array_equal(sdfe_contains(*args), sdfe_contains(*args, load_max=math.inf))
     m0, i0 = sdfe_margins(*args)
     m1, i1 = sdfe_margins(*args, load_max=math.inf)
-    assert np.array_equal(m0, m1) and np.array_equal(i0, i1)
+    assert np.array_equal(m0, m1)
+    assert np.array_equal(i0, i1)
     plain = Planner(table, max_samples=20)
     cleared = Planner(table, max_samples=20, load_limit=300.0)
     cleared.set_load_limit(None)
     assert cleared.load_limit is None
     for h, v, peak in ((0.425, 2.0, 300.0), (0.4123, 6.0, 700.0), (0.45, 12.0, 150.0)):
         f = _demand(table, h, v, 13, peak)
-        assert _same_plan(plain.plan(f, height=h, velocity=v), cleared.plan(f, height=h, velocity=v))
+        assert _same_plan(
+            plain.plan(f, height=h, velocity=v), cleared.plan(f, height=h, velocity=v)
+        )
 
 
 def test_direct_dynamics_just_above_outside_just_below_inside():
@@ -130,8 +134,10 @@ def test_planner_just_above_keeps_the_stride_and_binds_load(table):
     above = Planner(table, max_samples=20, load_limit=dy[j_max] * (1 + 1e-7)).plan(
         f, height=h, velocity=v
     )
-    assert above.feasible and above.touchdown == k
-    assert above.binding is not None and above.binding[j_max] == "load"
+    assert above.feasible
+    assert above.touchdown == k
+    assert above.binding is not None
+    assert above.binding[j_max] == "load"
     assert above.margins is not None
     assert above.margins[j_max] == pytest.approx(1e-7 * dy[j_max], rel=1e-3)
     below = Planner(table, max_samples=20, load_limit=dy[j_max] * (1 - 1e-7)).plan(
@@ -174,17 +180,16 @@ def test_force_map_shrinks_with_the_limit_and_matches_the_direct_test():
     areas = []
     for L in (dy_max * 1.01, 2000.0, RATED_LOAD_FRONT, 500.0, 200.0):
         m = forcemap.force_map(LEG, 2.0, load_limit=L, **kw)
-        assert np.array_equal(m.fx, free.fx) and np.array_equal(m.fy, free.fy)
+        assert np.array_equal(m.fx, free.fx)
+        assert np.array_equal(m.fy, free.fy)
         areas.append(m.envelope_area)
         # Counts agree with the direct test (sdfe_contains with the limit) cell by cell.
         FX, FY = np.meshgrid(m.fx, m.fy)
         grid = np.stack([FX, FY], axis=-1)[..., None, :]
-        direct = sdfe_contains(
-            grid, m.F_zf, m.F_za, m.Tinv, m.ts_max, m.tk_max, m.mu, load_max=L
-        )
+        direct = sdfe_contains(grid, m.F_zf, m.F_za, m.Tinv, m.ts_max, m.tk_max, m.mu, load_max=L)
         assert np.array_equal(m.counts, direct.sum(axis=-1))
     assert areas[0] == free.envelope_area
-    assert all(a > b for a, b in zip(areas, areas[1:], strict=False))
+    assert all(a > b for a, b in itertools.pairwise(areas))
 
 
 def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
@@ -192,14 +197,15 @@ def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
     pl = Planner(table, max_samples=20, load_limit=L)
     k = (table.x.size - s) // 2
     A, b = pl.constraints(k, s, height=h, velocity=v)
-    assert A.shape == (s, 8, 2) and b.shape == (s, 8)
+    assert A.shape == (s, 8, 2)
+    assert b.shape == (s, 8)
     assert osqp_layout(A, b).names[7] == "load[0]"
     rng = np.random.default_rng(11)
     checked = binds = 0
     for j in range(s):
         env = dataclasses.replace(table.envelope(h, k + j, v), load_max=L)
         F = env.F_zf + rng.uniform([-600.0, -100.0], [600.0, 1500.0], (500, 2))
-        rows = np.all(F @ A[j].T <= b[j], axis=1)
+        rows = np.all(b[j] >= F @ A[j].T, axis=1)
         margin, names = env.margin(F)
         sure = np.abs(margin) > 1e-6
         assert np.array_equal(rows[sure], env.contains(F)[sure])

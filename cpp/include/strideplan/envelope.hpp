@@ -31,7 +31,7 @@ struct Envelope {
   /// Structural load limit on the vertical foot force, `d_y <= load_max` [N] (the leg's rated
   /// force, docs/structural-load.md); +inf (the default): no limit.
   Scalar load_max = std::numeric_limits<Scalar>::infinity();
-  bool valid = false;        ///< false when the state is outside the leg's workspace
+  bool valid = false;  ///< false when the state is outside the leg's workspace
 
   /// Actuator torques (shoulder, knee) [N m] that produce body force `F` [N] (thesis 5.2.4).
   /// \param[in] F demanded body force [N]

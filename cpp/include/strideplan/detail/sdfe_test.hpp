@@ -30,8 +30,8 @@ struct SdfeBounds {
 /// (shoulder, knee), which rejects most points, then ground contact `d_y > 0` (strict), then
 /// the friction cone `|d_x| <= mu d_y`, then the structural load `d_y <= dy_max` (the leg's
 /// rated force, +inf when none: then it holds for every force the other tests admit, so the
-/// decision is the three-test one bit for bit). Every comparison is false for NaN, so a NaN force is
-/// never inside. Per lane the five tests are all evaluated (masks, no branches); on one state
+/// decision is the one without it, bit for bit). Every comparison is false for NaN, so a NaN force
+/// is never inside. Per lane the five tests are all evaluated (masks, no branches); on one state
 /// the compiler may stop at the first false one, with the same result.
 /// \param[in] ts, tk actuator torques (shoulder, knee) the force needs [N m]
 /// \param[in] dx, dy foot force d = F - F_zf [N]

@@ -70,13 +70,13 @@ struct ForceGrid {
 /// \param[in] load_max structural load limit on the vertical foot force `d_y` [N], > 0 (+inf,
 ///            the default: none): it clips the rows of each configuration to
 ///            `F_zf,y < fy <= F_zf,y + load_max`
-/// \return `Ok`, `ErrorLoadInvalid` (load_max NaN or not > 0), or `ErrorInvalidArgument` for a negative count, a null pointer, a non-finite or
+/// \return `Ok`, `ErrorLoadInvalid` (load_max NaN or not > 0), or `ErrorInvalidArgument` for a
+/// negative count, a null pointer, a non-finite or
 ///         a torque limit outside the physical range (types.hpp), a non-finite or negative
 ///         friction, a bad grid, or a non-finite or out-of-range configuration value.
-[[nodiscard]] Status force_map_counts(int n_config, const double* Tinv, const double* F_za,
-                                      const double* F_zf, double ts_max, double tk_max, double mu,
-                                      const ForceGrid& grid, std::int32_t* counts,
-                                      double load_max =
-                                          std::numeric_limits<double>::infinity()) noexcept;
+[[nodiscard]] Status force_map_counts(
+    int n_config, const double* Tinv, const double* F_za, const double* F_zf, double ts_max,
+    double tk_max, double mu, const ForceGrid& grid, std::int32_t* counts,
+    double load_max = std::numeric_limits<double>::infinity()) noexcept;
 
 }  // namespace strideplan
