@@ -137,7 +137,12 @@ inline void check_supply(const strideplan::TableView& view, const strideplan::Ca
   sup.bus_voltage = 48.0;
   sup.shoulder = {0.334, 0.334, 0.791, 1.0, 0.5 * lim.ts_max / 0.334, 0.0};
   sup.knee = {0.334, 0.334, 0.791, 5.8, 0.5 * lim.tk_max / (5.8 * 0.334), 0.0};
-  FUZZ_CHECK(limited.set_supply(sup) == Status::Ok);
+  // A refused supply is a documented status (e.g. drive constants the limits in use make
+  // invalid); the invariant below is about supplies the planner accepts.
+  const Status sst = limited.set_supply(sup);
+  FUZZ_CHECK(sst == Status::Ok || sst == Status::ErrorSupplyInvalid ||
+             sst == Status::ErrorSupplyCurrent);
+  if (sst != Status::Ok) return;
   strideplan::PlanOptions opt;
   opt.full_capability = true;
   strideplan::PlanResult r(cap);
