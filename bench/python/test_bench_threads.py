@@ -38,7 +38,8 @@ import pytest
 import strideplan as sp
 
 QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
-GOAL_RATIO = 1.7
+#: 2 threads against 1 (bench/README.md); a caller may pass another guard.
+GOAL_RATIO = float(os.environ.get("STRIDEPLAN_BENCH_THREADS_SPEEDUP", "1.7"))
 ROUNDS = 5
 RESULTS: dict[str, dict[str, float]] = {}
 
