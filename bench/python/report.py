@@ -318,15 +318,17 @@ def report(build: Path, quick: bool) -> str:
         out.append("## Planners on threads (`bench/python/test_bench_threads.py`)")
         out.append("")
         out.append(
-            "Public `strideplan.Planner.plan` calls per second, median of 5 rounds: one thread "
+            "Public `strideplan.Planner.plan` calls per second, median of 7 rounds: one thread "
             "(one planner), two threads with a planner each, two threads sharing one planner "
-            "(its calls take turns)."
+            "(its calls take turns); the C++ work alone (`_core.Planner.plan`) on 2 threads "
+            "against 1 in the same rounds, and the minor page faults per call."
         )
         out.append("")
         out.append(
-            "| call | us per call, 1 thread | 1 thread /s | 2 threads /s | ratio | shared /s | ratio |"
+            "| call | us per call, 1 thread | 1 thread /s | 2 threads /s | ratio | shared /s "
+            "| ratio | C++ work alone, ratio | page faults per call |"
         )
-        out.append("|---|---|---|---|---|---|---|")
+        out.append("|---|---|---|---|---|---|---|---|---|")
         for name, r in thr.items():
             if "positions" not in r:  # the machine baseline, reported below
                 continue
@@ -336,12 +338,13 @@ def report(build: Path, quick: bool) -> str:
             out.append(
                 f"| {what} | {r['us_per_call_1_thread']:,.1f} | {r['calls_per_s_1_thread']:,.0f} "
                 f"| {r['calls_per_s_2_threads']:,.0f} | {r['ratio_2_over_1']:.2f}x "
-                f"| {r['calls_per_s_2_threads_shared']:,.0f} | {r['ratio_shared_over_1']:.2f}x |"
+                f"| {r['calls_per_s_2_threads_shared']:,.0f} | {r['ratio_shared_over_1']:.2f}x "
+                f"| {r['core_ratio']:.2f}x | {r['minor_faults_per_call']:.1f} |"
             )
         if "machine_sha256" in thr:
             m = thr["machine_sha256"]["ratio_2_over_1"]
             out.append(
-                f"| baseline: `hashlib.sha256` of 16 MiB (GIL released) | | | | {m:.2f}x | | |"
+                f"| baseline: `hashlib.sha256` of 16 MiB (GIL released) | | | | {m:.2f}x | | | | |"
             )
         out.append("")
     if tb:

@@ -93,6 +93,31 @@ py::array_t<std::uint8_t> capability_array(const PlanResult& r) {
   return a;
 }
 
+// The capability matrix of a result as a (p, s) bool array, true where the entry is Feasible,
+// filled with the GIL released: the Python Plan's matrix without a second (p, s) pass and array
+// (a fresh 0.5 MB array per call costs page faults that two threads pay in turn).
+py::array_t<bool> feasible_mask(const PlanResult& r) {
+  const auto& R = r.capability;
+  const int np = R.positions();
+  const int ns = R.samples();
+  py::array_t<bool> a({np, ns});
+  bool* dst = a.mutable_data();
+  {
+    const py::gil_scoped_release nogil;
+    if (R.layout() == strideplan::CapabilityLayout::Rows) {  // one pass over the raw entries
+      const std::uint8_t* src = R.data();
+      const std::size_t n = static_cast<std::size_t>(np) * static_cast<std::size_t>(ns);
+      constexpr auto feasible = static_cast<std::uint8_t>(strideplan::Capability::Feasible);
+      std::transform(src, src + n, dst, [](std::uint8_t c) { return c == feasible; });
+    } else {
+      for (int i = 0; i < np; ++i) {
+        for (int j = 0; j < ns; ++j) *dst++ = R.at(i, j) == strideplan::Capability::Feasible;
+      }
+    }
+  }
+  return a;
+}
+
 // Everything the Python Plan needs in one call (each attribute access costs ~0.1 us):
 // (status, feasible, ...) for plan_unpacked.
 py::tuple unpack_result(const PlanResult& r, Status status, bool with_capability) {
@@ -110,7 +135,7 @@ py::tuple unpack_result(const PlanResult& r, Status status, bool with_capability
     codes = py::bytes(c);
   }
   py::object cap = py::none();
-  if (with_capability && status == Status::Ok) cap = capability_array(r);
+  if (with_capability && status == Status::Ok) cap = feasible_mask(r);
   return py::make_tuple(static_cast<int>(status), r.feasible, r.touchdown, r.touchdown_x, r.effort,
                         tq, mg, codes, cap);
 }
@@ -264,7 +289,8 @@ void bind_planner(py::module_& m) {
           "plan() and its results in one call, copied out before the next call on this planner "
           "may start (the GIL released for the C++ work): (status as int, feasible, touchdown, "
           "touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the "
-          "capability matrix (p, s) uint8 with opt.full_capability, else None).")
+          "capability matrix as a (p, s) bool mask (true: Feasible) with "
+          "opt.full_capability, else None).")
       .def(
           "constraints",
           [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,

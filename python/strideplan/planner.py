@@ -484,7 +484,7 @@ class Planner:
             # bytes (a copy: the caller may reuse the array) are what R is evaluated from.
             pending: list[Any] | None = [self, forces.tobytes(), h, v]  # type: ignore[union-attr]
         else:
-            cap = (R == 1) if capability else None
+            cap = R if capability else None
             pending = None
         # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
         if not feasible:
@@ -504,7 +504,7 @@ class Planner:
         code, *_, R = self._core.plan_unpacked(f, height, velocity, out, self._options[1])
         status = _core.Status(code)
         raise_for_status(status, _core.to_string(status))
-        cap: NDArray[np.bool_] = np.asarray(R) == 1
+        cap: NDArray[np.bool_] = R
         return cap
 
     def constraints(self, k: int, n_samples: int, *, height: float, velocity: float) -> Halfspaces:
