@@ -18,6 +18,7 @@
 #include <strideplan/strideplan.hpp>
 
 #include "alloc_counter.hpp"
+#include "fixtures.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Capability;
@@ -41,21 +42,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-Envelope skew_envelope() {
-  Envelope e;
-  e.T << -4.0, 0.5, 1.5, -3.0;
-  e.Tinv = e.T.inverse();
-  e.F_za = Vec2(-3.0, -11.0);
-  e.F_zf = Vec2(-1.0, -2.0);
-  e.F_10 = e.F_za + e.T.col(0);
-  e.F_01 = e.F_za + e.T.col(1);
-  e.ts_max = 23.2;
-  e.tk_max = 134.56;
-  e.mu = 0.9;
-  e.valid = true;
-  return e;
-}
 
 // Slack b_r - A_r F of row r of one state's rows at A (2 m doubles), b (m).
 double slack(const double* A, const double* b, int r, const Vec2& F) {
@@ -143,7 +129,7 @@ TEST_CASE("halfspaces of a hand-made envelope: closed form") {
 TEST_CASE("halfspaces equal Envelope::contains and name Envelope::margin's constraint") {
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> u(-1.4, 1.4);
-  const Envelope e = skew_envelope();
+  const Envelope e = sptest::skew_envelope();
   Halfspaces h;
   REQUIRE(strideplan::halfspaces(e, h) == Status::Ok);
   int checked = 0, inside = 0;
@@ -170,27 +156,27 @@ TEST_CASE("halfspaces equal Envelope::contains and name Envelope::margin's const
 
 TEST_CASE("halfspaces: unreachable and bad envelopes") {
   Halfspaces h;
-  Envelope e = skew_envelope();
+  Envelope e = sptest::skew_envelope();
   e.valid = false;
   CHECK(strideplan::halfspaces(e, h) == Status::Ok);
   CHECK(h.A.isZero());
   CHECK((h.b.array() == -1.0).all());
-  e = skew_envelope();
+  e = sptest::skew_envelope();
   e.Tinv(0, 1) = kNaN;
   CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
   CHECK((h.b.array() == -1.0).all());
   for (const double bad : {0.0, -1.0, kNaN, kInf}) {
-    e = skew_envelope();
+    e = sptest::skew_envelope();
     e.ts_max = bad;
     CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
-    e = skew_envelope();
+    e = sptest::skew_envelope();
     e.tk_max = bad;
     CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
   }
-  e = skew_envelope();
+  e = sptest::skew_envelope();
   e.mu = -0.1;
   CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
-  e = skew_envelope();
+  e = sptest::skew_envelope();
   e.F_zf.y() = kInf;
   CHECK(strideplan::halfspaces(e, h) == Status::ErrorInvalidArgument);
 }
@@ -338,7 +324,7 @@ TEST_CASE("constraints() allocates nothing on any path") {
   Planner planner(L.table, Capacity{50, 32});
   ConstraintRows rows(32);
   ConstraintRows small(2);
-  const Envelope e = skew_envelope();
+  const Envelope e = sptest::skew_envelope();
   Halfspaces h;
   REQUIRE(planner.constraints(10, 20, 0.45, 3.0, rows) == Status::Ok);
   const long before = g_allocs.load();

@@ -10,6 +10,7 @@
 #include <random>
 #include <strideplan/strideplan.hpp>
 
+#include "fixtures.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Constraint;
@@ -37,21 +38,6 @@ Envelope box_envelope() {
   return e;
 }
 
-Envelope skew_envelope() {
-  Envelope e;
-  e.T << -4.0, 0.5, 1.5, -3.0;
-  e.Tinv = e.T.inverse();
-  e.F_za = Vec2(-3.0, -11.0);
-  e.F_zf = Vec2(-1.0, -2.0);
-  e.F_10 = e.F_za + e.T.col(0);
-  e.F_01 = e.F_za + e.T.col(1);
-  e.ts_max = 23.2;
-  e.tk_max = 134.56;
-  e.mu = 0.9;
-  e.valid = true;
-  return e;
-}
-
 std::string load_into(EnvelopeTable& t, const sptest::TableSpec& s) {
   const auto b = sptest::write_table(s);
   return strideplan::to_string(strideplan::load_table_from_memory(b.data(), b.size(), t));
@@ -60,7 +46,7 @@ std::string load_into(EnvelopeTable& t, const sptest::TableSpec& s) {
 }  // namespace
 
 TEST_CASE("torques invert the affine map F = F_za + T tau (eq. 5.2)") {
-  const Envelope e = skew_envelope();
+  const Envelope e = sptest::skew_envelope();
   const Vec2 tau(3.5, -40.0);
   const Vec2 F = e.F_za + e.T * tau;
   CHECK((e.torques(F) - tau).norm() < 1e-12);
@@ -119,7 +105,7 @@ TEST_CASE("margin: distances, binding constraint and tie order") {
 }
 
 TEST_CASE("margin is the force-space distance to the binding constraint's line") {
-  const Envelope e = skew_envelope();
+  const Envelope e = sptest::skew_envelope();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-60.0, 60.0);
   int inside = 0;

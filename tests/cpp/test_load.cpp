@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "fixtures.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Capability;
@@ -27,29 +28,8 @@ using strideplan::PlanResult;
 using strideplan::Status;
 using strideplan::Vec2;
 
-namespace {
-
-EnvelopeTable load(const sptest::TableSpec& spec) {
-  const std::vector<std::uint8_t> bytes = sptest::write_table(spec);
-  EnvelopeTable t;
-  REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), t) == Status::Ok);
-  return t;
-}
-
-Forces demand(int s, double peak) {
-  Forces f(s, 2);
-  for (int j = 0; j < s; ++j) {
-    const double u = static_cast<double>(j) / (s - 1);
-    f(j, 0) = 0.2 * peak * (2.0 * u - 1.0);
-    f(j, 1) = peak * 4.0 * u * (1.0 - u) + 10.0;
-  }
-  return f;
-}
-
-}  // namespace
-
 TEST_CASE("envelope: d_y just above the limit is outside, just below inside, binding Load") {
-  const EnvelopeTable t = load(sptest::synthetic_spec(3, 40));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec(3, 40));
   int checked = 0;
   for (int i = 0; i < 40; ++i) {
     Envelope e;
@@ -74,7 +54,7 @@ TEST_CASE("envelope: d_y just above the limit is outside, just below inside, bin
 }
 
 TEST_CASE("planner: the load limit removes exactly the entries with d_y above it") {
-  const EnvelopeTable t = load(sptest::synthetic_spec(3, 50));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec(3, 50));
   const Capacity cap{50, 16};
   Planner plain(t, cap), lim(t, cap);
   PlanResult a(cap), b(cap);
@@ -84,7 +64,7 @@ TEST_CASE("planner: the load limit removes exactly the entries with d_y above it
   for (const double h : {0.40, 0.425}) {
     for (const double v : {1.0, 6.0}) {
       for (const double peak : {60.0, 150.0}) {
-        const Forces f = demand(s, peak);
+        const Forces f = sptest::arch_demand(s, peak);
         REQUIRE(plain.plan(f, h, v, a, full) == Status::Ok);
         for (const double L : {0.9 * peak, 0.6 * peak, 0.3 * peak}) {
           REQUIRE(lim.set_load_limit(L) == Status::Ok);
@@ -137,7 +117,7 @@ TEST_CASE("planner: the load limit removes exactly the entries with d_y above it
 }
 
 TEST_CASE("cleared or never set, the load limit changes nothing; bad limits are rejected") {
-  const EnvelopeTable t = load(sptest::synthetic_spec(3, 50));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec(3, 50));
   const Capacity cap{50, 16};
   Planner plain(t, cap), lim(t, cap);
   CHECK(std::isinf(lim.load_limit()));
@@ -151,7 +131,7 @@ TEST_CASE("cleared or never set, the load limit changes nothing; bad limits are 
   lim.clear_load_limit();
   PlanResult a(cap), b(cap);
   for (const double peak : {60.0, 150.0, 300.0}) {
-    const Forces f = demand(13, peak);
+    const Forces f = sptest::arch_demand(13, peak);
     REQUIRE(plain.plan(f, 0.425, 5.0, a, PlanOptions{true}) == Status::Ok);
     REQUIRE(lim.plan(f, 0.425, 5.0, b, PlanOptions{true}) == Status::Ok);
     CHECK(a.touchdown == b.touchdown);
@@ -164,12 +144,12 @@ TEST_CASE("cleared or never set, the load limit changes nothing; bad limits are 
 }
 
 TEST_CASE("plan() with a load limit does not allocate") {
-  const EnvelopeTable t = load(sptest::synthetic_spec(3, 50));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec(3, 50));
   const Capacity cap{50, 16};
   Planner p(t, cap);
   REQUIRE(p.set_load_limit(100.0) == Status::Ok);
   PlanResult out(cap);
-  const Forces f = demand(13, 150.0);
+  const Forces f = sptest::arch_demand(13, 150.0);
   const long before = g_allocs.load();
   CHECK(p.plan(f, 0.425, 5.0, out) == Status::Ok);
   CHECK(p.plan(f, 0.425, 5.0, out, PlanOptions{true}) == Status::Ok);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "fixtures.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Capacity;
@@ -28,23 +29,6 @@ namespace {
 // The HT05001 of the thesis: 0.334 N m/A, 0.791 ohm terminal to terminal, 69.5 A.
 MotorDrive ht05001(double gear) { return MotorDrive{0.334, 0.334, 0.791, gear, 69.5, 0.0}; }
 Supply thesis_supply(double v_bus) { return Supply{v_bus, ht05001(1.0), ht05001(5.8)}; }
-
-EnvelopeTable load(const sptest::TableSpec& spec) {
-  const std::vector<std::uint8_t> bytes = sptest::write_table(spec);
-  EnvelopeTable t;
-  REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), t) == Status::Ok);
-  return t;
-}
-
-Forces demand(int s, double peak) {
-  Forces f(s, 2);
-  for (int j = 0; j < s; ++j) {
-    const double u = static_cast<double>(j) / (s - 1);
-    f(j, 0) = 0.2 * peak * (2.0 * u - 1.0);
-    f(j, 1) = peak * 4.0 * u * (1.0 - u) + 10.0;
-  }
-  return f;
-}
 
 }  // namespace
 
@@ -105,7 +89,7 @@ TEST_CASE("interval closed forms") {
 
 TEST_CASE("version 2 loads in both readers; a version-1 table has no supply limit") {
   const sptest::TableSpec v2 = sptest::synthetic_spec_v2(3, 40, {5, 47});
-  EnvelopeTable t = load(v2);
+  EnvelopeTable t = sptest::loaded(v2);
   CHECK(t.format_version() == 2);
   CHECK(t.has_joint_rates());
   CHECK(t.cell(1, 3)[32] == v2.coeffs[(40 + 3) * 34 + 32]);
@@ -128,14 +112,14 @@ TEST_CASE("version 2 loads in both readers; a version-1 table has no supply limi
   bad.version = 3;
   const std::vector<std::uint8_t> b3 = sptest::write_table(bad);
   CHECK(strideplan::load_table_from_memory(b3.data(), b3.size(), tb) == Status::ErrorTableVersion);
-  EnvelopeTable v1 = load(sptest::synthetic_spec(3, 40));
+  EnvelopeTable v1 = sptest::loaded(sptest::synthetic_spec(3, 40));
   Planner p1(v1, Capacity{40, 16});
   CHECK(p1.set_supply(thesis_supply(48.0)) == Status::ErrorTableNoJointRates);
   CHECK_FALSE(p1.has_supply());
 }
 
 TEST_CASE("V_bus -> inf plans as without a supply; 48 V binds at speed") {
-  const EnvelopeTable t = load(sptest::synthetic_spec_v2(3, 50, {7}));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec_v2(3, 50, {7}));
   const Capacity cap{50, 16};
   Planner plain(t, cap), inf(t, cap), low(t, cap);
   REQUIRE(inf.set_supply(thesis_supply(1e12)) == Status::Ok);
@@ -146,7 +130,7 @@ TEST_CASE("V_bus -> inf plans as without a supply; 48 V binds at speed") {
   for (const double h : {0.40, 0.425, 0.45}) {
     for (const double v : {1.0, 6.0, 14.0}) {
       for (const double peak : {50.0, 150.0, 300.0}) {
-        const Forces f = demand(13, peak);
+        const Forces f = sptest::arch_demand(13, peak);
         REQUIRE(plain.plan(f, h, v, a, full) == Status::Ok);
         REQUIRE(inf.plan(f, h, v, b, full) == Status::Ok);
         REQUIRE(low.plan(f, h, v, c, full) == Status::Ok);
@@ -181,19 +165,19 @@ TEST_CASE("V_bus -> inf plans as without a supply; 48 V binds at speed") {
   CHECK(low.set_supply(bad) == Status::ErrorSupplyInvalid);
   CHECK(low.has_supply());
   low.clear_supply();
-  const Forces f = demand(13, 150.0);
+  const Forces f = sptest::arch_demand(13, 150.0);
   REQUIRE(plain.plan(f, 0.425, 14.0, a, full) == Status::Ok);
   REQUIRE(low.plan(f, 0.425, 14.0, c, full) == Status::Ok);
   CHECK(a.touchdown == c.touchdown);
 }
 
 TEST_CASE("plan() with a supply does not allocate") {
-  const EnvelopeTable t = load(sptest::synthetic_spec_v2(3, 50));
+  const EnvelopeTable t = sptest::loaded(sptest::synthetic_spec_v2(3, 50));
   const Capacity cap{50, 16};
   Planner p(t, cap);
   REQUIRE(p.set_supply(thesis_supply(48.0)) == Status::Ok);
   PlanResult out(cap);
-  const Forces f = demand(13, 150.0);
+  const Forces f = sptest::arch_demand(13, 150.0);
   const long before = g_allocs.load();
   for (const double h : {0.40, 0.4123, 0.45}) {
     CHECK(p.plan(f, h, 9.0, out) == Status::Ok);
