@@ -85,6 +85,9 @@ BAD_INPUT = [
     (["plan", "--plot", "/nonexistent/dir/x.png"], "does not exist"),
     (["plan", "--plot", "{d}/x.jpg"], ".pdf"),
     (["plan", "--max-samples", "10"], "--max-samples"),
+    (["plan", "--load-limit", "-3"], "finite force > 0"),
+    (["plan", "--load-limit", "nan"], "finite force > 0"),
+    (["plan", "--load-limit", "heavy"], "'front'/'rear'"),
     (["hopper", "--angle", "95", "--no-progress"], "degrees"),
     (["hopper", "--plot", "hop.png", "--no-progress"], "folder"),
     (["hopper", "--leg-length", "-1", "--no-progress"], "leg_length"),
@@ -225,6 +228,37 @@ def test_plan_reads_a_csv_with_the_header_its_help_names(
     code, out, err = _run(capsys, ["plan", "--forces", str(csv), "--json"])
     assert code in (0, 1), err
     np.testing.assert_allclose(json.loads(out)["forces"], forces)
+
+
+def test_plan_load_limit_is_the_planners_and_holds_every_sample(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``--load-limit L`` plans as ``Planner(load_limit=L)``: just below the largest vertical
+    foot force of the unlimited plan the stride moves or is lost; every sample's d_y <= L."""
+    table = sp.load_table(sp.shipped_table("front"))
+    code, out, err = _run(capsys, ["plan", "--json"])
+    assert code == 0, err
+    free = json.loads(out)
+    f = np.asarray(free["forces"])
+    s = f.shape[0]
+
+    def d_y(k: int) -> np.ndarray:
+        return np.asarray(f[:, 1] - table.f_zf(0.45, 5.0)[k : k + s, 1])
+
+    limit = 0.999 * float(d_y(free["touchdown"]).max())
+    code, out, err = _run(capsys, ["plan", "--json", "--load-limit", repr(limit)])
+    assert code in (0, 1), err
+    capped = json.loads(out)
+    assert capped["load_limit"] == limit
+    ref = sp.Planner(table, max_samples=64, load_limit=limit).plan(f, height=0.45, velocity=5.0)
+    assert capped["feasible"] == ref.feasible
+    assert capped["touchdown"] == ref.touchdown
+    if ref.feasible:
+        assert ref.touchdown != free["touchdown"]
+        assert d_y(ref.touchdown).max() <= limit
+    code, out, err = _run(capsys, ["plan", "--json", "--load-limit", "front"])
+    assert code == 0, err
+    assert json.loads(out)["load_limit"] == sp.envelope.RATED_LOAD_FRONT == 1000.0
 
 
 # ------------------------------------------------------------------------------- output files

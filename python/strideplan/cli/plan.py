@@ -102,6 +102,15 @@ Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
         default=None,
         help=f"save a figure (capability matrix, demand, torques vs limits, leg) {FIGURE_HELP}",
     )
+    p.add_argument(
+        "--load-limit",
+        type=_load_limit,
+        default=None,
+        metavar="N",
+        help="structural load limit on every sample's vertical foot force [N], or 'front' / "
+        "'rear' for the thesis's rated loads (1000 N, 1250 N; docs/structural-load.md) "
+        "(default: none)",
+    )
     p.add_argument("--json", action="store_true", help="print the plan as JSON on stdout alone")
     p.add_argument(
         "--max-samples",
@@ -109,6 +118,24 @@ Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
         default=MAX_SAMPLES,
         help="refuse profiles of more force samples than this",
     )
+
+
+def _load_limit(text: str) -> float:
+    """``--load-limit``: a force [N] > 0, or a leg name for its rated load."""
+    from ..envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR
+
+    rated = {"front": RATED_LOAD_FRONT, "rear": RATED_LOAD_REAR}
+    if text in rated:
+        return rated[text]
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a force [N] or 'front'/'rear', got {text!r}"
+        ) from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite force > 0 [N], got {text!r}")
+    return value
 
 
 def demand_profile(
@@ -151,8 +178,12 @@ def demand_profile(
     return foot, foot + table.f_zf(height, velocity)[k : k + s]
 
 
-def _print_plan(plan: Any, table: Any, forces: NDArray[np.float64]) -> None:
+def _print_plan(
+    plan: Any, table: Any, forces: NDArray[np.float64], load_limit: float | None = None
+) -> None:
     print(f"table   : {table}")
+    if load_limit is not None:
+        print(f"load    : vertical foot force <= {load_limit:g} N")
     print(
         f"stride  : h = {plan.height} m, v = {plan.velocity} m/s, {forces.shape[0]} samples "
         f"every {plan.dt * 1e3:.3f} ms ({forces.shape[0] - 1} x {table.dx * 100:.2f} cm)"
@@ -248,7 +279,7 @@ def run(args: argparse.Namespace) -> int:
             table, args.height, args.velocity, tuple(args.gait), drag, args.preload
         )
     check_size("force samples", forces.shape[0], args.max_samples, "--max-samples")
-    planner = Planner(table, max_samples=max(64, forces.shape[0]))
+    planner = Planner(table, max_samples=max(64, forces.shape[0]), load_limit=args.load_limit)
     plan = planner.plan(forces, height=args.height, velocity=args.velocity)
     if args.json:
         out = {
@@ -259,6 +290,7 @@ def run(args: argparse.Namespace) -> int:
             "dt": plan.dt,
             "height": plan.height,
             "velocity": plan.velocity,
+            "load_limit": args.load_limit,
             "forces": forces.tolist(),
             "torques": None if plan.torques is None else plan.torques.tolist(),
             "margins": None if plan.margins is None else plan.margins.tolist(),
@@ -266,7 +298,7 @@ def run(args: argparse.Namespace) -> int:
         }
         print_json(out)
     else:
-        _print_plan(plan, table, forces)
+        _print_plan(plan, table, forces, args.load_limit)
     if plot is not None:
         from ..plot import plot_plan
 
