@@ -30,9 +30,11 @@ from numpy.typing import ArrayLike, NDArray
 from . import _core
 from .errors import (
     InvalidArgumentError,
+    LoadLimitError,
     NonFiniteError,
     ShapeError,
     UnreachableStateError,
+    as_real,
     raise_for_status,
 )
 from .stance import as_state_batch, block_size, reachable_x, stance_arguments
@@ -51,6 +53,7 @@ __all__ = [
     "Envelope",
     "Halfspaces",
     "envelope_of_state",
+    "load_limit_value",
     "sdfe_contains",
     "sdfe_margins",
     "sdfe_points",
@@ -69,6 +72,23 @@ CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreach
 #: (docs/structural-load.md).
 RATED_LOAD_FRONT = float(_core.RATED_LOAD_FRONT)
 RATED_LOAD_REAR = float(_core.RATED_LOAD_REAR)
+
+
+def load_limit_value(load_limit: object) -> float:
+    """A structural load limit as the ``load_max`` of the envelope test [N]: ``inf`` for None
+    (no limit), else the limit itself, which must be a finite force > 0.
+
+    Raises:
+        LoadLimitError: ``load_limit`` is not a real number, or NaN, infinite, zero or negative.
+    """
+    if load_limit is None:
+        return float(np.inf)
+    value = as_real(load_limit, "load_limit", LoadLimitError)
+    if not (np.isfinite(value) and value > 0):
+        msg = f"load_limit must be a finite force > 0 [N] (None: no limit), got {load_limit}"
+        raise LoadLimitError(msg)
+    return value
+
 
 # Column of the load margin in sdfe_margins (after the four SDFE constraints) -> its name's index.
 _LOAD = CONSTRAINTS.index("load")
@@ -490,8 +510,13 @@ def envelope_of_state(
     ay: float = 0.0,
     *,
     limits: tuple[float, float] | None = None,
+    load_limit: float | None = None,
 ) -> Envelope:
-    """:meth:`Leg.envelope`: the SDFE of one state computed directly from the dynamics."""
+    """:meth:`Leg.envelope`: the SDFE of one state computed directly from the dynamics.
+
+    ``load_limit`` [N]: the structural load limit ``d_y <= load_limit`` (:func:`load_limit_value`).
+    """
+    load_max = load_limit_value(load_limit)
     for name, val in (("x", x), ("h", h), ("v", v), ("vy", vy), ("ax", ax), ("ay", ay)):
         if np.ndim(val) != 0:
             raise ShapeError(f"{name} must be a scalar; use sdfe_points() for many states")
@@ -516,6 +541,7 @@ def envelope_of_state(
         float(ts),
         float(tk),
         leg.friction,
+        load_max=load_max,
     )
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Envelope, sdfe_points, torque_limits
+from .envelope import Envelope, load_limit_value, sdfe_points, torque_limits
 from .errors import (
     LoadLimitError,
     NonFiniteError,
@@ -500,12 +500,7 @@ def force_map(
     Raises:
         LoadLimitError: ``load_limit`` not a finite force > 0.
     """
-    load_max = math.inf
-    if load_limit is not None:
-        load_max = as_real(load_limit, "load_limit", LoadLimitError)
-        if not (math.isfinite(load_max) and load_max > 0):
-            msg = f"load_limit must be a finite force > 0 [N] (None: no limit), got {load_limit}"
-            raise LoadLimitError(msg)
+    load_max = load_limit_value(load_limit)
     shoulders = workspace_states(leg, n_configs)[1] if shoulder is None else _shoulders(shoulder)
     v = _speed(velocity)
     nx, ny = (int(g) for g in grid)

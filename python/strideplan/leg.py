@@ -343,15 +343,24 @@ class Leg:
 
     # Methods implemented in the physics modules, offered on the leg itself (public API).
     def envelope(
-        self, x: float, h: float, v: float = 0.0, vy: float = 0.0, ax: float = 0.0, ay: float = 0.0
+        self,
+        x: float,
+        h: float,
+        v: float = 0.0,
+        vy: float = 0.0,
+        ax: float = 0.0,
+        ay: float = 0.0,
+        *,
+        load_limit: float | None = None,
     ) -> Envelope:
         """SDFE of one state computed directly from the dynamics (thesis 5.2.2).
 
         Shoulder at ``(x, h)`` relative to the foot, velocity ``(v, vy)``, acceleration
-        ``(ax, ay)``. Raises :class:`~strideplan.errors.UnreachableStateError` for a state the leg
+        ``(ax, ay)``; ``load_limit`` [N]: the structural load limit ``d_y <= load_limit``
+        (:class:`~strideplan.errors.LoadLimitError` for a bad one). Raises :class:`~strideplan.errors.UnreachableStateError` for a state the leg
         cannot reach within its joint limits (:func:`strideplan.envelope.envelope_of_state`).
         """
-        return envelope_of_state(self, x, h, v, vy, ax, ay)
+        return envelope_of_state(self, x, h, v, vy, ax, ay, load_limit=load_limit)
 
     def reachable_x(self, h: float) -> tuple[float, float]:
         """The interval of shoulder positions ``x`` the leg reaches at height ``h`` [m]

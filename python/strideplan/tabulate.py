@@ -25,7 +25,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import TORQUE_LIMIT_RANGE, Envelope, sdfe_points, torque_limit_valid, torque_limits
+from .envelope import (
+    TORQUE_LIMIT_RANGE,
+    Envelope,
+    load_limit_value,
+    sdfe_points,
+    torque_limit_valid,
+    torque_limits,
+)
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
@@ -213,14 +220,18 @@ class Table:
         *,
         supply: Supply | None = None,
         limits: tuple[float, float] | None = None,
+        load_limit: float | None = None,
     ) -> Envelope:
         """The SDFE of cell ``i`` at ``height`` and shoulder state from the coefficient sets.
 
         ``limits``: torque limits in use (e.g. a thermal budget), default the table's.
+        ``load_limit`` [N]: the structural load limit ``d_y <= load_limit``, as the planner's
+        with the same limit (docs/structural-load.md; LoadLimitError for a bad one).
         ``supply``: add the supply limit at this state's joint rates (a version-2 table, on the
         stride primitive: ``vy = ax = ay = 0``): the envelope's torque box becomes the interval of
         :func:`strideplan.supply.torque_interval`, as the planner's with the same supply.
         """
+        load_max = load_limit_value(load_limit)
         self.check_velocity(float(np.hypot(v, vy)))
         if not 0 <= i < self.n_positions:
             raise IndexError(f"position index {i} outside 0..{self.n_positions - 1}")
@@ -252,6 +263,7 @@ class Table:
             self.mu,
             lo,
             hi,
+            load_max,
         )
 
     # ------------------------------------------------------------ file I/O

@@ -109,7 +109,8 @@ def test_planner_decides_as_the_python_envelope(table):
             if not ok[i]:
                 assert not R[i].any()
                 continue
-            env = dataclasses.replace(table.envelope(h, i, v), load_max=L)
+            env = table.envelope(h, i, v, load_limit=L)
+            assert env.load_max == L
             inside = env.contains(f)
             margin, _ = env.margin(f)
             sure = np.abs(margin) > 1e-6
@@ -156,6 +157,10 @@ def test_bad_load_limits_raise(table, bad):
     assert pl.load_limit == RATED_LOAD_FRONT  # unchanged
     with pytest.raises(LoadLimitError):
         forcemap.force_map(LEG, 2.0, grid=(20, 20), n_configs=20, load_limit=bad)
+    with pytest.raises(LoadLimitError):
+        table.envelope(0.425, 25, 3.0, load_limit=bad)
+    with pytest.raises(LoadLimitError):
+        LEG.envelope(0.0, 0.42, load_limit=bad)
     if not bad > 0:  # the core itself: NaN or <= 0 (inf there means no limit)
         env = LEG.envelope(0.0, 0.42)
         with pytest.raises(LoadLimitError):
@@ -165,6 +170,22 @@ def test_bad_load_limits_raise(table, bad):
             )  # fmt: skip
     with pytest.raises(LoadLimitError):
         pl.set_load_limit("1000")  # type: ignore[arg-type]
+    with pytest.raises(LoadLimitError):
+        table.envelope(0.425, 25, 3.0, load_limit="1000")  # type: ignore[arg-type]
+
+
+def test_leg_envelope_with_a_limit_is_the_plain_one_with_load_max():
+    L = 50.0
+    plain = LEG.envelope(0.02, 0.43, 4.0)
+    limited = LEG.envelope(0.02, 0.43, 4.0, load_limit=L)
+    assert limited.load_max == L
+    for field in ("F_zf", "F_za", "T", "Tinv"):
+        assert np.array_equal(getattr(limited, field), getattr(plain, field))
+    F = plain.F_zf + np.array([0.0, L])  # straight down, d_y = L exactly: admitted
+    above = F + np.array([0.0, 1e-9 * L])
+    assert plain.contains(F) and plain.contains(above)
+    assert limited.contains(F)
+    assert not limited.contains(above)
 
 
 def test_force_map_shrinks_with_the_limit_and_matches_the_direct_test():
