@@ -175,7 +175,7 @@ def feasible_touchdowns(
     for k in touchdowns(table, height, s):
         plan = planner.plan(f_zf[k : k + s] + foot, height=height, velocity=v, capability=True)
         cap = plan.capability
-        if cap is not None and bool(np.all(cap[k + np.arange(s), np.arange(s)])):
+        if cap is not None and bool(cap[k : k + s].diagonal().all()):  # entries (k + j, j)
             ok.append(k)
     return ok
 
