@@ -12,15 +12,34 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import StrideplanError
 from .common import load_leg, print_json
 
-__all__ = ["MPC_ONLY", "add_options", "run"]
+if TYPE_CHECKING:
+    from ..mpc import MpcGait
+
+__all__ = ["MPC_ONLY", "add_options", "gait_from_args", "run"]
 
 #: Options (``dest``) of ``study mpc`` alone, with their unset values.
 MPC_ONLY = {"json": False, "plot": None, "csv": None, "speeds": None, "replay": None}
+
+
+def gait_from_args(args: argparse.Namespace) -> MpcGait:
+    """The :class:`strideplan.mpc.MpcGait` of the gait options registered by :func:`add_options`
+    (``--mass``, ``--legs``, ``--frequency``, ``--stance-length``, ``--fore-aft-impulse``,
+    ``--preload``)."""
+    from ..mpc import MpcGait
+
+    return MpcGait(
+        body_mass=args.mass,
+        legs=args.legs,
+        stride_frequency=args.frequency,
+        stance_length=args.stance_length,
+        fore_aft_impulse=args.fore_aft_impulse,
+        preload=args.preload,
+    )
 
 
 def add_options(p: argparse.ArgumentParser) -> None:
@@ -113,7 +132,7 @@ def _clean(value: Any) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study mpc``: the table on stdout (or JSON), the CSV and the figure."""
-    from ..mpc import DEFAULT_SPEEDS, MpcGait, mpc_study
+    from ..mpc import DEFAULT_SPEEDS, mpc_study
     from ..plot.common import check_figure_path
     from ..tabulate import load_table, shipped_table
 
@@ -133,14 +152,7 @@ def run(args: argparse.Namespace) -> int:
             raise StrideplanError(f"speeds must be > 0 m/s, got {v:g}")
     if args.repeats < 1:
         raise StrideplanError(f"--repeats must be >= 1, got {args.repeats}")
-    gait = MpcGait(
-        body_mass=args.mass,
-        legs=args.legs,
-        stride_frequency=args.frequency,
-        stance_length=args.stance_length,
-        fore_aft_impulse=args.fore_aft_impulse,
-        preload=args.preload,
-    )
+    gait = gait_from_args(args)
     study = mpc_study(
         leg,
         table,

@@ -15,6 +15,7 @@ import math
 
 from ..errors import StrideplanError
 from .common import check_output_file, load_leg, print_json
+from .mpc import gait_from_args
 
 __all__ = ["add_options", "run"]
 
@@ -40,7 +41,6 @@ def add_options(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study top-speed``: the table on stdout (or JSON) and the CSV."""
-    from ..mpc import MpcGait
     from ..topspeed import (
         peak_torque_planner,
         scaled_drive_inertia,
@@ -56,14 +56,7 @@ def run(args: argparse.Namespace) -> int:
         raise StrideplanError("--leg: give at least one leg (front, rear or a JSON file)")
     if args.scaled_inertia:
         legs = [v for leg in legs for v in (leg, scaled_drive_inertia(leg))]
-    gait = MpcGait(
-        body_mass=args.mass,
-        legs=args.legs,
-        stride_frequency=args.frequency,
-        stance_length=args.stance_length,
-        fore_aft_impulse=args.fore_aft_impulse,
-        preload=args.preload,
-    )
+    gait = gait_from_args(args)
     volts = 48.0 if args.bus_voltage is None else float(args.bus_voltage)
     if not (math.isfinite(volts) and volts > 0):
         raise StrideplanError(f"--bus-voltage must be a finite voltage > 0 V, got {volts:g}")
