@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -55,25 +56,33 @@ std::unique_lock<std::mutex> lock_with_gil_released(const SharedPlanner& p) {
   return lock;
 }
 
-// A C-contiguous float64 array of shape (s, 2), else TypeError (the Python layer converts or
-// raises ShapeError): a 1-D (2,) array is not a one-sample profile.
-using ForceArray = py::array_t<double, py::array::c_style>;
-void check_forces(const ForceArray& f) {
-  if (f.ndim() != 2 || f.shape(1) != 2) {
+// The forces of plan(): a numpy float64 array (native byte order) of shape (s, 2), C-contiguous
+// and aligned, else TypeError (the Python layer converts or raises ShapeError): a 1-D (2,) array
+// is not a one-sample profile. Read field by field from the array itself, never converted:
+// pybind11's array_t caster passes every argument through PyArray_FromAny, about 1,500
+// instructions per call (0.3 us) for an array that is already right.
+struct ForceArray {
+  const double* data;
+  py::ssize_t samples;
+};
+ForceArray check_forces(const py::array& f) {
+  const bool shaped = f.ndim() == 2 && f.shape(1) == 2;
+  const bool laid_out = (f.flags() & py::array::c_style) != 0 &&
+                        reinterpret_cast<std::uintptr_t>(f.data()) % alignof(double) == 0;
+  if (!shaped || !laid_out || !f.dtype().equal(py::dtype::of<double>())) {
     throw py::type_error("forces must be a C-contiguous float64 array of shape (s, 2)");
   }
+  return {static_cast<const double*>(f.data()), f.shape(0)};
 }
 
 // plan() on `f` with the planner's mutex held and the GIL released for the C++ work.
-Status plan_locked(SharedPlanner& p, const ForceArray& f, double height, double velocity,
+Status plan_locked(SharedPlanner& p, const py::array& f, double height, double velocity,
                    PlanResult& out, const PlanOptions& opt, std::unique_lock<std::mutex>& lock) {
-  check_forces(f);
-  const double* data = f.data();
-  const py::ssize_t s = f.shape(0);
+  const ForceArray forces = check_forces(f);
   const py::gil_scoped_release nogil;
   if (!lock.owns_lock()) lock.lock();
-  const Eigen::Map<const Forces> forces(data, static_cast<Eigen::Index>(s), 2);
-  return p.plan(forces, height, velocity, out, opt);
+  const Eigen::Map<const Forces> map(forces.data, static_cast<Eigen::Index>(forces.samples), 2);
+  return p.plan(map, height, velocity, out, opt);
 }
 
 // The capability matrix of a result as a (p, s) uint8 array, filled with the GIL released (p x s
@@ -266,7 +275,7 @@ void bind_planner(py::module_& m) {
                              })
       .def(
           "plan",
-          [](SharedPlanner& p, const ForceArray& forces, double height, double velocity,
+          [](SharedPlanner& p, const py::array& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
             std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
             return plan_locked(p, forces, height, velocity, out, opt, lock);
@@ -278,7 +287,7 @@ void bind_planner(py::module_& m) {
           "Status; never throws. Calls on one planner take turns; `out` belongs to the caller.")
       .def(
           "plan_unpacked",
-          [](SharedPlanner& p, const ForceArray& forces, double height, double velocity,
+          [](SharedPlanner& p, const py::array& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
             std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
             const Status st = plan_locked(p, forces, height, velocity, out, opt, lock);

@@ -643,11 +643,11 @@ class Planner:
         """
         constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); s = 0 on error.
         """
-    def plan(self, forces: numpy.typing.NDArray[numpy.float64], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
+    def plan(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
         Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws. Calls on one planner take turns; `out` belongs to the caller.
         """
-    def plan_unpacked(self, forces: numpy.typing.NDArray[numpy.float64], height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
+    def plan_unpacked(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """
         plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the capability matrix as a (p, s) bool mask (true: Feasible) with opt.full_capability, else None).
         """

@@ -563,13 +563,14 @@ class Planner:
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
-    """``forces`` as a C-contiguous float64 (s, 2) array (copied only when needed)."""
+    """``forces`` as a C-contiguous, aligned float64 (s, 2) array (copied only when needed)."""
     if (
         type(forces) is np.ndarray
         and forces.dtype == np.float64
         and forces.ndim == 2
         and forces.shape[1] == 2
         and forces.flags.c_contiguous
+        and forces.flags.aligned
     ):
         return forces  # the common case, no copy and no further checks
     try:
@@ -588,6 +589,8 @@ def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
         raise ShapeError(msg)
     if a.dtype != np.float64 or not a.flags.c_contiguous:
         a = np.ascontiguousarray(a, dtype=np.float64)
+    if not a.flags.aligned:  # e.g. a view at an odd byte offset: ascontiguousarray keeps it
+        a = a.copy()
     return a
 
 

@@ -158,6 +158,23 @@ def test_core_binding_refuses_arrays_that_need_a_copy(table):
         core.plan(good_forces().astype(np.float32), 0.45, 2.0, out)
     with pytest.raises(TypeError):
         core.plan(good_forces().tolist(), 0.45, 2.0, out)
+    f = good_forces()
+    swapped = f.astype(f.dtype.newbyteorder())  # float64 with the other byte order
+    raw = np.zeros(f.size * 8 + 1, dtype=np.uint8)
+    misaligned = raw[1:].view(np.float64).reshape(f.shape)  # C-contiguous, not 8-byte aligned
+    misaligned[...] = f
+    ref = Planner(table).plan(f, height=0.45, velocity=2.0)
+    for g in (swapped, misaligned, np.asfortranarray(f)):
+        with pytest.raises(TypeError):
+            core.plan(g, 0.45, 2.0, out)
+        # The public planner converts them: the same plan as from the native array.
+        plan = Planner(table).plan(g, height=0.45, velocity=2.0)
+        assert (plan.touchdown, plan.effort) == (ref.touchdown, ref.effort)
+    for g in (f[:, :1], f.ravel()[:2]):  # not (s, 2): refused here, a ShapeError in public
+        with pytest.raises(TypeError):
+            core.plan(g, 0.45, 2.0, out)
+        with pytest.raises(errors.ShapeError):
+            Planner(table).plan(g, height=0.45, velocity=2.0)
 
 
 # ------------------------------------------------------------------ tables
