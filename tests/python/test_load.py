@@ -183,7 +183,8 @@ def test_leg_envelope_with_a_limit_is_the_plain_one_with_load_max():
         assert np.array_equal(getattr(limited, field), getattr(plain, field))
     F = plain.F_zf + np.array([0.0, L])  # straight down, d_y = L exactly: admitted
     above = F + np.array([0.0, 1e-9 * L])
-    assert plain.contains(F) and plain.contains(above)
+    assert plain.contains(F)
+    assert plain.contains(above)
     assert limited.contains(F)
     assert not limited.contains(above)
 
