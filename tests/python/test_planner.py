@@ -19,7 +19,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import strideplan as sp
 from strideplan import _core
 from strideplan.planner import Plan, Planner
 
@@ -110,16 +109,6 @@ def reference_plan(table, forces, h, v, limits=None) -> RefPlan:
 
 
 # --------------------------------------------------------------------------- fixtures
-@pytest.fixture(scope="module")
-def table():
-    return sp.tabulate(
-        sp.Leg.front(),
-        heights=[0.40, 0.45, 0.50],
-        velocities=[1, 15],
-        x=np.linspace(-0.25, 0.25, 50),
-    )
-
-
 @pytest.fixture(scope="module")
 def planner(table):
     return Planner(table, max_samples=50)

@@ -20,16 +20,6 @@ from strideplan.planner import Planner
 
 
 @pytest.fixture(scope="module")
-def table():
-    return sp.tabulate(
-        sp.Leg.front(),
-        heights=[0.40, 0.45, 0.50],
-        velocities=[1, 15],
-        x=np.linspace(-0.25, 0.25, 50),
-    )
-
-
-@pytest.fixture(scope="module")
 def planner(table):
     return Planner(table, max_samples=64)
 
