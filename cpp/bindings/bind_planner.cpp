@@ -75,13 +75,21 @@ ForceArray check_forces(const py::array& f) {
   return {static_cast<const double*>(f.data()), f.shape(0)};
 }
 
-// plan() on `f` with the planner's mutex held and the GIL released for the C++ work.
-Status plan_locked(SharedPlanner& p, const py::array& f, double height, double velocity,
+// plan() on `forces` with the planner's mutex held and the GIL released for the C++ work.
+// A call whose search covers fewer entries (positions x samples) than this keeps the GIL when the
+// planner is free: releasing and taking it back costs about as much as such a plan (thesis case:
+// 1,000 entries, 0.5 us), and other threads could not run Python in that time anyway.
+constexpr py::ssize_t kReleaseGilEntries = 4096;
+
+Status plan_locked(SharedPlanner& p, const ForceArray& forces, double height, double velocity,
                    PlanResult& out, const PlanOptions& opt, std::unique_lock<std::mutex>& lock) {
-  const ForceArray forces = check_forces(f);
+  const Eigen::Map<const Forces> map(forces.data, static_cast<Eigen::Index>(forces.samples), 2);
+  const py::ssize_t entries = static_cast<py::ssize_t>(p.table().n_positions()) * forces.samples;
+  if (entries < kReleaseGilEntries && !opt.full_capability && lock.try_lock()) {
+    return p.plan(map, height, velocity, out, opt);  // the GIL held: no thread waits on it long
+  }
   const py::gil_scoped_release nogil;
   if (!lock.owns_lock()) lock.lock();
-  const Eigen::Map<const Forces> map(forces.data, static_cast<Eigen::Index>(forces.samples), 2);
   return p.plan(map, height, velocity, out, opt);
 }
 
@@ -128,23 +136,42 @@ py::array_t<bool> feasible_mask(const PlanResult& r) {
 }
 
 // Everything the Python Plan needs in one call (each attribute access costs ~0.1 us):
-// (status, feasible, ...) for plan_unpacked.
-py::tuple unpack_result(const PlanResult& r, Status status, bool with_capability) {
+// (status, feasible, touchdown, touchdown_x, effort, torques, margins, binding codes, R) for
+// plan_unpacked. Torques, margins and codes only for a feasible plan (else None). R: the bool
+// capability mask with the full matrix; without it the bytes of `forces` (s x 2 float64, a
+// copy: the caller may reuse the array), which the Python Plan re-plans from when its matrix is
+// first read.
+py::tuple unpack_result(const PlanResult& r, Status status, bool with_capability,
+                        const ForceArray& forces) {
   const py::ssize_t s = r.n_samples;
-  py::array_t<double> tq({s, py::ssize_t{2}});
-  py::array_t<double> mg(s);
-  py::bytes codes;
+  py::object tq = py::none();
+  py::object mg = py::none();
+  py::object codes = py::none();
   if (r.feasible) {
-    std::copy(r.torques.data(), r.torques.data() + 2 * s, tq.mutable_data());  // row-major
-    std::copy(r.margins.data(), r.margins.data() + s, mg.mutable_data());
-    std::string c(static_cast<std::size_t>(s), '\0');
+    py::array_t<double> t({s, py::ssize_t{2}});
+    py::array_t<double> m(s);
+    std::copy(r.torques.data(), r.torques.data() + 2 * s, t.mutable_data());  // row-major
+    std::copy(r.margins.data(), r.margins.data() + s, m.mutable_data());
+    // The bytes object filled in place (the CPython idiom for a new bytes of known size).
+    PyObject* b = PyBytes_FromStringAndSize(nullptr, s);
+    if (b == nullptr) throw py::error_already_set();
+    codes = py::reinterpret_steal<py::object>(b);
+    char* c = PyBytes_AS_STRING(b);
     for (py::ssize_t j = 0; j < s; ++j) {
-      c[static_cast<std::size_t>(j)] = static_cast<char>(r.binding[static_cast<std::size_t>(j)]);
+      c[j] = static_cast<char>(r.binding[static_cast<std::size_t>(j)]);
     }
-    codes = py::bytes(c);
+    tq = std::move(t);
+    mg = std::move(m);
   }
   py::object cap = py::none();
-  if (with_capability && status == Status::Ok) cap = feasible_mask(r);
+  if (status == Status::Ok) {
+    if (with_capability) {
+      cap = feasible_mask(r);
+    } else {
+      cap = py::bytes(reinterpret_cast<const char*>(forces.data),
+                      static_cast<std::size_t>(forces.samples) * 2 * sizeof(double));
+    }
+  }
   return py::make_tuple(static_cast<int>(status), r.feasible, r.touchdown, r.touchdown_x, r.effort,
                         tq, mg, codes, cap);
 }
@@ -277,8 +304,9 @@ void bind_planner(py::module_& m) {
           "plan",
           [](SharedPlanner& p, const py::array& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
+            const ForceArray f = check_forces(forces);
             std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
-            return plan_locked(p, forces, height, velocity, out, opt, lock);
+            return plan_locked(p, f, height, velocity, out, opt, lock);
           },
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
@@ -289,17 +317,18 @@ void bind_planner(py::module_& m) {
           "plan_unpacked",
           [](SharedPlanner& p, const py::array& forces, double height, double velocity,
              PlanResult& out, const PlanOptions& opt) {
+            const ForceArray f = check_forces(forces);
             std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
-            const Status st = plan_locked(p, forces, height, velocity, out, opt, lock);
-            return unpack_result(out, st, opt.full_capability);  // still under the mutex
+            const Status st = plan_locked(p, f, height, velocity, out, opt, lock);
+            return unpack_result(out, st, opt.full_capability, f);  // still under the mutex
           },
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
           "plan() and its results in one call, copied out before the next call on this planner "
           "may start (the GIL released for the C++ work): (status as int, feasible, touchdown, "
-          "touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the "
-          "capability matrix as a (p, s) bool mask (true: Feasible) with "
-          "opt.full_capability, else None).")
+          "touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes (these "
+          "three None unless feasible), then with opt.full_capability the capability matrix "
+          "as a (p, s) bool mask (true: Feasible), else the bytes of forces; None on error).")
       .def(
           "constraints",
           [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,

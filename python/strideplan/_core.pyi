@@ -649,7 +649,7 @@ class Planner:
         """
     def plan_unpacked(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """
-        plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes, the capability matrix as a (p, s) bool mask (true: Feasible) with opt.full_capability, else None).
+        plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes (these three None unless feasible), then with opt.full_capability the capability matrix as a (p, s) bool mask (true: Feasible), else the bytes of forces; None on error).
         """
     def reset_limits(self) -> None:
         ...

@@ -288,6 +288,7 @@ class Planner:
             lim = _limits(limits)
             self._core = _core.Planner(self._table, self._capacity, lim)
         self._out = _core.PlanResult(self._capacity)
+        self._plan_unpacked = self._core.plan_unpacked  # bound once: 0.03 us a call
         self._options = (_core.PlanOptions(False), _core.PlanOptions(True))
         self._x = np.asarray(self._table.x)
         self._x.flags.writeable = False
@@ -462,7 +463,7 @@ class Planner:
             # accepts nothing else without conversion and raises TypeError for anything else.
             # Its results are copied out under the planner's lock: they are this call's own even
             # when threads share the planner.
-            code, feasible, k, x_k, effort, torques, margins, codes, R = self._core.plan_unpacked(
+            code, feasible, k, x_k, effort, torques, margins, codes, R = self._plan_unpacked(
                 forces,  # type: ignore[arg-type]  # any ArrayLike; others raise TypeError
                 h,
                 v,
@@ -471,7 +472,7 @@ class Planner:
             )
         except TypeError:
             forces = _as_forces(forces)
-            code, feasible, k, x_k, effort, torques, margins, codes, R = self._core.plan_unpacked(
+            code, feasible, k, x_k, effort, torques, margins, codes, R = self._plan_unpacked(
                 forces, h, v, self._out, opt
             )
         if code < 0:
@@ -480,9 +481,9 @@ class Planner:
             raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
         if capability is None:
             cap = None
-            # The binding took ``forces`` as they are, so they are a float64 (s, 2) array; their
-            # bytes (a copy: the caller may reuse the array) are what R is evaluated from.
-            pending: list[Any] | None = [self, forces.tobytes(), h, v]  # type: ignore[union-attr]
+            # Without the full matrix the binding returns the bytes of ``forces`` (a copy: the
+            # caller may reuse the array): what R is evaluated from on first access.
+            pending: list[Any] | None = [self, R, h, v]
         else:
             cap = R if capability else None
             pending = None
