@@ -1,6 +1,7 @@
 /// @file bind_planner.cpp
 /// Capacity, PlanOptions, PlanResult, Planner. plan() takes forces as a C-contiguous float64
-/// (s, 2) array without conversion (never a hidden copy) and releases the GIL for the C++ call.
+/// (s, 2) array without conversion (never a hidden copy) and releases the GIL for the C++ call
+/// (a small early-exit search keeps it: kReleaseGilEntries).
 ///
 /// Threads: the Python Planner wraps the C++ Planner with a mutex (SharedPlanner), so one planner
 /// shared by threads serialises its calls instead of racing on the workspace; plan_unpacked
