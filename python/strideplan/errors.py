@@ -21,6 +21,7 @@ __all__ = [
     "InvalidDesignError",
     "InvalidLegError",
     "LoadLimitError",
+    "MissingExtraError",
     "NoTableError",
     "NonFiniteError",
     "NonFiniteForceError",
@@ -142,6 +143,20 @@ class ProfileError(StrideplanError, ValueError):
 
 class HopperError(StrideplanError, ValueError):
     """A hopper parameter is invalid, or a disturbed hop fails (the body falls, no apex)."""
+
+
+class MissingExtraError(StrideplanError, ImportError):
+    """An optional dependency is not installed; ``extra`` names the extra of the package that
+    installs it (``pip install ".[extra]"``), ``missing`` the modules that were not found."""
+
+    def __init__(self, message: str, extra: str, missing: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.extra = extra
+        self.missing = missing
+
+    def __reduce__(self) -> tuple[type[MissingExtraError], tuple[str, str, tuple[str, ...]]]:
+        # Pickled as its three fields (a Dask worker's error reaches the client whole).
+        return (type(self), (str(self), self.extra, self.missing))
 
 
 class SizeLimitError(StrideplanError, ValueError):
