@@ -8,9 +8,12 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
 else()
   set(_strideplan_hosted ${PROJECT_IS_TOP_LEVEL})
 endif()
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/tests/cpp) # the sdist holds no tests
+  set(_strideplan_hosted OFF)
+endif()
 option(STRIDEPLAN_BUILD_TESTS "Build the C++ tests (needs doctest)" ${_strideplan_hosted})
 option(STRIDEPLAN_BUILD_BENCH "Build the C++ benchmarks" OFF)
-option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${PROJECT_IS_TOP_LEVEL})
+option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${_strideplan_hosted})
 option(STRIDEPLAN_BUILD_PYTHON "Build the strideplan._core extension" OFF)
 option(STRIDEPLAN_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 set(STRIDEPLAN_SANITIZE "" CACHE STRING
@@ -33,6 +36,8 @@ set(STRIDEPLAN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/strideplan
 option(STRIDEPLAN_INSTALL_TABLES "Install tables/*.sptable to DATADIR/strideplan/tables" ON)
 
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEigen.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/StrideplanStableHeaders.cmake)
+strideplan_stable_headers(Eigen3::Eigen eigen3)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanWarnings.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/StrideplanEmbed.cmake) # strideplan_embed_table()
 
@@ -52,71 +57,10 @@ endif()
 configure_file(${PROJECT_SOURCE_DIR}/cpp/include/strideplan/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/strideplan/version.hpp @ONLY)
 
-# The real-time core, what a controller links (strideplan::strideplan): table reading and
-# validation (and the in-place view), the envelope test, capability matrix, planner, status and
-# the online thermal estimator. One .cpp per concept.
-add_library(
-  strideplan
-  ${PROJECT_SOURCE_DIR}/cpp/src/constraints.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/supply.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
-  ${PROJECT_SOURCE_DIR}/cpp/src/thermal.cpp)
-# The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps
-# sqrt scalar (it must set EDOM for negative arguments); results are the same IEEE values.
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(STRIDEPLAN_KERNEL_FLAGS "-fno-math-errno")
-endif()
-set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
-                            PROPERTIES COMPILE_OPTIONS "${STRIDEPLAN_KERNEL_FLAGS}")
-# ... and again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES
-                                                           "GNU|Clang")
-  set_source_files_properties(${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
-                              PROPERTIES COMPILE_OPTIONS "-mavx2;-fno-math-errno")
-  target_compile_definitions(strideplan PRIVATE STRIDEPLAN_AVX2_KERNEL=1)
-endif()
-# The same arithmetic on every target: GCC contracts a * b + c into one fused multiply-add
-# wherever the ISA has one (aarch64, Cortex-M7's FPv5, x86 with -mfma) even in ISO C++ mode, and
-# Clang within an expression; a fused result is rounded once instead of twice, so the planner's
-# decisions and torques would differ in their last bits between machines. Off for the core's own
-# sources (private: a parent project's flags are its own).
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(strideplan PRIVATE -ffp-contract=off)
-endif()
-add_library(strideplan::strideplan ALIAS strideplan)
-target_compile_features(strideplan PUBLIC cxx_std_17)
-set_target_properties(strideplan PROPERTIES CXX_EXTENSIONS OFF)
-target_include_directories(
-  strideplan
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
-         $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-         $<INSTALL_INTERFACE:${STRIDEPLAN_INSTALL_INCLUDEDIR}>)
-target_link_libraries(strideplan PUBLIC Eigen3::Eigen)
-strideplan_target_warnings(strideplan)
-
-# The offline kernels (strideplan::offline): chain and stance dynamics, the tabulation
-# coefficients and the force-map counter, for the Python extension and whoever asks for them;
-# never in a controller. Their headers (cpp/offline/include) are not installed. Desktop code
-# (allocation failures are exceptions), so bare-metal builds have none.
-if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
-  add_library(
-    strideplan_offline
-    ${PROJECT_SOURCE_DIR}/cpp/offline/chain_dynamics.cpp
-    ${PROJECT_SOURCE_DIR}/cpp/offline/stance.cpp ${PROJECT_SOURCE_DIR}/cpp/offline/forcemap.cpp)
-  add_library(strideplan::offline ALIAS strideplan_offline)
-  set_target_properties(strideplan_offline PROPERTIES CXX_EXTENSIONS OFF)
-  target_include_directories(strideplan_offline
-                             PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/offline/include>)
-  target_link_libraries(strideplan_offline PUBLIC strideplan::strideplan)
-  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    target_compile_options(strideplan_offline PRIVATE -ffp-contract=off) # as the core, above
-  endif()
-  strideplan_target_warnings(strideplan_offline)
-endif()
+# The libraries (strideplan::strideplan, strideplan::offline), defined in cpp/: their objects then
+# live in build/cpp/CMakeFiles, which scikit-build-core keeps when a new isolated pip environment
+# makes it clear the top-level CMakeFiles (a second `pip install` reuses them).
+add_subdirectory(cpp)
 
 if(STRIDEPLAN_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)

@@ -1,5 +1,6 @@
 find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
+strideplan_stable_headers(pybind11::pybind11_headers pybind11)
 # module.cpp plus one bind_<concept>.cpp per C++ concept.
 pybind11_add_module(
   _core
