@@ -301,7 +301,7 @@ def test_thesis_comparisons_are_sweep_slices(
 ) -> None:
     front = sp.Leg.front()
     kw = {"n_configs": 150, "grid": (150, 150)}
-    st = studies.compare_designs(front, variant(front), progress=False, **kw)
+    st = studies.compare_designs(front, variant(front), velocity=2.0, progress=False, **kw)
     fm = st.maps[0]  # the common grid compare_designs chose for the pair
     settings = Settings(
         speeds=(2.0,),
@@ -687,3 +687,154 @@ def test_cli_sweep_end_to_end(capsys: pytest.CaptureFixture[str], tmp_path: Path
     code, _, err = _run(capsys, ["sweep", str(cfg), "--serial"])
     assert code == 2
     assert "holds another sweep" in err
+
+
+# ------------------------------------------------------------------- the dataset, standard tools
+def test_dataset_reads_with_standard_tools_and_old_folders_resume(tmp_path: Path) -> None:
+    """The folder is a Parquet dataset as it is: pyarrow and DuckDB read it whole (the metadata
+    file's leading underscore makes them skip it); a folder of the older ``sweep.json`` reads
+    and resumes, and the resume renames the file."""
+    import duckdb
+    import pyarrow.parquet as pq
+
+    space = _space()
+    designs = space.sample(64, "sobol")
+    kw: dict[str, Any] = {
+        "scheduler": "serial",
+        "settings": Settings(fx_range=(-1, 1), fy_range=(-1, 1)),
+        "progress": False,
+    }
+    out = tmp_path / "d"
+    sweep.run(space, designs[:40], CHEAP, out, **kw)
+    assert (out / "_sweep.json").is_file()
+    res = sweep.read_results(out)
+    table = pq.read_table(out)
+    assert table.num_rows == len(res) == 40
+    assert sorted(table.column("hash").to_pylist()) == sorted(res.column("hash").tolist())
+    con = duckdb.connect()
+    n, n_ok, mass = con.execute(
+        "SELECT count(*), count(*) FILTER (WHERE status = 'ok'), "
+        "sum(leg_mass) FILTER (WHERE status = 'ok') "
+        f"FROM read_parquet('{out}/*.parquet')"
+    ).fetchone()
+    assert n == 40
+    assert n_ok == len(res.ok())
+    assert mass == pytest.approx(float(res.ok().column("leg_mass").sum()), rel=1e-12)
+
+    (out / "_sweep.json").rename(out / "sweep.json")  # a folder written before the rename
+    assert len(sweep.read_results(out)) == 40
+    rep = sweep.run(space, designs, CHEAP, out, **kw)
+    assert (rep.n_skipped, rep.n_computed) == (40, 24)
+    assert not (out / "sweep.json").exists()
+    assert pq.read_table(out).num_rows == len(sweep.read_results(out)) == 64
+
+
+def test_first_chunks_are_small() -> None:
+    """Default chunks start at FIRST_CHUNK designs per worker and double up to the chunk size:
+    an interrupt early in a sweep keeps what is finished."""
+    from strideplan.sweep.execution import FIRST_CHUNK, _chunks
+
+    designs = _space().sample(200, "sobol")
+    sizes = [len(c) for c in _chunks(designs, 16, 2)]
+    assert sizes[:8] == [FIRST_CHUNK, FIRST_CHUNK, 4, 4, 8, 8, 16, 16]
+    assert set(sizes[8:-1]) == {16}
+    assert sum(sizes) == 200
+    assert [len(c) for c in _chunks(designs, 64)] == [64, 64, 64, 8]  # a chunk size as given
+    assert [d.hash for c in _chunks(designs, 16, 2) for d in c] == [d.hash for d in designs]
+
+
+# ----------------------------------------------------------------------------- Ctrl-C, dashboard
+INTERRUPT_CONFIG = """
+[sweep]
+sampling = "sobol"
+n = 512
+[parameters]
+point_mass = [0.0, 0.2]
+"gear.knee" = [5.8, 9.0]
+[metrics]
+names = ["leg_mass", "foot_inertia", "force_map"]
+speeds = [2.0]
+grid = [40, 40]
+n_configs = 40
+[output]
+path = "out"
+"""
+
+
+def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(tmp_path: Path) -> None:
+    """SIGINT to the whole process group (what Ctrl-C at a terminal sends, workers included)
+    after the first chunk is written: exit 130, one line on stderr and no worker traceback;
+    the finished chunks stay, and a rerun computes only the rest."""
+    cfg = _config(tmp_path, INTERRUPT_CONFIG)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "strideplan", "sweep", str(cfg), "--no-progress"]
+    proc = subprocess.Popen(
+        [*cmd, "--workers", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not any(out.glob("part-*.parquet")) and proc.poll() is None:
+            assert time.monotonic() < deadline, "no chunk written"
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(10)
+    text = err.decode()
+    assert proc.returncode == 130, text
+    assert "Traceback" not in text
+    assert len(text.strip().splitlines()) <= 2, text
+    assert "interrupted" in text
+    done = sweep.execution.read_hashes(out)
+    assert 0 < len(done) < 512
+    rerun = subprocess.run([*cmd, "--serial"], capture_output=True, text=True, check=False)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"designs: 512 ({len(done)} already written, {512 - len(done)} computed" in (
+        rerun.stdout
+    )
+    assert len(sweep.read_results(out)) == 512
+
+
+def _listening(port: int) -> set[str]:
+    """Local addresses of the TCP sockets listening on ``port`` (Linux's /proc/net/tcp*)."""
+    import ipaddress
+
+    found = set()
+    for name, size in (("tcp", 4), ("tcp6", 16)):
+        for line in Path(f"/proc/net/{name}").read_text().splitlines()[1:]:
+            local, state = line.split()[1], line.split()[3]
+            addr, p = local.split(":")
+            if state != "0A" or int(p, 16) != port:  # 0A: LISTEN
+                continue
+            raw = bytes.fromhex(addr)
+            words = b"".join(raw[i : i + 4][::-1] for i in range(0, size, 4))  # host order
+            found.add(str(ipaddress.ip_address(words)))
+    return found
+
+
+def test_local_dashboard_listens_on_loopback_only() -> None:
+    from strideplan.sweep.execution import DASHBOARD_ADDRESS, _close, _connect
+
+    client, cluster = _connect(None, 1, DASHBOARD_ADDRESS)
+    try:
+        port = client.scheduler_info()["services"]["dashboard"]
+        assert _listening(port) == {"127.0.0.1"}
+        assert client.dashboard_link.startswith("http://127.0.0.1:")
+    finally:
+        _close(client, cluster, interrupted=False)
+
+
+def test_cli_refuses_a_malformed_dashboard_address(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    cfg = _config(tmp_path, CHEAP_CONFIG)
+    code, out, err = _run(capsys, ["sweep", str(cfg), "--dashboard", "localhost"])
+    assert out == ""
+    assert code == 2
+    assert "--dashboard: expected HOST:PORT" in err
+    assert len(err.strip().splitlines()) == 1

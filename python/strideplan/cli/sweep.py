@@ -44,6 +44,13 @@ file format, and how to start a scheduler and workers: docs/sweeps.md.""",
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: one per core)"
     )
+    p.add_argument(
+        "--dashboard",
+        default=None,
+        metavar="HOST:PORT",
+        help="where the local cluster's Dask dashboard listens (default 127.0.0.1:0: this "
+        "machine only, a free port; :8787 for every interface on port 8787)",
+    )
     p.add_argument("--serial", action="store_true", help="evaluate in this process, without Dask")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -59,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the sweep; print the counts, throughput, and the Pareto set when asked."""
     from ..sweep import load_config, read_results
     from ..sweep import run as run_sweep
+    from ..sweep.execution import DASHBOARD_ADDRESS
 
     cfg = load_config(args.config)
     fig = check_figure(cfg.figure)
@@ -66,6 +74,10 @@ def run(args: argparse.Namespace) -> int:
         raise SweepConfigError(f"--workers: must be >= 1, got {args.workers}")
     if args.serial and args.scheduler:
         raise SweepConfigError("--serial and --scheduler: give one or other")
+    dashboard = DASHBOARD_ADDRESS if args.dashboard is None else args.dashboard
+    host, colon, port = dashboard.rpartition(":")
+    if not colon or not port.isdigit() or int(port) > 65535 or " " in host:
+        raise SweepConfigError(f"--dashboard: expected HOST:PORT or :PORT, got {dashboard!r}")
     print(
         f"sweep: {len(cfg.designs)} designs of {len(cfg.space.names)} parameters "
         f"({', '.join(cfg.space.names)}), metrics {', '.join(m.name for m in cfg.metrics)}"
@@ -82,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
             chunk_size=cfg.chunk_size,
             progress=not args.no_progress,
             on_dashboard=lambda link: print(f"dashboard: {link}", flush=True),
+            dashboard_address=dashboard,
         )
     except KeyboardInterrupt:
         print(
@@ -118,6 +131,6 @@ def run(args: argparse.Namespace) -> int:
             from ..plot.sweep import plot_parallel
 
             cols = res.parameters + list(objectives or res.metrics[:4])
-            plot_parallel(res.ok(), [c for c in cols if c != "motor"], front=front, path=fig)
+            plot_parallel(res, cols, front=front, path=fig)
             print(f"figure: {fig}")
     return 0

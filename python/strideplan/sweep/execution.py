@@ -8,18 +8,25 @@ hold the end of the sweep up); each finished chunk is written by this process, t
 Parquet file of the dataset folder, atomically (:func:`strideplan.outputs.atomic_write`). So a
 worker that dies mid-chunk writes nothing (Dask runs its chunk again elsewhere), an interrupted
 client leaves only whole chunks, and a rerun skips every design whose hash is already written:
-each design lands exactly once. ``sweep.json`` beside the chunks records the space, metrics and
-settings; a rerun with other metrics or settings into the same folder is refused.
+each design lands exactly once. ``_sweep.json`` beside the chunks records the space, metrics and
+settings; a rerun with other metrics or settings into the same folder is refused. Its leading
+underscore (and the leading dot of a temporary file) makes dataset readers skip it, so the folder
+reads as one table with standard tools: ``pyarrow.parquet.read_table(folder)``, pandas,
+``duckdb`` on ``folder/*.parquet``, polars.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import os
+import signal
+import threading
 import time
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -34,12 +41,19 @@ from .space import Design, DesignSpace
 if TYPE_CHECKING:
     import pyarrow as pa
 
-__all__ = ["SweepReport", "default_force_range", "read_hashes", "run", "schema"]
+__all__ = ["SweepReport", "default_force_range", "meta_path", "read_hashes", "run", "schema"]
 
-#: Metadata file of a dataset folder.
-META = "sweep.json"
+#: Metadata file of a dataset folder (a leading underscore: Parquet dataset readers skip it).
+META = "_sweep.json"
+#: Its name in folders written before it had the underscore: read, and renamed on a resume.
+OLD_META = "sweep.json"
 #: Chunk files of a dataset folder.
 PART_GLOB = "part-*.parquet"
+#: Designs of the first chunk of each worker when the chunk size is the default (the following
+#: chunks double up to it): a few seconds of work, written before anything larger.
+FIRST_CHUNK = 2
+#: Where the local cluster's dashboard listens: this machine only, on a free port.
+DASHBOARD_ADDRESS = "127.0.0.1:0"
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT = 5.0
 #: glibc malloc settings of the local workers. Dask's nanny sets ``MALLOC_TRIM_THRESHOLD_=65536``,
@@ -109,6 +123,15 @@ def _meta(space: DesignSpace, metrics: Sequence[Metric], settings: Settings) -> 
     return body | {"fingerprint": hashlib.sha256(text.encode()).hexdigest()}
 
 
+def meta_path(path: Path) -> Path | None:
+    """The metadata file of a dataset folder: ``_sweep.json``, or the older ``sweep.json``;
+    None when it has neither."""
+    for name in (META, OLD_META):
+        if (path / name).is_file():
+            return path / name
+    return None
+
+
 def _check_dataset(path: Path, meta: dict[str, Any]) -> None:
     """Refuse, before any work, an output path that cannot hold this sweep's dataset."""
     parent = path.parent if str(path.parent) else Path()
@@ -118,8 +141,8 @@ def _check_dataset(path: Path, meta: dict[str, Any]) -> None:
         )
     if path.exists() and not path.is_dir():
         raise OutputPathError(f"cannot write the dataset {str(path)!r}: it is a file")
-    old = path / META
-    if old.is_file():
+    old = meta_path(path)
+    if old is not None:
         try:
             prev = json.loads(old.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError) as exc:
@@ -134,8 +157,16 @@ def _check_dataset(path: Path, meta: dict[str, Any]) -> None:
 
 
 def _create_dataset(path: Path, meta: dict[str, Any]) -> None:
-    """The dataset folder and its ``sweep.json`` (kept when they exist)."""
+    """The dataset folder and its ``_sweep.json`` (kept when they exist; an older
+    ``sweep.json`` is renamed to it, so that dataset readers skip it)."""
     path.mkdir(exist_ok=True)
+    if not (path / META).is_file() and (path / OLD_META).is_file():
+        try:
+            os.replace(path / OLD_META, path / META)
+        except OSError as exc:
+            raise OutputPathError(
+                f"cannot rename {str(path / OLD_META)!r} to {META}: {exc.strerror or exc}"
+            ) from exc
     if not (path / META).is_file():
         data = (json.dumps(meta, indent=1, sort_keys=True) + "\n").encode()
         atomic_write(path / META, lambda fh: fh.write(data))
@@ -166,9 +197,18 @@ def _write_chunk(path: Path, rows: list[dict[str, Any]], sch: pa.Schema) -> None
     atomic_write(path / f"part-{key}.parquet", lambda fh: fh.write(data))
 
 
-def _chunks(designs: Sequence[Design], size: int) -> Iterator[list[Design]]:
-    for i in range(0, len(designs), size):
-        yield list(designs[i : i + size])
+def _chunks(designs: Sequence[Design], size: int, ramp: int = 0) -> Iterator[list[Design]]:
+    """Consecutive chunks of ``size`` designs; with ``ramp`` (workers) > 0 the first ones small,
+    :data:`FIRST_CHUNK` designs for each worker, doubling each round up to ``size``: an early
+    interrupt then keeps the designs finished so far, and a large chunk is never the first
+    result a sweep waits for."""
+    i, step, given = 0, min(size, FIRST_CHUNK) if ramp else size, 0
+    while i < len(designs):
+        yield list(designs[i : i + step])
+        i += step
+        given += 1
+        if ramp and step < size and given % ramp == 0:
+            step = min(size, 2 * step)
 
 
 def chunk_size_for(n_designs: int, workers: int) -> int:
@@ -184,21 +224,32 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def _connect(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
+def _connect(
+    scheduler: str | None, workers: int | None, dashboard_address: str | None
+) -> tuple[Any, Any]:
     """A Dask client and the local cluster it owns (None for a scheduler given by address)."""
     import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
         environ = dask.config.get("distributed.nanny.pre-spawn-environ", {}) | WORKER_MALLOC
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-            cluster = LocalCluster(  # type: ignore[no-untyped-call]
-                n_workers=workers or _cores(),
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-            )
-        return Client(cluster), cluster  # type: ignore[no-untyped-call]
+        cluster = None
+        try:
+            with (
+                dask.config.set({"distributed.nanny.pre-spawn-environ": environ}),
+                _children_ignore_sigint(),
+            ):
+                cluster = LocalCluster(  # type: ignore[no-untyped-call]
+                    n_workers=workers or _cores(),
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=dashboard_address,
+                )
+            return Client(cluster), cluster  # type: ignore[no-untyped-call]
+        except KeyboardInterrupt:  # before the client is connected
+            if cluster is not None:
+                _close(None, cluster, interrupted=True)
+            raise
     try:
         return Client(scheduler, timeout=CONNECT_TIMEOUT), None  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError, ValueError) as exc:
@@ -206,6 +257,47 @@ def _connect(scheduler: str | None, workers: int | None) -> tuple[Any, Any]:
             f"cannot reach a Dask scheduler at {scheduler!r} within {CONNECT_TIMEOUT:g} s "
             f"({exc}); start one with `dask scheduler` and give its tcp://HOST:PORT"
         ) from exc
+
+
+@contextmanager
+def _children_ignore_sigint() -> Iterator[None]:
+    """SIGINT ignored while the local cluster starts its workers: an ignored signal stays
+    ignored in a child process, and Python then installs no KeyboardInterrupt handler, so a
+    Ctrl-C at the terminal, which reaches the whole process group, interrupts only this process,
+    whose clean-up closes the workers: they print no tracebacks. (A Ctrl-C during those few
+    seconds of start is not seen.) Only from the main thread, where signal handlers live."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _close(client: Any, cluster: Any, *, interrupted: bool) -> None:
+    """Close the client and the local cluster. After an interrupt the local workers are killed
+    first (their chunks in flight are lost either way; a worker asked to close mid-chunk logs
+    the cancelled task and the lost scheduler connection) and distributed's loggers in this
+    process are silent while the rest shuts down: the caller reports the interrupt."""
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
+    if interrupted:
+        quiet.setLevel(logging.CRITICAL + 1)
+        for nanny in list(getattr(cluster, "workers", {}).values()):
+            nanny.auto_restart = False
+            pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
+            if pid:
+                with suppress(ProcessLookupError):
+                    os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
+    try:
+        if cluster is not None:
+            cluster.close()
+        if client is not None:
+            client.close()
+    finally:
+        quiet.setLevel(level)
 
 
 def _dashboard(client: Any) -> str | None:
@@ -231,6 +323,7 @@ def run(
     chunk_size: int | None = None,
     progress: bool = True,
     on_dashboard: Any = None,
+    dashboard_address: str | None = DASHBOARD_ADDRESS,
 ) -> SweepReport:
     """Evaluate ``designs`` with ``metrics`` and stream one row per design to the Parquet dataset
     folder ``out`` (created in an existing folder; its chunks are read by
@@ -240,8 +333,12 @@ def run(
     core), an address ``tcp://HOST:PORT`` of a running ``dask scheduler``, or ``"serial"`` to
     evaluate in this process without Dask. Designs already in ``out`` are skipped. ``settings``
     default to :class:`Settings` with the force range of :func:`default_force_range`.
-    ``on_dashboard(link)`` is called with the dashboard's address when there is one (the CLI
-    prints it). Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
+    ``chunk_size``: designs per task (default :func:`chunk_size_for`, with the first chunks of
+    each worker :data:`FIRST_CHUNK` designs, doubling up to it). ``on_dashboard(link)`` is called with the dashboard's address when there is
+    one (the CLI prints it); a local cluster serves it at ``dashboard_address`` (default
+    127.0.0.1 on a free port: this machine only; ``":8787"`` for every interface, None for no
+    dashboard). A KeyboardInterrupt (Ctrl-C) closes the workers quietly and propagates; the
+    chunks finished before it are in ``out``, and a rerun computes the rest. Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
     for an address with no scheduler.
     """
     from tqdm.auto import tqdm
@@ -265,7 +362,8 @@ def run(
     dashboard = None
     n_workers = 0
     if todo and scheduler != "serial":
-        client, cluster = _connect(scheduler, workers)
+        client, cluster = _connect(scheduler, workers, dashboard_address)
+    interrupted = False
     try:
         _create_dataset(path, meta)
         if client is not None:
@@ -284,18 +382,21 @@ def run(
         t0 = time.perf_counter()
         try:
             if client is None:
-                for chunk in _chunks(todo, chunk_size or 64):
+                chunks = _chunks(todo, chunk_size or 64, 0 if chunk_size else 1)
+                for chunk in chunks:
                     _record(path, evaluate_chunk(chunk, space, mets, settings), sch, counts, bar)
             else:
                 size = chunk_size or chunk_size_for(len(todo), n_workers)
-                _distribute(client, todo, size, space, mets, settings, path, sch, counts, bar)
+                chunks = _chunks(todo, size, 0 if chunk_size else n_workers)
+                _distribute(client, chunks, space, mets, settings, path, sch, counts, bar)
+        except KeyboardInterrupt:
+            interrupted = True
+            raise
         finally:
             bar.close()
     finally:
         if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+            _close(client, cluster, interrupted=interrupted)
     return SweepReport(
         path=path,
         n_designs=len(unique),
@@ -321,8 +422,7 @@ def _record(
 
 def _distribute(
     client: Any,
-    todo: list[Design],
-    size: int,
+    chunks: Iterator[list[Design]],
     space: DesignSpace,
     metrics: list[Metric],
     settings: Settings,
@@ -343,11 +443,12 @@ def _distribute(
             key=f"sweep-chunk-{chunk[0].hash}-{len(chunk)}",
             retries=2,
         )
-        for chunk in _chunks(todo, size)
+        for chunk in chunks
     ]
     try:
         for fut in as_completed(futures):  # type: ignore[no-untyped-call]
             _record(path, fut.result(), sch, counts, bar)
             fut.release()
-    finally:
-        client.cancel(futures)
+    except Exception:
+        client.cancel(futures)  # not on Ctrl-C: run closes the workers whole, without their logs
+        raise

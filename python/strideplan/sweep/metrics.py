@@ -13,21 +13,24 @@ registration (see docs/sweeps.md). The built-in metrics use the library's own fu
   (:func:`strideplan.forcemap.force_map`, thesis 5.1; ``envelope_area_v2``,
   ``propulsive_area_v2``, ``Fby_max_v2``, ... for 2 m/s) on the sweep's one force grid, so the
   areas of all designs compare cell for cell;
-* ``top_speed`` [m/s]: the force-map maximum-speed estimate
-  (:func:`strideplan.forcemap.max_speed`, 5.1), as ``top_speed_forcemap`` and ``top_speed``;
+* ``top_speed`` [m/s]: the planner's top speed (:func:`strideplan.topspeed.planner_top_speed`)
+  as ``top_speed_planner``, the force-map maximum-speed estimate
+  (:func:`strideplan.forcemap.max_speed`, 5.1) as ``top_speed_forcemap``, and ``top_speed``: the
+  planner's where it finds a feasible speed, else the force map's;
 * ``gallop_temperature`` [deg C]: each joint's winding temperature after running the thesis's
   gallop (4.1: half-sine current, 65 ms of each 390 ms stride) for ``gallop_duration`` from
   ambient, the joint torque being the base leg's peak torque (the current the gallop draws is that
   torque over the design's ``kt * ratio``), and the hotter of the two; a design whose motor would
-  need more than its demagnetisation current is invalid.
+  need more than its demagnetisation current is invalid;
+* ``bus_voltage`` [V]: the bus voltage the gallop's planned stride needs at each speed.
 
-Where the supply and planner models exist, a required bus voltage and a planner-based top speed
-are one :func:`register_metric` each (a function of the leg and :class:`Context`).
+Each metric declares its columns' units (:func:`column_unit`), which the sweep figures show.
 """
 
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -146,6 +149,8 @@ class Metric:
     func: MetricFunction
     columns: Callable[[Settings], list[str]]
     doc: str = ""
+    #: Unit of each column (a per-speed column by its name without the ``_v<speed>`` suffix).
+    units: Mapping[str, str] = field(default_factory=dict)
 
 
 #: The registry: metric name -> :class:`Metric`.
@@ -153,12 +158,17 @@ METRICS: dict[str, Metric] = {}
 
 
 def register_metric(
-    name: str, *, columns: Callable[[Settings], list[str]] | Sequence[str] | None = None
+    name: str,
+    *,
+    columns: Callable[[Settings], list[str]] | Sequence[str] | None = None,
+    units: Mapping[str, str] | None = None,
 ) -> Callable[[MetricFunction], MetricFunction]:
     """Register ``func(leg, ctx) -> {column: value}`` as metric ``name`` (a decorator).
 
     ``columns``: the column names it fills, a list or a function of the
-    :class:`Settings` (default: the one column ``name``). Its docstring is its description.
+    :class:`Settings` (default: the one column ``name``). ``units``: each column's unit, shown on
+    the sweep figures' axes (a per-speed column by its name without ``_v<speed>``). Its docstring
+    is its description.
     """
 
     def add(func: MetricFunction) -> MetricFunction:
@@ -170,10 +180,21 @@ def register_metric(
         else:
             fixed = list(columns)
             cols = lambda _s: fixed
-        METRICS[name] = Metric(name, func, cols, (func.__doc__ or "").strip())
+        METRICS[name] = Metric(name, func, cols, (func.__doc__ or "").strip(), dict(units or {}))
         return func
 
     return add
+
+
+def column_unit(column: str, metrics: Sequence[Metric] | None = None) -> str | None:
+    """The unit of a metric column as its metric declares it (``metrics``, default the
+    registry); None when no metric declares one."""
+    base = re.sub(r"_v[0-9.eE+-]+$", "", column)
+    for m in metrics if metrics is not None else METRICS.values():
+        for key in (column, base):
+            if key in m.units:
+                return m.units[key]
+    return None
 
 
 def resolve_metrics(names: Sequence[str | Metric]) -> list[Metric]:
@@ -199,6 +220,19 @@ def speed_tag(v: float) -> str:
     return f"v{v:g}"
 
 
+_FOOT = ("foot_mass_x", "foot_mass_y")
+_TOP_SPEED = ["top_speed", "top_speed_planner", "top_speed_forcemap"]
+_GALLOP = ["gallop_temperature", "gallop_temperature_shoulder", "gallop_temperature_knee"]
+_FORCE_MAP_UNITS = {
+    "envelope_area": "N^2",
+    "propulsive_area": "N^2",
+    "propulsive_area_any": "N^2",
+    "Fby_max": "N",
+    "stance_time": "s",
+    "vertical_impulse": "N s",
+    "max_count": "configurations",
+    "n_configs": "configurations",
+}
 _FORCE_MAP_KEYS = (
     "envelope_area",
     "propulsive_area",
@@ -211,14 +245,16 @@ _FORCE_MAP_KEYS = (
 )
 
 
-@register_metric("leg_mass")
+@register_metric("leg_mass", units={"leg_mass": "kg"})
 def _leg_mass(leg: Leg, ctx: Context) -> dict[str, float]:
     """Total mass of the leg's links [kg]."""
     del ctx
     return {"leg_mass": leg.mass}
 
 
-@register_metric("foot_inertia", columns=["foot_mass_x", "foot_mass_y"])
+@register_metric(
+    "foot_inertia", columns=["foot_mass_x", "foot_mass_y"], units=dict.fromkeys(_FOOT, "kg")
+)
 def _foot_inertia(leg: Leg, ctx: Context) -> dict[str, float]:
     """Apparent mass of the leg at the foot [kg], fore-aft and vertical, shoulder held still
     over the foot at the stride height (links and drive inertias)."""
@@ -238,7 +274,7 @@ def _force_map_columns(s: Settings) -> list[str]:
     return [f"{k}_{speed_tag(v)}" for v in s.speeds for k in _FORCE_MAP_KEYS]
 
 
-@register_metric("force_map", columns=_force_map_columns)
+@register_metric("force_map", columns=_force_map_columns, units=_FORCE_MAP_UNITS)
 def _force_map(leg: Leg, ctx: Context) -> dict[str, float]:
     """Workspace force-map metrics at each speed (thesis 5.1) on the sweep's force grid."""
     s = ctx.settings
@@ -268,7 +304,7 @@ def _force_map(leg: Leg, ctx: Context) -> dict[str, float]:
     return out
 
 
-@register_metric("top_speed", columns=["top_speed", "top_speed_planner", "top_speed_forcemap"])
+@register_metric("top_speed", columns=_TOP_SPEED, units=dict.fromkeys(_TOP_SPEED, "m/s"))
 def _top_speed(leg: Leg, ctx: Context) -> dict[str, float]:
     """Top speed [m/s]: ``top_speed_planner`` the highest speed at which the planner delivers
     the weight-supporting gait stance at the design's stride height with its peak torques
@@ -282,10 +318,7 @@ def _top_speed(leg: Leg, ctx: Context) -> dict[str, float]:
     return {"top_speed": best, "top_speed_planner": v_plan, "top_speed_forcemap": v_map}
 
 
-@register_metric(
-    "gallop_temperature",
-    columns=["gallop_temperature", "gallop_temperature_shoulder", "gallop_temperature_knee"],
-)
+@register_metric("gallop_temperature", columns=_GALLOP, units=dict.fromkeys(_GALLOP, "°C"))
 def _gallop_temperature(leg: Leg, ctx: Context) -> dict[str, float]:
     """Winding temperatures [deg C] after the thesis's gallop at the base leg's peak torques."""
     del leg  # the motor and gear ratios are the design's, the torques the base leg's
@@ -314,7 +347,7 @@ def _bus_voltage_columns(s: Settings) -> list[str]:
     return [f"bus_voltage_{speed_tag(v)}" for v in s.speeds]
 
 
-@register_metric("bus_voltage", columns=_bus_voltage_columns)
+@register_metric("bus_voltage", columns=_bus_voltage_columns, units={"bus_voltage": "V"})
 def _bus_voltage(leg: Leg, ctx: Context) -> dict[str, float]:
     """Bus voltage [V] the gallop's planned stride needs at each speed: the planner's stride
     for the gallop's stance (:func:`strideplan.voltage.gallop_demand`, planned without a supply

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import SweepConfigError, SweepDatasetError
-from .execution import META, PART_GLOB
+from .execution import META, PART_GLOB, meta_path
 from .metrics import speed_tag
 
 if TYPE_CHECKING:
@@ -211,10 +211,10 @@ def read_results(path: str | Path) -> SweepResults:
     import pyarrow.parquet as pq
 
     p = Path(path)
-    meta_path = p / META
-    if not meta_path.is_file():
+    mp = meta_path(p)
+    if mp is None:
         raise SweepDatasetError(f"{str(p)!r} is not a sweep's dataset folder (no {META})")
-    meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    meta = json.loads(mp.read_text(encoding="utf-8"))
     parameters = list(meta["space"]["names"])
     parts = sorted(p.glob(PART_GLOB))
     if not parts:

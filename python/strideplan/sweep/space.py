@@ -56,6 +56,7 @@ __all__ = [
     "Parameter",
     "build_leg",
     "parameter_names",
+    "parameter_unit",
 ]
 
 Value = float | str
@@ -83,7 +84,8 @@ def parameter_names(base: Leg) -> list[str]:
     return [*links, *_SCALARS, "motor"]
 
 
-def _unit(name: str) -> str:
+def parameter_unit(name: str) -> str:
+    """A parameter's unit (``"1"`` for a ratio, ``"name"`` for ``motor``)."""
     if name == "motor":
         return "name"
     return _SCALARS.get(name) or _PER_LINK[name.split(".", 1)[0]]
@@ -146,7 +148,7 @@ class Parameter:
     @property
     def unit(self) -> str:
         """The parameter's unit."""
-        return _unit(self.name)
+        return parameter_unit(self.name)
 
     def grid(self) -> tuple[Value, ...]:
         """The values of a grid sweep: the listed values, or ``points`` evenly spaced ones."""
