@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import strideplan as sp
 from strideplan import plot, studies
-from strideplan.forcemap import force_map, max_speed
+from strideplan.forcemap import max_speed
 
 leg = sp.Leg.front()
-fm = force_map(leg, velocity=2.0)
+heavier = studies.add_point_mass(leg, 0.1)  # +100 g near the foot
+study = studies.compare_designs(leg, heavier, velocity=2.0, progress=False)
+fm = study.maps[0]  # the leg's map on the grid common to both designs
 print(f"envelope area: {fm.envelope_area:.4g} N^2")
 print(f"propulsive area: {fm.propulsive_area:.4g} N^2")
 print(f"vertical impulse: {fm.vertical_impulse:.4g} N s")
 print(f"maximum speed estimate: {max_speed(leg):.2f} m/s")
-
-heavier = studies.add_point_mass(leg, 0.1)  # +100 g near the foot
-study = studies.compare_designs(leg, heavier, progress=False)
 for row in study.rows:
     print(
         f"{row['design']:>20}: propulsive area {row['propulsive_area']:.4g}, "

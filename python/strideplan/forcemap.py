@@ -6,7 +6,7 @@ forward kinematics (``shoulder = -foot_rel(u)``), states kept when they are vali
 (:func:`strideplan.stance.solve_ik`) and the shoulder is above the ground (``h > 0``). Each
 state moves on the stride primitive of 5.1: velocity ``(v, 0)``, no acceleration. The *weighted*
 force map (fig 5-4) counts, for every body force of a regular grid, how many of those states'
-SDFEs contain it; the C++ core (:func:`strideplan._core.force_map_counts`) does the counting with
+SDFEs contain it; the C++ core (``_core.force_map_counts``) does the counting with
 exactly the test of :func:`strideplan.envelope.sdfe_contains`.
 
 Metrics (5.1, lines 1061-1066): envelope area, propulsive area (``F_bx > 0``), the largest ``F_by``
@@ -45,6 +45,9 @@ if TYPE_CHECKING:
     from .leg import Leg
 
 __all__ = [
+    "DEFAULT_GRID",
+    "DEFAULT_HEIGHT",
+    "DEFAULT_VELOCITY",
     "ForceMap",
     "cone_spread",
     "count_forces",
@@ -63,6 +66,15 @@ IntArray = NDArray[np.int32]
 
 #: Default stride height [m] (thesis 4.2.2: "a suitable stride height seems to be around 45 cm").
 DEFAULT_HEIGHT = 0.45
+#: Default forward shoulder speed [m/s] of the force maps, the design studies and every
+#: ``strideplan`` verb: the planner's demand case (a 30 kg quadruped at 5 m/s, thesis chapter 5),
+#: so that a map and a plan made with the defaults describe the same stride. The thesis's
+#: weighted force map (fig 5-4) is at 2 m/s: pass ``velocity=2.0`` to reproduce it.
+DEFAULT_VELOCITY = 5.0
+#: Default force grid ``(nx, ny)`` of every force map (:func:`force_map`, :func:`stride_map`,
+#: the studies' maps, ``strideplan forcemap``): its areas are within 0.4 % of a 2000 x 2000
+#: grid's for the front leg at 2 and 5 m/s, in about 11 ms a map.
+DEFAULT_GRID = (500, 500)
 #: Relative margin added around the envelopes' bounding box when the grid range is automatic.
 _RANGE_MARGIN = 0.03
 
@@ -463,9 +475,9 @@ class ForceMap:
 
 def force_map(
     leg: Leg,
-    velocity: float = 2.0,
+    velocity: float = DEFAULT_VELOCITY,
     *,
-    grid: tuple[int, int] = (500, 500),
+    grid: tuple[int, int] = DEFAULT_GRID,
     fx_range: tuple[float, float] | None = None,
     fy_range: tuple[float, float] | None = None,
     n_configs: int = 400,
@@ -481,8 +493,10 @@ def force_map(
 
     Args:
         leg: the design.
-        velocity: forward shoulder speed [m/s]; the shoulder moves at ``(v, 0)``, no acceleration.
-        grid: ``(nx, ny)`` grid points along ``F_bx`` and ``F_by``.
+        velocity: forward shoulder speed [m/s]; the shoulder moves at ``(v, 0)``, no acceleration
+            (default :data:`DEFAULT_VELOCITY`, 5 m/s; the thesis's fig 5-4 is at 2 m/s).
+        grid: ``(nx, ny)`` grid points along ``F_bx`` and ``F_by`` (default
+            :data:`DEFAULT_GRID`, 500 x 500).
         fx_range, fy_range: ``(lo, hi)`` [N] (endpoints included); default: the envelopes'
             bounding box plus 3 %.
         n_configs: about this many workspace configurations (:func:`workspace_states`).
@@ -584,7 +598,7 @@ def stride_map(
     velocity: float,
     *,
     n: int = 50,
-    grid: tuple[int, int] = (300, 300),
+    grid: tuple[int, int] = DEFAULT_GRID,
     fx_range: tuple[float, float] | None = None,
     fy_range: tuple[float, float] | None = None,
     limits: tuple[float, float] | None = None,
@@ -631,7 +645,7 @@ def max_speed(
     ``v`` (docs/design.md, "A fact worth using"), so the dynamics are evaluated twice and each
     bisection step is exact. ``shoulder`` (N, 2) replaces the workspace sweep (e.g.
     :func:`~strideplan.stance.stride_states`); ``support`` as in :func:`propulsive_reach` (the
-    definition of :attr:`ForceMap.propulsive_area`). Returns 0 if there is no propulsion even at
+    definition of :class:`ForceMap`'s ``propulsive_area``). Returns 0 if there is no propulsion even at
     rest and ``inf`` if it persists past ``v_max``.
     """
     v_max = _speed(v_max, "v_max")

@@ -70,6 +70,7 @@ from scipy.optimize import brentq
 
 from .errors import HopperError, NonFiniteError
 from .plot.hopper import plot_hopper_study
+from .summary import summary_repr
 
 __all__ = [
     "DISTURBANCES",
@@ -174,7 +175,7 @@ def _leg_kinematics(x: Any, y: Any, vx: Any, vy: Any) -> tuple[Any, Any]:
     return l, (x * vx + y * vy) / l
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Hop:
     """One apex-to-apex hop.
 
@@ -202,6 +203,9 @@ class Hop:
     foot_force: NDArray[np.float64]
     leg_force: NDArray[np.float64]
     in_stance: NDArray[np.bool_]
+
+    def __repr__(self) -> str:
+        return summary_repr(self, stance_time=self.stance_time)
 
     @property
     def stance_time(self) -> float:
@@ -510,7 +514,7 @@ def simulate_hop(
     )
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class HopperStudy:
     """Apex deviations after one hop, for a sweep of one disturbance (figs. 2-5 to 2-8).
 
@@ -537,6 +541,9 @@ class HopperStudy:
     spring_stance_time: NDArray[np.float64]
     damper_stance_time: NDArray[np.float64]
     design: HopperDesign
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
 
     def max_deviation(self, impedance: Impedance, quantity: str = "height") -> float:
         """Largest absolute apex deviation over the sweep (``quantity``: height or speed)."""

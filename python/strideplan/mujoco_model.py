@@ -53,6 +53,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import ShapeError, UnreachableStateError
 from .stance import stance_state
+from .summary import summary_repr
 
 if TYPE_CHECKING:
     from .leg import Leg
@@ -186,7 +187,7 @@ def leg_mjcf(
     return "\n".join(lines) + "\n"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class MujocoLeg:
     """A compiled MuJoCo model of a leg in stance and the indices validation needs."""
 
@@ -199,6 +200,9 @@ class MujocoLeg:
     joint_dof: tuple[int, ...]
     first_link_body: int
     foot_eq: int
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
 
 
 def build_model(
@@ -223,7 +227,7 @@ def build_model(
     )
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class MujocoValidation:
     """Sample-wise measurements of a stride simulated in MuJoCo.
 
@@ -261,6 +265,11 @@ class MujocoValidation:
     steps: int
     voltages: FloatArray | None = None
     max_voltage: float = 0.0
+
+    def __repr__(self) -> str:
+        return summary_repr(
+            self, max_error_pct=self.max_error_pct, max_friction_ratio=self.max_friction_ratio
+        )
 
     @property
     def error_norm(self) -> FloatArray:

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _core
 from .envelope import CONSTRAINTS, ROW_NAMES, Halfspaces, torque_limits
 from .errors import (
+    CapacityError,
     InfeasiblePlanError,
     LoadLimitError,
     ShapeError,
@@ -29,6 +30,7 @@ from .errors import (
     as_real,
     raise_for_status,
 )
+from .tabulate import SHIPPED_TABLES, shipped_table
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -85,12 +87,11 @@ class Plan(_PlanFields):
         velocity: forward speed planned at [m/s].
         height: shoulder height planned at [m].
         dt: time between force samples ``dx / v`` [s].
-        planner: the :class:`Planner` that made the plan (for :meth:`constraints`), or None.
-
-    ``capability_matrix`` holds ``R`` once computed; ``pending`` what computes it on first
-    access (the planner and a copy of the forces), or None.
     """
 
+    # Internal fields: ``capability_matrix`` holds ``R`` once computed; ``pending`` what computes
+    # it on first access (the planner and a copy of the forces), or None; ``binding_codes`` the
+    # binding constraints' codes; ``planner`` the Planner that made the plan (for constraints()).
     __slots__ = ()
 
     @property
@@ -173,8 +174,8 @@ class Plan(_PlanFields):
         ``supply`` defaults to the planner's.
 
         Raises:
-            InfeasiblePlanError, TableNoJointRatesError; StrideplanError: no supply given and
-            the planner has none.
+            InfeasiblePlanError, TableNoJointRatesError: as :meth:`joint_rates`.
+            StrideplanError: no supply given and the planner has none.
         """
         from .supply import required_bus_voltage
 
@@ -196,10 +197,14 @@ MAX_SAMPLES = 1 << 20
 
 
 def _load_core_table(table: object) -> Any:
-    """Load ``table`` (a Table-like object or a path) into the C++ core."""
+    """Load ``table`` (a Table-like object, a shipped table's name or a path) into the C++ core."""
+    if isinstance(table, str) and table in SHIPPED_TABLES:
+        table = shipped_table(table)
     if isinstance(table, (str, os.PathLike)):
         path = os.fspath(table)
         status, core = _core.load_table(path)
+        if not os.path.exists(path):  # perhaps a misspelt shipped table's name
+            raise_for_status(status, _core.to_string(status), path=path, shipped=SHIPPED_TABLES)
         raise_for_status(status, _core.to_string(status), path=path)
         return core
     if isinstance(table, (bytes, bytearray, memoryview)):
@@ -213,7 +218,8 @@ def _load_core_table(table: object) -> Any:
         raise_for_status(status, _core.to_string(status), table=type(table).__name__)
         return core
     msg = (
-        "table must be a strideplan.Table, the bytes of a .sptable or a path to one, got "
+        "table must be a strideplan.Table, the bytes of a .sptable, a shipped table's name "
+        f"({', '.join(map(repr, SHIPPED_TABLES))}) or a path to a .sptable, got "
         f"{type(table).__name__}"
     )
     raise TypeError(msg)
@@ -232,7 +238,9 @@ class Planner:
 
     Args:
         table: a :class:`strideplan.Table` (anything with ``to_bytes()``), the bytes of a
-            ``.sptable``, or a path to one.
+            ``.sptable``, the name of a shipped table (``"front"``, ``"rear"``:
+            :data:`strideplan.tabulate.SHIPPED_TABLES`, as ``strideplan plan --table front``),
+            or a path to a ``.sptable`` (``"./front"`` for a file named like a shipped table).
         max_samples: most force samples per profile (sizes the workspace once).
         limits: actuator torque limits ``(ts_max, tk_max)`` [N m] overriding the table's, e.g. a
             thermal budget (:mod:`strideplan.thermal`); None uses the table's.
@@ -245,8 +253,9 @@ class Planner:
             ``"load"``. None (default): no load limit, plans unchanged bit for bit.
 
     Raises:
-        TableFileError, TableMagicError, TableVersionError, TableTruncatedError,
-        TableChecksumError, TableShapeError, TableNonFiniteError: the table cannot be loaded.
+        TableFileError, TableMagicError, TableVersionError: the table cannot be loaded.
+        TableTruncatedError, TableChecksumError, TableShapeError, TableNonFiniteError: the
+            table cannot be loaded.
         InvalidArgumentError: ``limits`` outside the physical range
             :data:`strideplan.envelope.TORQUE_LIMIT_RANGE` (1e-6 to 1e6 N m).
         SizeLimitError: ``max_samples`` not an integer in ``[1, MAX_SAMPLES]``.
@@ -452,8 +461,9 @@ class Planner:
 
         Raises:
             ShapeError: ``forces`` is not a real numeric (s, 2) array.
-            EmptyProfileError, CapacityError, TooManySamplesError, HeightOutOfRangeError,
-            VelocityOutOfRangeError, NonFiniteForceError: see :mod:`strideplan.errors`.
+            EmptyProfileError, CapacityError, TooManySamplesError: see :mod:`strideplan.errors`.
+            HeightOutOfRangeError, VelocityOutOfRangeError, NonFiniteForceError: see
+                :mod:`strideplan.errors`.
         """
         h = height if type(height) is float else as_real(height, "height [m]")
         v = velocity if type(velocity) is float else as_real(velocity, "velocity [m/s]")
@@ -478,6 +488,8 @@ class Planner:
         if code < 0:
             status = _core.Status(code)
             f = _as_forces(forces)
+            if status.name == "ErrorCapacity":
+                raise _capacity_error(f.shape[0], self.max_samples, int(self._table.n_positions))
             raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
         if capability is None:
             cap = None
@@ -530,8 +542,8 @@ class Planner:
 
         Raises:
             TypeError: ``k`` or ``n_samples`` is not an integer.
-            EmptyProfileError, TouchdownOutOfRangeError, HeightOutOfRangeError,
-            VelocityOutOfRangeError: see :mod:`strideplan.errors`.
+            EmptyProfileError, TouchdownOutOfRangeError: see :mod:`strideplan.errors`.
+            HeightOutOfRangeError, VelocityOutOfRangeError: see :mod:`strideplan.errors`.
         """
         kk = operator.index(k)
         s = operator.index(n_samples)
@@ -595,6 +607,23 @@ def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:
     return a
 
 
+def _capacity_error(samples: int, max_samples: int, positions: int) -> CapacityError:
+    """The error of a profile longer than the planner's ``max_samples``, with the cap that holds:
+    a larger ``max_samples`` helps only up to the table's positions (a stride of s samples spans
+    s positions), beyond them the profile or the table must change."""
+    head = f"{samples} force samples, more than this planner's max_samples={max_samples}"
+    if samples <= positions:
+        return CapacityError(
+            f"{head}; build the Planner with max_samples >= {samples} (at most the table's "
+            f"{positions} positions are usable: a stride of s samples spans s positions)"
+        )
+    return CapacityError(
+        f"{head} and than the table's {positions} positions: a stride holds at most "
+        f"{positions} samples on this table, so a larger max_samples cannot help; shorten the "
+        f"profile to at most {positions} samples or tabulate a longer or finer x grid"
+    )
+
+
 def _context(
     status: Any, planner: Planner, f: NDArray[np.float64], h: float, v: float
 ) -> dict[str, object]:
@@ -609,7 +638,7 @@ def _context(
     if name == "ErrorNonFiniteForce":
         bad = np.argwhere(~np.isfinite(f))
         return {"first_bad_sample": int(bad[0, 0]) if bad.size else None}
-    if name in ("ErrorCapacity", "ErrorTooManySamples", "ErrorEmptyProfile"):
+    if name in ("ErrorTooManySamples", "ErrorEmptyProfile"):
         return {
             "samples": int(f.shape[0]),
             "max_samples": planner.max_samples,

@@ -33,13 +33,16 @@ positions are ``dx`` apart (docs/design.md, "Planning").
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import NonFiniteError, ProfileError, ShapeError
+from .summary import summary_repr
 
 __all__ = [
     "DEFAULT_SAMPLES",
@@ -51,6 +54,7 @@ __all__ = [
     "for_table",
     "from_gait",
     "parabolic_vertical",
+    "read_forces",
 ]
 
 #: Number of samples when neither ``n_samples`` nor ``dt`` is given (``profDesign``: 20 steps).
@@ -176,7 +180,7 @@ def _readonly(arr: NDArray[np.float64]) -> NDArray[np.float64]:
     return arr
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class StrideProfile:
     """A sampled stance force profile (body forces, N) and, when known, its analytic form.
 
@@ -203,6 +207,9 @@ class StrideProfile:
     fore_aft_amplitude: float | None = None
     fore_aft_mean: float | None = None
     offset: NDArray[np.float64] | None = None
+
+    def __repr__(self) -> str:
+        return summary_repr(self, n_samples=self.n_samples, peak_vertical=self.peak_vertical)
 
     def __post_init__(self) -> None:
         t = np.array(self.t, dtype=np.float64)
@@ -568,3 +575,53 @@ def from_gait(
         prof = StrideProfile._analytic(ts, 2, None, fy_mean, ratio * fy_mean, fx_mean)
         return prof.for_table(table_dx, v)
     return StrideProfile._analytic(ts, n_samples, dt, fy_mean, ratio * fy_mean, fx_mean)
+
+
+def _number(text: str) -> float | None:
+    """``text`` as a float, or None if it is not a number."""
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def read_forces(path: str | os.PathLike[str]) -> NDArray[np.float64]:
+    """Demanded body forces (s, 2) [N] from a CSV file of ``Fx,Fy`` rows, one per sample.
+
+    Blank lines and lines starting with ``#`` are skipped; a first row of no numbers (such as
+    ``Fx,Fy``) is a header. Every other row must hold exactly two finite numbers.
+
+    Raises:
+        ProfileError: the file cannot be read, holds no sample, or a row is not two finite
+            numbers; the message names the file and the line (counted from 1, as an editor does).
+    """
+    name = os.fspath(path)
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ProfileError(f"cannot read forces from {name!r}: {exc}") from exc
+    numbered = [
+        (i, ln) for i, ln in enumerate(lines, 1) if ln.strip() and not ln.lstrip().startswith("#")
+    ]
+    if numbered and all(_number(f) is None for f in numbered[0][1].split(",")):
+        numbered = numbered[1:]  # a header such as "Fx,Fy"
+    if not numbered:
+        raise ProfileError(f"{name!r} holds no force samples: write one Fx,Fy row [N] per sample")
+    forces = np.empty((len(numbered), 2))
+    for j, (line, text) in enumerate(numbered):
+        fields = text.split(",")
+        if len(fields) != 2:
+            raise ProfileError(
+                f"{name!r}, line {line}: {len(fields)} field{'s' * (len(fields) != 1)} in "
+                f"{text.strip()!r}; every row must be two numbers Fx,Fy [N]"
+            )
+        values = [_number(f) for f in fields]
+        for axis, field, value in zip(("Fx", "Fy"), fields, values, strict=True):
+            if value is None or not math.isfinite(value):
+                what = "not a number" if value is None else "not finite"
+                raise ProfileError(
+                    f"{name!r}, line {line}: {axis} = {field.strip()!r} is {what}; every row "
+                    "must be two finite numbers Fx,Fy [N]"
+                )
+        forces[j] = values
+    return forces

@@ -11,7 +11,8 @@
   variants (+1 cm on a link, +100 g near the foot, another gear ratio).
 
 Each returns a :class:`Study` (rows of metrics, the figure) and writes a CSV and the figure when
-given paths. Sweeps show tqdm progress bars (``progress=False`` to silence them).
+given paths. Each reports its steps as ``progress`` asks (:mod:`strideplan.progress`: a bar on
+stderr by default, ``progress=False`` for none, or a callable ``progress(done, total)``).
 """
 
 from __future__ import annotations
@@ -28,7 +29,9 @@ import numpy as np
 
 from .errors import InvalidLegError
 from .forcemap import (
+    DEFAULT_GRID,
     DEFAULT_HEIGHT,
+    DEFAULT_VELOCITY,
     ForceMap,
     cone_spread,
     force_map,
@@ -40,7 +43,14 @@ from .forcemap import (
 from .leg import Leg, Link
 from .outputs import atomic_write
 from .plot.common import figure, finish
-from .plot.envelope import plot_stride_envelopes
+from .plot.envelope import (
+    MAX_OUTLINES,
+    STRIDE_CMAP,
+    count_key,
+    count_legend,
+    plot_stride_envelopes,
+)
+from .progress import ProgressArg, track
 from .stance import stride_states
 
 if TYPE_CHECKING:
@@ -98,12 +108,6 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     return atomic_write(path, lambda fh: fh.write(data))
 
 
-def _bar(items: Sequence[Any], desc: str, progress: bool) -> Any:
-    from tqdm.auto import tqdm
-
-    return tqdm(items, desc=desc, disable=not progress, leave=False)
-
-
 def _save(study: Study, figure_path: str | Path | None, csv_path: str | Path | None) -> Study:
     if csv_path is not None:
         study.csv_path = write_csv(study.rows, csv_path)
@@ -148,32 +152,59 @@ def _share_limits(axes: Sequence[Any]) -> None:
         ax.set_ylim(ys[:, 0].min(), ys[:, 1].max())
 
 
+def _stride_keys(fig: Figure, axes: Sequence[Any], n: int, x_range: tuple[float, float]) -> None:
+    """The keys the stride panels share: one colour bar of shoulder x, one key of the greys."""
+    import matplotlib as mpl
+    from matplotlib import cm, colors
+
+    sm = cm.ScalarMappable(norm=colors.Normalize(*x_range), cmap=mpl.colormaps[STRIDE_CMAP])
+    cb = fig.colorbar(sm, ax=list(axes), label="shoulder x of the outlines [m]", shrink=0.8)
+    cb.ax.set_gid("stride_colorbar")
+    key = count_legend(
+        fig,
+        count_key(n)[2],
+        f"grey: states reaching the force (of {n}); lines: {min(n, MAX_OUTLINES)} states' "
+        "envelopes",
+        loc="outside lower center",
+    )
+    key.set_gid("stride_counts_key")
+
+
 def height_sweep(
     leg: Leg,
     heights: Sequence[float] = HEIGHTS,
     *,
-    velocity: float = 2.0,
+    velocity: float = DEFAULT_VELOCITY,
     n: int = 50,
     figure_path: str | Path | None = None,
     csv_path: str | Path | None = None,
-    progress: bool = True,
+    progress: ProgressArg = True,
 ) -> Study:
     """Shoulder-height sweep (thesis 4.2.2, figs 4-10..4-13): for each height, the ``n`` states of
-    a stride at ``velocity`` (default 2 m/s; the thesis does not state the speed of this study),
+    a stride at ``velocity`` (default :data:`~strideplan.forcemap.DEFAULT_VELOCITY`, 5 m/s; the
+    thesis does not state the speed of this study),
     their envelope outlines and weighted counts, one panel per height; rows hold the stride length,
     the cone's angular spread (:func:`~strideplan.forcemap.cone_spread`), the fore-aft range at
     ``F_by = 500 N``, and the along-stride areas, ``F_by,max`` and impulse estimate."""
     fig, axes = _panels(len(heights))
+    strides = {float(h): stride_states(leg, h, n) for h in heights}
+    x_range = (
+        min(float(sh[0, 0]) for sh in strides.values()),
+        max(float(sh[-1, 0]) for sh in strides.values()),
+    )
     rows, maps = [], []
-    for ax, h in zip(axes, _bar(list(heights), "height sweep", progress), strict=False):
-        sh = stride_states(leg, h, n)
-        fm = stride_map(leg, h, velocity, n=n, grid=(200, 200), shoulder=sh)
+    for ax, h in zip(axes, track(heights, progress, "height sweep", "height"), strict=False):
+        sh = strides[float(h)]
+        fm = stride_map(leg, h, velocity, n=n, shoulder=sh)
         maps.append(fm)
         rows.append({"height": float(h), "velocity": float(velocity)} | _stride_row(fm))
-        plot_stride_envelopes(leg, h, velocity, n=n, ax=ax, shoulder=sh, colorbar=False)
+        plot_stride_envelopes(
+            leg, h, velocity, n=n, ax=ax, shoulder=sh, colorbar=False, x_range=x_range
+        )
         ax.set_title(f"h = {h:.2f} m  (spread {rows[-1]['cone_spread_deg']:.0f} deg)", fontsize=9)
         ax.set_gid(f"height_{h:.3f}")
     _share_limits(axes[: len(heights)])
+    _stride_keys(fig, axes[: len(heights)], n, x_range)
     fig.suptitle(f"{leg.name} leg: body forces along a stride, v = {velocity:g} m/s")
     return _save(Study(rows, fig, maps), figure_path, csv_path)
 
@@ -185,22 +216,27 @@ def speed_sweep(
     height: float = DEFAULT_HEIGHT,
     n: int = 50,
     n_configs: int = 400,
-    grid: tuple[int, int] = (300, 300),
+    grid: tuple[int, int] = DEFAULT_GRID,
     figure_path: str | Path | None = None,
     csv_path: str | Path | None = None,
-    progress: bool = True,
+    progress: ProgressArg = True,
 ) -> Study:
     """Speed sweep (thesis 4.2.2 figs 4-14..4-17 at 45 cm, and 5.1): per speed, the along-stride
     envelopes at ``height`` (one panel each) and the workspace force map's envelope area,
     propulsive area, ``F_by,max`` and vertical impulse; a last panel plots the propulsive areas
-    against speed with the maximum-speed estimate (:func:`~strideplan.forcemap.max_speed`)."""
+    against speed with the force map's maximum-speed estimate
+    (:func:`~strideplan.forcemap.max_speed`, row ``max_speed_estimate``) and, beside it, the
+    planner's top speed for the default gait at ``height`` with the leg's peak torques
+    (:func:`~strideplan.topspeed.planner_top_speed`, row ``planner_top_speed``): the force map
+    counts any forward force, however little it supports the body, so it overstates the speed
+    (docs/top-speed.md)."""
     fig, axes = _panels(len(velocities), extra=1)
     _, ws = workspace_states(leg, n_configs)
     sh = stride_states(leg, height, n)
     rows, maps = [], []
-    for ax, v in zip(axes, _bar(list(velocities), "speed sweep", progress), strict=False):
+    for ax, v in zip(axes, track(velocities, progress, "speed sweep", "speed"), strict=False):
         fm = force_map(leg, v, grid=grid, shoulder=ws, height=height)
-        st = stride_map(leg, height, v, n=n, grid=(200, 200), shoulder=sh)
+        st = stride_map(leg, height, v, n=n, grid=grid, shoulder=sh)
         maps.append(fm)
         row = {"velocity": float(v), "height": float(height)}
         row |= {k: val for k, val in fm.metrics().items() if k != "velocity"}
@@ -210,9 +246,12 @@ def speed_sweep(
         ax.set_title(f"v = {v:g} m/s", fontsize=9)
         ax.set_gid(f"speed_{v:g}")
     _share_limits(axes[: len(velocities)])
+    _stride_keys(fig, axes[: len(velocities)], n, (float(sh[0, 0]), float(sh[-1, 0])))
     vmax = max_speed(leg, shoulder=ws)
+    top = _planner_top_speed(leg, height)
     for r in rows:
         r["max_speed_estimate"] = vmax
+        r["planner_top_speed"] = top.speed
     ax = axes[len(velocities)]
     vs = [r["velocity"] for r in rows]
     (l1,) = ax.plot(vs, [r["propulsive_area"] for r in rows], "o-", label="workspace")
@@ -222,14 +261,39 @@ def speed_sweep(
     )
     l2.set_gid("propulsive_area_stride")
     if np.isfinite(vmax):
-        vl = ax.axvline(vmax, color="tab:red", ls="--", label=f"max speed est. {vmax:.1f} m/s")
+        vl = ax.axvline(
+            vmax,
+            color="tab:red",
+            ls="--",
+            label=f"force map: propulsive area ends at {vmax:.1f} m/s\n"
+            "(any forward force counts: an upper bound)",
+        )
         vl.set_gid("max_speed")
+    at_most = "at least " if top.limited_by_table else ""
+    pl = ax.axvline(
+        top.speed,
+        color="tab:green",
+        ls="-",
+        lw=1.5,
+        label=f"planner's top speed {at_most}{top.speed:.1f} m/s\n"
+        f"(gallop stance carrying the body's weight, h = {height:.2f} m)",
+    )
+    pl.set_gid("planner_top_speed")
     ax.set_xlabel("speed [m/s]")
     ax.set_ylabel("propulsive area [N$^2$]")
-    ax.set_title("propulsive area (F_bx > 0, F_by > 0)", fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_title("propulsive area (F_bx > 0, F_by > 0) and top speeds", fontsize=9)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     fig.suptitle(f"{leg.name} leg: speed sweep")
     return _save(Study(rows, fig, maps), figure_path, csv_path)
+
+
+def _planner_top_speed(leg: Leg, height: float) -> Any:
+    """The planner's top speed of ``leg`` at ``height``: its peak torques, the default gait
+    (:func:`strideplan.topspeed.planner_top_speed`, docs/top-speed.md)."""
+    from .topspeed import peak_torque_planner, planner_top_speed
+
+    table, planner = peak_torque_planner(leg, height=height)
+    return planner_top_speed(table, planner, height=height)
 
 
 # ---------------------------------------------------------------------------- design variants
@@ -285,18 +349,21 @@ def compare_designs(
     leg_a: Leg,
     leg_b: Leg,
     *,
-    velocity: float = 2.0,
+    velocity: float = DEFAULT_VELOCITY,
     labels: tuple[str, str] | None = None,
     n_configs: int = 400,
-    grid: tuple[int, int] = (300, 300),
+    grid: tuple[int, int] = DEFAULT_GRID,
     figure_path: str | Path | None = None,
     csv_path: str | Path | None = None,
-    progress: bool = True,
+    progress: ProgressArg = True,
 ) -> Study:
     """Two designs side by side (thesis 5.1: "a quantitative metric for comparing and evaluating
     leg designs"): both weighted force maps at ``velocity`` on one common grid, their metrics and
     maximum-speed estimates, and a row of changes (B - A, absolute and relative). The figure
-    overlays both envelope boundaries and bars the relative changes."""
+    overlays both envelope boundaries and bars the relative changes. ``velocity`` and ``grid``
+    default to :func:`~strideplan.forcemap.force_map`'s; the common grid spans both designs'
+    envelopes, so a design's areas can differ from those of its own ``force_map`` by the grid's
+    resolution (0.1 % for +100 g near the foot): ``study.maps`` holds the maps the rows are from."""
     la, lb = labels or (leg_a.name, leg_b.name)
     ws = [workspace_states(leg, n_configs)[1] for leg in (leg_a, leg_b)]
     first = [
@@ -305,8 +372,11 @@ def compare_designs(
     ]
     fx_range = (min(m.fx[0] for m in first), max(m.fx[-1] for m in first))
     fy_range = (min(m.fy[0] for m in first), max(m.fy[-1] for m in first))
-    maps, rows = [], []
-    for leg, label, w in _bar([(leg_a, la, ws[0]), (leg_b, lb, ws[1])], "compare", progress):
+    maps: list[ForceMap] = []
+    rows: list[dict[str, Any]] = []
+    for leg, label, w in track(
+        [(leg_a, la, ws[0]), (leg_b, lb, ws[1])], progress, "compare", "design"
+    ):
         fm = force_map(leg, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range, shoulder=w)
         vmax = max_speed(leg, shoulder=w)
         maps.append(fm)

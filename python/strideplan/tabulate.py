@@ -19,7 +19,7 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -50,6 +50,7 @@ from .errors import (
 )
 from .leg import Leg
 from .outputs import atomic_write
+from .progress import Progress, ProgressArg, check_progress
 from .stance import stance_arguments
 
 if TYPE_CHECKING:
@@ -61,6 +62,7 @@ __all__ = [
     "MAGIC",
     "N_COEFFS",
     "N_COEFFS_V2",
+    "SHIPPED_TABLES",
     "Table",
     "load_table",
     "shipped_table",
@@ -76,6 +78,9 @@ N_COEFFS_V2 = 34  # version 2: version 1's 32, then the joint rates per unit for
 _NC = {1: N_COEFFS, 2: N_COEFFS_V2}
 HEADER_BYTES = 136
 HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
+#: Names of the tables shipped with strideplan (:func:`shipped_table`): what ``Planner("front")``
+#: and ``strideplan plan --table front`` accept in place of a path.
+SHIPPED_TABLES = ("front", "rear")
 _HEADER = struct.Struct("<8sIIQIIII8d32s")
 assert _HEADER.size == HEADER_BYTES
 
@@ -88,7 +93,7 @@ def _pad8(n: int) -> int:
     return (n + 7) // 8 * 8
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Table:
     """A tabulated leg workspace: heights x positions x coefficient sets.
 
@@ -472,10 +477,9 @@ def shipped_table(name: str = "front") -> Path:
     for folder in (here / "tables", here.parents[1] / "tables"):
         if (folder / fname).is_file():
             return folder / fname
-    raise TableFileError(
-        f"no shipped table {fname!r}; shipped tables are 'front' and 'rear' "
-        "(tables/front_leg.sptable, tables/rear_leg.sptable)"
-    )
+    names = " and ".join(repr(n) for n in SHIPPED_TABLES)
+    files = ", ".join(f"tables/{n}_leg.sptable" for n in SHIPPED_TABLES)
+    raise TableFileError(f"no shipped table {fname!r}; shipped tables are {names} ({files})")
 
 
 def _cell_coefficients(
@@ -495,6 +499,55 @@ def _cell_coefficients(
     return coeffs, np.asarray(valid, dtype=bool)
 
 
+def _row_coefficients(
+    leg: Leg, heights: FloatArray, grid: FloatArray, format_version: int
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """Coefficient sets (rows * P, NC) and validity of the cells of some height rows."""
+    hh = np.repeat(heights, grid.size)
+    xx = np.tile(grid, heights.size)
+    c, ok = _cell_coefficients(leg, xx, hh)
+    if format_version == 2:
+        # Joint rates per unit forward speed: the rates at vx = 1 (they are linear in v).
+        rates = sdfe_points(leg, xx, hh, 1.0)["ud"]
+        c = np.concatenate([c, np.where(ok[:, None], rates, 0.0)], axis=1)
+    return c, ok
+
+
+def _reachable_heights(leg: Leg, n: int = 301) -> tuple[float, float]:
+    """The lowest and highest shoulder heights [m] at which ``leg`` reaches some position, on an
+    ``n x n`` scan of ``(x, h)`` over its reach (a resolution of ``2 reach / (n - 1)``)."""
+    from .stance import solve_ik
+
+    reach = sum(lk.length for lk in leg.links)
+    xs = np.linspace(-reach, reach, n)
+    xx, hh = np.meshgrid(xs, xs)
+    _, ok = solve_ik(leg, xx.ravel(), hh.ravel())
+    rows = xs[np.asarray(ok, dtype=bool).reshape(n, n).any(axis=1)]
+    return float(rows.min()), float(rows.max())
+
+
+def _empty_row_error(leg: Leg, h: float, grid: FloatArray) -> UnreachableStateError:
+    """The error of a height row none of whose positions the leg reaches: the height, the leg's
+    reachable heights or, at a reachable height, its reachable positions against the grid's."""
+    from .stance import reachable_x
+
+    where = f"[{grid[0]:.4f}, {grid[-1]:.4f}] m"
+    try:
+        lo, hi = reachable_x(leg, h)
+    except UnreachableStateError:
+        h_lo, h_hi = _reachable_heights(leg)
+        return UnreachableStateError(
+            f"height {h:g} m: the {leg.name} leg reaches no shoulder position at that height "
+            f"(it reaches heights of about {h_lo:.3f} to {h_hi:.3f} m), so its row would hold no "
+            "valid cell; drop it from heights"
+        )
+    return UnreachableStateError(
+        f"height {h:g} m: none of the {grid.size} positions x in {where} is reachable (the "
+        f"{leg.name} leg reaches x in [{lo:.4f}, {hi:.4f}] m at that height), so its row would "
+        "hold no valid cell; drop the height or tabulate an x range that overlaps the reachable one"
+    )
+
+
 def tabulate(
     leg: Leg,
     heights: Sequence[float] | ArrayLike,
@@ -502,7 +555,7 @@ def tabulate(
     x: ArrayLike,
     *,
     limits: tuple[float, float] | None = None,
-    progress: bool = False,
+    progress: ProgressArg = False,
     format_version: int = 1,
 ) -> Table:
     """Tabulate the SDFE of ``leg`` over shoulder heights and positions (the offline step).
@@ -515,11 +568,18 @@ def tabulate(
         x: shoulder positions, equally spaced and increasing (``np.linspace(a, b, p)``) [m].
         limits: actuator torque limits ``(ts_max, tk_max)`` [N m]; defaults to the leg's peak
             limits (pass thermal-limit torques from :mod:`strideplan.thermal` instead).
-        progress: show a progress bar over the height rows.
+        progress: report the height rows done: True for a bar on stderr, or a callable
+            ``progress(done, total)`` (:mod:`strideplan.progress`).
         format_version: 1 (default; the shipped tables' format) or 2, which adds per cell the
             actuated joint rates per unit forward speed that a supply limit needs
             (:mod:`strideplan.supply`).
+
+    Raises:
+        UnreachableStateError: the leg reaches none of the positions ``x`` at one of the heights
+            (the message names it and the leg's reachable heights, or its positions there).
+        ShapeError, NonFiniteError, VelocityOutOfRangeError, TableVersionError: bad arguments.
     """
+    check_progress(progress)
     if format_version not in FORMAT_VERSIONS:
         raise TableVersionError(
             f"format_version must be one of {FORMAT_VERSIONS}, got {format_version!r}"
@@ -547,32 +607,18 @@ def tabulate(
     coeffs = np.zeros((hs.size, xs.size, nc))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
     grid = xs[0] + dx * np.arange(xs.size)  # the grid the file describes: x_i = x0 + i dx
-    # Every row at once; with a progress bar, batches of ~4096 cells so that the bar moves.
+    # Every row at once; with progress, batches of ~4096 cells so that the report moves.
     per_chunk = max(1, 4096 // xs.size) if progress else hs.size
     chunks = [range(r, min(r + per_chunk, hs.size)) for r in range(0, hs.size, per_chunk)]
-    bar: Any = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=hs.size, desc=f"tabulate {leg.name}", unit="row")
-    for rows in chunks:
-        hh = np.repeat(hs[rows.start : rows.stop], xs.size)
-        xx = np.tile(grid, len(rows))
-        c, ok = _cell_coefficients(leg, xx, hh)
-        if format_version == 2:
-            # Joint rates per unit forward speed: the rates at vx = 1 (they are linear in v).
-            rates = sdfe_points(leg, xx, hh, 1.0)["ud"]
-            c = np.concatenate([c, np.where(ok[:, None], rates, 0.0)], axis=1)
-        coeffs[rows.start : rows.stop] = c.reshape(len(rows), xs.size, nc)
-        valid[rows.start : rows.stop] = ok.reshape(len(rows), xs.size)
-        if bar is not None:
-            bar.update(len(rows))
-    if bar is not None:
-        bar.close()
-    if not valid.any():
-        raise UnreachableStateError(
-            f"no tabulated state is reachable by the {leg.name} leg; check heights and x"
-        )
+    with Progress(progress, hs.size, f"tabulate {leg.name}", "row") as bar:
+        for rows in chunks:
+            c, ok = _row_coefficients(leg, hs[rows.start : rows.stop], grid, format_version)
+            coeffs[rows.start : rows.stop] = c.reshape(len(rows), xs.size, nc)
+            valid[rows.start : rows.stop] = ok.reshape(len(rows), xs.size)
+            bar.step(len(rows))
+    empty = np.flatnonzero(~valid.any(axis=1))
+    if empty.size:
+        raise _empty_row_error(leg, float(hs[empty[0]]), grid)
     x0 = float(xs[0])
     return Table(
         hs.copy(),

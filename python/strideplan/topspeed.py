@@ -40,6 +40,7 @@ from .planner import Planner
 from .stance import reachable_x, stride_states
 from .studies import SEED_KNEE_RATIO
 from .studies import write_csv as _write_rows
+from .summary import summary_repr
 from .supply import Supply
 from .tabulate import Table, tabulate
 
@@ -180,7 +181,7 @@ def feasible_touchdowns(
     return ok
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class PlannerTopSpeed:
     """The planner's top-speed estimate for one leg, table and gait.
 
@@ -203,6 +204,9 @@ class PlannerTopSpeed:
     n_feasible: NDArray[np.int64]
     height: float
     gait: MpcGait
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
 
 
 def planner_top_speed(
@@ -262,7 +266,7 @@ def planner_top_speed(
     return PlannerTopSpeed(lo, False, ks, hi, speeds, counts, float(height), g)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class TopSpeedStudy:
     """Both top-speed criteria for several legs (:func:`top_speed_study`).
 
@@ -281,6 +285,9 @@ class TopSpeedStudy:
     gait: MpcGait
     variants: list[str] = field(default_factory=list)
     forcemap_variants: list[str] = field(default_factory=list)
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
 
     def table(self) -> str:
         """The rows as a Markdown table."""

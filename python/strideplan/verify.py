@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .envelope import CONSTRAINTS, sdfe_contains, sdfe_margins, sdfe_points, sdfe_torques
 from .errors import ShapeError, UnreachableStateError
+from .summary import summary_repr
 
 if TYPE_CHECKING:
     from .leg import Leg
@@ -45,6 +46,8 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 ForceFunction = Callable[[FloatArray], ArrayLike]
+#: How the demand is resampled between samples when refining: ``"linear"``, ``"foot"`` or a
+#: callable of the time since touchdown (module docstring).
 Interpolation = str | ForceFunction
 
 
@@ -61,7 +64,7 @@ class PlanLike(Protocol):
     def dt(self) -> float: ...
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class StrideTorques:
     """A stride evaluated directly from the dynamics at a given touchdown (no table).
 
@@ -90,6 +93,9 @@ class StrideTorques:
     binding: list[str]
     inside: BoolArray
     effort: float
+
+    def __repr__(self) -> str:
+        return summary_repr(self, feasible=self.feasible)
 
     @property
     def feasible(self) -> bool:
@@ -160,7 +166,7 @@ def stride_torques(
     )
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Refinement:
     """The stride at ``r`` times the sample rate (thesis 5.2.4).
 
@@ -183,6 +189,9 @@ class Refinement:
     binding: list[str]
     inside: BoolArray
 
+    def __repr__(self) -> str:
+        return summary_repr(self, feasible=self.feasible, first_violation=self.first_violation)
+
     @property
     def feasible(self) -> bool:
         """The refined profile stays inside the SDFE at every refined instant."""
@@ -195,7 +204,7 @@ class Refinement:
         return float(self.t[bad[0]]) if bad.size else None
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Verification:
     """Table torques of a plan against the inverse dynamics at the exact states.
 
@@ -223,6 +232,14 @@ class Verification:
     inside: BoolArray
     effort: float
     refined: Refinement | None
+
+    def __repr__(self) -> str:
+        return summary_repr(
+            self,
+            feasible=self.feasible,
+            max_abs_error=self.max_abs_error,
+            max_rel_error=self.max_rel_error,
+        )
 
     @property
     def max_abs_error(self) -> float:

@@ -2,7 +2,7 @@
 
 For each speed the thesis's gallop (:class:`strideplan.mpc.MpcGait`: 30 kg on four legs, 2.5 Hz,
 0.30 m of stance) demands a stance force profile of one leg; the planner without a supply limit
-chooses its stride, and :meth:`Plan.required_bus_voltage` gives the lowest bus voltage at which
+chooses its stride, and :meth:`.Plan.required_bus_voltage` gives the lowest bus voltage at which
 that stride's torques can be made at its joint rates. The planner with the supply at
 ``bus_voltage`` (48 V by default) is run on the same demand: where it finds no stride, the bus
 is too low for the gallop at that speed (a different stride may still need less than the
@@ -22,6 +22,7 @@ from .errors import ShapeError, StrideplanError
 from .mpc import MpcGait
 from .planner import Planner
 from .studies import write_csv
+from .summary import summary_repr
 from .supply import Supply
 from .tabulate import Table, tabulate
 
@@ -35,7 +36,7 @@ __all__ = ["DEFAULT_SPEEDS", "VoltageStudy", "gallop_demand", "voltage_study", "
 DEFAULT_SPEEDS = tuple(float(v) for v in np.arange(1.0, 8.01, 0.25))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class VoltageStudy:
     """Rows of :func:`voltage_study` (one dict per speed) and the files written."""
 
@@ -45,6 +46,9 @@ class VoltageStudy:
     height: float
     csv_path: Path | None = None
     figure_path: Path | None = None
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
 
     def column(self, key: str) -> np.ndarray:
         """One column as a float array."""
@@ -62,7 +66,7 @@ def voltage_table(leg: Leg, *, height: float = 0.45, v_max: float = 15.0) -> Tab
 def gallop_demand(table: Table, gait: MpcGait, height: float, velocity: float) -> np.ndarray:
     """Body-force demand (s, 2) [N] of the gallop's stance at ``velocity``: the gait's foot force
     profile plus its preload, on ``F_zf`` of the middle of the reachable stride (as
-    :func:`strideplan.mpc.problem` does)."""
+    :func:`strideplan.mpc.setup_problem` does)."""
     prof = gait.profile(table.dx, velocity)
     foot = np.array(prof.forces)
     foot[:, 1] += gait.preload

@@ -256,3 +256,33 @@ def test_nonsense_inputs_are_refused() -> None:
         fmod.force_map(leg, -2.0, grid=(20, 20), n_configs=20)
     with pytest.raises(StrideplanError, match="n >= 2"):
         fmod.stride_envelopes(leg, 0.45, 5.0, n=0)
+
+
+def test_one_default_speed_and_grid_for_every_map() -> None:
+    """force_map, stride_map, the studies and the CLI share DEFAULT_VELOCITY and DEFAULT_GRID."""
+    import inspect
+
+    from strideplan import studies
+    from strideplan.cli import common
+
+    def default(func: object, name: str) -> object:
+        return inspect.signature(func).parameters[name].default  # type: ignore[arg-type]
+
+    for func in (fmod.force_map, studies.compare_designs, studies.height_sweep):
+        assert default(func, "velocity") == fmod.DEFAULT_VELOCITY, func
+    for func in (fmod.force_map, fmod.stride_map, studies.compare_designs, studies.speed_sweep):
+        assert default(func, "grid") == fmod.DEFAULT_GRID, func
+    assert common.DEFAULT_VELOCITY == fmod.DEFAULT_VELOCITY == 5.0
+
+
+def test_a_comparison_reports_the_areas_of_its_own_maps(leg: sp.Leg) -> None:
+    """A design's row holds the metrics of the map the study keeps for it (one area per leg)."""
+    from strideplan import studies
+
+    st = studies.compare_designs(
+        leg, studies.add_point_mass(leg, 0.1), n_configs=60, grid=(80, 80), progress=False
+    )
+    for row, fm in zip(st.rows[:2], st.maps, strict=True):
+        assert row["propulsive_area"] == fm.propulsive_area
+        assert row["envelope_area"] == fm.envelope_area
+        assert fm.velocity == fmod.DEFAULT_VELOCITY

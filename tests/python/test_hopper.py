@@ -212,3 +212,14 @@ def test_cli_runs_one_study_and_saves_its_figure(tmp_path, capsys) -> None:
     assert (tmp_path / "hopper_mass.png").exists()
     bad = parser.parse_args(["hopper", "--leg-length", "1.5", "--no-progress"])
     assert bad.func(bad) == 2
+
+
+def test_results_print_in_one_short_line(studies: dict[str, HopperStudy]) -> None:
+    study = studies["horizontal_force"]
+    text = repr(study)
+    assert "\n" not in text
+    assert len(text) < 600
+    assert f"magnitudes=<{study.magnitudes.size} float64>" in text
+    hop = simulate_hop("spring")
+    assert repr(hop).startswith(f"Hop(stance_time={hop.stance_time:.6g}, impedance='spring'")
+    assert len(repr(hop)) < 500

@@ -56,6 +56,9 @@ def test_measured_body_force_matches_demand(table, planner, h, v, s, peak):
     plan = planner.plan(forces, height=h, velocity=v)
     assert plan.feasible
     val = validate_in_mujoco(LEG, plan, forces, h, v)
+    assert repr(val).startswith("MujocoValidation(max_error_pct=")  # figures, not the arrays
+    assert f"body_force=<{s} x 2 float64>" in repr(val)
+    assert len(repr(val)) < 600
     assert val.peak > 0.9 * peak
     # Within 1 % of the peak at every sample (in practice ~1e-4 %).
     assert val.max_error_pct < 1.0, val.table()

@@ -88,6 +88,38 @@ def test_more_samples_than_capacity(table):
         small.plan(good_forces(11), height=0.45, velocity=2.0)
 
 
+def test_capacity_error_advises_a_max_samples_that_works(table):
+    """Within the table's positions the advice names a max_samples that then plans; past them it
+    says that no max_samples helps and names the table's cap."""
+    small = Planner(table, max_samples=10)
+    p = table.n_positions
+    with pytest.raises(errors.CapacityError, match="max_samples >= 20") as info:
+        small.plan(good_forces(20), height=0.45, velocity=2.0)
+    assert f"{p} positions" in str(info.value)
+    Planner(table, max_samples=20).plan(good_forces(20), height=0.45, velocity=2.0)
+    with pytest.raises(errors.CapacityError, match="cannot help") as info:
+        small.plan(good_forces(p + 5), height=0.45, velocity=2.0)
+    assert f"at most {p} samples" in str(info.value)
+    assert "larger max_samples" in str(info.value)  # ... "cannot help", not the advice
+
+
+def test_planner_takes_a_shipped_tables_name(tmp_path, monkeypatch):
+    """Planner("front") is the shipped front table, as `strideplan plan --table front`, even with
+    a file of that name in the working folder; a misspelt name lists the shipped ones."""
+    f = good_forces()
+    by_path = Planner(sp.shipped_table("front")).plan(f, height=0.45, velocity=2.0)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "front").write_bytes(b"not a table")
+    by_name = Planner("front").plan(f, height=0.45, velocity=2.0)
+    assert (by_name.touchdown, by_name.effort) == (by_path.touchdown, by_path.effort)
+    np.testing.assert_array_equal(by_name.torques, by_path.torques)
+    assert Planner("rear").limits == Planner(sp.shipped_table("rear")).limits
+    with pytest.raises(errors.TableMagicError):
+        Planner("./front")  # a path still reads the file
+    with pytest.raises(errors.TableFileError, match="'front', 'rear'"):
+        Planner("fronts")
+
+
 def test_more_samples_than_positions(planner):
     planner.plan(good_forces(50), height=0.45, velocity=2.0)
     with pytest.raises(errors.TooManySamplesError):

@@ -18,6 +18,7 @@ from strideplan.profiles import (
     for_table,
     from_gait,
     parabolic_vertical,
+    read_forces,
 )
 
 G = 9.81
@@ -214,3 +215,39 @@ def test_nan_inputs_raise_non_finite() -> None:
         cubic_fore_aft(peak=1.0, impulse=math.nan, stance_time=0.1)
     with pytest.raises(errors.NonFiniteError):
         StrideProfile(np.array([0.0, 0.1]), np.array([[0.0, np.nan], [0.0, 0.0]]), 0.1, 0.1)
+
+
+def test_read_forces_reads_rows_after_a_header(tmp_path) -> None:
+    path = tmp_path / "demand.csv"
+    path.write_text("# demand [N]\nFx,Fy\n1.5, 20\n\n-3,4e2\n", encoding="utf-8")
+    np.testing.assert_array_equal(read_forces(path), [[1.5, 20.0], [-3.0, 400.0]])
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "what"),
+    [
+        ("Fx,Fy\n1,2\n3\n4,5\n", 3, "1 field in '3'"),  # ragged: a short row
+        ("1,2\n3,4,5\n", 2, "3 fields"),  # ragged: a long row
+        ("1,2\n\n# note\n3,x\n", 4, "Fy = 'x' is not a number"),
+        ("1,2\nnan,3\n", 2, "Fx = 'nan' is not finite"),
+    ],
+)
+def test_read_forces_names_the_file_and_line_of_a_bad_row(tmp_path, text, line, what) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ProfileError, match=f"line {line}: ") as info:
+        read_forces(path)
+    msg = str(info.value)
+    assert "bad.csv" in msg
+    assert what in msg
+    assert "Fx,Fy" in msg  # what a row must be
+    assert "sequence" not in msg  # no numpy internals
+
+
+def test_read_forces_refuses_no_samples_and_a_missing_file(tmp_path) -> None:
+    empty = tmp_path / "empty.csv"
+    empty.write_text("Fx,Fy\n", encoding="utf-8")
+    with pytest.raises(ProfileError, match="no force samples"):
+        read_forces(empty)
+    with pytest.raises(ProfileError, match="cannot read forces from"):
+        read_forces(tmp_path / "missing.csv")

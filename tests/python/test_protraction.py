@@ -228,7 +228,12 @@ def test_foot_clear_of_the_ground_at_four_speeds() -> None:
     re-simulated foot stays at or above the ground (0.1 mm: the check's tolerance) with the
     mid-swing clearance met. Reduced: 2 random seeds per speed (docs: 12)."""
     leg = sp.Leg.front()
-    results = protraction_speeds(leg, (2.0, 5.0, 8.0, 10.0), n_seeds=2, seed=0)
+    steps: list[tuple[int, int]] = []
+    results = protraction_speeds(
+        leg, (2.0, 5.0, 8.0, 10.0), n_seeds=2, seed=0, progress=lambda d, n: steps.append((d, n))
+    )
+    assert steps == [(d, 8) for d in range(1, 9)]  # the random seeds of every speed
+    assert len(repr(results)) < 4 * 500  # each result prints in one short line
     for res in results:
         starts = res.n_seeds + res.n_initial
         assert 2 * res.n_converged > starts, (res.v, res.n_converged, starts)
@@ -286,3 +291,23 @@ def test_clearance_errors() -> None:
     with pytest.raises(ClearanceError, match="one level"):
         optimize_protraction(leg, start=(0.3, 0.45), target=(-0.3, 0.40), n_seeds=1)
     assert issubclass(ClearanceError, ProtractionError)
+
+
+def test_result_prints_its_figures_not_its_trajectories(result: ProtractionResult) -> None:
+    text = repr(result)
+    assert "\n" not in text
+    assert len(text) < 500
+    assert text.startswith(f"ProtractionResult(n_converged={result.n_converged}, best_cost=")
+    assert "ProtractionOptimum(" not in text  # the optima are summarised, not printed
+    opt = repr(result.best)
+    assert len(opt) < 500
+    assert "trajectory=<SwingTrajectory>" in opt
+    assert f"knots=<{result.best.knots.shape[0]} x 2 float64>" in opt
+
+
+def test_optimize_protraction_reports_each_start() -> None:
+    steps: list[tuple[int, int]] = []
+    optimize_protraction(
+        sp.Leg.front(), n_seeds=2, seed=1, progress=lambda d, n: steps.append((d, n)), **FAST
+    )
+    assert steps == [(1, 2), (2, 2)]

@@ -371,6 +371,7 @@ def test_voltage_study_rows_agree_with_the_supply_limited_planner(table2, tmp_pa
     assert not st.rows[-1]["feasible_at_bus"]  # 5.5 m/s needs more than 48 V
     assert (tmp_path / "v.png").stat().st_size > 0
     assert (tmp_path / "v.csv").read_text().startswith("velocity,")
+    assert repr(st).startswith("VoltageStudy(rows=<4 items>, bus_voltage=48")  # not the rows
 
 
 def test_study_voltage_cli(tmp_path, capsys):

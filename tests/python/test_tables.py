@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import struct
 import zlib
 from pathlib import Path
@@ -173,6 +174,26 @@ def test_tabulate_rejects_bad_grids():
         sp.tabulate(leg, heights=[np.nan], velocities=[0, 5], x=np.linspace(-0.1, 0.1, 5))
     with pytest.raises(errors.UnreachableStateError):
         sp.tabulate(leg, heights=[0.9], velocities=[0, 5], x=np.linspace(-0.1, 0.1, 5))
+
+
+def test_tabulate_refuses_a_height_row_with_no_reachable_cell():
+    """One unreachable row among good ones is refused, naming its height and what the leg
+    reaches: the heights when it reaches no position there, else its positions at that height."""
+    leg = sp.Leg.front()
+    x = np.linspace(-0.3, 0.3, 20)
+    with pytest.raises(errors.UnreachableStateError, match=r"height -0\.4 m") as info:
+        sp.tabulate(leg, heights=[-0.4, 0.45], velocities=[0, 5], x=x)
+    lo, hi = (float(v) for v in re.findall(r"(-?\d\.\d+) to (-?\d\.\d+) m", str(info.value))[0])
+    # The leg reaches some position just inside the range it reports, none just outside.
+    assert leg.reachable_x(lo + 0.01)
+    assert leg.reachable_x(hi - 0.01)
+    for h in (lo - 0.01, hi + 0.01):
+        with pytest.raises(errors.UnreachableStateError):
+            leg.reachable_x(h)
+    with pytest.raises(errors.UnreachableStateError, match=r"height 0\.45 m") as info:
+        sp.tabulate(leg, heights=[0.45, 0.5], velocities=[0, 5], x=np.linspace(0.5, 0.6, 20))
+    a, b = leg.reachable_x(0.45)
+    assert f"reaches x in [{a:.4f}, {b:.4f}] m" in str(info.value)
 
 
 @pytest.mark.parametrize("name", ["front_leg.sptable", "rear_leg.sptable"])

@@ -50,6 +50,8 @@ def test_top_speed_is_where_the_direct_dynamics_stop(
     leg, table, planner = leg_table
     gait = MpcGait()
     res = planner_top_speed(table, planner, height=H, step=1.0, tol=0.02)
+    assert f"speeds=<{res.speeds.size} float64>" in repr(res)  # a short repr, not the arrays
+    assert len(repr(res)) < 500
     assert not res.limited_by_table
     assert 3.0 < res.speed < 15.0
     assert 0 < res.next_infeasible - res.speed <= 0.02

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from ..errors import SizeLimitError, StrideplanError
+from ..forcemap import DEFAULT_VELOCITY  # the verbs' default speed, 5 m/s (its reason there)
 from ..leg import Leg
 from ..outputs import FIGURE_SUFFIXES, check_output, check_output_dir
 
@@ -39,10 +40,6 @@ __all__ = [
 
 Run = Callable[[argparse.Namespace], int]
 """A verb's ``func``: runs the verb on its parsed arguments and returns the exit code."""
-
-#: Default forward speed [m/s] of the verbs: the thesis's demand case (a 30 kg quadruped at
-#: 5 m/s, chapter 5).
-DEFAULT_VELOCITY = 5.0
 
 #: Appended to the help of every figure option.
 FIGURE_HELP = "(.png, .svg or .pdf; the folder must exist; an existing file is replaced)"

@@ -123,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
             above_ground=not args.below_ground,
             clearance=None if args.clearance < 0 else args.clearance,
             on_seed=on_seed,
+            progress=False,  # the verb's own bar, with the converged count
         )
     finally:
         bar.close()

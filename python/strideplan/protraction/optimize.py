@@ -33,12 +33,15 @@ from threadpoolctl import threadpool_limits
 from ..chain import GRAVITY
 from ..errors import ClearanceError, ProtractionError
 from ..leg import Leg
+from ..progress import Progress, ProgressArg, check_progress
+from ..summary import summary_repr
 from .endpoints import default_endpoints, resolve_endpoint
 from .model import SwingModel
 from .simulate import SwingTrajectory, simulate_swing
 
 __all__ = [
     "DEFAULT_CLEARANCE",
+    "DEFAULT_SEEDS",
     "HEIGHT_TOL",
     "ProtractionOptimum",
     "ProtractionResult",
@@ -58,9 +61,11 @@ _N_OUT = 401  # samples of the DOP853 re-simulation the checks read
 DEFAULT_CLEARANCE = 0.03
 #: Default tolerance [m] of the foot-height checks on the re-simulated swing (0.1 mm).
 HEIGHT_TOL = 1e-4
+#: Default number of random starting guesses per optimisation.
+DEFAULT_SEEDS = 16
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class ProtractionOptimum:
     """One converged optimum of :func:`optimize_protraction`.
 
@@ -94,13 +99,16 @@ class ProtractionOptimum:
     min_foot_height: float = math.nan
     mid_foot_height: float = math.nan
 
+    def __repr__(self) -> str:
+        return summary_repr(self)
+
     def torque(self, t: ArrayLike) -> FloatArray:
         """Actuator torques (n, 2) at times ``t`` [s]."""
         tt = np.atleast_1d(np.asarray(t, dtype=float))
         return np.stack([np.interp(tt, self.knot_times, self.knots[:, j]) for j in range(2)], 1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class ProtractionResult:
     """All converged optima of :func:`optimize_protraction`, sorted by cost.
 
@@ -132,6 +140,13 @@ class ProtractionResult:
     clearance: float | None = None
     n_initial: int = 0
     elapsed: float = math.nan
+
+    def __repr__(self) -> str:
+        return summary_repr(
+            self,
+            n_converged=self.n_converged,
+            best_cost=self.optima[0].cost if self.optima else None,
+        )
 
     @property
     def n_random_converged(self) -> int:
@@ -459,7 +474,7 @@ def optimize_protraction(
     target: Any = None,
     *,
     w: float = 0.01,
-    n_seeds: int = 16,
+    n_seeds: int = DEFAULT_SEEDS,
     n_knots: int = 8,
     n_steps: int | None = None,
     seed: int | None = 0,
@@ -475,6 +490,7 @@ def optimize_protraction(
     maxiter: int = 200,
     weight_scale: float = 0.05,
     on_seed: Callable[[int, ProtractionOptimum | None], None] | None = None,
+    progress: ProgressArg = True,
 ) -> ProtractionResult:
     """Fast, low-effort protraction torque profiles from many random seeds (thesis 4.2.3).
 
@@ -485,7 +501,7 @@ def optimize_protraction(
     least ``clearance`` above the ground at mid-swing. See the module docstring for the method.
 
     Args:
-        leg: the leg (default :meth:`Leg.front`).
+        leg: the leg (default :meth:`.Leg.front`).
         start, target: lift-off and touchdown states, each ``(u, ud)`` (shape (2, 2)) or a shoulder
             position ``(x, h)`` relative to the foot (foot at rest on the ground, shoulder moving at
             ``v``). Default: :func:`default_endpoints` at height ``h``, i.e. ``x = +0.3`` m at
@@ -515,12 +531,15 @@ def optimize_protraction(
         maxiter: SLSQP iteration limit per seed.
         weight_scale: overlay weights decay by ``e`` every ``weight_scale * J_min`` of extra cost.
         on_seed: called after each seed with its index and optimum (``None`` if it failed).
+        progress: report the starting guesses done (:mod:`strideplan.progress`): True (default)
+            a bar on stderr, False none, or a callable ``progress(done, total)``.
 
     Returns:
         A :class:`ProtractionResult` with every converged optimum sorted by cost.
     """
     from scipy.optimize import minimize
 
+    check_progress(progress)
     t_start = time.perf_counter()
     leg = Leg.front() if leg is None else leg
     if not isinstance(leg, Leg):
@@ -601,7 +620,11 @@ def optimize_protraction(
     checks = _Checks(tol, jl, ground_y, above_ground, clearance, height_tol)
     starts = [(-1 - j, _warm_seed(prob, opt)) for j, opt in enumerate(initial)]
     optima: list[ProtractionOptimum] = []
-    with threadpool_limits(limits=1, user_api="blas"):
+    desc = f"protraction v = {v:g} m/s"
+    with (
+        threadpool_limits(limits=1, user_api="blas"),
+        Progress(progress, len(starts) + n_seeds, desc, "seed") as bar,
+    ):
         # SLSQP's small dense subproblems gain nothing from BLAS threads, and on a shared
         # machine the threads' contention made each iteration ~50 times slower (bench/README.md).
         for index, z0 in _starts(prob, rng, starts, n_seeds):
@@ -619,6 +642,7 @@ def optimize_protraction(
                 optima.append(opt)
             if on_seed is not None:
                 on_seed(index, opt)
+            bar.step(note=f"{len(optima)} converged")
     optima.sort(key=lambda o: o.cost)
     if optima:
         j = np.array([o.cost for o in optima])
@@ -648,25 +672,41 @@ def protraction_speeds(
     speeds: Sequence[float] = (2.0, 5.0, 8.0, 10.0),
     *,
     on_speed: Callable[[float, ProtractionResult], None] | None = None,
+    progress: ProgressArg = True,
     **kwargs: Any,
 ) -> list[ProtractionResult]:
     """:func:`optimize_protraction` at each speed, continued in speed: the previous speed's best
     optimum is the first starting guess at the next (``initial``), beside the random seeds.
 
     ``kwargs`` go to :func:`optimize_protraction` (``v`` and ``initial`` are set here). A speed
-    where nothing converged passes on the last optimum found.
+    where nothing converged passes on the last optimum found. ``progress`` reports the random
+    seeds done over all speeds (:mod:`strideplan.progress`): True (default) a bar on stderr,
+    False none, or a callable ``progress(done, total)``.
     """
     if "v" in kwargs or "initial" in kwargs:
         raise ProtractionError("protraction_speeds sets v and initial itself")
+    check_progress(progress)
+    n_seeds = int(kwargs.get("n_seeds", DEFAULT_SEEDS))
+    user_on_seed = kwargs.pop("on_seed", None)
     results: list[ProtractionResult] = []
     prev: list[ProtractionOptimum] = []
-    for v in speeds:
-        res = optimize_protraction(leg, v=float(v), initial=prev, **kwargs)
-        results.append(res)
-        if res.optima:
-            prev = [res.best]
-        if on_speed is not None:
-            on_speed(float(v), res)
+    with Progress(progress, len(speeds) * n_seeds, "protraction speeds", "seed") as bar:
+        for v in speeds:
+
+            def on_seed(index: int, opt: ProtractionOptimum | None, v: float = float(v)) -> None:
+                if user_on_seed is not None:
+                    user_on_seed(index, opt)
+                if index >= 0:  # a random seed (the warm start from the last speed is extra)
+                    bar.step(note=f"v = {v:g} m/s")
+
+            res = optimize_protraction(
+                leg, v=float(v), initial=prev, on_seed=on_seed, progress=False, **kwargs
+            )
+            results.append(res)
+            if res.optima:
+                prev = [res.best]
+            if on_speed is not None:
+                on_speed(float(v), res)
     return results
 
 

@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..chain import GRAVITY
 from ..errors import ProtractionError
 from ..leg import Leg
+from ..summary import summary_repr
 from .model import SwingModel, shoulder_reaction
 
 __all__ = ["SwingTrajectory", "simulate_swing"]
@@ -24,7 +25,7 @@ __all__ = ["SwingTrajectory", "simulate_swing"]
 FloatArray = NDArray[np.float64]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SwingTrajectory:
     """A simulated swing (arrays with leading axis = time samples).
 
@@ -51,6 +52,9 @@ class SwingTrajectory:
     kinetic: FloatArray
     potential: FloatArray
     v: float = 0.0
+
+    def __repr__(self) -> str:
+        return summary_repr(self, duration=self.duration)
 
     @property
     def duration(self) -> float:

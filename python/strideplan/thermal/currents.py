@@ -10,12 +10,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import ThermalInputError
+from ..summary import summary_repr
 from .checks import current_array, finite_scalar
 
 __all__ = ["CurrentProfile", "gallop_current", "half_sine_rms"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class CurrentProfile:
     """Piecewise-constant winding current: ``currents[i]`` [A] held for ``dt`` [s].
 
@@ -24,6 +25,9 @@ class CurrentProfile:
 
     currents: NDArray[np.float64]
     dt: float
+
+    def __repr__(self) -> str:
+        return summary_repr(self, duration=self.duration, rms=self.rms())
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "currents", current_array(self.currents))
