@@ -147,7 +147,7 @@ class Halfspaces(NamedTuple):
     One state: ``A`` (m, 2), ``b`` (m,); a stride: ``A`` (s, m, 2), ``b`` (s, m), sample j inside
     iff ``A[j] @ F[j] <= b[j]``. Row r is :data:`ROW_NAMES` ``[r]`` (m = 7). The strict contact
     test ``d_y > 0`` is the non-strict row ``-F_y <= -F_zf_y``. ``(b - A F) / |A row|`` is the
-    signed distance [N] to each row's line; its minimum is :meth:`Envelope.margin`. An unreachable
+    signed distance [N] to each row's line; its minimum is :meth:`.Envelope.margin`. An unreachable
     state has ``A = 0``, ``b = -1`` (no force meets any row).
     """
 
@@ -512,7 +512,7 @@ def envelope_of_state(
     limits: tuple[float, float] | None = None,
     load_limit: float | None = None,
 ) -> Envelope:
-    """:meth:`Leg.envelope`: the SDFE of one state computed directly from the dynamics.
+    """:meth:`.Leg.envelope`: the SDFE of one state computed directly from the dynamics.
 
     ``load_limit`` [N]: the structural load limit ``d_y <= load_limit`` (:func:`load_limit_value`).
     """

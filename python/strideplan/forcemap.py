@@ -645,8 +645,8 @@ def max_speed(
     ``v`` (docs/design.md, "A fact worth using"), so the dynamics are evaluated twice and each
     bisection step is exact. ``shoulder`` (N, 2) replaces the workspace sweep (e.g.
     :func:`~strideplan.stance.stride_states`); ``support`` as in :func:`propulsive_reach` (the
-    definition of :class:`ForceMap`'s ``propulsive_area``). Returns 0 if there is no propulsion even at
-    rest and ``inf`` if it persists past ``v_max``.
+    definition of :class:`ForceMap`'s ``propulsive_area``). Returns 0 if there is no propulsion
+    even at rest and ``inf`` if it persists past ``v_max``.
     """
     v_max = _speed(v_max, "v_max")
     if not (np.isfinite(tol) and tol > 0):

@@ -95,6 +95,7 @@ DEFAULT_SPEEDS = tuple(2.0 + 0.5 * i for i in range(15))
 #: A sample is over a limit when ``|tau| / tau_max > 1 + OVER_TOLERANCE`` (the solver's rounding
 #: on an active torque row is ~1e-9 relative).
 OVER_TOLERANCE = 1e-6
+#: A variant's name: ``"box"`` or ``"sdfe"`` (module docstring).
 Variant = Literal["box", "sdfe"]
 #: The two constraint sets (module docstring).
 VARIANTS: tuple[Variant, ...] = ("box", "sdfe")

@@ -57,7 +57,7 @@ def plot_mpc_study(
     dpi: int = 90,
 ) -> Figure:
     """Torque / limit of both variants along the stride at ``speeds`` (default those of
-    :data:`PANEL_SPEEDS` in the study), and the peak ratio against speed.
+    :data:`~strideplan.plot.mpc.PANEL_SPEEDS` in the study), and the peak ratio against speed.
 
     Artists carry gids: ``ratio_<variant>_<joint>_<v>`` (lines), ``limit`` (the line at 1),
     ``peak_<variant>`` (summary). Saved to ``path`` (.png, .svg or .pdf) when given.

@@ -8,7 +8,7 @@ dynamics (eq. 4.32) of the leg chain reduced to ``u``:
 
 where ``M_q``, ``c = q_d^T H q_d`` and ``g`` are the chain's mass matrix, velocity-product torques
 and gravity torques (eq. 4.27, 4.28, 4.30), evaluated by the compiled chain dynamics
-(:func:`strideplan.stance.chain_dynamics_terms`); the drive inertias act as armature on ``u``.
+(:func:`strideplan.chain.chain_dynamics_terms`); the drive inertias act as armature on ``u``.
 Because the body does not rotate and its velocity is constant, the relative motion does not depend
 on ``v`` (Galilean invariance: the prismatic carriers of :func:`strideplan.stance.stance_chain` have
 constant influence coefficients). The shoulder reaction force ``F_b`` (the force the leg applies to

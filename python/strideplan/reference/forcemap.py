@@ -2,7 +2,7 @@
 
 :func:`strideplan.forcemap.count_forces` (``_core.force_map_counts``) intersects each SDFE with the
 grid analytically; these test every grid force against every configuration instead.
-:func:`brute_force_counts` recomputes each SDFE from its shoulder state with :meth:`Leg.envelope`
+:func:`brute_force_counts` recomputes each SDFE from its shoulder state with :meth:`.Leg.envelope`
 and tests with :meth:`~strideplan.envelope.Envelope.contains` (the library's Python test);
 :func:`numpy_counts` writes the test out on its own, vectorised over the grid (also the
 benchmark's baseline).
@@ -28,9 +28,9 @@ IntArray = NDArray[np.int32]
 
 
 def brute_force_counts(leg: Leg, fm: ForceMap, *, stride: int = 1) -> IntArray:
-    """Counts of ``fm``'s grid made with :meth:`Leg.envelope` and :meth:`Envelope.contains` on every
-    ``stride``-th grid point: each configuration's SDFE is recomputed from its shoulder state, and
-    every grid force is tested."""
+    """Counts of ``fm``'s grid made with :meth:`.Leg.envelope` and :meth:`.Envelope.contains` on
+    every ``stride``-th grid point: each configuration's SDFE is recomputed from its shoulder state,
+    and every grid force is tested."""
     fx, fy = fm.fx[::stride], fm.fy[::stride]
     forces = np.stack(np.meshgrid(fx, fy, indexing="xy"), axis=-1).reshape(-1, 2)
     lg = leg.replace(friction=fm.mu) if fm.mu != leg.friction else leg

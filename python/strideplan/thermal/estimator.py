@@ -19,7 +19,8 @@ __all__ = ["ThermalEstimator"]
 class ThermalEstimator:
     """Online winding temperature, the C++ ``strideplan::ThermalEstimator`` (eq. 4.2 stepped exactly).
 
-    Identical numbers to :meth:`MotorThermal.simulate`. Errors raise :class:`ThermalInputError`.
+    Identical numbers to :meth:`MotorThermal.simulate`. Errors raise
+    :exc:`~strideplan.errors.ThermalInputError`.
     """
 
     def __init__(self, C: float, H: float, R: float, T_ambient: float, dt: float) -> None:
