@@ -69,7 +69,8 @@ def write_cpp_api(xml_dir: Path, out: Path) -> None:
     for header in headers:
         compound = ET.parse(xml_dir / f"{files[header]}.xml").getroot().find("compounddef")
         assert compound is not None
-        lines += [_title(header, "-")]
+        # The label is Doxygen's id of the file: the comments' mentions of a header link here.
+        lines += [f".. _{files[header]}:", "", _title(header, "-")]
         lines += [
             f".. doxygenfile:: {header}",
             "   :project: strideplan",

@@ -1,8 +1,8 @@
-"""Sphinx configuration of the strideplan documentation (offline: builtin theme, no intersphinx).
+"""Sphinx configuration of the strideplan documentation (offline: no intersphinx, no downloads).
 
-Build from the repository root::
+Build from the repository root (nitpicky: every cross-reference must resolve)::
 
-    sphinx-build -W --keep-going -b html docs build/docs
+    python -m sphinx -W --keep-going -n -b html docs build/docs
 
 The Python API is read from the docstrings of ``python/strideplan`` (the compiled ``_core`` must
 be importable: an installed package or a source checkout with the built extension). The C++ API is
@@ -12,10 +12,22 @@ read from the Doxygen XML of ``cpp/include/strideplan``, which this file writes 
 
 from __future__ import annotations
 
+import dataclasses
+import inspect
 import os
 import subprocess
 import sys
+import types
 from pathlib import Path
+from typing import Any, TypeVar
+
+from docutils import nodes
+from sphinx.addnodes import pending_xref
+from sphinx.application import Sphinx
+from sphinx.environment import BuildEnvironment
+from sphinx.util.inspect import signature as sphinx_signature
+from sphinx.util.inspect import stringify_signature
+from sphinx.util.nodes import make_refnode
 
 ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -45,18 +57,49 @@ root_doc = "index"
 exclude_patterns = ["_build", "Doxyfile", "_cpp_api.py"]
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence"]
-# Links of the Markdown pages to repository files outside docs/ (they read right on a code host);
-# the pages those files are included in are in the toctree (bench/README, bench/RESULTS).
-nitpick_ignore_regex = [("myst", r".*/bench/(README|RESULTS)")]
 
-# Docstrings: Google style (Args:, Returns:, Raises:, Attributes:).
+# Every cross-reference must resolve (CI builds with -W). The ones that cannot, because their
+# targets are documented elsewhere and there is no inventory offline, are listed with the reason.
+nitpicky = True
+nitpick_ignore_regex = [
+    # Links of the Markdown pages to repository files outside docs/ (they read right on a code
+    # host); the pages those files are included in are in the toctree (bench/README, bench/RESULTS).
+    ("myst", r".*/bench/(README|RESULTS)"),
+    # numpy's types in signatures (ndarray, dtype, float64, NDArray, ArrayLike and the private
+    # classes ArrayLike expands to): numpy's inventory is not available offline.
+    ("py:class", r"(numpy|np)\..+|NDArray|ArrayLike|(Float|Bool|Int)Array"),
+    # Standard-library and third-party types in signatures (pathlib, os, collections.abc;
+    # matplotlib, pyarrow, scipy.sparse): no inventory offline.
+    ("py:class", r"(pathlib\.)?Path|os\.PathLike|collections\.abc\.\w+"),
+    ("py:class", r"(matplotlib\.\w+\.)?(Figure|Axes)|pa\.\w+|scipy\.sparse\.\w+"),
+    # The compiled extension's classes (Supply.to_core's results): the binding layer, not API.
+    ("py:class", r"strideplan\._core\.\w+"),
+    # Eigen's types and their static members in the C++ signatures: Eigen has no inventory.
+    ("cpp:identifier", r"Eigen(::.*)?|\w+::(Zero|Identity)"),
+    # The namespace in qualified C++ names: Sphinx's C++ domain has no entry for a namespace.
+    ("cpp:identifier", r"strideplan"),
+    # strideplan::detail, left out of the docs (Doxyfile EXCLUDE_SYMBOLS), in the signature of
+    # supply_bounds, which hands the planner its interval constants.
+    ("cpp:identifier", r"detail(::\w+)?"),
+]
+
+# Docstrings: Google style (Args:, Returns:, Raises:, Attributes:); Raises: becomes a field list
+# whose exception names link to strideplan.errors.
 napoleon_google_docstring = True
 napoleon_numpy_docstring = False
-napoleon_use_ivar = True  # dataclass attributes as fields, not duplicate attribute entries
+# Attributes: a field list like Args (no attribute entries that would repeat the dataclass fields),
+# where "a, b: ..." names two attributes at once, as Args does.
+napoleon_custom_sections = [("Attributes", "params_style")]
 autodoc_member_order = "bysource"
-autodoc_default_options = {"members": True, "show-inheritance": True}
+# Each automodule directive says which members it documents (:members: with no list: all of the
+# module's __all__); a default "members" would add every member to a directive that lists some.
+autodoc_default_options = {"show-inheritance": True}
 autodoc_typehints = "signature"
 autosummary_generate = False
+
+# Classes whose constructor is not API: a Plan comes from Planner.plan, and its tuple fields include
+# the internal ones (the lazy capability matrix, the planner it was made by).
+NO_SIGNATURE = {"strideplan.planner.Plan"}
 
 # C++ API: Doxygen XML of the public headers, rendered by breathe.
 DOXYGEN_XML = ROOT / "build" / "doxygen" / "xml"
@@ -72,12 +115,171 @@ breathe_default_project = "strideplan"
 breathe_default_members = ("members",)
 breathe_domain_by_extension = {"hpp": "cpp"}
 
-html_theme = "alabaster"
+# Furo: a fluid content column (long signatures wrap, code blocks scroll instead of being clipped).
+html_theme = "furo"
 html_title = f"strideplan {release}"
 html_static_path: list[str] = []
-html_theme_options = {
-    "description": "Real-time stride planning from state dependent force production envelopes",
-    "fixed_sidebar": True,
-    "page_width": "1100px",
-    "sidebar_width": "240px",
-}
+
+
+# ---------------------------------------------------------------------------------------------
+# Python names by any import path: ``strideplan.Planner`` is ``strideplan.planner.Planner``.
+# The API pages document each object once, where it is defined (or on the package that exports
+# it); docstrings and guide pages name it as users import it. A reference that Sphinx cannot
+# find is looked up in the imported package: if it names a documented object, it links there.
+
+_PLAIN = (int, float, complex, str, bytes, bool, type(None))
+
+
+def _lookup(path: str) -> Any:
+    """The object ``path`` names among the imported strideplan modules, or None."""
+    parts = path.split(".")
+    for i in range(len(parts), 0, -1):
+        obj = sys.modules.get(".".join(parts[:i]))
+        if obj is None:
+            continue
+        for attr in parts[i:]:
+            try:
+                obj = inspect.getattr_static(obj, attr)
+            except AttributeError:
+                if not isinstance(obj, types.ModuleType):
+                    return None
+                obj = getattr(obj, attr, None)  # a name the package loads on first use (PEP 562)
+                if obj is None:
+                    return None
+        return obj
+    return None
+
+
+def _documented(env: BuildEnvironment) -> dict[int, tuple[str, Any]]:
+    """Documented Python objects by identity: id -> (full name, domain entry)."""
+    objects = env.get_domain("py").objects  # type: ignore[attr-defined]
+    cache = getattr(env, "_strideplan_documented", None)
+    if cache is not None and cache[0] == len(objects):
+        return cache[1]
+    by_id: dict[int, tuple[str, Any]] = {}
+    for name, entry in objects.items():
+        if entry.aliased or not name.startswith("strideplan"):
+            continue
+        obj = _lookup(name)
+        if obj is None or isinstance(obj, _PLAIN) or (isinstance(obj, tuple) and not obj):
+            continue
+        by_id.setdefault(id(obj), (name, entry))
+    env._strideplan_documented = (len(objects), by_id)  # type: ignore[attr-defined]
+    return by_id
+
+
+def _resolve_import_path(
+    app: Sphinx, env: BuildEnvironment, node: pending_xref, contnode: nodes.TextElement
+) -> nodes.Element | None:
+    if node.get("refdomain") != "py":
+        return None
+    target = node["reftarget"]
+    module, cls = node.get("py:module"), node.get("py:class")
+    candidates = [target]
+    if module and cls:
+        candidates.append(f"{module}.{cls}.{target}")
+    if module:
+        candidates.append(f"{module}.{target}")
+    for path in candidates:
+        if not path.startswith("strideplan"):
+            continue
+        obj = _lookup(path)
+        if obj is None or isinstance(obj, _PLAIN):
+            continue
+        if isinstance(obj, TypeVar):  # a generic signature's type variable: its name says it all
+            return contnode
+        found = _documented(env).get(id(obj))
+        if found is not None:
+            name, entry = found
+            return make_refnode(
+                app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name
+            )
+    return None
+
+
+def _public_bases(
+    app: Sphinx, name: str, obj: type, options: dict[str, Any], bases: list[type]
+) -> None:
+    """Show a private base class (``_PlanFields``) as the public classes it derives from."""
+    del app, name, obj, options
+    i = 0
+    while i < len(bases):
+        if bases[i].__name__.startswith("_"):
+            bases[i : i + 1] = [b for b in bases[i].__bases__ if b is not object]
+        else:
+            i += 1
+
+
+class _Factory:
+    """A dataclass field's default made by its factory, shown as the call (``list()``)."""
+
+    def __init__(self, factory: Any) -> None:
+        self.factory = factory
+
+    def __repr__(self) -> str:
+        return f"{getattr(self.factory, '__qualname__', 'factory')}()"
+
+
+def _class_signature(
+    app: Sphinx,
+    what: str,
+    name: str,
+    obj: object,
+    options: dict[str, Any],
+    signature: str | None,
+    return_annotation: str | None,
+) -> tuple[str, str | None] | None:
+    """Constructor signatures without the internals: none for NO_SIGNATURE, a dataclass's without
+    its underscore fields (caches), its factory defaults as calls (Sphinx cannot parse
+    ``<factory>``)."""
+    del options
+    if what != "class":
+        return None
+    if name in NO_SIGNATURE:
+        return "", return_annotation
+    if not (isinstance(obj, type) and dataclasses.is_dataclass(obj)) or signature is None:
+        return None
+    fields = {f.name: f for f in dataclasses.fields(obj)}
+    sig = sphinx_signature(
+        obj.__init__, bound_method=True, type_aliases=app.config.autodoc_type_aliases
+    )
+    params = []
+    for p in sig.parameters.values():
+        if p.name.startswith("_"):
+            continue
+        f = fields.get(p.name)
+        made = f is not None and f.default_factory is not dataclasses.MISSING
+        params.append(p.replace(default=_Factory(f.default_factory)) if made else p)
+    short = app.config.autodoc_typehints_format == "short"
+    text = stringify_signature(
+        sig.replace(parameters=params), show_return_annotation=False, unqualified_typehints=short
+    )
+    return text, return_annotation
+
+
+def _napoleon_without_inline_types(app: Sphinx) -> None:
+    """Parse the docstrings of attributes, data and properties as any other docstring.
+
+    Napoleon reads the first line of those as ``type: description``; here their types are the
+    annotations, and a first line such as ``Speeds of the study [m/s]: 2 to 9 m/s`` is prose.
+    """
+    from sphinx.ext import napoleon
+
+    for listener in list(app.events.listeners.get("autodoc-process-docstring", [])):
+        if listener.handler is napoleon._process_docstring:
+            app.disconnect(listener.id)
+
+    def process(
+        app: Sphinx, what: str, name: str, obj: object, options: Any, lines: list[str]
+    ) -> None:
+        kind = "object" if what in {"attribute", "data", "property"} else what
+        napoleon._process_docstring(app, kind, name, obj, options, lines)
+
+    app.connect("autodoc-process-docstring", process)
+
+
+def setup(app: Sphinx) -> None:
+    _napoleon_without_inline_types(app)
+    app.connect("missing-reference", _resolve_import_path)
+    app.connect("autodoc-process-bases", _public_bases)
+    app.connect("autodoc-process-signature", _class_signature)

@@ -1,13 +1,106 @@
 """The docs site's sources agree with the code: the design notes every docstring cites exist and
-have the sections cited, and CI installs the docs tools at the pins of the ``docs`` extra."""
+have the sections cited, every public module has an API page, the pages' member lists name what
+the modules export, the site's start is the README's, and CI installs the docs tools at the pins of
+the ``docs`` extra. (CI builds the site itself, nitpicky and with warnings as errors.)"""
 
 from __future__ import annotations
 
+import ast
 import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 DESIGN = ROOT / "docs" / "design.md"
+PACKAGE = ROOT / "python" / "strideplan"
+API = ROOT / "docs" / "api"
+AUTOMODULE = re.compile(r"^\.\. automodule:: (\S+)\n((?:   :.*\n)*)", re.MULTILINE)
+
+
+def _public_modules() -> dict[str, Path]:
+    """Dotted name -> file of every public module: no part starts with ``_`` (a package is its
+    ``__init__.py``); the command line (``strideplan.cli``) is documented by its ``--help``."""
+    modules = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = ["strideplan", *path.relative_to(PACKAGE).with_suffix("").parts]
+        if parts[-1] == "__init__":
+            parts.pop()
+        if any(p.startswith("_") for p in parts) or parts[1:2] == ["cli"]:
+            continue
+        modules[".".join(parts)] = path
+    return modules
+
+
+def _directives() -> dict[str, str]:
+    """Module -> options of its ``automodule`` directive on the API pages."""
+    found: dict[str, str] = {}
+    for page in API.glob("*.rst"):
+        for m in AUTOMODULE.finditer(page.read_text(encoding="utf-8")):
+            assert m.group(1) not in found, f"{m.group(1)} has two automodule directives"
+            found[m.group(1)] = m.group(2)
+    return found
+
+
+def _exported(path: Path) -> set[str]:
+    """A module's ``__all__``, or its top-level definitions when it has none."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    defined: set[str] = set()
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets
+        ):
+            return {ast.literal_eval(e) for e in node.value.elts}  # type: ignore[attr-defined]
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            defined |= {t.id for t in targets if isinstance(t, ast.Name)}
+    return defined
+
+
+def test_every_public_module_has_an_api_page() -> None:
+    modules = _public_modules()
+    assert {"strideplan", "strideplan.planner", "strideplan.stance", "strideplan.chain"} <= set(
+        modules
+    )
+    directives = _directives()
+    missing = sorted(set(modules) - set(directives))
+    assert not missing, f"no automodule directive in docs/api/*.rst for {missing}"
+    stale = sorted(set(directives) - set(modules))
+    assert not stale, f"docs/api/*.rst documents modules that do not exist: {stale}"
+
+
+def test_api_member_lists_name_exported_names() -> None:
+    """A directive that lists its members (a subpackage's module: the package page documents
+    what the package exports) names only what the module exports."""
+    modules = _public_modules()
+    listed = 0
+    for module, options in _directives().items():
+        m = re.search(r"^   :members: (.+)$", options, re.MULTILINE)
+        if m is None:
+            continue
+        names = {n.strip() for n in m.group(1).split(",")}
+        unknown = sorted(names - _exported(modules[module]))
+        assert not unknown, f"docs/api lists {unknown} as members of {module}, which has none"
+        listed += len(names)
+    assert listed, "no directive lists its members"
+
+
+def _start_block(page: Path, heading: str) -> str:
+    """The fenced bash block (with the marker line before it) under ``heading`` of ``page``."""
+    text = page.read_text(encoding="utf-8")
+    m = re.search(
+        rf"^## {re.escape(heading)}\n.*?((?:<!-- [^\n]* -->\n)?```bash\n.*?\n```)\n",
+        text,
+        re.MULTILINE | re.DOTALL,
+    )
+    assert m, f"{page.name} has no bash block under {heading!r}"
+    return m.group(1)
+
+
+def test_site_starts_with_the_readmes_two_commands() -> None:
+    readme = _start_block(ROOT / "README.md", "Set-up: two commands")
+    assert "pip install" in readme
+    assert _start_block(ROOT / "docs" / "index.md", "Start: two commands") == readme
 
 
 def _sources() -> list[Path]:
