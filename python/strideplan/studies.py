@@ -254,10 +254,14 @@ def speed_sweep(
         r["planner_top_speed"] = top.speed
     ax = axes[len(velocities)]
     vs = [r["velocity"] for r in rows]
-    (l1,) = ax.plot(vs, [r["propulsive_area"] for r in rows], "o-", label="workspace")
+    mega = 1e-6  # areas in 10^6 N^2: no offset label over the title
+    (l1,) = ax.plot(vs, [mega * r["propulsive_area"] for r in rows], "o-", label="workspace")
     l1.set_gid("propulsive_area_workspace")
     (l2,) = ax.plot(
-        vs, [r["stride_propulsive_area"] for r in rows], "s-", label=f"stride at h = {height:.2f} m"
+        vs,
+        [mega * r["stride_propulsive_area"] for r in rows],
+        "s-",
+        label=f"stride at h = {height:.2f} m",
     )
     l2.set_gid("propulsive_area_stride")
     if np.isfinite(vmax):
@@ -280,9 +284,15 @@ def speed_sweep(
     )
     pl.set_gid("planner_top_speed")
     ax.set_xlabel("speed [m/s]")
-    ax.set_ylabel("propulsive area [N$^2$]")
+    ax.set_ylabel("propulsive area [$10^6$ N$^2$]")
     ax.set_title("propulsive area (F_bx > 0, F_by > 0) and top speeds", fontsize=9)
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+    if len(axes) > len(velocities) + 1:  # a free panel beside it: the key there, off the data
+        spare = axes[len(velocities) + 1]
+        spare.set_visible(True)
+        spare.set_axis_off()
+        spare.legend(*ax.get_legend_handles_labels(), fontsize=8, loc="center left")
+    else:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
     fig.suptitle(f"{leg.name} leg: speed sweep")
     return _save(Study(rows, fig, maps), figure_path, csv_path)
 

@@ -7,10 +7,10 @@ blank, the drawn leg has the right geometry, the study CSVs have the expected ro
 
 from __future__ import annotations
 
-import argparse
 import csv
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib as mpl
 import numpy as np
@@ -19,8 +19,13 @@ import pytest
 import strideplan as sp
 from strideplan import forcemap as fmod
 from strideplan import plot, studies
-from strideplan.cli import forcemap as cli_forcemap
+from strideplan.cli import main
 from strideplan.errors import OutputPathError, StrideplanError
+from strideplan.stance import stride_states
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+    from matplotlib.transforms import Bbox
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -57,6 +62,21 @@ def _check_png(path: Path, size: tuple[float, float], dpi: int = 120) -> None:
     flat = img.reshape(-1, img.shape[2])
     assert flat.std(axis=0).max() > 0.05
     assert len(np.unique(flat.round(2), axis=0)) > 30
+
+
+def _bbox(fig: Figure, artist: Any) -> Bbox:
+    """The drawn extent of ``artist`` in display units (the figure laid out first)."""
+    fig.draw_without_rendering()
+    return artist.get_window_extent()
+
+
+def _off(fig: Figure, legend: Any, ax: Any) -> bool:
+    """True when ``legend`` lies outside ``ax``'s data region."""
+    return not _bbox(fig, legend).overlaps(_bbox(fig, ax))
+
+
+def _by_gid(fig: Figure, gid: str) -> list[Any]:
+    return [a for a in fig.findobj() if a.get_gid() == gid]
 
 
 def test_sdfe_figure(tmp_path: Path, leg: sp.Leg) -> None:
@@ -107,7 +127,7 @@ def test_save_checks_the_folder_and_replaces_atomically(tmp_path: Path, leg: sp.
 
 
 def test_stride_envelopes_figure(tmp_path: Path, leg: sp.Leg) -> None:
-    n = 20
+    n = 8  # up to MAX_OUTLINES states: every outline drawn
     plot.plot_stride_envelopes(leg, 0.45, 2.0, tmp_path / "stride.svg", n=n)
     ids = _ids(tmp_path / "stride.svg")
     env_ids = [k for k in ids if k.startswith("envelope_")]
@@ -116,7 +136,30 @@ def test_stride_envelopes_figure(tmp_path: Path, leg: sp.Leg) -> None:
     assert all(_has(ids[k][0], "path") for k in env_ids)
     assert "stride_counts" in ids
     assert "stride_colorbar" in ids
-    assert "stride_counts_colorbar" in ids  # the grey levels have a key too
+
+
+def test_stride_envelopes_of_50_states_have_one_colour_key(leg: sp.Leg) -> None:
+    """50 states: one colour bar (shoulder x), outlines of MAX_OUTLINES states spread over the
+    stride, the greys in bands of whole state counts keyed below the axes, off the data."""
+    from strideplan.plot.envelope import MAX_OUTLINES, count_levels
+
+    fig = plot.plot_stride_envelopes(leg, 0.45, 2.0, n=50)
+    main, *others = fig.axes
+    assert [a.get_gid() for a in others] == ["stride_colorbar"]
+    assert others[0].get_ylabel() == "shoulder x [m]"
+    gids = [str(a.get_gid()) for a in main.lines]
+    drawn = sorted(int(g[9:]) for g in gids if g.startswith("envelope_"))
+    assert len(drawn) == MAX_OUTLINES
+    assert drawn[0] == 0
+    assert drawn[-1] == 49
+    key = main.get_legend()
+    assert key.get_gid() == "stride_counts_key"
+    assert [t.get_text() for t in key.get_texts()] == ["1", "2-4", "5-9", "10-19", "20-49", "50"]
+    assert "of 50" in key.get_title().get_text()
+    assert _off(fig, key, main)
+    assert count_levels(50) == [0.5, 1.5, 4.5, 9.5, 19.5, 49.5, 50.5]
+    (fill,) = _by_gid(fig, "stride_counts")
+    assert list(fill.levels) == count_levels(50)
 
 
 def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
@@ -134,6 +177,13 @@ def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
     txt = _text(ids["metrics"][0])
     assert "propulsive area" in txt
     assert f"configurations {small_map.n_configs}" in txt
+    # The colour is a count, as the title and colour bar say; the star is named in the key.
+    assert "[count]" in fig.axes[0].get_title()
+    assert "[N]" not in fig.axes[0].get_title()
+    assert "[count]" in fig.axes[1].get_ylabel()
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert f"F_by,max = {small_map.Fby_max:.0f} N: the largest vertical force at F_bx = 0" in labels
+    assert _off(fig, fig.axes[0].get_legend(), fig.axes[0])
     plot.plot_force_map(small_map, tmp_path / "map.png")
     _check_png(tmp_path / "map.png", (7.0, 5.2))
 
@@ -153,6 +203,7 @@ def test_capability_figure(tmp_path: Path) -> None:
     assert labels[2].startswith("chosen touchdown")
     line = next(a for a in fig.axes[0].lines if a.get_gid() == "chosen_diagonal")
     np.testing.assert_array_equal(line.get_ydata(), k + np.arange(8))
+    assert _off(fig, key, fig.axes[0])  # the key hides no entry of the matrix
     plot.plot_capability(r, None, tmp_path / "none.svg")
     assert "chosen_diagonal" not in _ids(tmp_path / "none.svg")
     with pytest.raises(StrideplanError):
@@ -212,8 +263,16 @@ def test_height_and_speed_studies(tmp_path: Path, leg: sp.Leg) -> None:
     assert "height_0.400" in ids
     assert "height_0.500" in ids
     assert len(st.maps) == 2
+    # One colour bar of shoulder x for both panels, over both strides' range.
+    (cbar,) = [a for a in st.figure.axes if a.get_gid() == "stride_colorbar"]
+    assert "shoulder x" in cbar.get_ylabel()
+    strides = [stride_states(leg, h, 15)[:, 0] for h in (0.40, 0.50)]
+    lo, hi = cbar.get_ylim()
+    assert lo == pytest.approx(min(x[0] for x in strides))
+    assert hi == pytest.approx(max(x[-1] for x in strides))
+    assert "stride_counts_key" in ids
 
-    studies.speed_sweep(
+    ss = studies.speed_sweep(
         leg,
         (2.0, 12.0),
         n=15,
@@ -234,8 +293,25 @@ def test_height_and_speed_studies(tmp_path: Path, leg: sp.Leg) -> None:
         "propulsive_area_workspace",
         "propulsive_area_stride",
         "max_speed",
+        "planner_top_speed",
+        "stride_colorbar",
     ):
         assert gid in ids, gid
+    # Beside the force-map estimate, the planner's top speed for the same leg and gait, each
+    # named in the key (off the data).
+    from strideplan.topspeed import peak_torque_planner, planner_top_speed
+
+    top = planner_top_speed(*peak_torque_planner(leg, height=0.45), height=0.45).speed
+    assert ss.rows[0]["planner_top_speed"] == top
+    assert float(rows[0]["planner_top_speed"]) == pytest.approx(top, rel=1e-5)  # 6 digits
+    summary = next(a for a in ss.figure.axes if a.get_xlabel() == "speed [m/s]")
+    (line,) = _by_gid(ss.figure, "planner_top_speed")
+    assert line.get_xdata()[0] == pytest.approx(top)
+    key = next(a.get_legend() for a in ss.figure.axes if a.get_legend() is not None)
+    labels = [t.get_text() for t in key.get_texts()]
+    assert any(lbl.startswith("planner's top speed") for lbl in labels), labels
+    assert any(lbl.startswith("force map:") for lbl in labels), labels
+    assert _off(ss.figure, key, summary)
 
 
 def test_compare_designs(tmp_path: Path, leg: sp.Leg) -> None:
@@ -287,12 +363,11 @@ def test_compare_designs(tmp_path: Path, leg: sp.Leg) -> None:
 
 
 def test_cli_verbs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    ap = argparse.ArgumentParser()
-    cli_forcemap.add_parser(ap.add_subparsers(required=True))
-
     def run(*argv: str) -> int:
-        args = ap.parse_args(list(argv))
-        return int(args.func(args))
+        try:
+            return int(main(list(argv)))
+        except SystemExit as exc:
+            return int(exc.code or 0)
 
     assert run("envelope", "--x", "0.0", "--plot", str(tmp_path / "e.svg")) == 0
     assert "F_zf" in capsys.readouterr().out
@@ -349,3 +424,67 @@ def test_plan_figure_keys(tmp_path: Path) -> None:
     torque_ax = fig.axes[2]
     labels = [t.get_text() for t in torque_ax.get_legend().get_texts()]
     assert any(lbl.startswith("limits") for lbl in labels), labels
+    cap = fig.axes[0]
+    assert _off(fig, cap.get_legend(), cap)  # the capability key is off the matrix
+
+
+@pytest.fixture(scope="module")
+def sweep_results(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """A small serial sweep over a motor, a point mass and a shoulder height above the leg's
+    reach for some designs (invalid)."""
+    from strideplan import sweep
+
+    space = sweep.DesignSpace(
+        [
+            sweep.Parameter("motor", values=("HT05001", "HT05001-w0.8")),
+            sweep.Parameter("point_mass", 0.0, 0.2),
+            sweep.Parameter("shoulder_height", values=(0.45, 0.7)),
+        ]
+    )
+    out = tmp_path_factory.mktemp("sweep") / "d"
+    sweep.run(
+        space,
+        space.sample(32, "sobol"),
+        ["leg_mass", "foot_inertia", "gallop_temperature"],
+        out,
+        scheduler="serial",
+        settings=sweep.Settings(fx_range=(-1, 1), fy_range=(-1, 1)),
+        progress=False,
+    )
+    return sweep.read_results(out)
+
+
+@pytest.mark.parametrize("kind", ["parallel", "matrix"])
+def test_sweep_figures_units_counts_motor_and_key(sweep_results: Any, kind: str) -> None:
+    """The invalid designs counted in the title, a unit in brackets on every numeric axis, the
+    motor shown by name, the Pareto key off the data."""
+    from strideplan.plot.sweep import plot_parallel, plot_scatter_matrix
+
+    res = sweep_results
+    n_invalid = int((res.column("status") == "invalid").sum())
+    assert 0 < n_invalid < len(res)
+    front = res.pareto({"leg_mass": "min", "foot_mass_y": "max"})
+    cols = ["motor", "point_mass", "leg_mass", "gallop_temperature"]
+    draw = plot_parallel if kind == "parallel" else plot_scatter_matrix
+    fig = draw(res, cols, front=front)
+    title = fig.axes[0].get_title("left") if kind == "parallel" else fig.get_suptitle()
+    assert f"{n_invalid} invalid" in title
+    assert f"{len(res.ok())} ok" in title
+    want = ["point_mass [kg]", "leg_mass [kg]", "gallop_temperature [°C]"]
+    if kind == "parallel":
+        labels = [t.get_text() for t in fig.axes[0].get_xticklabels()]
+        names = {t.get_text() for t in fig.axes[0].texts}
+    else:
+        labels = [a.get_xlabel() for a in fig.axes if a.get_visible() and a.get_xlabel()]
+        names = {t.get_text() for a in fig.axes for t in a.get_xticklabels()}
+    assert labels == ["motor", *want]
+    assert {"HT05001", "HT05001-w0.8"} <= names
+    (key,) = fig.legends
+    assert [t.get_text() for t in key.get_texts()] == [
+        f"designs ({len(res.ok()) - len(front)})",
+        f"Pareto set ({len(front)})",
+    ]
+    for ax in fig.axes:
+        if ax.get_visible():
+            assert _off(fig, key, ax)
+    assert len(_by_gid(fig, "pareto")) >= 1

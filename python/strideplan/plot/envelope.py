@@ -24,7 +24,16 @@ if TYPE_CHECKING:
     from ..forcemap import ForceMap
     from ..leg import Leg
 
-__all__ = ["plot_force_map", "plot_sdfe", "plot_stride_envelopes"]
+__all__ = [
+    "MAX_OUTLINES",
+    "STRIDE_CMAP",
+    "count_key",
+    "count_legend",
+    "count_levels",
+    "plot_force_map",
+    "plot_sdfe",
+    "plot_stride_envelopes",
+]
 
 
 def _force_axes(ax: Axes, title: str) -> None:
@@ -124,6 +133,56 @@ def _points_inset(ax: Axes, points: Any, f_za: np.ndarray) -> None:
     ins.yaxis.set_major_locator(MaxNLocator(nbins=3))
 
 
+#: Colour map of the stride figures' outlines, by shoulder x.
+STRIDE_CMAP = "viridis"
+#: Outlines drawn at most in a stride figure (evenly spread along the stride; the grey fill
+#: counts every state): more hide the fill and each other.
+MAX_OUTLINES = 10
+
+
+def count_levels(n_states: int) -> list[float]:
+    """Band edges of a stride figure's fill, between whole numbers of states: 1, 2, 5, 10, 20,
+    50, ... up to ``n_states`` (few states reach most forces, many only those near the
+    origin)."""
+    top = max(1, n_states)
+    starts = [m * 10**e for e in range(len(str(top)) + 1) for m in (1, 2, 5)]
+    return [k - 0.5 for k in starts if k <= top] + [top + 0.5]
+
+
+def count_key(n_states: int) -> tuple[list[float], list[Any], list[Any]]:
+    """The fill of a stride figure of ``n_states`` states: its band edges
+    (:func:`count_levels`), their greys (light: few states) and the legend patches naming
+    each band's counts (1, 2-4, 5-9, ...)."""
+    import matplotlib as mpl
+    from matplotlib.patches import Patch
+
+    levels = count_levels(n_states)
+    greys = mpl.colormaps["Greys"]
+    fills = [greys(t) for t in np.linspace(0.2, 0.75, len(levels) - 1)]
+    patches = []
+    for lo, hi, fill in zip(levels, levels[1:], fills, strict=False):
+        a, b = int(lo + 0.5), int(hi - 0.5)
+        patches.append(
+            Patch(facecolor=fill, edgecolor="0.5", label=f"{a}" if a == b else f"{a}-{b}")
+        )
+    return levels, fills, patches
+
+
+def count_legend(where: Any, patches: list[Any], title: str, **kw: Any) -> Any:
+    """The key of a stride figure's grey bands on ``where`` (axes or figure), one row."""
+    return where.legend(
+        handles=patches,
+        title=title,
+        title_fontsize=7,
+        fontsize=7,
+        ncols=len(patches),
+        handlelength=1.2,
+        columnspacing=1.0,
+        frameon=False,
+        **kw,
+    )
+
+
 def plot_stride_envelopes(
     leg: Leg,
     h: float,
@@ -136,19 +195,23 @@ def plot_stride_envelopes(
     ax: Axes | None = None,
     shoulder: ArrayLike | None = None,
     colorbar: bool = True,
+    outlines: int = MAX_OUTLINES,
+    x_range: tuple[float, float] | None = None,
 ) -> Figure:
-    """The envelopes of every state of a stride at height ``h`` and speed ``velocity`` (thesis
-    4.2.2, figs 4-10..4-17): the ``n`` SDFE outlines coloured by shoulder position over the
-    weighted count of states that reach each force. ``shoulder``: the stride's states if known
-    (:func:`strideplan.stance.stride_states`).
+    """The envelopes of a stride at height ``h`` and speed ``velocity`` (thesis 4.2.2, figs
+    4-10..4-17): in grey, how many of the ``n`` states reach each body force (bands of 1, 2-4,
+    5-9, 10-19, ... states, keyed below the axes), and over it the SDFE outlines of ``outlines``
+    states spread evenly along the stride (all when ``n`` is not larger), coloured by shoulder x,
+    whose colour bar is the figure's one. ``colorbar=False`` leaves out the colour bar and the
+    key of the greys (panels that share them: :func:`count_key`, :func:`count_legend`);
+    ``x_range``: the colour scale's range [m], default the stride's. ``shoulder``: the stride's
+    states if known (:func:`strideplan.stance.stride_states`).
 
-    gids: ``stride_counts`` (filled contours), ``envelope_<i>`` (outline of state ``i``),
-    ``stride_colorbar`` (shoulder x of the outlines), ``stride_counts_colorbar`` (states that
-    reach each force).
+    gids: ``stride_counts`` (the grey bands), ``stride_counts_key`` (their key, below the axes),
+    ``envelope_<i>`` (outline of state ``i``), ``stride_colorbar`` (shoulder x of the outlines).
     """
     import matplotlib as mpl
     from matplotlib import cm, colors
-    from matplotlib.ticker import MaxNLocator
 
     from ..forcemap import stride_map
 
@@ -156,42 +219,37 @@ def plot_stride_envelopes(
         leg, h, velocity, n=n, grid=(200, 200), limits=limits, friction=friction, shoulder=shoulder
     )
     fig, ax = fig_ax(ax)
-    levels = np.arange(0.5, max(1, int(sm.counts.max())) + 1.0)
-    # vmin below 0 so that forces reached by a single state are visibly grey, not white.
-    cs = ax.contourf(
-        sm.fx,
-        sm.fy,
-        sm.counts,
-        levels=levels,
-        cmap="Greys",
-        alpha=0.8,
-        vmin=-0.4 * levels[-1],
-        vmax=levels[-1],
-    )
+    envs = sm.envelopes()
+    levels, fills, bands = count_key(len(envs))
+    cs = ax.contourf(sm.fx, sm.fy, sm.counts, levels=levels, colors=fills)
     cs.set_gid("stride_counts")
-    norm = colors.Normalize(sm.shoulder[0, 0], sm.shoulder[-1, 0])
-    cmap = mpl.colormaps["viridis"]
-    for i, env in enumerate(sm.envelopes()):
-        poly = env.polygon()
+    lo, hi = x_range or (float(sm.shoulder[0, 0]), float(sm.shoulder[-1, 0]))
+    norm = colors.Normalize(lo, hi)
+    cmap = mpl.colormaps[STRIDE_CMAP]
+    shown = np.unique(np.linspace(0, len(envs) - 1, min(len(envs), max(2, outlines))).round())
+    for i in shown.astype(int):
+        poly = envs[i].polygon()
         if len(poly) == 0:
             continue
         x = sm.shoulder[i, 0]
-        (ln,) = ax.plot(
-            *closed(poly).T, color=cmap(norm(x)), lw=0.5, alpha=0.8, label=f"x = {x:.3f} m"
-        )
+        (ln,) = ax.plot(*closed(poly).T, color=cmap(norm(x)), lw=1.0, label=f"x = {x:.3f} m")
         ln.set_gid(f"envelope_{i}")
     ax.axvline(0.0, color="k", lw=0.5)
     ax.axhline(0.0, color="k", lw=0.5)
-    if colorbar:
-        cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="shoulder x [m]")
-        cb.ax.set_gid("stride_colorbar")
-        cc = fig.colorbar(cs, ax=ax, label="states reaching the force", pad=0.02)
-        ticks = MaxNLocator(nbins=6, integer=True).tick_values(1, levels[-1] - 0.5)
-        cc.set_ticks([t for t in ticks if levels[0] <= t <= levels[-1]])
-        cc.ax.set_gid("stride_counts_colorbar")
     _force_axes(
         ax, f"{leg.name} leg: body forces along a stride, h = {h:.2f} m, v = {velocity:g} m/s"
     )
+    if colorbar:
+        cb = fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="shoulder x [m]")
+        cb.ax.set_gid("stride_colorbar")
+        key = count_legend(
+            ax,
+            bands,
+            f"states reaching the force (of {len(envs)}); lines: {len(shown)} states' envelopes",
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.13),
+        )
+        key.set_gid("stride_counts_key")
     return finish(fig, path)
 
 
@@ -202,8 +260,9 @@ def plot_force_map(
     ax: Axes | None = None,
     title: str | None = None,
 ) -> Figure:
-    """The weighted force map (thesis fig 5-4): configurations per body force, the envelope
-    boundary, the line ``F_bx = 0`` and ``F_by,max`` on it, with the metrics.
+    """The weighted force map (thesis fig 5-4): the number of configurations that reach each
+    body force (the colour, a count), the envelope boundary, the line ``F_bx = 0`` and
+    ``F_by,max`` on it (named in the key below the axes), with the metrics.
 
     gids: ``force_map_counts``, ``envelope_boundary``, ``Fbx_zero``, ``Fby_max``, ``metrics``,
     ``force_map_colorbar``.
@@ -226,7 +285,7 @@ def plot_force_map(
         norm=LogNorm(vmin=1, vmax=vmax),
     )
     mesh.set_gid("force_map_counts")
-    cb = fig.colorbar(mesh, ax=ax, label="configurations (log scale)")
+    cb = fig.colorbar(mesh, ax=ax, label="configurations reaching the force [count] (log scale)")
     cb.ax.set_gid("force_map_colorbar")
     if fm.counts.max() > 0:
         cs = ax.contour(fm.fx, fm.fy, fm.counts, levels=[0.5], colors="k", linewidths=0.8)
@@ -234,7 +293,15 @@ def plot_force_map(
     zl = ax.axvline(0.0, color="k", ls="--", lw=0.8, label="F_bx = 0")
     zl.set_gid("Fbx_zero")
     if np.isfinite(fm.Fby_max):
-        (pk,) = ax.plot(0.0, fm.Fby_max, "*", color="tab:red", ms=12, mec="k", label="F_by,max")
+        (pk,) = ax.plot(
+            0.0,
+            fm.Fby_max,
+            "*",
+            color="tab:red",
+            ms=12,
+            mec="k",
+            label=f"F_by,max = {fm.Fby_max:.0f} N: the largest vertical force at F_bx = 0",
+        )
         pk.set_gid("Fby_max")
     txt = ax.text(
         0.02,
@@ -250,6 +317,10 @@ def plot_force_map(
         bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"},
     )
     txt.set_gid("metrics")
-    _force_axes(ax, title or f"Weighted force map [N], v = {fm.velocity:g} m/s")
-    ax.legend(loc="upper right", fontsize=8)
+    _force_axes(
+        ax,
+        title
+        or f"Weighted force map: configurations [count] per body force, v = {fm.velocity:g} m/s",
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, ncols=2, frameon=False)
     return finish(fig, path)

@@ -39,7 +39,8 @@ def plot_capability(
     """The capability matrix ``R`` (p positions x s samples, thesis 5.2.3) with the chosen
     touchdown's diagonal (sample ``j`` at position ``touchdown + j``).
 
-    A key names the two colours (sample inside / outside its envelope at that position).
+    A key below the axes names the two colours (sample inside / outside its envelope at that
+    position) and the diagonal.
 
     gids: ``capability``, ``capability_key`` (the legend), ``chosen_diagonal`` (absent when
     ``touchdown`` is None).
@@ -77,7 +78,15 @@ def plot_capability(
         )
         ln.set_gid("chosen_diagonal")
         handles.append(ln)
-    key = ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9)
+    # Below the axes: inside, any corner hides entries of the matrix.
+    key = ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.14),
+        ncols=len(handles),
+        fontsize=7,
+        frameon=False,
+    )
     key.set_gid("capability_key")
     if touchdown is None:
         ax.set_title("no feasible touchdown", color="tab:red")
