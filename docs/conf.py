@@ -180,21 +180,35 @@ def _resolve_import_path(
         candidates.append(f"{module}.{cls}.{target}")
     if module:
         candidates.append(f"{module}.{target}")
+    documented = _documented(env)
     for path in candidates:
         if not path.startswith("strideplan"):
             continue
         obj = _lookup(path)
-        if obj is None or isinstance(obj, _PLAIN):
-            continue
         if isinstance(obj, TypeVar):  # a generic signature's type variable: its name says it all
             return contnode
-        found = _documented(env).get(id(obj))
+        found = None if obj is None or isinstance(obj, _PLAIN) else documented.get(id(obj))
+        if found is None:  # a field listed in its class's Attributes: the class's entry
+            owner = _field_owner(path)
+            found = None if owner is None else documented.get(id(owner))
         if found is not None:
             name, entry = found
             return make_refnode(
                 app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name
             )
     return None
+
+
+def _field_owner(path: str) -> type | None:
+    """The class whose field (NamedTuple or dataclass) ``path`` names, or None."""
+    parent, _, attr = path.rpartition(".")
+    owner = _lookup(parent)
+    if not isinstance(owner, type):
+        return None
+    fields = set(getattr(owner, "_fields", ()))
+    if dataclasses.is_dataclass(owner):
+        fields |= {f.name for f in dataclasses.fields(owner)}
+    return owner if attr in fields else None
 
 
 def _public_bases(
