@@ -83,9 +83,9 @@ def _drawn(
 
 
 def _legend(fig: Figure, on: np.ndarray, handles: list[Any]) -> None:
-    """The key of the grey designs and the Pareto set, above the axes (outside the data)."""
+    """The key of the grey designs and the Pareto set, below the axes (outside the data)."""
     labels = [f"designs ({int((~on).sum())})", f"Pareto set ({int(on.sum())})"]
-    key = fig.legend(handles, labels, loc="outside upper right", ncols=2, fontsize=8)
+    key = fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=8)
     key.set_gid("sweep_key")
 
 
