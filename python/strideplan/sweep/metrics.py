@@ -56,6 +56,7 @@ __all__ = [
     "Context",
     "Metric",
     "Settings",
+    "column_unit",
     "evaluate",
     "evaluate_chunk",
     "register_metric",
