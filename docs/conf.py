@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import os
+import re
 import subprocess
 import sys
 import types
@@ -180,10 +181,19 @@ def _resolve_import_path(
         candidates.append(f"{module}.{cls}.{target}")
     if module:
         candidates.append(f"{module}.{target}")
+    home = _defining_module(node)
+    if home:
+        candidates.append(f"{home}.{target}")
     documented = _documented(env)
+    objects = env.get_domain("py").objects  # type: ignore[attr-defined]
     for path in candidates:
         if not path.startswith("strideplan"):
             continue
+        if path in objects:  # documented under this very name (data, found by name not identity)
+            entry = objects[path]
+            return make_refnode(
+                app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, path
+            )
         obj = _lookup(path)
         if isinstance(obj, TypeVar):  # a generic signature's type variable: its name says it all
             return contnode
@@ -196,6 +206,22 @@ def _resolve_import_path(
             return make_refnode(
                 app.builder, node["refdoc"], entry.docname, entry.node_id, contnode, name
             )
+    return None
+
+
+def _defining_module(node: nodes.Node) -> str | None:
+    """The module that defines the object whose docstring holds ``node``: a docstring's names
+    are that module's (a function documented on its package page may name its module's data)."""
+    n: nodes.Node | None = node
+    while n is not None and not n.source:
+        n = n.parent
+    m = re.search(r"docstring of (strideplan[\w.]*)", n.source if n is not None else "")
+    if m is None:
+        return None
+    parts = m.group(1).split(".")
+    for i in range(len(parts), 0, -1):
+        if ".".join(parts[:i]) in sys.modules:
+            return ".".join(parts[:i])
     return None
 
 

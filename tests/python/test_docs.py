@@ -1,6 +1,6 @@
 """The docs site's sources agree with the code: the design notes every docstring cites exist and
 have the sections cited, every public module has an API page, the pages' member lists name what
-the modules export, the site's start is the README's, and CI installs the docs tools at the pins of
+the modules define, the site's start is the README's, and CI installs the docs tools at the pins of
 the ``docs`` extra. (CI builds the site itself, nitpicky and with warnings as errors.)"""
 
 from __future__ import annotations
@@ -40,15 +40,10 @@ def _directives() -> dict[str, str]:
     return found
 
 
-def _exported(path: Path) -> set[str]:
-    """A module's ``__all__``, or its top-level definitions when it has none."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+def _defined(path: Path) -> set[str]:
+    """The names a module defines at its top level (functions, classes, assignments)."""
     defined: set[str] = set()
-    for node in tree.body:
-        if isinstance(node, ast.Assign) and any(
-            isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets
-        ):
-            return {ast.literal_eval(e) for e in node.value.elts}  # type: ignore[attr-defined]
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             defined.add(node.name)
         elif isinstance(node, (ast.Assign, ast.AnnAssign)):
@@ -69,9 +64,9 @@ def test_every_public_module_has_an_api_page() -> None:
     assert not stale, f"docs/api/*.rst documents modules that do not exist: {stale}"
 
 
-def test_api_member_lists_name_exported_names() -> None:
+def test_api_member_lists_name_defined_names() -> None:
     """A directive that lists its members (a subpackage's module: the package page documents
-    what the package exports) names only what the module exports."""
+    what the package exports) names only what the module defines."""
     modules = _public_modules()
     listed = 0
     for module, options in _directives().items():
@@ -79,7 +74,7 @@ def test_api_member_lists_name_exported_names() -> None:
         if m is None:
             continue
         names = {n.strip() for n in m.group(1).split(",")}
-        unknown = sorted(names - _exported(modules[module]))
+        unknown = sorted(names - _defined(modules[module]))
         assert not unknown, f"docs/api lists {unknown} as members of {module}, which has none"
         listed += len(names)
     assert listed, "no directive lists its members"
