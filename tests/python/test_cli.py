@@ -3,13 +3,14 @@
 Checked: every bad input of the error table ends with exit code 2 and one line on stderr (no
 traceback, nothing on stdout); every verb with ``--json`` prints JSON and nothing else on stdout,
 also with a figure; list options take negative numbers; output paths are checked before the work
-and written whole; every verb's help has a description and no markup.
+and written whole; every verb's help has a description and no markup; each study kind has its own
+options. Options (list options, finite numbers), the extras and Ctrl-C: test_cli_options.py,
+test_cli_extras.py.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import subprocess
 import sys
@@ -20,7 +21,6 @@ import pytest
 
 import strideplan as sp
 from strideplan.cli import build_parser, main
-from strideplan.cli import validate as cli_validate
 
 
 def _run(capsys: pytest.CaptureFixture[str], argv: list[str]) -> tuple[int, str, str]:
@@ -63,11 +63,20 @@ BAD_INPUT = [
     (["forcemap", "--velocity", "-2"], "--velocity"),
     (["forcemap", "--velocity", "500", "--configs", "20", "--grid", "20", "20"], "hold the body"),
     (["forcemap", "--grid", "100000", "100000"], "--max-cells"),
+    (["forcemap", "--grid", "100,100,3"], "expected 2 numbers NX,NY"),
+    (["forcemap", "--grid", "100,1.5"], "whole numbers"),
     (["forcemap", "--configs", "10000000"], "--max-configs"),
     (["forcemap", "--limits", "-1,2", "--configs", "20", "--grid", "20", "20"], "--limits"),
     (["envelope", "--n", "0"], "--n"),
     (["envelope", "--velocity", "-1"], "--velocity"),
     (["envelope", "--height", "0.2"], "no stance"),
+    (["envelope", "--height", "inf"], "must be a finite number"),
+    (["study"], "KIND"),
+    (["study", "height", "--mass", "50", "--out", "{d}"], "unrecognized arguments: --mass 50"),
+    (["study", "top-speed", "--out", "st"], "unrecognized arguments: --out st"),
+    (["study", "mpc", "--heights", "0.4"], "unrecognized arguments: --heights"),
+    (["study", "voltage", "--replay", "--out", "{d}"], "unrecognized arguments: --replay"),
+    (["study", "mpc", "--speeds", "2,x"], "expected numbers"),
     (["study", "height", "--heights", "0.1", "0.2", "--out", "{d}"], "no stance"),
     (["study", "speed", "--velocities", "0", "--out", "{d}"], "--velocities"),
     (["study", "height", "--out", "{d}/missing"], "does not exist"),
@@ -75,8 +84,13 @@ BAD_INPUT = [
     (["compare", "--variant", "gear:x", "--out", "{d}"], "bad variant"),
     (["compare", "--variant", "wings:2", "--out", "{d}"], "bad variant"),
     (["compare", "--out", "{d}"], "--variant"),
+    (["compare", "--other", "{d}/missing.json", "--out", "{d}"], "does not exist"),
+    (["compare", "--other", "nowhere", "--out", "{d}"], "unknown leg"),
     (["plan", "--preload", "-100"], "--preload"),
     (["plan", "--velocity", "50"], "outside the table's range"),
+    (["plan", "--velocity", "nan"], "--velocity: must be a finite number, got 'nan'"),
+    (["plan", "--velocity", "-inf"], "must be a finite number"),
+    (["plan", "--gait", "30,1,0.2"], "expected 4 numbers"),
     (["plan", "--forces", "{d}/empty.csv"], "no force samples"),
     (["plan", "--forces", "{d}/three.csv"], "two numbers"),
     (["plan", "--forces", "{d}/words.csv"], "two numbers"),
@@ -91,6 +105,7 @@ BAD_INPUT = [
     (["hopper", "--angle", "95", "--no-progress"], "degrees"),
     (["hopper", "--plot", "hop.png", "--no-progress"], "folder"),
     (["hopper", "--leg-length", "-1", "--no-progress"], "leg_length"),
+    (["hopper", "--disturbance", "mass,wind", "--no-progress"], "invalid choice"),
     (["thermal", "--stride", "-1"], "stride"),
     (["thermal", "--plot", "{d}/t.gif"], ".pdf"),
     (["protraction", "--leg", "middle"], "invalid choice"),
@@ -107,27 +122,11 @@ def test_bad_input_is_one_line_and_exit_2(
     assert out == ""
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith(f"strideplan {argv[0]}: error: "), err
+    command = " ".join(argv[:2]) if argv[0] == "study" and len(argv) > 1 else argv[0]
+    assert lines[0].startswith(f"strideplan {command}: error: "), err
     assert words in lines[0], err
     assert "Traceback" not in err
     assert not (files / "missing").exists()
-
-
-def test_validate_without_mujoco_says_what_to_install(
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    real = importlib.util.find_spec
-    monkeypatch.setattr(
-        cli_validate.importlib.util,
-        "find_spec",
-        lambda name, *a: None if name == "mujoco" else real(name, *a),
-    )
-    code, out, err = _run(capsys, ["validate"])
-    assert code == 2
-    assert out == ""
-    assert err.count("\n") == 1
-    assert "pip install 'mujoco>=3'" in err
-    assert "--no-mujoco" in err
 
 
 def test_a_real_process_reports_one_line(tmp_path: Path) -> None:
@@ -148,45 +147,67 @@ def test_a_real_process_reports_one_line(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------------------- JSON output
-#: Cheap arguments of every verb that has --json (a verb added without an entry fails below).
+#: Cheap arguments of every command that has --json (a command added without an entry fails
+#: below); ``{tmp}`` is a fresh folder.
 JSON_ARGS: dict[str, list[str]] = {
     "plan": [],
-    "forcemap": ["--configs", "30", "--grid", "40", "40", "--max-speed"],
-    "study": ["mpc", "--speeds", "4", "--repeats", "1"],
+    "envelope": ["--x", "-0.1"],
+    "forcemap": ["--configs", "30", "--grid", "40,40", "--max-speed"],
+    "compare": ["--variant", "mass:0.1", "--configs", "30", "--no-progress", "--out", "{tmp}"],
+    "thermal": ["--duration", "20"],
+    "protraction": ["--seeds", "1", "--knots", "4", "--steps", "30", "--no-progress"],
+    "hopper": ["--disturbance", "mass", "--no-progress"],
+    "study mpc": ["--speeds", "4", "--repeats", "1"],
+    "study top-speed": ["--step", "2"],
+    "study voltage": ["--speeds", "3", "--out", "{tmp}"],
 }
 
 
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    sub = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
+    return {} if sub is None else dict(sub.choices)
+
+
 def _verbs() -> dict[str, argparse.ArgumentParser]:
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return dict(sub.choices)
+    """Every command's parser: the verbs, and each study kind as ``"study KIND"``."""
+    verbs = _subparsers(build_parser())
+    kinds = {f"study {k}": p for k, p in _subparsers(verbs["study"]).items()}
+    return {**verbs, **kinds}
+
+
+def _options(parser: argparse.ArgumentParser) -> set[str]:
+    return {s for a in parser._actions for s in a.option_strings}
 
 
 def _json_verbs() -> list[str]:
-    return sorted(
-        name
-        for name, p in _verbs().items()
-        if any("--json" in a.option_strings for a in p._actions)
-    )
+    return sorted(name for name, p in _verbs().items() if "--json" in _options(p))
 
 
 def test_every_json_verb_has_cheap_arguments() -> None:
     assert set(_json_verbs()) == set(JSON_ARGS)
 
 
-@pytest.mark.parametrize("verb", _json_verbs())
-@pytest.mark.parametrize("plot", [False, True], ids=["text", "with_plot"])
+def _plot_verbs() -> list[str]:
+    """The --json commands whose --plot takes a figure file (the hopper's takes a folder)."""
+    return [v for v in _json_verbs() if "--plot" in _options(_verbs()[v]) and v != "hopper"]
+
+
+@pytest.mark.parametrize(
+    ("verb", "plot"),
+    [(v, False) for v in _json_verbs()] + [(v, True) for v in _plot_verbs()],
+    ids=[f"{v}-text" for v in _json_verbs()] + [f"{v}-with_plot" for v in _plot_verbs()],
+)
 def test_json_is_all_of_stdout(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, verb: str, plot: bool
 ) -> None:
-    argv = [verb, *JSON_ARGS[verb], "--json"]
+    argv = [*verb.split(), *(a.replace("{tmp}", str(tmp_path)) for a in JSON_ARGS[verb]), "--json"]
     if plot:
-        argv += ["--plot", str(tmp_path / f"{verb}.png")]
+        argv += ["--plot", str(tmp_path / "figure.png")]
     code, out, _err = _run(capsys, argv)
     assert code in (0, 1)
     data = json.loads(out)  # the whole of stdout, nothing before or after
     assert isinstance(data, dict)
-    assert (tmp_path / f"{verb}.png").exists() == plot
+    assert (tmp_path / "figure.png").exists() == plot
 
 
 # ------------------------------------------------------------------------------- list options
@@ -286,7 +307,7 @@ def test_every_figure_type(capsys: pytest.CaptureFixture[str], tmp_path: Path, s
 def test_help_is_written_for_users(capsys: pytest.CaptureFixture[str], verb: str) -> None:
     parser = _verbs()[verb]
     assert parser.description, f"{verb} has no description"
-    code, out, _err = _run(capsys, [verb, "--help"])
+    code, out, _err = _run(capsys, [*verb.split(), "--help"])
     assert code == 0
     for markup in ("`", ":func:", ":class:", ":mod:", "design.md", "issue", "(default: None)"):
         assert markup not in out, (verb, markup)
@@ -298,7 +319,7 @@ def test_help_is_written_for_users(capsys: pytest.CaptureFixture[str], verb: str
 def test_one_default_speed() -> None:
     """Every leg verb defaults to the thesis's 5 m/s (the hopper has its own nominal hop)."""
     verbs = _verbs()
-    for verb in ("plan", "validate", "envelope", "forcemap", "study", "compare"):
+    for verb in ("plan", "validate", "envelope", "forcemap", "study height", "compare"):
         (action,) = [a for a in verbs[verb]._actions if a.dest == "velocity"]
         assert action.default == 5.0, verb
         assert "5 m/s" in (action.help or ""), verb
@@ -333,3 +354,142 @@ def test_cpp_package_dirs(
     code, out, err = _run(capsys, [option])
     assert (code, err) == (0, "")
     assert Path(out.strip()) == (tmp_path / marker).parents[1 if option == "--include-dir" else 0]
+
+
+def test_top_level_help_lists_every_verb_and_study_kind(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _err = _run(capsys, ["--help"])
+    assert code == 0
+    verbs = _subparsers(build_parser())
+    for verb in verbs:
+        assert f"\n    {verb} " in out, verb  # its line: name, then the one-line summary
+    assert {"export-c", "sweep"} <= set(verbs)
+    code, out, _err = _run(capsys, ["study", "--help"])
+    assert code == 0
+    for kind in ("height", "speed", "mpc", "top-speed", "voltage"):
+        assert f"\n  {kind} " in out, kind
+
+
+#: Options of one study kind that no other kind has.
+KIND_OPTIONS = {
+    "height": "--heights",
+    "speed": "--velocities",
+    "mpc": "--replay",
+    "top-speed": "--scaled-inertia",
+    "voltage": "--out",
+}
+
+
+@pytest.mark.parametrize("kind", sorted(KIND_OPTIONS))
+def test_study_help_shows_only_its_kinds_options(
+    capsys: pytest.CaptureFixture[str], kind: str
+) -> None:
+    code, out, _err = _run(capsys, ["study", kind, "--help"])
+    assert code == 0
+    assert KIND_OPTIONS[kind] in out
+    mine = _options(_verbs()[f"study {kind}"])
+    for other, option in KIND_OPTIONS.items():
+        if other != kind and option not in mine:
+            assert option not in out, (kind, option)
+
+
+def test_study_defaults_are_the_librarys() -> None:
+    """The study options' defaults written out in the CLI (so registering imports no study
+    module) are the library's."""
+    from strideplan.cli.hopper import DISTURBANCE_NAMES
+    from strideplan.envelope import RATED_LOAD_FRONT
+    from strideplan.hopper import DISTURBANCES
+    from strideplan.mpc import RATED_FORCE_FRONT, MpcGait
+
+    mpc = {a.dest: a.default for a in _verbs()["study mpc"]._actions}
+    gait = MpcGait()
+    assert (mpc["mass"], mpc["legs"], mpc["frequency"]) == (
+        gait.body_mass,
+        gait.legs,
+        gait.stride_frequency,
+    )
+    assert (mpc["stance_length"], mpc["fore_aft_impulse"], mpc["preload"]) == (
+        gait.stance_length,
+        gait.fore_aft_impulse,
+        gait.preload,
+    )
+    assert mpc["f_max"] == RATED_FORCE_FRONT == RATED_LOAD_FRONT
+    assert tuple(sorted(DISTURBANCES)) == DISTURBANCE_NAMES
+
+
+# ------------------------------------------------------------------------------- output contents
+def test_infeasible_plan_names_its_first_failure(capsys: pytest.CaptureFixture[str]) -> None:
+    """A heavier body makes the gait infeasible; the output names the touchdown closest to
+    feasible and the constraint its first failing sample breaks, which the leg's envelope at
+    that state (a separate code path: Envelope.margin) confirms."""
+    argv = ["plan", "--gait", "60,1,0.2,2.5"]
+    code, out, err = _run(capsys, [*argv, "--json"])
+    assert code == 1, err
+    data = json.loads(out)
+    fail = data["first_failure"]
+    k, j = fail["touchdown"], fail["sample"]
+    table = sp.load_table(sp.shipped_table("front"))
+    forces = np.asarray(data["forces"])
+    plan = sp.Planner(table, max_samples=64).plan(forces, height=0.45, velocity=5.0)
+    cap = plan.capability
+    assert cap is not None
+    s = forces.shape[0]
+    held = [
+        next((i for i in range(s) if not cap[kk + i, i]), s) for kk in range(cap.shape[0] - s + 1)
+    ]
+    assert j == held[k] == max(held)
+    margin, name = table.envelope(0.45, k + j, 5.0).margin(forces[j])
+    assert name == fail["constraint"]
+    assert margin == pytest.approx(fail["margin"], rel=1e-6, abs=1e-6)
+    assert margin < 0
+    code, out, _err = _run(capsys, argv)
+    assert code == 1
+    assert f"closest : touchdown {k} " in out
+    assert f"fails   : sample {j} " in out
+    assert f"on {name}, {-margin:.2f} N outside its envelope" in out
+
+
+def test_feasible_plan_has_no_failure(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _err = _run(capsys, ["plan", "--json"])
+    assert code == 0
+    assert json.loads(out)["first_failure"] is None
+
+
+def test_envelope_prints_the_state_it_used(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["envelope", "--x", "-0.1", "--height", "0.42", "--velocity", "3", "--friction", "0.6"]
+    code, out, _err = _run(capsys, argv)
+    assert code == 0
+    assert out.splitlines()[0].startswith(
+        "state : front leg, x = -0.1 m, h = 0.42 m, v = 3 m/s, mu = 0.6, |tau| <= 23.2, 134.56 N m"
+    )
+    code, out, _err = _run(capsys, [*argv, "--json"])
+    data = json.loads(out)
+    assert (data["x"], data["height"], data["velocity"], data["friction"]) == (-0.1, 0.42, 3, 0.6)
+    env = sp.Leg.front().replace(friction=0.6).envelope(-0.1, 0.42, 3.0)
+    np.testing.assert_allclose(data["F_zf"], env.F_zf)
+    code, out, _err = _run(capsys, ["envelope", "--height", "0.42"])
+    assert out.startswith("state : front leg, 50 states along the stride at h = 0.42 m, v = 5 m/s")
+
+
+def test_forcemap_prints_units_and_counts_as_integers(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["forcemap", "--configs", "30", "--grid", "40,40"]
+    code, out, _err = _run(capsys, [*argv, "--json"])
+    assert code == 0
+    data = json.loads(out)
+    assert isinstance(data["n_configs"], int)
+    assert isinstance(data["max_count"], int)
+    code, out, _err = _run(capsys, argv)
+    rows = {line.split()[0]: line.split()[1:] for line in out.splitlines()}
+    assert rows["n_configs"] == [str(data["n_configs"])]
+    assert rows["envelope_area"][1] == "N^2"
+    assert rows["Fby_max"][1] == "N"
+    assert rows["vertical_impulse"][1:] == ["N", "s"]
+    assert rows["stance_time"][1] == "s"
+
+
+def test_validate_explains_its_columns(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _err = _run(capsys, ["validate", "--samples", "5"])
+    assert code == 0
+    header = next(line for line in out.splitlines() if line.split()[:2] == ["j", "t"])
+    legend = out[out.index("columns:") :]
+    for column in header.replace("[s]", "").replace("[m]", "").split():
+        assert column in legend, column

@@ -1,5 +1,10 @@
-"""Shared by the verbs: registration, help layout, list options, the leg of ``--leg``, output
-paths checked before the work, size limits, errors as one line on stderr (exit code 2), JSON."""
+"""Shared by the verbs: registration, help layout, number and list options, the leg of ``--leg``,
+output paths checked before the work, optional extras, size limits, errors as one line on stderr
+(exit code 2), JSON.
+
+The module imports no optional dependency and no study module: every verb module registers its
+parser with these helpers and imports its library modules when it runs.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +17,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from .._extras import has_module, require_extra
 from ..errors import SizeLimitError, StrideplanError
 from ..forcemap import DEFAULT_VELOCITY  # the verbs' default speed, 5 m/s (its reason there)
 from ..leg import Leg
@@ -21,8 +27,10 @@ __all__ = [
     "DEFAULT_VELOCITY",
     "FIGURE_HELP",
     "HelpFormatter",
+    "ListAction",
     "Parser",
     "Run",
+    "add_list_option",
     "add_verb",
     "check_figure",
     "check_folder",
@@ -30,12 +38,15 @@ __all__ = [
     "check_size",
     "exit_2_on",
     "fail",
-    "float_list",
+    "finite_float",
     "join_list_values",
     "load_leg",
     "note",
+    "number_list",
     "print_json",
     "report_error",
+    "require_figures",
+    "show_progress",
 ]
 
 Run = Callable[[argparse.Namespace], int]
@@ -70,7 +81,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         ):
             return text
         if isinstance(default, (list, tuple)):
-            sep = "," if action.type is float_list else " "
+            sep = "," if isinstance(action, ListAction) else " "
             shown = sep.join(f"{v:g}" if isinstance(v, float) else str(v) for v in default)
         else:
             shown = f"{default:g}" if isinstance(default, float) else str(default)
@@ -98,10 +109,23 @@ def add_verb(
     return parser
 
 
-def float_list(text: str) -> list[float]:
-    """The type of list options: numbers separated by commas (or spaces), negatives allowed.
+def finite_float(text: str) -> float:
+    """The type of number options: a finite number (``nan`` and ``inf`` are refused here, so
+    no later check reports them as out of some range)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
 
-    A value starting with ``-`` is read as this option's value, not as another option
+
+def number_list(text: str, *, integer: bool = False) -> list[float]:
+    """The one parser of list options: numbers separated by commas (or spaces), negatives
+    allowed, each finite (whole numbers for ``integer``).
+
+    A value starting with ``-`` is read as the option's value, not as another option
     (:func:`join_list_values`); ``--x=-0.3,0.3,50`` works as well.
     """
     try:
@@ -110,42 +134,98 @@ def float_list(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"expected numbers separated by commas, got {text!r}"
         ) from None
-    if not values:
-        raise argparse.ArgumentTypeError("expected at least one number")
     if not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"expected finite numbers, got {text!r}")
+    if integer and not all(v == int(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected whole numbers, got {text!r}")
     return values
 
 
-def _list_options(parser: argparse.ArgumentParser) -> set[str]:
-    """Option strings (of ``parser`` and its verbs) whose values are :func:`float_list`."""
-    found: set[str] = set()
+class ListAction(argparse.Action):
+    """A list option: one or more values (``--x -0.3,0.3,50`` or ``--x -0.3 0.3 50``), each read
+    by :func:`number_list`, stored as one flat list (of ints for ``integer``), of ``count``
+    numbers when given, at least one unless ``allow_empty``."""
+
+    def __init__(
+        self,
+        option_strings: list[str],
+        dest: str,
+        *,
+        count: int | None = None,
+        integer: bool = False,
+        allow_empty: bool = False,
+        **kw: Any,
+    ) -> None:
+        super().__init__(option_strings, dest, nargs="*" if allow_empty else "+", **kw)
+        self.count = count
+        self.integer = integer
+        self.allow_empty = allow_empty
+
+    def __call__(
+        self,
+        _parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: str | Sequence[Any] | None,
+        _option_string: str | None = None,
+    ) -> None:
+        texts = [values] if isinstance(values, str) else list(values or [])
+        try:
+            numbers = [v for text in texts for v in number_list(text, integer=self.integer)]
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentError(self, str(exc)) from None
+        if self.count is not None and len(numbers) != self.count:
+            shown = self.metavar if isinstance(self.metavar, str) else f"{self.count} numbers"
+            raise argparse.ArgumentError(
+                self, f"expected {self.count} numbers {shown}, got {len(numbers)}"
+            )
+        if not numbers and not self.allow_empty:
+            raise argparse.ArgumentError(self, "expected at least one number")
+        setattr(namespace, self.dest, [int(v) for v in numbers] if self.integer else numbers)
+
+
+def add_list_option(
+    p: argparse.ArgumentParser | argparse._ArgumentGroup,
+    *flags: str,
+    count: int | None = None,
+    integer: bool = False,
+    allow_empty: bool = False,
+    **kw: Any,
+) -> argparse.Action:
+    """Add a list option (:class:`ListAction`): numbers separated by commas or spaces."""
+    return p.add_argument(
+        *flags, action=ListAction, count=count, integer=integer, allow_empty=allow_empty, **kw
+    )
+
+
+def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            for sub in action.choices.values():
-                found |= _list_options(sub)
-        elif action.type is float_list:
-            found.update(action.option_strings)
-    return found
+            return dict(action.choices)
+    return {}
 
 
 def _looks_numeric(text: str) -> bool:
+    """Whether ``text`` reads as numbers (nan and inf included: their option's type refuses
+    them with the reason)."""
+    parts = text.replace(",", " ").split()
     try:
-        float_list(text)
-    except argparse.ArgumentTypeError:
+        for v in parts:
+            float(v)
+    except ValueError:
         return False
-    return True
+    return bool(parts)
 
 
 def join_list_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> list[str]:
-    """``argv`` with ``--opt -1,2`` written as ``--opt=-1,2`` for the list options of ``parser``.
+    """``argv`` with the values of number options joined to their option, ``--opt -1,2`` and
+    ``--opt -1 2`` written as ``--opt=-1,2``, for the verb (and study kind) being parsed.
 
     argparse takes a value that starts with ``-`` for an option unless it is a plain negative
-    number; a list option's value is a number list, so one that reads as numbers is joined to its
-    option. (Options taking several values, such as ``--heights -0.1 0.2``, keep working: argparse
-    accepts plain negative numbers.)
+    number (``-1e-3`` and ``-0.3,0.3`` are not); the values of a number option read as numbers,
+    so the ones that do are joined to it: every following one for a list option
+    (:class:`ListAction`), the next one for a number option (:func:`finite_float`).
     """
-    options = _list_options(parser)
+    current = parser
     args = list(argv)
     out: list[str] = []
     i = 0
@@ -154,25 +234,45 @@ def join_list_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> li
         if tok == "--":
             out.extend(args[i:])
             break
-        nxt = args[i + 1] if i + 1 < len(args) else ""
-        if tok in options and nxt.startswith("-") and _looks_numeric(nxt):
-            out.append(f"{tok}={nxt}")
-            i += 2
-        else:
+        subs = _subparsers(current)
+        if tok in subs:  # a verb or a study kind: its own options from here on
+            current = subs[tok]
             out.append(tok)
             i += 1
+            continue
+        action = next((a for a in current._actions if tok in a.option_strings), None)
+        i += 1
+        if isinstance(action, ListAction) or (action is not None and action.type is finite_float):
+            values: list[str] = []
+            while i < len(args) and _looks_numeric(args[i]):
+                values.append(args[i])
+                i += 1
+                if not isinstance(action, ListAction):
+                    break
+            out.append(f"{tok}={','.join(values)}" if values else tok)
+        else:
+            out.append(tok)
     return out
 
 
-def load_leg(spec: str) -> Leg:
-    """A leg from ``front``, ``rear`` (the presets) or a JSON file of :meth:`Leg.to_dict`."""
+def load_leg(spec: str, option: str = "--leg") -> Leg:
+    """A leg from ``front``, ``rear`` (the presets) or a JSON file of :meth:`Leg.to_dict`;
+    ``option`` names the option in the messages."""
     if spec == "front":
         return Leg.front()
     if spec == "rear":
         return Leg.rear()
     path = Path(spec)
     if not path.is_file():
-        raise StrideplanError(f"unknown leg {spec!r}: use 'front', 'rear' or a JSON file path")
+        if path.suffix.lower() == ".json" or "/" in spec or path.exists():
+            what = "is a folder" if path.is_dir() else "does not exist"
+            raise StrideplanError(
+                f"{option}: the leg file {spec!r} {what}; give 'front', 'rear' or the path of "
+                "a JSON file written by Leg.to_dict()"
+            )
+        raise StrideplanError(
+            f"{option}: unknown leg {spec!r}: use 'front', 'rear' or a JSON file path"
+        )
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as exc:
@@ -190,9 +290,26 @@ def load_leg(spec: str) -> Leg:
         ) from exc
 
 
-def check_figure(path: str | Path | None) -> Path | None:
-    """A figure option's path checked before the work starts (suffix, existing folder)."""
-    return None if path is None else check_output(path, FIGURE_SUFFIXES)
+def check_figure(path: str | Path | None, option: str = "--plot") -> Path | None:
+    """A figure option's path checked before the work starts (suffix, existing folder, the plot
+    extra installed)."""
+    if path is None:
+        return None
+    checked = check_output(path, FIGURE_SUFFIXES)
+    require_figures(option)
+    return checked
+
+
+def require_figures(needed_by: str = "--plot") -> None:
+    """Refuse, before the work, a figure without matplotlib (the ``plot`` extra):
+    :class:`~strideplan.errors.MissingExtraError` naming ``needed_by`` and the extra."""
+    require_extra("plot", "matplotlib", needed_by=needed_by)
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """Whether to draw a progress bar: not ``--no-progress``, and tqdm installed (without it the
+    verb runs without a bar)."""
+    return not getattr(args, "no_progress", False) and has_module("tqdm")
 
 
 def check_output_file(path: str | Path) -> Path:

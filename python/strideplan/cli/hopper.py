@@ -1,16 +1,44 @@
-"""``strideplan hopper``: the one-legged hopper study of thesis 2.1.2 (spring vs damper leg)."""
+"""``strideplan hopper``: the one-legged hopper study of thesis 2.1.2 (spring vs damper leg).
+
+Needs the ``studies`` extra (SciPy's integrator); ``--plot`` the ``plot`` extra.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
+from typing import Any
 
-from ..errors import StrideplanError
-from ..hopper import DISTURBANCES, HopperError, design_hopper, hopper_study, plot_hopper_study
+from .._extras import require_extra
+from ..errors import HopperError, StrideplanError
 from ..outputs import FIGURE_SUFFIXES
-from .common import add_verb, check_folder, exit_2_on
+from .common import (
+    add_verb,
+    check_folder,
+    exit_2_on,
+    finite_float,
+    print_json,
+    require_figures,
+    show_progress,
+)
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DISTURBANCE_NAMES", "add_parser", "run"]
+
+#: The keys of :data:`strideplan.hopper.DISTURBANCES`, written out so that registering the verb
+#: does not import SciPy (a test holds them equal).
+DISTURBANCE_NAMES = ("horizontal_force", "mass", "velocity", "vertical_force")
+
+
+def _disturbances(text: str) -> list[str]:
+    """``--disturbance``: one name or several separated by commas."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in DISTURBANCE_NAMES]
+    if bad or not names:
+        raise argparse.ArgumentTypeError(
+            f"invalid choice {text!r}: choose from {', '.join(DISTURBANCE_NAMES)}"
+        )
+    return names
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -27,6 +55,7 @@ change of forward velocity, a change of body mass). Printed per disturbance: the
 of the apex height [m] and speed [m/s] after one hop for both legs, and which leg is
 disturbed less. With --plot FOLDER, one figure per disturbance (spring black, damper red)
 is written there as hopper_<disturbance>.<format> (existing files are replaced).
+Needs the studies extra (SciPy); --plot the plot extra (matplotlib).
 
 The hopper has its own nominal hop (forward speed --speed, 3 m/s by default), independent
 of the 5 m/s default of the leg verbs.""",
@@ -34,23 +63,25 @@ of the 5 m/s default of the leg verbs.""",
     p.add_argument(
         "--disturbance",
         action="append",
-        choices=sorted(DISTURBANCES),
+        type=_disturbances,
         default=None,
-        help="run only this study (repeatable; default: all four)",
+        metavar="NAME[,NAME...]",
+        help=f"run only these studies: {', '.join(DISTURBANCE_NAMES)} (commas or repeated; "
+        "default: all four)",
     )
-    p.add_argument("--mass", type=float, default=20.0, help="body mass [kg]")
-    p.add_argument("--leg-length", type=float, default=1.0, help="rest leg length [m]")
+    p.add_argument("--mass", type=finite_float, default=20.0, help="body mass [kg]")
+    p.add_argument("--leg-length", type=finite_float, default=1.0, help="rest leg length [m]")
     p.add_argument(
         "--angle",
-        type=float,
+        type=finite_float,
         default=30.0,
         help="touchdown angle of the leg from the vertical [deg], in (0, 90)",
     )
-    p.add_argument("--apex", type=float, default=1.0, help="nominal apex height [m]")
-    p.add_argument("--speed", type=float, default=3.0, help="nominal forward speed [m/s]")
+    p.add_argument("--apex", type=finite_float, default=1.0, help="nominal apex height [m]")
+    p.add_argument("--speed", type=finite_float, default=3.0, help="nominal forward speed [m/s]")
     p.add_argument(
         "--damping-ratio",
-        type=float,
+        type=finite_float,
         default=1.0,
         help="damping ratio zeta of the damper leg (gain b = 2 zeta sqrt(k m))",
     )
@@ -67,16 +98,13 @@ of the 5 m/s default of the leg verbs.""",
         help="save one figure per study into this existing folder (default: no figures)",
     )
     p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
+    p.add_argument("--json", action="store_true", help="print the studies as JSON on stdout alone")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 @exit_2_on(HopperError, verb="hopper")
 def run(args: argparse.Namespace) -> int:
     """Run the studies and print the apex deviations; return 0, or 2 on bad input."""
-    import math
-
-    from tqdm import tqdm
-
     out_dir = None
     if args.plot is not None:
         plot = Path(args.plot)
@@ -86,9 +114,14 @@ def run(args: argparse.Namespace) -> int:
                 "choose the file type with --format"
             )
         out_dir = check_folder(plot)
-    if not (math.isfinite(args.angle) and 0.0 < args.angle < 90.0):
+        require_figures()
+    if not 0.0 < args.angle < 90.0:
         raise StrideplanError(f"--angle must be in (0, 90) degrees, got {args.angle:g}")
-    kinds = args.disturbance or list(DISTURBANCES)
+    require_extra("studies", "scipy", needed_by="hopper")
+    from ..hopper import DISTURBANCES, design_hopper, hopper_study, plot_hopper_study
+
+    kinds = [k for names in args.disturbance for k in names] if args.disturbance else None
+    kinds = list(dict.fromkeys(kinds or DISTURBANCES))
     design = design_hopper(
         args.mass,
         args.leg_length,
@@ -97,11 +130,53 @@ def run(args: argparse.Namespace) -> int:
         args.speed,
         damping_ratio=args.damping_ratio,
     )
+    studies: Any = kinds
+    if show_progress(args):
+        from tqdm import tqdm
+
+        studies = tqdm(kinds, desc="hopper studies", unit="study")
     results = [
-        hopper_study(kind, design=design, force_during=args.force_during)
-        for kind in tqdm(kinds, desc="hopper studies", unit="study", disable=args.no_progress)
+        hopper_study(kind, design=design, force_during=args.force_during) for kind in studies
     ]
+    figures = {}
+    if out_dir is not None:
+        for r in results:
+            figures[r.disturbance] = plot_hopper_study(
+                r, out_dir / f"hopper_{r.disturbance}.{args.format}"
+            )
     d = design
+    if args.json:
+        print_json(
+            {
+                "design": {
+                    "mass": d.mass,
+                    "leg_length": d.leg_length,
+                    "touchdown_angle_deg": math.degrees(d.touchdown_angle),
+                    "apex_height": d.apex_height,
+                    "speed": d.speed,
+                    "stiffness": d.stiffness,
+                    "damping": d.damping,
+                    "stance_time": d.stance_time,
+                    "peak_force": d.peak_force,
+                    "max_compression": d.max_compression,
+                },
+                "force_during": args.force_during,
+                "studies": [
+                    {
+                        "disturbance": r.disturbance,
+                        "unit": r.unit,
+                        "magnitudes": [float(x) for x in r.magnitudes],
+                        "spring_height": [float(x) for x in r.spring_height],
+                        "damper_height": [float(x) for x in r.damper_height],
+                        "spring_speed": [float(x) for x in r.spring_speed],
+                        "damper_speed": [float(x) for x in r.damper_speed],
+                        "figure": str(figures[r.disturbance]) if r.disturbance in figures else None,
+                    }
+                    for r in results
+                ],
+            }
+        )
+        return 0
     print(
         f"hopper: m = {d.mass:g} kg, l_0 = {d.leg_length:g} m, touchdown "
         f"{math.degrees(d.touchdown_angle):g} deg from vertical, apex {d.apex_height:g} m at "
@@ -126,7 +201,6 @@ def run(args: argparse.Namespace) -> int:
         s, dmp = r.max_deviation("spring"), r.max_deviation("damper")
         less = "spring" if s < dmp else "damper"
         print(f"  max |dy|: spring {s:.4f} m, damper {dmp:.4f} m -> {less} disturbed less")
-        if out_dir is not None:
-            out = plot_hopper_study(r, out_dir / f"hopper_{r.disturbance}.{args.format}")
-            print(f"  figure: {out}")
+        if r.disturbance in figures:
+            print(f"  figure: {figures[r.disturbance]}")
     return 0

@@ -1,7 +1,10 @@
 """``strideplan plan``: plan a stride from a table and show the touchdown, torques and margins.
 
 The C++ core picks the feasible touchdown of least actuator effort (thesis 5.2.3-5.2.4) for a
-demanded body-force profile, sized from a gait (eq. 1.1/1.2) or read from a CSV.
+demanded body-force profile, sized from a gait (eq. 1.1/1.2) or read from a CSV. An infeasible
+stride is explained by its first failure (:func:`first_failure`): the touchdown closest to
+feasible (the most leading samples held, then the smallest violation of the next one) and the
+constraint the next sample breaks there, from the planner's own halfspace rows.
 """
 
 from __future__ import annotations
@@ -14,18 +17,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..envelope import ROW_CONSTRAINTS
 from ..errors import StrideplanError
 from .common import (
     DEFAULT_VELOCITY,
     FIGURE_HELP,
+    add_list_option,
     add_verb,
     check_figure,
     check_size,
+    finite_float,
     note,
     print_json,
 )
 
-__all__ = ["MAX_SAMPLES", "add_parser", "demand_profile", "read_forces", "run"]
+__all__ = ["MAX_SAMPLES", "add_parser", "demand_profile", "first_failure", "read_forces", "run"]
 
 # A 30 kg quadruped galloping: one leg in stance on average, duty factor 0.2, 2.5 strides/s
 # (stance 80 ms, thesis 4.1 and 1.2.4). Sized by the impulse balance of eq. 1.1/1.2.
@@ -50,6 +56,11 @@ print the joint torques, the margin of every sample to its envelope and the bind
 constraint. The demand is sized from a gait (body mass, legs in stance, duty factor,
 stride frequency) on top of the leg's own F_zf along the stride, or read from a CSV.
 
+An infeasible stride is explained by its first failure: the touchdown closest to feasible
+(the one holding the most leading samples; among those, the one whose next sample is the
+least outside its envelope), that sample, and the constraint it breaks there with the
+distance outside [N] (shoulder_torque, knee_torque, contact, friction, load, unreachable).
+
 Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
     )
     p.add_argument(
@@ -57,34 +68,34 @@ Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
         default="front",
         help="'front', 'rear' (the shipped tables) or a .sptable path",
     )
-    p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
+    p.add_argument("--height", type=finite_float, default=0.45, help="shoulder height h [m]")
     p.add_argument(
         "--velocity",
-        type=float,
+        type=finite_float,
         default=DEFAULT_VELOCITY,
         help="forward speed v [m/s] (default: 5 m/s, the thesis's demand case)",
     )
-    p.add_argument(
+    add_list_option(
+        p,
         "--gait",
-        type=float,
-        nargs=4,
+        count=4,
         default=list(DEFAULT_GAIT),
-        metavar=("MASS", "LEGS_IN_STANCE", "DUTY", "FREQ"),
+        metavar="MASS,LEGS_IN_STANCE,DUTY,FREQ",
         help="size the profile from body mass [kg], mean legs in stance, duty factor "
-        "and stride frequency [Hz] (default: 30 1 0.2 2.5)",
+        "and stride frequency [Hz] (default: 30,1,0.2,2.5)",
     )
-    p.add_argument(
+    add_list_option(
+        p,
         "--drag",
-        type=float,
-        nargs=3,
+        count=3,
         default=None,
-        metavar=("RHO", "CD", "AREA"),
+        metavar="RHO,CD,AREA",
         help="add aerodynamic drag: air density [kg/m^3], drag coefficient, frontal area [m^2] "
         "(default: none)",
     )
     p.add_argument(
         "--preload",
-        type=float,
+        type=finite_float,
         default=20.0,
         help="vertical foot force added to every sample [N], > 0: keeps the foot loaded at "
         "touchdown and lift-off, where the gait's vertical force is zero",
@@ -190,27 +201,25 @@ def _print_plan(
     )
     if not plan.feasible:
         print("result  : INFEASIBLE - no touchdown keeps every sample inside its envelope")
-        if plan.capability is not None:
-            cap = plan.capability
-            s = cap.shape[1]
-            depth = [
-                next((j for j in range(s) if not cap[k + j, j]), s)
-                for k in range(cap.shape[0] - s + 1)
-            ]
-            best = int(np.argmax(depth))
-            if depth[best] == 0:
-                print(f"closest : no touchdown holds even the first of the {s} samples")
-            else:
-                print(
-                    f"closest : touchdown {best} (x = {table.x[best]:.4f} m) holds samples "
-                    f"0..{depth[best] - 1} of {s}"
-                )
+        fail = first_failure(plan, forces)
+        if fail is not None:
+            k, j = fail["touchdown"], fail["sample"]
+            held = f"holds samples 0..{j - 1} of {forces.shape[0]}" if j else "holds no sample"
+            print(f"closest : touchdown {k} (x = {fail['touchdown_x']:.4f} m) {held}")
+            print(
+                f"fails   : sample {j} (x = {table.x[k + j]:.4f} m) on {fail['constraint']}, "
+                f"{-fail['margin']:.2f} N outside its envelope"
+            )
         return
     print(
         f"result  : feasible; touchdown k = {plan.touchdown}, x = {plan.touchdown_x:.4f} m "
         f"(shoulder behind the foot by {-plan.touchdown_x:.4f} m)"
     )
-    print(f"effort  : {plan.effort:.3f} of {forces.shape[0]} (1 per sample = no effort)")
+    print(
+        f"effort  : {plan.effort:.3f} of {forces.shape[0]} (the summed "
+        "e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2: 1 per sample at zero torque, 0 at the "
+        "limits; larger means less torque)"
+    )
     if plan.capability is not None:
         n_feasible = sum(
             bool(
@@ -236,6 +245,53 @@ def _print_plan(
     )
 
 
+def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | None:
+    """Why an infeasible plan failed: the touchdown closest to feasible and the constraint its
+    first failing sample breaks, or None (a feasible plan, or one without a planner or
+    capability matrix).
+
+    The closest touchdown holds the most leading samples (row run of the capability matrix
+    ``R``); among ties, the one whose next sample is least outside its envelope. The constraint
+    is the most violated of that sample's halfspace rows (:meth:`Planner.constraints`: the
+    planner's own test, height blend, speed terms and load limit), its distance outside [N]
+    the negative ``margin``; an unreachable state (rows ``0 <= -1``) is ``"unreachable"``.
+
+    Returns:
+        ``{"touchdown", "touchdown_x", "sample", "constraint", "margin"}``.
+    """
+    cap = plan.capability
+    if plan.feasible or cap is None or plan.planner is None:
+        return None
+    s = forces.shape[0]
+    starts = range(cap.shape[0] - s + 1)
+    held = [next((j for j in range(s) if not cap[k + j, j]), s) for k in starts]
+    most = max(held)
+    best: dict[str, Any] | None = None
+    for k in (k for k in starts if held[k] == most):
+        a, b = plan.planner.constraints(k, s, height=plan.height, velocity=plan.velocity)
+        j = most
+        norms = np.linalg.norm(a[j], axis=1)
+        if not np.any(norms):
+            margin, name = -math.inf, "unreachable"
+        else:
+            dist = np.where(
+                norms > 0, (a[j] @ forces[j] - b[j]) / np.where(norms, norms, 1), -np.inf
+            )
+            r = int(np.argmax(dist))
+            names = (*ROW_CONSTRAINTS, "load")  # a load limit adds the row "load" last
+            margin, name = -float(dist[r]), names[r]
+        if best is None or margin > best["margin"]:
+            x = float(plan.planner.x[k])
+            best = {
+                "touchdown": k,
+                "touchdown_x": x,
+                "sample": j,
+                "constraint": name,
+                "margin": margin,
+            }
+    return best
+
+
 def read_forces(path: Path) -> NDArray[np.float64]:
     """Demanded body forces (s, 2) [N] from a CSV of ``Fx,Fy`` rows (optional header line)."""
     try:
@@ -254,6 +310,13 @@ def read_forces(path: Path) -> NDArray[np.float64]:
     if forces.ndim != 2 or forces.shape[1] != 2:
         raise StrideplanError(f"{str(path)!r}: every row must hold two numbers, Fx,Fy [N]")
     return forces
+
+
+def _json_failure(fail: dict[str, Any] | None) -> dict[str, Any] | None:
+    """:func:`first_failure` for JSON: an unreachable state's margin (-inf) as null."""
+    if fail is None:
+        return None
+    return {**fail, "margin": fail["margin"] if math.isfinite(fail["margin"]) else None}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -295,6 +358,7 @@ def run(args: argparse.Namespace) -> int:
             "torques": None if plan.torques is None else plan.torques.tolist(),
             "margins": None if plan.margins is None else plan.margins.tolist(),
             "binding": plan.binding,
+            "first_failure": _json_failure(first_failure(plan, forces)),
         }
         print_json(out)
     else:

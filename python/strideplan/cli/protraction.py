@@ -1,4 +1,7 @@
-"""``strideplan protraction``: fast, low-effort swing torque profiles (thesis 4.2.3)."""
+"""``strideplan protraction``: fast, low-effort swing torque profiles (thesis 4.2.3).
+
+Needs the ``studies`` extra (SciPy's optimiser, threadpoolctl); ``--plot`` the ``plot`` extra.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +10,19 @@ from typing import Any
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import StrideplanError
-from .common import FIGURE_HELP, add_verb, check_figure, exit_2_on, load_leg
+from .common import (
+    FIGURE_HELP,
+    add_verb,
+    check_figure,
+    exit_2_on,
+    finite_float,
+    load_leg,
+    note,
+    print_json,
+    show_progress,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -27,6 +41,7 @@ J = t + w * effort (time [s] plus the weighted integral of squared torques [N^2 
 within the torque and joint limits, with the foot at or above the ground throughout and at
 least --clearance above it at mid-swing. Each of --seeds random starting guesses is optimised;
 the converged optima are printed by cost (duration [ms], J, effort; angles in degrees).
+Needs the studies extra (SciPy, threadpoolctl); --plot the plot extra (matplotlib).
 
 Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     )
@@ -35,7 +50,10 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     )
     p.add_argument("--seeds", type=int, default=16, help="number of random starting guesses")
     p.add_argument(
-        "--w", type=float, default=0.01, help="effort weight w in J = t + w * effort [1/(N^2 m^2)]"
+        "--w",
+        type=finite_float,
+        default=0.01,
+        help="effort weight w in J = t + w * effort [1/(N^2 m^2)]",
     )
     p.add_argument(
         "--knots", type=int, default=8, help="torque profile knots per joint (piecewise linear)"
@@ -47,24 +65,24 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
         help="RK4 steps of the shooting integrator (default: max(70, 14 * speed))",
     )
     p.add_argument("--seed", type=int, default=0, help="random generator seed")
-    p.add_argument("--height", type=float, default=0.45, help="shoulder height h [m]")
+    p.add_argument("--height", type=finite_float, default=0.45, help="shoulder height h [m]")
     p.add_argument(
         "--x-liftoff",
-        type=float,
+        type=finite_float,
         default=None,
         help="shoulder x relative to the foot at lift-off [m] (default: +0.3, or 95 %% of "
         "the leg's reach at --height if shorter)",
     )
     p.add_argument(
         "--x-touchdown",
-        type=float,
+        type=finite_float,
         default=None,
         help="shoulder x relative to the foot at touchdown [m] (default: -0.3, or 95 %% of "
         "the leg's reach at --height if shorter)",
     )
     p.add_argument(
         "--speed",
-        type=float,
+        type=finite_float,
         default=0.0,
         help="shoulder speed v at lift-off and touchdown [m/s], where the foot is at rest on "
         "the ground (0: the leg starts and ends at rest)",
@@ -74,7 +92,7 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
     )
     p.add_argument(
         "--clearance",
-        type=float,
+        type=finite_float,
         default=0.03,
         help="least foot height above the ground at mid-swing [m] (negative: none)",
     )
@@ -84,29 +102,34 @@ Exit code 0: some seed converged; 1: none did; 2: bad input.""",
         help="let the foot go below the ground (off by default: the foot stays at or above it)",
     )
     p.add_argument("--plot", default=None, help=f"save the overlay figure {FIGURE_HELP}")
+    p.add_argument("--json", action="store_true", help="print the optima as JSON on stdout alone")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
 @exit_2_on(StrideplanError, verb="protraction")
 def run(args: argparse.Namespace) -> int:
     """Optimise, print a summary of the optima; return 0, 1 if no seed converged, 2 on bad input."""
-    from tqdm import tqdm
-
+    plot = check_figure(args.plot)
+    require_extra("studies", "scipy", "threadpoolctl", needed_by="protraction")
     from ..protraction import default_endpoints, optimize_protraction, plot_protraction
 
-    plot = check_figure(args.plot)
     leg = load_leg(args.leg)
     x_lift, x_td = default_endpoints(leg, args.height)
     x_lift = x_lift if args.x_liftoff is None else args.x_liftoff
     x_td = x_td if args.x_touchdown is None else args.x_touchdown
-    bar = tqdm(total=args.seeds, desc="seeds", unit="seed", disable=args.no_progress)
+    bar: Any = None
+    if show_progress(args):
+        from tqdm import tqdm
+
+        bar = tqdm(total=args.seeds, desc="seeds", unit="seed")
     n_ok = 0
 
     def on_seed(_i: int, opt: Any) -> None:
         nonlocal n_ok
         n_ok += opt is not None
-        bar.update(1)
-        bar.set_postfix(converged=n_ok)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(converged=n_ok)
 
     try:
         result = optimize_protraction(
@@ -126,7 +149,10 @@ def run(args: argparse.Namespace) -> int:
             progress=False,  # the verb's own bar, with the converged count
         )
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
+    if args.json:
+        return _print_json(args, result, x_lift, x_td, plot, plot_protraction)
     print(
         f"protraction of the {leg.name} leg: shoulder x {x_lift:+.3f} -> {x_td:+.3f} m at "
         f"h = {args.height:g} m, v = {args.speed:g} m/s, w = {args.w:g}"
@@ -165,3 +191,36 @@ def run(args: argparse.Namespace) -> int:
         out = plot_protraction(result, plot)
         print(f"figure: {out}")
     return 0
+
+
+def _print_json(
+    args: argparse.Namespace, result: Any, x_lift: float, x_td: float, plot: Any, draw: Any
+) -> int:
+    """``--json``: the problem and the optima (durations [s], costs, efforts, weights)."""
+    print_json(
+        {
+            "leg": args.leg,
+            "height": args.height,
+            "speed": args.speed,
+            "w": args.w,
+            "x_liftoff": x_lift,
+            "x_touchdown": x_td,
+            "n_seeds": result.n_seeds,
+            "n_converged": result.n_converged,
+            "optima": [
+                {
+                    "seed": int(opt.seed),
+                    "duration": float(opt.duration),
+                    "cost": float(opt.cost),
+                    "effort": float(opt.effort),
+                    "weight": float(wgt),
+                    "min_foot_height": float(opt.min_foot_height),
+                    "mid_foot_height": float(opt.mid_foot_height),
+                }
+                for opt, wgt in zip(result.optima, result.weights, strict=True)
+            ],
+        }
+    )
+    if plot is not None and result.optima:
+        note(args, f"figure: {draw(result, plot)}")
+    return 0 if result.optima else 1

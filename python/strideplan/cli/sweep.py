@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .._extras import require_extra
 from ..errors import (
     OutputPathError,
     SchedulerUnreachableError,
@@ -64,6 +65,9 @@ file format, and how to start a scheduler and workers: docs/sweeps.md.""",
 )
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; print the counts, throughput, and the Pareto set when asked."""
+    require_extra("sweep", "pyarrow", needed_by="sweep (its Parquet results)")
+    if not args.serial:
+        require_extra("sweep", "dask", "distributed", needed_by="sweep on Dask (--serial: without)")
     from ..sweep import load_config, read_results
     from ..sweep import run as run_sweep
     from ..sweep.execution import DASHBOARD_ADDRESS

@@ -12,7 +12,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OutputPathError, StrideplanError
-from .common import add_verb, check_output_file, check_size, float_list, load_leg
+from .common import (
+    add_list_option,
+    add_verb,
+    check_output_file,
+    check_size,
+    load_leg,
+    show_progress,
+)
 
 __all__ = ["MAX_CELLS", "add_parser", "run"]
 
@@ -37,31 +44,33 @@ table answers any speed between the smallest and the largest of --velocities exa
 Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
     )
     p.add_argument("--leg", default="front", help="front, rear, or a JSON file of Leg.to_dict()")
-    p.add_argument(
+    add_list_option(
+        p,
         "--heights",
-        type=float_list,
         default=[0.35, 0.375, 0.40, 0.425, 0.45, 0.475, 0.50],
         metavar="H,H,...",
         help="shoulder heights [m], comma separated, increasing",
     )
-    p.add_argument(
+    add_list_option(
+        p,
         "--velocities",
-        type=float_list,
         default=[0.0, 15.0],
         metavar="V,V,...",
         help="speed range [m/s]: the table answers speeds from the smallest to the largest",
     )
-    p.add_argument(
+    add_list_option(
+        p,
         "--x",
-        type=float_list,
+        count=3,
         default=[-0.30, 0.30, 50],
         metavar="START,STOP,COUNT",
         help="shoulder positions [m] relative to the foot: COUNT equally spaced from START to "
         "STOP (negative: shoulder behind the foot; --x -0.3,0.3,50 or --x=-0.3,0.3,50)",
     )
-    p.add_argument(
+    add_list_option(
+        p,
         "--limits",
-        type=float_list,
+        count=2,
         default=None,
         metavar="TS,TK",
         help="actuator torque limits shoulder,knee [N m] (default: the leg's peak limits)",
@@ -94,19 +103,23 @@ Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
         help="table format: 1 (default), or 2 with the joint rates a supply limit needs "
         "(docs/supply.md)",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="hide the progress bar (drawn when tqdm is installed)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Tabulate and save the table; bad input raises :class:`StrideplanError`."""
     from ..tabulate import tabulate
 
-    if len(args.x) != 3 or args.x[2] != int(args.x[2]) or args.x[2] < 2:
+    if args.x[2] != int(args.x[2]) or args.x[2] < 2:
         raise StrideplanError("--x takes START,STOP,COUNT with an integer COUNT >= 2")
     if not args.x[0] < args.x[1]:
         raise StrideplanError(f"--x needs START < STOP, got {args.x[0]:g} and {args.x[1]:g}")
-    if args.limits is not None and len(args.limits) != 2:
-        raise StrideplanError("--limits takes two values: TS,TK [N m]")
+    if args.limits is not None and min(args.limits) <= 0:
+        raise StrideplanError("--limits takes two torque limits TS,TK > 0 [N m]")
     n = int(args.x[2])
     check_size(
         "table cells (heights x positions)", len(args.heights) * n, args.max_cells, "--max-cells"
@@ -125,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
         velocities=args.velocities,
         x=x,
         limits=limits,
-        progress=not args.no_progress,
+        progress=show_progress(args),
         format_version=args.format_version,
     )
     path = table.save(out)

@@ -18,18 +18,25 @@ inverse dynamics, even if the stride is infeasible) to see a predicted violation
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import require_extra
 from ..envelope import sdfe_points
 from ..leg import Leg
-from .common import DEFAULT_VELOCITY, add_verb, fail
+from .common import DEFAULT_VELOCITY, add_verb, fail, finite_float
 
-__all__ = ["add_parser", "run", "stride_demand"]
+__all__ = ["COLUMNS", "add_parser", "run", "stride_demand"]
+
+#: The columns of the MuJoCo table, explained under it (and in ``--help``).
+COLUMNS = """columns: j sample; t time since touchdown [s]; x shoulder position relative to the foot [m];
+  tau_s, tau_k shoulder and knee torques applied [N m]; Fd_x, Fd_y demanded body force [N];
+  Fm_x, Fm_y body force measured in MuJoCo [N]; err % |Fm - Fd| as a percentage of the
+  demand's peak; Fg_x, Fg_y ground force on the foot [N]; |Fx|/Fy its friction ratio
+  (inside the friction cone while <= mu)"""
 
 
 def stride_demand(
@@ -81,29 +88,35 @@ propelling cubic of amplitude --fore-aft [N] (fore-aft).
 
 --touchdown K plans from a given touchdown instead (torques from the inverse dynamics,
 even when the stride is infeasible) to see a predicted violation in the simulation.
-Needs MuJoCo (pip install mujoco) unless --no-mujoco.
+The MuJoCo check needs the validate extra (pip install ".[validate]") unless --no-mujoco.
 
 Exit code 0: feasible and validated (force error <= 1 %, foot inside its friction cone);
-1: infeasible or a check failed; 2: bad input.""",
+1: infeasible or a check failed; 2: bad input.
+
+"""
+        + COLUMNS,
     )
     p.add_argument("--table", default=None, help="a .sptable (default: the shipped front leg)")
-    p.add_argument("--height", type=float, default=0.45, help="shoulder height [m]")
+    p.add_argument("--height", type=finite_float, default=0.45, help="shoulder height [m]")
     p.add_argument(
         "--velocity",
-        type=float,
+        type=finite_float,
         default=DEFAULT_VELOCITY,
         help="forward speed [m/s] (default: 5 m/s, the thesis's demand case)",
     )
     p.add_argument("--samples", type=int, default=15, help="force samples s of the stride")
-    p.add_argument("--peak", type=float, default=600.0, help="peak vertical foot force [N]")
+    p.add_argument("--peak", type=finite_float, default=600.0, help="peak vertical foot force [N]")
     p.add_argument(
         "--fore-aft",
-        type=float,
+        type=finite_float,
         default=None,
         help="fore-aft cubic amplitude [N] (default: keeps the foot force along the leg)",
     )
     p.add_argument(
-        "--preload", type=float, default=20.0, help="vertical foot force added to every sample [N]"
+        "--preload",
+        type=finite_float,
+        default=20.0,
+        help="vertical foot force added to every sample [N]",
     )
     p.add_argument(
         "--reference",
@@ -121,7 +134,7 @@ Exit code 0: feasible and validated (force error <= 1 %, foot inside its frictio
     p.add_argument(
         "--refine", type=int, default=4, help="time-step refinement of the inverse dynamics, >= 1"
     )
-    p.add_argument("--timestep", type=float, default=1e-5, help="MuJoCo time step [s], > 0")
+    p.add_argument("--timestep", type=finite_float, default=1e-5, help="MuJoCo time step [s], > 0")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
 
 
@@ -144,12 +157,8 @@ def run(args: argparse.Namespace) -> int:
         return fail(f"--timestep must be in (0, 1e-3] s, got {args.timestep:g}", "validate")
     if args.refine < 1:
         return fail(f"--refine must be >= 1, got {args.refine}", "validate")
-    if not args.no_mujoco and importlib.util.find_spec("mujoco") is None:
-        return fail(
-            "the MuJoCo check needs the mujoco package: pip install 'mujoco>=3' "
-            "(or skip the check with --no-mujoco)",
-            "validate",
-        )
+    if not args.no_mujoco:
+        require_extra("validate", "mujoco", needed_by="the MuJoCo check (--no-mujoco skips it)")
     table = _load_table(args.table)
     leg = table.leg
     x = np.asarray(table.x)
@@ -202,6 +211,7 @@ def run(args: argparse.Namespace) -> int:
     val = validate_in_mujoco(leg, target, forces, h, v, timestep=args.timestep)
     print(f"MuJoCo ({val.steps} steps of {val.timestep:.3e} s):")
     print(val.table())
+    print(COLUMNS)
     if args.touchdown is None:
         if h not in set(np.asarray(table.heights).tolist()):
             print("note: h lies between table rows, where the table's envelope is interpolated")

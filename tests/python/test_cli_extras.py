@@ -1,0 +1,191 @@
+"""The command line with optional dependencies missing, its imports, and Ctrl-C.
+
+Each check runs the CLI in a fresh interpreter whose optional modules are blocked
+(``sys.modules[name] = None``: ``import name`` fails as if it were not installed) before
+``strideplan.cli.main`` is called. Checked: a verb that needs an extra exits 2 with one line on
+stderr naming it (``install the EXTRA extra: pip install ".[EXTRA]"``) before doing any work;
+``plan``, ``tabulate``, ``envelope``, ``export-c`` and the others that need none run with every
+optional module blocked; importing the CLI and building its parser import none of them; Ctrl-C
+is one line on stderr and exit code 130.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import strideplan as sp
+
+#: Every optional module of the extras (pyproject.toml).
+OPTIONAL = (
+    "scipy",
+    "matplotlib",
+    "mujoco",
+    "osqp",
+    "tqdm",
+    "dask",
+    "distributed",
+    "pyarrow",
+    "threadpoolctl",
+    "bokeh",
+)
+
+_RUN = """\
+import sys
+for name in sys.argv[1].split(","):
+    if name:
+        sys.modules[name] = None
+from strideplan.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def _cli(blocked: tuple[str, ...], argv: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-c", _RUN, ",".join(blocked), *argv],
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=cwd,
+        timeout=300,
+    )
+
+
+#: (command, the extra it needs, the modules blocked, a file it must not write).
+NEEDS_EXTRA = [
+    (["validate"], "validate", ("mujoco",), None),
+    (["study", "mpc", "--csv", "m.csv"], "mpc", ("osqp",), "m.csv"),
+    (["study", "mpc", "--speeds", "3", "--csv", "m.csv"], "validate", ("mujoco",), "m.csv"),
+    (["protraction", "--seeds", "1"], "studies", ("scipy",), None),
+    (["protraction", "--seeds", "1"], "studies", ("threadpoolctl",), None),
+    (["hopper"], "studies", ("scipy",), None),
+    (["sweep", "{config}"], "sweep", ("dask", "distributed"), "out"),
+    (["sweep", "{config}", "--serial"], "sweep", ("pyarrow",), "out"),
+    (["plan", "--plot", "p.png"], "plot", ("matplotlib",), "p.png"),
+    (["envelope", "--plot", "e.png"], "plot", ("matplotlib",), "e.png"),
+    (["forcemap", "--plot", "f.png"], "plot", ("matplotlib",), "f.png"),
+    (["thermal", "--plot", "t.png"], "plot", ("matplotlib",), "t.png"),
+    (["protraction", "--plot", "s.png"], "plot", ("matplotlib",), "s.png"),
+    (["hopper", "--plot", "."], "plot", ("matplotlib",), "hopper_mass.png"),
+    (["study", "height"], "plot", ("matplotlib",), "height_sweep.csv"),
+    (["study", "speed"], "plot", ("matplotlib",), "speed_sweep.csv"),
+    (["study", "voltage"], "plot", ("matplotlib",), "voltage_study.csv"),
+    (["compare", "--variant", "mass:0.1"], "plot", ("matplotlib",), "compare.csv"),
+]
+
+
+@pytest.mark.parametrize(
+    ("argv", "extra", "blocked", "unwritten"),
+    NEEDS_EXTRA,
+    ids=[f"{' '.join(a)} without {','.join(b)}" for a, _, b, _ in NEEDS_EXTRA],
+)
+def test_a_missing_extra_is_one_line_naming_it(
+    tmp_path: Path, argv: list[str], extra: str, blocked: tuple[str, ...], unwritten: str | None
+) -> None:
+    config = tmp_path / "sweep.toml"  # never read: the extra is checked first
+    config.write_text("")
+    proc = _cli(blocked, [a.replace("{config}", str(config)) for a in argv], tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1, proc.stderr
+    command = " ".join(argv[:2]) if argv[0] == "study" else argv[0]
+    assert lines[0].startswith(f"strideplan {command}: error: ")
+    assert f'install the {extra} extra: pip install ".[{extra}]"' in lines[0]
+    assert any(name in lines[0] for name in blocked)
+    if unwritten is not None:
+        assert not (tmp_path / unwritten).exists()
+
+
+#: Commands that need no extra, with cheap arguments; ``{table}`` is a table they write or read.
+NUMPY_ONLY = [
+    ["plan"],
+    ["plan", "--json"],
+    ["tabulate", "--heights", "0.45", "--x", "-0.2,0.2,12", "-o", "{table}"],
+    ["envelope"],
+    ["envelope", "--x", "-0.1", "--json"],
+    ["export-c", "{shipped}", "-o", "front.h"],
+    ["forcemap", "--configs", "30", "--grid", "40,40"],
+    ["thermal"],
+    ["validate", "--no-mujoco"],
+    ["study", "top-speed", "--step", "2"],
+]
+
+
+@pytest.mark.parametrize("argv", NUMPY_ONLY, ids=[" ".join(a) for a in NUMPY_ONLY])
+def test_runs_with_every_optional_module_blocked(tmp_path: Path, argv: list[str]) -> None:
+    shipped = str(sp.shipped_table("front"))
+    words = [a.replace("{table}", "t.sptable").replace("{shipped}", shipped) for a in argv]
+    proc = _cli(OPTIONAL, words, tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert proc.stdout
+    if "--json" in argv:
+        assert isinstance(json.loads(proc.stdout), dict)
+    if argv[0] == "tabulate":
+        assert sp.load_table(tmp_path / "t.sptable").n_positions == 12
+    if argv[0] == "export-c":
+        assert "alignas(8)" in (tmp_path / "front.h").read_text()
+
+
+def test_building_the_parser_imports_no_optional_module() -> None:
+    code = (
+        "import sys\n"
+        "import strideplan.cli\n"
+        "strideplan.cli.build_parser().format_help()\n"
+        f"print(sorted(m for m in sys.modules if m.split('.')[0] in {OPTIONAL!r}))\n"
+        "print(sorted(m for m in sys.modules if m.startswith('strideplan.')))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    loaded, ours = (eval(line) for line in proc.stdout.splitlines())
+    assert loaded == []
+    for study in ("hopper", "protraction", "mpc", "topspeed", "voltage", "studies", "sweep"):
+        assert not any(
+            m == f"strideplan.{study}" or m.startswith(f"strideplan.{study}.") for m in ours
+        ), study
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.1, 0.3, 1.0])
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path, delay: float) -> None:
+    """SIGINT while a long verb runs (a protraction of many seeds), ``delay`` seconds after
+    SciPy's libraries appear in the process: during SciPy's imports (where an extension module
+    turns the interrupt into an ImportError) and in the optimiser (where an interrupt landing in
+    a finalizer would be dropped), it ends the verb with one line on stderr and exit code 130."""
+    code = (
+        "import sys\n"
+        "from strideplan.cli import main\n"
+        "print('running', flush=True)\n"
+        "sys.exit(main(sys.argv[1:]))\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, "protraction", "--seeds", "500", "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline() == "running\n"
+        # The verb's work starts after its imports: wait for SciPy's libraries to be mapped
+        # (numpy's own "libscipy_openblas" is not under a scipy/ folder).
+        probe = Path(f"/proc/{proc.pid}/maps")
+        for _ in range(600):
+            if "/scipy/" in probe.read_text() or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        time.sleep(delay)
+        assert proc.poll() is None, "the protraction ended before it was interrupted"
+        proc.send_signal(signal.SIGINT)
+        _out, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert err == "strideplan protraction: interrupted\n"
+    assert "Traceback" not in err
