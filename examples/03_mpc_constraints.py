@@ -31,7 +31,7 @@ print(f"QP {qp.A.shape[0]} x {qp.A.shape[1]}, {qp.A.nnz} nonzeros")
 z = forces.ravel()
 print(f"smallest slack of the demanded forces {np.min(qp.u - qp.A @ z):.4g} (>= 0: inside)")
 
-# The deliverable forces nearest to three times the demand: min |z - 2 z_d|^2 s.t. l <= A z <= u.
+# The deliverable forces nearest to three times the demand: min |z - 3 z_d|^2 s.t. l <= A z <= u.
 target = 3.0 * z
 solver = osqp.OSQP()
 solver.setup(
