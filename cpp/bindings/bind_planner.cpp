@@ -311,9 +311,10 @@ void bind_planner(py::module_& m) {
           },
           "forces"_a.noconvert(), "height"_a, "velocity"_a, "out"_a,
           py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
-          "Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) "
-          "into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a "
-          "Status; never throws. Calls on one planner take turns; `out` belongs to the caller.")
+          "Feasible touchdown of largest effort (least torque for the limits) and its torque "
+          "profile (thesis 5.2.3-5.2.4) into `out`, the GIL released. forces: C-contiguous "
+          "float64 (s, 2) [N]. Returns a Status; never throws. Calls on one planner take turns; "
+          "`out` belongs to the caller.")
       .def(
           "plan_unpacked",
           [](SharedPlanner& p, const py::array& forces, double height, double velocity,

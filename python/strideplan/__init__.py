@@ -2,7 +2,8 @@
 
 The offline step (:func:`tabulate`) computes the four points of each state's force production
 envelope over a leg's workspace; the C++ core (:class:`Planner`) loads the table and, every control
-step, finds the feasible touchdown of least effort and its torque profile (thesis chapter 5).
+step, finds the feasible touchdown of largest effort (least torque for the limits) and its torque
+profile (thesis chapter 5).
 Around it: leg dynamics, stride profiles, force maps and design studies, the motor thermal model,
 protraction optimisation, the one-legged hopper study, and validation in MuJoCo.
 """

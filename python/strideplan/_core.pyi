@@ -645,7 +645,7 @@ class Planner:
         """
     def plan(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
-        Feasible touchdown of least effort and its torque profile (thesis 5.2.3-5.2.4) into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws. Calls on one planner take turns; `out` belongs to the caller.
+        Feasible touchdown of largest effort (least torque for the limits) and its torque profile (thesis 5.2.3-5.2.4) into `out`, the GIL released. forces: C-contiguous float64 (s, 2) [N]. Returns a Status; never throws. Calls on one planner take turns; `out` belongs to the caller.
         """
     def plan_unpacked(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """

@@ -198,7 +198,8 @@ class Leg:
 
         Humerus 0.240 m / 0.200 kg / 9.7e-4 kg m^2, radius + foot 0.320 m / 0.180 kg / 1.5e-3 kg m^2,
         COMs at mid-length; drive inertias 4.7e-3 (shoulder) and 9.9e-4 (knee) kg m^2; HT05001 peak
-        torque 23.2 N m direct at the shoulder and through 5.8:1 at the knee (134.56 N m); friction
+        torque 23.2 N m (the thesis's rounding of 0.334 N m/A x 69.5 A = 23.213 N m, the thermal
+        model's figure) direct at the shoulder and through 5.8:1 at the knee (134.56 N m); friction
         0.9; humerus angle -170..-20 deg, knee bend 10..117 deg (elbow behind the leg line).
         """
         return cls(

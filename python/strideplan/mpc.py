@@ -337,9 +337,9 @@ def setup_problem(
     """The stance QP at ``velocity``: nominal demand, impulses, touchdown, halfspaces.
 
     The touchdown is ``touchdown`` when given, else the planner's choice for the nominal demand
-    (thesis 5.2.3: least effort among the feasible touchdowns); when the planner finds the nominal
-    infeasible, every touchdown is tried and the one of least ``"sdfe"`` cost is taken (or, when
-    ``"sdfe"`` is infeasible at every touchdown, the one of least ``"box"`` cost).
+    (thesis 5.2.3: the feasible touchdown of largest effort, least torque); when the planner finds
+    the nominal infeasible, every touchdown is tried and the one of least ``"sdfe"`` cost is taken
+    (or, when ``"sdfe"`` is infeasible at every touchdown, the one of least ``"box"`` cost).
 
     Raises:
         StrideplanError: the gait does not fit (duty factor, more samples than the table holds).

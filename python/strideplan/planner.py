@@ -76,8 +76,10 @@ class Plan(_PlanFields):
         touchdown_x: shoulder position at touchdown ``x_k`` [m] (shoulder relative to the foot),
             or None.
         torques: (s, 2) actuator torques (shoulder, knee) of the chosen stride [N m], or None.
-        effort: summed effort ``e`` of the chosen stride (thesis 5.2.3; 1 per sample is no
-            effort), or None.
+        effort: the thesis's summed ``e`` of the chosen stride (5.2.3),
+            ``e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2`` per sample: 1 at zero torque, 0 with
+            both torques at their limits, so a larger effort means less torque and the planner
+            picks the feasible touchdown of largest effort; or None.
         capability: the (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside
             the SDFE at ``x_i``). Computed on first access by default (the plan itself uses the
             early-exit search); None when planned with ``capability=False``.
@@ -234,7 +236,7 @@ def _limits(limits: object) -> Any:
 
 
 class Planner:
-    """Stride planner on the C++ core (thesis 5.2.3): touchdown of least effort + torques.
+    """Stride planner on the C++ core (thesis 5.2.3): touchdown of largest effort + torques.
 
     Args:
         table: a :class:`strideplan.Table` (anything with ``to_bytes()``), the bytes of a
@@ -448,7 +450,8 @@ class Planner:
         velocity: float,
         capability: bool | None = None,
     ) -> Plan:
-        """Plan one stride: the feasible touchdown of least actuator effort and its torques.
+        """Plan one stride: the feasible touchdown of largest effort (least torque for the limits,
+        :attr:`Plan.effort`) and its torques.
 
         Args:
             forces: (s, 2) demanded body forces ``(F_x, F_y)`` [N], one row per sample, sampled

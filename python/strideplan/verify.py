@@ -83,7 +83,8 @@ class StrideTorques:
         margins: (s,) signed distance of each sample to its SDFE boundary [N] (positive inside).
         binding: (s,) name of the constraint giving each margin (:data:`CONSTRAINTS`).
         inside: (s,) whether each sample is inside its SDFE.
-        effort: summed effort ``e`` of the stride (docs/design.md, "Effort").
+        effort: summed effort ``e`` of the stride, as :attr:`strideplan.planner.Plan.effort`
+            (``e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2`` per sample: larger means less torque).
     """
 
     touchdown_x: float
@@ -218,7 +219,8 @@ class Verification:
         rel_error: (s,) ``abs_error / max_joint |tau_dynamics|`` (floor 1e-9 N m).
         margins: (s,) SDFE margins at the exact states [N]; ``binding``: (s,) names;
             ``inside``: (s,) SDFE tests.
-        effort: summed effort from the recomputed torques.
+        effort: summed effort ``e`` from the recomputed torques, as
+            :attr:`strideplan.planner.Plan.effort` (larger means less torque).
         refined: the refined stride when ``refine > 1``, else None.
     """
 

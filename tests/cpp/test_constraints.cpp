@@ -94,7 +94,13 @@ TEST_CASE("row names and the constraints they come from") {
   CHECK(strideplan::constraint_of(ConstraintRow::Contact) == Constraint::Contact);
   CHECK(strideplan::constraint_of(ConstraintRow::FrictionForward) == Constraint::Friction);
   CHECK(strideplan::constraint_of(ConstraintRow::FrictionBackward) == Constraint::Friction);
-  CHECK(std::string(strideplan::to_string(ConstraintRow::FrictionBackward)) == "FrictionBackward");
+  // The names are the Python ones (strideplan.constraints.ROW_NAMES, envelope.CONSTRAINTS).
+  CHECK(std::string(strideplan::to_string(ConstraintRow::ShoulderTorqueMax)) ==
+        "shoulder_torque_max");
+  CHECK(std::string(strideplan::to_string(ConstraintRow::FrictionBackward)) == "friction_backward");
+  CHECK(std::string(strideplan::to_string(Constraint::ShoulderTorque)) == "shoulder_torque");
+  CHECK(std::string(strideplan::to_string(Constraint::KneeTorque)) == "knee_torque");
+  CHECK(std::string(strideplan::to_string(Constraint::Load)) == "load");
   static_assert(noexcept(
       strideplan::halfspaces(std::declval<const Envelope&>(), std::declval<Halfspaces&>())));
   static_assert(noexcept(

@@ -48,23 +48,24 @@ enum class ConstraintRow : std::int8_t {
   return Constraint::Unreachable;
 }
 
-/// Name of a row (static storage).
+/// Name of a row (static storage): the snake_case of the enumerator, as the Python names
+/// (strideplan.constraints.ROW_NAMES).
 [[nodiscard]] constexpr const char* to_string(ConstraintRow r) noexcept {
   switch (r) {
     case ConstraintRow::ShoulderTorqueMax:
-      return "ShoulderTorqueMax";
+      return "shoulder_torque_max";
     case ConstraintRow::ShoulderTorqueMin:
-      return "ShoulderTorqueMin";
+      return "shoulder_torque_min";
     case ConstraintRow::KneeTorqueMax:
-      return "KneeTorqueMax";
+      return "knee_torque_max";
     case ConstraintRow::KneeTorqueMin:
-      return "KneeTorqueMin";
+      return "knee_torque_min";
     case ConstraintRow::Contact:
-      return "Contact";
+      return "contact";
     case ConstraintRow::FrictionForward:
-      return "FrictionForward";
+      return "friction_forward";
     case ConstraintRow::FrictionBackward:
-      return "FrictionBackward";
+      return "friction_backward";
   }
   return "unknown";
 }

@@ -44,6 +44,7 @@ struct PlanResult {
   int n_samples = 0;         ///< s of the last call
   int n_positions = 0;       ///< p of the last call (the table's positions)
   Scalar effort = 0.0;       ///< summed effort e over the chosen stride [-] (thesis 5.2.3)
+                             ///< (e = 1 at zero torque, 0 at both limits: larger, less torque)
   Torques torques;           ///< (tau_s, tau_k) per sample of the chosen stride [N m]
   Eigen::VectorXd margins;   ///< signed SDFE margin per sample of the chosen stride [N]
   std::vector<Constraint> binding;  ///< constraint giving each margin
@@ -64,7 +65,8 @@ struct PlanResult {
 /// position x_{k+j}. A touchdown is feasible when every sample is inside its SDFE; among the
 /// feasible ones the planner picks the largest summed effort
 /// `e = (ts_max^2 - ts^2)/(2 ts_max^2) + (tk_max^2 - tk^2)/(2 tk_max^2)` (ties: smallest k) and
-/// returns its torque profile (thesis 5.2.4).
+/// returns its torque profile (thesis 5.2.4): `e` is 1 at zero torque and 0 with both torques at
+/// their limits, so a larger effort means less torque.
 ///
 /// Work (thesis 5.2.3, lines 1152-1153): per call one affine map per position for (h, v), then
 /// a band search of the diagonals, four touchdowns per vector: every touchdown is tested on the

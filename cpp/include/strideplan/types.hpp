@@ -78,21 +78,22 @@ enum class Constraint : std::int8_t {
   Load = 5,            ///< structural load: vertical foot force d_y <= the leg's rated force
 };
 
-/// Name of a constraint (static storage).
+/// Name of a constraint (static storage): the snake_case of the enumerator, as the Python names
+/// (strideplan.envelope.CONSTRAINTS, Plan.binding, Envelope.margin).
 [[nodiscard]] constexpr const char* to_string(Constraint c) noexcept {
   switch (c) {
     case Constraint::ShoulderTorque:
-      return "ShoulderTorque";
+      return "shoulder_torque";
     case Constraint::KneeTorque:
-      return "KneeTorque";
+      return "knee_torque";
     case Constraint::Contact:
-      return "Contact";
+      return "contact";
     case Constraint::Friction:
-      return "Friction";
+      return "friction";
     case Constraint::Unreachable:
-      return "Unreachable";
+      return "unreachable";
     case Constraint::Load:
-      return "Load";
+      return "load";
   }
   return "unknown";
 }

@@ -72,7 +72,8 @@ class ProtractionOptimum:
     Attributes:
         duration: swing time ``t_f`` [s].
         cost: ``J = t_f + w * effort`` [s].
-        effort: ``integral(tau_s^2 + tau_k^2) dt`` [N^2 m^2 s] (thesis 4.2.3).
+        effort: ``integral(tau_s^2 + tau_k^2) dt`` [N^2 m^2 s] (thesis 4.2.3): a cost, larger for
+            a harder swing (unlike the planner's :attr:`strideplan.planner.Plan.effort`).
         knots: actuator torques at the knots (K, 2) [N m], piecewise linear in time.
         knot_times: times of the knots [s].
         trajectory: the re-simulated swing (DOP853), with shoulder reaction forces.

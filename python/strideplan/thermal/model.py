@@ -102,13 +102,18 @@ class MotorThermal:
         """Allied Motion HT05001 (thesis Table 3.3, 4.1): direct-drive shoulder motor.
 
         C = 170.7 J/K and H = 4.802 W/K fitted to the 300 W test, 0.791 ohm terminal to terminal,
-        0.334 N m/A, 69.5 A demagnetisation (23.2 N m), class F 155 C, ambient 23.6 C.
+        0.334 N m/A, 69.5 A demagnetisation, class F 155 C, ambient 23.6 C. Its
+        :attr:`peak_torque` is the product ``0.334 x 69.5 = 23.213 N m``; the thesis quotes it
+        rounded, 23.2 N m (Table 4.1), and that is the leg presets' and the shipped tables'
+        shoulder limit, 0.06 % lower.
         """
         return replace(cls(name="HT05001"), **overrides)
 
     @classmethod
     def ht05001_knee(cls, **overrides: Any) -> MotorThermal:
-        """HT05001 through the knee's 5.8:1 planetary (134.56 N m peak at the joint)."""
+        """HT05001 through the knee's 5.8:1 planetary: :attr:`peak_torque`
+        ``0.334 x 5.8 x 69.5 = 134.64 N m`` at the joint, where the leg presets and the shipped
+        tables use the thesis's rounded ``23.2 x 5.8 = 134.56 N m`` (0.06 % lower)."""
         return replace(cls(name="HT05001 knee 5.8:1", gear_ratio=5.8), **overrides)
 
     # basic quantities --------------------------------------------------------------------------
@@ -119,7 +124,10 @@ class MotorThermal:
 
     @property
     def peak_torque(self) -> float:
-        """Demagnetisation-limited joint torque ``kt * gear_ratio * peak_current`` [N m]."""
+        """Demagnetisation-limited joint torque ``kt * gear_ratio * peak_current`` [N m]: 23.213
+        (shoulder) and 134.64 N m (knee) for the HT05001, 0.06 % above the 23.2 / 134.56 N m of
+        the leg presets (the thesis's rounded 23.2 N m); a budget limited by demagnetisation is
+        those peak limits."""
         return self.kt * self.gear_ratio * self.peak_current
 
     def _start(self, T_start: float | None) -> float:
