@@ -155,8 +155,11 @@ JSON_ARGS: dict[str, list[str]] = {
     "forcemap": ["--configs", "30", "--grid", "40,40", "--max-speed"],
     "compare": ["--variant", "mass:0.1", "--configs", "30", "--no-progress", "--out", "{tmp}"],
     "thermal": ["--duration", "20"],
+    "validate": ["--samples", "5"],
     "protraction": ["--seeds", "1", "--knots", "4", "--steps", "30", "--no-progress"],
     "hopper": ["--disturbance", "mass", "--no-progress"],
+    "study height": ["--heights", "0.45", "--no-progress", "--out", "{tmp}"],
+    "study speed": ["--velocities", "5", "--no-progress", "--out", "{tmp}"],
     "study mpc": ["--speeds", "4", "--repeats", "1"],
     "study top-speed": ["--step", "2"],
     "study voltage": ["--speeds", "3", "--out", "{tmp}"],
@@ -493,3 +496,14 @@ def test_validate_explains_its_columns(capsys: pytest.CaptureFixture[str]) -> No
     legend = out[out.index("columns:") :]
     for column in header.replace("[s]", "").replace("[m]", "").split():
         assert column in legend, column
+
+
+def test_validate_json_holds_both_checks(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = _run(capsys, ["validate", "--samples", "5", "--json"])
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["validated"] is True
+    assert data["planner"]["feasible"] is True
+    assert data["verification"]["min_margin"] > 0
+    assert data["mujoco"]["max_error_pct"] <= 1.0
+    assert len(data["mujoco"]["body_force"]) == len(data["forces"]) == 5

@@ -40,6 +40,7 @@ __all__ = [
     "fail",
     "finite_float",
     "join_list_values",
+    "json_safe",
     "load_leg",
     "note",
     "number_list",
@@ -380,6 +381,18 @@ def _finite(data: Any, where: str = "result") -> None:
     elif isinstance(data, (list, tuple)):
         for v in data:
             _finite(v, where)
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with every NaN and infinity (no such result: a speed past the search range, a
+    friction ratio without a vertical force) as None, for :func:`print_json`."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value
 
 
 def print_json(data: Any) -> None:

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from .._extras import require_extra
 from ..envelope import sdfe_points
 from ..leg import Leg
-from .common import DEFAULT_VELOCITY, add_verb, fail, finite_float
+from .common import DEFAULT_VELOCITY, add_verb, fail, finite_float, json_safe, print_json
 
 __all__ = ["COLUMNS", "add_parser", "run", "stride_demand"]
 
@@ -136,6 +136,11 @@ Exit code 0: feasible and validated (force error <= 1 %, foot inside its frictio
     )
     p.add_argument("--timestep", type=finite_float, default=1e-5, help="MuJoCo time step [s], > 0")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo simulation")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the demand, the plan and both checks as JSON on stdout alone",
+    )
 
 
 def _load_table(path: str | None) -> Any:
@@ -170,50 +175,105 @@ def run(args: argparse.Namespace) -> int:
     c = (x.size - s) // 2 if args.reference is None else int(args.reference)
     if not 0 <= c <= x.size - s:
         return fail(f"--reference must be in [0, {x.size - s}]", "validate")
+    if args.touchdown is not None and not 0 <= args.touchdown <= x.size - s:
+        return fail(f"--touchdown must be in [0, {x.size - s}]", "validate")
     forces = stride_demand(
         leg, x[c : c + s], h, v, peak=args.peak, fore_aft=args.fore_aft, preload=args.preload
     )
     planner = Planner(table, max_samples=max(64, s))
     plan = planner.plan(forces, height=h, velocity=v)
-    print(f"{leg.name} leg, h = {h} m, v = {v} m/s, {s} samples, dt = {plan.dt * 1e3:.3f} ms")
+
+    def say(text: str) -> None:  # the text report; under --json, stdout holds the JSON alone
+        if not args.json:
+            print(text)
+
+    report: dict[str, Any] = {
+        "leg": leg.name,
+        "height": h,
+        "velocity": v,
+        "samples": s,
+        "dt": plan.dt,
+        "forces": forces.tolist(),
+        "planner": {
+            "feasible": plan.feasible,
+            "touchdown": plan.touchdown,
+            "touchdown_x": plan.touchdown_x,
+            "effort": plan.effort,
+        },
+    }
+    say(f"{leg.name} leg, h = {h} m, v = {v} m/s, {s} samples, dt = {plan.dt * 1e3:.3f} ms")
     ok = plan.feasible
     target: Any = plan
     if args.touchdown is not None:
         k = int(args.touchdown)
-        if not 0 <= k <= x.size - s:
-            return fail(f"--touchdown must be in [0, {x.size - s}]", "validate")
         target = stride_torques(leg, forces, h, v, float(x[k]), float(table.dx))
         ok = target.feasible
-        print(
+        report["forced"] = {
+            "touchdown": k,
+            "touchdown_x": float(x[k]),
+            "inside": target.inside.tolist(),
+            "margins": target.margins.tolist(),
+            "binding": list(target.binding),
+        }
+        say(
             f"planner: feasible = {plan.feasible}, touchdown = {plan.touchdown}; "
             f"forced touchdown {k} (x = {x[k]:+.4f} m): inside SDFE = {target.feasible}"
         )
         for j in np.flatnonzero(~target.inside):
-            print(
+            say(
                 f"  sample {j}: outside the SDFE, binding {target.binding[j]}, "
                 f"margin {target.margins[j]:.2f} N"
             )
     elif not plan.feasible:
-        print("planner: no feasible touchdown for this demand (use --touchdown K to force one)")
-        return 1
+        say("planner: no feasible touchdown for this demand (use --touchdown K to force one)")
+        return _done(args, report, ok=False)
     else:
-        print(
+        say(
             f"planner: touchdown {plan.touchdown} (x = {plan.touchdown_x:+.4f} m), "
             f"effort {plan.effort:.3f}"
         )
         ver = verify_plan(leg, plan, forces, h, v, refine=args.refine, interpolate="foot")
-        print(ver.summary())
+        report["verification"] = {
+            "feasible": bool(ver.feasible),
+            "max_abs_error": float(ver.abs_error.max()),
+            "max_rel_error": float(ver.rel_error.max()),
+            "min_margin": float(ver.margins.min()),
+            "margins": ver.margins.tolist(),
+            "binding": list(ver.binding),
+        }
+        say(ver.summary())
         ok = ok and ver.feasible
     if args.no_mujoco:
-        return 0 if ok else 1
+        return _done(args, report, ok=ok)
     from ..mujoco_model import validate_in_mujoco
 
     val = validate_in_mujoco(leg, target, forces, h, v, timestep=args.timestep)
-    print(f"MuJoCo ({val.steps} steps of {val.timestep:.3e} s):")
-    print(val.table())
-    print(COLUMNS)
+    report["mujoco"] = {
+        "steps": val.steps,
+        "timestep": val.timestep,
+        "max_error_pct": val.max_error_pct,
+        "max_friction_ratio": val.max_friction_ratio,
+        "mu": val.mu,
+        "foot_drift": val.foot_drift,
+        "t": val.t.tolist(),
+        "torques": val.torques.tolist(),
+        "body_force": val.body_force.tolist(),
+        "foot_force": val.foot_force.tolist(),
+        "error_pct": val.error_pct.tolist(),
+        "in_cone": val.in_cone.tolist(),
+    }
+    say(f"MuJoCo ({val.steps} steps of {val.timestep:.3e} s):")
+    say(val.table())
+    say(COLUMNS)
     if args.touchdown is None:
         if h not in set(np.asarray(table.heights).tolist()):
-            print("note: h lies between table rows, where the table's envelope is interpolated")
+            say("note: h lies between table rows, where the table's envelope is interpolated")
         ok = ok and val.max_error_pct <= 1.0 and bool(np.all(val.in_cone))
+    return _done(args, report, ok=ok)
+
+
+def _done(args: argparse.Namespace, report: dict[str, Any], *, ok: bool) -> int:
+    """Print the JSON report under ``--json``; the exit code: 0 validated, 1 not."""
+    if args.json:
+        print_json(json_safe({**report, "validated": ok}))
     return 0 if ok else 1

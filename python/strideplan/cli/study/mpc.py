@@ -14,9 +14,8 @@ imports no study module.
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from ..._extras import require_extra
 from ...envelope import RATED_LOAD_FRONT
@@ -27,6 +26,7 @@ from ..common import (
     check_figure,
     check_output_file,
     finite_float,
+    json_safe,
     load_leg,
     print_json,
 )
@@ -147,17 +147,6 @@ Needs the mpc extra (OSQP, SciPy) and, for the replays, the validate extra (MuJo
     p.add_argument("--csv", default=None, help="write the rows as CSV")
 
 
-def _clean(value: Any) -> Any:
-    """JSON-safe: NaN and infinity as null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    return value
-
-
 @reports_bad_input("study mpc")
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study mpc``: the table on stdout (or JSON), the CSV and the figure."""
@@ -201,7 +190,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.json:
         print_json(
-            _clean(
+            json_safe(
                 {
                     "sdfe_limit": study.sdfe_limit,
                     "first_infeasible": study.first_infeasible,

@@ -8,7 +8,7 @@ import argparse
 
 from ..common import add_list_option, add_verb, finite_float, load_leg, show_progress
 from ..legs import check_stride_height, figure_and_csv, reports_bad_input, speed
-from .height import add_output_options
+from .height import add_output_options, report
 
 __all__ = ["add_parser", "run"]
 
@@ -56,5 +56,5 @@ def run(args: argparse.Namespace) -> int:
         csv_path=csv_path,
         progress=show_progress(args),
     )
-    print(f"{len(st.rows)} rows; wrote {csv_path} and {fig}")
+    report(args, st.rows, csv_path, fig)
     return 0
