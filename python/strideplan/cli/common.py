@@ -88,6 +88,14 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             shown = f"{default:g}" if isinstance(default, float) else str(default)
         return f"{text} (default: {shown.replace('%', '%%')})"
 
+    def _format_args(self, action: argparse.Action, default_metavar: str) -> str:
+        """A list option's values as its one metavar (``--x START,STOP,COUNT``), not as
+        argparse's ``X [X ...]`` for several values."""
+        if isinstance(action, ListAction):
+            (metavar,) = self._metavar_formatter(action, default_metavar)(1)
+            return f"[{metavar}]" if action.allow_empty else str(metavar)
+        return super()._format_args(action, default_metavar)
+
 
 def add_verb(
     subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
