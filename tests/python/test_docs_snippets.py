@@ -140,6 +140,7 @@ def _page_table_rows(page: str, first_cells: tuple[str, ...]) -> list[str]:
 APPENDED: dict[tuple[str, str], str] = {
     ("README.md", "planner.plan(forces"): """
 import os
+assert s == 34  # the comment's figure
 assert plan.feasible
 assert plan.torques.shape == (len(forces), 2)
 assert np.all(np.abs(plan.torques) <= np.array(table.limits))
@@ -149,7 +150,30 @@ assert A.shape == (len(forces), 7, 2) and qp.A.shape == (7 * len(forces), 2 * le
     ("README.md", "force_map(leg"): """
 import os
 assert fm.propulsive_area > 0
+assert f"{max_speed(leg):.1f}" == "29.6"  # the comment's force-map figure
 assert os.path.getsize("map.png") > 10_000
+""",
+    ("docs/mpc.md", "mpc.mpc_study("): """
+import os
+assert repr(mpc.check(leg, prob, sol.forces)).startswith(
+    "MpcCheck(peak tau/limit 1.000, 0/25 samples over"
+)
+assert os.path.getsize("mpc.png") > 10_000
+""",
+    ("docs/protraction.md", "protraction_speeds(sp.Leg.front()"): """
+assert res.best.min_foot_height >= -1e-4  # above the ground, to height_tol
+assert [r.v for r in sweep] == [2.0, 5.0, 8.0, 10.0]
+""",
+    ("docs/sweeps.md", "plot_scatter_matrix("): """
+import os
+assert len(res.column("top_speed")) == 64
+assert os.path.getsize("parallel.png") > 10_000 and os.path.getsize("matrix.png") > 10_000
+""",
+    ("docs/sweeps.md", 'register_metric("leg_length"'): """
+if __name__ == "__main__":
+    res = sweep.read_results("out.parquet")
+    assert len(res.column("leg_length")) == 256
+    assert set(res.table.column("status").to_pylist()) <= {"ok", "invalid"}
 """,
     ("docs/constraints.md", "solver.update("): """
 assert plan.feasible and res.info.status == "solved", res.info.status
@@ -169,11 +193,6 @@ assert np.all(np.asarray(lo) < np.asarray(hi))
 assert f"{g.rms():.2f} {g.mean_dissipation(m.R):.1f}" == "20.06 318.4"  # the comments' figures
 assert m.time_to_limit_profile(g, 23.6, method="simulate") == float("inf")
 assert f"{T:.1f}" == "24.3"
-""",
-    ("docs/mpc.md", "mpc.check(leg, prob, sol.forces)"): """
-assert repr(mpc.check(leg, prob, sol.forces)).startswith(
-    "MpcCheck(peak tau/limit 1.000, 0/25 samples over"
-)
 """,
 }
 
