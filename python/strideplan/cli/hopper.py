@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._extras import require_extra
 from ..errors import HopperError, StrideplanError
@@ -22,6 +22,9 @@ from .common import (
     require_figures,
     show_progress,
 )
+
+if TYPE_CHECKING:
+    from ..hopper import Disturbance
 
 __all__ = ["DISTURBANCE_NAMES", "add_parser", "run"]
 
@@ -130,14 +133,17 @@ def run(args: argparse.Namespace) -> int:
         args.speed,
         damping_ratio=args.damping_ratio,
     )
-    studies: Any = kinds
+
+    def study(kind: Disturbance) -> Any:
+        return hopper_study(kind, design=design, force_during=args.force_during)
+
     if show_progress(args):
         from tqdm import tqdm
 
-        studies = tqdm(kinds, desc="hopper studies", unit="study")
-    results = [
-        hopper_study(kind, design=design, force_during=args.force_during) for kind in studies
-    ]
+        with tqdm(kinds, desc="hopper studies", unit="study") as bar:  # closed on Ctrl-C too
+            results = [study(kind) for kind in bar]
+    else:
+        results = [study(kind) for kind in kinds]
     figures = {}
     if out_dir is not None:
         for r in results:
