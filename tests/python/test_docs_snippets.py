@@ -41,6 +41,8 @@ from pathlib import Path
 
 import pytest
 
+import strideplan
+
 ROOT = Path(__file__).resolve().parents[2]
 RUN_LANGS = {"python": "python", "bash": "bash", "sh": "bash", "shell": "bash", "console": "bash"}
 TEXT_LANGS = {"text"}
@@ -260,8 +262,10 @@ def _checks_of(block: Block) -> tuple[str, Callable[[str, Path], None] | None]:
 
 def _bin_dir(tmp: Path) -> Path:
     """A folder with this interpreter as ``python``/``python3`` and its ``strideplan`` script."""
-    entry = Path(sysconfig.get_path("scripts")) / "strideplan"
-    assert entry.is_file(), f"no strideplan script beside {sys.executable}: pip install the package"
+    schemes = (sysconfig.get_default_scheme(), sysconfig.get_preferred_scheme("user"))
+    scripts = [Path(sysconfig.get_path("scripts", scheme)) / "strideplan" for scheme in schemes]
+    entry = next((s for s in scripts if s.is_file()), None)
+    assert entry, f"no strideplan script in {[str(s.parent) for s in scripts]}: pip install it"
     bin_dir = tmp / "bin"
     bin_dir.mkdir()
     for name in ("python", "python3"):
@@ -305,6 +309,9 @@ def test_page_blocks_run(page: Path, tmp_path: Path) -> None:
         shutil.copytree(ROOT / folder, work / folder, ignore=NOT_COPIED)
     env = dict(os.environ, MPLBACKEND="Agg")
     env["PATH"] = os.pathsep.join([str(_bin_dir(tmp_path)), env.get("PATH", "")])
+    # the package this test imports, wherever it comes from
+    package_root = str(Path(strideplan.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [package_root, env.get("PYTHONPATH")]))
     for index, block in enumerate(BLOCKS[page]):
         if block.runs_here:
             start = time.perf_counter()
