@@ -49,11 +49,11 @@ from numpy.typing import NDArray
 from .constraints import osqp_layout
 from .errors import StrideplanError, UnreachableStateError
 from .forcemap import DEFAULT_HEIGHT
+from .outputs import write_csv as write_rows
 from .planner import Planner
 from .plot.common import check_figure_path
 from .plot.mpc import plot_mpc_study
 from .profiles import FORE_AFT_RATIO, StrideProfile, cubic_fore_aft, from_gait
-from .studies import write_csv as _write_rows
 from .tabulate import Table, load_table
 from .verify import stride_torques
 
@@ -783,4 +783,4 @@ def mpc_study(
 
 def write_csv(study: MpcStudy, path: str | Path) -> Path:
     """Write the study's rows (one per speed and variant) as CSV."""
-    return _write_rows(study.rows, path)
+    return write_rows(study.rows, path)

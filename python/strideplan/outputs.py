@@ -9,15 +9,17 @@ existing file as it was. Folders are never created: a missing folder is an error
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import os
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from .errors import OutputPathError
 
-__all__ = ["FIGURE_SUFFIXES", "atomic_write", "check_output", "check_output_dir"]
+__all__ = ["FIGURE_SUFFIXES", "atomic_write", "check_output", "check_output_dir", "write_csv"]
 
 #: File types of figures, chosen by the path's suffix.
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
@@ -103,3 +105,16 @@ def atomic_write(
             raise
         raise OutputPathError(f"cannot write {str(p)!r}: {exc.strerror or exc}") from exc
     return p
+
+
+def write_csv(rows: Sequence[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
+    """Write rows of metrics as CSV (header from the first row's keys, floats to 6 significant
+    digits) atomically, replacing an existing file; the folder must exist
+    (:class:`~strideplan.errors.OutputPathError`)."""
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=list(rows[0]))
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    data = text.getvalue().encode()
+    return atomic_write(path, lambda fh: fh.write(data))

@@ -17,8 +17,6 @@ stderr by default, ``progress=False`` for none, or a callable ``progress(done, t
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -41,7 +39,7 @@ from .forcemap import (
     workspace_states,
 )
 from .leg import Leg, Link
-from .outputs import atomic_write
+from .outputs import write_csv
 from .plot.common import figure, finish
 from .plot.envelope import (
     MAX_OUTLINES,
@@ -52,6 +50,7 @@ from .plot.envelope import (
 )
 from .progress import ProgressArg, track
 from .stance import stride_states
+from .thermal import KNEE_GEAR_RATIO
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -73,7 +72,7 @@ SPEEDS = (2.0, 5.0, 10.0, 15.0)
 #: Vertical force [N] at which the along-stride fore-aft range is reported.
 FY_REF = 500.0
 #: Knee gear ratio of the seed front leg (HT05001 through a 5.8:1 planetary).
-SEED_KNEE_RATIO = 5.8
+SEED_KNEE_RATIO = KNEE_GEAR_RATIO
 
 
 @dataclass(repr=False)
@@ -94,18 +93,6 @@ class Study:
             f"Study(rows={len(self.rows)} [{shown}], maps={len(self.maps)}, "
             f"files={files or 'none'})"
         )
-
-
-def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Write rows of metrics as CSV (header from the first row's keys) atomically, replacing an
-    existing file; the folder must exist (:class:`~strideplan.errors.OutputPathError`)."""
-    text = io.StringIO(newline="")
-    w = csv.DictWriter(text, fieldnames=list(rows[0]))
-    w.writeheader()
-    for r in rows:
-        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    data = text.getvalue().encode()
-    return atomic_write(path, lambda fh: fh.write(data))
 
 
 def _save(study: Study, figure_path: str | Path | None, csv_path: str | Path | None) -> Study:

@@ -36,13 +36,13 @@ from .errors import StrideplanError
 from .forcemap import DEFAULT_HEIGHT, max_speed
 from .leg import Leg
 from .mpc import MpcGait, touchdowns
+from .outputs import write_csv as write_rows
 from .planner import Planner
 from .stance import reachable_x, stride_states
-from .studies import SEED_KNEE_RATIO
-from .studies import write_csv as _write_rows
 from .summary import summary_repr
 from .supply import Supply
 from .tabulate import Table, tabulate
+from .thermal import KNEE_GEAR_RATIO
 
 __all__ = [
     "DEFAULT_DX",
@@ -121,7 +121,7 @@ def supply_planner(
 
 
 def scaled_drive_inertia(
-    leg: Leg, *, rotor_inertia: float = ROTOR_INERTIA, ratio: float = SEED_KNEE_RATIO
+    leg: Leg, *, rotor_inertia: float = ROTOR_INERTIA, ratio: float = KNEE_GEAR_RATIO
 ) -> Leg:
     """``leg`` with the N^2-scaled rotor inertia at its geared joints (docs/top-speed.md).
 
@@ -308,7 +308,7 @@ class TopSpeedStudy:
 
     def write_csv(self, path: str | Path) -> Path:
         """Write the rows as CSV (atomically); returns the path."""
-        return _write_rows(self.rows, path)
+        return write_rows(self.rows, path)
 
 
 def default_forcemap_criteria(

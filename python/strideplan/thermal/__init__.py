@@ -43,9 +43,10 @@ from __future__ import annotations
 
 from .currents import CurrentProfile, gallop_current, half_sine_rms
 from .estimator import ThermalEstimator
-from .model import MotorThermal, ThermalFit, TorqueLimit, thermal_torque_limits
+from .model import KNEE_GEAR_RATIO, MotorThermal, ThermalFit, TorqueLimit, thermal_torque_limits
 
 __all__ = [
+    "KNEE_GEAR_RATIO",
     "CurrentProfile",
     "MotorThermal",
     "ThermalEstimator",

@@ -17,7 +17,10 @@ from .estimator import ThermalEstimator
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["MotorThermal", "ThermalFit", "TorqueLimit", "thermal_torque_limits"]
+__all__ = ["KNEE_GEAR_RATIO", "MotorThermal", "ThermalFit", "TorqueLimit", "thermal_torque_limits"]
+
+#: Gear ratio of the thesis's knee drive: the HT05001 through a 5.8:1 planetary (thesis 3.2, 4.1).
+KNEE_GEAR_RATIO = 5.8
 
 Shape = Literal["half_sine", "square"]
 Method = Literal["mean", "simulate"]
@@ -114,7 +117,7 @@ class MotorThermal:
         """HT05001 through the knee's 5.8:1 planetary: :attr:`peak_torque`
         ``0.334 x 5.8 x 69.5 = 134.64 N m`` at the joint, where the leg presets and the shipped
         tables use the thesis's rounded ``23.2 x 5.8 = 134.56 N m`` (0.06 % lower)."""
-        return replace(cls(name="HT05001 knee 5.8:1", gear_ratio=5.8), **overrides)
+        return replace(cls(name="HT05001 knee 5.8:1", gear_ratio=KNEE_GEAR_RATIO), **overrides)
 
     # basic quantities --------------------------------------------------------------------------
     @property
