@@ -299,9 +299,17 @@ def _run(block: Block, work: Path, env: dict[str, str], index: int) -> str:
 
 
 RUN_PAGES = [p for p in PAGES if any(b.runs_here for b in BLOCKS[p])]
+# Pages whose examples are whole studies (a 256-design sweep, protraction over four speeds): a
+# minute or more each, so they carry the ``long`` mark, which ``python -m pytest`` deselects
+# (pyproject.toml) and CI's "long examples" step runs (``pytest -m long``).
+LONG_PAGES = {ROOT / "docs" / "sweeps.md", ROOT / "docs" / "protraction.md"}
 
 
-@pytest.mark.parametrize("page", RUN_PAGES, ids=[str(p.relative_to(ROOT)) for p in RUN_PAGES])
+@pytest.mark.parametrize(
+    "page",
+    [pytest.param(p, marks=[pytest.mark.long] if p in LONG_PAGES else []) for p in RUN_PAGES],
+    ids=[str(p.relative_to(ROOT)) for p in RUN_PAGES],
+)
 def test_page_blocks_run(page: Path, tmp_path: Path) -> None:
     work = tmp_path / "work"
     work.mkdir()
