@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Consumer checks (STYLE 4.6/4.10): build cpp/examples/plan_stride.cpp against strideplan
+# Consumer checks: build cpp/examples/plan_stride.cpp against strideplan
 #   1. installed to a temporary prefix and found with find_package(strideplan CONFIG), and
 #   2. added with add_subdirectory,
 # then run both on a table; and cpp/examples/plan_embedded.cpp with the same table compiled in

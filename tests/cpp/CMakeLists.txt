@@ -36,7 +36,7 @@ target_link_libraries(strideplan_test_stance PRIVATE strideplan::offline)
 target_compile_definitions(strideplan_test_table_view
                            PRIVATE STRIDEPLAN_TABLES_DIR="${PROJECT_SOURCE_DIR}/tables")
 
-# A throw in any public header fails this build (STYLE 4.5).
+# A throw in any public header fails this build.
 add_executable(strideplan_test_no_exceptions_tu test_no_exceptions_tu.cpp)
 target_link_libraries(strideplan_test_no_exceptions_tu PRIVATE strideplan::strideplan)
 target_compile_options(strideplan_test_no_exceptions_tu PRIVATE -fno-exceptions)

@@ -1,6 +1,6 @@
 /// @file alloc_counter.hpp
 /// Counting replacements of every global operator new/delete form for the allocation tests
-/// (STYLE 4.4: prove "no allocation" by counting): g_allocs counts allocations, g_frees the
+/// ("no allocation" proved by counting): g_allocs counts allocations, g_frees the
 /// frees of non-null pointers. Include it in exactly one translation unit of a test executable.
 #pragma once
 

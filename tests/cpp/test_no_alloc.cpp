@@ -1,4 +1,4 @@
-// Proves plan() (and the envelope hot path) never touches the heap (STYLE 4.4): every global
+// Proves plan() (and the envelope hot path) never touches the heap: every global
 // operator new/delete form is replaced by a counting one, EIGEN_RUNTIME_NO_MALLOC makes Eigen
 // assert on any allocation in this TU, and 1000 calls per path (feasible, infeasible, every error
 // status; full capability on and off; on and between height rows) must allocate nothing.
@@ -149,7 +149,7 @@ TEST_CASE("envelope lookup, contains, torques, margin allocate nothing") {
 TEST_CASE("a table used in place: validation, layout and plan allocate nothing") {
   // The bytes in caller-owned, 8-byte aligned memory (as in flash or a static array), and the
   // planner layout in a caller-owned array: only the Planner's own workspace is allocated, once,
-  // at its construction (STYLE 4.2), between the counted phases.
+  // at its construction, between the counted phases.
   const auto file = sptest::write_table(sptest::synthetic_spec(3, 50, {2 * 50 + 49}));
   std::vector<std::uint64_t> words((file.size() + 7) / 8);
   std::memcpy(words.data(), file.data(), file.size());

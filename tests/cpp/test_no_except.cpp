@@ -1,4 +1,4 @@
-// Compile-time proof that the hot path cannot throw (STYLE 4.5): static_assert(noexcept(...))
+// Compile-time proof that the hot path cannot throw: static_assert(noexcept(...))
 // on plan (both overloads), the envelope test, lookup and loaders. The companion TU
 // test_no_exceptions_tu.cpp builds the umbrella header with -fno-exceptions.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN

@@ -1,6 +1,6 @@
 /// @file test_thermal.cpp
 /// ThermalEstimator (thesis 4.1, eq. 4.2/4.3): closed-form step response, variable step, error
-/// statuses, noexcept at compile time, and zero heap allocations per update (STYLE 4.4).
+/// statuses, noexcept at compile time, and zero heap allocations per update.
 /// Cross-validated against: eq. 4.3 in closed form, the thesis's 300 W test (39 s -> +41.6 K).
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>

@@ -115,6 +115,7 @@ def test_design_notes_cited_sections_exist() -> None:
     for path in _sources():
         text = path.read_text(encoding="utf-8", errors="replace")
         assert "DESIGN" + ".md" not in text, f"{path} cites a file that does not exist"
+        assert not re.search("STYLE" + r" \d", text), f"{path} cites a style guide outside the repo"
         for m in re.finditer(r'docs/design\.md,?\s+"([^"]+)"', text):
             cited.add(" ".join(m.group(1).split()))
     assert cited, "no section of docs/design.md is cited"

@@ -152,7 +152,7 @@ def test_cli_json_and_bad_input(tmp_path, capsys) -> None:
         ["study", "mpc", "--plot", str(tmp_path / "x.gif")],
         ["study", "mpc", "--csv", str(tmp_path / "no" / "x.csv")],
         ["study", "mpc", "--speeds", "20"],
-        ["study", "height", "--json"],
+        ["study", "height", "--mass", "50"],  # an option of another study kind
     ):
         assert main(argv) == 2
         captured = capsys.readouterr()

@@ -98,7 +98,7 @@ struct Halfspaces {
 using ConstraintMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, 2, Eigen::RowMajor>;
 
 /// Caller-owned halfspaces of a stride (thesis 5.2.3: sample j at position x_{k+j}), sized once
-/// (STYLE 4.2); Planner::constraints fills the first `n_samples` samples.
+///; Planner::constraints fills the first `n_samples` samples.
 struct ConstraintRows {
   ConstraintRows() = default;
   /// Allocates storage for up to `max_samples` samples (kConstraintRows rows each).

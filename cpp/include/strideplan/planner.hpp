@@ -27,7 +27,7 @@ struct PlanOptions {
   bool full_capability = false;
 };
 
-/// Result of one plan() call, owned by the caller and sized once from a Capacity (STYLE 4.2).
+/// Result of one plan() call, owned by the caller and sized once from a Capacity.
 /// Only the first `n_samples` rows of `torques`, `margins`, `binding` are meaningful, and only
 /// when `feasible`.
 struct PlanResult {

@@ -57,7 +57,7 @@ inline constexpr Scalar kMaxTorqueLimit = 1e6;
   return torque_limit_valid(l.ts_max) && torque_limit_valid(l.tk_max);
 }
 
-/// Sizes a planner and its results are built for (STYLE 4.2): nothing is resized in `plan()`.
+/// Sizes a planner and its results are built for: nothing is resized in `plan()`.
 struct Capacity {
   int positions = 0;  ///< most table positions `p` a plan may use
   int samples = 0;    ///< most force samples `s` per profile

@@ -1,8 +1,8 @@
 """``strideplan plan``: plan a stride from a table and show the touchdown, torques and margins.
 
-The C++ core picks the feasible touchdown of least actuator effort (thesis 5.2.3-5.2.4) for a
-demanded body-force profile, sized from a gait (eq. 1.1/1.2) or read from a CSV. An infeasible
-stride is explained by its first failure (:func:`first_failure`): the touchdown closest to
+The C++ core picks the feasible touchdown of largest effort (the summed e of thesis 5.2.3: 1 per
+sample at zero torque, 0 at the limits) for a demanded body-force profile, sized from a gait
+(eq. 1.1/1.2) or read from a CSV. An infeasible stride is explained by its first failure (:func:`first_failure`): the touchdown closest to
 feasible (the most leading samples held, then the smallest violation of the next one) and the
 constraint the next sample breaks there, from the planner's own halfspace rows.
 """
@@ -31,7 +31,7 @@ from .common import (
     print_json,
 )
 
-__all__ = ["MAX_SAMPLES", "add_parser", "demand_profile", "first_failure", "read_forces", "run"]
+__all__ = ["MAX_SAMPLES", "add_parser", "demand_profile", "first_failure", "run"]
 
 # A 30 kg quadruped galloping: one leg in stance on average, duty factor 0.2, 2.5 strides/s
 # (stance 80 ms, thesis 4.1 and 1.2.4). Sized by the impulse balance of eq. 1.1/1.2.
@@ -51,7 +51,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="plan a stride from a table: touchdown, torque profile, margins",
         description="""\
 Plan one stride: find the touchdown from which the leg delivers a demanded body-force
-profile within its torque limits and friction cone, with the least actuator effort, and
+profile within its torque limits and friction cone, with the least torque (the largest
+effort, the summed e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2 per sample), and
 print the joint torques, the margin of every sample to its envelope and the binding
 constraint. The demand is sized from a gait (body mass, legs in stance, duty factor,
 stride frequency) on top of the leg's own F_zf along the stride, or read from a CSV.
@@ -292,26 +293,6 @@ def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | No
     return best
 
 
-def read_forces(path: Path) -> NDArray[np.float64]:
-    """Demanded body forces (s, 2) [N] from a CSV of ``Fx,Fy`` rows (optional header line)."""
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StrideplanError(f"cannot read forces from {str(path)!r}: {exc}") from exc
-    rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-    if rows and not any(c.isdigit() for c in rows[0].split(",")[0]):
-        rows = rows[1:]  # a header such as "Fx,Fy"
-    if not rows:
-        raise StrideplanError(f"{str(path)!r} holds no force samples: write one Fx,Fy row each")
-    try:
-        forces = np.array([[float(v) for v in r.split(",")] for r in rows], dtype=np.float64)
-    except ValueError as exc:
-        raise StrideplanError(f"{str(path)!r}: every row must be two numbers Fx,Fy: {exc}") from exc
-    if forces.ndim != 2 or forces.shape[1] != 2:
-        raise StrideplanError(f"{str(path)!r}: every row must hold two numbers, Fx,Fy [N]")
-    return forces
-
-
 def _json_failure(fail: dict[str, Any] | None) -> dict[str, Any] | None:
     """:func:`first_failure` for JSON: an unreachable state's margin (-inf) as null."""
     if fail is None:
@@ -330,6 +311,8 @@ def run(args: argparse.Namespace) -> int:
     table.check_velocity(args.velocity)  # range errors first: they say what to fix
     table.row_blend(args.height)
     if args.forces is not None:
+        from ..profiles import read_forces
+
         forces = read_forces(args.forces)
     else:
         drag = tuple(args.drag) if args.drag else None

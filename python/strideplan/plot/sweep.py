@@ -31,18 +31,11 @@ _BOX = {"boxstyle": "square,pad=0.1", "facecolor": "white", "edgecolor": "none",
 
 
 def axis_label(results: SweepResults, column: str) -> str:
-    """``column [unit]``: a parameter's unit, or the unit its metric declares
-    (:func:`strideplan.sweep.metrics.column_unit`); a text column (``motor``) and a column of
-    no declared unit by name alone."""
-    from ..sweep.metrics import column_unit
-    from ..sweep.space import parameter_unit
-
-    if column in results.parameters:
-        unit: str | None = parameter_unit(column)
-        if unit == "name":
-            return column
-    else:
-        unit = column_unit(column)
+    """``column [unit]`` (:meth:`strideplan.sweep.results.SweepResults.unit`); a text column
+    (``motor``) and a column of no declared unit by name alone."""
+    unit = results.unit(column)
+    if unit == "name":
+        return column
     return f"{column} [{unit}]" if unit else column
 
 

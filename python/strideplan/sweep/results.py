@@ -20,7 +20,8 @@ from numpy.typing import NDArray
 
 from ..errors import SweepConfigError, SweepDatasetError
 from .execution import META, PART_GLOB, meta_path
-from .metrics import speed_tag
+from .metrics import column_unit, speed_tag
+from .space import parameter_unit
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -74,6 +75,13 @@ class SweepResults:
             f"SweepResults({len(self)} designs: {counts['ok']} ok, {counts['invalid']} invalid, "
             f"{counts['error']} error; parameters {self.parameters})"
         )
+
+    def unit(self, column: str) -> str | None:
+        """A column's unit: a parameter's (``"1"`` for a ratio, ``"name"`` for ``motor``), or the
+        one its metric declares (:func:`strideplan.sweep.metrics.column_unit`); None if none."""
+        if column in self.parameters:
+            return parameter_unit(column)
+        return column_unit(column)
 
     def column(self, name: str) -> NDArray[Any]:
         """One column as a numpy array (floats, or objects for text columns)."""

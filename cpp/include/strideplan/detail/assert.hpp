@@ -1,6 +1,6 @@
 /// @file detail/assert.hpp
 /// STRIDEPLAN_ASSERT: programmer-error checks active in Debug builds, compiled out with NDEBUG.
-/// Never an exception (STYLE 4.5): a failed assertion aborts.
+/// Never an exception: a failed assertion aborts.
 #pragma once
 
 #include <cstdio>
