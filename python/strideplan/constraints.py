@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._extras import require_extra
 from .envelope import ROW_CONSTRAINT_CODES, ROW_CONSTRAINTS, ROW_NAMES, Halfspaces
 from .errors import NonFiniteError, ShapeError
 
@@ -72,7 +73,9 @@ def osqp_layout(A: ArrayLike | Halfspaces, b: ArrayLike | None = None) -> OsqpLa
     Raises:
         ShapeError: shapes are not (s, m, 2) and (s, m) with s >= 1, or not real numbers.
         NonFiniteError: ``A`` or ``b`` holds NaN or infinity.
+        MissingExtraError: scipy is not installed (the ``mpc`` extra).
     """
+    require_extra("mpc", "scipy", needed_by="osqp_layout")
     import scipy.sparse  # loaded on first use: `import strideplan` stays quick
 
     if b is None:

@@ -65,9 +65,8 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
+from ._extras import require_extra
 from .errors import HopperError, NonFiniteError
 from .plot.hopper import plot_hopper_study
 from .summary import summary_repr
@@ -228,6 +227,8 @@ def _stance(
     ``continue_until``: do not stop at lift-off but keep the leg attached (it may pull) until
     that time; used to extend the nominal force profile past lift-off for the damper command.
     """
+    from scipy.integrate import solve_ivp
+
     l0, g = design.leg_length, design.gravity
     b = design.damping
     fdx, fdy = body_force
@@ -359,6 +360,9 @@ def design_hopper(
     damping of the body on the spring's stiffness) and its command ``ldot_c(t)`` reproduces the
     spring's force profile on the nominal stride.
     """
+    require_extra("studies", "scipy", needed_by="design_hopper")
+    from scipy.optimize import brentq
+
     m = _positive("mass", mass)
     l0 = _positive("leg_length", leg_length)
     angle = float(touchdown_angle)
@@ -445,6 +449,7 @@ def simulate_hop(
     Stance is integrated by ``scipy.integrate.solve_ivp`` (DOP853, rtol 1e-11) with a terminal
     lift-off event (leg force falls to zero); flights are closed-form ballistic arcs.
     """
+    require_extra("studies", "scipy", needed_by="simulate_hop")
     if impedance not in ("spring", "damper"):
         raise HopperError(f"impedance must be 'spring' or 'damper', got {impedance!r}")
     d = design if design is not None else design_hopper()
@@ -576,6 +581,7 @@ def hopper_study(
         force_during: for the force disturbances, ``"stride"`` (default) or ``"stance"``
             (:func:`simulate_hop`).
     """
+    require_extra("studies", "scipy", needed_by="hopper_study")
     if disturbance not in DISTURBANCES:
         raise HopperError(f"disturbance must be one of {sorted(DISTURBANCES)}, got {disturbance!r}")
     label, unit, default = DISTURBANCES[disturbance]

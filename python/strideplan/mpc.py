@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ._extras import require_extra
 from .constraints import osqp_layout
 from .errors import StrideplanError, UnreachableStateError
 from .forcemap import DEFAULT_HEIGHT
@@ -345,7 +346,10 @@ def setup_problem(
         StrideplanError: the gait does not fit (duty factor, more samples than the table holds).
         HeightOutOfRangeError, VelocityOutOfRangeError, TouchdownOutOfRangeError: see
             :mod:`strideplan.errors`.
+        MissingExtraError: osqp or scipy is not installed (the ``mpc`` extra): the touchdown
+            search solves QPs.
     """
+    require_extra("mpc", "osqp", "scipy", needed_by="setup_problem")
     g = gait if gait is not None else MpcGait()
     v = float(velocity)
     h = float(height)
@@ -405,6 +409,7 @@ def best_touchdown(
     """Least peak ``|tau| / tau_max`` (direct dynamics) of ``variant`` over every touchdown, and
     the touchdown attaining it (``(inf, None)`` if no touchdown is feasible): whether any foot
     placement would have kept the variant's solution inside the torque limits."""
+    require_extra("mpc", "osqp", "scipy", needed_by="best_touchdown")
     best: tuple[float, int | None] = (math.inf, None)
     for k in touchdowns(table, prob.height, prob.n_samples):
         other = setup_problem(
@@ -470,6 +475,7 @@ def solve(prob: MpcProblem, variant: Variant, *, repeats: int = 5) -> MpcSolutio
 
     ``solve_time`` is the median over ``repeats`` solves of OSQP's ``solve_time + polish_time``.
     """
+    require_extra("mpc", "osqp", "scipy", needed_by="the MPC solve")
     import osqp
 
     P, q = _cost(prob)
@@ -667,6 +673,7 @@ def _row(
 def replay(leg: Leg, prob: MpcProblem, forces: NDArray[np.float64]) -> MujocoValidation:
     """Replay ``forces`` in MuJoCo: the direct-dynamics torques applied to the leg, body and foot
     forces measured (:func:`strideplan.mujoco_model.validate_in_mujoco`)."""
+    require_extra("validate", "mujoco", needed_by="the MuJoCo replay")
     from .mujoco_model import validate_in_mujoco
 
     dx = prob.dt * prob.velocity
@@ -706,7 +713,21 @@ def mpc_study(
             least peak torque/limit over all foot placements (rows ``best_touchdown*``).
         stop_after_infeasible: stop at the first speed where ``"sdfe"`` is infeasible.
         figure_path, csv_path: write the figure / CSV there; plot: make the figure anyway.
+
+    Raises:
+        MissingExtraError: before the work, an extra it needs is not installed: ``mpc``
+            (osqp, scipy), ``validate`` (mujoco, unless ``replay_speeds`` is empty), ``plot``
+            (matplotlib, for a figure).
     """
+    require_extra("mpc", "osqp", "scipy", needed_by="mpc_study")
+    if replay_speeds is None or len(replay_speeds) > 0:
+        require_extra(
+            "validate",
+            "mujoco",
+            needed_by="the MuJoCo replays of mpc_study (replay_speeds=() skips them)",
+        )
+    if plot or figure_path is not None:
+        require_extra("plot", "matplotlib", needed_by="the figure of mpc_study")
     if figure_path is not None:
         check_figure_path(figure_path)  # before the work
     tab = table if isinstance(table, Table) else load_table(table)

@@ -51,6 +51,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._extras import require_extra
 from .errors import ShapeError, UnreachableStateError
 from .stance import stance_state
 from .summary import summary_repr
@@ -209,6 +210,7 @@ def build_model(
     leg: Leg, height: float, *, timestep: float = 1e-5, supply: Supply | None = None
 ) -> MujocoLeg:
     """Compile :func:`leg_mjcf` into a MuJoCo model."""
+    require_extra("validate", "mujoco", needed_by="build_model")
     import mujoco
 
     xml = leg_mjcf(leg, height, timestep=timestep, supply=supply)
@@ -349,7 +351,9 @@ def validate_in_mujoco(
         ValueError: the plan has no touchdown or no torques.
         ShapeError: shapes disagree.
         UnreachableStateError: the touchdown state is not a valid leg state.
+        MissingExtraError: mujoco is not installed (the ``validate`` extra).
     """
+    require_extra("validate", "mujoco", needed_by="validate_in_mujoco")
     import mujoco
 
     f = np.asarray(forces, dtype=float)

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._extras import require_extra
 from .errors import InvalidLegError
 from .forcemap import (
     DEFAULT_GRID,
@@ -173,6 +174,7 @@ def height_sweep(
     their envelope outlines and weighted counts, one panel per height; rows hold the stride length,
     the cone's angular spread (:func:`~strideplan.forcemap.cone_spread`), the fore-aft range at
     ``F_by = 500 N``, and the along-stride areas, ``F_by,max`` and impulse estimate."""
+    require_extra("plot", "matplotlib", needed_by="height_sweep (its figure)")
     fig, axes = _panels(len(heights))
     strides = {float(h): stride_states(leg, h, n) for h in heights}
     x_range = (
@@ -217,6 +219,7 @@ def speed_sweep(
     (:func:`~strideplan.topspeed.planner_top_speed`, row ``planner_top_speed``): the force map
     counts any forward force, however little it supports the body, so it overstates the speed
     (docs/top-speed.md)."""
+    require_extra("plot", "matplotlib", needed_by="speed_sweep (its figure)")
     fig, axes = _panels(len(velocities), extra=1)
     _, ws = workspace_states(leg, n_configs)
     sh = stride_states(leg, height, n)
@@ -361,6 +364,7 @@ def compare_designs(
     default to :func:`~strideplan.forcemap.force_map`'s; the common grid spans both designs'
     envelopes, so a design's areas can differ from those of its own ``force_map`` by the grid's
     resolution (0.1 % for +100 g near the foot): ``study.maps`` holds the maps the rows are from."""
+    require_extra("plot", "matplotlib", needed_by="compare_designs (its figure)")
     la, lb = labels or (leg_a.name, leg_b.name)
     ws = [workspace_states(leg, n_configs)[1] for leg in (leg_a, leg_b)]
     first = [

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._extras import require_extra
 from .errors import ShapeError, StrideplanError
 from .mpc import MpcGait
 from .planner import Planner
@@ -100,6 +101,8 @@ def voltage_study(
     Raises:
         ShapeError: no speeds; StrideplanError: a speed the gait or table cannot take.
     """
+    if figure_path is not None:
+        require_extra("plot", "matplotlib", needed_by="the figure of voltage_study")
     sp = [float(v) for v in speeds]
     if not sp:
         raise ShapeError("give at least one speed")

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import StrideplanError
 from ..outputs import FIGURE_SUFFIXES, atomic_write, check_output
 
@@ -39,6 +40,7 @@ def figure(
     layout: Literal["constrained", "tight"] = "constrained",
 ) -> Figure:
     """A new figure of ``figsize`` [inches], laid out when drawn, outside pyplot."""
+    require_extra("plot", "matplotlib", needed_by="a figure")
     from matplotlib.figure import Figure
 
     return Figure(figsize=figsize, layout=layout)

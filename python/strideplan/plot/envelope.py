@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._extras import require_extra
 from .common import closed, fig_ax, finish
 
 if TYPE_CHECKING:
@@ -63,6 +64,7 @@ def plot_sdfe(
     gids: ``torque_parallelogram``, ``friction_cone``, ``sdfe``, ``F_zf``, ``F_za``, ``F_10``,
     ``F_01``, ``points_inset`` (its axes; its markers ``inset_F_zf``, ...).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_sdfe")
     fig, ax = fig_ax(ax)
     corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * [env.ts_max, env.tk_max]
     para = env.force(corners)
@@ -153,6 +155,7 @@ def count_key(n_states: int) -> tuple[list[float], list[Any], list[Any]]:
     """The fill of a stride figure of ``n_states`` states: its band edges
     (:func:`count_levels`), their greys (light: few states) and the legend patches naming
     each band's counts (1, 2-4, 5-9, ...)."""
+    require_extra("plot", "matplotlib", needed_by="count_key")
     import matplotlib as mpl
     from matplotlib.patches import Patch
 
@@ -210,6 +213,7 @@ def plot_stride_envelopes(
     gids: ``stride_counts`` (the grey bands), ``stride_counts_key`` (their key, below the axes),
     ``envelope_<i>`` (outline of state ``i``), ``stride_colorbar`` (shoulder x of the outlines).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_stride_envelopes")
     import matplotlib as mpl
     from matplotlib import cm, colors
 
@@ -267,6 +271,7 @@ def plot_force_map(
     gids: ``force_map_counts``, ``envelope_boundary``, ``Fbx_zero``, ``Fby_max``, ``metrics``,
     ``force_map_colorbar``.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_force_map")
     fig, ax = fig_ax(ax, (7.0, 5.2))
     masked = np.ma.masked_equal(fm.counts, 0)
     hx, hy = 0.5 * (fm.fx[1] - fm.fx[0]), 0.5 * (fm.fy[1] - fm.fy[0])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .._extras import require_extra
 from .common import figure, save
 
 if TYPE_CHECKING:
@@ -17,6 +18,7 @@ __all__ = ["plot_hopper_study"]
 def plot_hopper_study(result: HopperStudy, path: str | Path) -> Path:
     """Plot apex height and speed deviations against the disturbance (spring black, damper red,
     as in thesis figs. 2-5 to 2-8) and save to ``path`` (format from its suffix)."""
+    require_extra("plot", "matplotlib", needed_by="plot_hopper_study")
     fig = figure((9.0, 3.6))
     axes = fig.subplots(1, 2)
     x = result.magnitudes

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import StrideplanError
 from .common import check_figure_path, figure, save
 
@@ -62,6 +63,7 @@ def plot_mpc_study(
     Artists carry gids: ``ratio_<variant>_<joint>_<v>`` (lines), ``limit`` (the line at 1),
     ``peak_<variant>`` (summary). Saved to ``path`` (.png, .svg or .pdf) when given.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_mpc_study")
     target = None if path is None else check_figure_path(path)
     idx = _panel_speeds(study, speeds)
     n = len(idx) + 1

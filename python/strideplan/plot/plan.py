@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._extras import require_extra
 from ..chain import chain_point_terms
 from ..errors import ShapeError, UnreachableStateError
 from ..stance import solve_ik, stance_chain
@@ -45,6 +46,7 @@ def plot_capability(
     gids: ``capability``, ``capability_key`` (the legend), ``chosen_diagonal`` (absent when
     ``touchdown`` is None).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_capability")
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
     from matplotlib.ticker import MaxNLocator
@@ -119,6 +121,7 @@ def plot_torque_profile(
 
     gids: ``tau_shoulder``, ``tau_knee``, ``limit_shoulder``, ``limit_knee`` (the +- lines).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_torque_profile")
     tau = np.asarray(torques, dtype=float)
     if tau.ndim != 2 or tau.shape[1] != 2:
         raise ShapeError(f"torques must have shape (s, 2), got {tau.shape}")
@@ -169,6 +172,7 @@ def plot_leg(
 
     gids: ``leg_touchdown``, ``leg_liftoff``, ``shoulder_path``, ``ground``, ``foot``.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_leg")
     fig, ax = fig_ax(ax)
     for gid, x, color in (("leg_touchdown", x_td, "tab:blue"), ("leg_liftoff", x_lo, "tab:red")):
         pts = _joint_points(leg, float(x), float(h))
@@ -204,6 +208,7 @@ def plot_plan(
     gids: those of :func:`plot_capability` and :func:`plot_leg`, plus ``force_x``, ``force_y``,
     ``tau_shoulder``, ``tau_knee``, ``limit_shoulder``, ``limit_knee``.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_plan")
     f = np.asarray(forces, dtype=float)
     s = f.shape[0]
     fig = figure((11.0, 8.0))

@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import ProtractionError
 from .common import check_suffix, figure, save
 
@@ -28,6 +29,7 @@ def plot_protraction(result: ProtractionResult, path: str | Path, *, n_poses: in
 
     gids: ``torque_limit_<joint>``, ``swing_pose_<n>``, ``swing_time_colorbar``.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_protraction")
     import matplotlib as mpl
     from matplotlib import cm, colors
 

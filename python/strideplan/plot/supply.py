@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._extras import require_extra
 from .common import figure, save
 
 if TYPE_CHECKING:
@@ -20,6 +21,7 @@ def plot_voltage_study(study: VoltageStudy, path: str | Path) -> Path:
     """Plot the required bus voltage per actuator and overall over speed, the bus voltage as a
     line, and the speeds where the supply-limited planner finds no stride; save to ``path``
     (``.png``, ``.svg``, ``.pdf``) and return it."""
+    require_extra("plot", "matplotlib", needed_by="plot_voltage_study")
     v = study.column("velocity")
     fig = figure((7.0, 4.2))
     ax = fig.add_subplot()

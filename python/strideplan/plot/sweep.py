@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import SweepConfigError
 from .common import figure, finish
 
@@ -95,6 +96,7 @@ def plot_parallel(
 
     gids: ``designs``, ``pareto`` (the polylines), ``sweep_key`` (the legend).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_parallel")
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
 
@@ -157,6 +159,7 @@ def plot_scatter_matrix(
 
     gids: ``designs``, ``pareto`` (the points of each panel), ``sweep_key`` (the legend).
     """
+    require_extra("plot", "matplotlib", needed_by="plot_scatter_matrix")
     ok, v, names, on, title = _drawn(results, columns, front)
     k = len(columns)
     fig = figure((2.2 * k + 0.4, 2.2 * k + 0.6))

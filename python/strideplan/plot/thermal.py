@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._extras import require_extra
 from .common import figure, save
 
 if TYPE_CHECKING:
@@ -32,6 +33,7 @@ def plot_run(
     solution (ripple included), the mean-dissipation curve (eq. 4.3), optionally the model with
     the copper temperature coefficient, and the limit ``motor.T_limit``.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_run")
     t, T = motor.simulate_periodic(profile, duration, T_start)
     p = profile.mean_dissipation(motor.R)
     tm = np.linspace(0.0, float(t[-1]), 400)
@@ -74,6 +76,7 @@ def plot_limit_curve(
     One line per starting temperature; the vertical line marks the continuous current
     ``sqrt(H theta_lim / R)`` below which the limit is never reached.
     """
+    require_extra("plot", "matplotlib", needed_by="plot_limit_curve")
     i = np.linspace(currents[0], currents[1], 400)
     fig = figure((7.0, 4.0))
     ax = fig.add_subplot()

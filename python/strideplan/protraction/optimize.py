@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from threadpoolctl import threadpool_limits
 
+from .._extras import require_extra
 from ..chain import GRAVITY
 from ..errors import ClearanceError, ProtractionError
 from ..leg import Leg
@@ -449,6 +449,7 @@ def reachable_clearance(leg: Leg, ground_y: float, *, joint_limits: bool = True)
     the joint-limit box refined by a bounded scipy minimisation; without them the leg's length."""
     if not joint_limits:
         return float(sum(lk.length for lk in leg.links)) - ground_y
+    require_extra("studies", "scipy", needed_by="reachable_clearance (within the joint limits)")
     from scipy.optimize import minimize
 
     model = SwingModel(leg, GRAVITY)
@@ -538,7 +539,9 @@ def optimize_protraction(
     Returns:
         A :class:`ProtractionResult` with every converged optimum sorted by cost.
     """
+    require_extra("studies", "scipy", "threadpoolctl", needed_by="optimize_protraction")
     from scipy.optimize import minimize
+    from threadpoolctl import threadpool_limits
 
     check_progress(progress)
     t_start = time.perf_counter()
@@ -684,6 +687,7 @@ def protraction_speeds(
     seeds done over all speeds (:mod:`strideplan.progress`): True (default) a bar on stderr,
     False none, or a callable ``progress(done, total)``.
     """
+    require_extra("studies", "scipy", "threadpoolctl", needed_by="protraction_speeds")
     if "v" in kwargs or "initial" in kwargs:
         raise ProtractionError("protraction_speeds sets v and initial itself")
     check_progress(progress)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._extras import require_extra
 from ..chain import GRAVITY
 from ..errors import ProtractionError
 from ..leg import Leg
@@ -116,6 +117,7 @@ def simulate_swing(
     Returns:
         The :class:`SwingTrajectory`.
     """
+    require_extra("studies", "scipy", needed_by="simulate_swing")
     from scipy.integrate import solve_ivp
 
     u0a = _check_state("u0", u0)

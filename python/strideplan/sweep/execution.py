@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._core import __version__
+from .._extras import require_extra
 from ..errors import OutputPathError, SchedulerUnreachableError, SweepDatasetError
 from ..forcemap import force_map, workspace_states
 from ..outputs import atomic_write
@@ -103,6 +104,7 @@ def default_force_range(
 
 def schema(space: DesignSpace, metrics: Sequence[Metric], settings: Settings) -> pa.Schema:
     """The dataset's columns: ``hash``, the parameters, ``status``, ``error``, the metrics."""
+    require_extra("sweep", "pyarrow", needed_by="the sweep's Parquet schema")
     import pyarrow as pa
 
     fields = [pa.field("hash", pa.string())]
@@ -174,6 +176,7 @@ def _create_dataset(path: Path, meta: dict[str, Any]) -> None:
 
 def read_hashes(path: str | Path) -> set[str]:
     """The design hashes already written to a dataset folder (none if it does not exist)."""
+    require_extra("sweep", "pyarrow", needed_by="read_hashes (the sweep's Parquet files)")
     import pyarrow.parquet as pq
 
     p = Path(path)
@@ -195,6 +198,25 @@ def _write_chunk(path: Path, rows: list[dict[str, Any]], sch: pa.Schema) -> None
     pq.write_table(table, sink)
     data = sink.getvalue().to_pybytes()
     atomic_write(path / f"part-{key}.parquet", lambda fh: fh.write(data))
+
+
+class _NoBar:
+    """Stands in for the tqdm bar of :func:`run` when tqdm is not installed: shows nothing."""
+
+    def update(self, n: int = 1) -> None:
+        """Nothing to show."""
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+def _progress_bar(**options: Any) -> Any:
+    """A tqdm bar of ``options``; without tqdm (it only draws the bar) a :class:`_NoBar`."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(**options)
 
 
 def _chunks(designs: Sequence[Design], size: int, ramp: int = 0) -> Iterator[list[Design]]:
@@ -339,10 +361,18 @@ def run(
     127.0.0.1 on a free port: this machine only; ``":8787"`` for every interface, None for no
     dashboard). A KeyboardInterrupt (Ctrl-C) closes the workers quietly and propagates; the
     chunks finished before it are in ``out``, and a rerun computes the rest. Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
-    for an address with no scheduler.
+    for an address with no scheduler, and :class:`~strideplan.errors.MissingExtraError` before
+    the work without pyarrow or, unless ``scheduler="serial"``, Dask (the ``sweep`` extra). The
+    progress bar needs tqdm; without it none is shown.
     """
-    from tqdm.auto import tqdm
-
+    require_extra("sweep", "pyarrow", needed_by="sweep.run (its Parquet dataset)")
+    if scheduler != "serial":
+        require_extra(
+            "sweep",
+            "dask",
+            "distributed",
+            needed_by='sweep.run on Dask (scheduler="serial": without)',
+        )
     mets = resolve_metrics(metrics)
     settings = settings or Settings()
     if settings.fx_range is None or settings.fy_range is None:
@@ -371,7 +401,7 @@ def run(
             if dashboard and on_dashboard is not None:
                 on_dashboard(dashboard)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-        bar = tqdm(
+        bar = _progress_bar(
             total=len(unique),
             initial=len(unique) - len(todo),
             unit="design",

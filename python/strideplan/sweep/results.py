@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import require_extra
 from ..errors import SweepConfigError, SweepDatasetError
 from .execution import META, PART_GLOB, meta_path
 from .metrics import column_unit, speed_tag
@@ -145,6 +146,7 @@ class SweepResults:
         designs (``scipy.stats.spearmanr``): +1 when the metric rises with the parameter across
         the space, -1 when it falls, near 0 when the parameter does not matter; NaN when either
         column is constant."""
+        require_extra("sweep", "scipy", needed_by="SweepResults.sensitivity")
         from scipy.stats import spearmanr
 
         ok = self.ok()
@@ -215,6 +217,7 @@ class SweepResults:
 
 def read_results(path: str | Path) -> SweepResults:
     """The results in a sweep's dataset folder, each design once."""
+    require_extra("sweep", "pyarrow", needed_by="read_results (the sweep's Parquet files)")
     import pyarrow as pa
     import pyarrow.parquet as pq
 

@@ -42,6 +42,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .._core import __version__
+from .._extras import require_extra
 from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
 from ..forcemap import DEFAULT_HEIGHT
 from ..leg import Leg, Link
@@ -279,6 +280,11 @@ class DesignSpace:
             raise SweepConfigError(f"n must be >= 1 designs, got {n}")
         if not self.parameters:
             return [self.design({})]
+        require_extra(
+            "sweep",
+            "scipy",
+            needed_by="DesignSpace.sample's Sobol and Halton sequences (method='grid': none)",
+        )
         from scipy.stats import qmc
 
         d = len(self.parameters)

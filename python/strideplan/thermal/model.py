@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from .._extras import require_extra
 from ..errors import ThermalInputError
 from .checks import current_array, current_scalar, finite_array, finite_scalar
 from .currents import CurrentProfile, gallop_current
@@ -473,8 +474,10 @@ class MotorThermal:
 
         ``T0`` (the ambient/start temperature) defaults to ``T[0]``; with ``fit_T0`` it is fitted
         as a third parameter. Nonlinear least squares (``scipy.optimize.curve_fit``), started from
-        the initial slope (``C ~ P / dT/dt``) and the largest rise.
+        the initial slope (``C ~ P / dT/dt``) and the largest rise; scipy is the ``studies``
+        extra's.
         """
+        require_extra("studies", "scipy", needed_by="MotorThermal.fit")
         from scipy.optimize import curve_fit
 
         tt = finite_array(t, "t")
