@@ -93,7 +93,7 @@ BAD_INPUT = [
     (["plan", "--gait", "30,1,0.2"], "expected 4 numbers"),
     (["plan", "--forces", "{d}/empty.csv"], "no force samples"),
     (["plan", "--forces", "{d}/three.csv"], "two numbers"),
-    (["plan", "--forces", "{d}/words.csv"], "two numbers"),
+    (["plan", "--forces", "{d}/words.csv"], "line 2: Fy = 'a' is not a number"),
     (["plan", "--forces", "{d}/nothing.csv"], "cannot read"),
     (["plan", "--table", "{d}/junk.sptable"], "table"),
     (["plan", "--plot", "/nonexistent/dir/x.png"], "does not exist"),
