@@ -48,8 +48,6 @@ BoolArray = NDArray[np.bool_]
 ForceFunction = Callable[[FloatArray], ArrayLike]
 #: How the demand is resampled between samples when refining: ``"linear"``, ``"foot"`` or a
 #: callable of the time since touchdown (module docstring).
-#: How the demand is resampled between samples when refining: ``"linear"``, ``"foot"`` or a
-#: callable of the time since touchdown (module docstring).
 Interpolation = str | ForceFunction
 
 

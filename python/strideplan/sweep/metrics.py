@@ -40,7 +40,7 @@ import numpy as np
 
 from ..chain import chain_dynamics_terms
 from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
-from ..forcemap import force_map, max_speed, workspace_states
+from ..forcemap import DEFAULT_GRID, force_map, max_speed, workspace_states
 from ..leg import Leg
 from ..mpc import MpcGait
 from ..planner import Planner
@@ -70,7 +70,8 @@ class Settings:
 
     Attributes:
         speeds: shoulder speeds [m/s] of the force-map metrics.
-        grid: force grid ``(nx, ny)`` of the force maps.
+        grid: force grid ``(nx, ny)`` of the force maps (the force maps' own default,
+            :data:`strideplan.forcemap.DEFAULT_GRID`).
         n_configs: about this many workspace configurations per design (5.1).
         fx_range, fy_range: the force grid's range [N], one for every design so areas compare;
             ``None`` until :func:`strideplan.sweep.run` sets it from the base leg
@@ -81,7 +82,7 @@ class Settings:
     """
 
     speeds: tuple[float, ...] = (2.0,)
-    grid: tuple[int, int] = (300, 300)
+    grid: tuple[int, int] = DEFAULT_GRID
     n_configs: int = 400
     fx_range: tuple[float, float] | None = None
     fy_range: tuple[float, float] | None = None
