@@ -11,6 +11,7 @@ and a client killed mid-sweep leaves a dataset whose rerun computes only what is
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import signal
@@ -665,6 +666,27 @@ def test_unreachable_scheduler_is_a_quick_clear_error(
     assert f"cannot reach a Dask scheduler at 'tcp://127.0.0.1:{port}'" in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_cli_sweep_json_is_all_of_stdout(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    body = CHEAP_CONFIG.replace("n = 2048", "n = 32") + '[pareto]\nleg_mass = "min"\n'
+    cfg = _config(tmp_path, body)
+    code, out, err = _run(capsys, ["sweep", str(cfg), "--serial", "--no-progress", "--json"])
+    assert code == 0, err
+    report = json.loads(out)  # stdout is the JSON alone; the header line went to stderr
+    assert err.startswith("sweep: 32 designs")
+    res = sweep.read_results(tmp_path / "out")
+    assert report["designs"] == report["computed"] == len(res) == 32
+    assert report["ok"] + report["invalid"] + report["error"] == 32
+    assert report["ok"] == len(res.ok())
+    front = res.pareto({"leg_mass": "min"})
+    assert [d["hash"] for d in report["pareto"]["designs"]] == [r["hash"] for r in front.rows()]
+    assert report["pareto"]["designs"][0]["leg_mass"] == pytest.approx(
+        min(res.ok().column("leg_mass"))
+    )
+    assert report["results"] == str(tmp_path / "out")
 
 
 def test_cli_sweep_end_to_end(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 from .._extras import require_extra
 from ..errors import (
@@ -12,7 +14,10 @@ from ..errors import (
     SweepConfigError,
     SweepDatasetError,
 )
-from .common import add_verb, check_figure, exit_2_on
+from .common import add_verb, check_figure, exit_2_on, json_safe, print_json
+
+if TYPE_CHECKING:
+    from ..sweep.execution import SweepReport
 
 __all__ = ["add_parser", "run"]
 
@@ -54,6 +59,12 @@ file format, and how to start a scheduler and workers: docs/sweeps.md.""",
     )
     p.add_argument("--serial", action="store_true", help="evaluate in this process, without Dask")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the counts, throughput, dataset path, Pareto set and figure as JSON alone on "
+        "stdout (the lines of progress on stderr)",
+    )
 
 
 @exit_2_on(
@@ -82,9 +93,12 @@ def run(args: argparse.Namespace) -> int:
     host, colon, port = dashboard.rpartition(":")
     if not colon or not port.isdigit() or int(port) > 65535 or " " in host:
         raise SweepConfigError(f"--dashboard: expected HOST:PORT or :PORT, got {dashboard!r}")
+    # With --json, stdout is the JSON alone: what is said along the way goes to stderr.
+    say = sys.stderr if args.json else sys.stdout
     print(
         f"sweep: {len(cfg.designs)} designs of {len(cfg.space.names)} parameters "
-        f"({', '.join(cfg.space.names)}), metrics {', '.join(m.name for m in cfg.metrics)}"
+        f"({', '.join(cfg.space.names)}), metrics {', '.join(m.name for m in cfg.metrics)}",
+        file=say,
     )
     try:
         rep = run_sweep(
@@ -97,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             workers=args.workers,
             chunk_size=cfg.chunk_size,
             progress=not args.no_progress,
-            on_dashboard=lambda link: print(f"dashboard: {link}", flush=True),
+            on_dashboard=lambda link: print(f"dashboard: {link}", file=say, flush=True),
             dashboard_address=dashboard,
         )
     except KeyboardInterrupt:
@@ -107,6 +121,54 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    summary: dict[str, object] = {
+        "config": str(args.config),
+        "designs": rep.n_designs,
+        "already_written": rep.n_skipped,
+        "computed": rep.n_computed,
+        "ok": rep.n_ok,
+        "invalid": rep.n_invalid,
+        "error": rep.n_error,
+        "seconds": rep.seconds,
+        "designs_per_s": rep.designs_per_s if rep.n_computed else None,
+        "workers": rep.workers,
+        "results": str(rep.path),
+        "pareto": None,
+        "figure": None,
+    }
+    if not args.json:
+        _print_counts(rep)
+    if cfg.pareto or fig is not None:
+        res = read_results(cfg.out)
+        objectives = cfg.pareto or {}
+        front = res.pareto(objectives) if objectives else None
+        if front is not None:
+            rows = front.rows()
+            summary["pareto"] = {
+                "objectives": dict(objectives),
+                "ok_designs": len(res.ok()),
+                "designs": [
+                    {"hash": r["hash"], **{n: r[n] for n in (*objectives, *res.parameters)}}
+                    for r in rows
+                ],
+            }
+            if not args.json:
+                _print_pareto(objectives, rows, len(res.ok()), res.parameters)
+        if fig is not None:
+            from ..plot.sweep import plot_parallel
+
+            cols = res.parameters + list(objectives or res.metrics[:4])
+            plot_parallel(res, cols, front=front, path=fig)
+            summary["figure"] = str(fig)
+            if not args.json:
+                print(f"figure: {fig}")
+    if args.json:
+        print_json(json_safe(summary))
+    return 0
+
+
+def _print_counts(rep: SweepReport) -> None:
+    """The run's counts, throughput and dataset folder, one line each."""
     print(
         f"designs: {rep.n_designs} ({rep.n_skipped} already written, {rep.n_computed} computed: "
         f"{rep.n_ok} ok, {rep.n_invalid} invalid, {rep.n_error} error)"
@@ -115,26 +177,22 @@ def run(args: argparse.Namespace) -> int:
         where = f"{rep.workers} workers" if rep.workers else "this process"
         print(f"time: {rep.seconds:.1f} s, {rep.designs_per_s:.1f} designs/s on {where}")
     print(f"results: {rep.path}")
-    if cfg.pareto or fig is not None:
-        res = read_results(cfg.out)
-        objectives = cfg.pareto or {}
-        front = res.pareto(objectives) if objectives else None
-        if front is not None:
-            goals = ", ".join(f"{k} ({v})" for k, v in objectives.items())
-            print(f"pareto set for {goals}: {len(front)} of {len(res.ok())} ok designs")
-            for row in front.rows()[:10]:
-                vals = ", ".join(f"{n}={row[n]:.4g}" for n in objectives)
-                params = ", ".join(
-                    f"{n}={row[n]}" if isinstance(row[n], str) else f"{n}={row[n]:.4g}"
-                    for n in res.parameters
-                )
-                print(f"  {row['hash'][:12]}  {vals}  <- {params}")
-            if len(front) > 10:
-                print(f"  ... {len(front) - 10} more (strideplan.sweep.read_results)")
-        if fig is not None:
-            from ..plot.sweep import plot_parallel
 
-            cols = res.parameters + list(objectives or res.metrics[:4])
-            plot_parallel(res, cols, front=front, path=fig)
-            print(f"figure: {fig}")
-    return 0
+
+def _print_pareto(
+    objectives: Mapping[str, str],
+    rows: Sequence[Mapping[str, Any]],
+    n_ok: int,
+    parameters: Sequence[str],
+) -> None:
+    """The Pareto set: its size, then up to ten designs (hash, objectives <- parameters)."""
+    goals = ", ".join(f"{k} ({v})" for k, v in objectives.items())
+    print(f"pareto set for {goals}: {len(rows)} of {n_ok} ok designs")
+    for row in rows[:10]:
+        vals = ", ".join(f"{n}={row[n]:.4g}" for n in objectives)
+        params = ", ".join(
+            f"{n}={row[n]}" if isinstance(row[n], str) else f"{n}={row[n]:.4g}" for n in parameters
+        )
+        print(f"  {row['hash'][:12]}  {vals}  <- {params}")
+    if len(rows) > 10:
+        print(f"  ... {len(rows) - 10} more (strideplan.sweep.read_results)")
