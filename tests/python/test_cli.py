@@ -163,7 +163,21 @@ JSON_ARGS: dict[str, list[str]] = {
     "study mpc": ["--speeds", "4", "--repeats", "1"],
     "study top-speed": ["--step", "2"],
     "study voltage": ["--speeds", "3", "--out", "{tmp}"],
+    "tabulate": ["--heights", "0.45", "--x", "-0.2,0.2,9", "-o", "{tmp}/t.sptable", "--no-progress"],
+    "export-c": [str(sp.shipped_table("front")), "-o", "{tmp}/front.h"],
+    "sweep": ["{tmp}/sweep.toml", "--serial", "--no-progress"],
 }
+#: The sweep's config for JSON_ARGS: two designs, two cheap metrics.
+SWEEP_TOML = """
+[sweep]
+sampling = "grid"
+[parameters]
+point_mass = { values = [0.0, 0.1] }
+[metrics]
+names = ["leg_mass", "foot_inertia"]
+[output]
+path = "out"
+"""
 
 
 def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
@@ -203,6 +217,7 @@ def _plot_verbs() -> list[str]:
 def test_json_is_all_of_stdout(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, verb: str, plot: bool
 ) -> None:
+    (tmp_path / "sweep.toml").write_text(SWEEP_TOML)
     argv = [*verb.split(), *(a.replace("{tmp}", str(tmp_path)) for a in JSON_ARGS[verb]), "--json"]
     if plot:
         argv += ["--plot", str(tmp_path / "figure.png")]

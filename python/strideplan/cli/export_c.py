@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import StrideplanError
 from ..outputs import atomic_write
-from .common import add_verb, exit_2_on
+from .common import add_verb, exit_2_on, print_json
 
 __all__ = ["add_parser", "header_text", "run"]
 
@@ -62,6 +62,9 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("table", type=Path, help="the .sptable to embed")
     p.add_argument("-o", "--output", type=Path, required=True, help="output header NAME.h")
     p.add_argument("--name", default=None, help="array name, a C identifier (default: NAME)")
+    p.add_argument(
+        "--json", action="store_true", help="print the header's path, array name and size as JSON"
+    )
 
 
 @exit_2_on(StrideplanError, OSError, verb="export-c")
@@ -79,5 +82,8 @@ def run(args: argparse.Namespace) -> int:
     text = header_text(data, name, args.table.name)
     # Temp file beside the target, then rename: a reader never sees half a header.
     out = atomic_write(args.output, lambda fh: fh.write(text.encode("ascii")), (".h", ".hpp"))
-    print(f"wrote {out} ({name}, {len(data)} bytes)")
+    if args.json:
+        print_json({"path": str(out), "name": name, "table": str(args.table), "bytes": len(data)})
+    else:
+        print(f"wrote {out} ({name}, {len(data)} bytes)")
     return 0

@@ -18,6 +18,7 @@ from .common import (
     check_output_file,
     check_size,
     load_leg,
+    print_json,
     show_progress,
 )
 
@@ -108,6 +109,11 @@ Example: strideplan tabulate --leg front --x -0.3,0.3,50 -o front.sptable""",
         action="store_true",
         help="hide the progress bar (drawn when tqdm is installed)",
     )
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the written table's path, size and grid as JSON on stdout",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -142,5 +148,21 @@ def run(args: argparse.Namespace) -> int:
         format_version=args.format_version,
     )
     path = table.save(out)
-    print(f"wrote {path} ({path.stat().st_size} bytes): {table}")
+    if args.json:
+        print_json(
+            {
+                "path": str(path),
+                "bytes": path.stat().st_size,
+                "leg": leg.name,
+                "format_version": table.format_version,
+                "heights": [float(h) for h in table.heights],
+                "x": {"start": float(x[0]), "stop": float(x[-1]), "count": n},
+                "velocities": [table.v_min, table.v_max],
+                "limits": [table.ts_max, table.tk_max],
+                "valid_cells": int(np.count_nonzero(table.valid)),
+                "cells": int(np.size(table.valid)),
+            }
+        )
+    else:
+        print(f"wrote {path} ({path.stat().st_size} bytes): {table}")
     return 0
