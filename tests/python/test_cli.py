@@ -163,7 +163,7 @@ JSON_ARGS: dict[str, list[str]] = {
     "study mpc": ["--speeds", "4", "--repeats", "1"],
     "study top-speed": ["--step", "2"],
     "study voltage": ["--speeds", "3", "--out", "{tmp}"],
-    "tabulate": ["--heights", "0.45", "--x", "-0.2,0.2,9", "-o", "{tmp}/t.sptable", "--no-progress"],
+    "tabulate": ["--heights", "0.45", "--x", "-0.2,0.2,9", "-o", "{tmp}/t.sptable"],
     "export-c": [str(sp.shipped_table("front")), "-o", "{tmp}/front.h"],
     "sweep": ["{tmp}/sweep.toml", "--serial", "--no-progress"],
 }
