@@ -157,8 +157,11 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path, delay: float) -> None:
     SciPy's libraries appear in the process: during SciPy's imports (where an extension module
     turns the interrupt into an ImportError) and in the optimiser (where an interrupt landing in
     a finalizer would be dropped), it ends the verb with one line on stderr and exit code 130."""
+    # Python's Ctrl-C handler as in a terminal's job, whatever this test inherited (a shell's
+    # background job has SIGINT ignored, and Python then installs no handler).
     code = (
-        "import sys\n"
+        "import signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "from strideplan.cli import main\n"
         "print('running', flush=True)\n"
         "sys.exit(main(sys.argv[1:]))\n"
@@ -185,7 +188,9 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path, delay: float) -> None:
         proc.send_signal(signal.SIGINT)
         _out, err = proc.communicate(timeout=120)
     finally:
-        proc.kill()
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()  # reaped, its pipes closed
     assert proc.returncode == 130, err
     assert err == "strideplan protraction: interrupted\n"
     assert "Traceback" not in err

@@ -790,8 +790,21 @@ def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(tmp_path: Pa
     cfg = _config(tmp_path, INTERRUPT_CONFIG)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "strideplan", "sweep", str(cfg), "--no-progress"]
+    # Python's Ctrl-C handler as in a terminal's job, whatever this test inherited (a shell's
+    # background job has SIGINT ignored, and Python then installs no handler).
+    terminal = [
+        sys.executable,
+        "-c",
+        (
+            "import signal, sys\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "from strideplan.cli import main\n"
+            "sys.exit(main(sys.argv[1:]))\n"
+        ),
+        *cmd[3:],
+    ]
     proc = subprocess.Popen(
-        [*cmd, "--workers", "2"],
+        [*terminal, "--workers", "2"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         start_new_session=True,  # its own process group, as a terminal's foreground job

@@ -26,7 +26,7 @@ import signal
 import threading
 import time
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import ExitStack, contextmanager, suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -298,6 +298,56 @@ def _children_ignore_sigint() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+@contextmanager
+def _quiet_after_sigint() -> Iterator[None]:
+    """From the moment a Ctrl-C arrives, drop the log records of distributed, tornado and asyncio
+    in this process: Dask's client thread cancels its pending calls when the main thread is
+    interrupted, tornado logs each cancelled callback's error and the in-process scheduler each
+    closed worker connection, with tracebacks, possibly before the clean-up has begun. The SIGINT handler in place (Python's, or the CLI's)
+    runs as before, after marking the interrupt; a non-Python disposition is left alone."""
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield
+        return
+    hit = threading.Event()
+
+    def on_sigint(signum: int, frame: Any) -> None:
+        hit.set()
+        previous(signum, frame)
+
+    def keep(_record: logging.LogRecord) -> bool:
+        return not hit.is_set()
+
+    # On the handlers, which see every record they write whatever logger made it (a logger's own
+    # filter sees only that logger's records, not its children's).
+    handlers = _log_handlers()
+    for handler in handlers:
+        handler.addFilter(keep)
+    signal.signal(signal.SIGINT, on_sigint)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        for handler in handlers:
+            handler.removeFilter(keep)
+
+
+def _log_handlers() -> list[logging.Handler]:
+    """The handlers that write the records of distributed, tornado and asyncio in this process:
+    theirs and their descendants', the root logger's, and logging's last resort."""
+    names = ("distributed", "tornado", "asyncio")
+    loggers = [logging.getLogger(), *(logging.getLogger(n) for n in names)]
+    loggers += [
+        logger
+        for name, logger in logging.Logger.manager.loggerDict.items()
+        if isinstance(logger, logging.Logger) and name.startswith(tuple(f"{n}." for n in names))
+    ]
+    found = {id(h): h for logger in loggers for h in logger.handlers}
+    if logging.lastResort is not None:
+        found[id(logging.lastResort)] = logging.lastResort
+    return list(found.values())
+
+
 def _close(client: Any, cluster: Any, *, interrupted: bool) -> None:
     """Close the client and the local cluster. After an interrupt the local workers are killed
     first (their chunks in flight are lost either way; a worker asked to close mid-chunk logs
@@ -394,6 +444,8 @@ def run(
     if todo and scheduler != "serial":
         client, cluster = _connect(scheduler, workers, dashboard_address)
     interrupted = False
+    quiet = ExitStack()
+    quiet.enter_context(_quiet_after_sigint())
     try:
         _create_dataset(path, meta)
         if client is not None:
@@ -427,6 +479,7 @@ def run(
     finally:
         if client is not None:
             _close(client, cluster, interrupted=interrupted)
+        quiet.close()
     return SweepReport(
         path=path,
         n_designs=len(unique),
