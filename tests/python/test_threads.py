@@ -100,9 +100,11 @@ def test_a_shared_planner_gives_each_call_its_own_results(table):
 def test_the_binding_releases_the_gil_while_planning():
     """While one thread is inside the binding call the public ``Planner.plan`` makes
     (``plan_unpacked``: a large profile, the full capability matrix, a few ms of C++), another
-    thread runs Python code. With the GIL held for the call it could not: with a switch interval
-    longer than the call, (almost) no tick of the other thread falls in the middle half of a
-    call."""
+    thread runs Python code. With the GIL held for the call it could not: the ticking thread
+    takes its time stamps holding the GIL, so none can fall inside a call that holds it (none at
+    all, however loaded the machine). Released, stamps fall inside calls whenever the ticking
+    thread gets a core: the test plans until five calls have one in their middle half, at most
+    400 calls (a loaded machine takes more calls, it does not change the verdict)."""
     big = sp.tabulate(
         sp.Leg.front(), heights=[0.45], velocities=[0, 5], x=np.linspace(-0.3, 0.3, 1200)
     )
@@ -124,22 +126,21 @@ def test_the_binding_releases_the_gil_while_planning():
     sys.setswitchinterval(0.02)  # longer than a call: no forced GIL hand-off inside one
     other = threading.Thread(target=tick)
     other.start()
-    calls = []
+    calls: list[tuple[float, float]] = []
+    inside = 0
     try:
         running.wait()
-        for _ in range(20):
+        while inside < 5 and len(calls) < 400:
+            n0 = len(ticks)  # the stamps of this call are among those taken after this
             t0 = time.perf_counter()
             assert core.plan_unpacked(f, 0.45, 2.0, out, opt)[0] == 0
-            calls.append((t0, time.perf_counter()))
+            t1 = time.perf_counter()
+            calls.append((t0, t1))
+            stamps = np.asarray(ticks[n0:])
+            lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+            inside += bool(np.any((stamps > lo) & (stamps < hi)))
     finally:
         stop.set()
         other.join()
         sys.setswitchinterval(interval)
-    stamps = np.asarray(ticks)
-    inside = sum(
-        int(np.any((stamps > a + 0.25 * (b - a)) & (stamps < a + 0.75 * (b - a)))) for a, b in calls
-    )
-    # Released: most calls (all on a quiet machine; 9 of 20 measured on a loaded one, where the
-    # ticking thread also waits for a core). Held: none, or one when the load stretches a call
-    # past the switch interval (1 of 20 measured with the GIL held, load 9 on 2 cores).
-    assert inside >= len(calls) // 4, (inside, len(calls))
+    assert inside >= 5, (inside, len(calls))
