@@ -13,7 +13,7 @@ if(NOT EXISTS ${PROJECT_SOURCE_DIR}/tests/cpp) # the sdist holds no tests
 endif()
 option(STRIDEPLAN_BUILD_TESTS "Build the C++ tests (needs doctest)" ${_strideplan_hosted})
 option(STRIDEPLAN_BUILD_BENCH "Build the C++ benchmarks" OFF)
-option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${_strideplan_hosted})
+option(STRIDEPLAN_BUILD_EXAMPLES "Build cpp/examples" ${PROJECT_IS_TOP_LEVEL})
 option(STRIDEPLAN_BUILD_PYTHON "Build the strideplan._core extension" OFF)
 option(STRIDEPLAN_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 set(STRIDEPLAN_SANITIZE "" CACHE STRING
