@@ -9,7 +9,9 @@ at least 20x faster than numpy. Cross-validated: both give the same counts.
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,7 +19,10 @@ import pytest
 
 import strideplan as sp
 from strideplan import forcemap as fmod
-from strideplan.reference.forcemap import numpy_counts
+
+# The numpy reference lives with the tests (tests/python/reference), outside the package.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "python"))
+from reference.forcemap import numpy_counts
 
 GRID = (500, 500)
 N_CONFIGS = 400

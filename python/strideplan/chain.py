@@ -5,7 +5,7 @@ origin. Its terms are evaluated by the compiled core (``_core.chain_point``,
 ``_core.chain_dynamics``: the screw-theory influence coefficients ``G_k``, ``G*_k`` of eq. 4.9 and
 4.14, the mass matrix of eq. 4.27, the velocity-product torques ``qd^T H qd`` of eq. 4.28 and the
 gravity torques of eq. 4.30), batched over states. The numpy implementation of the same equations,
-which the tests hold these against, is :mod:`strideplan.reference.dynamics`.
+which the tests hold these against, is ``tests/python/reference/dynamics.py``.
 
 Joint coordinates: a revolute joint's coordinate is the link's counter-clockwise angle relative to
 the previous link (the first link's is absolute, from ``+x``); a prismatic joint's coordinate is the

@@ -9,7 +9,7 @@ pinned and the shoulder's motion prescribed, the stance equations (eq. 4.31 in t
 so with ``n = M_U U_ddot + B^T (c - tau_g)``: the foot force is ``F_g = J_u^-T (n_u - tau)`` and
 ``F_b = F_g - n_s``. Hence ``F_zf = -n_s`` (zero foot force), ``T = -J_u^-T`` and
 ``Tinv = -J_u^T`` (configuration only), and ``F_za = F_zf + J_u^-T n_u``. :func:`sdfe_points`
-evaluates them in the compiled core; :mod:`strideplan.reference.stance` is their numpy reference.
+evaluates them in the compiled core; ``tests/python/reference/stance.py`` is their numpy reference.
 
 A force is inside the SDFE when the torques it needs lie in the torque box and its foot force
 ``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains`, the one Python

@@ -3,8 +3,8 @@
 Checked facts: every module imports on its own in a fresh interpreter; every module is placed in
 exactly one layer of the architecture table; a module imports (at run time, function-level imports
 included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below; the run-time
-graph has no cycle; no module imports a private name of another module; the working path never
-imports the numpy reference.
+graph has no cycle; no module imports a private name of another module; the package never imports
+the numpy reference of the tests (``tests/python/reference``, imported there as ``reference``).
 """
 
 from __future__ import annotations
@@ -168,15 +168,24 @@ def test_no_private_names_across_modules() -> None:
     assert not bad, "\n".join(bad)
 
 
-def test_working_path_never_imports_the_reference() -> None:
-    bad = [
-        f"{m} imports {t}"
-        for m, targets in _graph().items()
-        if not m.startswith("strideplan.reference")
-        for t in targets
-        if t.startswith("strideplan.reference")
-    ]
-    assert not bad, "\n".join(bad)
+def _imported_top_names(module: str) -> set[str]:
+    """First components of every absolute import of a module, ``if TYPE_CHECKING:`` included."""
+    if module == "strideplan._core":
+        return set()
+    path = PACKAGE.parent.joinpath(*module.split("."))
+    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names.update(a.name.partition(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            names.add(node.module.partition(".")[0])
+    return names
+
+
+def test_package_never_imports_the_reference() -> None:
+    bad = [m for m in MODULES if "reference" in _imported_top_names(m)]
+    assert not bad, f"these modules import the tests' numpy reference: {bad}"
 
 
 def test_every_exception_lives_in_errors() -> None:

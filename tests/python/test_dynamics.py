@@ -1,6 +1,6 @@
 """Chain dynamics and the four SDFE points, cross-validated against Pinocchio and closed forms.
 
-Under test: the numpy screw theory of ``strideplan.reference.dynamics`` (mass matrix, ``H``,
+Under test: the numpy screw theory of ``reference.dynamics`` (mass matrix, ``H``,
 inverse and forward dynamics; the compiled chain terms are held against it in
 test_offline_dynamics.py), and the working path's stance state and four SDFE points
 (``strideplan.stance.stance_state``, the compiled ``sdfe_points``) and inverse kinematics.
@@ -19,12 +19,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from pin_models import pin_inverse_dynamics, pin_model
-from scipy.integrate import solve_ivp
-
-import strideplan as sp
-from strideplan.chain import Chain
-from strideplan.envelope import sdfe_points
-from strideplan.reference.dynamics import (
+from reference.dynamics import (
     bias_forces,
     forward_dynamics,
     h_tensor,
@@ -33,6 +28,11 @@ from strideplan.reference.dynamics import (
     mass_matrix,
     potential_energy,
 )
+from scipy.integrate import solve_ivp
+
+import strideplan as sp
+from strideplan.chain import Chain
+from strideplan.envelope import sdfe_points
 from strideplan.stance import solve_ik, stance_chain, stance_state
 
 N_STATES = 1000

@@ -1,7 +1,7 @@
 """Force maps (thesis 5.1, fig 5-4) and the along-stride envelopes (4.2.2).
 
 Cross-validated: the C++ weighted counts against a brute force made with ``Leg.envelope(...)``
-and ``Envelope.contains`` (``strideplan.reference.forcemap.brute_force_counts``, exact equality),
+and ``Envelope.contains`` (``reference.forcemap.brute_force_counts``, exact equality),
 and against a numpy brute force with its own SDFE test on random and degenerate SDFEs
 (``reference.forcemap.numpy_counts``, exact equality); the metrics against their definitions; the maximum-speed
 estimate against the sign change of the propulsive reach. Thesis trends at the seed parameters:
@@ -16,12 +16,12 @@ import math
 
 import numpy as np
 import pytest
+from reference.forcemap import brute_force_counts, numpy_counts
 
 import strideplan as sp
 from strideplan import _core
 from strideplan import forcemap as fmod
 from strideplan.errors import NonFiniteError, ShapeError, StrideplanError
-from strideplan.reference.forcemap import brute_force_counts, numpy_counts
 from strideplan.studies import add_point_mass
 
 

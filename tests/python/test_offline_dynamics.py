@@ -2,9 +2,9 @@
 in test_dynamics.py.
 
 Cross-validated, to 1e-12 relative: the compiled chain terms (``strideplan.chain``:
-``_core.chain_point``/``chain_dynamics``) against :mod:`strideplan.reference.dynamics`; the
+``_core.chain_point``/``chain_dynamics``) against :mod:`reference.dynamics`; the
 compiled closed-form IK, the stance state, the SDFE points (``_core.stance_sdfe``) and the table
-coefficients (``_core.stance_coefficients``) against :mod:`strideplan.reference.stance`. Bit for
+coefficients (``_core.stance_coefficients``) against :mod:`reference.stance`. Bit for
 bit: ``stance_coefficients`` against ``stance_sdfe`` at the six basis states. Also: the compiled
 calls reject bad sizes.
 """
@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference import dynamics as ref_dyn
+from reference import stance as ref_stance
 
 import strideplan as sp
 from strideplan import _core, stance
 from strideplan import chain as compiled
 from strideplan.chain import Chain, planar_chain
 from strideplan.envelope import sdfe_points
-from strideplan.reference import dynamics as ref_dyn
-from strideplan.reference import stance as ref_stance
 from strideplan.stance import stance_chain
 
 TOL = 1e-12

@@ -1,5 +1,5 @@
 # Cross-validated: the swing dynamics against the numpy screw theory of
-# strideplan.reference.dynamics (itself checked against Pinocchio), energy conservation (closed
+# reference.dynamics (itself checked against Pinocchio), energy conservation (closed
 # form), the shoulder reaction force against Newton's second law on the leg's centre of mass, and
 # the optimiser against the qualitative findings of thesis 4.2.3 (the leg collapses before it
 # swings, figure 4-21; bang-bang torques as w -> 0); the foot constraints on an independent
@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from reference import dynamics as dyn
 
 import strideplan as sp
 from strideplan.chain import GRAVITY, Chain
@@ -27,7 +28,6 @@ from strideplan.protraction import (
     swing_accelerations,
     swing_endpoint,
 )
-from strideplan.reference import dynamics as dyn
 
 FAST = {"n_knots": 6, "n_steps": 30}
 

@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..envelope import envelope_of_state
+from strideplan.envelope import envelope_of_state
 
 if TYPE_CHECKING:
-    from ..forcemap import ForceMap
-    from ..leg import Leg
+    from strideplan.forcemap import ForceMap
+    from strideplan.leg import Leg
 
 __all__ = ["brute_force_counts", "numpy_counts"]
 

@@ -1,13 +1,13 @@
 """Numpy reference of the stance model and the SDFE (thesis 4.2.2, 5.2.2).
 
 The stance equations of :mod:`strideplan.envelope` evaluated with the numpy screw theory of
-:mod:`strideplan.reference.dynamics`, state by state and without the compiled core: closed-form
+:mod:`reference.dynamics`, state by state and without the compiled core: closed-form
 inverse kinematics (law of cosines) for legs equivalent to two links, the joint rates that keep
 the foot at rest, the four SDFE points and the table's cell coefficients. The tests hold
 :func:`strideplan.stance.solve_ik`, :func:`strideplan.stance.stance_state`,
 :func:`strideplan.sdfe_points` and :func:`strideplan.tabulate` (the compiled
 ``_core.stance_ik_two_link``, ``stance_sdfe`` and ``stance_coefficients``) against these, and
-these against Pinocchio through :mod:`strideplan.reference.dynamics`.
+these against Pinocchio through :mod:`reference.dynamics`.
 
 Shared with the working path, since they define the model rather than evaluate it: the stance
 chain and coupling (:func:`strideplan.stance.stance_chain`), the branch and validity rule
@@ -21,8 +21,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..chain import Chain
-from ..stance import (
+from reference.dynamics import (
+    chain_dynamics_terms,
+    chain_point_terms,
+    forward_kinematics,
+    point_jacobian,
+)
+from strideplan.chain import Chain
+from strideplan.stance import (
     StanceState,
     as_state_batch,
     branch_ok,
@@ -31,10 +37,9 @@ from ..stance import (
     stance_chain,
     two_link_equivalent,
 )
-from .dynamics import chain_dynamics_terms, chain_point_terms, forward_kinematics, point_jacobian
 
 if TYPE_CHECKING:
-    from ..leg import Leg
+    from strideplan.leg import Leg
 
 __all__ = [
     "BASIS",

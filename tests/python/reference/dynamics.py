@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..chain import Chain, rate_blocks
+from strideplan.chain import Chain, rate_blocks
 
 __all__ = [
     "bias_forces",
