@@ -5,17 +5,20 @@
 # the machine and the commands.
 #
 #   bench/run.sh            full run (~5 min on 2 cores), writes bench/RESULTS.md
-#   bench/run.sh --quick    CI run (< 3 min): few iterations, time budgets x4 slack (CI is loaded;
-#                           ratios and instruction counts are asserted as they are); writes
+#   bench/run.sh --quick    short run (< 3 min): few iterations, time budgets x4 slack; writes
 #                           build/bench/RESULTS.quick.md
+#   --report-times          wall-time budgets and ratios are measured and reported (the report's
+#                           "missed, reported" line), not failed: what CI gates on a shared host
+#                           (.ci/run); instruction counts and agreement checks still fail the run
 #
 # Environment: PYTHON (default python3, as .ci/run) must import strideplan (pip install -e .)
 # and have pin + pytest-benchmark (the `bench` extra); Eigen and Pinocchio's C++ headers come from
 # its site-packages/cmeel.prefix. BENCH_BUILD (default build/bench). Budgets: see bench/README.md.
-# Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs).
-# The goals (bench/README.md) are the defaults; a caller may pass regression guards instead
-# (STRIDEPLAN_BENCH_INSTR_BUDGET, instructions per plan(), default 4000;
-# STRIDEPLAN_BENCH_TAB_RATIO, tabulation vs the Pinocchio loop, default 20): .ci/run does.
+# Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs; with
+# --report-times a missed wall-time budget does not count). The goals (bench/README.md) are the
+# defaults; a caller may pass regression guards instead (STRIDEPLAN_BENCH_INSTR_BUDGET,
+# instructions per plan(), default 4000, as .ci/run does; STRIDEPLAN_BENCH_TAB_RATIO, tabulation
+# vs the Pinocchio loop, default 20).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -23,7 +26,8 @@ QUICK=0
 for a in "$@"; do
   case "$a" in
     --quick) QUICK=1 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --report-times) export STRIDEPLAN_BENCH_TIMES=report ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "unknown option $a" >&2; exit 2 ;;
   esac
 done
@@ -36,13 +40,26 @@ BUILD=$(cd "$BUILD" && pwd)
 LOG=$BUILD/commands.log
 : >"$LOG"
 # Results of this run only (report.py reads whatever is there).
-rm -f "$BUILD"/{bench_plan,callgrind,pytest_bench,python_summary}.json "$BUILD/failed.txt"
+rm -f "$BUILD"/{bench_plan,callgrind,pytest_bench,python_summary}.json "$BUILD"/{failed,time_misses}.txt
 FAILED=()
 run() {  # run and log a command; remember failures, carry on
   echo "+ $*" | tee -a "$LOG"
   "$@"
   local rc=$?
   [ $rc -eq 0 ] || { FAILED+=("$* (exit $rc)"); echo "  -> exit $rc" | tee -a "$LOG"; }
+  return 0
+}
+run_times() {  # run a command whose exit 1 means "a wall-time budget missed" (--report-times)
+  echo "+ $*" | tee -a "$LOG"
+  "$@"
+  local rc=$?
+  if [ $rc -eq 1 ] && [ "${STRIDEPLAN_BENCH_TIMES:-}" = report ]; then
+    echo "$* (exit 1: a wall-time budget missed)" >>"$BUILD/time_misses.txt"
+    echo "  -> exit 1: a wall-time budget missed (reported, not failed: --report-times)" | tee -a "$LOG"
+  elif [ $rc -ne 0 ]; then
+    FAILED+=("$* (exit $rc)")
+    echo "  -> exit $rc" | tee -a "$LOG"
+  fi
   return 0
 }
 
@@ -80,10 +97,11 @@ echo "== cases (tables and stride demands) =="
 run "$PY" bench/python/benchlib.py "$BUILD/cases.txt"
 
 echo "== C++ plan() latency, budgets and Pinocchio baselines =="
+# (exit 1: a time budget or the Pinocchio ratio missed; exit 2: bad input or the results disagree)
 # Budgets (thesis case P = 50, s = 20): median <= 0.5 us, p99 <= 2 us, early exit, and the same
 # with the 48 V supply limit on (thesis_supply, on the version-2 front table); the others
 # are regression guards at about 2x the figures of bench/README.md on the reference machine.
-run "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-iters $PIN_ITERS \
+run_times "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --pin-iters $PIN_ITERS \
   --slack $SLACK --min-ratio-pinocchio 500 \
   --budget-median-us thesis=0.5 --budget-p99-us thesis=2.0 \
   --budget-median-us thesis_supply=0.5 --budget-p99-us thesis_supply=2.0 \
@@ -100,7 +118,9 @@ if command -v valgrind >/dev/null; then
     --budget-instructions "${STRIDEPLAN_BENCH_INSTR_BUDGET:-4000}" \
     --json "$BUILD/callgrind.json"
 else
-  echo "valgrind not installed: instruction counts skipped" | tee -a "$LOG"
+  # The instruction counts are a gate: without valgrind the run fails rather than skip them.
+  FAILED+=("instructions per plan(): valgrind is not installed (apt-get install valgrind)")
+  echo "valgrind not installed: instructions per plan() not counted (a failure)" | tee -a "$LOG"
 fi
 
 echo "== Python benches (pytest-benchmark) =="

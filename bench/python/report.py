@@ -442,6 +442,19 @@ def report(build: Path, quick: bool) -> str:
         "Steps that failed (budget or goal missed): "
         + ("none." if not failed else "; ".join(f"`{portable_command(x, build)}`" for x in failed))
     )
+    misses_file = build / "time_misses.txt"
+    if misses_file.is_file():
+        misses = [x for x in misses_file.read_text().splitlines() if x.strip()]
+        out.append("")
+        out.append(
+            "Wall-time budgets missed, reported and not failed (`--report-times`: a shared "
+            "host's load moves wall times): "
+            + (
+                "none."
+                if not misses
+                else "; ".join(f"`{portable_command(x, build)}`" for x in misses)
+            )
+        )
     out.append("")
     return "\n".join(out)
 

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # Fuzz campaign over the libFuzzer targets of tests/fuzz (tests/fuzz/README.md).
 #
-#   tests/fuzz/run.sh [--time SECONDS | --runs N] [--parallel J] [--build DIR] [--work DIR]
-#                     [TARGET ...]
+#   tests/fuzz/run.sh [--time SECONDS | --runs N] [--seed S] [--parallel J] [--build DIR]
+#                     [--work DIR] [TARGET ...]
 #
 # Builds the targets with Clang (CXX, default clang++; STRIDEPLAN_FUZZ=ON: the core and the
 # offline library instrumented, ASan/UBSan, asserts on) into --build (default build/fuzz), then
 # runs each TARGET (default: all four) for SECONDS (default 60) or N executions, J at a time
-# (default 1: one after the other). Each target's corpus lives in WORK/corpus/TARGET (default
-# WORK build/fuzz-work), seeded from the committed corpus and regression inputs and kept between
-# runs, so a long campaign can be resumed; crashes go to WORK/artifacts/TARGET/, the log to WORK/TARGET.log. Prints one line per
-# target (executions, exec/s, coverage, corpus, crashes); exits 1 if any target found a crash.
+# (default 1: one after the other); --seed fixes libFuzzer's random seed (default: a new one per
+# run), so that --runs N with a seed replays the same inputs every time. Each target's corpus
+# lives in WORK/corpus/TARGET (default WORK build/fuzz-work), seeded from the committed corpus and
+# regression inputs and kept between runs, so a long campaign can be resumed; crashes go to
+# WORK/artifacts/TARGET/, the log to WORK/TARGET.log. Prints one line per target (executions,
+# exec/s, coverage, corpus, crashes); exits 1 if any target found a crash.
 # CMAKE_PREFIX_PATH must let CMake find Eigen (e.g. the cmeel-eigen wheel's prefix).
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -19,11 +21,13 @@ BUDGET=(-max_total_time=60)
 BUILD=$ROOT/build/fuzz
 WORK=$ROOT/build/fuzz-work
 PARALLEL=1
+SEED=()
 TARGETS=()
 while [ $# -gt 0 ]; do
   case $1 in
     --time) BUDGET=(-max_total_time="$2"); shift 2 ;;
     --runs) BUDGET=(-runs="$2"); shift 2 ;;
+    --seed) SEED=(-seed="$2"); shift 2 ;;
     --build) BUILD=$2; shift 2 ;;
     --work) WORK=$2; shift 2 ;;
     --parallel) PARALLEL=$2; shift 2 ;;
@@ -60,7 +64,7 @@ run_one() {
   for d in "${seeds[@]}"; do cp -n "$d"/* "$corpus/"; done
   touch "$WORK/.start-$t" # crashes of this run: the artifacts newer than this
   # -max_len: room for the seed tables (<= 4.6 KB) to grow a row or a demand.
-  "$BUILD/tests/fuzz/strideplan_$t" "${BUDGET[@]}" -max_len=8192 -timeout=20 \
+  "$BUILD/tests/fuzz/strideplan_$t" "${BUDGET[@]}" "${SEED[@]}" -max_len=8192 -timeout=20 \
     -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$art/" "$corpus" >"$log" 2>&1 \
     || rc=$?
   local runs speed last cov ft n kib crashes
