@@ -35,6 +35,8 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+#: Gravitational acceleration ``g`` [m/s^2]: the package's one value (chains, gait profiles, the
+#: hopper, the MuJoCo model).
 GRAVITY = 9.81
 
 

@@ -67,6 +67,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._extras import require_extra
+from .chain import GRAVITY
 from .errors import HopperError, NonFiniteError
 from .plot.hopper import plot_hopper_study
 from .summary import summary_repr
@@ -346,7 +347,7 @@ def design_hopper(
     apex_height: float = 1.0,
     speed: float = 3.0,
     *,
-    gravity: float = 9.81,
+    gravity: float = GRAVITY,
     damping_ratio: float = 1.0,
     stiffness_bracket: tuple[float, float] = (500.0, 1.0e6),
 ) -> HopperDesign:

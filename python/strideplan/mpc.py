@@ -54,7 +54,7 @@ from .outputs import write_csv as write_rows
 from .planner import Planner
 from .plot.common import check_figure_path
 from .plot.mpc import plot_mpc_study
-from .profiles import FORE_AFT_RATIO, StrideProfile, cubic_fore_aft, from_gait
+from .profiles import MpcGait
 from .tabulate import Table, load_table
 from .verify import stride_torques
 
@@ -71,7 +71,6 @@ __all__ = [
     "RATED_FORCE_FRONT",
     "VARIANTS",
     "MpcCheck",
-    "MpcGait",
     "MpcProblem",
     "MpcSolution",
     "MpcStudy",
@@ -103,62 +102,6 @@ VARIANTS: tuple[Variant, ...] = ("box", "sdfe")
 # Rows of the halfspaces kept by the box variant: contact and the two sides of the friction cone.
 _FOOT_ROWS = (4, 5, 6)
 _CONTACT_ROW = 4
-_GRAVITY = 9.81
-
-
-@dataclass(frozen=True)
-class MpcGait:
-    """The stride the MPC plans: one leg of an ``legs``-legged runner (thesis 1.2.4, eq. 1.1).
-
-    The stance covers ``stance_length`` [m] of shoulder travel (fixed by the leg's geometry), so
-    at speed ``v`` it lasts ``t_s = L / v`` and the duty factor is ``beta = f t_s``; the combined
-    duty factor ``B = legs * beta`` sizes the vertical profile (eq. 1.1: ``Fy_mean = m g / B``, so
-    each stance delivers ``m g T / legs``). ``fore_aft_impulse`` [N s] is the demanded net
-    fore-aft foot impulse of the stance (0: steady speed, no drag); ``fore_aft_ratio`` the
-    braking/propulsion cubic of the nominal shape (:func:`~.profiles.from_gait`).
-
-    Attributes:
-        body_mass: ``m`` [kg]; legs: number of legs sharing the weight;
-        stride_frequency: ``f`` [Hz]; stance_length: ``L`` [m]; preload: least vertical foot
-        force [N] of every sample.
-    """
-
-    body_mass: float = 30.0
-    legs: int = 4
-    stride_frequency: float = 2.5
-    stance_length: float = 0.30
-    fore_aft_impulse: float = 0.0
-    fore_aft_ratio: float = FORE_AFT_RATIO
-    preload: float = 20.0
-
-    def profile(self, table_dx: float, velocity: float) -> StrideProfile:
-        """The nominal foot-force profile at ``velocity`` on a table's grid (eq. 1.1/1.2)."""
-        v = float(velocity)
-        t_s = self.stance_length / v
-        beta = self.stride_frequency * t_s
-        if not 0.0 < beta < 1.0:
-            msg = (
-                f"at {v:g} m/s a {self.stance_length:g} m stance at {self.stride_frequency:g} Hz "
-                f"has duty factor {beta:.3g}, outside (0, 1); raise the speed or the frequency"
-            )
-            raise StrideplanError(msg)
-        vertical = from_gait(
-            self.body_mass,
-            self.legs * beta,
-            beta,
-            self.stride_frequency,
-            speed=v,
-            fore_aft_ratio=self.fore_aft_ratio,
-            table_dx=table_dx,
-        )
-        fore_aft = cubic_fore_aft(
-            stance_time=vertical.stance_time, impulse=self.fore_aft_impulse, dt=vertical.dt
-        )
-        return vertical + fore_aft
-
-    def weight_impulse(self) -> float:
-        """Vertical foot impulse of one stance, ``m g T / legs`` [N s] (eq. 1.1)."""
-        return self.body_mass * _GRAVITY / (self.stride_frequency * self.legs)
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,9 +1,10 @@
 """Validation of a planned stride in MuJoCo, an engine independent of strideplan's dynamics.
 
 Model (:func:`leg_mjcf`). MuJoCo works in 3-D; the leg moves in MuJoCo's ``x-y`` plane, which *is*
-strideplan's sagittal plane with no remapping: ``x`` forward, ``y`` up, gravity ``(0, -9.81, 0)``,
-every hinge about ``+z = x cross y``, so a MuJoCo hinge angle is strideplan's joint coordinate and a
-positive motor torque turns the distal link counter-clockwise (docs/design.md, "Conventions").
+strideplan's sagittal plane with no remapping: ``x`` forward, ``y`` up, gravity ``(0, -g, 0)``
+with ``g`` = :data:`strideplan.chain.GRAVITY`, every hinge about ``+z = x cross y``, so a MuJoCo
+hinge angle is strideplan's joint coordinate and a positive motor torque turns the distal link
+counter-clockwise (docs/design.md, "Conventions").
 
 * ``carrier``: the shoulder, a body on a single ``slide`` joint along ``x`` at the fixed height
   ``y = h`` (the stride line; ``vy = 0``, so no vertical carrier is needed: the world holds the
@@ -52,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._extras import require_extra
+from .chain import GRAVITY
 from .errors import ShapeError, UnreachableStateError
 from .stance import stance_state
 from .summary import summary_repr
@@ -133,7 +135,7 @@ def leg_mjcf(
         f'<mujoco model="strideplan_{leg.name}">',
         '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         (
-            f'  <option timestep="{timestep!r}" gravity="0 -9.81 0" integrator="Euler" '
+            f'  <option timestep="{timestep!r}" gravity="0 {-GRAVITY!r} 0" integrator="Euler" '
             'solver="Newton" iterations="200" tolerance="1e-14" ls_tolerance="1e-12">'
         ),
         '    <flag contact="disable"/>',

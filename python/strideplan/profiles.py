@@ -25,6 +25,9 @@ number of legs in stance) gives the mean force of one leg while it is in stance:
     Fy_mean = m g / B                          (eq. 1.1)
     Fx_mean = 0.5 rho v^2 C_D A / B            (eq. 1.2)
 
+:class:`MpcGait` is such a gait for one leg of a four-legged runner (the studies' default
+stride): its :meth:`MpcGait.profile` is the nominal demand at a speed on a table's grid.
+
 Samples are taken every ``dt`` from touchdown to lift-off, ``t_j = j dt`` (``j = 0 .. s-1``,
 ``(s - 1) dt = t_s``), the grid ``Planner.plan`` expects when ``dt = dx / v`` for a table whose
 positions are ``dx`` apart (docs/design.md, "Planning").
@@ -41,12 +44,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .chain import GRAVITY
 from .errors import NonFiniteError, ProfileError, ShapeError
 from .summary import summary_repr
 
 __all__ = [
     "DEFAULT_SAMPLES",
     "FORE_AFT_RATIO",
+    "MpcGait",
     "ProfileError",
     "StrideProfile",
     "TableSampling",
@@ -62,7 +67,6 @@ DEFAULT_SAMPLES = 21
 #: Default ratio of the fore-aft cubic's amplitude ``A`` to the mean vertical force
 #: (``profDesign``: ``u4 / u3 = 75 / 250``).
 FORE_AFT_RATIO = 0.3
-_GRAVITY = 9.81
 _CUBIC_PEAK = 1.0 / math.sqrt(3.0)  # max |c(tau)|
 _CUBIC_BRAKING = 3.0 / 16.0  # integral of -c over the braking half, tau in [0, 1/2]
 
@@ -506,7 +510,7 @@ def from_gait(
     speed: float = 0.0,
     drag: tuple[float, float, float] | None = None,
     fore_aft_ratio: float = FORE_AFT_RATIO,
-    gravity: float = _GRAVITY,
+    gravity: float = GRAVITY,
     n_samples: int | None = None,
     dt: float | None = None,
     table_dx: float | None = None,
@@ -575,6 +579,66 @@ def from_gait(
         prof = StrideProfile._analytic(ts, 2, None, fy_mean, ratio * fy_mean, fx_mean)
         return prof.for_table(table_dx, v)
     return StrideProfile._analytic(ts, n_samples, dt, fy_mean, ratio * fy_mean, fx_mean)
+
+
+@dataclass(frozen=True)
+class MpcGait:
+    """A gait's stance for one leg of an ``legs``-legged runner (thesis 1.2.4, eq. 1.1): the
+    stride of the MPC, top-speed, supply-voltage and sweep studies.
+
+    The stance covers ``stance_length`` [m] of shoulder travel (fixed by the leg's geometry), so
+    at speed ``v`` it lasts ``t_s = L / v`` and the duty factor is ``beta = f t_s``; the combined
+    duty factor ``B = legs * beta`` sizes the vertical profile (eq. 1.1: ``Fy_mean = m g / B``, so
+    each stance delivers ``m g T / legs``). ``fore_aft_impulse`` [N s] is the demanded net
+    fore-aft foot impulse of the stance (0: steady speed, no drag); ``fore_aft_ratio`` the
+    braking/propulsion cubic of the nominal shape (:func:`from_gait`).
+
+    Attributes:
+        body_mass: ``m`` [kg]; legs: number of legs sharing the weight;
+        stride_frequency: ``f`` [Hz]; stance_length: ``L`` [m]; preload: least vertical foot
+        force [N] of every sample.
+    """
+
+    body_mass: float = 30.0
+    legs: int = 4
+    stride_frequency: float = 2.5
+    stance_length: float = 0.30
+    fore_aft_impulse: float = 0.0
+    fore_aft_ratio: float = FORE_AFT_RATIO
+    preload: float = 20.0
+
+    def profile(self, table_dx: float, velocity: float) -> StrideProfile:
+        """The nominal foot-force profile at ``velocity`` on a table's grid (eq. 1.1/1.2).
+
+        Raises:
+            ProfileError: the duty factor ``f L / v`` is outside (0, 1).
+        """
+        v = float(velocity)
+        t_s = self.stance_length / v
+        beta = self.stride_frequency * t_s
+        if not 0.0 < beta < 1.0:
+            msg = (
+                f"at {v:g} m/s a {self.stance_length:g} m stance at {self.stride_frequency:g} Hz "
+                f"has duty factor {beta:.3g}, outside (0, 1); raise the speed or the frequency"
+            )
+            raise ProfileError(msg)
+        vertical = from_gait(
+            self.body_mass,
+            self.legs * beta,
+            beta,
+            self.stride_frequency,
+            speed=v,
+            fore_aft_ratio=self.fore_aft_ratio,
+            table_dx=table_dx,
+        )
+        fore_aft = cubic_fore_aft(
+            stance_time=vertical.stance_time, impulse=self.fore_aft_impulse, dt=vertical.dt
+        )
+        return vertical + fore_aft
+
+    def weight_impulse(self) -> float:
+        """Vertical foot impulse of one stance, ``m g T / legs`` [N s] (eq. 1.1)."""
+        return self.body_mass * GRAVITY / (self.stride_frequency * self.legs)
 
 
 def _number(text: str) -> float | None:

@@ -10,7 +10,7 @@
   running (docs/top-speed.md).
 * **Planner** (:func:`planner_top_speed`): the highest speed at which the planner finds a
   feasible touchdown for the stance a gait demands: the foot-force profile that supports the
-  body's weight at the gait's duty factor (eq. 1.1/1.2, :meth:`strideplan.mpc.MpcGait.profile`: a
+  body's weight at the gait's duty factor (eq. 1.1/1.2, :meth:`strideplan.profiles.MpcGait.profile`: a
   stance of fixed length ``L`` lasts ``L / v``, so ``beta = f L / v`` and the mean vertical force
   ``m g / (legs beta)`` grows with speed), on top of ``F_zf`` of each state of that touchdown. Every
   constraint of the table and planner applies (torque limits, contact, friction, and whatever else
@@ -35,9 +35,10 @@ from numpy.typing import NDArray
 from .errors import StrideplanError
 from .forcemap import DEFAULT_HEIGHT, max_speed
 from .leg import Leg
-from .mpc import MpcGait, touchdowns
+from .mpc import touchdowns
 from .outputs import write_csv as write_rows
 from .planner import Planner
+from .profiles import MpcGait
 from .stance import reachable_x, stride_states
 from .summary import summary_repr
 from .supply import Supply
@@ -230,7 +231,7 @@ def planner_top_speed(
         table: the leg's table (its ``F_zf``, grid and reachable cells).
         planner: the planner to ask (default ``Planner(table)``); pass one with other limits
             (thermal budgets, supply limits) to get their top speed.
-        height: shoulder height [m]; gait: the stride (default :class:`~strideplan.mpc.MpcGait`).
+        height: shoulder height [m]; gait: the stride (default :class:`~strideplan.profiles.MpcGait`).
         step, tol: scan step and bisection tolerance [m/s].
     """
     if not (math.isfinite(step) and step > 0 and math.isfinite(tol) and tol > 0):

@@ -1,6 +1,6 @@
 """The bus voltage a gallop needs, over speed (thesis 4.1, 4.2.2; docs/supply.md).
 
-For each speed the thesis's gallop (:class:`strideplan.mpc.MpcGait`: 30 kg on four legs, 2.5 Hz,
+For each speed the thesis's gallop (:class:`strideplan.profiles.MpcGait`: 30 kg on four legs, 2.5 Hz,
 0.30 m of stance) demands a stance force profile of one leg; the planner without a supply limit
 chooses its stride, and :meth:`.Plan.required_bus_voltage` gives the lowest bus voltage at which
 that stride's torques can be made at its joint rates. The planner with the supply at
@@ -20,8 +20,8 @@ import numpy as np
 
 from ._extras import require_extra
 from .errors import ShapeError, StrideplanError
-from .mpc import MpcGait
 from .planner import Planner
+from .profiles import MpcGait
 from .studies import write_csv
 from .summary import summary_repr
 from .supply import Supply

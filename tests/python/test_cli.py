@@ -416,7 +416,8 @@ def test_study_defaults_are_the_librarys() -> None:
     from strideplan.cli.hopper import DISTURBANCE_NAMES
     from strideplan.envelope import RATED_LOAD_FRONT
     from strideplan.hopper import DISTURBANCES
-    from strideplan.mpc import RATED_FORCE_FRONT, MpcGait
+    from strideplan.mpc import RATED_FORCE_FRONT
+    from strideplan.profiles import MpcGait
 
     mpc = {a.dest: a.default for a in _verbs()["study mpc"]._actions}
     gait = MpcGait()

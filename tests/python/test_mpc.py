@@ -20,6 +20,7 @@ import pytest
 import strideplan as sp
 from strideplan import mpc
 from strideplan.cli import main
+from strideplan.profiles import MpcGait
 
 SPEEDS = (2.0, 4.0, 6.0, 8.0, 9.0)
 
@@ -105,7 +106,7 @@ def test_sdfe_variant_has_no_sample_over_a_limit_up_to_its_feasibility_limit(
 
 
 def test_impulses_met_and_foot_force_inside_the_cone(study: mpc.MpcStudy, leg: sp.Leg) -> None:
-    gait = mpc.MpcGait()
+    gait = MpcGait()
     for prob, sols in zip(study.problems, study.solutions, strict=True):
         assert prob.foot_impulse[1] == pytest.approx(
             gait.body_mass * 9.81 / (gait.stride_frequency * gait.legs)

@@ -12,7 +12,8 @@ import pytest
 
 import strideplan as sp
 from strideplan.forcemap import _sdfe, propulsive_reach, workspace_states
-from strideplan.mpc import MpcGait, touchdowns
+from strideplan.mpc import touchdowns
+from strideplan.profiles import MpcGait
 from strideplan.topspeed import (
     ROTOR_INERTIA,
     feasible_touchdowns,

@@ -42,8 +42,8 @@ from ..chain import chain_dynamics_terms
 from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
 from ..forcemap import DEFAULT_GRID, force_map, max_speed, workspace_states
 from ..leg import Leg
-from ..mpc import MpcGait
 from ..planner import Planner
+from ..profiles import MpcGait
 from ..stance import foot_rel, solve_ik, stance_chain
 from ..supply import Drive, Supply
 from ..thermal import MotorThermal, gallop_current

@@ -7,7 +7,7 @@ table (or ``--json``), writes ``--csv`` and ``--plot``. Needs the ``mpc`` extra 
 and the ``validate`` extra (MuJoCo) for the replays.
 
 The gait options (:func:`add_gait_options`) are shared with ``study top-speed``; their defaults
-are those of :class:`strideplan.mpc.MpcGait`, written out here so that registering the verb
+are those of :class:`strideplan.profiles.MpcGait`, written out here so that registering the verb
 imports no study module.
 """
 
@@ -33,11 +33,11 @@ from ..common import (
 from ..legs import reports_bad_input
 
 if TYPE_CHECKING:
-    from ...mpc import MpcGait
+    from ...profiles import MpcGait
 
 __all__ = ["GAIT_DEFAULTS", "add_gait_options", "add_parser", "gait_from_args", "run"]
 
-#: The defaults of :class:`strideplan.mpc.MpcGait` (a 30 kg quadruped at 2.5 strides/s, weight
+#: The defaults of :class:`strideplan.profiles.MpcGait` (a 30 kg quadruped at 2.5 strides/s, weight
 #: shared by four legs, 0.30 m stance, 20 N preload), by option ``dest``.
 GAIT_DEFAULTS: dict[str, float] = {
     "mass": 30.0,
@@ -51,7 +51,7 @@ GAIT_DEFAULTS: dict[str, float] = {
 
 def add_gait_options(p: argparse.ArgumentParser) -> None:
     """``--mass``, ``--legs``, ``--frequency``, ``--stance-length``, ``--fore-aft-impulse``,
-    ``--preload``: the weight-supporting gait (:class:`strideplan.mpc.MpcGait`)."""
+    ``--preload``: the weight-supporting gait (:class:`strideplan.profiles.MpcGait`)."""
     d = GAIT_DEFAULTS
     grp = p.add_argument_group("gait", "the weight-supporting stance demanded (eq. 1.1)")
     grp.add_argument("--mass", type=finite_float, default=d["mass"], help="body mass [kg]")
@@ -77,8 +77,8 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
 
 
 def gait_from_args(args: argparse.Namespace) -> MpcGait:
-    """The :class:`strideplan.mpc.MpcGait` of the options of :func:`add_gait_options`."""
-    from ...mpc import MpcGait
+    """The :class:`strideplan.profiles.MpcGait` of the options of :func:`add_gait_options`."""
+    from ...profiles import MpcGait
 
     return MpcGait(
         body_mass=args.mass,
