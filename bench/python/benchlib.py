@@ -344,6 +344,28 @@ def merge_results(path: Path, key: str, value: object) -> None:
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
+#: ``report`` (bench/run.sh --report-times, what CI runs): a missed wall-time goal is listed in
+#: BUILD/time_misses.txt and the report instead of failing the bench.
+REPORT_TIMES = os.environ.get("STRIDEPLAN_BENCH_TIMES", "") == "report"
+
+
+def time_goal(met: bool, what: str, summary: object = None) -> None:
+    """Assert a wall-time budget or ratio ``what``, or under ``--report-times`` record a miss.
+
+    Only wall times go through here: on a shared host another job's load moves them, so CI
+    reports them; agreement checks and counts are plain asserts and always fail the bench.
+    """
+    if met:
+        return
+    if REPORT_TIMES:
+        BUILD.mkdir(parents=True, exist_ok=True)
+        with (BUILD / "time_misses.txt").open("a") as f:
+            f.write(f"{what} (missed)\n")
+        print(f"wall-time goal missed, reported: {what}: {summary}")
+        return
+    raise AssertionError(f"{what}: {summary}")
+
+
 if __name__ == "__main__":
     # `python bench/python/benchlib.py [CASE_FILE]`: (re)write the case file for bench_plan.cpp
     # (tabulating the P = 200 table first if it is missing).

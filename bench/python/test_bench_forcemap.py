@@ -22,6 +22,7 @@ from strideplan import forcemap as fmod
 
 # The numpy reference lives with the tests (tests/python/reference), outside the package.
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "python"))
+import benchlib as bl
 from reference.forcemap import numpy_counts
 
 GRID = (500, 500)
@@ -90,5 +91,5 @@ def test_bench_forcemap_core_vs_numpy(benchmark: Any, case: dict[str, Any]) -> N
         f"({tests / t_core:.3g} tests/s), numpy {t_numpy * 1e3:.0f} ms "
         f"({tests / t_numpy:.3g} tests/s), ratio {ratio:.0f}x"
     )
-    assert t_core < 0.25
-    assert ratio >= 20.0
+    bl.time_goal(t_core < 0.25, "force map on the C++ core < 0.25 s", {"core_s": t_core})
+    bl.time_goal(ratio >= 20.0, "force map, C++ core / numpy >= 20x", {"ratio": ratio})

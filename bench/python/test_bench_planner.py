@@ -218,9 +218,21 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
     }
     bl.merge_results(bl.BUILD / "python_summary.json", "planner", summary)
     print(json.dumps(summary, indent=2))
-    assert summary["numpy_over_cpp"] >= NUMPY_RATIO_GOAL, summary
+    bl.time_goal(
+        summary["numpy_over_cpp"] >= NUMPY_RATIO_GOAL,
+        f"numpy reference / plan() >= {NUMPY_RATIO_GOAL}x",
+        summary,
+    )
     if cpp:
-        assert summary["binding_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary
+        bl.time_goal(
+            summary["binding_overhead_us"] <= OVERHEAD_GOAL_US * SLACK,
+            f"binding overhead <= {OVERHEAD_GOAL_US * SLACK} us",
+            summary,
+        )
         # The 2 us goal holds for the public call too (one binding call that plans and returns
         # the results, the Plan record).
-        assert summary["public_api_overhead_us"] <= OVERHEAD_GOAL_US * SLACK, summary
+        bl.time_goal(
+            summary["public_api_overhead_us"] <= OVERHEAD_GOAL_US * SLACK,
+            f"public API overhead <= {OVERHEAD_GOAL_US * SLACK} us",
+            summary,
+        )

@@ -263,4 +263,4 @@ def test_bench_sweep_throughput(tmp_path: Path) -> None:
         f"{1e3 * cpu[1]:.0f} / {1e3 * cpu[2]:.0f} ms; per design "
         + ", ".join(f"{k} {1e3 * v:.1f} ms" for k, v in per_design.items())
     )
-    assert speedup >= goal, summary
+    bl.time_goal(speedup >= goal, f"sweep, 2 workers / 1 worker >= {goal:.2f}x", summary)

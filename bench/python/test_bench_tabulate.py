@@ -105,7 +105,9 @@ def test_tabulate_ratio() -> None:
     }
     bl.merge_results(bl.BUILD / "python_summary.json", "tabulate", summary)
     print(summary)
-    assert summary["ratio"] >= GOAL_RATIO, (
+    bl.time_goal(
+        summary["ratio"] >= GOAL_RATIO,
         f"tabulation is {summary['ratio']:.2f}x the Pinocchio loop, goal {GOAL_RATIO}x "
-        "(bench/README.md: where the time goes)"
+        "(bench/README.md: where the time goes)",
+        summary,
     )

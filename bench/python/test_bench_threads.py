@@ -156,7 +156,11 @@ def test_two_threads_against_one(name: str) -> None:
     print(name, res)
     if name == "large":
         assert res["minor_faults_per_call"] <= 30, res
-        assert res["ratio_2_over_1"] >= res["goal"], res
+        bl.time_goal(
+            res["ratio_2_over_1"] >= res["goal"],
+            f"2 threads / 1 thread >= {res['goal']:.2f}x",
+            res,
+        )
 
 
 def _faults_per_call(
