@@ -1,6 +1,7 @@
 """The package's import graph follows the layer rule of docs/architecture.md.
 
-Checked facts: every module imports on its own in a fresh interpreter; every module is placed in
+Checked facts: every module imports on its own (from an empty ``strideplan.*`` module cache, see
+:func:`import_failures`); every module is placed in
 exactly one layer of the architecture table; a module imports (at run time, function-level imports
 included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below; the run-time
 graph has no cycle; no module imports a private name of another module; the package never imports
@@ -10,6 +11,8 @@ the numpy reference of the tests (``tests/python/reference``, imported there as 
 from __future__ import annotations
 
 import ast
+import functools
+import json
 import re
 import subprocess
 import sys
@@ -64,6 +67,7 @@ def _is_type_checking(node: ast.If) -> bool:
     )
 
 
+@functools.cache
 def _imports(module: str) -> list[tuple[str, list[str]]]:
     """Run-time imports of package modules: ``(target module, imported names)``."""
     if module == "strideplan._core":
@@ -107,12 +111,45 @@ def _graph() -> dict[str, set[str]]:
     return {m: {t for t, _ in _imports(m) if t in MODULES and t != m} for m in MODULES}
 
 
-@pytest.mark.parametrize("module", MODULES)
-def test_module_imports_in_isolation(module: str) -> None:
+#: Run in one child interpreter: import each module named on the command line from an empty
+#: ``strideplan.*`` cache and print ``{module: traceback}`` of the failures as JSON.
+_IMPORT_EACH = """
+import importlib, json, sys, traceback
+failures = {}
+for name in sys.argv[1:]:
+    for loaded in [m for m in sys.modules if m == "strideplan" or m.startswith("strideplan.")]:
+        del sys.modules[loaded]
+    try:
+        importlib.import_module(name)
+    except Exception:
+        failures[name] = traceback.format_exc()[-2000:]
+print(json.dumps(failures))
+"""
+
+
+@pytest.fixture(scope="module")
+def import_failures() -> dict[str, str]:
+    """Traceback of each module that fails to import on its own, from one child interpreter.
+
+    Before each import every ``strideplan`` module is dropped from ``sys.modules``, so the import
+    runs the package's code from scratch as in a fresh interpreter: a module that works only
+    because another module imported its dependency first fails here too. Third-party modules
+    (numpy, scipy) stay loaded: they are not the package's graph, and numpy cannot be loaded twice
+    in one process. The compiled ``_core`` is re-bound from the interpreter's extension cache (an
+    extension module initialises once per process), which is what a fresh import of it gives.
+    One interpreter instead of one per module: the check costs one start-up and numpy import.
+    """
     done = subprocess.run(
-        [sys.executable, "-c", f"import {module}"], capture_output=True, text=True, check=False
+        [sys.executable, "-c", _IMPORT_EACH, *MODULES], capture_output=True, text=True, check=False
     )
     assert done.returncode == 0, done.stderr[-2000:]
+    failures: dict[str, str] = json.loads(done.stdout.splitlines()[-1])
+    return failures
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_module_imports_in_isolation(module: str, import_failures: dict[str, str]) -> None:
+    assert module not in import_failures, import_failures[module]
 
 
 def test_every_module_has_a_layer() -> None:
