@@ -48,6 +48,7 @@ __all__ = [
     "DEFAULT_GRID",
     "DEFAULT_HEIGHT",
     "DEFAULT_VELOCITY",
+    "METRIC_UNITS",
     "ForceMap",
     "cone_spread",
     "count_forces",
@@ -75,6 +76,21 @@ DEFAULT_VELOCITY = 5.0
 #: the studies' maps, ``strideplan forcemap``): its areas are within 0.4 % of a 2000 x 2000
 #: grid's for the front leg at 2 and 5 m/s, in about 11 ms a map.
 DEFAULT_GRID = (500, 500)
+#: Unit of each scalar metric of a force map: the keys of :meth:`ForceMap.metrics`, in its order,
+#: then ``max_speed_estimate`` (:func:`max_speed`). ``n_configs`` and ``max_count`` count workspace
+#: configurations. ``strideplan forcemap`` prints these units and the sweep's columns declare them.
+METRIC_UNITS = {
+    "velocity": "m/s",
+    "n_configs": "configurations",
+    "envelope_area": "N^2",
+    "propulsive_area": "N^2",
+    "propulsive_area_any": "N^2",
+    "Fby_max": "N",
+    "stance_time": "s",
+    "vertical_impulse": "N s",
+    "max_count": "configurations",
+    "max_speed_estimate": "m/s",
+}
 #: Relative margin added around the envelopes' bounding box when the grid range is automatic.
 _RANGE_MARGIN = 0.03
 
@@ -459,7 +475,7 @@ class ForceMap:
         ]
 
     def metrics(self) -> dict[str, float]:
-        """The scalar metrics, for tables and CSV rows."""
+        """The scalar metrics, for tables and CSV rows (units: :data:`METRIC_UNITS`)."""
         return {
             "velocity": self.velocity,
             "n_configs": float(self.n_configs),

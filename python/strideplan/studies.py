@@ -18,7 +18,7 @@ stderr by default, ``progress=False`` for none, or a callable ``progress(done, t
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -60,11 +60,11 @@ __all__ = [
     "Study",
     "add_point_mass",
     "compare_designs",
+    "comparison_rows",
     "height_sweep",
     "lengthen_link",
     "regear_knee",
     "speed_sweep",
-    "write_csv",
 ]
 
 #: Thesis 4.2.2 heights [m] (figs 4-10..4-13) and speeds [m/s] (figs 4-14..4-17).
@@ -345,6 +345,25 @@ def regear_knee(leg: Leg, ratio: float, *, base_ratio: float = SEED_KNEE_RATIO) 
     )
 
 
+def comparison_rows(
+    a: Mapping[str, float], b: Mapping[str, float], labels: tuple[str, str]
+) -> list[dict[str, Any]]:
+    """The rows of a design comparison: ``{"design": label} | metrics`` of designs A and B, then
+    the change ``B - A`` and the relative change ``(B - A) / A`` of every metric (NaN where A's
+    value is 0 or not finite). The rows of :func:`compare_designs` and of
+    :meth:`strideplan.sweep.SweepResults.compare`; ``a`` and ``b`` have the same keys."""
+    rows: list[dict[str, Any]] = [
+        {"design": label} | dict(metrics) for label, metrics in zip(labels, (a, b), strict=True)
+    ]
+    delta: dict[str, Any] = {"design": "change (B - A)"}
+    rel: dict[str, Any] = {"design": "relative change"}
+    for key, va in a.items():
+        vb = b[key]
+        delta[key] = vb - va
+        rel[key] = (vb - va) / va if va != 0 and np.isfinite(va) else math.nan
+    return [*rows, delta, rel]
+
+
 def compare_designs(
     leg_a: Leg,
     leg_b: Leg,
@@ -374,23 +393,13 @@ def compare_designs(
     fx_range = (min(m.fx[0] for m in first), max(m.fx[-1] for m in first))
     fy_range = (min(m.fy[0] for m in first), max(m.fy[-1] for m in first))
     maps: list[ForceMap] = []
-    rows: list[dict[str, Any]] = []
-    for leg, label, w in track(
-        [(leg_a, la, ws[0]), (leg_b, lb, ws[1])], progress, "compare", "design"
-    ):
+    metrics: list[dict[str, float]] = []
+    for leg, w in track([(leg_a, ws[0]), (leg_b, ws[1])], progress, "compare", "design"):
         fm = force_map(leg, velocity, grid=grid, fx_range=fx_range, fy_range=fy_range, shoulder=w)
-        vmax = max_speed(leg, shoulder=w)
         maps.append(fm)
-        rows.append({"design": label} | fm.metrics() | {"max_speed_estimate": vmax})
-    delta: dict[str, Any] = {"design": "change (B - A)"}
-    rel: dict[str, Any] = {"design": "relative change"}
-    for key, va in rows[0].items():
-        if key == "design":
-            continue
-        vb = rows[1][key]
-        delta[key] = vb - va
-        rel[key] = (vb - va) / va if va not in (0, 0.0) and np.isfinite(va) else math.nan
-    rows += [delta, rel]
+        metrics.append(fm.metrics() | {"max_speed_estimate": max_speed(leg, shoulder=w)})
+    rows = comparison_rows(metrics[0], metrics[1], (la, lb))
+    rel = rows[3]
 
     fig = figure((16.0, 4.8))
     fig.get_layout_engine().set(wspace=0.06)  # type: ignore[call-arg, union-attr]

@@ -20,9 +20,9 @@ import numpy as np
 
 from ._extras import require_extra
 from .errors import ShapeError, StrideplanError
+from .outputs import write_csv
 from .planner import Planner
 from .profiles import MpcGait
-from .studies import write_csv
 from .summary import summary_repr
 from .supply import Supply
 from .tabulate import Table, tabulate

@@ -498,7 +498,8 @@ def test_forcemap_prints_units_and_counts_as_integers(capsys: pytest.CaptureFixt
     assert isinstance(data["max_count"], int)
     code, out, _err = _run(capsys, argv)
     rows = {line.split()[0]: line.split()[1:] for line in out.splitlines()}
-    assert rows["n_configs"] == [str(data["n_configs"])]
+    assert rows["n_configs"] == [str(data["n_configs"]), "configurations"]
+    assert rows["max_count"] == [str(data["max_count"]), "configurations"]
     assert rows["envelope_area"][1] == "N^2"
     assert rows["Fby_max"][1] == "N"
     assert rows["vertical_impulse"][1:] == ["N", "s"]

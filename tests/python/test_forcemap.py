@@ -166,6 +166,29 @@ def test_metrics_follow_their_definitions(leg: sp.Leg, workspace: np.ndarray) ->
     assert fm2.stance_time == pytest.approx((hi - lo) / 4.0)
 
 
+def test_every_metric_has_one_unit(leg: sp.Leg, workspace: np.ndarray) -> None:
+    """METRIC_UNITS names ForceMap.metrics() in its order (then the speed estimate), and the
+    sweep's force-map columns declare those units."""
+    from strideplan.sweep.metrics import column_unit
+
+    fm = fmod.force_map(leg, 2.0, grid=(20, 20), shoulder=workspace[:20])
+    assert list(fmod.METRIC_UNITS) == [*fm.metrics(), "max_speed_estimate"]
+    for key, unit in fmod.METRIC_UNITS.items():
+        if key not in ("velocity", "max_speed_estimate"):
+            assert column_unit(f"{key}_v2") == unit, key
+
+
+def test_comparison_rows_are_the_change_and_relative_change() -> None:
+    from strideplan.studies import comparison_rows
+
+    rows = comparison_rows({"area": 2.0, "top": 0.0}, {"area": 3.0, "top": 1.0}, ("A", "B"))
+    assert [r["design"] for r in rows] == ["A", "B", "change (B - A)", "relative change"]
+    assert rows[1] == {"design": "B", "area": 3.0, "top": 1.0}
+    assert (rows[2]["area"], rows[2]["top"]) == (1.0, 1.0)
+    assert rows[3]["area"] == 0.5
+    assert math.isnan(rows[3]["top"])  # relative to zero: undefined, not inf
+
+
 def test_sdfe_vertices_bound_the_polygon(leg: sp.Leg) -> None:
     envs = fmod.stride_envelopes(leg, 0.45, 3.0, n=12)
     zf = np.array([e.F_zf for e in envs])

@@ -12,7 +12,7 @@ import math
 from typing import Any
 
 from ..errors import StrideplanError
-from ..forcemap import DEFAULT_GRID
+from ..forcemap import DEFAULT_GRID, METRIC_UNITS
 from .common import (
     FIGURE_HELP,
     add_list_option,
@@ -33,21 +33,8 @@ from .legs import (
     torque_limits,
 )
 
-__all__ = ["UNITS", "add_parser", "run"]
+__all__ = ["add_parser", "run"]
 
-#: Unit of each printed metric ("" for counts).
-UNITS = {
-    "velocity": "m/s",
-    "n_configs": "",
-    "envelope_area": "N^2",
-    "propulsive_area": "N^2",
-    "propulsive_area_any": "N^2",
-    "Fby_max": "N",
-    "stance_time": "s",
-    "vertical_impulse": "N s",
-    "max_count": "",
-    "max_speed_estimate": "m/s",
-}
 #: Metrics that count things: integers in the output.
 _COUNTS = ("n_configs", "max_count")
 
@@ -148,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         for k, val in metrics.items():
             shown = str(val) if isinstance(val, int) else f"{val:.6g}"
-            print(f"{k:20s} {shown} {UNITS.get(k, '')}".rstrip())
+            print(f"{k:20s} {shown} {METRIC_UNITS.get(k, '')}".rstrip())
     if plot is not None:
         from ..plot import plot_force_map
 

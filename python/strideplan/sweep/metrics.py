@@ -40,7 +40,7 @@ import numpy as np
 
 from ..chain import chain_dynamics_terms
 from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
-from ..forcemap import DEFAULT_GRID, force_map, max_speed, workspace_states
+from ..forcemap import DEFAULT_GRID, METRIC_UNITS, force_map, max_speed, workspace_states
 from ..leg import Leg
 from ..planner import Planner
 from ..profiles import MpcGait
@@ -225,16 +225,6 @@ def speed_tag(v: float) -> str:
 _FOOT = ("foot_mass_x", "foot_mass_y")
 _TOP_SPEED = ["top_speed", "top_speed_planner", "top_speed_forcemap"]
 _GALLOP = ["gallop_temperature", "gallop_temperature_shoulder", "gallop_temperature_knee"]
-_FORCE_MAP_UNITS = {
-    "envelope_area": "N^2",
-    "propulsive_area": "N^2",
-    "propulsive_area_any": "N^2",
-    "Fby_max": "N",
-    "stance_time": "s",
-    "vertical_impulse": "N s",
-    "max_count": "configurations",
-    "n_configs": "configurations",
-}
 _FORCE_MAP_KEYS = (
     "envelope_area",
     "propulsive_area",
@@ -276,7 +266,11 @@ def _force_map_columns(s: Settings) -> list[str]:
     return [f"{k}_{speed_tag(v)}" for v in s.speeds for k in _FORCE_MAP_KEYS]
 
 
-@register_metric("force_map", columns=_force_map_columns, units=_FORCE_MAP_UNITS)
+@register_metric(
+    "force_map",
+    columns=_force_map_columns,
+    units={k: METRIC_UNITS[k] for k in _FORCE_MAP_KEYS},
+)
 def _force_map(leg: Leg, ctx: Context) -> dict[str, float]:
     """Workspace force-map metrics at each speed (thesis 5.1) on the sweep's force grid."""
     s = ctx.settings

@@ -20,6 +20,8 @@ from numpy.typing import NDArray
 
 from .._extras import require_extra
 from ..errors import SweepConfigError, SweepDatasetError
+from ..forcemap import METRIC_UNITS
+from ..studies import comparison_rows
 from .execution import META, PART_GLOB, meta_path
 from .metrics import column_unit, speed_tag
 from .space import parameter_unit
@@ -30,6 +32,9 @@ if TYPE_CHECKING:
 __all__ = ["SweepResults", "pareto_mask", "read_results"]
 
 Sense = Literal["min", "max"]
+# Force-map metrics that are not per-speed columns of a sweep: the speed is the column suffix, the
+# estimate the top_speed_forcemap column.
+_NOT_COLUMNS = ("velocity", "max_speed_estimate")
 _STATUS_COLUMNS = ("hash", "status", "error")
 
 
@@ -185,34 +190,16 @@ class SweepResults:
         ``top_speed_forcemap`` column), then the change (B - A) and the relative change."""
         tags = sorted({c.rsplit("_v", 1)[1] for c in self.metrics if "_v" in c})
         tag = speed_tag(velocity) if velocity is not None else (f"v{tags[0]}" if tags else "")
-        keys = [
-            "n_configs",
-            "envelope_area",
-            "propulsive_area",
-            "propulsive_area_any",
-            "Fby_max",
-            "stance_time",
-            "vertical_impulse",
-            "max_count",
-        ]
-        rows = []
-        for label, values in zip(labels, (a, b), strict=True):
+        metrics = []
+        for values in (a, b):
             r = self.design_row(values)
             if f"propulsive_area_{tag}" not in r:
                 raise SweepConfigError(f"the sweep has no force-map metrics at {tag[1:]} m/s")
-            row: dict[str, Any] = {"design": label, "velocity": float(tag[1:])}
-            row |= {k: r[f"{k}_{tag}"] for k in keys}
+            row = {"velocity": float(tag[1:])}
+            row |= {k: r[f"{k}_{tag}"] for k in METRIC_UNITS if k not in _NOT_COLUMNS}
             row["max_speed_estimate"] = r.get("top_speed_forcemap", math.nan)
-            rows.append(row)
-        delta: dict[str, Any] = {"design": "change (B - A)"}
-        rel: dict[str, Any] = {"design": "relative change"}
-        for key, va in rows[0].items():
-            if key == "design":
-                continue
-            vb = rows[1][key]
-            delta[key] = vb - va
-            rel[key] = (vb - va) / va if va not in (0, 0.0) and np.isfinite(va) else math.nan
-        return [*rows, delta, rel]
+            metrics.append(row)
+        return comparison_rows(metrics[0], metrics[1], labels)
 
 
 def read_results(path: str | Path) -> SweepResults:
