@@ -3,7 +3,8 @@
 Checked facts: every module imports on its own (from an empty ``strideplan.*`` module cache, see
 :func:`import_failures`); every module is placed in
 exactly one layer of the architecture table; a module imports (at run time, function-level imports
-included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below; the run-time
+included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below, and in a
+lettered sub-layer (``4a``) nothing of its own sub-layer outside its own table entry; the run-time
 graph has no cycle; no module imports a private name of another module; the package never imports
 the numpy reference of the tests (``tests/python/reference``, imported there as ``reference``).
 """
@@ -35,29 +36,43 @@ def _module_name(path: Path) -> str:
 MODULES = sorted({_module_name(p) for p in PACKAGE.rglob("*.py")} | {"strideplan._core"})
 
 
-def _layers() -> dict[str, int]:
-    """Layer index of every module, from the table rows ``| N | name | `module`, ... |``."""
-    layer_of: dict[str, int] = {}
+#: A layer: its number and its sub-layer letter (``""`` for an unsplit layer), ordered as in the table.
+Layer = tuple[int, str]
+
+
+def _layers() -> dict[str, Layer]:
+    """Layer of every listed module, from the table rows ``| N | name | `module`, ... |`` (``N``
+    a number, or a number and a sub-layer letter: ``4a``)."""
+    layer_of: dict[str, Layer] = {}
     for line in DOC.read_text(encoding="utf-8").splitlines():
-        m = re.match(r"\|\s*(\d+)\s*\|[^|]*\|([^|]*)\|", line)
+        m = re.match(r"\|\s*(\d+)([a-z]?)\s*\|[^|]*\|([^|]*)\|", line)
         if not m:
             continue
-        for name in re.findall(r"`([A-Za-z_][\w.]*)`", m.group(2)):
+        for name in re.findall(r"`([A-Za-z_][\w.]*)`", m.group(3)):
             full = "strideplan" if name == "strideplan" else f"strideplan.{name}"
             assert full not in layer_of, f"{full} is listed twice in {DOC.name}"
-            layer_of[full] = int(m.group(1))
+            layer_of[full] = (int(m.group(1)), m.group(2))
     return layer_of
 
 
-def _layer(module: str, layer_of: dict[str, int]) -> int:
-    """A listed module's layer; a subpackage's members share its layer unless listed."""
+def _entry(module: str, layer_of: dict[str, Layer]) -> str:
+    """The table entry that places a module: itself, or the subpackage it belongs to."""
     probe = module
     while probe:
         if probe in layer_of:
-            return layer_of[probe]
+            return probe
         probe = probe.rpartition(".")[0]
     msg = f"{module} is not placed in a layer of {DOC.name}"
     raise AssertionError(msg)
+
+
+def _layer(module: str, layer_of: dict[str, Layer]) -> Layer:
+    """A listed module's layer; a subpackage's members share its layer unless listed."""
+    return layer_of[_entry(module, layer_of)]
+
+
+def _name(layer: Layer) -> str:
+    return f"{layer[0]}{layer[1]}"
 
 
 def _is_type_checking(node: ast.If) -> bool:
@@ -162,13 +177,26 @@ def test_every_module_has_a_layer() -> None:
 
 def test_imports_follow_the_layer_rule() -> None:
     layer_of = _layers()
+
+    def breaks_rule(m: str, t: str) -> bool:
+        lm, lt = _layer(m, layer_of), _layer(t, layer_of)
+        same_sub_layer = lt == lm and lm[1] != ""
+        return lt > lm or (same_sub_layer and _entry(t, layer_of) != _entry(m, layer_of))
+
     violations = [
-        f"{m} (layer {_layer(m, layer_of)}) imports {t} (layer {_layer(t, layer_of)})"
+        f"{m} (layer {_name(_layer(m, layer_of))}) imports {t} (layer {_name(_layer(t, layer_of))})"
         for m, targets in _graph().items()
         for t in targets
-        if _layer(t, layer_of) > _layer(m, layer_of)
+        if breaks_rule(m, t)
     ]
     assert not violations, "\n".join(violations)
+
+
+def test_the_table_has_sub_layers() -> None:
+    """The split layers are read as sub-layers (a parse that dropped the letters would pass the
+    rule above trivially)."""
+    subs = {layer for layer in _layers().values() if layer[1]}
+    assert {(4, "a"), (4, "d"), (6, "a"), (6, "d")} <= subs
 
 
 def test_no_import_cycle() -> None:
