@@ -6,7 +6,8 @@ k), the torque profile, effort and margins of the C++ core (thesis 5.2.3-5.2.4) 
 (it reads the Python ``Table``'s arrays and shares no code with the core). Hypothesis drives >=
 10,000 random cases on the real front-leg table: heights on and between rows, speeds in range, force
 profiles sized from F_zf along a touchdown (mostly feasible) and free parabolic profiles (mostly
-infeasible).
+infeasible), under its ``large`` profile (a fresh draw each run); the default profile runs a tenth
+of them, the same ones every run (tests/python/conftest.py).
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from conftest import examples
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from strideplan import _core
@@ -179,12 +181,7 @@ def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -
 
 
 # --------------------------------------------------------------------------- hypothesis
-_SETTINGS = {
-    "deadline": None,
-    "derandomize": True,
-    "database": None,
-    "suppress_health_check": [HealthCheck.too_slow],
-}
+# Cases of each property under the large profile; the loaded profile runs examples(N) of them.
 N_SIZED = 6000
 N_FREE = 4500
 
@@ -192,8 +189,9 @@ N_FREE = 4500
 def test_profiles_sized_from_F_zf_agree(planner, table):
     """Profiles F_zf(x_{k0+j}) + a parabolic push inside the cone: many are feasible."""
     stats = Stats()
+    n = examples(N_SIZED)
 
-    @settings(max_examples=N_SIZED, **_SETTINGS)
+    @settings(max_examples=n)
     @given(
         h=heights_strategy(),
         v=speeds,
@@ -214,7 +212,7 @@ def test_profiles_sized_from_F_zf_agree(planner, table):
         _check_against_reference(planner, table, forces, h, v, stats)
 
     case()
-    assert stats.n >= N_SIZED * 0.99
+    assert stats.n >= n * 0.99
     assert stats.compared >= 0.95 * stats.n
     assert stats.feasible >= 0.3 * stats.n
 
@@ -222,8 +220,9 @@ def test_profiles_sized_from_F_zf_agree(planner, table):
 def test_free_parabolic_profiles_agree(planner, table):
     """Free parabolic vertical and quadratic fore-aft profiles: mostly infeasible."""
     stats = Stats()
+    n = examples(N_FREE)
 
-    @settings(max_examples=N_FREE, **_SETTINGS)
+    @settings(max_examples=n)
     @given(
         h=heights_strategy(),
         v=speeds,
@@ -238,14 +237,14 @@ def test_free_parabolic_profiles_agree(planner, table):
         _check_against_reference(planner, table, forces, h, v, stats)
 
     case()
-    assert stats.n >= N_FREE * 0.99
+    assert stats.n >= n * 0.99
     assert stats.compared >= 0.95 * stats.n
     assert stats.feasible >= 10
     assert stats.compared - stats.feasible >= 0.3 * stats.n
 
 
-def test_at_least_10000_random_cases():
-    assert N_SIZED + N_FREE >= 10_000
+def test_the_large_profile_runs_at_least_10000_random_cases():
+    assert examples(N_SIZED, "large") + examples(N_FREE, "large") >= 10_000
 
 
 # --------------------------------------------------------------------------- plain tests
