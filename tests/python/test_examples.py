@@ -1,8 +1,9 @@
-"""Every program in examples/ runs headless from a fresh folder, quickly, and prints its results.
+"""Every program in examples/ runs headless from a fresh folder and prints its results.
 
-Each ``examples/*.py`` runs in a subprocess (matplotlib on the Agg backend, a temporary working
-directory, the package from this interpreter's path) and must exit 0 within its time budget; its
-output is checked for the figures that example promises (examples/README.md).
+Each ``examples/*.py`` runs once, in a subprocess (matplotlib on the Agg backend, a temporary
+working directory, the package from this interpreter's path), and must exit 0; its output is
+checked for the figures that example promises (examples/README.md). Their time budget is a
+benchmark: bench/python/test_bench_examples.py.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import os
 import re
 import subprocess
 import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -20,14 +21,12 @@ import strideplan
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
-BUDGET_S = 10.0  # each takes 0.3-2 s on one core; generous for a loaded machine
 
 
 def _run(script: Path, cwd: Path) -> str:
     env = dict(os.environ, MPLBACKEND="Agg")
     package_root = str(Path(strideplan.__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [package_root, env.get("PYTHONPATH")]))
-    start = time.perf_counter()
     proc = subprocess.run(
         [sys.executable, str(script)],
         cwd=cwd,
@@ -37,10 +36,22 @@ def _run(script: Path, cwd: Path) -> str:
         timeout=60,
         check=False,
     )
-    elapsed = time.perf_counter() - start
     assert proc.returncode == 0, f"{script.name} failed:\n{proc.stdout}\n{proc.stderr}"
-    assert elapsed < BUDGET_S, f"{script.name} took {elapsed:.1f} s (budget {BUDGET_S} s)"
     return proc.stdout
+
+
+@pytest.fixture(scope="module")
+def example(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], tuple[str, Path]]:
+    """Runs an example once (in a folder of its own) and gives its output and folder."""
+    done: dict[str, tuple[str, Path]] = {}
+
+    def run(name: str) -> tuple[str, Path]:
+        if name not in done:
+            cwd = tmp_path_factory.mktemp(Path(name).stem)
+            done[name] = (_run(EXAMPLES / name, cwd), cwd)
+        return done[name]
+
+    return run
 
 
 def _number(pattern: str, text: str) -> float:
@@ -57,13 +68,13 @@ def test_every_example_is_listed() -> None:
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=[p.name for p in SCRIPTS])
-def test_example_runs(script: Path, tmp_path: Path) -> None:
-    out = _run(script, tmp_path)
+def test_example_runs(example: Callable[[str], tuple[str, Path]], script: Path) -> None:
+    out, _ = example(script.name)
     assert out.strip(), f"{script.name} printed nothing"
 
 
-def test_plan_stride(tmp_path: Path) -> None:
-    out = _run(EXAMPLES / "01_plan_stride.py", tmp_path)
+def test_plan_stride(example: Callable[[str], tuple[str, Path]]) -> None:
+    out, _ = example("01_plan_stride.py")
     # The thesis demand case on the shipped front table: a feasible touchdown behind the foot,
     # torques within the front leg's limits (23.2 N m shoulder, 134.56 N m knee).
     assert _number(r"touchdown: k = (\d+)", out) >= 0
@@ -73,16 +84,16 @@ def test_plan_stride(tmp_path: Path) -> None:
     assert 0 < _number(r"knee ([\d.]+) N m", out) <= 23.2 * 5.8
 
 
-def test_force_map(tmp_path: Path) -> None:
-    out = _run(EXAMPLES / "02_force_map.py", tmp_path)
+def test_force_map(example: Callable[[str], tuple[str, Path]]) -> None:
+    out, folder = example("02_force_map.py")
     assert _number(r"propulsive area: ([\d.e+]+)", out) > 0
     assert _number(r"maximum speed estimate: ([\d.]+)", out) > 5.0
     assert "relative change" in out
-    assert (tmp_path / "force_map.png").stat().st_size > 0
+    assert (folder / "force_map.png").stat().st_size > 0
 
 
-def test_mpc_constraints(tmp_path: Path) -> None:
-    out = _run(EXAMPLES / "03_mpc_constraints.py", tmp_path)
+def test_mpc_constraints(example: Callable[[str], tuple[str, Path]]) -> None:
+    out, _ = example("03_mpc_constraints.py")
     assert "QP 140 x 40, 280 nonzeros" in out
     assert _number(r"smallest slack of the demanded forces (-?[\d.e+-]+)", out) >= 0
     assert "OSQP: solved" in out
