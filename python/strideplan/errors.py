@@ -7,6 +7,7 @@ derive from :class:`StrideplanError`; most also derive from the matching built-i
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any
 
@@ -54,6 +55,8 @@ __all__ = [
     "TouchdownOutOfRangeError",
     "UnreachableStateError",
     "VelocityOutOfRangeError",
+    "as_finite",
+    "as_positive",
     "as_real",
     "raise_for_status",
 ]
@@ -351,3 +354,30 @@ def as_real(value: object, name: str, error: type[StrideplanError] = InvalidArgu
             return float(value)  # type: ignore[arg-type]
     msg = f"{name} must be a real number, got {type(value).__name__} {value!r}"
     raise error(msg)
+
+
+def as_finite(
+    value: object, name: str, error: type[StrideplanError] = InvalidArgumentError
+) -> float:
+    """:func:`as_real` of ``value``, refused with :class:`NonFiniteError` when NaN or infinite."""
+    v = as_real(value, name, error)
+    if not math.isfinite(v):
+        msg = f"{name} must be finite, got {v!r}"
+        raise NonFiniteError(msg)
+    return v
+
+
+def as_positive(
+    value: object,
+    name: str,
+    error: type[StrideplanError] = InvalidArgumentError,
+    *,
+    allow_zero: bool = False,
+) -> float:
+    """:func:`as_finite` of ``value``, refused with ``error`` when not ``> 0`` (``>= 0`` with
+    ``allow_zero``)."""
+    v = as_finite(value, name, error)
+    if v < 0.0 or (v == 0.0 and not allow_zero):
+        msg = f"{name} must be {'>= 0' if allow_zero else 'positive'}, got {v!r}"
+        raise error(msg)
+    return v

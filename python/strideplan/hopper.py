@@ -68,7 +68,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._extras import require_extra
 from .chain import GRAVITY
-from .errors import HopperError, NonFiniteError
+from .errors import HopperError, NonFiniteError, as_finite, as_positive
 from .plot.hopper import plot_hopper_study
 from .summary import summary_repr
 
@@ -104,15 +104,6 @@ DISTURBANCES: dict[str, tuple[str, str, tuple[float, ...]]] = {
 COMMAND_HORIZON = 3.0
 _RTOL = 1e-11
 _ATOL = 1e-12
-
-
-def _positive(name: str, value: float) -> float:
-    v = float(value)
-    if not math.isfinite(v):
-        raise NonFiniteError(f"{name} must be finite, got {v!r}")
-    if v <= 0.0:
-        raise HopperError(f"{name} must be positive, got {v!r}")
-    return v
 
 
 @dataclass(frozen=True, eq=False)
@@ -364,15 +355,15 @@ def design_hopper(
     require_extra("studies", "scipy", needed_by="design_hopper")
     from scipy.optimize import brentq
 
-    m = _positive("mass", mass)
-    l0 = _positive("leg_length", leg_length)
+    m = as_positive(mass, "mass", HopperError)
+    l0 = as_positive(leg_length, "leg_length", HopperError)
     angle = float(touchdown_angle)
     if not 0.0 < angle < math.pi / 2:
         raise HopperError(f"touchdown_angle must be in (0, pi/2) rad, got {angle!r}")
-    apex = _positive("apex_height", apex_height)
-    v = _positive("speed", speed)
-    g = _positive("gravity", gravity)
-    zeta = _positive("damping_ratio", damping_ratio)
+    apex = as_positive(apex_height, "apex_height", HopperError)
+    v = as_positive(speed, "speed", HopperError)
+    g = as_positive(gravity, "gravity", HopperError)
+    zeta = as_positive(damping_ratio, "damping_ratio", HopperError)
     _touchdown_state(l0, angle, apex, v, (0.0, -g))  # validates the apex height
 
     def err(k: float) -> float:
@@ -381,7 +372,7 @@ def design_hopper(
         except HopperError:
             return -math.inf
 
-    lo, hi = (_positive("stiffness_bracket", s) for s in stiffness_bracket)
+    lo, hi = (as_positive(s, "stiffness_bracket", HopperError) for s in stiffness_bracket)
     grid = np.geomspace(lo, hi, 40)
     values = [err(k) for k in grid]
     k_root = None
@@ -454,22 +445,23 @@ def simulate_hop(
     if impedance not in ("spring", "damper"):
         raise HopperError(f"impedance must be 'spring' or 'damper', got {impedance!r}")
     d = design if design is not None else design_hopper()
-    for name, value in (
-        ("horizontal_force", horizontal_force),
-        ("vertical_force", vertical_force),
-        ("velocity_change", velocity_change),
-        ("mass_change", mass_change),
-    ):
-        if not math.isfinite(float(value)):
-            raise NonFiniteError(f"{name} must be finite, got {value!r}")
-    mass = d.mass + float(mass_change)
+    fx, fy, dv, dm = (
+        as_finite(value, name, HopperError)
+        for name, value in (
+            ("horizontal_force", horizontal_force),
+            ("vertical_force", vertical_force),
+            ("velocity_change", velocity_change),
+            ("mass_change", mass_change),
+        )
+    )
+    mass = d.mass + dm
     if mass <= 0.0:
         raise HopperError(f"mass_change={mass_change!r} leaves a non-positive body mass")
     if force_during not in ("stance", "stride"):
         raise HopperError(f"force_during must be 'stance' or 'stride', got {force_during!r}")
-    v0 = d.speed + float(velocity_change)
+    v0 = d.speed + dv
     g = d.gravity
-    body_force = (float(horizontal_force), float(vertical_force))
+    body_force = (fx, fy)
     accel = (0.0, -g)
     if force_during == "stride":
         accel = (body_force[0] / mass, body_force[1] / mass - g)

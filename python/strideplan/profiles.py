@@ -45,7 +45,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .chain import GRAVITY
-from .errors import NonFiniteError, ProfileError, ShapeError
+from .errors import NonFiniteError, ProfileError, ShapeError, as_finite, as_positive
 from .summary import summary_repr
 
 __all__ = [
@@ -79,30 +79,6 @@ def _unit_cubic(tau: NDArray[np.float64]) -> NDArray[np.float64]:
     return -6.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
 
 
-def _finite(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ProfileError(f"{name} must be a real number, got {value!r}") from exc
-    if not math.isfinite(v):
-        raise NonFiniteError(f"{name} must be finite, got {v!r}")
-    return v
-
-
-def _positive(name: str, value: float) -> float:
-    v = _finite(name, value)
-    if v <= 0.0:
-        raise ProfileError(f"{name} must be positive, got {v!r}")
-    return v
-
-
-def _non_negative(name: str, value: float) -> float:
-    v = _finite(name, value)
-    if v < 0.0:
-        raise ProfileError(f"{name} must be >= 0, got {v!r}")
-    return v
-
-
 def _grid(stance_time: float, n_samples: int | None, dt: float | None) -> tuple[int, float]:
     """Sample count and spacing for a stance of ``stance_time`` (samples at both ends)."""
     if n_samples is not None and dt is not None:
@@ -112,7 +88,7 @@ def _grid(stance_time: float, n_samples: int | None, dt: float | None) -> tuple[
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 2:
             raise ProfileError(f"n_samples must be an integer >= 2, got {n_samples!r}")
         return int(n), stance_time / (int(n) - 1)
-    step = _positive("dt", dt)
+    step = as_positive(dt, "dt", ProfileError)
     ratio = stance_time / step
     steps = round(ratio)
     if steps < 1 or abs(ratio - steps) > 1e-9 * max(1.0, ratio):
@@ -151,14 +127,14 @@ def for_table(
     ``x_{k+j}``), so ``dt = table_dx / velocity`` and the stance covers a whole number of steps,
     the one nearest the request (at least one).
     """
-    dx = _positive("table_dx", table_dx)
-    v = _positive("velocity", velocity)
+    dx = as_positive(table_dx, "table_dx", ProfileError)
+    v = as_positive(velocity, "velocity", ProfileError)
     if (stance_length is None) == (stance_time is None):
         raise ProfileError("give exactly one of stance_length and stance_time")
     length = (
-        _positive("stance_length", stance_length)
+        as_positive(stance_length, "stance_length", ProfileError)
         if stance_length is not None
-        else v * _positive("stance_time", stance_time)  # type: ignore[arg-type]
+        else v * as_positive(stance_time, "stance_time", ProfileError)
     )
     steps = max(1, round(length / dx))
     dt = dx / v
@@ -221,8 +197,8 @@ class StrideProfile:
             raise ShapeError(f"t must be a 1-D array of at least 2 times, got shape {t.shape}")
         n = t.size
         forces = _as_samples("forces", self.forces, n)
-        ts = _positive("stance_time", self.stance_time)
-        dt = _positive("dt", self.dt)
+        ts = as_positive(self.stance_time, "stance_time", ProfileError)
+        dt = as_positive(self.dt, "dt", ProfileError)
         if not np.all(np.isfinite(t)):
             raise NonFiniteError("t holds NaN or infinity")
         if not np.allclose(t, dt * np.arange(n), rtol=0.0, atol=1e-9 * max(ts, 1.0)):
@@ -240,7 +216,7 @@ class StrideProfile:
             for name, c in zip(
                 ("vertical_mean", "fore_aft_amplitude", "fore_aft_mean"), coeffs, strict=True
             ):
-                object.__setattr__(self, name, _finite(name, c))  # type: ignore[arg-type]
+                object.__setattr__(self, name, as_finite(c, name, ProfileError))
         offset = None if self.offset is None else _readonly(_as_samples("offset", self.offset, n))
         object.__setattr__(self, "t", _readonly(t))
         object.__setattr__(self, "forces", _readonly(forces))
@@ -259,7 +235,7 @@ class StrideProfile:
         fore_aft_amplitude: float,
         fore_aft_mean: float,
     ) -> StrideProfile:
-        ts = _positive("stance_time", stance_time)
+        ts = as_positive(stance_time, "stance_time", ProfileError)
         n, step = _grid(ts, n_samples, dt)
         t = step * np.arange(n, dtype=np.float64)
         forces = _evaluate(t / ts, vertical_mean, fore_aft_amplitude, fore_aft_mean)
@@ -440,8 +416,8 @@ def _mean_from(
     if (peak is None) == (impulse is None):
         raise ProfileError(f"give exactly one of {name} peak and impulse")
     if peak is not None:
-        return _non_negative("peak", peak) / peak_per_mean
-    return _non_negative("impulse", impulse) / stance_time  # type: ignore[arg-type]
+        return as_positive(peak, "peak", ProfileError, allow_zero=True) / peak_per_mean
+    return as_positive(impulse, "impulse", ProfileError, allow_zero=True) / stance_time
 
 
 def parabolic_vertical(
@@ -459,7 +435,7 @@ def parabolic_vertical(
     Sampled at ``n_samples`` points (default 21) or every ``dt`` (which must divide ``stance_time``;
     see :func:`for_table`).
     """
-    ts = _positive("stance_time", stance_time)
+    ts = as_positive(stance_time, "stance_time", ProfileError)
     mean = _mean_from("vertical", peak, impulse, ts, 1.5)
     return StrideProfile._analytic(ts, n_samples, dt, mean, 0.0, 0.0)
 
@@ -482,21 +458,23 @@ def cubic_fore_aft(
     (``profDesign``'s ``u5``) adds the net fore-aft ``impulse`` [N s], e.g. the drag impulse
     (or give ``mean = impulse / stance_time`` [N]; default 0). ``F_y = 0``.
     """
-    ts = _positive("stance_time", stance_time)
+    ts = as_positive(stance_time, "stance_time", ProfileError)
     if peak is not None and braking_impulse is not None:
         raise ProfileError("give peak or braking_impulse, not both")
     if peak is not None:
-        amplitude = _non_negative("peak", peak) / _CUBIC_PEAK
+        amplitude = as_positive(peak, "peak", ProfileError, allow_zero=True) / _CUBIC_PEAK
     elif braking_impulse is not None:
-        amplitude = _non_negative("braking_impulse", braking_impulse) / (_CUBIC_BRAKING * ts)
+        amplitude = as_positive(
+            braking_impulse, "braking_impulse", ProfileError, allow_zero=True
+        ) / (_CUBIC_BRAKING * ts)
     else:
         amplitude = 0.0
     if impulse is not None and mean is not None:
         raise ProfileError("give impulse or mean, not both")
     fx_mean = (
-        _finite("impulse", impulse) / ts
+        as_finite(impulse, "impulse", ProfileError) / ts
         if impulse is not None
-        else (_finite("mean", mean) if mean is not None else 0.0)
+        else (as_finite(mean, "mean", ProfileError) if mean is not None else 0.0)
     )
     return StrideProfile._analytic(ts, n_samples, dt, 0.0, amplitude, fx_mean)
 
@@ -541,9 +519,9 @@ def from_gait(
     net fore-aft one is ``0.5 rho C_D A v^2 T`` (drag). Peaks: ``F_y,peak = 1.5 Fy_mean``; the
     cubic amplitude is ``fore_aft_ratio * Fy_mean``.
     """
-    m = _positive("body_mass", body_mass)
-    b_total = _positive("legs_in_stance", legs_in_stance)
-    beta = _finite("duty_factor", duty_factor)
+    m = as_positive(body_mass, "body_mass", ProfileError)
+    b_total = as_positive(legs_in_stance, "legs_in_stance", ProfileError)
+    beta = as_finite(duty_factor, "duty_factor", ProfileError)
     if not 0.0 < beta < 1.0:
         raise ProfileError(f"duty_factor must be in (0, 1), got {beta!r}")
     if b_total < beta:
@@ -551,10 +529,10 @@ def from_gait(
             f"legs_in_stance (combined duty factor, {b_total!r}) cannot be less than this leg's "
             f"duty_factor ({beta!r})"
         )
-    f = _positive("stride_frequency", stride_frequency)
-    v = _non_negative("speed", speed)
-    ratio = _non_negative("fore_aft_ratio", fore_aft_ratio)
-    g = _positive("gravity", gravity)
+    f = as_positive(stride_frequency, "stride_frequency", ProfileError)
+    v = as_positive(speed, "speed", ProfileError, allow_zero=True)
+    ratio = as_positive(fore_aft_ratio, "fore_aft_ratio", ProfileError, allow_zero=True)
+    g = as_positive(gravity, "gravity", ProfileError)
     drag_force = 0.0
     if drag is not None:
         try:
@@ -563,9 +541,9 @@ def from_gait(
             raise ProfileError("drag must be a (rho, C_D, A) triple") from exc
         drag_force = (
             0.5
-            * _non_negative("drag rho", rho)
-            * _non_negative("drag C_D", cd)
-            * _non_negative("drag A", area)
+            * as_positive(rho, "drag rho", ProfileError, allow_zero=True)
+            * as_positive(cd, "drag C_D", ProfileError, allow_zero=True)
+            * as_positive(area, "drag A", ProfileError, allow_zero=True)
             * v**2
         )
     fy_mean = m * g / b_total  # eq. 1.1

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._extras import require_extra
-from .errors import InvalidLegError
+from .errors import InvalidLegError, as_positive
 from .forcemap import (
     DEFAULT_GRID,
     DEFAULT_HEIGHT,
@@ -333,9 +333,9 @@ def regear_knee(leg: Leg, ratio: float, *, base_ratio: float = SEED_KNEE_RATIO) 
     """``leg`` with the knee drive's gear ratio changed from ``base_ratio`` to ``ratio``: the knee
     torque limit scales by ``ratio / base_ratio`` and its reflected drive inertia by the square
     (same motor; thesis 4.1: 23.2 N m through 5.8:1)."""
-    k = float(ratio) / float(base_ratio)
-    if not k > 0:
-        raise InvalidLegError(f"gear ratio must be > 0, got {ratio}")
+    k = as_positive(ratio, "gear ratio", InvalidLegError) / as_positive(
+        base_ratio, "base_ratio", InvalidLegError
+    )
     ts, tk = leg.torque_limits
     d1, d2 = leg.drive_inertia
     return leg.replace(

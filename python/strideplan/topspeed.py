@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import StrideplanError
+from .errors import StrideplanError, as_positive
 from .forcemap import DEFAULT_HEIGHT, max_speed
 from .leg import Leg
 from .mpc import touchdowns
@@ -234,9 +234,8 @@ def planner_top_speed(
         height: shoulder height [m]; gait: the stride (default :class:`~strideplan.profiles.MpcGait`).
         step, tol: scan step and bisection tolerance [m/s].
     """
-    if not (math.isfinite(step) and step > 0 and math.isfinite(tol) and tol > 0):
-        msg = f"step and tol must be finite and > 0, got {step}, {tol}"
-        raise StrideplanError(msg)
+    step = as_positive(step, "step [m/s]")
+    tol = as_positive(tol, "tol [m/s]")
     g = MpcGait() if gait is None else gait
     pl = planner if planner is not None else Planner(table, max_samples=table.n_positions)
     # The gait exists above v = f L (duty factor beta = f L / v < 1).

@@ -178,6 +178,16 @@ def test_every_metric_has_one_unit(leg: sp.Leg, workspace: np.ndarray) -> None:
             assert column_unit(f"{key}_v2") == unit, key
 
 
+def test_regear_knee_refuses_a_ratio_that_is_not_a_positive_number() -> None:
+    from strideplan.studies import regear_knee
+
+    leg = sp.Leg.front()
+    for ratio in (0.0, -5.8, math.inf, math.nan):
+        with pytest.raises(StrideplanError, match="gear ratio must be"):
+            regear_knee(leg, ratio)
+    assert regear_knee(leg, 11.6).torque_limits[1] == pytest.approx(2 * leg.torque_limits[1])
+
+
 def test_comparison_rows_are_the_change_and_relative_change() -> None:
     from strideplan.studies import comparison_rows
 

@@ -185,6 +185,10 @@ def test_bad_input_raises() -> None:
         design_hopper(leg_length=1.2)
     with pytest.raises(HopperError, match="mass must be positive"):
         design_hopper(mass=0.0)
+    with pytest.raises(HopperError, match="mass must be a real number"):
+        design_hopper(mass="20")  # type: ignore[arg-type]
+    with pytest.raises(HopperError, match="vertical_force must be a real number"):
+        simulate_hop("spring", vertical_force="up")  # type: ignore[arg-type]
     assert issubclass(HopperError, errors.StrideplanError)
     assert issubclass(HopperError, ValueError)
 

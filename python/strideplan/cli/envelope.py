@@ -21,6 +21,7 @@ from .legs import (
     check_stride_height,
     leg_with_overrides,
     reports_bad_input,
+    speed,
 )
 
 __all__ = ["add_parser", "run"]
@@ -68,9 +69,7 @@ used (leg, x, h, v, friction, torque limits) is printed first.""",
 def run(args: argparse.Namespace) -> int:
     """Print one SDFE's points (or the stride's envelope summary) and optionally plot it."""
     plot = check_figure(args.plot)
-    v = args.velocity
-    if not v >= 0:
-        raise StrideplanError(f"--velocity must be a speed >= 0 m/s, got {v:g}")
+    v = speed(args.velocity, allow_zero=True)
     leg = leg_with_overrides(args)
     state: dict[str, Any] = {
         "leg": leg.name,

@@ -113,10 +113,11 @@ def figure_and_csv(args: argparse.Namespace, stem: str) -> tuple[Path, Path]:
     return out / f"{stem}.{args.format}", out / f"{stem}.csv"
 
 
-def speed(value: float, option: str = "--velocity") -> float:
-    """``value`` checked as a speed > 0 m/s."""
-    if not (math.isfinite(value) and value > 0):
-        raise StrideplanError(f"{option} must be a speed > 0 m/s, got {value:g}")
+def speed(value: float, option: str = "--velocity", *, allow_zero: bool = False) -> float:
+    """``value`` checked as a speed > 0 m/s (``>= 0`` with ``allow_zero``)."""
+    if not (math.isfinite(value) and (value > 0 or (allow_zero and value == 0))):
+        bound = ">=" if allow_zero else ">"
+        raise StrideplanError(f"{option} must be a speed {bound} 0 m/s, got {value:g}")
     return value
 
 

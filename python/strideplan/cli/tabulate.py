@@ -21,6 +21,7 @@ from .common import (
     print_json,
     show_progress,
 )
+from .legs import torque_limits
 
 __all__ = ["MAX_CELLS", "add_parser", "run"]
 
@@ -124,8 +125,7 @@ def run(args: argparse.Namespace) -> int:
         raise StrideplanError("--x takes START,STOP,COUNT with an integer COUNT >= 2")
     if not args.x[0] < args.x[1]:
         raise StrideplanError(f"--x needs START < STOP, got {args.x[0]:g} and {args.x[1]:g}")
-    if args.limits is not None and min(args.limits) <= 0:
-        raise StrideplanError("--limits takes two torque limits TS,TK > 0 [N m]")
+    limits = torque_limits(args)
     n = int(args.x[2])
     check_size(
         "table cells (heights x positions)", len(args.heights) * n, args.max_cells, "--max-cells"
@@ -137,7 +137,6 @@ def run(args: argparse.Namespace) -> int:
         )
     leg = load_leg(args.leg)
     x = np.linspace(args.x[0], args.x[1], n)
-    limits = (args.limits[0], args.limits[1]) if args.limits else None
     table = tabulate(
         leg,
         heights=args.heights,
