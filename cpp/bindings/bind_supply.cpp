@@ -1,5 +1,6 @@
 /// @file bind_supply.cpp
-/// MotorDrive, Supply and supply_bounds (supply.hpp).
+/// MotorDrive, Supply, supply_bounds and the torque interval at joint rates (supply.hpp).
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
 #include "strideplan/supply.hpp"
@@ -46,5 +47,33 @@ void bind_supply(py::module_& m) {
       "supply"_a, "limits"_a,
       "(status, shoulder, knee): each actuator's interval constants (ic, av, kv, b) = "
       "(N kt i_max, N kt V_bus / R, b + N^2 kt ke / R, b).");
+  m.def(
+      "torque_interval",
+      [](const Supply& s, const strideplan::TorqueLimits& table_limits,
+         const strideplan::TorqueLimits& limits,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& rates) {
+        if (rates.ndim() != 2 || rates.shape(1) != 2) {
+          throw py::value_error("rates must have shape (n, 2)");
+        }
+        const py::ssize_t n = rates.shape(0);
+        strideplan::detail::DriveBounds sh, kn;
+        const strideplan::Status st = strideplan::supply_bounds(s, table_limits, sh, kn);
+        const py::ssize_t rows = st == strideplan::Status::Ok ? n : 0;
+        py::array_t<double> lo({rows, static_cast<py::ssize_t>(2)});
+        py::array_t<double> hi({rows, static_cast<py::ssize_t>(2)});
+        const double* qd = rates.data();
+        double* l = lo.mutable_data();
+        double* h = hi.mutable_data();
+        for (py::ssize_t j = 0; j < rows; ++j) {
+          strideplan::detail::drive_interval(sh, limits.ts_max, qd[2 * j], l[2 * j], h[2 * j]);
+          strideplan::detail::drive_interval(kn, limits.tk_max, qd[2 * j + 1], l[2 * j + 1],
+                                             h[2 * j + 1]);
+        }
+        return py::make_tuple(st, lo, hi);
+      },
+      "supply"_a, "table_limits"_a, "limits"_a, "rates"_a,
+      "(status, lo (n, 2), hi (n, 2)) [N m]: each actuator's torque interval at joint rates "
+      "(n, 2) [rad/s] within the torque limits in use, the supply checked against the table's "
+      "limits (supply_bounds, then detail::drive_interval per actuator; empty where lo > hi).");
   m.attr("SUPPLY_CURRENT_TOLERANCE") = strideplan::kSupplyCurrentTolerance;
 }

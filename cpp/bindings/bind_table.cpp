@@ -17,7 +17,9 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 using strideplan::Envelope;
 using strideplan::EnvelopeTable;
+using strideplan::HeightBlend;
 using strideplan::Status;
+using strideplan::TableView;
 
 namespace {
 
@@ -25,6 +27,21 @@ py::array_t<double> copy_array(const double* data, std::initializer_list<py::ssi
   py::array_t<double> a(shape);
   std::copy(data, data + a.size(), a.mutable_data());
   return a;
+}
+
+/// Coefficient k of cell i at the height of `hb`: the row's own on a row, else
+/// `(1 - w) c_r + w c_{r+1}`, TableView::envelope's expression (tables/README.md, "Heights
+/// between rows").
+double blended(const TableView& t, const HeightBlend& hb, int i, int k) noexcept {
+  const double* c0 = t.cell(hb.row, i);
+  if (hb.w == 0.0) return c0[k];
+  const double* c1 = t.cell(hb.row + 1, i);
+  return (1.0 - hb.w) * c0[k] + hb.w * c1[k];
+}
+
+/// True when cell i is reachable at the height of `hb` (both rows' cells when between rows).
+bool blended_valid(const TableView& t, const HeightBlend& hb, int i) noexcept {
+  return t.valid(hb.row, i) && (hb.w == 0.0 || t.valid(hb.row + 1, i));
 }
 
 }  // namespace
@@ -60,6 +77,10 @@ void bind_table(py::module_& m) {
       .def_property_readonly("gravity", &EnvelopeTable::gravity, "[m/s^2]")
       .def_property_readonly("limits", &EnvelopeTable::limits)
       .def_property_readonly("leg_json", &EnvelopeTable::leg_json)
+      .def_property_readonly(
+          "leg_json_bytes",
+          [](const EnvelopeTable& t) { return py::bytes(t.leg_json_data(), t.leg_json_size()); },
+          "The leg description's bytes as stored (UTF-8 JSON, not decoded).")
       .def_property_readonly("leg_sha256",
                              [](const EnvelopeTable& t) {
                                return py::bytes(
@@ -91,6 +112,58 @@ void bind_table(py::module_& m) {
                              })
       .def_property_readonly("format_version", &EnvelopeTable::format_version)
       .def_property_readonly("has_joint_rates", &EnvelopeTable::has_joint_rates)
+      .def(
+          "locate_height",
+          [](const EnvelopeTable& t, double height) {
+            HeightBlend hb;
+            const Status st = t.locate_height(height, hb);
+            return py::make_tuple(st, hb.row, hb.w);
+          },
+          "height"_a,
+          "(Status, row, w): use row alone (w == 0) or blend (1-w) row + w (row+1) for the "
+          "height [m] (tables/README.md, \"Heights between rows\").")
+      .def(
+          "cells",
+          [](const EnvelopeTable& t, double height) {
+            HeightBlend hb;
+            const Status st = t.locate_height(height, hb);
+            const int p = st == Status::Ok ? t.n_positions() : 0;
+            const int nc = t.n_coeffs();
+            py::array_t<double> coeffs({p, nc});
+            py::array_t<bool> valid(p);
+            auto c = coeffs.mutable_unchecked<2>();
+            auto ok = valid.mutable_unchecked<1>();
+            for (int i = 0; i < p; ++i) {
+              ok(i) = blended_valid(t, hb, i);
+              for (int k = 0; k < nc; ++k) c(i, k) = blended(t, hb, i, k);
+            }
+            return py::make_tuple(st, coeffs, valid);
+          },
+          "height"_a,
+          "(Status, coeffs (P, NC), valid (P,)): every cell's coefficients at the height [m], "
+          "rows blended as in envelope(); valid where the cells of both rows are.")
+      .def(
+          "joint_rates",
+          [](const EnvelopeTable& t, double height, double velocity) {
+            HeightBlend hb;
+            Status st = t.has_joint_rates() ? t.locate_height(height, hb)
+                                            : Status::ErrorTableNoJointRates;
+            const int p = st == Status::Ok ? t.n_positions() : 0;
+            py::array_t<double> rates({p, 2});
+            auto r = rates.mutable_unchecked<2>();
+            for (int i = 0; i < p; ++i) {
+              const bool ok = blended_valid(t, hb, i);
+              for (int a = 0; a < 2; ++a) {
+                r(i, a) = ok ? blended(t, hb, i, strideplan::kCellCoeffs + a) * velocity : 0.0;
+              }
+            }
+            return py::make_tuple(st, rates);
+          },
+          "height"_a, "velocity"_a,
+          "(Status, rates (P, 2)): actuated joint rates [rad/s] along the grid on the stride "
+          "primitive at the height [m] and forward speed [m/s]: a version-2 table's rates per "
+          "unit speed, rows blended as every coefficient, times the speed; zeros at invalid "
+          "cells. ErrorTableNoJointRates for a version-1 table.")
       .def(
           "envelope",
           [](const EnvelopeTable& t, double height, int i, double vx, double vy, double ax,

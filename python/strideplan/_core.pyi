@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -407,9 +407,21 @@ class EnvelopeTable:
     """
     def __init__(self) -> None:
         ...
+    def cells(self, height: typing.SupportsFloat | typing.SupportsIndex) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.bool]]:
+        """
+        (Status, coeffs (P, NC), valid (P,)): every cell's coefficients at the height [m], rows blended as in envelope(); valid where the cells of both rows are.
+        """
     def envelope(self, height: typing.SupportsFloat | typing.SupportsIndex, i: typing.SupportsInt | typing.SupportsIndex, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0, ax: typing.SupportsFloat | typing.SupportsIndex = 0.0, ay: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[Status, Envelope]:
         """
         (Status, Envelope) of the state at height [m], position index i, shoulder velocity (vx, vy) [m/s] and acceleration (ax, ay) [m/s^2] (thesis 5.2.2).
+        """
+    def joint_rates(self, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex) -> tuple[Status, numpy.typing.NDArray[numpy.float64]]:
+        """
+        (Status, rates (P, 2)): actuated joint rates [rad/s] along the grid on the stride primitive at the height [m] and forward speed [m/s]: a version-2 table's rates per unit speed, rows blended as every coefficient, times the speed; zeros at invalid cells. ErrorTableNoJointRates for a version-1 table.
+        """
+    def locate_height(self, height: typing.SupportsFloat | typing.SupportsIndex) -> tuple[Status, int, float]:
+        """
+        (Status, row, w): use row alone (w == 0) or blend (1-w) row + w (row+1) for the height [m] (tables/README.md, "Heights between rows").
         """
     @property
     def coeffs(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -436,6 +448,11 @@ class EnvelopeTable:
     @property
     def leg_json(self) -> str:
         ...
+    @property
+    def leg_json_bytes(self) -> bytes:
+        """
+        The leg description's bytes as stored (UTF-8 JSON, not decoded).
+        """
     @property
     def leg_sha256(self) -> bytes:
         ...
@@ -766,6 +783,18 @@ def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """
     Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.
     """
+def sdfe_contains(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., lo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, hi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.bool]:
+    """
+    Whether n body forces F (n, 2) [N] are inside their SDFEs (n,): Envelope.contains of each force's state (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; thesis 5.2.3); with lo, hi (m, 2) [N m] the torque test is lo <= tau <= hi per actuator instead (detail::sdfe_inside_interval, a supply limit).
+    """
+def sdfe_margins(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ...) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int8]]:
+    """
+    (margin (n,) [N], binding constraint codes (n,) int8): Envelope.margin of each of n body forces F (n, 2) in its state's SDFE (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1).
+    """
+def sdfe_torques(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Actuator torques (n, 2) [N m] of n body forces F (n, 2) [N]: Envelope.torques of each force's state, Tinv (m, 2, 2), F_za (m, 2), m = n or 1 (one state for all) (eq. 5.2).
+    """
 def stance_coefficients(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, drive_inertia: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], valid: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8]) -> tuple:
     """
     A table's cell coefficients (Status, coeffs (N, 32)) of configurations q (N, n), valid (N) uint8: six basis states per configuration (tables/README.md cell layout); invalid configurations give zeros.
@@ -785,6 +814,10 @@ def supply_bounds(supply: Supply, limits: TorqueLimits) -> tuple[Status, tuple, 
 def to_string(status: Status) -> str:
     """
     Message of a status.
+    """
+def torque_interval(supply: Supply, table_limits: TorqueLimits, limits: TorqueLimits, rates: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    (status, lo (n, 2), hi (n, 2)) [N m]: each actuator's torque interval at joint rates (n, 2) [rad/s] within the torque limits in use, the supply checked against the table's limits (supply_bounds, then detail::drive_interval per actuator; empty where lo > hi).
     """
 CONSTRAINT_ROWS: int = 7
 MAX_CURRENT: float = 1000000.0

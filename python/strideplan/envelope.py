@@ -12,8 +12,8 @@ so with ``n = M_U U_ddot + B^T (c - tau_g)``: the foot force is ``F_g = J_u^-T (
 evaluates them in the compiled core; ``tests/python/reference/stance.py`` is their numpy reference.
 
 A force is inside the SDFE when the torques it needs lie in the torque box and its foot force
-``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains`, the one Python
-form of that test (vectorised over forces and states), with :func:`sdfe_torques` and
+``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains` (vectorised over
+forces and states, decided by the compiled core's ``Envelope``), with :func:`sdfe_torques` and
 :func:`sdfe_margins`. :meth:`Envelope.halfspaces` writes the same envelope as seven halfspaces
 ``A F <= b`` (rows :data:`ROW_NAMES`, from the compiled core) for a QP.
 """
@@ -212,12 +212,66 @@ def sdfe_points(
 
 
 # The SDFE test of thesis 5.2.2 on many forces and states: every argument broadcasts over leading
-# axes (forces (..., 2), F_zf and F_za (..., 2), Tinv (..., 2, 2)); the arithmetic is the C++
-# core's (strideplan::Envelope, sdfe_contains), product by product.
+# axes (forces (..., 2), F_zf and F_za (..., 2), Tinv (..., 2, 2)), then the C++ core applies
+# strideplan::Envelope's torques/contains/margin to each state in one call.
+class _Batch(NamedTuple):
+    """States and forces as the core's batch functions take them: forces (n, 2), F_zf, F_za
+    (m, 2), Tinv (m, 2, 2) and the torque interval's lo, hi (m, 2) or None, with m = 1 (one state
+    for every force, not copied) or m = n; ``shape`` is the broadcast shape (...) of the result."""
+
+    shape: tuple[int, ...]
+    F: FloatArray
+    F_zf: FloatArray
+    F_za: FloatArray
+    Tinv: FloatArray
+    lo: FloatArray | None
+    hi: FloatArray | None
+
+
+def _batch(
+    F: ArrayLike,
+    F_zf: ArrayLike,
+    F_za: ArrayLike,
+    Tinv: ArrayLike,
+    interval: tuple[ArrayLike, ArrayLike] | None = None,
+) -> _Batch:
+    """The batch of forces, states and interval broadcast together (states copied only when
+    there are several)."""
+    f, zf, za, ti = (np.asarray(a, dtype=np.float64) for a in (F, F_zf, F_za, Tinv))
+    lo, hi = (None, None) if interval is None else (np.asarray(a, np.float64) for a in interval)
+    one = zf.ndim == 1 and za.ndim == 1 and ti.ndim == 2
+    if one and (lo is None or lo.ndim == 1) and (hi is None or hi.ndim == 1):
+        return _Batch(
+            f.shape[:-1],
+            f.reshape(-1, 2),
+            zf[None],
+            za[None],
+            ti[None],
+            None if lo is None else lo[None],
+            None if hi is None else hi[None],
+        )
+    leading = [f.shape[:-1], zf.shape[:-1], za.shape[:-1], ti.shape[:-2]]
+    leading += [a.shape[:-1] for a in (lo, hi) if a is not None]
+    shape = np.broadcast_shapes(*leading)
+
+    def flat(a: FloatArray, tail: tuple[int, ...]) -> FloatArray:
+        return np.broadcast_to(a, shape + tail).reshape(-1, *tail)
+
+    return _Batch(
+        shape,
+        flat(f, (2,)),
+        flat(zf, (2,)),
+        flat(za, (2,)),
+        flat(ti, (2, 2)),
+        None if lo is None else flat(lo, (2,)),
+        None if hi is None else flat(hi, (2,)),
+    )
+
+
 def sdfe_torques(F: ArrayLike, F_za: ArrayLike, Tinv: ArrayLike) -> FloatArray:
     """Actuator torques ``tau = Tinv (F - F_za)`` (..., 2) of body forces ``F`` (eq. 5.2)."""
-    e = np.subtract(F, F_za, dtype=np.float64)
-    return np.asarray(np.einsum("...ij,...j->...i", np.asarray(Tinv, dtype=np.float64), e))
+    b = _batch(F, F_za, F_za, Tinv)
+    return np.asarray(_core.sdfe_torques(b.F, b.F_za, b.Tinv)).reshape(*b.shape, 2)
 
 
 def sdfe_contains(
@@ -235,29 +289,17 @@ def sdfe_contains(
     """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
     ``|d_x| <= mu d_y`` of the foot force ``d = F - F_zf`` (thesis 5.2.2; docs/design.md, "The
-    SDFE and its membership rule").
+    SDFE and its membership rule"), decided by the C++ ``Envelope::contains``.
 
     ``interval = (lo, hi)`` (..., 2) [N m]: the torque test is ``lo <= tau <= hi`` per actuator
     instead (a supply limit, :mod:`strideplan.supply`; the C++ ``sdfe_inside_interval``).
     ``load_max`` [N]: the structural load limit ``d_y <= load_max``, tested last (``inf``: none,
     docs/structural-load.md).
     """
-    tau = sdfe_torques(F, F_za, Tinv)
-    d = np.subtract(F, F_zf, dtype=np.float64)
-    if interval is None:
-        box = (np.abs(tau[..., 0]) <= ts_max) & (np.abs(tau[..., 1]) <= tk_max)
-    else:
-        lo = np.asarray(interval[0], dtype=np.float64)
-        hi = np.asarray(interval[1], dtype=np.float64)
-        box = (
-            (lo[..., 0] <= tau[..., 0])
-            & (tau[..., 0] <= hi[..., 0])
-            & (lo[..., 1] <= tau[..., 1])
-            & (tau[..., 1] <= hi[..., 1])
-        )
-    return np.asarray(
-        box & (d[..., 1] > 0) & (np.abs(d[..., 0]) <= mu * d[..., 1]) & (d[..., 1] <= load_max)
-    )
+    b = _batch(F, F_zf, F_za, Tinv, interval)
+    lim = (float(ts_max), float(tk_max), float(mu), float(load_max))
+    inside = _core.sdfe_contains(b.F, b.F_zf, b.F_za, b.Tinv, *lim, b.lo, b.hi)
+    return np.asarray(inside).reshape(b.shape)
 
 
 def sdfe_margins(
@@ -278,34 +320,35 @@ def sdfe_margins(
     Distances in force space to each constraint line: torque limits
     ``(ts_max - |tau_s|) / |Tinv row 0|``, ``(tk_max - |tau_k|) / |Tinv row 1|``, contact ``d_y``,
     friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is the
-    smallest (positive inside). With ``interval = (lo, hi)`` the torque distances are to the
-    nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``. With a load limit the last candidate
-    is ``load_max - d_y`` (index of ``"load"``; ``inf`` without one, so it never binds).
+    smallest (positive inside): the C++ ``Envelope::margin``. With ``interval = (lo, hi)`` the
+    torque distances are to the nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``. With a load
+    limit the last candidate is ``load_max - d_y`` (index of ``"load"``; ``inf`` without one, so
+    it never binds).
     """
-    tau = sdfe_torques(F, F_za, Tinv)
-    d = np.subtract(F, F_zf, dtype=np.float64)
-    rows = np.linalg.norm(np.asarray(Tinv, dtype=np.float64), axis=-1)
-    if interval is None:
-        room_s = ts_max - np.abs(tau[..., 0])
-        room_k = tk_max - np.abs(tau[..., 1])
-    else:
-        lo = np.asarray(interval[0], dtype=np.float64)
-        hi = np.asarray(interval[1], dtype=np.float64)
-        room_s = np.minimum(hi[..., 0] - tau[..., 0], tau[..., 0] - lo[..., 0])
-        room_k = np.minimum(hi[..., 1] - tau[..., 1], tau[..., 1] - lo[..., 1])
+    b = _batch(F, F_zf, F_za, Tinv, interval)
+    shape = b.shape
+    if b.lo is None or b.hi is None:
+        lim = (float(ts_max), float(tk_max), float(mu), float(load_max))
+        val, code = _core.sdfe_margins(b.F, b.F_zf, b.F_za, b.Tinv, *lim)
+        return np.asarray(val).reshape(shape), np.asarray(code, dtype=np.intp).reshape(shape)
+    # The interval's distances (the core's Envelope has a symmetric box only), on its torques.
+    tau = np.asarray(_core.sdfe_torques(b.F, b.F_za, b.Tinv))
+    d = b.F - b.F_zf
+    rows = np.linalg.norm(b.Tinv, axis=-1)
+    lo, hi = b.lo, b.hi
     m = np.stack(
-        np.broadcast_arrays(
-            room_s / rows[..., 0],
-            room_k / rows[..., 1],
-            d[..., 1],
-            (mu * d[..., 1] - np.abs(d[..., 0])) / np.sqrt(1 + mu**2),
-            load_max - d[..., 1],
-        ),
+        [
+            np.minimum(hi[:, 0] - tau[:, 0], tau[:, 0] - lo[:, 0]) / rows[:, 0],
+            np.minimum(hi[:, 1] - tau[:, 1], tau[:, 1] - lo[:, 1]) / rows[:, 1],
+            d[:, 1],
+            (mu * d[:, 1] - np.abs(d[:, 0])) / np.sqrt(1 + mu**2),
+            load_max - d[:, 1],
+        ],
         axis=-1,
     )
     idx = np.argmin(m, axis=-1)
-    val = np.take_along_axis(m, idx[..., None], axis=-1)[..., 0]
-    return val, np.where(idx == 4, _LOAD, idx)
+    val = np.take_along_axis(m, idx[:, None], axis=-1)[:, 0]
+    return val.reshape(shape), np.where(idx == 4, _LOAD, idx).reshape(shape)
 
 
 def _forces(f: ArrayLike) -> tuple[FloatArray, bool]:

@@ -22,15 +22,18 @@ from . import _core
 from .envelope import CONSTRAINTS, ROW_NAMES, Halfspaces, torque_limits
 from .errors import (
     CapacityError,
+    HeightOutOfRangeError,
     InfeasiblePlanError,
     LoadLimitError,
     ShapeError,
     SizeLimitError,
     StrideplanError,
+    TableNoJointRatesError,
+    VelocityOutOfRangeError,
     as_real,
     raise_for_status,
 )
-from .tabulate import SHIPPED_TABLES, shipped_table
+from .tabulate import _NO_JOINT_RATES, SHIPPED_TABLES, shipped_table
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -306,7 +309,6 @@ class Planner:
         # Constraint rows for the longest stride the table holds (k + s <= p), sized once.
         self._rows = _core.ConstraintRows(int(self._table.n_positions))
         self._supply: Supply | None = None
-        self._view: Any = None  # a strideplan.Table over the core table's arrays, for the rates
         if supply is not None:
             self.set_supply(supply)
         if load_limit is not None:
@@ -371,26 +373,20 @@ class Planner:
             TableNoJointRatesError: the table is format version 1.
             HeightOutOfRangeError: ``height`` outside the table's rows.
         """
-        from .supply import joint_rates
-        from .tabulate import Table
-
-        if self._view is None:
-            t = self._table
-            self._view = Table(
-                np.asarray(t.heights),
-                float(t.x0),
-                float(t.dx),
-                int(t.n_positions),
-                float(t.v_min),
-                float(t.v_max),
-                float(t.ts_max),
-                float(t.tk_max),
-                float(t.mu),
-                np.asarray(t.valid, dtype=bool),
-                np.asarray(t.coeffs),
-                b"",
-            )
-        return joint_rates(self._view, height, velocity)
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        v = as_real(velocity, "velocity [m/s]", VelocityOutOfRangeError)
+        status, rates = self._table.joint_rates(h, v)
+        if status == _core.Status.ErrorTableNoJointRates:
+            raise TableNoJointRatesError(_NO_JOINT_RATES)
+        tab = self._table
+        raise_for_status(
+            status,
+            _core.to_string(status),
+            height=h,
+            table_heights=(float(tab.heights[0]), float(tab.heights[-1])),
+        )
+        rates_out: NDArray[np.float64] = rates
+        return rates_out
 
     # ------------------------------------------------------------------ properties
     @property

@@ -18,7 +18,7 @@ intersected with the planner's torque limits (peak or thermal budget). Motoring 
 is limited by the back-EMF, braking is not. On the stride primitive the joint rates are ``qd = g v``
 with ``g`` per unit forward speed stored in a version-2 table, so the interval at any speed takes a
 few operations per position (the C++ planner's ``Planner::set_supply``; this module's
-:func:`torque_interval` is the same expression order, so both decide alike).
+:func:`torque_interval` asks the same C++ ``detail::drive_interval``, so both decide alike).
 
 Closed forms (tests/python/test_supply.py): at ``qd = 0`` the interval is ``|tau| <= min(tau_max,
 ic, av)``, so the supply changes nothing when ``V_bus >= R tau_max / (N k_t)``; with ``V_bus ->
@@ -207,47 +207,40 @@ def torque_interval(
 ) -> tuple[FloatArray, FloatArray]:
     """Torque interval ``(lo, hi)`` (..., 2) [N m] at joint rates ``rates`` (..., 2) [rad/s]
     within the torque limits in use ``limits`` (peak or thermal), the supply checked against the
-    table's limits ``table_limits``. The expressions of the C++ ``detail::drive_interval``, in its
-    order. Empty where ``lo > hi``."""
+    table's limits ``table_limits``: the C++ ``detail::drive_interval`` of each actuator, the
+    planner's own. Empty where ``lo > hi``.
+
+    Raises:
+        SupplyCurrentError, SupplyInputError: as :meth:`Supply.bounds`.
+    """
     qd = np.asarray(rates, dtype=np.float64)
-    bnd = supply.bounds(table_limits)
-    lo = np.empty(np.broadcast_shapes(qd.shape, (2,)))
-    hi = np.empty_like(lo)
-    for a in range(2):
-        ic, av, kv, b = bnd[a]
-        tmax = float(limits[a])
-        q = qd[..., a]
-        fr = b * q
-        emf = kv * q
-        lo_i = -ic - fr
-        lo_v = -av - emf
-        hi_i = ic - fr
-        hi_v = av - emf
-        l1 = np.where(lo_i > -tmax, lo_i, -tmax)
-        h1 = np.where(hi_i < tmax, hi_i, tmax)
-        lo[..., a] = np.where(lo_v > l1, lo_v, l1)
-        hi[..., a] = np.where(hi_v < h1, hi_v, h1)
-    return lo, hi
+    shape = np.broadcast_shapes(qd.shape, (2,))
+    ts, tk = (float(x) for x in table_limits)
+    status, lo, hi = _core.torque_interval(
+        supply.to_core(),
+        _core.TorqueLimits(ts, tk),
+        _core.TorqueLimits(float(limits[0]), float(limits[1])),
+        np.broadcast_to(qd, shape).reshape(-1, 2),
+    )
+    if status != _core.Status.Ok:
+        supply.bounds((ts, tk))  # raises the status's error, with the supply's figures
+    return np.asarray(lo).reshape(shape), np.asarray(hi).reshape(shape)
 
 
 def joint_rates(table: Table, height: float, velocity: float) -> FloatArray:
     """Actuated joint rates (P, 2) [rad/s] along the table's x grid on the stride primitive at
     ``height`` and forward speed ``velocity``: the version-2 rates per unit speed (blended between
-    rows as every coefficient) times ``velocity``; zeros at invalid cells.
+    rows as every coefficient) times ``velocity``; zeros at invalid cells (the C++ core's).
 
     Raises:
         TableNoJointRatesError: a version-1 table.
+        HeightOutOfRangeError: ``height`` outside the table's rows.
     """
+    from .tabulate import _NO_JOINT_RATES
+
     if table.format_version < 2:
-        raise TableNoJointRatesError(
-            "this table has no joint rates (format version 1); tabulate it with "
-            "format_version=2 (strideplan tabulate --format-version 2) for a supply limit"
-        )
-    c, ok = table.cells(height)
-    g = c[:, 32:34]
-    out: FloatArray = g * float(velocity)
-    out[~ok] = 0.0
-    return out
+        raise TableNoJointRatesError(_NO_JOINT_RATES)
+    return table._joint_rates(height, velocity)
 
 
 def required_bus_voltage(

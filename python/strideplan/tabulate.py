@@ -19,7 +19,7 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -30,23 +30,18 @@ from .envelope import (
     Envelope,
     load_limit_value,
     sdfe_points,
-    torque_limit_valid,
     torque_limits,
 )
 from .errors import (
     HeightOutOfRangeError,
     NonFiniteError,
     ShapeError,
-    TableChecksumError,
     TableFileError,
-    TableMagicError,
-    TableNonFiniteError,
-    TableShapeError,
-    TableTruncatedError,
     TableVersionError,
     UnreachableStateError,
     VelocityOutOfRangeError,
     as_real,
+    raise_for_status,
 )
 from .leg import Leg
 from .outputs import atomic_write
@@ -76,17 +71,18 @@ FORMAT_VERSIONS = (1, 2)  # the versions it reads and writes
 N_COEFFS = 32  # coefficients per cell in version 1
 N_COEFFS_V2 = 34  # version 2: version 1's 32, then the joint rates per unit forward speed
 _NC = {1: N_COEFFS, 2: N_COEFFS_V2}
-HEADER_BYTES = 136
+HEADER_BYTES = 136  # the fixed header of the format (tables/README.md, "Layout")
 HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
 #: Names of the tables shipped with strideplan (:func:`shipped_table`): what ``Planner("front")``
 #: and ``strideplan plan --table front`` accept in place of a path.
 SHIPPED_TABLES = ("front", "rear")
 _HEADER = struct.Struct("<8sIIQIIII8d32s")
 assert _HEADER.size == HEADER_BYTES
-
-# Cell layout (tables/README.md): (slice, key, term) for the coefficient vectors.
-_ZA = {"P0": 4, "xx": 6, "xy": 16, "yy": 18, "ax": 20, "ay": 22}
-_ZF = {"P0": 8, "xx": 10, "xy": 24, "yy": 26, "ax": 28, "ay": 30}
+# What a supply limit (joint rates) on a version-1 table raises.
+_NO_JOINT_RATES = (
+    "this table has no joint rates (format version 1); tabulate it with "
+    "format_version=2 (strideplan tabulate --format-version 2) for a supply limit"
+)
 
 
 def _pad8(n: int) -> int:
@@ -125,6 +121,9 @@ class Table:
     leg_json: bytes
     gravity: float = 9.81
     _leg: list[Leg] = field(default_factory=list, repr=False)
+    # The table loaded in the C++ core (_core_table), made on first use; not an init field, so
+    # dataclasses.replace() gives the new table its own.
+    _core_cache: list[Any] = field(default_factory=list, init=False, repr=False)
 
     # ------------------------------------------------------------ accessors
     @property
@@ -165,33 +164,55 @@ class Table:
             f"v=[{self.v_min}, {self.v_max}] m/s, valid={int(self.valid.sum())}/{self.valid.size})"
         )
 
-    def row_blend(self, height: float) -> tuple[int, int, float]:
-        """Rows and weight ``(r0, r1, w)`` answering ``height`` (tables/README.md rule)."""
-        h = as_real(height, "height [m]", HeightOutOfRangeError)
+    def _core_table(self) -> Any:
+        """The table loaded in the C++ core (``_core.EnvelopeTable``), which answers every
+        blend and envelope; made once from :meth:`to_bytes` for a table tabulated here."""
+        if not self._core_cache:
+            data = self.to_bytes()
+            status, core = _core.load_table_from_memory(data)
+            raise_for_status(status, _core.to_string(status), table="Table")
+            self._core_cache.append(core)
+        return self._core_cache[0]
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The fields without the core table (rebuilt from the bytes on first use)."""
+        state = dict(self.__dict__)
+        state["_core_cache"] = []
+        return state
+
+    def _height_error(self, h: float) -> HeightOutOfRangeError:
         hs = self.heights
-        # The C++ TableView::locate_height rule, step for step: the first row within HEIGHT_TOL
-        # alone, else the two rows strictly around h, else out of range.
-        if np.isfinite(h):
-            on_row = np.flatnonzero(np.abs(h - hs) <= HEIGHT_TOL)
-            if on_row.size:
-                r = int(on_row[0])
-                return r, r, 0.0
-            if hs[0] < h < hs[-1]:
-                r0 = int(np.searchsorted(hs, h) - 1)
-                w = (h - hs[r0]) / (hs[r0 + 1] - hs[r0])
-                return r0, r0 + 1, float(w)
-        raise HeightOutOfRangeError(
+        return HeightOutOfRangeError(
             f"height {h} m is outside the table's rows [{hs[0]}, {hs[-1]}] m (by more than "
             f"{HEIGHT_TOL:g} m); plan inside them or tabulate more heights"
         )
 
+    def row_blend(self, height: float) -> tuple[int, int, float]:
+        """Rows and weight ``(r0, r1, w)`` answering ``height`` (tables/README.md rule, the C++
+        ``TableView::locate_height``): ``(r, r, 0.0)`` on a row, else the rows around it."""
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        status, row, w = self._core_table().locate_height(h)
+        if status != _core.Status.Ok:
+            raise self._height_error(h)
+        return int(row), int(row) if w == 0.0 else int(row) + 1, float(w)
+
     def cells(self, height: float) -> tuple[FloatArray, NDArray[np.bool_]]:
-        """Blended coefficient sets (P, NC) and validity (P,) at ``height``."""
-        r0, r1, w = self.row_blend(height)
-        if r0 == r1:
-            return self.coeffs[r0].copy(), self.valid[r0].copy()
-        c = (1.0 - w) * self.coeffs[r0] + w * self.coeffs[r1]
-        return c, self.valid[r0] & self.valid[r1]
+        """Blended coefficient sets (P, NC) and validity (P,) at ``height`` (from the C++ core:
+        the rows' own on a row, else ``(1 - w) c_r + w c_{r+1}``, valid where both are)."""
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        status, c, ok = self._core_table().cells(h)
+        if status != _core.Status.Ok:
+            raise self._height_error(h)
+        return c, ok
+
+    def _joint_rates(self, height: float, velocity: float) -> FloatArray:
+        """:func:`strideplan.supply.joint_rates` of this (version-2) table, from the C++ core."""
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        status, rates = self._core_table().joint_rates(h, float(velocity))
+        if status == _core.Status.ErrorHeightOutOfRange:
+            raise self._height_error(h)
+        raise_for_status(status, _core.to_string(status), format_version=self.format_version)
+        return np.asarray(rates)
 
     def check_velocity(self, v: float) -> None:
         """Raise :class:`VelocityOutOfRangeError` unless ``v_min <= v <= v_max``."""
@@ -240,15 +261,16 @@ class Table:
         self.check_velocity(float(np.hypot(v, vy)))
         if not 0 <= i < self.n_positions:
             raise IndexError(f"position index {i} outside 0..{self.n_positions - 1}")
-        c, ok = self.cells(height)
-        if not ok[i]:
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        core = self._core_table()
+        status, env = core.envelope(h, int(i), float(v), float(vy), float(ax), float(ay))
+        if status == _core.Status.ErrorHeightOutOfRange:
+            raise self._height_error(h)
+        raise_for_status(status, _core.to_string(status), vy=vy, ax=ax, ay=ay)
+        if not env.valid:
             raise UnreachableStateError(
                 f"cell {i} (x = {self.x[i]:.4f} m) at height {height} m is not a valid state"
             )
-        cell = c[i]
-        basis = {"P0": 1.0, "xx": v * v, "xy": v * vy, "yy": vy * vy, "ax": ax, "ay": ay}
-        f_za = sum(basis[k] * cell[j : j + 2] for k, j in _ZA.items())
-        f_zf = sum(basis[k] * cell[j : j + 2] for k, j in _ZF.items())
         ts, tk = limits if limits is not None else self.limits
         lo = hi = None
         if supply is not None:
@@ -256,13 +278,13 @@ class Table:
 
             if vy != 0.0 or ax != 0.0 or ay != 0.0:
                 raise ValueError("a supply limit is tabulated on the stride primitive only")
-            rates = joint_rates(self, height, v)[i]
+            rates = joint_rates(self, h, v)[i]
             lo, hi = torque_interval(supply, rates, (ts, tk), table_limits=self.limits)
         return Envelope(
-            np.asarray(f_zf),
-            np.asarray(f_za),
-            cell[12:16].reshape(2, 2).copy(),
-            cell[0:4].reshape(2, 2).copy(),
+            np.array(env.F_zf, dtype=np.float64),
+            np.array(env.F_za, dtype=np.float64),
+            np.array(env.T, dtype=np.float64),
+            np.array(env.Tinv, dtype=np.float64),
             float(ts),
             float(tk),
             self.mu,
@@ -317,136 +339,37 @@ class Table:
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Table:
-        """Parse a table's bytes, raising a specific ``Table*Error`` for each problem.
+        """Parse a table's bytes, raising a specific ``Table*Error`` for each problem (the C++
+        reader, ``strideplan::load_table_from_memory``: the numbered checks of tables/README.md).
 
         ``data`` may be longer than the table (a memory region): bytes after the header's
         ``file_size`` are ignored. :func:`load_table` rejects them in a file.
         """
-        return cls._parse(bytes(data), whole_file=False)
+        data = bytes(data)
+        status, core = _core.load_table_from_memory(data)
+        _raise_for_table_status(status, data[:HEADER_BYTES], bytes=len(data))
+        return cls._from_core(core)
 
     @classmethod
-    def _parse(cls, data: bytes, *, whole_file: bool) -> Table:
-        if len(data) < HEADER_BYTES or data[:8] != MAGIC:
-            raise TableMagicError(
-                "not a strideplan table: the file does not start with the magic bytes "
-                "'SPTABLE\\0'; pass a .sptable written by strideplan"
-            )
-        fields = _HEADER.unpack_from(data)
-        (
-            _,
-            version,
-            flags,
-            file_size,
-            h,
-            p,
-            nc,
-            leg_len,
-            x0,
-            dx,
-            v_min,
-            v_max,
-            ts,
-            tk,
-            mu,
-            grav,
-            leg_sha,
-        ) = fields
-        if version not in FORMAT_VERSIONS:
-            raise TableVersionError(
-                f"table format version {version} is not supported (this strideplan reads "
-                f"versions {FORMAT_VERSIONS}); regenerate the table with `strideplan tabulate`"
-            )
-        # The numbered checks of tables/README.md, in their order (the C++ reader's order).
-        # 3. the bytes announced are present
-        if len(data) < file_size:
-            raise TableTruncatedError(
-                f"the table is truncated: {len(data)} bytes, the header announces {file_size}; "
-                "copy or regenerate the file"
-            )
-        # 4. room for a header and the CRC trailer
-        if file_size < HEADER_BYTES + 8:
-            raise TableShapeError(
-                f"inconsistent table header: file_size {file_size} is smaller than a header and "
-                f"its CRC trailer ({HEADER_BYTES + 8} bytes); regenerate the table"
-            )
-        # 5. checksum
-        crc_stored = struct.unpack_from("<I", data, file_size - 8)[0]
-        if zlib.crc32(data[: file_size - 8]) & 0xFFFFFFFF != crc_stored:
-            raise TableChecksumError(
-                "the table's CRC-32 does not match its contents: the file is corrupt; copy or "
-                "regenerate it"
-            )
-        # 6. structure: flags, sizes, file_size from them (and of the whole file)
-        problems = []
-        if flags != 0:
-            problems.append(f"flags = {flags} (must be 0)")
-        if h < 1 or p < 2 or nc != _NC[version]:
-            problems.append(
-                f"sizes H={h}, P={p}, NC={nc} (need H >= 1, P >= 2, NC = {_NC[version]} in "
-                f"version {version})"
-            )
-        elif file_size != _file_size(h, p, leg_len, version):
-            problems.append(
-                f"file_size {file_size} != {_file_size(h, p, leg_len, version)} from H, P, L"
-            )
-        elif whole_file and len(data) != file_size:
-            problems.append(
-                f"the file holds {len(data)} bytes, its header {file_size}: trailing bytes mean "
-                "a wrong or damaged file"
-            )
-        if problems:
-            raise TableShapeError("inconsistent table header: " + "; ".join(problems))
-        off = HEADER_BYTES
-        heights = np.frombuffer(data, "<f8", h, off).astype(float)
-        off += 8 * h
-        valid_raw = np.frombuffer(data, np.uint8, h * p, off)
-        off += _pad8(h * p)
-        coeffs = np.frombuffer(data, "<f8", h * p * nc, off).astype(float).reshape(h, p, nc)
-        off += 8 * h * p * nc
-        leg_json = data[off : off + leg_len]
-        # 7. every real finite
-        reals = np.array([x0, dx, v_min, v_max, ts, tk, mu, grav])
-        if not (
-            np.all(np.isfinite(reals))
-            and np.all(np.isfinite(heights))
-            and np.all(np.isfinite(coeffs))
-        ):
-            raise TableNonFiniteError("the table holds a NaN or infinite value; regenerate it")
-        # 8. parameters
-        if not (
-            dx > 0
-            and 0 <= v_min <= v_max
-            and torque_limit_valid(ts)
-            and torque_limit_valid(tk)
-            and mu > 0
-            and np.all(np.diff(heights) > 0)
-            and np.all(valid_raw <= 1)
-        ):
-            raise TableShapeError(
-                "inconsistent table parameters (dx > 0, increasing heights, 0 <= v_min <= v_max, "
-                f"torque limits in [{TORQUE_LIMIT_RANGE[0]:g}, {TORQUE_LIMIT_RANGE[1]:g}] N m, "
-                "positive "
-                f"friction, valid flags 0/1 required; got dx={dx!r}, v=[{v_min!r}, {v_max!r}], "
-                f"limits=({ts!r}, {tk!r}), mu={mu!r}); regenerate the table"
-            )
-        # 9. the leg description matches its SHA-256
-        if hashlib.sha256(leg_json).digest() != leg_sha:
-            raise TableShapeError("the leg description does not match its SHA-256 in the header")
-        return cls(
-            heights,
-            float(x0),
-            float(dx),
-            int(p),
-            float(v_min),
-            float(v_max),
-            float(ts),
-            float(tk),
-            float(mu),
-            valid_raw.astype(bool).reshape(h, p),
-            coeffs,
-            bytes(leg_json),
-            float(grav),
+    def _from_core(cls, core: Any) -> Table:
+        """The Table of a loaded ``_core.EnvelopeTable``: its arrays, and itself for the blends."""
+        table = cls(
+            np.asarray(core.heights, dtype=np.float64),
+            float(core.x0),
+            float(core.dx),
+            int(core.n_positions),
+            float(core.v_min),
+            float(core.v_max),
+            float(core.ts_max),
+            float(core.tk_max),
+            float(core.mu),
+            np.asarray(core.valid, dtype=bool),
+            np.asarray(core.coeffs, dtype=np.float64),
+            bytes(core.leg_json_bytes),
+            float(core.gravity),
         )
+        table._core_cache.append(core)
+        return table
 
 
 def _file_size(h: int, p: int, leg_len: int, version: int = 1) -> int:
@@ -457,14 +380,41 @@ def _file_size(h: int, p: int, leg_len: int, version: int = 1) -> int:
 def load_table(path: str | os.PathLike[str]) -> Table:
     """Read a ``.sptable`` file (see :meth:`Table.from_bytes` for the errors it raises).
 
-    The file must hold exactly ``file_size`` bytes (``TableShapeError`` otherwise), as for the
-    C++ ``strideplan::load_table``.
+    The file must hold exactly ``file_size`` bytes (``TableShapeError`` otherwise): the C++
+    ``strideplan::load_table``.
     """
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise TableFileError(f"cannot read table file {os.fspath(path)!r}: {exc.strerror}") from exc
-    return Table._parse(data, whole_file=True)
+    name = os.fspath(path)
+    status, core = _core.load_table(name)
+    if status == _core.Status.ErrorFileIO:
+        try:
+            Path(name).open("rb").close()
+        except OSError as exc:
+            msg = f"cannot read table file {name!r}: {exc.strerror}"
+            raise TableFileError(msg) from exc
+    if status != _core.Status.Ok:
+        with Path(name).open("rb") as fh:
+            header = fh.read(HEADER_BYTES)
+        _raise_for_table_status(status, header, path=name)
+    return Table._from_core(core)
+
+
+def _raise_for_table_status(status: Any, header: bytes, **context: object) -> None:
+    """Raise the ``Table*Error`` of the C++ reader's ``status`` (nothing for Ok); a table the
+    reader found inconsistent or non-finite also shows its header's fields, to say what is off."""
+    if (
+        status in (_core.Status.ErrorTableShape, _core.Status.ErrorTableNonFinite)
+        and len(header) == HEADER_BYTES
+    ):
+        (_, _, flags, size, h, p, nc, leg_len, x0, dx, v_min, v_max, ts, tk, mu, grav, _) = (
+            _HEADER.unpack(header)
+        )
+        lo, hi = TORQUE_LIMIT_RANGE
+        context["header"] = (
+            f"flags {flags}, H={h}, P={p}, NC={nc}, L={leg_len}, file_size {size}, x0 {x0!r}, "
+            f"dx {dx!r}, speeds [{v_min!r}, {v_max!r}] m/s, torque limits ({ts!r}, {tk!r}) N m "
+            f"(physical range [{lo:g}, {hi:g}]), friction {mu!r}, gravity {grav!r}"
+        )
+    raise_for_status(status, _core.to_string(status), **context)
 
 
 def shipped_table(name: str = "front") -> Path:

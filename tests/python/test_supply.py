@@ -9,12 +9,14 @@ import math
 import mujoco  # a test dependency: a missing engine must fail the suite, never skip it
 import numpy as np
 import pytest
+import reference_table as ref
 
 import strideplan as sp
 from strideplan import _core
 from strideplan.cli.validate import stride_demand
 from strideplan.envelope import sdfe_points
 from strideplan.errors import (
+    HeightOutOfRangeError,
     SupplyCurrentError,
     SupplyInputError,
     TableNoJointRatesError,
@@ -23,7 +25,7 @@ from strideplan.errors import (
 )
 from strideplan.mujoco_model import validate_in_mujoco
 from strideplan.planner import Planner
-from strideplan.supply import Drive, Supply, required_bus_voltage, torque_interval
+from strideplan.supply import Drive, Supply, joint_rates, required_bus_voltage, torque_interval
 from strideplan.tabulate import Table, shipped_table, tabulate
 from strideplan.thermal import MotorThermal
 
@@ -95,6 +97,46 @@ def test_friction_shifts_the_interval_by_b_qd():
     ic = 0.334 * 60.0
     assert hi[0] == pytest.approx(ic - 1.0, rel=1e-12)
     assert lo[0] == pytest.approx(-ic - 1.0)
+
+
+def test_the_core_interval_is_the_reference_interval():
+    """``torque_interval`` (the C++ ``detail::drive_interval``) against the numpy expressions of
+    docs/supply.md on the constants of ``Supply.bounds``, bit for bit, over rates spanning
+    braking, rest, motoring and beyond the no-load speed, with thermal limits below the peak."""
+    lim = LEG.torque_limits
+    rng = np.random.default_rng(2)
+    rates = rng.uniform(-300.0, 300.0, (64, 3, 2))
+    rates[0, 0] = 0.0
+    for sup in (
+        Supply.thesis("front", 48.0),
+        Supply(30.0, Drive(0.3, 0.8, 2.0, 30.0, friction=0.05), Supply.thesis().knee),
+    ):
+        for limits in (lim, (0.6 * lim[0], 0.8 * lim[1])):
+            lo, hi = torque_interval(sup, rates, limits, table_limits=lim)
+            lo_ref, hi_ref = ref.torque_interval(sup.bounds(lim), rates, limits)
+            assert lo.shape == hi.shape == rates.shape
+            assert lo.tobytes() == lo_ref.tobytes()
+            assert hi.tobytes() == hi_ref.tobytes()
+            assert np.any(lo > hi)  # beyond the no-load speed: empty intervals
+            assert np.any(hi == limits[0])
+
+
+def test_the_core_joint_rates_are_the_reference_rates(table1, table2):
+    """``supply.joint_rates`` and ``Planner.joint_rates`` (the C++ core's blend of the rates per
+    unit speed) against the numpy blend, bit for bit, on and between rows; a version-1 table has
+    none."""
+    pl = Planner(table2)
+    for h in (float(table2.heights[0]), 0.4123, 0.425, 0.4431):
+        for v in (0.5, 3.7, 12.0):
+            want = ref.joint_rates(table2, h, v)
+            assert joint_rates(table2, h, v).tobytes() == want.tobytes()
+            assert pl.joint_rates(height=h, velocity=v).tobytes() == want.tobytes()
+    with pytest.raises(HeightOutOfRangeError):
+        pl.joint_rates(height=0.1, velocity=1.0)
+    with pytest.raises(TableNoJointRatesError):
+        joint_rates(table1, 0.45, 1.0)
+    with pytest.raises(TableNoJointRatesError):
+        Planner(table1).joint_rates(height=0.45, velocity=1.0)
 
 
 # ----------------------------------------------------------------------------- table v2

@@ -1,8 +1,10 @@
-"""Same bytes, same verdict: the Python reader (``strideplan.Table.from_bytes``,
-``strideplan.load_table``) and the C++ reader (``strideplan::load_table_from_memory`` and
-``strideplan::load_table`` through the binding, no Python re-check) judge >= 10,000 mutated tables
-alike. Both follow the numbered checks of tables/README.md; the Python exception maps to the C++
-status by ``strideplan.errors`` (its class must be exactly the status's class).
+"""Same bytes, same verdict: the C++ reader (``strideplan::load_table_from_memory`` and
+``strideplan::load_table``, which ``strideplan.Table.from_bytes`` and ``strideplan.load_table``
+call) and an independent numpy reader (``reference_table.parse``, tests only) judge >= 10,000
+mutated tables alike, and read the same arrays from the tables both accept. Both follow the
+numbered checks of tables/README.md; the reference's exception maps to the C++ status by
+``strideplan.errors`` (its class must be exactly the status's class), and so must the one the
+package raises.
 
 The tables mutated are the ones the package writes today (``tabulate(...).to_bytes()`` in format
 versions 1 and 2, and the shipped tables). Mutations: random bytes, header fields set to edge values, reals set to NaN, inf,
@@ -21,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import reference_table as ref
 
 import strideplan as sp
 from strideplan import _core
@@ -57,7 +60,7 @@ def _python_verdict(read: Callable[[], object]) -> str:
         read()
     except StrideplanError as exc:
         return _CLASS_TO_STATUS.get(type(exc), f"unmapped {type(exc).__name__}")
-    except Exception as exc:  # noqa: BLE001  # a crash of the Python reader is a disagreement too
+    except Exception as exc:  # noqa: BLE001  # a crash of a reader is a disagreement too
         return f"crash {type(exc).__name__}: {exc}"
     return "Ok"
 
@@ -145,26 +148,53 @@ def tables() -> list[bytes]:
     return [small.to_bytes(), sp.shipped_table("front").read_bytes(), small2.to_bytes()]
 
 
+def _reference(data: bytes, *, whole_file: bool = False) -> Callable[[], object]:
+    return lambda: ref.parse(data, whole_file=whole_file)
+
+
+def _same_arrays(a: sp.Table, b: sp.Table) -> bool:
+    """Every field of two tables equal, the arrays bit for bit."""
+    arrays = ("heights", "valid", "coeffs")
+    scalars = ("x0", "dx", "n_positions", "v_min", "v_max", "ts_max", "tk_max", "mu", "gravity")
+    return (
+        all(
+            getattr(a, f).dtype == getattr(b, f).dtype
+            and getattr(a, f).tobytes() == getattr(b, f).tobytes()
+            for f in arrays
+        )
+        and all(getattr(a, f) == getattr(b, f) for f in scalars)
+        and a.leg_json == b.leg_json
+    )
+
+
 def test_both_readers_accept_the_package_tables(tables: list[bytes]) -> None:
     for data in tables:
         assert _cpp_verdict(data) == "Ok"
-        assert _python_verdict(lambda d=data: sp.Table.from_bytes(d)) == "Ok"
+        assert _python_verdict(_reference(data)) == "Ok"
+        assert _same_arrays(sp.Table.from_bytes(data), ref.parse(data, whole_file=True))
 
 
 def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
     rng = np.random.default_rng(20261220)
     verdicts: Counter[str] = Counter()
     disagreements = []
+    read_apart = []
     for n in range(N_MUTATIONS):
         # one in ten on the larger shipped table, the others alternately version 1 and 2
         base = tables[1] if n % 10 == 0 else tables[0 if n % 2 else 2]
         data = _mutate(base, rng)
         cpp = _cpp_verdict(data)
-        py = _python_verdict(lambda d=data: sp.Table.from_bytes(d))
+        py = _python_verdict(_reference(data))
+        package = _python_verdict(lambda d=data: sp.Table.from_bytes(d))
         verdicts[cpp] += 1
-        if cpp != py:
-            disagreements.append((n, cpp, py))
+        if not cpp == py == package:
+            disagreements.append((n, cpp, py, package))
+        elif cpp == "Ok" and not _same_arrays(
+            sp.Table.from_bytes(data), ref.parse(data, whole_file=False)
+        ):
+            read_apart.append(n)
     assert disagreements == [], disagreements[:10]
+    assert read_apart == [], read_apart[:10]
     # The mutations reach every check, the ones behind the checksum included.
     for status in (
         "Ok",
@@ -179,7 +209,8 @@ def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
 
 
 def test_same_bytes_same_verdict_as_files(tables: list[bytes], tmp_path: Path) -> None:
-    """As whole files (``strideplan.load_table`` vs ``strideplan::load_table``): bytes after
+    """As whole files (the reference with ``whole_file`` vs ``strideplan::load_table``, and
+    ``strideplan.load_table`` raising the class of the latter's status): bytes after
     ``file_size`` are rejected by both (the file-size rule)."""
     rng = np.random.default_rng(7)
     path = tmp_path / "m.sptable"
@@ -191,9 +222,10 @@ def test_same_bytes_same_verdict_as_files(tables: list[bytes], tmp_path: Path) -
             data = tables[0] + bytes(int(rng.integers(1, 16)))
         path.write_bytes(data)
         status, _t = _core.load_table(str(path))
-        py = _python_verdict(lambda: sp.load_table(path))
-        if str(status.name) != py:
-            disagreements.append((n, status.name, py))
+        py = _python_verdict(_reference(data, whole_file=True))
+        package = _python_verdict(lambda: sp.load_table(path))
+        if not str(status.name) == py == package:
+            disagreements.append((n, status.name, py, package))
         if n % 3 == 0 and py == "ErrorTableShape":
             rejected_longer += 1
     assert disagreements == [], disagreements[:10]
@@ -208,7 +240,7 @@ def test_the_verdicts_named_in_the_readme_order() -> None:
         b = bytearray(good)
         edit(b)
         data = bytes(b)
-        return _cpp_verdict(data), _python_verdict(lambda: sp.Table.from_bytes(data))
+        return _cpp_verdict(data), _python_verdict(_reference(data))
 
     def fs0(b: bytearray) -> None:  # file_size 0: no room for a CRC (step 4), not a checksum
         struct.pack_into("<Q", b, 16, 0)

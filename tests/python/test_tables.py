@@ -2,7 +2,9 @@
 
 References: the direct dynamics (``leg.envelope``, itself checked against Pinocchio in
 test_dynamics.py) for the exact-in-v^2 claim; zlib's CRC-32 and the documented layout
-(tables/README.md) for the format; the shipped MANIFEST.json for reproducibility.
+(tables/README.md) for the format; the shipped MANIFEST.json for reproducibility; the numpy
+height blend, SDFE points and membership test of ``reference_table`` for the C++ core's, which
+the package's ``Table`` and ``Envelope`` answer with.
 """
 
 from __future__ import annotations
@@ -16,12 +18,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import reference_table as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import strideplan as sp
 from strideplan import errors
 from strideplan.__main__ import main
+from strideplan.envelope import CONSTRAINTS, sdfe_contains, sdfe_margins, sdfe_torques
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ROOT / "tables"
@@ -83,6 +87,98 @@ def test_any_speed_in_range_is_exact(table, v, vy, ax, ay, i, row):
     for name in ("F_zf", "F_za", "F_10", "F_01"):
         a, b = getattr(from_table, name), getattr(direct, name)
         assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(b))), name
+
+
+def _test_heights(table: sp.Table) -> list[float]:
+    """Heights on, next to, between and just outside the rows (the tolerance's edges)."""
+    hs = []
+    for r, hr in enumerate(table.heights):
+        for off in (-2e-9, -1e-9, -0.5e-9, 0.0, 0.5e-9, 1e-9, 2e-9, 1e-6, -1e-6):
+            hs += [np.nextafter(hr + off, -1.0), hr + off, np.nextafter(hr + off, 2.0)]
+        if r + 1 < table.n_heights:
+            hs += list(np.linspace(hr, table.heights[r + 1], 7)[1:-1])
+    return [float(h) for h in hs]
+
+
+def test_the_core_blends_rows_as_the_reference(table):
+    """``Table.row_blend`` and ``Table.cells`` (the C++ core) against the numpy blend, bit for
+    bit, at heights on, between and just outside the rows; out of range for both alike."""
+    accepted = rejected = 0
+    for h in _test_heights(table):
+        try:
+            want = ref.row_blend(table.heights, h)
+        except errors.HeightOutOfRangeError:
+            with pytest.raises(errors.HeightOutOfRangeError, match="rows"):
+                table.row_blend(h)
+            with pytest.raises(errors.HeightOutOfRangeError):
+                table.cells(h)
+            rejected += 1
+            continue
+        assert table.row_blend(h) == want, h
+        c, ok = table.cells(h)
+        c_ref, ok_ref = ref.cells(table, h)
+        assert c.tobytes() == c_ref.tobytes(), h
+        assert np.array_equal(ok, ok_ref), h
+        accepted += 1
+    assert accepted > 20
+    assert rejected > 5
+
+
+def test_the_core_envelope_is_the_reference_points(table):
+    """``Table.envelope`` (the C++ ``TableView::envelope``) against the numpy points of the
+    blended cell: the maps bit for bit; the points to rounding (the products are grouped
+    differently: the core's ``(P_xx v) v``, the reference's ``P_xx (v v)``)."""
+    rng = np.random.default_rng(5)
+    checked = 0
+    for h in (0.40, 0.4137, 0.45, 0.4861):
+        c_ref, ok = ref.cells(table, h)
+        for i in np.flatnonzero(ok)[::3]:
+            v, vy, ax, ay = rng.uniform(1.0, 10.0), rng.uniform(-1, 1), *rng.uniform(-30, 30, 2)
+            env = table.envelope(h, int(i), v, vy, ax, ay)
+            zf, za, t_map, tinv = ref.envelope_points(c_ref[i], v, vy, ax, ay)
+            assert env.T.tobytes() == t_map.tobytes()
+            assert env.Tinv.tobytes() == tinv.tobytes()
+            for got, want in ((env.F_zf, zf), (env.F_za, za)):
+                scale = np.abs(c_ref[i][4:32]).max() * max(1.0, v * v, abs(ax), abs(ay))
+                assert np.max(np.abs(got - want)) <= 1e-14 * scale
+            checked += 1
+    assert checked > 20
+
+
+def test_the_core_decides_membership_as_the_reference(table):
+    """``sdfe_contains``, ``sdfe_margins`` and ``sdfe_torques`` (the C++ ``Envelope``, batched)
+    against the numpy test on the same states, bit for bit, over forces near the boundaries,
+    broadcast over (states, forces), with and without a load limit and a torque interval."""
+    c, ok = table.cells(0.43)
+    idx = np.flatnonzero(ok)
+    v2 = 16.0
+    za = c[idx, 4:6] + v2 * c[idx, 6:8]
+    zf = c[idx, 8:10] + v2 * c[idx, 10:12]
+    tinv = c[idx, 0:4].reshape(-1, 2, 2)
+    t_map = c[idx, 12:16].reshape(-1, 2, 2)
+    rng = np.random.default_rng(11)
+    # Forces at torques near the limits and foot forces near the cone: every constraint binds.
+    tau = rng.uniform(-1.1, 1.1, (200, idx.size, 2)) * np.array([table.ts_max, table.tk_max])
+    F = za + np.einsum("pij,spj->spi", t_map, tau)
+    F[::4] = zf + rng.uniform([-300, -20], [300, 800], (50, idx.size, 2))
+    args = (F, zf, za, tinv, table.ts_max, table.tk_max, table.mu)
+    assert np.array_equal(sdfe_torques(F, za, tinv), ref.sdfe_torques(F, za, tinv))
+    lo = -np.array([table.ts_max, 0.5 * table.tk_max])
+    hi = np.array([0.5 * table.ts_max, table.tk_max])
+    for kw in ({}, {"load_max": 700.0}, {"interval": (lo, hi)}):
+        inside = sdfe_contains(*args, **kw)
+        assert np.array_equal(inside, ref.sdfe_contains(*args, **kw))
+        assert 0.05 < inside.mean() < 0.95
+    for kw in ({}, {"load_max": 700.0}):
+        m, code = sdfe_margins(*args, **kw)
+        m_ref, code_ref = ref.sdfe_margins(*args, **kw)
+        assert m.tobytes() == m_ref.tobytes()
+        assert np.array_equal(code, code_ref)
+        assert {CONSTRAINTS[k] for k in np.unique(code)} >= {"shoulder_torque", "friction"}
+    one = table.envelope(0.43, int(idx[3]), 4.0)
+    assert one.contains(F[0, 3]) == bool(
+        ref.sdfe_contains(F[0, 3], zf[3], za[3], tinv[3], *args[4:])
+    )
 
 
 def _blend_error(spacing: float) -> tuple[float, float]:
