@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..chain import chain_dynamics_terms
-from ..errors import InvalidDesignError, StrideplanError, SweepConfigError
+from ..errors import InvalidDesignError, StrideplanError, SweepConfigError, as_real
 from ..forcemap import DEFAULT_GRID, METRIC_UNITS, force_map, max_speed, workspace_states
 from ..leg import Leg
 from ..planner import Planner
@@ -91,7 +91,7 @@ class Settings:
     gallop_duration: float = 300.0
 
     def __post_init__(self) -> None:
-        speeds = tuple(float(v) for v in self.speeds)
+        speeds = tuple(as_real(v, "speeds", SweepConfigError) for v in self.speeds)
         if not speeds or not all(math.isfinite(v) and v >= 0 for v in speeds):
             raise SweepConfigError(f"speeds: need finite speeds >= 0 m/s, got {self.speeds!r}")
         object.__setattr__(self, "speeds", speeds)
@@ -104,12 +104,12 @@ class Settings:
         for key in ("fx_range", "fy_range"):
             r = getattr(self, key)
             if r is not None:
-                lo, hi = (float(x) for x in r)
+                lo, hi = (as_real(x, key, SweepConfigError) for x in r)
                 if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                     raise SweepConfigError(f"{key}: need finite lo < hi [N], got {r!r}")
                 object.__setattr__(self, key, (lo, hi))
         for key in ("gallop_contact", "gallop_stride", "gallop_duration"):
-            v = float(getattr(self, key))
+            v = as_real(getattr(self, key), key, SweepConfigError)
             if not (math.isfinite(v) and v > 0):
                 raise SweepConfigError(f"{key}: must be > 0 s, got {v!r}")
         if self.gallop_contact > self.gallop_stride:
