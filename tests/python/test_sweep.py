@@ -34,6 +34,10 @@ from strideplan.errors import SweepConfigError
 from strideplan.sweep.metrics import Metric, Settings
 
 CHEAP = ["leg_mass", "foot_inertia"]
+#: Designs of the sweeps on several processes, and their chunk size: 64 chunks, so a worker or a
+#: client killed after the first chunks leaves most of the sweep to do.
+N_PROCESS = 512
+CHUNK = 8
 
 # The workers unpickle this module's test metric by value: they cannot import a test module.
 cloudpickle.register_pickle_by_value(sys.modules[__name__])
@@ -449,7 +453,7 @@ def serial_rows(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str,
     space = _space()
     sweep.run(
         space,
-        space.sample(2048, "sobol"),
+        space.sample(N_PROCESS, "sobol"),
         [*CHEAP, FAILING],
         out,
         scheduler="serial",
@@ -465,7 +469,7 @@ def test_two_worker_processes_match_a_serial_run(
     space = _space()
     rep = sweep.run(
         space,
-        space.sample(2048, "sobol"),
+        space.sample(N_PROCESS, "sobol"),
         [*CHEAP, FAILING],
         tmp_path / "d",
         scheduler=cluster["address"],
@@ -473,10 +477,10 @@ def test_two_worker_processes_match_a_serial_run(
         progress=False,
     )
     assert rep.workers == 2
-    assert rep.n_computed == rep.n_designs == 2048
+    assert rep.n_computed == rep.n_designs == N_PROCESS
     assert rep.n_invalid > 0  # heights above the leg's reach
     assert rep.n_error > 0  # the failing metric
-    assert rep.n_ok + rep.n_invalid + rep.n_error == 2048
+    assert rep.n_ok + rep.n_invalid + rep.n_error == N_PROCESS
     rows = _rows(tmp_path / "d")
     assert rows.keys() == serial_rows.keys()
     assert all(_same_bits(rows[h], serial_rows[h]) for h in rows)
@@ -506,22 +510,22 @@ def test_worker_killed_mid_sweep(
     try:
         rep = sweep.run(
             space,
-            space.sample(2048, "sobol"),
+            space.sample(N_PROCESS, "sobol"),
             [*CHEAP, FAILING],
             out,
             scheduler=cluster["address"],
             settings=Settings(fx_range=(-1, 1), fy_range=(-1, 1)),
-            chunk_size=16,
+            chunk_size=CHUNK,
             progress=False,
         )
     finally:
         t.join()
         victim.wait(10)
     assert victim.returncode == -signal.SIGKILL
-    assert 1 <= killed[0] < 128  # killed while most of the 128 chunks were still to do
-    assert rep.n_computed == 2048
+    assert 1 <= killed[0] < N_PROCESS // CHUNK  # killed while most chunks were still to do
+    assert rep.n_computed == N_PROCESS
     hashes = [h for p in out.glob("part-*.parquet") for h in _part_hashes(p)]
-    assert len(hashes) == len(set(hashes)) == 2048  # every design exactly once
+    assert len(hashes) == len(set(hashes)) == N_PROCESS  # every design exactly once
     rows = _rows(out)
     assert all(_same_bits(rows[h], serial_rows[h]) for h in rows)
 
@@ -539,10 +543,10 @@ def _config(tmp_path: Path, body: str) -> Path:
     return cfg
 
 
-CHEAP_CONFIG = """
+CHEAP_CONFIG = f"""
 [sweep]
 sampling = "sobol"
-n = 2048
+n = {N_PROCESS}
 [parameters]
 point_mass = [0.0, 0.2]
 "length.radius" = [0.26, 0.38]
@@ -555,7 +559,7 @@ fx_range = [-1, 1]
 fy_range = [-1, 1]
 [output]
 path = "out"
-chunk_size = 16
+chunk_size = {CHUNK}
 """
 
 
@@ -584,7 +588,7 @@ def test_client_killed_rerun_computes_only_the_rest(
     client.send_signal(signal.SIGKILL)
     client.wait(10)
     before = set(sweep.execution.read_hashes(out))
-    assert 0 < len(before) < 2048
+    assert 0 < len(before) < N_PROCESS
     conf = sweep.load_config(cfg)
     rep = sweep.run(
         conf.space,
@@ -597,9 +601,9 @@ def test_client_killed_rerun_computes_only_the_rest(
         progress=False,
     )
     assert rep.n_skipped == len(before)
-    assert rep.n_computed == 2048 - len(before)
+    assert rep.n_computed == N_PROCESS - len(before)
     hashes = [h for p in out.glob("part-*.parquet") for h in _part_hashes(p)]
-    assert len(hashes) == len(set(hashes)) == 2048
+    assert len(hashes) == len(set(hashes)) == N_PROCESS
     rows = _rows(out)
     for h, r in rows.items():  # the same designs as the serial run, without its extra metric
         want = {k: v for k, v in serial_rows[h].items() if k != "fails_on_heavy"}
@@ -651,19 +655,32 @@ def test_malformed_config_exits_2_naming_the_key(
 
 
 def test_unreachable_scheduler_is_a_quick_clear_error(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
+    """The client waits CONNECT_TIMEOUT seconds (a few) for the scheduler, then exits 2 naming
+    the address and the wait (here 0.5 s, so the test does not wait the full time)."""
     import socket
 
+    import dask.distributed
+
+    assert sweep.execution.CONNECT_TIMEOUT <= 10.0
+    monkeypatch.setattr(sweep.execution, "CONNECT_TIMEOUT", 0.5)
+    timeouts: list[object] = []
+    real_client = dask.distributed.Client
+
+    def client(*args: Any, **kwargs: Any) -> Any:
+        timeouts.append(kwargs.get("timeout"))
+        return real_client(*args, **kwargs)
+
+    monkeypatch.setattr(dask.distributed, "Client", client)
     with socket.socket() as s:  # a free port: nothing listens there
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     cfg = _config(tmp_path, CHEAP_CONFIG)
-    t0 = time.monotonic()
     code, _, err = _run(capsys, ["sweep", str(cfg), "--scheduler", f"tcp://127.0.0.1:{port}"])
-    assert time.monotonic() - t0 < 15
+    assert timeouts == [0.5]  # the one connection attempt gives up after CONNECT_TIMEOUT
     assert code == 2
-    assert f"cannot reach a Dask scheduler at 'tcp://127.0.0.1:{port}'" in err
+    assert f"cannot reach a Dask scheduler at 'tcp://127.0.0.1:{port}' within 0.5 s" in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
 
@@ -671,7 +688,7 @@ def test_unreachable_scheduler_is_a_quick_clear_error(
 def test_cli_sweep_json_is_all_of_stdout(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    body = CHEAP_CONFIG.replace("n = 2048", "n = 32") + '[pareto]\nleg_mass = "min"\n'
+    body = CHEAP_CONFIG.replace(f"n = {N_PROCESS}", "n = 32") + '[pareto]\nleg_mass = "min"\n'
     cfg = _config(tmp_path, body)
     code, out, err = _run(capsys, ["sweep", str(cfg), "--serial", "--no-progress", "--json"])
     assert code == 0, err
@@ -690,7 +707,7 @@ def test_cli_sweep_json_is_all_of_stdout(
 
 
 def test_cli_sweep_end_to_end(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    body = CHEAP_CONFIG.replace("n = 2048", "n = 64") + (
+    body = CHEAP_CONFIG.replace(f"n = {N_PROCESS}", "n = 64") + (
         'figure = "front.png"\n[pareto]\nleg_mass = "min"\nfoot_mass_y = "max"\n'
     )
     cfg = _config(tmp_path, body)
@@ -769,7 +786,7 @@ def test_first_chunks_are_small() -> None:
 INTERRUPT_CONFIG = """
 [sweep]
 sampling = "sobol"
-n = 512
+n = 128
 [parameters]
 point_mass = [0.0, 0.2]
 "gear.knee" = [5.8, 9.0]
@@ -783,10 +800,12 @@ path = "out"
 """
 
 
-def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(tmp_path: Path) -> None:
+def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     """SIGINT to the whole process group (what Ctrl-C at a terminal sends, workers included)
     after the first chunk is written: exit 130, one line on stderr and no worker traceback;
-    the finished chunks stay, and a rerun computes only the rest."""
+    the finished chunks stay, and a rerun (here, in this process) computes only the rest."""
     cfg = _config(tmp_path, INTERRUPT_CONFIG)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "strideplan", "sweep", str(cfg), "--no-progress"]
@@ -826,13 +845,11 @@ def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(tmp_path: Pa
     assert len(text.strip().splitlines()) <= 2, text
     assert "interrupted" in text
     done = sweep.execution.read_hashes(out)
-    assert 0 < len(done) < 512
-    rerun = subprocess.run([*cmd, "--serial"], capture_output=True, text=True, check=False)
-    assert rerun.returncode == 0, rerun.stderr
-    assert f"designs: 512 ({len(done)} already written, {512 - len(done)} computed" in (
-        rerun.stdout
-    )
-    assert len(sweep.read_results(out)) == 512
+    assert 0 < len(done) < 128
+    code, rerun, err = _run(capsys, [*cmd[3:], "--serial"])
+    assert code == 0, err
+    assert f"designs: 128 ({len(done)} already written, {128 - len(done)} computed" in rerun
+    assert len(sweep.read_results(out)) == 128
 
 
 def _listening(port: int) -> set[str]:
