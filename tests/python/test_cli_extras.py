@@ -2,7 +2,9 @@
 
 Each check runs the CLI in a fresh interpreter whose optional modules are blocked
 (``sys.modules[name] = None``: ``import name`` fails as if it were not installed) before
-``strideplan.cli.main`` is called. Checked: a verb that needs an extra exits 2 with one line on
+``strideplan.cli.main`` is called; the commands that block the same modules share one interpreter,
+each called in a folder of its own with its stdout and stderr captured (a blocked module stays
+blocked for all of them, so none can hide another's import). Checked: a verb that needs an extra exits 2 with one line on
 stderr naming it (``install the EXTRA extra: pip install ".[EXTRA]"``) before doing any work;
 ``plan``, ``tabulate``, ``envelope``, ``export-c`` and the others that need none run with every
 optional module blocked; importing the CLI and building its parser import none of them; Ctrl-C
@@ -16,6 +18,8 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -36,25 +40,76 @@ OPTIONAL = (
     "bokeh",
 )
 
+#: Blocks the modules of argv[1], then runs each (folder, argv) of the JSON list argv[2] through
+#: ``main`` in its folder; prints each call's exit code, stdout and stderr as one JSON list.
 _RUN = """\
-import sys
+import contextlib, io, json, os, sys, traceback
 for name in sys.argv[1].split(","):
     if name:
         sys.modules[name] = None
 from strideplan.cli import main
-sys.exit(main(sys.argv[2:]))
+results = []
+for cwd, argv in json.loads(sys.argv[2]):
+    os.chdir(cwd)
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code
+        except BaseException:
+            traceback.print_exc()
+            code = 1
+    results.append([code or 0, out.getvalue(), err.getvalue()])
+sys.__stdout__.write(json.dumps(results))
 """
 
 
-def _cli(blocked: tuple[str, ...], argv: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-c", _RUN, ",".join(blocked), *argv],
+@dataclass(frozen=True)
+class Run:
+    """One CLI call of a shared interpreter: exit code, stdout, stderr."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def _cli(blocked: tuple[str, ...], calls: Sequence[tuple[Path, list[str]]]) -> list[Run]:
+    """Runs ``calls`` (folder, argv) one after another in one fresh interpreter that has the
+    ``blocked`` modules blocked."""
+    jobs = json.dumps([[str(cwd), argv] for cwd, argv in calls])
+    proc = subprocess.run(
+        [sys.executable, "-c", _RUN, ",".join(blocked), jobs],
         capture_output=True,
         text=True,
         check=False,
-        cwd=cwd,
-        timeout=300,
+        timeout=600,
     )
+    assert proc.returncode == 0, proc.stderr
+    return [Run(code, out, err) for code, out, err in json.loads(proc.stdout)]
+
+
+def _by_blocked(
+    cases: Sequence[tuple[tuple[str, ...], list[str]]], tmp: pytest.TempPathFactory
+) -> list[tuple[Run, Path]]:
+    """Each case (blocked modules, argv) run in a folder of its own, the cases that block the
+    same modules in one interpreter; argv's ``{config}`` is an empty sweep.toml in the folder."""
+    folders = [tmp.mktemp("cli") for _ in cases]
+    for folder in folders:
+        (folder / "sweep.toml").write_text("")  # never read: the extra is checked first
+    results: list[tuple[Run, Path] | None] = [None] * len(cases)
+    for blocked in dict.fromkeys(b for b, _ in cases):
+        mine = [i for i, (b, _) in enumerate(cases) if b == blocked]
+        calls = [
+            (
+                folders[i],
+                [a.replace("{config}", str(folders[i] / "sweep.toml")) for a in cases[i][1]],
+            )
+            for i in mine
+        ]
+        for i, run in zip(mine, _cli(blocked, calls), strict=True):
+            results[i] = (run, folders[i])
+    return [r for r in results if r is not None]
 
 
 #: (command, the extra it needs, the modules blocked, a file it must not write).
@@ -80,17 +135,25 @@ NEEDS_EXTRA = [
 ]
 
 
+@pytest.fixture(scope="module")
+def needs_extra_runs(tmp_path_factory: pytest.TempPathFactory) -> list[tuple[Run, Path]]:
+    return _by_blocked([(blocked, argv) for argv, _, blocked, _ in NEEDS_EXTRA], tmp_path_factory)
+
+
 @pytest.mark.parametrize(
-    ("argv", "extra", "blocked", "unwritten"),
-    NEEDS_EXTRA,
+    ("case", "argv", "extra", "blocked", "unwritten"),
+    [(i, *case) for i, case in enumerate(NEEDS_EXTRA)],
     ids=[f"{' '.join(a)} without {','.join(b)}" for a, _, b, _ in NEEDS_EXTRA],
 )
 def test_a_missing_extra_is_one_line_naming_it(
-    tmp_path: Path, argv: list[str], extra: str, blocked: tuple[str, ...], unwritten: str | None
+    needs_extra_runs: list[tuple[Run, Path]],
+    case: int,
+    argv: list[str],
+    extra: str,
+    blocked: tuple[str, ...],
+    unwritten: str | None,
 ) -> None:
-    config = tmp_path / "sweep.toml"  # never read: the extra is checked first
-    config.write_text("")
-    proc = _cli(blocked, [a.replace("{config}", str(config)) for a in argv], tmp_path)
+    proc, folder = needs_extra_runs[case]
     assert proc.returncode == 2, proc.stderr
     assert proc.stdout == ""
     lines = proc.stderr.splitlines()
@@ -100,7 +163,7 @@ def test_a_missing_extra_is_one_line_naming_it(
     assert f'install the {extra} extra: pip install ".[{extra}]"' in lines[0]
     assert any(name in lines[0] for name in blocked)
     if unwritten is not None:
-        assert not (tmp_path / unwritten).exists()
+        assert not (folder / unwritten).exists()
 
 
 #: Commands that need no extra, with cheap arguments; ``{table}`` is a table they write or read.
@@ -118,11 +181,23 @@ NUMPY_ONLY = [
 ]
 
 
-@pytest.mark.parametrize("argv", NUMPY_ONLY, ids=[" ".join(a) for a in NUMPY_ONLY])
-def test_runs_with_every_optional_module_blocked(tmp_path: Path, argv: list[str]) -> None:
+@pytest.fixture(scope="module")
+def numpy_only_runs(tmp_path_factory: pytest.TempPathFactory) -> list[tuple[Run, Path]]:
     shipped = str(sp.shipped_table("front"))
-    words = [a.replace("{table}", "t.sptable").replace("{shipped}", shipped) for a in argv]
-    proc = _cli(OPTIONAL, words, tmp_path)
+    words = [
+        [a.replace("{table}", "t.sptable").replace("{shipped}", shipped) for a in argv]
+        for argv in NUMPY_ONLY
+    ]
+    return _by_blocked([(OPTIONAL, w) for w in words], tmp_path_factory)
+
+
+@pytest.mark.parametrize(
+    ("case", "argv"), list(enumerate(NUMPY_ONLY)), ids=[" ".join(a) for a in NUMPY_ONLY]
+)
+def test_runs_with_every_optional_module_blocked(
+    numpy_only_runs: list[tuple[Run, Path]], case: int, argv: list[str]
+) -> None:
+    proc, tmp_path = numpy_only_runs[case]
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
     assert proc.stdout
