@@ -362,10 +362,14 @@ def test_collector_sees_the_pages_and_their_checks() -> None:
             assert hits[0].lang == "python", f"{page}: appended code needs a Python block"
 
 
-def test_readme_first_command_plans_a_stride(tmp_path: Path) -> None:
+def test_readme_first_command_plans_a_stride(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
     """The README's first command after the install, ``strideplan plan``, in a fresh process:
-    a feasible stride of the shipped table and its torque listing; ``--plot`` draws it; a speed
-    outside the table exits 2 with one line saying so."""
+    a feasible stride of the shipped table and its torque listing; ``--plot`` draws it and a
+    speed outside the table exits 2 with one line saying so (both through ``main`` here)."""
+    from strideplan.cli import main
+
     (setup,) = [
         b
         for b in BLOCKS[ROOT / "README.md"]
@@ -389,10 +393,12 @@ def test_readme_first_command_plans_a_stride(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     assert "result  : feasible; touchdown k =" in run.stdout
     assert "tau_s [Nm]" in run.stdout
+    monkeypatch.chdir(tmp_path)
     fig = tmp_path / "plan.png"
-    assert plan("--plot", str(fig)).returncode == 0
+    assert main(["plan", "--plot", str(fig)]) == 0
     assert fig.stat().st_size > 20_000
-    bad = plan("--velocity", "40")
-    assert bad.returncode == 2
-    assert "outside the table's range" in bad.stderr
-    assert len(bad.stderr.strip().splitlines()) == 1
+    capsys.readouterr()
+    assert main(["plan", "--velocity", "40"]) == 2
+    err = capsys.readouterr().err
+    assert "outside the table's range" in err
+    assert len(err.strip().splitlines()) == 1
