@@ -64,15 +64,12 @@ def _check_png(path: Path, size: tuple[float, float], dpi: int = 120) -> None:
     assert len(np.unique(flat.round(2), axis=0)) > 30
 
 
-def _bbox(fig: Figure, artist: Any) -> Bbox:
-    """The drawn extent of ``artist`` in display units (the figure laid out first)."""
+def _covered(fig: Figure, legend: Any, *axes: Any) -> list[Any]:
+    """The axes of ``axes`` whose data region ``legend`` overlaps once the figure is laid out
+    (drawn once; empty when the legend is off every one)."""
     fig.draw_without_rendering()
-    return artist.get_window_extent()
-
-
-def _off(fig: Figure, legend: Any, ax: Any) -> bool:
-    """True when ``legend`` lies outside ``ax``'s data region."""
-    return not _bbox(fig, legend).overlaps(_bbox(fig, ax))
+    box: Bbox = legend.get_window_extent()
+    return [ax for ax in axes if box.overlaps(ax.get_window_extent())]
 
 
 def _by_gid(fig: Figure, gid: str) -> list[Any]:
@@ -156,7 +153,7 @@ def test_stride_envelopes_of_50_states_have_one_colour_key(leg: sp.Leg) -> None:
     assert key.get_gid() == "stride_counts_key"
     assert [t.get_text() for t in key.get_texts()] == ["1", "2-4", "5-9", "10-19", "20-49", "50"]
     assert "of 50" in key.get_title().get_text()
-    assert _off(fig, key, main)
+    assert not _covered(fig, key, main)
     assert count_levels(50) == [0.5, 1.5, 4.5, 9.5, 19.5, 49.5, 50.5]
     (fill,) = _by_gid(fig, "stride_counts")
     assert list(fill.levels) == count_levels(50)
@@ -183,7 +180,7 @@ def test_force_map_figure(tmp_path: Path, small_map: fmod.ForceMap) -> None:
     assert "[count]" in fig.axes[1].get_ylabel()
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert f"F_by,max = {small_map.Fby_max:.0f} N: the largest vertical force at F_bx = 0" in labels
-    assert _off(fig, fig.axes[0].get_legend(), fig.axes[0])
+    assert not _covered(fig, fig.axes[0].get_legend(), fig.axes[0])
     plot.plot_force_map(small_map, tmp_path / "map.png")
     _check_png(tmp_path / "map.png", (7.0, 5.2))
 
@@ -203,7 +200,7 @@ def test_capability_figure(tmp_path: Path) -> None:
     assert labels[2].startswith("chosen touchdown")
     line = next(a for a in fig.axes[0].lines if a.get_gid() == "chosen_diagonal")
     np.testing.assert_array_equal(line.get_ydata(), k + np.arange(8))
-    assert _off(fig, key, fig.axes[0])  # the key hides no entry of the matrix
+    assert not _covered(fig, key, fig.axes[0])  # the key hides no entry of the matrix
     plot.plot_capability(r, None, tmp_path / "none.svg")
     assert "chosen_diagonal" not in _ids(tmp_path / "none.svg")
     with pytest.raises(StrideplanError):
@@ -311,7 +308,7 @@ def test_height_and_speed_studies(tmp_path: Path, leg: sp.Leg) -> None:
     labels = [t.get_text() for t in key.get_texts()]
     assert any(lbl.startswith("planner's top speed") for lbl in labels), labels
     assert any(lbl.startswith("force map:") for lbl in labels), labels
-    assert _off(ss.figure, key, summary)
+    assert not _covered(ss.figure, key, summary)
 
 
 def test_compare_designs(tmp_path: Path, leg: sp.Leg) -> None:
@@ -425,7 +422,7 @@ def test_plan_figure_keys(tmp_path: Path) -> None:
     labels = [t.get_text() for t in torque_ax.get_legend().get_texts()]
     assert any(lbl.startswith("limits") for lbl in labels), labels
     cap = fig.axes[0]
-    assert _off(fig, cap.get_legend(), cap)  # the capability key is off the matrix
+    assert not _covered(fig, cap.get_legend(), cap)  # the capability key is off the matrix
 
 
 @pytest.fixture(scope="module")
@@ -484,7 +481,5 @@ def test_sweep_figures_units_counts_motor_and_key(sweep_results: Any, kind: str)
         f"designs ({len(res.ok()) - len(front)})",
         f"Pareto set ({len(front)})",
     ]
-    for ax in fig.axes:
-        if ax.get_visible():
-            assert _off(fig, key, ax)
+    assert not _covered(fig, key, *(ax for ax in fig.axes if ax.get_visible()))
     assert len(_by_gid(fig, "pareto")) >= 1
