@@ -50,8 +50,23 @@ def _saturation(opt: sp.protraction.ProtractionOptimum, limits: tuple[float, flo
 
 
 @pytest.fixture(scope="module")
-def result() -> ProtractionResult:
-    return optimize_protraction(sp.Leg.front(), w=0.01, n_seeds=3, seed=1, **FAST)
+def reported() -> tuple[ProtractionResult, list[tuple[int, int]]]:
+    """An optimisation of three seeds, and the (done, total) steps its progress callback got."""
+    steps: list[tuple[int, int]] = []
+    res = optimize_protraction(
+        sp.Leg.front(),
+        w=0.01,
+        n_seeds=3,
+        seed=1,
+        progress=lambda d, n: steps.append((d, n)),
+        **FAST,
+    )
+    return res, steps
+
+
+@pytest.fixture(scope="module")
+def result(reported: tuple[ProtractionResult, list[tuple[int, int]]]) -> ProtractionResult:
+    return reported[0]
 
 
 @pytest.mark.parametrize("leg", [sp.Leg.front(), sp.Leg.rear()], ids=["front", "rear"])
@@ -305,9 +320,7 @@ def test_result_prints_its_figures_not_its_trajectories(result: ProtractionResul
     assert f"knots=<{result.best.knots.shape[0]} x 2 float64>" in opt
 
 
-def test_optimize_protraction_reports_each_start() -> None:
-    steps: list[tuple[int, int]] = []
-    optimize_protraction(
-        sp.Leg.front(), n_seeds=2, seed=1, progress=lambda d, n: steps.append((d, n)), **FAST
-    )
-    assert steps == [(1, 2), (2, 2)]
+def test_optimize_protraction_reports_each_start(
+    reported: tuple[ProtractionResult, list[tuple[int, int]]],
+) -> None:
+    assert reported[1] == [(1, 3), (2, 3), (3, 3)]
