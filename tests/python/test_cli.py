@@ -411,8 +411,8 @@ def test_study_help_shows_only_its_kinds_options(
 
 
 def test_study_defaults_are_the_librarys() -> None:
-    """The study options' defaults written out in the CLI (so registering imports no study
-    module) are the library's."""
+    """The study options' defaults are the library's: the gait's read from MpcGait, the others
+    written out in the CLI (so registering imports no study module)."""
     from strideplan.cli.hopper import DISTURBANCE_NAMES
     from strideplan.envelope import RATED_LOAD_FRONT
     from strideplan.hopper import DISTURBANCES

@@ -7,19 +7,19 @@ table (or ``--json``), writes ``--csv`` and ``--plot``. Needs the ``mpc`` extra 
 and the ``validate`` extra (MuJoCo) for the replays.
 
 The gait options (:func:`add_gait_options`) are shared with ``study top-speed``; their defaults
-are those of :class:`strideplan.profiles.MpcGait`, written out here so that registering the verb
-imports no study module.
+are those of :class:`strideplan.profiles.MpcGait` (a profile, not a study module: registering the
+verb imports no study).
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from ..._extras import require_extra
 from ...envelope import RATED_LOAD_FRONT
 from ...errors import StrideplanError
+from ...profiles import MpcGait
 from ..common import (
     add_list_option,
     add_verb,
@@ -32,54 +32,39 @@ from ..common import (
 )
 from ..legs import reports_bad_input
 
-if TYPE_CHECKING:
-    from ...profiles import MpcGait
-
-__all__ = ["GAIT_DEFAULTS", "add_gait_options", "add_parser", "gait_from_args", "run"]
-
-#: The defaults of :class:`strideplan.profiles.MpcGait` (a 30 kg quadruped at 2.5 strides/s, weight
-#: shared by four legs, 0.30 m stance, 20 N preload), by option ``dest``.
-GAIT_DEFAULTS: dict[str, float] = {
-    "mass": 30.0,
-    "legs": 4,
-    "frequency": 2.5,
-    "stance_length": 0.30,
-    "fore_aft_impulse": 0.0,
-    "preload": 20.0,
-}
+__all__ = ["add_gait_options", "add_parser", "gait_from_args", "run"]
 
 
 def add_gait_options(p: argparse.ArgumentParser) -> None:
     """``--mass``, ``--legs``, ``--frequency``, ``--stance-length``, ``--fore-aft-impulse``,
-    ``--preload``: the weight-supporting gait (:class:`strideplan.profiles.MpcGait`)."""
-    d = GAIT_DEFAULTS
+    ``--preload``: the weight-supporting gait (:class:`strideplan.profiles.MpcGait`), its
+    defaults those of ``MpcGait()``."""
+    d = MpcGait()
     grp = p.add_argument_group("gait", "the weight-supporting stance demanded (eq. 1.1)")
-    grp.add_argument("--mass", type=finite_float, default=d["mass"], help="body mass [kg]")
-    grp.add_argument("--legs", type=int, default=int(d["legs"]), help="legs sharing the weight")
+    grp.add_argument("--mass", type=finite_float, default=d.body_mass, help="body mass [kg]")
+    grp.add_argument("--legs", type=int, default=d.legs, help="legs sharing the weight")
     grp.add_argument(
-        "--frequency", type=finite_float, default=d["frequency"], help="stride frequency [Hz]"
+        "--frequency", type=finite_float, default=d.stride_frequency, help="stride frequency [Hz]"
     )
     grp.add_argument(
         "--stance-length",
         type=finite_float,
-        default=d["stance_length"],
+        default=d.stance_length,
         help="shoulder travel in stance [m]",
     )
     grp.add_argument(
         "--fore-aft-impulse",
         type=finite_float,
-        default=d["fore_aft_impulse"],
+        default=d.fore_aft_impulse,
         help="demanded net fore-aft foot impulse of the stance [N s]",
     )
     grp.add_argument(
-        "--preload", type=finite_float, default=d["preload"], help="least vertical foot force [N]"
+        "--preload", type=finite_float, default=d.preload, help="least vertical foot force [N]"
     )
 
 
 def gait_from_args(args: argparse.Namespace) -> MpcGait:
     """The :class:`strideplan.profiles.MpcGait` of the options of :func:`add_gait_options`."""
-    from ...profiles import MpcGait
-
     return MpcGait(
         body_mass=args.mass,
         legs=args.legs,
