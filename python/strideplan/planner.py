@@ -28,12 +28,11 @@ from .errors import (
     ShapeError,
     SizeLimitError,
     StrideplanError,
-    TableNoJointRatesError,
     VelocityOutOfRangeError,
     as_real,
     raise_for_status,
 )
-from .tabulate import _NO_JOINT_RATES, SHIPPED_TABLES, shipped_table
+from .tabulate import SHIPPED_TABLES, shipped_table
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -375,16 +374,15 @@ class Planner:
         """
         h = as_real(height, "height [m]", HeightOutOfRangeError)
         v = as_real(velocity, "velocity [m/s]", VelocityOutOfRangeError)
-        status, rates = self._table.joint_rates(h, v)
-        if status == _core.Status.ErrorTableNoJointRates:
-            raise TableNoJointRatesError(_NO_JOINT_RATES)
         tab = self._table
-        raise_for_status(
-            status,
-            _core.to_string(status),
-            height=h,
-            table_heights=(float(tab.heights[0]), float(tab.heights[-1])),
-        )
+        status, rates = tab.joint_rates(h, v)
+        context: dict[str, object] = {"format_version": int(tab.format_version)}
+        if status == _core.Status.ErrorHeightOutOfRange:
+            context = {
+                "height": h,
+                "table_heights": (float(tab.heights[0]), float(tab.heights[-1])),
+            }
+        raise_for_status(status, _core.to_string(status), **context)
         rates_out: NDArray[np.float64] = rates
         return rates_out
 

@@ -230,17 +230,19 @@ def torque_interval(
 def joint_rates(table: Table, height: float, velocity: float) -> FloatArray:
     """Actuated joint rates (P, 2) [rad/s] along the table's x grid on the stride primitive at
     ``height`` and forward speed ``velocity``: the version-2 rates per unit speed (blended between
-    rows as every coefficient) times ``velocity``; zeros at invalid cells (the C++ core's).
+    rows as every coefficient) times ``velocity``; zeros at invalid cells
+    (:meth:`strideplan.Table.joint_rates`, the C++ core's).
 
     Raises:
         TableNoJointRatesError: a version-1 table.
         HeightOutOfRangeError: ``height`` outside the table's rows.
     """
-    from .tabulate import _NO_JOINT_RATES
-
     if table.format_version < 2:
-        raise TableNoJointRatesError(_NO_JOINT_RATES)
-    return table._joint_rates(height, velocity)
+        raise TableNoJointRatesError(
+            "this table has no joint rates (format version 1); tabulate it with "
+            "format_version=2 (strideplan tabulate --format-version 2) for a supply limit"
+        )
+    return table.joint_rates(height, velocity)
 
 
 def required_bus_voltage(

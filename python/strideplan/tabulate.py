@@ -78,11 +78,6 @@ HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
 SHIPPED_TABLES = ("front", "rear")
 _HEADER = struct.Struct("<8sIIQIIII8d32s")
 assert _HEADER.size == HEADER_BYTES
-# What a supply limit (joint rates) on a version-1 table raises.
-_NO_JOINT_RATES = (
-    "this table has no joint rates (format version 1); tabulate it with "
-    "format_version=2 (strideplan tabulate --format-version 2) for a supply limit"
-)
 
 
 def _pad8(n: int) -> int:
@@ -205,8 +200,16 @@ class Table:
             raise self._height_error(h)
         return c, ok
 
-    def _joint_rates(self, height: float, velocity: float) -> FloatArray:
-        """:func:`strideplan.supply.joint_rates` of this (version-2) table, from the C++ core."""
+    def joint_rates(self, height: float, velocity: float) -> FloatArray:
+        """Actuated joint rates (P, 2) [rad/s] along the x grid on the stride primitive at
+        ``height`` and forward speed ``velocity``: a version-2 table's rates per unit speed
+        (blended between rows as every coefficient) times ``velocity``; zeros at invalid cells.
+        From the C++ core, as :meth:`strideplan.Planner.joint_rates`.
+
+        Raises:
+            TableNoJointRatesError: a version-1 table.
+            HeightOutOfRangeError: ``height`` outside the table's rows.
+        """
         h = as_real(height, "height [m]", HeightOutOfRangeError)
         status, rates = self._core_table().joint_rates(h, float(velocity))
         if status == _core.Status.ErrorHeightOutOfRange:
@@ -274,11 +277,11 @@ class Table:
         ts, tk = limits if limits is not None else self.limits
         lo = hi = None
         if supply is not None:
-            from .supply import joint_rates, torque_interval
+            from .supply import torque_interval
 
             if vy != 0.0 or ax != 0.0 or ay != 0.0:
                 raise ValueError("a supply limit is tabulated on the stride primitive only")
-            rates = joint_rates(self, h, v)[i]
+            rates = self.joint_rates(h, v)[i]
             lo, hi = torque_interval(supply, rates, (ts, tk), table_limits=self.limits)
         return Envelope(
             np.array(env.F_zf, dtype=np.float64),
