@@ -14,6 +14,7 @@ from ..errors import StrideplanError
 from ..leg import Leg
 from .common import add_verb, load_leg, print_json, show_progress
 from .legs import (
+    add_figure_and_csv_options,
     add_size_options,
     add_velocity_option,
     check_map_size,
@@ -113,10 +114,7 @@ Writes compare.csv and compare.<format> into --out (existing files are replaced)
     )
     add_velocity_option(p)
     p.add_argument("--configs", type=int, default=400, help="about this many configurations")
-    p.add_argument("--out", default=".", help="existing output folder")
-    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
-    p.add_argument("--json", action="store_true", help="print both designs' metrics as JSON")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_figure_and_csv_options(p, "print both designs' metrics as JSON")
     add_size_options(p, grid=False)
 
 

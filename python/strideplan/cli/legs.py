@@ -1,5 +1,5 @@
 """Shared by the leg design verbs (``envelope``, ``forcemap``, ``compare``, ``study``): the leg
-and speed options, size limits of the force maps, the figure-and-CSV outputs and the check that a
+and speed options, size limits of the force maps, the figure-and-CSV outputs (their options, paths and report) and the check that a
 shoulder height has a stance.
 
 Legs: ``--leg front`` / ``--leg rear`` (the presets) or a JSON file written by ``Leg.to_dict``.
@@ -24,7 +24,10 @@ from .common import (
     check_size,
     exit_2_on,
     finite_float,
+    json_safe,
     load_leg,
+    note,
+    print_json,
     require_figures,
 )
 
@@ -32,6 +35,7 @@ __all__ = [
     "MAX_CONFIGS",
     "MAX_GRID_CELLS",
     "MAX_STATES",
+    "add_figure_and_csv_options",
     "add_leg_options",
     "add_size_options",
     "add_velocity_option",
@@ -39,6 +43,7 @@ __all__ = [
     "check_stride_height",
     "figure_and_csv",
     "leg_with_overrides",
+    "report_rows",
     "reports_bad_input",
     "speed",
     "torque_limits",
@@ -103,6 +108,30 @@ def add_size_options(p: argparse.ArgumentParser, *, grid: bool = True) -> None:
         default=MAX_CONFIGS,
         help="refuse more workspace configurations than this",
     )
+
+
+def add_figure_and_csv_options(
+    p: argparse.ArgumentParser,
+    json_help: str = "print the rows as JSON on stdout alone (the CSV's)",
+    *,
+    progress: bool = True,
+) -> None:
+    """``--out`` and ``--format`` (read by :func:`figure_and_csv`), ``--json`` (``json_help``)
+    and, for a verb with a progress bar, ``--no-progress``."""
+    p.add_argument("--out", default=".", help="existing output folder")
+    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
+    p.add_argument("--json", action="store_true", help=json_help)
+    if progress:
+        p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def report_rows(
+    args: argparse.Namespace, rows: list[dict[str, float]], csv: Path, fig: Path
+) -> None:
+    """Print a study's rows as JSON (``--json``), or their count; then the files written."""
+    if args.json:
+        print_json(json_safe({"rows": rows, "csv": str(csv), "figure": str(fig)}))
+    note(args, f"{len(rows)} rows; wrote {csv} and {fig}")
 
 
 def figure_and_csv(args: argparse.Namespace, stem: str) -> tuple[Path, Path]:

@@ -5,36 +5,19 @@ figs 4-10..4-17): one panel per height at ``--velocity``, ``height_sweep.csv`` a
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from ..common import (
-    add_list_option,
-    add_verb,
-    json_safe,
-    load_leg,
-    note,
-    print_json,
-    show_progress,
-)
+from ..common import add_list_option, add_verb, load_leg, show_progress
 from ..legs import (
+    add_figure_and_csv_options,
     add_velocity_option,
     check_stride_height,
     figure_and_csv,
+    report_rows,
     reports_bad_input,
     speed,
 )
 
-__all__ = ["add_output_options", "add_parser", "report", "run"]
-
-
-def add_output_options(p: argparse.ArgumentParser) -> None:
-    """``--out``, ``--format``, ``--json`` and ``--no-progress`` of the sweeps."""
-    p.add_argument("--out", default=".", help="existing output folder")
-    p.add_argument(
-        "--json", action="store_true", help="print the rows as JSON on stdout alone (the CSV's)"
-    )
-    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(kinds: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -58,14 +41,7 @@ height_sweep.<format> into --out (existing files are replaced).""",
         help="shoulder heights [m] (commas or spaces)",
     )
     add_velocity_option(p, "speed of the stride")
-    add_output_options(p)
-
-
-def report(args: argparse.Namespace, rows: list[dict[str, float]], csv: Path, fig: Path) -> None:
-    """Print a sweep's rows as JSON (``--json``), or their count; then the files written."""
-    if args.json:
-        print_json(json_safe({"rows": rows, "csv": str(csv), "figure": str(fig)}))
-    note(args, f"{len(rows)} rows; wrote {csv} and {fig}")
+    add_figure_and_csv_options(p)
 
 
 @reports_bad_input("study height")
@@ -86,5 +62,5 @@ def run(args: argparse.Namespace) -> int:
         csv_path=csv_path,
         progress=show_progress(args),
     )
-    report(args, st.rows, csv_path, fig)
+    report_rows(args, st.rows, csv_path, fig)
     return 0

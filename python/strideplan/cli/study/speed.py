@@ -7,8 +7,14 @@ from __future__ import annotations
 import argparse
 
 from ..common import add_list_option, add_verb, finite_float, load_leg, show_progress
-from ..legs import check_stride_height, figure_and_csv, reports_bad_input, speed
-from .height import add_output_options, report
+from ..legs import (
+    add_figure_and_csv_options,
+    check_stride_height,
+    figure_and_csv,
+    report_rows,
+    reports_bad_input,
+    speed,
+)
 
 __all__ = ["add_parser", "run"]
 
@@ -35,7 +41,7 @@ files are replaced).""",
         help="speeds [m/s], > 0 (commas or spaces)",
     )
     p.add_argument("--height", type=finite_float, default=0.45, help="shoulder height [m]")
-    add_output_options(p)
+    add_figure_and_csv_options(p)
 
 
 @reports_bad_input("study speed")
@@ -56,5 +62,5 @@ def run(args: argparse.Namespace) -> int:
         csv_path=csv_path,
         progress=show_progress(args),
     )
-    report(args, st.rows, csv_path, fig)
+    report_rows(args, st.rows, csv_path, fig)
     return 0

@@ -15,13 +15,11 @@ from ...errors import StrideplanError
 from ..common import (
     add_list_option,
     add_verb,
-    check_folder,
     finite_float,
     load_leg,
     print_json,
-    require_figures,
 )
-from ..legs import reports_bad_input
+from ..legs import add_figure_and_csv_options, figure_and_csv, reports_bad_input
 
 __all__ = ["add_parser", "run"]
 
@@ -55,9 +53,7 @@ into --out (existing files are replaced) and prints a summary (or --json).""",
         default=48.0,
         help="supply voltage to mark and plan with [V]",
     )
-    p.add_argument("--out", default=".", help="existing output folder")
-    p.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure type")
-    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    add_figure_and_csv_options(p, "print the rows as JSON", progress=False)
 
 
 @reports_bad_input("study voltage")
@@ -66,8 +62,7 @@ def run(args: argparse.Namespace) -> int:
     bus = float(args.bus_voltage)
     if not bus > 0:
         raise StrideplanError(f"--bus-voltage must be a voltage > 0 V, got {bus:g}")
-    out = check_folder(args.out)
-    require_figures(f"the figure voltage_study.{args.format}")
+    fig, csv_path = figure_and_csv(args, "voltage_study")
     from ...voltage import DEFAULT_SPEEDS, voltage_study
 
     speeds = DEFAULT_SPEEDS if args.speeds is None else tuple(float(v) for v in args.speeds)
@@ -77,7 +72,6 @@ def run(args: argparse.Namespace) -> int:
     leg = load_leg(args.leg)
     if leg.name not in ("front", "rear"):
         raise StrideplanError("study voltage knows the drives of the front and rear legs only")
-    fig, csv_path = out / f"voltage_study.{args.format}", out / "voltage_study.csv"
     st = voltage_study(
         leg, speeds, height=args.height, bus_voltage=bus, figure_path=fig, csv_path=csv_path
     )
