@@ -226,7 +226,8 @@ class Table:
             )
 
     def f_zf(self, height: float, velocity: float) -> FloatArray:
-        """``F_zf`` on the stride primitive along the x grid (P, 2) [N] (zeros at invalid cells).
+        """``F_zf`` on the stride primitive along the x grid (P, 2) [N] (zeros at invalid cells):
+        ``F_zf,P0 + v^2 F_zf,Pxx`` of the core's blended cells, the planner's ``F_zf`` bit for bit.
 
         The body force that only moves the leg; add a foot-force profile to it to demand forces
         the leg can start and end a stride with (``demand = F_zf[k : k + s] + foot``).

@@ -124,6 +124,18 @@ def test_the_core_blends_rows_as_the_reference(table):
     assert rejected > 5
 
 
+def test_f_zf_is_the_planners(table):
+    """``Table.f_zf`` (the core's blended cells, ``F_zf,P0 + v^2 F_zf,Pxx``) is the planner's
+    ``F_zf`` bit for bit: its contact rows ``-F_y <= -F_zf,y`` on and between rows."""
+    contact = sp.constraints.ROW_NAMES.index("contact")
+    planner = sp.Planner(table, max_samples=table.n_positions)
+    for h in (0.40, 0.4137, 0.45, 0.4861):
+        for v in (1.0, 3.3, 7.1, 14.9):
+            _, ok = table.cells(h)
+            b = planner.constraints(0, table.n_positions, height=h, velocity=v).b
+            assert (-b[ok, contact]).tobytes() == table.f_zf(h, v)[ok, 1].tobytes(), (h, v)
+
+
 def test_the_core_envelope_is_the_reference_points(table):
     """``Table.envelope`` (the C++ ``TableView::envelope``) against the numpy points of the
     blended cell: the maps bit for bit; the points to rounding (the products are grouped
