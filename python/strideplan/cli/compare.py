@@ -11,6 +11,7 @@ import argparse
 import math
 
 from ..errors import StrideplanError
+from ..forcemap import METRIC_UNITS
 from ..leg import Leg
 from .common import add_verb, load_leg, print_json, show_progress
 from .legs import (
@@ -34,13 +35,8 @@ design variants for --variant (repeatable, applied in order to design A):
                     7:1; the presets have 5.8:1); the knee torque limit scales with it
   friction:MU       set the foot's friction coefficient to MU"""
 
-#: The compared metrics and their units.
-_METRICS = {
-    "propulsive_area": "N^2",
-    "envelope_area": "N^2",
-    "Fby_max": "N",
-    "max_speed_estimate": "m/s",
-}
+#: The compared metrics (their units: :data:`strideplan.forcemap.METRIC_UNITS`).
+_METRICS = ("propulsive_area", "envelope_area", "Fby_max", "max_speed_estimate")
 
 
 def apply_variant(leg: Leg, spec: str) -> Leg:
@@ -154,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
             }
         )
         return 0
-    for key, unit in _METRICS.items():
+    for key in _METRICS:
+        unit = METRIC_UNITS[key]
         change = f"({100 * rel[key]:+.2f} %)" if math.isfinite(rel[key]) else "(no relative change)"
         print(f"{key:20s} {ra[key]:12.6g} -> {rb[key]:12.6g} {unit:4s} {change}")
     print(f"wrote {csv_path} and {fig}")
