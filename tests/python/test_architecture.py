@@ -1,11 +1,10 @@
 """The package's import graph follows the layer rule of docs/architecture.md.
 
 Checked facts: every module imports on its own (from an empty ``strideplan.*`` module cache, see
-:func:`import_failures`); every module is placed in
-exactly one layer of the architecture table; a module imports (at run time, function-level imports
-included; ``if TYPE_CHECKING:`` blocks excluded) only modules of its own layer or below, and in a
-lettered sub-layer (``4a``) nothing of its own sub-layer outside its own table entry; the run-time
-graph has no cycle; no module imports a private name of another module; the package never imports
+:func:`import_failures`); every module is placed in exactly one layer of the architecture table; a
+module imports (at run time, function-level imports included; ``if TYPE_CHECKING:`` blocks
+excluded) only modules of its own layer or below, and in a lettered sub-layer (``4a``) nothing of
+its own sub-layer outside its own table entry; the run-time graph has no cycle; no module imports a private name of another module; the package never imports
 the numpy reference of the tests (``tests/python/reference``, imported there as ``reference``).
 """
 
