@@ -16,6 +16,11 @@ pybind11_add_module(
   bind_table.cpp
   bind_thermal.cpp)
 target_link_libraries(_core PRIVATE strideplan::strideplan strideplan::offline)
+# The binding computes a few blends itself and compiles the core's inline header code: the same
+# rounding as the core's own sources (no fused multiply-adds, cpp/CMakeLists.txt).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(_core PRIVATE -ffp-contract=off)
+endif()
 target_compile_definitions(_core PRIVATE STRIDEPLAN_VERSION_INFO="${PROJECT_VERSION}")
 strideplan_target_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION strideplan)

@@ -124,11 +124,15 @@ def test_design_notes_cited_sections_exist() -> None:
 
 
 def test_ci_pins_the_docs_extra() -> None:
+    """The docs extra pins every tool (==), and .ci/run installs that extra's list itself (read
+    from pyproject.toml), not a second copy of it."""
     toml = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     m = re.search(r"^docs = \[(.*)\]$", toml, re.MULTILINE)
     assert m, "pyproject.toml has no docs extra"
     extra = re.findall(r'"([^"]+)"', m.group(1))
     assert extra
+    assert all(re.fullmatch(r"[A-Za-z0-9_.-]+==[0-9][0-9A-Za-z.]*", p) for p in extra), extra
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert '["optional-dependencies"]["docs"]' in ci, ".ci/run no longer reads the docs extra"
     for pin in extra:
-        assert pin in ci, f"{pin} (pyproject docs extra) is not what .ci/run installs"
+        assert pin not in ci, f"{pin}: a second copy of the docs extra's pin in .ci/run"
