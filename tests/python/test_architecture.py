@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import functools
 import json
+import os
 import re
 import subprocess
 import sys
@@ -81,15 +82,25 @@ def _is_type_checking(node: ast.If) -> bool:
     )
 
 
+def _source(module: str) -> Path:
+    """A Python module's file (a package's ``__init__.py``)."""
+    path = PACKAGE.parent.joinpath(*module.split("."))
+    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+
+
+@functools.cache
+def _tree(module: str) -> ast.Module:
+    """A Python module's syntax tree, parsed once for all the checks."""
+    return ast.parse(_source(module).read_text(encoding="utf-8"))
+
+
 @functools.cache
 def _imports(module: str) -> list[tuple[str, list[str]]]:
     """Run-time imports of package modules: ``(target module, imported names)``."""
     if module == "strideplan._core":
         return []
-    path = PACKAGE.parent.joinpath(*module.split("."))
-    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    tree = _tree(module)
+    package = module if _source(module).name == "__init__.py" else module.rpartition(".")[0]
     found: list[tuple[str, list[str]]] = []
 
     def visit(node: ast.AST) -> None:
@@ -142,7 +153,7 @@ print(json.dumps(failures))
 
 
 @pytest.fixture(scope="module")
-def import_failures() -> dict[str, str]:
+def import_failures(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     """Traceback of each module that fails to import on its own, from one child interpreter.
 
     Before each import every ``strideplan`` module is dropped from ``sys.modules``, so the import
@@ -152,9 +163,17 @@ def import_failures() -> dict[str, str]:
     in one process. The compiled ``_core`` is re-bound from the interpreter's extension cache (an
     extension module initialises once per process), which is what a fresh import of it gives.
     One interpreter instead of one per module: the check costs one start-up and numpy import.
+    The child may write bytecode, into a temporary ``PYTHONPYCACHEPREFIX`` (never beside the
+    sources), so each module's source is compiled once rather than at each of its imports.
     """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(tmp_path_factory.mktemp("pycache"))
     done = subprocess.run(
-        [sys.executable, "-c", _IMPORT_EACH, *MODULES], capture_output=True, text=True, check=False
+        [sys.executable, "-c", _IMPORT_EACH, *MODULES],
+        capture_output=True,
+        text=True,
+        check=False,
+        env=env,
     )
     assert done.returncode == 0, done.stderr[-2000:]
     failures: dict[str, str] = json.loads(done.stdout.splitlines()[-1])
@@ -236,10 +255,8 @@ def _imported_top_names(module: str) -> set[str]:
     """First components of every absolute import of a module, ``if TYPE_CHECKING:`` included."""
     if module == "strideplan._core":
         return set()
-    path = PACKAGE.parent.joinpath(*module.split("."))
-    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
     names: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(_tree(module)):
         if isinstance(node, ast.Import):
             names.update(a.name.partition(".")[0] for a in node.names)
         elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
