@@ -11,6 +11,7 @@ add_library(
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_kernels_base.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/status.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/supply.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/table.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/table_io.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/thermal.cpp)
 # The planner's inner loops: errno is never read there, and without -fno-math-errno GCC keeps

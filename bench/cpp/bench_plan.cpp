@@ -37,6 +37,8 @@
 #include <string>
 #include <vector>
 
+#include "../../cpp/src/detail/table_layout.hpp"
+
 #ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
@@ -552,8 +554,8 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
                   static_cast<unsigned long>(addr(t.coeffs())),
                   static_cast<unsigned long>(
                       addr(t.coeffs() + cells * static_cast<std::size_t>(t.n_coeffs()))));
-      const double* lo = t.row_array(0, 0);
-      const double* hi = t.row_array(t.n_heights() - 1, t.row_arrays() - 1) + t.row_stride();
+      const double* lo = sp::detail::TableRows::array(t, 0, 0);
+      const double* hi = lo + t.planner_layout_size();
       std::printf("TRACE range planner_layout %lx %lx\n", static_cast<unsigned long>(addr(lo)),
                   static_cast<unsigned long>(addr(hi)));
       // Positions whose table columns a call reads: all for plan(), the stride's for the rows.

@@ -3,6 +3,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "../src/detail/drive.hpp"
 #include "strideplan/supply.hpp"
 
 namespace py = pybind11;

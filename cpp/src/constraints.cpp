@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "detail/stride_map.hpp"
+#include "detail/table_layout.hpp"
 #include "strideplan/planner.hpp"
 #include "strideplan/table.hpp"
 
@@ -14,12 +16,8 @@ namespace strideplan {
 
 namespace {
 
-// The affine maps of one state and its limits: everything a row needs.
-struct StateMap {
-  Scalar a00, a01, a10, a11;  // Tinv [N m / N]
-  Scalar c0, c1;              // -Tinv F_za [N m]
-  Scalar zx, zy;              // F_zf [N]
-};
+// The affine maps of one state: everything a row needs besides the limits.
+using StateMap = detail::StrideMap<Scalar>;
 
 constexpr int row_index(ConstraintRow r) noexcept { return static_cast<int>(r); }
 
@@ -109,10 +107,9 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
   }
   if (!limits_ok_) return Status::ErrorInvalidArgument;
 
-  // The planner's maps (Planner::build_maps and the kernels' affine_v2x4, blend, blend_v2,
-  // offsets), position by position, in the same expression order: the rows hold the numbers
-  // plan() tests, bit for bit.
-  using namespace detail;  // RowArray names
+  // The planner's maps and torque intervals (detail/stride_map.hpp), one position at a time
+  // where the kernels take four: the rows hold the numbers plan() tests, bit for bit.
+  using detail::TableRows;
   const Scalar v2 = velocity * velocity;
   const Scalar ts = limits_.ts_max;
   const Scalar tk = limits_.tk_max;
@@ -121,9 +118,11 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
   const bool on_row = hb.w == 0.0;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
-  const auto at = [&t](int rr, int a, int i) noexcept {
-    return t.row_array(rr, a)[static_cast<std::size_t>(i)];
-  };
+  const std::size_t rs = TableRows::stride(t);
+  const Scalar* const lo = TableRows::array(t, r, 0);
+  const Scalar* const hi = on_row ? lo : TableRows::array(t, r + 1, 0);
+  const detail::DriveBounds drive_s = detail::drive_bounds(drive_[0]);
+  const detail::DriveBounds drive_k = detail::drive_bounds(drive_[1]);
   Scalar* const A = out.A.data();
   Scalar* const b = out.b.data();
   for (int j = 0; j < n_samples; ++j) {
@@ -134,42 +133,22 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       write_unreachable(a_j, b_j);
       continue;
     }
-    StateMap s{};
-    if (on_row) {
-      s.a00 = at(r, kRowT00, i);
-      s.a01 = at(r, kRowT01, i);
-      s.a10 = at(r, kRowT10, i);
-      s.a11 = at(r, kRowT11, i);
-      s.c0 = at(r, kRowC0, i) + v2 * at(r, kRowC0xx, i);
-      s.c1 = at(r, kRowC1, i) + v2 * at(r, kRowC1xx, i);
-      s.zx = at(r, kRowZx, i) + v2 * at(r, kRowZxxx, i);
-      s.zy = at(r, kRowZy, i) + v2 * at(r, kRowZyxx, i);
-    } else {
-      const auto blend = [&](int a) noexcept { return wa * at(r, a, i) + wb * at(r + 1, a, i); };
-      const auto blend_v2 = [&](int a, int axx) noexcept {
-        return (wa * at(r, a, i) + wb * at(r + 1, a, i)) +
-               v2 * (wa * at(r, axx, i) + wb * at(r + 1, axx, i));
-      };
-      s.a00 = blend(kRowT00);
-      s.a01 = blend(kRowT01);
-      s.a10 = blend(kRowT10);
-      s.a11 = blend(kRowT11);
-      const Scalar fax = blend_v2(kRowFax, kRowFaxx);
-      const Scalar fay = blend_v2(kRowFay, kRowFayxx);
-      s.c0 = -(s.a00 * fax + s.a01 * fay);
-      s.c1 = -(s.a10 * fax + s.a11 * fay);
-      s.zx = blend_v2(kRowZx, kRowZxxx);
-      s.zy = blend_v2(kRowZy, kRowZyxx);
-    }
+    const auto at_lo = [&](int a) noexcept {
+      return lo[static_cast<std::size_t>(a) * rs + static_cast<std::size_t>(i)];
+    };
+    const auto at_hi = [&](int a) noexcept {
+      return hi[static_cast<std::size_t>(a) * rs + static_cast<std::size_t>(i)];
+    };
+    const StateMap s = on_row ? detail::stride_map_on_row(at_lo, v2)
+                              : detail::stride_map_between(at_lo, at_hi, wa, wb, v2);
     if (supply_on_) {
-      // Build_supply's interval at this position (same rate blend and expression order).
-      const Scalar gs =
-          on_row ? at(r, kRowRateS, i) : wa * at(r, kRowRateS, i) + wb * at(r + 1, kRowRateS, i);
-      const Scalar gk =
-          on_row ? at(r, kRowRateK, i) : wa * at(r, kRowRateK, i) + wb * at(r + 1, kRowRateK, i);
+      const Scalar gs = on_row ? at_lo(detail::kRowRateS)
+                               : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateS);
+      const Scalar gk = on_row ? at_lo(detail::kRowRateK)
+                               : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateK);
       Scalar ts_lo = 0.0, ts_hi = 0.0, tk_lo = 0.0, tk_hi = 0.0;
-      drive_interval(drive_[0], ts, gs * velocity, ts_lo, ts_hi);
-      drive_interval(drive_[1], tk, gk * velocity, tk_lo, tk_hi);
+      detail::rate_interval(drive_s, ts, gs, velocity, ts_lo, ts_hi);
+      detail::rate_interval(drive_k, tk, gk, velocity, tk_lo, tk_hi);
       write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, a_j, b_j);
     } else {
       write_rows(s, -ts, ts, -tk, tk, mu, a_j, b_j);

@@ -11,8 +11,11 @@
 #include <cstring>
 #include <limits>
 
+#include "detail/assert.hpp"
+#include "detail/capability_access.hpp"
+#include "detail/drive.hpp"
+#include "detail/table_layout.hpp"
 #include "planner_kernels.hpp"
-#include "strideplan/detail/assert.hpp"
 #include "strideplan/table_io.hpp"
 
 namespace strideplan {
@@ -37,32 +40,19 @@ enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };
 struct Kernels {
   decltype(&detail::kernel_base::scan) scan;
   decltype(&detail::kernel_base::fill_rows) fill_rows;
-  decltype(&detail::kernel_base::affine_v2x4) affine_v2x4;
-  decltype(&detail::kernel_base::blend) blend;
-  decltype(&detail::kernel_base::blend_v2) blend_v2;
-  decltype(&detail::kernel_base::offsets) offsets;
+  decltype(&detail::kernel_base::stride_maps) stride_maps;
   decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
-  decltype(&detail::kernel_base::supply_intervals) supply_intervals;
+  decltype(&detail::kernel_base::torque_boxes) torque_boxes;
 };
-constexpr Kernels kBaseKernels{&detail::kernel_base::scan,
-                               &detail::kernel_base::fill_rows,
-                               &detail::kernel_base::affine_v2x4,
-                               &detail::kernel_base::blend,
-                               &detail::kernel_base::blend_v2,
-                               &detail::kernel_base::offsets,
-                               &detail::kernel_base::load_forces,
-                               &detail::kernel_base::finish,
-                               &detail::kernel_base::supply_intervals};
-constexpr Kernels kAvx2Kernels{&detail::kernel_avx2::scan,
-                               &detail::kernel_avx2::fill_rows,
-                               &detail::kernel_avx2::affine_v2x4,
-                               &detail::kernel_avx2::blend,
-                               &detail::kernel_avx2::blend_v2,
-                               &detail::kernel_avx2::offsets,
-                               &detail::kernel_avx2::load_forces,
-                               &detail::kernel_avx2::finish,
-                               &detail::kernel_avx2::supply_intervals};
+constexpr Kernels kBaseKernels{
+    &detail::kernel_base::scan,        &detail::kernel_base::fill_rows,
+    &detail::kernel_base::stride_maps, &detail::kernel_base::load_forces,
+    &detail::kernel_base::finish,      &detail::kernel_base::torque_boxes};
+constexpr Kernels kAvx2Kernels{
+    &detail::kernel_avx2::scan,        &detail::kernel_avx2::fill_rows,
+    &detail::kernel_avx2::stride_maps, &detail::kernel_avx2::load_forces,
+    &detail::kernel_avx2::finish,      &detail::kernel_avx2::torque_boxes};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -88,7 +78,7 @@ Planner::Planner(const TableView& table, Capacity capacity)
 
 Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
     : table_(table),
-      capacity_{capacity.positions > 0 ? capacity.positions : 0,
+      capacity_{capacity.positions > 0 ? capacity.positions : table.n_positions(),
                 capacity.samples > 0 ? capacity.samples : 0},
       limits_(limits),
       limits_ok_(limits_valid(limits)),
@@ -99,7 +89,7 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
-  if (table_.has_joint_rates()) bounds_.assign(5U * stride_, 0.0);
+  if (table_.has_joint_rates()) bounds_.assign(4U * stride_, 0.0);
   if (table_.loaded() && !table_.has_planner_layout()) {
     layout_.assign(table_.planner_layout_size(), 0.0);
     const Status st = attach_planner_layout(table_, layout_.data(), layout_.size());
@@ -123,7 +113,8 @@ Planner::Planner(const Planner& other)
       supply_on_(other.supply_on_),
       supply_(other.supply_),
       load_max_(other.load_max_),
-      drive_{other.drive_[0], other.drive_[1]},
+      drive_{{other.drive_[0][0], other.drive_[0][1], other.drive_[0][2], other.drive_[0][3]},
+             {other.drive_[1][0], other.drive_[1][1], other.drive_[1][2], other.drive_[1][3]}},
       bounds_(other.bounds_) {
   // The copy reads its own layout, not the original's.
   if (!layout_.empty())
@@ -150,15 +141,15 @@ void Planner::reset_limits() noexcept {
 }
 
 Status Planner::set_supply(const Supply& supply) noexcept {
-  if (!table_.has_joint_rates() || bounds_.size() < 5U * stride_) {
+  if (!table_.has_joint_rates() || bounds_.size() < 4U * stride_) {
     return Status::ErrorTableNoJointRates;
   }
   detail::DriveBounds s, k;
   const Status st = supply_bounds(supply, table_.limits(), s, k);
   if (st != Status::Ok) return st;
   supply_ = supply;
-  drive_[0] = s;
-  drive_[1] = k;
+  detail::store_drive_bounds(s, drive_[0]);
+  detail::store_drive_bounds(k, drive_[1]);
   supply_on_ = true;
   return Status::Ok;
 }
@@ -173,27 +164,19 @@ Status Planner::set_load_limit(Scalar load) noexcept {
 
 void Planner::clear_load_limit() noexcept { load_max_ = std::numeric_limits<Scalar>::infinity(); }
 
-// The torque interval of each position at speed v: joint rates qd = g v from the (blended) rate
-// rows, then detail::drive_interval within the torque limits in use.
+// The torque interval of each position at speed v (detail/stride_map.hpp's rate_interval): joint
+// rates qd = g v from the (blended) rate rows, within the torque limits in use.
 void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
-  using namespace detail;  // RowArray names
   const TableView& t = table_;
   Scalar* const ts_lo = bounds_.data();
-  Scalar* const ts_hi = ts_lo + stride_;
-  Scalar* const tk_lo = ts_hi + stride_;
-  Scalar* const tk_hi = tk_lo + stride_;
-  const int r = hb.row;
-  Scalar* const rate = tk_hi + stride_;  // scratch: blended rates
+  Scalar* const out[4] = {ts_lo, ts_lo + stride_, ts_lo + 2 * stride_, ts_lo + 3 * stride_};
   const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
-  const auto rates = [&](int a) noexcept -> const Scalar* {
-    if (hb.w == 0.0) return t.row_array(r, a);
-    K.blend(rate, t.row_array(r, a), t.row_array(r + 1, a), wa, wb, p);
-    return rate;
-  };
-  K.supply_intervals(ts_lo, ts_hi, rates(kRowRateS), v, drive_[0], limits_.ts_max, p);
-  K.supply_intervals(tk_lo, tk_hi, rates(kRowRateK), v, drive_[1], limits_.tk_max, p);
+  const Scalar* const lo = detail::TableRows::array(t, hb.row, 0);
+  const Scalar* const hi = hb.w == 0.0 ? nullptr : detail::TableRows::array(t, hb.row + 1, 0);
+  K.torque_boxes(lo, hi, detail::TableRows::stride(t), wa, wb, v, detail::drive_bounds(drive_[0]),
+                 detail::drive_bounds(drive_[1]), limits_.ts_max, limits_.tk_max, out, p);
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
@@ -207,59 +190,26 @@ Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity
   return plan_strided(forces, s, 2, height, velocity, out, opt);
 }
 
+// The maps of this call (detail/stride_map.hpp) into the workspace; on a row A is the table's
+// Tinv itself.
 void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
-  using namespace detail;  // RowArray names
   const TableView& t = table_;
   Scalar* const w = work_.data();
-  Scalar* __restrict c0 = w + kC0 * stride_;
-  Scalar* __restrict c1 = w + kC1 * stride_;
-  Scalar* __restrict zx = w + kZx * stride_;
-  Scalar* __restrict zy = w + kZy * stride_;
-  const int r = hb.row;
-  const auto row = [&](int rr, int a) noexcept { return t.row_array(rr, a); };
   const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
-  const auto blend = K.blend;
-  const auto blend_v2 = K.blend_v2;
-  const auto offsets = K.offsets;
-  map_[kC0] = c0;
-  map_[kC1] = c1;
-  map_[kZx] = zx;
-  map_[kZy] = zy;
-  if (hb.w == 0.0) {
-    // On a row: A_i straight from the table, c and z affine in v^2.
-    for (int a = 0; a < 4; ++a) map_[a] = row(r, kRowT00 + a);
-    // +inf (unreachable) stays +inf in zy
-    K.affine_v2x4(c0, c1, zx, zy, row(r, kRowC0), row(r, kRowC1), row(r, kRowZx), row(r, kRowZy),
-                  row(r, kRowC0xx), row(r, kRowC1xx), row(r, kRowZxxx), row(r, kRowZyxx), v2, p);
-    return;
-  }
-  // Between rows r and r+1: blend every coefficient, (1-w) c_r + w c_{r+1} (tables/README.md),
-  // then c = -Tinv F_za of the blended cell.
-  Scalar* __restrict a00 = w + kA00 * stride_;
-  Scalar* __restrict a01 = w + kA01 * stride_;
-  Scalar* __restrict a10 = w + kA10 * stride_;
-  Scalar* __restrict a11 = w + kA11 * stride_;
-  map_[kA00] = a00;
-  map_[kA01] = a01;
-  map_[kA10] = a10;
-  map_[kA11] = a11;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
-  blend(a00, row(r, kRowT00), row(r + 1, kRowT00), wa, wb, p);
-  blend(a01, row(r, kRowT01), row(r + 1, kRowT01), wa, wb, p);
-  blend(a10, row(r, kRowT10), row(r + 1, kRowT10), wa, wb, p);
-  blend(a11, row(r, kRowT11), row(r + 1, kRowT11), wa, wb, p);
-  // F_za of the blended cell goes to the (still free) zx/zy arrays first, then z.
-  blend_v2(zx, row(r, kRowFax), row(r + 1, kRowFax), row(r, kRowFaxx), row(r + 1, kRowFaxx), wa, wb,
-           v2, p);
-  blend_v2(zy, row(r, kRowFay), row(r + 1, kRowFay), row(r, kRowFayxx), row(r + 1, kRowFayxx), wa,
-           wb, v2, p);
-  offsets(c0, c1, a00, a01, a10, a11, zx, zy, p);
-  blend_v2(zx, row(r, kRowZx), row(r + 1, kRowZx), row(r, kRowZxxx), row(r + 1, kRowZxxx), wa, wb,
-           v2, p);
-  // An unreachable row has Zy = +inf: (both weights > 0) the blend is unreachable too.
-  blend_v2(zy, row(r, kRowZy), row(r + 1, kRowZy), row(r, kRowZyxx), row(r + 1, kRowZyxx), wa, wb,
-           v2, p);
+  const std::size_t rs = detail::TableRows::stride(t);
+  const Scalar* const lo = detail::TableRows::array(t, hb.row, 0);
+  const Scalar* const hi = hb.w == 0.0 ? nullptr : detail::TableRows::array(t, hb.row + 1, 0);
+  Scalar* const out[kMapSlots] = {w + kA00 * stride_, w + kA01 * stride_, w + kA10 * stride_,
+                                  w + kA11 * stride_, w + kC0 * stride_,  w + kC1 * stride_,
+                                  w + kZx * stride_,  w + kZy * stride_};
+  K.stride_maps(lo, hi, rs, wa, wb, v2, out, p);
+  for (int a = 0; a < kMapSlots; ++a) map_[a] = out[a];
+  if (hi == nullptr) {
+    for (int a = 0; a < 4; ++a)
+      map_[kA00 + a] = lo + static_cast<std::size_t>(detail::kRowT00 + a) * rs;
+  }
 }
 
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,
@@ -335,14 +285,14 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   if (opt.full_capability) {
     // Every entry of R, row by row, then the same band search as the fast path (identical
     // arithmetic, so R and the choice agree entry for entry).
-    R.reset(p, s);
-    K.fill_rows(m, p, s, fx, fy, L, R.mutable_data());
+    detail::CapabilityAccess::reset_rows(R, p, s);
+    K.fill_rows(m, p, s, fx, fy, L, detail::CapabilityAccess::rows(R));
     res = K.scan(m, p, s, fx, fy, L, nullptr, peak, band, live);
     res.tests += static_cast<std::int64_t>(p) * s;
   } else {
     // The search's record (samples passed per touchdown): R's entries follow from it.
-    R.reset_band(p, s, peak);
-    res = K.scan(m, p, s, fx, fy, L, R.mutable_band_passed(), peak, band, live);
+    detail::CapabilityAccess::reset_band(R, p, s, peak);
+    res = K.scan(m, p, s, fx, fy, L, detail::CapabilityAccess::band_passed(R), peak, band, live);
   }
   out.n_tests = res.tests;
   if (res.best < 0) return Status::Ok;

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "strideplan/supply.hpp"
+#include "detail/drive.hpp"
 #include "strideplan/types.hpp"
 
 namespace strideplan::detail {
@@ -48,15 +48,12 @@ struct ScanResult {
 /// passed, summed term), and one int per block (the live list).
 inline constexpr int kBandDoublesPerBlock = 12;
 
-/// Signature shared by the kernels. The map helpers: o_n = a_n + v2 b_n (four coefficients at
-/// speed v),
-/// out = wa a + wb b and (wa a + wb b) + v2 (wa axx + wb bxx) (between two height rows),
-/// c = -(A fa) (torque offsets). `finish`: the torques (s, 2) row-major, margins (s) and binding
-/// constraints (s) of touchdown `best`, its summed effort returned; `scratch` holds 4
-/// arrays of (s rounded up to 4) + 4 doubles.
-/// `supply_intervals`: the torque interval [lo, hi] of one actuator at each position, joint rate
-/// qd = g v (g the rates per unit speed of a row, or blended), detail::drive_interval's
-/// expressions four positions at a time.
+/// Signature shared by the kernels. `stride_maps`: the maps of this call (detail/stride_map.hpp)
+/// at positions 0..p-1, four at a time, into `out` = a00 a01 a10 a11 c0 c1 zx zy (arrays padded
+/// to a multiple of 4); `lo` is row r's planner layout (array a at lo + a stride), `hi` row
+/// r + 1's, or null on a row, where only c0 c1 zx zy are written (A is the table's own arrays).
+/// `torque_boxes`: the torque intervals under the supply limit at each position (same rows),
+/// into `out` = ts_lo ts_hi tk_lo tk_hi.
 /// `load_forces`: forces (s rows `stride` apart) into fx, fy (padded with 4 zeros); false if one
 /// is not finite, else `peak` = the first sample of largest |F|.
 /// The band search of the diagonals: the samples are tested `peak` first, then the others in
@@ -67,22 +64,16 @@ inline constexpr int kBandDoublesPerBlock = 12;
                   std::int32_t* passed, int peak, Scalar* band, int* live) noexcept;               \
   void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,  \
                  std::uint8_t* R) noexcept;                                                        \
-  void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0,               \
-                   const Scalar* a1, const Scalar* a2, const Scalar* a3, const Scalar* b0,         \
-                   const Scalar* b1, const Scalar* b2, const Scalar* b3, Scalar v2,                \
-                   int p) noexcept;                                                                \
-  void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb, int p) noexcept; \
-  void blend_v2(Scalar* out, const Scalar* a, const Scalar* b, const Scalar* axx,                  \
-                const Scalar* bxx, Scalar wa, Scalar wb, Scalar v2, int p) noexcept;               \
-  void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01, const Scalar* a10,    \
-               const Scalar* a11, const Scalar* fax, const Scalar* fay, int p) noexcept;           \
+  void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,   \
+                   Scalar v2, Scalar* const* out, int p) noexcept;                                 \
   bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,     \
                    int* peak) noexcept;                                                            \
   Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,                 \
                 const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,                \
                 Constraint* binding) noexcept;                                                     \
-  void supply_intervals(Scalar* lo, Scalar* hi, const Scalar* g, Scalar v, const DriveBounds& d,   \
-                        Scalar tau_max, int p) noexcept;
+  void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,  \
+                    Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max, \
+                    Scalar tk_max, Scalar* const* out, int p) noexcept;
 
 namespace kernel_base {
 STRIDEPLAN_KERNEL_DECLS

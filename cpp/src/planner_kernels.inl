@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "detail/stride_map.hpp"
 #include "planner_kernels.hpp"
 #include "strideplan/capability.hpp"
 #include "strideplan/detail/lanes.hpp"
@@ -188,42 +189,51 @@ ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, 
                             : scan_band<false>(m, p, s, fx, fy, L, passed, peak, band, live);
 }
 
-// o_n = a_n + v2 b_n: four coefficients of the stride primitive at speed v, one loop.
-void affine_v2x4(Scalar* __restrict o0, Scalar* __restrict o1, Scalar* __restrict o2,
-                 Scalar* __restrict o3, const Scalar* __restrict a0, const Scalar* __restrict a1,
-                 const Scalar* __restrict a2, const Scalar* __restrict a3,
-                 const Scalar* __restrict b0, const Scalar* __restrict b1,
-                 const Scalar* __restrict b2, const Scalar* __restrict b3, Scalar v2,
-                 int p) noexcept {
-  for (int i = 0; i < p; ++i) {
-    o0[i] = a0[i] + v2 * b0[i];
-    o1[i] = a1[i] + v2 * b1[i];
-    o2[i] = a2[i] + v2 * b2[i];
-    o3[i] = a3[i] + v2 * b3[i];
+void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
+                 Scalar v2, Scalar* const* out, int p) noexcept {
+  // detail/stride_map.hpp four positions at a time (Planner::constraints: one at a time).
+  using detail::load4;
+  using detail::splat;
+  const auto put = [](Scalar* dst, V4 x) noexcept { std::memcpy(dst, &x, sizeof x); };
+  Scalar* const a00 = out[0];
+  Scalar* const a01 = out[1];
+  Scalar* const a10 = out[2];
+  Scalar* const a11 = out[3];
+  Scalar* const c0 = out[4];
+  Scalar* const c1 = out[5];
+  Scalar* const zx = out[6];
+  Scalar* const zy = out[7];
+  const V4 vv2 = splat(v2);
+  if (hi == nullptr) {
+    for (int i = 0; i < p; i += 4) {
+      const auto at = [&](int a) noexcept {
+        return load4(lo + static_cast<std::size_t>(a) * stride + i);
+      };
+      const StrideMap<V4> m = stride_map_on_row(at, vv2);
+      put(c0 + i, m.c0);
+      put(c1 + i, m.c1);
+      put(zx + i, m.zx);
+      put(zy + i, m.zy);
+    }
+    return;
   }
-}
-
-// out = wa a + wb b (a coefficient blended between two height rows).
-void blend(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
-           Scalar wa, Scalar wb, int p) noexcept {
-  for (int i = 0; i < p; ++i) out[i] = wa * a[i] + wb * b[i];
-}
-
-// out = (wa a + wb b) + v2 (wa axx + wb bxx).
-void blend_v2(Scalar* __restrict out, const Scalar* __restrict a, const Scalar* __restrict b,
-              const Scalar* __restrict axx, const Scalar* __restrict bxx, Scalar wa, Scalar wb,
-              Scalar v2, int p) noexcept {
-  for (int i = 0; i < p; ++i) out[i] = (wa * a[i] + wb * b[i]) + v2 * (wa * axx[i] + wb * bxx[i]);
-}
-
-// c = -(A fa): the torque offset of each position from its blended Tinv and F_za.
-void offsets(Scalar* __restrict c0, Scalar* __restrict c1, const Scalar* __restrict a00,
-             const Scalar* __restrict a01, const Scalar* __restrict a10,
-             const Scalar* __restrict a11, const Scalar* __restrict fax,
-             const Scalar* __restrict fay, int p) noexcept {
-  for (int i = 0; i < p; ++i) {
-    c0[i] = -(a00[i] * fax[i] + a01[i] * fay[i]);
-    c1[i] = -(a10[i] * fax[i] + a11[i] * fay[i]);
+  const V4 vwa = splat(wa), vwb = splat(wb);
+  for (int i = 0; i < p; i += 4) {
+    const auto at_lo = [&](int a) noexcept {
+      return load4(lo + static_cast<std::size_t>(a) * stride + i);
+    };
+    const auto at_hi = [&](int a) noexcept {
+      return load4(hi + static_cast<std::size_t>(a) * stride + i);
+    };
+    const StrideMap<V4> m = stride_map_between(at_lo, at_hi, vwa, vwb, vv2);
+    put(a00 + i, m.a00);
+    put(a01 + i, m.a01);
+    put(a10 + i, m.a10);
+    put(a11 + i, m.a11);
+    put(c0 + i, m.c0);
+    put(c1 + i, m.c1);
+    put(zx + i, m.zx);
+    put(zy + i, m.zy);
   }
 }
 
@@ -361,30 +371,33 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   return effort;
 }
 
-void supply_intervals(Scalar* __restrict lo, Scalar* __restrict hi, const Scalar* __restrict g,
-                      Scalar v, const DriveBounds& d, Scalar tau_max, int p) noexcept {
-  // detail::drive_interval (supply.hpp) per lane: the same operations in the same order, the
-  // comparisons written as select (a < b as b > a), so every ISA and the scalar form agree.
+void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
+                  Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max,
+                  Scalar tk_max, Scalar* const* out, int p) noexcept {
+  // detail/stride_map.hpp's rate_interval four positions at a time (Planner::constraints: one),
+  // one actuator per loop (its constants stay in registers).
   using detail::load4;
-  using detail::select;
   using detail::splat;
-  const V4 vv = splat(v), b = splat(d.b), kv = splat(d.kv);
-  const V4 n_ic = splat(-d.ic), n_av = splat(-d.av), ic = splat(d.ic), av = splat(d.av);
-  const V4 tmax = splat(tau_max), n_tmax = splat(-tau_max);
-  const auto put = [](Scalar* dst, V4 x) noexcept { std::memcpy(dst, &x, sizeof x); };
-  for (int i = 0; i < p; i += 4) {
-    const V4 qd = load4(g + i) * vv;
-    const V4 fr = b * qd;
-    const V4 emf = kv * qd;
-    const V4 lo_i = n_ic - fr;
-    const V4 lo_v = n_av - emf;
-    const V4 hi_i = ic - fr;
-    const V4 hi_v = av - emf;
-    const V4 l1 = select(lo_i > n_tmax, lo_i, n_tmax);
-    const V4 h1 = select(tmax > hi_i, hi_i, tmax);
-    put(lo + i, select(lo_v > l1, lo_v, l1));
-    put(hi + i, select(h1 > hi_v, hi_v, h1));
-  }
+  const V4 vv = splat(v), vwa = splat(wa), vwb = splat(wb);
+  const auto actuator = [&](int rate, const DriveBounds& d, Scalar tau_max, Scalar* __restrict i_lo,
+                            Scalar* __restrict i_hi) noexcept {
+    const V4 tmax = splat(tau_max);
+    for (int i = 0; i < p; i += 4) {
+      const auto at_lo = [&](int a) noexcept {
+        return load4(lo + static_cast<std::size_t>(a) * stride + i);
+      };
+      const auto at_hi = [&](int a) noexcept {
+        return load4(hi + static_cast<std::size_t>(a) * stride + i);
+      };
+      const V4 g = hi == nullptr ? at_lo(rate) : blend_rows(at_lo, at_hi, vwa, vwb, rate);
+      V4 l, h;
+      rate_interval(d, tmax, g, vv, l, h);
+      std::memcpy(i_lo + i, &l, sizeof l);
+      std::memcpy(i_hi + i, &h, sizeof h);
+    }
+  };
+  actuator(kRowRateS, shoulder, ts_max, out[0], out[1]);
+  actuator(kRowRateK, knee, tk_max, out[2], out[3]);
 }
 
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,

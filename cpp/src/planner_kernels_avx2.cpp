@@ -24,21 +24,9 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
                std::uint8_t* R) noexcept {
   kernel_base::fill_rows(m, p, s, fx, fy, L, R);
 }
-void affine_v2x4(Scalar* o0, Scalar* o1, Scalar* o2, Scalar* o3, const Scalar* a0, const Scalar* a1,
-                 const Scalar* a2, const Scalar* a3, const Scalar* b0, const Scalar* b1,
-                 const Scalar* b2, const Scalar* b3, Scalar v2, int p) noexcept {
-  kernel_base::affine_v2x4(o0, o1, o2, o3, a0, a1, a2, a3, b0, b1, b2, b3, v2, p);
-}
-void blend(Scalar* out, const Scalar* a, const Scalar* b, Scalar wa, Scalar wb, int p) noexcept {
-  kernel_base::blend(out, a, b, wa, wb, p);
-}
-void blend_v2(Scalar* out, const Scalar* a, const Scalar* b, const Scalar* axx, const Scalar* bxx,
-              Scalar wa, Scalar wb, Scalar v2, int p) noexcept {
-  kernel_base::blend_v2(out, a, b, axx, bxx, wa, wb, v2, p);
-}
-void offsets(Scalar* c0, Scalar* c1, const Scalar* a00, const Scalar* a01, const Scalar* a10,
-             const Scalar* a11, const Scalar* fax, const Scalar* fay, int p) noexcept {
-  kernel_base::offsets(c0, c1, a00, a01, a10, a11, fax, fay, p);
+void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
+                 Scalar v2, Scalar* const* out, int p) noexcept {
+  kernel_base::stride_maps(lo, hi, stride, wa, wb, v2, out, p);
 }
 bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,
                  int* peak) noexcept {
@@ -48,9 +36,10 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
               Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
   return kernel_base::finish(m, best, s, fx, fy, L, scratch, torques, margins, binding);
 }
-void supply_intervals(Scalar* lo, Scalar* hi, const Scalar* g, Scalar v, const DriveBounds& d,
-                      Scalar tau_max, int p) noexcept {
-  kernel_base::supply_intervals(lo, hi, g, v, d, tau_max, p);
+void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
+                  Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max,
+                  Scalar tk_max, Scalar* const* out, int p) noexcept {
+  kernel_base::torque_boxes(lo, hi, stride, wa, wb, v, shoulder, knee, ts_max, tk_max, out, p);
 }
 }  // namespace strideplan::detail::kernel_avx2
 

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "detail/drive.hpp"
+
 namespace strideplan {
 
 namespace {

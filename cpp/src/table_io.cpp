@@ -14,9 +14,10 @@
 #include <utility>
 #include <vector>
 
-#include "strideplan/detail/byte_io.hpp"
-#include "strideplan/detail/crc32.hpp"
-#include "strideplan/detail/sha256.hpp"
+#include "detail/byte_io.hpp"
+#include "detail/crc32.hpp"
+#include "detail/sha256.hpp"
+#include "detail/table_layout.hpp"
 
 // Allocation failures become ErrorFileIO where C++ exceptions exist. Built without them
 // (-fno-exceptions, e.g. firmware), there is nothing to catch: an allocation that fails ends the
@@ -197,7 +198,7 @@ struct TableAccess {
 
   // The planner layout (detail::RowArray) of every row into `out` (planner_layout_size()).
   static void build_rows(const TableView& t, Scalar* out) noexcept {
-    const auto n_arrays = static_cast<std::size_t>(t.row_arrays());
+    const auto n_arrays = static_cast<std::size_t>(t.n_arrays());
     const auto n_coeffs = static_cast<std::size_t>(t.n_coeffs_);
     const bool rates = t.has_joint_rates();
     const auto nh = static_cast<std::size_t>(t.n_heights_);

@@ -77,6 +77,7 @@ add_executable(
   ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/table.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/table_io.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/status.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/supply.cpp)

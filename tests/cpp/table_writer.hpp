@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "strideplan/detail/sha256.hpp"
+#include "../../cpp/src/detail/sha256.hpp"
 
 namespace sptest {
 

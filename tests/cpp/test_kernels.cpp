@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "../../cpp/src/detail/capability_access.hpp"
 #include "../../cpp/src/planner_kernels.hpp"
 #include "strideplan/capability.hpp"
 
@@ -67,8 +68,8 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     REQUIRE(passed_b == passed_v);
     // The entries R derives from the record (CapabilityLayout::Band).
     strideplan::CapabilityMatrix cm(strideplan::Capacity{p, s});
-    cm.reset_band(p, s, peak);
-    std::copy(passed_b.begin(), passed_b.end(), cm.mutable_band_passed());
+    k::CapabilityAccess::reset_band(cm, p, s, peak);
+    std::copy(passed_b.begin(), passed_b.end(), k::CapabilityAccess::band_passed(cm));
     // Against a scalar brute force: the feasible touchdowns, the smallest summed term (in the
     // same order: ties and rounding alike), every decided entry, the count of decided entries.
     int best = -1;

@@ -154,7 +154,7 @@ TEST_CASE("a table used in place: validation, layout and plan allocate nothing")
   std::vector<std::uint64_t> words((file.size() + 7) / 8);
   std::memcpy(words.data(), file.data(), file.size());
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(words.data());
-  std::vector<double> layout(3 * strideplan::detail::kRowArrays * 56 + 64);
+  std::vector<double> layout(strideplan::planner_layout_doubles(3, 50, 1) + 64);
 
   strideplan::TableView view;
   Status viewed = Status::ErrorNoTable;

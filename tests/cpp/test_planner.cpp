@@ -387,6 +387,28 @@ TEST_CASE("strided Ref input and the pointer overload give the same plan") {
   CHECK(a.torques == c.torques);
 }
 
+TEST_CASE("a capacity without positions takes the table's, and plans as the explicit one") {
+  Fixture fx;
+  Planner given(fx.table, Capacity{fx.table.n_positions(), 16});
+  Planner defaulted(fx.table, Capacity{0, 16});
+  REQUIRE(fx.table.n_positions() == 40);
+  CHECK(defaulted.capacity().positions == 40);
+  CHECK(defaulted.capacity().samples == 16);
+  PlanResult a(given.capacity()), b(defaulted.capacity());
+  std::mt19937 rng(5);
+  const Forces F = random_profile(fx.spec, rng, 12, 0.44, 5.0);
+  REQUIRE(given.plan(F, 0.44, 5.0, a) == Status::Ok);
+  REQUIRE(defaulted.plan(F, 0.44, 5.0, b) == Status::Ok);
+  CHECK(a.feasible == b.feasible);
+  CHECK(a.touchdown == b.touchdown);
+  CHECK(a.torques == b.torques);
+  CHECK(a.n_tests == b.n_tests);
+  // A Capacity built field by field leaves positions at its default, 0.
+  Capacity only_samples;
+  only_samples.samples = 16;
+  CHECK(Planner(fx.table, only_samples).capacity().positions == 40);
+}
+
 TEST_CASE("one const table shared by planners on many threads") {
   Fixture fx;
   std::mt19937 rng(11);

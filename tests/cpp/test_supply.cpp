@@ -10,6 +10,8 @@
 #include <strideplan/strideplan.hpp>
 #include <vector>
 
+#include "../../cpp/src/detail/drive.hpp"
+#include "../../cpp/src/detail/table_layout.hpp"
 #include "alloc_counter.hpp"
 #include "fixtures.hpp"
 #include "table_writer.hpp"
@@ -93,7 +95,8 @@ TEST_CASE("version 2 loads in both readers; a version-1 table has no supply limi
   CHECK(t.format_version() == 2);
   CHECK(t.has_joint_rates());
   CHECK(t.cell(1, 3)[32] == v2.coeffs[(40 + 3) * 34 + 32]);
-  CHECK(t.row_array(1, strideplan::detail::kRowRateK)[3] == v2.coeffs[(40 + 3) * 34 + 33]);
+  CHECK(strideplan::detail::TableRows::array(t, 1, strideplan::detail::kRowRateK)[3] ==
+        v2.coeffs[(40 + 3) * 34 + 33]);
   const std::vector<std::uint8_t> bytes = sptest::write_table(v2);
   alignas(8) std::vector<double> aligned((bytes.size() + 7) / 8);
   std::memcpy(aligned.data(), bytes.data(), bytes.size());

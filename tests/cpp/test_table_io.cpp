@@ -8,11 +8,12 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
-#include <strideplan/detail/sha256.hpp>
 #include <strideplan/strideplan.hpp>
 #include <string>
 #include <vector>
 
+#include "../../cpp/src/detail/sha256.hpp"
+#include "../../cpp/src/detail/table_layout.hpp"
 #include "table_writer.hpp"
 
 using strideplan::EnvelopeTable;
@@ -88,9 +89,9 @@ TEST_CASE("round trip: every field of the file is read back") {
         CHECK(t.cell(r, i)[k] == spec.coeffs[cell * 32 + static_cast<std::size_t>(k)]);
       }
       // planner layout: Tinv copied, F_zf,P0 kept, unreachable cells marked by Zy = +inf
-      CHECK(t.row_array(r, strideplan::detail::kRowT01)[i] ==
+      CHECK(strideplan::detail::TableRows::array(t, r, strideplan::detail::kRowT01)[i] ==
             (t.valid(r, i) ? t.cell(r, i)[1] : 0.0));
-      CHECK(t.row_array(r, strideplan::detail::kRowZy)[i] ==
+      CHECK(strideplan::detail::TableRows::array(t, r, strideplan::detail::kRowZy)[i] ==
             (t.valid(r, i) ? t.cell(r, i)[9] : std::numeric_limits<double>::infinity()));
     }
   }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../../cpp/src/detail/table_layout.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Capacity;
@@ -216,7 +217,7 @@ TEST_CASE("attach_planner_layout: statuses, and the view unchanged on error") {
   CHECK_FALSE(v.has_planner_layout());
   CHECK(strideplan::attach_planner_layout(v, layout.data(), layout.size()) == Status::Ok);
   CHECK(v.has_planner_layout());
-  CHECK(v.row_array(0, 0) == layout.data());
+  CHECK(strideplan::detail::TableRows::array(v, 0, 0) == layout.data());
 }
 
 TEST_CASE("copies and moves of a loaded table own their storage") {
@@ -225,9 +226,11 @@ TEST_CASE("copies and moves of a loaded table own their storage") {
   REQUIRE(strideplan::load_table_from_memory(file.data(), file.size(), a) == Status::Ok);
   EnvelopeTable b = a;
   CHECK(b.coeffs() != a.coeffs());
-  CHECK(b.row_array(1, 2) != a.row_array(1, 2));
+  CHECK(strideplan::detail::TableRows::array(b, 1, 2) !=
+        strideplan::detail::TableRows::array(a, 1, 2));
   CHECK(same_bits(b.coeffs(), a.coeffs(), 3 * 9 * 32));
-  CHECK(same_bits(b.row_array(0, 0), a.row_array(0, 0), a.planner_layout_size()));
+  CHECK(same_bits(strideplan::detail::TableRows::array(b, 0, 0),
+                  strideplan::detail::TableRows::array(a, 0, 0), a.planner_layout_size()));
   CHECK(b.leg_json() == a.leg_json());
   const double* coeffs = b.coeffs();
   EnvelopeTable c = std::move(b);

@@ -10,7 +10,7 @@
 #include <cstring>
 #include <vector>
 
-#include "strideplan/detail/sha256.hpp"
+#include "../../cpp/src/detail/sha256.hpp"
 #include "strideplan/table_io.hpp"
 #include "table_oracle.hpp"
 

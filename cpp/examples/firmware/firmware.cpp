@@ -30,10 +30,10 @@ constexpr std::size_t header_u32(std::size_t offset) {
          static_cast<std::size_t>(kTable[offset + 2]) << 16U |
          static_cast<std::size_t>(kTable[offset + 3]) << 24U;
 }
-// Doubles of the table's planner layout (TableView::planner_layout_size(): H x
-// detail::kRowArrays x row_stride(), row_stride() = P rounded up to 4, plus 4).
-constexpr std::size_t kLayoutDoubles =
-    header_u32(24) * strideplan::detail::kRowArrays * ((header_u32(28) + 3U) / 4U * 4U + 4U);
+// Doubles of the table's planner layout (TableView::planner_layout_size()), from its header's
+// H, P and format version.
+constexpr std::size_t kLayoutDoubles = strideplan::planner_layout_doubles(
+    header_u32(24), header_u32(28), static_cast<int>(header_u32(8)));
 
 }  // namespace
 

@@ -13,6 +13,10 @@
 
 namespace strideplan {
 
+namespace detail {
+struct CapabilityAccess;  // the planner writes the entries through this
+}  // namespace detail
+
 /// Entry values of the capability matrix.
 enum class Capability : std::uint8_t {
   Infeasible = 0,    ///< the sample is outside the SDFE at that position
@@ -77,8 +81,11 @@ class CapabilityMatrix {
   /// Band layout: the sample tested first (the others follow in order).
   [[nodiscard]] int band_peak() const noexcept { return peak_; }
 
-  /// Set the view to p x s in the Rows layout and mark every entry NotEvaluated.
-  /// Precondition: p * s <= storage() and s <= p.
+ private:
+  friend struct detail::CapabilityAccess;
+
+  // Set the view to p x s in the Rows layout and mark every entry NotEvaluated.
+  // Precondition: p * s <= storage() and s <= p.
   void reset(int p, int s) noexcept {
     positions_ = p;
     samples_ = s;
@@ -86,21 +93,19 @@ class CapabilityMatrix {
     const std::size_t n = static_cast<std::size_t>(p) * static_cast<std::size_t>(s);
     std::memset(data_.data(), static_cast<int>(Capability::NotEvaluated), n);
   }
-  /// Writable entries, row by row (for the planner).
+  // Writable entries, row by row (for the planner).
   [[nodiscard]] std::uint8_t* mutable_data() noexcept { return data_.data(); }
-  /// Set the view to p x s in the Band layout with test order `peak` first (for the planner,
-  /// which then writes p - s + 1 counts to mutable_band_passed()).
-  /// Precondition: p <= band_storage(), s <= p, 0 <= peak < s.
+  // Set the view to p x s in the Band layout with test order `peak` first (for the planner,
+  // which then writes p - s + 1 counts to mutable_band_passed()).
+  // Precondition: p <= band_storage(), s <= p, 0 <= peak < s.
   void reset_band(int p, int s, int peak) noexcept {
     positions_ = p;
     samples_ = s;
     layout_ = CapabilityLayout::Band;
     peak_ = peak;
   }
-  /// Writable Band record (for the planner).
+  // Writable Band record (for the planner).
   [[nodiscard]] std::int32_t* mutable_band_passed() noexcept { return passed_.data(); }
-
- private:
   [[nodiscard]] std::size_t offset(int row, int j) const noexcept {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(samples_) +
            static_cast<std::size_t>(j);

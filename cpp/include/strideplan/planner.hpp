@@ -81,7 +81,8 @@ struct PlanResult {
 /// plan(), set_limits() or reset_limits() on the same planner they are not.
 class Planner {
  public:
-  /// Sizes the workspace (allocates, once). Keeps a copy of the view, so the memory it reads
+  /// Sizes the workspace (allocates, once); a capacity without positions (0) takes the table's
+  /// n_positions(). Keeps a copy of the view, so the memory it reads
   /// (an EnvelopeTable, or the bytes of view_table) must outlive the planner, unchanged. A view
   /// without a planner layout gets one built in the workspace here. Uses the table's torque
   /// limits.
@@ -113,9 +114,11 @@ class Planner {
   /// interval of its drive at the bus voltage, intersected with the torque limits in use (peak
   /// or thermal budget, set_limits). plan() and constraints() then test that interval; with no
   /// supply (the default) they are unchanged, bit for bit.
-  /// \return Ok; ErrorTableNoJointRates (a version-1 table or no table), ErrorSupplyInvalid,
-  ///         ErrorSupplyCurrent (see supply_bounds, against the table's torque limits). On error
-  ///         the supply in use (or none) is unchanged.
+  /// \return Ok; ErrorTableNoJointRates (a version-1 table or no table); ErrorSupplyInvalid (a
+  ///         parameter not finite, or not > 0, or friction < 0); ErrorSupplyCurrent (a current
+  ///         limit above what the table's torque limit implies: N k_t i_max >
+  ///         (1 + kSupplyCurrentTolerance) tau_max). On error the supply in use (or none) is
+  ///         unchanged.
   [[nodiscard]] Status set_supply(const Supply& supply) noexcept;
   /// Remove the supply limit.
   void clear_supply() noexcept;
@@ -193,9 +196,9 @@ class Planner {
   bool supply_on_ = false;     // supply limit set (set_supply)
   Supply supply_{};
   Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // d_y limit (set_load_limit)
-  detail::DriveBounds drive_[2] = {};  // shoulder, knee interval constants of supply_
-  AlignedScalars bounds_;  // this call's torque intervals ts_lo ts_hi tk_lo tk_hi and blended
-                           // rates (positions); sized only for a table with joint rates
+  Scalar drive_[2][4] = {};  // shoulder, knee: supply_'s interval constants ic, av, kv, b
+  AlignedScalars bounds_;    // this call's torque intervals ts_lo ts_hi tk_lo tk_hi (positions);
+                             // sized only for a table with joint rates
 };
 
 }  // namespace strideplan

@@ -20,39 +20,19 @@ namespace strideplan {
 
 namespace detail {
 struct TableAccess;  // table_io.cpp fills views and tables through this
-
-/// Per-row arrays of the planner layout, derived at load time from the stride-primitive
-/// coefficients (first 12 of a cell). With them the per-call map for an on-row height is four
-/// multiply-adds per position: c = C + v^2 Cxx, z = Z + v^2 Zxx (tables/README.md: P0 + P_xx v^2).
-/// An unreachable cell has all zeros except Zy = +inf, so that its contact test
-/// d_y = F_y - inf > 0 fails without a branch; blends keep the +inf (both weights are > 0).
-enum RowArray : int {
-  kRowT00 = 0,
-  kRowT01,
-  kRowT10,
-  kRowT11,  ///< Tinv
-  kRowC0,
-  kRowC1,  ///< -Tinv F_za,P0
-  kRowC0xx,
-  kRowC1xx,  ///< -Tinv F_za,Pxx
-  kRowZx,
-  kRowZy,  ///< F_zf,P0 (Zy = +inf if unreachable)
-  kRowZxxx,
-  kRowZyxx,  ///< F_zf,Pxx
-  kRowFax,
-  kRowFay,
-  kRowFaxx,
-  kRowFayxx,  ///< F_za,P0 and F_za,Pxx (for height blends)
-  kRowArrays  ///< arrays per row of a version-1 table's layout
-};
-/// The arrays a version-2 table adds after those of RowArray: the actuated joint rates per unit
-/// forward speed (shoulder, knee) [rad/m], for the supply limit.
-enum RowArrayV2 : int {
-  kRowRateS = kRowArrays,
-  kRowRateK,
-  kRowArraysV2  ///< arrays per row of a version-2 table's layout
-};
+struct TableRows;    // the planner reads a view's planner layout through this
 }  // namespace detail
+
+/// Doubles of the planner layout (the per-row arrays a Planner reads each call, derived from the
+/// cells at load time) of a table of `n_heights` rows by `n_positions` positions in format
+/// version `format_version` (1 or 2): what attach_planner_layout needs, e.g. to size a static
+/// buffer from a table's header. 16 arrays per row (18 with version 2's joint rates), each of
+/// `n_positions` rounded up to 4, plus 4 doubles.
+[[nodiscard]] constexpr std::size_t planner_layout_doubles(std::size_t n_heights,
+                                                           std::size_t n_positions,
+                                                           int format_version) noexcept {
+  return n_heights * (format_version == 2 ? 18U : 16U) * ((n_positions + 3U) / 4U * 4U + 4U);
+}
 
 /// Aligned contiguous storage of doubles (16-byte alignment for Eigen/SIMD loads).
 using AlignedScalars = std::vector<Scalar, Eigen::aligned_allocator<Scalar>>;
@@ -61,42 +41,6 @@ using AlignedScalars = std::vector<Scalar, Eigen::aligned_allocator<Scalar>>;
 struct HeightBlend {
   int row = 0;     ///< lower row index
   Scalar w = 0.0;  ///< weight of row `row + 1`, in [0, 1); exactly 0 when on a row
-};
-
-/// Index of a coefficient inside a cell (tables/README.md, "One cell").
-enum CellCoeff : int {
-  kTinv00 = 0,
-  kTinv01 = 1,
-  kTinv10 = 2,
-  kTinv11 = 3,
-  kFzaP0x = 4,
-  kFzaP0y = 5,
-  kFzaPxxX = 6,
-  kFzaPxxY = 7,
-  kFzfP0x = 8,
-  kFzfP0y = 9,
-  kFzfPxxX = 10,
-  kFzfPxxY = 11,
-  kT00 = 12,
-  kT01 = 13,
-  kT10 = 14,
-  kT11 = 15,
-  kFzaPxyX = 16,
-  kFzaPxyY = 17,
-  kFzaPyyX = 18,
-  kFzaPyyY = 19,
-  kFzaPaxX = 20,
-  kFzaPaxY = 21,
-  kFzaPayX = 22,
-  kFzaPayY = 23,
-  kFzfPxyX = 24,
-  kFzfPxyY = 25,
-  kFzfPyyX = 26,
-  kFzfPyyY = 27,
-  kFzfPaxX = 28,
-  kFzfPaxY = 29,
-  kFzfPayX = 30,
-  kFzfPayY = 31,
 };
 
 /// Alignment a table buffer needs to be used in place (TableView): the f64 fields of the format
@@ -111,7 +55,7 @@ inline constexpr std::size_t kTableAlignment = 8;
 /// are read in the memory it was made over (a loaded EnvelopeTable's storage, or caller-owned
 /// const bytes: flash, a memory-mapped file, a static array; see `view_table`), which must
 /// outlive the view and every Planner over it, unchanged. Also carries, when it has one, the
-/// planner layout (detail::RowArray) the Planner reads per call: an EnvelopeTable always has it;
+/// planner layout the Planner reads per call: an EnvelopeTable always has it;
 /// a view over bytes has it once `attach_planner_layout` gave it memory, else the Planner builds
 /// it into its own workspace at construction. A default-constructed view is empty.
 ///
@@ -170,27 +114,11 @@ class TableView {
   [[nodiscard]] bool has_joint_rates() const noexcept { return n_coeffs_ == kCellCoeffsV2; }
   /// All coefficients, H*P*NC doubles, cell (r, i) at offset NC*(r*P + i).
   [[nodiscard]] const Scalar* coeffs() const noexcept { return coeffs_; }
-  /// True when the planner layout is attached (row_array() may be called).
+  /// True when the planner layout is attached (planner_layout_size() doubles).
   [[nodiscard]] bool has_planner_layout() const noexcept { return rows_ != nullptr; }
-  /// Planner layout of row r (structure of arrays, see detail::RowArray): `row_stride()`
-  /// contiguous doubles per array, positions 0..P-1 then zero padding. Not API: may change.
-  [[nodiscard]] const Scalar* row_array(int r, int a) const noexcept {
-    return rows_ + (static_cast<std::size_t>(r) * static_cast<std::size_t>(row_arrays()) +
-                    static_cast<std::size_t>(a)) *
-                       row_stride_;
-  }
-  /// Doubles per planner-layout array: P rounded up to 4, plus 4 so that 4-wide loads starting
-  /// at any position stay inside the array.
-  [[nodiscard]] std::size_t row_stride() const noexcept { return row_stride_; }
-  /// Arrays per row of the planner layout: detail::kRowArrays (version 1), or
-  /// detail::kRowArraysV2 with the joint rates (version 2).
-  [[nodiscard]] int row_arrays() const noexcept {
-    return has_joint_rates() ? static_cast<int>(detail::kRowArraysV2)
-                             : static_cast<int>(detail::kRowArrays);
-  }
-  /// Doubles of the planner layout (H x row_arrays() x row_stride()); 0 when empty.
+  /// Doubles of the planner layout (planner_layout_doubles of this table); 0 when empty.
   [[nodiscard]] std::size_t planner_layout_size() const noexcept {
-    return static_cast<std::size_t>(n_heights_) * static_cast<std::size_t>(row_arrays()) *
+    return static_cast<std::size_t>(n_heights_) * static_cast<std::size_t>(n_arrays()) *
            row_stride_;
   }
   /// UTF-8 JSON description of the leg (`leg_json_size()` bytes, not NUL-terminated).
@@ -245,43 +173,14 @@ class TableView {
   /// \return Ok, ErrorNoTable, ErrorHeightOutOfRange, or ErrorInvalidArgument (i out of range,
   ///         non-finite velocity/acceleration)
   [[nodiscard]] Status envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax, Scalar ay,
-                                Envelope& out) const noexcept {
-    HeightBlend hb;
-    const Status st = locate_height(height, hb);
-    if (st != Status::Ok) return st;
-    if (i < 0 || i >= n_positions_) return Status::ErrorInvalidArgument;
-    if (!std::isfinite(vx) || !std::isfinite(vy) || !std::isfinite(ax) || !std::isfinite(ay)) {
-      return Status::ErrorInvalidArgument;
-    }
-    out = Envelope{};
-    out.ts_max = ts_max_;
-    out.tk_max = tk_max_;
-    out.mu = mu_;
-    const bool on_row = hb.w == 0.0;
-    out.valid = valid(hb.row, i) && (on_row || valid(hb.row + 1, i));
-    if (!out.valid) return Status::Ok;
-    const Scalar* c0 = cell(hb.row, i);
-    const Scalar* c1 = on_row ? c0 : cell(hb.row + 1, i);
-    const Scalar w = hb.w;
-    const auto coef = [&](int k) noexcept { return (1.0 - w) * c0[k] + w * c1[k]; };
-    const auto point = [&](int p0, int pxx, int pxy, int pyy, int pax, int pay, int comp) noexcept {
-      return coef(p0 + comp) + coef(pxx + comp) * vx * vx + coef(pxy + comp) * vx * vy +
-             coef(pyy + comp) * vy * vy + coef(pax + comp) * ax + coef(pay + comp) * ay;
-    };
-    for (int comp = 0; comp < 2; ++comp) {
-      out.F_za[comp] = point(kFzaP0x, kFzaPxxX, kFzaPxyX, kFzaPyyX, kFzaPaxX, kFzaPayX, comp);
-      out.F_zf[comp] = point(kFzfP0x, kFzfPxxX, kFzfPxyX, kFzfPyyX, kFzfPaxX, kFzfPayX, comp);
-    }
-    out.Tinv << coef(kTinv00), coef(kTinv01), coef(kTinv10), coef(kTinv11);
-    out.T << coef(kT00), coef(kT01), coef(kT10), coef(kT11);
-    out.F_10 = out.F_za + out.T.col(0);
-    out.F_01 = out.F_za + out.T.col(1);
-    return Status::Ok;
-  }
+                                Envelope& out) const noexcept;
 
  private:
   friend struct detail::TableAccess;
+  friend struct detail::TableRows;
 
+  // Arrays per row of the planner layout: 16 (version 1), 18 with the joint rates (version 2).
+  [[nodiscard]] int n_arrays() const noexcept { return has_joint_rates() ? 18 : 16; }
   [[nodiscard]] std::size_t index(int r, int i) const noexcept {
     return static_cast<std::size_t>(r) * static_cast<std::size_t>(n_positions_) +
            static_cast<std::size_t>(i);
@@ -302,7 +201,7 @@ class TableView {
   const Scalar* heights_ = nullptr;
   const std::uint8_t* valid_ = nullptr;
   const Scalar* coeffs_ = nullptr;
-  const Scalar* rows_ = nullptr;  // planner layout: H x row_arrays() x row_stride(), or none
+  const Scalar* rows_ = nullptr;  // planner layout: planner_layout_size() doubles, or none
   const char* leg_json_ = nullptr;
   std::size_t leg_json_size_ = 0;
   const std::uint8_t* sha_ = nullptr;
@@ -336,7 +235,7 @@ class EnvelopeTable : public TableView {
   friend struct detail::TableAccess;
 
   AlignedScalars storage_;  // the file's bytes, f64 fields in host order (8-byte aligned)
-  AlignedScalars layout_;   // planner layout: H x row_arrays() x row_stride()
+  AlignedScalars layout_;   // planner layout: planner_layout_size() doubles
   std::string leg_json_str_;
   std::array<std::uint8_t, 32> sha_arr_{};
 };

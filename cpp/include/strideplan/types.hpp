@@ -59,8 +59,10 @@ inline constexpr Scalar kMaxTorqueLimit = 1e6;
 
 /// Sizes a planner and its results are built for: nothing is resized in `plan()`.
 struct Capacity {
-  int positions = 0;  ///< most table positions `p` a plan may use
-  int samples = 0;    ///< most force samples `s` per profile
+  /// Most table positions `p` a plan may use; 0 (the default): the table's, taken when a Planner
+  /// is built (size its PlanResult from Planner::capacity()).
+  int positions = 0;
+  int samples = 0;  ///< most force samples `s` per profile
 };
 
 /// Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4): the largest foot force

@@ -112,6 +112,7 @@ struct V4 {
   friend V4 operator+(V4 a, V4 b) noexcept { return {a.lo + b.lo, a.hi + b.hi}; }
   friend V4 operator-(V4 a, V4 b) noexcept { return {a.lo - b.lo, a.hi - b.hi}; }
   friend V4 operator*(V4 a, V4 b) noexcept { return {a.lo * b.lo, a.hi * b.hi}; }
+  friend V4 operator-(V4 a) noexcept { return {-a.lo, -a.hi}; }
   friend M4 operator<=(V4 a, V4 b) noexcept { return {a.lo <= b.lo, a.hi <= b.hi}; }
   friend M4 operator>(V4 a, V4 b) noexcept { return {a.lo > b.lo, a.hi > b.hi}; }
   V4& operator+=(V4 b) noexcept {
@@ -221,6 +222,7 @@ struct V4 {
   STRIDEPLAN_LANE_OP(-)
   STRIDEPLAN_LANE_OP(*)
 #undef STRIDEPLAN_LANE_OP
+  friend V4 operator-(V4 a) noexcept { return {{-a.v[0], -a.v[1], -a.v[2], -a.v[3]}}; }
 #define STRIDEPLAN_LANE_CMP(op)                                     \
   friend M4 operator op(V4 a, V4 b) noexcept {                      \
     M4 m{};                                                         \

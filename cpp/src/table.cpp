@@ -1,0 +1,48 @@
+/// @file table.cpp
+/// TableView::envelope: the SDFE of one general shoulder state from a table's cells (thesis 5.2.2,
+/// tables/README.md, "One cell"; heights between rows blended linearly).
+#include "strideplan/table.hpp"
+
+#include <cmath>
+
+#include "detail/table_layout.hpp"
+
+namespace strideplan {
+
+Status TableView::envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax, Scalar ay,
+                           Envelope& out) const noexcept {
+  using namespace detail;  // CellCoeff names
+  HeightBlend hb;
+  const Status st = locate_height(height, hb);
+  if (st != Status::Ok) return st;
+  if (i < 0 || i >= n_positions_) return Status::ErrorInvalidArgument;
+  if (!std::isfinite(vx) || !std::isfinite(vy) || !std::isfinite(ax) || !std::isfinite(ay)) {
+    return Status::ErrorInvalidArgument;
+  }
+  out = Envelope{};
+  out.ts_max = ts_max_;
+  out.tk_max = tk_max_;
+  out.mu = mu_;
+  const bool on_row = hb.w == 0.0;
+  out.valid = valid(hb.row, i) && (on_row || valid(hb.row + 1, i));
+  if (!out.valid) return Status::Ok;
+  const Scalar* c0 = cell(hb.row, i);
+  const Scalar* c1 = on_row ? c0 : cell(hb.row + 1, i);
+  const Scalar w = hb.w;
+  const auto coef = [&](int k) noexcept { return (1.0 - w) * c0[k] + w * c1[k]; };
+  const auto point = [&](int p0, int pxx, int pxy, int pyy, int pax, int pay, int comp) noexcept {
+    return coef(p0 + comp) + coef(pxx + comp) * vx * vx + coef(pxy + comp) * vx * vy +
+           coef(pyy + comp) * vy * vy + coef(pax + comp) * ax + coef(pay + comp) * ay;
+  };
+  for (int comp = 0; comp < 2; ++comp) {
+    out.F_za[comp] = point(kFzaP0x, kFzaPxxX, kFzaPxyX, kFzaPyyX, kFzaPaxX, kFzaPayX, comp);
+    out.F_zf[comp] = point(kFzfP0x, kFzfPxxX, kFzfPxyX, kFzfPyyX, kFzfPaxX, kFzfPayX, comp);
+  }
+  out.Tinv << coef(kTinv00), coef(kTinv01), coef(kTinv10), coef(kTinv11);
+  out.T << coef(kT00), coef(kT01), coef(kT10), coef(kT11);
+  out.F_10 = out.F_za + out.T.col(0);
+  out.F_01 = out.F_za + out.T.col(1);
+  return Status::Ok;
+}
+
+}  // namespace strideplan
