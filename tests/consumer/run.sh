@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Consumer checks: build cpp/examples/plan_stride.cpp against strideplan
-#   1. installed to a temporary prefix and found with find_package(strideplan CONFIG), and
+# Consumer checks: install strideplan to a temporary prefix, whose include/ must hold exactly the
+# public headers and what they include (the include closure of cpp/include/strideplan/*.hpp),
+# each of which compiles alone with -I<prefix>/include and Eigen; then build
+# cpp/examples/plan_stride.cpp against strideplan
+#   0. with -I<prefix>/include, Eigen and the installed library alone,
+#   1. found with find_package(strideplan CONFIG) in the prefix, and
 #   2. added with add_subdirectory,
 # then run both on a table; and cpp/examples/plan_embedded.cpp with the same table compiled in
 # by strideplan_embed_table(), checked against the file.
@@ -37,6 +41,57 @@ cmake --build "$work/build" -j"$jobs" >"$work/build.log"
 cmake --install "$work/build" >"$work/install.log"
 test -f "$work/prefix/include/strideplan/strideplan.hpp"
 test -f "$work/prefix/include/strideplan/version.hpp"
+
+echo "== the installed headers are the public ones and what they include, no more"
+# The closure of the public headers (cpp/include/strideplan/*.hpp and the generated version.hpp)
+# under their "strideplan/..." includes, from the sources, against what the prefix holds.
+closure=$(mktemp "${TMPDIR:-/tmp}/strideplan-closure.XXXXXX")
+todo=$(cd "$repo/cpp/include" && ls strideplan/*.hpp)
+: >"$closure"
+while [[ -n "$todo" ]]; do
+  next=
+  for h in $todo; do
+    grep -qxF "$h" "$closure" && continue
+    echo "$h" >>"$closure"
+    src=$repo/cpp/include/$h
+    [[ -f "$src" ]] || continue # version.hpp: generated, includes nothing of strideplan
+    next+=" $(sed -n 's|^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]\(strideplan/[^>"]*\)[>"].*|\1|p' "$src")"
+  done
+  todo=$next
+done
+echo strideplan/version.hpp >>"$closure"
+sort -u "$closure" -o "$closure"
+(cd "$work/prefix/include" && find . -type f | sed 's|^\./||' | sort) >"$work/installed-headers.txt"
+if ! diff -u "$closure" "$work/installed-headers.txt"; then
+  echo "installed headers (+) differ from the public headers' include closure (-)" >&2
+  rm -f "$closure"
+  exit 1
+fi
+rm -f "$closure"
+echo "$(wc -l <"$work/installed-headers.txt") headers: $(tr '\n' ' ' <"$work/installed-headers.txt")"
+
+echo "== a consumer built with -I<prefix>/include and Eigen alone"
+# Each public header compiles on its own, and plan_stride.cpp links the installed library: no
+# header reaches back into the source tree.
+eigen=
+for d in ${prefix_path//;/ } /usr /usr/local; do
+  if [[ -f "$d/include/eigen3/Eigen/Core" ]]; then
+    eigen=$d/include/eigen3
+    break
+  fi
+done
+[[ -n "$eigen" ]] || { echo "no Eigen (include/eigen3/Eigen/Core) under CMAKE_PREFIX_PATH or /usr" >&2; exit 1; }
+lib=$(find "$work/prefix" -name 'libstrideplan.a' -o -name 'libstrideplan.so' | head -n 1)
+[[ -n "$lib" ]] || { echo "no libstrideplan under $work/prefix" >&2; exit 1; }
+mkdir -p "$work/bare"
+for h in $(cd "$work/prefix/include" && ls strideplan/*.hpp); do
+  printf '#include <%s>\n#include <%s>\n' "$h" "$h" >"$work/bare/one.cpp" # twice: include guards
+  "${CXX:-c++}" -std=c++17 -Wall -Wextra -Werror -fsyntax-only -I"$work/prefix/include" \
+    -isystem "$eigen" "$work/bare/one.cpp"
+done
+"${CXX:-c++}" -std=c++17 -O2 -I"$work/prefix/include" -isystem "$eigen" \
+  -o "$work/bare/plan_stride" "$repo/cpp/examples/plan_stride.cpp" "$lib"
+"$work/bare/plan_stride" "$table"
 
 echo "== consumer 1: find_package(strideplan CONFIG)"
 cmake -S "$repo/tests/consumer/find_package" -B "$work/fp" -DCMAKE_BUILD_TYPE=Release \
