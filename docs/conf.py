@@ -79,8 +79,8 @@ nitpick_ignore_regex = [
     ("cpp:identifier", r"Eigen(::.*)?|\w+::(Zero|Identity)"),
     # The namespace in qualified C++ names: Sphinx's C++ domain has no entry for a namespace.
     ("cpp:identifier", r"strideplan"),
-    # strideplan::detail, left out of the docs (Doxyfile EXCLUDE_SYMBOLS), in the signature of
-    # supply_bounds, which hands the planner its interval constants.
+    # strideplan::detail, left out of the docs (Doxyfile EXCLUDE_SYMBOLS), where a public header
+    # names it (its friend declarations, the envelope test's lane template).
     ("cpp:identifier", r"detail(::\w+)?"),
 ]
 
