@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
+from .chain import GRAVITY
 from .envelope import (
     TORQUE_LIMIT_RANGE,
     Envelope,
@@ -114,7 +115,7 @@ class Table:
     valid: NDArray[np.bool_]
     coeffs: FloatArray
     leg_json: bytes
-    gravity: float = 9.81
+    gravity: float = GRAVITY
     _leg: list[Leg] = field(default_factory=list, repr=False)
     # The table loaded in the C++ core (_core_table), made on first use; not an init field, so
     # dataclasses.replace() gives the new table its own.

@@ -9,7 +9,7 @@ import math
 import mujoco  # a test dependency: a missing engine must fail the suite, never skip it
 import numpy as np
 import pytest
-import reference_table as ref
+from reference import table as ref
 
 import strideplan as sp
 from strideplan import _core

@@ -1,6 +1,6 @@
 """Same bytes, same verdict: the C++ reader (``strideplan::load_table_from_memory`` and
 ``strideplan::load_table``, which ``strideplan.Table.from_bytes`` and ``strideplan.load_table``
-call) and an independent numpy reader (``reference_table.parse``, tests only) judge >= 10,000
+call) and an independent numpy reader (``reference.table.parse``, tests only) judge >= 10,000
 mutated tables alike, and read the same arrays from the tables both accept. Both follow the
 numbered checks of tables/README.md; the reference's exception maps to the C++ status by
 ``strideplan.errors`` (its class must be exactly the status's class), and so must the one the
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import reference_table as ref
+from reference import table as ref
 
 import strideplan as sp
 from strideplan import _core

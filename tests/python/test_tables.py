@@ -3,7 +3,7 @@
 References: the direct dynamics (``leg.envelope``, itself checked against Pinocchio in
 test_dynamics.py) for the exact-in-v^2 claim; zlib's CRC-32 and the documented layout
 (tables/README.md) for the format; the shipped MANIFEST.json for reproducibility; the numpy
-height blend, SDFE points and membership test of ``reference_table`` for the C++ core's, which
+height blend, SDFE points and membership test of ``reference.table`` for the C++ core's, which
 the package's ``Table`` and ``Envelope`` answer with.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import reference_table as ref
+from reference import table as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

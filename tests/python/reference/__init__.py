@@ -8,6 +8,9 @@
   :func:`strideplan.tabulate`.
 * :mod:`~reference.forcemap`: brute-force weighted force map counts (thesis 5.1); the
   reference of :func:`strideplan.forcemap.count_forces`.
+* :mod:`~reference.table`: the ``.sptable`` reader, the height blend, a cell's SDFE points, the
+  point-in-SDFE test and margins, a supply's torque interval; the reference of the C++ core's,
+  which the library calls for all of them.
 
 They are written for clarity, not speed. They live with the tests, outside the installed package,
 which calls the compiled core and never imports them: the tests import them as ``reference``
