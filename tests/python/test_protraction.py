@@ -178,10 +178,11 @@ def test_bang_bang_as_w_goes_to_zero() -> None:
 def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
     from strideplan.cli import protraction as cli_protraction
 
-    for suffix in (".png", ".svg", ".pdf"):
-        out = plot_protraction(result, tmp_path / f"swing{suffix}")
-        assert out.stat().st_size > 1000
-    svg = (tmp_path / "swing.svg").read_text()
+    # SVG here, PNG through the CLI below; the three formats are the save every figure shares
+    # (test_cli.py::test_every_figure_type).
+    out = plot_protraction(result, tmp_path / "swing.svg")
+    assert out.stat().st_size > 1000
+    svg = out.read_text()
     for gid in ("swing_time_colorbar", "swing_pose_0", "torque_limit_shoulder"):
         assert f'id="{gid}"' in svg, gid  # the time key, the poses, the limits in the legend
     parser = argparse.ArgumentParser()
@@ -202,7 +203,7 @@ def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
         ]
     )
     assert args.func(args) == 0
-    assert png.exists()
+    assert png.stat().st_size > 1000
     bad = parser.parse_args(["protraction", "--seeds", "1", "--w", "-1", "--no-progress"])
     assert bad.func(bad) == 2
 
