@@ -783,10 +783,11 @@ def test_first_chunks_are_small() -> None:
 
 
 # ----------------------------------------------------------------------------- Ctrl-C, dashboard
+#: About 2 s of work for two workers after the first chunk: the interrupt lands mid-sweep.
 INTERRUPT_CONFIG = """
 [sweep]
 sampling = "sobol"
-n = 128
+n = 256
 [parameters]
 point_mass = [0.0, 0.2]
 "gear.knee" = [5.8, 9.0]
@@ -845,11 +846,11 @@ def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(
     assert len(text.strip().splitlines()) <= 2, text
     assert "interrupted" in text
     done = sweep.execution.read_hashes(out)
-    assert 0 < len(done) < 128
+    assert 0 < len(done) < 256
     code, rerun, err = _run(capsys, [*cmd[3:], "--serial"])
     assert code == 0, err
-    assert f"designs: 128 ({len(done)} already written, {128 - len(done)} computed" in rerun
-    assert len(sweep.read_results(out)) == 128
+    assert f"designs: 256 ({len(done)} already written, {256 - len(done)} computed" in rerun
+    assert len(sweep.read_results(out)) == 256
 
 
 def _listening(port: int) -> set[str]:
