@@ -11,9 +11,10 @@ controller (:mod:`strideplan.constraints`).
 
 from __future__ import annotations
 
+import copy
 import operator
 import os
-from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, NoReturn, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -53,70 +54,103 @@ class _TableBytes(Protocol):
     def to_bytes(self) -> bytes: ...
 
 
-class _PlanFields(NamedTuple):
+class Plan:
+    """One planned stride, made by :meth:`Planner.plan`; immutable (assigning an attribute raises
+    AttributeError).
+
+    A plan compares equal only to itself (its arrays have no single truth value to compare by)
+    and is hashable. ``copy.copy`` gives the plan itself, ``copy.deepcopy`` a plan with copies of
+    the arrays made by the same planner; a plan cannot be pickled (it holds its planner, whose
+    C++ table is not picklable): pickle the attributes you need.
+    """
+
+    # Public attributes and internals are slots, each with its docstring.
+    __slots__ = {  # noqa: RUF023  # in the documented order (help(), the API page)
+        "feasible": "Some touchdown keeps every force sample inside its SDFE.",
+        "touchdown": "Index ``k`` into the table's x grid of the chosen touchdown, or None.",
+        "touchdown_x": (
+            "Shoulder position at touchdown ``x_k`` [m] (shoulder relative to the foot), or None."
+        ),
+        "torques": (
+            "(s, 2) actuator torques (shoulder, knee) of the chosen stride [N m], or None."
+        ),
+        "effort": (
+            "The thesis's summed ``e`` of the chosen stride (5.2.3), "
+            "``e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2`` per sample: 1 at zero torque, 0 with "
+            "both torques at their limits, so a larger effort means less torque and the planner "
+            "picks the feasible touchdown of largest effort; or None."
+        ),
+        "margins": "(s,) signed distance [N] of each sample to its SDFE boundary, or None.",
+        "velocity": "Forward speed planned at [m/s].",
+        "height": "Shoulder height planned at [m].",
+        "dt": "Time between force samples ``dx / v`` [s].",
+        "_capability": (
+            "R once evaluated; before, the bytes of the forces as planned (what it is evaluated "
+            "from on first access); None when planned with capability=False."
+        ),
+        "_codes": "The binding constraints' codes (strideplan::Constraint values), or None.",
+        "_planner": "The Planner that made the plan: constraints(), joint_rates(), lazy R.",
+    }
     feasible: bool
     touchdown: int | None
     touchdown_x: float | None
     torques: NDArray[np.float64] | None
     effort: float | None
-    capability_matrix: NDArray[np.bool_] | None
     margins: NDArray[np.float64] | None
-    binding_codes: bytes | None
     velocity: float
     height: float
     dt: float
-    pending: list[Any] | None
-    planner: Planner | None = None
+    _capability: NDArray[np.bool_] | bytes | None
+    _codes: bytes | None
+    _planner: Planner
 
+    def __init__(self) -> None:
+        raise TypeError("a Plan is made by Planner.plan")
 
-class Plan(_PlanFields):
-    """One planned stride.
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"a Plan is immutable: cannot set {name!r}")
 
-    Attributes:
-        feasible: some touchdown keeps every force sample inside its SDFE.
-        touchdown: index ``k`` into the table's x grid of the chosen touchdown, or None.
-        touchdown_x: shoulder position at touchdown ``x_k`` [m] (shoulder relative to the foot),
-            or None.
-        torques: (s, 2) actuator torques (shoulder, knee) of the chosen stride [N m], or None.
-        effort: the thesis's summed ``e`` of the chosen stride (5.2.3),
-            ``e = 1 - (ts/ts_max)^2/2 - (tk/tk_max)^2/2`` per sample: 1 at zero torque, 0 with
-            both torques at their limits, so a larger effort means less torque and the planner
-            picks the feasible touchdown of largest effort; or None.
-        capability: the (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside
-            the SDFE at ``x_i``). Computed on first access by default (the plan itself uses the
-            early-exit search); None when planned with ``capability=False``.
-        margins: (s,) signed distance [N] of each sample to its SDFE boundary, or None.
-        binding: name of the constraint giving each margin ("shoulder_torque", "knee_torque",
-            "contact", "friction", "load": the names of ``Envelope.margin``), or None.
-        velocity: forward speed planned at [m/s].
-        height: shoulder height planned at [m].
-        dt: time between force samples ``dx / v`` [s].
-    """
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"a Plan is immutable: cannot delete {name!r}")
 
-    # Internal fields: ``capability_matrix`` holds ``R`` once computed; ``pending`` what computes
-    # it on first access (the planner and a copy of the forces), or None; ``binding_codes`` the
-    # binding constraints' codes; ``planner`` the Planner that made the plan (for constraints()).
-    __slots__ = ()
+    def __reduce__(self) -> NoReturn:
+        msg = (
+            "a Plan cannot be pickled: it holds its Planner, whose C++ table is not picklable; "
+            "pickle the attributes you need (e.g. plan.torques)"
+        )
+        raise TypeError(msg)
+
+    def __copy__(self) -> Plan:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Plan:
+        plan: Plan = _new_plan(_PlanBuilder)
+        for name in _PlanBuilder.__slots__:
+            value = getattr(self, name)
+            # The planner is shared, not copied: it holds the loaded C++ table and workspace.
+            setattr(plan, name, value if name == "_planner" else copy.deepcopy(value, memo))
+        plan.__class__ = Plan
+        return plan
 
     @property
     def capability(self) -> NDArray[np.bool_] | None:
-        """The (p, s) boolean capability matrix ``R``, or None (planned with capability=False)."""
-        if self.capability_matrix is not None:
-            return self.capability_matrix
-        pending = self.pending
-        if pending is None:
-            return None
-        if len(pending) == 4:  # planner, forces, height, velocity: evaluate R once
-            planner, forces, h, v = pending
-            pending[:] = [planner._full_capability(forces, h, v)]
-        return pending[0]  # type: ignore[no-any-return]
+        """The (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside the SDFE at
+        ``x_i``). Evaluated on first access by default (the plan itself uses the early-exit
+        search); None when planned with ``capability=False``."""
+        cap = self._capability
+        if type(cap) is bytes:  # the forces as planned: evaluate R once
+            cap = self._planner._full_capability(cap, self.height, self.velocity)
+            object.__setattr__(self, "_capability", cap)
+        return cap  # type: ignore[return-value]  # not bytes: evaluated above
 
     @property
     def binding(self) -> list[str] | None:
-        """Name of the binding constraint of each sample, or None when infeasible."""
-        if self.binding_codes is None:
+        """Name of the constraint giving each margin ("shoulder_torque", "knee_torque",
+        "contact", "friction", "load": the names of ``Envelope.margin``), or None when
+        infeasible."""
+        if self._codes is None:
             return None
-        return [_CONSTRAINTS[c] for c in self.binding_codes]
+        return [_CONSTRAINTS[c] for c in self._codes]
 
     def __repr__(self) -> str:
         if not self.feasible:
@@ -139,7 +173,6 @@ class Plan(_PlanFields):
 
         Raises:
             InfeasiblePlanError: the plan has no feasible touchdown.
-            StrideplanError: the plan was not made by a :class:`Planner`.
         """
         if not self.feasible or self.touchdown is None or self.torques is None:
             msg = (
@@ -148,10 +181,7 @@ class Plan(_PlanFields):
                 "height=..., velocity=...) for a touchdown k of your choice"
             )
             raise InfeasiblePlanError(msg)
-        if self.planner is None:
-            msg = "this Plan was not made by a Planner; use Planner.constraints(k, n_samples, ...)"
-            raise StrideplanError(msg)
-        return self.planner.constraints(
+        return self._planner.constraints(
             self.touchdown, len(self.torques), height=self.height, velocity=self.velocity
         )
 
@@ -165,10 +195,8 @@ class Plan(_PlanFields):
         """
         if not self.feasible or self.touchdown is None or self.torques is None:
             raise InfeasiblePlanError("this plan is infeasible: it has no stride and no rates")
-        if self.planner is None:
-            raise StrideplanError("this Plan was not made by a Planner")
         k = self.touchdown
-        rates = self.planner.joint_rates(height=self.height, velocity=self.velocity)
+        rates = self._planner.joint_rates(height=self.height, velocity=self.velocity)
         return rates[k : k + len(self.torques)]
 
     def required_bus_voltage(self, supply: Supply | None = None) -> float:
@@ -183,9 +211,7 @@ class Plan(_PlanFields):
         """
         from .supply import required_bus_voltage
 
-        sup = supply
-        if sup is None and self.planner is not None:
-            sup = self.planner.supply
+        sup = self._planner.supply if supply is None else supply
         if sup is None:
             raise StrideplanError("give a Supply (the planner has none) to compute a voltage")
         rates = self.joint_rates()
@@ -193,7 +219,23 @@ class Plan(_PlanFields):
         return required_bus_voltage(sup, self.torques, rates)
 
 
-_new_plan = tuple.__new__
+class _PlanBuilder:
+    """A mutable twin of :class:`Plan` (the same slots): :meth:`Planner.plan` fills one with plain
+    attribute stores and makes it a Plan by assigning ``__class__``.
+
+    The form of Plan was chosen by its cost per ``Planner.plan`` call (a 2 us budget over the C++
+    call; bench/README.md): the NamedTuple it replaces (internals as tuple fields) cost ~0.5 us
+    to build; a frozen slotted dataclass ~3 us (its ``__init__`` calls ``object.__setattr__``
+    per field) and slot descriptors' ``__set__`` per field ~1.4 us; twelve plain stores into
+    this twin and one ``__class__`` assignment ~0.5 us, with faster attribute reads than the
+    tuple's.
+    """
+
+    __slots__ = tuple(Plan.__slots__)
+
+
+# object.__new__ skips Plan.__init__, which refuses (a Plan is made by Planner.plan only).
+_new_plan: Any = object.__new__
 
 #: Most force samples a planner may be sized for: far beyond any table's positions (a profile
 #: has at most as many samples as the table has positions), and inside the C++ ``int``.
@@ -489,23 +531,32 @@ class Planner:
                 raise _capacity_error(f.shape[0], self.max_samples, int(self._table.n_positions))
             raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
         if capability is None:
-            cap = None
             # Without the full matrix the binding returns the bytes of ``forces`` (a copy: the
             # caller may reuse the array): what R is evaluated from on first access.
-            pending: list[Any] | None = [self, R, h, v]
+            cap: NDArray[np.bool_] | bytes | None = R
         else:
             cap = R if capability else None
-            pending = None
-        # tuple.__new__ skips the NamedTuple's Python-level __new__ (0.2 us of a 2 us budget).
-        if not feasible:
-            return _new_plan(
-                Plan,
-                (False, None, None, None, None, cap, None, None, v, h, self._dx / v, pending, self),
-            )
-        return _new_plan(
-            Plan,
-            (True, k, x_k, torques, effort, cap, margins, codes, v, h, self._dx / v, pending, self),
-        )
+        # Plain stores into the mutable twin, then the class swap (see _PlanBuilder).
+        plan: Plan = _new_plan(_PlanBuilder)
+        if feasible:
+            plan.feasible = True
+            plan.touchdown = k
+            plan.touchdown_x = x_k
+            plan.torques = torques
+            plan.effort = effort
+            plan.margins = margins
+            plan._codes = codes
+        else:
+            plan.feasible = False
+            plan.touchdown = plan.touchdown_x = plan.effort = None
+            plan.torques = plan.margins = plan._codes = None
+        plan.velocity = v
+        plan.height = h
+        plan.dt = self._dx / v
+        plan._capability = cap
+        plan._planner = self
+        plan.__class__ = Plan
+        return plan
 
     def _full_capability(self, forces: bytes, height: float, velocity: float) -> NDArray[np.bool_]:
         """The full capability matrix of a profile this planner has planned once already."""

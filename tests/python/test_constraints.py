@@ -71,7 +71,8 @@ def test_row_names_are_one_vocabulary():
         "friction",
         "friction",
     )
-    # The same codes as the C++ Constraint enum (Plan.binding_codes) and Envelope.margin's names.
+    # The same codes as the C++ Constraint enum (what Plan.binding names) and Envelope.margin's
+    # names.
     for code, name in zip(ROW_CONSTRAINT_CODES, ROW_CONSTRAINTS, strict=True):
         assert CONSTRAINTS[code] == name
         assert _core.Constraint(code).name.lower() == name.replace("_", "")
@@ -207,9 +208,8 @@ def test_stride_rows_are_the_planners_capability(planner, table):
             np.testing.assert_allclose(sl.min(axis=1), plan.margins, rtol=1e-9, atol=1e-9)
             gap = np.sort(sl, axis=1)
             tie = gap[:, 1] - gap[:, 0] <= 1e-9 * (1 + np.abs(gap[:, 0]))
-            codes = np.frombuffer(plan.binding_codes, dtype=np.int8)
-            got = np.array(ROW_CONSTRAINT_CODES)[r]
-            np.testing.assert_array_equal(got[~tie], codes[~tie])
+            got = np.array(ROW_CONSTRAINTS)[r]
+            np.testing.assert_array_equal(got[~tie], np.array(plan.binding)[~tie])
     assert checked >= 1000
     assert feasible >= 10
 

@@ -12,7 +12,9 @@ of them, the same ones every run (tests/python/conftest.py).
 
 from __future__ import annotations
 
+import copy
 import itertools
+import pickle
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,7 +177,8 @@ def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -
     assert len(plan.binding) == s
     assert set(plan.binding) <= {"shoulder_torque", "knee_torque", "contact", "friction"}
     # one vocabulary: the C++ enumerator of each code, in snake_case, is the Python name
-    for code, name in zip(plan.binding_codes, plan.binding, strict=True):
+    # (plan._codes: the codes the binding returned, private; read here to check their names)
+    for code, name in zip(plan._codes, plan.binding, strict=True):
         camel = "".join(w.capitalize() for w in name.split("_"))
         assert _core.Constraint(code).name == camel
 
@@ -291,13 +294,78 @@ def test_plan_fields(planner, table):
         plan.touchdown = 3  # frozen
 
 
+PUBLIC = {
+    "feasible",
+    "touchdown",
+    "touchdown_x",
+    "torques",
+    "effort",
+    "capability",
+    "margins",
+    "binding",
+    "velocity",
+    "height",
+    "dt",
+    "constraints",
+    "joint_rates",
+    "required_bus_voltage",
+}
+
+
+def test_plan_exposes_only_its_documented_attributes(planner):
+    plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    assert {n for n in dir(plan) if not n.startswith("_")} == PUBLIC
+    assert not hasattr(plan, "__dict__")  # no attributes beyond the slots
+    with pytest.raises(TypeError):
+        iter(plan)  # not a tuple: no internals through indexing or unpacking
+    with pytest.raises(TypeError, match=r"Planner\.plan"):
+        Plan()
+
+
+def test_plan_is_immutable(planner):
+    plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    for name in (*sorted(PUBLIC), "_capability", "_codes", "_planner", "__class__", "extra"):
+        with pytest.raises(AttributeError, match="immutable"):
+            setattr(plan, name, None)
+        with pytest.raises(AttributeError, match="immutable"):
+            delattr(plan, name)
+    assert plan.touchdown is not None
+    assert plan.capability is not None  # the lazy matrix still evaluates
+
+
+def test_plan_copies_compare_and_pickle(planner):
+    plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    again = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    assert copy.copy(plan) is plan  # immutable: a copy is the plan itself
+    assert plan == copy.copy(plan)
+    assert plan != again  # equal only to itself: arrays have no single truth value
+    assert len({plan, again, copy.copy(plan)}) == 2  # hashable
+    deep = copy.deepcopy(plan)
+    assert type(deep) is Plan
+    assert deep is not plan
+    assert deep.torques is not plan.torques
+    np.testing.assert_array_equal(deep.torques, plan.torques)
+    np.testing.assert_array_equal(deep.margins, plan.margins)
+    assert (deep.touchdown, deep.effort, deep.binding) == (
+        plan.touchdown,
+        plan.effort,
+        plan.binding,
+    )
+    np.testing.assert_array_equal(deep.capability, plan.capability)  # evaluated in the copy
+    np.testing.assert_array_equal(deep.constraints().b, plan.constraints().b)  # same planner
+    with pytest.raises(AttributeError, match="immutable"):
+        deep.touchdown = 0
+    with pytest.raises(TypeError, match="pickle the attributes"):
+        pickle.dumps(plan)
+
+
 def test_capability_is_evaluated_on_first_access(planner):
     """The default plan takes the early-exit search; R comes on first access, once, from the
     forces as they were planned (the caller may reuse the array), equal to the eager one."""
     forces = _parabola(20, 100.0)
     lazy = planner.plan(forces, height=0.45, velocity=2.0)
     eager = planner.plan(forces, height=0.45, velocity=2.0, capability=True)
-    assert lazy.capability_matrix is None  # not evaluated yet
+    assert type(lazy._capability) is bytes  # not evaluated yet: the forces R comes from
     kept = forces.copy()
     forces[:] = 1e6  # the caller reuses its buffer
     planner.plan(forces, height=0.45, velocity=2.0)  # and the planner plans something else

@@ -54,7 +54,7 @@ def _fields(plan: sp.Plan) -> tuple[object, ...]:
         plan.effort,
         None if plan.torques is None else plan.torques.tobytes(),
         None if plan.margins is None else plan.margins.tobytes(),
-        plan.binding_codes,
+        plan.binding,
         None if cap is None else cap.tobytes(),
     )
 

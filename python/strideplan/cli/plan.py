@@ -191,7 +191,11 @@ def demand_profile(
 
 
 def _print_plan(
-    plan: Any, table: Any, forces: NDArray[np.float64], load_limit: float | None = None
+    plan: Any,
+    table: Any,
+    forces: NDArray[np.float64],
+    planner: Any,
+    load_limit: float | None = None,
 ) -> None:
     print(f"table   : {table}")
     if load_limit is not None:
@@ -202,7 +206,7 @@ def _print_plan(
     )
     if not plan.feasible:
         print("result  : INFEASIBLE - no touchdown keeps every sample inside its envelope")
-        fail = first_failure(plan, forces)
+        fail = first_failure(plan, forces, planner)
         if fail is not None:
             k, j = fail["touchdown"], fail["sample"]
             held = f"holds samples 0..{j - 1} of {forces.shape[0]}" if j else "holds no sample"
@@ -246,10 +250,10 @@ def _print_plan(
     )
 
 
-def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | None:
+def first_failure(plan: Any, forces: NDArray[np.float64], planner: Any) -> dict[str, Any] | None:
     """Why an infeasible plan failed: the touchdown closest to feasible and the constraint its
-    first failing sample breaks, or None (a feasible plan, or one without a planner or
-    capability matrix).
+    first failing sample breaks, or None (a feasible plan, or one planned without a capability
+    matrix); ``planner`` is the :class:`strideplan.Planner` that made ``plan``.
 
     The closest touchdown holds the most leading samples (row run of the capability matrix
     ``R``); among ties, the one whose next sample is least outside its envelope. The constraint
@@ -261,7 +265,7 @@ def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | No
         ``{"touchdown", "touchdown_x", "sample", "constraint", "margin"}``.
     """
     cap = plan.capability
-    if plan.feasible or cap is None or plan.planner is None:
+    if plan.feasible or cap is None:
         return None
     s = forces.shape[0]
     starts = range(cap.shape[0] - s + 1)
@@ -269,7 +273,7 @@ def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | No
     most = max(held)
     best: dict[str, Any] | None = None
     for k in (k for k in starts if held[k] == most):
-        a, b = plan.planner.constraints(k, s, height=plan.height, velocity=plan.velocity)
+        a, b = planner.constraints(k, s, height=plan.height, velocity=plan.velocity)
         j = most
         norms = np.linalg.norm(a[j], axis=1)
         if not np.any(norms):
@@ -282,7 +286,7 @@ def first_failure(plan: Any, forces: NDArray[np.float64]) -> dict[str, Any] | No
             names = (*ROW_CONSTRAINTS, "load")  # a load limit adds the row "load" last
             margin, name = -float(dist[r]), names[r]
         if best is None or margin > best["margin"]:
-            x = float(plan.planner.x[k])
+            x = float(planner.x[k])
             best = {
                 "touchdown": k,
                 "touchdown_x": x,
@@ -341,11 +345,11 @@ def run(args: argparse.Namespace) -> int:
             "torques": None if plan.torques is None else plan.torques.tolist(),
             "margins": None if plan.margins is None else plan.margins.tolist(),
             "binding": plan.binding,
-            "first_failure": _json_failure(first_failure(plan, forces)),
+            "first_failure": _json_failure(first_failure(plan, forces, planner)),
         }
         print_json(out)
     else:
-        _print_plan(plan, table, forces, args.load_limit)
+        _print_plan(plan, table, forces, planner, args.load_limit)
     if plot is not None:
         from ..plot import plot_plan
 
