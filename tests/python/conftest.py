@@ -24,6 +24,17 @@ settings.register_profile("large", max_examples=1000, derandomize=False, print_b
 settings.load_profile(os.environ.get("STRIDEPLAN_HYPOTHESIS_PROFILE", "default"))
 
 
+def pytest_report_header(config: pytest.Config) -> str:
+    """The run's header names the Hypothesis profile (a nightly log shows which one ran)."""
+    name = config.getoption("hypothesis_profile", None) or os.environ.get(
+        "STRIDEPLAN_HYPOTHESIS_PROFILE", "default"
+    )
+    now = settings.default
+    return (
+        f"hypothesis profile: {name} ({now.max_examples} examples, derandomize={now.derandomize})"
+    )
+
+
 def examples(large: int, profile: str | None = None) -> int:
     """The number of cases for a test that runs ``large`` of them under the ``large`` profile,
     scaled by the examples of ``profile`` (the loaded one when None): a tenth by default."""
