@@ -49,16 +49,16 @@ struct ScanResult {
 inline constexpr int kBandDoublesPerBlock = 12;
 
 /// Signature shared by the kernels. `stride_maps`: the maps of this call (detail/stride_map.hpp)
-/// at positions 0..p-1, four at a time, into `out` = a00 a01 a10 a11 c0 c1 zx zy (arrays padded
-/// to a multiple of 4); `lo` is row r's planner layout (array a at lo + a stride), `hi` row
-/// r + 1's, or null on a row, where only c0 c1 zx zy are written (A is the table's own arrays).
-/// `torque_boxes`: the torque intervals under the supply limit at each position (same rows),
-/// into `out` = ts_lo ts_hi tk_lo tk_hi.
-/// `load_forces`: forces (s rows `stride` apart) into fx, fy (padded with 4 zeros); false if one
-/// is not finite, else `peak` = the first sample of largest |F|.
-/// The band search of the diagonals: the samples are tested `peak` first, then the others in
-/// order; `band` and `live` are the workspace for ceil((p - s + 1) / 4) blocks; when `passed`
-/// is not null it gets, per touchdown, the samples passed in that order (CapabilityLayout::Band).
+/// at positions 0..p-1, four at a time with vector registers (one without), into `out` = a00 a01
+/// a10 a11 c0 c1 zx zy (arrays padded to a multiple of 4); `lo` is row r's planner layout (array a
+/// at lo + a stride), `hi` row r + 1's, or null on a row, where only c0 c1 zx zy are written (A is
+/// the table's own arrays). `torque_boxes`: the torque intervals under the supply limit at each
+/// position (same rows), into `out` = ts_lo ts_hi tk_lo tk_hi. `load_forces`: forces (s rows
+/// `stride` apart) into fx, fy (padded with 4 zeros); false if one is not finite, else `peak` = the
+/// first sample of largest |F|. The band search of the diagonals: the samples are tested `peak`
+/// first, then the others in order; `band` and `live` are the workspace for ceil((p - s + 1) / 4)
+/// blocks; when `passed` is not null it gets, per touchdown, the samples passed in that order
+/// (CapabilityLayout::Band).
 #define STRIDEPLAN_KERNEL_DECLS                                                                    \
   ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L, \
                   std::int32_t* passed, int peak, Scalar* band, int* live) noexcept;               \

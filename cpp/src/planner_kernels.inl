@@ -15,6 +15,24 @@
 namespace strideplan::detail::STRIDEPLAN_KERNEL_NS {
 namespace {
 
+// The lanes of the map loops (stride_maps, torque_boxes): four positions per vector where the
+// ISA has vector registers (x86-64's SSE2 and AVX, NEON), one position per step elsewhere (e.g.
+// Cortex-M7, where four lanes are four times the code for no speed). The same expressions either
+// way (detail/stride_map.hpp), so the same bits.
+#if defined(__SSE2__) || defined(__ARM_NEON)
+using MapLane = V4;
+constexpr int kMapWidth = 4;
+inline MapLane map_load(const Scalar* p) noexcept { return detail::load4(p); }
+inline MapLane map_splat(Scalar x) noexcept { return detail::splat(x); }
+inline void map_store(Scalar* dst, MapLane x) noexcept { std::memcpy(dst, &x, sizeof x); }
+#else
+using MapLane = Scalar;
+constexpr int kMapWidth = 1;
+inline MapLane map_load(const Scalar* p) noexcept { return *p; }
+inline MapLane map_splat(Scalar x) noexcept { return x; }
+inline void map_store(Scalar* dst, MapLane x) noexcept { *dst = x; }
+#endif
+
 // The point-in-SDFE test of thesis 5.2.3 on four lanes: the maps' torque coordinates
 // tau = A F + c (the six multiplications), then detail::sdfe_inside (torque box, contact,
 // friction, structural load). The row fill and the band search differ only in which operand is
@@ -191,10 +209,7 @@ ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, 
 
 void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
                  Scalar v2, Scalar* const* out, int p) noexcept {
-  // detail/stride_map.hpp four positions at a time (Planner::constraints: one at a time).
-  using detail::load4;
-  using detail::splat;
-  const auto put = [](Scalar* dst, V4 x) noexcept { std::memcpy(dst, &x, sizeof x); };
+  // detail/stride_map.hpp kMapWidth positions at a time (Planner::constraints: one at a time).
   Scalar* const a00 = out[0];
   Scalar* const a01 = out[1];
   Scalar* const a10 = out[2];
@@ -203,37 +218,37 @@ void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar 
   Scalar* const c1 = out[5];
   Scalar* const zx = out[6];
   Scalar* const zy = out[7];
-  const V4 vv2 = splat(v2);
+  const MapLane vv2 = map_splat(v2);
   if (hi == nullptr) {
-    for (int i = 0; i < p; i += 4) {
+    for (int i = 0; i < p; i += kMapWidth) {
       const auto at = [&](int a) noexcept {
-        return load4(lo + static_cast<std::size_t>(a) * stride + i);
+        return map_load(lo + static_cast<std::size_t>(a) * stride + i);
       };
-      const StrideMap<V4> m = stride_map_on_row(at, vv2);
-      put(c0 + i, m.c0);
-      put(c1 + i, m.c1);
-      put(zx + i, m.zx);
-      put(zy + i, m.zy);
+      const StrideMap<MapLane> m = stride_map_on_row(at, vv2);
+      map_store(c0 + i, m.c0);
+      map_store(c1 + i, m.c1);
+      map_store(zx + i, m.zx);
+      map_store(zy + i, m.zy);
     }
     return;
   }
-  const V4 vwa = splat(wa), vwb = splat(wb);
-  for (int i = 0; i < p; i += 4) {
+  const MapLane vwa = map_splat(wa), vwb = map_splat(wb);
+  for (int i = 0; i < p; i += kMapWidth) {
     const auto at_lo = [&](int a) noexcept {
-      return load4(lo + static_cast<std::size_t>(a) * stride + i);
+      return map_load(lo + static_cast<std::size_t>(a) * stride + i);
     };
     const auto at_hi = [&](int a) noexcept {
-      return load4(hi + static_cast<std::size_t>(a) * stride + i);
+      return map_load(hi + static_cast<std::size_t>(a) * stride + i);
     };
-    const StrideMap<V4> m = stride_map_between(at_lo, at_hi, vwa, vwb, vv2);
-    put(a00 + i, m.a00);
-    put(a01 + i, m.a01);
-    put(a10 + i, m.a10);
-    put(a11 + i, m.a11);
-    put(c0 + i, m.c0);
-    put(c1 + i, m.c1);
-    put(zx + i, m.zx);
-    put(zy + i, m.zy);
+    const StrideMap<MapLane> m = stride_map_between(at_lo, at_hi, vwa, vwb, vv2);
+    map_store(a00 + i, m.a00);
+    map_store(a01 + i, m.a01);
+    map_store(a10 + i, m.a10);
+    map_store(a11 + i, m.a11);
+    map_store(c0 + i, m.c0);
+    map_store(c1 + i, m.c1);
+    map_store(zx + i, m.zx);
+    map_store(zy + i, m.zy);
   }
 }
 
@@ -374,26 +389,24 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
                   Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max,
                   Scalar tk_max, Scalar* const* out, int p) noexcept {
-  // detail/stride_map.hpp's rate_interval four positions at a time (Planner::constraints: one),
-  // one actuator per loop (its constants stay in registers).
-  using detail::load4;
-  using detail::splat;
-  const V4 vv = splat(v), vwa = splat(wa), vwb = splat(wb);
+  // detail/stride_map.hpp's rate_interval kMapWidth positions at a time (Planner::constraints:
+  // one), one actuator per loop (its constants stay in registers).
+  const MapLane vv = map_splat(v), vwa = map_splat(wa), vwb = map_splat(wb);
   const auto actuator = [&](int rate, const DriveBounds& d, Scalar tau_max, Scalar* __restrict i_lo,
                             Scalar* __restrict i_hi) noexcept {
-    const V4 tmax = splat(tau_max);
-    for (int i = 0; i < p; i += 4) {
+    const MapLane tmax = map_splat(tau_max);
+    for (int i = 0; i < p; i += kMapWidth) {
       const auto at_lo = [&](int a) noexcept {
-        return load4(lo + static_cast<std::size_t>(a) * stride + i);
+        return map_load(lo + static_cast<std::size_t>(a) * stride + i);
       };
       const auto at_hi = [&](int a) noexcept {
-        return load4(hi + static_cast<std::size_t>(a) * stride + i);
+        return map_load(hi + static_cast<std::size_t>(a) * stride + i);
       };
-      const V4 g = hi == nullptr ? at_lo(rate) : blend_rows(at_lo, at_hi, vwa, vwb, rate);
-      V4 l, h;
+      const MapLane g = hi == nullptr ? at_lo(rate) : blend_rows(at_lo, at_hi, vwa, vwb, rate);
+      MapLane l, h;
       rate_interval(d, tmax, g, vv, l, h);
-      std::memcpy(i_lo + i, &l, sizeof l);
-      std::memcpy(i_hi + i, &h, sizeof h);
+      map_store(i_lo + i, l);
+      map_store(i_hi + i, h);
     }
   };
   actuator(kRowRateS, shoulder, ts_max, out[0], out[1]);
