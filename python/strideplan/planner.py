@@ -219,17 +219,14 @@ class Plan:
         return required_bus_voltage(sup, self.torques, rates)
 
 
+# Why this form (bench/README.md has the figures): built per plan, a NamedTuple takes 0.34 us
+# but exposes every field by index, a frozen slotted dataclass 1.9 us (its __init__ calls
+# object.__setattr__ per field), the slot descriptors' __set__ per field 0.95 us; twelve plain
+# stores into this twin and one __class__ assignment take 0.40 us: Planner.plan stays at the
+# NamedTuple's 2.0 us (budget: 2 us over the C++ call) and attributes read in 10 ns, not 25.
 class _PlanBuilder:
     """A mutable twin of :class:`Plan` (the same slots): :meth:`Planner.plan` fills one with plain
-    attribute stores and makes it a Plan by assigning ``__class__``.
-
-    The form of Plan was chosen by its cost per ``Planner.plan`` call (a 2 us budget over the C++
-    call; bench/README.md): the NamedTuple it replaces (internals as tuple fields) cost ~0.5 us
-    to build; a frozen slotted dataclass ~3 us (its ``__init__`` calls ``object.__setattr__``
-    per field) and slot descriptors' ``__set__`` per field ~1.4 us; twelve plain stores into
-    this twin and one ``__class__`` assignment ~0.5 us, with faster attribute reads than the
-    tuple's.
-    """
+    attribute stores and makes it a Plan by assigning ``__class__``."""
 
     __slots__ = tuple(Plan.__slots__)
 
