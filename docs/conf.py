@@ -98,8 +98,7 @@ autodoc_default_options = {"show-inheritance": True}
 autodoc_typehints = "signature"
 autosummary_generate = False
 
-# Classes whose constructor is not API: a Plan comes from Planner.plan, and its tuple fields include
-# the internal ones (the lazy capability matrix, the planner it was made by).
+# Classes whose constructor is not API: a Plan comes from Planner.plan (its __init__ refuses).
 NO_SIGNATURE = {"strideplan.planner.Plan"}
 
 # C++ API: Doxygen XML of the public headers, rendered by breathe.
@@ -237,19 +236,6 @@ def _field_owner(path: str) -> type | None:
     return owner if attr in fields else None
 
 
-def _public_bases(
-    app: Sphinx, name: str, obj: type, options: dict[str, Any], bases: list[type]
-) -> None:
-    """Show a private base class (``_PlanFields``) as the public classes it derives from."""
-    del app, name, obj, options
-    i = 0
-    while i < len(bases):
-        if bases[i].__name__.startswith("_"):
-            bases[i : i + 1] = [b for b in bases[i].__bases__ if b is not object]
-        else:
-            i += 1
-
-
 class _Factory:
     """A dataclass field's default made by its factory, shown as the call (``list()``)."""
 
@@ -321,5 +307,4 @@ def _napoleon_without_inline_types(app: Sphinx) -> None:
 def setup(app: Sphinx) -> None:
     _napoleon_without_inline_types(app)
     app.connect("missing-reference", _resolve_import_path)
-    app.connect("autodoc-process-bases", _public_bases)
     app.connect("autodoc-process-signature", _class_signature)
