@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from reference import table as ref
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from reference import table as ref
 
 import strideplan as sp
 from strideplan import errors
