@@ -28,7 +28,7 @@ using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 /// Shape of a batch of n forces F (n, 2) in their states F_zf, F_za (m, 2), Tinv (m, 2, 2), with
 /// m == n (a state per force) or m == 1 (one state for every force); ValueError otherwise.
 struct Batch {
-  py::ssize_t n;  ///< forces
+  py::ssize_t n;     ///< forces
   py::ssize_t step;  ///< 1: state j for force j; 0: state 0 for every force
   /// Row of the state (or interval) of force j.
   [[nodiscard]] py::ssize_t row(py::ssize_t j) const noexcept { return j * step; }
@@ -133,13 +133,13 @@ void bind_envelope(py::module_& m) {
   m.def(
       "sdfe_contains",
       [](const Doubles& F, const Doubles& F_zf, const Doubles& F_za, const Doubles& Tinv,
-         double ts_max, double tk_max, double mu, double load_max,
-         const std::optional<Doubles>& lo, const std::optional<Doubles>& hi) {
+         double ts_max, double tk_max, double mu, double load_max, const std::optional<Doubles>& lo,
+         const std::optional<Doubles>& hi) {
         const Batch b = batch_of(F, F_zf, F_za, Tinv);
         const py::ssize_t m = Tinv.shape(0);
         if (lo.has_value() != hi.has_value() ||
-            (lo && (lo->ndim() != 2 || lo->shape(0) != m || lo->shape(1) != 2 ||
-                    hi->ndim() != 2 || hi->shape(0) != m || hi->shape(1) != 2))) {
+            (lo && (lo->ndim() != 2 || lo->shape(0) != m || lo->shape(1) != 2 || hi->ndim() != 2 ||
+                    hi->shape(0) != m || hi->shape(1) != 2))) {
           throw py::value_error("lo and hi must both be given, each of shape (m, 2) as F_zf");
         }
         const py::ssize_t n = b.n;
@@ -161,9 +161,9 @@ void bind_envelope(py::module_& m) {
             // The supply limit's asymmetric torque box, the planner's test of it.
             const Vec2 tau = e.torques(Fj);
             const Vec2 d = Fj - e.F_zf;
-            out[j] = strideplan::detail::sdfe_inside_interval(
-                tau.x(), tau.y(), d.x(), d.y(), l[2 * r], h[2 * r], l[2 * r + 1], h[2 * r + 1],
-                mu, load_max);
+            out[j] = strideplan::detail::sdfe_inside_interval(tau.x(), tau.y(), d.x(), d.y(),
+                                                              l[2 * r], h[2 * r], l[2 * r + 1],
+                                                              h[2 * r + 1], mu, load_max);
           }
         }
         return inside;
@@ -190,8 +190,8 @@ void bind_envelope(py::module_& m) {
           py::gil_scoped_release release;
           for (py::ssize_t j = 0; j < n; ++j) {
             Constraint c = Constraint::Unreachable;
-            mg[j] = state(zf, za, ti, b.row(j), ts_max, tk_max, mu, load_max)
-                        .margin(force(f, j), &c);
+            mg[j] =
+                state(zf, za, ti, b.row(j), ts_max, tk_max, mu, load_max).margin(force(f, j), &c);
             code[j] = static_cast<std::int8_t>(c);
           }
         }

@@ -146,8 +146,8 @@ void bind_table(py::module_& m) {
           "joint_rates",
           [](const EnvelopeTable& t, double height, double velocity) {
             HeightBlend hb;
-            Status st = t.has_joint_rates() ? t.locate_height(height, hb)
-                                            : Status::ErrorTableNoJointRates;
+            Status st =
+                t.has_joint_rates() ? t.locate_height(height, hb) : Status::ErrorTableNoJointRates;
             const int p = st == Status::Ok ? t.n_positions() : 0;
             py::array_t<double> rates({p, 2});
             auto r = rates.mutable_unchecked<2>();
