@@ -38,6 +38,7 @@ from .errors import (
     NonFiniteError,
     ShapeError,
     TableFileError,
+    TableShapeError,
     TableVersionError,
     UnreachableStateError,
     VelocityOutOfRangeError,
@@ -399,6 +400,15 @@ def load_table(path: str | os.PathLike[str]) -> Table:
     if status != _core.Status.Ok:
         with Path(name).open("rb") as fh:
             header = fh.read(HEADER_BYTES)
+            actual = os.fstat(fh.fileno()).st_size
+        if status == _core.Status.ErrorTableShape and len(header) == HEADER_BYTES:
+            size = _HEADER.unpack(header)[3]
+            if actual > size:
+                msg = (
+                    f"{name!r} holds {actual} bytes: {actual - size} trailing bytes after the "
+                    f"table's file_size {size}; a wrong or damaged file: regenerate it"
+                )
+                raise TableShapeError(msg)
         _raise_for_table_status(status, header, path=name)
     return Table._from_core(core)
 
