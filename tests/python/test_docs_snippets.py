@@ -299,10 +299,10 @@ def _run(block: Block, work: Path, env: dict[str, str], index: int) -> str:
 
 
 RUN_PAGES = [p for p in PAGES if any(b.runs_here for b in BLOCKS[p])]
-# Pages whose examples are whole studies (a 256-design sweep, protraction over four speeds): a
-# minute or more each, so they carry the ``long`` mark, which ``python -m pytest`` deselects
-# (pyproject.toml) and CI's "long examples" step runs (``pytest -m long``).
-LONG_PAGES = {ROOT / "docs" / "sweeps.md", ROOT / "docs" / "protraction.md"}
+# Pages whose examples are whole studies (a 256-design sweep, protraction over four speeds, the
+# MPC and top-speed studies): seconds to minutes each, so they carry the ``long`` mark, which
+# ``python -m pytest`` deselects (pyproject.toml) and CI's long step runs (``pytest -m long``).
+LONG_PAGES = {ROOT / "docs" / p for p in ("sweeps.md", "protraction.md", "mpc.md", "top-speed.md")}
 
 
 @pytest.mark.parametrize(

@@ -239,6 +239,7 @@ def _foot_heights(res: ProtractionResult, opt: sp.protraction.ProtractionOptimum
     return np.asarray(tr.foot[:, 1] - ground)
 
 
+@pytest.mark.long  # four speeds by continuation: about ten seconds of SLSQP (pytest -m long)
 def test_foot_clear_of_the_ground_at_four_speeds() -> None:
     """Continued in speed, the swing converges at 2, 5, 8 and 10 m/s from most starts, and the
     re-simulated foot stays at or above the ground (0.1 mm: the check's tolerance) with the

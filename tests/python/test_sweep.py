@@ -33,6 +33,10 @@ from strideplan.cli import main
 from strideplan.errors import SweepConfigError
 from strideplan.sweep.metrics import Metric, Settings
 
+# Sweeps across worker processes, a scheduler and the dashboard (process start-ups, seconds each):
+# the ``long`` tests, which CI runs in its own step (``pytest -m long``, pyproject.toml).
+LONG = pytest.mark.long
+
 CHEAP = ["leg_mass", "foot_inertia"]
 #: Designs of the sweeps on several processes, and their chunk size: 64 chunks, so a worker or a
 #: client killed after the first chunks leaves most of the sweep to do.
@@ -463,6 +467,7 @@ def serial_rows(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str,
     return _rows(out)
 
 
+@LONG
 def test_two_worker_processes_match_a_serial_run(
     cluster: dict[str, Any], serial_rows: dict[str, dict[str, Any]], tmp_path: Path
 ) -> None:
@@ -489,6 +494,7 @@ def test_two_worker_processes_match_a_serial_run(
     assert bad["leg_mass"] == bad["leg_mass"]  # the other metrics of that design were computed
 
 
+@LONG
 def test_worker_killed_mid_sweep(
     cluster: dict[str, Any], serial_rows: dict[str, dict[str, Any]], tmp_path: Path
 ) -> None:
@@ -563,6 +569,7 @@ chunk_size = {CHUNK}
 """
 
 
+@LONG
 def test_client_killed_rerun_computes_only_the_rest(
     cluster: dict[str, Any], serial_rows: dict[str, dict[str, Any]], tmp_path: Path
 ) -> None:
@@ -801,6 +808,7 @@ path = "out"
 """
 
 
+@LONG
 def test_ctrl_c_exits_130_with_one_line_and_keeps_the_finished_rows(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
@@ -870,6 +878,7 @@ def _listening(port: int) -> set[str]:
     return found
 
 
+@LONG
 def test_local_dashboard_listens_on_loopback_only() -> None:
     from strideplan.sweep.execution import DASHBOARD_ADDRESS, _close, _connect
 
