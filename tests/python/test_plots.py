@@ -61,7 +61,10 @@ def _check_png(path: Path, size: tuple[float, float], dpi: int = 120) -> None:
     assert img.shape[:2] == (round(size[1] * dpi), round(size[0] * dpi))
     flat = img.reshape(-1, img.shape[2])
     assert flat.std(axis=0).max() > 0.05
-    assert len(np.unique(flat.round(2), axis=0)) > 30
+    # Distinct colours at two decimals: each pixel's rounded channels packed into one integer
+    # (a 1-D unique, far cheaper than a row-wise one over the whole image).
+    codes = np.rint(flat * 100).astype(np.int64) @ (101 ** np.arange(flat.shape[1]))
+    assert len(np.unique(codes)) > 30
 
 
 def _covered(fig: Figure, legend: Any, *axes: Any) -> list[Any]:
