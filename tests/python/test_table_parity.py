@@ -1,7 +1,7 @@
 """Same bytes, same verdict: the C++ reader (``strideplan::load_table_from_memory`` and
 ``strideplan::load_table``, which ``strideplan.Table.from_bytes`` and ``strideplan.load_table``
-call) and an independent numpy reader (``reference.table.parse``, tests only) judge >= 10,000
-mutated tables alike, and read the same arrays from the tables both accept. Both follow the
+call) and an independent numpy reader (``reference.table.parse``, tests only) judge 10,000
+mutated tables alike (the large Hypothesis profile's count; a tenth in the unit suite), and read the same arrays from the tables both accept. Both follow the
 numbered checks of tables/README.md; the reference's exception maps to the C++ status by
 ``strideplan.errors`` (its class must be exactly the status's class), and so must the one the
 package raises.
@@ -23,13 +23,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import examples
 from reference import table as ref
 
 import strideplan as sp
 from strideplan import _core
 from strideplan.errors import _STATUS_ERRORS, StrideplanError
 
-N_MUTATIONS = 10_000
+N_MUTATIONS = examples(10_000)  # scaled with the Hypothesis profile (conftest.examples)
 HEADER = 136
 # Header fields (tables/README.md, "Layout"): offset -> struct code.
 U32_FIELDS = (8, 12, 24, 28, 32, 36)
@@ -205,7 +206,8 @@ def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
         "ErrorTableShape",
         "ErrorTableNonFinite",
     ):
-        assert verdicts[status] >= 50, verdicts
+        # every verdict reached often (0.5 % of the mutations each: 50 of 10,000, 5 of 1,000)
+        assert verdicts[status] >= N_MUTATIONS // 200, verdicts
 
 
 def test_same_bytes_same_verdict_as_files(tables: list[bytes], tmp_path: Path) -> None:

@@ -1,7 +1,7 @@
 """Threads: a ``strideplan.Planner`` shared by threads gives every call its own results, and the
 binding releases the GIL for the C++ work (docs/plan-a-stride.md, "Threads").
 
-The shared-planner test runs 100,000 plans on two threads sharing one planner, each thread with
+The shared-planner test runs 100,000 plans (the large profile; a tenth in the unit suite) on two threads sharing one planner, each thread with
 its own profiles and heights (so the other thread's results would differ), every result checked
 against the same plan made alone beforehand: touchdown, effort, torques, margins and the
 capability matrix (with the plan, evaluated lazily, or not at all). The throughput of planners
@@ -16,11 +16,12 @@ import time
 
 import numpy as np
 import pytest
+from conftest import examples
 
 import strideplan as sp
 from strideplan import _core
 
-N_CALLS = 100_000
+N_CALLS = examples(100_000)  # scaled with the Hypothesis profile (conftest.examples)
 N_THREADS = 2
 
 
