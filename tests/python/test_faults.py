@@ -62,26 +62,30 @@ def test_an_existing_table_is_kept_without_force(existing, capsys):
 
 
 def test_sigkill_mid_write_leaves_the_old_table(existing):
-    """Kill the writer as soon as its temporary file appears (it is being written), twice:
-    every time the old table is there, whole."""
+    """Kill the writer as soon as its temporary file appears (it is being written), until two
+    kills have landed mid-write: every time the table is whole, the old one when the kill came
+    before the rename, else the new one (the rename is atomic: never a mixture)."""
     path, old = existing
     folder = path.parent
     killed_mid_write = 0
-    for _attempt in range(5):
+    for _attempt in range(8):
         proc = subprocess.Popen(_cli("-o", str(path), "--force", *BIG), stdout=subprocess.DEVNULL)
         deadline = time.monotonic() + 120
         while proc.poll() is None and time.monotonic() < deadline:
             if any(p.name.startswith(".existing.sptable.") for p in folder.iterdir()):
                 proc.send_signal(signal.SIGKILL)
-                killed_mid_write += 1
                 break
         proc.wait()
-        state = _intact_or_replaced(path, old)
+        state = _intact_or_replaced(path, old)  # fails on a partial table
         if proc.returncode == -signal.SIGKILL:
-            assert state == "old"
+            # The kill may land after the rename (the writer finished between the check of the
+            # folder and the signal): then the new table is there, whole.
+            if state == "old":
+                killed_mid_write += 1
         else:  # finished before the kill: the new table, complete
             assert proc.returncode == 0
             assert state == "new"
+        if state == "new":
             path.write_bytes(old)
         for p in folder.iterdir():  # a killed writer's temporary file is left behind; clear it
             if p.name.startswith(".existing.sptable."):
