@@ -900,3 +900,37 @@ def test_cli_refuses_a_malformed_dashboard_address(
     assert code == 2
     assert "--dashboard: expected HOST:PORT" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_after_a_ctrl_c_the_dask_records_stay_dropped_and_others_pass(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """From a SIGINT inside a sweep's run on, distributed's records are dropped on the handlers
+    they reach, also after the sweep returned (the closed cluster's threads may still log), while
+    records of other loggers pass; without an interrupt the filter goes with the sweep."""
+    import logging
+
+    seen: list[str] = []
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            seen.append(record.name)
+
+    handler = Keep()
+    root = logging.getLogger()
+    root.addHandler(handler)
+    monkeypatch.setattr(root, "level", logging.INFO)
+    try:
+        with sweep.execution._quiet_after_sigint():
+            logging.getLogger("distributed.batched").warning("before")
+        logging.getLogger("distributed.batched").warning("no interrupt: kept")
+        assert seen == ["distributed.batched", "distributed.batched"]
+        seen.clear()
+        with pytest.raises(KeyboardInterrupt), sweep.execution._quiet_after_sigint():
+            signal.raise_signal(signal.SIGINT)
+        logging.getLogger("distributed.batched").warning("after the interrupt: dropped")
+        logging.getLogger("tornado.general").warning("dropped")
+        logging.getLogger("strideplan.other").warning("kept")
+        assert seen == ["strideplan.other"]
+    finally:
+        root.removeHandler(handler)

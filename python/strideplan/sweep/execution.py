@@ -303,8 +303,11 @@ def _quiet_after_sigint() -> Iterator[None]:
     """From the moment a Ctrl-C arrives, drop the log records of distributed, tornado and asyncio
     in this process: Dask's client thread cancels its pending calls when the main thread is
     interrupted, tornado logs each cancelled callback's error and the in-process scheduler each
-    closed worker connection, with tracebacks, possibly before the clean-up has begun. The SIGINT handler in place (Python's, or the CLI's)
-    runs as before, after marking the interrupt; a non-Python disposition is left alone."""
+    closed worker connection, with tracebacks, possibly before the clean-up has begun, and
+    possibly after it, until the program ends. So from the interrupt on, in this process, the
+    records of these three libraries are dropped for good (other records pass). The SIGINT
+    handler in place (Python's, or the CLI's) runs as before, after marking the interrupt; a
+    non-Python disposition is left alone."""
     previous = signal.getsignal(signal.SIGINT)
     if threading.current_thread() is not threading.main_thread() or not callable(previous):
         yield
@@ -315,8 +318,8 @@ def _quiet_after_sigint() -> Iterator[None]:
         hit.set()
         previous(signum, frame)
 
-    def keep(_record: logging.LogRecord) -> bool:
-        return not hit.is_set()
+    def keep(record: logging.LogRecord) -> bool:
+        return not (hit.is_set() and record.name.partition(".")[0] in _QUIET_AFTER_SIGINT)
 
     # On the handlers, which see every record they write whatever logger made it (a logger's own
     # filter sees only that logger's records, not its children's).
@@ -328,14 +331,21 @@ def _quiet_after_sigint() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-        for handler in handlers:
-            handler.removeFilter(keep)
+        # After an interrupt the filter stays: the closed cluster's threads can still report its
+        # closed connections while the interrupt ends the program.
+        if not hit.is_set():
+            for handler in handlers:
+                handler.removeFilter(keep)
+
+
+#: The libraries whose log records are dropped from a Ctrl-C on (:func:`_quiet_after_sigint`).
+_QUIET_AFTER_SIGINT = ("distributed", "tornado", "asyncio")
 
 
 def _log_handlers() -> list[logging.Handler]:
     """The handlers that write the records of distributed, tornado and asyncio in this process:
     theirs and their descendants', the root logger's, and logging's last resort."""
-    names = ("distributed", "tornado", "asyncio")
+    names = _QUIET_AFTER_SIGINT
     loggers = [logging.getLogger(), *(logging.getLogger(n) for n in names)]
     loggers += [
         logger
@@ -410,7 +420,9 @@ def run(
     one (the CLI prints it); a local cluster serves it at ``dashboard_address`` (default
     127.0.0.1 on a free port: this machine only; ``":8787"`` for every interface, None for no
     dashboard). A KeyboardInterrupt (Ctrl-C) closes the workers quietly and propagates; the
-    chunks finished before it are in ``out``, and a rerun computes the rest. Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
+    chunks finished before it are in ``out``, and a rerun computes the rest; from then on this
+    process drops the log records of distributed, tornado and asyncio (the closed cluster's
+    threads would report its closed connections). Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
     for an address with no scheduler, and :class:`~strideplan.errors.MissingExtraError` before
     the work without pyarrow or, unless ``scheduler="serial"``, Dask (the ``sweep`` extra). The
     progress bar needs tqdm; without it none is shown.
