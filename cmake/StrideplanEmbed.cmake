@@ -6,11 +6,57 @@
 #   #include "NAME.h"
 #   strideplan::TableView view;
 #   strideplan::view_table(NAME, NAME_size, view);   // validated in place (tables/README.md)
-# NAME defaults to TABLE's file name without extension and must be a C identifier. Pure CMake
+# NAME defaults to TABLE's file name without extension and must be a C identifier that is no C or
+# C++ keyword and not reserved (no leading or trailing _, no __); the file name is written into
+# the header's comment with its unsafe bytes as \xHH (the same checks and escapes as export-c's,
+# python/strideplan/cli/export_c.py). Pure CMake
 # (file(READ ... HEX)): no Python when the firmware is built. The header is byte for byte the
 # one `strideplan export-c TABLE -o NAME.h` writes. It is regenerated when TABLE changes (the
 # table is a configure dependency) and rewritten only when its text changes.
 include_guard(GLOBAL)
+
+# Sets `out` to why `name` cannot name the array (NAME and NAME_size at global scope), else "".
+function(_strideplan_embed_name_error name out)
+  # The keywords of C23 and C++23 and C++'s alternative tokens (export-c's C_KEYWORDS).
+  set(_keywords
+      alignas alignof and and_eq asm auto bitand bitor bool break case catch char char8_t char16_t
+      char32_t class co_await co_return co_yield compl concept const const_cast consteval constexpr
+      constinit continue decltype default delete do double dynamic_cast else enum explicit export
+      extern false float for friend goto if inline int long mutable namespace new noexcept not
+      not_eq nullptr operator or or_eq private protected public register reinterpret_cast requires
+      restrict return short signed sizeof static static_assert static_cast struct switch template
+      this thread_local throw true try typedef typeid typename typeof typeof_unqual union unsigned
+      using virtual void volatile wchar_t while xor xor_eq)
+  set(_why "")
+  if(NOT name MATCHES "^[A-Za-z_][A-Za-z0-9_]*$")
+    set(_why "is not a C identifier; pass NAME (ASCII letters, digits and _, not starting with a digit)")
+  elseif(name IN_LIST _keywords)
+    set(_why "is a C or C++ keyword; pass NAME")
+  elseif(name MATCHES "^_|_$|__")
+    set(_why "is reserved in C and C++ (a leading _, __, or a trailing _ that puts __ in ${name}_size); pass NAME")
+  endif()
+  set(${out} "${_why}" PARENT_SCOPE)
+endfunction()
+
+# Sets `out` to the file name `text` as the header's comment shows it: printable ASCII kept
+# except \, ? and *, every other byte as \xHH (a newline can neither end the comment nor splice it).
+function(_strideplan_embed_comment_text text out)
+  set(_shown "")
+  string(LENGTH "${text}" _n)
+  if(_n GREATER 0)
+    math(EXPR _last "${_n} - 1")
+    foreach(_i RANGE ${_last})
+      string(SUBSTRING "${text}" ${_i} 1 _c)
+      if(_c MATCHES "^[ -~]$" AND NOT _c MATCHES "[\\?*]")
+        string(APPEND _shown "${_c}")
+      else()
+        string(HEX "${_c}" _hex)
+        string(APPEND _shown "\\x${_hex}")
+      endif()
+    endforeach()
+  endif()
+  set(${out} "${_shown}" PARENT_SCOPE)
+endfunction()
 
 function(strideplan_embed_table target table)
   if(ARGC GREATER 3)
@@ -26,9 +72,9 @@ function(strideplan_embed_table target table)
   else()
     get_filename_component(_name "${_path}" NAME_WLE)
   endif()
-  if(NOT _name MATCHES "^[A-Za-z_][A-Za-z0-9_]*$" OR _name MATCHES "^__")
-    message(FATAL_ERROR "strideplan_embed_table: array name '${_name}' is not a C identifier; "
-                        "pass NAME (letters, digits, _)")
+  _strideplan_embed_name_error("${_name}" _why)
+  if(NOT _why STREQUAL "")
+    message(FATAL_ERROR "strideplan_embed_table: array name '${_name}' ${_why}")
   endif()
   if(NOT EXISTS "${_path}" OR IS_DIRECTORY "${_path}")
     message(FATAL_ERROR "strideplan_embed_table: table file ${_path} not found")
@@ -46,10 +92,11 @@ function(strideplan_embed_table target table)
   string(REPLACE ", \n" ",\n  " _body "${_body}")
   string(REGEX REPLACE ", $" "," _body "${_body}")
   string(REGEX REPLACE ",\n  $" "," _body "${_body}")
+  _strideplan_embed_comment_text("${_file}" _shown)
   set(_dir "${CMAKE_CURRENT_BINARY_DIR}/strideplan_embed/${target}")
   string(
     CONCAT _text
-           "// ${_name}: the strideplan table ${_file} (${_size} bytes) as a const byte array.\n"
+           "// ${_name}: the strideplan table ${_shown} (${_size} bytes) as a const byte array.\n"
            "// Generated (strideplan export-c or strideplan_embed_table); do not edit. Use it in\n"
            "// place: strideplan::view_table(${_name}, ${_name}_size, view) (8-byte aligned).\n"
            "#pragma once\n"

@@ -7,6 +7,7 @@ PATH), and the file checks of tables/README.md (bad input exits 2 with one line)
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -17,6 +18,7 @@ import pytest
 import strideplan as sp
 from strideplan import _core, errors
 from strideplan.__main__ import main
+from strideplan.cli import export_c
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ROOT / "tables"
@@ -133,3 +135,140 @@ def test_cmake_embed_writes_the_same_header(tmp_path: Path) -> None:
         out = tmp_path / f"{name}.h"
         assert main(["export-c", str(TABLES / f"{leg}_leg.sptable"), "-o", str(out)]) == 0
         assert (gen / f"{name}.h").read_bytes() == out.read_bytes()
+
+
+# File names that would end the header's // comment or splice it onto the next line (a backslash
+# before a newline), the trigraph ??= (a #), carriage returns, "*", non-ASCII: none may change the code
+# (tables/README.md, "Tables used in place").
+EVIL_FILE_NAMES = [
+    "a\n#error injected\n.sptable",
+    "b **.sptable",
+    "c\\\nint injected;\\\n.sptable",
+    "d\n??=error injected\n.sptable",
+    "e\r#error injected\r.sptable",
+    "f\u00e9\u2028.sptable",
+]
+
+
+def _header_lines_are_the_layout(text: str, name: str, n: int) -> None:
+    """Three one-line comments (no continuation), then the fixed declarations."""
+    lines = text.split("\n")
+    assert re.fullmatch(
+        rf"// {name}: the strideplan table [ -~]+ \({n} bytes\) as a const byte array\.", lines[0]
+    ), lines[0]
+    assert not re.search(r"[*?]", lines[0])
+    assert all(line.isascii() and "\r" not in line for line in lines)
+    assert lines[1:8] == [
+        "// Generated (strideplan export-c or strideplan_embed_table); do not edit. Use it in",
+        f"// place: strideplan::view_table({name}, {name}_size, view) (8-byte aligned).",
+        "#pragma once",
+        "",
+        "#include <cstddef>",
+        "#include <cstdint>",
+        "",
+    ]
+    assert lines[8] == f"alignas(8) inline constexpr std::uint8_t {name}[{n}] = {{"
+    assert all(re.fullmatch(r"  (0x[0-9a-f]{2}, )*0x[0-9a-f]{2},", line) for line in lines[9:-3])
+    assert lines[-3:] == ["};", f"inline constexpr std::size_t {name}_size = {n};", ""]
+
+
+@pytest.mark.parametrize("fname", EVIL_FILE_NAMES, ids=range(len(EVIL_FILE_NAMES)))
+def test_a_file_name_cannot_inject_code(tmp_path: Path, fname: str) -> None:
+    good = (TABLES / "front_leg.sptable").read_bytes()
+    src = tmp_path / fname
+    src.write_bytes(good)
+    out = tmp_path / "t.h"
+    assert main(["export-c", str(src), "-o", str(out), "--name", "kTable"]) == 0
+    text = out.read_text(encoding="ascii")
+    _header_lines_are_the_layout(text, "kTable", len(good))
+    assert _array_bytes(text, "kTable") == good
+    # the escapes name the file's bytes: \xHH for each byte outside the kept printable set
+    shown = re.match(r"// kTable: the strideplan table (.*) \(\d+ bytes\)", text)
+    assert shown
+    decoded = re.sub(rb"\\x([0-9a-f]{2})", lambda m: bytes([int(m[1], 16)]), shown[1].encode())
+    assert decoded == os.fsencode(fname)
+
+
+def test_undecodable_bytes_of_a_file_name_are_escaped_as_themselves() -> None:
+    assert export_c.comment_text(os.fsdecode(b"g\xff\n*.sptable")) == r"g\xff\x0a\x2a.sptable"
+
+
+def test_array_names_that_are_keywords_or_reserved_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    src = TABLES / "front_leg.sptable"
+    out = tmp_path / "t.h"
+    # C++ keywords, alternative tokens, C-only keywords, reserved names (C++ [lex.name])
+    bad = ["int", "class", "new", "and", "xor_eq", "char8_t", "co_await", "restrict", "typeof"]
+    bad += ["_Bool", "_table", "_", "a__b", "front_", "x\n", "x;int", "caf\u00e9", "ｆｕｌｌ"]
+    for name in bad:
+        assert main(["export-c", str(src), "-o", str(out), "--name", name]) == 2, name
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1, name
+        assert lines[0].startswith("strideplan export-c: error: array name "), name
+        assert not out.exists()
+    # the output's stem is the default name: the same checks
+    assert main(["export-c", str(src), "-o", str(tmp_path / "int.h")]) == 2
+    assert "keyword" in capsys.readouterr().err
+    for name in ["a", "Int", "int8", "front_leg", "kFrontLeg", "x_y_z"]:
+        assert main(["export-c", str(src), "-o", str(out), "--name", name]) == 0, name
+    capsys.readouterr()
+
+
+def _cmake_quoted(text: str) -> str:
+    """``text`` as a CMake quoted argument."""
+    for a, b in [("\\", "\\\\"), ('"', '\\"'), ("$", "\\$")]:
+        text = text.replace(a, b)
+    return f'"{text}"'
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
+def test_cmake_embed_checks_names_as_export_c_does(tmp_path: Path) -> None:
+    names = [*sorted(export_c.C_KEYWORDS), "_Bool", "_t", "a__b", "t_", "9a", "a-b", "ok", "kX"]
+    script = tmp_path / "names.cmake"
+    script.write_text(
+        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
+        f"foreach(n {' '.join(names)})\n"
+        '  _strideplan_embed_name_error("${n}" why)\n'
+        '  message("${n}=${why}")\n'
+        "endforeach()\n"
+    )
+    run = subprocess.run(["cmake", "-P", str(script)], check=True, capture_output=True, text=True)
+    verdicts = [line.split("=", 1) for line in run.stderr.splitlines() if "=" in line]
+    refused = {n: why != "" for n, why in verdicts}
+    assert set(refused) == set(names)
+    for n in names:
+        try:
+            export_c.check_array_name(n)
+            ours = False
+        except errors.StrideplanError:
+            ours = True
+        assert refused[n] == ours, n
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
+def test_cmake_embed_escapes_file_names_as_export_c_does(tmp_path: Path) -> None:
+    good = (TABLES / "front_leg.sptable").read_bytes()
+    proj = tmp_path / "proj"
+    proj.mkdir()
+    (proj / "m.cpp").write_text("int main() { return 0; }\n")
+    # CMake reads a backslash in a path as a separator (that table is "not found" there)
+    fnames = [f for f in EVIL_FILE_NAMES if "\\" not in f]
+    calls = []
+    for k, fname in enumerate(fnames):
+        (tmp_path / fname).write_bytes(good)
+        calls.append(f"strideplan_embed_table(fw {_cmake_quoted(str(tmp_path / fname))} t{k})\n")
+    (proj / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.21)\n"
+        "project(embed_check LANGUAGES CXX)\n"
+        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
+        "add_executable(fw m.cpp)\n" + "".join(calls)
+    )
+    subprocess.run(
+        ["cmake", "-S", str(proj), "-B", str(proj / "b")], check=True, capture_output=True
+    )
+    gen = proj / "b" / "strideplan_embed" / "fw"
+    for k, fname in enumerate(fnames):
+        out = tmp_path / f"t{k}.h"
+        assert main(["export-c", str(tmp_path / fname), "-o", str(out)]) == 0
+        assert (gen / f"t{k}.h").read_bytes() == out.read_bytes(), fname
