@@ -3,8 +3,9 @@
 ``strideplan tabulate -o existing.sptable --force`` is killed (SIGKILL) while it writes, and run
 with a file-size limit smaller than the new table (``ulimit -f``: the write fails as on a full
 disk). Afterwards the existing table must be intact (the same bytes) and loadable by both readers,
-or, for a kill after the rename, the new table complete; the failed run must exit with status 2 and
-one line on stderr. Without ``--force`` an existing table is not replaced at all.
+or, for a kill after the rename, the new table complete; the temporary file of a killed write goes
+with the next write; the failed run must exit with status 2 and one line on stderr. Without
+``--force`` an existing table is not replaced at all.
 """
 
 from __future__ import annotations
@@ -61,38 +62,56 @@ def test_an_existing_table_is_kept_without_force(existing, capsys):
     assert path.read_bytes() == old
 
 
+def _temp_files(folder: Path) -> list[str]:
+    return [p.name for p in folder.iterdir() if p.name.startswith(".existing.sptable.")]
+
+
 def test_sigkill_mid_write_leaves_the_old_table(existing):
-    """Kill the writer as soon as its temporary file appears (it is being written), until two
-    kills have landed mid-write: every time the table is whole, the old one when the kill came
-    before the rename, else the new one (the rename is atomic: never a mixture)."""
+    """Kill the writer as soon as its own temporary file appears (it is being written; the file
+    name holds the writer's process id), until two kills have landed mid-write: every time the
+    table is whole, the old one when the kill came before the rename, else the complete new one
+    (the rename is atomic: never a mixture). A killed writer's temporary file is left behind;
+    the next write of the table removes it, so a last complete write leaves the table alone."""
     path, old = existing
     folder = path.parent
+    reference = folder / "reference.sptable"  # the new table, written whole beforehand
+    subprocess.run(_cli("-o", str(reference), *BIG), check=True, stdout=subprocess.DEVNULL)
+    new = reference.read_bytes()
+    reference.unlink()
+    assert new != old
     killed_mid_write = 0
     for _attempt in range(8):
         proc = subprocess.Popen(_cli("-o", str(path), "--force", *BIG), stdout=subprocess.DEVNULL)
-        deadline = time.monotonic() + 120
+        own = f"-{proc.pid}-"  # in this writer's temporary file name, not an earlier one's
+        deadline = time.monotonic() + 120  # a hang guard, not a measurement
         while proc.poll() is None and time.monotonic() < deadline:
-            if any(p.name.startswith(".existing.sptable.") for p in folder.iterdir()):
+            if any(own in name for name in _temp_files(folder)):
                 proc.send_signal(signal.SIGKILL)
                 break
         proc.wait()
         state = _intact_or_replaced(path, old)  # fails on a partial table
+        if state == "new":
+            assert path.read_bytes() == new
         if proc.returncode == -signal.SIGKILL:
             # The kill may land after the rename (the writer finished between the check of the
             # folder and the signal): then the new table is there, whole.
             if state == "old":
                 killed_mid_write += 1
+                assert any(own in name for name in _temp_files(folder))  # left behind
         else:  # finished before the kill: the new table, complete
             assert proc.returncode == 0
             assert state == "new"
+        # earlier writers' temporary files went with this write (the killed one's stays)
+        assert all(own in name for name in _temp_files(folder))
         if state == "new":
             path.write_bytes(old)
-        for p in folder.iterdir():  # a killed writer's temporary file is left behind; clear it
-            if p.name.startswith(".existing.sptable."):
-                p.unlink()
         if killed_mid_write >= 2:
             break
     assert killed_mid_write >= 2
+    assert _temp_files(folder) != []
+    subprocess.run(_cli("-o", str(path), "--force", *BIG), check=True, stdout=subprocess.DEVNULL)
+    assert [p.name for p in folder.iterdir()] == [path.name]
+    assert path.read_bytes() == new
 
 
 def _limit_file_size(limit: int) -> None:
