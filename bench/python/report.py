@@ -347,6 +347,15 @@ def report(build: Path, quick: bool) -> str:
                 f"| baseline: `hashlib.sha256` of 16 MiB (GIL released) | | | | {m:.2f}x | | | | |"
             )
         out.append("")
+        if "gil_hand_off" in thr:
+            g = thr["gil_hand_off"]
+            out.append(
+                f"GIL hand-off inside a binding call ({g['ms_per_call']:.1f} ms, full capability "
+                f"matrix): another thread's time stamps fell in the middle half of "
+                f"{100 * g['share_with_a_stamp_inside']:.0f} % of {g['calls']:.0f} calls; the "
+                f"first stamp came {100 * g['first_stamp_at']:.0f} % into a call (median)."
+            )
+            out.append("")
     if tb:
         out.append("## Tabulation (`bench/python/test_bench_tabulate.py`)")
         out.append("")

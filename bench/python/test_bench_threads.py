@@ -28,6 +28,14 @@ work gets from two threads now; it dips to about 1.6x while other guests load th
 cache, the public API with it).
 
 Cross-validated: every threaded call's touchdown and effort equal the single-thread plan's.
+
+The GIL hand-off inside a call (``test_gil_hand_off_inside_a_call``): while the main thread makes
+the binding call of a large plan (``plan_unpacked``, full capability matrix, a few ms), a second
+thread takes time stamps holding the GIL. Reported: the share of calls with a stamp in their
+middle half and, median over the calls with one, how far into the call the first stamp came (a
+share of the call: how soon another thread runs Python once the GIL is released). Goal: 5 calls of the 100 (40 quick) with a
+stamp inside (a call holding the GIL can have none); that it is released at all is a unit test
+without a clock, tests/python/test_threads.py.
 """
 
 from __future__ import annotations
@@ -36,6 +44,7 @@ import hashlib
 import os
 import resource
 import statistics
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -201,3 +210,59 @@ def test_machine_baseline_two_threads() -> None:
     RESULTS["machine_sha256"] = {"ratio_2_over_1": statistics.median(ratios)}
     bl.merge_results(bl.BUILD / "python_summary.json", "threads", RESULTS)
     print("machine", RESULTS["machine_sha256"])
+
+
+def test_gil_hand_off_inside_a_call() -> None:
+    """Stamps of a ticking thread inside the binding calls of a large plan (module docstring)."""
+    big = sp.tabulate(
+        sp.Leg.front(), heights=[0.45], velocities=[0, 5], x=np.linspace(-0.3, 0.3, 1200)
+    )
+    planner = sp.Planner(big, max_samples=600)
+    s = 600
+    t = (np.arange(s) + 0.5) / s
+    f = np.ascontiguousarray(big.f_zf(0.45, 2.0)[:s] + np.c_[np.zeros(s), 100 * t * (1 - t) + 5])
+    core, out, opt = planner._core, _core.PlanResult(planner._capacity), _core.PlanOptions(True)
+    ticks: list[float] = []
+    running = threading.Event()
+    stop = threading.Event()
+
+    def tick() -> None:
+        running.set()
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+
+    n = 40 if QUICK else 100
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(0.02)  # longer than a call: no forced GIL hand-off inside one
+    other = threading.Thread(target=tick)
+    other.start()
+    durations, delays = [], []
+    inside = 0
+    try:
+        running.wait()
+        for _ in range(n):
+            n0 = len(ticks)  # the stamps of this call are among those taken after this
+            t0 = time.perf_counter()
+            assert core.plan_unpacked(f, 0.45, 2.0, out, opt)[0] == 0
+            t1 = time.perf_counter()
+            stamps = np.asarray(ticks[n0:])
+            lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+            inside += bool(np.any((stamps > lo) & (stamps < hi)))
+            during = stamps[(stamps > t0) & (stamps < t1)]
+            if during.size:
+                delays.append(float(during[0] - t0) / (t1 - t0))
+            durations.append(t1 - t0)
+    finally:
+        stop.set()
+        other.join()
+        sys.setswitchinterval(interval)
+    res = {
+        "calls": float(n),
+        "share_with_a_stamp_inside": inside / n,
+        "ms_per_call": 1e3 * statistics.median(durations),
+        "first_stamp_at": statistics.median(delays) if delays else float("nan"),
+    }
+    RESULTS["gil_hand_off"] = res
+    bl.merge_results(bl.BUILD / "python_summary.json", "threads", RESULTS)
+    print("gil hand-off", res)
+    bl.time_goal(inside >= 5, f"GIL hand-off: >= 5 of {n} calls with a stamp inside", res)

@@ -4,15 +4,15 @@ binding releases the GIL for the C++ work (docs/plan-a-stride.md, "Threads").
 The shared-planner test runs 100,000 plans (the large profile; a tenth in the unit suite) on two threads sharing one planner, each thread with
 its own profiles and heights (so the other thread's results would differ), every result checked
 against the same plan made alone beforehand: touchdown, effort, torques, margins and the
-capability matrix (with the plan, evaluated lazily, or not at all). The throughput of planners
-on separate threads is measured in bench/python/test_bench_threads.py.
+capability matrix (with the plan, evaluated lazily, or not at all). That the binding releases the
+GIL is checked without a clock; the throughput of planners on separate threads and how soon
+another thread runs inside a call are measured in bench/python/test_bench_threads.py.
 """
 
 from __future__ import annotations
 
 import sys
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -99,13 +99,16 @@ def test_a_shared_planner_gives_each_call_its_own_results(table):
 
 
 def test_the_binding_releases_the_gil_while_planning():
-    """While one thread is inside the binding call the public ``Planner.plan`` makes
+    """While the main thread is inside the binding call the public ``Planner.plan`` makes
     (``plan_unpacked``: a large profile, the full capability matrix, a few ms of C++), another
-    thread runs Python code. With the GIL held for the call it could not: the ticking thread
-    takes its time stamps holding the GIL, so none can fall inside a call that holds it (none at
-    all, however loaded the machine). Released, stamps fall inside calls whenever the ticking
-    thread gets a core: the test plans until five calls have one in their middle half, at most
-    400 calls (a loaded machine takes more calls, it does not change the verdict)."""
+    thread runs Python. No clock: before each call the main thread wakes a witness thread, which
+    records how many calls had returned when it ran. The switch interval is set far longer than
+    a call, so the main thread gives the GIL up only where it blocks: inside the call if the
+    binding releases it, else at the wait after it. A record of ``k`` returned calls, made
+    while call ``k + 1`` was under way, is a witness that ran inside it; with the GIL held for
+    the call there can be none, however the threads are scheduled. Released, the witness needs
+    a core while the call runs: the test plans until one call has a witness, at most 200 calls
+    (the time the witness takes to wake is in bench/python/test_bench_threads.py)."""
     big = sp.tabulate(
         sp.Leg.front(), heights=[0.45], velocities=[0, 5], x=np.linspace(-0.3, 0.3, 1200)
     )
@@ -114,34 +117,37 @@ def test_the_binding_releases_the_gil_while_planning():
     t = (np.arange(s) + 0.5) / s
     f = np.ascontiguousarray(big.f_zf(0.45, 2.0)[:s] + np.c_[np.zeros(s), 100 * t * (1 - t) + 5])
     core, out, opt = planner._core, _core.PlanResult(planner._capacity), _core.PlanOptions(True)
-    ticks: list[float] = []
-    running = threading.Event()
-    stop = threading.Event()
+    returned = [0]  # calls returned so far (written by the main thread, holding the GIL)
+    records: list[int] = []
+    wake, recorded = threading.Event(), threading.Event()
+    stop = False
 
-    def tick() -> None:
-        running.set()
-        while not stop.is_set():
-            ticks.append(time.perf_counter())
+    def witness() -> None:
+        while True:
+            wake.wait()
+            wake.clear()
+            if stop:
+                return
+            records.append(returned[0])
+            recorded.set()
 
     interval = sys.getswitchinterval()
-    sys.setswitchinterval(0.02)  # longer than a call: no forced GIL hand-off inside one
-    other = threading.Thread(target=tick)
+    sys.setswitchinterval(1.0)  # no forced GIL hand-off between the wake-up and the call
+    other = threading.Thread(target=witness)
     other.start()
-    calls: list[tuple[float, float]] = []
     inside = 0
     try:
-        running.wait()
-        while inside < 5 and len(calls) < 400:
-            n0 = len(ticks)  # the stamps of this call are among those taken after this
-            t0 = time.perf_counter()
+        while inside == 0 and returned[0] < 200:
+            recorded.clear()
+            wake.set()
             assert core.plan_unpacked(f, 0.45, 2.0, out, opt)[0] == 0
-            t1 = time.perf_counter()
-            calls.append((t0, t1))
-            stamps = np.asarray(ticks[n0:])
-            lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
-            inside += bool(np.any((stamps > lo) & (stamps < hi)))
+            returned[0] += 1
+            recorded.wait()
+            inside += records[-1] == returned[0] - 1
     finally:
-        stop.set()
+        stop = True
+        wake.set()
         other.join()
         sys.setswitchinterval(interval)
-    assert inside >= 5, (inside, len(calls))
+    assert len(records) == returned[0]
+    assert inside == 1, returned[0]
