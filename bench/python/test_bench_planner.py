@@ -126,14 +126,16 @@ def test_reference_numpy(benchmark: Any, case: bl.Case, table: sp.Table) -> None
     """Baseline (b): the numpy reference planner, whole capability matrix per plan."""
     ref = bl.ReferencePlanner(table)
     inputs = cycle(case.demands)
+    last: list[bl.Demand] = []
 
     def call() -> bl.RefPlan:
         d = next(inputs)
+        last[:] = [d]
         return ref.plan(d.forces, d.height, d.velocity)
 
     benchmark.extra_info["what"] = "numpy reference planner (table coefficients)"
     res = benchmark.pedantic(call, rounds=50 if QUICK else 2000, iterations=1, warmup_rounds=20)
-    assert res.touchdown >= -1
+    assert _agrees_with_cpp(res, case, last[0])  # the timed plan is the right one
     RESULTS["numpy"] = benchmark.stats.stats.median
 
 
@@ -141,14 +143,27 @@ def test_direct_sdfe(benchmark: Any, case: bl.Case, table: sp.Table) -> None:
     """Baseline (c): SDFE recomputed per plan from the dynamics (sdfe_points), no table."""
     direct = bl.DirectPlanner(table)
     inputs = cycle(case.demands)
+    last: list[bl.Demand] = []
 
     def call() -> bl.RefPlan:
         d = next(inputs)
+        last[:] = [d]
         return direct.plan(d.forces, d.height, d.velocity)
 
     res = benchmark.pedantic(call, rounds=8 if QUICK else 64, iterations=1, warmup_rounds=1)
-    assert res.touchdown >= -1
+    assert _agrees_with_cpp(res, case, last[0])  # the timed plan is the right one
     RESULTS["direct"] = benchmark.stats.stats.median
+
+
+def _agrees_with_cpp(res: bl.RefPlan, case: bl.Case, d: bl.Demand) -> bool:
+    """Whether a baseline's plan for demand ``d`` is the C++ planner's: the same touchdown (-1:
+    infeasible) and, when feasible, the same effort (test_agreement's tolerance)."""
+    plan = sp.Planner(case.table, max_samples=case.samples).plan(
+        d.forces, height=d.height, velocity=d.velocity
+    )
+    if not plan.feasible:
+        return res.touchdown == -1
+    return res.touchdown == plan.touchdown and res.effort == pytest.approx(plan.effort, rel=1e-12)
 
 
 def _cpp_medians() -> dict[str, float] | None:
