@@ -6,6 +6,7 @@
 add_library(
   strideplan
   ${CMAKE_CURRENT_SOURCE_DIR}/src/constraints.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/envelope.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_kernels_avx2.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_kernels_base.cpp

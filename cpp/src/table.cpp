@@ -1,6 +1,7 @@
 /// @file table.cpp
 /// TableView::envelope: the SDFE of one general shoulder state from a table's cells (thesis 5.2.2,
-/// tables/README.md, "One cell"; heights between rows blended linearly).
+/// tables/README.md, "One cell"; heights between rows blended linearly), and the positions x_i.
+/// Scalar code under the core's -ffp-contract=off: the same bits on every target.
 #include "strideplan/table.hpp"
 
 #include <cmath>
@@ -40,9 +41,11 @@ Status TableView::envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax
   }
   out.Tinv << coef(kTinv00), coef(kTinv01), coef(kTinv10), coef(kTinv11);
   out.T << coef(kT00), coef(kT01), coef(kT10), coef(kT11);
-  out.F_10 = out.F_za + out.T.col(0);
-  out.F_01 = out.F_za + out.T.col(1);
+  out.F_10 = Vec2(out.F_za.x() + out.T(0, 0), out.F_za.y() + out.T(1, 0));
+  out.F_01 = Vec2(out.F_za.x() + out.T(0, 1), out.F_za.y() + out.T(1, 1));
   return Status::Ok;
 }
+
+Scalar TableView::x(int i) const noexcept { return x0_ + static_cast<Scalar>(i) * dx_; }
 
 }  // namespace strideplan

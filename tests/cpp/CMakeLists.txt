@@ -31,6 +31,15 @@ foreach(name ${_strideplan_tests})
   strideplan_target_warnings(strideplan_${name})
   add_test(NAME strideplan.${name} COMMAND strideplan_${name})
 endforeach()
+# test_envelope also calls the core from a file compiled with a consumer's floating-point flags:
+# -O2 (GCC forms fused multiply-adds from -O2) and contraction allowed (FMA on x86-64: the file's
+# target attribute).
+target_sources(strideplan_test_envelope
+               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/envelope_consumer_tu.cpp)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(envelope_consumer_tu.cpp PROPERTIES COMPILE_OPTIONS
+                                                                  "-O2;-ffp-contract=fast")
+endif()
 # The offline kernels' test links them (strideplan::offline); the others the core alone.
 target_link_libraries(strideplan_test_stance PRIVATE strideplan::offline)
 target_compile_definitions(strideplan_test_table_view
@@ -74,6 +83,7 @@ endif()
 add_executable(
   strideplan_test_planner_portable_lanes
   test_planner.cpp
+  ${PROJECT_SOURCE_DIR}/cpp/src/envelope.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_base.cpp
   ${PROJECT_SOURCE_DIR}/cpp/src/planner_kernels_avx2.cpp

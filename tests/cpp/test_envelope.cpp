@@ -6,10 +6,13 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <strideplan/strideplan.hpp>
 
+#include "envelope_consumer_tu.hpp"
 #include "fixtures.hpp"
 #include "table_writer.hpp"
 
@@ -36,6 +39,31 @@ Envelope box_envelope() {
   e.mu = 100.0;
   e.valid = true;
   return e;
+}
+
+// A random valid envelope: T with entries of a leg's size, Tinv its inverse, points and limits
+// around the thesis's.
+Envelope random_envelope(std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  Envelope e;
+  e.T << 40.0 * U(rng) - 60.0, 30.0 * U(rng), 30.0 * U(rng), 40.0 * U(rng) + 60.0;
+  e.Tinv = e.T.inverse();
+  e.F_za = Vec2(100.0 * U(rng), 200.0 * U(rng));
+  e.F_zf = Vec2(20.0 * U(rng), 50.0 * U(rng) - 60.0);
+  e.F_10 = e.F_za + e.T.col(0);
+  e.F_01 = e.F_za + e.T.col(1);
+  e.ts_max = 23.2;
+  e.tk_max = 134.56;
+  e.mu = 0.9 + 0.1 * U(rng);
+  e.load_max = 1000.0 + 200.0 * U(rng);
+  e.valid = true;
+  return e;
+}
+
+std::uint64_t bits_of(double x) {
+  std::uint64_t b = 0;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
 }
 
 std::string load_into(EnvelopeTable& t, const sptest::TableSpec& s) {
@@ -233,4 +261,65 @@ TEST_CASE("a single-row table answers only that height") {
   CHECK(t.envelope(0.40, 1, 2.0, 0, 0, 0, e) == Status::Ok);
   CHECK(e.valid);
   CHECK(t.envelope(0.41, 1, 2.0, 0, 0, 0, e) == Status::ErrorHeightOutOfRange);
+}
+
+TEST_CASE("a caller compiled with fused multiply-adds gets the core's bits (envelope.cpp)") {
+  // envelope_consumer_tu.cpp is compiled as a controller may compile it (-O2, contraction on,
+  // FMA on x86-64): torques, contains, margin and TableView::x called from there must round
+  // every operation as the core does, i.e. equal the unfused expressions written out here
+  // (this file: -ffp-contract=off).
+  if (!sptest::consumer::fuses()) {
+    WARN_MESSAGE(false, "this x86-64 CPU has no FMA: a caller cannot fuse, nothing to compare");
+    return;
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int fused = 0;  // the consumer file does fuse: its a * b + c differs from ours somewhere
+  for (int n = 0; n < 1000; ++n) {
+    const double a = U(rng), b = U(rng), c = U(rng);
+    fused += bits_of(sptest::consumer::multiply_add(a, b, c)) != bits_of(a * b + c) ? 1 : 0;
+  }
+  CHECK(fused > 100);
+  int inside = 0, compared = 0;
+  for (int n = 0; n < 1000; ++n) {
+    const Envelope e = random_envelope(rng);
+    for (int f = 0; f < 8; ++f) {
+      const Vec2 F(e.F_zf.x() + 150.0 * U(rng), e.F_zf.y() + 800.0 * (U(rng) + 1.0));
+      const sptest::consumer::Result r = sptest::consumer::evaluate(e, F);
+      // The core's order (envelope.hpp): tau_r = Tinv(r, 0) f_x + Tinv(r, 1) f_y, f = F - F_za.
+      const double fx = F.x() - e.F_za.x(), fy = F.y() - e.F_za.y();
+      const double ts = e.Tinv(0, 0) * fx + e.Tinv(0, 1) * fy;
+      const double tk = e.Tinv(1, 0) * fx + e.Tinv(1, 1) * fy;
+      const double dx = F.x() - e.F_zf.x(), dy = F.y() - e.F_zf.y();
+      const double n0 = std::sqrt(e.Tinv(0, 0) * e.Tinv(0, 0) + e.Tinv(0, 1) * e.Tinv(0, 1));
+      const double n1 = std::sqrt(e.Tinv(1, 0) * e.Tinv(1, 0) + e.Tinv(1, 1) * e.Tinv(1, 1));
+      const double m[5] = {(e.ts_max - std::abs(ts)) / n0, (e.tk_max - std::abs(tk)) / n1, dy,
+                           (e.mu * dy - std::abs(dx)) / std::sqrt(1.0 + e.mu * e.mu),
+                           e.load_max - dy};
+      int arg = 0;
+      for (int k = 1; k < 5; ++k) arg = m[k] < m[arg] ? k : arg;
+      const bool in = std::abs(ts) <= e.ts_max && std::abs(tk) <= e.tk_max && dy > 0.0 &&
+                      std::abs(dx) <= e.mu * dy && dy <= e.load_max;
+      CAPTURE(n);
+      CAPTURE(f);
+      REQUIRE(bits_of(r.tau.x()) == bits_of(ts));
+      REQUIRE(bits_of(r.tau.y()) == bits_of(tk));
+      REQUIRE(bits_of(r.margin) == bits_of(m[arg]));
+      REQUIRE(r.binding == (arg == 4 ? Constraint::Load : static_cast<Constraint>(arg)));
+      REQUIRE(r.inside == in);
+      inside += in ? 1 : 0;
+      ++compared;
+    }
+  }
+  CHECK(compared == 8000);
+  CHECK(inside > 800);  // both verdicts are compared
+  CHECK(inside < 7200);
+  const sptest::TableSpec spec = sptest::synthetic_spec(1, 400);
+  EnvelopeTable t;
+  REQUIRE(load_into(t, spec) == "ok");
+  for (int i = 0; i < t.n_positions(); ++i) {
+    CAPTURE(i);
+    REQUIRE(bits_of(sptest::consumer::position(t, i)) ==
+            bits_of(t.x0() + static_cast<double>(i) * t.dx()));
+  }
 }

@@ -3,10 +3,9 @@
 /// point-in-envelope test of thesis 5.2.3.
 #pragma once
 
-#include <cmath>
 #include <limits>
 
-#include "strideplan/detail/sdfe_test.hpp"
+#include "strideplan/detail/sdfe_test.hpp"  // the decision contains() makes, for callers
 #include "strideplan/types.hpp"
 
 namespace strideplan {
@@ -33,21 +32,24 @@ struct Envelope {
   Scalar load_max = std::numeric_limits<Scalar>::infinity();
   bool valid = false;  ///< false when the state is outside the leg's workspace
 
-  /// Actuator torques (shoulder, knee) [N m] that produce body force `F` [N] (thesis 5.2.4).
+  // torques, contains and margin are defined in the library (envelope.cpp), not here: inline
+  // code is compiled with the consumer's flags, and GCC's default -ffp-contract=fast (Clang's
+  // =on) fuses `a * b + c` into one multiply-add wherever the target has one (aarch64, the
+  // Cortex-M7's FPv5, x86 with -mfma), so the same call would round differently per machine and
+  // per caller. The library is built with -ffp-contract=off and writes the products as scalar
+  // code (Eigen's NEON packets fuse whatever the flags): the same bits for every caller.
+
+  /// Actuator torques (shoulder, knee) [N m] that produce body force `F` [N] (thesis 5.2.4):
+  /// `tau = Tinv (F - F_za)`, each row `Tinv(r, 0) (F_x - F_za_x) + Tinv(r, 1) (F_y - F_za_y)`
+  /// rounded after every operation (no fused multiply-add).
   /// \param[in] F demanded body force [N]
-  [[nodiscard]] Vec2 torques(const Vec2& F) const noexcept { return Tinv * (F - F_za); }
+  [[nodiscard]] Vec2 torques(const Vec2& F) const noexcept;
 
   /// True when body force `F` [N] is inside the SDFE: the test of thesis 5.2.3 in its order
   /// (torque box, then contact, then friction, then the load limit; detail::sdfe_inside, which
   /// the planner's kernels share). NaN forces are never inside.
   /// \param[in] F demanded body force [N]
-  [[nodiscard]] bool contains(const Vec2& F) const noexcept {
-    if (!valid) return false;
-    const Vec2 tau = torques(F);
-    const Vec2 d = F - F_zf;
-    return detail::sdfe_inside(tau.x(), tau.y(), d.x(), d.y(),
-                               detail::SdfeBounds<Scalar>{ts_max, tk_max, mu, load_max});
-  }
+  [[nodiscard]] bool contains(const Vec2& F) const noexcept;
 
   /// Signed distance [N] from `F` to the nearest constraint of the SDFE in force space
   /// (positive inside), and which constraint that is. Per constraint: torque limits
@@ -56,27 +58,7 @@ struct Envelope {
   /// earlier one in that order. An invalid state gives `-inf` and `Constraint::Unreachable`.
   /// \param[in] F demanded body force [N]
   /// \param[out] binding the minimising constraint (may be nullptr)
-  [[nodiscard]] Scalar margin(const Vec2& F, Constraint* binding = nullptr) const noexcept {
-    if (!valid) {
-      if (binding != nullptr) *binding = Constraint::Unreachable;
-      return -std::numeric_limits<Scalar>::infinity();
-    }
-    const Vec2 tau = torques(F);
-    const Vec2 d = F - F_zf;
-    const Scalar m[5] = {
-        (ts_max - std::abs(tau.x())) / Tinv.row(0).norm(),
-        (tk_max - std::abs(tau.y())) / Tinv.row(1).norm(),
-        d.y(),
-        (mu * d.y() - std::abs(d.x())) / std::sqrt(1.0 + mu * mu),
-        load_max - d.y(),
-    };
-    int arg = 0;
-    for (int c = 1; c < 5; ++c) {
-      if (m[c] < m[arg]) arg = c;
-    }
-    if (binding != nullptr) *binding = arg == 4 ? Constraint::Load : static_cast<Constraint>(arg);
-    return m[arg];
-  }
+  [[nodiscard]] Scalar margin(const Vec2& F, Constraint* binding = nullptr) const noexcept;
 };
 
 }  // namespace strideplan

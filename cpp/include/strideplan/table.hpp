@@ -75,8 +75,9 @@ class TableView {
   [[nodiscard]] Scalar x0() const noexcept { return x0_; }
   /// Position spacing dx [m].
   [[nodiscard]] Scalar dx() const noexcept { return dx_; }
-  /// Shoulder position x_i = x0 + i dx [m].
-  [[nodiscard]] Scalar x(int i) const noexcept { return x0_ + static_cast<Scalar>(i) * dx_; }
+  /// Shoulder position x_i = x0 + i dx [m], rounded after the product (table.cpp: not inline, so
+  /// a caller's -ffp-contract cannot fuse it and every caller gets the planner's bits).
+  [[nodiscard]] Scalar x(int i) const noexcept;
   /// Lowest forward speed the table answers [m/s].
   [[nodiscard]] Scalar v_min() const noexcept { return v_min_; }
   /// Highest forward speed the table answers [m/s].
