@@ -33,9 +33,9 @@ The GIL hand-off inside a call (``test_gil_hand_off_inside_a_call``): while the 
 the binding call of a large plan (``plan_unpacked``, full capability matrix, a few ms), a second
 thread takes time stamps holding the GIL. Reported: the share of calls with a stamp in their
 middle half and, median over the calls with one, how far into the call the first stamp came (a
-share of the call: how soon another thread runs Python once the GIL is released). Goal: 5 calls of the 100 (40 quick) with a
-stamp inside (a call holding the GIL can have none); that it is released at all is a unit test
-without a clock, tests/python/test_threads.py.
+share of the call: how soon another thread runs Python once the GIL is released). Goal: 5 calls
+of the 100 (40 quick) with a stamp inside (a call holding the GIL can have none); that it is
+released at all is a unit test without a clock, tests/python/test_threads.py.
 """
 
 from __future__ import annotations

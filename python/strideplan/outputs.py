@@ -7,12 +7,13 @@ and a failed write leaves an existing file as it was. Folders are never created:
 is an error that names it.
 
 An output is a regular file, a link to one (the file it points to is replaced and the link kept)
-or a new name; a folder, device (``/dev/stdout``), FIFO, socket or dangling link is refused
-(:class:`OutputPathError`). A replaced file keeps its permission bits; a new one gets the
-umask's. The temporary file is named ``.NAME.strideplan-HOST-PID-XXXXXXXX.tmp`` (HOST a hash of
-the host name, PID the writer's process id; a hash of NAME for a name over 200 bytes): a writer killed mid-write leaves it behind, and the
-next write to NAME removes those of its own name whose writer is gone (same host, no such
-process) or that are older than :data:`STALE_TEMP_AGE` (any host); no other file is touched.
+or a new name; a folder, device (``/dev/stdout``), FIFO, socket, dangling link or loop of links
+is refused (:class:`OutputPathError`). A replaced file keeps its permission bits; a new one gets
+the umask's. The temporary file is named ``.NAME.strideplan-HOST-PID-XXXXXXXX.tmp`` (HOST a hash of
+the host name, PID the writer's process id; a hash of NAME for a name over 200 bytes): a writer
+killed mid-write leaves it behind, and the next write to NAME removes those of its own name whose
+writer is gone (same host, no such process) or that are older than :data:`STALE_TEMP_AGE` (any
+host); no other file is touched.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def _kind(mode: int) -> str:
         return "a FIFO (named pipe)"
     if stat.S_ISSOCK(mode):
         return "a socket"
-    return "not a regular file"
+    return "a special file"
 
 
 def _target(p: Path) -> tuple[Path, os.stat_result | None]:

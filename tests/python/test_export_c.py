@@ -138,8 +138,8 @@ def test_cmake_embed_writes_the_same_header(tmp_path: Path) -> None:
 
 
 # File names that would end the header's // comment or splice it onto the next line (a backslash
-# before a newline), the trigraph ??= (a #), carriage returns, "*", non-ASCII: none may change the code
-# (tables/README.md, "Tables used in place").
+# before a newline), the trigraph ??= (a #), carriage returns, "*", non-ASCII: none may change
+# the code (tables/README.md, "Tables used in place").
 EVIL_FILE_NAMES = [
     "a\n#error injected\n.sptable",
     "b **.sptable",
