@@ -18,6 +18,7 @@ include_guard(GLOBAL)
 # Sets `out` to why `name` cannot name the array (NAME and NAME_size at global scope), else "".
 function(_strideplan_embed_name_error name out)
   # The keywords of C23 and C++23 and C++'s alternative tokens (export-c's C_KEYWORDS).
+  # cmake-format: off
   set(_keywords
       alignas alignof and and_eq asm auto bitand bitor bool break case catch char char8_t char16_t
       char32_t class co_await co_return co_yield compl concept const const_cast consteval constexpr
@@ -27,13 +28,16 @@ function(_strideplan_embed_name_error name out)
       restrict return short signed sizeof static static_assert static_cast struct switch template
       this thread_local throw true try typedef typeid typename typeof typeof_unqual union unsigned
       using virtual void volatile wchar_t while xor xor_eq)
+  # cmake-format: on
   set(_why "")
   if(NOT name MATCHES "^[A-Za-z_][A-Za-z0-9_]*$")
-    set(_why "is not a C identifier; pass NAME (ASCII letters, digits and _, not starting with a digit)")
+    string(CONCAT _why "is not a C identifier; pass NAME (ASCII letters, digits and _, "
+                  "not starting with a digit)")
   elseif(name IN_LIST _keywords)
     set(_why "is a C or C++ keyword; pass NAME")
   elseif(name MATCHES "^_|_$|__")
-    set(_why "is reserved in C and C++ (a leading _, __, or a trailing _ that puts __ in ${name}_size); pass NAME")
+    string(CONCAT _why "is reserved in C and C++ (a leading _, __, or a trailing _ that puts __ "
+                  "in ${name}_size); pass NAME")
   endif()
   set(${out} "${_why}" PARENT_SCOPE)
 endfunction()

@@ -200,7 +200,7 @@ def test_array_names_that_are_keywords_or_reserved_exit_2(
     out = tmp_path / "t.h"
     # C++ keywords, alternative tokens, C-only keywords, reserved names (C++ [lex.name])
     bad = ["int", "class", "new", "and", "xor_eq", "char8_t", "co_await", "restrict", "typeof"]
-    bad += ["_Bool", "_table", "_", "a__b", "front_", "x\n", "x;int", "caf\u00e9", "ｆｕｌｌ"]
+    bad += ["_Bool", "_table", "_", "a__b", "front_", "x\n", "x;int", "na\u00efve", "ｆｕｌｌ"]
     for name in bad:
         assert main(["export-c", str(src), "-o", str(out), "--name", name]) == 2, name
         lines = capsys.readouterr().err.strip().splitlines()
