@@ -31,6 +31,7 @@ __all__ = [
     "ProtractionError",
     "ResultCapacityError",
     "RowsCapacityError",
+    "SchedulerLostError",
     "SchedulerUnreachableError",
     "ShapeError",
     "SizeLimitError",
@@ -186,6 +187,10 @@ class SweepDatasetError(StrideplanError, ValueError):
 
 class SchedulerUnreachableError(StrideplanError, OSError):
     """No Dask scheduler answers at the address given to a sweep."""
+
+
+class SchedulerLostError(SchedulerUnreachableError):
+    """The Dask scheduler of a sweep stopped answering while it ran (its finished chunks stay)."""
 
 
 class LoadLimitError(StrideplanError, ValueError):

@@ -662,32 +662,23 @@ def test_malformed_config_exits_2_naming_the_key(
 
 
 def test_unreachable_scheduler_is_a_quick_clear_error(
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    """The client waits CONNECT_TIMEOUT seconds (a few) for the scheduler, then exits 2 naming
-    the address and the wait (here 0.5 s, so the test does not wait the full time)."""
+    """A port where nothing listens: exit 2 naming the address and the wait, --connect-timeout
+    (here 0.5 s, so the test does not wait the default's few seconds)."""
     import socket
 
-    import dask.distributed
-
     assert sweep.execution.CONNECT_TIMEOUT <= 10.0
-    monkeypatch.setattr(sweep.execution, "CONNECT_TIMEOUT", 0.5)
-    timeouts: list[object] = []
-    real_client = dask.distributed.Client
-
-    def client(*args: Any, **kwargs: Any) -> Any:
-        timeouts.append(kwargs.get("timeout"))
-        return real_client(*args, **kwargs)
-
-    monkeypatch.setattr(dask.distributed, "Client", client)
     with socket.socket() as s:  # a free port: nothing listens there
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     cfg = _config(tmp_path, CHEAP_CONFIG)
-    code, _, err = _run(capsys, ["sweep", str(cfg), "--scheduler", f"tcp://127.0.0.1:{port}"])
-    assert timeouts == [0.5]  # the one connection attempt gives up after CONNECT_TIMEOUT
+    address = f"tcp://127.0.0.1:{port}"
+    code, _, err = _run(
+        capsys, ["sweep", str(cfg), "--scheduler", address, "--connect-timeout", "0.5"]
+    )
     assert code == 2
-    assert f"cannot reach a Dask scheduler at 'tcp://127.0.0.1:{port}' within 0.5 s" in err
+    assert f"cannot reach a Dask scheduler at {address!r} within 0.5 s" in err
     assert len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
 
@@ -725,12 +716,13 @@ def test_cli_sweep_end_to_end(capsys: pytest.CaptureFixture[str], tmp_path: Path
     n_front = len(res.pareto({"leg_mass": "min", "foot_mass_y": "max"}))
     assert f"pareto set for leg_mass (min), foot_mass_y (max): {n_front} of" in out
     assert (tmp_path / "front.png").stat().st_size > 0
-    code, out, _ = _run(capsys, ["sweep", str(cfg), "--serial", "--no-progress"])
+    # The rerun redraws the figure: --force replaces it.
+    code, out, _ = _run(capsys, ["sweep", str(cfg), "--serial", "--no-progress", "--force"])
     assert code == 0
     assert "designs: 64 (64 already written, 0 computed" in out
     # Another sweep into the same folder is refused, not mixed in.
     cfg.write_text(body.replace("fx_range = [-1, 1]", "fx_range = [-2, 2]"))
-    code, _, err = _run(capsys, ["sweep", str(cfg), "--serial"])
+    code, _, err = _run(capsys, ["sweep", str(cfg), "--serial", "--force"])
     assert code == 2
     assert "holds another sweep" in err
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from .._extras import has_module, require_extra
-from ..errors import SizeLimitError, StrideplanError
+from ..errors import OutputPathError, SizeLimitError, StrideplanError
 from ..forcemap import DEFAULT_VELOCITY  # the verbs' default speed, 5 m/s (its reason there)
 from ..leg import Leg
 from ..outputs import FIGURE_SUFFIXES, check_output, check_output_dir
@@ -41,6 +41,7 @@ __all__ = [
     "finite_float",
     "join_list_values",
     "json_safe",
+    "keep_existing",
     "load_leg",
     "note",
     "number_list",
@@ -324,6 +325,16 @@ def show_progress(args: argparse.Namespace) -> bool:
 def check_output_file(path: str | Path) -> Path:
     """An output file's path checked before the work starts (existing folder, not a folder)."""
     return check_output(path)
+
+
+def keep_existing(path: Path, force: bool, option: str) -> None:
+    """Refuse, before the work, to replace an existing output file unless ``force`` (the verb's
+    ``--force``): :class:`OutputPathError` naming the file, ``--force`` and ``option``, the
+    setting that chose the path."""
+    if path.exists() and not force:
+        raise OutputPathError(
+            f"{str(path)!r} exists; pass --force to replace it, or choose another {option} path"
+        )
 
 
 def check_folder(path: str | Path) -> Path:

@@ -11,10 +11,19 @@ from .._extras import require_extra
 from ..errors import (
     OutputPathError,
     SchedulerUnreachableError,
+    SizeLimitError,
     SweepConfigError,
     SweepDatasetError,
 )
-from .common import add_verb, check_figure, exit_2_on, json_safe, print_json
+from .common import (
+    add_verb,
+    check_figure,
+    exit_2_on,
+    finite_float,
+    json_safe,
+    keep_existing,
+    print_json,
+)
 
 if TYPE_CHECKING:
     from ..sweep.execution import SweepReport
@@ -35,17 +44,48 @@ a base leg, sampled on a grid or a Sobol/Halton sequence) with its metrics (leg 
 inertia at the foot, force-map areas, top speed, gallop winding temperature, ...) and
 write one row per design to a Parquet dataset folder. By default on a local Dask
 cluster, one worker process per core; --scheduler connects to a running "dask
-scheduler" whose workers may be on other machines. A rerun skips every design already
-written, so an interrupted sweep goes on where it stopped. Invalid designs (that cannot
-reach their stride) and designs whose metric failed are written with the reason. The
-file format, and how to start a scheduler and workers: docs/sweeps.md.""",
+scheduler" whose workers may be on other machines (anyone who reaches a scheduler runs
+code on its workers: keep it on a trusted network, or use TLS). A rerun skips every
+design already written, so an interrupted sweep goes on where it stopped; a chunk file
+that is cut short, empty, foreign or forged is set aside (renamed, with a warning) and
+its designs computed again. Invalid designs (that cannot reach their stride) and designs
+whose metric failed are written with the reason. The file format, and how to start a
+scheduler and workers: docs/sweeps.md.""",
     )
     p.add_argument("config", help="the sweep's TOML file")
     p.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="tcp://HOST:PORT of a running dask scheduler (default: a local cluster)",
+        help="tcp://HOST:PORT or tls://HOST:PORT of a running dask scheduler (default: a local "
+        "cluster on 127.0.0.1)",
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=finite_float,
+        default=None,
+        metavar="SECONDS",
+        help="give up on a --scheduler that does not connect and answer within this time "
+        "(default 5)",
+    )
+    p.add_argument(
+        "--tls-ca-file",
+        default=None,
+        metavar="PEM",
+        help="for a tls:// scheduler: the certificate authority that signed the scheduler's, "
+        "the workers' and this client's certificates",
+    )
+    p.add_argument(
+        "--tls-cert",
+        default=None,
+        metavar="PEM",
+        help="for a tls:// scheduler: this client's certificate (with its key, or see --tls-key)",
+    )
+    p.add_argument(
+        "--tls-key",
+        default=None,
+        metavar="PEM",
+        help="for a tls:// scheduler: this client's private key, when --tls-cert does not hold it",
     )
     p.add_argument(
         "--workers", type=int, default=None, help="local worker processes (default: one per core)"
@@ -58,6 +98,26 @@ file format, and how to start a scheduler and workers: docs/sweeps.md.""",
         "machine only, a free port; :8787 for every interface on port 8787)",
     )
     p.add_argument("--serial", action="store_true", help="evaluate in this process, without Dask")
+    p.add_argument("--force", action="store_true", help="replace an existing [output] figure file")
+    p.add_argument(
+        "--max-designs",
+        type=int,
+        default=None,
+        help="refuse sweeps of more designs (n, or the grid's combinations) than this "
+        "(default 1,000,000)",
+    )
+    p.add_argument(
+        "--max-cells",
+        type=int,
+        default=None,
+        help="refuse force grids (metrics.grid) of more cells than this (default 4,000,000)",
+    )
+    p.add_argument(
+        "--max-configs",
+        type=int,
+        default=None,
+        help="refuse more workspace configurations (metrics.n_configs) than this (default 100,000)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument(
         "--json",
@@ -72,6 +132,7 @@ file format, and how to start a scheduler and workers: docs/sweeps.md.""",
     SweepDatasetError,
     SchedulerUnreachableError,
     OutputPathError,
+    SizeLimitError,
     verb="sweep",
 )
 def run(args: argparse.Namespace) -> int:
@@ -81,14 +142,41 @@ def run(args: argparse.Namespace) -> int:
         require_extra("sweep", "dask", "distributed", needed_by="sweep on Dask (--serial: without)")
     from ..sweep import load_config, read_results
     from ..sweep import run as run_sweep
-    from ..sweep.execution import DASHBOARD_ADDRESS
+    from ..sweep.config import MAX_CONFIGS, MAX_DESIGNS, MAX_FORCE_CELLS
+    from ..sweep.execution import DASHBOARD_ADDRESS, tls_security
 
-    cfg = load_config(args.config)
-    fig = check_figure(cfg.figure)
+    limits = {}
+    for key, given, default in (
+        ("max_designs", args.max_designs, MAX_DESIGNS),
+        ("max_cells", args.max_cells, MAX_FORCE_CELLS),
+        ("max_configs", args.max_configs, MAX_CONFIGS),
+    ):
+        if given is not None and given < 1:
+            raise SweepConfigError(f"--{key.replace('_', '-')}: must be >= 1, got {given}")
+        limits[key] = default if given is None else given
+    cfg = load_config(args.config, **limits)
+    fig = check_figure(cfg.figure, "[output] figure")
+    if fig is not None:
+        keep_existing(fig, args.force, "[output] figure")
     if args.workers is not None and args.workers < 1:
         raise SweepConfigError(f"--workers: must be >= 1, got {args.workers}")
     if args.serial and args.scheduler:
         raise SweepConfigError("--serial and --scheduler: give one or other")
+    if args.connect_timeout is not None and args.connect_timeout <= 0:
+        raise SweepConfigError(f"--connect-timeout: must be > 0 s, got {args.connect_timeout:g}")
+    security = None
+    if args.tls_ca_file or args.tls_cert or args.tls_key:
+        if not (args.tls_ca_file and args.tls_cert):
+            raise SweepConfigError(
+                "--tls-ca-file and --tls-cert: give both (and --tls-key unless the certificate "
+                "file holds the key)"
+            )
+        if not (args.scheduler or "").startswith("tls://"):
+            raise SweepConfigError(
+                "--tls-ca-file, --tls-cert, --tls-key: for a scheduler given as --scheduler "
+                "tls://HOST:PORT"
+            )
+        security = tls_security(args.tls_ca_file, args.tls_cert, args.tls_key)
     dashboard = DASHBOARD_ADDRESS if args.dashboard is None else args.dashboard
     host, colon, port = dashboard.rpartition(":")
     if not colon or not port.isdigit() or int(port) > 65535 or " " in host:
@@ -113,6 +201,9 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
             on_dashboard=lambda link: print(f"dashboard: {link}", file=say, flush=True),
             dashboard_address=dashboard,
+            security=security,
+            connect_timeout=args.connect_timeout,
+            on_warning=lambda text: print(f"strideplan sweep: warning: {text}", file=sys.stderr),
         )
     except KeyboardInterrupt:
         print(

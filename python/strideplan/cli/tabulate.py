@@ -11,12 +11,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import OutputPathError, StrideplanError
+from ..errors import StrideplanError
 from .common import (
     add_list_option,
     add_verb,
     check_output_file,
     check_size,
+    keep_existing,
     load_leg,
     print_json,
     show_progress,
@@ -131,10 +132,7 @@ def run(args: argparse.Namespace) -> int:
         "table cells (heights x positions)", len(args.heights) * n, args.max_cells, "--max-cells"
     )
     out = check_output_file(args.output)
-    if out.exists() and not args.force:
-        raise OutputPathError(
-            f"{str(out)!r} exists; pass --force to replace it, or choose another -o path"
-        )
+    keep_existing(out, args.force, "-o")
     leg = load_leg(args.leg)
     x = np.linspace(args.x[0], args.x[1], n)
     table = tabulate(

@@ -1,8 +1,10 @@
 """Sweep configuration files (TOML): the design space, sampling, metrics, settings and outputs.
 
 Every key is checked before any work starts; a malformed file raises
-:class:`~strideplan.errors.SweepConfigError` naming the offending key (``strideplan sweep``
-exits 2 with it). The format is documented in docs/sweeps.md; ``examples/sweep_front.toml`` is a
+:class:`~strideplan.errors.SweepConfigError` naming the offending key, and a sweep larger than a
+limit (:data:`MAX_DESIGNS` designs, :data:`MAX_FORCE_CELLS` force cells, :data:`MAX_CONFIGS`
+workspace configurations) :class:`~strideplan.errors.SizeLimitError` naming the limit, before
+any design is sampled (``strideplan sweep`` exits 2 with either). The format is documented in docs/sweeps.md; ``examples/sweep_front.toml`` is a
 complete example.
 """
 
@@ -15,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import StrideplanError, SweepConfigError
+from ..errors import SizeLimitError, StrideplanError, SweepConfigError
 from ..leg import Leg
 from .metrics import Metric, Settings, columns, resolve_metrics
 from .motors import motor_from_dict
@@ -27,7 +29,25 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["SweepConfig", "load_config", "parse_config"]
+__all__ = [
+    "MAX_CONFIGS",
+    "MAX_DESIGNS",
+    "MAX_FORCE_CELLS",
+    "SweepConfig",
+    "load_config",
+    "parse_config",
+]
+
+#: Most designs of a sweep (``n``, or the grid's combinations) unless ``max_designs`` (the CLI's
+#: --max-designs) says otherwise: a million rows are a few hundred MB of results and days of
+#: ``top_speed`` on a few cores.
+MAX_DESIGNS = 1_000_000
+#: Most cells of each design's force grid (``metrics.grid``, NX x NY) unless ``max_cells`` says
+#: otherwise: the limit of ``strideplan forcemap --max-cells``.
+MAX_FORCE_CELLS = 4_000_000
+#: Most workspace configurations per design (``metrics.n_configs``) unless ``max_configs`` says
+#: otherwise: the limit of ``strideplan forcemap --max-configs``.
+MAX_CONFIGS = 100_000
 
 _SECTIONS = {"sweep", "parameters", "metrics", "motors", "pareto", "output"}
 _SWEEP_KEYS = {"base", "sampling", "n", "seed", "points"}
@@ -125,8 +145,28 @@ def _base(spec: Any, where: Path) -> tuple[Leg, str]:
         raise SweepConfigError(f"sweep.base: cannot read the leg file {spec!r}: {exc}") from exc
 
 
-def parse_config(data: Mapping[str, Any], where: Path = Path()) -> SweepConfig:
-    """A :class:`SweepConfig` from parsed TOML; relative paths are taken from ``where``."""
+def _cap(key: str, what: str, count: int, limit: int, name: str, option: str) -> None:
+    """Refuse ``count`` above ``limit``: :class:`SizeLimitError` naming the key, the limit and how
+    to raise it."""
+    if count > limit:
+        raise SizeLimitError(
+            f"{key}: {count:,} {what} exceed the limit of {limit:,} ({name}); shrink the sweep, "
+            f"or raise the limit with {option} if the memory and time allow it"
+        )
+
+
+def parse_config(
+    data: Mapping[str, Any],
+    where: Path = Path(),
+    *,
+    max_designs: int = MAX_DESIGNS,
+    max_cells: int = MAX_FORCE_CELLS,
+    max_configs: int = MAX_CONFIGS,
+) -> SweepConfig:
+    """A :class:`SweepConfig` from parsed TOML; relative paths are taken from ``where``. The
+    designs (``n``, or the grid's combinations), each force grid's cells and the workspace
+    configurations are refused above ``max_designs``, ``max_cells`` and ``max_configs``
+    (:class:`~strideplan.errors.SizeLimitError`) before any design is sampled."""
     _unknown("top level", data, _SECTIONS)
     for section, table in data.items():
         if not isinstance(table, dict):
@@ -162,15 +202,28 @@ def parse_config(data: Mapping[str, Any], where: Path = Path()) -> SweepConfig:
         kw["speeds"] = tuple(_number("metrics.speeds", v) for v in sp)
     if "grid" in mt:
         g = mt["grid"]
-        if not (isinstance(g, list) and len(g) == 2 and all(isinstance(x, int) for x in g)):
+        if not (
+            isinstance(g, list)
+            and len(g) == 2
+            and all(isinstance(x, int) and not isinstance(x, bool) for x in g)
+        ):
             raise SweepConfigError(f"metrics.grid: expected [nx, ny] integers, got {g!r}")
+        if min(g) >= 2:  # smaller grids are refused by Settings, naming the key
+            _cap(
+                "metrics.grid",
+                "force cells",
+                g[0] * g[1],
+                max_cells,
+                "MAX_FORCE_CELLS",
+                "--max-cells",
+            )
         kw["grid"] = (g[0], g[1])
     if "n_configs" in mt:
-        if not isinstance(mt["n_configs"], int):
-            raise SweepConfigError(
-                f"metrics.n_configs: expected an integer, got {mt['n_configs']!r}"
-            )
-        kw["n_configs"] = mt["n_configs"]
+        nc = mt["n_configs"]
+        if not isinstance(nc, int) or isinstance(nc, bool):
+            raise SweepConfigError(f"metrics.n_configs: expected an integer, got {nc!r}")
+        _cap("metrics.n_configs", "configurations", nc, max_configs, "MAX_CONFIGS", "--max-configs")
+        kw["n_configs"] = nc
     for key in ("fx_range", "fy_range"):
         if key in mt:
             kw[key] = _pair(f"metrics.{key}", mt[key])
@@ -190,6 +243,18 @@ def parse_config(data: Mapping[str, Any], where: Path = Path()) -> SweepConfig:
     for key, v in (("sweep.n", n), ("sweep.seed", seed)):
         if not isinstance(v, int) or isinstance(v, bool) or v < (1 if key == "sweep.n" else 0):
             raise SweepConfigError(f"{key}: expected a positive integer, got {v!r}")
+    if sampling == "grid":
+        combinations = math.prod(len(p.values) if p.values else p.points for p in params)
+        _cap(
+            "the grid of [parameters]",
+            "designs",
+            combinations,
+            max_designs,
+            "MAX_DESIGNS",
+            "--max-designs",
+        )
+    else:
+        _cap("sweep.n", "designs", n, max_designs, "MAX_DESIGNS", "--max-designs")
     designs = space.sample(n, sampling, seed=seed)
 
     out_t = data.get("output", {})
@@ -214,8 +279,15 @@ def parse_config(data: Mapping[str, Any], where: Path = Path()) -> SweepConfig:
     return SweepConfig(space, designs, metrics, settings, out, figure, chunk, pareto)
 
 
-def load_config(path: str | Path) -> SweepConfig:
-    """Read and check a TOML sweep configuration (relative paths from its folder)."""
+def load_config(
+    path: str | Path,
+    *,
+    max_designs: int = MAX_DESIGNS,
+    max_cells: int = MAX_FORCE_CELLS,
+    max_configs: int = MAX_CONFIGS,
+) -> SweepConfig:
+    """Read and check a TOML sweep configuration (relative paths from its folder; the limits as
+    in :func:`parse_config`)."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -225,4 +297,6 @@ def load_config(path: str | Path) -> SweepConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SweepConfigError(f"{p.name} is not valid TOML: {exc}") from exc
-    return parse_config(data, p.parent)
+    return parse_config(
+        data, p.parent, max_designs=max_designs, max_cells=max_cells, max_configs=max_configs
+    )

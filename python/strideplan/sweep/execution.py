@@ -2,13 +2,16 @@
 
 :func:`run` evaluates every design of a list (:mod:`.space`) with the chosen metrics
 (:mod:`.metrics`) on a ``dask.distributed`` cluster: by default a local one, one worker process per
-core; with ``scheduler="HOST:PORT"`` a running ``dask scheduler`` and its workers, on any number of
-machines (docs/sweeps.md). Designs go out in chunks (a few per worker, so one slow chunk does not
+core; with ``scheduler="tcp://HOST:PORT"`` (or ``tls://``, with certificates) a running ``dask
+scheduler`` and its workers, on any number of machines (docs/sweeps.md). Designs go out in chunks (a few per worker, so one slow chunk does not
 hold the end of the sweep up); each finished chunk is written by this process, the client, as one
 Parquet file of the dataset folder, atomically (:func:`strideplan.outputs.atomic_write`). So a
 worker that dies mid-chunk writes nothing (Dask runs its chunk again elsewhere), an interrupted
 client leaves only whole chunks, and a rerun skips every design whose hash is already written:
-each design lands exactly once. ``_sweep.json`` beside the chunks records the space, metrics and
+each design lands exactly once. A rerun first checks every chunk (readable, this sweep's columns,
+each row's hash that of its parameter values): an unsound one (cut short, empty, foreign or
+forged) is renamed aside with a ``_bad-`` prefix, reported, and its designs computed again.
+``_sweep.json`` beside the chunks records the space, metrics and
 settings; a rerun with other metrics or settings into the same folder is refused. Its leading
 underscore (and the leading dot of a temporary file) makes dataset readers skip it, so the folder
 reads as one table with standard tools: ``pyarrow.parquet.read_table(folder)``, pandas,
@@ -17,6 +20,7 @@ reads as one table with standard tools: ``pyarrow.parquet.read_table(folder)``, 
 
 from __future__ import annotations
 
+import asyncio
 import hashlib
 import json
 import logging
@@ -25,7 +29,8 @@ import os
 import signal
 import threading
 import time
-from collections.abc import Iterator, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack, contextmanager, suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -33,7 +38,14 @@ from typing import TYPE_CHECKING, Any
 
 from .._core import __version__
 from .._extras import require_extra
-from ..errors import OutputPathError, SchedulerUnreachableError, SweepDatasetError
+from ..errors import (
+    OutputPathError,
+    SchedulerLostError,
+    SchedulerUnreachableError,
+    StrideplanError,
+    SweepConfigError,
+    SweepDatasetError,
+)
 from ..forcemap import force_map, workspace_states
 from ..outputs import atomic_write
 from .metrics import Metric, Settings, columns, evaluate_chunk, resolve_metrics
@@ -41,8 +53,17 @@ from .space import Design, DesignSpace
 
 if TYPE_CHECKING:
     import pyarrow as pa
+    from distributed.security import Security
 
-__all__ = ["SweepReport", "default_force_range", "meta_path", "read_hashes", "run", "schema"]
+__all__ = [
+    "SweepReport",
+    "default_force_range",
+    "meta_path",
+    "read_hashes",
+    "run",
+    "schema",
+    "tls_security",
+]
 
 #: Metadata file of a dataset folder (a leading underscore: Parquet dataset readers skip it).
 META = "_sweep.json"
@@ -50,12 +71,18 @@ META = "_sweep.json"
 OLD_META = "sweep.json"
 #: Chunk files of a dataset folder.
 PART_GLOB = "part-*.parquet"
+#: Key of the sweep's fingerprint in each chunk file's Parquet metadata.
+FINGERPRINT_KEY = "strideplan.sweep"
+#: Prefix of a chunk file set aside as unsound (a leading underscore: dataset readers skip it).
+BAD_PREFIX = "_bad-"
 #: Designs of the first chunk of each worker when the chunk size is the default (the following
 #: chunks double up to it): a few seconds of work, written before anything larger.
 FIRST_CHUNK = 2
 #: Where the local cluster's dashboard listens: this machine only, on a free port.
 DASHBOARD_ADDRESS = "127.0.0.1:0"
-#: Seconds to wait for a scheduler given by address.
+#: Where the local cluster's scheduler, workers and nannies listen: this machine only.
+LOCAL_HOST = "127.0.0.1"
+#: Seconds to wait for a scheduler given by address to connect and answer, unless told otherwise.
 CONNECT_TIMEOUT = 5.0
 #: glibc malloc settings of the local workers. Dask's nanny sets ``MALLOC_TRIM_THRESHOLD_=65536``,
 #: which also freezes the mmap threshold at 128 KiB: every force grid and SDFE batch is then mapped
@@ -175,8 +202,11 @@ def _create_dataset(path: Path, meta: dict[str, Any]) -> None:
 
 
 def read_hashes(path: str | Path) -> set[str]:
-    """The design hashes already written to a dataset folder (none if it does not exist)."""
+    """The design hashes already written to a dataset folder (none if it does not exist).
+    Raises :class:`~strideplan.errors.SweepDatasetError` naming a chunk file that cannot be
+    read (a rerun of the sweep sets it aside)."""
     require_extra("sweep", "pyarrow", needed_by="read_hashes (the sweep's Parquet files)")
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     p = Path(path)
@@ -184,8 +214,97 @@ def read_hashes(path: str | Path) -> set[str]:
         return set()
     out: set[str] = set()
     for part in sorted(p.glob(PART_GLOB)):
-        out.update(pq.read_table(part, columns=["hash"]).column("hash").to_pylist())
+        try:
+            out.update(pq.read_table(part, columns=["hash"]).column("hash").to_pylist())
+        except (OSError, pa.ArrowException, KeyError) as exc:
+            raise SweepDatasetError(
+                f"cannot read the chunk {str(part)!r} ({_one_line(exc)}); rerun the sweep to set "
+                "it aside and compute its designs again"
+            ) from exc
     return out
+
+
+def _one_line(exc: BaseException) -> str:
+    """An exception's message on one line (pyarrow's span several)."""
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _check_chunk(part: Path, space: DesignSpace, sch: pa.Schema) -> tuple[str | None, list[str]]:
+    """A chunk file's fault (None when it is sound) and its design hashes. Sound: readable
+    Parquet with this sweep's columns and, when it records one, this sweep's fingerprint (chunks
+    written before it did record none), at least one row, each row's status known and its hash
+    that of its parameter values in this space (so a chunk of another sweep, or an edited one,
+    is caught)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(part)
+    except (OSError, pa.ArrowException) as exc:
+        return f"not a readable Parquet file ({_one_line(exc)})", []
+    if not table.schema.equals(sch):
+        return "its columns are not this sweep's", []
+    written_by = (table.schema.metadata or {}).get(FINGERPRINT_KEY.encode())
+    if written_by is not None and written_by != (sch.metadata or {}).get(FINGERPRINT_KEY.encode()):
+        return "it was written by another sweep (other space, metrics or settings)", []
+    if table.num_rows == 0:
+        return "it holds no rows", []
+    values = {n: table.column(n).to_pylist() for n in space.names}
+    statuses = table.column("status").to_pylist()
+    hashes: list[str] = table.column("hash").to_pylist()
+    for i, h in enumerate(hashes):
+        if statuses[i] not in ("ok", "invalid", "error"):
+            return f"row {i} has the unknown status {statuses[i]!r}", []
+        try:
+            design = space.design({n: values[n][i] for n in space.names})
+        except (TypeError, ValueError, StrideplanError):
+            return f"row {i} has no valid parameter values", []
+        if design.hash != h:
+            return f"row {i}'s hash is not that of its parameter values in this sweep", []
+    return None, hashes
+
+
+def _set_aside(part: Path) -> Path:
+    """Rename an unsound chunk file to a free ``_bad-`` name beside it (kept, never deleted)."""
+    target = part.with_name(BAD_PREFIX + part.name)
+    n = 1
+    while target.exists():
+        target = part.with_name(f"{BAD_PREFIX}{part.stem}.{n}{part.suffix}")
+        n += 1
+    try:
+        os.rename(part, target)
+    except OSError as exc:
+        raise OutputPathError(
+            f"cannot set the unsound chunk {str(part)!r} aside: {exc.strerror or exc}"
+        ) from exc
+    return target
+
+
+def _sound_hashes(
+    path: Path, space: DesignSpace, sch: pa.Schema, warn: Callable[[str], None]
+) -> set[str]:
+    """The design hashes of the folder's sound chunks (:func:`_check_chunk`); each unsound chunk
+    is set aside (:func:`_set_aside`) with one line to ``warn``, and its designs count as not
+    written."""
+    out: set[str] = set()
+    if not path.is_dir():
+        return out
+    for part in sorted(path.glob(PART_GLOB)):
+        fault, hashes = _check_chunk(part, space, sch)
+        if fault is None:
+            out.update(hashes)
+            continue
+        aside = _set_aside(part)
+        warn(
+            f"the chunk {str(part)!r} is set aside as {aside.name} ({fault}); its designs are "
+            "computed again"
+        )
+    return out
+
+
+def _warn(message: str) -> None:
+    """The default report of an unsound chunk: a :class:`RuntimeWarning`."""
+    warnings.warn(message, RuntimeWarning, stacklevel=4)  # at the caller of run
 
 
 def _write_chunk(path: Path, rows: list[dict[str, Any]], sch: pa.Schema) -> None:
@@ -246,14 +365,133 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+def tls_security(ca_file: str | Path, cert: str | Path, key: str | Path | None = None) -> Security:
+    """Dask's :class:`distributed.security.Security` for a sweep's client on a ``tls://``
+    scheduler: the certificate authority that signed the scheduler's and the workers'
+    certificates (``ca_file``), and this client's certificate (``cert``) and private key
+    (``key``; None when the certificate file holds it), PEM files. Dask's TLS is mutual: the
+    scheduler admits only clients and workers whose certificate its authority signed. Each file
+    is loaded here: one that is missing or not a certificate or key raises
+    :class:`~strideplan.errors.SweepConfigError` naming it."""
+    require_extra("sweep", "distributed", needed_by="a TLS connection to a Dask scheduler")
+    import ssl
+
+    from distributed.security import Security
+
+    for option, f in (("--tls-ca-file", ca_file), ("--tls-cert", cert), ("--tls-key", key)):
+        if f is not None and not Path(f).is_file():
+            raise SweepConfigError(f"{option}: no such file {str(f)!r}")
+    security = Security(  # type: ignore[no-untyped-call]
+        tls_ca_file=str(ca_file),
+        tls_client_cert=str(cert),
+        tls_client_key=None if key is None else str(key),
+        require_encryption=True,
+    )
+    try:
+        security.get_connection_args("client")  # type: ignore[no-untyped-call]
+    except (OSError, ssl.SSLError, ValueError) as exc:
+        raise SweepConfigError(
+            f"cannot load the TLS files (--tls-ca-file {str(ca_file)!r}, --tls-cert {str(cert)!r}"
+            f"{'' if key is None else f', --tls-key {str(key)!r}'}): {_one_line(exc)}; give PEM "
+            "files: the authority's certificate, this client's certificate and its key"
+        ) from exc
+    return security
+
+
+def _security_for(scheduler: str, security: Security | None) -> Security:
+    """The security of a connection to ``scheduler``: the one given, else Dask's configuration
+    (``distributed.comm.tls.*``). A ``tls://`` address without a certificate authority and a
+    client certificate, or certificates for a plain ``tcp://`` address, raise
+    :class:`~strideplan.errors.SweepConfigError`."""
+    from distributed.security import Security
+
+    sec = Security() if security is None else security  # type: ignore[no-untyped-call]
+    tls = scheduler.startswith("tls://")
+    has_tls = bool(getattr(sec, "tls_ca_file", None) and getattr(sec, "tls_client_cert", None))
+    if tls and not has_tls:
+        raise SweepConfigError(
+            f"the scheduler {scheduler!r} speaks TLS: give the certificate authority and this "
+            "client's certificate and key (--tls-ca-file, --tls-cert, --tls-key; docs/sweeps.md)"
+        )
+    if security is not None and has_tls and not tls:
+        raise SweepConfigError(
+            f"TLS certificates are given but the scheduler address {scheduler!r} is not "
+            "tls://HOST:PORT"
+        )
+    return sec
+
+
+def _probe(scheduler: str, security: Security, timeout: float) -> None:
+    """Raise :class:`~strideplan.errors.SchedulerUnreachableError` unless a Dask scheduler at
+    ``scheduler`` connects and answers an identity request within ``timeout`` seconds. Dask's
+    own connect bounds the TCP connection but not the handshake after it: a port where something
+    else listens (the dashboard's HTTP, a listener that never answers) would hold it forever.
+    Asked in a thread of its own, with its own event loop (the caller may have one running)."""
+    from distributed.comm.core import connect
+
+    try:
+        args = security.get_connection_args("client")  # type: ignore[no-untyped-call]
+    except (OSError, ValueError) as exc:  # ssl.SSLError is an OSError
+        raise SweepConfigError(f"cannot load the TLS files: {_one_line(exc)}") from exc
+
+    async def ask() -> Any:
+        comm = await connect(scheduler, timeout=timeout, **args)  # type: ignore[no-untyped-call]
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    outcome: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            outcome["reply"] = asyncio.run(asyncio.wait_for(ask(), timeout))
+        except Exception as exc:  # noqa: BLE001 - whatever the peer made of it, reported below
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=target, name="strideplan-sweep-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 5.0)  # wait_for ends the thread within timeout; a margin for a busy host
+    reply = outcome.get("reply")
+    if isinstance(reply, dict) and reply.get("type") == "Scheduler":
+        return
+    error = outcome.get("error")
+    if error is None or isinstance(error, (TimeoutError, asyncio.TimeoutError)):
+        why = "no Dask scheduler answered"
+        if error is None and "reply" in outcome:
+            why = "something answered, but not a Dask scheduler"
+    else:
+        why = _one_line(error)
+    hint = "start one with `dask scheduler` and give its tcp://HOST:PORT (port 8786 by default)"
+    if scheduler.startswith("tls://"):
+        hint = (
+            "check that a `dask scheduler --protocol tls` listens there and that the authority "
+            "of --tls-ca-file signed its certificate and this client's"
+        )
+    raise SchedulerUnreachableError(
+        f"cannot reach a Dask scheduler at {scheduler!r} within {timeout:g} s ({why}); {hint}"
+    )
+
+
 def _connect(
-    scheduler: str | None, workers: int | None, dashboard_address: str | None
+    scheduler: str | None,
+    workers: int | None,
+    dashboard_address: str | None,
+    *,
+    security: Security | None = None,
+    timeout: float = CONNECT_TIMEOUT,
 ) -> tuple[Any, Any]:
     """A Dask client and the local cluster it owns (None for a scheduler given by address)."""
     import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is None:
+        if security is not None:
+            raise SweepConfigError(
+                "TLS certificates are for a scheduler given by address (--scheduler tls://...); "
+                "the local cluster listens on this machine only"
+            )
         environ = dask.config.get("distributed.nanny.pre-spawn-environ", {}) | WORKER_MALLOC
         cluster = None
         try:
@@ -265,19 +503,25 @@ def _connect(
                     n_workers=workers or _cores(),
                     threads_per_worker=1,
                     processes=True,
+                    host=LOCAL_HOST,
                     dashboard_address=dashboard_address,
+                    worker_dashboard_address=f"{LOCAL_HOST}:0",
                 )
             return Client(cluster), cluster  # type: ignore[no-untyped-call]
         except KeyboardInterrupt:  # before the client is connected
             if cluster is not None:
                 _close(None, cluster, interrupted=True)
             raise
+    if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+        raise SweepConfigError(f"the connect timeout must be > 0 s, got {timeout!r}")
+    sec = _security_for(scheduler, security)
+    _probe(scheduler, sec, timeout)
     try:
-        return Client(scheduler, timeout=CONNECT_TIMEOUT), None  # type: ignore[no-untyped-call]
+        return Client(scheduler, timeout=timeout, security=sec), None  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError, ValueError) as exc:
         raise SchedulerUnreachableError(
-            f"cannot reach a Dask scheduler at {scheduler!r} within {CONNECT_TIMEOUT:g} s "
-            f"({exc}); start one with `dask scheduler` and give its tcp://HOST:PORT"
+            f"cannot reach a Dask scheduler at {scheduler!r} within {timeout:g} s "
+            f"({_one_line(exc)}); start one with `dask scheduler` and give its tcp://HOST:PORT"
         ) from exc
 
 
@@ -406,25 +650,39 @@ def run(
     progress: bool = True,
     on_dashboard: Any = None,
     dashboard_address: str | None = DASHBOARD_ADDRESS,
+    security: Security | None = None,
+    connect_timeout: float | None = None,
+    on_warning: Callable[[str], None] | None = None,
 ) -> SweepReport:
     """Evaluate ``designs`` with ``metrics`` and stream one row per design to the Parquet dataset
     folder ``out`` (created in an existing folder; its chunks are read by
     :func:`strideplan.sweep.read_results`).
 
     ``scheduler``: ``None`` for a local Dask cluster of ``workers`` processes (default one per
-    core), an address ``tcp://HOST:PORT`` of a running ``dask scheduler``, or ``"serial"`` to
-    evaluate in this process without Dask. Designs already in ``out`` are skipped. ``settings``
-    default to :class:`Settings` with the force range of :func:`default_force_range`.
-    ``chunk_size``: designs per task (default :func:`chunk_size_for`, with the first chunks of
-    each worker :data:`FIRST_CHUNK` designs, doubling up to it). ``on_dashboard(link)`` is called with the dashboard's address when there is
-    one (the CLI prints it); a local cluster serves it at ``dashboard_address`` (default
-    127.0.0.1 on a free port: this machine only; ``":8787"`` for every interface, None for no
-    dashboard). A KeyboardInterrupt (Ctrl-C) closes the workers quietly and propagates; the
-    chunks finished before it are in ``out``, and a rerun computes the rest; from then on this
-    process drops the log records of distributed, tornado and asyncio (the closed cluster's
-    threads would report its closed connections). Raises :class:`~strideplan.errors.SchedulerUnreachableError` within a few seconds
-    for an address with no scheduler, and :class:`~strideplan.errors.MissingExtraError` before
-    the work without pyarrow or, unless ``scheduler="serial"``, Dask (the ``sweep`` extra). The
+    core; its scheduler, workers and nannies listen on 127.0.0.1), an address
+    ``tcp://HOST:PORT`` or ``tls://HOST:PORT`` of a running ``dask scheduler``, or ``"serial"``
+    to evaluate in this process without Dask. ``security``: the certificates of a ``tls://``
+    scheduler (:func:`tls_security`; default Dask's configuration, ``distributed.comm.tls``).
+    Designs already in ``out`` are skipped; first each chunk there is checked, and an unsound one
+    (unreadable, other columns, no rows, a row whose hash is not its design's) is renamed aside
+    (prefix ``_bad-``), reported as one line to ``on_warning`` (default a
+    :class:`RuntimeWarning`), and its designs computed again. ``settings`` default to
+    :class:`Settings` with the force range of :func:`default_force_range`. ``chunk_size``:
+    designs per task (default :func:`chunk_size_for`, with the first chunks of each worker
+    :data:`FIRST_CHUNK` designs, doubling up to it). ``on_dashboard(link)`` is called with the
+    dashboard's address when there is one (the CLI prints it); a local cluster serves it at
+    ``dashboard_address`` (default 127.0.0.1 on a free port: this machine only; ``":8787"`` for
+    every interface, None for no dashboard). A KeyboardInterrupt (Ctrl-C) closes the workers
+    quietly and propagates; the chunks finished before it are in ``out``, and a rerun computes
+    the rest; from then on this process drops the log records of distributed, tornado and
+    asyncio (the closed cluster's threads would report its closed connections).
+
+    Raises :class:`~strideplan.errors.SchedulerUnreachableError` when no Dask scheduler connects
+    and answers at the address within ``connect_timeout`` seconds (default
+    :data:`CONNECT_TIMEOUT`), :class:`~strideplan.errors.SchedulerLostError` when it stops
+    answering mid-sweep (the chunks finished before are kept; distributed's log records of the
+    lost connection are dropped), and :class:`~strideplan.errors.MissingExtraError` before the
+    work without pyarrow or, unless ``scheduler="serial"``, Dask (the ``sweep`` extra). The
     progress bar needs tqdm; without it none is shown.
     """
     require_extra("sweep", "pyarrow", needed_by="sweep.run (its Parquet dataset)")
@@ -445,53 +703,67 @@ def run(
     path = Path(out)
     meta = _meta(space, mets, settings)
     _check_dataset(path, meta)
-    sch = schema(space, mets, settings)
+    # Each chunk carries the sweep's fingerprint: a chunk of another sweep with the same columns
+    # and designs (other settings) is not taken for this one's.
+    sch = schema(space, mets, settings).with_metadata({FINGERPRINT_KEY: meta["fingerprint"]})
     unique = list({d.hash: d for d in designs}.values())
-    done = read_hashes(path)
+    done = _sound_hashes(path, space, sch, on_warning or _warn)
     todo = [d for d in unique if d.hash not in done]
     counts = {"ok": 0, "invalid": 0, "error": 0}
     client = cluster = None
     dashboard = None
     n_workers = 0
     if todo and scheduler != "serial":
-        client, cluster = _connect(scheduler, workers, dashboard_address)
-    interrupted = False
-    quiet = ExitStack()
-    quiet.enter_context(_quiet_after_sigint())
-    try:
-        _create_dataset(path, meta)
-        if client is not None:
-            dashboard = _dashboard(client)
-            if dashboard and on_dashboard is not None:
-                on_dashboard(dashboard)
-            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-        bar = _progress_bar(
-            total=len(unique),
-            initial=len(unique) - len(todo),
-            unit="design",
-            desc="sweep",
-            disable=not progress,
-            smoothing=0.05,
+        client, cluster = _connect(
+            scheduler,
+            workers,
+            dashboard_address,
+            security=security,
+            timeout=CONNECT_TIMEOUT if connect_timeout is None else connect_timeout,
         )
-        t0 = time.perf_counter()
+    interrupted = False
+    lost = threading.Event()  # set when the scheduler given by address stops answering
+    with ExitStack() as quiet:
+        quiet.enter_context(_quiet_after_sigint())
+        if client is not None and cluster is None:
+            quiet.enter_context(_quiet_once_lost(client, lost))
         try:
-            if client is None:
-                chunks = _chunks(todo, chunk_size or 64, 0 if chunk_size else 1)
-                for chunk in chunks:
-                    _record(path, evaluate_chunk(chunk, space, mets, settings), sch, counts, bar)
-            else:
-                size = chunk_size or chunk_size_for(len(todo), n_workers)
-                chunks = _chunks(todo, size, 0 if chunk_size else n_workers)
-                _distribute(client, chunks, space, mets, settings, path, sch, counts, bar)
-        except KeyboardInterrupt:
-            interrupted = True
-            raise
+            _create_dataset(path, meta)
+            if client is not None:
+                dashboard = _dashboard(client)
+                if dashboard and on_dashboard is not None:
+                    on_dashboard(dashboard)
+                n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            bar = _progress_bar(
+                total=len(unique),
+                initial=len(unique) - len(todo),
+                unit="design",
+                desc="sweep",
+                disable=not progress,
+                smoothing=0.05,
+            )
+            t0 = time.perf_counter()
+            try:
+                if client is None:
+                    chunks = _chunks(todo, chunk_size or 64, 0 if chunk_size else 1)
+                    for chunk in chunks:
+                        rows = evaluate_chunk(chunk, space, mets, settings)
+                        _record(path, rows, sch, counts, bar)
+                else:
+                    size = chunk_size or chunk_size_for(len(todo), n_workers)
+                    chunks = _chunks(todo, size, 0 if chunk_size else n_workers)
+                    _distribute(client, chunks, space, mets, settings, path, sch, counts, bar)
+            except KeyboardInterrupt:
+                interrupted = True
+                raise
+            except SchedulerLostError:
+                lost.set()  # before the client closes: its cancelled reconnection logs
+                raise
+            finally:
+                bar.close()
         finally:
-            bar.close()
-    finally:
-        if client is not None:
-            _close(client, cluster, interrupted=interrupted)
-        quiet.close()
+            if client is not None:
+                _close(client, cluster, interrupted=interrupted)
     return SweepReport(
         path=path,
         n_designs=len(unique),
@@ -526,6 +798,8 @@ def _distribute(
     counts: dict[str, int],
     bar: Any,
 ) -> None:
+    from concurrent.futures import CancelledError
+
     from dask.distributed import as_completed
 
     futures = [
@@ -542,8 +816,51 @@ def _distribute(
     ]
     try:
         for fut in as_completed(futures):  # type: ignore[no-untyped-call]
-            _record(path, fut.result(), sch, counts, bar)
+            try:
+                rows = fut.result()
+            except Exception as exc:
+                # A lost scheduler cancels every future, or fails the one being fetched.
+                if client.status != "running" or isinstance(exc, (OSError, CancelledError)):
+                    raise _lost(client.scheduler.address, path, counts) from exc
+                raise
+            _record(path, rows, sch, counts, bar)
             fut.release()
+    except SchedulerLostError:
+        raise
     except Exception:
         client.cancel(futures)  # not on Ctrl-C: run closes the workers whole, without their logs
         raise
+
+
+def _lost(scheduler: str | None, path: Path, counts: dict[str, int]) -> SchedulerLostError:
+    """The error of a scheduler that stopped answering mid-sweep."""
+    return SchedulerLostError(
+        f"the Dask scheduler at {scheduler!r} stopped answering mid-sweep; the "
+        f"{sum(counts.values())} designs finished by this run are kept in {str(path)!r}: "
+        "restart the scheduler and its workers and rerun the same command to compute the rest"
+    )
+
+
+@contextmanager
+def _quiet_once_lost(client: Any, lost: threading.Event) -> Iterator[None]:
+    """Drop the log records of distributed, tornado and asyncio in this process once the
+    client's connection to its scheduler is lost (it reconnects, or the caller sets ``lost``
+    as it raises :class:`~strideplan.errors.SchedulerLostError`): the client
+    thread logs each failed reconnection and the cancelled one with tracebacks, while
+    :func:`run` reports the loss as one :class:`~strideplan.errors.SchedulerLostError`. After a
+    loss the filter stays (the closing client's threads can still log)."""
+
+    def keep(record: logging.LogRecord) -> bool:
+        if client.status == "connecting":  # reconnecting: the connection is lost
+            lost.set()
+        return not (lost.is_set() and record.name.partition(".")[0] in _QUIET_AFTER_SIGINT)
+
+    handlers = _log_handlers()
+    for handler in handlers:
+        handler.addFilter(keep)
+    try:
+        yield
+    finally:
+        if not lost.is_set():
+            for handler in handlers:
+                handler.removeFilter(keep)

@@ -203,7 +203,10 @@ class SweepResults:
 
 
 def read_results(path: str | Path) -> SweepResults:
-    """The results in a sweep's dataset folder, each design once."""
+    """The results in a sweep's dataset folder, each design once. A chunk file that cannot be
+    read, or whose columns differ from the others', raises
+    :class:`~strideplan.errors.SweepDatasetError` naming it (a rerun of the sweep sets such a
+    chunk aside and computes its designs again)."""
     require_extra("sweep", "pyarrow", needed_by="read_results (the sweep's Parquet files)")
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -217,7 +220,21 @@ def read_results(path: str | Path) -> SweepResults:
     parts = sorted(p.glob(PART_GLOB))
     if not parts:
         raise SweepDatasetError(f"the dataset {str(p)!r} holds no rows yet")
-    table = pa.concat_tables([pq.read_table(f) for f in parts])
+    tables = []
+    for f in parts:
+        try:
+            tables.append(pq.read_table(f))
+        except (OSError, pa.ArrowException) as exc:
+            raise SweepDatasetError(
+                f"cannot read the chunk {str(f)!r} ({' '.join(str(exc).split())}); rerun the "
+                "sweep to set it aside and compute its designs again"
+            ) from exc
+        if not tables[-1].schema.equals(tables[0].schema) or "hash" not in tables[-1].schema.names:
+            raise SweepDatasetError(
+                f"the chunk {str(f)!r} has other columns than {str(parts[0])!r}; rerun the "
+                "sweep to set the foreign one aside and compute its designs again"
+            )
+    table = pa.concat_tables(tables)
     hashes = table.column("hash").to_pylist()
     first: dict[str, int] = {}
     for i, h in enumerate(hashes):
