@@ -16,6 +16,7 @@ import stat
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -223,3 +224,37 @@ def test_a_long_file_name_is_written(tmp_path: Path) -> None:
     atomic_write(path, lambda fh: fh.write(b"new"))
     assert [p.name for p in tmp_path.iterdir()] == [path.name]
     assert path.read_bytes() == b"new"
+
+
+def test_concurrent_writers_of_one_path_keep_each_others_files(tmp_path: Path) -> None:
+    """Threads of one process and another process write the same path at once: no writer removes
+    a live writer's temporary file (every write succeeds), the path holds one whole write, and
+    nothing else is left."""
+    path = tmp_path / "t.csv"
+    code = (
+        "import sys\n"
+        "from strideplan.outputs import atomic_write\n"
+        "for k in range(100):\n"
+        "    atomic_write(sys.argv[1], lambda fh: fh.write(b'p' * 100_000))\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code, str(path)])
+    failures: list[BaseException] = []
+
+    def writer(mark: bytes) -> None:
+        try:
+            for _ in range(100):
+                atomic_write(path, lambda fh: fh.write(mark * 100_000))
+        except BaseException as exc:  # noqa: BLE001  # reported below, not lost in the thread
+            failures.append(exc)
+
+    threads = [threading.Thread(target=writer, args=(m,)) for m in (b"a", b"b", b"c")]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert proc.wait() == 0
+    assert failures == []
+    data = path.read_bytes()
+    assert len(data) == 100_000
+    assert len(set(data)) == 1
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
