@@ -24,7 +24,7 @@ forces = np.column_stack([0.1 * peak * (2 * t - 1), 4 * peak * t * (1 - t)])
 plan = sp.Planner(table).plan(forces, height=height, velocity=speed)
 if not plan.feasible:
     raise SystemExit("no feasible touchdown")
-A, b = plan.constraints()  # (s, 7, 2), (s, 7): A[j] @ F_j <= b[j]
+A, b = plan.constraints()  # (s, 8, 2), (s, 8): A[j] @ F_j <= b[j]
 qp = sp.constraints.osqp_layout(A, b)
 print(f"stride h={height:g} m v={speed:g} m/s s={s}: touchdown k={plan.touchdown}")
 print(f"QP {qp.A.shape[0]} x {qp.A.shape[1]}, {qp.A.nnz} nonzeros")

@@ -27,7 +27,8 @@ void bind_constraints(py::module_& m) {
       .value("KneeTorqueMin", ConstraintRow::KneeTorqueMin)
       .value("Contact", ConstraintRow::Contact)
       .value("FrictionForward", ConstraintRow::FrictionForward)
-      .value("FrictionBackward", ConstraintRow::FrictionBackward);
+      .value("FrictionBackward", ConstraintRow::FrictionBackward)
+      .value("Load", ConstraintRow::Load);
   m.attr("CONSTRAINT_ROWS") = kConstraintRows;
   m.def("constraint_of", &strideplan::constraint_of, "row"_a,
         "The SDFE constraint (Constraint) a halfspace row comes from.");
@@ -43,8 +44,9 @@ void bind_constraints(py::module_& m) {
         return py::make_tuple(st, A, b);
       },
       "envelope"_a,
-      "(Status, A (7, 2), b (7,)): the SDFE of one state as A F <= b, one row per "
-      "ConstraintRow (thesis 5.2.2); an unreachable state gives A = 0, b = -1.");
+      "(Status, A (8, 2), b (8,)): the SDFE of one state as A F <= b, one row per "
+      "ConstraintRow (thesis 5.2.2), the load row b = +inf without a load limit; an unreachable "
+      "state gives A = 0, b = -1.");
 
   py::class_<ConstraintRows>(m, "ConstraintRows",
                              "Caller-owned halfspaces of a stride's samples (copies out).")

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,7 @@ using strideplan::ConstraintRows;
 using strideplan::EnvelopeTable;
 using strideplan::Forces;
 using strideplan::Planner;
+using strideplan::PlannerSettings;
 using strideplan::PlanOptions;
 using strideplan::PlanResult;
 using strideplan::Status;
@@ -82,16 +84,39 @@ ForceArray check_forces(const py::array& f) {
 // 1,000 entries, 0.5 us), and other threads could not run Python in that time anyway.
 constexpr py::ssize_t kReleaseGilEntries = 4096;
 
+// `settings` null: the planner's own settings; else the kept ones (Planner::plan's overload).
 Status plan_locked(SharedPlanner& p, const ForceArray& forces, double height, double velocity,
-                   PlanResult& out, const PlanOptions& opt, std::unique_lock<std::mutex>& lock) {
+                   PlanResult& out, const PlanOptions& opt, std::unique_lock<std::mutex>& lock,
+                   const PlannerSettings* settings = nullptr) {
   const Eigen::Map<const Forces> map(forces.data, static_cast<Eigen::Index>(forces.samples), 2);
+  const auto run = [&] {
+    return settings == nullptr ? p.plan(map, height, velocity, out, opt)
+                               : p.plan(map, height, velocity, *settings, out, opt);
+  };
   const py::ssize_t entries = static_cast<py::ssize_t>(p.table().n_positions()) * forces.samples;
   if (entries < kReleaseGilEntries && !opt.full_capability && lock.try_lock()) {
-    return p.plan(map, height, velocity, out, opt);  // the GIL held: no thread waits on it long
+    return run();  // the GIL held: no thread waits on it long
   }
   const py::gil_scoped_release nogil;
   if (!lock.owns_lock()) lock.lock();
-  return p.plan(map, height, velocity, out, opt);
+  return run();
+}
+
+// constraints() (with kept settings when given) and its rows as numpy arrays.
+py::tuple constraints_arrays(const SharedPlanner& p, int k, int n_samples, double height,
+                             double velocity, ConstraintRows& out,
+                             const PlannerSettings* settings) {
+  const auto lock = lock_with_gil_released(p);
+  const Status st = settings == nullptr
+                        ? p.constraints(k, n_samples, height, velocity, out)
+                        : p.constraints(k, n_samples, height, velocity, *settings, out);
+  const py::ssize_t s = out.n_samples;
+  constexpr py::ssize_t rows = strideplan::kConstraintRows;
+  py::array_t<double> A({s, rows, py::ssize_t{2}});
+  py::array_t<double> b({s, rows});
+  std::copy(out.A.data(), out.A.data() + 2 * rows * s, A.mutable_data());  // row-major
+  std::copy(out.b.data(), out.b.data() + rows * s, b.mutable_data());
+  return py::make_tuple(static_cast<int>(st), A, b);
 }
 
 // The capability matrix of a result as a (p, s) uint8 array, filled with the GIL released (p x s
@@ -238,6 +263,14 @@ void bind_planner(py::module_& m) {
                              })
       .def_property_readonly("capability", &capability_array);
 
+  py::class_<PlannerSettings>(
+      m, "PlannerSettings",
+      "A planner's torque limits, supply limit and load limit as one value (Planner.settings): "
+      "plan or write rows later with the settings of now.")
+      .def_property_readonly("limits", &PlannerSettings::limits)
+      .def_property_readonly("has_supply", &PlannerSettings::has_supply)
+      .def_property_readonly("load_limit", &PlannerSettings::load_limit);
+
   py::class_<SharedPlanner>(
       m, "Planner",
       "Stride planner over one EnvelopeTable (thesis 5.2.3). Safe to share between threads: "
@@ -301,6 +334,13 @@ void bind_planner(py::module_& m) {
                                const auto lock = lock_with_gil_released(p);
                                return p.has_supply();
                              })
+      .def_property_readonly(
+          "settings",
+          [](const SharedPlanner& p) {
+            const auto lock = lock_with_gil_released(p);
+            return p.settings();
+          },
+          "A copy of the settings in use (torque, supply and load limits).")
       .def(
           "plan",
           [](SharedPlanner& p, const py::array& forces, double height, double velocity,
@@ -332,6 +372,19 @@ void bind_planner(py::module_& m) {
           "three None unless feasible), then with opt.full_capability the capability matrix "
           "as a (p, s) bool mask (true: Feasible), else the bytes of forces; None on error).")
       .def(
+          "plan_unpacked_with",
+          [](SharedPlanner& p, const py::array& forces, double height, double velocity,
+             const PlannerSettings& settings, PlanResult& out, const PlanOptions& opt) {
+            const ForceArray f = check_forces(forces);
+            std::unique_lock<std::mutex> lock(p.mutex(), std::defer_lock);
+            const Status st = plan_locked(p, f, height, velocity, out, opt, lock, &settings);
+            return unpack_result(out, st, opt.full_capability, f);  // still under the mutex
+          },
+          "forces"_a.noconvert(), "height"_a, "velocity"_a, "settings"_a, "out"_a,
+          py::arg_v("opt", PlanOptions{}, "PlanOptions()"),
+          "plan_unpacked with kept settings (a Planner.settings of this planner) instead of "
+          "those in use, which stay unchanged: the plan made while they were in use.")
+      .def(
           "constraints",
           [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,
              ConstraintRows& out) {
@@ -345,18 +398,11 @@ void bind_planner(py::module_& m) {
       .def(
           "constraints_arrays",
           [](const SharedPlanner& p, int k, int n_samples, double height, double velocity,
-             ConstraintRows& out) {
-            const auto lock = lock_with_gil_released(p);
-            const Status st = p.constraints(k, n_samples, height, velocity, out);
-            const py::ssize_t s = out.n_samples;
-            constexpr py::ssize_t rows = strideplan::kConstraintRows;
-            py::array_t<double> A({s, rows, py::ssize_t{2}});
-            py::array_t<double> b({s, rows});
-            std::copy(out.A.data(), out.A.data() + 2 * rows * s, A.mutable_data());  // row-major
-            std::copy(out.b.data(), out.b.data() + rows * s, b.mutable_data());
-            return py::make_tuple(static_cast<int>(st), A, b);
+             ConstraintRows& out, const std::optional<PlannerSettings>& settings) {
+            return constraints_arrays(p, k, n_samples, height, velocity, out,
+                                      settings ? &*settings : nullptr);
           },
-          "k"_a, "n_samples"_a, "height"_a, "velocity"_a, "out"_a,
+          "k"_a, "n_samples"_a, "height"_a, "velocity"_a, "out"_a, "settings"_a = py::none(),
           "constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); "
-          "s = 0 on error.");
+          "s = 0 on error. settings: kept settings (Planner.settings) instead of those in use.");
 }

@@ -1,5 +1,5 @@
 /// @file constraints.cpp
-/// The SDFE as seven halfspaces in body-force space (thesis 5.2.2), for one Envelope and for the
+/// The SDFE as eight halfspaces in body-force space (thesis 5.2.2), for one Envelope and for the
 /// samples of a stride (thesis 5.2.3), from the same affine maps the point-in-envelope test uses:
 /// `tau = A F + c` with `A = Tinv`, `c = -Tinv F_za`, and the foot force `d = F - z`, `z = F_zf`.
 #include "strideplan/constraints.hpp"
@@ -24,10 +24,11 @@ constexpr int row_index(ConstraintRow r) noexcept { return static_cast<int>(r); 
 // The one place the rows are written (Envelope and stride alike). `A` points at 2 m doubles
 // (row-major), `b` at m. Torque box |A_r F + c_r| <= limit as two rows each; contact
 // d_y = F_y - z_y >= 0 as -F_y <= -z_y; friction |d_x| <= mu d_y as +-(F_x - z_x) - mu (F_y - z_y)
-// <= 0.
+// <= 0; load d_y <= load_max as F_y <= z_y + load_max (+inf without a limit: every force meets
+// it, as every force passes the test's load comparison).
 // Torque intervals ts_lo <= tau_s <= ts_hi, tk_lo <= tau_k <= tk_hi (symmetric: lo = -max).
 void write_rows(const StateMap& s, Scalar ts_lo, Scalar ts_hi, Scalar tk_lo, Scalar tk_hi,
-                Scalar mu, Scalar* A, Scalar* b) noexcept {
+                Scalar mu, Scalar load_max, Scalar* A, Scalar* b) noexcept {
   const auto row = [A, b](ConstraintRow r, Scalar ax, Scalar ay, Scalar rhs) noexcept {
     const int i = row_index(r);
     A[2 * i] = ax;
@@ -41,6 +42,7 @@ void write_rows(const StateMap& s, Scalar ts_lo, Scalar ts_hi, Scalar tk_lo, Sca
   row(ConstraintRow::Contact, 0.0, -1.0, -s.zy);
   row(ConstraintRow::FrictionForward, 1.0, -mu, s.zx - mu * s.zy);
   row(ConstraintRow::FrictionBackward, -1.0, -mu, -s.zx - mu * s.zy);
+  row(ConstraintRow::Load, 0.0, 1.0, s.zy + load_max);
 }
 
 // An unreachable state: 0 <= -1 in every row, so no force meets any of them (finite numbers, so
@@ -53,8 +55,10 @@ void write_unreachable(Scalar* A, Scalar* b) noexcept {
   }
 }
 
-bool limits_valid(Scalar ts_max, Scalar tk_max, Scalar mu) noexcept {
-  return torque_limit_valid(ts_max) && torque_limit_valid(tk_max) && std::isfinite(mu) && mu >= 0.0;
+// Torque limits in the physical range, mu finite and >= 0, and a load limit > 0 (+inf: none).
+bool limits_valid(Scalar ts_max, Scalar tk_max, Scalar mu, Scalar load_max) noexcept {
+  return torque_limit_valid(ts_max) && torque_limit_valid(tk_max) && std::isfinite(mu) &&
+         mu >= 0.0 && load_max > 0.0;
 }
 
 void mark_empty(ConstraintRows& out) noexcept {
@@ -75,20 +79,31 @@ Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
   Scalar* const A = out.A.data();
   Scalar* const b = out.b.data();
   write_unreachable(A, b);
-  if (!limits_valid(e.ts_max, e.tk_max, e.mu)) return Status::ErrorInvalidArgument;
+  if (!limits_valid(e.ts_max, e.tk_max, e.mu, e.load_max)) return Status::ErrorInvalidArgument;
   if (!e.valid) return Status::Ok;
   if (!e.Tinv.allFinite() || !e.F_za.allFinite() || !e.F_zf.allFinite()) {
     return Status::ErrorInvalidArgument;
   }
-  const Vec2 c = -(e.Tinv * e.F_za);
-  const StateMap s{e.Tinv(0, 0), e.Tinv(0, 1), e.Tinv(1, 0), e.Tinv(1, 1),
-                   c.x(),        c.y(),        e.F_zf.x(),   e.F_zf.y()};
-  write_rows(s, -e.ts_max, e.ts_max, -e.tk_max, e.tk_max, e.mu, A, b);
+  // c = -Tinv F_za in scalars, the products summed in Eigen's order: no fused multiply-add can
+  // enter (as Eigen's 2x2 product may with NEON), so the rows are the same bits on every target.
+  const Scalar t00 = e.Tinv(0, 0);
+  const Scalar t01 = e.Tinv(0, 1);
+  const Scalar t10 = e.Tinv(1, 0);
+  const Scalar t11 = e.Tinv(1, 1);
+  const Scalar c0 = -(t00 * e.F_za.x() + t01 * e.F_za.y());
+  const Scalar c1 = -(t10 * e.F_za.x() + t11 * e.F_za.y());
+  const StateMap s{t00, t01, t10, t11, c0, c1, e.F_zf.x(), e.F_zf.y()};
+  write_rows(s, -e.ts_max, e.ts_max, -e.tk_max, e.tk_max, e.mu, e.load_max, A, b);
   return Status::Ok;
 }
 
 Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity,
                             ConstraintRows& out) const noexcept {
+  return constraints(k, n_samples, height, velocity, settings_, out);
+}
+
+Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity,
+                            const PlannerSettings& st, ConstraintRows& out) const noexcept {
   mark_empty(out);
   const TableView& t = table_;
   if (!t.loaded()) return Status::ErrorNoTable;
@@ -105,14 +120,16 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       velocity > t.v_max()) {
     return Status::ErrorVelocityOutOfRange;
   }
-  if (!limits_ok_) return Status::ErrorInvalidArgument;
+  if (!supply_usable(st)) return Status::ErrorTableNoJointRates;
+  if (!st.limits_ok_) return Status::ErrorInvalidArgument;
 
   // The planner's maps and torque intervals (detail/stride_map.hpp), one position at a time
   // where the kernels take four: the rows hold the numbers plan() tests, bit for bit.
   using detail::TableRows;
   const Scalar v2 = velocity * velocity;
-  const Scalar ts = limits_.ts_max;
-  const Scalar tk = limits_.tk_max;
+  const Scalar ts = st.limits_.ts_max;
+  const Scalar tk = st.limits_.tk_max;
+  const Scalar load = st.load_max_;
   const Scalar mu = t.mu();
   const int r = hb.row;
   const bool on_row = hb.w == 0.0;
@@ -121,8 +138,8 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
   const std::size_t rs = TableRows::stride(t);
   const Scalar* const lo = TableRows::array(t, r, 0);
   const Scalar* const hi = on_row ? lo : TableRows::array(t, r + 1, 0);
-  const detail::DriveBounds drive_s = detail::drive_bounds(drive_[0]);
-  const detail::DriveBounds drive_k = detail::drive_bounds(drive_[1]);
+  const detail::DriveBounds drive_s = detail::drive_bounds(st.drive_[0]);
+  const detail::DriveBounds drive_k = detail::drive_bounds(st.drive_[1]);
   Scalar* const A = out.A.data();
   Scalar* const b = out.b.data();
   for (int j = 0; j < n_samples; ++j) {
@@ -141,7 +158,7 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
     };
     const StateMap s = on_row ? detail::stride_map_on_row(at_lo, v2)
                               : detail::stride_map_between(at_lo, at_hi, wa, wb, v2);
-    if (supply_on_) {
+    if (st.supply_on_) {
       const Scalar gs = on_row ? at_lo(detail::kRowRateS)
                                : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateS);
       const Scalar gk = on_row ? at_lo(detail::kRowRateK)
@@ -149,9 +166,9 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       Scalar ts_lo = 0.0, ts_hi = 0.0, tk_lo = 0.0, tk_hi = 0.0;
       detail::rate_interval(drive_s, ts, gs, velocity, ts_lo, ts_hi);
       detail::rate_interval(drive_k, tk, gk, velocity, tk_lo, tk_hi);
-      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, a_j, b_j);
+      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, load, a_j, b_j);
     } else {
-      write_rows(s, -ts, ts, -tk, tk, mu, a_j, b_j);
+      write_rows(s, -ts, ts, -tk, tk, mu, load, a_j, b_j);
     }
   }
   out.touchdown = k;

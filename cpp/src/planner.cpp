@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "detail/assert.hpp"
 #include "detail/capability_access.hpp"
@@ -80,11 +81,11 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
     : table_(table),
       capacity_{capacity.positions > 0 ? capacity.positions : table.n_positions(),
                 capacity.samples > 0 ? capacity.samples : 0},
-      limits_(limits),
-      limits_ok_(limits_valid(limits)),
       stride_(padded(capacity_.positions)),
       fstride_(padded(capacity_.samples)),
       use_avx2_(detail::kernel_avx2::available()) {
+  settings_.limits_ = limits;
+  settings_.limits_ok_ = limits_valid(limits);
   work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 8U * fstride_, 0.0);
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
@@ -102,19 +103,13 @@ Planner::Planner(const Planner& other)
     : table_(other.table_),
       layout_(other.layout_),
       capacity_(other.capacity_),
-      limits_(other.limits_),
-      limits_ok_(other.limits_ok_),
+      settings_(other.settings_),
       stride_(other.stride_),
       fstride_(other.fstride_),
       work_(other.work_),
       band_(other.band_),
       live_(other.live_),
       use_avx2_(other.use_avx2_),
-      supply_on_(other.supply_on_),
-      supply_(other.supply_),
-      load_max_(other.load_max_),
-      drive_{{other.drive_[0][0], other.drive_[0][1], other.drive_[0][2], other.drive_[0][3]},
-             {other.drive_[1][0], other.drive_[1][1], other.drive_[1][2], other.drive_[1][3]}},
       bounds_(other.bounds_) {
   // The copy reads its own layout, not the original's.
   if (!layout_.empty())
@@ -126,18 +121,71 @@ Planner& Planner::operator=(const Planner& other) {
   return *this;
 }
 
+// Member by member, then `other` is emptied: without a table (loaded() false) and with no
+// capacity, every call on it returns a Status before it reads the workspace it no longer has.
+// The moved layout keeps its heap buffer, so this planner's view still reads valid memory.
+Planner::Planner(Planner&& other) noexcept
+    : table_(other.table_),
+      layout_(std::move(other.layout_)),
+      capacity_(other.capacity_),
+      settings_(other.settings_),
+      stride_(other.stride_),
+      fstride_(other.fstride_),
+      work_(std::move(other.work_)),
+      band_(std::move(other.band_)),
+      live_(std::move(other.live_)),
+      use_avx2_(other.use_avx2_),
+      bounds_(std::move(other.bounds_)) {
+  other.release();
+}
+
+Planner& Planner::operator=(Planner&& other) noexcept {
+  if (this != &other) {
+    table_ = other.table_;
+    layout_ = std::move(other.layout_);
+    capacity_ = other.capacity_;
+    settings_ = other.settings_;
+    stride_ = other.stride_;
+    fstride_ = other.fstride_;
+    work_ = std::move(other.work_);
+    band_ = std::move(other.band_);
+    live_ = std::move(other.live_);
+    use_avx2_ = other.use_avx2_;
+    bounds_ = std::move(other.bounds_);
+    other.release();
+  }
+  return *this;
+}
+
+void Planner::release() noexcept {
+  table_ = TableView{};
+  layout_.clear();
+  capacity_ = Capacity{0, 0};
+  settings_ = PlannerSettings{};
+  stride_ = 0;
+  fstride_ = 0;
+  work_.clear();
+  band_.clear();
+  live_.clear();
+  bounds_.clear();
+}
+
 const char* Planner::kernel() const noexcept { return use_avx2_ ? "avx2" : "baseline"; }
 
 Status Planner::set_limits(TorqueLimits limits) noexcept {
   if (!limits_valid(limits)) return Status::ErrorInvalidArgument;
-  limits_ = limits;
-  limits_ok_ = true;
+  settings_.limits_ = limits;
+  settings_.limits_ok_ = true;
   return Status::Ok;
 }
 
 void Planner::reset_limits() noexcept {
-  limits_ = table_.limits();
-  limits_ok_ = limits_valid(limits_);
+  settings_.limits_ = table_.limits();
+  settings_.limits_ok_ = limits_valid(settings_.limits_);
+}
+
+bool Planner::supply_usable(const PlannerSettings& st) const noexcept {
+  return !st.supply_on_ || (table_.has_joint_rates() && bounds_.size() >= 4U * stride_);
 }
 
 Status Planner::set_supply(const Supply& supply) noexcept {
@@ -147,26 +195,29 @@ Status Planner::set_supply(const Supply& supply) noexcept {
   detail::DriveBounds s, k;
   const Status st = supply_bounds(supply, table_.limits(), s, k);
   if (st != Status::Ok) return st;
-  supply_ = supply;
-  detail::store_drive_bounds(s, drive_[0]);
-  detail::store_drive_bounds(k, drive_[1]);
-  supply_on_ = true;
+  settings_.supply_ = supply;
+  detail::store_drive_bounds(s, settings_.drive_[0]);
+  detail::store_drive_bounds(k, settings_.drive_[1]);
+  settings_.supply_on_ = true;
   return Status::Ok;
 }
 
-void Planner::clear_supply() noexcept { supply_on_ = false; }
+void Planner::clear_supply() noexcept { settings_.supply_on_ = false; }
 
 Status Planner::set_load_limit(Scalar load) noexcept {
   if (!std::isfinite(load) || !(load > 0.0)) return Status::ErrorLoadInvalid;
-  load_max_ = load;
+  settings_.load_max_ = load;
   return Status::Ok;
 }
 
-void Planner::clear_load_limit() noexcept { load_max_ = std::numeric_limits<Scalar>::infinity(); }
+void Planner::clear_load_limit() noexcept {
+  settings_.load_max_ = std::numeric_limits<Scalar>::infinity();
+}
 
 // The torque interval of each position at speed v (detail/stride_map.hpp's rate_interval): joint
 // rates qd = g v from the (blended) rate rows, within the torque limits in use.
-void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
+void Planner::build_supply(const HeightBlend& hb, Scalar v, int p,
+                           const PlannerSettings& st) noexcept {
   const TableView& t = table_;
   Scalar* const ts_lo = bounds_.data();
   Scalar* const out[4] = {ts_lo, ts_lo + stride_, ts_lo + 2 * stride_, ts_lo + 3 * stride_};
@@ -175,19 +226,27 @@ void Planner::build_supply(const HeightBlend& hb, Scalar v, int p) noexcept {
   const Scalar wa = 1.0 - wb;
   const Scalar* const lo = detail::TableRows::array(t, hb.row, 0);
   const Scalar* const hi = hb.w == 0.0 ? nullptr : detail::TableRows::array(t, hb.row + 1, 0);
-  K.torque_boxes(lo, hi, detail::TableRows::stride(t), wa, wb, v, detail::drive_bounds(drive_[0]),
-                 detail::drive_bounds(drive_[1]), limits_.ts_max, limits_.tk_max, out, p);
+  K.torque_boxes(lo, hi, detail::TableRows::stride(t), wa, wb, v,
+                 detail::drive_bounds(st.drive_[0]), detail::drive_bounds(st.drive_[1]),
+                 st.limits_.ts_max, st.limits_.tk_max, out, p);
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
                      PlanResult& out, const PlanOptions& opt) noexcept {
-  return plan_strided(forces.data(), forces.rows(), forces.outerStride(), height, velocity, out,
-                      opt);
+  return plan_strided(forces.data(), forces.rows(), forces.outerStride(), height, velocity,
+                      settings_, out, opt);
 }
 
 Status Planner::plan(const Scalar* forces, int s, Scalar height, Scalar velocity, PlanResult& out,
                      const PlanOptions& opt) noexcept {
-  return plan_strided(forces, s, 2, height, velocity, out, opt);
+  return plan_strided(forces, s, 2, height, velocity, settings_, out, opt);
+}
+
+Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
+                     const PlannerSettings& settings, PlanResult& out,
+                     const PlanOptions& opt) noexcept {
+  return plan_strided(forces.data(), forces.rows(), forces.outerStride(), height, velocity,
+                      settings, out, opt);
 }
 
 // The maps of this call (detail/stride_map.hpp) into the workspace; on a row A is the table's
@@ -213,8 +272,8 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
 }
 
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,
-                             Scalar height, Scalar velocity, PlanResult& out,
-                             const PlanOptions& opt) noexcept {
+                             Scalar height, Scalar velocity, const PlannerSettings& st,
+                             PlanResult& out, const PlanOptions& opt) noexcept {
   const TableView& t = table_;
   // Input checks, in the documented order.
   if (!t.loaded()) {
@@ -260,18 +319,19 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   if (!K.load_forces(forces, s, static_cast<std::ptrdiff_t>(stride), fx, fy, &peak)) {
     return Status::ErrorNonFiniteForce;
   }
-  if (!limits_ok_) return Status::ErrorInvalidArgument;
+  if (!supply_usable(st)) return Status::ErrorTableNoJointRates;
+  if (!st.limits_ok_) return Status::ErrorInvalidArgument;
 
   build_maps(hb, velocity * velocity, p);
   const Map m{map_[kA00], map_[kA01], map_[kA10], map_[kA11],
               map_[kC0],  map_[kC1],  map_[kZx],  map_[kZy]};
-  const Scalar tsm = limits_.ts_max;
-  const Scalar tkm = limits_.tk_max;
+  const Scalar tsm = st.limits_.ts_max;
+  const Scalar tkm = st.limits_.tk_max;
   const Scalar mu = t.mu();
   Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
-  L.dy_max = load_max_;
-  if (supply_on_) {
-    build_supply(hb, velocity, p);
+  L.dy_max = st.load_max_;
+  if (st.supply_on_) {
+    build_supply(hb, velocity, p, st);
     L.ts_lo = bounds_.data();
     L.ts_hi = L.ts_lo + stride_;
     L.tk_lo = L.ts_hi + stride_;

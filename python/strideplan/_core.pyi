@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -309,12 +309,15 @@ class ConstraintRow:
       FrictionForward
     
       FrictionBackward
+    
+      Load
     """
     Contact: typing.ClassVar[ConstraintRow]
     FrictionBackward: typing.ClassVar[ConstraintRow]
     FrictionForward: typing.ClassVar[ConstraintRow]
     KneeTorqueMax: typing.ClassVar[ConstraintRow]
     KneeTorqueMin: typing.ClassVar[ConstraintRow]
+    Load: typing.ClassVar[ConstraintRow]
     ShoulderTorqueMax: typing.ClassVar[ConstraintRow]
     ShoulderTorqueMin: typing.ClassVar[ConstraintRow]
     __members__: typing.ClassVar[dict[str, ConstraintRow]]
@@ -638,6 +641,19 @@ class PlanResult:
     @property
     def touchdown_x(self) -> float:
         ...
+class PlannerSettings:
+    """
+    A planner's torque limits, supply limit and load limit as one value (Planner.settings): plan or write rows later with the settings of now.
+    """
+    @property
+    def has_supply(self) -> bool:
+        ...
+    @property
+    def limits(self) -> TorqueLimits:
+        ...
+    @property
+    def load_limit(self) -> float:
+        ...
 class Planner:
     """
     Stride planner over one EnvelopeTable (thesis 5.2.3). Safe to share between threads: calls on one planner take turns (a mutex), calls on different planners run in parallel (plan releases the GIL).
@@ -656,9 +672,9 @@ class Planner:
         """
         Halfspaces A F <= b of samples 0..s-1 of the stride at touchdown k (sample j at x_{k+j}) into `out`, the numbers plan() tests (thesis 5.2.2-5.2.3). Returns a Status; never throws.
         """
-    def constraints_arrays(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows) -> tuple[int, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    def constraints_arrays(self, k: typing.SupportsInt | typing.SupportsIndex, n_samples: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: ConstraintRows, settings: PlannerSettings | None = None) -> tuple:
         """
-        constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); s = 0 on error.
+        constraints() and its rows in one call: (status as int, A (s, m, 2), b (s, m)); s = 0 on error. settings: kept settings (Planner.settings) instead of those in use.
         """
     def plan(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> Status:
         """
@@ -667,6 +683,10 @@ class Planner:
     def plan_unpacked(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, out: PlanResult, opt: PlanOptions = ...) -> tuple:
         """
         plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes (these three None unless feasible), then with opt.full_capability the capability matrix as a (p, s) bool mask (true: Feasible), else the bytes of forces; None on error).
+        """
+    def plan_unpacked_with(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, settings: PlannerSettings, out: PlanResult, opt: PlanOptions = ...) -> tuple:
+        """
+        plan_unpacked with kept settings (a Planner.settings of this planner) instead of those in use, which stay unchanged: the plan made while they were in use.
         """
     def reset_limits(self) -> None:
         ...
@@ -697,6 +717,11 @@ class Planner:
     @property
     def load_limit(self) -> float:
         ...
+    @property
+    def settings(self) -> PlannerSettings:
+        """
+        A copy of the settings in use (torque, supply and load limits).
+        """
 class ThermalEstimator:
     """
     Online winding temperature, one time constant model (thesis 4.1, eq. 4.2). Updates return a Status; never throw.
@@ -773,11 +798,11 @@ def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float6
     """
 def halfspaces(envelope: Envelope) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
-    (Status, A (7, 2), b (7,)): the SDFE of one state as A F <= b, one row per ConstraintRow (thesis 5.2.2); an unreachable state gives A = 0, b = -1.
+    (Status, A (8, 2), b (8,)): the SDFE of one state as A F <= b, one row per ConstraintRow (thesis 5.2.2), the load row b = +inf without a load limit; an unreachable state gives A = 0, b = -1.
     """
 def load_table(path: str) -> tuple[Status, EnvelopeTable]:
     """
-    Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files.
+    Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files; a path with a NUL byte is ErrorFileIO.
     """
 def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """
@@ -819,7 +844,7 @@ def torque_interval(supply: Supply, table_limits: TorqueLimits, limits: TorqueLi
     """
     (status, lo (n, 2), hi (n, 2)) [N m]: each actuator's torque interval at joint rates (n, 2) [rad/s] within the torque limits in use, the supply checked against the table's limits (supply_bounds, then detail::drive_interval per actuator; empty where lo > hi).
     """
-CONSTRAINT_ROWS: int = 7
+CONSTRAINT_ROWS: int = 8
 MAX_CURRENT: float = 1000000.0
 MAX_TORQUE_LIMIT: float = 1000000.0
 MIN_TORQUE_LIMIT: float = 1e-06

@@ -14,8 +14,8 @@ evaluates them in the compiled core; ``tests/python/reference/stance.py`` is the
 A force is inside the SDFE when the torques it needs lie in the torque box and its foot force
 ``F - F_zf`` pushes on the ground inside the friction cone: :func:`sdfe_contains` (vectorised over
 forces and states, decided by the compiled core's ``Envelope``), with :func:`sdfe_torques` and
-:func:`sdfe_margins`. :meth:`Envelope.halfspaces` writes the same envelope as seven halfspaces
-``A F <= b`` (rows :data:`ROW_NAMES`, from the compiled core) for a QP.
+:func:`sdfe_margins`. :meth:`Envelope.halfspaces` writes the same envelope as eight halfspaces
+``A F <= b`` (rows :data:`ROW_NAMES`, from the compiled core, the load row included) for a QP.
 """
 
 from __future__ import annotations
@@ -132,7 +132,8 @@ def torque_limits(limits: object, what: str = "torque limits") -> tuple[float, f
 
 _ROWS = sorted(_core.ConstraintRow.__members__.values(), key=int)
 #: Names of the rows of an SDFE's halfspaces ``A F <= b``, indexed like the C++ ``ConstraintRow``
-#: enum (thesis 5.2.2): both torque limits of each actuator, contact, both sides of the cone.
+#: enum (thesis 5.2.2): both torque limits of each actuator, contact, both sides of the cone, the
+#: load limit. The one list of row names: every ``A``, ``b`` strideplan writes has these rows.
 ROW_NAMES = tuple(re.sub(r"(?<!^)(?=[A-Z])", "_", r.name).lower() for r in _ROWS)
 #: The constraint (a name of :data:`CONSTRAINTS`, the vocabulary of :meth:`Envelope.margin`) each
 #: row comes from.
@@ -145,10 +146,12 @@ class Halfspaces(NamedTuple):
     """An SDFE (or one per sample of a stride) as halfspaces: ``F`` is inside iff ``A @ F <= b``.
 
     One state: ``A`` (m, 2), ``b`` (m,); a stride: ``A`` (s, m, 2), ``b`` (s, m), sample j inside
-    iff ``A[j] @ F[j] <= b[j]``. Row r is :data:`ROW_NAMES` ``[r]`` (m = 7). The strict contact
-    test ``d_y > 0`` is the non-strict row ``-F_y <= -F_zf_y``. ``(b - A F) / |A row|`` is the
-    signed distance [N] to each row's line; its minimum is :meth:`.Envelope.margin`. An unreachable
-    state has ``A = 0``, ``b = -1`` (no force meets any row).
+    iff ``A[j] @ F[j] <= b[j]``. Row r is :data:`ROW_NAMES` ``[r]`` (m = 8, whatever limits are
+    set). The strict contact test ``d_y > 0`` is the non-strict row ``-F_y <= -F_zf_y``. The load
+    row ``"load"`` is ``F_y <= F_zf_y + load_max``: ``b = +inf`` without a load limit (every force
+    meets it; OSQP takes ``+inf`` as no bound). ``(b - A F) / |A row|`` is the signed distance
+    [N] to each row's line; its minimum is :meth:`.Envelope.margin`. An unreachable state has
+    ``A = 0``, ``b = -1`` (no force meets any row).
     """
 
     A: FloatArray
@@ -460,17 +463,20 @@ class Envelope:
         return (float(val[0]), names[0]) if single else (val, names)
 
     def halfspaces(self) -> Halfspaces:
-        """The SDFE as seven halfspaces ``A F <= b`` (``A`` (7, 2), ``b`` (7,)), rows
+        """The SDFE as eight halfspaces ``A F <= b`` (``A`` (8, 2), ``b`` (8,)), rows
         :data:`ROW_NAMES`, computed by the compiled core from ``Tinv``, ``F_za``, ``F_zf``, the
-        limits and ``mu`` (thesis 5.2.2): a force is inside exactly when every row holds (to
-        rounding; the contact row admits ``d_y = 0``).
+        limits, ``mu`` and ``load_max`` (thesis 5.2.2): a force is inside exactly when every row
+        holds, as :meth:`contains` decides (to rounding; the contact row admits ``d_y = 0``).
+        The last row is the load limit ``F_y <= F_zf_y + load_max`` (``b = +inf`` when
+        ``load_max`` is ``inf``).
 
         With a torque interval the rows are those of the symmetric envelope centred on it:
         ``F_za`` moved by ``T m`` (``m`` the interval's centre), half-widths as limits; an empty
         interval gives the unreachable rows ``0 <= -1``.
 
         Raises:
-            InvalidArgumentError: a non-finite map or point, or limits not finite and positive.
+            InvalidArgumentError: a non-finite map or point, limits not finite and positive, or
+                ``load_max`` not > 0.
         """
         e = _core.Envelope()
         e.F_zf = np.asarray(self.F_zf, dtype=np.float64)
@@ -490,6 +496,7 @@ class Envelope:
             e.ts_max = float(self.ts_max)
             e.tk_max = float(self.tk_max)
         e.mu = float(self.mu)
+        e.load_max = float(self.load_max)
         e.valid = True
         status, A, b = _core.halfspaces(e)
         raise_for_status(
@@ -498,6 +505,7 @@ class Envelope:
             ts_max=self.ts_max,
             tk_max=self.tk_max,
             mu=self.mu,
+            load_max=self.load_max,
         )
         return Halfspaces(A, b)
 

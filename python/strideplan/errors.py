@@ -27,11 +27,11 @@ __all__ = [
     "NonFiniteError",
     "NonFiniteForceError",
     "OutputPathError",
+    "PlanOptionError",
     "ProfileError",
     "ProtractionError",
     "ResultCapacityError",
     "RowsCapacityError",
-    "SchedulerLostError",
     "SchedulerUnreachableError",
     "ShapeError",
     "SizeLimitError",
@@ -111,6 +111,11 @@ class InvalidArgumentError(StrideplanError, ValueError):
     """Another invalid argument to the core (index out of range, non-finite state, bad limits)."""
 
 
+class PlanOptionError(InvalidArgumentError, TypeError):
+    """An option of :meth:`strideplan.Planner.plan` of the wrong type (``capability`` must be
+    True, False or None)."""
+
+
 class TooManySamplesError(StrideplanError, ValueError):
     """More force samples than the table has positions: no touchdown can fit the stride."""
 
@@ -187,10 +192,6 @@ class SweepDatasetError(StrideplanError, ValueError):
 
 class SchedulerUnreachableError(StrideplanError, OSError):
     """No Dask scheduler answers at the address given to a sweep."""
-
-
-class SchedulerLostError(SchedulerUnreachableError):
-    """The Dask scheduler of a sweep stopped answering while it ran (its finished chunks stay)."""
 
 
 class LoadLimitError(StrideplanError, ValueError):

@@ -21,7 +21,7 @@ Two variants, everything else equal (the same touchdown, cost, impulses, preload
   the leg's actuators: the contact and friction-pyramid rows of the foot force ``F - F_zf``
   (rows ``contact``, ``friction_forward``, ``friction_backward`` of the halfspaces) and the
   constant box ``0 <= F_y <= F_max`` at the leg's rated load (:data:`RATED_FORCE_FRONT`);
-* ``"sdfe"``: strideplan's seven halfspaces per sample (:meth:`~.planner.Planner.constraints`,
+* ``"sdfe"``: strideplan's eight halfspaces per sample (:meth:`~.planner.Planner.constraints`,
   stacked by :func:`~.constraints.osqp_layout`): the torque limits too.
 
 The contact rows of both are tightened by the preload (``F_y - F_zf,y >= preload``): the
@@ -397,7 +397,7 @@ def _constraints(
         lay = osqp_layout(A, b)
         rows, lo, hi = lay.A, lay.l, lay.u
     elif variant == "box":
-        lay = osqp_layout(A[:, _FOOT_ROWS, :], b[:, _FOOT_ROWS])
+        lay = osqp_layout(A[:, _FOOT_ROWS, :], b[:, _FOOT_ROWS], rows=_FOOT_ROWS)
         box = sps.kron(sps.eye(s), sps.csr_matrix(np.array([[0.0, 1.0]])))
         rows = sps.vstack([lay.A, box])
         lo = np.concatenate([lay.l, np.zeros(s)])

@@ -7,6 +7,11 @@ forces passed without a copy when they are C-contiguous float64) and returns a f
 :meth:`Planner.constraints` and :meth:`Plan.constraints` give the same envelopes as
 halfspaces ``A F <= b`` per sample of a stride (thesis 5.2.2-5.2.3), for a model predictive
 controller (:mod:`strideplan.constraints`).
+
+A plan is a value: what it evaluates lazily (:attr:`Plan.capability`, :meth:`Plan.constraints`,
+the default supply of :meth:`Plan.required_bus_voltage`) uses the planner's torque limits, supply
+and load limit of its own call (kept with the plan, a few numbers), not the ones the planner has
+when the plan is read.
 """
 
 from __future__ import annotations
@@ -14,18 +19,19 @@ from __future__ import annotations
 import copy
 import operator
 import os
-from typing import TYPE_CHECKING, Any, NoReturn, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, NamedTuple, NoReturn, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import CONSTRAINTS, ROW_NAMES, Halfspaces, torque_limits
+from .envelope import CONSTRAINTS, Halfspaces, torque_limits
 from .errors import (
     CapacityError,
     HeightOutOfRangeError,
     InfeasiblePlanError,
     LoadLimitError,
+    PlanOptionError,
     ShapeError,
     SizeLimitError,
     StrideplanError,
@@ -45,6 +51,16 @@ __all__ = ["Plan", "Planner"]
 # Constraint names by their C++ value (strideplan::Constraint): the vocabulary of
 # Envelope.margin and strideplan.constraints (snake_case of the C++ enumerators).
 _CONSTRAINTS = CONSTRAINTS
+
+
+class _Settings(NamedTuple):
+    """A planner's settings at one call: the core's (torque limits, supply and load limits, a
+    ``_core.PlannerSettings`` the lazy C++ calls take) and the Python :class:`Supply` they came
+    from. The planner makes a new one whenever a setting changes; each plan keeps the current one
+    (one reference, no copy per plan)."""
+
+    core: Any
+    supply: Supply | None
 
 
 @runtime_checkable
@@ -90,6 +106,10 @@ class Plan:
         ),
         "_codes": "The binding constraints' codes (strideplan::Constraint values), or None.",
         "_planner": "The Planner that made the plan: constraints(), joint_rates(), lazy R.",
+        "_settings": (
+            "The planner's limits, supply and load limit at this plan's call: what the lazy "
+            "results use."
+        ),
     }
     feasible: bool
     touchdown: int | None
@@ -103,6 +123,7 @@ class Plan:
     _capability: NDArray[np.bool_] | bytes | None
     _codes: bytes | None
     _planner: Planner
+    _settings: _Settings
 
     def __init__(self) -> None:
         raise TypeError("a Plan is made by Planner.plan")
@@ -127,8 +148,10 @@ class Plan:
         plan: Plan = _new_plan(_PlanBuilder)
         for name in _PlanBuilder.__slots__:
             value = getattr(self, name)
-            # The planner is shared, not copied: it holds the loaded C++ table and workspace.
-            setattr(plan, name, value if name == "_planner" else copy.deepcopy(value, memo))
+            # The planner is shared, not copied: it holds the loaded C++ table and workspace; the
+            # settings are an immutable value.
+            shared = name in ("_planner", "_settings")
+            setattr(plan, name, value if shared else copy.deepcopy(value, memo))
         plan.__class__ = Plan
         return plan
 
@@ -136,10 +159,13 @@ class Plan:
     def capability(self) -> NDArray[np.bool_] | None:
         """The (p, s) boolean capability matrix ``R`` (entry (i, j): sample j inside the SDFE at
         ``x_i``). Evaluated on first access by default (the plan itself uses the early-exit
-        search); None when planned with ``capability=False``."""
+        search), with the planner's limits, supply and load limit of this plan's call; None when
+        planned with ``capability=False``."""
         cap = self._capability
         if type(cap) is bytes:  # the forces as planned: evaluate R once
-            cap = self._planner._full_capability(cap, self.height, self.velocity)
+            cap = self._planner._full_capability(
+                cap, self.height, self.velocity, self._settings.core
+            )
             object.__setattr__(self, "_capability", cap)
         return cap  # type: ignore[return-value]  # not bytes: evaluated above
 
@@ -169,7 +195,8 @@ class Plan:
     def constraints(self) -> Halfspaces:
         """The SDFEs of the chosen stride as halfspaces: ``(A, b)``, ``A`` (s, m, 2), ``b`` (s, m),
         sample j inside iff ``A[j] @ F[j] <= b[j]`` (:meth:`Planner.constraints` at this plan's
-        touchdown, height and speed; rows :data:`strideplan.constraints.ROW_NAMES`).
+        touchdown, height and speed, with the planner's limits, supply and load limit of this
+        plan's call; rows :data:`strideplan.constraints.ROW_NAMES`).
 
         Raises:
             InfeasiblePlanError: the plan has no feasible touchdown.
@@ -181,8 +208,8 @@ class Plan:
                 "height=..., velocity=...) for a touchdown k of your choice"
             )
             raise InfeasiblePlanError(msg)
-        return self._planner.constraints(
-            self.touchdown, len(self.torques), height=self.height, velocity=self.velocity
+        return self._planner._constraints(
+            self.touchdown, len(self.torques), self.height, self.velocity, self._settings.core
         )
 
     def joint_rates(self) -> NDArray[np.float64]:
@@ -203,7 +230,7 @@ class Plan:
         """The lowest bus voltage [V] at which this stride (its touchdown and torques) stays
         within the drives: ``max |R i + k_e N qd|`` over samples and actuators
         (:func:`strideplan.supply.required_bus_voltage`), ``inf`` if a current limit is exceeded.
-        ``supply`` defaults to the planner's.
+        ``supply`` defaults to the planner's at this plan's call.
 
         Raises:
             InfeasiblePlanError, TableNoJointRatesError: as :meth:`joint_rates`.
@@ -211,9 +238,10 @@ class Plan:
         """
         from .supply import required_bus_voltage
 
-        sup = self._planner.supply if supply is None else supply
+        sup = self._settings.supply if supply is None else supply
         if sup is None:
-            raise StrideplanError("give a Supply (the planner has none) to compute a voltage")
+            msg = "give a Supply (the planner had none for this plan) to compute a voltage"
+            raise StrideplanError(msg)
         rates = self.joint_rates()
         assert self.torques is not None
         return required_bus_voltage(sup, self.torques, rates)
@@ -347,10 +375,15 @@ class Planner:
         # Constraint rows for the longest stride the table holds (k + s <= p), sized once.
         self._rows = _core.ConstraintRows(int(self._table.n_positions))
         self._supply: Supply | None = None
+        self._settings = _Settings(self._core.settings, None)
         if supply is not None:
             self.set_supply(supply)
         if load_limit is not None:
             self.set_load_limit(load_limit)
+
+    def _settings_changed(self) -> None:
+        """A new settings value for the plans from now on (those made before keep theirs)."""
+        self._settings = _Settings(self._core.settings, self._supply)
 
     # ------------------------------------------------------------------ structural load limit
     @property
@@ -368,10 +401,12 @@ class Planner:
         """
         if load is None:
             self._core.clear_load_limit()
+            self._settings_changed()
             return
         value = as_real(load, "load_limit", LoadLimitError)
         status = self._core.set_load_limit(value)
         raise_for_status(status, _core.to_string(status), load_limit=load)
+        self._settings_changed()
 
     # ------------------------------------------------------------------ supply limit
     @property
@@ -390,6 +425,7 @@ class Planner:
         if supply is None:
             self._core.clear_supply()
             self._supply = None
+            self._settings_changed()
             return
         status = self._core.set_supply(supply.to_core())
         t = self._table
@@ -401,6 +437,7 @@ class Planner:
             table_limits=(float(t.ts_max), float(t.tk_max)),
         )
         self._supply = supply
+        self._settings_changed()
 
     def joint_rates(self, *, height: float, velocity: float) -> NDArray[np.float64]:
         """Actuated joint rates (p, 2) [rad/s] along the grid at ``height`` and forward speed
@@ -492,10 +529,13 @@ class Planner:
             height: shoulder height [m], on or between the table's rows.
             velocity: forward speed [m/s], > 0 and inside the table's range.
             capability: None (default): plan with the early-exit search only and evaluate the
-                full (p, s) capability matrix on the first access of ``plan.capability``;
-                True: evaluate it with the plan; False: never (``plan.capability`` is None).
+                full (p, s) capability matrix on the first access of ``plan.capability`` (with
+                this call's settings); True: evaluate it with the plan; False: never
+                (``plan.capability`` is None). Only these three (a real bool, not ``1`` or
+                ``np.True_``).
 
         Raises:
+            PlanOptionError: ``capability`` is not True, False or None.
             ShapeError: ``forces`` is not a real numeric (s, 2) array.
             EmptyProfileError, CapacityError, TooManySamplesError: see :mod:`strideplan.errors`.
             HeightOutOfRangeError, VelocityOutOfRangeError, NonFiniteForceError: see
@@ -503,6 +543,12 @@ class Planner:
         """
         h = height if type(height) is float else as_real(height, "height [m]")
         v = velocity if type(velocity) is float else as_real(velocity, "velocity [m/s]")
+        if capability is not None and capability is not True and capability is not False:
+            msg = (
+                "capability must be True (the full matrix now), False (none) or None (on first "
+                f"access), got {type(capability).__name__} {capability!r}; pass a real bool"
+            )
+            raise PlanOptionError(msg)
         opt = self._options[capability is True]
         try:
             # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
@@ -552,14 +598,20 @@ class Planner:
         plan.dt = self._dx / v
         plan._capability = cap
         plan._planner = self
+        plan._settings = self._settings
         plan.__class__ = Plan
         return plan
 
-    def _full_capability(self, forces: bytes, height: float, velocity: float) -> NDArray[np.bool_]:
-        """The full capability matrix of a profile this planner has planned once already."""
+    def _full_capability(
+        self, forces: bytes, height: float, velocity: float, settings: Any
+    ) -> NDArray[np.bool_]:
+        """The full capability matrix of a profile this planner has planned once already, with
+        that plan's ``settings`` (a ``_core.PlannerSettings``; the planner's stay as they are)."""
         out = _core.PlanResult(self._capacity)  # this call's own: threads may share the planner
         f = np.frombuffer(forces, dtype=np.float64).reshape(-1, 2)
-        code, *_, R = self._core.plan_unpacked(f, height, velocity, out, self._options[1])
+        code, *_, R = self._core.plan_unpacked_with(
+            f, height, velocity, settings, out, self._options[1]
+        )
         status = _core.Status(code)
         raise_for_status(status, _core.to_string(status))
         cap: NDArray[np.bool_] = R
@@ -569,9 +621,9 @@ class Planner:
         """The SDFEs of the stride at touchdown ``k`` as halfspaces (thesis 5.2.2-5.2.3).
 
         Sample j is at ``x[k + j]``; its rows are the ones :meth:`plan` tests there (same table
-        rows, height blend, speed terms and torque limits), so ``A[j] @ F[j] <= b[j]`` for every
-        j is ``plan`` finding touchdown k feasible for ``F``, up to rounding and the contact row
-        admitting ``d_y = 0``.
+        rows, height blend, speed terms, torque limits, supply and load limit), so
+        ``A[j] @ F[j] <= b[j]`` for every j is ``plan`` finding touchdown k feasible for ``F``,
+        up to rounding and the contact row admitting ``d_y = 0``.
 
         Args:
             k: touchdown index, ``0 <= k <= p - n_samples``.
@@ -580,10 +632,10 @@ class Planner:
             velocity: forward speed [m/s], > 0 and inside the table's range.
 
         Returns:
-            ``(A, b)``: ``A`` (s, m, 2), ``b`` (s, m), m = 7 rows named
-            :data:`strideplan.constraints.ROW_NAMES` (also ``result.names``); with a load limit
-            m = 8, the last row ``"load"``: ``F_y <= F_zf,y + load_limit`` (added here from the
-            contact row; the C++ ``Planner::constraints`` returns the seven).
+            ``(A, b)``: ``A`` (s, m, 2), ``b`` (s, m), always m = 8 rows named
+            :data:`strideplan.constraints.ROW_NAMES` (also ``result.names``), the last
+            ``"load"``: ``F_y <= F_zf,y + load_limit``, ``b = +inf`` without a load limit
+            (docs/constraints.md).
 
         Raises:
             TypeError: ``k`` or ``n_samples`` is not an integer.
@@ -594,11 +646,16 @@ class Planner:
         s = operator.index(n_samples)
         h = as_real(height, "height [m]")
         v = as_real(velocity, "velocity [m/s]")
-        code, A, b = self._core.constraints_arrays(kk, s, h, v, self._rows)
+        return self._constraints(kk, s, h, v, None)
+
+    def _constraints(self, k: int, s: int, h: float, v: float, settings: Any) -> Halfspaces:
+        """:meth:`constraints` on checked numbers, with ``settings`` (a plan's
+        ``_core.PlannerSettings``) or, for None, the planner's own."""
+        code, A, b = self._core.constraints_arrays(k, s, h, v, self._rows, settings)
         if code < 0:
             status = _core.Status(code)
             tab = self._table
-            context: dict[str, object] = {"k": kk, "n_samples": s}
+            context: dict[str, object] = {"k": k, "n_samples": s}
             if status.name == "ErrorHeightOutOfRange":
                 context = {
                     "height": h,
@@ -609,14 +666,6 @@ class Planner:
             else:
                 context["positions"] = int(tab.n_positions)
             raise_for_status(status, _core.to_string(status), **context)
-        load = self.load_limit
-        if load is not None:
-            # The load row d_y <= load as F_y <= F_zf,y + load: the contact row negated
-            # (-F_y <= -F_zf,y), its bound moved by the limit.
-            c = ROW_NAMES.index("contact")
-            a_load = np.broadcast_to(np.array([0.0, 1.0]), (A.shape[0], 1, 2))
-            A = np.concatenate([A, a_load], axis=1)
-            b = np.concatenate([b, (load - b[:, c])[:, None]], axis=1)
         return Halfspaces(A, b)
 
 

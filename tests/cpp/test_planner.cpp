@@ -1,8 +1,9 @@
 // Cross-validates Planner::plan (thesis 5.2.3-5.2.4) against a brute-force reference written here
 // from tables/README.md and docs/design.md (raw coefficients of the test writer, no core code):
 // capability matrix R, touchdown (largest summed effort, ties to the smallest k), torques, effort,
-// margins; plus the documented order of input checks, torque-limit overrides, strided input, and
-// planners on many threads sharing one const table.
+// margins; plus the documented order of input checks, torque-limit overrides, strided input,
+// planners on many threads sharing one const table, moved-from planners and plans with kept
+// settings.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
@@ -10,9 +11,12 @@
 #include <limits>
 #include <random>
 #include <strideplan/strideplan.hpp>
+#include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
+#include "fixtures.hpp"
 #include "table_writer.hpp"
 
 using strideplan::Capability;
@@ -440,4 +444,99 @@ TEST_CASE("one const table shared by planners on many threads") {
   }
   for (auto& th : threads) th.join();
   for (const auto& g : got) CHECK(g == serial);
+}
+
+TEST_CASE("a moved-from planner returns ErrorNoTable from every call, and never crashes") {
+  Fixture fx;
+  std::mt19937 rng(3);
+  const Forces F = random_profile(fx.spec, rng, 12, 0.44, 5.0);
+  Planner original(fx.table, Capacity{40, 16});
+  PlanResult a(original.capacity()), b(original.capacity());
+  REQUIRE(original.plan(F, 0.44, 5.0, a, PlanOptions{true}) == Status::Ok);
+  const strideplan::PlannerSettings kept = original.settings();
+  for (const bool by_assignment : {false, true}) {
+    Planner source(fx.table, Capacity{40, 16});
+    Planner moved = by_assignment ? Planner(fx.table, Capacity{10, 2}) : std::move(source);
+    if (by_assignment) moved = std::move(source);
+    // The planner moved to plans as the original.
+    REQUIRE(moved.plan(F, 0.44, 5.0, b, PlanOptions{true}) == Status::Ok);
+    CHECK(b.touchdown == a.touchdown);
+    CHECK(b.torques == a.torques);
+    // The one moved from: a Status from every call (under ASan: no read of freed memory).
+    const Planner& empty = source;  // NOLINT(bugprone-use-after-move): what this test is about
+    CHECK_FALSE(empty.table().loaded());
+    CHECK(empty.capacity().samples == 0);
+    CHECK(source.plan(F, 0.44, 5.0, b) == Status::ErrorNoTable);
+    CHECK_FALSE(b.feasible);
+    CHECK(source.plan(F, 0.44, 5.0, b, PlanOptions{true}) == Status::ErrorNoTable);
+    CHECK(source.plan(F.data(), 0, 0.44, 5.0, b) == Status::ErrorNoTable);
+    CHECK(source.plan(F, 0.44, 5.0, kept, b) == Status::ErrorNoTable);
+    // constraints() of a moved-from planner: tests/cpp/test_constraints.cpp.
+    CHECK(source.set_supply(strideplan::Supply{}) == Status::ErrorTableNoJointRates);
+    CHECK(source.set_load_limit(100.0) == Status::Ok);
+    CHECK(source.set_limits({5.0, 30.0}) == Status::Ok);
+    source.reset_limits();
+    source.clear_supply();
+    source.clear_load_limit();
+    CHECK(std::string(empty.kernel()).size() > 0);
+    // Assigning a planner to it makes it whole again.
+    source = Planner(fx.table, Capacity{40, 16});
+    REQUIRE(source.plan(F, 0.44, 5.0, b) == Status::Ok);
+    CHECK(b.touchdown == a.touchdown);
+    Planner copy_of_empty(Planner(Planner(fx.table, Capacity{40, 16})));
+    CHECK(copy_of_empty.plan(F, 0.44, 5.0, b) == Status::Ok);
+  }
+}
+
+TEST_CASE("plan() with kept settings is the plan made while they were in use, bit for bit") {
+  const sptest::TableSpec spec = sptest::synthetic_spec_v2(3, 40, {17});
+  const EnvelopeTable t = sptest::loaded(spec);
+  const strideplan::MotorDrive drive{0.334, 0.334, 0.791, 1.0, 69.5, 0.0};
+  const strideplan::MotorDrive knee{0.334, 0.334, 0.791, 5.8, 69.5, 0.0};
+  const strideplan::Supply supply{48.0, drive, knee};
+  Planner planner(t, Capacity{40, 16});
+  PlanResult then(planner.capacity()), later(planner.capacity()), now(planner.capacity());
+  std::mt19937 rng(9);
+  int differ = 0;
+  for (int n = 0; n < 40; ++n) {
+    const Forces F = random_profile(spec, rng, 12, 0.44, 9.0);
+    // Settings of a plan: a load limit, on odd n a supply too.
+    planner.reset_limits();
+    planner.clear_supply();
+    REQUIRE(planner.set_load_limit(n % 4 == 0 ? 40.0 : 120.0) == Status::Ok);
+    if (n % 2 == 1) REQUIRE(planner.set_supply(supply) == Status::Ok);
+    REQUIRE(planner.plan(F, 0.44, 9.0, then, PlanOptions{true}) == Status::Ok);
+    const strideplan::PlannerSettings kept = planner.settings();
+    // Other settings since.
+    REQUIRE(planner.set_limits({8.0, 60.0}) == Status::Ok);
+    REQUIRE(planner.set_load_limit(25.0) == Status::Ok);
+    if (n % 2 == 0) REQUIRE(planner.set_supply(supply) == Status::Ok);
+    if (n % 2 == 1) planner.clear_supply();
+    REQUIRE(planner.plan(F, 0.44, 9.0, now, PlanOptions{true}) == Status::Ok);
+    REQUIRE(planner.plan(F, 0.44, 9.0, kept, later, PlanOptions{true}) == Status::Ok);
+    CHECK(later.feasible == then.feasible);
+    CHECK(later.touchdown == then.touchdown);
+    CHECK(later.effort == then.effort);
+    CHECK(later.n_tests == then.n_tests);
+    for (int i = 0; i < 40; ++i) {
+      for (int j = 0; j < 12; ++j) {
+        CHECK(later.capability.at(i, j) == then.capability.at(i, j));
+        differ += now.capability.at(i, j) != then.capability.at(i, j) ? 1 : 0;
+      }
+    }
+    if (then.feasible) {
+      CHECK(later.torques.topRows(12) == then.torques.topRows(12));
+      CHECK(later.margins.head(12) == then.margins.head(12));
+    }
+    CHECK(planner.load_limit() == 25.0);  // the settings in use are not touched
+    CHECK(planner.limits().ts_max == 8.0);
+  }
+  CHECK(differ > 100);  // the settings since do change the plans
+  // Kept settings with a supply on a planner over a table without joint rates: refused.
+  Fixture fx;
+  Planner plain(fx.table, Capacity{40, 16});
+  REQUIRE(planner.set_supply(supply) == Status::Ok);
+  const Forces F = random_profile(spec, rng, 12, 0.44, 9.0);
+  CHECK(plain.plan(F, 0.44, 9.0, planner.settings(), now) == Status::ErrorTableNoJointRates);
+  CHECK_FALSE(now.feasible);
 }

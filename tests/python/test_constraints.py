@@ -5,13 +5,17 @@ Cross-validated: the rows against the point-in-envelope test they restate (thesi
 ``all(A F <= b)`` equals ``Envelope.contains(F)`` on >= 10,000 random forces in random states of
 both legs (speeds between table speeds), and equals the planner's own capability matrix entry
 ``R[k + j, j]`` (``Plan.capability``, full R) for every sample of random strides, heights on and
-between rows; forces within 1e-9 (relative) of a boundary are exempt. The scaled slacks
+between rows, with and without a load limit (the load row ``d_y <= load_max``, ``b = +inf``
+without a limit: always eight rows, their names from one list); forces within 1e-9 (relative) of
+a boundary are exempt. The scaled slacks
 ``(b - A F) / |A row|`` against ``Envelope.margin`` and ``Plan.margins``: their minimum is the
 margin and its row names the binding constraint. The OSQP layout against the per-sample rows
 (closed form of the block structure) and an OSQP solve; every bad argument against its exception.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import osqp
@@ -30,7 +34,8 @@ from strideplan.constraints import (
 from strideplan.envelope import CONSTRAINTS
 
 BOUNDARY = 1e-9
-M = 7
+M = 8
+LOAD = ROW_NAMES.index("load")
 
 
 @pytest.fixture(scope="module")
@@ -43,6 +48,19 @@ def _slack(A, b, F):
     raw = b - np.einsum("...rc,...c->...r", A, F)
     norm = np.linalg.norm(A, axis=-1)
     return raw / np.where(norm > 0, norm, 1.0), raw  # A = 0: an unreachable state
+
+
+def _near(raw, F, b):
+    """Forces within BOUNDARY (relative) of some row's line (..., ); a row with ``b = +inf``
+    (the load row without a limit) is never near."""
+    scale = 1 + np.abs(F).sum(-1)[..., None] + np.abs(b)
+    return (np.isfinite(b) & (np.abs(raw) <= BOUNDARY * scale)).any(axis=-1)
+
+
+def _load_only(raw):
+    """Forces (..., ) that only the load row refuses: every other row holds."""
+    others = np.delete(raw, LOAD, axis=-1)
+    return (raw[..., LOAD] < 0) & (others >= 0).all(axis=-1)
 
 
 def _parabola(s, peak):
@@ -61,6 +79,7 @@ def test_row_names_are_one_vocabulary():
         "contact",
         "friction_forward",
         "friction_backward",
+        "load",
     )
     assert ROW_CONSTRAINTS == (
         "shoulder_torque",
@@ -70,6 +89,7 @@ def test_row_names_are_one_vocabulary():
         "contact",
         "friction",
         "friction",
+        "load",
     )
     # The same codes as the C++ Constraint enum (what Plan.binding names) and Envelope.margin's
     # names.
@@ -91,16 +111,29 @@ def test_halfspaces_closed_form():
         mu=0.5,
     )
     A, b = env.halfspaces()
-    np.testing.assert_array_equal(
-        A, [[2, 0], [-2, 0], [0, 4], [0, -4], [0, -1], [1, -0.5], [-1, -0.5]]
-    )
+    rows = [[2, 0], [-2, 0], [0, 4], [0, -4], [0, -1], [1, -0.5], [-1, -0.5], [0, 1]]
+    np.testing.assert_array_equal(A, rows)
     # tau_s = 2 (F_x - 1) <= 3, -2 (F_x - 1) <= 3, tau_k = 4 (F_y - 2) <= 5, ... contact
-    # F_y >= -10, friction +-F_x - 0.5 (F_y + 10) <= 0, i.e. +-F_x - 0.5 F_y <= 5.
-    np.testing.assert_array_equal(b, [5, 1, 13, -3, 10, 5, 5])
+    # F_y >= -10, friction +-F_x - 0.5 (F_y + 10) <= 0, i.e. +-F_x - 0.5 F_y <= 5; no load
+    # limit: F_y <= +inf.
+    np.testing.assert_array_equal(b, [5, 1, 13, -3, 10, 5, 5, np.inf])
     h = env.halfspaces()
     assert isinstance(h, Halfspaces)
     assert h.names == ROW_NAMES
+    assert len(h.names) == h.A.shape[0] == h.b.shape[0]
     assert h.constraints == ROW_CONSTRAINTS
+    # A load limit of 12 N: d_y = F_y + 10 <= 12, the same A.
+    loaded = dataclasses.replace(env, load_max=12.0).halfspaces()
+    np.testing.assert_array_equal(loaded.A, rows)
+    np.testing.assert_array_equal(loaded.b, [5, 1, 13, -3, 10, 5, 5, 2])
+    assert loaded.names == ROW_NAMES
+    # The force of the load row's example: d_y = 400 N against a 300 N limit.
+    env300 = dataclasses.replace(env, load_max=300.0, ts_max=1e6, tk_max=1e6, mu=1.0)
+    F = np.array([0.0, -10.0 + 400.0])
+    assert not env300.contains(F)
+    A3, b3 = env300.halfspaces()
+    assert not (b3 >= A3 @ F).all()
+    assert (b3 >= A3 @ F).tolist() == [r != LOAD for r in range(M)]
 
 
 def _random_envelopes(rng, n):
@@ -121,12 +154,18 @@ def _random_envelopes(rng, n):
     return out
 
 
-def test_halfspaces_agree_with_contains_and_margin():
+@pytest.mark.parametrize("load", [False, True])
+def test_halfspaces_agree_with_contains_and_margin(load):
     rng = np.random.default_rng(11)
     envs = _random_envelopes(rng, 10)
     assert len(envs) == 20
-    checked = inside = 0
-    for env in envs:
+    checked = inside = load_only = 0
+    for free in envs:
+        env = free
+        if load:  # a limit inside the reach of d_y, so that it cuts the envelope
+            box = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]]) * free.interval[1]
+            dy = float((free.force(box)[:, 1] - free.F_zf[1]).max())
+            env = dataclasses.replace(free, load_max=max(0.4 * dy, 1.0))
         A, b = env.halfspaces()
         # Forces around the torque parallelogram and the cone apex, inside and out.
         tau = rng.uniform(-1.3, 1.3, size=(600, 2)) * [env.ts_max, env.tk_max]
@@ -139,9 +178,10 @@ def test_halfspaces_agree_with_contains_and_margin():
         slack, raw = _slack(A, b, F)
         rows_inside = (raw >= 0).all(axis=1)
         contains = env.contains(F)
-        scale = 1 + np.abs(F).sum(1)[:, None] + np.abs(b)
-        near = (np.abs(raw) <= BOUNDARY * scale).any(axis=1)
+        near = _near(raw, F, b)
+        assert near.mean() < 0.01
         np.testing.assert_array_equal(rows_inside[~near], contains[~near])
+        load_only += int(_load_only(raw).sum())
         # Binding: the row of least scaled slack names Envelope.margin's constraint.
         margin, names = env.margin(F)
         r = np.argmin(slack, axis=1)
@@ -153,7 +193,8 @@ def test_halfspaces_agree_with_contains_and_margin():
         checked += len(F)
         inside += int(contains.sum())
     assert checked >= 10_000
-    assert 0.1 * checked < inside < 0.9 * checked
+    assert 0.05 * checked < inside < 0.9 * checked
+    assert (load_only > 500) == load  # forces only the load row refuses, when there is one
 
 
 def test_halfspaces_bad_limits():
@@ -168,13 +209,20 @@ def test_halfspaces_bad_limits():
     )
     with pytest.raises(errors.InvalidArgumentError):
         env.halfspaces()
+    ok = dataclasses.replace(env, ts_max=1.0)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(errors.InvalidArgumentError, match="load_max"):
+            dataclasses.replace(ok, load_max=bad).halfspaces()
 
 
 # --------------------------------------------------------------------------- a stride
-def test_stride_rows_are_the_planners_capability(planner, table):
-    """Every sample's rows decide exactly what the planner's R entry decides."""
+@pytest.mark.parametrize("load_limit", [None, 150.0])
+def test_stride_rows_are_the_planners_capability(table, load_limit):
+    """Every sample's rows decide exactly what the planner's R entry decides, with and without a
+    load limit (a limit inside the pushes below, so the load row decides many entries)."""
+    planner = sp.Planner(table, max_samples=50, load_limit=load_limit)
     rng = np.random.default_rng(5)
-    checked = feasible = 0
+    checked = feasible = load_only = 0
     for trial in range(120):
         h = float(rng.choice([0.40, 0.45, 0.50, rng.uniform(0.40, 0.50)]))
         v = float(rng.uniform(1.0, 15.0))
@@ -187,16 +235,18 @@ def test_stride_rows_are_the_planners_capability(planner, table):
             t = (np.arange(s) + 0.5) / s
             F = zf + np.column_stack([rng.normal(0, 2, s), 1 + 60 * t * (1 - t)])
         plan = planner.plan(F, height=h, velocity=v, capability=True)
-        A, b = planner.constraints(k, s, height=h, velocity=v)
+        hs = planner.constraints(k, s, height=h, velocity=v)
+        A, b = hs
         assert A.shape == (s, M, 2)
         assert b.shape == (s, M)
+        assert len(hs.names) == M
         _, raw = _slack(A, b, F)
         rows_inside = (raw >= 0).all(axis=1)
         R = plan.capability[k + np.arange(s), np.arange(s)]
-        scale = 1 + np.abs(F).sum(1)[:, None] + np.abs(b)
-        near = (np.abs(raw) <= BOUNDARY * scale).any(axis=1)
+        near = _near(raw, F, b)
         np.testing.assert_array_equal(rows_inside[~near], R[~near], err_msg=f"trial {trial}")
-        checked += s
+        checked += int((~near).sum())
+        load_only += int(_load_only(raw)[~near].sum())
         if plan.feasible:
             feasible += 1
             A2, b2 = plan.constraints()
@@ -212,6 +262,19 @@ def test_stride_rows_are_the_planners_capability(planner, table):
             np.testing.assert_array_equal(got[~tie], np.array(plan.binding)[~tie])
     assert checked >= 1000
     assert feasible >= 10
+    assert (load_only >= 100) == (load_limit is not None)
+
+
+def test_the_load_row_without_a_limit_is_inf(planner, table):
+    A, b = planner.constraints(10, 20, height=0.437, velocity=3.0)
+    np.testing.assert_array_equal(A[:, LOAD], np.broadcast_to([0.0, 1.0], (20, 2)))
+    assert np.all(b[:, LOAD] == np.inf)
+    loaded = sp.Planner(table, max_samples=50, load_limit=300.0)
+    A2, b2 = loaded.constraints(10, 20, height=0.437, velocity=3.0)
+    np.testing.assert_array_equal(A2, A)  # only the load row's bound changes
+    np.testing.assert_array_equal(np.delete(b2, LOAD, axis=1), np.delete(b, LOAD, axis=1))
+    zf = table.f_zf(0.437, 3.0)[10:30]
+    np.testing.assert_allclose(b2[:, LOAD], zf[:, 1] + 300.0, rtol=1e-12)
 
 
 def test_unreachable_samples_meet_no_row(planner, table):
@@ -286,6 +349,8 @@ def test_osqp_layout_block_structure(planner, table):
     assert np.all(lay.l == -np.inf)
     assert lay.names[0] == "shoulder_torque_max[0]"
     assert lay.names[M * 3 + 4] == "contact[3]"
+    assert lay.names[M * 3 + 7] == "load[3]"
+    assert lay.names == tuple(f"{n}[{j}]" for j in range(s) for n in hs.names)
     np.testing.assert_array_equal(lay.sample, np.repeat(np.arange(s), M))
     np.testing.assert_array_equal(lay.row, np.tile(np.arange(M), s))
     # A_qp z <= u is the per-sample test.
@@ -328,16 +393,42 @@ def test_osqp_projects_a_demand_into_the_envelopes(planner, table):
     assert again.capability[plan.touchdown + np.arange(s), np.arange(s)].all()
 
 
+def test_osqp_layout_names_come_from_the_rows_given(planner):
+    hs = planner.constraints(5, 4, height=0.45, velocity=3.0)
+    foot = (4, 5, 6)
+    lay = osqp_layout(hs.A[:, foot], hs.b[:, foot], rows=foot)
+    assert lay.names[:4] == (
+        "contact[0]",
+        "friction_forward[0]",
+        "friction_backward[0]",
+        "contact[1]",
+    )
+    np.testing.assert_array_equal(lay.row, np.tile(foot, 4))
+    # Without rows=, only the full set is named: no name is guessed from a count.
+    for m in (3, 7, 9):
+        with pytest.raises(errors.ShapeError, match="rows"):
+            osqp_layout(np.zeros((2, m, 2)), np.zeros((2, m)))
+    with pytest.raises(errors.ShapeError, match="rows"):
+        osqp_layout(hs.A[:, foot], hs.b[:, foot], rows=(4, 5))
+    for bad in ((4, 4, 5), (0, 8, 1), ("a", 1, 2)):
+        with pytest.raises(errors.ShapeError, match="rows must be"):
+            osqp_layout(hs.A[:, :3], hs.b[:, :3], rows=bad)
+
+
 def test_osqp_layout_bad_input():
     with pytest.raises(errors.ShapeError):
-        osqp_layout(np.zeros((3, 7)), np.zeros((3, 7)))
+        osqp_layout(np.zeros((3, M)), np.zeros((3, M)))
     with pytest.raises(errors.ShapeError):
-        osqp_layout(np.zeros((3, 7, 2)), np.zeros((3, 6)))
+        osqp_layout(np.zeros((3, M, 2)), np.zeros((3, M - 1)))
     with pytest.raises(errors.ShapeError):
-        osqp_layout(np.zeros((0, 7, 2)), np.zeros((0, 7)))
+        osqp_layout(np.zeros((0, M, 2)), np.zeros((0, M)))
     with pytest.raises(errors.ShapeError):
-        osqp_layout(np.zeros((3, 7, 2)))
+        osqp_layout(np.zeros((3, M, 2)))
     with pytest.raises(errors.NonFiniteError):
-        osqp_layout(np.full((1, 7, 2), np.nan), np.zeros((1, 7)))
+        osqp_layout(np.full((1, M, 2), np.nan), np.zeros((1, M)))
+    for bad in (np.nan, -np.inf):
+        with pytest.raises(errors.NonFiniteError):
+            osqp_layout(np.zeros((1, M, 2)), np.full((1, M), bad))
+    assert osqp_layout(np.zeros((1, M, 2)), np.full((1, M), np.inf)).u.tolist() == [np.inf] * M
     with pytest.raises(errors.ShapeError):
-        osqp_layout(np.array([["a", "b"]] * 7)[None], np.zeros((1, 7)))
+        osqp_layout(np.array([["a", "b"]] * M)[None], np.zeros((1, M)))

@@ -147,7 +147,7 @@ assert plan.feasible
 assert plan.torques.shape == (len(forces), 2)
 assert np.all(np.abs(plan.torques) <= np.array(table.limits))
 assert os.path.getsize("front.sptable") > 1000
-assert A.shape == (len(forces), 7, 2) and qp.A.shape == (7 * len(forces), 2 * len(forces))
+assert A.shape == (len(forces), 8, 2) and qp.A.shape == (8 * len(forces), 2 * len(forces))
 """,
     ("README.md", "force_map(leg"): """
 import os

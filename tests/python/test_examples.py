@@ -94,7 +94,7 @@ def test_force_map(example: Callable[[str], tuple[str, Path]]) -> None:
 
 def test_mpc_constraints(example: Callable[[str], tuple[str, Path]]) -> None:
     out, _ = example("03_mpc_constraints.py")
-    assert "QP 140 x 40, 280 nonzeros" in out
+    assert "QP 160 x 40, 320 nonzeros" in out  # 8 rows per sample, the load row included
     assert _number(r"smallest slack of the demanded forces (-?[\d.e+-]+)", out) >= 0
     assert "OSQP: solved" in out
     assert _number(r"largest row excess ([\d.e+-]+)", out) < 1e-6

@@ -235,5 +235,7 @@ def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
         binds += sum(n == "load" for n in names)
     assert checked > 5000
     assert binds > 0
-    # Without the limit the seven rows of before.
-    assert Planner(table, max_samples=20).constraints(k, s, height=h, velocity=v)[0].shape[1] == 7
+    # Without the limit the same eight rows, the load row's bound +inf.
+    A0, b0 = Planner(table, max_samples=20).constraints(k, s, height=h, velocity=v)
+    np.testing.assert_array_equal(A0, A)
+    assert np.all(b0[:, 7] == np.inf)

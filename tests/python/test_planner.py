@@ -23,8 +23,11 @@ from conftest import examples
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import strideplan as sp
 from strideplan import _core
+from strideplan.errors import StrideplanError
 from strideplan.planner import Plan, Planner
+from strideplan.supply import Supply
 
 HEIGHT_TOL = 1e-9
 BOUNDARY = 1e-9  # entries this close (relative) to an SDFE boundary may legitimately differ
@@ -324,7 +327,8 @@ def test_plan_exposes_only_its_documented_attributes(planner):
 
 def test_plan_is_immutable(planner):
     plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
-    for name in (*sorted(PUBLIC), "_capability", "_codes", "_planner", "__class__", "extra"):
+    names = (*sorted(PUBLIC), "_capability", "_codes", "_planner", "_settings", "__class__")
+    for name in (*names, "extra"):
         with pytest.raises(AttributeError, match="immutable"):
             setattr(plan, name, None)
         with pytest.raises(AttributeError, match="immutable"):
@@ -376,6 +380,70 @@ def test_capability_is_evaluated_on_first_access(planner):
     listed = planner.plan(kept.tolist(), height=0.45, velocity=2.0)  # converted inputs too
     np.testing.assert_array_equal(listed.capability, eager.capability)
     assert planner.plan(kept, height=0.45, velocity=2.0, capability=False).capability is None
+
+
+@pytest.fixture(scope="module")
+def table_v2():
+    """The planner tests' table in format version 2 (joint rates: a supply limit applies)."""
+    return sp.tabulate(
+        sp.Leg.front(),
+        heights=[0.40, 0.45, 0.50],
+        velocities=[1, 15],
+        x=np.linspace(-0.25, 0.25, 50),
+        format_version=2,
+    )
+
+
+def test_lazy_results_use_the_settings_of_their_own_call(table_v2):
+    """A plan is a value: its lazy capability matrix, constraints and default supply are those of
+    the planner's limits, load limit and supply when it was planned, whatever is set since."""
+    table = table_v2
+    forces = _parabola(20, 100.0)
+    free = Planner(table, max_samples=50)
+    pl = Planner(table, max_samples=50)
+    eager = free.plan(forces, height=0.45, velocity=2.0, capability=True)
+    assert eager.feasible
+    rows = free.constraints(eager.touchdown, 20, height=0.45, velocity=2.0)
+    diag = eager.touchdown + np.arange(20), np.arange(20)
+    for change in ("load", "supply", "both"):
+        pl.set_load_limit(None)
+        pl.set_supply(None)
+        lazy = pl.plan(forces, height=0.45, velocity=2.0)
+        later = pl.plan(forces, height=0.45, velocity=2.0)
+        assert lazy.touchdown == eager.touchdown
+        if change != "supply":
+            pl.set_load_limit(30.0)  # far below the stride's foot force
+        if change != "load":
+            pl.set_supply(Supply.thesis("front", 3.0))  # too few volts for this stride
+        # The settings since do change the plans made from now on ...
+        now = pl.plan(forces, height=0.45, velocity=2.0, capability=True)
+        assert not now.capability[diag].all()
+        # ... not the lazy results of the plans made before.
+        np.testing.assert_array_equal(lazy.capability, eager.capability)
+        assert lazy.capability[diag].all()
+        got = later.constraints()
+        np.testing.assert_array_equal(got.A, rows.A)
+        np.testing.assert_array_equal(got.b, rows.b)
+        assert got.names == rows.names
+        with pytest.raises(StrideplanError, match="had none"):
+            later.required_bus_voltage()
+    # The reverse: a plan under a load limit and a supply keeps them after they are removed.
+    limited = pl.plan(forces, height=0.45, velocity=2.0)
+    pl.set_load_limit(None)
+    pl.set_supply(None)
+    assert not limited.capability[diag].all()
+    sup = Supply.thesis("front", 48.0)
+    pl.set_supply(sup)
+    pl.set_load_limit(150.0)
+    with_supply = pl.plan(forces, height=0.45, velocity=2.0)
+    pl.set_supply(None)
+    pl.set_load_limit(None)
+    assert with_supply.feasible
+    assert with_supply.required_bus_voltage() == with_supply.required_bus_voltage(sup)
+    assert np.all(with_supply.constraints().b[:, -1] < np.inf)  # its 150 N load row
+    np.testing.assert_array_equal(
+        pl.plan(forces, height=0.45, velocity=2.0).capability, eager.capability
+    )
 
 
 def test_plan_repr_is_short(planner):

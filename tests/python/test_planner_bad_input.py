@@ -159,6 +159,20 @@ def test_order_shape_before_range(planner):
         planner.plan(np.full((3, 2), np.nan), height=0.45, velocity=-1.0)
 
 
+@pytest.mark.parametrize("bad", [np.True_, np.False_, 1, 0, "yes", "", 1.0, [True], None])
+def test_capability_takes_only_a_real_bool_or_none(planner, bad):
+    if bad is None:  # the default: evaluated on first access, a bool matrix
+        assert planner.plan(good_forces(), height=0.45, velocity=2.0).capability.dtype == bool
+        return
+    with pytest.raises(errors.PlanOptionError, match="capability must be True") as info:
+        planner.plan(good_forces(), height=0.45, velocity=2.0, capability=bad)
+    assert "pass a real bool" in str(info.value)
+    assert isinstance(info.value, TypeError)  # a generic handler of a wrong type still catches it
+    for good in (True, False):
+        plan = planner.plan(good_forces(), height=0.45, velocity=2.0, capability=good)
+        assert (plan.capability is None) == (not good)
+
+
 def test_bad_limits_and_table_argument(table):
     for lim in [(0.0, 10.0), (10.0, -1.0), (np.nan, 5.0), (5.0, np.inf)]:
         with pytest.raises(errors.StrideplanError, match="limits"):

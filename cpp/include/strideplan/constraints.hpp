@@ -1,7 +1,15 @@
 /// @file constraints.hpp
-/// The SDFE as halfspaces `A F <= b` in body-force space (thesis 5.2.2, 5.2.3): seven rows per
+/// The SDFE as halfspaces `A F <= b` in body-force space (thesis 5.2.2, 5.2.3): eight rows per
 /// state, for one Envelope and for every sample of a stride at a touchdown, so that a model
 /// predictive controller can keep a force sequence inside the envelopes the planner tests.
+///
+/// The rows are exactly the envelope test (detail::sdfe_inside): the torque box, contact,
+/// friction and the structural load `d_y <= load_max`, whatever limits are set. The row count
+/// and names never change: without a load limit (`load_max = +inf`) the load row is
+/// `F_y <= +inf` (`A` row (0, 1), `b = +inf`), which every force meets, as the test's load
+/// comparison is true for every force without a limit. A QP solver takes `+inf` as "no upper
+/// bound" (OSQP clips bounds at OSQP_INFTY); a controller's sparsity pattern and `A` stay the
+/// same when a load limit is set or cleared, only that row's `b` changes.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,11 +22,12 @@
 namespace strideplan {
 
 /// Rows `m` of one state's halfspace description.
-inline constexpr int kConstraintRows = 7;
+inline constexpr int kConstraintRows = 8;
 
 /// One row of `A F <= b` (thesis 5.2.2: the torque parallelogram from the affine map
 /// `tau = Tinv (F - F_za)`, then the foot force `d = F - F_zf` on the ground and in the friction
-/// cone). The row order is the order of the test of thesis 5.2.3.
+/// cone, then the structural load limit on the foot force). The row order is the order of the
+/// test of thesis 5.2.3 (detail::sdfe_inside).
 enum class ConstraintRow : std::int8_t {
   ShoulderTorqueMax = 0,  ///< tau_s <= ts_max
   ShoulderTorqueMin = 1,  ///< -tau_s <= ts_max
@@ -27,6 +36,7 @@ enum class ConstraintRow : std::int8_t {
   Contact = 4,            ///< -F_y <= -F_zf_y: d_y >= 0 (the strict d_y > 0 made non-strict)
   FrictionForward = 5,    ///< d_x - mu d_y <= 0
   FrictionBackward = 6,   ///< -d_x - mu d_y <= 0
+  Load = 7,               ///< F_y <= F_zf_y + load_max: d_y <= load_max (b = +inf without one)
 };
 
 /// The constraint of the SDFE a row comes from (the vocabulary of Envelope::margin and
@@ -44,6 +54,8 @@ enum class ConstraintRow : std::int8_t {
     case ConstraintRow::FrictionForward:
     case ConstraintRow::FrictionBackward:
       return Constraint::Friction;
+    case ConstraintRow::Load:
+      return Constraint::Load;
   }
   return Constraint::Unreachable;
 }
@@ -66,6 +78,8 @@ enum class ConstraintRow : std::int8_t {
       return "friction_forward";
     case ConstraintRow::FrictionBackward:
       return "friction_backward";
+    case ConstraintRow::Load:
+      return "load";
   }
   return "unknown";
 }
@@ -80,17 +94,19 @@ using HalfspaceVector = Eigen::Matrix<Scalar, kConstraintRows, 1>;
 /// rejects). An unreachable state has `A = 0`, `b = -1`: no force meets any row.
 ///
 /// Scaled like Envelope::margin: `(b_r - A_r F) / ||A_r||` is the signed distance [N] to row r's
-/// line (the torque rows' `A_r` are rows of `Tinv`), and the margin is its minimum over r.
+/// line (the torque rows' `A_r` are rows of `Tinv`; +inf for the load row without a limit), and
+/// the margin is its minimum over r.
 struct Halfspaces {
   HalfspaceMatrix A = HalfspaceMatrix::Zero();  ///< row normals, one per ConstraintRow
   HalfspaceVector b = HalfspaceVector::Zero();  ///< right-hand sides
 };
 
-/// Halfspaces of one Envelope with its own limits (thesis 5.2.2).
+/// Halfspaces of one Envelope with its own limits and load limit (thesis 5.2.2).
 /// \param[in] e the envelope
 /// \param[out] out its rows (unreachable state: `A = 0`, `b = -1`)
 /// \return Ok, or ErrorInvalidArgument (a valid envelope with a non-finite map or point, limits
-///         not finite and > 0, or mu not finite and >= 0); `out` is then the unreachable rows
+///         not finite and > 0, mu not finite and >= 0, or load_max not > 0: NaN, zero or
+///         negative; +inf is no limit); `out` is then the unreachable rows
 [[nodiscard]] Status halfspaces(const Envelope& e, Halfspaces& out) noexcept;
 
 /// Matrix of stacked rows: sample j, row r at `kConstraintRows j + r`; row-major, so a numpy

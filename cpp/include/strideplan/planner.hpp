@@ -57,6 +57,32 @@ struct PlanResult {
   Capacity capacity_{};
 };
 
+/// The settings plan() and constraints() depend on besides their arguments: the torque limits,
+/// the supply limit and the structural load limit of a Planner (Planner::settings). A value
+/// (no allocation, trivially copyable): keep a copy to plan or write rows later with the
+/// settings of now, whatever the planner is set to by then (e.g. a lazily evaluated result of
+/// an earlier plan).
+class PlannerSettings {
+ public:
+  /// Torque limits [N m].
+  [[nodiscard]] TorqueLimits limits() const noexcept { return limits_; }
+  /// True while a supply limit is set.
+  [[nodiscard]] bool has_supply() const noexcept { return supply_on_; }
+  /// The supply limit (meaningful when has_supply()).
+  [[nodiscard]] const Supply& supply() const noexcept { return supply_; }
+  /// The structural load limit on `d_y` [N], +inf when none.
+  [[nodiscard]] Scalar load_limit() const noexcept { return load_max_; }
+
+ private:
+  friend class Planner;
+  TorqueLimits limits_{};
+  bool limits_ok_ = true;   // limits_ in the physical range (else plans are refused)
+  bool supply_on_ = false;  // supply limit set (Planner::set_supply)
+  Supply supply_{};
+  Scalar drive_[2][4] = {};  // shoulder, knee: supply_'s interval constants ic, av, kv, b
+  Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // d_y limit
+};
+
 /// Stride planner over one table (thesis 5.2.3): a loaded EnvelopeTable or a TableView over
 /// caller-owned bytes; both are planned on with the same code, bit for bit.
 ///
@@ -92,9 +118,13 @@ class Planner {
   /// plan() return ErrorInvalidArgument.
   Planner(const TableView& table, Capacity capacity, TorqueLimits limits);
   Planner(const Planner& other);
-  Planner(Planner&& other) noexcept = default;
+  /// Takes `other`'s workspace; `other` is left without a table, so every call on it returns
+  /// ErrorNoTable (plan(), constraints(); set_supply() ErrorTableNoJointRates) until a planner
+  /// is assigned to it.
+  Planner(Planner&& other) noexcept;
   Planner& operator=(const Planner& other);
-  Planner& operator=(Planner&& other) noexcept = default;
+  /// As the move constructor: `other` is left without a table.
+  Planner& operator=(Planner&& other) noexcept;
   ~Planner() = default;
 
   /// Capacity the planner was built for.
@@ -102,7 +132,7 @@ class Planner {
   /// The table planned on.
   [[nodiscard]] const TableView& table() const noexcept { return table_; }
   /// Torque limits in use [N m].
-  [[nodiscard]] TorqueLimits limits() const noexcept { return limits_; }
+  [[nodiscard]] TorqueLimits limits() const noexcept { return settings_.limits_; }
   /// Replace the torque limits [N m] (e.g. each cycle from a thermal budget).
   /// \return Ok, or ErrorInvalidArgument (limits unchanged) if either is outside
   ///         [kMinTorqueLimit, kMaxTorqueLimit] (types.hpp)
@@ -123,9 +153,9 @@ class Planner {
   /// Remove the supply limit.
   void clear_supply() noexcept;
   /// True while a supply limit is set.
-  [[nodiscard]] bool has_supply() const noexcept { return supply_on_; }
+  [[nodiscard]] bool has_supply() const noexcept { return settings_.supply_on_; }
   /// The supply limit in use (meaningful when has_supply()).
-  [[nodiscard]] const Supply& supply() const noexcept { return supply_; }
+  [[nodiscard]] const Supply& supply() const noexcept { return settings_.supply_; }
   /// Add the structural load limit (docs/structural-load.md): plan() then also requires each
   /// sample's vertical foot force `d_y = F_y - F_zf,y <= load` (the leg's rated force, e.g.
   /// kRatedLoadFront), binding Constraint::Load where it is the nearest constraint. Without one
@@ -135,7 +165,9 @@ class Planner {
   /// Remove the structural load limit.
   void clear_load_limit() noexcept;
   /// The load limit in use [N], +inf when none.
-  [[nodiscard]] Scalar load_limit() const noexcept { return load_max_; }
+  [[nodiscard]] Scalar load_limit() const noexcept { return settings_.load_max_; }
+  /// The torque limits, supply limit and load limit in use, as one value (PlannerSettings).
+  [[nodiscard]] const PlannerSettings& settings() const noexcept { return settings_; }
   /// Inner-loop kernel chosen for this CPU at construction: "avx2" or "baseline" (both decide
   /// every entry identically; AVX2 tests four samples per instruction).
   [[nodiscard]] const char* kernel() const noexcept;
@@ -157,11 +189,21 @@ class Planner {
   [[nodiscard]] Status plan(const Scalar* forces, int s, Scalar height, Scalar velocity,
                             PlanResult& out, const PlanOptions& opt = PlanOptions{}) noexcept;
 
+  /// Plan one stride with `settings` (a settings() of this planner kept from earlier) instead of
+  /// the settings in use, which stay unchanged: the same plan as plan() made while they were in
+  /// use, bit for bit. Returns as plan(), and ErrorTableNoJointRates (just before
+  /// ErrorInvalidArgument) for settings with a supply limit on a table without joint rates.
+  [[nodiscard]] Status plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
+                            const PlannerSettings& settings, PlanResult& out,
+                            const PlanOptions& opt = PlanOptions{}) noexcept;
+
   /// The halfspaces `A F <= b` of every sample of the stride at touchdown k (thesis 5.2.2,
-  /// 5.2.3): sample j at x_{k+j}, at (h, v), with this planner's torque limits and the table's
-  /// friction. The numbers are the ones plan() tests: the same table rows, height blend and
-  /// v^2 terms, so a force sequence meeting every row is one plan() finds feasible at k (up to
-  /// rounding and the non-strict contact row). Does not touch the workspace (const).
+  /// 5.2.3): sample j at x_{k+j}, at (h, v), with this planner's settings (torque limits, supply
+  /// limit, load limit) and the table's friction: kConstraintRows rows per sample, the load row
+  /// included whether a load limit is set or not (`b = +inf` without one, constraints.hpp).
+  /// The numbers are the ones plan() tests: the same table rows, height blend and v^2 terms, so
+  /// a force sequence meets every row exactly when plan() finds touchdown k feasible for it (up
+  /// to rounding and the non-strict contact row). Does not touch the workspace (const).
   /// \param[in] k touchdown index, 0 <= k and k + n_samples <= p
   /// \param[in] n_samples stride samples s, >= 1
   /// \param[in] height shoulder height h [m], on or between the table's rows
@@ -174,18 +216,29 @@ class Planner {
   [[nodiscard]] Status constraints(int k, int n_samples, Scalar height, Scalar velocity,
                                    ConstraintRows& out) const noexcept;
 
+  /// Same with `settings` (a settings() of this planner kept from earlier) instead of the
+  /// settings in use: the rows that go with a plan made under them. Returns as above, and
+  /// ErrorTableNoJointRates (just before ErrorInvalidArgument) for settings with a supply limit
+  /// on a table without joint rates.
+  [[nodiscard]] Status constraints(int k, int n_samples, Scalar height, Scalar velocity,
+                                   const PlannerSettings& settings,
+                                   ConstraintRows& out) const noexcept;
+
  private:
   [[nodiscard]] Status plan_strided(const Scalar* forces, Eigen::Index s, Eigen::Index stride,
-                                    Scalar height, Scalar velocity, PlanResult& out,
-                                    const PlanOptions& opt) noexcept;
+                                    Scalar height, Scalar velocity, const PlannerSettings& st,
+                                    PlanResult& out, const PlanOptions& opt) noexcept;
   void build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept;
-  void build_supply(const HeightBlend& hb, Scalar v, int p) noexcept;
+  void build_supply(const HeightBlend& hb, Scalar v, int p, const PlannerSettings& st) noexcept;
+  // The supply rows `st` needs exist (no supply limit, or a table with joint rates).
+  [[nodiscard]] bool supply_usable(const PlannerSettings& st) const noexcept;
+  // Empties a moved-from planner: no table, no capacity, no workspace.
+  void release() noexcept;
 
   TableView table_;        // the table (its planner layout in layout_ if it had none)
   AlignedScalars layout_;  // planner layout built here for a view that had none
   Capacity capacity_;
-  TorqueLimits limits_;
-  bool limits_ok_ = true;
+  PlannerSettings settings_;   // torque, supply and load limits in use
   std::size_t stride_ = 0;     // doubles per workspace array (padded for 4-wide loads)
   std::size_t fstride_ = 0;    // doubles per force array (padded)
   AlignedScalars work_;        // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
@@ -193,12 +246,8 @@ class Planner {
   AlignedScalars band_;        // band search state, kBandDoublesPerBlock per 4 touchdowns
   std::vector<int> live_;      // band search: blocks with a live touchdown
   bool use_avx2_ = false;      // AVX2 kernel (CPU has it and the build includes it)
-  bool supply_on_ = false;     // supply limit set (set_supply)
-  Supply supply_{};
-  Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // d_y limit (set_load_limit)
-  Scalar drive_[2][4] = {};  // shoulder, knee: supply_'s interval constants ic, av, kv, b
-  AlignedScalars bounds_;    // this call's torque intervals ts_lo ts_hi tk_lo tk_hi (positions);
-                             // sized only for a table with joint rates
+  AlignedScalars bounds_;      // this call's torque intervals ts_lo ts_hi tk_lo tk_hi (positions);
+                               // sized only for a table with joint rates
 };
 
 }  // namespace strideplan
