@@ -117,6 +117,11 @@ def torque_limits(limits: object, what: str = "torque limits") -> tuple[float, f
         if isinstance(ts, (str, bytes)) or isinstance(tk, (str, bytes)):
             raise TypeError
         pair = (float(ts), float(tk))
+    except OverflowError:  # an int too large for a float (its repr may be too long to print)
+        msg = (
+            f"{what} must be two numbers a float can hold (ts_max, tk_max) [N m], got a larger one"
+        )
+        raise InvalidArgumentError(msg) from None
     except (TypeError, ValueError):
         msg = f"{what} must be two numbers (ts_max, tk_max) [N m], got {limits!r}"
         raise InvalidArgumentError(msg) from None

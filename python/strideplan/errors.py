@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from typing import Any
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "ProtractionError",
     "ResultCapacityError",
     "RowsCapacityError",
+    "SchedulerLostError",
     "SchedulerUnreachableError",
     "ShapeError",
     "SizeLimitError",
@@ -194,6 +196,10 @@ class SchedulerUnreachableError(StrideplanError, OSError):
     """No Dask scheduler answers at the address given to a sweep."""
 
 
+class SchedulerLostError(SchedulerUnreachableError):
+    """The Dask scheduler of a sweep stopped answering while it ran (its finished chunks stay)."""
+
+
 class LoadLimitError(StrideplanError, ValueError):
     """A structural load limit is not finite or not positive (docs/structural-load.md)."""
 
@@ -349,11 +355,20 @@ def raise_for_status(status: Any, message: str | None = None, **context: object)
 
 def as_real(value: object, name: str, error: type[StrideplanError] = InvalidArgumentError) -> float:
     """``value`` as a float if it is a real number (a Python or numpy int/float, a 0-d array),
-    else raise ``error`` naming ``name``: ``float()`` alone also takes ``"0.4"`` and ``b"0.4"``."""
+    else raise ``error`` naming ``name``: ``float()`` alone also takes ``"0.4"`` and ``b"0.4"``.
+    A real number too large for a float (``10**400``, a huge ``Fraction``) raises ``error`` too,
+    not ``OverflowError``."""
     if type(value) is float:
         return value
     if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:
+            msg = (
+                f"{name} must be a real number a float can hold (|x| <= {sys.float_info.max:.4g}),"
+                f" got a value of type {type(value).__name__} too large for one"
+            )
+            raise error(msg) from None
     if getattr(value, "shape", None) == () and getattr(value, "dtype", None) is not None:
         kind = value.dtype.kind  # type: ignore[attr-defined]
         if kind in "iuf":

@@ -28,6 +28,7 @@ from . import _core
 from .envelope import CONSTRAINTS, Halfspaces, torque_limits
 from .errors import (
     CapacityError,
+    EmptyProfileError,
     HeightOutOfRangeError,
     InfeasiblePlanError,
     LoadLimitError,
@@ -35,6 +36,7 @@ from .errors import (
     ShapeError,
     SizeLimitError,
     StrideplanError,
+    TouchdownOutOfRangeError,
     VelocityOutOfRangeError,
     as_real,
     raise_for_status,
@@ -639,11 +641,21 @@ class Planner:
 
         Raises:
             TypeError: ``k`` or ``n_samples`` is not an integer.
-            EmptyProfileError, TouchdownOutOfRangeError: see :mod:`strideplan.errors`.
+            EmptyProfileError, TouchdownOutOfRangeError: see :mod:`strideplan.errors` (also for
+                integers beyond the core's ``int``).
             HeightOutOfRangeError, VelocityOutOfRangeError: see :mod:`strideplan.errors`.
         """
         kk = operator.index(k)
         s = operator.index(n_samples)
+        lo, hi = _C_INT
+        if not (lo <= kk <= hi and lo <= s <= hi):  # beyond the core's int: beyond every table
+            if s < 1:
+                raise EmptyProfileError(f"n_samples must be >= 1, got one below {lo}")
+            msg = (
+                f"need 0 <= k and k + n_samples <= {int(self._table.n_positions)} (the table's "
+                f"positions), got an integer beyond [{lo}, {hi}]"
+            )
+            raise TouchdownOutOfRangeError(msg)
         h = as_real(height, "height [m]")
         v = as_real(velocity, "velocity [m/s]")
         return self._constraints(kk, s, h, v, None)
@@ -667,6 +679,10 @@ class Planner:
                 context["positions"] = int(tab.n_positions)
             raise_for_status(status, _core.to_string(status), **context)
         return Halfspaces(A, b)
+
+
+#: Range of the core's ``int`` (touchdown indices and sample counts).
+_C_INT = (-(2**31), 2**31 - 1)
 
 
 def _as_forces(forces: ArrayLike) -> NDArray[np.float64]:

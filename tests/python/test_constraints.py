@@ -309,6 +309,10 @@ def test_infeasible_plan_has_no_constraints(planner):
         (0, 5, 0.45, 20.0, errors.VelocityOutOfRangeError),
         (0, 5, 0.45, float("inf"), errors.VelocityOutOfRangeError),
         (0, 5, 0.45, -1.0, errors.VelocityOutOfRangeError),
+        (2**31, 5, 0.45, 3.0, errors.TouchdownOutOfRangeError),  # beyond the core's int
+        (-(2**64), 5, 0.45, 3.0, errors.TouchdownOutOfRangeError),
+        (0, 2**64, 0.45, 3.0, errors.TouchdownOutOfRangeError),
+        (0, -(2**64), 0.45, 3.0, errors.EmptyProfileError),
         (1.5, 5, 0.45, 3.0, TypeError),
         (0, "5", 0.45, 3.0, TypeError),
     ],

@@ -139,12 +139,14 @@ class Stats:
         self.n = 0
         self.feasible = 0
         self.compared = 0
+        self.distinct: set[bytes] = set()  # the cases as bytes (forces, height, speed)
 
 
 def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -> None:
     plan = planner.plan(forces, height=h, velocity=v)
     ref = reference_plan(table, forces, h, v, limits)
     stats.n += 1
+    stats.distinct.add(np.ascontiguousarray(forces).tobytes() + np.array([h, v]).tobytes())
     assert isinstance(plan, Plan)
     assert plan.capability.shape == ref.R.shape
     assert plan.dt == pytest.approx(table.dx / v, rel=1e-15)
@@ -187,7 +189,8 @@ def _check_against_reference(planner, table, forces, h, v, stats, limits=None) -
 
 
 # --------------------------------------------------------------------------- hypothesis
-# Cases of each property under the large profile; the loaded profile runs examples(N) of them.
+# Cases of each property under the large profile (together >= 10,000, each test checks it ran
+# them and that few repeat); the loaded profile runs examples(N) of them.
 N_SIZED = 6000
 N_FREE = 4500
 
@@ -219,6 +222,7 @@ def test_profiles_sized_from_F_zf_agree(planner, table):
 
     case()
     assert stats.n >= n * 0.99
+    assert len(stats.distinct) >= 0.85 * n  # few repeats (large profile: 92 % distinct)
     assert stats.compared >= 0.95 * stats.n
     assert stats.feasible >= 0.3 * stats.n
 
@@ -244,13 +248,10 @@ def test_free_parabolic_profiles_agree(planner, table):
 
     case()
     assert stats.n >= n * 0.99
+    assert len(stats.distinct) >= 0.85 * n  # few repeats (large profile: 95 % distinct)
     assert stats.compared >= 0.95 * stats.n
     assert stats.feasible >= 10
     assert stats.compared - stats.feasible >= 0.3 * stats.n
-
-
-def test_the_large_profile_runs_at_least_10000_random_cases():
-    assert examples(N_SIZED, "large") + examples(N_FREE, "large") >= 10_000
 
 
 # --------------------------------------------------------------------------- plain tests

@@ -173,6 +173,33 @@ def test_capability_takes_only_a_real_bool_or_none(planner, bad):
         assert (plan.capability is None) == (not good)
 
 
+@pytest.mark.parametrize("huge", [10**400, -(10**400), 10**5000], ids=["1e400", "-1e400", "1e5000"])
+def test_numbers_too_large_for_a_float_get_a_strideplan_error(planner, table, huge):
+    """A Python int (or Fraction) beyond the float range: a strideplan error naming the argument,
+    never an OverflowError traceback."""
+    from fractions import Fraction
+
+    calls = {
+        "height": lambda x: planner.plan(good_forces(), height=x, velocity=2.0),
+        "velocity": lambda x: planner.plan(good_forces(), height=0.45, velocity=x),
+        "height ": lambda x: planner.constraints(0, 5, height=x, velocity=2.0),
+        "velocity ": lambda x: planner.constraints(0, 5, height=0.45, velocity=x),
+        "load_limit": planner.set_load_limit,
+    }
+    for name, call in calls.items():
+        for value in (huge, Fraction(huge, 3)):
+            with pytest.raises(errors.StrideplanError, match=name.strip()) as info:
+                call(value)
+            assert "too large" in str(info.value)
+            assert not isinstance(info.value, OverflowError)
+    assert planner.load_limit is None  # the refused limit was not set
+    for limits in ((huge, 1.0), (1.0, huge)):
+        with pytest.raises(errors.InvalidArgumentError, match="limits"):
+            Planner(table, limits=limits)
+    with pytest.raises(errors.LoadLimitError, match="load_limit"):
+        Planner(table, load_limit=huge)
+
+
 def test_bad_limits_and_table_argument(table):
     for lim in [(0.0, 10.0), (10.0, -1.0), (np.nan, 5.0), (5.0, np.inf)]:
         with pytest.raises(errors.StrideplanError, match="limits"):
