@@ -394,6 +394,8 @@ def _worker(scheduler_file: Path) -> subprocess.Popen[bytes]:
         "1",
         "--no-nanny",
         "--no-dashboard",
+        "--dashboard-address",  # on 127.0.0.1 should it start all the same (Dask 2026.11 does)
+        "127.0.0.1:0",
         "--host",
         "127.0.0.1",
         "--death-timeout",
@@ -430,6 +432,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]
         "--port",
         "0",
         "--no-dashboard",
+        "--dashboard-address",  # as the workers'
+        "127.0.0.1:0",
         "--scheduler-file",
         str(sfile),
     )

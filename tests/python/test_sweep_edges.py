@@ -151,8 +151,14 @@ def _stop(p: subprocess.Popen[bytes]) -> None:
     p.wait(10)
 
 
-def _scheduler(folder: Path, *extra: str) -> tuple[subprocess.Popen[bytes], str]:
-    """A ``dask scheduler`` on 127.0.0.1 (a free port, no dashboard) and its address."""
+def _scheduler(
+    folder: Path, *extra: str, dashboard: bool = False
+) -> tuple[subprocess.Popen[bytes], str]:
+    """A ``dask scheduler`` on 127.0.0.1 (a free port; with ``dashboard``, its dashboard's on a
+    free port of 127.0.0.1 too) and its address; the scheduler file ``folder/scheduler.json``
+    has its services. Without ``dashboard`` it is turned off and, in case it starts all the same
+    (Dask 2026.11's ``--no-dashboard`` does not stop it, and its default ``:8787`` is every
+    interface), bound to 127.0.0.1."""
     sfile = folder / "scheduler.json"
     proc = _spawn(
         "distributed.cli.dask_scheduler",
@@ -160,7 +166,9 @@ def _scheduler(folder: Path, *extra: str) -> tuple[subprocess.Popen[bytes], str]
         "127.0.0.1",
         "--port",
         "0",
-        "--no-dashboard",
+        "--dashboard-address",
+        "127.0.0.1:0",
+        *([] if dashboard else ["--no-dashboard"]),
         "--scheduler-file",
         str(sfile),
         *extra,
@@ -177,6 +185,7 @@ def _scheduler(folder: Path, *extra: str) -> tuple[subprocess.Popen[bytes], str]
 
 
 def _worker(address: str, *extra: str) -> subprocess.Popen[bytes]:
+    """A ``dask worker`` process on 127.0.0.1, its dashboard too (see :func:`_scheduler`)."""
     return _spawn(
         "distributed.cli.dask_worker",
         address,
@@ -184,6 +193,8 @@ def _worker(address: str, *extra: str) -> subprocess.Popen[bytes]:
         "1",
         "--no-nanny",
         "--no-dashboard",
+        "--dashboard-address",
+        "127.0.0.1:0",
         "--host",
         "127.0.0.1",
         "--death-timeout",
@@ -406,6 +417,35 @@ def test_a_port_that_is_not_a_scheduler_is_a_bounded_clear_error(
     assert len(err.strip().splitlines()) == 1, err
     assert f"cannot reach a Dask scheduler at {address!r} within 1 s" in err
     assert "port 8786 by default" in err
+    assert not (tmp_path / "out").exists()
+
+
+@LONG
+def test_a_dask_port_that_is_not_the_scheduler_is_a_bounded_clear_error(
+    capsys: pytest.CaptureFixture[str],
+    processes: list[subprocess.Popen[bytes]],
+    tmp_path: Path,
+) -> None:
+    """The ports beside a running scheduler: its dashboard (HTTP) and a worker (Dask, but not a
+    scheduler) are each refused with one line, exit 2, within --connect-timeout."""
+    sched, address = _scheduler(tmp_path, dashboard=True)
+    processes.append(sched)
+    processes.append(_worker(address))
+    from dask.distributed import Client
+
+    with Client(address, timeout=30) as c:
+        c.wait_for_workers(1, timeout=60)
+        worker = next(iter(c.scheduler_info()["workers"]))
+    services = json.loads((tmp_path / "scheduler.json").read_text())["services"]
+    dashboard = f"tcp://127.0.0.1:{services['dashboard']}"
+    cfg = _config(tmp_path)
+    for wrong, why in ((dashboard, "no Dask scheduler answered"), (worker, "not a Dask scheduler")):
+        argv = ["sweep", str(cfg), "--no-progress", "--scheduler", wrong, "--connect-timeout", "2"]
+        code, _, err = _run_bounded(capsys, argv, timeout=60)
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1, err
+        assert f"cannot reach a Dask scheduler at {wrong!r} within 2 s" in err
+        assert why in err
     assert not (tmp_path / "out").exists()
 
 
