@@ -49,6 +49,14 @@ bool blended_valid(const TableView& t, const HeightBlend& hb, int i) noexcept {
 void bind_table(py::module_& m) {
   m.attr("MIN_TORQUE_LIMIT") = strideplan::kMinTorqueLimit;
   m.attr("MAX_TORQUE_LIMIT") = strideplan::kMaxTorqueLimit;
+  // The physical ranges of a table's fields (table_io.hpp; tables/README.md, step 8).
+  m.attr("TABLE_MAX_LENGTH") = strideplan::kTableMaxLength;
+  m.attr("TABLE_MIN_SPACING") = strideplan::kTableMinSpacing;
+  m.attr("TABLE_MAX_SPEED") = strideplan::kTableMaxSpeed;
+  m.attr("TABLE_MIN_FRICTION") = strideplan::kTableMinFriction;
+  m.attr("TABLE_MAX_FRICTION") = strideplan::kTableMaxFriction;
+  m.attr("TABLE_MAX_GRAVITY") = strideplan::kTableMaxGravity;
+  m.attr("TABLE_MAX_COEFFICIENT") = strideplan::kTableMaxCoefficient;
   py::class_<strideplan::TorqueLimits>(m, "TorqueLimits", "Actuator torque limits [N m].")
       .def(py::init<>())
       .def(py::init([](double ts_max, double tk_max) {
@@ -180,6 +188,8 @@ void bind_table(py::module_& m) {
       "load_table",
       [](const std::string& path) {
         auto t = std::make_shared<EnvelopeTable>();
+        // A name with a NUL names no file: c_str() would open the file its prefix names.
+        if (path.find('\0') != std::string::npos) return std::make_pair(Status::ErrorFileIO, t);
         Status st;
         {
           py::gil_scoped_release release;
@@ -187,7 +197,9 @@ void bind_table(py::module_& m) {
         }
         return std::make_pair(st, t);
       },
-      "path"_a, "Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files.");
+      "path"_a,
+      "Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files; a path with a "
+      "NUL byte is ErrorFileIO.");
   m.def(
       "load_table_from_memory",
       [](const py::bytes& data) {

@@ -43,6 +43,13 @@ Status TableView::envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax
   out.T << coef(kT00), coef(kT01), coef(kT10), coef(kT11);
   out.F_10 = Vec2(out.F_za.x() + out.T(0, 0), out.F_za.y() + out.T(1, 0));
   out.F_01 = Vec2(out.F_za.x() + out.T(0, 1), out.F_za.y() + out.T(1, 1));
+  // A velocity or acceleration so large that the quadratic form overflows (inf, or inf - inf =
+  // NaN) has no finite envelope: refused, never an Ok envelope of NaN.
+  if (!out.F_za.allFinite() || !out.F_zf.allFinite() || !out.F_10.allFinite() ||
+      !out.F_01.allFinite()) {
+    out = Envelope{};
+    return Status::ErrorInvalidArgument;
+  }
   return Status::Ok;
 }
 

@@ -19,6 +19,19 @@
 #include "detail/sha256.hpp"
 #include "detail/table_layout.hpp"
 
+// POSIX hosts open a table file without blocking and read it only if it is a regular file; other
+// targets (bare-metal newlib, Windows) use <cstdio> alone.
+#if defined(__unix__) || defined(__APPLE__)
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#define STRIDEPLAN_POSIX_FILES 1
+#else
+#define STRIDEPLAN_POSIX_FILES 0
+#endif
+
 // Allocation failures become ErrorFileIO where C++ exceptions exist. Built without them
 // (-fno-exceptions, e.g. firmware), there is nothing to catch: an allocation that fails ends the
 // program (operator new cannot return), which at init time is the only choice left anyway.
@@ -67,13 +80,10 @@ constexpr bool kHostLittleEndian = true;
 #endif
 
 struct TableAccess {
-  // Every check of tables/README.md ("Checks a reader must make"), in its numbered order, on
-  // bytes of any alignment (byte_io.hpp). `exact`: the buffer is a whole file, which must hold
-  // file_size bytes and no more (step 6).
-  static Status check(const std::uint8_t* d, std::size_t n, bool exact, Layout& out) noexcept {
+  // Steps 1 and 2 of check(): they read the header alone.
+  static Status check_head(const std::uint8_t* d, std::size_t n) noexcept {
     // 1. at least a header, then magic
-    if (d == nullptr) n = 0;
-    if (n < kTableHeaderBytes || std::memcmp(d, kMagic, sizeof kMagic) != 0) {
+    if (d == nullptr || n < kTableHeaderBytes || std::memcmp(d, kMagic, sizeof kMagic) != 0) {
       return Status::ErrorTableMagic;
     }
     // 2. version
@@ -81,6 +91,16 @@ struct TableAccess {
     if (version < kTableFormatVersionMin || version > kTableFormatVersion) {
       return Status::ErrorTableVersion;
     }
+    return Status::Ok;
+  }
+
+  // Every check of tables/README.md ("Checks a reader must make"), in its numbered order, on
+  // bytes of any alignment (byte_io.hpp). `exact`: the buffer is a whole file, which must hold
+  // file_size bytes and no more (step 6).
+  static Status check(const std::uint8_t* d, std::size_t n, bool exact, Layout& out) noexcept {
+    // 1, 2. magic and version
+    if (const Status head = check_head(d, n); head != Status::Ok) return head;
+    const std::uint32_t version = read_u32le(d + kOffVersion);
     // 3. the bytes announced are present
     const std::uint64_t file_size = read_u64le(d + kOffFileSize);
     if (file_size > static_cast<std::uint64_t>(n)) return Status::ErrorTableTruncated;
@@ -131,25 +151,37 @@ struct TableAccess {
     for (const double v : header_reals) {
       if (!std::isfinite(v)) return Status::ErrorTableNonFinite;
     }
+    // The heights and coefficients are read once: finite here, and whether they lie in their
+    // ranges (heights strictly increasing) noted for step 8.
+    bool arrays_in_range = true;
     for (std::uint64_t r = 0; r < H; ++r) {
-      if (!std::isfinite(read_f64le(d + kTableHeaderBytes + 8U * r))) {
-        return Status::ErrorTableNonFinite;
-      }
+      const double h = read_f64le(d + kTableHeaderBytes + 8U * r);
+      if (!std::isfinite(h)) return Status::ErrorTableNonFinite;
+      arrays_in_range = arrays_in_range && std::fabs(h) <= kTableMaxLength &&
+                        (r == 0U || h > read_f64le(d + kTableHeaderBytes + 8U * (r - 1U)));
     }
     for (std::uint64_t k = 0; k < NC * cells; ++k) {
-      if (!std::isfinite(read_f64le(d + off_coeffs + 8U * k))) return Status::ErrorTableNonFinite;
+      const double c = read_f64le(d + off_coeffs + 8U * k);
+      if (!std::isfinite(c)) return Status::ErrorTableNonFinite;
+      arrays_in_range = arrays_in_range && std::fabs(c) <= kTableMaxCoefficient;
     }
-    // 8. parameters: grid, speeds, torque limits in the physical range (types.hpp), friction,
-    // heights strictly increasing, valid bytes 0 or 1
-    if (!(lay.dx > 0.0) || !(lay.v_min >= 0.0) || !(lay.v_max >= lay.v_min) ||
-        !torque_limit_valid(lay.ts_max) || !torque_limit_valid(lay.tk_max) || !(lay.mu > 0.0)) {
-      return Status::ErrorTableShape;
+    // 8. parameters in their physical ranges (table_io.hpp, types.hpp): the position grid's
+    // spacing and ends (x_{P-1} as TableView::x computes it), speeds, torque limits, friction,
+    // gravity; the heights and coefficients (above); valid bytes 0 or 1
+    const double x_last = lay.x0 + static_cast<double>(P - 1U) * lay.dx;
+    const double ranges[][3] = {{lay.dx, kTableMinSpacing, std::numeric_limits<double>::max()},
+                                {lay.x0, -kTableMaxLength, kTableMaxLength},
+                                {x_last, -kTableMaxLength, kTableMaxLength},
+                                {lay.v_min, 0.0, lay.v_max},
+                                {lay.v_max, 0.0, kTableMaxSpeed},
+                                {lay.ts_max, kMinTorqueLimit, kMaxTorqueLimit},
+                                {lay.tk_max, kMinTorqueLimit, kMaxTorqueLimit},
+                                {lay.mu, kTableMinFriction, kTableMaxFriction},
+                                {lay.gravity, 0.0, kTableMaxGravity}};
+    for (const auto& r : ranges) {
+      if (!(r[0] >= r[1] && r[0] <= r[2])) return Status::ErrorTableShape;
     }
-    for (std::uint64_t r = 0; r + 1U < H; ++r) {
-      const double lo = read_f64le(d + kTableHeaderBytes + 8U * r);
-      const double hi = read_f64le(d + kTableHeaderBytes + 8U * (r + 1U));
-      if (!(hi > lo)) return Status::ErrorTableShape;
-    }
+    if (!arrays_in_range) return Status::ErrorTableShape;
     for (std::uint64_t k = 0; k < cells; ++k) {
       if (d[off_valid + k] > 1U) return Status::ErrorTableShape;
     }
@@ -374,25 +406,116 @@ Status attach_planner_layout(TableView& view, Scalar* buffer, std::size_t size) 
   return Status::Ok;
 }
 
+namespace {
+
+// A table file open for reading. On POSIX hosts it is opened without blocking (a FIFO without a
+// writer would block the open) and kept only if it is a regular file: a FIFO, a device such as
+// /dev/zero (which never ends) or a directory is not a table file.
+class TableFile {
+ public:
+  explicit TableFile(const char* path) noexcept {
+#if STRIDEPLAN_POSIX_FILES
+    fd_ = ::open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    struct stat st{};
+    if (fd_ >= 0 && (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode))) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+#else
+    f_ = std::fopen(path, "rb");
+#endif
+  }
+  TableFile(const TableFile&) = delete;
+  TableFile& operator=(const TableFile&) = delete;
+  ~TableFile() {
+#if STRIDEPLAN_POSIX_FILES
+    if (fd_ >= 0) ::close(fd_);
+#else
+    if (f_ != nullptr) std::fclose(f_);
+#endif
+  }
+
+  [[nodiscard]] bool is_open() const noexcept {
+#if STRIDEPLAN_POSIX_FILES
+    return fd_ >= 0;
+#else
+    return f_ != nullptr;
+#endif
+  }
+
+  // Read up to `n` bytes to `dst`; `got` the bytes read (fewer than n at the end of the file).
+  // False on a read error.
+  [[nodiscard]] bool read(std::uint8_t* dst, std::size_t n, std::size_t& got) noexcept {
+    got = 0;
+#if STRIDEPLAN_POSIX_FILES
+    while (got < n) {
+      const ::ssize_t r = ::read(fd_, dst + got, n - got);
+      if (r < 0 && errno == EINTR) continue;
+      if (r < 0) return false;
+      if (r == 0) break;
+      got += static_cast<std::size_t>(r);
+    }
+    return true;
+#else
+    got = std::fread(dst, 1, n, f_);
+    return std::ferror(f_) == 0;
+#endif
+  }
+
+ private:
+#if STRIDEPLAN_POSIX_FILES
+  int fd_ = -1;
+#else
+  std::FILE* f_ = nullptr;
+#endif
+};
+
+// Append up to `n` bytes of `f` to `bytes`, in chunks (the vector grows with what the file
+// holds, not with what its header claims). False on a read error.
+bool read_more(TableFile& f, std::vector<std::uint8_t>& bytes, std::size_t n) {
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  while (n > 0U) {
+    const std::size_t want = std::min(n, kChunk);
+    const std::size_t at = bytes.size();
+    bytes.resize(at + want);
+    std::size_t got = 0;
+    if (!f.read(bytes.data() + at, want, got)) return false;
+    bytes.resize(at + got);
+    if (got < want) break;  // end of the file
+    n -= got;
+  }
+  return true;
+}
+
+}  // namespace
+
 Status load_table(const char* path, EnvelopeTable& out) noexcept {
   out = EnvelopeTable{};
   if (path == nullptr) return Status::ErrorFileIO;
-  std::FILE* f = std::fopen(path, "rb");
-  if (f == nullptr) return Status::ErrorFileIO;
-  Status st = Status::ErrorFileIO;
+  TableFile f(path);
+  if (!f.is_open()) return Status::ErrorFileIO;
   STRIDEPLAN_TRY {
+    // The header first: a file that is no table of a known version is judged on it alone
+    // (steps 1 and 2). Then at most file_size bytes in all, and one more, which tells a file
+    // longer than its table (step 6) without reading the rest of it.
     std::vector<std::uint8_t> bytes;
-    std::uint8_t chunk[1 << 14];
-    for (;;) {
-      const std::size_t got = std::fread(chunk, 1, sizeof chunk, f);
-      bytes.insert(bytes.end(), chunk, chunk + got);
-      if (got < sizeof chunk) break;
+    if (!read_more(f, bytes, kTableHeaderBytes)) return Status::ErrorFileIO;
+    if (const Status head = detail::TableAccess::check_head(bytes.data(), bytes.size());
+        head != Status::Ok) {
+      return head;
     }
-    if (std::ferror(f) == 0) st = load_bytes(bytes.data(), bytes.size(), true, out);
+    const std::uint64_t file_size = detail::read_u64le(bytes.data() + detail::kOffFileSize);
+    constexpr auto kMax = static_cast<std::uint64_t>(std::numeric_limits<std::size_t>::max());
+    const std::uint64_t rest = file_size > kTableHeaderBytes ? file_size - kTableHeaderBytes : 0U;
+    const std::size_t more =
+        rest >= kMax ? static_cast<std::size_t>(kMax) : static_cast<std::size_t>(rest) + 1U;
+    if (!read_more(f, bytes, more)) return Status::ErrorFileIO;
+    return load_bytes(bytes.data(), bytes.size(), true, out);
   }
-  STRIDEPLAN_CATCH_ALL { st = Status::ErrorFileIO; }
-  std::fclose(f);
-  return st;
+  STRIDEPLAN_CATCH_ALL {  // std::bad_alloc: nothing may escape
+    out = EnvelopeTable{};
+    return Status::ErrorFileIO;
+  }
 }
 
 }  // namespace strideplan

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -851,4 +851,11 @@ MIN_TORQUE_LIMIT: float = 1e-06
 RATED_LOAD_FRONT: float = 1000.0
 RATED_LOAD_REAR: float = 1250.0
 SUPPLY_CURRENT_TOLERANCE: float = 0.001
+TABLE_MAX_COEFFICIENT: float = 1000000000000.0
+TABLE_MAX_FRICTION: float = 10.0
+TABLE_MAX_GRAVITY: float = 100.0
+TABLE_MAX_LENGTH: float = 100.0
+TABLE_MAX_SPEED: float = 1000.0
+TABLE_MIN_FRICTION: float = 0.001
+TABLE_MIN_SPACING: float = 1e-06
 __version__: str = '0.1.0'

@@ -46,6 +46,7 @@ __all__ = [
     "TableError",
     "TableFileError",
     "TableFormatError",
+    "TableLegError",
     "TableMagicError",
     "TableMisalignedError",
     "TableNoJointRatesError",
@@ -250,6 +251,10 @@ class TableShapeError(TableFormatError):
 
 class TableNonFiniteError(TableFormatError):
     """A stored real is NaN or infinite."""
+
+
+class TableLegError(TableFormatError):
+    """The table's leg description (``leg_json``) is not the JSON of a leg."""
 
 
 class TableNoJointRatesError(TableError, ValueError):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import struct
 import zlib
 from collections.abc import Sequence
@@ -35,9 +36,11 @@ from .envelope import (
 )
 from .errors import (
     HeightOutOfRangeError,
+    InvalidLegError,
     NonFiniteError,
     ShapeError,
     TableFileError,
+    TableLegError,
     TableShapeError,
     TableVersionError,
     UnreachableStateError,
@@ -60,6 +63,13 @@ __all__ = [
     "N_COEFFS",
     "N_COEFFS_V2",
     "SHIPPED_TABLES",
+    "TABLE_MAX_COEFFICIENT",
+    "TABLE_MAX_FRICTION",
+    "TABLE_MAX_GRAVITY",
+    "TABLE_MAX_LENGTH",
+    "TABLE_MAX_SPEED",
+    "TABLE_MIN_FRICTION",
+    "TABLE_MIN_SPACING",
     "Table",
     "load_table",
     "shipped_table",
@@ -80,6 +90,23 @@ HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
 SHIPPED_TABLES = ("front", "rear")
 _HEADER = struct.Struct("<8sIIQIIII8d32s")
 assert _HEADER.size == HEADER_BYTES
+# Physical ranges of a table's fields, the C++ reader's (table_io.hpp; tables/README.md, step 8):
+# a leg's workspace, speeds and forces lie far inside them, and inside them the planner's
+# arithmetic stays finite. The torque limits have theirs in strideplan.envelope.TORQUE_LIMIT_RANGE.
+#: Largest |x0|, |x_{P-1}| (the ends of the position grid) and |height| of a row [m].
+TABLE_MAX_LENGTH = float(_core.TABLE_MAX_LENGTH)
+#: Smallest position spacing dx [m].
+TABLE_MIN_SPACING = float(_core.TABLE_MIN_SPACING)
+#: Largest v_max [m/s] (v_min lies in [0, v_max]).
+TABLE_MAX_SPEED = float(_core.TABLE_MAX_SPEED)
+#: Friction coefficient range [-]: ``TABLE_MIN_FRICTION <= mu <= TABLE_MAX_FRICTION``.
+TABLE_MIN_FRICTION = float(_core.TABLE_MIN_FRICTION)
+TABLE_MAX_FRICTION = float(_core.TABLE_MAX_FRICTION)
+#: Largest gravity [m/s^2] (gravity lies in [0, TABLE_MAX_GRAVITY]).
+TABLE_MAX_GRAVITY = float(_core.TABLE_MAX_GRAVITY)
+#: Largest |coefficient| of a cell (SI units: forces [N], their speed and acceleration terms, T,
+#: Tinv, joint rates).
+TABLE_MAX_COEFFICIENT = float(_core.TABLE_MAX_COEFFICIENT)
 
 
 def _pad8(n: int) -> int:
@@ -256,7 +283,9 @@ class Table:
     ) -> Envelope:
         """The SDFE of cell ``i`` at ``height`` and shoulder state from the coefficient sets.
 
-        ``limits``: torque limits in use (e.g. a thermal budget), default the table's.
+        ``limits``: torque limits in use (e.g. a thermal budget), default the table's: two
+        numbers in :data:`strideplan.envelope.TORQUE_LIMIT_RANGE` [N m] (InvalidArgumentError
+        otherwise).
         ``load_limit`` [N]: the structural load limit ``d_y <= load_limit``, as the planner's
         with the same limit (docs/structural-load.md; LoadLimitError for a bad one).
         ``supply``: add the supply limit at this state's joint rates (a version-2 table, on the
@@ -264,6 +293,7 @@ class Table:
         :func:`strideplan.supply.torque_interval`, as the planner's with the same supply.
         """
         load_max = load_limit_value(load_limit)
+        ts, tk = torque_limits(limits, "limits") if limits is not None else self.limits
         self.check_velocity(float(np.hypot(v, vy)))
         if not 0 <= i < self.n_positions:
             raise IndexError(f"position index {i} outside 0..{self.n_positions - 1}")
@@ -272,12 +302,11 @@ class Table:
         status, env = core.envelope(h, int(i), float(v), float(vy), float(ax), float(ay))
         if status == _core.Status.ErrorHeightOutOfRange:
             raise self._height_error(h)
-        raise_for_status(status, _core.to_string(status), vy=vy, ax=ax, ay=ay)
+        raise_for_status(status, _core.to_string(status), v=v, vy=vy, ax=ax, ay=ay)
         if not env.valid:
             raise UnreachableStateError(
                 f"cell {i} (x = {self.x[i]:.4f} m) at height {height} m is not a valid state"
             )
-        ts, tk = limits if limits is not None else self.limits
         lo = hi = None
         if supply is not None:
             from .supply import torque_interval
@@ -346,7 +375,8 @@ class Table:
     @classmethod
     def from_bytes(cls, data: bytes) -> Table:
         """Parse a table's bytes, raising a specific ``Table*Error`` for each problem (the C++
-        reader, ``strideplan::load_table_from_memory``: the numbered checks of tables/README.md).
+        reader, ``strideplan::load_table_from_memory``: the numbered checks of tables/README.md),
+        then the leg description (step 10: :class:`~strideplan.errors.TableLegError`).
 
         ``data`` may be longer than the table (a memory region): bytes after the header's
         ``file_size`` are ignored. :func:`load_table` rejects them in a file.
@@ -358,7 +388,10 @@ class Table:
 
     @classmethod
     def _from_core(cls, core: Any) -> Table:
-        """The Table of a loaded ``_core.EnvelopeTable``: its arrays, and itself for the blends."""
+        """The Table of a loaded ``_core.EnvelopeTable``: its arrays, its leg (step 10 of
+        tables/README.md) and itself for the blends."""
+        leg_json = bytes(core.leg_json_bytes)
+        leg = _leg_of(leg_json)
         table = cls(
             np.asarray(core.heights, dtype=np.float64),
             float(core.x0),
@@ -371,11 +404,30 @@ class Table:
             float(core.mu),
             np.asarray(core.valid, dtype=bool),
             np.asarray(core.coeffs, dtype=np.float64),
-            bytes(core.leg_json_bytes),
+            leg_json,
             float(core.gravity),
+            [leg],
         )
         table._core_cache.append(core)
         return table
+
+
+def _leg_of(leg_json: bytes) -> Leg:
+    """The Leg a table's description builds (tables/README.md, step 10), else
+    :class:`~strideplan.errors.TableLegError` naming the field and why."""
+    try:
+        description = json.loads(leg_json.decode("utf-8"))
+        if not isinstance(description, dict):
+            msg = f"a JSON {type(description).__name__}, not an object"
+            raise InvalidLegError(msg)
+        return Leg.from_dict(description)
+    # Anything the bytes can make the decoder or Leg raise (the JSON nested too deep included).
+    except (ValueError, TypeError, LookupError, AttributeError, RecursionError) as exc:
+        msg = (
+            f"the table's leg description (leg_json, {len(leg_json)} bytes) builds no leg: "
+            f"{type(exc).__name__}: {exc}; regenerate the table (strideplan tabulate)"
+        )
+        raise TableLegError(msg) from None
 
 
 def _file_size(h: int, p: int, leg_len: int, version: int = 1) -> int:
@@ -387,20 +439,19 @@ def load_table(path: str | os.PathLike[str]) -> Table:
     """Read a ``.sptable`` file (see :meth:`Table.from_bytes` for the errors it raises).
 
     The file must hold exactly ``file_size`` bytes (``TableShapeError`` otherwise): the C++
-    ``strideplan::load_table``.
+    ``strideplan::load_table``, which reads the header first and then at most ``file_size``
+    bytes and one more. A path that is no regular file (a FIFO, a device, a directory) or holds
+    a NUL byte raises :class:`~strideplan.errors.TableFileError` without reading it.
     """
     name = os.fspath(path)
+    if isinstance(name, bytes):
+        name = os.fsdecode(name)
+    if "\0" in name:
+        msg = f"table path {name!r} holds a NUL byte: no file has that name; check the path"
+        raise TableFileError(msg)
     status, core = _core.load_table(name)
-    if status == _core.Status.ErrorFileIO:
-        try:
-            Path(name).open("rb").close()
-        except OSError as exc:
-            msg = f"cannot read table file {name!r}: {exc.strerror}"
-            raise TableFileError(msg) from exc
     if status != _core.Status.Ok:
-        with Path(name).open("rb") as fh:
-            header = fh.read(HEADER_BYTES)
-            actual = os.fstat(fh.fileno()).st_size
+        header, actual = _file_header(name)  # raises TableFileError for what cannot be read
         if status == _core.Status.ErrorTableShape and len(header) == HEADER_BYTES:
             size = _HEADER.unpack(header)[3]
             if actual > size:
@@ -413,9 +464,49 @@ def load_table(path: str | os.PathLike[str]) -> Table:
     return Table._from_core(core)
 
 
+_FILE_KINDS = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def _file_header(name: str) -> tuple[bytes, int]:
+    """The first :data:`HEADER_BYTES` bytes of the file ``name`` and its size, to explain the C++
+    reader's verdict; :class:`~strideplan.errors.TableFileError` if it is no regular file or
+    cannot be read. Opened without blocking (a FIFO without a writer would block the open)."""
+    try:
+        fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        msg = f"cannot read table file {name!r}: {exc.strerror}"
+        raise TableFileError(msg) from exc
+    chunks: list[bytes] = []
+    try:
+        st = os.fstat(fd)
+        regular = stat.S_ISREG(st.st_mode)
+        while regular and sum(map(len, chunks)) < HEADER_BYTES:
+            chunk = os.read(fd, HEADER_BYTES - sum(map(len, chunks)))
+            if not chunk:
+                break
+            chunks.append(chunk)
+    except OSError as exc:
+        msg = f"cannot read table file {name!r}: {exc.strerror}"
+        raise TableFileError(msg) from exc
+    finally:
+        os.close(fd)
+    if not regular:
+        kind = next((k for test, k in _FILE_KINDS if test(st.st_mode)), "not a regular file")
+        msg = f"{name!r} is {kind}, not a table file; give the path of a .sptable file"
+        raise TableFileError(msg)
+    return b"".join(chunks), st.st_size
+
+
 def _raise_for_table_status(status: Any, header: bytes, **context: object) -> None:
     """Raise the ``Table*Error`` of the C++ reader's ``status`` (nothing for Ok); a table the
-    reader found inconsistent or non-finite also shows its header's fields, to say what is off."""
+    reader found inconsistent or non-finite also shows its header's fields, and the first of them
+    outside its physical range (step 8), to say what is off."""
     if (
         status in (_core.Status.ErrorTableShape, _core.Status.ErrorTableNonFinite)
         and len(header) == HEADER_BYTES
@@ -423,13 +514,54 @@ def _raise_for_table_status(status: Any, header: bytes, **context: object) -> No
         (_, _, flags, size, h, p, nc, leg_len, x0, dx, v_min, v_max, ts, tk, mu, grav, _) = (
             _HEADER.unpack(header)
         )
-        lo, hi = TORQUE_LIMIT_RANGE
+        if status == _core.Status.ErrorTableShape:
+            problem = _header_range_problem(p, x0, dx, v_min, v_max, (ts, tk), mu, grav)
+            if problem is not None:
+                context["out_of_range"] = problem
         context["header"] = (
             f"flags {flags}, H={h}, P={p}, NC={nc}, L={leg_len}, file_size {size}, x0 {x0!r}, "
-            f"dx {dx!r}, speeds [{v_min!r}, {v_max!r}] m/s, torque limits ({ts!r}, {tk!r}) N m "
-            f"(physical range [{lo:g}, {hi:g}]), friction {mu!r}, gravity {grav!r}"
+            f"dx {dx!r}, speeds [{v_min!r}, {v_max!r}] m/s, torque limits ({ts!r}, {tk!r}) N m, "
+            f"friction {mu!r}, gravity {grav!r}"
         )
     raise_for_status(status, _core.to_string(status), **context)
+
+
+def _header_range_problem(
+    p: int,
+    x0: float,
+    dx: float,
+    v_min: float,
+    v_max: float,
+    limits: tuple[float, float],
+    mu: float,
+    gravity: float,
+) -> str | None:
+    """The first header real outside its physical range (tables/README.md, step 8, in its
+    order), said with the range; None when they all lie inside theirs."""
+    length, (t_lo, t_hi) = TABLE_MAX_LENGTH, TORQUE_LIMIT_RANGE
+    x_last = x0 + float(p - 1) * dx if p >= 1 else x0
+    checks = (
+        (dx >= TABLE_MIN_SPACING, f"dx {dx!r} m below {TABLE_MIN_SPACING:g} m"),
+        (-length <= x0 <= length, f"x0 {x0!r} m outside [-{length:g}, {length:g}] m"),
+        (-length <= x_last <= length, f"x_P-1 {x_last!r} m outside [-{length:g}, {length:g}] m"),
+        (
+            0.0 <= v_min <= v_max <= TABLE_MAX_SPEED,
+            f"speeds [{v_min!r}, {v_max!r}] m/s not inside [0, {TABLE_MAX_SPEED:g}] m/s",
+        ),
+        (
+            all(t_lo <= t <= t_hi for t in limits),
+            f"torque limits {limits} N m outside [{t_lo:g}, {t_hi:g}] N m",
+        ),
+        (
+            TABLE_MIN_FRICTION <= mu <= TABLE_MAX_FRICTION,
+            f"friction {mu!r} outside [{TABLE_MIN_FRICTION:g}, {TABLE_MAX_FRICTION:g}]",
+        ),
+        (
+            0.0 <= gravity <= TABLE_MAX_GRAVITY,
+            f"gravity {gravity!r} m/s^2 outside [0, {TABLE_MAX_GRAVITY:g}] m/s^2",
+        ),
+    )
+    return next((what for ok, what in checks if not ok), None)
 
 
 def shipped_table(name: str = "front") -> Path:
@@ -542,7 +674,10 @@ def tabulate(
     Raises:
         UnreachableStateError: the leg reaches none of the positions ``x`` at one of the heights
             (the message names it and the leg's reachable heights, or its positions there).
-        ShapeError, NonFiniteError, VelocityOutOfRangeError, TableVersionError: bad arguments.
+        ShapeError, NonFiniteError, HeightOutOfRangeError, VelocityOutOfRangeError,
+            TableVersionError: bad arguments, or ones outside a table's physical ranges
+            (:data:`TABLE_MAX_LENGTH` and the other ``TABLE_*`` constants, tables/README.md).
+        InvalidLegError: the leg's friction or coefficients outside a table's ranges.
     """
     check_progress(progress)
     if format_version not in FORMAT_VERSIONS:
@@ -560,14 +695,35 @@ def tabulate(
             raise NonFiniteError(f"{name} must be finite")
     if np.any(np.diff(hs) <= 0):
         raise ShapeError("heights must be strictly increasing")
-    if np.any(vs < 0):
-        raise VelocityOutOfRangeError("velocities must be >= 0 (forward speed of the shoulder)")
+    length = TABLE_MAX_LENGTH
+    if np.any(np.abs(hs) > length):
+        msg = f"heights must lie in [-{length:g}, {length:g}] m (a table's range), got {hs}"
+        raise HeightOutOfRangeError(msg)
+    if np.any(vs < 0) or np.any(vs > TABLE_MAX_SPEED):
+        msg = (
+            f"velocities must lie in [0, {TABLE_MAX_SPEED:g}] m/s (forward speed of the "
+            f"shoulder, a table's range), got {vs}"
+        )
+        raise VelocityOutOfRangeError(msg)
     if xs.size < 2:
         raise ShapeError("x needs at least 2 positions")
     steps = np.diff(xs)
     dx = float((xs[-1] - xs[0]) / (xs.size - 1))
     if dx <= 0 or np.max(np.abs(steps - dx)) > 1e-9 * max(1.0, abs(dx)):
         raise ShapeError("x must be equally spaced and increasing (use np.linspace)")
+    x_last = float(xs[0]) + float(xs.size - 1) * dx  # the grid's end as the readers compute it
+    if dx < TABLE_MIN_SPACING or abs(float(xs[0])) > length or abs(x_last) > length:
+        msg = (
+            f"x must lie in [-{length:g}, {length:g}] m with a spacing of at least "
+            f"{TABLE_MIN_SPACING:g} m (a table's range), got [{xs[0]}, {x_last}] m every {dx} m"
+        )
+        raise ShapeError(msg)
+    if not TABLE_MIN_FRICTION <= leg.friction <= TABLE_MAX_FRICTION:
+        msg = (
+            f"the leg's friction {leg.friction} is outside a table's range "
+            f"[{TABLE_MIN_FRICTION:g}, {TABLE_MAX_FRICTION:g}]"
+        )
+        raise InvalidLegError(msg)
     ts, tk = torque_limits(limits if limits is not None else leg.torque_limits)
     coeffs = np.zeros((hs.size, xs.size, nc))
     valid = np.zeros((hs.size, xs.size), dtype=bool)
@@ -584,6 +740,13 @@ def tabulate(
     empty = np.flatnonzero(~valid.any(axis=1))
     if empty.size:
         raise _empty_row_error(leg, float(hs[empty[0]]), grid)
+    largest = float(np.max(np.abs(coeffs)))
+    if not largest <= TABLE_MAX_COEFFICIENT:
+        msg = (
+            f"the {leg.name} leg's coefficients reach {largest:g} (forces [N], lever arms), "
+            f"beyond a table's range of {TABLE_MAX_COEFFICIENT:g}; check the leg's units"
+        )
+        raise InvalidLegError(msg)
     x0 = float(xs[0])
     return Table(
         hs.copy(),

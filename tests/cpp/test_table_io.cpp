@@ -3,10 +3,16 @@
 // every Status the loaders can return, from memory buffers and files.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <strideplan/strideplan.hpp>
 #include <string>
@@ -205,6 +211,43 @@ TEST_CASE("steps 4, 6, 8: shape -> ErrorTableShape") {
         Status::ErrorTableShape);
   CHECK(shape([](Spec& s) { s.ts_max = strideplan::kMinTorqueLimit; }) == Status::Ok);
   CHECK(shape([](Spec& s) { s.valid[3] = 2; }) == Status::ErrorTableShape);
+  // Every field in its physical range (table_io.hpp): just outside is refused, the edge is not.
+  // Outside, a grid position or v^2 term was inf (touchdown_x = inf on a feasible plan), and a
+  // friction of 1e200 made every margin 0 (sqrt(1 + mu^2) = inf).
+  CHECK(shape([](Spec& s) { s.dx = 0.99e-6; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = 5e-324; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = strideplan::kTableMinSpacing; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.x0 = 1e308; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.x0 = -100.5; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = 1e308; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.dx = 21.0; }) == Status::ErrorTableShape);  // x_5 = 104.75 m
+  CHECK(shape([](Spec& s) {
+          s.x0 = -strideplan::kTableMaxLength;
+          s.dx = 40.0;  // x_5 = 100 m exactly
+        }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.v_max = 1e300; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.v_max = strideplan::kTableMaxSpeed * 1.000001; }) ==
+        Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.v_max = strideplan::kTableMaxSpeed; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.v_min = -0.0; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.mu = 1e200; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.mu = 10.5; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.mu = 5e-324; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.mu = strideplan::kTableMaxFriction; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.mu = strideplan::kTableMinFriction; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.gravity = -9.81; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.gravity = 1e6; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.gravity = 0.0; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.heights = {0.4, 0.45, 1e200}; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.heights = {-1e200, 0.45, 0.5}; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.heights = {-100.0, 0.0, 100.0}; }) == Status::Ok);
+  CHECK(shape([](Spec& s) { s.coeffs[40] = 1e13; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.coeffs.back() = -1e300; }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) {
+          s.valid[0] = 0;  // an invalid cell's coefficients too
+          s.coeffs[3] = 1e200;
+        }) == Status::ErrorTableShape);
+  CHECK(shape([](Spec& s) { s.coeffs[40] = strideplan::kTableMaxCoefficient; }) == Status::Ok);
   // Sizes: H = 0, P = 1 (the writer lays out what it is given; the sizes then disagree or are
   // too small), and a file_size that is self-consistent but not the one H, P, L give.
   CHECK(shape([](Spec& s) {
@@ -287,6 +330,85 @@ TEST_CASE("load_table from a file: Ok, ErrorFileIO, and the memory statuses") {
   std::fclose(f);
   CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableMagic);
   std::remove(path.c_str());
+}
+
+namespace {
+void write_file(const std::string& path, const std::vector<std::uint8_t>& b) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(b.data(), 1, b.size(), f) == b.size());
+  std::fclose(f);
+}
+// Peak resident memory of this process [KiB] (Linux's unit of ru_maxrss).
+long peak_kib() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss;
+}
+}  // namespace
+
+TEST_CASE("load_table reads the header, then at most file_size + 1 bytes of a huge file") {
+  // A sparse 1 GiB file (cheap to make): a good table, then zeros. It is rejected for its
+  // trailing bytes (step 6) after reading file_size + 1 of them, not the gigabyte; a gigabyte of
+  // zeros is judged on its header (magic), a header announcing 2^64 - 1 bytes reads to the
+  // file's end only (truncated). Memory is the peak so far (ru_maxrss): this case comes before
+  // the /dev/zero one.
+  const std::string path = "strideplan_test_table_io_huge.sptable";
+  constexpr off_t kGiB = off_t{1} << 30;
+  const long before = peak_kib();
+  write_file(path, good());
+  REQUIRE(::truncate(path.c_str(), kGiB) == 0);
+  EnvelopeTable t;
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableShape);
+  write_file(path, {});
+  REQUIRE(::truncate(path.c_str(), kGiB) == 0);
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableMagic);
+  auto b = good();
+  sptest::put_u64(b, 16, std::numeric_limits<std::uint64_t>::max());
+  write_file(path, b);
+  CHECK(strideplan::load_table(path.c_str(), t) == Status::ErrorTableTruncated);
+  CHECK_FALSE(t.loaded());
+  CHECK(peak_kib() - before < 64 * 1024);  // far below the 1 GiB a whole read costs
+  std::remove(path.c_str());
+}
+
+TEST_CASE("load_table reads a FIFO, a device or a directory never: ErrorFileIO at once") {
+  // A FIFO with a writer that never writes: a reader that waits for its end waits forever. The
+  // test's own end (O_RDWR, Linux) is the writer; if the load has not answered in 10 s the end
+  // is closed, so the load sees the FIFO's end and returns (the check then fails, not hangs).
+  const std::string fifo = "strideplan_test_table_io.fifo";
+  std::remove(fifo.c_str());
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const int writer = ::open(fifo.c_str(), O_RDWR | O_NONBLOCK);
+  REQUIRE(writer >= 0);
+  auto pending = std::async(std::launch::async, [&fifo] {
+    EnvelopeTable t;
+    return strideplan::load_table(fifo.c_str(), t);
+  });
+  const bool answered = pending.wait_for(std::chrono::seconds(10)) == std::future_status::ready;
+  CHECK(answered);
+  ::close(writer);
+  CHECK(pending.get() == Status::ErrorFileIO);
+  // Without a writer at all (a plain open would block in open() itself).
+  auto alone = std::async(std::launch::async, [&fifo] {
+    EnvelopeTable t;
+    return strideplan::load_table(fifo.c_str(), t);
+  });
+  if (alone.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+    // A writer that opens and closes lets the blocked open return and the read see the end.
+    const int unblock = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (unblock >= 0) ::close(unblock);
+    FAIL_CHECK("load_table blocked on a FIFO without a writer");
+  }
+  CHECK(alone.get() == Status::ErrorFileIO);
+  std::remove(fifo.c_str());
+  // /dev/zero never ends: refused before any byte is read, so memory stays as it was.
+  const long before = peak_kib();
+  EnvelopeTable t;
+  CHECK(strideplan::load_table("/dev/zero", t) == Status::ErrorFileIO);
+  CHECK(peak_kib() - before < 16 * 1024);
+  CHECK(strideplan::load_table("/dev/null", t) == Status::ErrorFileIO);
+  CHECK_FALSE(t.loaded());
 }
 
 TEST_CASE("a failed load empties a previously loaded table") {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <strideplan/strideplan.hpp>
 #include <string>
 #include <vector>
@@ -253,4 +254,39 @@ TEST_CASE("plans on a view equal plans on the loaded table, bit for bit (front-l
     return;
   }
   for (const double v : {2.0, 5.0}) check_plans_identical(file, v);
+}
+
+TEST_CASE("envelope(): a state whose points overflow is refused, never an Ok envelope of NaN") {
+  const auto file = sptest::write_table(sptest::synthetic_spec(3, 9));
+  EnvelopeTable t;
+  REQUIRE(strideplan::load_table_from_memory(file.data(), file.size(), t) == Status::Ok);
+  const auto finite = [](const strideplan::Envelope& e) {
+    return e.F_za.allFinite() && e.F_zf.allFinite() && e.F_10.allFinite() && e.F_01.allFinite() &&
+           e.T.allFinite() && e.Tinv.allFinite();
+  };
+  // {vx, vy, ax, ay, overflows}: vx^2 or vy^2 = inf (and inf - inf = NaN between terms of both
+  // signs); accelerations of the largest double times coefficients of 0.01 to 0.08 stay finite,
+  // and so do speeds of 1e150 (squares of 1e300).
+  const double big = 1e200, top = std::numeric_limits<double>::max();
+  const double states[][5] = {{big, 0, 0, 0, 1},  {0, big, 0, 0, 1},      {big, big, 0, 0, 1},
+                              {-big, 0, 0, 0, 1}, {0, 0, top, 0, 0},      {0, 0, top, -top, 0},
+                              {0, 0, 0, top, 0},  {1e150, 1e150, 0, 0, 0}};
+  for (const auto& s : states) {
+    for (const double h : {0.40, 0.43}) {  // on a row and between rows
+      strideplan::Envelope e;
+      const Status st = t.envelope(h, 4, s[0], s[1], s[2], s[3], e);
+      CAPTURE(h);
+      CAPTURE(s[0]);
+      CAPTURE(s[1]);
+      CAPTURE(s[2]);
+      CHECK(st == (s[4] != 0.0 ? Status::ErrorInvalidArgument : Status::Ok));
+      CHECK(finite(e));
+      CHECK(e.valid == (st == Status::Ok));
+      if (st != Status::Ok) CHECK(e.F_za.isZero());
+    }
+  }
+  // An ordinary state is unchanged: Ok and finite.
+  strideplan::Envelope e;
+  CHECK(t.envelope(0.43, 4, 3.0, 0.2, 1.0, -0.5, e) == Status::Ok);
+  CHECK((e.valid && finite(e)));
 }

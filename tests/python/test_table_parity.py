@@ -6,10 +6,15 @@ numbered checks of tables/README.md; the reference's exception maps to the C++ s
 ``strideplan.errors`` (its class must be exactly the status's class), and so must the one the
 package raises.
 
+The C++ reader makes steps 1-9 (it carries the leg description, never reads it); the package then
+makes step 10, the leg description builds a Leg (``TableLegError``): the C++ verdict is the
+reference's of steps 1-9, the package's the reference's of all ten.
+
 The tables mutated are the ones the package writes today (``tabulate(...).to_bytes()`` in format
 versions 1 and 2, and the shipped tables). Mutations: random bytes, header fields set to edge values, reals set to NaN, inf,
-denormals, negatives, valid flags, sizes, truncations and extensions; most of them with the CRC
-(and sometimes the leg's SHA-256) recomputed so they reach the checks behind the checksum.
+denormals, negatives, the ends of the physical ranges, valid flags, sizes, truncations and
+extensions, leg descriptions that are not a leg's; most of them with the CRC (and sometimes the
+leg's SHA-256) recomputed so they reach the checks behind the checksum.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from reference import table as ref
 
 import strideplan as sp
 from strideplan import _core
-from strideplan.errors import _STATUS_ERRORS, StrideplanError
+from strideplan.errors import _STATUS_ERRORS, StrideplanError, TableLegError
 
 N_MUTATIONS = examples(10_000)  # scaled with the Hypothesis profile (conftest.examples)
 HEADER = 136
@@ -48,12 +53,26 @@ EDGE_F64 = (
     1.0000001e6,
     1e200,
     -1e200,
+    # the ends of the physical ranges (tables/README.md, step 8): just inside and just outside
+    1e-3,
+    9.99e-4,
+    10.0,
+    10.01,
+    100.0,
+    -100.5,
+    1e3,
+    1000.5,
+    1e12,
+    -1.01e12,
     float("nan"),
     float("inf"),
     float("-inf"),
 )
 
 _CLASS_TO_STATUS = {cls: name for name, (cls, _hint) in _STATUS_ERRORS.items()}
+_CLASS_TO_STATUS[TableLegError] = "TableLegError"  # step 10, the Python readers' alone
+# Leg descriptions that are no leg's (written over the description, padded with spaces).
+NOT_A_LEG = (b"[]", b"{}", b"\xff\xfe", b'{"links": 5}', b'{"name": "x"}', b"[" * 400, b"nul")
 
 
 def _python_verdict(read: Callable[[], object]) -> str:
@@ -97,8 +116,9 @@ def _mutate(base: bytes, rng: np.random.Generator) -> bytes:
     valid_at = heights_at + 8 * h
     coeffs_at = valid_at + (h * p + 7) // 8 * 8
     json_at = coeffs_at + 8 * 32 * h * p
-    kind = int(rng.integers(0, 11))
+    kind = int(rng.integers(0, 12))
     seal = rng.random() < 0.85
+    sha = rng.random() < 0.5
     for _ in range(int(rng.integers(1, 3))):
         if kind == 0:  # random bytes anywhere
             for _ in range(int(rng.integers(1, 5))):
@@ -129,13 +149,19 @@ def _mutate(base: bytes, rng: np.random.Generator) -> bytes:
         elif kind == 9:  # the leg description edited (SHA-256 resealed or not)
             if json_at < len(b) - 8:
                 b[int(rng.integers(json_at, len(b) - 8))] = int(rng.integers(0, 256))
+        elif kind == 11:  # a description that is no leg's, its SHA-256 resealed (step 10)
+            leg = struct.unpack_from("<I", base, 36)[0]
+            text = NOT_A_LEG[int(rng.integers(0, len(NOT_A_LEG)))][:leg]
+            if json_at + leg <= len(b):
+                b[json_at : json_at + leg] = text.ljust(leg)
+            sha = True
         elif rng.random() < 0.5 and len(b) >= 8:  # magic
             b[int(rng.integers(0, 8))] ^= 1 << int(rng.integers(0, 8))
         else:  # version
             put("<I", 8, int(rng.choice((0, 2, 3, 2**32 - 1))))
-        kind = int(rng.integers(0, 11)) if rng.random() < 0.3 else kind
+        kind = int(rng.integers(0, 12)) if rng.random() < 0.3 else kind
     if seal:
-        _reseal(b, sha=rng.random() < 0.5)
+        _reseal(b, sha=sha)
     return bytes(b)
 
 
@@ -149,8 +175,14 @@ def tables() -> list[bytes]:
     return [small.to_bytes(), sp.shipped_table("front").read_bytes(), small2.to_bytes()]
 
 
-def _reference(data: bytes, *, whole_file: bool = False) -> Callable[[], object]:
-    return lambda: ref.parse(data, whole_file=whole_file)
+def _reference(data: bytes, *, whole_file: bool = False, leg: bool = True) -> Callable[[], object]:
+    return lambda: ref.parse(data, whole_file=whole_file, leg=leg)
+
+
+def _agree(cpp: str, py_core: str, py: str, package: str) -> bool:
+    """The C++ verdict is the reference's of steps 1-9, the package's its verdict of all ten, and
+    step 10 only judges what steps 1-9 accepted."""
+    return cpp == py_core and py == package and cpp in {py, "Ok"}
 
 
 def _same_arrays(a: sp.Table, b: sp.Table) -> bool:
@@ -185,12 +217,14 @@ def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
         base = tables[1] if n % 10 == 0 else tables[0 if n % 2 else 2]
         data = _mutate(base, rng)
         cpp = _cpp_verdict(data)
-        py = _python_verdict(_reference(data))
+        py_core = _python_verdict(_reference(data, leg=False))  # steps 1-9
+        py = _python_verdict(_reference(data))  # and step 10
         package = _python_verdict(lambda d=data: sp.Table.from_bytes(d))
         verdicts[cpp] += 1
-        if not cpp == py == package:
-            disagreements.append((n, cpp, py, package))
-        elif cpp == "Ok" and not _same_arrays(
+        verdicts["package " + package] += 1
+        if not _agree(cpp, py_core, py, package):
+            disagreements.append((n, cpp, py_core, py, package))
+        elif package == "Ok" and not _same_arrays(
             sp.Table.from_bytes(data), ref.parse(data, whole_file=False)
         ):
             read_apart.append(n)
@@ -208,11 +242,12 @@ def test_same_bytes_same_verdict_in_memory(tables: list[bytes]) -> None:
     ):
         # every verdict reached often (0.5 % of the mutations each: 50 of 10,000, 5 of 1,000)
         assert verdicts[status] >= N_MUTATIONS // 200, verdicts
+    assert verdicts["package TableLegError"] >= N_MUTATIONS // 200, verdicts
 
 
 def test_same_bytes_same_verdict_as_files(tables: list[bytes], tmp_path: Path) -> None:
-    """As whole files (the reference with ``whole_file`` vs ``strideplan::load_table``, and
-    ``strideplan.load_table`` raising the class of the latter's status): bytes after
+    """As whole files (the reference's file reader vs ``strideplan::load_table``, and
+    ``strideplan.load_table`` raising the class of the latter's status, or step 10's): bytes after
     ``file_size`` are rejected by both (the file-size rule)."""
     rng = np.random.default_rng(7)
     path = tmp_path / "m.sptable"
@@ -224,10 +259,12 @@ def test_same_bytes_same_verdict_as_files(tables: list[bytes], tmp_path: Path) -
             data = tables[0] + bytes(int(rng.integers(1, 16)))
         path.write_bytes(data)
         status, _t = _core.load_table(str(path))
-        py = _python_verdict(_reference(data, whole_file=True))
+        py_core = _python_verdict(_reference(data, whole_file=True, leg=False))
+        py = _python_verdict(lambda: ref.load(path))
         package = _python_verdict(lambda: sp.load_table(path))
-        if not str(status.name) == py == package:
-            disagreements.append((n, status.name, py, package))
+        cpp = str(status.name)
+        if not _agree(cpp, py_core, py, package):
+            disagreements.append((n, cpp, py_core, py, package))
         if n % 3 == 0 and py == "ErrorTableShape":
             rejected_longer += 1
     assert disagreements == [], disagreements[:10]

@@ -172,7 +172,8 @@ class TableView {
   /// \param[out] out the envelope; `out.valid == false` (all points zero, never NaN) when the
   ///             state is outside the leg's workspace
   /// \return Ok, ErrorNoTable, ErrorHeightOutOfRange, or ErrorInvalidArgument (i out of range,
-  ///         non-finite velocity/acceleration)
+  ///         non-finite velocity/acceleration, or one so large that a point of the envelope
+  ///         overflows: `out` is then empty, never a point of NaN or inf)
   [[nodiscard]] Status envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax, Scalar ay,
                                 Envelope& out) const noexcept;
 

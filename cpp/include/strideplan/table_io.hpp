@@ -19,11 +19,38 @@ inline constexpr std::uint32_t kTableFormatVersionMin = 1;
 /// Size of the fixed header [bytes].
 inline constexpr std::size_t kTableHeaderBytes = 136;
 
+/// Physical ranges of a table's fields (tables/README.md, step 8; `strideplan.tabulate.
+/// TABLE_RANGES` in Python). A leg's workspace, speeds and forces lie far inside them, and inside
+/// them the planner's arithmetic stays finite: a grid position, `v^2` term or friction cone
+/// `sqrt(1 + mu^2)` of `inf` made results of `inf` or margins of 0. The torque limits have theirs
+/// in types.hpp (kMinTorqueLimit, kMaxTorqueLimit).
+/// Largest |x0|, |x_{P-1}| (the ends of the position grid) and |height| of a row [m].
+inline constexpr double kTableMaxLength = 100.0;
+/// Smallest position spacing dx [m].
+inline constexpr double kTableMinSpacing = 1e-6;
+/// Largest v_max [m/s] (v_min lies in [0, v_max]).
+inline constexpr double kTableMaxSpeed = 1e3;
+/// Smallest friction coefficient mu [-].
+inline constexpr double kTableMinFriction = 1e-3;
+/// Largest friction coefficient mu [-].
+inline constexpr double kTableMaxFriction = 10.0;
+/// Largest gravity [m/s^2] (gravity lies in [0, kTableMaxGravity]).
+inline constexpr double kTableMaxGravity = 100.0;
+/// Largest |coefficient| of a cell (forces [N], their speed and acceleration terms, T, Tinv,
+/// joint rates; SI units).
+inline constexpr double kTableMaxCoefficient = 1e12;
+
 /// Load a table from a file. The file must hold exactly `file_size` bytes: trailing bytes mean a
-/// wrong or damaged file (ErrorTableShape, step 6; tables/README.md).
-/// \param[in] path file name (NUL-terminated)
+/// wrong or damaged file (ErrorTableShape, step 6; tables/README.md). It reads the header first,
+/// then, if its magic and version are a table's, at most `file_size` bytes and one more (which
+/// tells a longer file): a huge file costs no more than the table it announces. On POSIX hosts
+/// only a regular file is read: a FIFO, device or directory gives ErrorFileIO at once (opened
+/// without blocking, so a FIFO without a writer does not hang and /dev/zero is not read).
+/// \param[in] path file name (NUL-terminated; a name with an embedded NUL must be refused by the
+///            caller that holds its length, as the Python binding does)
 /// \param[out] out the table; left empty (`loaded() == false`) on any error
-/// \return Ok, ErrorFileIO, or one of the errors of load_table_from_memory()
+/// \return Ok, ErrorFileIO (cannot open or read it, not a regular file, out of memory), or one
+///         of the errors of load_table_from_memory()
 [[nodiscard]] Status load_table(const char* path, EnvelopeTable& out) noexcept;
 
 /// Load a table from a memory buffer (a copy is made: the buffer may be freed afterwards).
@@ -31,10 +58,11 @@ inline constexpr std::size_t kTableHeaderBytes = 136;
 /// 136 bytes and the magic (ErrorTableMagic), 2. format version (ErrorTableVersion), 3.
 /// file_size bytes present (ErrorTableTruncated), 4. file_size room for a header and the CRC
 /// (ErrorTableShape), 5. CRC-32 (ErrorTableChecksum), 6. structure: flags, sizes, file_size
-/// (ErrorTableShape), 7. finite reals (ErrorTableNonFinite), 8. parameters: dx, speeds, torque
-/// limits in [kMinTorqueLimit, kMaxTorqueLimit], friction, heights increasing, valid bytes
-/// (ErrorTableShape), 9. the leg JSON against its stored SHA-256 (ErrorTableShape: the CRC-32
-/// guards corruption, the digest a description edited after tabulation). Bytes after
+/// (ErrorTableShape), 7. finite reals (ErrorTableNonFinite), 8. parameters in their physical
+/// ranges (kTableMaxLength and the other constants above): the x grid, speeds, torque limits in
+/// [kMinTorqueLimit, kMaxTorqueLimit], friction, gravity, heights increasing, coefficients,
+/// valid bytes (ErrorTableShape), 9. the leg JSON against its stored SHA-256 (ErrorTableShape: the
+/// CRC-32 guards corruption, the digest a description edited after tabulation). Bytes after
 /// file_size are ignored. Out of memory gives ErrorFileIO.
 /// \param[in] data the bytes (no alignment needed)
 /// \param[in] size number of bytes available at data

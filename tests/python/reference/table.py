@@ -8,6 +8,9 @@ the tests compare it with these, written from the format and the equations, not 
 from __future__ import annotations
 
 import hashlib
+import json
+import os
+import stat
 import struct
 import zlib
 
@@ -19,6 +22,8 @@ from strideplan.envelope import TORQUE_LIMIT_RANGE
 from strideplan.errors import (
     HeightOutOfRangeError,
     TableChecksumError,
+    TableFileError,
+    TableLegError,
     TableMagicError,
     TableNonFiniteError,
     TableShapeError,
@@ -33,6 +38,13 @@ NC = {1: 32, 2: 34}
 HEADER_BYTES = 136
 HEIGHT_TOL = 1e-9  # a height within this of a row uses that row alone [m]
 HEADER = struct.Struct("<8sIIQIIII8d32s")
+# Physical ranges of step 8, as tables/README.md states them.
+MAX_LENGTH = 100.0  # |x0|, |x_{P-1}|, |height| [m]
+MIN_SPACING = 1e-6  # dx [m]
+MAX_SPEED = 1e3  # v_max [m/s]
+FRICTION = (1e-3, 10.0)
+MAX_GRAVITY = 100.0  # [m/s^2]
+MAX_COEFFICIENT = 1e12
 # Cell layout (tables/README.md): term -> first index of its (x, y) pair.
 ZA = {"P0": 4, "xx": 6, "xy": 16, "yy": 18, "ax": 20, "ay": 22}
 ZF = {"P0": 8, "xx": 10, "xy": 24, "yy": 26, "ax": 28, "ay": 30}
@@ -52,10 +64,11 @@ def _limit_valid(limit: float) -> bool:
     return bool(lo <= limit <= hi)
 
 
-def parse(data: bytes, *, whole_file: bool) -> sp.Table:
+def parse(data: bytes, *, whole_file: bool, leg: bool = True) -> sp.Table:
     """Read a table's bytes with the checks of tables/README.md in their numbered order, raising
     the ``Table*Error`` of the first that fails; ``whole_file``: bytes after ``file_size`` are a
-    shape error (a file), else ignored (a memory region)."""
+    shape error (a file), else ignored (a memory region); ``leg``: make step 10 too (the leg
+    description builds a Leg: the Python readers' step, which the C++ core does not make)."""
     if len(data) < HEADER_BYTES or data[:8] != MAGIC:
         raise TableMagicError("no magic")
     (_, version, flags, size, h, p, nc, leg_len, *reals, leg_sha) = HEADER.unpack_from(data)
@@ -92,20 +105,29 @@ def parse(data: bytes, *, whole_file: bool) -> sp.Table:
         np.all(np.isfinite(reals)) and np.all(np.isfinite(heights)) and np.all(np.isfinite(coeffs))
     ):
         raise TableNonFiniteError("non-finite")
-    # 8. parameters
+    # 8. parameters in their physical ranges
+    x_last = x0 + float(p - 1) * dx  # x_{P-1} = x0 + (P-1) dx, rounded as written
     if not (
-        dx > 0
-        and 0 <= v_min <= v_max
+        dx >= MIN_SPACING
+        and abs(x0) <= MAX_LENGTH
+        and abs(x_last) <= MAX_LENGTH
+        and 0 <= v_min <= v_max <= MAX_SPEED
         and _limit_valid(ts)
         and _limit_valid(tk)
-        and mu > 0
+        and FRICTION[0] <= mu <= FRICTION[1]
+        and 0 <= grav <= MAX_GRAVITY
+        and np.all(np.abs(heights) <= MAX_LENGTH)
         and np.all(np.diff(heights) > 0)
+        and np.all(np.abs(coeffs) <= MAX_COEFFICIENT)
         and np.all(valid <= 1)
     ):
         raise TableShapeError("parameters")
     # 9. the leg description matches its SHA-256
     if hashlib.sha256(leg_json).digest() != leg_sha:
         raise TableShapeError("leg SHA-256")
+    # 10. the leg description is the UTF-8 JSON of a leg
+    if leg:
+        _check_leg(bytes(leg_json))
     return sp.Table(
         heights,
         float(x0),
@@ -121,6 +143,41 @@ def parse(data: bytes, *, whole_file: bool) -> sp.Table:
         bytes(leg_json),
         float(grav),
     )
+
+
+def _check_leg(leg_json: bytes) -> None:
+    """Step 10: ``leg_json`` decodes as UTF-8 JSON of an object that ``Leg.from_dict`` takes."""
+    try:
+        d = json.loads(leg_json.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise TableLegError(f"leg_json is no UTF-8 JSON: {exc}") from None
+    if not isinstance(d, dict):
+        raise TableLegError(f"leg_json is a JSON {type(d).__name__}, not an object")
+    try:
+        sp.Leg.from_dict(d)
+    except (ValueError, TypeError, LookupError, AttributeError, RecursionError) as exc:
+        raise TableLegError(f"leg_json builds no leg: {exc}") from None
+
+
+def load(path: str | os.PathLike[str]) -> sp.Table:
+    """Read a table file as tables/README.md asks of a file reader: a regular file only (opened
+    without blocking, so a FIFO without a writer does not hang), its header first, then at most
+    ``file_size`` bytes and one more; then :func:`parse` with ``whole_file``."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as exc:
+        raise TableFileError(f"cannot open {path}: {exc.strerror}") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        raise TableFileError(f"{path} is not a regular file")
+    with os.fdopen(fd, "rb") as fh:
+        data = fh.read(HEADER_BYTES)
+        if len(data) == HEADER_BYTES and data[:8] == MAGIC:
+            (size,) = struct.unpack_from("<Q", data, 16)
+            # no more than the file holds either: read(n) allocates n bytes first
+            data += fh.read(min(max(size - HEADER_BYTES, 0), st.st_size) + 1)
+    return parse(data, whole_file=True)
 
 
 def row_blend(heights: FloatArray, h: float) -> tuple[int, int, float]:
