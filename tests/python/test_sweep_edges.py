@@ -554,6 +554,12 @@ def test_resume_sets_unsound_chunks_aside_and_recomputes_them(tmp_path: Path) ->
     _serial(out)
     want = _rows(out)
     spoiled = _bad_chunks(out)
+    # A sound chunk of a version that recorded no fingerprint is still trusted.
+    import pyarrow.parquet as pq
+
+    old = _parts(out)[-1]
+    assert old.name not in spoiled
+    pq.write_table(pq.read_table(old).replace_schema_metadata(None), old)
     with pytest.raises(SweepDatasetError, match="cannot read the chunk"):
         sweep.read_results(out)  # named, not a pyarrow traceback
     warned: list[str] = []
@@ -583,9 +589,8 @@ def test_resume_sets_unsound_chunks_aside_and_recomputes_them(tmp_path: Path) ->
     rows = _rows(out)
     assert rows.keys() == want.keys()
     assert all(_same_bits(rows[h], want[h]) for h in rows)
+    assert old.is_file()
     # The set-aside files are not part of the dataset for standard readers either.
-    import pyarrow.parquet as pq
-
     assert pq.read_table(out).num_rows == 64
 
 
