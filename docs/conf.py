@@ -70,9 +70,9 @@ nitpick_ignore_regex = [
     # classes ArrayLike expands to): numpy's inventory is not available offline.
     ("py:class", r"(numpy|np)\..+|NDArray|ArrayLike|(Float|Bool|Int)Array"),
     # Standard-library and third-party types in signatures (pathlib, os, collections.abc;
-    # matplotlib, pyarrow, scipy.sparse): no inventory offline.
+    # matplotlib, pyarrow, scipy.sparse, Dask's Security): no inventory offline.
     ("py:class", r"(pathlib\.)?Path|os\.PathLike|collections\.abc\.\w+"),
-    ("py:class", r"(matplotlib\.\w+\.)?(Figure|Axes)|pa\.\w+|scipy\.sparse\.\w+"),
+    ("py:class", r"(matplotlib\.\w+\.)?(Figure|Axes)|pa\.\w+|scipy\.sparse\.\w+|Security"),
     # The compiled extension's classes (Supply.to_core's results): the binding layer, not API.
     ("py:class", r"strideplan\._core\.\w+"),
     # Eigen's types and their static members in the C++ signatures: Eigen has no inventory.

@@ -366,7 +366,7 @@ def _cores() -> int:
 
 
 def tls_security(ca_file: str | Path, cert: str | Path, key: str | Path | None = None) -> Security:
-    """Dask's :class:`distributed.security.Security` for a sweep's client on a ``tls://``
+    """Dask's ``distributed.security.Security`` for a sweep's client on a ``tls://``
     scheduler: the certificate authority that signed the scheduler's and the workers'
     certificates (``ca_file``), and this client's certificate (``cert``) and private key
     (``key``; None when the certificate file holds it), PEM files. Dask's TLS is mutual: the
@@ -662,7 +662,7 @@ def run(
     core; its scheduler, workers and nannies listen on 127.0.0.1), an address
     ``tcp://HOST:PORT`` or ``tls://HOST:PORT`` of a running ``dask scheduler``, or ``"serial"``
     to evaluate in this process without Dask. ``security``: the certificates of a ``tls://``
-    scheduler (:func:`tls_security`; default Dask's configuration, ``distributed.comm.tls``).
+    scheduler (:func:`~strideplan.sweep.execution.tls_security`; default Dask's configuration, ``distributed.comm.tls``).
     Designs already in ``out`` are skipped; first each chunk there is checked, and an unsound one
     (unreadable, other columns, no rows, a row whose hash is not its design's) is renamed aside
     (prefix ``_bad-``), reported as one line to ``on_warning`` (default a
@@ -679,7 +679,7 @@ def run(
 
     Raises :class:`~strideplan.errors.SchedulerUnreachableError` when no Dask scheduler connects
     and answers at the address within ``connect_timeout`` seconds (default
-    :data:`CONNECT_TIMEOUT`), :class:`~strideplan.errors.SchedulerLostError` when it stops
+    :data:`~strideplan.sweep.execution.CONNECT_TIMEOUT`), :class:`~strideplan.errors.SchedulerLostError` when it stops
     answering mid-sweep (the chunks finished before are kept; distributed's log records of the
     lost connection are dropped), and :class:`~strideplan.errors.MissingExtraError` before the
     work without pyarrow or, unless ``scheduler="serial"``, Dask (the ``sweep`` extra). The
