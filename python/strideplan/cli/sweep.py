@@ -95,7 +95,8 @@ scheduler and workers: docs/sweeps.md.""",
         default=None,
         metavar="HOST:PORT",
         help="where the local cluster's Dask dashboard listens (default 127.0.0.1:0: this "
-        "machine only, a free port; :8787 for every interface on port 8787)",
+        "machine only, a free port; :8787 for every interface on port 8787, which shows the "
+        "workers' logs and call stacks to whoever reaches it)",
     )
     p.add_argument("--serial", action="store_true", help="evaluate in this process, without Dask")
     p.add_argument("--force", action="store_true", help="replace an existing [output] figure file")
