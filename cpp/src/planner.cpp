@@ -304,8 +304,9 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   if (s > p) return Status::ErrorTooManySamples;
   HeightBlend hb;
   if (t.locate_height(height, hb) != Status::Ok) return Status::ErrorHeightOutOfRange;
+  // A speed so small that the sample interval dx / v overflows (dt = inf) is out of range too.
   if (!std::isfinite(velocity) || !(velocity > 0.0) || velocity < t.v_min() ||
-      velocity > t.v_max()) {
+      velocity > t.v_max() || !std::isfinite(t.dx() / velocity)) {
     return Status::ErrorVelocityOutOfRange;
   }
   if (forces == nullptr) return Status::ErrorInvalidArgument;

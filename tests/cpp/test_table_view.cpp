@@ -6,6 +6,7 @@
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -289,4 +290,30 @@ TEST_CASE("envelope(): a state whose points overflow is refused, never an Ok env
   strideplan::Envelope e;
   CHECK(t.envelope(0.43, 4, 3.0, 0.2, 1.0, -0.5, e) == Status::Ok);
   CHECK((e.valid && finite(e)));
+}
+
+TEST_CASE("a speed whose sample interval dx / v overflows is out of range") {
+  // A table answering from rest (v_min = 0, as the shipped tables): a denormal speed passed
+  // `v > 0` and `v >= v_min`, and the stride's dt = dx / v was inf.
+  sptest::TableSpec spec = sptest::synthetic_spec(3, 20);
+  spec.v_min = 0.0;
+  const auto file = sptest::write_table(spec);
+  EnvelopeTable t;
+  REQUIRE(strideplan::load_table_from_memory(file.data(), file.size(), t) == Status::Ok);
+  Planner planner(t, Capacity{20, 3});
+  PlanResult res(planner.capacity());
+  Forces f(3, 2);
+  f << 0.0, 5.0, 0.0, 5.0, 0.0, 5.0;
+  strideplan::ConstraintRows rows(3);
+  for (const double v : {5e-324, 1e-310, t.dx() / std::numeric_limits<double>::max() / 2}) {
+    CAPTURE(v);
+    CHECK(std::isinf(t.dx() / v));
+    CHECK(planner.plan(f, 0.45, v, res) == Status::ErrorVelocityOutOfRange);
+    CHECK(planner.constraints(2, 3, 0.45, v, rows) == Status::ErrorVelocityOutOfRange);
+  }
+  for (const double v : {1e-300, 0.5}) {  // dt finite: planned (speeds from rest stay valid)
+    CAPTURE(v);
+    CHECK(planner.plan(f, 0.45, v, res) == Status::Ok);
+    CHECK(planner.constraints(2, 3, 0.45, v, rows) == Status::Ok);
+  }
 }

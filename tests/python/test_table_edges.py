@@ -301,6 +301,21 @@ def test_an_envelope_that_overflows_is_refused_never_nan(good: bytes) -> None:
     assert np.all(np.isfinite(e.F_10))
 
 
+def test_a_speed_whose_sample_interval_overflows_is_out_of_range() -> None:
+    """The shipped tables answer from rest (v_min = 0): a denormal speed passed ``v > 0`` and
+    gave a plan with ``dt = dx / v = inf``; now the planner refuses it, speeds with a finite dt
+    stay plannable."""
+    planner = sp.Planner("front")
+    forces = np.array([[0.0, 60.0]] * 3)
+    for v in (5e-324, 1e-312):  # dx / v > 1.8e308 for dx = 0.012 m
+        with pytest.raises(errors.VelocityOutOfRangeError):
+            planner.plan(forces, height=0.45, velocity=v)
+        with pytest.raises(errors.VelocityOutOfRangeError):
+            planner.constraints(10, 3, height=0.45, velocity=v)
+    plan = planner.plan(forces, height=0.45, velocity=1e-300)
+    assert np.isfinite(plan.dt)
+
+
 # ------------------------------------------------------------------ tabulate inside the ranges
 def test_tabulate_keeps_inside_the_table_ranges() -> None:
     leg = sp.Leg.front()

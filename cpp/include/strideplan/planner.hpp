@@ -175,7 +175,7 @@ class Planner {
   /// Plan one stride.
   /// \param[in] forces (s, 2) demanded body forces (F_x, F_y) [N], one row per sample
   /// \param[in] height shoulder height h [m], on or between the table's rows
-  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max] and > 0
+  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max], > 0, dx / v finite
   /// \param[out] out result (its capacity must be at least the planner's)
   /// \param[in] opt options
   /// \return Ok (see out.feasible) or, checked in this order: ErrorNoTable,
@@ -207,7 +207,7 @@ class Planner {
   /// \param[in] k touchdown index, 0 <= k and k + n_samples <= p
   /// \param[in] n_samples stride samples s, >= 1
   /// \param[in] height shoulder height h [m], on or between the table's rows
-  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max] and > 0
+  /// \param[in] velocity forward speed v [m/s], in [v_min, v_max], > 0, dx / v finite
   /// \param[out] out rows of samples 0..s-1 (see ConstraintRows); its capacity must be >= s
   /// \return Ok or, checked in this order: ErrorNoTable, ErrorEmptyProfile,
   ///         ErrorTouchdownOutOfRange, ErrorRowsCapacity, ErrorHeightOutOfRange,
