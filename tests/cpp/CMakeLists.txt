@@ -122,6 +122,11 @@ endif()
 # (tests/cross/run.sh).
 add_executable(strideplan_plan_digest plan_digest.cpp)
 target_link_libraries(strideplan_plan_digest PRIVATE strideplan::strideplan)
+# Its envelope lines are evaluated in plan_digest.cpp with a consumer's flags: GCC's and Clang's
+# contraction of a * b + c into fused multiply-adds (not this directory's -ffp-contract=off).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(plan_digest.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+endif()
 strideplan_target_warnings(strideplan_plan_digest)
 add_test(NAME strideplan.plan_digest
          COMMAND strideplan_plan_digest ${CMAKE_CURRENT_SOURCE_DIR}/bench_demands.txt

@@ -2,12 +2,17 @@
 /// Plans the benchmark's demand cases (tests/cpp/bench_demands.txt, the case-file format of
 /// bench/cpp/bench_plan.cpp) and prints every bit of every result (plan_digest.hpp), so that
 /// builds for different machines can be compared with diff: ctest runs it natively and, in a
-/// cross build, under the emulator (tests/cpp/compare_digests.cmake).
+/// cross build, under the emulator (tests/cross/run.sh). Then the envelopes of each table
+/// (write_envelopes): its halfspaces, torques, contains and margin, evaluated in this file, which
+/// is compiled as a consumer would compile it (tests/cpp/CMakeLists.txt: fused multiply-adds
+/// allowed), so that inline arithmetic in the installed headers would show as a difference.
 ///
-/// Usage: strideplan_plan_digest CASES [ROOT]   (relative table paths are taken from ROOT, by
-///        default the current directory). Exit status 0, or 2 on unreadable input.
+/// Usage: strideplan_plan_digest CASES [ROOT] [--full]   (relative table paths are taken from
+///        ROOT, by default the current directory; --full: every envelope's bits, not hashes).
+///        Exit status 0, or 2 on unreadable input.
 #include "plan_digest.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -59,11 +64,16 @@ bool read_cases(const std::string& path, std::vector<Case>& out) {
 
 int main(int argc, char** argv) {
   namespace sp = strideplan;
-  if (argc < 2) return std::fprintf(stderr, "usage: %s CASES [ROOT]\n", argv[0]), 2;
+  const bool full = argc > 3 && std::string(argv[3]) == "--full";
+  if (argc < 2 || (argc > 3 && !full)) {
+    return std::fprintf(stderr, "usage: %s CASES [ROOT] [--full]\n", argv[0]), 2;
+  }
   const std::string root = argc > 2 ? std::string(argv[2]) + "/" : std::string();
   std::vector<Case> cases;
   if (!read_cases(argv[1], cases)) return std::fprintf(stderr, "cannot read %s\n", argv[1]), 2;
   const auto put = [](const char* line) { std::printf("%s\n", line); };
+  std::vector<std::string> tables;  // the envelope lines of each table go after all plans
+  std::vector<std::string> names;
   for (const Case& c : cases) {
     sp::EnvelopeTable table;
     const std::string path = c.table[0] == '/' ? c.table : root + c.table;
@@ -77,6 +87,15 @@ int main(int argc, char** argv) {
       const sp::Status st = planner.plan(dm.f.data(), c.s, dm.h, dm.v, out);
       strideplan_digest::write_plan(put, c.name.c_str(), static_cast<int>(d), st, out);
     }
+    if (std::find(tables.begin(), tables.end(), path) == tables.end()) {
+      tables.push_back(path);
+      names.push_back(c.name);
+    }
+  }
+  for (std::size_t k = 0; k < tables.size(); ++k) {
+    sp::EnvelopeTable table;
+    if (sp::load_table(tables[k].c_str(), table) != sp::Status::Ok) return 2;  // loaded above
+    strideplan_digest::write_envelopes(put, names[k].c_str(), table, full);
   }
   return 0;
 }

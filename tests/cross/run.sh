@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Cross builds and their bit checks (docs/embedded.md), as CI runs them:
-#   1. aarch64 Linux: configure, build, ctest under qemu-aarch64; the plan digest
-#      (tests/cpp/plan_digest.cpp) of the aarch64 build must equal the native build's, bit for bit;
+#   1. aarch64 Linux: configure, build, ctest under qemu-aarch64; the digest
+#      (tests/cpp/plan_digest.cpp: every plan, then every envelope of the table with its
+#      halfspaces, torques, contains and margin, called from code compiled with fused
+#      multiply-adds allowed) of the aarch64 build must equal the native build's, bit for bit;
 #   2. Cortex-M7 bare metal (MinSizeRel): the firmware image (cpp/examples/firmware) runs on
 #      qemu-system-arm's MPS2-AN500; its digest of the thesis case must equal the native build's
 #      lines of that case; its footprint is printed and guarded (the table, read in place from
-#      flash, must take no heap).
+#      flash, must take no heap); the envelope image (sdfe.cpp) must print the native build's
+#      "sdfe" lines.
 #
 #   tests/cross/run.sh OUT_DIR NATIVE_BUILD_DIR
 #
@@ -51,6 +54,13 @@ grep '^thesis ' "$OUT/digest.native.txt" >"$OUT/digest.native.thesis.txt"
 grep -v '^#' "$OUT/firmware.txt" | diff -u "$OUT/digest.native.thesis.txt" - >"$OUT/firmware.diff" \
   || { head -40 "$OUT/firmware.diff"; fail "Cortex-M7 plans differ from the native build's"; }
 echo "firmware digest: $(grep -vc '^#' "$OUT/firmware.txt") lines, identical to the native build's"
+timeout 120 qemu-system-arm -M mps2-an500 -nographic -semihosting \
+  -kernel "$OUT/m7/cpp/examples/firmware/strideplan_firmware_sdfe.elf" >"$OUT/firmware_sdfe.txt" 2>&1 \
+  || { cat "$OUT/firmware_sdfe.txt"; fail "the envelope firmware failed"; }
+grep '^sdfe ' "$OUT/digest.native.txt" >"$OUT/digest.native.sdfe.txt"
+grep '^sdfe ' "$OUT/firmware_sdfe.txt" | diff -u "$OUT/digest.native.sdfe.txt" - >"$OUT/firmware_sdfe.diff" \
+  || { head -40 "$OUT/firmware_sdfe.diff"; fail "Cortex-M7 envelopes differ from the native build's"; }
+echo "firmware envelope digest: $(grep -c '^sdfe ' "$OUT/firmware_sdfe.txt") lines, identical to the native build's"
 GUARDS=(--guard table_heap=0)
 [ -n "${STRIDEPLAN_FW_PLANNER_FLASH_MAX:-}" ] && GUARDS+=(--guard "planner_flash=$STRIDEPLAN_FW_PLANNER_FLASH_MAX")
 [ -n "${STRIDEPLAN_FW_PLANNER_RAM_MAX:-}" ] && GUARDS+=(--guard "planner_ram=$STRIDEPLAN_FW_PLANNER_RAM_MAX")

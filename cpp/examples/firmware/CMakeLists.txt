@@ -61,3 +61,23 @@ strideplan_target_warnings(strideplan_firmware)
 add_test(NAME strideplan.firmware COMMAND strideplan_firmware)
 set_tests_properties(strideplan.firmware PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION
                                                     "# footprint")
+
+# The envelope checks (sdfe.cpp): the same table, every envelope of the digest's
+# write_envelopes, compiled with a controller's floating-point flags (contraction into the
+# FPv5's fused multiply-add allowed) and compared by tests/cross/run.sh with the x86-64 digest's
+# "sdfe" lines. Its own image, so the planner image's footprint stays a planning controller's.
+add_executable(strideplan_firmware_sdfe sdfe.cpp startup.cpp)
+target_include_directories(strideplan_firmware_sdfe PRIVATE ${CMAKE_CURRENT_BINARY_DIR}
+                                                            ${PROJECT_SOURCE_DIR}/tests/cpp)
+target_link_libraries(strideplan_firmware_sdfe PRIVATE strideplan::strideplan)
+set_source_files_properties(sdfe.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
+strideplan_embed_table(strideplan_firmware_sdfe ${_fw_table} kTable)
+target_link_options(strideplan_firmware_sdfe PRIVATE -nostartfiles
+                    -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+set_target_properties(
+  strideplan_firmware_sdfe PROPERTIES SUFFIX ".elf" LINK_DEPENDS
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+strideplan_target_warnings(strideplan_firmware_sdfe)
+add_test(NAME strideplan.firmware_sdfe COMMAND strideplan_firmware_sdfe)
+set_tests_properties(strideplan.firmware_sdfe PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION
+                                                         "^sdfe thesis x ")
