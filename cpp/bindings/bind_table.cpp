@@ -186,7 +186,10 @@ void bind_table(py::module_& m) {
 
   m.def(
       "load_table",
-      [](const std::string& path) {
+      // A str, bytes or os.PathLike, encoded by os.fsencode as the file system spells it (a
+      // name that is not UTF-8 comes back to its own bytes; a NUL byte is kept, to be refused).
+      [](const py::object& name) {
+        const std::string path = py::bytes(py::module_::import("os").attr("fsencode")(name));
         auto t = std::make_shared<EnvelopeTable>();
         // A name with a NUL names no file: c_str() would open the file its prefix names.
         if (path.find('\0') != std::string::npos) return std::make_pair(Status::ErrorFileIO, t);
@@ -198,8 +201,8 @@ void bind_table(py::module_& m) {
         return std::make_pair(st, t);
       },
       "path"_a,
-      "Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files; a path with a "
-      "NUL byte is ErrorFileIO.");
+      "Load a .sptable file (a str, bytes or os.PathLike path): (Status, EnvelopeTable). Never "
+      "raises on bad files; a path with a NUL byte is ErrorFileIO.");
   m.def(
       "load_table_from_memory",
       [](const py::bytes& data) {

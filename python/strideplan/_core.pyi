@@ -800,9 +800,9 @@ def halfspaces(envelope: Envelope) -> tuple[Status, numpy.typing.NDArray[numpy.f
     """
     (Status, A (8, 2), b (8,)): the SDFE of one state as A F <= b, one row per ConstraintRow (thesis 5.2.2), the load row b = +inf without a load limit; an unreachable state gives A = 0, b = -1.
     """
-def load_table(path: str) -> tuple[Status, EnvelopeTable]:
+def load_table(path: typing.Any) -> tuple[Status, EnvelopeTable]:
     """
-    Load a .sptable file: (Status, EnvelopeTable). Never raises on bad files; a path with a NUL byte is ErrorFileIO.
+    Load a .sptable file (a str, bytes or os.PathLike path): (Status, EnvelopeTable). Never raises on bad files; a path with a NUL byte is ErrorFileIO.
     """
 def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """

@@ -153,6 +153,25 @@ def test_a_path_with_a_nul_byte_names_no_file(tmp_path: Path) -> None:
     assert main(["plan", "--table", named]) == 2
 
 
+def test_a_name_that_is_not_utf8_loads_as_the_file_system_spells_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A file name that is not valid UTF-8 reaches Python as surrogate escapes (os.fsdecode);
+    the binding encodes it back to the file's own bytes (it was a TypeError traceback)."""
+    raw = os.fsencode(tmp_path) + b"/g\xff.sptable"
+    Path(os.fsdecode(raw)).write_bytes(sp.shipped_table("front").read_bytes())
+    for name in (os.fsdecode(raw), raw, Path(os.fsdecode(raw))):
+        status, table = _core.load_table(name)
+        assert status == _core.Status.Ok
+        assert table.loaded
+    assert sp.load_table(os.fsdecode(raw)).to_bytes() == sp.shipped_table("front").read_bytes()
+    assert sp.Planner(os.fsdecode(raw)).table.leg_json_bytes == sp.load_table(raw).leg_json
+    header = tmp_path / "table.h"
+    assert main(["export-c", os.fsdecode(raw), "-o", str(header)]) == 0
+    assert "g\\xff.sptable" in header.read_text(encoding="ascii")
+    capsys.readouterr()
+
+
 def test_a_missing_or_unreadable_file_says_why(tmp_path: Path) -> None:
     with pytest.raises(errors.TableFileError, match="No such file"):
         sp.load_table(tmp_path / "missing.sptable")
