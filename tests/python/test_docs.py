@@ -13,7 +13,8 @@ ROOT = Path(__file__).resolve().parents[2]
 DESIGN = ROOT / "docs" / "design.md"
 PACKAGE = ROOT / "python" / "strideplan"
 API = ROOT / "docs" / "api"
-AUTOMODULE = re.compile(r"^\.\. automodule:: (\S+)\n((?:   :.*\n)*)", re.MULTILINE)
+# A directive and its options (an option's value may go on over lines indented under it).
+AUTOMODULE = re.compile(r"^\.\. automodule:: (\S+)\n((?:   :.*\n(?: {4,}\S.*\n)*)*)", re.MULTILINE)
 
 
 def _public_modules() -> dict[str, Path]:
@@ -70,7 +71,7 @@ def test_api_member_lists_name_defined_names() -> None:
     modules = _public_modules()
     listed = 0
     for module, options in _directives().items():
-        m = re.search(r"^   :members: (.+)$", options, re.MULTILINE)
+        m = re.search(r"^   :members: (.+(?:\n {4,}\S.*)*)$", options, re.MULTILINE)
         if m is None:
             continue
         names = {n.strip() for n in m.group(1).split(",")}
