@@ -20,7 +20,14 @@ from typing import Any, TypeVar, final
 
 from .errors import InvalidArgumentError
 
-__all__ = ["Progress", "ProgressArg", "ProgressCallback", "check_progress", "track"]
+__all__ = [
+    "Progress",
+    "ProgressArg",
+    "ProgressCallback",
+    "check_progress",
+    "set_interrupt_seen",
+    "track",
+]
 
 #: A callable ``progress(done, total)``: called after each step.
 ProgressCallback = Callable[[int, int], object]
@@ -28,6 +35,19 @@ ProgressCallback = Callable[[int, int], object]
 ProgressArg = bool | None | ProgressCallback
 
 T = TypeVar("T")
+
+# A Ctrl-C the command line has seen (strideplan.cli sets it while its verb runs). An interrupt
+# that lands in an import comes out as an ImportError, which the importing code may catch as a
+# missing optional module: the interrupt is then lost and the verb would run to its end. Every
+# step of a long call raises it again instead.
+_interrupt_seen = False
+
+
+def set_interrupt_seen(seen: bool) -> None:
+    """Mark a Ctrl-C as seen (``True``: every :meth:`Progress.step` raises ``KeyboardInterrupt``
+    until it is cleared with ``False``). Used by the command line's Ctrl-C handler."""
+    global _interrupt_seen  # noqa: PLW0603 - one flag per process, as the signal handler is
+    _interrupt_seen = seen
 
 
 def check_progress(progress: object) -> ProgressArg:
@@ -77,7 +97,14 @@ class Progress:
                 self._bar = tqdm(total=self.total, desc=desc, unit=unit, leave=False)
 
     def step(self, n: int = 1, note: str = "") -> None:
-        """Record ``n`` more steps done; ``note`` (e.g. ``"v = 5 m/s"``) is shown with them."""
+        """Record ``n`` more steps done; ``note`` (e.g. ``"v = 5 m/s"``) is shown with them.
+
+        Raises:
+            KeyboardInterrupt: a Ctrl-C the command line saw was lost on its way (see
+                :func:`set_interrupt_seen`).
+        """
+        if _interrupt_seen:
+            raise KeyboardInterrupt
         self.done += n
         if self._bar is not None:
             self._bar.update(n)

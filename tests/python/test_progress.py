@@ -4,6 +4,7 @@ writes nothing, and anything else is refused."""
 
 from __future__ import annotations
 
+import signal
 import sys
 from importlib.util import find_spec
 
@@ -86,3 +87,33 @@ def test_a_study_reports_its_designs() -> None:
         progress=lambda d, n: calls.append((d, n)),
     )
     assert calls == [(1, 2), (2, 2)]
+
+
+def test_a_ctrl_c_an_import_swallowed_is_raised_at_the_next_step() -> None:
+    """The command line's Ctrl-C handler as a verb's import meets it: the interrupt comes out of
+    an extension module's import as an ImportError, which the importing code catches as a
+    missing optional module. The verb's next step raises it again (it ran to its end before)."""
+    from strideplan.cli import _CtrlC
+
+    # Python's handler, as in a terminal (a background job inherits SIGINT ignored).
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with _CtrlC() as ctrl_c:
+            try:
+                try:
+                    signal.raise_signal(signal.SIGINT)
+                except KeyboardInterrupt as exc:
+                    raise ImportError("interrupted while loading") from exc
+            except ImportError:
+                pass  # an optional module's fallback
+            assert ctrl_c.seen
+            with Progress(False, 3, "work") as bar:
+                with pytest.raises(KeyboardInterrupt):
+                    bar.step()
+                assert bar.done == 0
+        with Progress(False, 2, "work") as bar:  # after the verb: steps count again
+            bar.step()
+            bar.step()
+        assert bar.done == 2
+    finally:
+        signal.signal(signal.SIGINT, before)

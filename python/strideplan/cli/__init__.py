@@ -32,6 +32,7 @@ from typing import Any, cast, final
 
 from .. import __version__, commands
 from ..errors import StrideplanError
+from ..progress import set_interrupt_seen
 from . import (
     compare,
     envelope,
@@ -173,8 +174,10 @@ class _CtrlC:
     Python drops an interrupt that lands in a finalizer (``__del__``, a weakref or GC callback:
     "Exception ignored in ..."): the unraisable hook sends it again, to the main thread, once the
     finalizer is done. An interrupt that lands in the import of an extension module comes out as
-    an ``ImportError``; :attr:`seen` tells :func:`main` it was Ctrl-C. Installed only in the main
-    thread, over Python's default handler (an ignored SIGINT stays ignored); restored on exit.
+    an ``ImportError``; :attr:`seen` tells :func:`main` it was Ctrl-C, and where the importing
+    code caught that error (an optional module's fallback) the next step of the long call raises
+    it again (:func:`strideplan.progress.set_interrupt_seen`). Installed only in the main thread,
+    over Python's default handler (an ignored SIGINT stays ignored); restored on exit.
     """
 
     def __init__(self) -> None:
@@ -196,9 +199,11 @@ class _CtrlC:
         if self._installed:
             signal.signal(signal.SIGINT, signal.default_int_handler)
             sys.unraisablehook = self._hook
+            set_interrupt_seen(False)
 
     def _on_sigint(self, _signum: int, _frame: object) -> None:
         self.seen = True
+        set_interrupt_seen(True)  # raised again at the next step if an import swallows it
         raise KeyboardInterrupt
 
     def _unraisable(self, unraisable: Any) -> None:
