@@ -13,6 +13,7 @@ from pathlib import Path
 
 import strideplan as sp
 from strideplan.__main__ import main
+from strideplan.outputs import atomic_write
 
 HERE = Path(__file__).resolve().parent
 HEIGHTS = "0.35,0.375,0.40,0.425,0.45,0.475,0.50"
@@ -45,7 +46,7 @@ def build() -> dict[str, object]:
     manifest: dict[str, object] = {"format_version": 1, "tables": {}}
     for name, args in TABLES.items():
         path = HERE / name
-        if main([*args, "-o", str(path), "--no-progress"]) != 0:
+        if main([*args, "-o", str(path), "--force", "--no-progress"]) != 0:
             raise SystemExit(f"tabulating {name} failed")
         t = sp.load_table(path)
         manifest["tables"][name] = {  # type: ignore[index]
@@ -66,7 +67,8 @@ def build() -> dict[str, object]:
             "bytes": path.stat().st_size,
             "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
         }
-    (HERE / "MANIFEST.json").write_text(json.dumps(manifest, indent=2) + "\n")
+    text = (json.dumps(manifest, indent=2) + "\n").encode()
+    atomic_write(HERE / "MANIFEST.json", lambda fh: fh.write(text))
     return manifest
 
 

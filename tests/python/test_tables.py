@@ -10,7 +10,7 @@ the package's ``Table`` and ``Envelope`` answer with.
 from __future__ import annotations
 
 import hashlib
-import json
+import importlib.util
 import re
 import struct
 import zlib
@@ -24,7 +24,6 @@ from reference import table as ref
 
 import strideplan as sp
 from strideplan import errors
-from strideplan.__main__ import main
 from strideplan.envelope import CONSTRAINTS, sdfe_contains, sdfe_margins, sdfe_torques
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -304,12 +303,24 @@ def test_tabulate_refuses_a_height_row_with_no_reachable_cell():
     assert f"reaches x in [{a:.4f}, {b:.4f}] m" in str(info.value)
 
 
-@pytest.mark.parametrize("name", ["front_leg.sptable", "rear_leg.sptable"])
-def test_shipped_tables_regenerate_to_the_same_bytes(name, tmp_path):
-    manifest = json.loads((TABLES / "MANIFEST.json").read_text())
-    entry = manifest["tables"][name]
-    shipped = (TABLES / name).read_bytes()
-    assert hashlib.sha256(shipped).hexdigest() == entry["sha256"]
-    out = tmp_path / name
-    assert main([*entry["args"], "-o", str(out), "--no-progress"]) == 0
-    assert out.read_bytes() == shipped
+def test_make_tables_regenerates_the_shipped_tables_and_manifest_byte_for_byte(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``python tables/make_tables.py`` (run here into a scratch folder) writes the shipped
+    tables and MANIFEST.json again, to the byte, over the files it wrote before."""
+    spec = importlib.util.spec_from_file_location("make_tables", TABLES / "make_tables.py")
+    assert spec is not None
+    assert spec.loader is not None
+    make_tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_tables)
+    monkeypatch.setattr(make_tables, "HERE", tmp_path)
+    for _ in range(2):  # the second run replaces the first run's files
+        manifest = make_tables.build()
+    names = ["front_leg.sptable", "rear_leg.sptable"]
+    assert sorted(manifest["tables"]) == names
+    for name in names:
+        shipped = (TABLES / name).read_bytes()
+        assert hashlib.sha256(shipped).hexdigest() == manifest["tables"][name]["sha256"]
+        assert (tmp_path / name).read_bytes() == shipped
+    assert (tmp_path / "MANIFEST.json").read_bytes() == (TABLES / "MANIFEST.json").read_bytes()
+    capsys.readouterr()
