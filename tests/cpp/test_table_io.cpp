@@ -336,7 +336,8 @@ namespace {
 void write_file(const std::string& path, const std::vector<std::uint8_t>& b) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   REQUIRE(f != nullptr);
-  REQUIRE(std::fwrite(b.data(), 1, b.size(), f) == b.size());
+  // An empty vector's data() may be null, which fwrite must not be given.
+  if (!b.empty()) REQUIRE(std::fwrite(b.data(), 1, b.size(), f) == b.size());
   std::fclose(f);
 }
 // Peak resident memory of this process [KiB] (Linux's unit of ru_maxrss).
