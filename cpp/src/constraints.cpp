@@ -103,7 +103,7 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
 }
 
 Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity,
-                            const PlannerSettings& st, ConstraintRows& out) const noexcept {
+                            const PlannerSettings& settings, ConstraintRows& out) const noexcept {
   mark_empty(out);
   const TableView& t = table_;
   if (!t.loaded()) return Status::ErrorNoTable;
@@ -121,16 +121,16 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       velocity > t.v_max() || !std::isfinite(t.dx() / velocity)) {
     return Status::ErrorVelocityOutOfRange;
   }
-  if (!supply_usable(st)) return Status::ErrorTableNoJointRates;
-  if (!st.limits_ok_) return Status::ErrorInvalidArgument;
+  if (!supply_usable(settings)) return Status::ErrorTableNoJointRates;
+  if (!settings.limits_ok_) return Status::ErrorInvalidArgument;
 
   // The planner's maps and torque intervals (detail/stride_map.hpp), one position at a time
   // where the kernels take four: the rows hold the numbers plan() tests, bit for bit.
   using detail::TableRows;
   const Scalar v2 = velocity * velocity;
-  const Scalar ts = st.limits_.ts_max;
-  const Scalar tk = st.limits_.tk_max;
-  const Scalar load = st.load_max_;
+  const Scalar ts = settings.limits_.ts_max;
+  const Scalar tk = settings.limits_.tk_max;
+  const Scalar load = settings.load_max_;
   const Scalar mu = t.mu();
   const int r = hb.row;
   const bool on_row = hb.w == 0.0;
@@ -139,8 +139,8 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
   const std::size_t rs = TableRows::stride(t);
   const Scalar* const lo = TableRows::array(t, r, 0);
   const Scalar* const hi = on_row ? lo : TableRows::array(t, r + 1, 0);
-  const detail::DriveBounds drive_s = detail::drive_bounds(st.drive_[0]);
-  const detail::DriveBounds drive_k = detail::drive_bounds(st.drive_[1]);
+  const detail::DriveBounds drive_s = detail::drive_bounds(settings.drive_[0]);
+  const detail::DriveBounds drive_k = detail::drive_bounds(settings.drive_[1]);
   Scalar* const A = out.A.data();
   Scalar* const b = out.b.data();
   for (int j = 0; j < n_samples; ++j) {
@@ -159,7 +159,7 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
     };
     const StateMap s = on_row ? detail::stride_map_on_row(at_lo, v2)
                               : detail::stride_map_between(at_lo, at_hi, wa, wb, v2);
-    if (st.supply_on_) {
+    if (settings.supply_on_) {
       const Scalar gs = on_row ? at_lo(detail::kRowRateS)
                                : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateS);
       const Scalar gk = on_row ? at_lo(detail::kRowRateK)

@@ -179,7 +179,8 @@ struct TableAccess {
                                 {lay.mu, kTableMinFriction, kTableMaxFriction},
                                 {lay.gravity, 0.0, kTableMaxGravity}};
     for (const auto& r : ranges) {
-      if (!(r[0] >= r[1] && r[0] <= r[2])) return Status::ErrorTableShape;
+      const bool inside = r[0] >= r[1] && r[0] <= r[2];  // false for NaN
+      if (!inside) return Status::ErrorTableShape;
     }
     if (!arrays_in_range) return Status::ErrorTableShape;
     for (std::uint64_t k = 0; k < cells; ++k) {
@@ -445,7 +446,7 @@ class TableFile {
 
   // Read up to `n` bytes to `dst`; `got` the bytes read (fewer than n at the end of the file).
   // False on a read error.
-  [[nodiscard]] bool read(std::uint8_t* dst, std::size_t n, std::size_t& got) noexcept {
+  [[nodiscard]] bool read(std::uint8_t* dst, std::size_t n, std::size_t& got) const noexcept {
     got = 0;
 #if STRIDEPLAN_POSIX_FILES
     while (got < n) {
