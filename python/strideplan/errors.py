@@ -36,6 +36,7 @@ __all__ = [
     "SchedulerLostError",
     "SchedulerUnreachableError",
     "ShapeError",
+    "SimInputError",
     "SizeLimitError",
     "StrideplanError",
     "SupplyCurrentError",
@@ -155,6 +156,11 @@ class ProfileError(StrideplanError, ValueError):
 
 class HopperError(StrideplanError, ValueError):
     """A hopper parameter is invalid, or a disturbed hop fails (the body falls, no apex)."""
+
+
+class SimInputError(StrideplanError, ValueError):
+    """A parameter of the closed-loop simulation (:mod:`strideplan.sim`: its robot, controller or
+    force MPC) is invalid: not finite, out of its range, or of the wrong type."""
 
 
 class MissingExtraError(StrideplanError, ImportError):
