@@ -46,6 +46,7 @@ These are compared with the demanded body forces and the friction cone ``|F_gx| 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -68,7 +69,9 @@ __all__ = [
     "MujocoLeg",
     "MujocoValidation",
     "build_model",
+    "coupling_rows",
     "leg_mjcf",
+    "link_bodies",
     "validate_in_mujoco",
 ]
 
@@ -78,8 +81,13 @@ FloatArray = NDArray[np.float64]
 CARRIER_MASS = 1e9
 
 
-def _coupling_rows(leg: Leg) -> list[tuple[int, float]]:
-    """For each chain joint ``i``: the actuated coordinate ``m`` and factor ``c`` of ``q_i = c u_m``."""
+def coupling_rows(leg: Leg) -> list[tuple[int, float]]:
+    """For each chain joint ``i``: the actuated coordinate ``m`` and factor ``c`` of ``q_i = c u_m``.
+
+    Raises:
+        NotImplementedError: a coupling MuJoCo joint equalities cannot express (actuators not on
+            the first two joints, or a row with more than one term).
+    """
     c = leg.C
     if not np.allclose(c[:2], np.eye(2), rtol=0, atol=0):
         raise NotImplementedError(
@@ -95,6 +103,56 @@ def _coupling_rows(leg: Leg) -> list[tuple[int, float]]:
             )
         rows.append((int(nz[0]), float(c[i, nz[0]])))
     return rows
+
+
+def link_bodies(
+    leg: Leg,
+    indent: str,
+    *,
+    prefix: str = "",
+    origin: str = "0 0 0",
+    limited: bool = False,
+    foot: Sequence[str] = (),
+) -> list[str]:
+    """MJCF lines of ``leg``'s links as nested bodies, to be placed in the body that carries the
+    shoulder, the first joint at ``origin`` (that body's coordinates, MJCF ``pos`` text).
+
+    One body per link (name ``prefix + link name``), a ``hinge`` about ``z`` at its proximal
+    joint (``prefix + "q" + index``), the link along the body's local ``+x``: mass, inertia
+    ``izz`` about the COM (also on ``x`` and ``y``, which a planar motion never uses) and COM at
+    ``com`` from the Leg, masses and inertias at least 1e-9; ``armature`` = the Leg's drive
+    inertia on the actuated joints (the first two), with ``limited`` their joint limits as
+    MuJoCo ranges; a visual capsule per link. The last body holds the site ``prefix + "foot"``
+    at the foot point and the lines ``foot`` (each indented here).
+    """
+    lines = []
+    for i, lk in enumerate(leg.links):
+        pos = origin if i == 0 else f"{leg.links[i - 1].length!r} 0 0"
+        extra = ""
+        if i < 2:
+            extra = f' armature="{leg.drive_inertia[i]!r}"'
+            if limited:
+                lo, hi = leg.joint_limits[i]
+                extra += f' limited="true" range="{lo!r} {hi!r}"'
+        inertia = max(lk.inertia, 1e-9)
+        lines += [
+            f'{indent}<body name="{prefix}{lk.name}" pos="{pos}">',
+            f'{indent}  <joint name="{prefix}q{i}" type="hinge" axis="0 0 1"{extra}/>',
+            (
+                f'{indent}  <inertial pos="{lk.com!r} 0 0" mass="{max(lk.mass, 1e-9)!r}" '
+                f'diaginertia="{inertia!r} {inertia!r} {inertia!r}"/>'
+            ),
+            f'{indent}  <geom type="capsule" fromto="0 0 0 {lk.length!r} 0 0" size="0.01"/>',
+        ]
+        indent += "  "
+    lines.append(
+        f'{indent}<site name="{prefix}foot" pos="{leg.links[-1].length!r} 0 0" size="0.01"/>'
+    )
+    lines += [f"{indent}{line}" for line in foot]
+    for _ in leg.links:
+        indent = indent[:-2]
+        lines.append(f"{indent}</body>")
+    return lines
 
 
 def _actuator_lines(supply: Supply | None) -> list[str]:
@@ -129,7 +187,7 @@ def leg_mjcf(
     for lk in leg.links:
         if lk.joint != "revolute":
             raise NotImplementedError(f"link {lk.name!r}: only revolute links are modelled")
-    rows = _coupling_rows(leg)
+    rows = coupling_rows(leg)
     tc = 4.0 * timestep
     lines = [
         f'<mujoco model="strideplan_{leg.name}">',
@@ -150,27 +208,7 @@ def leg_mjcf(
         '      <joint name="carrier_x" type="slide" axis="1 0 0"/>',
         f'      <inertial pos="0 0 0" mass="{CARRIER_MASS!r}" diaginertia="1 1 1"/>',
     ]
-    indent = "      "
-    for i, lk in enumerate(leg.links):
-        pos = "0 0 0" if i == 0 else f"{leg.links[i - 1].length!r} 0 0"
-        arm = ""
-        if i < 2:
-            arm = f' armature="{leg.drive_inertia[i]!r}"'
-        inertia = max(lk.inertia, 1e-9)
-        lines += [
-            f'{indent}<body name="{lk.name}" pos="{pos}">',
-            f'{indent}  <joint name="q{i}" type="hinge" axis="0 0 1"{arm}/>',
-            (
-                f'{indent}  <inertial pos="{lk.com!r} 0 0" mass="{max(lk.mass, 1e-9)!r}" '
-                f'diaginertia="{inertia!r} {inertia!r} {inertia!r}"/>'
-            ),
-            f'{indent}  <geom type="capsule" fromto="0 0 0 {lk.length!r} 0 0" size="0.01"/>',
-        ]
-        indent += "  "
-    lines.append(f'{indent}<site name="foot" pos="{leg.links[-1].length!r} 0 0" size="0.01"/>')
-    for _ in leg.links:
-        indent = indent[:-2]
-        lines.append(f"{indent}</body>")
+    lines += link_bodies(leg, "      ")
     lines += [
         "    </body>",
         "  </worldbody>",
