@@ -422,9 +422,16 @@ class _LegIndex(NamedTuple):
     dof: int  # the shoulder's dof (the knee's follows)
     dofs: NDArray[np.intp]  # every chain joint's dof
     coupling: FloatArray  # C (n, 2)
+    select: FloatArray  # (nv, 2): d qvel / d u_dot, the coupling placed at the leg's dofs
     shoulder_body: int  # the first link's body (its origin is the shoulder)
     foot_site: int
     foot_geom: int
+
+
+def _select(nv: int, dofs: list[int], coupling: FloatArray) -> FloatArray:
+    out = np.zeros((nv, 2))
+    out[dofs] = coupling
+    return out
 
 
 class Robot:
@@ -460,6 +467,7 @@ class Robot:
                 dof=int(joints[0].dofadr[0]),
                 dofs=np.array([int(j.dofadr[0]) for j in joints], dtype=np.intp),
                 coupling=leg.C,
+                select=_select(m.nv, [int(j.dofadr[0]) for j in joints], leg.C),
                 shoulder_body=int(m.body(f"{name}_{leg.links[0].name}").id),
                 foot_site=int(m.site(f"{name}_foot").id),
                 foot_geom=int(m.geom(f"{name}_foot").id),
@@ -469,7 +477,8 @@ class Robot:
         self._idx = idx
         self._jacp = {name: np.zeros((3, m.nv)) for name in LEGS}
         self._jac_ok = dict.fromkeys(LEGS, False)
-        self._contacts: dict[str, FloatArray | None] | None = None
+        self._contacts: dict[str, tuple[float, float] | None] | None = None
+        self._foot_of = {ix.foot_geom: name for name, ix in idx.items()}
         self._f6 = np.zeros(6)
         self.reset()
 
@@ -636,28 +645,29 @@ class Robot:
     def foot_jacobian(self, leg: str) -> FloatArray:
         """``d(foot - shoulder) / d u`` (2, 2) in the world at the present state: the leg's
         Jacobian (the rear's coupling included) turned by the trunk's pitch."""
-        ix = self._leg(leg)
-        jac = self._jac(leg)
-        return np.asarray(jac[:2, ix.dofs] @ ix.coupling)
+        return np.asarray(self._jac(leg)[:2] @ self._idx[leg].select)
 
-    def _contact_forces(self) -> dict[str, FloatArray | None]:
+    def _contact_forces(self) -> dict[str, tuple[float, float] | None]:
         if self._contacts is None:
             mj, d = self._mj, self.data
-            out: dict[str, FloatArray | None] = dict.fromkeys(LEGS)
+            out: dict[str, tuple[float, float] | None] = dict.fromkeys(LEGS)
             if d.ncon:
-                geoms = d.contact.geom
-                frames = d.contact.frame
-                for name in LEGS:
-                    g = self._idx[name].foot_geom
-                    for i in np.flatnonzero((geoms == g).any(axis=1)):
-                        mj.mj_contactForce(self.model, d, int(i), self._f6)
-                        # The contact force acts on geom2 (the frame's normal points from geom1
-                        # to geom2); the foot may be either.
-                        f = frames[i].reshape(3, 3).T @ self._f6[:3]
-                        if geoms[i, 0] == g:
-                            f = -f
-                        prev = out[name]
-                        out[name] = f[:2] if prev is None else prev + f[:2]
+                frames = None
+                for i, (g1, g2) in enumerate(d.contact.geom.tolist()):
+                    name = self._foot_of.get(g2) or self._foot_of.get(g1)
+                    if name is None:
+                        continue
+                    if frames is None:
+                        frames = d.contact.frame
+                    mj.mj_contactForce(self.model, d, i, self._f6)
+                    fn, f1, f2 = self._f6[:3].tolist()
+                    fr = frames[i].tolist()  # rows: the normal, two tangents
+                    # The force acts on geom2 (the normal points from geom1 to geom2).
+                    sign = 1.0 if self._foot_of.get(g2) == name else -1.0
+                    fx = sign * (fn * fr[0] + f1 * fr[3] + f2 * fr[6])
+                    fy = sign * (fn * fr[1] + f1 * fr[4] + f2 * fr[7])
+                    prev = out[name]
+                    out[name] = (fx, fy) if prev is None else (prev[0] + fx, prev[1] + fy)
             self._contacts = out
         return self._contacts
 
@@ -670,4 +680,4 @@ class Robot:
         """The ground's force on ``leg``'s foot (2,) (world) [N]; zero without contact."""
         self._leg(leg)
         f = self._contact_forces()[leg]
-        return np.zeros(2) if f is None else f.copy()
+        return np.zeros(2) if f is None else np.array(f)
