@@ -265,6 +265,7 @@ def _stand(r: Robot, seconds: float) -> None:
 def test_standing_robot_contact_forces_carry_its_weight():
     r = Robot(SPEC)
     r.reset()
+    start = {n: r.foot(n) for n in LEGS}
     _stand(r, 2.0)
     assert r.time == pytest.approx(2.0, abs=1e-12)
     b = r.body()
@@ -279,6 +280,7 @@ def test_standing_robot_contact_forces_carry_its_weight():
         assert f[1] > 0.3 * weight
         assert abs(f[0]) <= SPEC.friction * f[1]
         assert abs(r.foot(n)[1]) < 1e-3  # sub-millimetre penetration
+        assert abs(r.foot(n)[0] - start[n][0]) < 1e-3  # no creep (noslip)
         np.testing.assert_allclose(r.foot_velocity(n), 0.0, atol=1e-3)
 
 

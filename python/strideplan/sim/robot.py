@@ -28,11 +28,12 @@ and a positive torque turns the distal link counter-clockwise.
 * contacts: the feet collide with the ground only (no link, trunk or foot-foot collisions:
   ``contype``/``conaffinity``), ``condim`` 3 with the elliptic friction cone (in the plane the
   tangential force is along ``x`` alone, so the cone is ``|F_x| <= mu F_y``, the planner's),
-  ``mu`` = :attr:`RobotSpec.friction` (0.9). Soft contacts: ``solref = (5 ms, 1)`` (a critically
-  damped contact of time constant ten 0.5 ms steps; MuJoCo needs at least two) and ``solimp =
-  (0.9, 0.95, 1 mm)``: standing, each foot sinks 0.3-0.5 mm under the robot's weight. Soft
-  friction lets a loaded foot creep (the two feet of a standing robot push apart with ~15 N and
-  slid 8 mm in 1.5 s); ten ``noslip`` iterations after each solve remove that creep (0.02 mm).
+  ``mu`` = :attr:`RobotSpec.friction` (0.9). Soft contacts: ``solref = (2 ms, 1)`` (a critically
+  damped contact whose time constant is four 0.5 ms steps; MuJoCo needs at least two) and
+  ``solimp = (0.9, 0.95, 1 mm)``: standing, each foot sinks 0.06-0.1 mm under the robot's weight;
+  dropped 10 cm at 1 m/s onto stiffly held legs, the feet sink at most 1 mm (about 570 N). Soft
+  friction lets a loaded foot creep (a standing robot's feet push apart with ~15 N and slid 5 to
+  9 mm in 3 s); ten ``noslip`` iterations after each solve hold them (0.3 mm in 3 s).
 * actuators: four ``motor`` actuators, gear 1, on ``front_q0``, ``front_q1``, ``rear_q0``,
   ``rear_q1`` (front shoulder, front knee, rear shoulder, rear knee); no ``ctrlrange``: the drive
   limits are the job of :class:`strideplan.sim.motors.MotorBank`, MuJoCo applies what it is given.
@@ -103,7 +104,7 @@ _REAR_LEG_BUDGET = 3.75
 _SHARED_BUDGET = (1.25 + 5.25 + 3.50 + 10.50) / 2.0
 _HIP_SPACING = 0.60
 _MAX_MASS = 1e3  # kg: a trunk heavier than a tonne is a unit mistake
-_CONTACT_SOLREF = (5e-3, 1.0)
+_CONTACT_SOLREF = (2e-3, 1.0)
 _CONTACT_SOLIMP = (0.9, 0.95, 1e-3, 0.5, 2.0)
 
 
