@@ -60,15 +60,15 @@ FloatArray = NDArray[np.float64]
 #: OSQP's settings of every solve. The problem is scaled by hand (forces in units of the robot's
 #: weight, halfspace rows of unit normal, states in m, rad, m/s, rad/s: every variable and row of
 #: order one), so OSQP's own scaling is off: it would be computed once, at set-up, from entries
-#: that change at every solve. Tolerances 1e-5 on that scale (2 mN of force), checked every 5
+#: that change at every solve. Tolerances 1e-6 on that scale (0.2 mN of force), checked every 5
 #: iterations, then polishing (an active-set step after ADMM, which makes the active rows hold to
-#: rounding). rho adapts every 25 iterations, counted, never timed (OSQP can adapt it by wall
+#: rounding; at 1e-5 it missed the active set of about one random instance in ten). rho adapts every 25 iterations, counted, never timed (OSQP can adapt it by wall
 #: time), and there is no time limit: the iterates depend on the calls alone, never on the
 #: machine's speed. 4000 iterations (OSQP's default) bound a solve that does not converge; it is
 #: then reported, not raised.
 OSQP_SETTINGS: dict[str, Any] = {
-    "eps_abs": 1e-5,
-    "eps_rel": 1e-5,
+    "eps_abs": 1e-6,
+    "eps_rel": 1e-6,
     "eps_prim_inf": 1e-6,
     "eps_dual_inf": 1e-6,
     "max_iter": 4000,
