@@ -4,9 +4,11 @@ Checked against: the rigid body's continuous equations discretised here by the m
 of the augmented system (scipy.linalg.expm: exact zero-order hold, not the module's closed-form
 ``dt^2 / 2`` terms) for the predicted states; the QP rebuilt here densely over the forces alone
 (states eliminated through that model) and solved in closed form (numpy.linalg) where no row is
-active, by SciPy's SLSQP where rows are; the nominal forces of the cost from their own KKT system;
-the statics of a standing body (forces sum to ``m g``, no moment); every returned force against
-the rows it was given. Determinism: one call sequence gives the same bits on two instances.
+active, by SciPy's SLSQP where rows are, and certified optimal by its KKT system on the rows the
+solution holds with equality; the nominal forces of the cost from their own KKT system; the
+static balance of a standing body (forces sum to ``m g``, no moment); every returned force
+against the rows it was given. Determinism: one call sequence gives the same bits on two
+instances.
 """
 
 from __future__ import annotations
