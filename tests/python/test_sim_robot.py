@@ -328,16 +328,32 @@ def test_free_flight_is_free_fall():
         assert b.pitch == pytest.approx(0.0, abs=1e-12)
 
 
-def test_simulation_is_deterministic():
+def test_simulation_is_deterministic_and_contact_forces_are_the_present_states():
+    """Equal runs give equal states bit for bit, whether or not the controller asks for the
+    contact forces (computed on demand); those are mj_forward's of the present state."""
     runs = []
-    for _ in range(2):
+    for ask in (True, False, True):
         r = Robot(SPEC)
-        r.reset(height=0.44, vx=0.5)
+        r.reset(height=0.44, vx=0.2)
+        hold = {n: r.joints(n) for n in LEGS}
         rng = np.random.default_rng(5)
-        for _ in range(200):
-            r.step(rng.normal(0.0, 5.0, 4))
+        for _ in range(300):  # a stiff stance with noise on the torques
+            tau = np.concatenate(
+                [400.0 * (hold[n] - r.joints(n)) - 8.0 * r.joint_rates(n) for n in LEGS]
+            )
+            r.step(tau + rng.normal(0.0, 2.0, 4))
+            if ask:
+                r.contact_force("front")
         runs.append(r.data.qpos.copy())
+        assert r.in_contact("front")
+        lazy = r.contact_force("front"), r.contact_force("rear")
+        mujoco.mj_forward(r.model, r.data)
+        r._invalidate()
+        np.testing.assert_allclose(lazy[0], r.contact_force("front"), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(lazy[1], r.contact_force("rear"), rtol=1e-9, atol=1e-9)
+        assert lazy[0][1] > 10.0
     assert np.array_equal(runs[0], runs[1])
+    assert np.array_equal(runs[0], runs[2])
 
 
 @pytest.mark.parametrize(

@@ -439,8 +439,10 @@ class Robot:
     """The compiled half robot and its state, with the accessors a controller calls every tick.
 
     Ids and addresses are found once at construction; the accessors read MuJoCo's arrays. After
-    :meth:`reset` and :meth:`step` MuJoCo's derived quantities (positions, contacts, contact
-    forces) belong to the present state.
+    :meth:`reset` and :meth:`step` MuJoCo's position and velocity stages (positions, Jacobians,
+    contacts) belong to the present state; its constraint forces are brought up to it when
+    :meth:`contact_force` first asks (``data.efc_force`` and ``qacc`` are the last step's until
+    then).
 
     Raises:
         SimInputError: as :func:`robot_mjcf`.
@@ -480,7 +482,9 @@ class Robot:
         self._jac_ok = dict.fromkeys(LEGS, False)
         self._contacts: dict[str, tuple[float, float] | None] | None = None
         self._foot_of = {ix.foot_geom: name for name, ix in idx.items()}
+        self._touching: set[str | None] | None = None
         self._f6 = np.zeros(6)
+        self._solved = False  # MuJoCo's acceleration stage belongs to the present state
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -563,6 +567,7 @@ class Robot:
             d.qvel[ix.dofs] = ix.coupling @ ud
         mj.mj_forward(self.model, d)
         self._invalidate()
+        self._solved = True
 
     def step(self, tau: ArrayLike) -> None:
         """Apply the actuator torques ``tau`` (4,) [N m] (order :data:`ACTUATORS`) for one
@@ -576,16 +581,21 @@ class Robot:
             raise SimInputError(f"tau must be four finite torques [N m], got {tau!r}")
         mj, m, d = self._mj, self.model, self.data
         d.ctrl[:] = t
-        # The present state's position and velocity stages are done (the last mj_forward).
+        # The present state's position and velocity stages are done (the last mj_step1 or
+        # mj_forward): the first step needs only its second half.
         mj.mj_step2(m, d)
         for _ in range(self._substeps - 1):
             mj.mj_step(m, d)
-        mj.mj_forward(m, d)  # derived quantities of the new state, for the accessors
+        # The new state's positions, velocities and contacts for the accessors; the contact
+        # forces (the acceleration stage) only when asked, as the next mj_step2 redoes that stage.
+        mj.mj_step1(m, d)
         self._invalidate()
+        self._solved = False
 
     def _invalidate(self) -> None:
         self._jac_ok["front"] = self._jac_ok["rear"] = False
         self._contacts = None
+        self._touching = None
 
     # -------------------------------------------------------------- accessors
     def _leg(self, leg: str) -> _LegIndex:
@@ -651,6 +661,11 @@ class Robot:
     def _contact_forces(self) -> dict[str, tuple[float, float] | None]:
         if self._contacts is None:
             mj, d = self._mj, self.data
+            if not self._solved:  # the rest of mj_forward: the constraint forces of this state
+                mj.mj_fwdActuation(self.model, d)
+                mj.mj_fwdAcceleration(self.model, d)
+                mj.mj_fwdConstraint(self.model, d)
+                self._solved = True
             out: dict[str, tuple[float, float] | None] = dict.fromkeys(LEGS)
             if d.ncon:
                 frames = None
@@ -675,7 +690,10 @@ class Robot:
     def in_contact(self, leg: str) -> bool:
         """Whether ``leg``'s foot touches the ground (MuJoCo has a contact for it)."""
         self._leg(leg)
-        return self._contact_forces()[leg] is not None
+        if self._touching is None:
+            geoms = self.data.contact.geom.tolist() if self.data.ncon else []
+            self._touching = {self._foot_of.get(g) for pair in geoms for g in pair}
+        return leg in self._touching
 
     def contact_force(self, leg: str) -> FloatArray:
         """The ground's force on ``leg``'s foot (2,) (world) [N]; zero without contact."""
