@@ -20,3 +20,8 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
                          strideplan_table)
   strideplan_target_warnings(strideplan_plan_embedded)
 endif()
+# A 1 kHz controller loop: plan() once per stride, constraints() at 100 Hz, ticks timed, the loop's
+# allocations counted.
+add_executable(strideplan_control_loop control_loop.cpp)
+target_link_libraries(strideplan_control_loop PRIVATE strideplan::strideplan)
+strideplan_target_warnings(strideplan_control_loop)

@@ -117,6 +117,18 @@ if(TARGET strideplan_plan_embedded)
                        PROPERTIES PASS_REGULAR_EXPRESSION "1000 plans identical to the file's")
 endif()
 
+# The 1 kHz controller loop on the shipped table: every stride planned feasibly, every call Ok and
+# no allocation in the loop, in one expression (ctest passes a test on any one of a list).
+if(TARGET strideplan_control_loop AND EXISTS ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
+  add_test(NAME strideplan.example_control_loop
+           COMMAND strideplan_control_loop ${PROJECT_SOURCE_DIR}/tables/front_leg.sptable)
+  string(CONCAT _control_loop_pass "plan\\(\\): 250 calls, 250 feasible.*\n"
+                "statuses: plan\\(\\) 250 ok\nstatuses: constraints\\(\\) [1-9][0-9]* ok\n"
+                ".*allocations in the loop: 0\n")
+  set_tests_properties(strideplan.example_control_loop PROPERTIES PASS_REGULAR_EXPRESSION
+                                                                  "${_control_loop_pass}")
+endif()
+
 # Every bit of the planner's results on the benchmark demands (plan_digest.hpp): CI diffs this
 # program's output on x86-64 with the aarch64 build's under qemu and with the firmware's
 # (tests/cross/run.sh).
