@@ -43,6 +43,15 @@ variant            MPC force rows of a stance step     touchdown              st
   foot, in the trunk frame, at its present velocity; blended linearly between the cells):
   ``tau = Tinv (F - F_za)``, the leg's own dynamics included.
 
+**What the planned touchdown does to a bound.** The planner picks the touchdown of least torque
+for the MPC's forces, blind to the body's balance. The MPC holds the pitch by braking with the
+front leg and pushing with the rear; the least-torque touchdown for a braking force puts the front
+foot far ahead (0.17 m at 2 m/s against Raibert's 0.06 m) and for a pushing force the rear foot
+behind (under the shoulder against 0.09 m ahead), both of which add nose-up moment, which the MPC
+answers with more braking, which the front shoulder's torque rows cannot give: the trunk pitches
+up stride after stride and falls (about 2.2 s at 2 m/s). ``"sdfe-raibert"`` keeps the
+halfspaces' rows and torque map but places the foot by Raibert's rule.
+
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
 :data:`MPC_DT`; between updates each leg gets the force of the step the present time falls in.
 When the QP is infeasible (the halfspaces at a state the robot has been pushed into), the same QP
@@ -198,7 +207,7 @@ class StrideController:
         self.trackers = tuple(SwingTracker(spec.leg(name), SWING_GAINS[name]) for name in LEGS)
         self.stats = ControllerStats()
         self.forces = np.zeros((HORIZON, 2, 2))
-        self.forces_time = 0.0
+        self.forces_time = -1.0  # no solution yet
         self.ticks = 0
         self.mu = spec.friction
         self.shoulder_x = tuple(spec.shoulder_x(name) for name in LEGS)
@@ -358,7 +367,7 @@ class StrideController:
                 # chosen point.
                 fx = float(st.foot_world[0]) if current[j, i] else shoulder_td + target
                 lever[j, i] = (fx - com_x[j], -h_nom)
-        if self.variant == "sdfe":
+        if self.variant == "sdfe" and self.forces_time >= 0.0:
             self._plan_touchdowns(robot, command_speed)
         if self.variant == "box":
             rows_a, rows_b = self._box_rows()
@@ -451,7 +460,6 @@ class StrideController:
                 self.stats.plans += 1
             else:
                 self.stats.planner_fallbacks += 1
-
 
 def _valid_ranges(planner: Planner) -> Any:
     """A function ``height -> (lo, hi)``: the contiguous cells the leg reaches at the table row
