@@ -117,4 +117,5 @@ def test_json_has_the_interface_keys(box_run: SimResult) -> None:
 def test_bad_input_raises_sim_input_error(kwargs: dict[str, object], word: str) -> None:
     with pytest.raises(SimInputError, match=word) as info:
         simulate(**kwargs)  # type: ignore[arg-type]
-    assert isinstance(info.value, StrideplanError) and isinstance(info.value, ValueError)
+    assert isinstance(info.value, StrideplanError)
+    assert isinstance(info.value, ValueError)

@@ -34,8 +34,10 @@ def test_stride_rule_has_a_flight_and_fits_the_tables() -> None:
         assert math.isclose(st.stance_length, v * st.stance_time)
         # A stance centred on the shoulder: x from -L/2 to +L/2 inside both tables' positions.
         half = st.stance_length / 2
-        assert front[0] <= -half and half <= front[-1]
-        assert rear[0] <= -half and half <= rear[-1]
+        assert front[0] <= -half
+        assert half <= front[-1]
+        assert rear[0] <= -half
+        assert half <= rear[-1]
 
 
 @pytest.mark.parametrize("speed", [1.0, 2.0, 3.0])
@@ -71,11 +73,13 @@ def test_phase_fractions_and_times() -> None:
     sched = BoundScheduler(2.0, phase=0.1)
     st = sched.stride
     ph = sched.leg_phase(0)
-    assert ph.stance and math.isclose(ph.fraction, 0.1 / st.duty)
+    assert ph.stance
+    assert math.isclose(ph.fraction, 0.1 / st.duty)
     assert math.isclose(ph.elapsed + ph.remaining, st.stance_time)
     assert math.isclose(sched.time_to_touchdown(0), 0.9 * st.period)
     rear = sched.leg_phase(1)
-    assert not rear.stance and math.isclose(rear.elapsed + rear.remaining, st.swing_time)
+    assert not rear.stance
+    assert math.isclose(rear.elapsed + rear.remaining, st.swing_time)
 
 
 def test_swing_path_ends_and_clearance() -> None:
@@ -83,8 +87,10 @@ def test_swing_path_ends_and_clearance() -> None:
     p0, v0 = path.foot(0.0)
     p1, v1 = path.foot(0.12)
     pm, _ = path.foot(0.06)
-    assert np.allclose(p0, [-0.07, 0.0]) and np.allclose(v0, 0.0)
-    assert np.allclose(p1, [0.09, -TOUCHDOWN_DEPTH]) and np.allclose(v1, 0.0)
+    assert np.allclose(p0, [-0.07, 0.0])
+    assert np.allclose(v0, 0.0)
+    assert np.allclose(p1, [0.09, -TOUCHDOWN_DEPTH])
+    assert np.allclose(v1, 0.0)
     assert math.isclose(pm[1], CLEARANCE - TOUCHDOWN_DEPTH / 2)
     # The rate is the derivative of the path (central differences).
     for t in (0.02, 0.05, 0.09):
@@ -97,7 +103,8 @@ def test_min_jerk_blend() -> None:
     assert min_jerk(0.0) == (0.0, 0.0)
     assert min_jerk(1.0) == (1.0, 0.0)
     b, db = min_jerk(0.5)
-    assert math.isclose(b, 0.5) and math.isclose(db, 1.875)
+    assert math.isclose(b, 0.5)
+    assert math.isclose(db, 1.875)
 
 
 @pytest.mark.parametrize("pitch", [0.0, 0.2])
