@@ -45,7 +45,7 @@ def test_sdfe_raibert_stays_up_at_2_m_s() -> None:
     reason=(
         "the planner's largest-effort touchdown puts the front foot far ahead and the rear foot "
         "under its shoulder, which pitches the trunk nose-up stride after stride until it falls "
-        "(about 2.2 s at 2 m/s); strideplan.sim.controller's docstring"
+        "(within 1-3 s at 2 m/s); strideplan.sim.controller's docstring"
     ),
     strict=True,
 )

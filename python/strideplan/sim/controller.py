@@ -49,7 +49,7 @@ front leg and pushing with the rear; the least-torque touchdown for a braking fo
 foot far ahead (0.17 m at 2 m/s against Raibert's 0.06 m) and for a pushing force the rear foot
 behind (under the shoulder against 0.09 m ahead), both of which add nose-up moment, which the MPC
 answers with more braking, which the front shoulder's torque rows cannot give: the trunk pitches
-up stride after stride and falls (about 2.2 s at 2 m/s). ``"sdfe-raibert"`` keeps the
+up stride after stride and falls (within 1-3 s at 2 m/s). ``"sdfe-raibert"`` keeps the
 halfspaces' rows and torque map but places the foot by Raibert's rule.
 
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
@@ -107,8 +107,10 @@ MPC_DT = 0.02
 #: The MPC's cost (:class:`strideplan.sim.srb_mpc.MpcWeights`): height and speed tracked, pitch
 #: weighted lightly, since every stance of a bound pitches the trunk (one leg at a time, 0.3 m
 #: from the centre of mass) and holding it level asks the front leg for braking forces its
-#: shoulder (23.2 N m) cannot give.
-MPC_WEIGHTS = MpcWeights(q=(0.0, 50.0, 5.0, 1.0, 0.1, 0.3), r=(1.06e-5, 1.06e-5))
+#: shoulder (23.2 N m) cannot give; the forward position is not tracked (speed is). Tuned on
+#: ``"box"`` at 1-3 m/s: pitch weight 50 (the MPC's default) asked the front shoulder for 5-8
+#: times its limit; speed weight 1 let the mean speed run 15-25 % over the command.
+MPC_WEIGHTS = MpcWeights(q=(0.0, 50.0, 0.5, 5.0, 0.1, 0.05), r=(1.06e-5, 1.06e-5))
 #: Least vertical foot force of a stance step [N] (both row sets).
 PRELOAD = 10.0
 #: Raibert gain ``k`` [s] of the speed error term.
@@ -460,6 +462,7 @@ class StrideController:
                 self.stats.plans += 1
             else:
                 self.stats.planner_fallbacks += 1
+
 
 def _valid_ranges(planner: Planner) -> Any:
     """A function ``height -> (lo, hi)``: the contiguous cells the leg reaches at the table row
