@@ -283,6 +283,13 @@ class SrbMpc:
         self._u = np.zeros(self._nc)
         self._l[self._r_half :] = -np.inf
         self._u[self._r_half :] = np.inf
+        # The dynamics rows' right-hand side, gravity's share of the step, never changes.
+        g = np.zeros(_STATE)
+        g[1], g[4] = -0.5 * self.dt * self.dt * self.gravity, -self.dt * self.gravity
+        self._l[self._r_dyn : self._r_bound] = np.tile(g, n)
+        self._u[self._r_dyn : self._r_bound] = np.tile(g, n)
+        self._q_state = -2.0 * np.asarray(weights.q)
+        self._arm_scale = -np.array([0.5 * self.dt * self.dt, self.dt]) * (self._fs / self.inertia)
         self._solver: Any = osqp.OSQP()
         self._solver.setup(P, self._q, A, self._l, self._u, **OSQP_SETTINGS)
         self._warm: tuple[FloatArray, FloatArray] | None = None
@@ -434,7 +441,7 @@ class SrbMpc:
             self._warm = None
         return MpcSolution(
             forces=forces,
-            states=self.predict(s0, forces, r),
+            states=self._rollout(s0, forces, r),
             status=status,
             solve_ms=(time.perf_counter() - t0) * 1e3,
             iterations=int(res.info.iter),
@@ -450,12 +457,11 @@ class SrbMpc:
         b: FloatArray,
     ) -> None:
         """Write this solve's numbers into the fixed pattern and warm-start OSQP."""
-        n, dt, fs = self.horizon, self.dt, self._fs
+        fs = self._fs
         # Lever-arm entries, in the pattern's order (k, row pitch|wz, leg, axis): minus the
         # moment arm of F_x (-r_y) and F_y (r_x), times dt^2/2 (pitch) or dt (wz), over I.
         arm = np.stack([-r[:, :, 1], r[:, :, 0]], axis=-1)  # (n, leg, axis)
-        c = np.array([0.5 * dt * dt, dt]) * (fs / self.inertia)
-        self._vals[self._lever_slots] = (-c[None, :, None, None] * arm[:, None, :, :]).ravel()
+        self._vals[self._lever_slots] = (self._arm_scale[:, None, None] * arm[:, None]).ravel()
         # Halfspace rows normalised to unit normals in force units of fs; off where not in
         # contact or unused (b = +inf).
         norm = np.linalg.norm(a, axis=-1)
@@ -469,14 +475,10 @@ class SrbMpc:
         self._u[self._r_half :] = upper.ravel()
         self._l[: self._r_dyn] = s0
         self._u[: self._r_dyn] = s0
-        g = np.zeros(_STATE)
-        g[1], g[4] = -0.5 * dt * dt * self.gravity, -dt * self.gravity
-        self._l[self._r_dyn : self._r_bound] = np.tile(g, n)
-        self._u[self._r_dyn : self._r_bound] = np.tile(g, n)
         free = np.repeat(on, 2, axis=1).ravel()
         self._l[self._r_bound : self._r_half] = np.where(free, -np.inf, 0.0)
         self._u[self._r_bound : self._r_half] = np.where(free, np.inf, 0.0)
-        self._q[_STATE : self._ns] = (-2.0 * np.asarray(self.weights.q) * ref).ravel()
+        self._q[_STATE : self._ns] = (self._q_state * ref).ravel()
         self._q[self._ns :] = (-2.0 * fs * self._r4 * self._nominal(on, r)).ravel()
         self._solver.update(q=self._q, l=self._l, u=self._u, Ax=self._vals[self._ids])
         if self._warm is None:
@@ -500,31 +502,30 @@ class SrbMpc:
         return self._nominal(on, r).reshape(n, _LEGS, 2)
 
     def _nominal(self, on: NDArray[np.bool_], r: FloatArray) -> FloatArray:
-        """(horizon, 4) nominal forces: least R-norm ``F`` of the legs in contact with
-        ``E F = (0, m g, 0)``, ``E`` the net force and moment rows. With one leg in contact the
-        force rows fix ``F = (0, m g)``; with two, the moment row is kept where the levers make
-        ``E`` of full rank (feet apart), else dropped (the least moment is then the only one)."""
-        n = self.horizon
+        """(horizon, 4) nominal forces. One leg in contact carries the weight, ``(0, m g)``.
+        Two legs: with ``F_front = (X, m g / 2 + y)``, ``F_rear = (-X, m g / 2 - y)`` the force
+        rows hold, and the moment vanishes where ``p X + q y = c`` (``p = r_rear,y - r_front,y``,
+        ``q = r_front,x - r_rear,x``, ``c = -m g (r_front,x + r_rear,x) / 2``); the least
+        ``2 R_x X^2 + 2 R_y y^2`` on that line is ``(X, y) = c (p / R_x, q / R_y) / (p^2 / R_x
+        + q^2 / R_y)``. Feet at one point (``p = q = 0``) cannot cancel the moment: half the
+        weight each."""
         weight = self.mass * self.gravity
-        out = np.zeros((n, _INPUT))
-        both = on.all(axis=1)
-        for leg in range(_LEGS):
-            out[on[:, leg] & ~both, 2 * leg + 1] = weight
-        if both.any():
-            e = np.zeros((n, 3, _INPUT))
-            e[:, 0, [0, 2]] = 1.0
-            e[:, 1, [1, 3]] = 1.0
-            e[:, 2, [0, 2]] = -r[:, :, 1]
-            e[:, 2, [1, 3]] = r[:, :, 0]
-            # E loses rank only where the feet coincide (its moment row is then the force rows'
-            # combination): there the force rows alone give each leg half the weight.
-            sep = np.hypot(r[:, 0, 0] - r[:, 1, 0], r[:, 0, 1] - r[:, 1, 1])
-            out[both & (sep <= 1e-9), 1::2] = 0.5 * weight
-            full = np.flatnonzero(both & (sep > 1e-9))
-            ew = e[full] / self._r4
-            rhs = np.broadcast_to(np.array([0.0, weight, 0.0]), (full.size, 3))[..., None]
-            lam = np.linalg.solve(ew @ e[full].transpose(0, 2, 1), rhs)
-            out[full] = (ew.transpose(0, 2, 1) @ lam)[..., 0]
+        front, rear = on[:, 0], on[:, 1]
+        both = front & rear
+        out = np.zeros((self.horizon, _INPUT))
+        out[front & ~rear, 1] = weight
+        out[rear & ~front, 3] = weight
+        wx, wy = self.weights.r
+        p = r[:, 1, 1] - r[:, 0, 1]
+        q = r[:, 0, 0] - r[:, 1, 0]
+        den = p * p / wx + q * q / wy
+        apart = both & (np.hypot(p, q) > 1e-9)
+        lam = np.where(apart, -0.5 * weight * (r[:, 0, 0] + r[:, 1, 0]), 0.0) / np.where(
+            apart, den, 1.0
+        )
+        x, y = lam * p / wx, lam * q / wy
+        half = 0.5 * weight
+        out[both] = np.stack([x, half + y, -x, half - y], axis=1)[both]
         return out
 
     def predict(self, state: ArrayLike, forces: ArrayLike, lever: ArrayLike) -> FloatArray:
@@ -534,6 +535,10 @@ class SrbMpc:
         s0 = _finite(_array(state, (_STATE,), "state"), "state")
         f = _finite(_array(forces, (n, _LEGS, 2), "forces"), "forces")
         r = _finite(_array(lever, (n, _LEGS, 2), "lever"), "lever")
+        return self._rollout(s0, f, r)
+
+    def _rollout(self, s0: FloatArray, f: FloatArray, r: FloatArray) -> FloatArray:
+        n = self.horizon
         acc = np.empty((n, 3))
         acc[:, :2] = f.sum(axis=1) / self.mass
         acc[:, 1] -= self.gravity
