@@ -166,6 +166,7 @@ JSON_ARGS: dict[str, list[str]] = {
     "tabulate": ["--heights", "0.45", "--x", "-0.2,0.2,9", "-o", "{tmp}/t.sptable"],
     "export-c": [str(sp.shipped_table("front")), "-o", "{tmp}/front.h"],
     "sweep": ["{tmp}/sweep.toml", "--serial", "--no-progress"],
+    "simulate": ["--seconds", "0.2", "--no-progress"],
 }
 #: The sweep's config for JSON_ARGS: two designs, two cheap metrics.
 SWEEP_TOML = """

@@ -4,9 +4,10 @@ Verbs: ``tabulate`` (the offline step), ``plan`` (plan a stride from a table), `
 verify and simulate a stride), ``envelope``, ``forcemap``, ``study`` (``height``, ``speed``,
 ``mpc``, ``top-speed``, ``voltage``), ``compare`` (design tools), ``thermal``, ``protraction``,
 ``hopper``, ``export-c`` (a table as a C++ header for firmware), ``sweep`` (a design-space sweep
-on Dask). ``strideplan <verb> --help`` documents each. Benchmarks are not a verb:
-``bench/run.sh`` runs them. Top-level ``--cmake-dir`` and ``--include-dir`` print where the
-wheel's C++ package lies (:mod:`strideplan.commands`), as ``--version`` prints and exits.
+on Dask), ``simulate`` (a controller on the half quadruped in MuJoCo, closed loop).
+``strideplan <verb> --help`` documents each. Benchmarks are not a verb: ``bench/run.sh`` runs
+them. Top-level ``--cmake-dir`` and ``--include-dir`` print where the wheel's C++ package lies
+(:mod:`strideplan.commands`), as ``--version`` prints and exits.
 
 One module per verb (``study``: a subpackage, one module per kind). Each verb module's
 ``add_parser(subparsers)`` registers its verb, with ``func`` set to the function that runs the
@@ -41,6 +42,7 @@ from . import (
     hopper,
     plan,
     protraction,
+    simulate,
     study,
     sweep,
     tabulate,
@@ -75,6 +77,7 @@ _ADD_PARSERS = (
     hopper.add_parser,
     export_c.add_parser,
     sweep.add_parser,
+    simulate.add_parser,
 )
 
 

@@ -7,6 +7,8 @@
 * :mod:`.hopper`: the spring/damper hopper study;
 * :mod:`.mpc`: the stance-force MPC study (torque / limit along the stride, both variants);
 * :mod:`.sweep`: a design sweep's parallel coordinates and scatter matrix, Pareto set in colour;
+* :mod:`.closedloop`: a closed-loop run in MuJoCo (speed, torques in the motor intervals, foot
+  placements);
 * :mod:`.common`: the shared helpers (:func:`~.common.figure`, :func:`~.common.finish`, ...).
 
 matplotlib is imported inside each function and figures are built on the Agg canvas
@@ -19,6 +21,7 @@ the ``path`` they are given, which they return.
 
 from __future__ import annotations
 
+from .closedloop import plot_closed_loop
 from .envelope import plot_force_map, plot_sdfe, plot_stride_envelopes
 from .hopper import plot_hopper_study
 from .mpc import plot_mpc_study
@@ -29,6 +32,7 @@ from .thermal import plot_limit_curve, plot_run
 
 __all__ = [
     "plot_capability",
+    "plot_closed_loop",
     "plot_force_map",
     "plot_hopper_study",
     "plot_leg",
