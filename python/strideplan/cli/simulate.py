@@ -77,10 +77,11 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="run a controller on the half quadruped in MuJoCo (closed loop); film and plot it",
         description="""\
 A closed-loop run of the thesis's half quadruped (front and rear leg, planar) in MuJoCo:
-the controller --controller plans each stance at 1 kHz, the motors give what their
-current and the bus voltage allow at the present joint rate, and MuJoCo moves the robot.
-Variants: box (a force MPC with a friction box), sdfe (the same with the legs' SDFE
-halfspaces from the planner), sdfe-raibert (SDFE with a Raibert foot placement).
+the controller --controller commands the four motors at 1 kHz, each motor gives what its
+current limit and the bus voltage allow at the present joint rate, and MuJoCo moves the
+robot. Variants of the controller's force MPC: box (forces inside a friction pyramid and
+a load box, Raibert touchdown), sdfe (inside the legs' SDFE halfspaces, the planner's
+touchdown), sdfe-raibert (the SDFE halfspaces with the Raibert touchdown).
 
 Prints the run's metrics: whether and when it fell; mean speed [m/s] over the second half;
 the highest ramp level held [m/s] (--ramp A: the command holds --speed, then rises at
@@ -272,8 +273,9 @@ def report(result: Any) -> str:
 
 def _stats(stats: dict[str, float], unit: str) -> str:
     """``median X UNIT, p99 Y UNIT`` (``-`` for a statistic without samples)."""
+    digits = 0 if unit == "us" else 2
 
     def one(v: float) -> str:
-        return f"{v:.3g} {unit}" if math.isfinite(v) else "-"
+        return f"{v:.{digits}f} {unit}" if math.isfinite(v) else "-"
 
     return f"median {one(stats['median'])}, p99 {one(stats['p99'])}"
