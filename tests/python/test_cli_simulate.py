@@ -211,6 +211,21 @@ def test_export_model_loads_with_the_robots_mass(tmp_path: Path) -> None:
     assert float(model.body_mass.sum()) == pytest.approx(17.5, rel=1e-12)
 
 
+def test_export_model_needs_no_extra(tmp_path: Path) -> None:
+    code = (
+        "import sys\n"
+        "for name in ('mujoco', 'osqp', 'scipy', 'matplotlib'):\n"
+        "    sys.modules[name] = None\n"
+        "from strideplan.cli import main\n"
+        "sys.exit(main(['simulate', '--export-model', 'robot.xml']))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "robot.xml").read_text() == robot_mjcf(RobotSpec.thesis())
+
+
 # ------------------------------------------------------------------------------- bad input
 #: (arguments, words of the one-line message); ``{d}`` is an empty folder.
 BAD_INPUT = [
