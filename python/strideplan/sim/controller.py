@@ -44,13 +44,15 @@ variant            MPC force rows of a stance step     touchdown              st
   ``tau = Tinv (F - F_za)``, the leg's own dynamics included.
 
 **What the planned touchdown does to a bound.** The planner picks the touchdown of least torque
-for the MPC's forces, blind to the body's balance. The MPC holds the pitch by braking with the
-front leg and pushing with the rear; the least-torque touchdown for a braking force puts the front
-foot far ahead (0.17 m at 2 m/s against Raibert's 0.06 m) and for a pushing force the rear foot
-behind (under the shoulder against 0.09 m ahead), both of which add nose-up moment, which the MPC
-answers with more braking, which the front shoulder's torque rows cannot give: the trunk pitches
-up stride after stride and falls (within 1-3 s at 2 m/s). ``"sdfe-raibert"`` keeps the
-halfspaces' rows and torque map but places the foot by Raibert's rule.
+for the MPC's forces, blind to the body's balance. With fore-aft forces as cheap as vertical ones
+in the MPC's cost, the MPC held the pitch by braking with the front leg; the least-torque
+touchdown for a braking force puts the front foot far ahead (0.13-0.17 m at 2 m/s against
+Raibert's 0.06 m), which adds nose-up moment, which the MPC answered with more braking, which the
+front shoulder's torque rows cannot give: the trunk pitched up stride after stride and fell
+within 1-3 s. With ``F_x`` twenty times dearer (:data:`MPC_WEIGHTS`) the MPC balances the pitch
+with the two legs' vertical impulses, and the planned touchdowns stay near Raibert's: at 2 m/s
+the front foot 0.055-0.067 m ahead of the shoulder (Raibert 0.066 m), the rear 0.10-0.11 m
+(0.067 m).
 
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
 :data:`MPC_DT`; between updates each leg gets the force of the step the present time falls in.
@@ -71,7 +73,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR
+from ..leg import Leg
 from ..planner import Planner
+from ..stance import solve_ik
 from ..supply import Supply
 from ..tabulate import Table, load_table, shipped_table, tabulate
 from .gait import LEGS, BoundScheduler
@@ -87,6 +91,8 @@ __all__ = [
     "MPC_WEIGHTS",
     "PRELOAD",
     "RAIBERT_GAIN",
+    "SPEED_INTEGRAL_GAIN",
+    "SPEED_INTEGRAL_MAX",
     "ControllerName",
     "ControllerStats",
     "StrideController",
@@ -107,10 +113,15 @@ MPC_DT = 0.02
 #: The MPC's cost (:class:`strideplan.sim.srb_mpc.MpcWeights`): height and speed tracked, pitch
 #: weighted lightly, since every stance of a bound pitches the trunk (one leg at a time, 0.3 m
 #: from the centre of mass) and holding it level asks the front leg for braking forces its
-#: shoulder (23.2 N m) cannot give; the forward position is not tracked (speed is). Tuned on
-#: ``"box"`` at 1-3 m/s: pitch weight 50 (the MPC's default) asked the front shoulder for 5-8
-#: times its limit; speed weight 1 let the mean speed run 15-25 % over the command.
-MPC_WEIGHTS = MpcWeights(q=(0.0, 50.0, 0.5, 5.0, 0.1, 0.05), r=(1.06e-5, 1.06e-5))
+#: shoulder (23.2 N m) cannot give; the forward position is not tracked (speed is); fore-aft
+#: forces cost twenty times vertical ones (module docstring, "What the planned touchdown does").
+#: Tuned at 1-3 m/s: pitch weight 50 (the MPC's default) asked the front shoulder for 5-8 times
+#: its limit; speed weight 1 let the mean speed run 15-25 % over the command.
+MPC_WEIGHTS = MpcWeights(q=(0.0, 50.0, 0.5, 20.0, 0.1, 0.05), r=(2e-4, 1.06e-5))
+#: Integral gain [1/s] and bound [m/s] of the speed error added to the MPC's speed reference (the
+#: MPC alone settles 3-5 % below the command: each touchdown costs momentum it does not model).
+SPEED_INTEGRAL_GAIN = 2.0
+SPEED_INTEGRAL_MAX = 0.5
 #: Least vertical foot force of a stance step [N] (both row sets).
 PRELOAD = 10.0
 #: Raibert gain ``k`` [s] of the speed error term.
@@ -144,15 +155,17 @@ class ControllerStats:
     """Counters and timings of one run.
 
     Attributes:
-        core_ns: per tick, the time spent in the controller's C++ calls [ns] (halfspaces,
-            plans, envelopes, inverse kinematics).
+        core_ns: per tick, the time spent in the controller's C++ calls [ns]: halfspaces
+            (``Planner.constraints``), plans (``Planner.plan``), envelopes
+            (``EnvelopeTable.envelope``) and inverse kinematics (``solve_ik``), each timed
+            around its Python call.
         mpc_s: per MPC update, the QP solve time [s].
         mpc_fallbacks: MPC updates solved with the box rows because the halfspaces were
             infeasible; mpc_failures: updates that kept the last forces.
         planner_fallbacks: planned touchdowns that fell back to the Raibert point;
         plans: touchdowns planned by :meth:`strideplan.Planner.plan`.
-        torque_map_fallbacks: stance ticks whose state lay outside the table (massless-leg
-            torques used instead).
+        torque_map_fallbacks: stance ticks whose state lay outside the table's reachable cells
+            at its height (massless-leg torques used instead).
     """
 
     core_ns: list[int] = field(default_factory=list)
@@ -211,6 +224,7 @@ class StrideController:
         self.forces = np.zeros((HORIZON, 2, 2))
         self.forces_time = -1.0  # no solution yet
         self.ticks = 0
+        self.speed_integral = 0.0
         self.mu = spec.friction
         self.shoulder_x = tuple(spec.shoulder_x(name) for name in LEGS)
         self._valid = tuple(_valid_ranges(p) for p in self.planners)
@@ -224,6 +238,10 @@ class StrideController:
         out = fn(*args, **kwargs)
         self._core_ns += time.perf_counter_ns() - t0
         return out
+
+    def _ik(self, leg: Leg, x: list[float], h: list[float]) -> Any:
+        """strideplan's inverse kinematics (the C++ closed form), timed."""
+        return self._timed(solve_ik, leg, x, h)
 
     def _table_index(self, leg: int, x: float, height: float) -> int:
         """The table cell nearest shoulder position ``x`` (relative to the foot), inside the
@@ -269,6 +287,12 @@ class StrideController:
                 st.planned = False
                 st.plan_tried = False
                 st.plan_k = None
+        if self.ticks > 0:
+            err = command_speed - body.vx
+            self.speed_integral = min(
+                SPEED_INTEGRAL_MAX,
+                max(-SPEED_INTEGRAL_MAX, self.speed_integral + SPEED_INTEGRAL_GAIN * err * TICK),
+            )
         if self.ticks % MPC_EVERY == 0:
             self._update_mpc(robot, body, command_speed)
         k = min(HORIZON - 1, int((t - self.forces_time) / MPC_DT))
@@ -285,13 +309,8 @@ class StrideController:
                 st.swing.target_x = self._raibert(body.vx, command_speed)
             foot, rate = st.swing.foot(phases[i].elapsed)
             shoulder = robot.shoulder(name)
-            target, target_rate = self._timed(
-                self.trackers[i].joint_targets,
-                foot,
-                rate,
-                float(shoulder[1]),
-                body.pitch,
-                robot.foot_jacobian(name),
+            target, target_rate = self.trackers[i].joint_targets(
+                foot, rate, float(shoulder[1]), body.pitch, robot.foot_jacobian(name), self._ik
             )
             tau[2 * i : 2 * i + 2] = self.trackers[i].torques(
                 u, ud, target, target_rate, body.pitch
@@ -321,8 +340,13 @@ class StrideController:
         planner = self.planners[i]
         pos = (float(rel[0]) - float(planner.x[0])) / float(planner.table.dx)
         lo, hi = self._valid[i](h)
-        i0 = min(hi - 1, max(lo, math.floor(pos)))
-        w = min(1.0, max(0.0, pos - i0))
+        jac = robot.foot_jacobian(name)
+        massless: FloatArray = -jac.T @ force
+        if not lo <= pos <= hi:  # the state lies outside the table's reachable cells
+            self.stats.torque_map_fallbacks += 1
+            return massless
+        i0 = min(hi - 1, math.floor(pos))
+        w = pos - i0
         f_trunk = rot @ force
         tau = np.zeros(2)
         for cell, weight in ((i0, 1.0 - w), (i0 + 1, w)):
@@ -331,9 +355,7 @@ class StrideController:
             )
             if int(status) != 0 or not env.valid:
                 self.stats.torque_map_fallbacks += 1
-                jac = robot.foot_jacobian(name)
-                fallback: FloatArray = -jac.T @ force
-                return fallback
+                return massless
             tinv = np.asarray(env.Tinv)
             tau += weight * (tinv @ (f_trunk - np.asarray(env.F_za).ravel()))
         return tau
@@ -348,7 +370,7 @@ class StrideController:
         ref = np.zeros((n + 1, 6))
         ref[:, 0] = body.x + command_speed * np.arange(n + 1) * MPC_DT
         ref[:, 1] = self.spec.nominal_height
-        ref[:, 3] = command_speed
+        ref[:, 3] = command_speed + self.speed_integral
         com_x = body.x + command_speed * times
         lever = np.zeros((n, 2, 2))
         current = np.zeros((n, 2), dtype=bool)

@@ -26,6 +26,7 @@ motor clamp as every torque (the supply), so a swing cannot exceed it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,18 +152,22 @@ class SwingTracker:
         shoulder_height: float,
         pitch: float,
         jacobian: FloatArray,
+        ik: Callable[[Leg, list[float], list[float]], tuple[FloatArray, NDArray[np.bool_]]] = (
+            solve_ik
+        ),
     ) -> tuple[FloatArray, FloatArray]:
         """Joint targets and their rates for the foot ``(x ahead, z above ground)`` and its rate,
         the shoulder ``shoulder_height`` above the ground line, the trunk at ``pitch`` and the
         leg's foot Jacobian ``d(foot - shoulder)/du`` (world) of the present configuration (the
         target rate is ``J^-1`` of the foot's rate relative to the shoulder, limited to
-        :data:`MAX_TARGET_RATE`)."""
+        :data:`MAX_TARGET_RATE`); ``ik``: the inverse kinematics (``solve_ik``'s signature; the
+        controller passes a timed one)."""
         cp, sp = math.cos(pitch), math.sin(pitch)
         rel_x, rel_y = foot[0], foot[1] - shoulder_height
         # World-axes vector -> trunk frame (rotate by -pitch).
         tx = cp * rel_x + sp * rel_y
         ty = -sp * rel_x + cp * rel_y
-        u, ok = solve_ik(self.leg, [-tx], [-ty])
+        u, ok = ik(self.leg, [-tx], [-ty])
         if ok[0]:
             target = np.clip(u[0], self.lo, self.hi)
         elif self.last_target is not None:
