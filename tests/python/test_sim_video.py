@@ -122,6 +122,22 @@ def test_mujoco_gif_follows_the_robot(run: SimpleNamespace, tmp_path: Path) -> N
     assert spread.max() < 2.0
 
 
+@pytest.mark.parametrize("renderer", ["mujoco", "matplotlib"])
+def test_a_ground_step_keeps_the_robot_in_view(
+    run: SimpleNamespace, tmp_path: Path, renderer: str
+) -> None:
+    # The step's ground is a box a kilometre long: the robot (0.1 m past the step's edge, 5 cm
+    # lower) must still be drawn, not clipped away.
+    stepped = SimpleNamespace(**{**vars(run), "ground_step": (-0.1, 0.05)})
+    stepped.qpos = run.qpos.copy()
+    stepped.qpos[:, 1] -= 0.05
+    out = video.write_video(
+        stepped, tmp_path / "step.gif", fps=FPS, width=W, height=H, renderer=renderer
+    )
+    for f in _frames(out.path):
+        assert _near(f, FRONT_RGB, tol=60.0).sum() > 20
+
+
 def test_without_opengl_the_stick_figure_is_drawn(
     run: SimpleNamespace, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -83,6 +83,9 @@ VIEW_HEIGHT = 1.2
 # Camera distance from the centre of mass [m]: the half robot (0.6 m between the shoulders,
 # 0.42 m high) fills about half of a 16:9 frame.
 _CAMERA_DISTANCE = 1.9
+# The model's extent [m] for rendering: the half robot's size (as MuJoCo finds it on a flat
+# ground).
+_EXTENT = 1.2
 _GL_BACKENDS = ("egl", "osmesa", "glfw")
 # Colours of the legs' links (the first part of their bodies' names) and of the trunk.
 _LEG_RGBA = {"front": (0.12, 0.47, 0.71, 1.0), "rear": (1.0, 0.5, 0.05, 1.0)}
@@ -341,6 +344,10 @@ def _model(result: Any, width: int, height: int) -> Any:
         quat=[math.cos(a / 2), -math.sin(a / 2), 0.0, 0.0],
     )
     model = spec.compile()
+    # MuJoCo scales the clipping planes and the shadows' reach by the model's extent, which a
+    # ground step's kilometre-long box would make a kilometre: the near plane 10 m out, past
+    # the robot. The robot's own size instead.
+    model.stat.extent = _EXTENT
     for g in range(model.ngeom):
         body = model.body(int(model.geom_bodyid[g])).name
         side = body.partition("_")[0]
