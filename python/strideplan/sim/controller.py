@@ -375,8 +375,10 @@ class StrideController:
         lever = np.zeros((n, 2, 2))
         current = np.zeros((n, 2), dtype=bool)
         h_nom = self.spec.nominal_height
-        for i in range(2):
+        for i, name in enumerate(LEGS):
             st = self.legs[i]
+            if st.stance:  # the planted foot where it is (a late touchdown lands after the tick)
+                st.foot_world = robot.foot(name)
             stance_now = self.scheduler.stance_index(i, 0.0)
             next_td = self.scheduler.time_to_touchdown(i)
             target = (
@@ -487,25 +489,30 @@ class StrideController:
 
 
 def _valid_ranges(planner: Planner) -> Any:
-    """A function ``height -> (lo, hi)``: the contiguous cells the leg reaches at the table row
-    nearest ``height`` (the row's longest run of valid cells)."""
+    """A function ``height -> (lo, hi)``: the cells the leg reaches at ``height``, the longest
+    run of cells valid in both table rows around it (a blended cell is valid where both rows'
+    are, tables/README.md)."""
     valid = np.asarray(planner.table.valid)
     heights = planner.heights
-    runs = []
-    for row in valid:
-        best = (0, 0)
+
+    def longest_run(row: NDArray[np.bool_]) -> tuple[int, int]:
+        best = (0, -1)
         start = None
         for j, ok in enumerate([*row.tolist(), False]):
             if ok and start is None:
                 start = j
             elif not ok and start is not None:
-                if j - start > best[1] - best[0] + 1 or best == (0, 0):
+                if j - 1 - start > best[1] - best[0]:
                     best = (start, j - 1)
                 start = None
-        runs.append(best)
+        return best
 
     def ranges(height: float) -> tuple[int, int]:
-        r = int(np.argmin(np.abs(heights - height)))
-        return runs[r]
+        r1 = int(np.searchsorted(heights, height))
+        r0 = max(0, min(len(heights) - 1, r1 - 1 if r1 > 0 else 0))
+        r1 = min(len(heights) - 1, r1)
+        if math.isclose(float(heights[r0]), height) or r0 == r1:
+            return longest_run(valid[r0])
+        return longest_run(valid[r0] & valid[r1])
 
     return ranges

@@ -91,6 +91,7 @@ _JSON_KEYS = (
     "bus_voltage",
     "body_mass",
     "ramp",
+    "ground_step",
     "fell",
     "fell_at",
     "mean_speed",
@@ -119,6 +120,7 @@ class SimResult:
     bus_voltage: float
     body_mass: float
     ramp: float | None
+    ground_step: tuple[float, float] | None
     fell: bool
     fell_at: float | None
     mean_speed: float
@@ -155,7 +157,7 @@ class SimResult:
                 return None
             if isinstance(v, dict):
                 return {k: clean(x) for k, x in v.items()}
-            if isinstance(v, list):
+            if isinstance(v, (list, tuple)):
                 return [clean(x) for x in v]
             return v
 
@@ -390,6 +392,7 @@ def simulate(
         bus_voltage=u,
         body_mass=spec.body_mass,
         ramp=a,
+        ground_step=step,
         fell=fell_at is not None,
         fell_at=fell_at,
         mean_speed=mean_speed,
