@@ -22,7 +22,9 @@ motion, no planner output but through the torque command.
   ``max_speed_held`` is the highest held level (0 when none). Without a ramp the run is one
   level: ``speed``, held over the last :data:`HOLD` seconds (the run must last that long).
 * **Metrics.** ``mean_speed``: trunk displacement / time over the second half of the run (up to
-  the fall); ``max_torque_ratio``: peak ``|commanded torque| / limit`` per joint;
+  the fall); ``max_torque_ratio``: peak ``|commanded torque| / limit`` per joint
+  (``stance_torque_ratio``: the same over the ticks its leg is in stance, where the variants'
+  force rows and torque maps act; ``stance`` records them per tick);
   ``saturated_share``: share of ticks at which the motor bank could not give some joint's command
   (per joint in ``saturated_share_joint``); ``max_voltage``, ``max_winding_temp``: the motor
   bank's peaks; ``cost_of_transport``: electrical energy (the motor bank's power, no regeneration)
@@ -97,6 +99,7 @@ _JSON_KEYS = (
     "mean_speed",
     "max_speed_held",
     "max_torque_ratio",
+    "stance_torque_ratio",
     "saturated_share",
     "saturated_share_joint",
     "max_voltage",
@@ -126,6 +129,7 @@ class SimResult:
     mean_speed: float
     max_speed_held: float
     max_torque_ratio: dict[str, float]
+    stance_torque_ratio: dict[str, float]
     saturated_share: float
     saturated_share_joint: dict[str, float]
     max_voltage: float
@@ -146,6 +150,7 @@ class SimResult:
     tau_applied: FloatArray = field(repr=False)
     tau_lo: FloatArray = field(repr=False)
     tau_hi: FloatArray = field(repr=False)
+    stance: NDArray[np.bool_] = field(repr=False)
     touchdowns: list[tuple[float, str, float, float]] = field(repr=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -322,6 +327,7 @@ def simulate(
     tau_lo = np.empty((n, 4))
     tau_hi = np.empty((n, 4))
     saturated = np.zeros((n, 4), dtype=bool)
+    stance = np.zeros((n, 2), dtype=bool)
     max_volt = 0.0
     max_temp = -math.inf
     fell_at: float | None = None
@@ -354,6 +360,7 @@ def simulate(
             tau_lo[tick] = bank.lo
             tau_hi[tick] = bank.hi
             saturated[tick] = bank.saturated
+            stance[tick] = [leg.stance for leg in ctl.legs]
             max_volt = max(max_volt, float(np.max(np.abs(bank.voltage))))
             max_temp = max(max_temp, float(np.max(bank.temperature)))
             robot.step(applied)
@@ -401,6 +408,11 @@ def simulate(
             j: float(np.max(np.abs(tau_cmd[:k, c])) / limits[c]) if k else 0.0
             for c, j in enumerate(JOINTS)
         },
+        stance_torque_ratio={
+            j: float(np.max(np.abs(tau_cmd[:k, c]), initial=0.0, where=stance[:k, c // 2]))
+            / limits[c]
+            for c, j in enumerate(JOINTS)
+        },
         saturated_share=float(np.mean(np.any(sat, axis=1))) if k else 0.0,
         saturated_share_joint={
             j: float(np.mean(sat[:, c])) if k else 0.0 for c, j in enumerate(JOINTS)
@@ -430,5 +442,6 @@ def simulate(
         tau_applied=tau_app[:k],
         tau_lo=tau_lo[:k],
         tau_hi=tau_hi[:k],
+        stance=stance[:k],
         touchdowns=list(ctl.touchdowns),
     )
