@@ -1,7 +1,8 @@
 """The closed loop (strideplan.sim.simulate): each controller variant bounds at 2 m/s in MuJoCo
 without falling, the same seed gives the same trajectory bit for bit (and another seed another),
 the applied torques never leave the motor bank's interval, the robot stays up with a heavier
-trunk, and bad input raises SimInputError with a message naming the argument."""
+trunk, a ramp's command follows its rule and its levels are held, and bad input raises
+SimInputError with a message naming the argument."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import pytest
 from strideplan.errors import SimInputError, StrideplanError
 from strideplan.sim import simulate
 from strideplan.sim.robot import RobotSpec
-from strideplan.sim.simulate import FALL_HEIGHT, FALL_PITCH, SimResult
+from strideplan.sim.simulate import FALL_HEIGHT, FALL_PITCH, HOLD, RAMP_STEP, SimResult
 
 
 def _stays_up(res: SimResult, seconds: float) -> None:
@@ -112,3 +113,24 @@ def test_bad_input_raises_sim_input_error(kwargs: dict[str, object], word: str) 
         simulate(**kwargs)  # type: ignore[arg-type]
     assert isinstance(info.value, StrideplanError)
     assert isinstance(info.value, ValueError)
+
+
+def test_ramp_command_levels_and_held_speed() -> None:
+    """The command holds each level HOLD seconds and rises between levels at the ramp's rate;
+    both levels of a 1 -> 1.5 m/s ramp are held by the closed loop."""
+    rate = 2.0
+    res = simulate("box", speed=1.0, seconds=2 * HOLD + RAMP_STEP / rate + 0.5, ramp=rate)
+    t, cmd = res.t, res.command_speed
+    rise = RAMP_STEP / rate
+    expect = np.where(
+        t < HOLD,
+        1.0,
+        np.where(t < HOLD + rise, 1.0 + rate * (t - HOLD), 1.0 + RAMP_STEP),
+    )
+    second_rise = (t >= 2 * HOLD + rise) & (t < 2 * (HOLD + rise))
+    expect = np.where(second_rise, 1.0 + RAMP_STEP + rate * (t - 2 * HOLD - rise), expect)
+    expect = np.where(t >= 2 * (HOLD + rise), 1.0 + 2 * RAMP_STEP, expect)
+    assert np.allclose(cmd, expect, atol=1e-9)
+    assert [lv["level"] for lv in res.levels] == [1.0, 1.0 + RAMP_STEP]
+    assert all(lv["held"] for lv in res.levels)
+    assert res.max_speed_held == 1.0 + RAMP_STEP
