@@ -93,7 +93,8 @@ assert _HEADER.size == HEADER_BYTES
 # Physical ranges of a table's fields, the C++ reader's (table_io.hpp; tables/README.md, step 8):
 # a leg's workspace, speeds and forces lie far inside them, and inside them the planner's
 # arithmetic stays finite. The torque limits have theirs in strideplan.envelope.TORQUE_LIMIT_RANGE.
-#: Largest |x0|, |x_{P-1}| (the ends of the position grid) and |height| of a row [m].
+#: Largest ``abs(x0)``, ``abs(x_{P-1})`` (the ends of the position grid) and ``abs(height)`` of a
+#: row [m].
 TABLE_MAX_LENGTH = float(_core.TABLE_MAX_LENGTH)
 #: Smallest position spacing dx [m].
 TABLE_MIN_SPACING = float(_core.TABLE_MIN_SPACING)
@@ -104,7 +105,7 @@ TABLE_MIN_FRICTION = float(_core.TABLE_MIN_FRICTION)
 TABLE_MAX_FRICTION = float(_core.TABLE_MAX_FRICTION)
 #: Largest gravity [m/s^2] (gravity lies in [0, TABLE_MAX_GRAVITY]).
 TABLE_MAX_GRAVITY = float(_core.TABLE_MAX_GRAVITY)
-#: Largest |coefficient| of a cell (SI units: forces [N], their speed and acceleration terms, T,
+#: Largest ``abs(coefficient)`` of a cell (SI units: forces [N], their speed and acceleration terms, T,
 #: Tinv, joint rates).
 TABLE_MAX_COEFFICIENT = float(_core.TABLE_MAX_COEFFICIENT)
 

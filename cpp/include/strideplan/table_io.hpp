@@ -19,8 +19,8 @@ inline constexpr std::uint32_t kTableFormatVersionMin = 1;
 /// Size of the fixed header [bytes].
 inline constexpr std::size_t kTableHeaderBytes = 136;
 
-/// Physical ranges of a table's fields (tables/README.md, step 8; `strideplan.tabulate.
-/// TABLE_RANGES` in Python). A leg's workspace, speeds and forces lie far inside them, and inside
+/// Physical ranges of a table's fields (tables/README.md, step 8; the `TABLE_*` constants of
+/// `strideplan.tabulate` in Python). A leg's workspace, speeds and forces lie far inside them, and inside
 /// them the planner's arithmetic stays finite: a grid position, `v^2` term or friction cone
 /// `sqrt(1 + mu^2)` of `inf` made results of `inf` or margins of 0. The torque limits have theirs
 /// in types.hpp (kMinTorqueLimit, kMaxTorqueLimit).
