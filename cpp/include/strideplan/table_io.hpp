@@ -20,8 +20,8 @@ inline constexpr std::uint32_t kTableFormatVersionMin = 1;
 inline constexpr std::size_t kTableHeaderBytes = 136;
 
 /// Physical ranges of a table's fields (tables/README.md, step 8; the `TABLE_*` constants of
-/// `strideplan.tabulate` in Python). A leg's workspace, speeds and forces lie far inside them, and inside
-/// them the planner's arithmetic stays finite: a grid position, `v^2` term or friction cone
+/// `strideplan.tabulate` in Python). A leg's workspace, speeds and forces lie far inside them, and
+/// inside them the planner's arithmetic stays finite: a grid position, `v^2` term or friction cone
 /// `sqrt(1 + mu^2)` of `inf` made results of `inf` or margins of 0. The torque limits have theirs
 /// in types.hpp (kMinTorqueLimit, kMaxTorqueLimit).
 /// Largest |x0|, |x_{P-1}| (the ends of the position grid) and |height| of a row [m].
