@@ -5,13 +5,9 @@ stance torques and touchdowns.
 Every variant shares the gait, the MPC (horizon, cost, update rate), the swing gains and the
 preload; they differ only in the three places named below.
 
-=================  ==================================  =====================  =================
-variant            MPC force rows of a stance step     touchdown              stance torques
-=================  ==================================  =====================  =================
-``"box"``          friction pyramid, 0 <= F_y <= F_max  Raibert heuristic      ``-J^T F`` (massless leg)
-``"sdfe-raibert"`` strideplan's halfspaces (8 rows)    Raibert heuristic      the SDFE's torque map
-``"sdfe"``         strideplan's halfspaces (8 rows)    ``Planner.plan``       the SDFE's torque map
-=================  ==================================  =====================  =================
+* ``"box"``: the box rows, the Raibert touchdown, the massless-leg torques;
+* ``"sdfe-raibert"``: strideplan's halfspaces, the Raibert touchdown, the SDFE's torque map;
+* ``"sdfe"``: strideplan's halfspaces, the planner's touchdown, the SDFE's torque map.
 
 * **Box rows** (today's practice, the MIT Cheetah's convex MPC): ``|F_x| <= mu F_y`` and
   ``PRELOAD <= F_y <= F_max`` with ``F_max`` the leg's rated load
