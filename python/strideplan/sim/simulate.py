@@ -26,7 +26,8 @@ motion, no planner output but through the torque command.
   (``stance_torque_ratio``: the same over the ticks its leg is in stance, where the variants'
   force rows and torque maps act; ``stance`` records them per tick);
   ``saturated_share``: share of ticks at which the motor bank could not give some joint's command
-  (per joint in ``saturated_share_joint``); ``max_voltage``, ``max_winding_temp``: the motor
+  (per joint in ``saturated_share_joint``; ``swing_saturated_share``: the share of ticks at which
+  a joint saturated while its leg swung); ``max_voltage``, ``max_winding_temp``: the motor
   bank's peaks; ``cost_of_transport``: electrical energy (the motor bank's power, no regeneration)
   over ``m g`` times the distance travelled; ``tick_us``: median and 99th percentile of the time
   spent in the controller's C++ calls per tick; ``mpc_ms``: the same of the MPC's solve times.
@@ -102,6 +103,7 @@ _JSON_KEYS = (
     "stance_torque_ratio",
     "saturated_share",
     "saturated_share_joint",
+    "swing_saturated_share",
     "max_voltage",
     "max_winding_temp",
     "cost_of_transport",
@@ -132,6 +134,7 @@ class SimResult:
     stance_torque_ratio: dict[str, float]
     saturated_share: float
     saturated_share_joint: dict[str, float]
+    swing_saturated_share: dict[str, float]
     max_voltage: float
     max_winding_temp: float
     cost_of_transport: float
@@ -410,12 +413,16 @@ def simulate(
         },
         stance_torque_ratio={
             j: float(np.max(np.abs(tau_cmd[:k, c]), initial=0.0, where=stance[:k, c // 2]))
-            / limits[c]
+            / float(limits[c])
             for c, j in enumerate(JOINTS)
         },
         saturated_share=float(np.mean(np.any(sat, axis=1))) if k else 0.0,
         saturated_share_joint={
             j: float(np.mean(sat[:, c])) if k else 0.0 for c, j in enumerate(JOINTS)
+        },
+        swing_saturated_share={
+            j: float(np.mean(sat[:, c] & ~stance[:k, c // 2])) if k else 0.0
+            for c, j in enumerate(JOINTS)
         },
         max_voltage=max_volt,
         max_winding_temp=max_temp,
