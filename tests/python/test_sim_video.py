@@ -26,6 +26,7 @@ from PIL import Image
 from strideplan.errors import MissingExtraError, OutputPathError, SimInputError, SizeLimitError
 from strideplan.sim import video
 from strideplan.sim.robot import Robot, RobotSpec
+from strideplan.sim.simulate import simulate
 
 W, H = 320, 180
 FPS = 20.0
@@ -136,6 +137,20 @@ def test_a_ground_step_keeps_the_robot_in_view(
     )
     for f in _frames(out.path):
         assert _near(f, FRONT_RGB, tol=60.0).sum() > 20
+
+
+def test_a_runs_ground_step_is_filmed(tmp_path: Path) -> None:
+    # The stick figure fills the step's raised ground (a box) in light grey, 0.8; a flat ground
+    # has no box.
+    step_grey = np.array([204, 204, 204])
+    for ground_step, drawn in (((0.2, 0.05), True), (None, False)):
+        result = simulate("sdfe", 2.0, 0.1, ground_step=ground_step)
+        out = video.write_video(
+            result, tmp_path / "run.gif", fps=FPS, width=W, height=H, renderer="matplotlib"
+        )
+        first = _frames(out.path)[0]
+        assert bool(_near(first, step_grey, tol=8.0).sum() > 500) == drawn
+        out.path.unlink()
 
 
 def test_without_opengl_the_stick_figure_is_drawn(

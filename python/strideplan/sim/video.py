@@ -324,10 +324,7 @@ def _model(result: Any, width: int, height: int) -> Any:
 
     from .robot import RobotSpec, robot_mjcf
 
-    body_mass = getattr(result, "body_mass", None)
-    xml = robot_mjcf(
-        RobotSpec.thesis(body_mass=body_mass), ground_step=getattr(result, "ground_step", None)
-    )
+    xml = robot_mjcf(RobotSpec.thesis(body_mass=result.body_mass), ground_step=result.ground_step)
     spec = mujoco.MjSpec.from_string(xml)
     spec.visual.global_.offwidth = max(int(spec.visual.global_.offwidth), width)
     spec.visual.global_.offheight = max(int(spec.visual.global_.offheight), height)
