@@ -50,6 +50,13 @@ with the two legs' vertical impulses, and the planned touchdowns stay near Raibe
 the front foot 0.055-0.067 m ahead of the shoulder (Raibert 0.066 m), the rear 0.10-0.11 m
 (0.067 m).
 
+**Where the tables end.** The bound rides the rear leg close to full extension (its shoulder
+0.48-0.49 m above the foot at the end of a stance, the leg 0.50 m long), where the shipped rear
+table's reachable cells (the singularity tolerance) shrink to ``x`` in [-0.01, 0.01] m. There the
+torque map falls back to the massless leg (``torque_map_fallbacks``: 10-30 % of all stance ticks
+over 10 s at 1-3 m/s, nearly all of them the rear leg's) and the halfspaces are those of the
+nearest reachable cell.
+
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
 :data:`MPC_DT`; between updates each leg gets the force of the step the present time falls in.
 When the QP is infeasible (the halfspaces at a state the robot has been pushed into), the same QP
