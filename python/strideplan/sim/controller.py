@@ -54,9 +54,11 @@ the front foot 0.055-0.067 m ahead of the shoulder (Raibert 0.066 m), the rear 0
 the shipped rear table's reachable cells (the singularity tolerance) shrink: ``x`` in [-0.15,
 0.15] m at a shoulder height of 0.46 m, [-0.005, 0.005] m from 0.48 m. There the torque map falls
 back to the massless leg (``torque_map_fallbacks``) and the halfspaces are those of the nearest
-reachable cell. With the trunk's height held tightly and the pitch's integral in the reference
-(:data:`MPC_WEIGHTS`, :data:`PITCH_INTEGRAL_GAIN`) this is about 10 of 7000 stance ticks in 10 s
-at 2 m/s, 400 at 4.5 m/s (1460 and 1410 with a loose height and no integral).
+reachable cell. With the trunk's height held tightly (:data:`MPC_WEIGHTS`) this is 170 of 7000
+stance ticks in 10 s at 2 m/s (1460 with the height weight at 50). The trunk still runs 5-12 deg
+nose-down (the feet land ahead of both shoulders, so the legs' levers about the centre of mass
+differ); an integral of the pitch error in the reference removed that at constant speed but
+made the ramps fall a level or two earlier, so it is not used.
 
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
 :data:`MPC_DT`; between updates each leg gets the force of the step the present time falls in.
@@ -93,8 +95,6 @@ __all__ = [
     "MPC_DT",
     "MPC_EVERY",
     "MPC_WEIGHTS",
-    "PITCH_INTEGRAL_GAIN",
-    "PITCH_INTEGRAL_MAX",
     "PRELOAD",
     "RAIBERT_GAIN",
     "SPEED_INTEGRAL_GAIN",
@@ -121,7 +121,7 @@ MPC_DT = 0.02
 #: from the centre of mass) and holding it level asks the front leg for braking forces its
 #: shoulder (23.2 N m) cannot give; the forward position is not tracked (speed is); fore-aft
 #: forces cost twenty times vertical ones (module docstring, "What the planned touchdown does").
-#: Tuned at 1-4.5 m/s: pitch weight 50 (the MPC's default) asked the front shoulder for 5-8 times
+#: Tuned at 1-4.5 m/s and on the ramp: pitch weight 50 (the MPC's default) asked the front shoulder for 5-8 times
 #: its limit; speed weight 1 let the mean speed run 15-25 % over the command; height weight 50
 #: (vertical speed 0.1) let the trunk ride up to 4 cm high, the rear leg out of its table.
 MPC_WEIGHTS = MpcWeights(q=(0.0, 200.0, 0.5, 20.0, 1.0, 0.05), r=(2e-4, 1.06e-5))
@@ -129,12 +129,6 @@ MPC_WEIGHTS = MpcWeights(q=(0.0, 200.0, 0.5, 20.0, 1.0, 0.05), r=(2e-4, 1.06e-5)
 #: MPC alone settles 3-5 % below the command: each touchdown costs momentum it does not model).
 SPEED_INTEGRAL_GAIN = 2.0
 SPEED_INTEGRAL_MAX = 0.5
-#: The same for the pitch [1/s], [rad]: the integral of the pitch error is added to the pitch
-#: reference (the feet land ahead of both shoulders, so the legs' levers about the centre of mass
-#: differ and the light pitch weight alone leaves the trunk up to 12 deg nose-down at 4.5 m/s,
-#: the rear leg near full extension).
-PITCH_INTEGRAL_GAIN = 2.0
-PITCH_INTEGRAL_MAX = 0.3
 #: Least vertical foot force of a stance step [N] (both row sets).
 PRELOAD = 10.0
 #: Raibert gain ``k`` [s] of the speed error term.
@@ -238,7 +232,6 @@ class StrideController:
         self.forces_time = -1.0  # no solution yet
         self.ticks = 0
         self.speed_integral = 0.0
-        self.pitch_integral = 0.0
         self.mu = spec.friction
         self.shoulder_x = tuple(spec.shoulder_x(name) for name in LEGS)
         self._valid = tuple(_valid_ranges(p) for p in self.planners)
@@ -307,8 +300,6 @@ class StrideController:
                 SPEED_INTEGRAL_MAX,
                 max(-SPEED_INTEGRAL_MAX, self.speed_integral + SPEED_INTEGRAL_GAIN * err * TICK),
             )
-            tilt = self.pitch_integral - PITCH_INTEGRAL_GAIN * body.pitch * TICK
-            self.pitch_integral = min(PITCH_INTEGRAL_MAX, max(-PITCH_INTEGRAL_MAX, tilt))
         if self.ticks % MPC_EVERY == 0:
             self._update_mpc(robot, body, command_speed)
         k = min(HORIZON - 1, int((t - self.forces_time) / MPC_DT))
@@ -386,7 +377,6 @@ class StrideController:
         ref = np.zeros((n + 1, 6))
         ref[:, 0] = body.x + command_speed * np.arange(n + 1) * MPC_DT
         ref[:, 1] = self.spec.nominal_height
-        ref[:, 2] = self.pitch_integral
         ref[:, 3] = command_speed + self.speed_integral
         com_x = body.x + command_speed * times
         lever = np.zeros((n, 2, 2))
