@@ -1,8 +1,8 @@
 """The closed loop (strideplan.sim.simulate): each controller variant bounds at 2 m/s in MuJoCo
 without falling, the same seed gives the same trajectory bit for bit (and another seed another),
 the applied torques never leave the motor bank's interval, the robot stays up with a heavier
-trunk, a ramp's command follows its rule and its levels are held, and bad input raises
-SimInputError with a message naming the argument."""
+trunk and across a 2 cm step down it is not told of, a ramp's command follows its rule and its
+levels are held, and bad input raises SimInputError with a message naming the argument."""
 
 from __future__ import annotations
 
@@ -74,6 +74,13 @@ def test_heavier_trunk_stays_up() -> None:
     m = 1.1 * RobotSpec.thesis().body_mass
     res = simulate("sdfe-raibert", speed=2.0, seconds=3.0, body_mass=m)
     assert math.isclose(res.body_mass, m)
+    _stays_up(res, 3.0)
+
+
+@pytest.mark.parametrize("controller", ["box", "sdfe"])
+def test_a_step_down_the_controller_does_not_see(controller: str) -> None:
+    res = simulate(controller, speed=2.0, seconds=3.0, ground_step=(2.0, 0.02))
+    assert res.x[-1] > 2.5  # it crossed the step
     _stays_up(res, 3.0)
 
 

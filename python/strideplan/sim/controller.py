@@ -62,6 +62,11 @@ made the ramps fall a level or two earlier, so it is not used.
 
 The MPC runs every :data:`MPC_EVERY` control ticks (100 Hz) over :data:`HORIZON` steps of
 :data:`MPC_DT`; between updates each leg gets the force of the step the present time falls in.
+Its reference: the commanded speed (plus the speed error's integral), the nominal shoulder height
+above the ground, zero pitch. The controller does not see the ground: it estimates the ground's
+height from the feet in contact (:data:`GROUND_FILTER`), for the height reference and the swing
+paths; without it a 2 cm step down left the shoulders 2 cm higher and the rear leg, near full
+extension, outside its table, and both ``"sdfe"`` variants fell.
 When the QP is infeasible (the halfspaces at a state the robot has been pushed into), the same QP
 is solved with the box rows (counted: ``mpc_fallbacks``); when that fails too, the last forces
 are kept.
@@ -91,6 +96,7 @@ from .swing import SWING_GAINS, SwingPath, SwingTracker
 
 __all__ = [
     "CONTROLLERS",
+    "GROUND_FILTER",
     "HORIZON",
     "MPC_DT",
     "MPC_EVERY",
@@ -133,6 +139,9 @@ SPEED_INTEGRAL_MAX = 0.5
 PRELOAD = 10.0
 #: Raibert gain ``k`` [s] of the speed error term.
 RAIBERT_GAIN = 0.03
+#: Share of the way the ground estimate moves towards a planted foot's height at each MPC update
+#: (the controller does not see the ground; it takes it from the feet in contact).
+GROUND_FILTER = 0.2
 #: Control tick [s].
 TICK = 1e-3
 # Box rows on the force (F_x, F_y): F_x - mu F_y <= 0, -F_x - mu F_y <= 0, F_y in [preload, F_max].
@@ -232,6 +241,7 @@ class StrideController:
         self.forces_time = -1.0  # no solution yet
         self.ticks = 0
         self.speed_integral = 0.0
+        self.ground = 0.0  # the ground's height under the robot, from the planted feet
         self.mu = spec.friction
         self.shoulder_x = tuple(spec.shoulder_x(name) for name in LEGS)
         self._valid = tuple(_valid_ranges(p) for p in self.planners)
@@ -287,7 +297,7 @@ class StrideController:
                 st.stance = False
                 rel = robot.foot(name) - robot.shoulder(name)
                 st.swing = SwingPath(
-                    (float(rel[0]), float(robot.foot(name)[1])),
+                    (float(rel[0]), float(robot.foot(name)[1]) - self.ground),
                     self.scheduler.stride.swing_time,
                     self._raibert(body.vx, command_speed),
                 )
@@ -317,7 +327,12 @@ class StrideController:
             foot, rate = st.swing.foot(phases[i].elapsed)
             shoulder = robot.shoulder(name)
             target, target_rate = self.trackers[i].joint_targets(
-                foot, rate, float(shoulder[1]), body.pitch, robot.foot_jacobian(name), self._ik
+                foot,
+                rate,
+                float(shoulder[1]) - self.ground,
+                body.pitch,
+                robot.foot_jacobian(name),
+                self._ik,
             )
             tau[2 * i : 2 * i + 2] = self.trackers[i].torques(
                 u, ud, target, target_rate, body.pitch
@@ -376,7 +391,10 @@ class StrideController:
         state = np.array([body.x, body.y, body.pitch, body.vx, body.vy, body.wz])
         ref = np.zeros((n + 1, 6))
         ref[:, 0] = body.x + command_speed * np.arange(n + 1) * MPC_DT
-        ref[:, 1] = self.spec.nominal_height
+        for i, name in enumerate(LEGS):
+            if self.legs[i].stance and robot.in_contact(name):
+                self.ground += GROUND_FILTER * (float(robot.foot(name)[1]) - self.ground)
+        ref[:, 1] = self.ground + self.spec.nominal_height
         ref[:, 3] = command_speed + self.speed_integral
         com_x = body.x + command_speed * times
         lever = np.zeros((n, 2, 2))

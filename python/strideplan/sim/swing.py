@@ -2,7 +2,8 @@
 
 The path is written relative to the shoulder, in the frame that moves with the shoulder and keeps
 the world's axes (``x`` forward, ``y`` up); the foot's height is measured from the ground line the
-controller assumes (``y = 0``; it does not see steps). With ``s`` the swing's time fraction and
+controller estimates from its planted feet (it does not see the ground;
+:data:`strideplan.sim.controller.GROUND_FILTER`). With ``s`` the swing's time fraction and
 ``b(s) = 10 s^3 - 15 s^4 + 6 s^5`` (minimum jerk, zero velocity and acceleration at both ends):
 
     x(s) = x_0 + (x_1 - x_0) b(s)                       foot ahead of the shoulder
