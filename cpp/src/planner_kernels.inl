@@ -38,26 +38,12 @@ inline void map_store(Scalar* dst, MapLane x) noexcept { *dst = x; }
 // friction, structural load). The row fill and the band search differ only in which operand is
 // broadcast, so every path decides every entry identically.
 
-// Samples j0..j0+3 at the one position i (one row of R), the torque test as the interval
-// [lo, hi] of this position: (-max, max) without a supply, which decides every value as
-// |tau| <= max does (NaN included), so one body serves both (R is the full-matrix path, not the
-// search: code size over the few instructions per row).
-inline M4 test_row4(const Map& m, int i, const Scalar* fx, const Scalar* fy, int j0, V4 ts_lo,
-                    V4 ts_hi, V4 tk_lo, V4 tk_hi, V4 mu, V4 dy_max) noexcept {
-  using detail::load4;
-  using detail::splat;
-  const V4 Fx = load4(fx + j0);
-  const V4 Fy = load4(fy + j0);
-  const V4 ts = splat(m.a00[i]) * Fx + splat(m.a01[i]) * Fy + splat(m.c0[i]);
-  const V4 tk = splat(m.a10[i]) * Fx + splat(m.a11[i]) * Fy + splat(m.c1[i]);
-  const V4 dx = Fx - splat(m.zx[i]);
-  const V4 dy = Fy - splat(m.zy[i]);
-  return detail::sdfe_inside_interval(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu, dy_max);
-}
-
 static_assert(static_cast<int>(Capability::Feasible) == 1 &&
                   static_cast<int>(Capability::Infeasible) == 0,
               "fill_rows writes Capability values");
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "fill_rows stores four entries as one little-endian word"
+#endif
 
 // Band search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice is
 // the smallest summed term (= the largest summed effort), ties to the smallest k.
@@ -108,16 +94,25 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     std::memcpy(state(b) + 4, &x.passed, sizeof x.passed);
     std::memcpy(state(b) + 8, &x.sum, sizeof x.sum);
   };
-  // Sample j on touchdowns 4b..4b+3: the expressions of test_row4 (the torque box as |tau| <= max
-  // without a supply: the same decisions, fewer operations on the hot path).
-  const auto test = [&](int b, int j, Lanes& x) noexcept {
+  // The maps in locals: the band state's stores (memcpy) could alias the Map's members.
+  const Scalar* const a00 = m.a00;
+  const Scalar* const a01 = m.a01;
+  const Scalar* const a10 = m.a10;
+  const Scalar* const a11 = m.a11;
+  const Scalar* const c0 = m.c0;
+  const Scalar* const c1 = m.c1;
+  const Scalar* const zx = m.zx;
+  const Scalar* const zy = m.zy;
+  // Sample j on touchdowns 4b..4b+3 (positions i = 4b + j ..): the expressions of fill_rows (the
+  // torque box as |tau| <= max without a supply: the same decisions, fewer operations on the hot
+  // path).
+  const auto test = [&](std::ptrdiff_t i, int j, Lanes& x) noexcept {
     const V4 Fx = splat(fx[j]);
     const V4 Fy = splat(fy[j]);
-    const int i = 4 * b + j;
-    const V4 ts = load4(m.a00 + i) * Fx + load4(m.a01 + i) * Fy + load4(m.c0 + i);
-    const V4 tk = load4(m.a10 + i) * Fx + load4(m.a11 + i) * Fy + load4(m.c1 + i);
-    const V4 dx = Fx - load4(m.zx + i);
-    const V4 dy = Fy - load4(m.zy + i);
+    const V4 ts = load4(a00 + i) * Fx + load4(a01 + i) * Fy + load4(c0 + i);
+    const V4 tk = load4(a10 + i) * Fx + load4(a11 + i) * Fy + load4(c1 + i);
+    const V4 dx = Fx - load4(zx + i);
+    const V4 dy = Fy - load4(zy + i);
     M4 ok;
     if constexpr (kSupply) {
       ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
@@ -135,33 +130,32 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const M4 last_lanes = detail::head_mask(ntd - 4 * (nb - 1));  // lanes past ntd start dead
   for (int b = 0; b < nb; ++b) {
     Lanes x{b + 1 < nb ? all_lanes : last_lanes, zero, zero};
-    test(b, peak, x);
+    test(4 * b + peak, peak, x);
     store_state(b, x);
     live[nlive] = b;
     nlive += lane_bits(x.alive) != 0 ? 1 : 0;
   }
-  // Test t >= 1 is sample t - 1, or t when that is past the peak.
-  const auto sample = [peak](int t) noexcept { return t - 1 + (t - 1 >= peak ? 1 : 0); };
-  for (int t = 1; t < s && nlive > 0; t += 4) {
-    const int g = s - t < 4 ? s - t : 4;
-    const int j0 = sample(t), j1 = sample(t + 1), j2 = sample(t + 2), j3 = sample(t + 3);
+  // The other samples in order, in groups of up to four consecutive ones that never straddle
+  // the peak (0..peak-1, then peak+1..s-1): one index per block visit serves the group's tests.
+  for (int j0 = peak == 0 ? 1 : 0; j0 < s && nlive > 0;) {
+    const int end = j0 < peak ? peak : s;
+    const int g = end - j0 < 4 ? end - j0 : 4;
     int n2 = 0;
     for (int q = 0; q < nlive; ++q) {
       const int b = live[q];
+      const std::ptrdiff_t i = 4 * static_cast<std::ptrdiff_t>(b) + j0;
       Lanes x = load_state(b);
-      if (g == 4) {
-        test(b, j0, x);
-        test(b, j1, x);
-        test(b, j2, x);
-        test(b, j3, x);
-      } else {
-        for (int u = 0; u < g; ++u) test(b, sample(t + u), x);
-      }
+      test(i, j0, x);
+      if (g > 1) test(i + 1, j0 + 1, x);
+      if (g > 2) test(i + 2, j0 + 2, x);
+      if (g > 3) test(i + 3, j0 + 3, x);
       store_state(b, x);
       live[n2] = b;
       n2 += lane_bits(x.alive) != 0 ? 1 : 0;
     }
     nlive = n2;
+    j0 += g;
+    if (j0 == peak) ++j0;
   }
   ScanResult res;
   // The entries the search decided: per touchdown the samples it passed and the one it failed,
@@ -169,14 +163,15 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const V4 vs = splat(static_cast<Scalar>(s));
   V4 decided = zero;
   for (int b = 0; b < nb; ++b) {
-    const V4 c1 = load4(state(b) + 4) + one;
-    decided += keep_lanes(c1, c1 <= vs) + clear_lanes(vs, c1 <= vs);
+    const V4 pb = load4(state(b) + 4);
+    const V4 n1 = pb + one;
+    decided += keep_lanes(n1, n1 <= vs) + clear_lanes(vs, n1 <= vs);
+    // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
+    if (passed != nullptr && b + 1 < nb) detail::store_int4(passed + 4 * b, pb);
   }
   res.tests = static_cast<std::int64_t>((decided[0] + decided[1]) + (decided[2] + decided[3])) -
               (4 * nb - ntd);
   if (passed != nullptr) {
-    // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
-    for (int b = 0; b + 1 < nb; ++b) detail::store_int4(passed + 4 * b, load4(state(b) + 4));
     std::int32_t last[4];
     detail::store_int4(last, load4(state(nb - 1) + 4));
     for (int u = 0; u < ntd - 4 * (nb - 1); ++u) passed[4 * (nb - 1) + u] = last[u];
@@ -313,11 +308,6 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   using detail::vsqrt;
   const Scalar mu = L.mu;
   const Scalar mu_norm = 1.0 / std::sqrt(1.0 + mu * mu);
-  const std::size_t stride = (static_cast<std::size_t>(s) + 3U) / 4U * 4U + 4U;
-  Scalar* const ts_buf = scratch;  // per sample: ts, tk, margin, binding code (as a double)
-  Scalar* const tk_buf = ts_buf + stride;
-  Scalar* const mg = tk_buf + stride;
-  Scalar* const code_buf = mg + stride;
   const Scalar* const a00 = m.a00 + best;
   const Scalar* const a01 = m.a01 + best;
   const Scalar* const a10 = m.a10 + best;
@@ -330,7 +320,6 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const bool supply = L.ts_lo != nullptr;
   const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vdym = splat(L.dy_max);
-  const auto put = [](Scalar* dst, V4 v) noexcept { std::memcpy(dst, &v, sizeof v); };
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
   const M4 all = detail::head_mask(4), last = detail::head_mask(s - (s - 1) / 4 * 4);
@@ -340,8 +329,6 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     const V4 b00 = load4(a00 + j), b01 = load4(a01 + j), b10 = load4(a10 + j), b11 = load4(a11 + j);
     const V4 ts = b00 * Fx + b01 * Fy + load4(c0 + j);
     const V4 tk = b10 * Fx + b11 * Fy + load4(c1 + j);
-    put(ts_buf + j, ts);
-    put(tk_buf + j, tk);
     effort4 +=
         detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2), j + 4 <= s ? all : last);
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction, load):
@@ -372,14 +359,26 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     lt = v > m_load;
     v = select(lt, m_load, v);
     code = select(lt, splat(static_cast<double>(Constraint::Load)), code);
-    put(mg + j, v);
-    put(code_buf + j, code);
-  }
-  for (int j = 0; j < s; ++j) {
-    torques[2 * j] = ts_buf[j];
-    torques[2 * j + 1] = tk_buf[j];
-    margins[j] = mg[j];
-    binding[j] = static_cast<Constraint>(static_cast<int>(code_buf[j]));
+    std::int32_t codes[4];
+    detail::store_int4(codes, code);
+    if (s - j >= 4) {  // the group's lanes straight into the results
+      std::memcpy(margins + j, &v, sizeof v);
+      for (int u = 0; u < 4; ++u) {
+        torques[2 * (j + u)] = ts[u];
+        torques[2 * (j + u) + 1] = tk[u];
+        binding[j + u] = static_cast<Constraint>(codes[u]);
+      }
+    } else {  // the last group's lanes below s, through the scratch buffer
+      std::memcpy(scratch, &ts, sizeof ts);
+      std::memcpy(scratch + 4, &tk, sizeof tk);
+      std::memcpy(scratch + 8, &v, sizeof v);
+      for (int u = 0; u < s - j; ++u) {
+        torques[2 * (j + u)] = scratch[u];
+        torques[2 * (j + u) + 1] = scratch[4 + u];
+        margins[j + u] = scratch[8 + u];
+        binding[j + u] = static_cast<Constraint>(codes[u]);
+      }
+    }
   }
   // Summed effort: four lane sums, then pairwise (the same on every ISA).
   const Scalar effort = (effort4[0] + effort4[1]) + (effort4[2] + effort4[3]);
@@ -416,19 +415,41 @@ void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                std::uint8_t* R) noexcept {
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
+  // Samples j0..j0+3 at position i, the torque test as the interval [lo, hi] of this position:
+  // (-max, max) without a supply, which decides every value as |tau| <= max does (NaN
+  // included), so one body serves both (code size over a few instructions per row). Each row's
+  // coefficients are splatted once (the byte stores into R may alias the maps, so
+  // they would be reloaded per group), and four entries go out as one 32-bit word.
+  using detail::lane_bits;
   using detail::splat;
   const bool supply = L.ts_lo != nullptr;
   const V4 mu = splat(L.mu), dy_max = splat(L.dy_max);
+  const int full = s / 4 * 4;  // samples in whole groups of four
   for (int i = 0; i < p; ++i) {
-    std::uint8_t* row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
+    std::uint8_t* const row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
     const V4 ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm),
              ts_hi = splat(supply ? L.ts_hi[i] : L.tsm);
     const V4 tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm),
              tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
-    for (int j0 = 0; j0 < s; j0 += 4) {
-      const M4 ok = test_row4(m, i, fx, fy, j0, ts_lo, ts_hi, tk_lo, tk_hi, mu, dy_max);
-      const int lanes = s - j0 < 4 ? s - j0 : 4;
-      for (int u = 0; u < lanes; ++u) row[j0 + u] = ok[u] != 0 ? 1 : 0;
+    const V4 a00 = splat(m.a00[i]), a01 = splat(m.a01[i]), c0 = splat(m.c0[i]);
+    const V4 a10 = splat(m.a10[i]), a11 = splat(m.a11[i]), c1 = splat(m.c1[i]);
+    const V4 zx = splat(m.zx[i]), zy = splat(m.zy[i]);
+    const auto test = [&](int j0) noexcept {
+      const V4 Fx = detail::load4(fx + j0);
+      const V4 Fy = detail::load4(fy + j0);
+      const V4 ts = a00 * Fx + a01 * Fy + c0;
+      const V4 tk = a10 * Fx + a11 * Fy + c1;
+      return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ts_lo, ts_hi, tk_lo,
+                                                    tk_hi, mu, dy_max));
+    };
+    for (int j0 = 0; j0 < full; j0 += 4) {
+      // Lane u's bit to byte u (little-endian): bits 0..3 land on bits 0, 8, 16, 24.
+      const std::uint32_t word = (test(j0) * 0x00204081U) & 0x01010101U;
+      std::memcpy(row + j0, &word, sizeof word);
+    }
+    if (full < s) {
+      const unsigned bits = test(full);
+      for (int u = 0; u < s - full; ++u) row[full + u] = static_cast<std::uint8_t>(bits >> u & 1U);
     }
   }
 }
