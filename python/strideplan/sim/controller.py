@@ -47,8 +47,9 @@ Raibert's 0.06 m), which adds nose-up moment, which the MPC answered with more b
 front shoulder's torque rows cannot give: the trunk pitched up stride after stride and fell
 within 1-3 s. With ``F_x`` twenty times dearer (:data:`MPC_WEIGHTS`) the MPC balances the pitch
 with the two legs' vertical impulses, and the planned touchdowns stay near Raibert's: at 2 m/s
-the front foot 0.055-0.067 m ahead of the shoulder (Raibert 0.066 m), the rear 0.10-0.11 m
-(0.067 m).
+the front foot 0.055-0.080 m ahead of the shoulder (Raibert 0.067 m), the rear 0.107-0.128 m
+(0.067 m). From 3 m/s the planner finds no feasible touchdown for about half the strides' force
+profiles (the Raibert point is used, ``planner_fallbacks``).
 
 **Where the tables end.** A bound rides the rear leg close to full extension (0.50 m), where
 the shipped rear table's reachable cells (the singularity tolerance) shrink: ``x`` in [-0.15,
