@@ -88,7 +88,9 @@ def test_json_has_the_interface_keys(box_run: SimResult) -> None:
     d = box_run.to_dict()
     for key in ("fell", "mean_speed", "max_torque_ratio", "max_speed_held", "tick_us", "mpc_ms"):
         assert key in d
-    assert d["max_speed_held"] == 0.0 or d["max_speed_held"] == 2.0
+    # A 3 s run is shorter than a level's hold (HOLD = 4 s): no speed is held.
+    assert box_run.levels == []
+    assert d["max_speed_held"] == 0.0
     assert box_run.to_json().startswith("{")
 
 

@@ -239,7 +239,7 @@ def _check(
 def _levels(speed: float, seconds: float, ramp: float | None) -> list[tuple[float, float, float]]:
     """The held levels ``(level, start, end)`` of the command (module docstring)."""
     if ramp is None:
-        return [(speed, max(0.0, seconds - HOLD), seconds)]
+        return [(speed, seconds - HOLD, seconds)] if seconds >= HOLD - 1e-9 else []
     out = []
     t, level = 0.0, speed
     while t + HOLD <= seconds + 1e-9 and level <= MAX_SPEED + 1e-9:
