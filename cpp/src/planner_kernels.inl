@@ -51,8 +51,8 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 // contiguous in the maps, so one load per map serves a block of four diagonals. Each block keeps
 // per lane an alive mask, the number of samples passed and the summed term. Test order: `peak`
 // (the largest demanded force: the stride's peak is where the envelope binds, so it ends most
-// touchdowns at the first test) against every block, then the other samples in order, four per
-// block visit with the block's state in registers (visits of different blocks do not wait for
+// touchdowns at the first test) against every block, then the other samples in order, up to four
+// per block visit with the block's state in registers (visits of different blocks do not wait for
 // each other); blocks whose lanes all died leave the live list, and the search ends when it is
 // empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
 // work, never a different answer. Every lane sums its terms in the test order, so the choice does
@@ -106,9 +106,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   // Sample j on touchdowns 4b..4b+3 (positions i = 4b + j ..): the expressions of fill_rows (the
   // torque box as |tau| <= max without a supply: the same decisions, fewer operations on the hot
   // path).
-  const auto test = [&](std::ptrdiff_t i, int j, Lanes& x) noexcept {
-    const V4 Fx = splat(fx[j]);
-    const V4 Fy = splat(fy[j]);
+  const auto test = [&](std::ptrdiff_t i, const Scalar& fxj, const Scalar& fyj, Lanes& x) noexcept {
+    const V4 Fx = splat(fxj);
+    const V4 Fy = splat(fyj);
     const V4 ts = load4(a00 + i) * Fx + load4(a01 + i) * Fy + load4(c0 + i);
     const V4 tk = load4(a10 + i) * Fx + load4(a11 + i) * Fy + load4(c1 + i);
     const V4 dx = Fx - load4(zx + i);
@@ -130,7 +130,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const M4 last_lanes = detail::head_mask(ntd - 4 * (nb - 1));  // lanes past ntd start dead
   for (int b = 0; b < nb; ++b) {
     Lanes x{b + 1 < nb ? all_lanes : last_lanes, zero, zero};
-    test(4 * b + peak, peak, x);
+    test(4 * b + peak, fx[peak], fy[peak], x);
     store_state(b, x);
     live[nlive] = b;
     nlive += lane_bits(x.alive) != 0 ? 1 : 0;
@@ -140,15 +140,17 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   for (int j0 = peak == 0 ? 1 : 0; j0 < s && nlive > 0;) {
     const int end = j0 < peak ? peak : s;
     const int g = end - j0 < 4 ? end - j0 : 4;
+    const Scalar* const gx = fx + j0;
+    const Scalar* const gy = fy + j0;
     int n2 = 0;
     for (int q = 0; q < nlive; ++q) {
       const int b = live[q];
       const std::ptrdiff_t i = 4 * static_cast<std::ptrdiff_t>(b) + j0;
       Lanes x = load_state(b);
-      test(i, j0, x);
-      if (g > 1) test(i + 1, j0 + 1, x);
-      if (g > 2) test(i + 2, j0 + 2, x);
-      if (g > 3) test(i + 3, j0 + 3, x);
+      test(i, gx[0], gy[0], x);
+      if (g > 1) test(i + 1, gx[1], gy[1], x);
+      if (g > 2) test(i + 2, gx[2], gy[2], x);
+      if (g > 3) test(i + 3, gx[3], gy[3], x);
       store_state(b, x);
       live[n2] = b;
       n2 += lane_bits(x.alive) != 0 ? 1 : 0;
@@ -191,6 +193,53 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     }
   }
   return res;
+}
+
+// The row fill with the torque test as an interval per position (kInterval: the supply's, or
+// (-max, max) without one, which decides every value as |tau| <= max does, NaN included) or as
+// the symmetric box |tau| <= max (two operations fewer per actuator and group).
+template <bool kInterval>
+void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
+                    std::uint8_t* R) noexcept {
+  using detail::lane_bits;
+  using detail::splat;
+  const bool supply = L.ts_lo != nullptr;
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.dy_max)};
+  const int full = s / 4 * 4;  // samples in whole groups of four
+  for (int i = 0; i < p; ++i) {
+    std::uint8_t* const row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
+    [[maybe_unused]] V4 ts_lo, ts_hi, tk_lo, tk_hi;
+    if constexpr (kInterval) {
+      ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm);
+      ts_hi = splat(supply ? L.ts_hi[i] : L.tsm);
+      tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm);
+      tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
+    }
+    const V4 a00 = splat(m.a00[i]), a01 = splat(m.a01[i]), c0 = splat(m.c0[i]);
+    const V4 a10 = splat(m.a10[i]), a11 = splat(m.a11[i]), c1 = splat(m.c1[i]);
+    const V4 zx = splat(m.zx[i]), zy = splat(m.zy[i]);
+    const auto test = [&](int j0) noexcept {
+      const V4 Fx = detail::load4(fx + j0);
+      const V4 Fy = detail::load4(fy + j0);
+      const V4 ts = a00 * Fx + a01 * Fy + c0;
+      const V4 tk = a10 * Fx + a11 * Fy + c1;
+      if constexpr (kInterval) {
+        return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ts_lo, ts_hi, tk_lo,
+                                                      tk_hi, bounds.mu, bounds.dy_max));
+      } else {
+        return lane_bits(detail::sdfe_inside(ts, tk, Fx - zx, Fy - zy, bounds));
+      }
+    };
+    for (int j0 = 0; j0 < full; j0 += 4) {
+      // Lane u's bit to byte u (little-endian): bits 0..3 land on bits 0, 8, 16, 24.
+      const std::uint32_t word = (test(j0) * 0x00204081U) & 0x01010101U;
+      std::memcpy(row + j0, &word, sizeof word);
+    }
+    if (full < s) {
+      const unsigned bits = test(full);
+      for (int u = 0; u < s - full; ++u) row[full + u] = static_cast<std::uint8_t>(bits >> u & 1U);
+    }
+  }
 }
 
 }  // namespace
@@ -359,22 +408,18 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     lt = v > m_load;
     v = select(lt, m_load, v);
     code = select(lt, splat(static_cast<double>(Constraint::Load)), code);
-    std::int32_t codes[4];
-    detail::store_int4(codes, code);
+    std::int8_t codes[4];
+    detail::store_int8x4(codes, code);
     if (s - j >= 4) {  // the group's lanes straight into the results
+      detail::interleave4(torques + 2 * j, ts, tk);
       std::memcpy(margins + j, &v, sizeof v);
-      for (int u = 0; u < 4; ++u) {
-        torques[2 * (j + u)] = ts[u];
-        torques[2 * (j + u) + 1] = tk[u];
-        binding[j + u] = static_cast<Constraint>(codes[u]);
-      }
+      std::memcpy(binding + j, codes, sizeof codes);
     } else {  // the last group's lanes below s, through the scratch buffer
-      std::memcpy(scratch, &ts, sizeof ts);
-      std::memcpy(scratch + 4, &tk, sizeof tk);
+      detail::interleave4(scratch, ts, tk);
       std::memcpy(scratch + 8, &v, sizeof v);
       for (int u = 0; u < s - j; ++u) {
-        torques[2 * (j + u)] = scratch[u];
-        torques[2 * (j + u) + 1] = scratch[4 + u];
+        torques[2 * (j + u)] = scratch[2 * u];
+        torques[2 * (j + u) + 1] = scratch[2 * u + 1];
         margins[j + u] = scratch[8 + u];
         binding[j + u] = static_cast<Constraint>(codes[u]);
       }
@@ -415,42 +460,14 @@ void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                std::uint8_t* R) noexcept {
   // Every entry of R, row by row (contiguous writes), same arithmetic as the diagonal search.
-  // Samples j0..j0+3 at position i, the torque test as the interval [lo, hi] of this position:
-  // (-max, max) without a supply, which decides every value as |tau| <= max does (NaN
-  // included), so one body serves both (code size over a few instructions per row). Each row's
-  // coefficients are splatted once (the byte stores into R may alias the maps, so
-  // they would be reloaded per group), and four entries go out as one 32-bit word.
-  using detail::lane_bits;
-  using detail::splat;
-  const bool supply = L.ts_lo != nullptr;
-  const V4 mu = splat(L.mu), dy_max = splat(L.dy_max);
-  const int full = s / 4 * 4;  // samples in whole groups of four
-  for (int i = 0; i < p; ++i) {
-    std::uint8_t* const row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
-    const V4 ts_lo = splat(supply ? L.ts_lo[i] : -L.tsm),
-             ts_hi = splat(supply ? L.ts_hi[i] : L.tsm);
-    const V4 tk_lo = splat(supply ? L.tk_lo[i] : -L.tkm),
-             tk_hi = splat(supply ? L.tk_hi[i] : L.tkm);
-    const V4 a00 = splat(m.a00[i]), a01 = splat(m.a01[i]), c0 = splat(m.c0[i]);
-    const V4 a10 = splat(m.a10[i]), a11 = splat(m.a11[i]), c1 = splat(m.c1[i]);
-    const V4 zx = splat(m.zx[i]), zy = splat(m.zy[i]);
-    const auto test = [&](int j0) noexcept {
-      const V4 Fx = detail::load4(fx + j0);
-      const V4 Fy = detail::load4(fy + j0);
-      const V4 ts = a00 * Fx + a01 * Fy + c0;
-      const V4 tk = a10 * Fx + a11 * Fy + c1;
-      return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ts_lo, ts_hi, tk_lo,
-                                                    tk_hi, mu, dy_max));
-    };
-    for (int j0 = 0; j0 < full; j0 += 4) {
-      // Lane u's bit to byte u (little-endian): bits 0..3 land on bits 0, 8, 16, 24.
-      const std::uint32_t word = (test(j0) * 0x00204081U) & 0x01010101U;
-      std::memcpy(row + j0, &word, sizeof word);
-    }
-    if (full < s) {
-      const unsigned bits = test(full);
-      for (int u = 0; u < s - full; ++u) row[full + u] = static_cast<std::uint8_t>(bits >> u & 1U);
-    }
+  // Each row's coefficients are splatted once (the byte stores into R may alias the maps, so
+  // they would be reloaded per group), and four entries go out as one 32-bit word. With vector
+  // registers the symmetric box without a supply; without them the interval body serves both
+  // (code size over a few instructions per group).
+  if (kMapWidth == 4 && L.ts_lo == nullptr) {
+    fill_rows_impl<false>(m, p, s, fx, fy, L, R);
+  } else {
+    fill_rows_impl<true>(m, p, s, fx, fy, L, R);
   }
 }
 

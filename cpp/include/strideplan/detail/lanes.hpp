@@ -78,6 +78,15 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
   x = _mm256_unpacklo_pd(lo, hi);
   y = _mm256_unpackhi_pd(lo, hi);
 }
+/// x, y to p as (x0, y0, x1, y1, x2, y2, x3, y3): deinterleave4's inverse.
+inline void interleave4(double* p, V4 x, V4 y) noexcept {
+  const V4 lo = _mm256_unpacklo_pd(x, y);             // x0 y0 x2 y2
+  const V4 hi = _mm256_unpackhi_pd(x, y);             // x1 y1 x3 y3
+  const V4 a = _mm256_permute2f128_pd(lo, hi, 0x20);  // x0 y0 x1 y1
+  const V4 b = _mm256_permute2f128_pd(lo, hi, 0x31);  // x2 y2 x3 y3
+  std::memcpy(p, &a, sizeof a);
+  std::memcpy(p + 4, &b, sizeof b);
+}
 [[nodiscard]] inline V4 vdiv(V4 a, V4 b) noexcept { return a / b; }
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept { return bits_and(v, ~mask); }
 [[nodiscard]] inline V4 keep_lanes(V4 v, M4 mask) noexcept { return bits_and(v, mask); }
@@ -175,6 +184,17 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
   y = {V2{p[1], p[3]}, V2{p[5], p[7]}};
 #endif
 }
+/// x, y to p as (x0, y0, x1, y1, x2, y2, x3, y3): deinterleave4's inverse.
+inline void interleave4(double* p, V4 x, V4 y) noexcept {
+#ifdef __SSE2__
+  const V2 q[4] = {_mm_unpacklo_pd(x.lo, y.lo), _mm_unpackhi_pd(x.lo, y.lo),
+                   _mm_unpacklo_pd(x.hi, y.hi), _mm_unpackhi_pd(x.hi, y.hi)};
+#else
+  const V2 q[4] = {V2{x.lo[0], y.lo[0]}, V2{x.lo[1], y.lo[1]}, V2{x.hi[0], y.hi[0]},
+                   V2{x.hi[1], y.hi[1]}};
+#endif
+  std::memcpy(p, q, sizeof q);
+}
 /// v with the lanes of `mask` set to +0.
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   return {bits_and(v.lo, ~mask.lo), bits_and(v.hi, ~mask.hi)};
@@ -262,6 +282,12 @@ inline void deinterleave4(const double* p, V4& x, V4& y) noexcept {
     y.v[u] = p[2 * u + 1];
   }
 }
+inline void interleave4(double* p, V4 x, V4 y) noexcept {
+  for (int u = 0; u < 4; ++u) {
+    p[2 * u] = x.v[u];
+    p[2 * u + 1] = y.v[u];
+  }
+}
 [[nodiscard]] inline V4 clear_lanes(V4 v, M4 mask) noexcept {
   for (int u = 0; u < 4; ++u) v.v[u] = mask.v[u] != 0 ? 0.0 : v.v[u];
   return v;
@@ -288,6 +314,22 @@ static_assert(sizeof(V4) == 4 * sizeof(double) && sizeof(M4) == 4 * sizeof(doubl
   M4 m;
   std::memcpy(&m, kHead[n < 0 ? 0 : (n > 4 ? 4 : n)], sizeof m);
   return m;
+}
+
+/// The four lanes truncated to int8 into out[0..3] (values that fit: codes).
+inline void store_int8x4(std::int8_t* out, V4 v) noexcept {
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+  const __m128i i = _mm256_cvttpd_epi32(v);
+#elif defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
+  const __m128i i = _mm_unpacklo_epi64(_mm_cvttpd_epi32(v.lo), _mm_cvttpd_epi32(v.hi));
+#endif
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
+  const __m128i b = _mm_packs_epi16(_mm_packs_epi32(i, i), i);  // bytes 0..3: the four lanes
+  const int word = _mm_cvtsi128_si32(b);
+  std::memcpy(out, &word, sizeof word);
+#else
+  for (int u = 0; u < 4; ++u) out[u] = static_cast<std::int8_t>(v[u]);
+#endif
 }
 
 /// The four lanes truncated to int32 into out[0..3] (values that fit: counts).
