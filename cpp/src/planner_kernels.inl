@@ -410,14 +410,17 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
     code = select(lt, splat(static_cast<double>(Constraint::Load)), code);
     std::int8_t codes[4];
     detail::store_int8x4(codes, code);
-    if (s - j >= 4) {  // the group's lanes straight into the results
+    // A whole group straight into the results where the lanes are vector registers; the last
+    // group's lanes below s (every group without vector registers: less code) through the
+    // scratch buffer.
+    if (kMapWidth == 4 && s - j >= 4) {
       detail::interleave4(torques + 2 * j, ts, tk);
       std::memcpy(margins + j, &v, sizeof v);
       std::memcpy(binding + j, codes, sizeof codes);
-    } else {  // the last group's lanes below s, through the scratch buffer
+    } else {
       detail::interleave4(scratch, ts, tk);
       std::memcpy(scratch + 8, &v, sizeof v);
-      for (int u = 0; u < s - j; ++u) {
+      for (int u = 0; u < (s - j < 4 ? s - j : 4); ++u) {
         torques[2 * (j + u)] = scratch[2 * u];
         torques[2 * (j + u) + 1] = scratch[2 * u + 1];
         margins[j + u] = scratch[8 + u];
