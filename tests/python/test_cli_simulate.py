@@ -34,7 +34,7 @@ from strideplan.cli.simulate import DEFAULTS, bus_voltage
 from strideplan.plot.closedloop import JOINTS, plot_closed_loop
 from strideplan.sim import video
 from strideplan.sim.robot import RobotSpec, robot_mjcf
-from strideplan.sim.simulate import SimResult, simulate
+from strideplan.sim.loop import SimResult, simulate
 
 SECONDS = 0.5
 SEED = 3
@@ -281,7 +281,7 @@ def test_bad_input_is_one_line(tmp_path: Path, argv: list[str], words: str) -> N
 def _no_simulation(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
     calls: list[Any] = []
     # The module (the package's attribute of that name is the function).
-    module = sys.modules["strideplan.sim.simulate"]
+    module = sys.modules["strideplan.sim.loop"]
     monkeypatch.setattr(module, "simulate", lambda *a, **k: calls.append((a, k)))
     return calls
 

@@ -137,3 +137,13 @@ def test_ci_pins_the_docs_extra() -> None:
     assert '["optional-dependencies"]["docs"]' in ci, ".ci/run no longer reads the docs extra"
     for pin in extra:
         assert pin not in ci, f"{pin}: a second copy of the docs extra's pin in .ci/run"
+
+
+def test_readme_quotes_the_generated_closed_loop_table() -> None:
+    """The README's closed-loop table is the one docs/figures/closed_loop.py wrote (the page
+    includes the file itself): a rerun that moves a figure moves it in both places, or fails."""
+    table = (ROOT / "docs" / "figures" / "closed_loop_ramp.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("|")]
+    assert len(rows) == 8, "closed_loop_ramp.md: a header, a rule and six runs"
+    assert table in (ROOT / "README.md").read_text()
+    assert "{include} figures/closed_loop_ramp.md" in (ROOT / "docs" / "closed-loop.md").read_text()

@@ -300,9 +300,13 @@ def _run(block: Block, work: Path, env: dict[str, str], index: int) -> str:
 
 RUN_PAGES = [p for p in PAGES if any(b.runs_here for b in BLOCKS[p])]
 # Pages whose examples are whole studies (a 256-design sweep, protraction over four speeds, the
-# MPC and top-speed studies): seconds to minutes each, so they carry the ``long`` mark, which
-# ``python -m pytest`` deselects (pyproject.toml) and CI's long step runs (``pytest -m long``).
-LONG_PAGES = {ROOT / "docs" / p for p in ("sweeps.md", "protraction.md", "mpc.md", "top-speed.md")}
+# MPC, top-speed and closed-loop studies): seconds to minutes each, so they carry the ``long``
+# mark, which ``python -m pytest`` deselects (pyproject.toml) and CI's long step runs
+# (``pytest -m long``).
+LONG_PAGES = {
+    ROOT / "docs" / p
+    for p in ("sweeps.md", "protraction.md", "mpc.md", "top-speed.md", "closed-loop.md")
+}
 
 
 @pytest.mark.parametrize(

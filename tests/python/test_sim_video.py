@@ -26,7 +26,7 @@ from PIL import Image
 from strideplan.errors import MissingExtraError, OutputPathError, SimInputError, SizeLimitError
 from strideplan.sim import video
 from strideplan.sim.robot import Robot, RobotSpec
-from strideplan.sim.simulate import simulate
+from strideplan.sim.loop import simulate
 
 W, H = 320, 180
 FPS = 20.0

@@ -191,7 +191,7 @@ def run(args: argparse.Namespace) -> int:
         video = check_video(args.video)
         keep_existing(video[0], args.force, "--video")
     require_extra("sim", "mujoco", "osqp", "scipy", needed_by="simulate")
-    from ..sim.simulate import simulate
+    from ..sim.loop import simulate
 
     result = simulate(
         args.controller,

@@ -8,7 +8,7 @@ variants that differ only in the MPC's force rows, the touchdown and the stance 
 ``"box"`` (friction pyramid and load box, Raibert touchdown, massless-leg torques), ``"sdfe"``
 (strideplan's halfspaces, the planner's touchdown, the SDFE's torque map) and
 ``"sdfe-raibert"`` (the halfspaces with the Raibert touchdown). :func:`simulate` runs one of them
-(:mod:`.simulate`); ``strideplan simulate`` is its command line.
+(:mod:`.loop`); ``strideplan simulate`` is its command line.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from __future__ import annotations
 from .controller import CONTROLLERS, StrideController
 from .motors import MotorBank
 from .robot import Robot, RobotSpec, robot_mjcf
-from .simulate import SimResult, simulate
+from .loop import SimResult, simulate
 from .srb_mpc import MpcSolution, MpcWeights, SrbMpc
 
 __all__ = [

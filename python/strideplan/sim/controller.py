@@ -120,8 +120,9 @@ CONTROLLERS: tuple[ControllerName, ...] = ("box", "sdfe-raibert", "sdfe")
 
 #: Control ticks per MPC update (1 kHz control, 100 Hz MPC).
 MPC_EVERY = 10
-#: MPC steps and their length [s]: 15 x 20 ms = 0.3 s, about a stride at 1 m/s, more above.
+#: MPC steps: 15 of :data:`MPC_DT` = 0.3 s, about a stride at 1 m/s, more above.
 HORIZON = 15
+#: Length of an MPC step [s].
 MPC_DT = 0.02
 #: The MPC's cost (:class:`strideplan.sim.srb_mpc.MpcWeights`): height and speed tracked, pitch
 #: weighted lightly, since every stance of a bound pitches the trunk (one leg at a time, 0.3 m

@@ -17,7 +17,7 @@ would build. The vocabulary (``LINK`` is a link's name, e.g. ``humerus`` or ``ra
   base ratios);
 * ``gear.knee``: knee gear ratio; the knee torque limit scales with it, its drive inertia with its
   square (the same motor; thesis 4.1);
-* ``motor``: a motor of the catalogue (:mod:`.motors`): both joints' torque limits become
+* ``motor``: a motor of the catalogue (:mod:`strideplan.sweep.motors`): both joints' torque limits become
   ``kt * ratio * peak_current``; its thermal constants drive the gallop temperature metric;
 * ``torque_limit.shoulder``, ``torque_limit.knee`` [N m]: torque limits (not with ``motor``);
 * ``friction``: foot friction coefficient;

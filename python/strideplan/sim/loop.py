@@ -21,6 +21,9 @@ motion, no planner output but through the torque command.
   speed over the hold (trunk displacement / time) within :data:`HELD_TOLERANCE` of the level;
   ``max_speed_held`` is the highest held level (0 when none). Without a ramp the run is one
   level: ``speed``, held over the last :data:`HOLD` seconds (the run must last that long).
+  ``levels`` lists each level's hold: its mean speed, whether it was held and, over the hold
+  alone, the peak torque ratios (largest over the joints, whole and stance), the saturated share
+  and the cost of transport, so that a held speed is read apart from the fall that ends a ramp.
 * **Metrics.** ``mean_speed``: trunk displacement / time over the second half of the run (up to
   the fall); ``max_torque_ratio``: peak ``|commanded torque| / limit`` per joint
   (``stance_torque_ratio``: the same over the ticks its leg is in stance, where the variants'
@@ -45,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._extras import require_extra
+from ..chain import GRAVITY
 from ..errors import SimInputError
 from ..progress import Progress, check_progress
 from .controller import CONTROLLERS, TICK, ControllerName, StrideController
@@ -331,6 +335,7 @@ def simulate(
     tau_hi = np.empty((n, 4))
     saturated = np.zeros((n, 4), dtype=bool)
     stance = np.zeros((n, 2), dtype=bool)
+    energy = np.zeros(n)
     max_volt = 0.0
     max_temp = -math.inf
     fell_at: float | None = None
@@ -366,6 +371,7 @@ def simulate(
             stance[tick] = [leg.stance for leg in ctl.legs]
             max_volt = max(max_volt, float(np.max(np.abs(bank.voltage))))
             max_temp = max(max_temp, float(np.max(bank.temperature)))
+            energy[tick] = bank.energy
             robot.step(applied)
             if (tick + 1) % 100 == 0:
                 bar.step(note=f"t = {robot.time:.1f} s, v = {body.vx:.2f} m/s")
@@ -378,21 +384,36 @@ def simulate(
     )
     levels: list[dict[str, float | bool]] = []
     held = 0.0
+    ratio = np.abs(tau_cmd[:k]) / limits
     for level, start, end in _levels(v, secs, a):
         i0 = round(start / TICK)
         i1 = round(end / TICK) - 1
         ok = fell_at is None or fell_at > end
-        mean = math.nan
+        entry: dict[str, float | bool] = {"level": level, "mean_speed": math.nan}
         if i1 < k and i1 > i0:
-            mean = float((rec_x[i1] - rec_x[i0]) / (rec_t[i1] - rec_t[i0]))
+            # The hold's own figures, so that a ramp's table reads each level apart from the
+            # fall that ends the run (a falling robot's commands say nothing of a held speed).
+            hold = slice(i0, i1 + 1)
+            travelled = float(rec_x[i1] - rec_x[i0])
+            in_stance = np.repeat(stance[hold], 2, axis=1)
+            entry["mean_speed"] = travelled / float(rec_t[i1] - rec_t[i0])
+            entry["max_torque_ratio"] = float(np.max(ratio[hold]))
+            entry["stance_torque_ratio"] = float(np.max(ratio[hold], initial=0.0, where=in_stance))
+            entry["saturated_share"] = float(np.mean(np.any(saturated[hold], axis=1)))
+            entry["cost_of_transport"] = (
+                float(energy[i1] - energy[i0]) / (spec.total_mass * GRAVITY * travelled)
+                if travelled > 0
+                else math.inf
+            )
+        mean = float(entry["mean_speed"])
         ok = ok and i1 < k and abs(mean - level) <= HELD_TOLERANCE * level
-        levels.append({"level": level, "mean_speed": mean, "held": bool(ok)})
+        entry["held"] = bool(ok)
+        levels.append(entry)
         if ok:
             held = max(held, level)
     sat = saturated[:k]
     distance = float(rec_x[k - 1] - rec_x[0]) if k else 0.0
-    g = 9.81
-    cot = bank.energy / (spec.total_mass * g * distance) if distance > 0 else math.inf
+    cot = bank.energy / (spec.total_mass * GRAVITY * distance) if distance > 0 else math.inf
     st = ctl.stats
     return SimResult(
         controller=name,
