@@ -33,8 +33,8 @@ from strideplan.cli import main
 from strideplan.cli.simulate import DEFAULTS, bus_voltage
 from strideplan.plot.closedloop import JOINTS, plot_closed_loop
 from strideplan.sim import video
-from strideplan.sim.robot import RobotSpec, robot_mjcf
 from strideplan.sim.loop import SimResult, simulate
+from strideplan.sim.robot import RobotSpec, robot_mjcf
 
 SECONDS = 0.5
 SEED = 3

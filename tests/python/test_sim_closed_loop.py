@@ -14,8 +14,8 @@ import pytest
 
 from strideplan.errors import SimInputError, StrideplanError
 from strideplan.sim import simulate
-from strideplan.sim.robot import RobotSpec
 from strideplan.sim.loop import FALL_HEIGHT, FALL_PITCH, HOLD, RAMP_STEP, SimResult
+from strideplan.sim.robot import RobotSpec
 
 
 def _stays_up(res: SimResult, seconds: float) -> None:

@@ -14,8 +14,8 @@ import pytest
 
 from strideplan.planner import Planner
 from strideplan.sim.gait import BoundScheduler, stride_rule
-from strideplan.sim.robot import Robot, RobotSpec
 from strideplan.sim.loop import MAX_SPEED
+from strideplan.sim.robot import Robot, RobotSpec
 from strideplan.sim.swing import CLEARANCE, TOUCHDOWN_DEPTH, SwingPath, gravity_torques, min_jerk
 from strideplan.tabulate import shipped_table
 

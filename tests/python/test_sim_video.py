@@ -25,8 +25,8 @@ from PIL import Image
 
 from strideplan.errors import MissingExtraError, OutputPathError, SimInputError, SizeLimitError
 from strideplan.sim import video
-from strideplan.sim.robot import Robot, RobotSpec
 from strideplan.sim.loop import simulate
+from strideplan.sim.robot import Robot, RobotSpec
 
 W, H = 320, 180
 FPS = 20.0

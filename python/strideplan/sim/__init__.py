@@ -14,9 +14,9 @@ variants that differ only in the MPC's force rows, the touchdown and the stance 
 from __future__ import annotations
 
 from .controller import CONTROLLERS, StrideController
+from .loop import SimResult, simulate
 from .motors import MotorBank
 from .robot import Robot, RobotSpec, robot_mjcf
-from .loop import SimResult, simulate
 from .srb_mpc import MpcSolution, MpcWeights, SrbMpc
 
 __all__ = [
