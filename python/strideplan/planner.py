@@ -41,7 +41,7 @@ from .errors import (
     as_real,
     raise_for_status,
 )
-from .tabulate import SHIPPED_TABLES, shipped_table
+from .tabulate import N_COEFFS, N_COEFFS_V2, SHIPPED_TABLES, shipped_table
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -238,15 +238,15 @@ class Plan:
             InfeasiblePlanError, TableNoJointRatesError: as :meth:`joint_rates`.
             StrideplanError: no supply given and the planner has none.
         """
-        from .supply import required_bus_voltage
-
         sup = self._settings.supply if supply is None else supply
         if sup is None:
             msg = "give a Supply (the planner had none for this plan) to compute a voltage"
             raise StrideplanError(msg)
-        rates = self.joint_rates()
-        assert self.torques is not None
-        return required_bus_voltage(sup, self.torques, rates)
+        if not self.feasible or self.touchdown is None or self.torques is None:
+            raise InfeasiblePlanError("this plan is infeasible: it has no stride and no rates")
+        return self._planner._bus_voltage(
+            sup, self.touchdown, self.torques, self.height, self.velocity
+        )
 
 
 # Why this form (bench/README.md has the figures): built per plan, a NamedTuple takes 0.34 us
@@ -304,6 +304,80 @@ def _limits(limits: object) -> Any:
     if isinstance(limits, _core.TorqueLimits):
         limits = (limits.ts_max, limits.tk_max)
     return _core.TorqueLimits(*torque_limits(limits))
+
+
+_OK = _core.Status.Ok
+
+
+class _StrideRates(NamedTuple):
+    """A version-2 table's joint rates per unit speed, read at a stride's positions only."""
+
+    per_speed: NDArray[np.float64]  # (H, 2P): (shoulder, knee) per position, row by row
+    # Per row, the unreachable cells before each position (P + 1 counts): on the row alone,
+    # and of the row or the next (a height between them).
+    invalid_on_row: list[list[int]]
+    invalid_between: list[list[int]]
+
+    @classmethod
+    def of(cls, table: Any) -> _StrideRates | None:
+        """The rates of ``table`` (a ``_core.EnvelopeTable``), None for a version-1 table."""
+        if not table.has_joint_rates:
+            return None
+        coeffs = np.asarray(table.coeffs)
+        per_speed = np.ascontiguousarray(coeffs[:, :, N_COEFFS:N_COEFFS_V2])
+        h, p = per_speed.shape[:2]
+        bad = ~np.asarray(table.valid, dtype=bool)
+        between = bad[:-1] | bad[1:]
+        zero = np.zeros((h, 1), dtype=np.int64)
+        on_row = np.hstack([zero, np.cumsum(bad, axis=1)])
+        pair = np.hstack([zero[:-1], np.cumsum(between, axis=1)])
+        return cls(per_speed.reshape(h, 2 * p), on_row.tolist(), pair.tolist())
+
+    def at(self, table: Any, k: int, s: int, h: float, v: float) -> NDArray[np.float64] | None:
+        """The rates (2s,) [rad/s] of positions ``k..k+s-1`` at height ``h`` and speed ``v``:
+        ``((1 - w) g_r + w g_{r+1}) v``, the C++ core's ``EnvelopeTable.joint_rates`` bit for bit;
+        None when ``h`` is off the rows or a cell is unreachable (the caller's full grid)."""
+        status, r, w = table.locate_height(h)
+        if status != _OK:
+            return None
+        lo, hi = 2 * k, 2 * (k + s)
+        if w == 0.0:
+            invalid = self.invalid_on_row[r]
+            rates = self.per_speed[r, lo:hi] * v
+        else:
+            invalid = self.invalid_between[r]
+            g = self.per_speed
+            rates = ((1.0 - w) * g[r, lo:hi] + w * g[r + 1, lo:hi]) * v
+        return rates if invalid[k + s] == invalid[k] else None
+
+
+class _DriveRows(NamedTuple):
+    """One supply's drive constants, (shoulder, knee) repeated for the longest stride: the
+    factors of :meth:`strideplan.supply.Drive.current` and ``voltage``, as they compute them."""
+
+    supply: Supply
+    has_friction: bool
+    # Per stride length s (index s, 1..samples): the (2s,) rows of friction b, N k_t, i_max,
+    # resistance R and k_e N.
+    of_samples: list[tuple[NDArray[np.float64], ...]]
+
+    @classmethod
+    def of(cls, supply: Supply, samples: int) -> _DriveRows:
+        """The rows of ``supply`` for strides of up to ``samples`` samples."""
+        sh, kn = supply.shoulder, supply.knee
+        assert sh.ke is not None  # Drive sets it
+        assert kn.ke is not None
+
+        pairs = [
+            (sh.friction, kn.friction),
+            (sh.gear_ratio * sh.kt, kn.gear_ratio * kn.kt),
+            (sh.i_max, kn.i_max),
+            (sh.resistance, kn.resistance),
+            (sh.ke * sh.gear_ratio, kn.ke * kn.gear_ratio),
+        ]
+        rows = [np.tile(np.array(pair, dtype=np.float64), samples) for pair in pairs]
+        of_samples = [tuple(row[: 2 * s] for row in rows) for s in range(samples + 1)]
+        return cls(supply, sh.friction != 0.0 or kn.friction != 0.0, of_samples)
 
 
 class Planner:
@@ -378,6 +452,8 @@ class Planner:
         self._rows = _core.ConstraintRows(int(self._table.n_positions))
         self._supply: Supply | None = None
         self._settings = _Settings(self._core.settings, None)
+        self._stride_rates = _StrideRates.of(self._table)
+        self._drive_rows: _DriveRows | None = None  # the last supply's, for _bus_voltage
         if supply is not None:
             self.set_supply(supply)
         if load_limit is not None:
@@ -463,6 +539,32 @@ class Planner:
         raise_for_status(status, _core.to_string(status), **context)
         rates_out: NDArray[np.float64] = rates
         return rates_out
+
+    def _bus_voltage(
+        self, supply: Supply, k: int, torques: NDArray[np.float64], h: float, v: float
+    ) -> float:
+        """:func:`strideplan.supply.required_bus_voltage` of ``torques`` (s, 2) at the joint
+        rates of the stride at touchdown ``k`` (:meth:`joint_rates` rows ``k..k+s-1``), bit for
+        bit, from the table's rates at those positions only: the same products and sums on the
+        interleaved (shoulder, knee) values of the stride, no per-drive arrays stacked."""
+        s = len(torques)
+        rates = self._stride_rates
+        qd = None if rates is None else rates.at(self._table, k, s, h, v)
+        if qd is None:  # a version-1 table, a height off the rows or an unreachable cell
+            qd = self.joint_rates(height=h, velocity=v)[k : k + s].reshape(-1)
+        rows = self._drive_rows
+        if rows is None or (rows.supply is not supply and rows.supply != supply):
+            rows = self._drive_rows = _DriveRows.of(supply, self.max_samples)
+        friction, n_kt, i_max, resistance, ke_n = rows.of_samples[s]
+        tau = torques.reshape(-1)
+        # i = (tau + b qd) / (N k_t); without friction b qd is a zero, whose sign only reaches
+        # the zeros of |i| and |v| below: the same maximum.
+        i = (tau + friction * qd if rows.has_friction else tau) / n_kt
+        if b"\x01" in (np.abs(i) > i_max).tobytes():
+            return float("inf")  # a current beyond its drive's limit: no voltage helps
+        volts = resistance * i
+        volts += ke_n * qd
+        return float(np.abs(volts, out=volts).max())
 
     # ------------------------------------------------------------------ properties
     @property

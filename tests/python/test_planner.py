@@ -536,3 +536,36 @@ def test_core_envelope_matches_python_table_envelope(table):
         F = env.F_zf + np.array([0.0, 30.0])
         assert env.contains(F) == bool(ref.contains(F))
         np.testing.assert_allclose(env.torques(F), ref.torques(F), rtol=1e-10, atol=1e-10)
+
+
+def test_required_bus_voltage_is_the_supply_formula_at_the_stride(table_v2):
+    """Plan.required_bus_voltage reads the rates at the stride's positions only; it is
+    strideplan.supply.required_bus_voltage of the plan's torques and the table's rates at
+    x[k..k+s-1] bit for bit: on and between height rows, at several speeds, with and without
+    drive friction, and inf where a current exceeds its drive's limit."""
+    from strideplan.supply import Drive, required_bus_voltage
+
+    thesis = Supply.thesis("front", 48.0)
+    rubbing = Supply(
+        48.0,
+        Drive(0.334, 0.791, 1.0, 69.5, friction=0.02),
+        Drive(0.3, 0.9, 5.8, 60.0, ke=0.31, friction=0.05),
+    )
+    starved = Supply(48.0, Drive(0.334, 0.791, 1.0, 2.0), Drive(0.334, 0.791, 5.8, 2.0))
+    planner = Planner(table_v2, max_samples=50)
+    seen = {"finite": 0, "inf": 0}
+    for h, v, s, peak in itertools.product(
+        (0.40, 0.425, 0.45, 0.4731, 0.50), (1.0, 2.0, 4.5, 9.0), (1, 7, 20, 35), (60.0, 180.0)
+    ):
+        plan = planner.plan(_parabola(s, peak, fx=5.0), height=h, velocity=v)
+        if not plan.feasible:
+            continue
+        k = plan.touchdown
+        rates = table_v2.joint_rates(h, v)[k : k + s]
+        for sup in (thesis, rubbing, starved):
+            got = plan.required_bus_voltage(sup)
+            want = required_bus_voltage(sup, plan.torques, rates)
+            assert np.float64(got).tobytes() == np.float64(want).tobytes(), (h, v, s, peak)
+            seen["inf" if want == float("inf") else "finite"] += 1
+    assert seen["finite"] > 50
+    assert seen["inf"] > 10
