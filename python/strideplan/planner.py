@@ -711,13 +711,15 @@ class Planner:
     ) -> NDArray[np.bool_]:
         """The full capability matrix of a profile this planner has planned once already, with
         that plan's ``settings`` (a ``_core.PlannerSettings``; the planner's stay as they are)."""
-        out = _core.PlanResult(self._capacity)  # this call's own: threads may share the planner
-        f = np.frombuffer(forces, dtype=np.float64).reshape(-1, 2)
+        f = np.ndarray((len(forces) // 16, 2), np.float64, forces)  # (s, 2) float64 samples
+        # Into the result plan() reuses: the binding copies the matrix out under the planner's
+        # lock, so a thread sharing the planner never sees another call's entries.
         code, *_, R = self._core.plan_unpacked_with(
-            f, height, velocity, settings, out, self._options[1]
+            f, height, velocity, settings, self._out, self._options[1]
         )
-        status = _core.Status(code)
-        raise_for_status(status, _core.to_string(status))
+        if code < 0:
+            status = _core.Status(code)
+            raise_for_status(status, _core.to_string(status))
         cap: NDArray[np.bool_] = R
         return cap
 

@@ -569,3 +569,23 @@ def test_required_bus_voltage_is_the_supply_formula_at_the_stride(table_v2):
             seen["inf" if want == float("inf") else "finite"] += 1
     assert seen["finite"] > 50
     assert seen["inf"] > 10
+
+
+def test_lazy_capability_is_its_own_matrix_through_the_reused_result(planner):
+    """The lazy matrices are evaluated through the result the planner reuses: each equals the
+    eager matrix of its own plan, whatever was planned or read in between, and stays so."""
+    cases = [
+        (_parabola(s, peak), h, v)
+        for s, peak, h, v in itertools.product((5, 20, 33), (40.0, 160.0), (0.42, 0.45), (1.5, 4.0))
+    ]
+    lazy = [planner.plan(f, height=h, velocity=v) for f, h, v in cases]
+    eager = [planner.plan(f, height=h, velocity=v, capability=True).capability for f, h, v in cases]
+    read = []
+    for plan, want in zip(reversed(lazy), reversed(eager), strict=True):
+        got = plan.capability
+        np.testing.assert_array_equal(got, want)
+        read.append(got)
+    assert len({id(r) for r in read}) == len(read)  # no matrix shared between plans
+    for got, want in zip(reversed(read), eager, strict=True):
+        np.testing.assert_array_equal(got, want)  # unchanged by the reads after it
+    assert sum(bool(m.any()) for m in eager) > len(eager) // 2
