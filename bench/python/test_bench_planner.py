@@ -32,6 +32,7 @@ import pytest
 
 import strideplan as sp
 from strideplan import _core
+from strideplan.supply import Supply
 
 QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
 # Absolute limits get this slack in quick (CI) mode; ratios are asserted as they are.
@@ -107,6 +108,42 @@ def test_plan_public_api(benchmark: Any, case: bl.Case) -> None:
     plan = benchmark(call)
     assert plan.feasible
     RESULTS["public"] = benchmark.stats.stats.median
+
+
+def test_plan_then_lazy_capability(benchmark: Any, case: bl.Case) -> None:
+    """``strideplan.Planner.plan`` as by default, then the first read of ``plan.capability``
+    (the full matrix evaluated on demand through the planner's reused result): beside the
+    public call (early exit) and the binding's full-capability call."""
+    planner = sp.Planner(case.table, max_samples=case.samples)
+    inputs = cycle(case.demands)
+
+    def call() -> Any:
+        d = next(inputs)
+        return planner.plan(d.forces, height=d.height, velocity=d.velocity).capability
+
+    cap = benchmark(call)
+    assert cap is not None
+    assert cap.shape == (planner.table.n_positions, case.samples)
+    RESULTS["public_lazy_capability"] = benchmark.stats.stats.median
+
+
+def test_required_bus_voltage(benchmark: Any) -> None:
+    """``Plan.required_bus_voltage()`` of the thesis case's feasible plans under the 48 V supply
+    (``thesis_supply``: the table's rates read at each stride's positions only)."""
+    case = next(c for c in bl.build_cases() if c.name == "thesis_supply")
+    supply = Supply.thesis("front", 48.0)
+    planner = sp.Planner(case.table, max_samples=case.samples, supply=supply)
+    plans = [planner.plan(d.forces, height=d.height, velocity=d.velocity) for d in case.demands]
+    feasible = [p for p in plans if p.feasible]
+    assert feasible
+    inputs = cycle(feasible)
+
+    def call() -> float:
+        return next(inputs).required_bus_voltage()
+
+    volts = benchmark(call)
+    assert 0.0 < volts <= 48.0
+    RESULTS["required_bus_voltage"] = benchmark.stats.stats.median
 
 
 def test_harness(benchmark: Any, case: bl.Case) -> None:
