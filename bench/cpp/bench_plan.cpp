@@ -1,7 +1,9 @@
 /// @file bench_plan.cpp
-/// Latency of strideplan::Planner::plan with budgets, and same-run baselines:
-/// brute-force inverse dynamics with Pinocchio for every (configuration, sample) pair, and the
-/// SDFE computed directly per plan with Pinocchio (one RNEA per configuration, no table).
+/// Latency of strideplan::Planner::plan with budgets, and three same-run Pinocchio baselines
+/// (no table): the SDFE computed directly per plan with one RNEA per configuration (the fair
+/// one: the state depends on the position only); the states computed once per configuration and
+/// one RNEA per (configuration, sample) pair with the demanded foot force as external force; and
+/// the brute force, IK and RNEA repeated for every pair.
 ///
 /// Usage: strideplan_bench_plan --cases build/bench/cases.txt [--iters N] [--warmup N]
 ///          [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]
@@ -349,6 +351,16 @@ struct PinLeg {
   /// (reach, joint limits, Jacobian condition >= singularity_tol), then one RNEA at zero foot
   /// force: n = (n_s, n_u). Foot Jacobian w.r.t. the actuated joints in J.
   bool state(double x, double h, double v, Eigen::Vector4d& n, Eigen::Matrix2d& J) {
+    Eigen::Vector4d q, qd, qdd;
+    if (!kinematics(x, h, v, q, qd, qdd, J)) return false;
+    n = pinocchio::rnea(model, *data, q, qd, qdd);
+    return true;
+  }
+
+  /// The kinematic part of state(): coordinates q = (x, h, q1, q2), rates and accelerations
+  /// (carriers at (v, 0) and (0, 0)), J; false for an invalid state.
+  bool kinematics(double x, double h, double v, Eigen::Vector4d& q, Eigen::Vector4d& qd,
+                  Eigen::Vector4d& qdd, Eigen::Matrix2d& J) const {
     const double dx = -x, dy = -h;
     const double c2 = (dx * dx + dy * dy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
     if (!(std::abs(c2) <= 1.0)) return false;
@@ -368,8 +380,9 @@ struct PinLeg {
     const Eigen::Vector2d bias(-(l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12),
                                -(l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12));
     const Eigen::Vector2d udd = -Ji * bias;
-    const Eigen::Vector4d q(x, h, q1, q2), qd(v, 0.0, ud[0], ud[1]), qdd(0.0, 0.0, udd[0], udd[1]);
-    n = pinocchio::rnea(model, *data, q, qd, qdd);
+    q = Eigen::Vector4d(x, h, q1, q2);
+    qd = Eigen::Vector4d(v, 0.0, ud[0], ud[1]);
+    qdd = Eigen::Vector4d(0.0, 0.0, udd[0], udd[1]);
     return true;
   }
 };
@@ -453,21 +466,141 @@ BENCH_NOINLINE void pin_direct(PinLeg& leg, const sp::EnvelopeTable& t, const De
   r.touchdown = pin_select(r.R, acc, p, s);
 }
 
-Baseline time_pin(const char* name, bool brute, PinLeg& leg, const CaseIn& c,
-                  const sp::EnvelopeTable& table, int iters) {
+/// One configuration's state for pin_pairwise_cached: coordinates, rates, accelerations, foot
+/// Jacobian, the knee link's direction and the carrier rows n_s of the zero-foot-force RNEA (the
+/// foot force of body force F is F + n_s, docs/design.md "Conventions").
+struct PinState {
+  Eigen::Vector4d q, qd, qdd;
+  Eigen::Matrix2d J;
+  Eigen::Vector2d ns;
+  double c12 = 0, s12 = 0;
+  bool valid = false;
+};
+
+void pin_states(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d,
+                std::vector<PinState>& states) {
+  states.resize(static_cast<std::size_t>(t.n_positions()));
+  for (int i = 0; i < t.n_positions(); ++i) {
+    PinState& st = states[static_cast<std::size_t>(i)];
+    st.valid = leg.kinematics(t.x(i), d.h, d.v, st.q, st.qd, st.qdd, st.J);
+    if (!st.valid) continue;
+    st.ns = pinocchio::rnea(leg.model, *leg.data, st.q, st.qd, st.qdd).head<2>();
+    st.c12 = std::cos(st.q[2] + st.q[3]);
+    st.s12 = std::sin(st.q[2] + st.q[3]);
+  }
+}
+
+using PinForces = std::vector<pinocchio::Force>;
+
+/// One pair's RNEA: the foot force F_g = F + n_s as the external force on the knee link at the
+/// foot (expressed in the knee's joint frame: force R^T F_g, moment l2 x it); returns (the
+/// carriers' -F, tau_s, tau_k).
+Eigen::Vector4d pin_pair_rnea(PinLeg& leg, const PinState& st, double fx, double fy,
+                              PinForces& fext) {
+  const double gx = fx + st.ns[0], gy = fy + st.ns[1];
+  const double lx = st.c12 * gx + st.s12 * gy, ly = -st.s12 * gx + st.c12 * gy;
+  fext.back() =
+      pinocchio::Force(Eigen::Vector3d(lx, ly, 0.0), Eigen::Vector3d(0.0, 0.0, leg.l2 * ly));
+  return pinocchio::rnea(leg.model, *leg.data, st.q, st.qd, st.qdd, fext);
+}
+
+/// Pair-wise RNEA on states computed once per configuration (pin_states): for every
+/// (configuration, sample) pair one `pinocchio::rnea` with the demanded foot force as external
+/// force, whose actuated rows are the torques; then the SDFE test and the same diagonal search.
+/// RNEA per plan: P (the states' n_s) + P s (the pairs).
+BENCH_NOINLINE void pin_pairwise_cached(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d,
+                                        int s, PinResult& r, std::vector<double>& acc,
+                                        std::vector<PinState>& states, PinForces& fext) {
+  const int p = t.n_positions();
+  const double tsm = t.ts_max(), tkm = t.tk_max(), mu = t.mu();
+  r.R.assign(static_cast<std::size_t>(p) * static_cast<std::size_t>(s), 0);
+  acc.assign(r.R.size(), 0.0);
+  pin_states(leg, t, d, states);
+  for (int i = 0; i < p; ++i) {
+    const PinState& st = states[static_cast<std::size_t>(i)];
+    if (!st.valid) continue;
+    for (int j = 0; j < s; ++j) {
+      const std::size_t e =
+          static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + static_cast<std::size_t>(j);
+      const double fx = d.f[2 * j], fy = d.f[2 * j + 1];
+      const Eigen::Vector4d tau = pin_pair_rnea(leg, st, fx, fy, fext);
+      const double ts = tau[2], tk = tau[3], gx = fx + st.ns[0], gy = fy + st.ns[1];
+      r.R[e] = std::abs(ts) <= tsm && std::abs(tk) <= tkm && gy > 0.0 && std::abs(gx) <= mu * gy;
+      acc[e] = ts * ts / (tsm * tsm) + tk * tk / (tkm * tkm);
+    }
+  }
+  r.touchdown = pin_select(r.R, acc, p, s);
+}
+
+/// The carrier rows of every valid pair's RNEA of demand d are the body's force on the leg, -F
+/// (the external force is the foot force of F): false if one is off by more than 1e-9 relative.
+bool pin_pairwise_consistent(PinLeg& leg, const sp::EnvelopeTable& t, const Demand& d, int s) {
+  std::vector<PinState> states;
+  PinForces fext(static_cast<std::size_t>(leg.model.njoints), pinocchio::Force::Zero());
+  pin_states(leg, t, d, states);
+  for (const PinState& st : states) {
+    if (!st.valid) continue;
+    for (int j = 0; j < s; ++j) {
+      const double fx = d.f[2 * j], fy = d.f[2 * j + 1];
+      const Eigen::Vector4d tau = pin_pair_rnea(leg, st, fx, fy, fext);
+      const double tol = 1e-9 * (1.0 + std::abs(fx) + std::abs(fy));
+      if (std::abs(tau[0] + fx) > tol || std::abs(tau[1] + fy) > tol) return false;
+    }
+  }
+  return true;
+}
+
+enum class PinKind { BruteForce, Direct, PairwiseCached };
+
+const char* pin_name(PinKind k) {
+  switch (k) {
+    case PinKind::BruteForce:
+      return "pinocchio_bruteforce";
+    case PinKind::Direct:
+      return "pinocchio_direct";
+    case PinKind::PairwiseCached:
+      return "pinocchio_pairwise_cached";
+  }
+  return "";
+}
+
+Baseline time_pin(PinKind kind, PinLeg& leg, const CaseIn& c, const sp::EnvelopeTable& table,
+                  int iters) {
   Baseline b;
-  b.name = name;
+  b.name = pin_name(kind);
   b.case_name = c.name;
   b.available = true;
   const int p = table.n_positions();
-  b.rnea_per_plan = brute ? static_cast<long>(p) * c.s : p;
+  const long pairs = static_cast<long>(p) * c.s;
+  b.rnea_per_plan = p + pairs;  // PairwiseCached: the states, then the pairs
+  if (kind == PinKind::BruteForce) b.rnea_per_plan = pairs;
+  if (kind == PinKind::Direct) b.rnea_per_plan = p;
+  std::vector<PinState> states;
+  PinForces fext(static_cast<std::size_t>(leg.model.njoints), pinocchio::Force::Zero());
+  const auto run = [&](const Demand& d, PinResult& r, std::vector<double>& acc) {
+    switch (kind) {
+      case PinKind::BruteForce:
+        pin_bruteforce(leg, table, d, c.s, r, acc);
+        break;
+      case PinKind::Direct:
+        pin_direct(leg, table, d, c.s, r, acc);
+        break;
+      case PinKind::PairwiseCached:
+        pin_pairwise_cached(leg, table, d, c.s, r, acc, states, fext);
+        break;
+    }
+  };
   // Agreement with the planner (full capability) on every demand.
   sp::Planner planner(table, sp::Capacity{p, c.s});
   sp::PlanResult out(planner.capacity());
   PinResult r;
   std::vector<double> acc;
   for (const Demand& d : c.demands) {
-    (brute ? pin_bruteforce : pin_direct)(leg, table, d, c.s, r, acc);
+    run(d, r, acc);
+    if (kind == PinKind::PairwiseCached && !pin_pairwise_consistent(leg, table, d, c.s)) {
+      std::fprintf(stderr, "%s: the pair-wise RNEA's carrier forces are not -F\n", b.name.c_str());
+      std::exit(2);
+    }
     if (planner.plan(d.f.data(), c.s, d.h, d.v, out, sp::PlanOptions{true}) != sp::Status::Ok) {
       std::exit(2);
     }
@@ -483,7 +616,7 @@ Baseline time_pin(const char* name, bool brute, PinLeg& leg, const CaseIn& c,
   for (int i = 0; i < iters; ++i) {
     const Demand& d = c.demands[static_cast<std::size_t>(i) % c.demands.size()];
     const auto t0 = Clock::now();
-    (brute ? pin_bruteforce : pin_direct)(leg, table, d, c.s, r, acc);
+    run(d, r, acc);
     const auto t1 = Clock::now();
     do_not_optimize(r.touchdown);
     ns[static_cast<std::size_t>(i)] = elapsed_ns(t0, t1);
@@ -739,10 +872,10 @@ int main(int argc, char** argv) {
     }
 #ifdef STRIDEPLAN_BENCH_HAVE_PINOCCHIO
     if (c.name != "thesis_blend") {  // Pinocchio has no table rows: same as thesis
-      for (bool brute : {true, false}) {
-        const int it = brute ? pin_iters : std::max(pin_iters, 1000);
-        bs.push_back(time_pin(brute ? "pinocchio_bruteforce" : "pinocchio_direct", brute, pin_leg,
-                              c, t, c.name == "large" ? std::max(1, it / 8) : it));
+      // The fair baseline first (one RNEA per position), then the pair-wise ones.
+      for (PinKind kind : {PinKind::Direct, PinKind::PairwiseCached, PinKind::BruteForce}) {
+        const int it = kind == PinKind::Direct ? std::max(pin_iters, 1000) : pin_iters;
+        bs.push_back(time_pin(kind, pin_leg, c, t, c.name == "large" ? std::max(1, it / 8) : it));
         const Baseline& b = bs.back();
         std::printf(
             "%-22s %-8s median %9.2f us  p99 %9.2f  (%ld RNEA/plan; touchdown "
