@@ -6,7 +6,8 @@
   operations from the table's coefficients, then the diagonal search;
 * the direct planner (baseline c): the SDFE recomputed each plan from the leg's dynamics with
   :func:`strideplan.sdfe_points` (no table), then the same tests;
-* the per-state Pinocchio loop used as the tabulation baseline.
+* the per-state Pinocchio loop used as the tabulation baseline, and the state it computes
+  (:func:`pin_leg_state`), which the feasibility bench gives pycapacity.
 
 Cross-validated: the reference and direct planners against the C++ planner (same touchdown,
 same capability matrix) in ``test_bench_planner.py``.
@@ -285,48 +286,60 @@ def front_leg_pin_model() -> object:
     return model
 
 
-def pin_four_points_loop(model: object, xs: FloatArray, hs: FloatArray, v: float) -> FloatArray:
-    """The four SDFE points of each state, one state at a time with Python Pinocchio.
+def pin_leg_state(
+    model: object, data: object, lengths: tuple[float, float], x: float, h: float, v: float
+) -> tuple[FloatArray, FloatArray] | None:
+    """The front leg's stance state at shoulder ``(x, h)``, speed ``v``, with Python Pinocchio.
 
-    Per state: closed-form inverse kinematics of the 2-link leg (elbow behind), joint rates and
-    accelerations from the pinned foot (states out of reach are skipped and left zero), one RNEA
-    (armature included) for the generalised forces
-    ``n`` at zero foot force, then ``F_zf = -n_s``, ``F_g = J_u^-T (n_u - tau)``,
-    ``F_b = F_g - n_s`` for ``tau`` = 0, (1, 0), (0, 1). Returns (N, 4, 2):
-    F_zf, F_za, F_10, F_01.
+    Closed-form inverse kinematics of the 2-link leg (elbow behind), joint rates and accelerations
+    from the pinned foot, one RNEA (armature included) at zero foot force. Returns the foot
+    Jacobian w.r.t. the actuated joints ``J`` (2, 2) and the generalised forces
+    ``n = (n_s, n_u)`` (4,), or None out of reach (or on the straight, singular leg); joint limits
+    and the Jacobian's condition are not checked.
     """
     import pinocchio as pin
 
+    l1, l2 = lengths
+    dxf, dyf = -x, -h  # foot relative to the shoulder
+    c2 = (dxf * dxf + dyf * dyf - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    if not -1.0 < c2 < 1.0:
+        return None
+    q2 = math.acos(c2)
+    q1 = math.atan2(dyf, dxf) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    jac = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
+    ud = -np.linalg.solve(jac, np.array([v, 0.0]))
+    w1, w12 = ud[0], ud[0] + ud[1]
+    bias = -np.array(
+        [l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12, l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12]
+    )
+    udd = -np.linalg.solve(jac, bias)
+    q = np.array([x, h, q1, q2])
+    qd = np.array([v, 0.0, ud[0], ud[1]])
+    qdd = np.array([0.0, 0.0, udd[0], udd[1]])
+    return jac, np.asarray(pin.rnea(model, data, q, qd, qdd))
+
+
+def pin_four_points_loop(model: object, xs: FloatArray, hs: FloatArray, v: float) -> FloatArray:
+    """The four SDFE points of each state, one state at a time with Python Pinocchio.
+
+    Per state (:func:`pin_leg_state`; states out of reach are skipped and left zero): the
+    generalised forces ``n`` at zero foot force, then ``F_zf = -n_s``, ``F_g = J_u^-T (n_u - tau)``,
+    ``F_b = F_g - n_s`` for ``tau`` = 0, (1, 0), (0, 1). Returns (N, 4, 2):
+    F_zf, F_za, F_10, F_01.
+    """
     data = model.createData()  # type: ignore[attr-defined]
     leg = sp.Leg.front()
-    l1, l2 = leg.links[0].length, leg.links[1].length
+    lengths = (leg.links[0].length, leg.links[1].length)
     out = np.zeros((xs.size, 4, 2))
-    q = np.zeros(4)
-    qd = np.zeros(4)
-    qdd = np.zeros(4)
     e1 = np.array([1.0, 0.0])
     e2 = np.array([0.0, 1.0])
     for n in range(xs.size):
-        x, h = float(xs[n]), float(hs[n])
-        dxf, dyf = -x, -h  # foot relative to the shoulder
-        c2 = (dxf * dxf + dyf * dyf - l1 * l1 - l2 * l2) / (2 * l1 * l2)
-        if not -1.0 < c2 < 1.0:
-            continue  # out of reach (or the straight, singular leg): an invalid state, zeros
-        q2 = math.acos(c2)
-        q1 = math.atan2(dyf, dxf) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-        s1, c1 = math.sin(q1), math.cos(q1)
-        s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
-        jac = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
-        ud = -np.linalg.solve(jac, np.array([v, 0.0]))
-        w1, w12 = ud[0], ud[0] + ud[1]
-        bias = -np.array(
-            [l1 * c1 * w1 * w1 + l2 * c12 * w12 * w12, l1 * s1 * w1 * w1 + l2 * s12 * w12 * w12]
-        )
-        udd = -np.linalg.solve(jac, bias)
-        q[:] = (x, h, q1, q2)
-        qd[:] = (v, 0.0, ud[0], ud[1])
-        qdd[:] = (0.0, 0.0, udd[0], udd[1])
-        gen = pin.rnea(model, data, q, qd, qdd)
+        state = pin_leg_state(model, data, lengths, float(xs[n]), float(hs[n]), v)
+        if state is None:
+            continue  # an invalid state: zeros
+        jac, gen = state
         n_s, n_u = gen[:2], gen[2:]
         jt = jac.T
         out[n, 0] = -n_s

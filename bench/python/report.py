@@ -95,6 +95,56 @@ def _mark(ok: bool | None) -> str:
     return "n/a" if ok is None else ("met" if ok else "**missed**")
 
 
+def _feasibility(fz: dict[str, Any]) -> list[str]:
+    """The section "One feasibility check" (bench/python/test_bench_feasibility.py)."""
+    per = fz["planner_per_entry_ns"] * 1e-3  # [us]
+    out = ["### One feasibility check (`bench/python/test_bench_feasibility.py`)", ""]
+    out.append(
+        "Is this body force inside the SDFE of this state? The planner answers P s = "
+        f"{fz['entries_per_plan']} of these per full-R plan (its state from the table "
+        "included); the alternatives a user would pick for one check, each given the state's "
+        "data once (untimed), in the same run. Test set: "
+        f"{fz['test_pairs']} (position, sample) pairs of the thesis case, half inside, drawn "
+        f"from the {fz['candidates']:,} pairs farther than {fz['band_n']:g} N from every "
+        f"constraint line ({fz['band_excluded']} left out); every alternative gives the "
+        "planner's answer on every pair (asserted)."
+    )
+    out.append("")
+    out.append("| check | models | median us | x the planner's per entry |")
+    out.append("|---|---|---|---|")
+    out.append(
+        f"| planner, full-R plan / {fz['entries_per_plan']} entries ({fz['planner_source']}, "
+        f"{fz['planner_full_us']:.3f} us per plan) | the SDFE: torque box, contact, friction, "
+        f"load, supply | {per:.4f} ({per * 1e3:.2f} ns) | 1 |"
+    )
+    rows = (
+        ("numpy `np.all(A @ F <= b)`, `Planner.constraints` rows", "the same rows", "numpy"),
+        (
+            "OSQP: nearest force inside the rows, set up once, `update` + `solve` per check",
+            "the same rows",
+            "osqp",
+        ),
+        (
+            "pycapacity `force_polytope` + `find_halfplanes` + `H f <= d`",
+            (
+                "the torque box only (J, limits, bias n_u from Pinocchio; F_zf added here; no "
+                "contact, friction, load, supply): checked against the planner's torque rows, "
+                f"which differ from R on {fz['pycapacity_torque_box_differs_from_R']} of "
+                f"{fz['pycapacity_pairs']} pairs"
+            ),
+            "pycapacity",
+        ),
+        ("scipy `linprog` (HiGHS), feasibility LP on the rows", "the same rows", "linprog"),
+    )
+    for label, models, key in rows:
+        out.append(
+            f"| {label} | {models} | {fz[key + '_us']:,.1f} | "
+            f"{fz[key + '_over_planner_entry']:,.0f} |"
+        )
+    out.append("")
+    return out
+
+
 def report(build: Path, quick: bool) -> str:
     cpp = _load(build / "bench_plan.json")
     cg = _load(build / "callgrind.json")
@@ -156,8 +206,24 @@ def report(build: Path, quick: bool) -> str:
         )
     bf = base.get(("pinocchio_bruteforce", "thesis"))
     if bf and th:
+        # The fair Pinocchio baseline first (one RNEA per position: the state depends on the
+        # position only), then the goal, which is set against the brute force.
+        fair = base.get(("pinocchio_direct", "thesis"))
+        pair = base.get(("pinocchio_pairwise_cached", "thesis"))
+        ratios = [
+            f"{b['median_us'] / th['median_us']:,.0f}x {what}"
+            for b, what in (
+                (fair, "one RNEA per position (fair)"),
+                (pair, "pair-wise RNEA, states cached"),
+            )
+            if b
+        ]
         r = bf["median_us"] / th["median_us"]
-        out.append(f"| >= 500x faster than Pinocchio brute force | {r:,.0f}x | {_mark(r >= 500)} |")
+        out.append(
+            "| faster than Pinocchio: one RNEA per position (fair baseline), pair-wise RNEA with "
+            "the states cached; >= 500x the brute force (IK + RNEA per pair) | "
+            f"{'; '.join(ratios)}; {r:,.0f}x brute force | {_mark(r >= 500)} (brute force) |"
+        )
     if pl:
         r = pl["numpy_over_cpp"]
         out.append(f"| >= 50x faster than the numpy reference | {r:,.0f}x | {_mark(r >= 50)} |")
@@ -258,13 +324,21 @@ def report(build: Path, quick: bool) -> str:
                 )
         out.append("")
         out.append(
-            "pinocchio_bruteforce: for every (position, sample) pair, closed-form IK, joint "
-            "rates and accelerations, one `pinocchio::rnea` (armature = drive inertias), "
-            "foot force and torques for the demanded body force, SDFE test; then the same "
-            "diagonal search. pinocchio_direct: the SDFE without a table, one RNEA per "
-            "position and plan."
+            "pinocchio_direct (the fair baseline: the state depends on the position only): the "
+            "SDFE without a table, per position closed-form IK, joint rates and accelerations "
+            "and one `pinocchio::rnea` (armature = drive inertias) at zero foot force, then "
+            "every sample's torques and SDFE test; then the same diagonal search. "
+            "pinocchio_pairwise_cached: the states once per position (IK, rates, "
+            "accelerations, one RNEA for the carriers' force), then one `pinocchio::rnea` per "
+            "(position, sample) pair with the demanded foot force as external force, whose "
+            "actuated rows are the torques (its carrier rows checked to be -F). "
+            "pinocchio_bruteforce: IK, rates, accelerations and one RNEA repeated for every "
+            "(position, sample) pair."
         )
         out.append("")
+    fz = summ.get("feasibility", {})
+    if fz:
+        out.extend(_feasibility(fz))
     # ---------------------------------------------------------------- instructions
     if cg:
         out.append("## Instructions and table bytes per plan() (`bench/cpp/callgrind_plan.sh`)")
