@@ -2,8 +2,9 @@
 # budgets and same-run baselines.
 # Build it in Release: bench/run.sh does `cmake -S . -B build/bench -DSTRIDEPLAN_BUILD_BENCH=ON`.
 
-# Brute-force baseline with Pinocchio's C++ RNEA (the `pin` wheel ships headers and libraries
-# under site-packages/cmeel.prefix, already on CMAKE_PREFIX_PATH via StrideplanEigen.cmake).
+# The Pinocchio baselines with its C++ RNEA (per position, pair-wise on cached states, brute force;
+# the `pin` wheel ships headers and libraries under site-packages/cmeel.prefix, already on
+# CMAKE_PREFIX_PATH via StrideplanEigen.cmake).
 # The wheel's pinocchioConfig.cmake asks for urdfdom_headers, whose config the cmeel wheels do not
 # ship (only the URDF parser needs it; the bench links pinocchio_default): a stub config stands in.
 # Both fixes are scoped to this directory.
@@ -17,7 +18,7 @@ if(NOT urdfdom_headers_FOUND)
   set(urdfdom_headers_DIR ${CMAKE_CURRENT_BINARY_DIR}/stub)
 endif()
 find_package(pinocchio CONFIG QUIET)
-option(STRIDEPLAN_BENCH_PINOCCHIO "Build the Pinocchio brute-force baseline into bench_plan"
+option(STRIDEPLAN_BENCH_PINOCCHIO "Build the Pinocchio baselines into bench_plan"
        ${pinocchio_FOUND})
 
 add_executable(strideplan_bench_plan bench_plan.cpp)
@@ -29,7 +30,7 @@ if(STRIDEPLAN_BENCH_PINOCCHIO)
   endif()
   target_link_libraries(strideplan_bench_plan PRIVATE pinocchio::pinocchio_default)
   target_compile_definitions(strideplan_bench_plan PRIVATE STRIDEPLAN_BENCH_HAVE_PINOCCHIO=1)
-  message(STATUS "strideplan bench: Pinocchio ${pinocchio_VERSION} brute-force baseline ON")
+  message(STATUS "strideplan bench: Pinocchio ${pinocchio_VERSION} baselines ON")
 else()
-  message(STATUS "strideplan bench: Pinocchio not found, brute-force baseline OFF")
+  message(STATUS "strideplan bench: Pinocchio not found, Pinocchio baselines OFF")
 endif()
