@@ -441,6 +441,9 @@ def solve(prob: MpcProblem, variant: Variant, *, repeats: int = 5) -> MpcSolutio
             max_iter=20000,
         )
         res = solver.solve(raise_error=False)
+        if res.info.status_val == osqp.SolverStatus.OSQP_SIGINT:
+            # OSQP takes SIGINT over while it solves and returns "interrupted": a Ctrl-C.
+            raise KeyboardInterrupt
         times.append(float(res.info.solve_time) + float(res.info.polish_time))
     status = str(res.info.status)
     ok = status == "solved" and res.x is not None and np.all(np.isfinite(res.x))

@@ -357,14 +357,42 @@ def test_without_the_sim_extra_is_one_line(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
 
-def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path) -> None:
-    """SIGINT once the simulation runs (MuJoCo's library loaded, then a second): one line on
+# Where the child stops to say it is there: between ticks (after the 100th), or inside an MPC
+# solve made to run for minutes (OSQP takes SIGINT over while it solves and returns
+# "interrupted" instead of raising).
+_CTRL_C_AT = {
+    "tick": (
+        "from strideplan.sim.robot import Robot\n"
+        "step, ticks = Robot.step, [0]\n"
+        "def hook(self, tau):\n"
+        "    step(self, tau)\n"
+        "    ticks[0] += 1\n"
+        "    if ticks[0] == 100:\n"
+        "        print('there', flush=True)\n"
+        "Robot.step = hook\n"
+    ),
+    "mpc_solve": (
+        "from strideplan.sim.srb_mpc import SrbMpc\n"
+        "solve, calls = SrbMpc.solve, [0]\n"
+        "def hook(self, *args):\n"
+        "    calls[0] += 1\n"
+        "    if calls[0] == 3:\n"
+        "        self._solver.update_settings(eps_abs=1e-300, eps_rel=0.0, max_iter=10**9)\n"
+        "        print('there', flush=True)\n"
+        "    return solve(self, *args)\n"
+        "SrbMpc.solve = hook\n"
+    ),
+}
+
+
+@pytest.mark.parametrize("where", sorted(_CTRL_C_AT))
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path, where: str) -> None:
+    """SIGINT once the simulation runs, between ticks or inside an MPC solve: one line on
     stderr, exit code 130, no figure."""
     code = (
         "import signal, sys\n"
         "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
-        "from strideplan.cli import main\n"
-        "print('running', flush=True)\n"
+        "from strideplan.cli import main\n" + _CTRL_C_AT[where] + "print('running', flush=True)\n"
         "sys.exit(main(sys.argv[1:]))\n"
     )
     argv = ["simulate", "--seconds", "600", "--no-progress", "--plot", "p.png"]
@@ -378,12 +406,9 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path) -> None:
     try:
         assert proc.stdout is not None
         assert proc.stdout.readline() == "running\n"
-        maps = Path(f"/proc/{proc.pid}/maps")
-        for _ in range(600):
-            if "libmujoco" in maps.read_text() or proc.poll() is not None:
-                break
-            time.sleep(0.1)
-        time.sleep(1.0)
+        assert proc.stdout.readline() == "there\n"
+        if where == "mpc_solve":
+            time.sleep(0.3)  # well inside the solve, which runs for minutes unless interrupted
         proc.send_signal(signal.SIGINT)
         _out, err = proc.communicate(timeout=60)
     finally:

@@ -291,6 +291,7 @@ class SrbMpc:
         self._q_state = -2.0 * np.asarray(weights.q)
         self._arm_scale = -np.array([0.5 * self.dt * self.dt, self.dt]) * (self._fs / self.inertia)
         self._solver: Any = osqp.OSQP()
+        self._sigint = osqp.SolverStatus.OSQP_SIGINT
         self._solver.setup(P, self._q, A, self._l, self._u, **OSQP_SETTINGS)
         self._warm: tuple[FloatArray, FloatArray] | None = None
         self._r4 = np.array([weights.r[0], weights.r[1], weights.r[0], weights.r[1]])
@@ -430,6 +431,9 @@ class SrbMpc:
             raise NonFiniteError(msg)
         self._write(s0, ref, on, r, a, b)
         res = self._solver.solve(raise_error=False)
+        if res.info.status_val == self._sigint:
+            # OSQP takes SIGINT over while it solves and returns "interrupted": a Ctrl-C.
+            raise KeyboardInterrupt
         status = str(res.info.status)
         x = np.asarray(res.x, dtype=np.float64)
         if status in _USABLE and x.shape == (self._nz,) and np.isfinite(x).all():
