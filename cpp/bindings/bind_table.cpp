@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "../src/detail/table_layout.hpp"
 #include "strideplan/table.hpp"
 #include "strideplan/table_io.hpp"
 
@@ -213,6 +214,19 @@ void bind_table(py::module_& m) {
         return std::make_pair(st, t);
       },
       "data"_a, "Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.");
+  m.def(
+      "planner_layout",
+      [](const EnvelopeTable& t) {
+        // A loaded table always carries its layout, built by the core at load time.
+        if (!t.loaded()) return py::bytes();
+        const double* rows = strideplan::detail::TableRows::array(t, 0, 0);
+        return py::bytes(reinterpret_cast<const char*>(rows),
+                         t.planner_layout_size() * sizeof(double));
+      },
+      "table"_a,
+      "The table's planner layout as the core builds it (attach_planner_layout): "
+      "8 * planner_layout_size() bytes of doubles in host order (little-endian on every target "
+      "view_planner_layout accepts), what export-c --layout embeds; b'' for an empty table.");
   m.def(
       "crc32",
       [](const py::bytes& data, std::uint32_t crc) {

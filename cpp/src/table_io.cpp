@@ -229,46 +229,78 @@ struct TableAccess {
     v.file_size_ = static_cast<std::size_t>(lay.file_size);
   }
 
-  // The planner layout (detail::RowArray) of every row into `out` (planner_layout_size()).
-  static void build_rows(const TableView& t, Scalar* out) noexcept {
+  // The planner layout's entries of cell k = r * P + i: its value in each of the n_arrays()
+  // arrays (RowArray, RowArrayV2 order) into `e`.
+  static void cell_entries(const TableView& t, std::size_t k, Scalar* e) noexcept {
     const auto n_arrays = static_cast<std::size_t>(t.n_arrays());
-    const auto n_coeffs = static_cast<std::size_t>(t.n_coeffs_);
-    const bool rates = t.has_joint_rates();
+    std::fill(e, e + n_arrays, 0.0);
+    if (t.valid_[k] == 0) {
+      e[kRowZy] = std::numeric_limits<Scalar>::infinity();
+      return;
+    }
+    const Scalar* c = t.coeffs_ + k * static_cast<std::size_t>(t.n_coeffs_);
+    e[kRowT00] = c[kTinv00];
+    e[kRowT01] = c[kTinv01];
+    e[kRowT10] = c[kTinv10];
+    e[kRowT11] = c[kTinv11];
+    e[kRowC0] = -(c[kTinv00] * c[kFzaP0x] + c[kTinv01] * c[kFzaP0y]);
+    e[kRowC1] = -(c[kTinv10] * c[kFzaP0x] + c[kTinv11] * c[kFzaP0y]);
+    e[kRowC0xx] = -(c[kTinv00] * c[kFzaPxxX] + c[kTinv01] * c[kFzaPxxY]);
+    e[kRowC1xx] = -(c[kTinv10] * c[kFzaPxxX] + c[kTinv11] * c[kFzaPxxY]);
+    e[kRowZx] = c[kFzfP0x];
+    e[kRowZy] = c[kFzfP0y];
+    e[kRowZxxx] = c[kFzfPxxX];
+    e[kRowZyxx] = c[kFzfPxxY];
+    e[kRowFax] = c[kFzaP0x];
+    e[kRowFay] = c[kFzaP0y];
+    e[kRowFaxx] = c[kFzaPxxX];
+    e[kRowFayxx] = c[kFzaPxxY];
+    if (t.has_joint_rates()) {
+      e[kRowRateS] = c[kCellCoeffs];
+      e[kRowRateK] = c[kCellCoeffs + 1];
+    }
+  }
+
+  // Visits every double of the planner layout of `t` once, row by row, with its value:
+  // `f(offset, value)` returns false to stop (then so does each_entry). Positions past P are
+  // the arrays' zero padding.
+  template <class F>
+  static bool each_entry(const TableView& t, F&& f) noexcept {
+    const auto n_arrays = static_cast<std::size_t>(t.n_arrays());
     const auto nh = static_cast<std::size_t>(t.n_heights_);
     const auto np = static_cast<std::size_t>(t.n_positions_);
     const std::size_t stride = t.row_stride_;
-    std::fill(out, out + nh * n_arrays * stride, 0.0);
+    Scalar e[kRowArraysV2];
     for (std::size_t r = 0; r < nh; ++r) {
-      Scalar* row = out + r * n_arrays * stride;
-      const auto arr = [&](int a) noexcept { return row + static_cast<std::size_t>(a) * stride; };
-      for (std::size_t i = 0; i < np; ++i) {
-        const Scalar* c = t.coeffs_ + (r * np + i) * n_coeffs;
-        if (t.valid_[r * np + i] == 0) {
-          arr(kRowZy)[i] = std::numeric_limits<Scalar>::infinity();
-          continue;
+      const std::size_t row = r * n_arrays * stride;
+      for (std::size_t i = 0; i < stride; ++i) {
+        if (i < np) {
+          cell_entries(t, r * np + i, e);
+        } else {
+          std::fill(e, e + n_arrays, 0.0);
         }
-        arr(kRowT00)[i] = c[kTinv00];
-        arr(kRowT01)[i] = c[kTinv01];
-        arr(kRowT10)[i] = c[kTinv10];
-        arr(kRowT11)[i] = c[kTinv11];
-        arr(kRowC0)[i] = -(c[kTinv00] * c[kFzaP0x] + c[kTinv01] * c[kFzaP0y]);
-        arr(kRowC1)[i] = -(c[kTinv10] * c[kFzaP0x] + c[kTinv11] * c[kFzaP0y]);
-        arr(kRowC0xx)[i] = -(c[kTinv00] * c[kFzaPxxX] + c[kTinv01] * c[kFzaPxxY]);
-        arr(kRowC1xx)[i] = -(c[kTinv10] * c[kFzaPxxX] + c[kTinv11] * c[kFzaPxxY]);
-        arr(kRowZx)[i] = c[kFzfP0x];
-        arr(kRowZy)[i] = c[kFzfP0y];
-        arr(kRowZxxx)[i] = c[kFzfPxxX];
-        arr(kRowZyxx)[i] = c[kFzfPxxY];
-        arr(kRowFax)[i] = c[kFzaP0x];
-        arr(kRowFay)[i] = c[kFzaP0y];
-        arr(kRowFaxx)[i] = c[kFzaPxxX];
-        arr(kRowFayxx)[i] = c[kFzaPxxY];
-        if (rates) {
-          arr(kRowRateS)[i] = c[kCellCoeffs];
-          arr(kRowRateK)[i] = c[kCellCoeffs + 1];
+        for (std::size_t a = 0; a < n_arrays; ++a) {
+          if (!f(row + a * stride + i, e[a])) return false;
         }
       }
     }
+    return true;
+  }
+
+  // The planner layout of every row into `out` (planner_layout_size() doubles).
+  static void build_rows(const TableView& t, Scalar* out) noexcept {
+    each_entry(t, [out](std::size_t at, Scalar v) noexcept {
+      out[at] = v;
+      return true;
+    });
+  }
+
+  // True when the `planner_layout_size()` doubles at `rows` are, bit for bit, the planner layout
+  // build_rows() writes for `t` (padding included: the kernels' 4-wide loads read it).
+  static bool same_rows(const TableView& t, const Scalar* rows) noexcept {
+    return each_entry(t, [rows](std::size_t at, Scalar v) noexcept {
+      return std::memcmp(rows + at, &v, sizeof v) == 0;
+    });
   }
 
   static void set_rows(TableView& v, const Scalar* rows) noexcept { v.rows_ = rows; }
@@ -404,6 +436,22 @@ Status attach_planner_layout(TableView& view, Scalar* buffer, std::size_t size) 
   }
   detail::TableAccess::build_rows(view, buffer);
   detail::TableAccess::set_rows(view, buffer);
+  return Status::Ok;
+}
+
+Status view_planner_layout(TableView& view, const std::uint8_t* data, std::size_t size) noexcept {
+  if (!view.loaded()) return Status::ErrorNoTable;
+  if (data == nullptr || size != view.planner_layout_size() * sizeof(Scalar)) {
+    return Status::ErrorTableShape;
+  }
+  if (!detail::kHostLittleEndian ||
+      reinterpret_cast<std::uintptr_t>(data) % kTableAlignment != 0U) {
+    return Status::ErrorTableMisaligned;
+  }
+  // The doubles are read where they lie, as view_table reads the table's f64 fields.
+  const auto* rows = reinterpret_cast<const Scalar*>(data);
+  if (!detail::TableAccess::same_rows(view, rows)) return Status::ErrorTableChecksum;
+  detail::TableAccess::set_rows(view, rows);
   return Status::Ok;
 }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -807,6 +807,10 @@ def load_table(path: typing.Any) -> tuple[Status, EnvelopeTable]:
 def load_table_from_memory(data: bytes) -> tuple[Status, EnvelopeTable]:
     """
     Load a table from bytes: (Status, EnvelopeTable). Never raises on bad bytes.
+    """
+def planner_layout(table: EnvelopeTable) -> bytes:
+    """
+    The table's planner layout as the core builds it (attach_planner_layout): 8 * planner_layout_size() bytes of doubles in host order (little-endian on every target view_planner_layout accepts), what export-c --layout embeds; b'' for an empty table.
     """
 def sdfe_contains(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., lo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, hi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.bool]:
     """

@@ -156,18 +156,25 @@ TEST_CASE("a table used in place: validation, layout and plan allocate nothing")
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(words.data());
   std::vector<double> layout(strideplan::planner_layout_doubles(3, 50, 1) + 64);
 
-  strideplan::TableView view;
+  strideplan::TableView view, in_place;
   Status viewed = Status::ErrorNoTable;
   Status attached = Status::ErrorNoTable;
+  Status checked = Status::ErrorNoTable;
+  const auto* layout_bytes = reinterpret_cast<const std::uint8_t*>(layout.data());
   const long a0 = g_allocs.load(), f0 = g_frees.load();
   Eigen::internal::set_is_malloc_allowed(false);
   viewed = strideplan::view_table(bytes, file.size(), view);
+  in_place = view;
   attached = strideplan::attach_planner_layout(view, layout.data(), layout.size());
+  // The same layout as const bytes, checked against the table and read in place.
+  checked =
+      strideplan::view_planner_layout(in_place, layout_bytes, 8U * view.planner_layout_size());
   Eigen::internal::set_is_malloc_allowed(true);
   CHECK(g_allocs.load() - a0 == 0);
   CHECK(g_frees.load() - f0 == 0);
   REQUIRE(viewed == Status::Ok);
   REQUIRE(attached == Status::Ok);
+  REQUIRE(checked == Status::Ok);
   const auto* at = reinterpret_cast<const std::uint8_t*>(view.coeffs());
   CHECK((at > bytes && at < bytes + file.size()));  // read in place, not copied
   CHECK(layout.size() >= view.planner_layout_size());
@@ -180,6 +187,8 @@ TEST_CASE("a table used in place: validation, layout and plan allocate nothing")
     (void)strideplan::view_table(reinterpret_cast<const std::uint8_t*>(bad.data()), file.size(),
                                  bad_view);
     (void)strideplan::view_table(bytes + 1, file.size() - 1, bad_view);
+    (void)strideplan::view_planner_layout(in_place, layout_bytes + 8,
+                                          8U * view.planner_layout_size());
   });
   CHECK(nb.allocs == 0);
 

@@ -1,8 +1,10 @@
 // A table used in place (TableView over caller-owned bytes, table_io.hpp view_table) against the
 // loaded EnvelopeTable of the same bytes: the same fields read where they lie, the misaligned
-// buffer's own Status, the planner layout in caller memory, and plans identical bit for bit
-// (on and between height rows, fast path and full capability, feasible and infeasible) on a
-// synthetic table and on the shipped front-leg table. Statuses of corrupt bytes: test_table_io.
+// buffer's own Status, the planner layout in caller memory (built there, or read in const memory
+// after its bit-for-bit check), and plans identical bit for bit (on and between height rows, fast
+// path and full capability, feasible and infeasible) on a synthetic table and on the shipped
+// front-leg table, whose layout exported offline (cpp/examples/firmware/front_leg.splayout) the
+// check accepts. Statuses of corrupt bytes: test_table_io.
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
@@ -79,8 +81,19 @@ void check_same(const PlanResult& a, const PlanResult& b) {
   }
 }
 
-// Plans on the loaded table, on a view whose layout the planner builds, and on a view with the
-// layout in caller memory: every result identical.
+// The planner layout attach_planner_layout() builds for `view`, as bytes (what export-c embeds).
+std::vector<std::uint8_t> built_layout(const TableView& view) {
+  TableView v = view;
+  std::vector<double> layout(v.planner_layout_size());
+  REQUIRE(strideplan::attach_planner_layout(v, layout.data(), layout.size()) == Status::Ok);
+  std::vector<std::uint8_t> bytes(layout.size() * sizeof(double));
+  std::memcpy(bytes.data(), layout.data(), bytes.size());
+  return bytes;
+}
+
+// Plans on the loaded table, on a view whose layout the planner builds, on a view with the
+// layout in caller memory, and on a view reading a const copy of that layout in place
+// (view_planner_layout): every result identical.
 void check_plans_identical(const std::vector<std::uint8_t>& file, double v) {
   EnvelopeTable table;
   REQUIRE(strideplan::load_table_from_memory(file.data(), file.size(), table) == Status::Ok);
@@ -91,14 +104,22 @@ void check_plans_identical(const std::vector<std::uint8_t>& file, double v) {
   TableView attached = view;
   std::vector<double> layout(view.planner_layout_size());
   REQUIRE(strideplan::attach_planner_layout(attached, layout.data(), layout.size()) == Status::Ok);
+  Buffer layout_copy(built_layout(view), 0);
+  const std::uint8_t* const flash = layout_copy.data();  // read only from here on
+  TableView in_place = view;
+  REQUIRE(strideplan::view_planner_layout(in_place, flash, layout.size() * sizeof(double)) ==
+          Status::Ok);
+  CHECK(strideplan::detail::TableRows::array(in_place, 0, 0) ==
+        reinterpret_cast<const double*>(flash));
 
   const int p = table.n_positions();
   const int s = p / 3;
   const Capacity cap{p, s};
   Planner on_table(table, cap), on_view(view, cap), on_attached(attached, cap);
+  Planner on_const(in_place, cap);
   const Planner copied(on_view);  // reads its own copy of the layout
   Planner on_copy = copied;
-  PlanResult ra(cap), rb(cap), rc(cap), rd(cap);
+  PlanResult ra(cap), rb(cap), rc(cap), rd(cap), re(cap);
   int feasible = 0;
   const int H = table.n_heights();
   for (int r = 0; r < H; ++r) {
@@ -121,9 +142,11 @@ void check_plans_identical(const std::vector<std::uint8_t>& file, double v) {
           CHECK(on_view.plan(f, h, v, rb, opt) == sa);
           CHECK(on_attached.plan(f, h, v, rc, opt) == sa);
           CHECK(on_copy.plan(f, h, v, rd, opt) == sa);
+          CHECK(on_const.plan(f, h, v, re, opt) == sa);
           check_same(ra, rb);
           check_same(ra, rc);
           check_same(ra, rd);
+          check_same(ra, re);
           feasible += ra.feasible ? 1 : 0;
         }
       }
@@ -220,6 +243,95 @@ TEST_CASE("attach_planner_layout: statuses, and the view unchanged on error") {
   CHECK(strideplan::attach_planner_layout(v, layout.data(), layout.size()) == Status::Ok);
   CHECK(v.has_planner_layout());
   CHECK(strideplan::detail::TableRows::array(v, 0, 0) == layout.data());
+}
+
+TEST_CASE("view_planner_layout: statuses, the bit-for-bit check, and the view unchanged on error") {
+  for (const bool v2 : {false, true}) {
+    CAPTURE(v2);
+    const auto spec = v2 ? sptest::synthetic_spec_v2(3, 9, {4}) : sptest::synthetic_spec(3, 9, {4});
+    const auto file = sptest::write_table(spec);
+    Buffer buf(file, 0);
+    TableView v;
+    REQUIRE(strideplan::view_table(buf.data(), file.size(), v) == Status::Ok);
+    const std::vector<std::uint8_t> good = built_layout(v);
+    const std::size_t n = good.size();
+    REQUIRE(n == 8U * v.planner_layout_size());
+    Buffer lay(good, 0);
+    TableView empty;
+    CHECK(strideplan::view_planner_layout(empty, lay.data(), n) == Status::ErrorNoTable);
+    for (const std::size_t size : {n - 8U, n + 8U, n - 1U, std::size_t{0}}) {
+      CHECK(strideplan::view_planner_layout(v, lay.data(), size) == Status::ErrorTableShape);
+    }
+    CHECK(strideplan::view_planner_layout(v, nullptr, n) == Status::ErrorTableShape);
+    for (const std::size_t shift : {1U, 4U}) {
+      Buffer odd(good, shift);
+      CHECK(strideplan::view_planner_layout(v, odd.data(), n) == Status::ErrorTableMisaligned);
+    }
+    // One bit changed anywhere is refused: a value's lowest mantissa bit, a sign (0.0 and -0.0
+    // compare equal as doubles, not as bits), the +inf of an unreachable cell's Zy, the padding.
+    const std::size_t stride = strideplan::detail::TableRows::stride(v);
+    REQUIRE_FALSE(v.valid(0, 4));
+    const std::size_t offsets[] = {0U, n / 2U, n - 8U, 8U * (stride - 1U),
+                                   8U * (strideplan::detail::kRowZy * stride + 4U)};
+    for (const std::size_t off : offsets) {
+      for (const std::uint8_t bit : {std::uint8_t{0x01}, std::uint8_t{0x80}}) {
+        Buffer bad(good, 0);
+        const std::size_t byte = off + (bit == 0x80 ? 7U : 0U);
+        bad.data()[byte] = static_cast<std::uint8_t>(bad.data()[byte] ^ bit);
+        CAPTURE(byte);
+        CHECK(strideplan::view_planner_layout(v, bad.data(), n) == Status::ErrorTableChecksum);
+      }
+    }
+    CHECK_FALSE(v.has_planner_layout());
+    CHECK(strideplan::view_planner_layout(v, lay.data(), n) == Status::Ok);
+    CHECK(strideplan::detail::TableRows::array(v, 0, 0) ==
+          reinterpret_cast<const double*>(lay.data()));
+    // A refused layout leaves an attached one in place.
+    Buffer bad(good, 0);
+    bad.data()[8] ^= 1U;
+    CHECK(strideplan::view_planner_layout(v, bad.data(), n) == Status::ErrorTableChecksum);
+    CHECK(strideplan::detail::TableRows::array(v, 0, 0) ==
+          reinterpret_cast<const double*>(lay.data()));
+
+    // The layout of another table of the same shape: one coefficient that enters it changed.
+    auto other_spec = spec;
+    other_spec.coeffs[strideplan::detail::kFzaP0x] += 0.5;
+    const auto other_file = sptest::write_table(other_spec);
+    Buffer other_buf(other_file, 0);
+    TableView other;
+    REQUIRE(strideplan::view_table(other_buf.data(), other_file.size(), other) == Status::Ok);
+    REQUIRE(other.planner_layout_size() == v.planner_layout_size());
+    CHECK(strideplan::view_planner_layout(other, lay.data(), n) == Status::ErrorTableChecksum);
+    Buffer other_lay(built_layout(other), 0);
+    CHECK(strideplan::view_planner_layout(v, other_lay.data(), n) == Status::ErrorTableChecksum);
+    CHECK(strideplan::view_planner_layout(other, other_lay.data(), n) == Status::Ok);
+  }
+}
+
+TEST_CASE("view_planner_layout accepts the front table's layout exported offline") {
+  // cpp/examples/firmware/front_leg.splayout: written by `strideplan export-c --layout-bytes`
+  // through the Python binding on x86-64; under qemu-aarch64 this checks it on another target.
+  const auto file = read_file(STRIDEPLAN_TABLES_DIR "/front_leg.sptable");
+  const auto exported =
+      read_file(STRIDEPLAN_TABLES_DIR "/../cpp/examples/firmware/front_leg.splayout");
+  REQUIRE_FALSE(file.empty());
+  REQUIRE_FALSE(exported.empty());
+  Buffer buf(file, 0), lay(exported, 0);
+  TableView v;
+  REQUIRE(strideplan::view_table(buf.data(), file.size(), v) == Status::Ok);
+  CHECK(strideplan::view_planner_layout(v, lay.data(), exported.size()) == Status::Ok);
+  CHECK(exported == built_layout(v));
+  // The rear table has the front's shape (H = 7, P = 50): its layout has the size, not the bits.
+  const auto rear_file = read_file(STRIDEPLAN_TABLES_DIR "/rear_leg.sptable");
+  Buffer rear_buf(rear_file, 0);
+  TableView rear;
+  REQUIRE(strideplan::view_table(rear_buf.data(), rear_file.size(), rear) == Status::Ok);
+  REQUIRE(rear.planner_layout_size() == v.planner_layout_size());
+  Buffer rear_lay(built_layout(rear), 0);
+  CHECK(strideplan::view_planner_layout(v, rear_lay.data(), exported.size()) ==
+        Status::ErrorTableChecksum);
+  CHECK(strideplan::view_planner_layout(rear, lay.data(), exported.size()) ==
+        Status::ErrorTableChecksum);
 }
 
 TEST_CASE("copies and moves of a loaded table own their storage") {

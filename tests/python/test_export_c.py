@@ -272,3 +272,188 @@ def test_cmake_embed_escapes_file_names_as_export_c_does(tmp_path: Path) -> None
         out = tmp_path / f"t{k}.h"
         assert main(["export-c", str(tmp_path / fname), "-o", str(out)]) == 0
         assert (gen / f"t{k}.h").read_bytes() == out.read_bytes(), fname
+
+
+# The planner layout (export-c --layout, --layout-bytes; strideplan_embed_table LAYOUT): the
+# bytes of the core's layout, checked against the table's coefficients by an independent
+# computation (the layout's documented arrays, detail/table_layout.hpp), and the committed
+# layout the firmware image embeds.
+_LAYOUT_ARRAYS = {"T00": 0, "T01": 1, "T10": 2, "T11": 3, "C0": 4, "C1": 5, "C0xx": 6, "C1xx": 7}
+_LAYOUT_ARRAYS |= {"Zx": 8, "Zy": 9, "Zxxx": 10, "Zyxx": 11, "Fax": 12, "Fay": 13}
+_LAYOUT_ARRAYS |= {"Faxx": 14, "Fayxx": 15}
+FIRMWARE_LAYOUT = ROOT / "cpp" / "examples" / "firmware" / "front_leg.splayout"
+
+
+def _expected_layout(src: Path) -> bytes:
+    """The planner layout of a version-1 table from its coefficients (numpy, one rounding per
+    operation as the core's scalar code): per row 16 arrays of P entries, each padded with zeros
+    to P rounded up to 4 plus 4; an unreachable cell all zeros but Zy = +inf."""
+    import numpy as np
+
+    t = sp.load_table(src)
+    c = t.coeffs
+    h, p = t.valid.shape
+    assert c.shape[2] == 32
+    stride = (p + 3) // 4 * 4 + 4
+    out = np.zeros((h, 16, stride))
+    a = _LAYOUT_ARRAYS
+    tinv = {"T00": 0, "T01": 1, "T10": 2, "T11": 3}
+    for k, i in tinv.items():
+        out[:, a[k], :p] = c[:, :, i]
+    out[:, a["C0"], :p] = -(c[:, :, 0] * c[:, :, 4] + c[:, :, 1] * c[:, :, 5])
+    out[:, a["C1"], :p] = -(c[:, :, 2] * c[:, :, 4] + c[:, :, 3] * c[:, :, 5])
+    out[:, a["C0xx"], :p] = -(c[:, :, 0] * c[:, :, 6] + c[:, :, 1] * c[:, :, 7])
+    out[:, a["C1xx"], :p] = -(c[:, :, 2] * c[:, :, 6] + c[:, :, 3] * c[:, :, 7])
+    for k, i in {"Zx": 8, "Zy": 9, "Zxxx": 10, "Zyxx": 11}.items():
+        out[:, a[k], :p] = c[:, :, i]
+    for k, i in {"Fax": 4, "Fay": 5, "Faxx": 6, "Fayxx": 7}.items():
+        out[:, a[k], :p] = c[:, :, i]
+    invalid = ~t.valid
+    cells = out[:, :, :p]
+    cells[np.broadcast_to(invalid[:, None, :], cells.shape)] = 0.0
+    zy = out[:, a["Zy"], :p]
+    zy[invalid] = np.inf
+    return out.astype("<f8").tobytes()
+
+
+@pytest.mark.parametrize("leg", ["front", "rear"])
+def test_layout_option_embeds_the_cores_layout(tmp_path: Path, leg: str) -> None:
+    src = TABLES / f"{leg}_leg.sptable"
+    out = tmp_path / "t.h"
+    blob = tmp_path / "t.splayout"
+    assert (
+        main(["export-c", str(src), "-o", str(out), "--layout", "--layout-bytes", str(blob)]) == 0
+    )
+    text = out.read_text(encoding="ascii")
+    assert _array_bytes(text, "t") == src.read_bytes()
+    layout = _array_bytes(text, "t_layout")
+    st, core = _core.load_table(str(src))
+    assert st == _core.Status.Ok
+    assert layout == _core.planner_layout(core) == blob.read_bytes()
+    assert layout == _expected_layout(src)
+    assert _core.planner_layout(_core.EnvelopeTable()) == b""  # an empty table has none
+    assert text.index("t_layout[") > text.index("t_size =")
+    # without --layout, the header is the table's alone, byte for byte as before
+    assert main(["export-c", str(src), "-o", str(out)]) == 0
+    assert "_layout" not in out.read_text(encoding="ascii")
+
+
+def test_the_firmware_layout_is_the_front_tables() -> None:
+    # cpp/examples/firmware embeds it (strideplan_embed_table LAYOUT); the image refuses it at
+    # init unless it is the table's. Regenerate with: strideplan export-c
+    # tables/front_leg.sptable --layout-bytes cpp/examples/firmware/front_leg.splayout
+    _, core = _core.load_table(str(TABLES / "front_leg.sptable"))
+    assert FIRMWARE_LAYOUT.read_bytes() == _core.planner_layout(core)
+    assert len(FIRMWARE_LAYOUT.read_bytes()) == 7 * 16 * 56 * 8  # H = 7, P = 50
+
+
+def test_layout_options_refuse_bad_names_and_requests(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    src = TABLES / "front_leg.sptable"
+    out = tmp_path / "t.h"
+    blob = tmp_path / "t.splayout"
+    cases = [
+        ["-o", str(out), "--layout", "--name", "int"],
+        ["-o", str(out), "--layout", "--name", "a__b"],
+        ["-o", str(out), "--layout", "--layout-bytes", str(blob), "--name", "x_"],
+        ["-o", str(tmp_path / "9x.h"), "--layout"],
+        [],  # nothing to write
+        ["--layout"],  # a layout array needs a header
+        ["--layout-bytes", str(blob), "--name", "kT"],
+        ["--layout-bytes", str(tmp_path / "t.bin")],  # not a .splayout
+        ["--layout-bytes", str(tmp_path / "no" / "t.splayout")],
+        ["-o", str(out), "--layout-bytes", str(tmp_path / "no" / "t.splayout")],
+    ]
+    for extra in cases:
+        assert main(["export-c", str(src), *extra]) == 2, extra
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1, extra
+        assert lines[0].startswith("strideplan export-c: error: "), extra
+        assert list(tmp_path.iterdir()) == [], extra  # neither output written
+    assert main(["export-c", str(src), "--layout-bytes", str(blob)]) == 0
+    assert list(tmp_path.iterdir()) == [blob]
+    capsys.readouterr()
+
+
+def test_the_layout_of_a_bad_table_is_not_written(tmp_path: Path) -> None:
+    bad = bytearray((TABLES / "front_leg.sptable").read_bytes())
+    bad[300] ^= 1
+    src = tmp_path / "bad.sptable"
+    src.write_bytes(bytes(bad))
+    blob = tmp_path / "t.splayout"
+    assert main(["export-c", str(src), "--layout-bytes", str(blob)]) == 2
+    assert not blob.exists()
+    with pytest.raises(errors.StrideplanError, match="not a valid table"):
+        export_c.planner_layout(bytes(bad))
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
+def test_cmake_embed_layout_writes_the_same_header(tmp_path: Path) -> None:
+    proj = tmp_path / "proj"
+    proj.mkdir()
+    (proj / "m.cpp").write_text("int main() { return 0; }\n")
+    blobs = {}
+    for leg in ["front", "rear"]:
+        blobs[leg] = tmp_path / f"{leg}.splayout"
+        src = TABLES / f"{leg}_leg.sptable"
+        assert main(["export-c", str(src), "--layout-bytes", str(blobs[leg])]) == 0
+    (proj / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.21)\n"
+        "project(embed_check LANGUAGES CXX)\n"
+        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
+        "add_executable(fw m.cpp)\n"
+        f'strideplan_embed_table(fw "{(TABLES / "front_leg.sptable").as_posix()}" '
+        f'LAYOUT "{blobs["front"].as_posix()}")\n'
+        f'strideplan_embed_table(fw "{(TABLES / "rear_leg.sptable").as_posix()}" rear_table '
+        f'LAYOUT "{blobs["rear"].as_posix()}")\n'
+    )
+    subprocess.run(
+        ["cmake", "-S", str(proj), "-B", str(proj / "b")], check=True, capture_output=True
+    )
+    gen = proj / "b" / "strideplan_embed" / "fw"
+    for leg, name in [("front", "front_leg"), ("rear", "rear_table")]:
+        out = tmp_path / f"{name}.h"
+        src = TABLES / f"{leg}_leg.sptable"
+        assert main(["export-c", str(src), "-o", str(out), "--layout"]) == 0
+        assert (gen / f"{name}.h").read_bytes() == out.read_bytes()
+
+
+@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
+def test_cmake_embed_refuses_a_layout_of_another_size(tmp_path: Path) -> None:
+    # (a layout of the right size but another table's is refused by view_planner_layout at run
+    # time: the rear table's has the front's size; tests/cpp/test_table_view.cpp)
+    short = tmp_path / "short.splayout"
+    short.write_bytes(FIRMWARE_LAYOUT.read_bytes()[:-8])
+    front = TABLES / "front_leg.sptable"
+    calls = {
+        "a short file": f'LAYOUT "{short.as_posix()}"',
+        "a missing file": f'LAYOUT "{(tmp_path / "none.splayout").as_posix()}"',
+        "no file": "LAYOUT",
+        "two names": f'kA kB LAYOUT "{short.as_posix()}"',
+    }
+    messages = {
+        "a short file": "holds 50168 bytes, not the 50176",
+        "a missing file": "not found",
+        "no file": "LAYOUT needs the layout file",
+        "two names": "too many arguments",
+    }
+    for case, args in calls.items():
+        proj = tmp_path / case.replace(" ", "_").replace("'", "")
+        proj.mkdir()
+        (proj / "m.cpp").write_text("int main() { return 0; }\n")
+        (proj / "CMakeLists.txt").write_text(
+            "cmake_minimum_required(VERSION 3.21)\n"
+            "project(embed_check LANGUAGES CXX)\n"
+            f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
+            "add_executable(fw m.cpp)\n"
+            f'strideplan_embed_table(fw "{front.as_posix()}" {args})\n'
+        )
+        run = subprocess.run(
+            ["cmake", "-S", str(proj), "-B", str(proj / "b")],
+            check=False,
+            capture_output=True,
+            text=True,
+        )
+        assert run.returncode != 0, case
+        assert messages[case] in " ".join(run.stderr.split()), (case, run.stderr)

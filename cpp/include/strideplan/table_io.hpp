@@ -76,8 +76,8 @@ inline constexpr double kTableMaxCoefficient = 1e12;
 /// f64 fields are read where they are, and the host little-endian (ErrorTableMisaligned). No
 /// copy, no allocation, bounded loops. The buffer may be a larger region (bytes after file_size
 /// are not read); it must outlive the view, and every Planner over it, unchanged. The view has
-/// no planner layout: attach_planner_layout() gives it one in caller memory, else a Planner
-/// builds one in its workspace.
+/// no planner layout: attach_planner_layout() gives it one in caller memory,
+/// view_planner_layout() one in read-only memory, else a Planner builds one in its workspace.
 /// \param[in] data the table's first byte, 8-byte aligned
 /// \param[in] size bytes available at data
 /// \param[out] out the view; left empty on any error
@@ -95,6 +95,27 @@ inline constexpr double kTableMaxCoefficient = 1e12;
 ///         ErrorTableMisaligned (buffer not 8-byte aligned); the view is unchanged on error
 [[nodiscard]] Status attach_planner_layout(TableView& view, Scalar* buffer,
                                            std::size_t size) noexcept;
+
+/// Attach a planner layout that lies in read-only memory (flash, a const array, a memory-mapped
+/// file): the bytes `strideplan export-c --layout` or `strideplan_embed_table(... LAYOUT ...)`
+/// embed next to the table (docs/embedded.md), which are the `planner_layout_size()` doubles
+/// attach_planner_layout() would write, little-endian. The view then only reads them: no copy, no
+/// allocation, no RAM for the layout. They are accepted only if they are, bit for bit, the
+/// layout this view's table gives: every double (the arrays' padding included) is compared with
+/// the one attach_planner_layout() computes, in the same arithmetic, so a layout of another
+/// table, of another build of the layout, damaged or stale bytes are refused, and a Planner plans
+/// the same bits on it as on the built one. The check costs what building does (the front table:
+/// 350 cells), once, at init.
+/// \param[in,out] view a validated view
+/// \param[in] data the layout's first byte, 8-byte aligned; it must outlive the view and every
+///            Planner over it, unchanged
+/// \param[in] size bytes at data: exactly `8 * view.planner_layout_size()`
+/// \return Ok, ErrorNoTable (empty view), ErrorTableShape (data null or size not the layout's),
+///         ErrorTableMisaligned (data not 8-byte aligned, or the host not little-endian), or
+///         ErrorTableChecksum (the bytes are not this table's layout); the view is unchanged on
+///         error
+[[nodiscard]] Status view_planner_layout(TableView& view, const std::uint8_t* data,
+                                         std::size_t size) noexcept;
 
 /// CRC-32 (zlib / IEEE 802.3, reflected 0xEDB88320, init and final xor 0xFFFFFFFF) of a buffer;
 /// `crc` continues a previous result (0 to start).
