@@ -6,16 +6,16 @@
 #      multiply-adds allowed) of the aarch64 build must equal the native build's, bit for bit;
 #   2. Cortex-M7 bare metal (MinSizeRel): the firmware image (cpp/examples/firmware) runs on
 #      qemu-system-arm's MPS2-AN500; its digest of the thesis case must equal the native build's
-#      lines of that case; its footprint is printed and guarded (the table, read in place from
-#      flash, must take no heap); the envelope image (sdfe.cpp) must print the native build's
-#      "sdfe" lines.
+#      lines of that case; its footprint is printed and guarded (the table and its planner
+#      layout, read in place from flash, must take no heap and no static RAM); the envelope
+#      image (sdfe.cpp) must print the native build's "sdfe" lines.
 #
 #   tests/cross/run.sh OUT_DIR NATIVE_BUILD_DIR
 #
 # NATIVE_BUILD_DIR: a native build with the C++ tests (it has tests/cpp/strideplan_plan_digest).
 # Environment: CMAKE_PREFIX_PATH (Eigen), PYTHON (default python3), JOBS (default 2), and the
-# footprint guards in bytes STRIDEPLAN_FW_PLANNER_FLASH_MAX, STRIDEPLAN_FW_PLANNER_RAM_MAX
-# (default: no guard). Needs g++-aarch64-linux-gnu, qemu-user, gcc-arm-none-eabi,
+# footprint guards in bytes STRIDEPLAN_FW_PLANNER_FLASH_MAX, STRIDEPLAN_FW_PLANNER_RAM_MAX,
+# STRIDEPLAN_FW_STATIC_RAM_MAX (the image's .data + .bss; default: no guard). Needs g++-aarch64-linux-gnu, qemu-user, gcc-arm-none-eabi,
 # libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib, qemu-system-arm.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -61,8 +61,9 @@ grep '^sdfe ' "$OUT/digest.native.txt" >"$OUT/digest.native.sdfe.txt"
 grep '^sdfe ' "$OUT/firmware_sdfe.txt" | diff -u "$OUT/digest.native.sdfe.txt" - >"$OUT/firmware_sdfe.diff" \
   || { head -40 "$OUT/firmware_sdfe.diff"; fail "Cortex-M7 envelopes differ from the native build's"; }
 echo "firmware envelope digest: $(grep -c '^sdfe ' "$OUT/firmware_sdfe.txt") lines, identical to the native build's"
-GUARDS=(--guard table_heap=0)
+GUARDS=(--guard table_heap=0 --guard layout_ram=0 --guard table_ram=0)
 [ -n "${STRIDEPLAN_FW_PLANNER_FLASH_MAX:-}" ] && GUARDS+=(--guard "planner_flash=$STRIDEPLAN_FW_PLANNER_FLASH_MAX")
 [ -n "${STRIDEPLAN_FW_PLANNER_RAM_MAX:-}" ] && GUARDS+=(--guard "planner_ram=$STRIDEPLAN_FW_PLANNER_RAM_MAX")
+[ -n "${STRIDEPLAN_FW_STATIC_RAM_MAX:-}" ] && GUARDS+=(--guard "static_ram=$STRIDEPLAN_FW_STATIC_RAM_MAX")
 "$PY" cpp/examples/firmware/footprint.py "$FW.map" "$OUT/firmware.txt" "${GUARDS[@]}" \
   || fail "footprint past its guard"

@@ -48,8 +48,12 @@ add_executable(strideplan_firmware firmware.cpp startup.cpp)
 target_include_directories(strideplan_firmware PRIVATE ${CMAKE_CURRENT_BINARY_DIR}
                                                        ${PROJECT_SOURCE_DIR}/tests/cpp)
 target_link_libraries(strideplan_firmware PRIVATE strideplan::strideplan)
-# kTable.h: kTable[] (alignas(8), in flash) and kTable_size; footprint.py finds kTable's section.
-strideplan_embed_table(strideplan_firmware ${_fw_table} kTable)
+# kTable.h: kTable[] and kTable_layout[] (alignas(8), in flash) and their sizes; footprint.py
+# finds their sections. front_leg.splayout is the table's planner layout as the core builds it
+# (`strideplan export-c tables/front_leg.sptable --layout-bytes
+# cpp/examples/firmware/front_leg.splayout`; tests/python/test_export_c.py checks it is current,
+# and the image refuses it at init unless it is, bit for bit, the table's).
+strideplan_embed_table(strideplan_firmware ${_fw_table} kTable LAYOUT front_leg.splayout)
 target_link_options(
   strideplan_firmware PRIVATE -nostartfiles -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld
   -Wl,-Map=$<TARGET_FILE:strideplan_firmware>.map)

@@ -5,14 +5,15 @@
 Parts, by the input file of each section the linker kept: ``planner`` (libstrideplan.a: the
 planner, its kernels, the table loader, status strings), ``runtime`` (what newlib, libstdc++
 and libgcc contribute: malloc, memcpy, operator new, soft helpers), ``table`` (the embedded
-table bytes, ``kTable``, read in place), ``layout`` (the table's planner layout, the static
-``planner_layout`` buffer), ``demands`` (the embedded demands, ``kDemands``) and ``application``
-(the rest of the firmware: startup, semihosting, digest text). Flash is code + read-only data +
-initialised data; static RAM is .data + .bss. RUN_OUTPUT is the image's output under QEMU: its
-``# footprint`` line gives the heap and stack figures measured at run time: ``planner_ram`` is
-the Planner's and PlanResult's heap and objects, ``table_ram`` the table's (heap, none when it is
-read in place, + the planner layout, here static). ``--guard``: exit 1 when a figure
-(``planner_flash``, ``planner_ram``, ...) exceeds BYTES.
+table bytes, ``kTable``, read in place), ``layout`` (the table's planner layout: the embedded
+``kTable_layout``, read in place, or a ``planner_layout`` buffer in RAM), ``demands`` (the
+embedded demands, ``kDemands``) and ``application`` (the rest of the firmware: startup,
+semihosting, digest text). Flash is code + read-only data + initialised data; static RAM is
+.data + .bss; ``static_ram`` is the image's, all parts. RUN_OUTPUT is the image's output under
+QEMU: its ``# footprint`` line gives the heap and stack figures measured at run time:
+``planner_ram`` is the Planner's and PlanResult's heap and objects, ``table_ram`` the table's and
+its layout's (heap, none when both are read in place, + the layout's static RAM). ``--guard``:
+exit 1 when a figure (``planner_flash``, ``planner_ram``, ``layout_ram``, ...) exceeds BYTES.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def part(section: str, origin: str) -> str:
         return "runtime"
     if section.endswith(".kTable"):
         return "table"
-    if section.endswith(".planner_layout"):
+    if section.endswith((".kTable_layout", ".planner_layout")):
         return "layout"
     if section.endswith(".kDemands"):
         return "demands"
@@ -102,13 +103,14 @@ def main(argv: list[str]) -> int:
     sizes = parse_map(Path(args[0]).read_text())
     run = run_figures(Path(args[1]).read_text()) if len(args) > 1 else {}
     figures = {f"{p}_{k}": v for p, d in sizes.items() for k, v in d.items()}
+    figures.setdefault("layout_ram", 0)
+    figures["static_ram"] = sum(d["ram"] for d in sizes.values())
     if run:
         figures["planner_heap"] = run["planner_result_heap"]
         figures["planner_ram"] = (
             run["planner_result_heap"] + run["planner_object"] + run["result_object"]
         )
-        figures["planner_layout"] = run.get("planner_layout", 0)
-        figures["table_ram"] = run["table_heap"] + figures["planner_layout"]
+        figures["table_ram"] = run["table_heap"] + figures["layout_ram"]
         figures["plan_stack"] = run["plan_stack"]
         figures["table_heap"] = run["table_heap"]
     for name in sorted(figures):
