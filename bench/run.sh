@@ -2,7 +2,8 @@
 # strideplan benchmarks, one command: builds the C++ bench in Release, runs the plan() latency
 # bench with its budgets, the instruction counts and the Python benches (binding overhead, numpy
 # reference, direct SDFE, tabulation, force maps), then writes bench/RESULTS.md with the figures,
-# the machine and the commands.
+# the machine and the commands (beside the figures of the RESULTS.md it replaces), and the
+# README's performance table (RESULTS.md's headline section).
 #
 #   bench/run.sh            full run (~5 min on 2 cores), writes bench/RESULTS.md
 #   bench/run.sh --quick    short run (< 3 min): few iterations, time budgets x4 slack; writes
@@ -133,7 +134,11 @@ echo "== report =="
 OUT=bench/RESULTS.md
 [ $QUICK = 1 ] && OUT=$BUILD/RESULTS.quick.md
 printf '%s\n' "${FAILED[@]:-}" >"$BUILD/failed.txt"
-"$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick $QUICK
+if [ $QUICK = 1 ]; then
+  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 1
+else  # a full run's headline is the README's performance table
+  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 0 --readme README.md
+fi
 echo "wrote $OUT"
 if [ ${#FAILED[@]} -gt 0 ]; then
   echo "FAILED steps (a budget or goal missed, or an error):"

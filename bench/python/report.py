@@ -145,7 +145,199 @@ def _feasibility(fz: dict[str, Any]) -> list[str]:
     return out
 
 
-def report(build: Path, quick: bool) -> str:
+_ROW = re.compile(r"^\|(.+)\|\s*$")
+
+
+def _table(text: str, heading: str) -> list[list[str]]:
+    """The body rows (cells stripped) of the first table under the heading that starts with
+    ``heading``, in a RESULTS.md text; [] when there is none."""
+    start = text.find("\n" + heading)
+    if start < 0:
+        return []
+    rows: list[list[str]] = []
+    for line in text[start + 1 :].splitlines()[1:]:
+        if line.startswith("#"):
+            break
+        m = _ROW.match(line)
+        if m is None:
+            if rows:
+                break
+            continue
+        cells = [c.strip() for c in m.group(1).split("|")]
+        if all(set(c) <= set("-: ") for c in cells):
+            continue
+        rows.append(cells)
+    return rows[1:]  # without the header
+
+
+def _number(cell: str) -> float | None:
+    m = re.match(r"^[+]?(-?[\d,]+(?:\.\d+)?)", cell.replace("**", ""))
+    return float(m.group(1).replace(",", "")) if m else None
+
+
+def previous(path: Path) -> dict[str, Any]:
+    """The figures of the RESULTS.md a run replaces (its latency medians, instruction counts and
+    Python calls by row, and its git revision), shown beside the new ones."""
+    text = path.read_text(encoding="utf-8") if path.is_file() else ""
+    rev = re.search(r"; git ([0-9a-f]{7,})", text)
+    lat = {r[0]: _number(r[4]) for r in _table(text, "## plan() latency") if len(r) > 4}
+    ins = {r[0]: _number(r[1]) for r in _table(text, "## Instructions") if len(r) > 1}
+    py = {r[0]: _number(r[1]) for r in _table(text, "## Through Python") if len(r) > 1}
+    return {"rev": rev.group(1) if rev else None, "median_us": lat, "instructions": ins, "py": py}
+
+
+def _before(value: float | None, fmt: str) -> str:
+    return "" if value is None else format(value, fmt)
+
+
+# Instruction goals per plan() (callgrind), by case.
+INSTRUCTION_GOALS = (("thesis", 3_800), ("thesis_full", 15_000), ("thesis_supply", 3_900))
+HEADLINE = "## Headline"
+README_BEGIN = "<!-- bench/RESULTS.md: headline (bench/python/report.py writes this block) -->"
+README_END = "<!-- end of the headline -->"
+
+
+def headline(
+    cases: dict[str, Any], cgc: dict[str, Any], base: dict[Any, Any], pl: dict[str, Any]
+) -> list[str]:
+    """The section the README quotes whole: plan() per case, the baselines of the same run with
+    the fair one first, and the Python call."""
+    out = [HEADLINE, ""]
+    labels = (
+        ("thesis", "P = 50, s = 20, early exit"),
+        ("thesis_full", "same, full capability matrix R"),
+        ("thesis_blend", "between height rows"),
+        ("thesis_supply", "with the 48 V supply limit"),
+        ("large", "P = 200, s = 40"),
+        ("thesis_constraints", "`Planner::constraints`: the SDFE halfspaces of a 20-sample stride"),
+    )
+    out.append("| `Planner::plan` (C++) | median | p90 | p99 | instructions (callgrind) |")
+    out.append("|---|---|---|---|---|")
+    for key, label in labels:
+        c = cases.get(key)
+        if not c:
+            continue
+        n = cgc.get(key, {}).get("instructions_per_call_toggle")
+        out.append(
+            f"| {label} | {c['median_us']:.2f} us | {c['p90_us']:.2f} us | {c['p99_us']:.2f} us | "
+            f"{'' if n is None else format(n, ',.0f')} |"
+        )
+    out.append("")
+    th = cases.get("thesis")
+    if th:
+        out.append("| baseline, thesis case, same run | time per plan | plan() is faster by |")
+        out.append("|---|---|---|")
+        for name, label in (
+            ("pinocchio_direct", "SDFE without a table: one Pinocchio RNEA per position (C++)"),
+            (
+                "pinocchio_pairwise_cached",
+                "Pinocchio, states once per position, one RNEA per (position, sample) pair (C++)",
+            ),
+            ("pinocchio_bruteforce", "Pinocchio brute force: IK + RNEA for every pair (C++)"),
+        ):
+            b = base.get((name, "thesis"))
+            if b:
+                out.append(
+                    f"| {label} | {b['median_us']:,.1f} us | "
+                    f"{b['median_us'] / th['median_us']:,.0f}x |"
+                )
+        if pl:
+            t = pl["numpy_reference_us"]
+            out.append(f"| numpy reference planner | {t:,.1f} us | {t / pl['cpp_us']:,.0f}x |")
+        out.append("")
+    if pl and pl.get("public_api_overhead_us") is not None:
+        out.append("| through Python | median | over the C++ call |")
+        out.append("|---|---|---|")
+        harness = pl.get("harness_us", 0.0)
+        out.append(
+            f"| binding `_core.Planner.plan` | {pl['python_binding_us'] - harness:.2f} us | "
+            f"+{pl['binding_overhead_us']:.2f} us |"
+        )
+        out.append(
+            f"| public `strideplan.Planner.plan` (a `Plan` record) | "
+            f"{pl['python_public_api_us'] - harness:.2f} us | "
+            f"+{pl['public_api_overhead_us']:.2f} us |"
+        )
+        out.append(
+            f"| `Plan.required_bus_voltage()` (48 V supply case) | "
+            f"{pl['required_bus_voltage_us']:.2f} us | |"
+        )
+        out.append(
+            f"| first read of a lazy `plan.capability` | "
+            f"{pl['lazy_capability_first_read_us']:.2f} us | |"
+        )
+        out.append("")
+    return out
+
+
+CLOSED_LOOP = ROOT / "docs" / "figures" / "closed_loop.json"
+
+
+def closed_loop() -> list[str]:
+    """Timings of the closed-loop runs (docs/figures/closed_loop.json, written by
+    ``python docs/figures/closed_loop.py``; not re-run by bench/run.sh: ~10 min)."""
+    data = _load(CLOSED_LOOP)
+    if not data:
+        return []
+    runs = [r for group in ("runs", "ramp", "robust") for r in data.get(group, [])]
+    runs = [r for r in runs if r.get("tick_us") and r.get("mpc_ms")]
+    if not runs:
+        return []
+    out = ["## Closed loop in MuJoCo (`docs/figures/closed_loop.json`)", ""]
+    out.append(
+        f"Timings of the {len(runs)} runs of `python docs/figures/closed_loop.py` (not re-run by "
+        "bench/run.sh): `tick_us` is the controller's calls into the core per 1 kHz tick through "
+        "the Python binding (inverse kinematics, halfspaces, plans, envelopes); the MPC is "
+        "OSQP's solve at 100 Hz, median and p99 of each run."
+    )
+    out.append("")
+    out.append("| controller | runs | tick_us median | tick_us p99 | MPC ms median | MPC ms p99 |")
+    out.append("|---|---|---|---|---|---|")
+
+    def span(values: list[float], fmt: str) -> str:
+        lo, hi = min(values), max(values)
+        return (
+            format(lo, fmt)
+            if format(lo, fmt) == format(hi, fmt)
+            else (f"{format(lo, fmt)}-{format(hi, fmt)}")
+        )
+
+    names = sorted({r["controller"] for r in runs})
+    for name in [*names, "all"]:
+        sel = [r for r in runs if name in ("all", r["controller"])]
+        out.append(
+            f"| {name} | {len(sel)} | {span([r['tick_us']['median'] for r in sel], '.0f')} | "
+            f"{span([r['tick_us']['p99'] for r in sel], ',.0f')} | "
+            f"{span([r['mpc_ms']['median'] for r in sel], '.1f')} | "
+            f"{span([r['mpc_ms']['p99'] for r in sel], '.0f')} |"
+        )
+    out.append("")
+    return out
+
+
+def write_readme(readme: Path, results: str) -> bool:
+    """Put RESULTS.md's headline section between the README's markers; False when the README
+    has no such block or the results no headline."""
+    start = results.find("\n" + HEADLINE + "\n")
+    if start < 0:
+        return False
+    body = results[start + 1 :]
+    end = body.find("\n## ", 1)
+    section = (body if end < 0 else body[: end + 1]).split("\n", 2)[2].strip("\n")
+    text = readme.read_text(encoding="utf-8")
+    if README_BEGIN not in text or README_END not in text:
+        return False
+    head, rest = text.split(README_BEGIN, 1)
+    _, tail = rest.split(README_END, 1)
+    new = f"{head}{README_BEGIN}\n{section}\n{README_END}{tail}"
+    if new != text:
+        tmp = readme.with_name(f".{readme.name}.report-tmp")
+        tmp.write_text(new, encoding="utf-8")
+        tmp.replace(readme)
+    return True
+
+
+def report(build: Path, quick: bool, before: dict[str, Any] | None = None) -> str:
     cpp = _load(build / "bench_plan.json")
     cg = _load(build / "callgrind.json")
     pyb = _load(build / "pytest_bench.json")
@@ -187,12 +379,19 @@ def report(build: Path, quick: bool) -> str:
             f"| plan() P=50 s=20 p99 <= 2 us | {th['p99_us']:.3f} us | "
             f"{_mark(th['p99_us'] <= 2.0)} |"
         )
-    if "thesis" in cgc:
-        n = cgc["thesis"]["instructions_per_call_toggle"]
+    ts = cases.get("thesis_supply")
+    if ts:
         out.append(
-            f"| <= 4,000 instructions per plan() | {n:,.0f} | {_mark(n <= 4000)} "
-            f"({n / 4000:.2f}x) |"
+            f"| plan() with the 48 V supply limit median <= 0.5 us | {ts['median_us']:.3f} us | "
+            f"{_mark(ts['median_us'] <= 0.5)} ({ts['median_us'] / 0.5:.2f}x the budget) |"
         )
+    for case, goal in INSTRUCTION_GOALS:
+        if case in cgc:
+            n = cgc[case]["instructions_per_call_toggle"]
+            out.append(
+                f"| {case}: <= {goal:,} instructions per plan() | {n:,.0f} | "
+                f"{_mark(n <= goal)} ({n / goal:.2f}x) |"
+            )
     tc = cases.get("thesis_constraints")
     if tc:
         out.append(
@@ -236,9 +435,17 @@ def report(build: Path, quick: bool) -> str:
         ov2 = pl.get("public_api_overhead_us")
         if ov2 is not None:
             out.append(
-                f"| Python overhead <= 2 us (public `strideplan.Planner.plan`) | "
-                f"{ov2:.2f} us | {_mark(ov2 <= 2.0)} |"
+                f"| Python overhead <= 1 us (public `strideplan.Planner.plan`) | "
+                f"{ov2:.2f} us | {_mark(ov2 <= 1.0)} |"
             )
+        for key, goal_us, what in (
+            ("required_bus_voltage_us", 5.0, "`Plan.required_bus_voltage()`"),
+            ("lazy_capability_first_read_us", 4.0, "first read of a lazy `plan.capability`"),
+        ):
+            if pl.get(key) is not None:
+                out.append(
+                    f"| {what} <= {goal_us:g} us | {pl[key]:.2f} us | {_mark(pl[key] <= goal_us)} |"
+                )
     if "large" in thr:
         r = thr["large"]["ratio_2_over_1"]
         out.append(
@@ -256,6 +463,9 @@ def report(build: Path, quick: bool) -> str:
             f"{sw['speedup']:.2f}x | {_mark(sw['speedup'] >= sw['goal_speedup'])} |"
         )
     out.append("")
+    out.extend(headline(cases, cgc, base, pl))
+    prev = before or {}
+    since = f" (git {prev['rev']})" if prev.get("rev") else ""
     # ---------------------------------------------------------------- C++ latency
     if cpp:
         out.append("## plan() latency, C++ (`bench/cpp/bench_plan.cpp`)")
@@ -272,9 +482,9 @@ def report(build: Path, quick: bool) -> str:
         out.append("")
         out.append(
             "| case | P | s | full R | median us | p90 | p99 | max | batch | block medians | "
-            "tests | feasible demands |"
+            f"tests | feasible demands | median us, run before{since} |"
         )
-        out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+        out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for c in cpp["cases"]:
             batch = f"{c['batch_mean_us']:.3f}" if c["batch_mean_us"] else ""
             lo, hi = c.get("block_median_min_us", 0.0), c.get("block_median_max_us", 0.0)
@@ -283,7 +493,8 @@ def report(build: Path, quick: bool) -> str:
                 f"| {c['name']} | {c['positions']} | {c['samples']} | "
                 f"{'yes' if c['full_capability'] else 'no'} | {c['median_us']:.3f} | "
                 f"{c['p90_us']:.3f} | {c['p99_us']:.3f} | {c['max_us']:.1f} | {batch} | {blocks} | "
-                f"{c['tests_mean']:.0f} | {c['feasible_demands']}/8 |"
+                f"{c['tests_mean']:.0f} | {c['feasible_demands']}/8 | "
+                f"{_before(prev.get('median_us', {}).get(c['name']), '.3f')} |"
             )
         out.append("")
         out.append(
@@ -304,7 +515,7 @@ def report(build: Path, quick: bool) -> str:
         )
         out.append("|---|---|---|---|---|---|---|---|")
         for b in cpp["baselines"]:
-            c, cf = cases.get(b["case"]), cases.get(b["case"] + "_full")
+            c, cf = cases[b["case"]], cases[b["case"] + "_full"]
             agree = b["touchdown_mismatches"] == 0 and b["capability_mismatches"] == 0
             out.append(
                 f"| {b['name']} | {b['case']} | {b['median_us']:.1f} | {b['p99_us']:.1f} | "
@@ -345,14 +556,16 @@ def report(build: Path, quick: bool) -> str:
         out.append("")
         out.append(
             "| case | instructions (toggle on call_plan) | (N - 0 calls difference) | "
-            "table bytes loaded | in 64-byte lines | computed from the layout |"
+            "table bytes loaded | in 64-byte lines | computed from the layout | "
+            f"instructions, run before{since} |"
         )
-        out.append("|---|---|---|---|---|---|")
+        out.append("|---|---|---|---|---|---|---|")
         for c in cg["cases"]:
             out.append(
                 f"| {c['case']} | {c['instructions_per_call_toggle']:,.0f} | "
                 f"{c['instructions_per_call_diff']:,.0f} | {c['table_bytes_loaded']:,} | "
-                f"{c['table_cache_line_bytes']:,} | {c['table_bytes_computed']:,} |"
+                f"{c['table_cache_line_bytes']:,} | {c['table_bytes_computed']:,} | "
+                f"{_before(prev.get('instructions', {}).get(c['case']), ',.0f')} |"
             )
         out.append("")
         out.append(
@@ -365,8 +578,11 @@ def report(build: Path, quick: bool) -> str:
     if pl:
         out.append("## Through Python (`bench/python/test_bench_planner.py`)")
         out.append("")
-        out.append("| call | median us | over the C++ call (harness subtracted) |")
-        out.append("|---|---|---|")
+        out.append(
+            f"| call | median us | over the C++ call (harness subtracted) | median us, run "
+            f"before{since} |"
+        )
+        out.append("|---|---|---|---|")
         rows = (
             ("`_core.Planner.plan` (binding), early exit", "python_binding_us", "cpp_us"),
             ("`_core.Planner.plan` (binding), full R", "python_binding_full_us", "cpp_full_us"),
@@ -377,15 +593,35 @@ def report(build: Path, quick: bool) -> str:
             ),
         )
         harness = pl.get("harness_us", 0.0)
+        py_before = prev.get("py", {})
         for label, key, ref in rows:
-            out.append(f"| {label} | {pl[key]:.3f} | {pl[key] - harness - pl[ref]:+.3f} us |")
-        out.append(f"| harness alone (input cycling, timer; subtracted above) | {harness:.3f} | |")
-        out.append(f"| C++ plan() ({pl['cpp_source']}) | {pl['cpp_us']:.3f} | |")
+            out.append(
+                f"| {label} | {pl[key]:.3f} | {pl[key] - harness - pl[ref]:+.3f} us | "
+                f"{_before(py_before.get(label), '.3f')} |"
+            )
+        label = "harness alone (input cycling, timer; subtracted above)"
+        out.append(f"| {label} | {harness:.3f} | | {_before(py_before.get(label), '.3f')} |")
+        label = f"C++ plan() ({pl['cpp_source']})"
+        out.append(f"| {label} | {pl['cpp_us']:.3f} | | {_before(py_before.get(label), '.3f')} |")
+        for label, key in (
+            (
+                "`Plan.required_bus_voltage()`, thesis_supply (s = 20, 48 V)",
+                "required_bus_voltage_us",
+            ),
+            (
+                "first read of a lazy `plan.capability` (plan + read, less the plan)",
+                "lazy_capability_first_read_us",
+            ),
+        ):
+            if pl.get(key) is not None:
+                out.append(
+                    f"| {label} | {pl[key]:.3f} | | {_before(py_before.get(label), '.3f')} |"
+                )
         q = pl.get("binding_overhead_quiet_us")
         if q is not None:
             out.append(
                 f"| binding overhead, quiet-machine estimate (best of repeats minus the lowest "
-                f"C++ block median) | | {q:+.3f} us |"
+                f"C++ block median) | | {q:+.3f} us | |"
             )
         out.append("")
     if thr:
@@ -500,6 +736,7 @@ def report(build: Path, quick: bool) -> str:
             )
         out.append("")
     # ---------------------------------------------------------------- machine, commands
+    out.extend(closed_loop())
     out.append("## Machine")
     out.append("")
     out.extend(machine(build))
@@ -547,8 +784,14 @@ def main() -> None:
     ap.add_argument("--build", type=Path, default=ROOT / "build" / "bench")
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "RESULTS.md")
     ap.add_argument("--quick", type=int, default=0)
+    ap.add_argument(
+        "--readme",
+        type=Path,
+        default=None,
+        help="also write the headline section into this README, between its markers",
+    )
     args = ap.parse_args()
-    text = report(args.build, bool(args.quick))
+    text = report(args.build, bool(args.quick), previous(args.out))
     # The Cortex-M7 footprint is measured by tests/cross/run.sh, not by this run: keep its section.
     old = args.out.read_text() if args.out.is_file() else ""
     mark = "\n## Cortex-M7 footprint"
@@ -557,6 +800,8 @@ def main() -> None:
         nxt = section.find("\n## ", 1)
         text = text.rstrip("\n") + "\n\n" + (section if nxt < 0 else section[: nxt + 1])
     args.out.write_text(text)
+    if args.readme is not None and not write_readme(args.readme, text):
+        raise SystemExit(f"{args.readme}: no headline block ({README_BEGIN} ... {README_END})")
 
 
 if __name__ == "__main__":
