@@ -9,9 +9,11 @@ Measured in one run, per plan: the C++ core through the binding (``_core.Planner
 reused ``PlanResult``, early exit and full capability), the public ``strideplan.Planner.plan``
 (which also builds the ``Plan`` record), the harness alone (input cycling and the timer, subtracted
 from both), the numpy reference planner and the SDFE recomputed from the leg's dynamics per plan
-(``sdfe_points``, no table). Asserted: the C++ plan is >= 50x faster than the numpy reference
-(a goal of bench/README.md) and the binding adds <= 2 us to the C++ call (measured against the C++ bench's
-median when its JSON is given, else only reported); the public API's overhead is reported.
+(``sdfe_points``, no table); a plan's results on demand: the first read of the lazy capability
+matrix and ``Plan.required_bus_voltage``. Asserted (goals of bench/README.md): the C++ plan is
+>= 50x faster than the numpy reference; the binding adds <= 2 us to the C++ call and the public
+call <= 1 us (measured against the C++ bench's median when its JSON is given, else the public call
+against the binding call of this run); the first read <= 4 us; ``required_bus_voltage`` <= 5 us.
 
 Cross-validated: the reference, the direct planner and the C++ core give the same touchdown and
 the same full capability matrix on every demand.
@@ -38,6 +40,9 @@ QUICK = os.environ.get("STRIDEPLAN_BENCH_QUICK", "") not in ("", "0")
 # Absolute limits get this slack in quick (CI) mode; ratios are asserted as they are.
 SLACK = float(os.environ.get("STRIDEPLAN_BENCH_SLACK", "4" if QUICK else "1"))
 OVERHEAD_GOAL_US = 2.0
+PUBLIC_OVERHEAD_GOAL_US = 1.0
+FIRST_READ_GOAL_US = 4.0
+BUS_VOLTAGE_GOAL_US = 5.0
 NUMPY_RATIO_GOAL = 50.0
 RESULTS: dict[str, float] = {}
 
@@ -225,8 +230,18 @@ def _quiet_binding_time(case: bl.Case) -> float:
 
 
 def test_ratios_and_overhead(case: bl.Case) -> None:
-    """Goals measured in this run: C++ >= 50x the numpy reference; binding <= 2 us."""
-    needed = ("binding", "binding_full", "public", "numpy", "direct", "harness")
+    """Goals measured in this run: C++ >= 50x the numpy reference; binding <= 2 us and public
+    call <= 1 us over the C++ call; first read of the lazy matrix <= 4 us; bus voltage <= 5 us."""
+    needed = (
+        "binding",
+        "binding_full",
+        "public",
+        "public_lazy_capability",
+        "required_bus_voltage",
+        "numpy",
+        "direct",
+        "harness",
+    )
     if any(k not in RESULTS for k in needed):
         pytest.fail(
             "run the whole file: the ratios need every benchmark above (none may be deselected)"
@@ -261,6 +276,12 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
         "public_api_overhead_us": (RESULTS["public"] - RESULTS["harness"] - t_cpp) * 1e6
         if cpp
         else None,
+        # The public call over the binding's plan call, both timed in this run.
+        "public_over_binding_us": (RESULTS["public"] - RESULTS["binding"]) * 1e6,
+        # Plan + first read of plan.capability, less the plan.
+        "lazy_capability_first_read_us": (RESULTS["public_lazy_capability"] - RESULTS["public"])
+        * 1e6,
+        "required_bus_voltage_us": RESULTS["required_bus_voltage"] * 1e6,
         "numpy_over_cpp": RESULTS["numpy"] / t_cpp,
         "numpy_over_cpp_full": RESULTS["numpy"] / t_cpp_full,
         "direct_over_cpp": RESULTS["direct"] / t_cpp,
@@ -281,10 +302,21 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
             f"binding overhead <= {OVERHEAD_GOAL_US * SLACK} us",
             summary,
         )
-        # The 2 us goal holds for the public call too (one binding call that plans and returns
-        # the results, the Plan record).
-        bl.time_goal(
-            summary["public_api_overhead_us"] <= OVERHEAD_GOAL_US * SLACK,
-            f"public API overhead <= {OVERHEAD_GOAL_US * SLACK} us",
-            summary,
-        )
+    # The public call: one binding call that plans and makes the Plan record.
+    public_overhead = summary["public_api_overhead_us" if cpp else "public_over_binding_us"]
+    bl.time_goal(
+        public_overhead <= PUBLIC_OVERHEAD_GOAL_US * SLACK,
+        f"public API overhead <= {PUBLIC_OVERHEAD_GOAL_US * SLACK} us "
+        f"(over the {'C++' if cpp else 'binding'} call)",
+        summary,
+    )
+    bl.time_goal(
+        summary["lazy_capability_first_read_us"] <= FIRST_READ_GOAL_US * SLACK,
+        f"first read of the lazy capability matrix <= {FIRST_READ_GOAL_US * SLACK} us",
+        summary,
+    )
+    bl.time_goal(
+        summary["required_bus_voltage_us"] <= BUS_VOLTAGE_GOAL_US * SLACK,
+        f"Plan.required_bus_voltage <= {BUS_VOLTAGE_GOAL_US * SLACK} us",
+        summary,
+    )

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanError', 'PlanMaker', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'stride_bus_voltage', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -684,10 +684,6 @@ class Planner:
         """
         plan() and its results in one call, copied out before the next call on this planner may start (the GIL released for the C++ work): (status as int, feasible, touchdown, touchdown_x, effort, torques (s, 2), margins (s,), binding codes as bytes (these three None unless feasible), then with opt.full_capability the capability matrix as a (p, s) bool mask (true: Feasible), else the bytes of forces; None on error).
         """
-    def plan_unpacked_with(self, forces: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, settings: PlannerSettings, out: PlanResult, opt: PlanOptions = ...) -> tuple:
-        """
-        plan_unpacked with kept settings (a Planner.settings of this planner) instead of those in use, which stay unchanged: the plan made while they were in use.
-        """
     def reset_limits(self) -> None:
         ...
     def set_limits(self, limits: TorqueLimits) -> Status:
@@ -721,6 +717,25 @@ class Planner:
     def settings(self) -> PlannerSettings:
         """
         A copy of the settings in use (torque, supply and load limits).
+        """
+class PlanError(Exception):
+    """
+    A failed plan of PlanMaker: args[0] is its Status as an int.
+    """
+class PlanMaker:
+    """
+    Makes the Python Plan records of one Planner in the call that plans (its own PlanResult; calls take turns with the planner's).
+    """
+    def __init__(self, planner: typing.Any, plan_type: typing.Any) -> None:
+        ...
+    def full_capability(self, forces: bytes, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex, settings: PlannerSettings) -> typing.Any:
+        """
+        The (p, s) bool capability mask (true: Feasible) of a lazy Plan's forces (its bytes) with kept settings; PlanError when the plan fails.
+        """
+    @property
+    def plan(self) -> typing.Any:
+        """
+        The callable plan(forces, height, velocity, capability, owner, settings): a Plan of forces (C-contiguous float64 (s, 2) [N]) at height and velocity [m, m/s; floats] with the settings in use, capability True (the full matrix), False (none) or None (the bytes of forces, for a first read), owner and settings stored as given; TypeError for any other input, PlanError when the plan fails. A builtin taking its arguments as they are (no pybind11 dispatch): bind it once.
         """
 class ThermalEstimator:
     """
@@ -835,6 +850,10 @@ def stance_ik_two_link(chain: PlanarChain, coupling: typing.Annotated[numpy.typi
 def stance_sdfe(chain: PlanarChain, coupling: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], link: typing.SupportsInt | typing.SupportsIndex, offset: typing.SupportsFloat | typing.SupportsIndex, drive_inertia: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], valid: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], sd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sdd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple:
     """
     SDFE parameters of stance states: (Status, ud, udd, F_zf, F_za, tau_zf (R, N, 2), T, Tinv, jac_u (N, 2, 2)) for configurations q (N, n), valid (N) uint8, shoulder velocity sd and acceleration sdd (R, N, 2); coupling B (n, 4), foot at `offset` along `link`. Invalid configurations give zeros.
+    """
+def stride_bus_voltage(table: EnvelopeTable, supply: Supply, k: typing.SupportsInt | typing.SupportsIndex, torques: numpy.ndarray, height: typing.SupportsFloat | typing.SupportsIndex, velocity: typing.SupportsFloat | typing.SupportsIndex) -> tuple:
+    """
+    (status as int, volts): strideplan.supply.required_bus_voltage of torques (s, 2) (C-contiguous float64 [N m]) at the table's joint rates of positions k..k+s-1 at the height [m] and speed [m/s], bit for bit; NaN volts unless the status is Ok.
     """
 def supply_bounds(supply: Supply, limits: TorqueLimits) -> tuple[Status, tuple, tuple]:
     """

@@ -3,7 +3,8 @@
 :class:`Planner` loads a table into the C++ core once, validates each call's inputs with specific
 exceptions (:mod:`strideplan.errors`), calls the allocation-free C++ planner (GIL released,
 forces passed without a copy when they are C-contiguous float64) and returns a frozen
-:class:`Plan` holding that call's own results (a planner may be shared by threads).
+:class:`Plan` holding that call's own results (a planner may be shared by threads), made by the
+binding in the same call (``_core.PlanMaker``).
 :meth:`Planner.constraints` and :meth:`Plan.constraints` give the same envelopes as
 halfspaces ``A F <= b`` per sample of a stride (thesis 5.2.2-5.2.3), for a model predictive
 controller (:mod:`strideplan.constraints`).
@@ -41,10 +42,10 @@ from .errors import (
     as_real,
     raise_for_status,
 )
-from .tabulate import N_COEFFS, N_COEFFS_V2, SHIPPED_TABLES, shipped_table
+from .tabulate import SHIPPED_TABLES, shipped_table
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Callable, Sequence
 
     from .supply import Supply
 
@@ -147,14 +148,13 @@ class Plan:
         return self
 
     def __deepcopy__(self, memo: dict[int, Any]) -> Plan:
-        plan: Plan = _new_plan(_PlanBuilder)
-        for name in _PlanBuilder.__slots__:
+        plan: Plan = _new_plan(Plan)
+        for name in Plan.__slots__:
             value = getattr(self, name)
             # The planner is shared, not copied: it holds the loaded C++ table and workspace; the
             # settings are an immutable value.
             shared = name in ("_planner", "_settings")
-            setattr(plan, name, value if shared else copy.deepcopy(value, memo))
-        plan.__class__ = Plan
+            object.__setattr__(plan, name, value if shared else copy.deepcopy(value, memo))
         return plan
 
     @property
@@ -249,18 +249,10 @@ class Plan:
         )
 
 
-# Why this form (bench/README.md has the figures): built per plan, a NamedTuple takes 0.34 us
-# but exposes every field by index, a frozen slotted dataclass 1.9 us (its __init__ calls
-# object.__setattr__ per field), the slot descriptors' __set__ per field 0.95 us; twelve plain
-# stores into this twin and one __class__ assignment take 0.40 us: Planner.plan stays at the
-# NamedTuple's 2.0 us (budget: 2 us over the C++ call) and attributes read in 10 ns, not 25.
-class _PlanBuilder:
-    """A mutable twin of :class:`Plan` (the same slots): :meth:`Planner.plan` fills one with plain
-    attribute stores and makes it a Plan by assigning ``__class__``."""
-
-    __slots__ = tuple(Plan.__slots__)
-
-
+# Why this form (bench/README.md has the figures): the binding (``_core.PlanMaker``) makes the
+# Plan in the call that plans and stores each value at its slot's offset: no Python code runs per
+# field, and attributes read as plain slots. It checks once that these slots are the ones it
+# fills.
 # object.__new__ skips Plan.__init__, which refuses (a Plan is made by Planner.plan only).
 _new_plan: Any = object.__new__
 
@@ -306,78 +298,11 @@ def _limits(limits: object) -> Any:
     return _core.TorqueLimits(*torque_limits(limits))
 
 
-_OK = _core.Status.Ok
-
-
-class _StrideRates(NamedTuple):
-    """A version-2 table's joint rates per unit speed, read at a stride's positions only."""
-
-    per_speed: NDArray[np.float64]  # (H, 2P): (shoulder, knee) per position, row by row
-    # Per row, the unreachable cells before each position (P + 1 counts): on the row alone,
-    # and of the row or the next (a height between them).
-    invalid_on_row: list[list[int]]
-    invalid_between: list[list[int]]
-
-    @classmethod
-    def of(cls, table: Any) -> _StrideRates | None:
-        """The rates of ``table`` (a ``_core.EnvelopeTable``), None for a version-1 table."""
-        if not table.has_joint_rates:
-            return None
-        coeffs = np.asarray(table.coeffs)
-        per_speed = np.ascontiguousarray(coeffs[:, :, N_COEFFS:N_COEFFS_V2])
-        h, p = per_speed.shape[:2]
-        bad = ~np.asarray(table.valid, dtype=bool)
-        between = bad[:-1] | bad[1:]
-        zero = np.zeros((h, 1), dtype=np.int64)
-        on_row = np.hstack([zero, np.cumsum(bad, axis=1)])
-        pair = np.hstack([zero[:-1], np.cumsum(between, axis=1)])
-        return cls(per_speed.reshape(h, 2 * p), on_row.tolist(), pair.tolist())
-
-    def at(self, table: Any, k: int, s: int, h: float, v: float) -> NDArray[np.float64] | None:
-        """The rates (2s,) [rad/s] of positions ``k..k+s-1`` at height ``h`` and speed ``v``:
-        ``((1 - w) g_r + w g_{r+1}) v``, the C++ core's ``EnvelopeTable.joint_rates`` bit for bit;
-        None when ``h`` is off the rows or a cell is unreachable (the caller's full grid)."""
-        status, r, w = table.locate_height(h)
-        if status != _OK:
-            return None
-        lo, hi = 2 * k, 2 * (k + s)
-        if w == 0.0:
-            invalid = self.invalid_on_row[r]
-            rates = self.per_speed[r, lo:hi] * v
-        else:
-            invalid = self.invalid_between[r]
-            g = self.per_speed
-            rates = ((1.0 - w) * g[r, lo:hi] + w * g[r + 1, lo:hi]) * v
-        return rates if invalid[k + s] == invalid[k] else None
-
-
-class _DriveRows(NamedTuple):
-    """One supply's drive constants, (shoulder, knee) repeated for the longest stride: the
-    factors of :meth:`strideplan.supply.Drive.current` and ``voltage``, as they compute them."""
-
-    supply: Supply
-    has_friction: bool
-    # Per stride length s (index s, 1..samples): the (2s,) rows of friction b, N k_t, i_max,
-    # resistance R and k_e N.
-    of_samples: list[tuple[NDArray[np.float64], ...]]
-
-    @classmethod
-    def of(cls, supply: Supply, samples: int) -> _DriveRows:
-        """The rows of ``supply`` for strides of up to ``samples`` samples."""
-        sh, kn = supply.shoulder, supply.knee
-        assert sh.ke is not None  # Drive sets it
-        assert kn.ke is not None
-
-        pairs = [
-            (sh.friction, kn.friction),
-            (sh.gear_ratio * sh.kt, kn.gear_ratio * kn.kt),
-            (sh.i_max, kn.i_max),
-            (sh.resistance, kn.resistance),
-            (sh.ke * sh.gear_ratio, kn.ke * kn.gear_ratio),
-        ]
-        rows = [np.tile(np.array(pair, dtype=np.float64), samples) for pair in pairs]
-        of_samples = [tuple(row[: 2 * s] for row in rows) for s in range(samples + 1)]
-        return cls(supply, sh.friction != 0.0 or kn.friction != 0.0, of_samples)
+def _raise_status(code: int, **context: object) -> NoReturn:
+    """Raise the error of the C++ ``Status`` ``code`` (a failed call's), with ``context``."""
+    status = _core.Status(code)
+    raise_for_status(status, _core.to_string(status), **context)
+    raise AssertionError(f"{status!r} is not an error")  # the binding reports error codes only
 
 
 class Planner:
@@ -436,24 +361,23 @@ class Planner:
             )
             raise SizeLimitError(msg)
         self._table = _load_core_table(table)
-        self._dx = float(self._table.dx)
         self._capacity = _core.Capacity(self._table.n_positions, n_samples)
         if limits is None:
             self._core = _core.Planner(self._table, self._capacity)
         else:
             lim = _limits(limits)
             self._core = _core.Planner(self._table, self._capacity, lim)
-        self._out = _core.PlanResult(self._capacity)
-        self._plan_unpacked = self._core.plan_unpacked  # bound once: 0.03 us a call
-        self._options = (_core.PlanOptions(False), _core.PlanOptions(True))
+        # Makes the Plan in the call that plans, into its own reused PlanResult.
+        self._maker = _core.PlanMaker(self._core, Plan)
+        self._make_plan: Callable[..., Plan] = self._maker.plan  # a builtin, bound once
         self._x = np.asarray(self._table.x)
         self._x.flags.writeable = False
         # Constraint rows for the longest stride the table holds (k + s <= p), sized once.
         self._rows = _core.ConstraintRows(int(self._table.n_positions))
         self._supply: Supply | None = None
         self._settings = _Settings(self._core.settings, None)
-        self._stride_rates = _StrideRates.of(self._table)
-        self._drive_rows: _DriveRows | None = None  # the last supply's, for _bus_voltage
+        # The last supply of _bus_voltage and its C++ Supply (made once per supply).
+        self._bus_supply: tuple[Supply, Any] | None = None
         if supply is not None:
             self.set_supply(supply)
         if load_limit is not None:
@@ -545,26 +469,16 @@ class Planner:
     ) -> float:
         """:func:`strideplan.supply.required_bus_voltage` of ``torques`` (s, 2) at the joint
         rates of the stride at touchdown ``k`` (:meth:`joint_rates` rows ``k..k+s-1``), bit for
-        bit, from the table's rates at those positions only: the same products and sums on the
-        interleaved (shoulder, knee) values of the stride, no per-drive arrays stacked."""
-        s = len(torques)
-        rates = self._stride_rates
-        qd = None if rates is None else rates.at(self._table, k, s, h, v)
-        if qd is None:  # a version-1 table, a height off the rows or an unreachable cell
-            qd = self.joint_rates(height=h, velocity=v)[k : k + s].reshape(-1)
-        rows = self._drive_rows
-        if rows is None or (rows.supply is not supply and rows.supply != supply):
-            rows = self._drive_rows = _DriveRows.of(supply, self.max_samples)
-        friction, n_kt, i_max, resistance, ke_n = rows.of_samples[s]
-        tau = torques.reshape(-1)
-        # i = (tau + b qd) / (N k_t); without friction b qd is a zero, whose sign only reaches
-        # the zeros of |i| and |v| below: the same maximum.
-        i = (tau + friction * qd if rows.has_friction else tau) / n_kt
-        if b"\x01" in (np.abs(i) > i_max).tobytes():
-            return float("inf")  # a current beyond its drive's limit: no voltage helps
-        volts = resistance * i
-        volts += ke_n * qd
-        return float(np.abs(volts, out=volts).max())
+        bit: the C++ ``_core.stride_bus_voltage`` reads the table's rates at those positions
+        only and applies the same formula."""
+        cached = self._bus_supply
+        if cached is None or (cached[0] is not supply and cached[0] != supply):
+            cached = self._bus_supply = (supply, supply.to_core())
+        status, volts = _core.stride_bus_voltage(self._table, cached[1], k, torques, h, v)
+        if status != 0:  # a version-1 table: joint_rates raises the error naming the fix
+            self.joint_rates(height=h, velocity=v)
+            _raise_status(status)
+        return float(volts)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -645,6 +559,22 @@ class Planner:
             HeightOutOfRangeError, VelocityOutOfRangeError, NonFiniteForceError: see
                 :mod:`strideplan.errors`.
         """
+        try:
+            # The common case (float64 C-contiguous (s, 2) forces, float height and speed, a valid
+            # capability) goes straight through: the binding takes nothing else and raises
+            # TypeError for anything else, _core.PlanError for a failed plan. It makes the Plan
+            # from its results copied out under the planner's lock: they are this call's own even
+            # when threads share the planner.
+            return self._make_plan(forces, height, velocity, capability, self, self._settings)
+        except (TypeError, _core.PlanError):
+            pass  # the inputs to check and convert, or the error to raise: the checked path's
+        return self._plan_checked(forces, height, velocity, capability)
+
+    def _plan_checked(
+        self, forces: ArrayLike, height: object, velocity: object, capability: object
+    ) -> Plan:
+        """:meth:`plan` with its inputs checked and converted first, its errors raised with what
+        to show with them (the binding refused them as they were, or the plan failed)."""
         h = height if type(height) is float else as_real(height, "height [m]")
         v = velocity if type(velocity) is float else as_real(velocity, "velocity [m/s]")
         if capability is not None and capability is not True and capability is not False:
@@ -653,75 +583,31 @@ class Planner:
                 f"access), got {type(capability).__name__} {capability!r}; pass a real bool"
             )
             raise PlanOptionError(msg)
-        opt = self._options[capability is True]
+        f = _as_forces(forces)
         try:
-            # The common case (float64 C-contiguous (s, 2)) goes straight through: the binding
-            # accepts nothing else without conversion and raises TypeError for anything else.
-            # Its results are copied out under the planner's lock: they are this call's own even
-            # when threads share the planner.
-            code, feasible, k, x_k, effort, torques, margins, codes, R = self._plan_unpacked(
-                forces,  # type: ignore[arg-type]  # any ArrayLike; others raise TypeError
-                h,
-                v,
-                self._out,
-                opt,
-            )
-        except TypeError:
-            forces = _as_forces(forces)
-            code, feasible, k, x_k, effort, torques, margins, codes, R = self._plan_unpacked(
-                forces, h, v, self._out, opt
-            )
-        if code < 0:
-            status = _core.Status(code)
-            f = _as_forces(forces)
-            if status.name == "ErrorCapacity":
-                raise _capacity_error(f.shape[0], self.max_samples, int(self._table.n_positions))
-            raise_for_status(status, _core.to_string(status), **_context(status, self, f, h, v))
-        if capability is None:
-            # Without the full matrix the binding returns the bytes of ``forces`` (a copy: the
-            # caller may reuse the array): what R is evaluated from on first access.
-            cap: NDArray[np.bool_] | bytes | None = R
-        else:
-            cap = R if capability else None
-        # Plain stores into the mutable twin, then the class swap (see _PlanBuilder).
-        plan: Plan = _new_plan(_PlanBuilder)
-        if feasible:
-            plan.feasible = True
-            plan.touchdown = k
-            plan.touchdown_x = x_k
-            plan.torques = torques
-            plan.effort = effort
-            plan.margins = margins
-            plan._codes = codes
-        else:
-            plan.feasible = False
-            plan.touchdown = plan.touchdown_x = plan.effort = None
-            plan.torques = plan.margins = plan._codes = None
-        plan.velocity = v
-        plan.height = h
-        plan.dt = self._dx / v
-        plan._capability = cap
-        plan._planner = self
-        plan._settings = self._settings
-        plan.__class__ = Plan
-        return plan
+            return self._make_plan(f, h, v, capability, self, self._settings)
+        except _core.PlanError as exc:
+            code = int(exc.args[0])
+        status = _core.Status(code)
+        if status.name == "ErrorCapacity":
+            raise _capacity_error(f.shape[0], self.max_samples, int(self._table.n_positions))
+        _raise_status(code, **_context(status, self, f, h, v))
 
     def _full_capability(
         self, forces: bytes, height: float, velocity: float, settings: Any
     ) -> NDArray[np.bool_]:
-        """The full capability matrix of a profile this planner has planned once already, with
-        that plan's ``settings`` (a ``_core.PlannerSettings``; the planner's stay as they are)."""
-        f = np.ndarray((len(forces) // 16, 2), np.float64, forces)  # (s, 2) float64 samples
+        """The full capability matrix of a profile this planner has planned once already (its
+        bytes, as a lazy plan keeps them), with that plan's ``settings`` (a
+        ``_core.PlannerSettings``; the planner's stay as they are)."""
         # Into the result plan() reuses: the binding copies the matrix out under the planner's
         # lock, so a thread sharing the planner never sees another call's entries.
-        code, *_, R = self._core.plan_unpacked_with(
-            f, height, velocity, settings, self._out, self._options[1]
-        )
-        if code < 0:
-            status = _core.Status(code)
-            raise_for_status(status, _core.to_string(status))
-        cap: NDArray[np.bool_] = R
-        return cap
+        try:
+            cap: NDArray[np.bool_] = self._maker.full_capability(forces, height, velocity, settings)
+        except _core.PlanError as exc:
+            code = int(exc.args[0])
+        else:
+            return cap
+        _raise_status(code)
 
     def constraints(self, k: int, n_samples: int, *, height: float, velocity: float) -> Halfspaces:
         """The SDFEs of the stride at touchdown ``k`` as halfspaces (thesis 5.2.2-5.2.3).

@@ -589,3 +589,89 @@ def test_lazy_capability_is_its_own_matrix_through_the_reused_result(planner):
     for got, want in zip(reversed(read), eager, strict=True):
         np.testing.assert_array_equal(got, want)  # unchanged by the reads after it
     assert sum(bool(m.any()) for m in eager) > len(eager) // 2
+
+
+def test_inputs_the_binding_refuses_plan_alike_after_conversion(planner):
+    """The binding makes the Plan from float64 C-contiguous forces and float height and speed
+    only; anything else goes through the checked path: the same plan, bit for bit, its height
+    and speed Python floats; the errors raised there carry nothing of the binding's refusal."""
+    f = _parabola(20, 100.0)
+    want = planner.plan(f, height=0.45, velocity=2.0)
+    assert want.feasible
+    assert want.dt == planner.table.dx / 2.0  # dx / v, as Python divides
+    for forces, h, v in [
+        (f.tolist(), 0.45, 2.0),
+        (f.astype(f.dtype.newbyteorder()), np.float64(0.45), 2),  # the other byte order
+        (np.asfortranarray(f), 0.45, np.float64(2.0)),
+        (f, np.int64(0) + 0.45, 2.0),
+    ]:
+        got = planner.plan(forces, height=h, velocity=v)
+        assert type(got.height) is float
+        assert type(got.velocity) is float
+        assert (got.height, got.velocity, got.dt) == (want.height, want.velocity, want.dt)
+        assert (got.touchdown, got.touchdown_x, got.effort) == (
+            want.touchdown,
+            want.touchdown_x,
+            want.effort,
+        )
+        assert got.torques.tobytes() == want.torques.tobytes()
+        assert got.margins.tobytes() == want.margins.tobytes()
+        assert got.binding == want.binding
+    bad = [
+        ({"forces": np.zeros((3, 3))}, sp.errors.ShapeError),
+        ({"height": 9.0}, sp.errors.HeightOutOfRangeError),
+        ({"forces": np.zeros((60, 2))}, sp.errors.CapacityError),
+        ({"capability": 1}, sp.errors.PlanOptionError),
+        ({"forces": np.full((5, 2), np.nan)}, sp.errors.NonFiniteForceError),
+    ]
+    for change, error in bad:
+        kwargs = {"forces": f, "height": 0.45, "velocity": 2.0} | change
+        with pytest.raises(error) as info:
+            planner.plan(kwargs.pop("forces"), **kwargs)
+        assert info.value.__context__ is None  # no "during handling of" TypeError/PlanError
+
+
+def test_plan_maker_takes_only_the_plans_own_slots(planner):
+    """The binding stores into the Plan's slots by their descriptors' offsets: it refuses a class
+    whose slots are not exactly the Plan's, so no slot is left unset or written wrongly."""
+    names = list(Plan.__slots__)
+
+    class Fewer:
+        __slots__ = tuple(names[:-1])
+
+    class Renamed:
+        __slots__ = (*names[:-1], "_other")
+
+    class Inherited(Plan):
+        __slots__ = ()
+
+    for cls in (Fewer, Renamed, Inherited, int):
+        with pytest.raises(TypeError, match="slots"):
+            _core.PlanMaker(planner._core, cls)
+    maker = _core.PlanMaker(planner._core, Plan)
+    f = _parabola(20, 100.0)
+    plan = maker.plan(f, 0.45, 2.0, None, planner, planner._settings)
+    assert type(plan) is Plan
+    assert plan.touchdown == planner.plan(f, height=0.45, velocity=2.0).touchdown
+    # Its contract: anything but float64 C-contiguous forces, floats and True/False/None is a
+    # TypeError; a failed plan is a PlanError holding the Status.
+    for args in [
+        (f.tolist(), 0.45, 2.0, None),
+        (f, np.float64(0.45), 2.0, None),
+        (f, 0.45, 2, None),
+        (f, 0.45, 2.0, 1),
+    ]:
+        with pytest.raises(TypeError):
+            maker.plan(*args, planner, planner._settings)
+    with pytest.raises(_core.PlanError) as info:
+        maker.plan(f, 0.45, 99.0, None, planner, planner._settings)
+    assert info.value.args == (int(_core.Status.ErrorVelocityOutOfRange),)
+
+
+def test_required_bus_voltage_needs_the_tables_rates(planner):
+    """A version-1 table has no joint rates: Plan.required_bus_voltage with a given supply raises
+    the error naming the fix, as Planner.joint_rates does."""
+    plan = planner.plan(_parabola(20, 100.0), height=0.45, velocity=2.0)
+    assert plan.feasible
+    with pytest.raises(sp.errors.TableNoJointRatesError, match="format_version"):
+        plan.required_bus_voltage(Supply.thesis("front", 48.0))
