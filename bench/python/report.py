@@ -315,6 +315,86 @@ def closed_loop() -> list[str]:
     return out
 
 
+FOOTPRINT = "## Cortex-M7 footprint"
+
+
+def footprint(path: Path, ci: Path = ROOT / ".ci" / "run") -> list[str]:
+    """The section "Cortex-M7 footprint" from the figures ``tests/cross/run.sh`` keeps in
+    OUT/footprint.txt (``name bytes`` lines of cpp/examples/firmware/footprint.py), with the
+    guards CI passes to it (``STRIDEPLAN_FW_*_MAX`` in .ci/run)."""
+    f = {
+        name: int(value)
+        for name, value in (
+            line.split() for line in path.read_text(encoding="utf-8").splitlines() if line.strip()
+        )
+    }
+    guards = {
+        m.group(1).lower(): int(m.group(2))
+        for m in re.finditer(r"STRIDEPLAN_FW_(\w+)_MAX=(\d+)", ci.read_text(encoding="utf-8"))
+    }
+
+    def b(n: int) -> str:
+        return f"{n:,} B"
+
+    objects = f["planner_ram"] - f["planner_heap"]
+    out = [FOOTPRINT, ""]
+    out.append(
+        'Measured by `tests/cross/run.sh` (CI: `.ci/run`, step "cross builds") on the firmware '
+        "image of `cpp/examples/firmware` (arm-none-eabi-g++, `-mcpu=cortex-m7 -mfpu=fpv5-d16 "
+        "-mfloat-abi=hard -fno-exceptions -fno-rtti`, newlib-nano, `--gc-sections`, MinSizeRel "
+        "`-Os`), run on QEMU's `mps2-an500`: flash and static RAM from the linker map by "
+        "`cpp/examples/firmware/footprint.py`, heap and stack from the image's own `# footprint` "
+        "line."
+    )
+    out.append("")
+    out.append("| part | flash (code + read-only data) | RAM |")
+    out.append("|---|---|---|")
+    goal_flash, goal_ram = 32 * 1024, 16 * 1024
+    out.append(
+        "| planner (libstrideplan.a: Planner, kernels, supply and load limits, `view_table`, "
+        "`view_planner_layout`, `attach_planner_layout`, status strings) | "
+        f"{b(f['planner_flash'])} (goal 32 KiB: {_mark(f['planner_flash'] <= goal_flash)}) | – |"
+    )
+    out.append(
+        f"| Planner + PlanResult, P = 50, s = 64 | – | {b(f['planner_ram'])}: heap "
+        f"{f['planner_heap']:,} + the two objects {objects:,} (goal 16 KiB: "
+        f"{_mark(f['planner_ram'] <= goal_ram)}) |"
+    )
+    out.append(f"| stack of one plan() | – | {b(f['plan_stack'])} |")
+    out.append(
+        "| runtime it pulls in (newlib-nano malloc, memcpy/memset, operator new, libgcc) | "
+        f"{b(f['runtime_flash'])} | {b(f['runtime_ram'])} static |"
+    )
+    out.append(
+        "| front table, embedded bytes (`strideplan_embed_table`: `kTable`, read in place by "
+        f"`view_table`) | {b(f['table_flash'])} | {b(f['table_heap'])} heap |"
+    )
+    out.append(
+        "| front table's planner layout (`strideplan_embed_table(... LAYOUT)`: `kTable_layout`, "
+        f"checked and read in place by `view_planner_layout`) | {b(f['layout_flash'])} | "
+        f"{b(f['layout_ram'])} |"
+    )
+    out.append(
+        "| firmware (startup, semihosting, digest text) + the 8 thesis demands | "
+        f"{f['application_flash']:,} + {b(f['demands_flash'])} | "
+        f"{b(f['application_ram'])} static |"
+    )
+    out.append(f"| the image's static RAM (.data + .bss) | – | {b(f['static_ram'])} |")
+    out.append("")
+    named = (
+        ("planner_flash", "the planner's flash"),
+        ("planner_ram", "Planner + PlanResult RAM"),
+        ("static_ram", "the image's static RAM"),
+    )
+    out.append(
+        "CI guards "
+        + ", ".join(f"{what} at {b(guards[k])}" for k, what in named if k in guards)
+        + ", and the table's and its layout's RAM at 0 B."
+    )
+    out.append("")
+    return out
+
+
 def write_readme(readme: Path, results: str) -> bool:
     """Put RESULTS.md's headline section between the README's markers; False when the README
     has no such block or the results no headline."""
@@ -790,12 +870,21 @@ def main() -> None:
         default=None,
         help="also write the headline section into this README, between its markers",
     )
+    ap.add_argument(
+        "--footprint",
+        type=Path,
+        default=None,
+        help="the Cortex-M7 figures tests/cross/run.sh keeps (OUT/footprint.txt)",
+    )
     args = ap.parse_args()
     text = report(args.build, bool(args.quick), previous(args.out))
-    # The Cortex-M7 footprint is measured by tests/cross/run.sh, not by this run: keep its section.
+    # The Cortex-M7 footprint is measured by tests/cross/run.sh, not by this run: written from its
+    # figures when given, else the section of the RESULTS.md replaced is kept.
     old = args.out.read_text() if args.out.is_file() else ""
-    mark = "\n## Cortex-M7 footprint"
-    if mark in old:
+    mark = "\n" + FOOTPRINT
+    if args.footprint is not None:
+        text = text.rstrip("\n") + "\n\n" + "\n".join(footprint(args.footprint))
+    elif mark in old:
         section = old[old.index(mark) + 1 :]
         nxt = section.find("\n## ", 1)
         text = text.rstrip("\n") + "\n\n" + (section if nxt < 0 else section[: nxt + 1])

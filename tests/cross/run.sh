@@ -65,5 +65,8 @@ GUARDS=(--guard table_heap=0 --guard layout_ram=0 --guard table_ram=0)
 [ -n "${STRIDEPLAN_FW_PLANNER_FLASH_MAX:-}" ] && GUARDS+=(--guard "planner_flash=$STRIDEPLAN_FW_PLANNER_FLASH_MAX")
 [ -n "${STRIDEPLAN_FW_PLANNER_RAM_MAX:-}" ] && GUARDS+=(--guard "planner_ram=$STRIDEPLAN_FW_PLANNER_RAM_MAX")
 [ -n "${STRIDEPLAN_FW_STATIC_RAM_MAX:-}" ] && GUARDS+=(--guard "static_ram=$STRIDEPLAN_FW_STATIC_RAM_MAX")
+# The figures, also kept in $OUT/footprint.txt: the Cortex-M7 section of bench/RESULTS.md is
+# written from it (python bench/python/report.py ... --footprint $OUT/footprint.txt).
 "$PY" cpp/examples/firmware/footprint.py "$FW.map" "$OUT/firmware.txt" "${GUARDS[@]}" \
-  || fail "footprint past its guard"
+  >"$OUT/footprint.txt" || { cat "$OUT/footprint.txt"; fail "footprint past its guard"; }
+cat "$OUT/footprint.txt"

@@ -271,11 +271,13 @@ def test_package_never_imports_the_reference() -> None:
 
 def test_every_exception_lives_in_errors() -> None:
     """Each exception class of the package is defined in strideplan.errors (other modules may
-    re-export it under its name)."""
+    re-export it under its name). The one exception of the compiled ``_core``, ``PlanError``, is
+    the fast plan call's signal to ``strideplan.planner``, which turns it into the errors module's
+    exception (tests/python/test_planner.py): no other module may hold it."""
     import importlib
     import inspect
 
-    from strideplan import errors
+    from strideplan import _core, errors
 
     stray = []
     for module in MODULES:
@@ -286,6 +288,7 @@ def test_every_exception_lives_in_errors() -> None:
                 and issubclass(obj, BaseException)
                 and obj.__module__.startswith("strideplan")
                 and obj.__module__ != "strideplan.errors"
+                and not (module == "strideplan._core" and obj is _core.PlanError)
             ):
                 stray.append(f"{module}.{name}")
     assert not stray, stray
