@@ -1,5 +1,6 @@
 /// @file thermal.cpp
-/// ThermalEstimator: exact discrete solution of thesis eq. 4.2 per step.
+/// ThermalEstimator: exact discrete solution of thesis eq. 4.2 per step; the supply at winding
+/// temperatures (eq. 4.1 solved for the resistance).
 #include "strideplan/thermal.hpp"
 
 #include <cmath>
@@ -9,6 +10,9 @@ namespace strideplan {
 namespace {
 [[nodiscard]] bool positive(double x) noexcept { return std::isfinite(x) && x > 0.0; }
 [[nodiscard]] bool current_ok(double i) noexcept { return std::fabs(i) <= kMaxCurrent; }
+[[nodiscard]] bool winding_ok(double t) noexcept {
+  return t >= kWindingTemperatureMin && t <= kWindingTemperatureMax;  // false for NaN
+}
 }  // namespace
 
 ThermalEstimator::ThermalEstimator(double C, double H, double R, double T_ambient,
@@ -57,6 +61,24 @@ Status ThermalEstimator::reset(double temperature) noexcept {
     return Status::ErrorThermalInput;
   }
   theta_ = theta;
+  return Status::Ok;
+}
+
+Status supply_at_winding_temperature(const Supply& reference, double shoulder_temperature,
+                                     double knee_temperature, Supply& out,
+                                     double reference_temperature, double alpha) noexcept {
+  if (!winding_ok(shoulder_temperature) || !winding_ok(knee_temperature) ||
+      !std::isfinite(reference_temperature) || !std::isfinite(alpha) || alpha < 0.0) {
+    return Status::ErrorThermalInput;
+  }
+  Supply hot = reference;
+  // Eq. 4.1 solved for R, in MotorThermal.resistance_at's operation order (equal bits).
+  hot.shoulder.resistance *= 1.0 + alpha * (shoulder_temperature - reference_temperature);
+  hot.knee.resistance *= 1.0 + alpha * (knee_temperature - reference_temperature);
+  if (!positive(hot.shoulder.resistance) || !positive(hot.knee.resistance)) {
+    return Status::ErrorThermalInput;
+  }
+  out = hot;
   return Status::Ok;
 }
 

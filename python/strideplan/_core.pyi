@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanError', 'PlanMaker', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'stride_bus_voltage', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'COPPER_ALPHA', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'HT05001_REFERENCE_TEMPERATURE', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanError', 'PlanMaker', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'WINDING_TEMPERATURE_MAX', 'WINDING_TEMPERATURE_MIN', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'stride_bus_voltage', 'supply_at_winding_temperature', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -855,6 +855,10 @@ def stride_bus_voltage(table: EnvelopeTable, supply: Supply, k: typing.SupportsI
     """
     (status as int, volts): strideplan.supply.required_bus_voltage of torques (s, 2) (C-contiguous float64 [N m]) at the table's joint rates of positions k..k+s-1 at the height [m] and speed [m/s], bit for bit; NaN volts unless the status is Ok.
     """
+def supply_at_winding_temperature(reference: Supply, shoulder_temperature: typing.SupportsFloat | typing.SupportsIndex, knee_temperature: typing.SupportsFloat | typing.SupportsIndex, reference_temperature: typing.SupportsFloat | typing.SupportsIndex = 23.6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.00393) -> tuple:
+    """
+    (Status, Supply): the supply with each winding's resistance at its temperature [deg C], R_ref (1 + alpha (T - T_ref)) (thesis eq. 4.1); the reference itself on error.
+    """
 def supply_bounds(supply: Supply, limits: TorqueLimits) -> tuple[Status, tuple, tuple]:
     """
     (status, shoulder, knee): each actuator's interval constants (ic, av, kv, b) = (N kt i_max, N kt V_bus / R, b + N^2 kt ke / R, b).
@@ -868,6 +872,8 @@ def torque_interval(supply: Supply, table_limits: TorqueLimits, limits: TorqueLi
     (status, lo (n, 2), hi (n, 2)) [N m]: each actuator's torque interval at joint rates (n, 2) [rad/s] within the torque limits in use, the supply checked against the table's limits (supply_bounds, then detail::drive_interval per actuator; empty where lo > hi).
     """
 CONSTRAINT_ROWS: int = 8
+COPPER_ALPHA: float = 0.00393
+HT05001_REFERENCE_TEMPERATURE: float = 23.6
 MAX_CURRENT: float = 1000000.0
 MAX_TORQUE_LIMIT: float = 1000000.0
 MIN_TORQUE_LIMIT: float = 1e-06
@@ -881,4 +887,6 @@ TABLE_MAX_LENGTH: float = 100.0
 TABLE_MAX_SPEED: float = 1000.0
 TABLE_MIN_FRICTION: float = 0.001
 TABLE_MIN_SPACING: float = 1e-06
+WINDING_TEMPERATURE_MAX: float = 155.0
+WINDING_TEMPERATURE_MIN: float = -50.0
 __version__: str = '0.1.0'

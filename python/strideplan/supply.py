@@ -20,6 +20,14 @@ with ``g`` per unit forward speed stored in a version-2 table, so the interval a
 few operations per position (the C++ planner's ``Planner::set_supply``; this module's
 :func:`torque_interval` asks the same C++ ``detail::drive_interval``, so both decide alike).
 
+Hot windings (docs/supply.md, "Hot windings"): copper's resistance grows with temperature,
+``R(T) = R_ref (1 + alpha (T - T_ref))`` (thesis eq. 4.1 solved for ``R``; ``alpha = 0.00393 /K``,
+annealed copper, IEC 60028), the thesis's 0.791 ohm holding at its 23.6 C ambient. At 155 C it is
+1.20 ohm, and the supply limit tightens with it: :meth:`Supply.at_winding_temperature` (the C++
+``supply_at_winding_temperature``, which a controller calls each stride with its
+``ThermalEstimator`` temperatures before ``Planner::set_supply``). The torque constant is kept:
+the motor data give no drift for it.
+
 Closed forms (tests/python/test_supply.py): at ``qd = 0`` the interval is ``|tau| <= min(tau_max,
 ic, av)``, so the supply changes nothing when ``V_bus >= R tau_max / (N k_t)``; with ``V_bus ->
 inf`` only the current and torque limits remain; at a motor speed ``w_m = V_bus / k_e`` (and ``b =
@@ -45,6 +53,10 @@ if TYPE_CHECKING:
     from .tabulate import Table
 
 __all__ = [
+    "COPPER_ALPHA",
+    "REFERENCE_TEMPERATURE",
+    "WINDING_TEMPERATURE_MAX",
+    "WINDING_TEMPERATURE_MIN",
     "Drive",
     "Supply",
     "joint_rates",
@@ -53,6 +65,17 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
+
+#: Copper's temperature coefficient of resistance [1/K]: standard annealed copper at 20 C
+#: (IEC 60028), the value of thesis eq. 4.1 and of :attr:`MotorThermal.alpha`.
+COPPER_ALPHA: float = float(_core.COPPER_ALPHA)
+#: Temperature at which the HT05001's 0.791 ohm holds [deg C]: the ambient of the thesis's thermal
+#: test (4.1), :attr:`MotorThermal.T_ambient`.
+REFERENCE_TEMPERATURE: float = float(_core.HT05001_REFERENCE_TEMPERATURE)
+#: Winding temperatures :meth:`Supply.at_winding_temperature` accepts [deg C]: -50 C to the
+#: HT05001's insulation class F limit, 155 C.
+WINDING_TEMPERATURE_MIN: float = float(_core.WINDING_TEMPERATURE_MIN)
+WINDING_TEMPERATURE_MAX: float = float(_core.WINDING_TEMPERATURE_MAX)
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
@@ -136,18 +159,89 @@ class Supply:
                 raise SupplyInputError(f"{f} must be a Drive, got {type(getattr(self, f))}")
 
     @classmethod
-    def thesis(cls, leg: Leg | str = "front", bus_voltage: float = 48.0) -> Supply:
+    def thesis(
+        cls,
+        leg: Leg | str = "front",
+        bus_voltage: float = 48.0,
+        *,
+        winding_temperature: float | None = None,
+    ) -> Supply:
         """The HT05001 drives of the thesis's legs (Tables 3.3, 3.4; the constants of
         :meth:`MotorThermal.ht05001`): front shoulder direct drive, front knee and both rear
-        joints through 5.8:1; current limit 69.5 A (demagnetisation)."""
+        joints through 5.8:1; current limit 69.5 A (demagnetisation).
+
+        Args:
+            leg: ``"front"``, ``"rear"`` or a leg of that name.
+            bus_voltage: V_bus [V].
+            winding_temperature: both windings' temperature [deg C]
+                (:meth:`at_winding_temperature`); None: the 0.791 ohm as measured, at
+                :data:`REFERENCE_TEMPERATURE` (23.6 C).
+
+        Raises:
+            SupplyInputError: another leg, or a temperature outside -50..155 C.
+        """
         name = leg if isinstance(leg, str) else leg.name
         direct = Drive.from_motor(MotorThermal.ht05001())
         geared = Drive.from_motor(MotorThermal.ht05001_knee())
         if name == "front":
-            return cls(bus_voltage, direct, geared)
-        if name == "rear":
-            return cls(bus_voltage, geared, geared)
-        raise SupplyInputError(f"Supply.thesis knows the 'front' and 'rear' legs, got {name!r}")
+            sup = cls(bus_voltage, direct, geared)
+        elif name == "rear":
+            sup = cls(bus_voltage, geared, geared)
+        else:
+            raise SupplyInputError(f"Supply.thesis knows the 'front' and 'rear' legs, got {name!r}")
+        return (
+            sup if winding_temperature is None else sup.at_winding_temperature(winding_temperature)
+        )
+
+    def at_winding_temperature(
+        self,
+        shoulder: float,
+        knee: float | None = None,
+        *,
+        reference_temperature: float = REFERENCE_TEMPERATURE,
+        alpha: float = COPPER_ALPHA,
+    ) -> Supply:
+        """The same drives with each winding at its temperature [deg C] (``knee`` None: the
+        shoulder's): ``R(T) = R (1 + alpha (T - T_ref))``, this supply's resistances holding at
+        ``reference_temperature`` (thesis eq. 4.1; the C++ ``supply_at_winding_temperature``,
+        the same bits as :meth:`MotorThermal.resistance_at`). Torque and back-EMF constants,
+        gear, current limit and bus voltage are kept. At ``T = reference_temperature`` the
+        supply is this one, bit for bit.
+
+        Raises:
+            SupplyInputError: a temperature that is not a number in -50..155 C (155 C: the
+                HT05001's insulation class F limit), a coefficient that is not finite and
+                ``>= 0``, or a resistance it would take to zero or below.
+        """
+        temps = []
+        for name, value in (("shoulder", shoulder), ("knee", shoulder if knee is None else knee)):
+            try:
+                t = float(value)
+            except (TypeError, ValueError):
+                raise SupplyInputError(
+                    f"the {name} winding temperature must be a number [deg C], got {value!r}"
+                ) from None
+            if not WINDING_TEMPERATURE_MIN <= t <= WINDING_TEMPERATURE_MAX:
+                raise SupplyInputError(
+                    f"the {name} winding temperature must lie in {WINDING_TEMPERATURE_MIN:g}.."
+                    f"{WINDING_TEMPERATURE_MAX:g} C (155 C: the insulation class F limit), "
+                    f"got {t:g}"
+                )
+            temps.append(t)
+        status, hot = _core.supply_at_winding_temperature(
+            self.to_core(), temps[0], temps[1], float(reference_temperature), float(alpha)
+        )
+        if status != _core.Status.Ok:
+            raise SupplyInputError(
+                f"no supply at {temps[0]:g} / {temps[1]:g} C from a reference at "
+                f"{reference_temperature!r} C with alpha {alpha!r} /K: give a finite reference "
+                "temperature and a coefficient >= 0 that keeps the resistances > 0"
+            )
+        return replace(
+            self,
+            shoulder=replace(self.shoulder, resistance=hot.shoulder.resistance),
+            knee=replace(self.knee, resistance=hot.knee.resistance),
+        )
 
     def with_voltage(self, bus_voltage: float) -> Supply:
         """The same drives at another bus voltage [V]."""

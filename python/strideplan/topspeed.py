@@ -107,15 +107,20 @@ def supply_planner(
     height: float = DEFAULT_HEIGHT,
     v_max: float = TABLE_V_MAX,
     dx: float = DEFAULT_DX,
+    winding_temperature: float | None = None,
 ) -> tuple[Table, Planner]:
     """As :func:`peak_torque_planner`, with the supply limit of the thesis's HT05001 drives at
     ``bus_voltage`` [V] (:meth:`strideplan.supply.Supply.thesis`, docs/supply.md) on top of the
     peak torques: a version-2 table (joint rates per unit speed) and a planner with that supply.
+    ``winding_temperature`` [deg C]: both windings' (their resistance at it); None: the
+    0.791 ohm as measured (23.6 C).
 
     The drives are the front or rear leg's by the name the leg starts with (a variant such as
     :func:`scaled_drive_inertia` keeps its base leg's motors).
     """
-    supply = Supply.thesis(leg.name.split(",")[0].strip(), bus_voltage)
+    supply = Supply.thesis(
+        leg.name.split(",")[0].strip(), bus_voltage, winding_temperature=winding_temperature
+    )
     x = table_grid(leg, height=height, dx=dx)
     table = tabulate(leg, heights=[height], velocities=[0.0, v_max], x=x, format_version=2)
     return table, Planner(table, max_samples=table.n_positions, supply=supply)

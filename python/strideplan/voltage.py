@@ -6,7 +6,9 @@ chooses its stride, and :meth:`.Plan.required_bus_voltage` gives the lowest bus 
 that stride's torques can be made at its joint rates. The planner with the supply at
 ``bus_voltage`` (48 V by default) is run on the same demand: where it finds no stride, the bus
 is too low for the gallop at that speed (a different stride may still need less than the
-unlimited planner's choice, so the two are reported side by side).
+unlimited planner's choice, so the two are reported side by side). ``winding_temperature``
+gives the windings' resistance at that temperature (:meth:`.Supply.at_winding_temperature`):
+hot windings need more volts.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ class VoltageStudy:
     height: float
     csv_path: Path | None = None
     figure_path: Path | None = None
+    #: both windings' temperature [deg C]; None: the 0.791 ohm as measured (23.6 C)
+    winding_temperature: float | None = None
 
     def __repr__(self) -> str:
         return summary_repr(self)
@@ -90,25 +94,28 @@ def voltage_study(
     table: Table | None = None,
     figure_path: str | Path | None = None,
     csv_path: str | Path | None = None,
+    winding_temperature: float | None = None,
 ) -> VoltageStudy:
     """Required bus voltage of the gallop's planned stride over ``speeds`` (module docstring).
 
     Rows: ``velocity`` [m/s], ``samples``, ``feasible`` (planner without supply), ``touchdown``,
     ``v_shoulder``, ``v_knee``, ``v_required`` [V] (``max |R i + k_e N qd|`` per actuator and
     overall; nan when infeasible), ``feasible_at_bus`` and ``touchdown_at_bus`` (the planner with
-    the supply at ``bus_voltage``).
+    the supply at ``bus_voltage``). ``winding_temperature`` [deg C]: both windings' (the
+    resistance at it, :meth:`.Supply.thesis`); None: the 0.791 ohm as measured.
 
     Raises:
-        ShapeError: no speeds; StrideplanError: a speed the gait or table cannot take.
+        ShapeError: no speeds; StrideplanError: a speed the gait or table cannot take;
+        SupplyInputError: a winding temperature outside -50..155 C.
     """
     if figure_path is not None:
         require_extra("plot", "matplotlib", needed_by="the figure of voltage_study")
     sp = [float(v) for v in speeds]
     if not sp:
         raise ShapeError("give at least one speed")
+    sup = Supply.thesis(leg, bus_voltage, winding_temperature=winding_temperature)
     g = gait if gait is not None else MpcGait()
     tab = table if table is not None else voltage_table(leg, height=height, v_max=max(sp))
-    sup = Supply.thesis(leg, bus_voltage)
     n = max(g.profile(tab.dx, v).forces.shape[0] for v in sp)
     plain = Planner(tab, max_samples=n)
     limited = Planner(tab, max_samples=n, supply=sup)
@@ -137,11 +144,14 @@ def voltage_study(
                 "touchdown_at_bus": -1 if at_bus.touchdown is None else int(at_bus.touchdown),
             }
         )
-    study = VoltageStudy(rows, float(bus_voltage), leg.name, float(height))
+    temp = None if winding_temperature is None else float(winding_temperature)
+    study = VoltageStudy(
+        rows, float(bus_voltage), leg.name, float(height), winding_temperature=temp
+    )
     out_csv = write_csv(rows, csv_path) if csv_path is not None else None
     out_fig = None
     if figure_path is not None:
         from .plot.supply import plot_voltage_study
 
         out_fig = plot_voltage_study(study, figure_path)
-    return VoltageStudy(rows, float(bus_voltage), leg.name, float(height), out_csv, out_fig)
+    return VoltageStudy(rows, float(bus_voltage), leg.name, float(height), out_csv, out_fig, temp)

@@ -213,3 +213,35 @@ TEST_CASE("a table used in place: validation, layout and plan allocate nothing")
   CHECK(n.allocs == 0);
   CHECK(n.frees == 0);
 }
+
+TEST_CASE("the winding temperatures into the planner's supply, then plan(), allocate nothing") {
+  // A controller's stride: both estimators stepped, the supply at their temperatures set, a
+  // plan made; 1000 strides, the supply's interval constants recomputed each time.
+  const auto bytes = sptest::write_table(sptest::synthetic_spec_v2(3, 50));
+  EnvelopeTable table;
+  REQUIRE(strideplan::load_table_from_memory(bytes.data(), bytes.size(), table) == Status::Ok);
+  Planner planner(table, Capacity{50, 16});
+  PlanResult out(planner.capacity());
+  const strideplan::MotorDrive ht{0.334, 0.334, 0.791, 1.0, 69.5, 0.0};
+  strideplan::MotorDrive knee = ht;
+  knee.gear_ratio = 5.8;
+  const strideplan::Supply cold{48.0, ht, knee};
+  strideplan::ThermalEstimator est_s(170.7, 4.802, 0.791, 23.6, 1e-3);
+  strideplan::ThermalEstimator est_k(170.7, 4.802, 0.791, 23.6, 1e-3);
+  Forces f(13, 2);
+  for (int j = 0; j < 13; ++j) f.row(j) << 0.0, 20.0 + 10.0 * j;
+  int ok = 0;
+  const Counted n = count_1000([&] {
+    double ts = 0.0, tk = 0.0;
+    strideplan::Supply hot;
+    if (est_s.update(20.0, ts) == Status::Ok && est_k.update(10.0, tk) == Status::Ok &&
+        strideplan::supply_at_winding_temperature(cold, ts, tk, hot) == Status::Ok &&
+        planner.set_supply(hot) == Status::Ok && planner.plan(f, 0.42, 4.0, out) == Status::Ok) {
+      ++ok;
+    }
+  });
+  CHECK(n.allocs == 0);
+  CHECK(n.frees == 0);
+  CHECK(ok == 1000);
+  CHECK(planner.supply().shoulder.resistance > 0.791);
+}

@@ -4,6 +4,7 @@ and bad input (docs/supply.md)."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import mujoco  # a test dependency: a missing engine must fail the suite, never skip it
@@ -13,6 +14,8 @@ from reference import table as ref
 
 import strideplan as sp
 from strideplan import _core
+from strideplan import supply as supply_mod
+from strideplan.cli import main
 from strideplan.cli.validate import stride_demand
 from strideplan.envelope import sdfe_points
 from strideplan.errors import (
@@ -199,10 +202,142 @@ def test_readers_agree_on_bad_version_and_size(table2):
     assert _core.load_table_from_memory(fix_crc(nc))[0] == _core.Status.ErrorTableShape
 
 
+# ----------------------------------------------------------------------------- hot windings
+@pytest.mark.parametrize("temp", [-50.0, 20.0, 89.9, 155.0])
+def test_hot_winding_resistance_follows_copper(temp):
+    # R(T) = R0 (1 + alpha (T - T0)), alpha 0.00393 /K, R0 = 0.791 ohm at T0 = 23.6 C: written
+    # out here, and bit for bit the thermal model's eq. 4.1 (MotorThermal.resistance_at).
+    cold = Supply.thesis("front", 48.0)
+    hot = Supply.thesis("front", 48.0, winding_temperature=temp)
+    want = 0.791 * (1.0 + 0.00393 * (temp - 23.6))
+    assert hot.shoulder.resistance == pytest.approx(want, rel=1e-15)
+    assert hot.knee.resistance == MotorThermal.ht05001_knee().resistance_at(temp)
+    # Only the resistances change.
+    for a, b in zip(cold.drives, hot.drives, strict=True):
+        assert (a.kt, a.ke, a.gear_ratio, a.i_max, a.friction) == (
+            b.kt,
+            b.ke,
+            b.gear_ratio,
+            b.i_max,
+            b.friction,
+        )
+    assert hot.bus_voltage == cold.bus_voltage
+    # Each winding its own temperature; linear: the midpoint temperature, the mean resistance.
+    two = cold.at_winding_temperature(temp, 60.0)
+    assert two.shoulder.resistance == hot.shoulder.resistance
+    mid = cold.at_winding_temperature(0.5 * (temp + 60.0))
+    assert mid.knee.resistance == pytest.approx(
+        0.5 * (two.shoulder.resistance + two.knee.resistance), rel=1e-14
+    )
+
+
+def test_hot_winding_constants_are_the_thermal_models():
+    m = MotorThermal.ht05001()
+    assert supply_mod.COPPER_ALPHA == m.alpha == 0.00393
+    assert supply_mod.REFERENCE_TEMPERATURE == m.T_ambient == 23.6
+    assert supply_mod.WINDING_TEMPERATURE_MAX == m.T_limit == 155.0
+    assert Supply.thesis("front", 48.0, winding_temperature=155.0).shoulder.resistance == (
+        pytest.approx(1.1995, abs=1e-4)
+    )
+    # At the reference temperature: the cold supply, bit for bit (and the default).
+    assert Supply.thesis("rear", 48.0, winding_temperature=23.6) == Supply.thesis("rear", 48.0)
+
+
+def test_hot_winding_narrows_the_stall_interval():
+    # At qd = 0 the interval is |tau| <= min(tau_max, N kt i_max, N kt V_bus / R(T)): at 48 V the
+    # shoulder's av = 0.334 x 48 / R(T), 20.27 N m cold, 13.37 N m at 155 C.
+    lim = (23.2, 134.56)
+    for temp in (23.6, 100.0, 155.0):
+        sup = Supply.thesis("front", 48.0, winding_temperature=temp)
+        lo, hi = torque_interval(sup, np.zeros(2), lim, table_limits=lim)
+        r = MotorThermal.ht05001().resistance_at(temp)
+        assert hi[0] == pytest.approx(min(23.2, 0.334 * 48.0 / r), rel=1e-12)
+        assert hi[1] == pytest.approx(min(134.56, 5.8 * 0.334 * 48.0 / r), rel=1e-12)
+        assert lo[0] == -hi[0]
+    assert hi[0] == pytest.approx(13.37, abs=0.01)
+
+
+@pytest.mark.parametrize(
+    ("temp", "alpha"),
+    [(155.1, 0.00393), (-50.1, 0.00393), (math.nan, 0.00393), ("hot", 0.00393), (20.0, -1e-3)],
+)
+def test_hot_winding_bad_input(temp, alpha):
+    with pytest.raises(SupplyInputError):
+        Supply.thesis("front", 48.0).at_winding_temperature(temp, alpha=alpha)
+
+
+def test_hot_winding_interval_within_the_cold_below_no_load_speed():
+    # hi = min(ic, (N kt / R)(V - N ke qd)), lo = max(-ic, -(N kt / R)(V + N ke qd)) (b = 0):
+    # below the no-load speed (N ke |qd| < V) a larger R narrows both ends; above it the
+    # back-EMF's own current is smaller through the larger R, so that end widens.
+    lim = (23.2, 134.56)
+    cold = Supply.thesis("front", 48.0)
+    hot = cold.at_winding_temperature(155.0)
+    w0 = 48.0 / (0.334 * np.array([1.0, 5.8]))  # no-load joint rates [rad/s]
+    frac = np.linspace(-0.999, 0.999, 41)[:, None]
+    lo_c, hi_c = torque_interval(cold, frac * w0, lim, table_limits=lim)
+    lo_h, hi_h = torque_interval(hot, frac * w0, lim, table_limits=lim)
+    assert np.all(hi_h <= hi_c)
+    assert np.all(lo_h >= lo_c)
+    assert np.any(hi_h < hi_c)
+    fast = np.array([[1.5, 1.5]]) * w0
+    lo_c, hi_c = torque_interval(cold, fast, lim, table_limits=lim)
+    lo_h, hi_h = torque_interval(hot, fast, lim, table_limits=lim)
+    assert np.all(hi_h > hi_c)
+
+
+def test_study_voltage_winding_temp_cli(capsys, tmp_path):
+    # The hot windings need more volts at every speed; a temperature above class F: exit 2.
+    out = {}
+    for temp in ("20", "155"):
+        code = main(
+            [
+                "study",
+                "voltage",
+                "--speeds",
+                "2,3",
+                "--winding-temp",
+                temp,
+                "--json",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        assert code == 0
+        out[temp] = json.loads(capsys.readouterr().out)
+        assert out[temp]["winding_temperature"] == float(temp)
+    v20 = [r["v_required"] for r in out["20"]["rows"]]
+    v155 = [r["v_required"] for r in out["155"]["rows"]]
+    assert all(b > a for a, b in zip(v20, v155, strict=True))
+    assert main(["study", "voltage", "--winding-temp", "155.5", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert "--winding-temp must lie in -50 to 155 C" in err
+
+
+def test_study_top_speed_winding_temp_cli(capsys):
+    # One supply column per temperature ('gallop': the thermal model's steady 113.3 C); hotter
+    # windings, never a higher top speed, and 155 C lower than 20 C.
+    code = main(
+        ["study", "top-speed", "--step", "0.5", "--winding-temp", "20,gallop,155", "--json"]
+    )
+    assert code == 0
+    row = json.loads(capsys.readouterr().out)["rows"][0]
+    v = [row[f"planner_supply_48V_{t}C"] for t in ("20.0", "113.3", "155.0")]
+    assert v[0] >= v[1] >= v[2]
+    assert v[2] < v[0] - 0.5
+    assert main(["study", "top-speed", "--winding-temp", "20,warm"]) == 2
+    assert "'gallop'" in capsys.readouterr().err
+
+
 # ----------------------------------------------------------------------------- the planner
-def test_v_bus_to_infinity_is_the_planner_without_supply(table2):
+@pytest.mark.parametrize("temp", [None, -50.0, 155.0])
+def test_v_bus_to_infinity_is_the_planner_without_supply(table2, temp):
+    # Any winding temperature: at V_bus = 1e12 the plans are today's, bit for bit.
     plain = Planner(table2, max_samples=20)
-    inf = Planner(table2, max_samples=20, supply=Supply.thesis("front", 1e12))
+    inf = Planner(
+        table2, max_samples=20, supply=Supply.thesis("front", 1e12, winding_temperature=temp)
+    )
     for h, v, s, peak in ((0.45, 6.0, 13, 800.0), (0.4123, 11.0, 11, 600.0), (0.40, 2.0, 17, 500)):
         f = _demand(table2, h, v, s, peak)
         a = plain.plan(f, height=h, velocity=v, capability=True)

@@ -205,3 +205,20 @@ def test_plot_and_cli(tmp_path: object) -> None:
     assert cli_thermal.run(args) == 0
     assert svg.read_text().lstrip().startswith("<?xml")
     assert cli_thermal.run(parser.parse_args(["thermal", "--stride", "-1"])) == 2
+
+
+def test_steady_temperature_is_where_the_simulation_settles() -> None:
+    # The closed form against eq. 4.2 stepped exactly for 20 time constants of the gallop, with
+    # and without the copper coefficient: the last stride's mean temperature.
+    g = gallop_current(dt=1e-3)
+    n = round(20 * HT.tau / (g.currents.size * g.dt))
+    run = np.tile(g.currents, n)
+    for tempco, want in ((True, 113.3), (False, 89.9)):
+        temps = HT.simulate(run, g.dt, tempco=tempco)
+        settled = float(np.mean(temps[-g.currents.size :]))
+        steady = HT.steady_temperature(g, tempco=tempco)
+        assert steady == pytest.approx(settled, abs=0.05)
+        assert steady == pytest.approx(want, abs=0.05)
+    # A dissipation that grows with temperature faster than H removes it: no steady state.
+    with pytest.raises(ThermalInputError, match="runaway"):
+        HT.steady_temperature(g.scaled(2.0))

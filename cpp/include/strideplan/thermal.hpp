@@ -1,9 +1,11 @@
 /// @file thermal.hpp
 /// Online winding-temperature estimator: the one-time-constant motor model of thesis 4.1 (eq. 4.2)
-/// stepped exactly for piecewise-constant current, for use inside a control loop.
+/// stepped exactly for piecewise-constant current, for use inside a control loop; and the supply
+/// of hot windings, whose resistance follows their temperature (eq. 4.1).
 #pragma once
 
 #include "strideplan/status.hpp"
+#include "strideplan/supply.hpp"
 
 namespace strideplan {
 
@@ -68,5 +70,43 @@ class ThermalEstimator {
   double theta_ = 0.0;  // rise above ambient [K]
   bool valid_;
 };
+
+/// Copper's temperature coefficient of resistance [1/K]: standard annealed copper at 20 deg C
+/// (IEC 60028), the value of thesis eq. 4.1.
+inline constexpr double kCopperAlpha = 0.00393;
+/// Temperature at which the HT05001's 0.791 ohm holds [deg C]: the ambient of the thesis's
+/// thermal test (4.1), the reference state (R0, T0) of eq. 4.1.
+inline constexpr double kHt05001ReferenceTemperature = 23.6;
+/// Winding temperatures supply_at_winding_temperature accepts [deg C]: from -50 deg C (colder is
+/// outside any drive's rating) to 155 deg C, the HT05001's insulation class F limit.
+inline constexpr double kWindingTemperatureMin = -50.0;
+inline constexpr double kWindingTemperatureMax = 155.0;
+
+/// The supply `reference` (resistances at `reference_temperature`) with each drive's winding at
+/// its own temperature: `R(T) = R_ref (1 + alpha (T - T_ref))` (thesis eq. 4.1 solved for R; the
+/// same expression as `strideplan.MotorThermal.resistance_at`, so equal bits). At
+/// `T = T_ref` every field is the reference's, bit for bit. The torque and back-EMF constants
+/// are kept: the HT05001's data give no temperature drift for them. Copies two structs; nothing
+/// allocates or throws, so a controller can feed its estimators into the planner each stride:
+///
+///     double Ts, Tk;
+///     est_shoulder.update(i_shoulder, Ts);  // ThermalEstimator per motor
+///     est_knee.update(i_knee, Tk);
+///     if (supply_at_winding_temperature(cold, Ts, Tk, hot) == Status::Ok) planner.set_supply(hot);
+///
+/// \param[in] reference supply with the resistances at `reference_temperature`
+/// \param[in] shoulder_temperature, knee_temperature winding temperatures [deg C], within
+///             [kWindingTemperatureMin, kWindingTemperatureMax]
+/// \param[out] out the supply at those temperatures; untouched on error
+/// \param[in] reference_temperature temperature of `reference`'s resistances [deg C], finite
+/// \param[in] alpha temperature coefficient of resistance [1/K], finite and >= 0
+/// \return `Ok`, or `ErrorThermalInput` for a temperature outside the range or not finite, a
+///         reference temperature or coefficient that is not finite (or a negative coefficient),
+///         or a resistance that is not finite and > 0 afterwards. `reference` itself is checked
+///         by Planner::set_supply.
+[[nodiscard]] Status supply_at_winding_temperature(
+    const Supply& reference, double shoulder_temperature, double knee_temperature, Supply& out,
+    double reference_temperature = kHt05001ReferenceTemperature,
+    double alpha = kCopperAlpha) noexcept;
 
 }  // namespace strideplan

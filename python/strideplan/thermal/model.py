@@ -167,6 +167,26 @@ class MotorThermal:
         """Joule heating ``I^2 R`` [W] at the reference resistance."""
         return current_scalar(current) ** 2 * self.R
 
+    def steady_temperature(self, profile: CurrentProfile, *, tempco: bool = True) -> float:
+        """Mean winding temperature [deg C] in the periodic steady state of ``profile`` repeated
+        from ambient: ``T_ambient + P0 / H`` with ``P0`` its mean dissipation at ``R``, or with
+        ``tempco`` (the resistance rising with temperature, ``P = P0 (1 + alpha theta)``)
+        ``T_ambient + P0 / (H - alpha P0)``. The thesis's gallop (:func:`gallop_current`):
+        113.3 C with ``tempco``, 89.9 C without; the within-stride ripple is under 1 K.
+
+        Raises:
+            ThermalInputError: with ``tempco``, ``alpha P0 >= H``: no steady state (runaway).
+        """
+        p = profile.mean_dissipation(self.R)
+        hh = self.H - self.alpha * p if tempco else self.H
+        if hh <= 0.0:
+            msg = (
+                f"no steady state: the dissipation {p:.4g} W grows with temperature faster "
+                f"than H = {self.H:g} W/K removes it (thermal runaway)"
+            )
+            raise ThermalInputError(msg)
+        return self.T_ambient + p / hh
+
     # time responses ---------------------------------------------------------------------------
     def step_response(
         self, t: ArrayLike, power: float, T_start: float | None = None

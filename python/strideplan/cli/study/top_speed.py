@@ -3,13 +3,15 @@
 Runs :func:`strideplan.topspeed.top_speed_study`: the force-map criterion of thesis 5.1 (over the
 workspace with and without the support rule, and over one stride) and the planner's (the highest
 speed at which the planner delivers the gait's weight-supporting stance), the latter with the
-peak torque limits and with the supply limit of ``--bus-voltage``. Prints the Markdown table (or
+peak torque limits and with the supply limit of ``--bus-voltage`` (one column per
+``--winding-temp``, the windings' resistance at that temperature). Prints the Markdown table (or
 ``--json``) and writes ``--csv``. The gait options are those of ``study mpc``.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 
 from ...errors import StrideplanError
@@ -17,7 +19,49 @@ from ..common import add_verb, check_output_file, finite_float, load_leg, print_
 from ..legs import reports_bad_input
 from .mpc import add_gait_options, gait_from_args
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "gallop_winding_temperature", "run", "winding_temperature"]
+
+
+def gallop_winding_temperature() -> float:
+    """The thermal model's steady winding temperature under the thesis's gallop [deg C]: the
+    HT05001 running the gallop's current (69.5 A half sines, 65 ms of each 390 ms stride) from
+    23.6 C, its resistance rising with temperature (113.3 C, docs/thermal.md)."""
+    from ...thermal import MotorThermal, gallop_current
+
+    return MotorThermal.ht05001().steady_temperature(gallop_current())
+
+
+def winding_temperature(value: float) -> float:
+    """``value`` checked as a ``--winding-temp`` [deg C]: -50 to 155 C (the insulation class F
+    limit of the HT05001)."""
+    from ...supply import WINDING_TEMPERATURE_MAX, WINDING_TEMPERATURE_MIN
+
+    if not WINDING_TEMPERATURE_MIN <= value <= WINDING_TEMPERATURE_MAX:
+        raise StrideplanError(
+            f"--winding-temp must lie in {WINDING_TEMPERATURE_MIN:g} to "
+            f"{WINDING_TEMPERATURE_MAX:g} C (155 C: the windings' insulation class F limit), "
+            f"got {value:g}"
+        )
+    return value
+
+
+def _winding_temperatures(text: str) -> list[float]:
+    """``--winding-temp``'s list: numbers [deg C] or ``gallop``, comma separated."""
+    out: list[float] = []
+    for part in text.replace(",", " ").split():
+        if part == "gallop":
+            out.append(gallop_winding_temperature())
+            continue
+        try:
+            value = float(part)
+        except ValueError:
+            raise StrideplanError(
+                f"--winding-temp takes temperatures [C] or 'gallop', got {part!r}"
+            ) from None
+        out.append(winding_temperature(value))
+    if not out:
+        raise StrideplanError("--winding-temp: give at least one temperature [C] or 'gallop'")
+    return out
 
 
 def add_parser(kinds: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -32,8 +76,9 @@ Both top-speed criteria of one or more legs [m/s]: the force map's (the speed at
 propulsive area vanishes, thesis 5.1: over the workspace with and without the support rule,
 and over one stride) and the planner's (the highest speed at which the planner delivers the
 gait's weight-supporting stance, scanned in --step increments), with the peak torque limits
-and with the supply limit of --bus-voltage. Prints a Markdown table (or --json); --csv
-writes the rows.""",
+and with the supply limit of --bus-voltage, the windings at each --winding-temp (their
+resistance from the 0.791 ohm at 23.6 C by copper's 0.00393 /K). Prints a Markdown table
+(or --json); --csv writes the rows.""",
     )
     p.add_argument(
         "--leg",
@@ -52,6 +97,14 @@ writes the rows.""",
         help="supply voltage of the planner's supply-limited variant [V]",
     )
     p.add_argument(
+        "--winding-temp",
+        default=None,
+        metavar="T,T,...",
+        help="winding temperatures [C] of the supply-limited variant, one column each, -50 to "
+        "155 (class F); 'gallop': the thermal model's steady gallop temperature, 113.3 C "
+        "(default: 23.6 C, the 0.791 ohm as measured)",
+    )
+    p.add_argument(
         "--scaled-inertia",
         action="store_true",
         help="add a row per leg with the N^2-scaled rotor inertia at the geared joints "
@@ -65,6 +118,7 @@ writes the rows.""",
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study top-speed``: the table on stdout (or JSON) and the CSV."""
     from ...topspeed import (
+        PlannerFactory,
         peak_torque_planner,
         scaled_drive_inertia,
         supply_planner,
@@ -84,10 +138,17 @@ def run(args: argparse.Namespace) -> int:
     if not volts > 0:
         raise StrideplanError(f"--bus-voltage must be a voltage > 0 V, got {volts:g}")
     h = args.height
-    variants = {
+    variants: dict[str, PlannerFactory] = {
         "peak": lambda leg: peak_torque_planner(leg, height=h),
-        f"supply_{volts:g}V": lambda leg: supply_planner(leg, bus_voltage=volts, height=h),
     }
+    temps: list[float | None] = (
+        [None] if args.winding_temp is None else list(_winding_temperatures(args.winding_temp))
+    )
+    for temp in temps:
+        name = f"supply_{volts:g}V" + ("" if temp is None else f"_{temp:.1f}C")
+        variants[name] = functools.partial(
+            supply_planner, bus_voltage=volts, height=h, winding_temperature=temp
+        )
     study = top_speed_study(legs, variants=variants, height=h, gait=gait, step=args.step)
     if csv_path is not None:
         study.write_csv(csv_path)
