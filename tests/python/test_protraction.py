@@ -17,6 +17,7 @@ from reference import dynamics as dyn
 import strideplan as sp
 from strideplan.chain import GRAVITY, Chain
 from strideplan.errors import ClearanceError, StrideplanError, UnreachableStateError
+from strideplan.profiles import MpcGait
 from strideplan.protraction import (
     ProtractionError,
     ProtractionResult,
@@ -28,8 +29,13 @@ from strideplan.protraction import (
     swing_accelerations,
     swing_endpoint,
 )
+from strideplan.stance import reachable_x
+from strideplan.supply import Supply, required_bus_voltage, torque_interval
 
 FAST = {"n_knots": 6, "n_steps": 30}
+# The thesis's swing (4.2.3): lift-off with the foot 0.3 m behind the shoulder, touchdown 0.3 m
+# ahead of it, h = 0.45 m (the default endpoints are the gait's stance, +-0.15 m).
+THESIS_START, THESIS_TARGET = (0.3, 0.45), (-0.3, 0.45)
 
 
 def _leg_chain(leg: sp.Leg, gravity: float = GRAVITY) -> Chain:
@@ -51,10 +57,13 @@ def _saturation(opt: sp.protraction.ProtractionOptimum, limits: tuple[float, flo
 
 @pytest.fixture(scope="module")
 def reported() -> tuple[ProtractionResult, list[tuple[int, int]]]:
-    """An optimisation of three seeds, and the (done, total) steps its progress callback got."""
+    """An optimisation of three seeds, and the (done, total) steps its progress callback got:
+    the thesis's swing (figure 4-21), from 0.3 m behind the shoulder to 0.3 m ahead of it."""
     steps: list[tuple[int, int]] = []
     res = optimize_protraction(
         sp.Leg.front(),
+        THESIS_START,
+        THESIS_TARGET,
         w=0.01,
         n_seeds=3,
         seed=1,
@@ -194,7 +203,7 @@ def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
             "--seeds",
             "1",
             "--knots",
-            "4",
+            "6",
             "--steps",
             "30",
             "--plot",
@@ -206,6 +215,9 @@ def test_plot_and_cli(result: ProtractionResult, tmp_path: Path) -> None:
     assert png.stat().st_size > 1000
     bad = parser.parse_args(["protraction", "--seeds", "1", "--w", "-1", "--no-progress"])
     assert bad.func(bad) == 2
+    volts = parser.parse_args(["protraction", "--bus-voltage", "-3", "--no-progress"])
+    assert volts.func(volts) == 2
+    assert parser.parse_args(["protraction", "--bus-voltage", "unlimited"]).bus_voltage == np.inf
 
 
 def test_bad_input(result: ProtractionResult) -> None:
@@ -273,8 +285,11 @@ def test_without_foot_constraints_the_foot_digs_in() -> None:
     with the constraints the same seeds keep it above."""
     leg = sp.Leg.front()
     kw = {"n_seeds": 2, "seed": 0, "v": 2.0, **FAST}
-    free = optimize_protraction(leg, above_ground=False, clearance=None, **kw)
-    held = optimize_protraction(leg, **kw)
+    ends = (THESIS_START, THESIS_TARGET)
+    free = optimize_protraction(
+        leg, *ends, above_ground=False, clearance=None, below_shoulder=None, **kw
+    )
+    held = optimize_protraction(leg, *ends, below_shoulder=None, **kw)
     assert _foot_heights(free, free.best).min() < -1e-3
     assert _foot_heights(held, held.best).min() >= -1e-4
     assert held.best.cost >= free.best.cost - 1e-6  # a constraint cannot make it cheaper
@@ -326,3 +341,95 @@ def test_optimize_protraction_reports_each_start(
     reported: tuple[ProtractionResult, list[tuple[int, int]]],
 ) -> None:
     assert reported[1] == [(1, 3), (2, 3), (3, 3)]
+
+
+# 8 knots, 42 RK4 steps: 7 knot intervals of 6 steps, so the optimiser's nodes are every
+# duration / 42 and its midpoints half-way between.
+SUPPLY_FAST = {"n_knots": 8, "n_steps": 42}
+
+
+def _nodes_and_midpoints(res: ProtractionResult, opt: sp.protraction.ProtractionOptimum) -> tuple:
+    """An independent DOP853 re-simulation sampled at the optimiser's nodes and midpoints."""
+    n = 2 * SUPPLY_FAST["n_steps"] + 1
+    tr = simulate_swing(
+        res.leg, res.start[0], res.start[1], opt.knots, opt.duration, v=res.v, n_out=n
+    )
+    return tr.tau, tr.ud
+
+
+def test_swing_within_the_supply_at_48_volts() -> None:
+    """The thesis's swing at 2 m/s needs more than 48 V at the knee (back-EMF); optimised with
+    the 48 V supply, its re-simulated torques are inside the drive interval at every node and
+    midpoint: by the C++ drive interval and by the numpy voltage and current of the drives."""
+    leg = sp.Leg.front()
+    supply = Supply.thesis("front", 48.0)
+    kw = {"v": 2.0, "n_seeds": 2, "seed": 0, **SUPPLY_FAST}
+    free = optimize_protraction(leg, THESIS_START, THESIS_TARGET, **kw)
+    held = optimize_protraction(leg, THESIS_START, THESIS_TARGET, supply=supply, **kw)
+    tau, ud = _nodes_and_midpoints(free, free.best)
+    assert required_bus_voltage(supply, tau, ud) > 52.0  # the constraint matters
+    assert held.converged
+    assert held.supply is supply
+    for opt in held.optima:
+        tau, ud = _nodes_and_midpoints(held, opt)
+        lo, hi = torque_interval(supply, ud, leg.torque_limits, table_limits=leg.torque_limits)
+        assert int(np.sum((tau < lo) | (tau > hi))) == 0
+        assert required_bus_voltage(supply, tau, ud) <= 48.0
+        assert opt.required_voltage == pytest.approx(opt.required_bus_voltage(supply))
+        assert 40.0 < opt.required_voltage <= 48.0 + 0.1  # the knee rides the bus voltage
+    assert held.best.cost >= free.best.cost - 1e-6  # a constraint cannot make it cheaper
+
+
+def test_no_swing_past_the_overcurrent_speed() -> None:
+    """At 10 m/s the thesis's touchdown knee rate (77 rad/s) is past (V_bus + R i_max) / (N k_e),
+    where the back-EMF alone drives more than the current limit: no swing, and it says so."""
+    leg = sp.Leg.front()
+    supply = Supply.thesis("front", 48.0)
+    knee = supply.knee
+    past = (48.0 + knee.resistance * knee.i_max) / (knee.gear_ratio * knee.kt)
+    res = optimize_protraction(leg, THESIS_START, THESIS_TARGET, v=10.0, supply=supply, n_seeds=1)
+    assert abs(res.target[1][1]) > past
+    assert not res.converged
+    assert res.n_converged == 0
+    assert f"knee rate {abs(res.target[1][1]):.1f} rad/s is past the {past:.1f} rad/s" in res.reason
+    with pytest.raises(ProtractionError, match="no swing within the 48 V supply"):
+        _ = res.best
+
+
+def test_apex_below_the_ceiling() -> None:
+    """A ceiling 7 cm above the ground binds (the free apex is higher) and the independent
+    re-simulation's foot stays under it."""
+    leg = sp.Leg.front()
+    kw = {"v": 2.0, "n_seeds": 2, "seed": 0, **FAST}
+    free = optimize_protraction(leg, below_shoulder=None, **kw)
+    low = optimize_protraction(leg, below_shoulder=0.45 - 0.07, **kw)
+    assert _foot_heights(free, free.best).max() > 0.07 + 1e-3
+    assert low.converged
+    for opt in low.optima:
+        height = _foot_heights(low, opt)
+        assert height.max() <= 0.07 + 1e-4
+        assert opt.max_foot_height == pytest.approx(height.max(), abs=1e-4)
+    with pytest.raises(ClearanceError, match=r"not above the 0\.03 m clearance"):
+        optimize_protraction(leg, below_shoulder=0.43, n_seeds=1)
+
+
+def test_endpoints_are_the_gaits_stance() -> None:
+    """The default swing lifts off where the gait's stance ends and touches down where the next
+    begins: the feet 0.30 m apart relative to the shoulder, centred on the leg's reach."""
+    for leg in (sp.Leg.front(), sp.Leg.rear()):
+        model = sp.protraction.model.SwingModel(leg, GRAVITY)
+        last = model.chain.n - 1
+        x_lift, x_td = sp.protraction.default_endpoints(leg, 0.45)
+        feet = model.point(
+            np.stack([swing_endpoint(leg, x_lift, 0.45)[0], swing_endpoint(leg, x_td, 0.45)[0]]),
+            last,
+            leg.links[last].length,
+        )
+        lo, hi = reachable_x(leg, 0.45)
+        # the shoulder is at (x, h) relative to the foot: the foot is at (-x, -h) from it
+        np.testing.assert_allclose(feet[:, 1], -0.45, atol=1e-9)
+        assert feet[1, 0] - feet[0, 0] == pytest.approx(MpcGait().stance_length, abs=1e-9)
+        assert -0.5 * (feet[0, 0] + feet[1, 0]) == pytest.approx(0.5 * (lo + hi), abs=1e-9)
+    res = optimize_protraction(sp.Leg.front(), v=2.0, n_seeds=1, seed=0, **FAST)
+    np.testing.assert_allclose(res.start[0], swing_endpoint(sp.Leg.front(), 0.15, 0.45, 2.0)[0])
+    np.testing.assert_allclose(res.target[1], swing_endpoint(sp.Leg.front(), -0.15, 0.45, 2.0)[1])

@@ -7,6 +7,11 @@ the stride speed ``v``: the foot at rest on the ground at both ends (lift-off wi
 touchdown with ground-speed matching), i.e. ``ud`` from :func:`strideplan.stance.stance_state` with
 ``vx = v``. The default ``v = 0`` is the thesis's fixed shoulder: the leg at rest relative to the
 shoulder at both ends.
+
+By default the swing joins the stance of the gait the rest of the package plans
+(:class:`strideplan.profiles.MpcGait`, the MPC, top-speed and supply-voltage studies): it lifts off
+where that stance ends and touches down where the next begins, ``stance_length`` apart and centred
+on the leg's reach at the shoulder height (:func:`default_endpoints`).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from numpy.typing import NDArray
 
 from ..errors import ProtractionError, UnreachableStateError
 from ..leg import Leg
+from ..profiles import MpcGait
 from ..stance import reachable_x, stance_state
 
 __all__ = ["default_endpoints", "resolve_endpoint", "swing_endpoint"]
@@ -39,14 +45,29 @@ def swing_endpoint(leg: Leg, x: float, h: float, v: float = 0.0) -> tuple[FloatA
     return st.u[0].copy(), st.ud[0].copy()
 
 
-def default_endpoints(leg: Leg, h: float = 0.45) -> tuple[float, float]:
-    """Default lift-off and touchdown shoulder positions ``(x_liftoff, x_touchdown)`` at ``h``.
+def default_endpoints(
+    leg: Leg, h: float = 0.45, gait: MpcGait | None = None
+) -> tuple[float, float]:
+    """Lift-off and touchdown shoulder positions ``(x_liftoff, x_touchdown)`` at ``h``: the
+    stance end points of ``gait`` (default :class:`~strideplan.profiles.MpcGait`, 0.30 m).
 
-    ``+-0.3 m`` (foot 0.3 m behind / ahead of the shoulder), pulled in to 95 % of the reachable
-    interval (:func:`~strideplan.stance.reachable_x`) for legs that cannot reach that far.
+    The stance covers ``gait.stance_length`` of shoulder travel centred on the leg's reach at
+    ``h`` (:func:`~strideplan.stance.reachable_x`), as the supply-voltage study places it
+    (:func:`strideplan.voltage.gallop_demand`): touchdown at ``centre - L / 2`` (shoulder behind
+    the foot), lift-off at ``centre + L / 2``, for the front leg at ``h = 0.45`` m
+    ``-0.15`` and ``+0.15`` m. Raises :class:`~strideplan.errors.UnreachableStateError` when
+    the stance is longer than the reach.
     """
+    g = MpcGait() if gait is None else gait
     lo, hi = reachable_x(leg, h)
-    return min(0.3, 0.95 * hi), max(-0.3, 0.95 * lo)
+    half = 0.5 * float(g.stance_length)
+    if not half < 0.5 * (hi - lo):
+        raise UnreachableStateError(
+            f"the gait's {2 * half:g} m stance is longer than the {leg.name} leg's reach at "
+            f"h = {h:g} m ({hi - lo:.3f} m); give a shorter stance_length or the endpoints"
+        )
+    centre = 0.5 * (lo + hi)
+    return centre + half, centre - half
 
 
 def resolve_endpoint(

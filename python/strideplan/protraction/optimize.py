@@ -3,7 +3,10 @@
 Minimise ``J = t_f + w * integral(tau_s^2 + tau_k^2) dt`` (``w = 0.01``) over the duration ``t_f``
 and the actuator torques, from a lift-off state to a touchdown state
 (:mod:`~strideplan.protraction.endpoints`), within the rectangular torque limits, the joint limits,
-with the foot at or above the ground throughout and at least ``clearance`` above it at mid-swing.
+with the foot at or above the ground throughout, at least ``clearance`` above it at mid-swing and
+below a ceiling under the shoulder line, and, given a supply, within the torque interval the
+drives can make from the bus at each joint rate (:func:`strideplan.supply.torque_interval`:
+voltage, current limit and back-EMF, thesis 4.2.2).
 The torques are piecewise linear between ``n_knots`` knots equally spaced in normalised time
 ``s = t / t_f`` (so the bounds on the knots are the torque limits everywhere and the effort
 integral is exact). Multiple shooting: each knot interval is integrated by a fixed-step RK4 from
@@ -15,7 +18,7 @@ torques that SLSQP stalls (docs/protraction.md). SLSQP (scipy) solves from many 
 the thesis did with fmincon; :func:`protraction_speeds` continues in speed (each speed's best
 optimum seeds the next). Each optimum is then re-simulated with scipy's DOP853
 (:func:`~strideplan.protraction.simulate.simulate_swing`) and kept only if it meets the terminal
-tolerance, the joint limits and the foot-height constraints there.
+tolerance, the joint limits, the foot-height constraints and the supply interval there.
 """
 
 from __future__ import annotations
@@ -35,11 +38,13 @@ from ..errors import ClearanceError, ProtractionError
 from ..leg import Leg
 from ..progress import Progress, ProgressArg, check_progress
 from ..summary import summary_repr
+from ..supply import Supply, required_bus_voltage, torque_interval
 from .endpoints import default_endpoints, resolve_endpoint
 from .model import SwingModel
 from .simulate import SwingTrajectory, simulate_swing
 
 __all__ = [
+    "DEFAULT_BELOW_SHOULDER",
     "DEFAULT_CLEARANCE",
     "DEFAULT_SEEDS",
     "HEIGHT_TOL",
@@ -55,12 +60,18 @@ _T_REF = 0.1  # s, scale of the duration variable
 _VEL_SCALE = 0.05  # s, weights rate errors against angle errors in the terminal constraints
 _T_BOUNDS = (0.02, 2.0)  # s
 _KS_RHO = 1000.0  # 1/rad, sharpness of the aggregated joint-limit constraints
+# Sharpness of the aggregated supply constraints, whose margins are fractions of the bus voltage
+# and of the current limit: conservative by at most log(4 m + 2) / _KS_SUPPLY, 0.2 V at 48 V.
+_KS_SUPPLY = 1000.0
 _GROUND_MATCH = 1e-3  # m: lift-off and touchdown feet closer than this are on one level
-_N_OUT = 401  # samples of the DOP853 re-simulation the checks read
+_N_OUT = 401  # least number of samples of the DOP853 re-simulation the checks read
 #: Default least foot height above the ground at mid-swing [m].
 DEFAULT_CLEARANCE = 0.03
 #: Default tolerance [m] of the foot-height checks on the re-simulated swing (0.1 mm).
 HEIGHT_TOL = 1e-4
+#: Default least distance [m] of the foot below the shoulder line (the ceiling): the MuJoCo half
+#: robot's trunk capsule (radius 0.03 m) plus its foot sphere (radius 0.015 m), rounded up.
+DEFAULT_BELOW_SHOULDER = 0.05
 #: Default number of random starting guesses per optimisation.
 DEFAULT_SEEDS = 16
 
@@ -84,6 +95,11 @@ class ProtractionOptimum:
         iterations: SLSQP iterations.
         min_foot_height: lowest foot height above the ground along the re-simulated swing [m].
         mid_foot_height: foot height above the ground at ``t_f / 2`` on it [m].
+        max_foot_height: highest foot height above the ground on it (the apex) [m].
+        required_voltage: with a supply, the lowest bus voltage [V] at which the re-simulated
+            swing's torques stay within its drives at every sample
+            (:func:`strideplan.supply.required_bus_voltage`; ``inf`` past a current limit); NaN
+            without one (:meth:`required_bus_voltage` asks any drives).
     """
 
     duration: float
@@ -99,9 +115,21 @@ class ProtractionOptimum:
     iterations: int
     min_foot_height: float = math.nan
     mid_foot_height: float = math.nan
+    max_foot_height: float = math.nan
+    required_voltage: float = math.nan
 
     def __repr__(self) -> str:
         return summary_repr(self)
+
+    def voltages(self, supply: Supply) -> FloatArray:
+        """Terminal voltages (n, 2) [V] of the drives of ``supply`` along the re-simulated swing
+        (its torques at its joint rates, :meth:`strideplan.supply.Supply.voltages`)."""
+        return supply.voltages(self.trajectory.tau, self.trajectory.ud)
+
+    def required_bus_voltage(self, supply: Supply) -> float:
+        """The lowest bus voltage [V] at which the drives of ``supply`` make the re-simulated
+        swing (:func:`strideplan.supply.required_bus_voltage`; ``supply.bus_voltage`` unused)."""
+        return required_bus_voltage(supply, self.trajectory.tau, self.trajectory.ud)
 
     def torque(self, t: ArrayLike) -> FloatArray:
         """Actuator torques (n, 2) at times ``t`` [s]."""
@@ -122,9 +150,13 @@ class ProtractionResult:
         torque_limits: ``(ts_max, tk_max)`` used [N m].
         tol: terminal tolerance ``(rad, rad/s)`` an optimum met to be kept.
         leg: the leg.
-        v: stride speed [m/s]; above_ground, clearance: the foot constraints used.
+        v: stride speed [m/s]; above_ground, clearance, below_shoulder: the foot constraints
+            used.
         n_initial: starting guesses from ``initial`` tried before the ``n_seeds`` random ones.
         elapsed: wall time of the optimisation [s].
+        supply: the supply whose torque interval bounded the swing (None: none).
+        reason: why no optimum was found (empty when one was): no start converged, or no swing
+            can exist (e.g. the drives cannot make any torque at an end state's joint rate).
     """
 
     optima: list[ProtractionOptimum]
@@ -141,6 +173,9 @@ class ProtractionResult:
     clearance: float | None = None
     n_initial: int = 0
     elapsed: float = math.nan
+    supply: Supply | None = None
+    below_shoulder: float | None = None
+    reason: str = ""
 
     def __repr__(self) -> str:
         return summary_repr(
@@ -160,10 +195,15 @@ class ProtractionResult:
         return len(self.optima)
 
     @property
+    def converged(self) -> bool:
+        """Whether some start converged (else :attr:`reason` says why not)."""
+        return bool(self.optima)
+
+    @property
     def best(self) -> ProtractionOptimum:
-        """The cheapest optimum (raises :class:`ProtractionError` if none converged)."""
+        """The cheapest optimum (raises :class:`ProtractionError` with :attr:`reason` if none)."""
         if not self.optima:
-            raise ProtractionError(f"none of the {self.n_seeds} seeds converged")
+            raise ProtractionError(self.reason)
         return self.optima[0]
 
 
@@ -178,8 +218,10 @@ class _Shooting:
     start state): their Jacobian is taken by central differences of all segments and all
     perturbations in one vectorised batch. Constraints (feasible: ``eq = 0``, ``ineq >= 0``): the
     continuity defects and the terminal state (eq); the joint limits (aggregated per segment) and
-    the foot height above the ground at every node and at the cubic-Hermite midpoint between
-    nodes, and the mid-swing clearance at ``s = 1/2`` (a node by construction) (ineq).
+    the foot height above the ground and below the ceiling at every node and at the
+    cubic-Hermite midpoint between nodes; the mid-swing clearance at ``s = 1/2`` (a node by
+    construction); with a supply, each actuator's torque within its drive interval at every node
+    and midpoint (aggregated per segment and side) (ineq).
     """
 
     def __init__(
@@ -195,6 +237,8 @@ class _Shooting:
         ground_y: float | None,
         above_ground: bool,
         clearance: float | None,
+        ceiling_y: float | None,
+        drive_bounds: FloatArray | None,
     ) -> None:
         self.model = model
         self.u0, self.ud0 = start
@@ -209,6 +253,8 @@ class _Shooting:
         self.ground_y = ground_y
         self.above_ground = above_ground and ground_y is not None
         self.clearance = clearance if ground_y is not None else None
+        self.ceiling_y = ceiling_y
+        self.drive_bounds = drive_bounds
         self.nz = 1 + 2 * n_knots + 4 * (self.segs - 1)
         # s = 1/2 as (segment, node): a segment boundary (node m-1 of the segment before it)
         # when S is even, the middle node of the middle segment (m even) when S is odd.
@@ -326,6 +372,45 @@ class _Shooting:
         mids = 0.5 * (prev_u + nodes_u) + dt / 8.0 * (prev_ud - nodes_ud)
         return np.stack([mids, nodes_u], axis=2).reshape(loc.shape[0], 2 * self.m, 2)
 
+    def _supply_margins(
+        self, loc: FloatArray, nodes_u: FloatArray, nodes_ud: FloatArray
+    ) -> FloatArray:
+        """Per segment the least drive-interval margin (B, 4): shoulder above / below, knee
+        above / below, each a smooth lower bound (Kreisselmeier-Steinhauser) of the margins at
+        the segment's start, its nodes and the cubic-Hermite midpoints between them.
+
+        The interval of :func:`strideplan.supply.torque_interval` at rate ``qd`` is
+        ``max(-ic - b qd, -av - kv qd) <= tau <= min(ic - b qd, av - kv qd)``; each of its four
+        terms is a margin, ``(av -+ (tau + kv qd)) / av`` the bus voltage's fraction left and
+        ``(ic -+ (tau + b qd)) / ic`` the current limit's (docs/supply.md)."""
+        assert self.drive_bounds is not None
+        nb = loc.shape[0]
+        dt = (loc[:, 0] * _T_REF / (self.segs * self.m))[:, None, None]
+        u0 = loc[:, None, 5:7]
+        ud0 = loc[:, None, 7:9] / _VEL_SCALE
+        prev_u = np.concatenate([u0, nodes_u[:, :-1]], axis=1)
+        prev_ud = np.concatenate([ud0, nodes_ud[:, :-1]], axis=1)
+        mid_ud = 1.5 * (nodes_u - prev_u) / dt - 0.25 * (prev_ud + nodes_ud)
+        rate = np.concatenate(
+            [ud0, np.stack([mid_ud, nodes_ud], axis=2).reshape(nb, 2 * self.m, 2)], axis=1
+        )
+        sig = np.arange(2 * self.m + 1) / (2.0 * self.m)
+        tau_a = loc[:, None, 1:3] * self.lim
+        tau_b = loc[:, None, 3:5] * self.lim
+        tau = (1.0 - sig[None, :, None]) * tau_a + sig[None, :, None] * tau_b  # (B, P, 2)
+        ic, av, kv, b = (self.drive_bounds[:, k] for k in range(4))
+        volt = (tau + kv * rate) / av  # V / V_bus
+        curr = (tau + b * rate) / ic  # i / i_max
+        out = np.empty((nb, 4))
+        with np.errstate(over="ignore", invalid="ignore"):
+            for a in range(2):
+                for side, sign in enumerate((1.0, -1.0)):
+                    mg = np.concatenate([1.0 - sign * volt[:, :, a], 1.0 - sign * curr[:, :, a]], 1)
+                    lo = np.min(mg, axis=1, keepdims=True)
+                    ks = np.log(np.sum(np.exp(-_KS_SUPPLY * (mg - lo)), axis=1)) / _KS_SUPPLY
+                    out[:, 2 * a + side] = lo[:, 0] - ks
+        return out
+
     def _outputs(self, loc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """End states (B, 4) in ``z``'s units, inequality values (B, g), foot heights (B, m)."""
         nodes_u, nodes_ud = self._integrate(loc)
@@ -344,13 +429,25 @@ class _Shooting:
                 )
             parts.append(soft)
         heights = np.zeros((loc.shape[0], self.m))
-        if self.ground_y is not None:
+        if self.ground_y is not None or self.ceiling_y is not None:
             with np.errstate(invalid="ignore", over="ignore"):
-                y = self.model.point(pts.reshape(-1, 2), *self._foot)[:, 1]
-            y = y.reshape(loc.shape[0], 2 * self.m) - self.ground_y
-            heights = y[:, 1::2]
-            if self.above_ground:
-                parts.append(y)
+                foot_y = self.model.point(pts.reshape(-1, 2), *self._foot)[:, 1]
+            foot_y = foot_y.reshape(loc.shape[0], 2 * self.m)
+            if self.ground_y is not None:
+                y = foot_y - self.ground_y
+                heights = y[:, 1::2]
+                if self.above_ground:
+                    parts.append(y)
+            if self.ceiling_y is not None:
+                # One row per segment: a smooth lower bound of the least margin (as the joint
+                # limits), conservative by at most log(2 m) / _KS_RHO.
+                room = self.ceiling_y - foot_y
+                least = np.min(room, axis=1, keepdims=True)
+                with np.errstate(over="ignore", invalid="ignore"):
+                    spread = np.log(np.sum(np.exp(-_KS_RHO * (room - least)), axis=1)) / _KS_RHO
+                parts.append(least - spread[:, None])
+        if self.drive_bounds is not None:
+            parts.append(self._supply_margins(loc, nodes_u, nodes_ud))
         ineq = np.concatenate(parts, axis=1) if parts else np.zeros((loc.shape[0], 0))
         return end, ineq, heights
 
@@ -394,7 +491,7 @@ class _Shooting:
         g = ineq.shape[2]
         keep = np.ones((segs, g), dtype=bool)
         if self.above_ground:
-            keep[-1, -1] = False
+            keep[-1, (4 if self.jl is not None else 0) + 2 * self.m - 1] = False
         vals = [ineq[:, 0][keep]]
         jin_rows = []
         for i in range(segs):
@@ -486,10 +583,12 @@ def optimize_protraction(
     joint_limits: bool = True,
     above_ground: bool = True,
     clearance: float | None = DEFAULT_CLEARANCE,
+    below_shoulder: float | None = DEFAULT_BELOW_SHOULDER,
+    supply: Supply | None = None,
     initial: Sequence[ProtractionOptimum] = (),
     tol: tuple[float, float] = (1e-3, 1e-2),
     height_tol: float = HEIGHT_TOL,
-    maxiter: int = 200,
+    maxiter: int = 300,
     weight_scale: float = 0.05,
     on_seed: Callable[[int, ProtractionOptimum | None], None] | None = None,
     progress: ProgressArg = True,
@@ -499,15 +598,18 @@ def optimize_protraction(
     Minimises ``J = t_f + w * integral(tau_s^2 + tau_k^2) dt`` subject to the swing dynamics
     (eq. 4.32), ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max`` (exact: piecewise-linear torques with
     bounded knots), the terminal state equal to ``target``, if ``joint_limits`` the leg's joint
-    limits, if ``above_ground`` the foot at or above the ground after lift-off, and the foot at
-    least ``clearance`` above the ground at mid-swing. See the module docstring for the method.
+    limits, if ``above_ground`` the foot at or above the ground after lift-off, the foot at
+    least ``clearance`` above the ground at mid-swing, at least ``below_shoulder`` below the
+    shoulder line throughout, and with a ``supply`` the torques within its drives' interval at
+    the joint rates. See the module docstring for the method.
 
     Args:
         leg: the leg (default :meth:`.Leg.front`).
         start, target: lift-off and touchdown states, each ``(u, ud)`` (shape (2, 2)) or a shoulder
             position ``(x, h)`` relative to the foot (foot at rest on the ground, shoulder moving at
-            ``v``). Default: :func:`default_endpoints` at height ``h``, i.e. ``x = +0.3`` m at
-            lift-off and ``-0.3`` m at touchdown for the front leg.
+            ``v``). Default: :func:`default_endpoints` at height ``h``, the stance end points of
+            the gait the planner's studies use (:class:`strideplan.profiles.MpcGait`), i.e.
+            ``x = +0.15`` m at lift-off and ``-0.15`` m at touchdown for the front leg.
         w: effort weight [s / (N^2 m^2 s)] (thesis: 0.01).
         n_seeds: number of random starting guesses (module docstring).
         n_knots: torque knots per joint (>= 2).
@@ -525,11 +627,21 @@ def optimize_protraction(
         clearance: least foot height above the ground at mid-swing (``t = t_f / 2``) [m]; ``None``
             for none. Raises :class:`~strideplan.errors.ClearanceError` if the leg cannot lift its
             foot that high at all.
+        below_shoulder: the ceiling: least distance [m] of the foot below the shoulder line
+            throughout the swing (:data:`DEFAULT_BELOW_SHOULDER`, 0.05 m: the trunk and the foot);
+            ``None`` for none. Raises :class:`~strideplan.errors.ClearanceError` if the ceiling is
+            not above ``clearance``.
+        supply: the bus voltage and drives (:class:`strideplan.supply.Supply`, e.g.
+            ``Supply.thesis("front", 48.0)``): each actuator's torque within the interval its
+            drive can make at the joint rate (:func:`strideplan.supply.torque_interval`; checked
+            against ``leg.torque_limits``) at every node and midpoint, and again on the
+            re-simulation. ``None``: no supply limit. If the interval is empty at an end state's
+            rate no swing exists: the result has no optima and says why (``reason``).
         initial: optima (e.g. at a neighbouring speed) tried as starting guesses before the
             random seeds; their results have ``seed = -1, -2, ...``.
         tol: terminal tolerance ``(rad, rad/s)`` checked on the DOP853 re-simulation.
-        height_tol: how far [m] the re-simulated foot may be below the ground or below
-            ``clearance`` at mid-swing and the optimum still be kept.
+        height_tol: how far [m] the re-simulated foot may be below the ground, below
+            ``clearance`` at mid-swing or above the ceiling and the optimum still be kept.
         maxiter: SLSQP iteration limit per seed.
         weight_scale: overlay weights decay by ``e`` every ``weight_scale * J_min`` of extra cost.
         on_seed: called after each seed with its index and optimum (``None`` if it failed).
@@ -537,7 +649,9 @@ def optimize_protraction(
             a bar on stderr, False none, or a callable ``progress(done, total)``.
 
     Returns:
-        A :class:`ProtractionResult` with every converged optimum sorted by cost.
+        A :class:`ProtractionResult` with every converged optimum sorted by cost
+        (:attr:`~ProtractionResult.converged` False and :attr:`~ProtractionResult.reason` when
+        none).
     """
     require_extra("studies", "scipy", "threadpoolctl", needed_by="optimize_protraction")
     from scipy.optimize import minimize
@@ -573,6 +687,12 @@ def optimize_protraction(
         raise ProtractionError(f"tol must be (rad > 0, rad/s > 0), got {tol}")
     if clearance is not None and not (math.isfinite(clearance) and clearance >= 0):
         raise ClearanceError(f"clearance must be finite and >= 0 m (or None), got {clearance}")
+    if below_shoulder is not None and not math.isfinite(below_shoulder):
+        raise ClearanceError(f"below_shoulder must be finite (or None), got {below_shoulder}")
+    if supply is not None and not isinstance(supply, Supply):
+        raise ProtractionError(
+            f"supply must be a strideplan.supply.Supply or None, got {type(supply).__name__}"
+        )
     lim = np.asarray(leg.torque_limits if limits is None else limits, dtype=float)
     if lim.shape != (2,) or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
         raise ProtractionError(f"limits must be two finite positive torques, got {limits!r}")
@@ -597,7 +717,37 @@ def optimize_protraction(
                 f"lift its foot above the ground ({reach:.3f} m"
                 f"{' within its joint limits' if joint_limits else ''}); ask for less"
             )
+    if below_shoulder is not None and ground_y is not None:
+        room = -below_shoulder - ground_y  # the ceiling's height above the ground
+        if room <= (clearance or 0.0):
+            raise ClearanceError(
+                f"a ceiling {below_shoulder:g} m below the shoulder is {room:.3f} m above the "
+                f"ground, not above the {clearance or 0.0:g} m clearance; lower below_shoulder"
+            )
     jl = np.asarray(leg.joint_limits, dtype=float) if joint_limits else None
+    drive_bounds = None
+    if supply is not None:
+        drive_bounds = supply.bounds(leg.torque_limits)
+        reason = _ends_infeasible(supply, leg, lim, (ud0, ud1))
+        if reason:
+            return ProtractionResult(
+                optima=[],
+                weights=np.zeros(0),
+                w=float(w),
+                n_seeds=int(n_seeds),
+                start=(u0, ud0),
+                target=(u1, ud1),
+                torque_limits=(float(lim[0]), float(lim[1])),
+                tol=(float(tol[0]), float(tol[1])),
+                leg=leg,
+                v=float(v),
+                above_ground=bool(above_ground),
+                clearance=None if clearance is None else float(clearance),
+                elapsed=time.perf_counter() - t_start,
+                supply=supply,
+                below_shoulder=None if below_shoulder is None else float(below_shoulder),
+                reason=reason,
+            )
     prob = _Shooting(
         model,
         (u0, ud0),
@@ -610,6 +760,8 @@ def optimize_protraction(
         ground_y,
         above_ground,
         clearance,
+        None if below_shoulder is None else -float(below_shoulder),
+        drive_bounds,
     )
     rng = np.random.default_rng(seed)
     n_loc = prob.nz - 1 - 2 * n_knots
@@ -619,9 +771,25 @@ def optimize_protraction(
         + [(None, None)] * n_loc
     )
     cons: list[dict[str, Any]] = [{"type": "eq", "fun": prob.eq, "jac": prob.eq_jac}]
-    if jl is not None or prob.above_ground or prob.clearance is not None:
+    if (
+        jl is not None
+        or prob.above_ground
+        or prob.clearance is not None
+        or prob.ceiling_y is not None
+        or supply is not None
+    ):
         cons.append({"type": "ineq", "fun": prob.ineq, "jac": prob.ineq_jac})
-    checks = _Checks(tol, jl, ground_y, above_ground, clearance, height_tol)
+    checks = _Checks(
+        tol,
+        jl,
+        ground_y,
+        above_ground,
+        clearance,
+        height_tol,
+        prob.ceiling_y,
+        supply,
+        (float(lim[0]), float(lim[1])),
+    )
     starts = [(-1 - j, _warm_seed(prob, opt)) for j, opt in enumerate(initial)]
     optima: list[ProtractionOptimum] = []
     desc = f"protraction v = {v:g} m/s"
@@ -668,7 +836,36 @@ def optimize_protraction(
         clearance=None if clearance is None else float(clearance),
         n_initial=len(starts),
         elapsed=time.perf_counter() - t_start,
+        supply=supply,
+        below_shoulder=None if below_shoulder is None else float(below_shoulder),
+        reason="" if optima else f"none of the {len(starts) + n_seeds} starts converged",
     )
+
+
+def _ends_infeasible(
+    supply: Supply, leg: Leg, limits: FloatArray, rates: tuple[FloatArray, FloatArray]
+) -> str:
+    """Why no swing can exist within the supply (an empty interval at an end state's joint
+    rate: the end rates are fixed, so no torque there meets the supply), or the empty string."""
+    lo, hi = torque_interval(
+        supply,
+        np.stack(rates),
+        (float(limits[0]), float(limits[1])),
+        table_limits=leg.torque_limits,
+    )
+    for k, end in enumerate(("lift-off", "touchdown")):
+        for a, joint in enumerate(("shoulder", "knee")):
+            if lo[k, a] > hi[k, a]:
+                d = supply.drives[a]
+                assert d.ke is not None
+                past = (supply.bus_voltage + d.resistance * d.i_max) / (d.gear_ratio * d.ke)
+                return (
+                    f"no swing within the {supply.bus_voltage:g} V supply: the {end} {joint} "
+                    f"rate {abs(float(rates[k][a])):.1f} rad/s is past the {past:.1f} rad/s at "
+                    f"which the back-EMF alone drives more than the {d.i_max:g} A current limit "
+                    "through the drive, so it can make no torque there"
+                )
+    return ""
 
 
 def protraction_speeds(
@@ -802,6 +999,9 @@ class _Checks:
     above_ground: bool
     clearance: float | None
     height_tol: float
+    ceiling_y: float | None
+    supply: Supply | None
+    limits: tuple[float, float]
 
 
 def _accept(
@@ -813,7 +1013,10 @@ def _accept(
     t, tau = prob.split(z[None])
     duration = float(t[0])
     knots = tau[0]
-    traj = simulate_swing(leg, prob.u0, prob.ud0, knots, duration, v=v, n_out=_N_OUT)
+    # Samples at every node and midpoint of the shooting grid (every r-th), and between them.
+    r = math.ceil((_N_OUT - 1) / (2 * prob.segs * prob.m))
+    n_out = 2 * prob.segs * prob.m * r + 1
+    traj = simulate_swing(leg, prob.u0, prob.ud0, knots, duration, v=v, n_out=n_out)
     err_u = float(np.max(np.abs(traj.u[-1] - prob.u1)))
     err_ud = float(np.max(np.abs(traj.ud[-1] - prob.ud1)))
     excess = 0.0
@@ -827,6 +1030,17 @@ def _accept(
         return None
     if chk.clearance is not None and mid < chk.clearance - chk.height_tol:
         return None
+    if chk.ceiling_y is not None and float(traj.foot[:, 1].max()) > chk.ceiling_y + chk.height_tol:
+        return None
+    required = math.nan
+    if chk.supply is not None:
+        lo, hi = torque_interval(
+            chk.supply, traj.ud[::r], chk.limits, table_limits=leg.torque_limits
+        )
+        tau = traj.tau[::r]
+        if np.any(tau < lo) or np.any(tau > hi):
+            return None
+        required = required_bus_voltage(chk.supply, traj.tau, traj.ud)
     effort = float(prob.effort(z)[0])
     return ProtractionOptimum(
         duration=duration,
@@ -842,4 +1056,6 @@ def _accept(
         iterations=int(res.nit),
         min_foot_height=float(height.min()),
         mid_foot_height=mid,
+        max_foot_height=float(height.max()),
+        required_voltage=required,
     )
