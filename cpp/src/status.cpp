@@ -45,7 +45,8 @@ const char* to_string(Status s) noexcept {
       return "the table buffer is not 8-byte aligned (or the host is big-endian), so it cannot be "
              "read in place; align it (alignas(8)) or load a copy";
     case Status::ErrorThermalInput:
-      return "thermal input is non-finite or negative";
+      return "thermal input is invalid: a non-finite or negative current or time step, or a "
+             "winding temperature outside [-50, 155] C";
     case Status::ErrorTouchdownOutOfRange:
       return "touchdown index out of range: need 0 <= k and k + samples <= the table's positions";
     case Status::ErrorRowsCapacity:

@@ -313,7 +313,10 @@ _STATUS_ERRORS: dict[str, tuple[type[StrideplanError], str]] = {
     ),
     "ErrorThermalInput": (
         ThermalInputError,
-        "currents and time steps must be finite, time steps positive",
+        (
+            "currents and time steps must be finite, time steps positive, winding temperatures "
+            "within [-50, 155] C"
+        ),
     ),
     "ErrorTouchdownOutOfRange": (
         TouchdownOutOfRangeError,

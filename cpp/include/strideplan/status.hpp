@@ -29,7 +29,7 @@ enum class Status : std::int8_t {
   ErrorTableNonFinite = -16,   ///< a stored real is NaN or infinite
   ErrorTableMisaligned = -17,  ///< a buffer to use in place is not 8-byte aligned (or the host is
                                ///< big-endian): copy it with load_table_from_memory instead
-  ErrorThermalInput = -20,     ///< thermal estimator: non-finite or negative current/time step
+  ErrorThermalInput = -20,     ///< thermal: bad current, time step or winding temperature
   ErrorTouchdownOutOfRange = -21,  ///< touchdown k < 0 or k + s > p (constraint rows)
   ErrorRowsCapacity = -22,         ///< the ConstraintRows passed in holds fewer samples than asked
   ErrorSupplyInvalid = -30,      ///< a supply parameter is not finite or not positive (supply.hpp)
