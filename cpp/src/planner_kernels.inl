@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "detail/stride_map.hpp"
 #include "planner_kernels.hpp"
@@ -45,19 +46,42 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 #error "fill_rows stores four entries as one little-endian word"
 #endif
 
+// detail::sdfe_inside (kSupply: sdfe_inside_interval, the intervals at positions i..i+3) without
+// its last row, for a call without a load limit: `d_y <= +inf` holds for every d_y the contact
+// row `d_y > 0` admits (NaN fails both), so the decision is the same, two operations fewer.
+template <bool kSupply>
+inline M4 inside_without_load(V4 ts, V4 tk, V4 dx, V4 dy, const Scalar* ts_lo, const Scalar* ts_hi,
+                              const Scalar* tk_lo, const Scalar* tk_hi, std::ptrdiff_t i,
+                              const SdfeBounds<V4>& b) noexcept {
+  using detail::load4;
+  using detail::vabs;
+  M4 shoulder, knee;
+  if constexpr (kSupply) {
+    shoulder = (load4(ts_lo + i) <= ts) & (ts <= load4(ts_hi + i));
+    knee = (load4(tk_lo + i) <= tk) & (tk <= load4(tk_hi + i));
+  } else {
+    shoulder = vabs(ts) <= b.ts_max;
+    knee = vabs(tk) <= b.tk_max;
+  }
+  const M4 contact = dy > V4{};
+  const M4 friction = vabs(dx) <= b.mu * dy;
+  return shoulder & knee & contact & friction;
+}
+
 // Band search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice is
 // the smallest summed term (= the largest summed effort), ties to the smallest k.
 // Four touchdowns per vector: for sample j the positions k + j of touchdowns 4b..4b+3 are
 // contiguous in the maps, so one load per map serves a block of four diagonals. Each block keeps
 // per lane an alive mask, the number of samples passed and the summed term. Test order: `peak`
 // (the largest demanded force: the stride's peak is where the envelope binds, so it ends most
-// touchdowns at the first test) against every block, then the other samples in order, up to four
-// per block visit with the block's state in registers (visits of different blocks do not wait for
-// each other); blocks whose lanes all died leave the live list, and the search ends when it is
-// empty. A lane that dies inside a group is masked: the group's remaining tests of it are wasted
-// work, never a different answer. Every lane sums its terms in the test order, so the choice does
+// touchdowns at the first test) against every block, then the other samples in order, one side
+// of the peak per pass over the live blocks, each block visit leaving once its lanes all died
+// (tested every second sample after the fourth); blocks whose lanes all died leave the live list,
+// and the search ends when it is empty. A lane that dies inside a visit is masked: the visit's
+// remaining tests of it are wasted work, never a different answer (its count and sum no longer
+// change or are never read). Every lane sums its terms in the test order, so the choice does
 // not depend on the ISA or on which blocks were still alive.
-template <bool kSupply>
+template <bool kSupply, bool kLoad>
 ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy,
                      const Limits& L, std::int32_t* passed, int peak, Scalar* band,
                      int* live) noexcept {
@@ -114,7 +138,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 dx = Fx - load4(zx + i);
     const V4 dy = Fy - load4(zy + i);
     M4 ok;
-    if constexpr (kSupply) {
+    if constexpr (!kLoad) {
+      ok = inside_without_load<kSupply>(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, i, bounds);
+    } else if constexpr (kSupply) {
       ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
                                         load4(tk_lo + i), load4(tk_hi + i), bounds.mu,
                                         bounds.dy_max);
@@ -135,11 +161,14 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     live[nlive] = b;
     nlive += lane_bits(x.alive) != 0 ? 1 : 0;
   }
-  // The other samples in order, in groups of up to four consecutive ones that never straddle
-  // the peak (0..peak-1, then peak+1..s-1): one index per block visit serves the group's tests.
+  // The other samples in order, one side of the peak per pass over the live blocks (0..peak-1,
+  // then peak+1..s-1; up to 32 samples per pass: GCC's code for the supply's search is ~5 %
+  // shorter with the bound): a block visit tests the pass's samples in order with the block's
+  // state in registers, the first four, then two at a time while a lane lives (a block leaves the
+  // visit once its lanes all died). One index per visit serves its tests.
   for (int j0 = peak == 0 ? 1 : 0; j0 < s && nlive > 0;) {
     const int end = j0 < peak ? peak : s;
-    const int g = end - j0 < 4 ? end - j0 : 4;
+    const int g = end - j0 < 32 ? end - j0 : 32;
     const Scalar* const gx = fx + j0;
     const Scalar* const gy = fy + j0;
     int n2 = 0;
@@ -151,6 +180,10 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
       if (g > 1) test(i + 1, gx[1], gy[1], x);
       if (g > 2) test(i + 2, gx[2], gy[2], x);
       if (g > 3) test(i + 3, gx[3], gy[3], x);
+      for (int t = 4; t < g && lane_bits(x.alive) != 0; t += 2) {
+        test(i + t, gx[t], gy[t], x);
+        if (g > t + 1) test(i + t + 1, gx[t + 1], gy[t + 1], x);
+      }
       store_state(b, x);
       live[n2] = b;
       n2 += lane_bits(x.alive) != 0 ? 1 : 0;
@@ -246,9 +279,18 @@ void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* 
 
 ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                 std::int32_t* passed, int peak, Scalar* band, int* live) noexcept {
-  // One instantiation per torque test (the record is written, or not, after the search).
-  return L.ts_lo != nullptr ? scan_band<true>(m, p, s, fx, fy, L, passed, peak, band, live)
-                            : scan_band<false>(m, p, s, fx, fy, L, passed, peak, band, live);
+  // One instantiation per torque test (the record is written, or not, after the search), and
+  // where the lanes are vector registers one more pair without the load row when there is no
+  // load limit (without them: less code).
+  const bool supply = L.ts_lo != nullptr;
+  if constexpr (kMapWidth == 4) {
+    if (!(L.dy_max < std::numeric_limits<Scalar>::infinity())) {
+      return supply ? scan_band<true, false>(m, p, s, fx, fy, L, passed, peak, band, live)
+                    : scan_band<false, false>(m, p, s, fx, fy, L, passed, peak, band, live);
+    }
+  }
+  return supply ? scan_band<true, true>(m, p, s, fx, fy, L, passed, peak, band, live)
+                : scan_band<false, true>(m, p, s, fx, fy, L, passed, peak, band, live);
 }
 
 void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
@@ -345,10 +387,17 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
   return true;
 }
 
-Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
-              Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
-  // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
-  // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits).
+namespace {
+
+// The torque test of finish's margins: the supply's intervals, (-max, max), or either as the
+// call's Limits say.
+enum class TorqueTest { Interval, Box, Either };
+
+// finish's body for one torque test.
+template <TorqueTest kTest>
+Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
+                   const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,
+                   Constraint* binding) noexcept {
   using detail::load4;
   using detail::select;
   using detail::splat;
@@ -367,7 +416,7 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   const Scalar* const zy = m.zy + best;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
-  const bool supply = L.ts_lo != nullptr;
+  const bool supply = kTest == TorqueTest::Interval || (kTest == TorqueTest::Either && L.ts_lo);
   const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vdym = splat(L.dy_max);
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
@@ -431,6 +480,24 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   // Summed effort: four lane sums, then pairwise (the same on every ISA).
   const Scalar effort = (effort4[0] + effort4[1]) + (effort4[2] + effort4[3]);
   return effort;
+}
+
+}  // namespace
+
+Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
+              Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
+  // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
+  // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits).
+  // One body per torque test where the lanes are vector registers (no test of the supply per
+  // group), one for both without them (less code).
+  if constexpr (kMapWidth == 4) {
+    if (L.ts_lo != nullptr) {
+      return finish_impl<TorqueTest::Interval>(m, best, s, fx, fy, L, scratch, torques, margins,
+                                               binding);
+    }
+    return finish_impl<TorqueTest::Box>(m, best, s, fx, fy, L, scratch, torques, margins, binding);
+  }
+  return finish_impl<TorqueTest::Either>(m, best, s, fx, fy, L, scratch, torques, margins, binding);
 }
 
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,

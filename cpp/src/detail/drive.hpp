@@ -37,6 +37,38 @@ template <class V>
 /// `a` where `m`, else `b`, for one value (the lane types' select is in detail/lanes.hpp).
 [[nodiscard]] inline Scalar select(bool m, Scalar a, Scalar b) noexcept { return m ? a : b; }
 
+/// `select(a > b, a, b)`: the larger, `b` when they compare false (equal, or a NaN).
+template <class V>
+[[nodiscard]] inline V larger(V a, V b) noexcept {
+  return select(a > b, a, b);
+}
+/// `select(b > a, a, b)`: the smaller, `b` when they compare false (equal, or a NaN).
+template <class V>
+[[nodiscard]] inline V smaller(V a, V b) noexcept {
+  return select(b > a, a, b);
+}
+// On x86 the lanes' maxpd / minpd are these selects exactly (the second operand when the
+// comparison is false), one instruction instead of a compare and a blend.
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+template <>
+[[nodiscard]] inline V4 larger<V4>(V4 a, V4 b) noexcept {
+  return _mm256_max_pd(a, b);
+}
+template <>
+[[nodiscard]] inline V4 smaller<V4>(V4 a, V4 b) noexcept {
+  return _mm256_min_pd(a, b);
+}
+#elif defined(STRIDEPLAN_VECTOR_LANES) && defined(__SSE2__)
+template <>
+[[nodiscard]] inline V4 larger<V4>(V4 a, V4 b) noexcept {
+  return {_mm_max_pd(a.lo, b.lo), _mm_max_pd(a.hi, b.hi)};
+}
+template <>
+[[nodiscard]] inline V4 smaller<V4>(V4 a, V4 b) noexcept {
+  return {_mm_min_pd(a.lo, b.lo), _mm_min_pd(a.hi, b.hi)};
+}
+#endif
+
 /// The joint torque interval [lo, hi] at joint rate `qd` [rad/s] within `|tau| <= tau_max`.
 /// Empty (lo > hi) when no torque is available. One expression order for every caller (planner
 /// maps, constraint rows, and strideplan.supply in Python), so all decide the same; a < b is
@@ -50,10 +82,10 @@ inline void drive_interval(const DriveBounds& d, V tau_max, V qd, V& lo, V& hi) 
   const V hi_i = lanes_of<V>(d.ic) - fr;
   const V hi_v = lanes_of<V>(d.av) - emf;
   const V n_tmax = -tau_max;
-  const V l1 = select(lo_i > n_tmax, lo_i, n_tmax);
-  const V h1 = select(tau_max > hi_i, hi_i, tau_max);
-  lo = select(lo_v > l1, lo_v, l1);
-  hi = select(h1 > hi_v, hi_v, h1);
+  const V l1 = larger(lo_i, n_tmax);
+  const V h1 = smaller(hi_i, tau_max);
+  lo = larger(lo_v, l1);
+  hi = smaller(hi_v, h1);
 }
 
 /// A Planner's copy of DriveBounds (planner.hpp keeps the four constants as ic, av, kv, b).
