@@ -20,6 +20,7 @@ from __future__ import annotations
 import copy
 import operator
 import os
+import threading
 from typing import TYPE_CHECKING, Any, NamedTuple, NoReturn, Protocol, runtime_checkable
 
 import numpy as np
@@ -42,7 +43,7 @@ from .errors import (
     as_real,
     raise_for_status,
 )
-from .tabulate import SHIPPED_TABLES, shipped_table
+from .tabulate import SHIPPED_TABLES, Table, shipped_table
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -323,6 +324,13 @@ class Planner:
             ``d_y = F_y - F_zf,y`` (the leg's rated force, e.g.
             :data:`strideplan.envelope.RATED_LOAD_FRONT`; docs/structural-load.md); binds as
             ``"load"``. None (default): no load limit, plans unchanged bit for bit.
+        between_rows: how a height strictly between the table's rows is answered: ``"blend"``
+            (default) the linear blend of the two rows (tables/README.md; its measured error in
+            docs/tables.md), or ``"exact"``: the row the leg's direct dynamics give at that height
+            (:meth:`strideplan.tabulate.Table.exact_row`, tabulated on the first call at a height and kept
+            for the last :data:`EXACT_ROWS` heights asked), so no plan, capability or constraint row
+            admits a force the direct dynamics refuse (to float64 rounding, as on a row). Heights
+            on a row are planned alike in both modes.
 
     Raises:
         TableFileError, TableMagicError, TableVersionError: the table cannot be loaded.
@@ -333,6 +341,7 @@ class Planner:
         SizeLimitError: ``max_samples`` not an integer in ``[1, MAX_SAMPLES]``.
         TableNoJointRatesError, SupplyInputError, SupplyCurrentError: ``supply`` cannot be used.
         LoadLimitError: ``load_limit`` not a finite force > 0.
+        PlanOptionError: ``between_rows`` is not ``"blend"`` or ``"exact"``.
 
     Threads: a planner may be shared by threads. Its calls take turns (a lock held for the C++
     work and the copying out of its results), so each :class:`Plan` is its own call's; the GIL
@@ -348,7 +357,11 @@ class Planner:
         limits: tuple[float, float] | Sequence[float] | None = None,
         supply: Supply | None = None,
         load_limit: float | None = None,
+        between_rows: str = "blend",
     ) -> None:
+        if between_rows not in _BETWEEN_ROWS:
+            msg = f"between_rows must be 'blend' or 'exact', got {between_rows!r}"
+            raise PlanOptionError(msg)
         try:
             n_samples = operator.index(max_samples)
         except TypeError:
@@ -382,10 +395,73 @@ class Planner:
             self.set_supply(supply)
         if load_limit is not None:
             self.set_load_limit(load_limit)
+        # "exact": the Python table (its leg and grid) and, by height, the planner answering each
+        # of the last heights asked (the exact row's between rows, this one on a row).
+        self._exact_rows: dict[float, Planner] | None = None
+        if between_rows == "exact":
+            self._source = Table._from_core(self._table)
+            self._exact_lock = threading.Lock()
+            self._exact_rows = {}
+            self._make_plan = self._make_exact_plan
+
+    @property
+    def between_rows(self) -> str:
+        """How heights between the table's rows are answered: ``"blend"`` or ``"exact"``."""
+        return "blend" if self._exact_rows is None else "exact"
+
+    def _answering(self, height: object) -> Planner:
+        """The planner that answers ``height``: this one in the blend mode and on a row (or out
+        of range, which it reports), else the planner of the exact row at that height."""
+        rows = self._exact_rows
+        if rows is None or type(height) is not float:
+            return self
+        planner = rows.get(height)
+        if planner is not None:
+            return planner
+        status, _, w = self._table.locate_height(height)
+        if status != _core.Status.Ok:
+            return self
+        if w == 0.0:
+            planner = self
+        else:
+            planner = Planner(
+                self._source.exact_row(height),
+                max_samples=self.max_samples,
+                limits=self.limits,
+                supply=self._supply,
+                load_limit=self.load_limit,
+            )
+        with self._exact_lock:  # threads sharing the planner change the dict one at a time
+            while len(rows) >= EXACT_ROWS:  # the oldest first (a dict keeps insertion order)
+                del rows[next(iter(rows))]
+            rows[height] = planner
+        return planner
+
+    def _make_exact_plan(
+        self,
+        forces: object,
+        height: object,
+        velocity: object,
+        capability: object,
+        _planner: Planner,
+        settings: _Settings,
+    ) -> Plan:
+        """The binding's plan call of the planner answering ``height`` (:meth:`_answering`),
+        with that planner's settings: a plan between rows is its exact row's."""
+        if type(height) is not float:
+            raise TypeError("height: the checked path converts it")
+        target = self._answering(height)
+        if target is not self:
+            settings = target._settings
+        plan: Plan = target._maker.plan(forces, height, velocity, capability, target, settings)
+        return plan
 
     def _settings_changed(self) -> None:
-        """A new settings value for the plans from now on (those made before keep theirs)."""
+        """A new settings value for the plans from now on (those made before keep theirs); the
+        exact rows' planners are made again with it."""
         self._settings = _Settings(self._core.settings, self._supply)
+        if getattr(self, "_exact_rows", None):
+            self._exact_rows = {}
 
     # ------------------------------------------------------------------ structural load limit
     @property
@@ -452,6 +528,9 @@ class Planner:
         """
         h = as_real(height, "height [m]", HeightOutOfRangeError)
         v = as_real(velocity, "velocity [m/s]", VelocityOutOfRangeError)
+        target = self._answering(h)
+        if target is not self:
+            return target.joint_rates(height=h, velocity=v)
         tab = self._table
         status, rates = tab.joint_rates(h, v)
         context: dict[str, object] = {"format_version": int(tab.format_version)}
@@ -648,7 +727,7 @@ class Planner:
             raise TouchdownOutOfRangeError(msg)
         h = as_real(height, "height [m]")
         v = as_real(velocity, "velocity [m/s]")
-        return self._constraints(kk, s, h, v, None)
+        return self._answering(h)._constraints(kk, s, h, v, None)
 
     def _constraints(self, k: int, s: int, h: float, v: float, settings: Any) -> Halfspaces:
         """:meth:`constraints` on checked numbers, with ``settings`` (a plan's
@@ -670,6 +749,11 @@ class Planner:
             raise_for_status(status, _core.to_string(status), **context)
         return Halfspaces(A, b)
 
+
+#: The modes of ``Planner(..., between_rows=)``.
+_BETWEEN_ROWS = ("blend", "exact")
+#: Most heights between rows whose exact rows a ``between_rows="exact"`` planner keeps.
+EXACT_ROWS = 32
 
 #: Range of the core's ``int`` (touchdown indices and sample counts).
 _C_INT = (-(2**31), 2**31 - 1)

@@ -247,6 +247,36 @@ class Table:
         raise_for_status(status, _core.to_string(status), format_version=self.format_version)
         return np.asarray(rates)
 
+    def exact_row(self, height: float) -> Table:
+        """A one-row table at ``height`` from the leg's direct dynamics: this table's leg, position
+        grid, speeds, torque limits and format version, its row tabulated at exactly that height,
+        so it answers that height as a row does (exact to float64 rounding) where this table
+        blends two rows; what ``Planner(..., between_rows="exact")`` plans on between rows
+        (docs/tables.md).
+
+        Raises:
+            HeightOutOfRangeError: ``height`` outside this table's rows.
+        """
+        h = as_real(height, "height [m]", HeightOutOfRangeError)
+        self.row_blend(h)  # raises for a height outside the rows
+        c, ok = _row_coefficients(self.leg, np.array([h]), self.x, self.format_version)
+        return Table(
+            np.array([h]),
+            self.x0,
+            self.dx,
+            self.n_positions,
+            self.v_min,
+            self.v_max,
+            self.ts_max,
+            self.tk_max,
+            self.mu,
+            ok.reshape(1, self.n_positions),
+            c.reshape(1, self.n_positions, -1),
+            self.leg_json,
+            self.gravity,
+            [self.leg],
+        )
+
     def check_velocity(self, v: float) -> None:
         """Raise :class:`VelocityOutOfRangeError` unless ``v_min <= v <= v_max``."""
         if not np.isfinite(v) or v < self.v_min or v > self.v_max:
