@@ -1,7 +1,9 @@
 """Thesis 4.2.3's "very small torques required to halt protraction", checked on the model.
 
 ``python bench/python/protraction_halt.py [--leg rear]`` optimises the front (or rear) leg's swing at rest (fixed
-shoulder, w = 0.01, 4 seeds) without and with the foot constraints and prints, for the best
+shoulder, w = 0.01, 4 seeds; the thesis's swing from the foot 0.3 m behind the shoulder to 0.3 m
+ahead of it, pulled in to 95 % of the reach for the rear leg; no ceiling, no supply limit)
+without and with the ground and clearance constraints and prints, for the best
 optimum: the peak shoulder torque driving the humerus forward and braking it, their impulses, and
 a free run (zero torque for 50 ms) from the instant of peak shoulder speed: whether the elbow
 extends and the shoulder slows, the mechanism the thesis gives (docs/protraction.md).
@@ -16,6 +18,7 @@ import numpy as np
 
 import strideplan as sp
 from strideplan.protraction import optimize_protraction, simulate_swing
+from strideplan.stance import reachable_x
 
 
 def main() -> None:
@@ -24,10 +27,12 @@ def main() -> None:
     leg = sp.Leg.front() if ap.parse_args().leg == "front" else sp.Leg.rear()
     cases: list[tuple[str, dict[str, Any]]] = [
         ("no foot constraints (thesis)", {"above_ground": False, "clearance": None}),
-        ("foot constraints (default)", {}),
+        ("foot constraints (ground, clearance)", {}),
     ]
+    lo, hi = reachable_x(leg, 0.45)
+    ends = ((min(0.3, 0.95 * hi), 0.45), (max(-0.3, 0.95 * lo), 0.45))
     for name, kw in cases:
-        res = optimize_protraction(leg, n_seeds=4, seed=0, **kw)
+        res = optimize_protraction(leg, *ends, n_seeds=4, seed=0, below_shoulder=None, **kw)
         best = res.best
         tr = best.trajectory
         forward = np.sign(res.target[0][0] - res.start[0][0])

@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 import numpy as np
@@ -433,3 +434,23 @@ def test_endpoints_are_the_gaits_stance() -> None:
     res = optimize_protraction(sp.Leg.front(), v=2.0, n_seeds=1, seed=0, **FAST)
     np.testing.assert_allclose(res.start[0], swing_endpoint(sp.Leg.front(), 0.15, 0.45, 2.0)[0])
     np.testing.assert_allclose(res.target[1], swing_endpoint(sp.Leg.front(), -0.15, 0.45, 2.0)[1])
+
+
+def test_cli_reports_the_voltage_each_swing_needs(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--json``: within a 48 V bus each optimum needs at most 48 V (the re-simulation's
+    largest terminal voltage); unlimited, the bus is null and the swing may need more."""
+    from strideplan.cli import protraction as cli_protraction
+
+    parser = argparse.ArgumentParser()
+    cli_protraction.add_parser(parser.add_subparsers())
+    common = ["protraction", "--seeds", "1", "--knots", "8", "--steps", "42", "--no-progress"]
+    thesis = ["--x-liftoff", "0.3", "--x-touchdown", "-0.3", "--speed", "2", "--json"]
+    needed = {}
+    for bus in ("48", "unlimited"):
+        args = parser.parse_args([*common, *thesis, "--bus-voltage", bus])
+        assert args.func(args) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["bus_voltage"] == (48.0 if bus == "48" else None)
+        needed[bus] = [o["required_bus_voltage"] for o in data["optima"]]
+    assert 0.0 < max(needed["48"]) <= 48.0 + 0.1
+    assert min(needed["unlimited"]) > 50.0  # the thesis's swing at 2 m/s: 59 V at the knee

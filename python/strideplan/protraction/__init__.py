@@ -2,10 +2,12 @@
 
 * :mod:`.model`: the swing dynamics (eq. 4.32) on the compiled chain dynamics, the shoulder
   reaction force ``F_b`` (fig 4-18);
-* :mod:`.endpoints`: lift-off and touchdown states from shoulder positions and the stride speed;
+* :mod:`.endpoints`: lift-off and touchdown states from shoulder positions and the stride speed,
+  by default the gait's stance end points;
 * :mod:`.simulate`: the swing simulator (DOP853) and its :class:`SwingTrajectory`;
 * :mod:`.optimize`: the minimum ``t_f + w * effort`` swing from many random seeds (SLSQP), with
-  the foot kept above the ground and a mid-swing clearance; continuation in speed;
+  the foot kept above the ground, a mid-swing clearance, a ceiling under the shoulder line and,
+  given a supply, the torques within the drives' interval; continuation in speed;
 * the figure, :func:`plot_protraction`, lives in :mod:`strideplan.plot.protraction`.
 """
 

@@ -59,7 +59,7 @@ FloatArray = NDArray[np.float64]
 _T_REF = 0.1  # s, scale of the duration variable
 _VEL_SCALE = 0.05  # s, weights rate errors against angle errors in the terminal constraints
 _T_BOUNDS = (0.02, 2.0)  # s
-_KS_RHO = 1000.0  # 1/rad, sharpness of the aggregated joint-limit constraints
+_KS_RHO = 1000.0  # 1/rad (1/m for the ceiling), sharpness of the aggregated constraints
 # Sharpness of the aggregated supply constraints, whose margins are fractions of the bus voltage
 # and of the current limit: conservative by at most log(4 m + 2) / _KS_SUPPLY, 0.2 V at 48 V.
 _KS_SUPPLY = 1000.0
@@ -218,8 +218,8 @@ class _Shooting:
     start state): their Jacobian is taken by central differences of all segments and all
     perturbations in one vectorised batch. Constraints (feasible: ``eq = 0``, ``ineq >= 0``): the
     continuity defects and the terminal state (eq); the joint limits (aggregated per segment) and
-    the foot height above the ground and below the ceiling at every node and at the
-    cubic-Hermite midpoint between nodes; the mid-swing clearance at ``s = 1/2`` (a node by
+    the foot height above the ground (a row each) and below the ceiling (aggregated per segment)
+    at every node and at the cubic-Hermite midpoint between nodes; the mid-swing clearance at ``s = 1/2`` (a node by
     construction); with a supply, each actuator's torque within its drive interval at every node
     and midpoint (aggregated per segment and side) (ineq).
     """
