@@ -131,7 +131,7 @@ def scaled_drive_inertia(
 ) -> Leg:
     """``leg`` with the N^2-scaled rotor inertia at its geared joints (docs/top-speed.md).
 
-    A rotor driven through an ``N:1`` gearbox adds ``N^2 J_rotor`` at the joint (thesis 3.2.1:
+    A rotor driven through an ``N:1`` gearbox adds ``N^2 J_rotor`` at the joint (thesis 3.3.1:
     "rotor inertia, when driven from the output through a gearbox scales with N^2"):
     ``5.8^2 * 2.2e-4 = 7.4e-3 kg m^2``, 7.5 times the 9.9e-4 kg m^2 of the thesis's Table 4.1 that
     the presets use. The joints whose drive inertia is that seed value (the front knee; both
