@@ -6,7 +6,8 @@ ahead of it, pulled in to 95 % of the reach for the rear leg; no ceiling, no sup
 without and with the ground and clearance constraints and prints, for the best
 optimum: the peak shoulder torque driving the humerus forward and braking it, their impulses, and
 a free run (zero torque for 50 ms) from the instant of peak shoulder speed: whether the elbow
-extends and the shoulder slows, the mechanism the thesis gives (docs/protraction.md).
+extends and the rotation about the shoulder (the shoulder-foot line's rate, beside the humerus
+joint's) slows, the mechanism the thesis gives (docs/protraction.md).
 """
 
 from __future__ import annotations
@@ -49,9 +50,15 @@ def main() -> None:
         free = simulate_swing(leg, tr.u[i], tr.ud[i], lambda _t: np.zeros(2), 0.05)
         rate = forward * free.ud[:, 0]
         bend = np.degrees(free.knee_bend)
+        # The thesis's "rotation about the shoulder" is the shoulder-foot line's: its angle's rate,
+        # signed so that protraction is positive (the humerus joint rate is a different thing).
+        line = np.unwrap(np.arctan2(free.foot[:, 1], free.foot[:, 0]))
+        line_rate = np.gradient(line, free.t)
+        line_rate *= np.sign(line_rate[0]) if line_rate[0] != 0.0 else 1.0
         print(
-            f"  free run from t = {1e3 * tr.t[i]:.0f} ms: shoulder {rate[0]:.1f} -> {rate[-1]:.1f} "
-            f"rad/s in 50 ms, knee bend {bend[0]:.0f} -> {bend[-1]:.0f} deg"
+            f"  free run from t = {1e3 * tr.t[i]:.0f} ms: shoulder joint {rate[0]:.1f} -> "
+            f"{rate[-1]:.1f} rad/s in 50 ms, shoulder-foot line {line_rate[0]:.1f} -> "
+            f"{line_rate[-1]:.1f} rad/s, knee bend {bend[0]:.0f} -> {bend[-1]:.0f} deg"
         )
 
 
