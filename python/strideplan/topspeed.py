@@ -17,6 +17,10 @@
   the caller's planner enforces, e.g. supply limits): the estimate is only as limited as the
   planner it is given.
 
+:func:`free_gait_top_speed` frees the gait: the planner criterion's top speed over a grid of stride
+frequencies and stance lengths, the swing time each leaves within a documented minimum
+(:func:`default_swing_time_min`) and the stance within the leg's reach.
+
 :func:`top_speed_study` tabulates both criteria for several legs and planner variants
 (``strideplan study top-speed``).
 """
@@ -25,14 +29,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import StrideplanError, as_positive
+from .errors import StrideplanError, UnreachableStateError, as_positive
 from .forcemap import DEFAULT_HEIGHT, max_speed
 from .leg import Leg
 from .mpc import touchdowns
@@ -47,12 +51,17 @@ from .thermal import KNEE_GEAR_RATIO
 
 __all__ = [
     "DEFAULT_DX",
+    "DEFAULT_FREQUENCIES",
+    "SWING_TIME_MIN",
     "TABLE_V_MAX",
+    "FreeGaitTopSpeed",
     "PlannerFactory",
     "PlannerTopSpeed",
     "TopSpeedStudy",
     "default_forcemap_criteria",
+    "default_swing_time_min",
     "feasible_touchdowns",
+    "free_gait_top_speed",
     "peak_torque_planner",
     "planner_top_speed",
     "scaled_drive_inertia",
@@ -370,4 +379,218 @@ def top_speed_study(
         rows.append(row)
     return TopSpeedStudy(
         rows=rows, height=float(height), gait=g, variants=list(facts), forcemap_variants=list(crit)
+    )
+
+
+#: Stride frequencies of :func:`free_gait_top_speed`'s default grid: 1.5 to 5 Hz every 0.125 Hz
+#: (the fixed gait's 2.5 Hz among them).
+DEFAULT_FREQUENCIES = tuple(1.5 + 0.125 * i for i in range(29))
+#: The default shortest swing, ``(a [s], b [s^2/m])``: ``t_sw >= a + b v`` on a 0.30 m stance
+#: (:func:`default_swing_time_min`).
+SWING_TIME_MIN = (0.12, 0.015)
+#: Stance length of the protraction optima the default swing rule bounds [m].
+SWING_RULE_STANCE = 0.30
+
+
+def default_swing_time_min(velocity: float, stance_length: float) -> float:
+    """The shortest swing [s] :func:`free_gait_top_speed` allows by default at ``velocity``
+    [m/s] after a stance of ``stance_length`` [m] (docs/top-speed.md, "Free gait").
+
+    ``(0.12 s + 0.015 s^2/m v) max(1, L / 0.30 m)``: the line lies on or above the duration of
+    every best swing docs/protraction.md reports on the gait's 0.30 m stance within the 48 V
+    supply (front leg 134, 178, 227, 264 ms and rear leg 145, 193, 239, 221 ms at 2, 5, 8,
+    10 m/s), so each swing it allows is at least as long as one the optimiser found; a longer
+    stance scales it in proportion (a minimum-time swing grows as the square root of the
+    distance, so this overstates it), a shorter one keeps the 0.30 m value.
+    """
+    a, b = SWING_TIME_MIN
+    return (a + b * float(velocity)) * max(1.0, float(stance_length) / SWING_RULE_STANCE)
+
+
+@dataclass(frozen=True, repr=False)
+class FreeGaitTopSpeed:
+    """The planner's top speed over a grid of gaits, and the gait that reaches it
+    (:func:`free_gait_top_speed`).
+
+    Attributes:
+        speed: the highest speed [m/s] at which some gait of the grid is feasible (0 if none).
+        gait: that gait (``stride_frequency``, ``stance_length``; the rest as the base gait).
+        stance_time, swing_time: ``L / v`` and ``1 / f - L / v`` at ``speed`` [s];
+        duty_factor: ``f L / v``; swing_time_min: the least swing allowed at ``speed`` [s].
+        limited_by_table: the gait was still feasible at the table's top speed.
+        next_infeasible: a speed above ``speed`` (by at most ``tol``) at which the gait has no
+            feasible touchdown or too short a swing (``nan`` when ``limited_by_table``).
+        touchdowns: the feasible touchdowns at ``speed``.
+        frequencies, stance_lengths: the grid [Hz], [m]; speeds: the top speed of each gait,
+            shape ``(frequencies, stance_lengths)`` [m/s] (0: none feasible).
+        height: shoulder height [m].
+    """
+
+    speed: float
+    gait: MpcGait
+    stance_time: float
+    swing_time: float
+    duty_factor: float
+    swing_time_min: float
+    limited_by_table: bool
+    next_infeasible: float
+    touchdowns: list[int]
+    frequencies: NDArray[np.float64]
+    stance_lengths: NDArray[np.float64]
+    speeds: NDArray[np.float64]
+    height: float
+
+    def __repr__(self) -> str:
+        return summary_repr(self)
+
+    def row(self) -> dict[str, Any]:
+        """The top speed and its gait as one flat row (CSV, JSON)."""
+        return {
+            "speed": self.speed,
+            "stride_frequency": self.gait.stride_frequency,
+            "stance_length": self.gait.stance_length,
+            "duty_factor": self.duty_factor,
+            "stance_time": self.stance_time,
+            "swing_time": self.swing_time,
+            "swing_time_min": self.swing_time_min,
+            "limited_by_table": self.limited_by_table,
+        }
+
+
+def _gait_top_speed(
+    table: Table,
+    planner: Planner,
+    gait: MpcGait,
+    swing_min: Callable[[float, float], float],
+    *,
+    height: float,
+    step: float,
+    tol: float,
+) -> tuple[float, bool, float]:
+    """``(speed, limited_by_table, next_infeasible)`` of one gait: as :func:`planner_top_speed`
+    (the same speed grid and bisection), a speed counting only when the swing it leaves,
+    ``1 / f - L / v``, is at least ``swing_min(v, L)``."""
+    f, length = gait.stride_frequency, gait.stance_length
+
+    def feasible(v: float) -> bool:
+        if 1.0 / f - length / v < swing_min(v, length):
+            return False
+        return bool(feasible_touchdowns(table, planner, v, height=height, gait=gait))
+
+    v_lo = step * (math.floor(max(float(table.v_min), f * length) / step + 1e-9) + 1)
+    n = math.floor((float(table.v_max) - v_lo) / step + 1e-9) + 1
+    if n < 1:
+        return 0.0, False, math.nan
+    speeds = v_lo + step * np.arange(n)
+    # Highest feasible grid speed first: the speeds above it are what the scan must rule out.
+    hit = next((i for i in range(n - 1, -1, -1) if feasible(float(speeds[i]))), None)
+    if hit is None:
+        return 0.0, False, float(speeds[0])
+    lo = float(speeds[hit])
+    if hit == n - 1:
+        return lo, True, math.nan
+    hi = float(speeds[hit + 1])
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, False, hi
+
+
+def free_gait_top_speed(
+    table: Table,
+    planner: Planner | None = None,
+    *,
+    height: float = DEFAULT_HEIGHT,
+    gait: MpcGait | None = None,
+    frequencies: Sequence[float] = DEFAULT_FREQUENCIES,
+    stance_lengths: Sequence[float] | None = None,
+    swing_time_min: Callable[[float, float], float] = default_swing_time_min,
+    step: float = 0.25,
+    tol: float = 0.01,
+) -> FreeGaitTopSpeed:
+    """The planner criterion's top speed with the gait free: the highest speed over every
+    stride frequency ``f`` and stance length ``L`` of the grid (docs/top-speed.md, "Free gait").
+
+    At speed ``v`` a gait ``(f, L)`` has stance time ``L / v``, duty factor ``f L / v`` and swing
+    time ``1 / f - L / v``; its demand is :meth:`strideplan.profiles.MpcGait.profile` (the base
+    gait's mass, legs, preload and force shape). It counts at ``v`` when the swing is at least
+    ``swing_time_min(v, L)`` and the planner delivers its stance from some touchdown
+    (:func:`feasible_touchdowns`); each gait's top speed is found as :func:`planner_top_speed`
+    finds it (multiples of ``step``, bisection to ``tol``), so the base gait, when on the grid and
+    its swing long enough, gives exactly its :func:`planner_top_speed`.
+
+    Args:
+        table, planner: as :func:`planner_top_speed`.
+        height: shoulder height [m]; gait: the base gait (default :class:`MpcGait`).
+        frequencies: stride frequencies [Hz].
+        stance_lengths: stance lengths [m], each snapped to a whole number of table steps;
+            default every 0.025 m from 0.10 m up to the reach. A length with no touchdown whose
+            samples all lie in the reachable cells at ``height`` (past the leg's reach) is
+            dropped.
+        swing_time_min: ``(v, L) -> `` the shortest swing allowed [s]
+            (default :func:`default_swing_time_min`).
+        step, tol: scan step and bisection tolerance [m/s].
+
+    Raises:
+        StrideplanError: an empty or non-positive grid, or no stance length within the reach.
+    """
+    step = as_positive(step, "step [m/s]")
+    tol = as_positive(tol, "tol [m/s]")
+    base = MpcGait() if gait is None else gait
+    pl = planner if planner is not None else Planner(table, max_samples=table.n_positions)
+    freqs = np.array([as_positive(f, "stride frequency [Hz]") for f in frequencies], dtype=float)
+    dx = float(table.dx)
+    if stance_lengths is None:
+        span = float(table.x[-1] - table.x[0])
+        lengths_in: Sequence[float] = list(np.arange(0.10, span + 1e-9, 0.025))
+    else:
+        lengths_in = stance_lengths
+    steps = sorted({max(1, round(as_positive(v, "stance length [m]") / dx)) for v in lengths_in})
+    reach: list[int] = []
+    for n_steps in steps:
+        try:
+            touchdowns(table, height, n_steps + 1)
+        except UnreachableStateError:
+            continue
+        reach.append(n_steps)
+    if freqs.size == 0 or not reach:
+        msg = (
+            "free_gait_top_speed needs at least one stride frequency and one stance length "
+            f"within the leg's reach at h = {height} m (the table spans "
+            f"{float(table.x[-1] - table.x[0]):.3f} m)"
+        )
+        raise StrideplanError(msg)
+    lengths = dx * np.array(reach, dtype=float)
+    speeds = np.zeros((freqs.size, lengths.size))
+    best: tuple[float, int, int, bool, float] = (0.0, 0, 0, False, math.nan)
+    for i, f in enumerate(freqs):
+        for j, length in enumerate(lengths):
+            g = replace(base, stride_frequency=float(f), stance_length=float(length))
+            v, at_max, nxt = _gait_top_speed(
+                table, pl, g, swing_time_min, height=height, step=step, tol=tol
+            )
+            speeds[i, j] = v
+            if v > best[0]:
+                best = (v, i, j, at_max, nxt)
+    v, i, j, at_max, nxt = best
+    g = replace(base, stride_frequency=float(freqs[i]), stance_length=float(lengths[j]))
+    f, length = g.stride_frequency, g.stance_length
+    found = v > 0.0
+    return FreeGaitTopSpeed(
+        speed=v,
+        gait=g,
+        stance_time=length / v if found else math.nan,
+        swing_time=1.0 / f - length / v if found else math.nan,
+        duty_factor=f * length / v if found else math.nan,
+        swing_time_min=swing_time_min(v, length) if found else math.nan,
+        limited_by_table=at_max,
+        next_infeasible=nxt,
+        touchdowns=feasible_touchdowns(table, pl, v, height=height, gait=g) if found else [],
+        frequencies=freqs,
+        stance_lengths=lengths,
+        speeds=speeds,
+        height=float(height),
     )

@@ -1,7 +1,9 @@
 # Cross-validated: the planner's top speed against the leg's direct dynamics (Leg.envelope, not the
 # table or the C++ planner): at the reported speed a touchdown delivers the gait's stance, just
 # above it none does; tighter torque limits cannot raise it (the envelopes only shrink); the
-# force-map criterion's failure without a support rule follows from F_zf being affine in v^2.
+# force-map criterion's failure without a support rule follows from F_zf being affine in v^2. The
+# free-gait top speed: the fixed gait is one point of its search, its gait within the bounds, the
+# stance delivered by the direct dynamics at its speed and not just above it.
 from __future__ import annotations
 
 import json
@@ -16,7 +18,10 @@ from strideplan.mpc import touchdowns
 from strideplan.profiles import MpcGait
 from strideplan.topspeed import (
     ROTOR_INERTIA,
+    FreeGaitTopSpeed,
+    default_swing_time_min,
     feasible_touchdowns,
+    free_gait_top_speed,
     peak_torque_planner,
     planner_top_speed,
     scaled_drive_inertia,
@@ -147,3 +152,108 @@ def test_bad_input(leg_table: tuple[sp.Leg, sp.Table, sp.Planner]) -> None:
         planner_top_speed(table, planner, step=math.nan)
     with pytest.raises(sp.errors.VelocityOutOfRangeError):
         feasible_touchdowns(table, planner, 25.0, height=H)
+
+
+FREQS = (2.0, 2.5, 3.0, 3.5)
+LENGTHS = (0.25, 0.30, 0.35)
+
+
+@pytest.fixture(scope="module")
+def free_gait(
+    leg_table: tuple[sp.Leg, sp.Table, sp.Planner],
+) -> tuple[sp.Leg, sp.Table, sp.Planner, FreeGaitTopSpeed]:
+    leg, table, planner = leg_table
+    res = free_gait_top_speed(
+        table, planner, height=H, frequencies=FREQS, stance_lengths=LENGTHS, step=1.0, tol=0.02
+    )
+    return leg, table, planner, res
+
+
+def test_free_gait_contains_the_fixed_gait(
+    free_gait: tuple[sp.Leg, sp.Table, sp.Planner, FreeGaitTopSpeed],
+) -> None:
+    """The fixed gait (2.5 Hz, 0.30 m) is one point of the grid: its entry is exactly its
+    planner_top_speed (its swing is long enough there), and the free-gait speed is the grid's
+    best, so at least as high."""
+    _, table, planner, res = free_gait
+    fixed = planner_top_speed(table, planner, height=H, step=1.0, tol=0.02)
+    i = FREQS.index(2.5)
+    j = int(np.argmin(np.abs(res.stance_lengths - 0.30)))
+    assert res.speeds[i, j] == fixed.speed
+    assert res.speed >= fixed.speed
+    assert res.speed == res.speeds.max()
+
+
+def test_free_gait_within_its_bounds_and_no_faster(
+    free_gait: tuple[sp.Leg, sp.Table, sp.Planner, FreeGaitTopSpeed],
+) -> None:
+    """The gait found is on the grid, its stance inside the reach, its swing at least the rule's;
+    at its speed a touchdown delivers the stance by the direct dynamics, 0.02 m/s above it the
+    gait has no feasible touchdown or too short a swing."""
+    leg, table, planner, r = free_gait
+    v = r.speed
+    g = r.gait
+    f, length = g.stride_frequency, g.stance_length
+    assert f in FREQS
+    assert min(abs(length - x) for x in LENGTHS) <= table.dx / 2 + 1e-12
+    assert not r.limited_by_table
+    assert r.stance_time == pytest.approx(length / v)
+    assert r.duty_factor == pytest.approx(f * length / v)
+    assert 0.0 < r.duty_factor < 1.0
+    assert r.swing_time == pytest.approx(1.0 / f - length / v)
+    assert r.swing_time >= default_swing_time_min(v, length)
+    s = round(length / table.dx) + 1
+    assert r.touchdowns
+    for k in r.touchdowns:
+        assert k + s <= table.n_positions  # both ends of the stance inside the table's positions
+        assert _direct_feasible(leg, table, k, v, g)
+    above = r.next_infeasible
+    assert 0.0 < above - v <= 0.02
+    swing_short = 1.0 / f - length / above < default_swing_time_min(above, length)
+    assert swing_short or not feasible_touchdowns(table, planner, above, height=H, gait=g)
+
+
+def test_free_gait_swing_rule_bounds_it(
+    free_gait: tuple[sp.Leg, sp.Table, sp.Planner, FreeGaitTopSpeed],
+) -> None:
+    """Dropping the swing minimum can only raise each gait's top speed and the best."""
+    _, table, planner, res = free_gait
+    free = free_gait_top_speed(
+        table,
+        planner,
+        height=H,
+        frequencies=FREQS,
+        stance_lengths=LENGTHS,
+        swing_time_min=lambda _v, _length: 0.0,
+        step=1.0,
+        tol=0.02,
+    )
+    assert free.speed >= res.speed
+    assert np.all(free.speeds >= res.speeds)
+
+
+def test_free_gait_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    from strideplan.__main__ import main
+
+    argv = ["study", "top-speed", "--leg", "rear", "--free-gait", "--step", "1"]
+    grid = ["--frequencies", "2.5,3.5", "--stance-lengths", "0.25,0.30"]
+    assert main([*argv, *grid, "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [r["case"] for r in rows] == ["peak torques", "48 V, 23.6 C", "48 V, 113.3 C"]
+    for r in rows:
+        assert r["speed"] >= r["fixed_gait_speed"] > 0.0
+        assert r["stride_frequency"] in (2.5, 3.5)
+        assert r["swing_time"] >= r["swing_time_min"]
+    assert rows[2]["speed"] <= rows[1]["speed"] <= rows[0]["speed"]  # hot <= cold <= no supply
+    assert main([*argv, *grid]) == 0
+    assert "| rear, peak torques |" in capsys.readouterr().out
+    assert main([*argv, "--frequencies", "0"]) == 2
+    assert "stride frequency" in capsys.readouterr().err
+
+
+def test_free_gait_bad_input(leg_table: tuple[sp.Leg, sp.Table, sp.Planner]) -> None:
+    _, table, planner = leg_table
+    with pytest.raises(sp.errors.StrideplanError, match="reach"):
+        free_gait_top_speed(table, planner, height=H, stance_lengths=[5.0])
+    with pytest.raises(sp.errors.StrideplanError):
+        free_gait_top_speed(table, planner, height=H, frequencies=[])

@@ -6,6 +6,12 @@ speed at which the planner delivers the gait's weight-supporting stance), the la
 peak torque limits and with the supply limit of ``--bus-voltage`` (one column per
 ``--winding-temp``, the windings' resistance at that temperature). Prints the Markdown table (or
 ``--json``) and writes ``--csv``. The gait options are those of ``study mpc``.
+
+``--free-gait`` instead frees the gait (:func:`strideplan.topspeed.free_gait_top_speed`): for each
+leg, with the peak torques alone and with the ``--bus-voltage`` supply, the windings cold
+(23.6 C) and at each ``--winding-temp`` (default: the gallop's steady temperature), the top speed
+over ``--frequencies`` and ``--stance-lengths`` and the gait that reaches it, beside the fixed
+gait's.
 """
 
 from __future__ import annotations
@@ -13,11 +19,25 @@ from __future__ import annotations
 import argparse
 import functools
 import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ...errors import StrideplanError
-from ..common import add_verb, check_output_file, finite_float, load_leg, print_json
+from ..common import (
+    add_list_option,
+    add_verb,
+    check_output_file,
+    finite_float,
+    load_leg,
+    print_json,
+)
 from ..legs import reports_bad_input
 from .mpc import add_gait_options, gait_from_args
+
+if TYPE_CHECKING:
+    from ...leg import Leg
+    from ...profiles import MpcGait
+    from ...topspeed import PlannerFactory
 
 __all__ = ["add_parser", "gallop_winding_temperature", "run", "winding_temperature"]
 
@@ -110,6 +130,28 @@ resistance from the 0.791 ohm at 23.6 C by copper's 0.00393 /K). Prints a Markdo
         help="add a row per leg with the N^2-scaled rotor inertia at the geared joints "
         "(5.8^2 * 2.2e-4 = 7.4e-3 kg m^2 instead of the thesis's 9.9e-4)",
     )
+    p.add_argument(
+        "--free-gait",
+        action="store_true",
+        help="free the gait: the planner's top speed over --frequencies and --stance-lengths, "
+        "each swing at least 0.12 s + 0.015 s^2/m v (docs/top-speed.md), with the peak torques "
+        "and with the supply cold and at each --winding-temp (default: gallop), and the gait "
+        "found (--frequency and --stance-length are then the fixed gait beside it)",
+    )
+    add_list_option(
+        p,
+        "--frequencies",
+        default=None,
+        metavar="F,F,...",
+        help="stride frequencies of --free-gait [Hz] (default 1.5 to 5 every 0.125)",
+    )
+    add_list_option(
+        p,
+        "--stance-lengths",
+        default=None,
+        metavar="L,L,...",
+        help="stance lengths of --free-gait [m] (default every 0.025 from 0.10 to the reach)",
+    )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--csv", default=None, help="write the rows as CSV")
 
@@ -118,7 +160,6 @@ resistance from the 0.791 ohm at 23.6 C by copper's 0.00393 /K). Prints a Markdo
 def run(args: argparse.Namespace) -> int:
     """Run ``strideplan study top-speed``: the table on stdout (or JSON) and the CSV."""
     from ...topspeed import (
-        PlannerFactory,
         peak_torque_planner,
         scaled_drive_inertia,
         supply_planner,
@@ -149,6 +190,17 @@ def run(args: argparse.Namespace) -> int:
         variants[name] = functools.partial(
             supply_planner, bus_voltage=volts, height=h, winding_temperature=temp
         )
+    if args.free_gait:
+        if args.winding_temp is None:
+            temps.append(gallop_winding_temperature())
+        supplies: dict[str, PlannerFactory] = {
+            _case(volts, t): functools.partial(
+                supply_planner, bus_voltage=volts, height=h, winding_temperature=t
+            )
+            for t in temps
+        }
+        cases = {"peak torques": variants["peak"], **supplies}
+        return _free_gait(args, legs, cases, gait, csv_path)
     study = top_speed_study(legs, variants=variants, height=h, gait=gait, step=args.step)
     if csv_path is not None:
         study.write_csv(csv_path)
@@ -163,4 +215,63 @@ def run(args: argparse.Namespace) -> int:
         print(study.table())
         if csv_path is not None:
             print(f"wrote CSV {csv_path}")
+    return 0
+
+
+def _case(volts: float, temp: float | None) -> str:
+    """The name of a supply-limited case: its bus voltage and winding temperature."""
+    return f"{volts:g} V, {23.6 if temp is None else temp:.1f} C"
+
+
+def _free_gait(
+    args: argparse.Namespace,
+    legs: list[Leg],
+    cases: dict[str, PlannerFactory],
+    gait: MpcGait,
+    csv_path: Path | None,
+) -> int:
+    """``--free-gait``: the free-gait top speed of each leg and case, its gait, and the fixed
+    gait's top speed; a Markdown table (or ``--json``) and ``--csv``."""
+    from ...outputs import write_csv
+    from ...topspeed import DEFAULT_FREQUENCIES, free_gait_top_speed, planner_top_speed
+
+    freqs = DEFAULT_FREQUENCIES if args.frequencies is None else args.frequencies
+    rows: list[dict[str, Any]] = []
+    for leg in legs:
+        for case, make in cases.items():
+            table, planner = make(leg)
+            fixed = planner_top_speed(table, planner, height=args.height, gait=gait, step=args.step)
+            res = free_gait_top_speed(
+                table,
+                planner,
+                height=args.height,
+                gait=gait,
+                frequencies=freqs,
+                stance_lengths=args.stance_lengths,
+                step=args.step,
+            )
+            rows.append(
+                {"leg": leg.name, "case": case, "fixed_gait_speed": fixed.speed, **res.row()}
+            )
+    if csv_path is not None:
+        write_csv(rows, csv_path)
+    if args.json:
+        print_json({"height": args.height, "rows": rows})
+        return 0
+    print(
+        f"| leg, limits | fixed gait ({gait.stride_frequency:g} Hz, {gait.stance_length:g} m) "
+        "[m/s] | free gait [m/s] | f [Hz] | L [m] | duty factor | stance [ms] | swing [ms] "
+        "| shortest swing allowed [ms] |"
+    )
+    print("|---" * 9 + "|")
+    for r in rows:
+        top = f"{r['speed']:.2f}" if not r["limited_by_table"] else f">= {r['speed']:.2f}"
+        print(
+            f"| {r['leg']}, {r['case']} | {r['fixed_gait_speed']:.2f} | {top} "
+            f"| {r['stride_frequency']:g} | {r['stance_length']:.2f} | {r['duty_factor']:.3f} "
+            f"| {1e3 * r['stance_time']:.1f} | {1e3 * r['swing_time']:.1f} "
+            f"| {1e3 * r['swing_time_min']:.1f} |"
+        )
+    if csv_path is not None:
+        print(f"wrote CSV {csv_path}")
     return 0
