@@ -219,8 +219,6 @@ void Planner::clear_load_limit() noexcept {
 void Planner::build_supply(const HeightBlend& hb, Scalar v, int p,
                            const PlannerSettings& st) noexcept {
   const TableView& t = table_;
-  Scalar* const ts_lo = bounds_.data();
-  Scalar* const out[4] = {ts_lo, ts_lo + stride_, ts_lo + 2 * stride_, ts_lo + 3 * stride_};
   const Kernels& K = use_avx2_ ? kAvx2Kernels : kBaseKernels;
   const Scalar wb = hb.w;
   const Scalar wa = 1.0 - wb;
@@ -228,7 +226,7 @@ void Planner::build_supply(const HeightBlend& hb, Scalar v, int p,
   const Scalar* const hi = hb.w == 0.0 ? nullptr : detail::TableRows::array(t, hb.row + 1, 0);
   K.torque_boxes(lo, hi, detail::TableRows::stride(t), wa, wb, v,
                  detail::drive_bounds(st.drive_[0]), detail::drive_bounds(st.drive_[1]),
-                 st.limits_.ts_max, st.limits_.tk_max, out, p);
+                 st.limits_.ts_max, st.limits_.tk_max, bounds_.data(), stride_, p);
 }
 
 Status Planner::plan(const Eigen::Ref<const Forces>& forces, Scalar height, Scalar velocity,
@@ -260,15 +258,11 @@ void Planner::build_maps(const HeightBlend& hb, Scalar v2, int p) noexcept {
   const std::size_t rs = detail::TableRows::stride(t);
   const Scalar* const lo = detail::TableRows::array(t, hb.row, 0);
   const Scalar* const hi = hb.w == 0.0 ? nullptr : detail::TableRows::array(t, hb.row + 1, 0);
-  Scalar* const out[kMapSlots] = {w + kA00 * stride_, w + kA01 * stride_, w + kA10 * stride_,
-                                  w + kA11 * stride_, w + kC0 * stride_,  w + kC1 * stride_,
-                                  w + kZx * stride_,  w + kZy * stride_};
-  K.stride_maps(lo, hi, rs, wa, wb, v2, out, p);
-  for (int a = 0; a < kMapSlots; ++a) map_[a] = out[a];
-  if (hi == nullptr) {
-    for (int a = 0; a < 4; ++a)
-      map_[kA00 + a] = lo + static_cast<std::size_t>(detail::kRowT00 + a) * rs;
-  }
+  K.stride_maps(lo, hi, rs, wa, wb, v2, w, stride_, p);
+  const Scalar* const a = hi == nullptr ? lo + static_cast<std::size_t>(detail::kRowT00) * rs : w;
+  const std::size_t as = hi == nullptr ? rs : stride_;
+  for (int k = 0; k < 4; ++k) map_[kA00 + k] = a + static_cast<std::size_t>(k) * as;
+  for (int k = kC0; k < kMapSlots; ++k) map_[k] = w + static_cast<std::size_t>(k) * stride_;
 }
 
 Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Index stride,

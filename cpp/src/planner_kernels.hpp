@@ -49,11 +49,12 @@ struct ScanResult {
 inline constexpr int kBandDoublesPerBlock = 12;
 
 /// Signature shared by the kernels. `stride_maps`: the maps of this call (detail/stride_map.hpp)
-/// at positions 0..p-1, four at a time with vector registers (one without), into `out` = a00 a01
-/// a10 a11 c0 c1 zx zy (arrays padded to a multiple of 4); `lo` is row r's planner layout (array a
-/// at lo + a stride), `hi` row r + 1's, or null on a row, where only c0 c1 zx zy are written (A is
-/// the table's own arrays). `torque_boxes`: the torque intervals under the supply limit at each
-/// position (same rows), into `out` = ts_lo ts_hi tk_lo tk_hi. `load_forces`: forces (s rows
+/// at positions 0..p-1, four at a time with vector registers (one without), into the arrays
+/// a00 a01 a10 a11 c0 c1 zx zy at `out` + k `out_stride` (padded to a multiple of 4); `lo` is row
+/// r's planner layout (array a at lo + a stride), `hi` row r + 1's, or null on a row, where only
+/// c0 c1 zx zy are written (A is the table's own arrays). `torque_boxes`: the torque intervals
+/// under the supply limit at each position (same rows), into ts_lo ts_hi tk_lo tk_hi at `out` +
+/// k `out_stride`. `load_forces`: forces (s rows
 /// `stride` apart) into fx, fy (padded with 4 zeros); false if one is not finite, else `peak` = the
 /// first sample of largest |F|. The band search of the diagonals: the samples are tested `peak`
 /// first, then the others in order; `band` and `live` are the workspace for ceil((p - s + 1) / 4)
@@ -65,7 +66,7 @@ inline constexpr int kBandDoublesPerBlock = 12;
   void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,  \
                  std::uint8_t* R) noexcept;                                                        \
   void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,   \
-                   Scalar v2, Scalar* const* out, int p) noexcept;                                 \
+                   Scalar v2, Scalar* out, std::size_t out_stride, int p) noexcept;                \
   bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,     \
                    int* peak) noexcept;                                                            \
   Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,                 \
@@ -73,7 +74,7 @@ inline constexpr int kBandDoublesPerBlock = 12;
                 Constraint* binding) noexcept;                                                     \
   void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,  \
                     Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max, \
-                    Scalar tk_max, Scalar* const* out, int p) noexcept;
+                    Scalar tk_max, Scalar* out, std::size_t out_stride, int p) noexcept;
 
 namespace kernel_base {
 STRIDEPLAN_KERNEL_DECLS

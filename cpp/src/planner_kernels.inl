@@ -68,6 +68,30 @@ inline M4 inside_without_load(V4 ts, V4 tk, V4 dx, V4 dy, const Scalar* ts_lo, c
   return shoulder & knee & contact & friction;
 }
 
+// Per-lane counts kept as 64-bit integers in a mask's lanes: `n - m` adds 1 where the mask m is
+// set (all bits: -1), one operation per test.
+inline M4 count_set(M4 n, M4 m) noexcept {
+#if defined(STRIDEPLAN_VECTOR_LANES) && defined(__AVX__)
+  return n - m;
+#elif defined(STRIDEPLAN_VECTOR_LANES)
+  return {n.lo - m.lo, n.hi - m.hi};
+#else
+  for (int u = 0; u < 4; ++u) n[u] -= m[u];
+  return n;
+#endif
+}
+
+// The counts of count_set as doubles, exactly (0 <= n < 2^52: 2^52 + n has n as its mantissa).
+inline V4 counts_as_doubles(M4 n) noexcept {
+  const V4 two52 = detail::splat(0x1p52);
+  M4 bits;
+  std::memcpy(&bits, &two52, sizeof bits);
+  bits |= n;
+  V4 x;
+  std::memcpy(&x, &bits, sizeof x);
+  return x - two52;
+}
+
 // Band search (thesis 5.2.3): touchdown k is feasible when all R(k+j, j) hold; the choice is
 // the smallest summed term (= the largest summed effort), ties to the smallest k.
 // Four touchdowns per vector: for sample j the positions k + j of touchdowns 4b..4b+3 are
@@ -103,15 +127,20 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const auto state = [band](int b) noexcept { return band + 12 * static_cast<std::ptrdiff_t>(b); };
   struct Lanes {
     M4 alive;
-    V4 passed;
+    M4 passed;  // count_set
     V4 sum;
   };
   const auto load_state = [&](int b) noexcept {
     Lanes x;
     std::memcpy(&x.alive, state(b), sizeof x.alive);
-    x.passed = load4(state(b) + 4);
+    std::memcpy(&x.passed, state(b) + 4, sizeof x.passed);
     x.sum = load4(state(b) + 8);
     return x;
+  };
+  const auto passed_of = [&](int b) noexcept {
+    M4 n;
+    std::memcpy(&n, state(b) + 4, sizeof n);
+    return counts_as_doubles(n);
   };
   const auto store_state = [&](int b, const Lanes& x) noexcept {
     std::memcpy(state(b), &x.alive, sizeof x.alive);
@@ -148,14 +177,14 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
       ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
     }
     x.alive = x.alive & ok;
-    x.passed += keep_lanes(one, x.alive);
+    x.passed = count_set(x.passed, x.alive);
     x.sum += ts * ts * its2 + tk * tk * itk2;  // read only for lanes alive at the end
   };
   int nlive = 0;
   const M4 all_lanes = detail::head_mask(4);
   const M4 last_lanes = detail::head_mask(ntd - 4 * (nb - 1));  // lanes past ntd start dead
   for (int b = 0; b < nb; ++b) {
-    Lanes x{b + 1 < nb ? all_lanes : last_lanes, zero, zero};
+    Lanes x{b + 1 < nb ? all_lanes : last_lanes, M4{}, zero};
     test(4 * b + peak, fx[peak], fy[peak], x);
     store_state(b, x);
     live[nlive] = b;
@@ -198,9 +227,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const V4 vs = splat(static_cast<Scalar>(s));
   V4 decided = zero;
   for (int b = 0; b < nb; ++b) {
-    const V4 pb = load4(state(b) + 4);
+    const V4 pb = passed_of(b);
     const V4 n1 = pb + one;
-    decided += keep_lanes(n1, n1 <= vs) + clear_lanes(vs, n1 <= vs);
+    decided += smaller(n1, vs);
     // The Band record: samples passed per touchdown (CapabilityMatrix derives the entries).
     if (passed != nullptr && b + 1 < nb) detail::store_int4(passed + 4 * b, pb);
   }
@@ -208,7 +237,7 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
               (4 * nb - ntd);
   if (passed != nullptr) {
     std::int32_t last[4];
-    detail::store_int4(last, load4(state(nb - 1) + 4));
+    detail::store_int4(last, passed_of(nb - 1));
     for (int u = 0; u < ntd - 4 * (nb - 1); ++u) passed[4 * (nb - 1) + u] = last[u];
   }
   Scalar best_term = 0.0;
@@ -294,16 +323,16 @@ ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, 
 }
 
 void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
-                 Scalar v2, Scalar* const* out, int p) noexcept {
+                 Scalar v2, Scalar* out, std::size_t out_stride, int p) noexcept {
   // detail/stride_map.hpp kMapWidth positions at a time (Planner::constraints: one at a time).
-  Scalar* const a00 = out[0];
-  Scalar* const a01 = out[1];
-  Scalar* const a10 = out[2];
-  Scalar* const a11 = out[3];
-  Scalar* const c0 = out[4];
-  Scalar* const c1 = out[5];
-  Scalar* const zx = out[6];
-  Scalar* const zy = out[7];
+  Scalar* const a00 = out;
+  Scalar* const a01 = a00 + out_stride;
+  Scalar* const a10 = a01 + out_stride;
+  Scalar* const a11 = a10 + out_stride;
+  Scalar* const c0 = a11 + out_stride;
+  Scalar* const c1 = c0 + out_stride;
+  Scalar* const zx = c1 + out_stride;
+  Scalar* const zy = zx + out_stride;
   const MapLane vv2 = map_splat(v2);
   if (hi == nullptr) {
     for (int i = 0; i < p; i += kMapWidth) {
@@ -345,6 +374,20 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
   using detail::select;
   using detail::splat;
   using detail::vabs;
+  // Finite: x * 0 + y * 0 stays 0 unless x or y is infinite or NaN. Peak: the first sample of
+  // largest |F|^2 (each lane keeps its first maximum; the lanes' ties go to the smaller index).
+  // Both over groups of four samples in order, contiguous rows while they are copied.
+  const V4 zero = splat(0.0);
+  constexpr double kLane[4] = {0.0, 1.0, 2.0, 3.0};
+  V4 zeros = zero, best = splat(-1.0), best_j = zero, j4 = load4(kLane);
+  const V4 four = splat(4.0);
+  const auto group = [&](V4 x, V4 y) noexcept {
+    zeros += x * zero + y * zero;
+    const V4 f2 = x * x + y * y;
+    best_j = select(f2 > best, j4, best_j);
+    best = larger(f2, best);
+    j4 += four;
+  };
   int done = 0;
   if (stride == 2) {  // contiguous rows: four samples per pair of loads
     for (; done + 4 <= s; done += 4) {
@@ -352,27 +395,16 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
       detail::deinterleave4(forces + 2 * done, x, y);
       std::memcpy(fx + done, &x, sizeof x);
       std::memcpy(fy + done, &y, sizeof y);
+      group(x, y);
     }
   }
   for (int j = done; j < s; ++j) {
     fx[j] = forces[j * stride];
     fy[j] = forces[j * stride + 1];
   }
-  for (int j = s; j < s + 4; ++j) fx[j] = fy[j] = 0.0;  // padding lanes
-  // Finite: x * 0 + y * 0 stays 0 unless x or y is infinite or NaN. Peak: the first sample of
-  // largest |F|^2 (each lane keeps its first maximum; the lanes' ties go to the smaller index).
-  const V4 zero = splat(0.0);
-  constexpr double kLane[4] = {0.0, 1.0, 2.0, 3.0};
-  V4 zeros = zero, best = splat(-1.0), best_j = zero, j4 = load4(kLane);
-  const V4 four = splat(4.0);
-  for (int j = 0; j < s; j += 4, j4 += four) {
-    const V4 x = load4(fx + j), y = load4(fy + j);
-    zeros += x * zero + y * zero;
-    const V4 f2 = x * x + y * y;
-    const M4 larger = f2 > best;
-    best = select(larger, f2, best);
-    best_j = select(larger, j4, best_j);
-  }
+  std::memcpy(fx + s, &zero, sizeof zero);  // padding lanes
+  std::memcpy(fy + s, &zero, sizeof zero);
+  for (int j = done; j < s; j += 4) group(load4(fx + j), load4(fy + j));
   if (lane_bits(vabs(zeros) <= zero) != 0xFU) return false;
   int p = static_cast<int>(best_j[0]);
   Scalar f = best[0];
@@ -441,8 +473,8 @@ Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar
     const V4 s_lo = ts - (supply ? load4(L.ts_lo + at) : n_tsm);
     const V4 k_hi = (supply ? load4(L.tk_hi + at) : vtkm) - tk;
     const V4 k_lo = tk - (supply ? load4(L.tk_lo + at) : n_tkm);
-    const V4 m_knee = vdiv(select(k_hi > k_lo, k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
-    V4 v = vdiv(select(s_hi > s_lo, s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
+    const V4 m_knee = vdiv(smaller(k_lo, k_hi), vsqrt(b10 * b10 + b11 * b11));
+    V4 v = vdiv(smaller(s_lo, s_hi), vsqrt(b00 * b00 + b01 * b01));
     V4 code = splat(0.0);
     M4 lt = v > m_knee;
     v = select(lt, m_knee, v);
@@ -502,7 +534,7 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
 
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
                   Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max,
-                  Scalar tk_max, Scalar* const* out, int p) noexcept {
+                  Scalar tk_max, Scalar* out, std::size_t out_stride, int p) noexcept {
   // detail/stride_map.hpp's rate_interval kMapWidth positions at a time (Planner::constraints:
   // one), one actuator per loop (its constants stay in registers).
   const MapLane vv = map_splat(v), vwa = map_splat(wa), vwb = map_splat(wb);
@@ -523,8 +555,8 @@ void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar
       map_store(i_hi + i, h);
     }
   };
-  actuator(kRowRateS, shoulder, ts_max, out[0], out[1]);
-  actuator(kRowRateK, knee, tk_max, out[2], out[3]);
+  actuator(kRowRateS, shoulder, ts_max, out, out + out_stride);
+  actuator(kRowRateK, knee, tk_max, out + 2 * out_stride, out + 3 * out_stride);
 }
 
 void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,

@@ -25,8 +25,8 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
   kernel_base::fill_rows(m, p, s, fx, fy, L, R);
 }
 void stride_maps(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
-                 Scalar v2, Scalar* const* out, int p) noexcept {
-  kernel_base::stride_maps(lo, hi, stride, wa, wb, v2, out, p);
+                 Scalar v2, Scalar* out, std::size_t out_stride, int p) noexcept {
+  kernel_base::stride_maps(lo, hi, stride, wa, wb, v2, out, out_stride, p);
 }
 bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx, Scalar* fy,
                  int* peak) noexcept {
@@ -38,8 +38,9 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
 }
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
                   Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max,
-                  Scalar tk_max, Scalar* const* out, int p) noexcept {
-  kernel_base::torque_boxes(lo, hi, stride, wa, wb, v, shoulder, knee, ts_max, tk_max, out, p);
+                  Scalar tk_max, Scalar* out, std::size_t out_stride, int p) noexcept {
+  kernel_base::torque_boxes(lo, hi, stride, wa, wb, v, shoulder, knee, ts_max, tk_max, out,
+                            out_stride, p);
 }
 }  // namespace strideplan::detail::kernel_avx2
 
