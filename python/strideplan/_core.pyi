@@ -855,7 +855,7 @@ def stride_bus_voltage(table: EnvelopeTable, supply: Supply, k: typing.SupportsI
     """
     (status as int, volts): strideplan.supply.required_bus_voltage of torques (s, 2) (C-contiguous float64 [N m]) at the table's joint rates of positions k..k+s-1 at the height [m] and speed [m/s], bit for bit; NaN volts unless the status is Ok.
     """
-def supply_at_winding_temperature(reference: Supply, shoulder_temperature: typing.SupportsFloat | typing.SupportsIndex, knee_temperature: typing.SupportsFloat | typing.SupportsIndex, reference_temperature: typing.SupportsFloat | typing.SupportsIndex = 23.6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.00393) -> tuple:
+def supply_at_winding_temperature(reference: Supply, shoulder_temperature: typing.SupportsFloat | typing.SupportsIndex, knee_temperature: typing.SupportsFloat | typing.SupportsIndex, reference_temperature: typing.SupportsFloat | typing.SupportsIndex = 23.6, alpha: typing.SupportsFloat | typing.SupportsIndex = 0.00393) -> tuple[Status, Supply]:
     """
     (Status, Supply): the supply with each winding's resistance at its temperature [deg C], R_ref (1 + alpha (T - T_ref)) (thesis eq. 4.1); the reference itself on error.
     """
