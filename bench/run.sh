@@ -18,7 +18,7 @@
 # Exit status: 0 when every budget and goal holds, 1 otherwise (every step still runs; with
 # --report-times a missed wall-time budget does not count). The goals (bench/README.md) are the
 # defaults; a caller may pass regression guards instead (STRIDEPLAN_BENCH_INSTR_BUDGET,
-# instructions per plan(), default 4000, as .ci/run does; STRIDEPLAN_BENCH_TAB_RATIO, tabulation
+# instructions per plan(), default 3800, the goal; .ci/run passes a guard; STRIDEPLAN_BENCH_TAB_RATIO, tabulation
 # vs the Pinocchio loop, default 20).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -116,7 +116,7 @@ run_times "$BENCH" --cases "$BUILD/cases.txt" --iters $ITERS --warmup $WARMUP --
 echo "== instructions per plan() (callgrind) and table bytes per plan (lackey) =="
 if command -v valgrind >/dev/null; then
   run bench/cpp/callgrind_plan.sh --build "$BUILD" --calls $CALLS \
-    --budget-instructions "${STRIDEPLAN_BENCH_INSTR_BUDGET:-4000}" \
+    --budget-instructions "${STRIDEPLAN_BENCH_INSTR_BUDGET:-3800}" \
     --json "$BUILD/callgrind.json"
 else
   # The instruction counts are a gate: without valgrind the run fails rather than skip them.

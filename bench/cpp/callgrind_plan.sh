@@ -14,13 +14,13 @@
 # the table's storage (cell coefficients and the planner layout) between two stores to a marker
 # word around the call; "computed" is the layout's own figure: positions x arrays read x 8 bytes (12 arrays on
 # a height row: Tinv, C, Cxx, Z, Zxx; 24 between rows: both rows' Tinv, F_za, Z and their Pxx).
-# Exit status 1 if the thesis case (early exit) is above --budget-instructions (default 4000).
+# Exit status 1 if the thesis case (early exit) is above --budget-instructions (default 3800).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 BUILD=build/bench
 CASES=
 CALLS=1000
-BUDGET=4000
+BUDGET=3800
 JSON=
 while [ $# -gt 0 ]; do
   case "$1" in
