@@ -205,13 +205,19 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
       const int b = live[q];
       const std::ptrdiff_t i = 4 * static_cast<std::ptrdiff_t>(b) + j0;
       Lanes x = load_state(b);
-      test(i, gx[0], gy[0], x);
-      if (g > 1) test(i + 1, gx[1], gy[1], x);
-      if (g > 2) test(i + 2, gx[2], gy[2], x);
-      if (g > 3) test(i + 3, gx[3], gy[3], x);
-      for (int t = 4; t < g && lane_bits(x.alive) != 0; t += 2) {
-        test(i + t, gx[t], gy[t], x);
-        if (g > t + 1) test(i + t + 1, gx[t + 1], gy[t + 1], x);
+      if constexpr (kMapWidth == 4) {
+        test(i, gx[0], gy[0], x);
+        if (g > 1) test(i + 1, gx[1], gy[1], x);
+        if (g > 2) test(i + 2, gx[2], gy[2], x);
+        if (g > 3) test(i + 3, gx[3], gy[3], x);
+        for (int t = 4; t < g && lane_bits(x.alive) != 0; t += 2) {
+          test(i + t, gx[t], gy[t], x);
+          if (g > t + 1) test(i + t + 1, gx[t + 1], gy[t + 1], x);
+        }
+      } else {  // without vector registers one test per step (less code)
+        for (int t = 0; t < g && (t < 4 || lane_bits(x.alive) != 0); ++t) {
+          test(i + t, gx[t], gy[t], x);
+        }
       }
       store_state(b, x);
       live[n2] = b;
@@ -389,7 +395,7 @@ bool load_forces(const Scalar* forces, int s, std::ptrdiff_t stride, Scalar* fx,
     j4 += four;
   };
   int done = 0;
-  if (stride == 2) {  // contiguous rows: four samples per pair of loads
+  if (kMapWidth == 4 && stride == 2) {  // contiguous rows: four samples per pair of loads
     for (; done + 4 <= s; done += 4) {
       V4 x, y;
       detail::deinterleave4(forces + 2 * done, x, y);
