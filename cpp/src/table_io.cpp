@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -298,8 +299,13 @@ struct TableAccess {
   // True when the `planner_layout_size()` doubles at `rows` are, bit for bit, the planner layout
   // build_rows() writes for `t` (padding included: the kernels' 4-wide loads read it).
   static bool same_rows(const TableView& t, const Scalar* rows) noexcept {
+    static_assert(sizeof(Scalar) == sizeof(std::uint64_t), "a Scalar is a 64-bit double");
     return each_entry(t, [rows](std::size_t at, Scalar v) noexcept {
-      return std::memcmp(rows + at, &v, sizeof v) == 0;
+      std::uint64_t stored = 0;  // the patterns, not the values: -0.0 != 0.0, NaN == NaN
+      std::uint64_t built = 0;
+      std::memcpy(&stored, rows + at, sizeof stored);
+      std::memcpy(&built, &v, sizeof built);
+      return stored == built;
     });
   }
 
