@@ -328,7 +328,7 @@ class Planner:
             (default) the linear blend of the two rows (tables/README.md; its measured error in
             docs/tables.md), or ``"exact"``: the row the leg's direct dynamics give at that height
             (:meth:`strideplan.tabulate.Table.exact_row`, tabulated on the first call at a height and kept
-            for the last :data:`EXACT_ROWS` heights asked), so no plan, capability or constraint row
+            for the last ``EXACT_ROWS`` (32) heights asked), so no plan, capability or constraint row
             admits a force the direct dynamics refuse (to float64 rounding, as on a row). Heights
             on a row are planned alike in both modes.
 

@@ -530,7 +530,7 @@ def free_gait_top_speed(
             default every 0.025 m from 0.10 m up to the reach. A length with no touchdown whose
             samples all lie in the reachable cells at ``height`` (past the leg's reach) is
             dropped.
-        swing_time_min: ``(v, L) -> `` the shortest swing allowed [s]
+        swing_time_min: ``(v, L) -> seconds``, the shortest swing allowed
             (default :func:`default_swing_time_min`).
         step, tol: scan step and bisection tolerance [m/s].
 
