@@ -19,7 +19,8 @@
 # --report-times a missed wall-time budget does not count). The goals (bench/README.md) are the
 # defaults; a caller may pass regression guards instead (STRIDEPLAN_BENCH_INSTR_BUDGET,
 # instructions per plan(), default 3800, the goal; .ci/run passes a guard; STRIDEPLAN_BENCH_TAB_RATIO, tabulation
-# vs the Pinocchio loop, default 20).
+# vs the Pinocchio loop, default 20). STRIDEPLAN_BENCH_FOOTPRINT: the figures tests/cross/run.sh
+# keeps (OUT/footprint.txt), for RESULTS.md's Cortex-M7 section.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -134,10 +135,14 @@ echo "== report =="
 OUT=bench/RESULTS.md
 [ $QUICK = 1 ] && OUT=$BUILD/RESULTS.quick.md
 printf '%s\n' "${FAILED[@]:-}" >"$BUILD/failed.txt"
+# The Cortex-M7 section: from tests/cross/run.sh's figures when STRIDEPLAN_BENCH_FOOTPRINT names
+# them (OUT/footprint.txt), else the section of the RESULTS.md replaced is kept.
+FOOT=()
+[ -n "${STRIDEPLAN_BENCH_FOOTPRINT:-}" ] && FOOT=(--footprint "$STRIDEPLAN_BENCH_FOOTPRINT")
 if [ $QUICK = 1 ]; then
-  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 1
+  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 1 "${FOOT[@]}"
 else  # a full run's headline is the README's performance table
-  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 0 --readme README.md
+  "$PY" bench/python/report.py --build "$BUILD" --out "$OUT" --quick 0 --readme README.md "${FOOT[@]}"
 fi
 echo "wrote $OUT"
 if [ ${#FAILED[@]} -gt 0 ]; then

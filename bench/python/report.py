@@ -386,9 +386,16 @@ def footprint(path: Path, ci: Path = ROOT / ".ci" / "run") -> list[str]:
         ("planner_ram", "Planner + PlanResult RAM"),
         ("static_ram", "the image's static RAM"),
     )
+    margin = {
+        "planner_flash": f" (the measured + {guards.get('planner_flash', 0) - f['planner_flash']} B)",
+        "planner_ram": (
+            f" (the measured + {100 * (guards.get('planner_ram', 0) / f['planner_ram'] - 1):.0f} %)"
+        ),
+        "static_ram": "",
+    }
     out.append(
         "CI guards "
-        + ", ".join(f"{what} at {b(guards[k])}" for k, what in named if k in guards)
+        + ", ".join(f"{what} at {b(guards[k])}{margin[k]}" for k, what in named if k in guards)
         + ", and the table's and its layout's RAM at 0 B."
     )
     out.append("")
