@@ -725,29 +725,36 @@ def optimize_protraction(
                 f"ground, not above the {clearance or 0.0:g} m clearance; lower below_shoulder"
             )
     jl = np.asarray(leg.joint_limits, dtype=float) if joint_limits else None
+
+    def result(
+        optima: list[ProtractionOptimum], weights: FloatArray, n_initial: int, reason: str
+    ) -> ProtractionResult:
+        return ProtractionResult(
+            optima=optima,
+            weights=weights,
+            w=float(w),
+            n_seeds=int(n_seeds),
+            start=(u0, ud0),
+            target=(u1, ud1),
+            torque_limits=(float(lim[0]), float(lim[1])),
+            tol=(float(tol[0]), float(tol[1])),
+            leg=leg,
+            v=float(v),
+            above_ground=bool(above_ground),
+            clearance=None if clearance is None else float(clearance),
+            n_initial=n_initial,
+            elapsed=time.perf_counter() - t_start,
+            supply=supply,
+            below_shoulder=None if below_shoulder is None else float(below_shoulder),
+            reason=reason,
+        )
+
     drive_bounds = None
     if supply is not None:
         drive_bounds = supply.bounds(leg.torque_limits)
         reason = _ends_infeasible(supply, leg, lim, (ud0, ud1))
         if reason:
-            return ProtractionResult(
-                optima=[],
-                weights=np.zeros(0),
-                w=float(w),
-                n_seeds=int(n_seeds),
-                start=(u0, ud0),
-                target=(u1, ud1),
-                torque_limits=(float(lim[0]), float(lim[1])),
-                tol=(float(tol[0]), float(tol[1])),
-                leg=leg,
-                v=float(v),
-                above_ground=bool(above_ground),
-                clearance=None if clearance is None else float(clearance),
-                elapsed=time.perf_counter() - t_start,
-                supply=supply,
-                below_shoulder=None if below_shoulder is None else float(below_shoulder),
-                reason=reason,
-            )
+            return result([], np.zeros(0), 0, reason)
     prob = _Shooting(
         model,
         (u0, ud0),
@@ -821,25 +828,8 @@ def optimize_protraction(
         weights = np.exp(-(j - j[0]) / (weight_scale * j[0]))
     else:
         weights = np.zeros(0)
-    return ProtractionResult(
-        optima=optima,
-        weights=weights,
-        w=float(w),
-        n_seeds=int(n_seeds),
-        start=(u0, ud0),
-        target=(u1, ud1),
-        torque_limits=(float(lim[0]), float(lim[1])),
-        tol=(float(tol[0]), float(tol[1])),
-        leg=leg,
-        v=float(v),
-        above_ground=bool(above_ground),
-        clearance=None if clearance is None else float(clearance),
-        n_initial=len(starts),
-        elapsed=time.perf_counter() - t_start,
-        supply=supply,
-        below_shoulder=None if below_shoulder is None else float(below_shoulder),
-        reason="" if optima else f"none of the {len(starts) + n_seeds} starts converged",
-    )
+    reason = "" if optima else f"none of the {len(starts) + n_seeds} starts converged"
+    return result(optima, weights, len(starts), reason)
 
 
 def _ends_infeasible(
