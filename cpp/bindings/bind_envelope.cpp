@@ -48,10 +48,28 @@ Batch batch_of(const Doubles& F, const Doubles& F_zf, const Doubles& F_za, const
   return Batch{n, m == 1 && n != 1 ? 0 : 1};
 }
 
-/// The Envelope of state j of a batch (valid; limits, friction and load limit shared).
+/// The axes (m, 2) of a batch's states, or none (null) when load_max is +inf; ValueError for a
+/// wrong shape or a load limit without them.
+const double* axes_of(const std::optional<Doubles>& axis, py::ssize_t m, double load_max) {
+  if (!axis) {
+    if (load_max < std::numeric_limits<double>::infinity()) {
+      throw py::value_error("a load limit needs axis (m, 2): the unit vectors along the leg");
+    }
+    return nullptr;
+  }
+  if (axis->ndim() != 2 || axis->shape(0) != m || axis->shape(1) != 2) {
+    throw py::value_error("axis must have shape (m, 2) as F_zf");
+  }
+  return axis->data();
+}
+
+/// The Envelope of state j of a batch (valid; limits, friction and load limit shared; the axis
+/// of state j, or (0, 0) without one: no load limit then).
 Envelope state(const double* F_zf, const double* F_za, const double* Tinv, py::ssize_t j,
-               double ts_max, double tk_max, double mu, double load_max) noexcept {
+               double ts_max, double tk_max, double mu, double load_max,
+               const double* axis = nullptr) noexcept {
   Envelope e;
+  e.axis = axis == nullptr ? Vec2(0.0, 0.0) : Vec2(axis[2 * j], axis[2 * j + 1]);
   e.F_zf << F_zf[2 * j], F_zf[2 * j + 1];
   e.F_za << F_za[2 * j], F_za[2 * j + 1];
   e.Tinv << Tinv[4 * j], Tinv[4 * j + 1], Tinv[4 * j + 2], Tinv[4 * j + 3];
@@ -91,7 +109,10 @@ void bind_envelope(py::module_& m) {
       .def_readwrite("tk_max", &Envelope::tk_max, "Knee torque limit [N m].")
       .def_readwrite("mu", &Envelope::mu, "Friction coefficient.")
       .def_readwrite("load_max", &Envelope::load_max,
-                     "Structural load limit on the vertical foot force d_y [N] (inf: none).")
+                     "Structural load limit on the foot force along the leg, axis . d [N] "
+                     "(inf: none).")
+      .def_readwrite("axis", &Envelope::axis,
+                     "Unit vector along the leg, foot to shoulder (leg_axis(x, h)).")
       .def_readwrite("valid", &Envelope::valid, "False when the state is unreachable.")
       .def("torques", &Envelope::torques, "F"_a,
            "Actuator torques (shoulder, knee) [N m] for body force F [N] (thesis 5.2.4).")
@@ -134,9 +155,10 @@ void bind_envelope(py::module_& m) {
       "sdfe_contains",
       [](const Doubles& F, const Doubles& F_zf, const Doubles& F_za, const Doubles& Tinv,
          double ts_max, double tk_max, double mu, double load_max, const std::optional<Doubles>& lo,
-         const std::optional<Doubles>& hi) {
+         const std::optional<Doubles>& hi, const std::optional<Doubles>& axis) {
         const Batch b = batch_of(F, F_zf, F_za, Tinv);
         const py::ssize_t m = Tinv.shape(0);
+        const double* u = axes_of(axis, m, load_max);
         if (lo.has_value() != hi.has_value() ||
             (lo && (lo->ndim() != 2 || lo->shape(0) != m || lo->shape(1) != 2 || hi->ndim() != 2 ||
                     hi->shape(0) != m || hi->shape(1) != 2))) {
@@ -152,7 +174,7 @@ void bind_envelope(py::module_& m) {
           py::gil_scoped_release release;
           for (py::ssize_t j = 0; j < n; ++j) {
             const py::ssize_t r = b.row(j);
-            const Envelope e = state(zf, za, ti, r, ts_max, tk_max, mu, load_max);
+            const Envelope e = state(zf, za, ti, r, ts_max, tk_max, mu, load_max, u);
             const Vec2 Fj = force(f, j);
             if (l == nullptr) {
               out[j] = e.contains(Fj);
@@ -161,25 +183,28 @@ void bind_envelope(py::module_& m) {
             // The supply limit's asymmetric torque box, the planner's test of it.
             const Vec2 tau = e.torques(Fj);
             const Vec2 d = Fj - e.F_zf;
-            out[j] = strideplan::detail::sdfe_inside_interval(tau.x(), tau.y(), d.x(), d.y(),
-                                                              l[2 * r], h[2 * r], l[2 * r + 1],
-                                                              h[2 * r + 1], mu, load_max);
+            out[j] = strideplan::detail::sdfe_inside_interval(
+                tau.x(), tau.y(), d.x(), d.y(), e.axis.x(), e.axis.y(), l[2 * r], h[2 * r],
+                l[2 * r + 1], h[2 * r + 1], mu, load_max);
           }
         }
         return inside;
       },
       "F"_a, "F_zf"_a, "F_za"_a, "Tinv"_a, "ts_max"_a, "tk_max"_a, "mu"_a,
       "load_max"_a = std::numeric_limits<double>::infinity(), "lo"_a = py::none(),
-      "hi"_a = py::none(),
+      "hi"_a = py::none(), "axis"_a = py::none(),
       "Whether n body forces F (n, 2) [N] are inside their SDFEs (n,): Envelope.contains of "
       "each force's state (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; thesis 5.2.3); with "
       "lo, hi (m, 2) [N m] the torque test is lo <= tau <= hi per actuator instead "
-      "(detail::sdfe_inside_interval, a supply limit).");
+      "(detail::sdfe_inside_interval, a supply limit). axis (m, 2): the unit vectors along the "
+      "leg of the load limit axis . d <= load_max (needed with a finite load_max).");
   m.def(
       "sdfe_margins",
       [](const Doubles& F, const Doubles& F_zf, const Doubles& F_za, const Doubles& Tinv,
-         double ts_max, double tk_max, double mu, double load_max) {
+         double ts_max, double tk_max, double mu, double load_max,
+         const std::optional<Doubles>& axis) {
         const Batch b = batch_of(F, F_zf, F_za, Tinv);
+        const double* u = axes_of(axis, Tinv.shape(0), load_max);
         const py::ssize_t n = b.n;
         py::array_t<double> margin(n);
         py::array_t<std::int8_t> binding(n);
@@ -190,15 +215,25 @@ void bind_envelope(py::module_& m) {
           py::gil_scoped_release release;
           for (py::ssize_t j = 0; j < n; ++j) {
             Constraint c = Constraint::Unreachable;
-            mg[j] =
-                state(zf, za, ti, b.row(j), ts_max, tk_max, mu, load_max).margin(force(f, j), &c);
+            mg[j] = state(zf, za, ti, b.row(j), ts_max, tk_max, mu, load_max, u)
+                        .margin(force(f, j), &c);
             code[j] = static_cast<std::int8_t>(c);
           }
         }
         return py::make_tuple(margin, binding);
       },
       "F"_a, "F_zf"_a, "F_za"_a, "Tinv"_a, "ts_max"_a, "tk_max"_a, "mu"_a,
-      "load_max"_a = std::numeric_limits<double>::infinity(),
+      "load_max"_a = std::numeric_limits<double>::infinity(), "axis"_a = py::none(),
       "(margin (n,) [N], binding constraint codes (n,) int8): Envelope.margin of each of n "
-      "body forces F (n, 2) in its state's SDFE (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1).");
+      "body forces F (n, 2) in its state's SDFE (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; "
+      "axis (m, 2) as in sdfe_contains).");
+  m.def(
+      "leg_axis",
+      [](double x, double h) {
+        const Vec2 u = strideplan::leg_axis(x, h);
+        return std::make_pair(u.x(), u.y());
+      },
+      "x"_a, "h"_a,
+      "Unit vector (ux, uy) along the leg of the stance state with the shoulder at (x, h) "
+      "relative to the foot: (x, h) / sqrt(x^2 + h^2), foot to shoulder.");
 }

@@ -578,7 +578,9 @@ void bind_planner(py::module_& m) {
             const auto lock = lock_with_gil_released(p);
             return p.set_load_limit(load);
           },
-          "load"_a, "Add the structural load limit d_y <= load [N]; returns a Status.")
+          "load"_a,
+          "Add the structural load limit along the leg u . (F - F_zf) <= load [N] (u the unit "
+          "vector from the foot to the shoulder of each position's state); returns a Status.")
       .def("clear_load_limit",
            [](SharedPlanner& p) {
              const auto lock = lock_with_gil_released(p);

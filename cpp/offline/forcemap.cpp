@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 
 #include "strideplan/types.hpp"
 
@@ -50,7 +51,7 @@ bool within(const double* p, std::size_t n, double bound) noexcept {
 
 Status force_map_counts(int n_config, const double* Tinv, const double* F_za, const double* F_zf,
                         double ts_max, double tk_max, double mu, const ForceGrid& grid,
-                        std::int32_t* counts, double load_max) noexcept {
+                        std::int32_t* counts, double load_max, const double* axis) noexcept {
   const int nx = grid.nx;
   const int ny = grid.ny;
   if (!(load_max > 0.0)) return Status::ErrorLoadInvalid;
@@ -79,6 +80,11 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
   if (!finite_all(Tinv, 4 * nc) || !within(F_za, 2 * nc, kMaxForce) ||
       !within(F_zf, 2 * nc, kMaxForce))
     return Status::ErrorInvalidArgument;
+  // The load limit's direction per configuration: needed with a limit, components within 1.
+  const bool limited = load_max < std::numeric_limits<double>::infinity();
+  if (axis == nullptr ? limited && n_config > 0 : !within(axis, 2 * nc, 1.0))
+    return Status::ErrorInvalidArgument;
+  constexpr double kNoAxis[2] = {0.0, 0.0};  // without a limit: u . d = 0 <= +inf
 
   const auto snx = static_cast<std::size_t>(nx);
   std::fill(counts, counts + snx * static_cast<std::size_t>(ny), 0);
@@ -89,18 +95,30 @@ Status force_map_counts(int n_config, const double* Tinv, const double* F_za, co
     const double* ti = Tinv + 4 * c;
     const double* za = F_za + 2 * c;
     const double* zf = F_zf + 2 * c;
+    const double* u = axis == nullptr ? kNoAxis : axis + 2 * c;
     auto inside = [&](int i, double fy) noexcept {
       return sdfe_contains(ti, za, zf, ts_max, tk_max, mu, fx0 + dfx * static_cast<double>(i), fy,
-                           load_max);
+                           load_max, u);
     };
     for (int j = 0; j < ny; ++j) {
       const double fy = grid.fy0 + grid.dfy * static_cast<double>(j);
       const double dy = fy - zf[1];
-      if (!(dy > 0)) continue;          // contact: the whole row is outside
-      if (!(dy <= load_max)) continue;  // structural load: so is it
-      // Friction cone, then the two torque slabs: tau = Tinv (F - F_za) is affine in fx.
+      if (!(dy > 0)) continue;  // contact: the whole row is outside
+      // Friction cone, then the structural load along the leg, u_x (fx - F_zf,x) + u_y d_y <=
+      // load_max (a half-line in fx, or the whole row when u_x = 0), then the two torque slabs:
+      // tau = Tinv (F - F_za) is affine in fx.
       double lo = zf[0] - mu * dy;
       double hi = zf[0] + mu * dy;
+      if (limited) {
+        const double room = load_max - u[1] * dy;
+        if (u[0] == 0.0) {
+          if (!(room >= 0.0)) continue;
+        } else if (u[0] > 0.0) {
+          hi = std::min(hi, zf[0] + room / u[0]);
+        } else {
+          lo = std::max(lo, zf[0] + room / u[0]);
+        }
+      }
       const double ey = fy - za[1];
       if (!clip_slab(ti[0], za[0], ey * ti[1], ts_max, lo, hi)) continue;
       if (!clip_slab(ti[2], za[0], ey * ti[3], tk_max, lo, hi)) continue;

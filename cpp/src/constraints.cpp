@@ -9,6 +9,8 @@
 
 #include "detail/stride_map.hpp"
 #include "detail/table_layout.hpp"
+#include "strideplan/detail/sdfe_test.hpp"
+#include "strideplan/envelope.hpp"
 #include "strideplan/planner.hpp"
 #include "strideplan/table.hpp"
 
@@ -24,11 +26,12 @@ constexpr int row_index(ConstraintRow r) noexcept { return static_cast<int>(r); 
 // The one place the rows are written (Envelope and stride alike). `A` points at 2 m doubles
 // (row-major), `b` at m. Torque box |A_r F + c_r| <= limit as two rows each; contact
 // d_y = F_y - z_y >= 0 as -F_y <= -z_y; friction |d_x| <= mu d_y as +-(F_x - z_x) - mu (F_y - z_y)
-// <= 0; load d_y <= load_max as F_y <= z_y + load_max (+inf without a limit: every force meets
-// it, as every force passes the test's load comparison).
-// Torque intervals ts_lo <= tau_s <= ts_hi, tk_lo <= tau_k <= tk_hi (symmetric: lo = -max).
+// <= 0; load along the leg u . d <= load_max as u . F <= u . z + load_max (u = (ux, uy) the
+// state's leg_axis; +inf without a limit: every force meets it, as every force passes the test's
+// load comparison). Torque intervals ts_lo <= tau_s <= ts_hi, tk_lo <= tau_k <= tk_hi
+// (symmetric: lo = -max).
 void write_rows(const StateMap& s, Scalar ts_lo, Scalar ts_hi, Scalar tk_lo, Scalar tk_hi,
-                Scalar mu, Scalar load_max, Scalar* A, Scalar* b) noexcept {
+                Scalar mu, Scalar ux, Scalar uy, Scalar load_max, Scalar* A, Scalar* b) noexcept {
   const auto row = [A, b](ConstraintRow r, Scalar ax, Scalar ay, Scalar rhs) noexcept {
     const int i = row_index(r);
     A[2 * i] = ax;
@@ -42,7 +45,7 @@ void write_rows(const StateMap& s, Scalar ts_lo, Scalar ts_hi, Scalar tk_lo, Sca
   row(ConstraintRow::Contact, 0.0, -1.0, -s.zy);
   row(ConstraintRow::FrictionForward, 1.0, -mu, s.zx - mu * s.zy);
   row(ConstraintRow::FrictionBackward, -1.0, -mu, -s.zx - mu * s.zy);
-  row(ConstraintRow::Load, 0.0, 1.0, s.zy + load_max);
+  row(ConstraintRow::Load, ux, uy, detail::axial_force(ux, uy, s.zx, s.zy) + load_max);
 }
 
 // An unreachable state: 0 <= -1 in every row, so no force meets any of them (finite numbers, so
@@ -81,7 +84,7 @@ Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
   write_unreachable(A, b);
   if (!limits_valid(e.ts_max, e.tk_max, e.mu, e.load_max)) return Status::ErrorInvalidArgument;
   if (!e.valid) return Status::Ok;
-  if (!e.Tinv.allFinite() || !e.F_za.allFinite() || !e.F_zf.allFinite()) {
+  if (!e.Tinv.allFinite() || !e.F_za.allFinite() || !e.F_zf.allFinite() || !e.axis.allFinite()) {
     return Status::ErrorInvalidArgument;
   }
   // c = -Tinv F_za in scalars, the products summed in Eigen's order: no fused multiply-add can
@@ -93,7 +96,8 @@ Status halfspaces(const Envelope& e, Halfspaces& out) noexcept {
   const Scalar c0 = -(t00 * e.F_za.x() + t01 * e.F_za.y());
   const Scalar c1 = -(t10 * e.F_za.x() + t11 * e.F_za.y());
   const StateMap s{t00, t01, t10, t11, c0, c1, e.F_zf.x(), e.F_zf.y()};
-  write_rows(s, -e.ts_max, e.ts_max, -e.tk_max, e.tk_max, e.mu, e.load_max, A, b);
+  write_rows(s, -e.ts_max, e.ts_max, -e.tk_max, e.tk_max, e.mu, e.axis.x(), e.axis.y(), e.load_max,
+             A, b);
   return Status::Ok;
 }
 
@@ -159,6 +163,7 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
     };
     const StateMap s = on_row ? detail::stride_map_on_row(at_lo, v2)
                               : detail::stride_map_between(at_lo, at_hi, wa, wb, v2);
+    const Vec2 u = leg_axis(t.x(i), height);
     if (settings.supply_on_) {
       const Scalar gs = on_row ? at_lo(detail::kRowRateS)
                                : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateS);
@@ -167,9 +172,9 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       Scalar ts_lo = 0.0, ts_hi = 0.0, tk_lo = 0.0, tk_hi = 0.0;
       detail::rate_interval(drive_s, ts, gs, velocity, ts_lo, ts_hi);
       detail::rate_interval(drive_k, tk, gk, velocity, tk_lo, tk_hi);
-      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, load, a_j, b_j);
+      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, u.x(), u.y(), load, a_j, b_j);
     } else {
-      write_rows(s, -ts, ts, -tk, tk, mu, load, a_j, b_j);
+      write_rows(s, -ts, ts, -tk, tk, mu, u.x(), u.y(), load, a_j, b_j);
     }
   }
   out.touchdown = k;

@@ -23,7 +23,7 @@ bool Envelope::contains(const Vec2& F) const noexcept {
   const Vec2 tau = torques(F);
   const Scalar dx = F.x() - F_zf.x();
   const Scalar dy = F.y() - F_zf.y();
-  return detail::sdfe_inside(tau.x(), tau.y(), dx, dy,
+  return detail::sdfe_inside(tau.x(), tau.y(), dx, dy, axis.x(), axis.y(),
                              detail::SdfeBounds<Scalar>{ts_max, tk_max, mu, load_max});
 }
 
@@ -43,7 +43,7 @@ Scalar Envelope::margin(const Vec2& F, Constraint* binding) const noexcept {
       (tk_max - std::abs(tau.y())) / n1,
       dy,
       (mu * dy - std::abs(dx)) / std::sqrt(1.0 + mu * mu),
-      load_max - dy,
+      load_max - detail::axial_force(axis.x(), axis.y(), dx, dy),
   };
   int arg = 0;
   for (int c = 1; c < 5; ++c) {
@@ -51,6 +51,11 @@ Scalar Envelope::margin(const Vec2& F, Constraint* binding) const noexcept {
   }
   if (binding != nullptr) *binding = arg == 4 ? Constraint::Load : static_cast<Constraint>(arg);
   return m[arg];
+}
+
+Vec2 leg_axis(Scalar x, Scalar h) noexcept {
+  const Scalar r = std::sqrt(x * x + h * h);
+  return Vec2(x / r, h / r);
 }
 
 }  // namespace strideplan

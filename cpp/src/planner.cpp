@@ -34,8 +34,10 @@ std::size_t padded(int n) noexcept {
 
 bool limits_valid(const TorqueLimits& l) noexcept { return torque_limits_valid(l); }
 
-// Workspace arrays: the map of this call (positions) then the forces (samples).
+// Workspace arrays: the map of this call (positions), the unit vectors along the leg (positions;
+// written only by a call with a load limit, zero until then), then the forces (samples).
 enum Slot : int { kA00 = 0, kA01, kA10, kA11, kC0, kC1, kZx, kZy, kMapSlots };
+enum AxisSlot : int { kUx = kMapSlots, kUy, kWorkSlots };
 
 // The kernels of this CPU (planner_kernels.hpp): every entry point in one table.
 struct Kernels {
@@ -86,7 +88,7 @@ Planner::Planner(const TableView& table, Capacity capacity, TorqueLimits limits)
       use_avx2_(detail::kernel_avx2::available()) {
   settings_.limits_ = limits;
   settings_.limits_ok_ = limits_valid(limits);
-  work_.assign(stride_ * static_cast<std::size_t>(kMapSlots) + 8U * fstride_, 0.0);
+  work_.assign(stride_ * static_cast<std::size_t>(kWorkSlots) + 8U * fstride_, 0.0);
   const std::size_t blocks = (static_cast<std::size_t>(capacity_.positions) + 3U) / 4U;
   band_.assign(blocks * static_cast<std::size_t>(detail::kBandDoublesPerBlock), 0.0);
   live_.assign(blocks, 0);
@@ -305,7 +307,7 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   }
   if (forces == nullptr) return Status::ErrorInvalidArgument;
   Scalar* const w = work_.data();
-  Scalar* __restrict fx = w + kMapSlots * stride_;
+  Scalar* __restrict fx = w + kWorkSlots * stride_;
   Scalar* __restrict fy = fx + fstride_;
   // Copy, finiteness, and the sample of largest demanded force (the peak of the stride, where
   // the envelope binds: tested first, it fails most touchdowns at once).
@@ -324,7 +326,21 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   const Scalar tkm = st.limits_.tk_max;
   const Scalar mu = t.mu();
   Limits L{tsm, tkm, mu, 1.0 / (tsm * tsm), 1.0 / (tkm * tkm)};
-  L.dy_max = st.load_max_;
+  L.load_max = st.load_max_;
+  // The load row's direction at each position: the stance state (x_i, h) the table stores (no
+  // table column), once per call with a limit. Without one the arrays keep zeros or an earlier
+  // call's unit vectors, which every test reads alike (`u . d <= +inf`, planner_kernels.hpp).
+  Scalar* const ux = w + kUx * stride_;
+  Scalar* const uy = w + kUy * stride_;
+  if (L.load_max < std::numeric_limits<Scalar>::infinity()) {
+    for (int i = 0; i < p; ++i) {
+      const Vec2 u = leg_axis(t.x(i), height);
+      ux[i] = u.x();
+      uy[i] = u.y();
+    }
+  }
+  L.ux = ux;
+  L.uy = uy;
   if (st.supply_on_) {
     build_supply(hb, velocity, p, st);
     L.ts_lo = bounds_.data();

@@ -29,14 +29,18 @@ struct Map {
 
 // Torque limits, friction and effort weights; with a supply limit (supply.hpp) also this call's
 // torque interval per position (null without one: the symmetric box |tau| <= tsm, tkm); the
-// structural load limit on the vertical foot force d_y (+inf: none).
+// structural load limit on the foot force along the leg, ux d_x + uy d_y <= load_max (+inf:
+// none), with the unit vector along the leg per position (ux, uy: finite, |u| <= 1 at every
+// position and padding lane, whatever the limit; without a limit any such values decide alike).
 struct Limits {
   Scalar tsm, tkm, mu, its2, itk2;
   const Scalar* ts_lo = nullptr;
   const Scalar* ts_hi = nullptr;
   const Scalar* tk_lo = nullptr;
   const Scalar* tk_hi = nullptr;
-  Scalar dy_max = std::numeric_limits<Scalar>::infinity();
+  Scalar load_max = std::numeric_limits<Scalar>::infinity();
+  const Scalar* ux = nullptr;
+  const Scalar* uy = nullptr;
 };
 
 struct ScanResult {

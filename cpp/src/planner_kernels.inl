@@ -47,8 +47,8 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 #endif
 
 // detail::sdfe_inside (kSupply: sdfe_inside_interval, the intervals at positions i..i+3) without
-// its last row, for a call without a load limit: `d_y <= +inf` holds for every d_y the contact
-// row `d_y > 0` admits (NaN fails both), so the decision is the same, two operations fewer.
+// its last row, for a call without a load limit: `u . d <= +inf` holds for every finite foot
+// force (NaN fails the contact row too), so the decision is the same, without the axial force.
 template <bool kSupply>
 inline M4 inside_without_load(V4 ts, V4 tk, V4 dx, V4 dy, const Scalar* ts_lo, const Scalar* ts_hi,
                               const Scalar* tk_lo, const Scalar* tk_hi, std::ptrdiff_t i,
@@ -116,8 +116,10 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   using detail::splat;
   const int ntd = p - s + 1;
   const int nb = (ntd + 3) / 4;
-  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.dy_max)};
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.load_max)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
+  [[maybe_unused]] const Scalar* const ux = L.ux;
+  [[maybe_unused]] const Scalar* const uy = L.uy;
   // The intervals' arrays in locals: the band state's stores cannot alias them then.
   [[maybe_unused]] const Scalar* const ts_lo = L.ts_lo;
   [[maybe_unused]] const Scalar* const ts_hi = L.ts_hi;
@@ -170,11 +172,11 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     if constexpr (!kLoad) {
       ok = inside_without_load<kSupply>(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, i, bounds);
     } else if constexpr (kSupply) {
-      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
-                                        load4(tk_lo + i), load4(tk_hi + i), bounds.mu,
-                                        bounds.dy_max);
+      ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ux + i), load4(uy + i),
+                                        load4(ts_lo + i), load4(ts_hi + i), load4(tk_lo + i),
+                                        load4(tk_hi + i), bounds.mu, bounds.load_max);
     } else {
-      ok = detail::sdfe_inside(ts, tk, dx, dy, bounds);
+      ok = detail::sdfe_inside(ts, tk, dx, dy, load4(ux + i), load4(uy + i), bounds);
     }
     x.alive = x.alive & ok;
     x.passed = count_set(x.passed, x.alive);
@@ -272,7 +274,7 @@ void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* 
   using detail::lane_bits;
   using detail::splat;
   const bool supply = L.ts_lo != nullptr;
-  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.dy_max)};
+  const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.load_max)};
   const int full = s / 4 * 4;  // samples in whole groups of four
   for (int i = 0; i < p; ++i) {
     std::uint8_t* const row = R + static_cast<std::size_t>(i) * static_cast<std::size_t>(s);
@@ -286,16 +288,18 @@ void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* 
     const V4 a00 = splat(m.a00[i]), a01 = splat(m.a01[i]), c0 = splat(m.c0[i]);
     const V4 a10 = splat(m.a10[i]), a11 = splat(m.a11[i]), c1 = splat(m.c1[i]);
     const V4 zx = splat(m.zx[i]), zy = splat(m.zy[i]);
+    const V4 ux = splat(L.ux[i]), uy = splat(L.uy[i]);
     const auto test = [&](int j0) noexcept {
       const V4 Fx = detail::load4(fx + j0);
       const V4 Fy = detail::load4(fy + j0);
       const V4 ts = a00 * Fx + a01 * Fy + c0;
       const V4 tk = a10 * Fx + a11 * Fy + c1;
       if constexpr (kInterval) {
-        return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ts_lo, ts_hi, tk_lo,
-                                                      tk_hi, bounds.mu, bounds.dy_max));
+        return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ux, uy, ts_lo,
+                                                      ts_hi, tk_lo, tk_hi, bounds.mu,
+                                                      bounds.load_max));
       } else {
-        return lane_bits(detail::sdfe_inside(ts, tk, Fx - zx, Fy - zy, bounds));
+        return lane_bits(detail::sdfe_inside(ts, tk, Fx - zx, Fy - zy, ux, uy, bounds));
       }
     };
     for (int j0 = 0; j0 < full; j0 += 4) {
@@ -319,7 +323,7 @@ ScanResult scan(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, 
   // load limit (without them: less code).
   const bool supply = L.ts_lo != nullptr;
   if constexpr (kMapWidth == 4) {
-    if (!(L.dy_max < std::numeric_limits<Scalar>::infinity())) {
+    if (!(L.load_max < std::numeric_limits<Scalar>::infinity())) {
       return supply ? scan_band<true, false>(m, p, s, fx, fy, L, passed, peak, band, live)
                     : scan_band<false, false>(m, p, s, fx, fy, L, passed, peak, band, live);
     }
@@ -452,10 +456,13 @@ Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar
   const Scalar* const c1 = m.c1 + best;
   const Scalar* const zx = m.zx + best;
   const Scalar* const zy = m.zy + best;
+  const Scalar* const ux = L.ux + best;
+  const Scalar* const uy = L.uy + best;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const bool supply = kTest == TorqueTest::Interval || (kTest == TorqueTest::Either && L.ts_lo);
-  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vdym = splat(L.dy_max);
+  const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vlm = splat(L.load_max);
+  const bool limited = L.load_max < std::numeric_limits<Scalar>::infinity();
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
   const M4 all = detail::head_mask(4), last = detail::head_mask(s - (s - 1) / 4 * 4);
@@ -468,9 +475,10 @@ Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar
     effort4 +=
         detail::keep_lanes(one - half * (ts * ts * its2 + tk * tk * itk2), j + 4 <= s ? all : last);
     // Margin candidates in Envelope::margin's order (shoulder, knee, contact, friction, load):
-    // the smallest wins, ties to the first (the load's dy_max - d_y is +inf without a limit).
+    // the smallest wins, ties to the first (the load's load_max - u . d is +inf without a limit).
     const V4 dyf = Fy - load4(zy + j);
-    const V4 m_friction = (vmu * dyf - vabs(Fx - load4(zx + j))) * vmn;
+    const V4 dxf = Fx - load4(zx + j);
+    const V4 m_friction = (vmu * dyf - vabs(dxf)) * vmn;
     // Distance to the nearer end of each torque interval, min(hi - tau, tau - lo) (negative
     // outside it): the supply's intervals, or (-max, max), where it is max - |tau| bit for bit
     // (tau - (-max) is tau + max, and rounding keeps the smaller of the two the smaller).
@@ -491,7 +499,9 @@ Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar
     lt = v > m_friction;
     v = select(lt, m_friction, v);
     code = select(lt, splat(3.0), code);
-    const V4 m_load = vdym - dyf;
+    // Without a limit the candidate is +inf whatever u . d (finite): not computed.
+    const V4 m_load =
+        limited ? vlm - detail::axial_force(load4(ux + j), load4(uy + j), dxf, dyf) : vlm;
     lt = v > m_load;
     v = select(lt, m_load, v);
     code = select(lt, splat(static_cast<double>(Constraint::Load)), code);

@@ -24,6 +24,7 @@ Status TableView::envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax
   out.ts_max = ts_max_;
   out.tk_max = tk_max_;
   out.mu = mu_;
+  out.axis = leg_axis(x(i), height);  // the stored state (x_i, h): no table column
   const bool on_row = hb.w == 0.0;
   out.valid = valid(hb.row, i) && (on_row || valid(hb.row + 1, i));
   if (!out.valid) return Status::Ok;

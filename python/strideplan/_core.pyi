@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CONSTRAINT_ROWS', 'COPPER_ALPHA', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'HT05001_REFERENCE_TEMPERATURE', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanError', 'PlanMaker', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'WINDING_TEMPERATURE_MAX', 'WINDING_TEMPERATURE_MIN', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'stride_bus_voltage', 'supply_at_winding_temperature', 'supply_bounds', 'to_string', 'torque_interval']
+__all__: list[str] = ['CONSTRAINT_ROWS', 'COPPER_ALPHA', 'Capacity', 'Constraint', 'ConstraintRow', 'ConstraintRows', 'Envelope', 'EnvelopeTable', 'HT05001_REFERENCE_TEMPERATURE', 'MAX_CURRENT', 'MAX_TORQUE_LIMIT', 'MIN_TORQUE_LIMIT', 'MotorDrive', 'PlanError', 'PlanMaker', 'PlanOptions', 'PlanResult', 'PlanarChain', 'Planner', 'PlannerSettings', 'RATED_LOAD_FRONT', 'RATED_LOAD_REAR', 'SUPPLY_CURRENT_TOLERANCE', 'Status', 'Supply', 'TABLE_MAX_COEFFICIENT', 'TABLE_MAX_FRICTION', 'TABLE_MAX_GRAVITY', 'TABLE_MAX_LENGTH', 'TABLE_MAX_SPEED', 'TABLE_MIN_FRICTION', 'TABLE_MIN_SPACING', 'ThermalEstimator', 'TorqueLimits', 'WINDING_TEMPERATURE_MAX', 'WINDING_TEMPERATURE_MIN', 'chain_dynamics', 'chain_point', 'constraint_of', 'crc32', 'force_map_counts', 'halfspaces', 'leg_axis', 'load_table', 'load_table_from_memory', 'planner_layout', 'sdfe_contains', 'sdfe_margins', 'sdfe_torques', 'stance_coefficients', 'stance_ik_two_link', 'stance_sdfe', 'stride_bus_voltage', 'supply_at_winding_temperature', 'supply_bounds', 'to_string', 'torque_interval']
 class Status:
     """
     Outcome (>= 0) or error (< 0) of a core call.
@@ -251,9 +251,17 @@ class Envelope:
     def Tinv(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"]) -> None:
         ...
     @property
+    def axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        Unit vector along the leg, foot to shoulder (leg_axis(x, h)).
+        """
+    @axis.setter
+    def axis(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
     def load_max(self) -> float:
         """
-        Structural load limit on the vertical foot force d_y [N] (inf: none).
+        Structural load limit on the foot force along the leg, axis . d [N] (inf: none).
         """
     @load_max.setter
     def load_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -690,7 +698,7 @@ class Planner:
         ...
     def set_load_limit(self, load: typing.SupportsFloat | typing.SupportsIndex) -> Status:
         """
-        Add the structural load limit d_y <= load [N]; returns a Status.
+        Add the structural load limit along the leg u . (F - F_zf) <= load [N] (u the unit vector from the foot to the shoulder of each position's state); returns a Status.
         """
     def set_supply(self, supply: Supply) -> Status:
         """
@@ -807,13 +815,17 @@ def crc32(data: bytes, crc: typing.SupportsInt | typing.SupportsIndex = 0) -> in
     """
     CRC-32 (zlib polynomial) as used by the table format.
     """
-def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ...) -> tuple:
+def force_map_counts(Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fx0: typing.SupportsFloat | typing.SupportsIndex, dfx: typing.SupportsFloat | typing.SupportsIndex, nx: typing.SupportsInt | typing.SupportsIndex, fy0: typing.SupportsFloat | typing.SupportsIndex, dfy: typing.SupportsFloat | typing.SupportsIndex, ny: typing.SupportsInt | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> tuple:
     """
-    Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy), with the load limit d_y <= load_max (inf: none). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
+    Weighted force map (thesis 5.1, fig 5-4): (Status, counts (ny, nx) int32), counts[j, i] = configurations whose SDFE contains (fx0 + i dfx, fy0 + j dfy), with the load limit along the leg u . d <= load_max (inf: none; axis (n, 2) the unit vectors u, needed with a limit). Tinv (n, 2, 2) or (n, 4) row-major, F_za and F_zf (n, 2). Never throws on bad values: returns a Status.
     """
 def halfspaces(envelope: Envelope) -> tuple[Status, numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     (Status, A (8, 2), b (8,)): the SDFE of one state as A F <= b, one row per ConstraintRow (thesis 5.2.2), the load row b = +inf without a load limit; an unreachable state gives A = 0, b = -1.
+    """
+def leg_axis(x: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    """
+    Unit vector (ux, uy) along the leg of the stance state with the shoulder at (x, h) relative to the foot: (x, h) / sqrt(x^2 + h^2), foot to shoulder.
     """
 def load_table(path: typing.Any) -> tuple[Status, EnvelopeTable]:
     """
@@ -827,13 +839,13 @@ def planner_layout(table: EnvelopeTable) -> bytes:
     """
     The table's planner layout as the core builds it (attach_planner_layout): 8 * planner_layout_size() bytes of doubles in host order (little-endian on every target view_planner_layout accepts), what export-c --layout embeds; b'' for an empty table.
     """
-def sdfe_contains(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., lo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, hi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.bool]:
+def sdfe_contains(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., lo: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, hi: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.bool]:
     """
-    Whether n body forces F (n, 2) [N] are inside their SDFEs (n,): Envelope.contains of each force's state (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; thesis 5.2.3); with lo, hi (m, 2) [N m] the torque test is lo <= tau <= hi per actuator instead (detail::sdfe_inside_interval, a supply limit).
+    Whether n body forces F (n, 2) [N] are inside their SDFEs (n,): Envelope.contains of each force's state (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; thesis 5.2.3); with lo, hi (m, 2) [N m] the torque test is lo <= tau <= hi per actuator instead (detail::sdfe_inside_interval, a supply limit). axis (m, 2): the unit vectors along the leg of the load limit axis . d <= load_max (needed with a finite load_max).
     """
-def sdfe_margins(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ...) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int8]]:
+def sdfe_margins(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_zf: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], ts_max: typing.SupportsFloat | typing.SupportsIndex, tk_max: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, load_max: typing.SupportsFloat | typing.SupportsIndex = ..., axis: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.int8]]:
     """
-    (margin (n,) [N], binding constraint codes (n,) int8): Envelope.margin of each of n body forces F (n, 2) in its state's SDFE (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1).
+    (margin (n,) [N], binding constraint codes (n,) int8): Envelope.margin of each of n body forces F (n, 2) in its state's SDFE (F_zf, F_za (m, 2), Tinv (m, 2, 2), m = n or 1; axis (m, 2) as in sdfe_contains).
     """
 def sdfe_torques(F: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], F_za: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], Tinv: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.float64]:
     """

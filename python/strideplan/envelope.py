@@ -21,7 +21,7 @@ forces and states, decided by the compiled core's ``Envelope``), with :func:`sdf
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -53,6 +53,7 @@ __all__ = [
     "Envelope",
     "Halfspaces",
     "envelope_of_state",
+    "leg_axis",
     "load_limit_value",
     "sdfe_contains",
     "sdfe_margins",
@@ -68,8 +69,8 @@ FloatArray = NDArray[np.float64]
 CONSTRAINTS = ("shoulder_torque", "knee_torque", "contact", "friction", "unreachable", "load")
 
 #: Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4; the C++ ``kRatedLoadFront``,
-#: ``kRatedLoadRear``): the largest foot force each leg is built to carry, for a load limit
-#: (docs/structural-load.md).
+#: ``kRatedLoadRear``): the largest axial force (along the shoulder-foot line) each leg is built
+#: to carry, for a load limit (docs/structural-load.md).
 RATED_LOAD_FRONT = float(_core.RATED_LOAD_FRONT)
 RATED_LOAD_REAR = float(_core.RATED_LOAD_REAR)
 
@@ -88,6 +89,25 @@ def load_limit_value(load_limit: object) -> float:
         msg = f"load_limit must be a finite force > 0 [N] (None: no limit), got {load_limit}"
         raise LoadLimitError(msg)
     return value
+
+
+def leg_axis(x: ArrayLike, h: ArrayLike) -> FloatArray:
+    """Unit vectors (..., 2) along the leg, from the foot to the shoulder, of stance states with
+    the shoulder at ``(x, h)`` relative to the foot: ``(x, h) / sqrt(x^2 + h^2)``, the direction
+    of the axial load a leg's rating limits (docs/structural-load.md). The same correctly rounded
+    operations as the C++ ``leg_axis`` (``_core.leg_axis``): the same bits.
+    """
+    xs = np.asarray(x, dtype=np.float64)
+    hs = np.asarray(h, dtype=np.float64)
+    r = np.sqrt(xs * xs + hs * hs)
+    return np.stack(np.broadcast_arrays(xs / r, hs / r), axis=-1)
+
+
+def _check_axis(axis: FloatArray | None, load_max: float) -> None:
+    """A finite load limit needs the states' axes."""
+    if axis is None and np.isfinite(load_max):
+        msg = "a load limit needs axis (the unit vectors along the leg, leg_axis(x, h))"
+        raise InvalidArgumentError(msg)
 
 
 # Column of the load margin in sdfe_margins (after the four SDFE constraints) -> its name's index.
@@ -153,8 +173,9 @@ class Halfspaces(NamedTuple):
     One state: ``A`` (m, 2), ``b`` (m,); a stride: ``A`` (s, m, 2), ``b`` (s, m), sample j inside
     iff ``A[j] @ F[j] <= b[j]``. Row r is :data:`ROW_NAMES` ``[r]`` (m = 8, whatever limits are
     set). The strict contact test ``d_y > 0`` is the non-strict row ``-F_y <= -F_zf_y``. The load
-    row ``"load"`` is ``F_y <= F_zf_y + load_max``: ``b = +inf`` without a load limit (every force
-    meets it; OSQP takes ``+inf`` as no bound). ``(b - A F) / |A row|`` is the signed distance
+    row ``"load"`` is ``u . F <= u . F_zf + load_max``, ``u`` the unit vector along the leg
+    (:func:`leg_axis`): ``b = +inf`` without a load limit (every force meets it; OSQP takes
+    ``+inf`` as no bound). ``(b - A F) / |A row|`` is the signed distance
     [N] to each row's line; its minimum is :meth:`.Envelope.margin`. An unreachable state has
     ``A = 0``, ``b = -1`` (no force meets any row).
     """
@@ -224,8 +245,9 @@ def sdfe_points(
 # strideplan::Envelope's torques/contains/margin to each state in one call.
 class _Batch(NamedTuple):
     """States and forces as the core's batch functions take them: forces (n, 2), F_zf, F_za
-    (m, 2), Tinv (m, 2, 2) and the torque interval's lo, hi (m, 2) or None, with m = 1 (one state
-    for every force, not copied) or m = n; ``shape`` is the broadcast shape (...) of the result."""
+    (m, 2), Tinv (m, 2, 2), the torque interval's lo, hi (m, 2) or None and the unit vectors
+    along the leg (m, 2) or None, with m = 1 (one state for every force, not copied) or m = n;
+    ``shape`` is the broadcast shape (...) of the result."""
 
     shape: tuple[int, ...]
     F: FloatArray
@@ -234,6 +256,7 @@ class _Batch(NamedTuple):
     Tinv: FloatArray
     lo: FloatArray | None
     hi: FloatArray | None
+    axis: FloatArray | None
 
 
 def _batch(
@@ -242,13 +265,17 @@ def _batch(
     F_za: ArrayLike,
     Tinv: ArrayLike,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
+    axis: ArrayLike | None = None,
 ) -> _Batch:
-    """The batch of forces, states and interval broadcast together (states copied only when
-    there are several)."""
+    """The batch of forces, states, interval and axes broadcast together (states copied only
+    when there are several)."""
     f, zf, za, ti = (np.asarray(a, dtype=np.float64) for a in (F, F_zf, F_za, Tinv))
     lo, hi = (None, None) if interval is None else (np.asarray(a, np.float64) for a in interval)
+    u = None if axis is None else np.asarray(axis, dtype=np.float64)
+    if u is not None and u.shape[-1:] != (2,):
+        raise ShapeError(f"axis must have shape (..., 2), got {u.shape}")
     one = zf.ndim == 1 and za.ndim == 1 and ti.ndim == 2
-    if one and (lo is None or lo.ndim == 1) and (hi is None or hi.ndim == 1):
+    if one and all(a is None or a.ndim == 1 for a in (lo, hi, u)):
         return _Batch(
             f.shape[:-1],
             f.reshape(-1, 2),
@@ -257,9 +284,10 @@ def _batch(
             ti[None],
             None if lo is None else lo[None],
             None if hi is None else hi[None],
+            None if u is None else u[None],
         )
     leading = [f.shape[:-1], zf.shape[:-1], za.shape[:-1], ti.shape[:-2]]
-    leading += [a.shape[:-1] for a in (lo, hi) if a is not None]
+    leading += [a.shape[:-1] for a in (lo, hi, u) if a is not None]
     shape = np.broadcast_shapes(*leading)
 
     def flat(a: FloatArray, tail: tuple[int, ...]) -> FloatArray:
@@ -273,6 +301,7 @@ def _batch(
         flat(ti, (2, 2)),
         None if lo is None else flat(lo, (2,)),
         None if hi is None else flat(hi, (2,)),
+        None if u is None else np.ascontiguousarray(flat(u, (2,))),
     )
 
 
@@ -293,6 +322,7 @@ def sdfe_contains(
     *,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
     load_max: float = np.inf,
+    axis: ArrayLike | None = None,
 ) -> NDArray[np.bool_]:
     """Whether body forces ``F`` are inside their SDFEs (...,): the torque box
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``, then contact ``d_y > 0`` and friction
@@ -301,12 +331,14 @@ def sdfe_contains(
 
     ``interval = (lo, hi)`` (..., 2) [N m]: the torque test is ``lo <= tau <= hi`` per actuator
     instead (a supply limit, :mod:`strideplan.supply`; the C++ ``sdfe_inside_interval``).
-    ``load_max`` [N]: the structural load limit ``d_y <= load_max``, tested last (``inf``: none,
-    docs/structural-load.md).
+    ``load_max`` [N]: the structural load limit along the leg ``u . d <= load_max``, tested last
+    (``inf``: none, docs/structural-load.md), with ``axis`` (..., 2) the unit vectors ``u`` of
+    the states (:func:`leg_axis`; needed with a finite limit, InvalidArgumentError otherwise).
     """
-    b = _batch(F, F_zf, F_za, Tinv, interval)
+    b = _batch(F, F_zf, F_za, Tinv, interval, axis)
     lim = (float(ts_max), float(tk_max), float(mu), float(load_max))
-    inside = _core.sdfe_contains(b.F, b.F_zf, b.F_za, b.Tinv, *lim, b.lo, b.hi)
+    _check_axis(b.axis, lim[3])
+    inside = _core.sdfe_contains(b.F, b.F_zf, b.F_za, b.Tinv, *lim, b.lo, b.hi, b.axis)
     return np.asarray(inside).reshape(b.shape)
 
 
@@ -321,6 +353,7 @@ def sdfe_margins(
     *,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
     load_max: float = np.inf,
+    axis: ArrayLike | None = None,
 ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Signed margins [N] (...,) of body forces ``F`` to their SDFE boundaries and the index into
     :data:`CONSTRAINTS` of the binding constraint (ties to the earlier one).
@@ -330,27 +363,30 @@ def sdfe_margins(
     friction ``(mu d_y - |d_x|) / sqrt(1 + mu^2)`` with ``d = F - F_zf``; the margin is the
     smallest (positive inside): the C++ ``Envelope::margin``. With ``interval = (lo, hi)`` the
     torque distances are to the nearer end, ``min(hi - tau, tau - lo) / |Tinv row|``. With a load
-    limit the last candidate is ``load_max - d_y`` (index of ``"load"``; ``inf`` without one, so
-    it never binds).
+    limit the last candidate is ``load_max - u . d`` (``axis`` as in :func:`sdfe_contains`; index
+    of ``"load"``; ``inf`` without one, so it never binds).
     """
-    b = _batch(F, F_zf, F_za, Tinv, interval)
+    b = _batch(F, F_zf, F_za, Tinv, interval, axis)
     shape = b.shape
+    lim = (float(ts_max), float(tk_max), float(mu), float(load_max))
+    _check_axis(b.axis, lim[3])
+    u = b.axis
     if b.lo is None or b.hi is None:
-        lim = (float(ts_max), float(tk_max), float(mu), float(load_max))
-        val, code = _core.sdfe_margins(b.F, b.F_zf, b.F_za, b.Tinv, *lim)
+        val, code = _core.sdfe_margins(b.F, b.F_zf, b.F_za, b.Tinv, *lim, u)
         return np.asarray(val).reshape(shape), np.asarray(code, dtype=np.intp).reshape(shape)
     # The interval's distances (the core's Envelope has a symmetric box only), on its torques.
     tau = np.asarray(_core.sdfe_torques(b.F, b.F_za, b.Tinv))
     d = b.F - b.F_zf
     rows = np.linalg.norm(b.Tinv, axis=-1)
     lo, hi = b.lo, b.hi
+    axial = np.zeros(len(d)) if u is None else u[:, 0] * d[:, 0] + u[:, 1] * d[:, 1]
     m = np.stack(
         [
             np.minimum(hi[:, 0] - tau[:, 0], tau[:, 0] - lo[:, 0]) / rows[:, 0],
             np.minimum(hi[:, 1] - tau[:, 1], tau[:, 1] - lo[:, 1]) / rows[:, 1],
             d[:, 1],
             (mu * d[:, 1] - np.abs(d[:, 0])) / np.sqrt(1 + mu**2),
-            load_max - d[:, 1],
+            load_max - axial,
         ],
         axis=-1,
     )
@@ -381,8 +417,11 @@ class Envelope:
     :mod:`strideplan.supply`), the torque box is ``tau_lo <= tau <= tau_hi`` instead of
     ``|tau_s| <= ts_max``, ``|tau_k| <= tk_max``.
 
-    ``load_max`` [N]: the structural load limit on the vertical foot force, ``d_y <= load_max``
-    (``inf``, the default: none; e.g. :data:`RATED_LOAD_FRONT`; docs/structural-load.md).
+    ``load_max`` [N]: the structural load limit on the foot force along the leg,
+    ``axis . d <= load_max`` (``inf``, the default: none; e.g. :data:`RATED_LOAD_FRONT`;
+    docs/structural-load.md). ``axis`` (2,): the unit vector along the leg, foot to shoulder, of
+    the state (:func:`leg_axis` of its ``(x, h)``; :meth:`.Table.envelope` and
+    :meth:`.Leg.envelope` set it; the default ``(0, 1)`` is a straight leg).
     """
 
     F_zf: FloatArray
@@ -395,6 +434,7 @@ class Envelope:
     tau_lo: FloatArray | None = None
     tau_hi: FloatArray | None = None
     load_max: float = np.inf
+    axis: FloatArray = field(default_factory=lambda: np.array([0.0, 1.0]))
 
     @property
     def interval(self) -> tuple[FloatArray, FloatArray]:
@@ -447,6 +487,7 @@ class Envelope:
             self.mu,
             interval=self._interval_arg(),
             load_max=self.load_max,
+            axis=self.axis,
         )
         return bool(inside[0]) if single else inside
 
@@ -463,6 +504,7 @@ class Envelope:
             self.mu,
             interval=self._interval_arg(),
             load_max=self.load_max,
+            axis=self.axis,
         )
         names = [CONSTRAINTS[i] for i in idx]
         return (float(val[0]), names[0]) if single else (val, names)
@@ -472,8 +514,8 @@ class Envelope:
         :data:`ROW_NAMES`, computed by the compiled core from ``Tinv``, ``F_za``, ``F_zf``, the
         limits, ``mu`` and ``load_max`` (thesis 5.2.2): a force is inside exactly when every row
         holds, as :meth:`contains` decides (to rounding; the contact row admits ``d_y = 0``).
-        The last row is the load limit ``F_y <= F_zf_y + load_max`` (``b = +inf`` when
-        ``load_max`` is ``inf``).
+        The last row is the load limit along the leg ``axis . F <= axis . F_zf + load_max``
+        (``b = +inf`` when ``load_max`` is ``inf``).
 
         With a torque interval the rows are those of the symmetric envelope centred on it:
         ``F_za`` moved by ``T m`` (``m`` the interval's centre), half-widths as limits; an empty
@@ -502,6 +544,7 @@ class Envelope:
             e.tk_max = float(self.tk_max)
         e.mu = float(self.mu)
         e.load_max = float(self.load_max)
+        e.axis = np.asarray(self.axis, dtype=np.float64)
         e.valid = True
         status, A, b = _core.halfspaces(e)
         raise_for_status(
@@ -570,7 +613,8 @@ def envelope_of_state(
 ) -> Envelope:
     """:meth:`.Leg.envelope`: the SDFE of one state computed directly from the dynamics.
 
-    ``load_limit`` [N]: the structural load limit ``d_y <= load_limit`` (:func:`load_limit_value`).
+    ``load_limit`` [N]: the structural load limit along the leg ``u . d <= load_limit``
+    (:func:`load_limit_value`; ``u`` = :func:`leg_axis` ``(x, h)``).
     """
     load_max = load_limit_value(load_limit)
     for name, val in (("x", x), ("h", h), ("v", v), ("vy", vy), ("ax", ax), ("ay", ay)):
@@ -598,6 +642,7 @@ def envelope_of_state(
         float(tk),
         leg.friction,
         load_max=load_max,
+        axis=leg_axis(x, h),
     )
 
 

@@ -30,8 +30,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .envelope import Envelope, load_limit_value, sdfe_points, torque_limits
+from .envelope import Envelope, leg_axis, load_limit_value, sdfe_points, torque_limits
 from .errors import (
+    InvalidArgumentError,
     LoadLimitError,
     NonFiniteError,
     ShapeError,
@@ -170,8 +171,10 @@ def stride_envelopes(
     sh = stride_states(leg, h, n)
     p = _sdfe(leg, sh, v)
     ts, tk, mu = _limits(leg, limits, friction)
+    valid = np.asarray(p["valid"], dtype=bool)
+    u = leg_axis(sh[valid, 0], sh[valid, 1])
     return [
-        Envelope(p["F_zf"][i], p["F_za"][i], p["T"][i], p["Tinv"][i], ts, tk, mu)
+        Envelope(p["F_zf"][i], p["F_za"][i], p["T"][i], p["Tinv"][i], ts, tk, mu, axis=u[i])
         for i in range(len(p["F_zf"]))
     ]
 
@@ -352,14 +355,17 @@ def count_forces(
     dfy: float,
     ny: int,
     load_max: float = math.inf,
+    axis: ArrayLike | None = None,
 ) -> IntArray:
     """Weighted force map counts (ny, nx) of given SDFEs on the grid ``fx0 + i dfx``,
     ``fy0 + j dfy`` (thesis 5.1, fig 5-4), computed by the C++ core; ``load_max`` [N]: the
-    structural load limit ``d_y <= load_max`` of :func:`strideplan.envelope.sdfe_contains`
-    (``inf``: none).
+    structural load limit along the leg ``u . d <= load_max`` of
+    :func:`strideplan.envelope.sdfe_contains` (``inf``: none), ``axis`` (n, 2) the unit vectors
+    ``u`` of the configurations (:func:`strideplan.envelope.leg_axis`; needed with a limit).
 
     Raises:
         LoadLimitError: ``load_max`` NaN or not > 0.
+        InvalidArgumentError: a finite ``load_max`` without ``axis``.
     """
     zf = np.ascontiguousarray(F_zf, dtype=np.float64).reshape(-1, 2)
     za = np.ascontiguousarray(F_za, dtype=np.float64).reshape(-1, 2)
@@ -369,6 +375,13 @@ def count_forces(
     for name, arr in (("F_zf", zf), ("F_za", za), ("Tinv", ti)):
         if not np.all(np.isfinite(arr)):
             raise NonFiniteError(f"{name} must be finite")
+    load = as_real(load_max, "load_limit", LoadLimitError)
+    u = None if axis is None else np.ascontiguousarray(axis, dtype=np.float64).reshape(-1, 2)
+    if u is None and 0.0 < load < math.inf:  # a bad limit: the core's LoadLimitError
+        msg = "a load limit needs axis (the unit vectors along the leg, leg_axis(x, h))"
+        raise InvalidArgumentError(msg)
+    if u is not None and u.shape[0] != zf.shape[0]:
+        raise ShapeError("axis must hold one unit vector per configuration")
     status, counts = _core.force_map_counts(
         ti,
         za,
@@ -382,7 +395,8 @@ def count_forces(
         float(fy0),
         float(dfy),
         int(ny),
-        as_real(load_max, "load_limit", LoadLimitError),
+        load,
+        u,
     )
     raise_for_status(
         status, _core.to_string(status), nx=nx, ny=ny, dfx=dfx, dfy=dfy, load_limit=load_max
@@ -467,9 +481,17 @@ class ForceMap:
     def envelopes(self) -> list[Envelope]:
         """The SDFE of each configuration."""
         t = np.linalg.inv(self.Tinv)
+        u = leg_axis(self.shoulder[:, 0], self.shoulder[:, 1])
         return [
             Envelope(
-                self.F_zf[i], self.F_za[i], t[i], self.Tinv[i], self.ts_max, self.tk_max, self.mu
+                self.F_zf[i],
+                self.F_za[i],
+                t[i],
+                self.Tinv[i],
+                self.ts_max,
+                self.tk_max,
+                self.mu,
+                axis=u[i],
             )
             for i in range(self.n_configs)
         ]
@@ -523,8 +545,9 @@ def force_map(
         height: stride height [m] for the default stance length.
         shoulder: (N, 2) shoulder positions to use instead of the workspace sweep (e.g. reuse
             :func:`workspace_states` across speeds).
-        load_limit: structural load limit [N] on the vertical foot force ``d_y``
-            (docs/structural-load.md): counts and areas admit only ``d_y <= load_limit``
+        load_limit: structural load limit [N] on the foot force along the leg ``u . d``
+            (docs/structural-load.md; ``u`` the unit vector from the foot to the shoulder of
+            each configuration): counts and areas admit only ``u . d <= load_limit``
             (``Fby_max`` and the impulse estimate do not use it). None: no limit.
 
     Raises:
@@ -563,6 +586,7 @@ def force_map(
         dfy=dfy,
         ny=ny,
         load_max=load_max,
+        axis=leg_axis(sh[:, 0], sh[:, 1]),
     )
     fx = fx0 + dfx * np.arange(nx, dtype=np.float64)
     fy = fy0 + dfy * np.arange(ny, dtype=np.float64)

@@ -357,7 +357,7 @@ class Leg:
         """SDFE of one state computed directly from the dynamics (thesis 5.2.2).
 
         Shoulder at ``(x, h)`` relative to the foot, velocity ``(v, vy)``, acceleration
-        ``(ax, ay)``; ``load_limit`` [N]: the structural load limit ``d_y <= load_limit``
+        ``(ax, ay)``; ``load_limit`` [N]: the structural load limit along the leg ``u . d <= load_limit``
         (:class:`~strideplan.errors.LoadLimitError` for a bad one). Raises :class:`~strideplan.errors.UnreachableStateError` for a state the leg
         cannot reach within its joint limits (:func:`strideplan.envelope.envelope_of_state`).
         """

@@ -320,8 +320,9 @@ class Planner:
         supply: a :class:`strideplan.supply.Supply`: plan within the torques its drives make at
             each position's joint rates (back-EMF and bus voltage; a version-2 table), combined
             with ``limits``; None (default): no supply limit, plans unchanged.
-        load_limit: structural load limit [N] on each sample's vertical foot force
-            ``d_y = F_y - F_zf,y`` (the leg's rated force, e.g.
+        load_limit: structural load limit [N] on each sample's foot force along the leg,
+            ``u . (F - F_zf)`` with ``u`` the unit vector from the foot to the shoulder of its
+            state ``(x, h)`` (the leg's rated force, e.g.
             :data:`strideplan.envelope.RATED_LOAD_FRONT`; docs/structural-load.md); binds as
             ``"load"``. None (default): no load limit, plans unchanged bit for bit.
         between_rows: how a height strictly between the table's rows is answered: ``"blend"``
@@ -471,8 +472,8 @@ class Planner:
         return None if load == float("inf") else load
 
     def set_load_limit(self, load: float | None) -> None:
-        """Limit each sample's vertical foot force ``d_y <= load`` [N] from the next plan on (the
-        leg's rated force, docs/structural-load.md); None removes the limit.
+        """Limit each sample's foot force along the leg ``u . d <= load`` [N] from the next plan
+        on (the leg's rated force, docs/structural-load.md); None removes the limit.
 
         Raises:
             LoadLimitError: ``load`` is not a finite force > 0.

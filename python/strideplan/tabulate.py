@@ -317,8 +317,9 @@ class Table:
         ``limits``: torque limits in use (e.g. a thermal budget), default the table's: two
         numbers in :data:`strideplan.envelope.TORQUE_LIMIT_RANGE` [N m] (InvalidArgumentError
         otherwise).
-        ``load_limit`` [N]: the structural load limit ``d_y <= load_limit``, as the planner's
-        with the same limit (docs/structural-load.md; LoadLimitError for a bad one).
+        ``load_limit`` [N]: the structural load limit along the leg ``u . d <= load_limit``, as
+        the planner's with the same limit, ``u`` from the stored state ``(x_i, height)``
+        (docs/structural-load.md; LoadLimitError for a bad one).
         ``supply``: add the supply limit at this state's joint rates (a version-2 table, on the
         stride primitive: ``vy = ax = ay = 0``): the envelope's torque box becomes the interval of
         :func:`strideplan.supply.torque_interval`, as the planner's with the same supply.
@@ -357,6 +358,7 @@ class Table:
             lo,
             hi,
             load_max,
+            np.array(env.axis, dtype=np.float64),
         )
 
     # ------------------------------------------------------------ file I/O

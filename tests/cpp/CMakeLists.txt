@@ -42,8 +42,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 # The offline kernels' test links them (strideplan::offline); the others the core alone.
 target_link_libraries(strideplan_test_stance PRIVATE strideplan::offline)
-target_compile_definitions(strideplan_test_table_view
-                           PRIVATE STRIDEPLAN_TABLES_DIR="${PROJECT_SOURCE_DIR}/tables")
+foreach(name test_table_view test_load)
+  target_compile_definitions(strideplan_${name}
+                             PRIVATE STRIDEPLAN_TABLES_DIR="${PROJECT_SOURCE_DIR}/tables")
+endforeach()
 
 # A throw in any public header fails this build.
 add_executable(strideplan_test_no_exceptions_tu test_no_exceptions_tu.cpp)

@@ -16,7 +16,7 @@
 /// or, `full`, the bits themselves (to find which ones differ): one line per position, three
 /// per envelope:
 ///   sdfe NAME x i=I x=HEX
-///   sdfe NAME h=K q=Q i=I envelope status=N valid=0|1 HEX...   (F_zf F_za F_10 F_01 T Tinv)
+///   sdfe NAME h=K q=Q i=I envelope status=N valid=0|1 HEX...   (F_zf F_za F_10 F_01 T Tinv axis)
 ///   sdfe NAME h=K q=Q i=I halfspaces status=N HEX...           (A_r0 A_r1 b_r per row)
 ///   sdfe NAME h=K q=Q i=I forces ts=HEX tk=HEX margin=HEX binding=N inside=0|1 ...
 /// write_envelopes is a template: it is compiled with the flags of the file that includes it,
@@ -185,10 +185,10 @@ void write_envelopes(Put&& put, const char* name, const strideplan::TableView& t
                static_cast<std::uint64_t>(e.valid ? 1 : 0));
         if (full)
           head(le, " envelope status=").num(static_cast<int>(se)).str(" valid=").num(e.valid);
-        const sp::Scalar fields[16] = {e.F_zf.x(),   e.F_zf.y(),   e.F_za.x(),   e.F_za.y(),
-                                       e.F_10.x(),   e.F_10.y(),   e.F_01.x(),   e.F_01.y(),
-                                       e.T(0, 0),    e.T(0, 1),    e.T(1, 0),    e.T(1, 1),
-                                       e.Tinv(0, 0), e.Tinv(0, 1), e.Tinv(1, 0), e.Tinv(1, 1)};
+        const sp::Scalar fields[18] = {
+            e.F_zf.x(),   e.F_zf.y(),   e.F_za.x(),   e.F_za.y(),   e.F_10.x(), e.F_10.y(),
+            e.F_01.x(),   e.F_01.y(),   e.T(0, 0),    e.T(0, 1),    e.T(1, 0),  e.T(1, 1),
+            e.Tinv(0, 0), e.Tinv(0, 1), e.Tinv(1, 0), e.Tinv(1, 1), e.axis.x(), e.axis.y()};
         for (const sp::Scalar f : fields) {
           he.add(f);
           if (full) le.str(" ").bits(f);

@@ -151,10 +151,18 @@ TEST_CASE("halfspaces of a hand-made envelope: closed form") {
   const Vec2 corner(2.5, 3.25);  // tau = (3, 5)
   CHECK(slack(h.A.data(), h.b.data(), 0, corner) == 0.0);
   CHECK(slack(h.A.data(), h.b.data(), 2, corner) == 0.0);
-  // A load limit of 12 N: F_y <= F_zf_y + 12 = 2, the same A.
+  // A load limit of 12 N: along the default axis (0, 1), F_y <= F_zf_y + 12 = 2, the same A.
   e.load_max = 12.0;
   REQUIRE(strideplan::halfspaces(e, h) == Status::Ok);
   b(7) = 2.0;
+  CHECK(h.A == A);
+  CHECK(h.b == b);
+  // Along an inclined leg u = (0.6, 0.8): u . F <= u . F_zf + 12 = -8 + 12 = 4.
+  e.axis = Vec2(0.6, 0.8);
+  REQUIRE(strideplan::halfspaces(e, h) == Status::Ok);
+  A(7, 0) = 0.6;
+  A(7, 1) = 0.8;
+  b(7) = 4.0;
   CHECK(h.A == A);
   CHECK(h.b == b);
 }
@@ -163,11 +171,12 @@ TEST_CASE("halfspaces with a load limit equal Envelope::contains and name its ma
   std::mt19937_64 rng(43);
   std::uniform_real_distribution<double> u(-1.4, 1.4);
   Envelope e = sptest::skew_envelope();
-  // A limit inside the torque box's reach of d_y, so that it cuts the envelope.
+  e.axis = strideplan::leg_axis(-0.2, 0.4);  // a leg 26.6 deg from vertical
+  // A limit inside the torque box's reach of u . d, so that it cuts the envelope.
   double dy_top = 0.0;
   for (int n = 0; n < 1000; ++n) {
     const Vec2 F = e.F_za + e.T * Vec2(u(rng) * e.ts_max, u(rng) * e.tk_max);
-    dy_top = std::max(dy_top, F.y() - e.F_zf.y());
+    dy_top = std::max(dy_top, e.axis.dot(F - e.F_zf));
   }
   e.load_max = 0.3 * dy_top;
   Halfspaces h;
@@ -399,10 +408,11 @@ TEST_CASE("with a load limit (and a supply), meeting every row is plan() finding
     for (Planner* p : {&loaded, &supplied}) {
       REQUIRE(p->plan(F, h, v, out, PlanOptions{true}) == Status::Ok);
       REQUIRE(p->constraints(k, s, h, v, rows) == Status::Ok);
-      for (int j = 0; j < s; ++j) {  // the load row: d_y <= load
+      for (int j = 0; j < s; ++j) {  // the load row: u . d <= load, u along the leg at x_{k+j}
         const int r = kConstraintRows * j + static_cast<int>(ConstraintRow::Load);
-        CHECK(rows.A(r, 0) == 0.0);
-        CHECK(((rows.A(r, 1) == 1.0 && std::isfinite(rows.b(r))) || rows.b(r) == -1.0));
+        const Vec2 u = strideplan::leg_axis(t.x(k + j), h);
+        CHECK(((rows.A(r, 0) == u.x() && rows.A(r, 1) == u.y() && std::isfinite(rows.b(r))) ||
+               rows.b(r) == -1.0));
       }
       agree(*p, F, k, h, v, out, rows, p == &loaded, p == &loaded ? with_load : with_supply);
     }

@@ -28,6 +28,7 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     const int s = 1 + static_cast<int>(rng() % static_cast<unsigned>(p));
     const std::size_t n = static_cast<std::size_t>(p) + 8;
     std::vector<Scalar> a(8 * n), fx(static_cast<std::size_t>(s) + 8, 0.0), fy(fx.size(), 0.0);
+    std::vector<Scalar> ux(n), uy(n);  // unit vectors along the leg, up to 45 deg from vertical
     for (std::size_t i = 0; i < n; ++i) {
       a[0 * n + i] = 0.05 * u(rng);  // Tinv rows [m]
       a[1 * n + i] = -0.2 + 0.05 * u(rng);
@@ -37,6 +38,9 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
       a[5 * n + i] = 20.0 * u(rng);
       a[6 * n + i] = 10.0 * u(rng);  // F_zf [N]
       a[7 * n + i] = -5.0 + 10.0 * u(rng);
+      const Scalar angle = 0.785 * u(rng);
+      ux[i] = std::sin(angle);
+      uy[i] = std::cos(angle);
     }
     for (int j = 0; j < s; ++j) {
       const Scalar t = (j + 0.5) / s;
@@ -44,7 +48,11 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
       fy[static_cast<std::size_t>(j)] = 400.0 * t * (1.0 - t) * (1.0 + 0.3 * u(rng)) + 5.0;
     }
     const k::Map m{&a[0], &a[n], &a[2 * n], &a[3 * n], &a[4 * n], &a[5 * n], &a[6 * n], &a[7 * n]};
-    const k::Limits L{23.2, 134.56, 0.9, 1.0 / (23.2 * 23.2), 1.0 / (134.56 * 134.56)};
+    k::Limits L{23.2, 134.56, 0.9, 1.0 / (23.2 * 23.2), 1.0 / (134.56 * 134.56)};
+    // Every other trial with a load limit along the leg, within the demands' axial forces.
+    if (trial % 2 == 1) L.load_max = 60.0 + 60.0 * (1.0 + u(rng));
+    L.ux = ux.data();
+    L.uy = uy.data();
     const std::size_t cells = static_cast<std::size_t>(p) * static_cast<std::size_t>(s);
     std::vector<std::uint8_t> r_base(cells, 2), r_avx(cells, 2);
     // The test order: `peak` first, then the others in order (the planner's peak is the sample
@@ -88,8 +96,8 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
                           m.a11[i] * fy[static_cast<std::size_t>(j)] + m.c1[i];
         const Scalar dx = fx[static_cast<std::size_t>(j)] - m.zx[i];
         const Scalar dy = fy[static_cast<std::size_t>(j)] - m.zy[i];
-        const bool ok =
-            std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 && std::abs(dx) <= L.mu * dy;
+        const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
+                        std::abs(dx) <= L.mu * dy && ux[i] * dx + uy[i] * dy <= L.load_max;
         ++decided;
         REQUIRE(cm.at(td + j, j) ==
                 (ok ? strideplan::Capability::Feasible : strideplan::Capability::Infeasible));
@@ -139,13 +147,16 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
       REQUIRE(tq_b[2 * ju + 1] == tk);
       effort += 1.0 - 0.5 * (ts * ts * L.its2 + tk * tk * L.itk2);
       const Scalar dy = fy[ju] - m.zy[i];
-      const Scalar cand[4] = {
+      const Scalar dx = fx[ju] - m.zx[i];
+      const Scalar cand[5] = {
           (L.tsm - std::abs(ts)) / std::sqrt(m.a00[i] * m.a00[i] + m.a01[i] * m.a01[i]),
           (L.tkm - std::abs(tk)) / std::sqrt(m.a10[i] * m.a10[i] + m.a11[i] * m.a11[i]), dy,
-          (L.mu * dy - std::abs(fx[ju] - m.zx[i])) / std::sqrt(1.0 + L.mu * L.mu)};
+          (L.mu * dy - std::abs(dx)) / std::sqrt(1.0 + L.mu * L.mu),
+          L.load_max - (ux[i] * dx + uy[i] * dy)};
       int arg = 0;
-      for (int c = 1; c < 4; ++c) arg = cand[c] < cand[arg] ? c : arg;
-      REQUIRE(static_cast<int>(bd_b[ju]) == arg);
+      for (int c = 1; c < 5; ++c) arg = cand[c] < cand[arg] ? c : arg;
+      REQUIRE(static_cast<int>(bd_b[ju]) ==
+              (arg == 4 ? static_cast<int>(strideplan::Constraint::Load) : arg));
       REQUIRE(mg_b[ju] == doctest::Approx(cand[arg]).epsilon(1e-14).scale(1.0));
     }
     REQUIRE(e_b == doctest::Approx(effort).epsilon(1e-13));

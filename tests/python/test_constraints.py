@@ -5,8 +5,8 @@ Cross-validated: the rows against the point-in-envelope test they restate (thesi
 ``all(A F <= b)`` equals ``Envelope.contains(F)`` on >= 10,000 random forces in random states of
 both legs (speeds between table speeds), and equals the planner's own capability matrix entry
 ``R[k + j, j]`` (``Plan.capability``, full R) for every sample of random strides, heights on and
-between rows, with and without a load limit (the load row ``d_y <= load_max``, ``b = +inf``
-without a limit: always eight rows, their names from one list); forces within 1e-9 (relative) of
+between rows, with and without a load limit (the load row along the leg ``u . d <= load_max``,
+``b = +inf`` without a limit: always eight rows, their names from one list); forces within 1e-9 (relative) of
 a boundary are exempt. The scaled slacks
 ``(b - A F) / |A row|`` against ``Envelope.margin`` and ``Plan.margins``: their minimum is the
 margin and its row names the binding constraint. The OSQP layout against the per-sample rows
@@ -31,7 +31,7 @@ from strideplan.constraints import (
     Halfspaces,
     osqp_layout,
 )
-from strideplan.envelope import CONSTRAINTS
+from strideplan.envelope import CONSTRAINTS, leg_axis
 
 BOUNDARY = 1e-9
 M = 8
@@ -134,6 +134,10 @@ def test_halfspaces_closed_form():
     A3, b3 = env300.halfspaces()
     assert not (b3 >= A3 @ F).all()
     assert (b3 >= A3 @ F).tolist() == [r != LOAD for r in range(M)]
+    # Along an inclined leg u = (0.6, 0.8): u . F <= u . F_zf + 12 = -8 + 12 = 4.
+    tilted = dataclasses.replace(env, load_max=12.0, axis=np.array([0.6, 0.8])).halfspaces()
+    np.testing.assert_array_equal(tilted.A, [*rows[:7], [0.6, 0.8]])
+    np.testing.assert_array_equal(tilted.b, [5, 1, 13, -3, 10, 5, 5, 4])
 
 
 def _random_envelopes(rng, n):
@@ -162,9 +166,9 @@ def test_halfspaces_agree_with_contains_and_margin(load):
     checked = inside = load_only = 0
     for free in envs:
         env = free
-        if load:  # a limit inside the reach of d_y, so that it cuts the envelope
+        if load:  # a limit inside the reach of u . d, so that it cuts the envelope
             box = np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]]) * free.interval[1]
-            dy = float((free.force(box)[:, 1] - free.F_zf[1]).max())
+            dy = float(((free.force(box) - free.F_zf) @ free.axis).max())
             env = dataclasses.replace(free, load_max=max(0.4 * dy, 1.0))
         A, b = env.halfspaces()
         # Forces around the torque parallelogram and the cone apex, inside and out.
@@ -267,14 +271,16 @@ def test_stride_rows_are_the_planners_capability(table, load_limit):
 
 def test_the_load_row_without_a_limit_is_inf(planner, table):
     A, b = planner.constraints(10, 20, height=0.437, velocity=3.0)
-    np.testing.assert_array_equal(A[:, LOAD], np.broadcast_to([0.0, 1.0], (20, 2)))
+    # The load row's normal: the unit vector along the leg at each sample's (x_i, h).
+    u = leg_axis(table.x[10:30], 0.437)
+    np.testing.assert_array_equal(A[:, LOAD], u)
     assert np.all(b[:, LOAD] == np.inf)
     loaded = sp.Planner(table, max_samples=50, load_limit=300.0)
     A2, b2 = loaded.constraints(10, 20, height=0.437, velocity=3.0)
     np.testing.assert_array_equal(A2, A)  # only the load row's bound changes
     np.testing.assert_array_equal(np.delete(b2, LOAD, axis=1), np.delete(b, LOAD, axis=1))
     zf = table.f_zf(0.437, 3.0)[10:30]
-    np.testing.assert_allclose(b2[:, LOAD], zf[:, 1] + 300.0, rtol=1e-12)
+    np.testing.assert_allclose(b2[:, LOAD], np.sum(u * zf, axis=1) + 300.0, rtol=1e-12)
 
 
 def test_unreachable_samples_meet_no_row(planner, table):

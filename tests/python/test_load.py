@@ -1,8 +1,10 @@
-"""Structural load limit ``d_y <= F_max`` (docs/structural-load.md): off it changes nothing, bit
-for bit; a force just above the limit is outside and just below inside, by the direct dynamics
-and by the C++ planner alike; ``"load"`` binds where it is the nearest constraint; the force
-map's counted area shrinks as the limit drops and equals the unlimited one above the envelopes'
-largest ``d_y``; bad limits raise :class:`LoadLimitError`."""
+"""Structural load limit along the leg ``u . d <= F_max`` (docs/structural-load.md; ``u`` the unit
+vector from the foot to the shoulder, ``d = F - F_zf`` the foot force): off it changes nothing,
+bit for bit; a force whose axial component is just above the limit is outside and just below
+inside, by the direct dynamics and by the C++ planner alike, at a leg 30 deg from vertical with
+the rated load; ``"load"`` binds where it is the nearest constraint; the force map's counted area
+shrinks as the limit drops and equals the unlimited one above the envelopes' largest axial
+force; bad limits raise :class:`LoadLimitError`."""
 
 from __future__ import annotations
 
@@ -17,10 +19,16 @@ import strideplan as sp
 from strideplan import forcemap
 from strideplan.cli.validate import stride_demand
 from strideplan.constraints import osqp_layout
-from strideplan.envelope import RATED_LOAD_FRONT, RATED_LOAD_REAR, sdfe_contains, sdfe_margins
-from strideplan.errors import LoadLimitError
+from strideplan.envelope import (
+    RATED_LOAD_FRONT,
+    RATED_LOAD_REAR,
+    leg_axis,
+    sdfe_contains,
+    sdfe_margins,
+)
+from strideplan.errors import LoadLimitError, UnreachableStateError
 from strideplan.planner import Planner
-from strideplan.tabulate import Table, tabulate
+from strideplan.tabulate import Table, shipped_table, tabulate
 
 LEG = sp.Leg.front()
 HEIGHTS = (0.40, 0.425, 0.45)
@@ -48,6 +56,12 @@ def _same_plan(a: sp.Plan, b: sp.Plan) -> bool:
         and np.array_equal(a.margins, b.margins)
         and a.binding == b.binding
     )
+
+
+def _axial(env: sp.Envelope, F: np.ndarray) -> np.ndarray:
+    """The foot force along the leg, ``u . (F - F_zf)`` [N], written out."""
+    d = np.asarray(F) - env.F_zf
+    return np.asarray(env.axis[0] * d[..., 0] + env.axis[1] * d[..., 1])
 
 
 def test_rated_loads_are_the_thesis_values():
@@ -83,17 +97,79 @@ def test_direct_dynamics_just_above_outside_just_below_inside():
         env = LEG.envelope(float(x), 0.42, 4.0)
         F = env.F_zf + rng.uniform([-300.0, 0.0], [300.0, 2500.0], (400, 2))
         inside = env.contains(F)
+        np.testing.assert_array_equal(env.axis, leg_axis(float(x), 0.42))
         for f in F[inside][:5]:
-            dy = float(f[1] - env.F_zf[1])
-            above = dataclasses.replace(env, load_max=dy * (1 - 1e-9))
-            below = dataclasses.replace(env, load_max=dy * (1 + 1e-9))
+            a = float(_axial(env, f))
+            above = dataclasses.replace(env, load_max=a * (1 - 1e-9))
+            below = dataclasses.replace(env, load_max=a * (1 + 1e-9))
             assert below.contains(f)
             assert not above.contains(f)
             margin, name = above.margin(f)
             assert name == "load"
-            assert margin == pytest.approx(-1e-9 * dy, rel=1e-4)
+            assert margin == pytest.approx(-1e-9 * a, rel=1e-4)
             checked += 1
     assert checked >= 20
+
+
+def test_rated_load_along_a_leg_30_deg_from_vertical():
+    # The shipped front leg at the heights where a table position's stored state (x_i, h) puts
+    # the leg 30 deg from vertical (between height rows: the blended envelope, the exact axis).
+    front = sp.load_table(shipped_table("front"))
+    L, v = RATED_LOAD_FRONT, 2.0
+    planner = Planner(front, max_samples=1, load_limit=L)
+    states = pairs = binds = vertical_admits = 0
+    dx, dy = (
+        g.ravel()
+        for g in np.meshgrid(np.arange(-900.0, 901.0, 20.0), np.arange(500.0, 2001.0, 20.0))
+    )
+    for i, x in enumerate(front.x):
+        h = abs(float(x)) / math.tan(math.radians(30.0))
+        if not front.heights[0] <= h <= front.heights[-1]:
+            continue
+        try:
+            env = front.envelope(h, i, v, load_limit=L)
+        except UnreachableStateError:
+            continue
+        np.testing.assert_array_equal(env.axis, leg_axis(float(x), h))
+        assert math.degrees(math.atan2(abs(env.axis[0]), env.axis[1])) == pytest.approx(30.0)
+        states += 1
+        plain = dataclasses.replace(env, load_max=math.inf)
+        A, b = env.halfspaces()
+        u = env.axis
+        across = np.array([u[1], -u[0]])
+        for off in np.arange(-600.0, 601.0, 25.0):
+            # On the line u . d = L, > 1 N inside the envelope without a limit: only the load
+            # decides between a force just over the rating along the leg and one just under.
+            F = env.F_zf + L * u + off * across
+            if not plain.margin(F)[0] > 1.0:
+                continue
+            over, under = F + 1e-6 * L * u, F - 1e-6 * L * u
+            assert _axial(env, over) > L > _axial(env, under)
+            assert not env.contains(over)
+            assert env.contains(under)
+            assert env.margin(over)[1] == "load"
+            assert A[7] @ over > b[7]
+            assert np.all(A @ under <= b)
+            for f, admitted in ((over, False), (under, True)):
+                plan = planner.plan(f[None], height=h, velocity=v, capability=True)
+                assert plan.capability is not None
+                assert bool(plan.capability[i, 0]) is admitted
+                if admitted and plan.touchdown == i:
+                    assert plan.binding == ["load"]  # 1 mN from the load row, > 1 N from others
+                    binds += 1
+            pairs += 1
+        # What the vertical row got wrong here, over a grid of foot forces > 1 N inside the
+        # envelope without a limit: d_y <= L admitted some over the rating along the leg (none
+        # here has d_y > L under it); the row along the leg decides them by u . d.
+        F = env.F_zf + np.column_stack([dx, dy])
+        a = _axial(env, F)
+        sure = (plain.margin(F)[0] > 1.0) & (np.abs(a - L) >= 1e-6 * L)
+        np.testing.assert_array_equal(env.contains(F[sure]), a[sure] < L)
+        vertical_admits += int(np.sum(sure & (dy <= L) & (a > L)))
+    assert states >= 4
+    assert pairs >= 10
+    assert binds > 0
+    assert vertical_admits > 0
 
 
 def test_planner_decides_as_the_python_envelope(table):
@@ -128,8 +204,8 @@ def test_planner_just_above_keeps_the_stride_and_binds_load(table):
     plain = Planner(table, max_samples=20).plan(f, height=h, velocity=v)
     assert plain.feasible
     k = plain.touchdown
-    # The chosen stride's vertical foot forces, from the direct dynamics at its positions.
-    dy = np.array([f[j, 1] - LEG.envelope(float(table.x[k + j]), h, v).F_zf[1] for j in range(s)])
+    # The chosen stride's axial foot forces, from the direct dynamics at its positions.
+    dy = np.array([_axial(LEG.envelope(float(table.x[k + j]), h, v), f[j]) for j in range(s)])
     j_max = int(np.argmax(dy))
     assert dy[j_max] > 0
     above = Planner(table, max_samples=20, load_limit=dy[j_max] * (1 + 1e-7)).plan(
@@ -179,10 +255,11 @@ def test_leg_envelope_with_a_limit_is_the_plain_one_with_load_max():
     plain = LEG.envelope(0.02, 0.43, 4.0)
     limited = LEG.envelope(0.02, 0.43, 4.0, load_limit=L)
     assert limited.load_max == L
-    for field in ("F_zf", "F_za", "T", "Tinv"):
+    for field in ("F_zf", "F_za", "T", "Tinv", "axis"):
         assert np.array_equal(getattr(limited, field), getattr(plain, field))
-    F = plain.F_zf + np.array([0.0, L])  # straight down, d_y = L exactly: admitted
-    above = F + np.array([0.0, 1e-9 * L])
+    F = plain.F_zf + (1 - 1e-9) * L * plain.axis  # along the leg, just under L: admitted
+    above = plain.F_zf + (1 + 1e-9) * L * plain.axis
+    assert float(_axial(plain, F)) < L < float(_axial(plain, above))
     assert plain.contains(F)
     assert plain.contains(above)
     assert limited.contains(F)
@@ -196,7 +273,10 @@ def test_force_map_shrinks_with_the_limit_and_matches_the_direct_test():
     pts, feas = forcemap.sdfe_vertices(
         free.F_zf, free.F_za, free.Tinv, free.ts_max, free.tk_max, free.mu
     )
-    dy_max = float(np.max(np.where(feas, pts[..., 1] - free.F_zf[:, None, 1], -np.inf)))
+    u = leg_axis(free.shoulder[:, 0], free.shoulder[:, 1])
+    d = pts - free.F_zf[:, None, :]
+    axial = u[:, None, 0] * d[..., 0] + u[:, None, 1] * d[..., 1]
+    dy_max = float(np.max(np.where(feas, axial, -np.inf)))
     # Near a straight leg the envelopes reach several kN of foot force, far above the rating.
     assert dy_max > 2 * RATED_LOAD_FRONT
     areas = []
@@ -208,7 +288,9 @@ def test_force_map_shrinks_with_the_limit_and_matches_the_direct_test():
         # Counts agree with the direct test (sdfe_contains with the limit) cell by cell.
         FX, FY = np.meshgrid(m.fx, m.fy)
         grid = np.stack([FX, FY], axis=-1)[..., None, :]
-        direct = sdfe_contains(grid, m.F_zf, m.F_za, m.Tinv, m.ts_max, m.tk_max, m.mu, load_max=L)
+        direct = sdfe_contains(
+            grid, m.F_zf, m.F_za, m.Tinv, m.ts_max, m.tk_max, m.mu, load_max=L, axis=u
+        )
         assert np.array_equal(m.counts, direct.sum(axis=-1))
     assert areas[0] == free.envelope_area
     assert all(a > b for a, b in itertools.pairwise(areas))
@@ -235,6 +317,8 @@ def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
         binds += sum(n == "load" for n in names)
     assert checked > 5000
     assert binds > 0
+    # The load row's normal is the leg's axis at each sample's stored state (x_{k+j}, h).
+    np.testing.assert_array_equal(A[:, 7], leg_axis(table.x[k : k + s], h))
     # Without the limit the same eight rows, the load row's bound +inf.
     A0, b0 = Planner(table, max_samples=20).constraints(k, s, height=h, velocity=v)
     np.testing.assert_array_equal(A0, A)

@@ -15,6 +15,7 @@ import re
 import struct
 import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -24,7 +25,13 @@ from reference import table as ref
 
 import strideplan as sp
 from strideplan import errors
-from strideplan.envelope import CONSTRAINTS, sdfe_contains, sdfe_margins, sdfe_torques
+from strideplan.envelope import (
+    CONSTRAINTS,
+    leg_axis,
+    sdfe_contains,
+    sdfe_margins,
+    sdfe_torques,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ROOT / "tables"
@@ -176,11 +183,14 @@ def test_the_core_decides_membership_as_the_reference(table):
     assert np.array_equal(sdfe_torques(F, za, tinv), ref.sdfe_torques(F, za, tinv))
     lo = -np.array([table.ts_max, 0.5 * table.tk_max])
     hi = np.array([0.5 * table.ts_max, table.tk_max])
-    for kw in ({}, {"load_max": 700.0}, {"interval": (lo, hi)}):
+    # The load limit along each state's leg (x_i, 0.43), the axes the table's envelopes carry.
+    axis = leg_axis(table.x[idx], 0.43)
+    loaded: dict[str, Any] = {"load_max": 700.0, "axis": axis}
+    for kw in ({}, loaded, {"interval": (lo, hi)}, {"interval": (lo, hi), **loaded}):
         inside = sdfe_contains(*args, **kw)
         assert np.array_equal(inside, ref.sdfe_contains(*args, **kw))
         assert 0.05 < inside.mean() < 0.95
-    for kw in ({}, {"load_max": 700.0}):
+    for kw in ({}, loaded):
         m, code = sdfe_margins(*args, **kw)
         m_ref, code_ref = ref.sdfe_margins(*args, **kw)
         assert m.tobytes() == m_ref.tobytes()

@@ -4,12 +4,13 @@
 /// predictive controller can keep a force sequence inside the envelopes the planner tests.
 ///
 /// The rows are exactly the envelope test (detail::sdfe_inside): the torque box, contact,
-/// friction and the structural load `d_y <= load_max`, whatever limits are set. The row count
-/// and names never change: without a load limit (`load_max = +inf`) the load row is
-/// `F_y <= +inf` (`A` row (0, 1), `b = +inf`), which every force meets, as the test's load
-/// comparison is true for every force without a limit. A QP solver takes `+inf` as "no upper
-/// bound" (OSQP clips bounds at OSQP_INFTY); a controller's sparsity pattern and `A` stay the
-/// same when a load limit is set or cleared, only that row's `b` changes.
+/// friction and the structural load along the leg `u . d <= load_max` (`u` the state's
+/// leg_axis), whatever limits are set. The row count and names never change: without a load
+/// limit (`load_max = +inf`) the load row is `u . F <= +inf` (`A` row `u`, `b = +inf`), which
+/// every force meets, as the test's load comparison is true for every force without a limit. A QP
+/// solver takes `+inf` as "no upper bound" (OSQP clips bounds at OSQP_INFTY); a controller's
+/// sparsity pattern and `A` stay the same when a load limit is set or cleared, only that row's `b`
+/// changes.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,7 +37,7 @@ enum class ConstraintRow : std::int8_t {
   Contact = 4,            ///< -F_y <= -F_zf_y: d_y >= 0 (the strict d_y > 0 made non-strict)
   FrictionForward = 5,    ///< d_x - mu d_y <= 0
   FrictionBackward = 6,   ///< -d_x - mu d_y <= 0
-  Load = 7,               ///< F_y <= F_zf_y + load_max: d_y <= load_max (b = +inf without one)
+  Load = 7,  ///< u . F <= u . F_zf + load_max: u . d <= load_max along the leg (b = +inf: none)
 };
 
 /// The constraint of the SDFE a row comes from (the vocabulary of Envelope::margin and

@@ -14,9 +14,9 @@ namespace strideplan {
 ///
 /// Body force is affine in the actuator torques, `F = F_za + T tau` (eq. 5.1, 5.2), so
 /// `F_10 = F_za + T[:,0]`, `F_01 = F_za + T[:,1]` and `tau = Tinv (F - F_za)`. A force is inside
-/// when `|tau_s| <= ts_max`, `|tau_k| <= tk_max` and the foot force `d = F - F_zf` has `d_y > 0`
-/// and `|d_x| <= mu d_y` (docs/design.md, SDFE). An invalid (unreachable) state has
-/// `valid == false`, all points zero, contains nothing and has margin `-inf`.
+/// when `|tau_s| <= ts_max`, `|tau_k| <= tk_max` and the foot force `d = F - F_zf` has `d_y > 0`,
+/// `|d_x| <= mu d_y` and `axis . d <= load_max` (docs/design.md, SDFE). An invalid (unreachable)
+/// state has `valid == false`, all points zero, contains nothing and has margin `-inf`.
 struct Envelope {
   Vec2 F_zf = Vec2::Zero();  ///< body force with zero foot force [N]
   Vec2 F_za = Vec2::Zero();  ///< body force with zero actuator torque [N]
@@ -27,9 +27,12 @@ struct Envelope {
   Scalar ts_max = 0.0;       ///< shoulder actuator torque limit [N m]
   Scalar tk_max = 0.0;       ///< knee actuator torque limit [N m]
   Scalar mu = 0.0;           ///< foot friction coefficient [-]
-  /// Structural load limit on the vertical foot force, `d_y <= load_max` [N] (the leg's rated
-  /// force, docs/structural-load.md); +inf (the default): no limit.
+  /// Structural load limit on the foot force along the leg, `axis . d <= load_max` [N] (the
+  /// leg's rated force, docs/structural-load.md); +inf (the default): no limit.
   Scalar load_max = std::numeric_limits<Scalar>::infinity();
+  /// Unit vector along the leg, from the foot to the shoulder: leg_axis(x, h) of the state
+  /// (TableView::envelope sets it); the default (0, 1) is a straight leg.
+  Vec2 axis = Vec2(0.0, 1.0);
   bool valid = false;  ///< false when the state is outside the leg's workspace
 
   // torques, contains and margin are defined in the library (envelope.cpp), not here: inline
@@ -46,19 +49,29 @@ struct Envelope {
   [[nodiscard]] Vec2 torques(const Vec2& F) const noexcept;
 
   /// True when body force `F` [N] is inside the SDFE: the test of thesis 5.2.3 in its order
-  /// (torque box, then contact, then friction, then the load limit; detail::sdfe_inside, which
-  /// the planner's kernels share). NaN forces are never inside.
+  /// (torque box, then contact, then friction, then the load limit along `axis`;
+  /// detail::sdfe_inside, which the planner's kernels share). NaN forces are never inside.
   /// \param[in] F demanded body force [N]
   [[nodiscard]] bool contains(const Vec2& F) const noexcept;
 
   /// Signed distance [N] from `F` to the nearest constraint of the SDFE in force space
   /// (positive inside), and which constraint that is. Per constraint: torque limits
   /// `(ts_max - |tau_s|) / ||Tinv row 0||`, `(tk_max - |tau_k|) / ||Tinv row 1||`, contact
-  /// `d_y`, friction `(mu d_y - |d_x|) / sqrt(1 + mu^2)`, load `load_max - d_y`; ties go to the
+  /// `d_y`, friction `(mu d_y - |d_x|) / sqrt(1 + mu^2)`, load `load_max - axis . d` (`axis` a
+  /// unit vector: a distance); ties go to the
   /// earlier one in that order. An invalid state gives `-inf` and `Constraint::Unreachable`.
   /// \param[in] F demanded body force [N]
   /// \param[out] binding the minimising constraint (may be nullptr)
   [[nodiscard]] Scalar margin(const Vec2& F, Constraint* binding = nullptr) const noexcept;
 };
+
+/// The unit vector along the leg of the stance state with the shoulder at `(x, h)` relative to
+/// the foot (docs/design.md, conventions): `(x, h) / sqrt(x^2 + h^2)`, from the foot to the
+/// shoulder, the direction of the axial load the leg's rating limits. In the library (no fused
+/// multiply-add): the same bits on every target and for every caller (Planner, TableView,
+/// Python's `leg_axis`, which computes the same correctly rounded operations).
+/// \param[in] x shoulder position ahead of the foot [m]
+/// \param[in] h shoulder height above the foot [m], > 0
+[[nodiscard]] Vec2 leg_axis(Scalar x, Scalar h) noexcept;
 
 }  // namespace strideplan

@@ -70,7 +70,7 @@ class PlannerSettings {
   [[nodiscard]] bool has_supply() const noexcept { return supply_on_; }
   /// The supply limit (meaningful when has_supply()).
   [[nodiscard]] const Supply& supply() const noexcept { return supply_; }
-  /// The structural load limit on `d_y` [N], +inf when none.
+  /// The structural load limit on the foot force along the leg [N], +inf when none.
   [[nodiscard]] Scalar load_limit() const noexcept { return load_max_; }
 
  private:
@@ -80,7 +80,7 @@ class PlannerSettings {
   bool supply_on_ = false;  // supply limit set (Planner::set_supply)
   Supply supply_{};
   Scalar drive_[2][4] = {};  // shoulder, knee: supply_'s interval constants ic, av, kv, b
-  Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // d_y limit
+  Scalar load_max_ = std::numeric_limits<Scalar>::infinity();  // axial foot force limit
 };
 
 /// Stride planner over one table (thesis 5.2.3): a loaded EnvelopeTable or a TableView over
@@ -157,7 +157,8 @@ class Planner {
   /// The supply limit in use (meaningful when has_supply()).
   [[nodiscard]] const Supply& supply() const noexcept { return settings_.supply_; }
   /// Add the structural load limit (docs/structural-load.md): plan() then also requires each
-  /// sample's vertical foot force `d_y = F_y - F_zf,y <= load` (the leg's rated force, e.g.
+  /// sample's foot force along the leg `u . (F - F_zf) <= load` (`u` = leg_axis(x, h) of its
+  /// state; the leg's rated force, e.g.
   /// kRatedLoadFront), binding Constraint::Load where it is the nearest constraint. Without one
   /// (the default) plans are unchanged, bit for bit.
   /// \return Ok, or ErrorLoadInvalid (load not finite or not > 0; the limit in use unchanged)
@@ -241,7 +242,7 @@ class Planner {
   PlannerSettings settings_;   // torque, supply and load limits in use
   std::size_t stride_ = 0;     // doubles per workspace array (padded for 4-wide loads)
   std::size_t fstride_ = 0;    // doubles per force array (padded)
-  AlignedScalars work_;        // SoA: a00 a01 a10 a11 c0 c1 zx zy (positions), fx fy
+  AlignedScalars work_;        // SoA: a00 a01 a10 a11 c0 c1 zx zy ux uy (positions), fx fy
   const Scalar* map_[8] = {};  // this call's a00 a01 a10 a11 c0 c1 zx zy (table or work_)
   AlignedScalars band_;        // band search state, kBandDoublesPerBlock per 4 touchdowns
   std::vector<int> live_;      // band search: blocks with a live touchdown

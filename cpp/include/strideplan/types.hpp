@@ -65,8 +65,9 @@ struct Capacity {
   int samples = 0;  ///< most force samples `s` per profile
 };
 
-/// Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4): the largest foot force
-/// each leg is built to carry, for Planner::set_load_limit and Envelope::load_max.
+/// Rated structural loads of the thesis's legs [N] (Tables 3.2, 3.4): the largest axial force
+/// (along the shoulder-foot line) each leg is built to carry, for Planner::set_load_limit and
+/// Envelope::load_max.
 inline constexpr Scalar kRatedLoadFront = 1000.0;
 inline constexpr Scalar kRatedLoadRear = 1250.0;
 
@@ -77,7 +78,7 @@ enum class Constraint : std::int8_t {
   Contact = 2,         ///< foot force pushes on the ground: d_y > 0
   Friction = 3,        ///< foot force inside the friction cone: |d_x| <= mu d_y
   Unreachable = 4,     ///< the state is outside the leg's workspace (invalid cell)
-  Load = 5,            ///< structural load: vertical foot force d_y <= the leg's rated force
+  Load = 5,            ///< structural load: foot force along the leg <= the leg's rated force
 };
 
 /// Name of a constraint (static storage): the snake_case of the enumerator, as the Python names

@@ -119,7 +119,7 @@ Exit code 0: feasible; 1: no touchdown can deliver the demand; 2: bad input.""",
         type=_load_limit,
         default=None,
         metavar="N",
-        help="structural load limit on every sample's vertical foot force [N], or 'front' / "
+        help="structural load limit on every sample's foot force along the leg [N], or 'front' / "
         "'rear' for the thesis's rated loads (1000 N, 1250 N; docs/structural-load.md) "
         "(default: none)",
     )
@@ -199,7 +199,7 @@ def _print_plan(
 ) -> None:
     print(f"table   : {table}")
     if load_limit is not None:
-        print(f"load    : vertical foot force <= {load_limit:g} N")
+        print(f"load    : foot force along the leg <= {load_limit:g} N")
     print(
         f"stride  : h = {plan.height} m, v = {plan.velocity} m/s, {forces.shape[0]} samples "
         f"every {plan.dt * 1e3:.3f} ms ({forces.shape[0] - 1} x {table.dx * 100:.2f} cm)"

@@ -244,9 +244,12 @@ def sdfe_contains(
     *,
     interval: tuple[ArrayLike, ArrayLike] | None = None,
     load_max: float = np.inf,
+    axis: ArrayLike = (0.0, 0.0),
 ) -> NDArray[np.bool_]:
     """Whether forces are inside their SDFEs: torque box (or ``lo <= tau <= hi``), contact
-    ``d_y > 0``, friction ``|d_x| <= mu d_y``, load ``d_y <= load_max`` (thesis 5.2.3)."""
+    ``d_y > 0``, friction ``|d_x| <= mu d_y``, load along the leg ``u . d <= load_max`` with
+    ``u`` = ``axis`` (..., 2), the unit vector from the foot to the shoulder,
+    ``(x, h) / |(x, h)|`` (thesis 5.2.3; Tables 3.2, 3.4)."""
     tau = sdfe_torques(F, F_za, Tinv)
     d = np.subtract(F, F_zf, dtype=np.float64)
     if interval is None:
@@ -261,8 +264,19 @@ def sdfe_contains(
             & (tau[..., 1] <= hi[..., 1])
         )
     return np.asarray(
-        box & (d[..., 1] > 0) & (np.abs(d[..., 0]) <= mu * d[..., 1]) & (d[..., 1] <= load_max)
+        box
+        & (d[..., 1] > 0)
+        & (np.abs(d[..., 0]) <= mu * d[..., 1])
+        & (axial_force(axis, d) <= load_max)
     )
+
+
+def axial_force(axis: ArrayLike, d: ArrayLike) -> FloatArray:
+    """The foot force ``d`` (..., 2) along the leg, ``u_x d_x + u_y d_y`` [N], ``u`` = ``axis``
+    (..., 2): positive when the ground pushes the foot towards the shoulder (compression)."""
+    u = np.asarray(axis, dtype=np.float64)
+    dd = np.asarray(d, dtype=np.float64)
+    return np.asarray(u[..., 0] * dd[..., 0] + u[..., 1] * dd[..., 1])
 
 
 def sdfe_margins(
@@ -275,6 +289,7 @@ def sdfe_margins(
     mu: float,
     *,
     load_max: float = np.inf,
+    axis: ArrayLike = (0.0, 0.0),
 ) -> tuple[FloatArray, NDArray[np.intp]]:
     """Signed margins [N] to the SDFE's constraint lines and the index of the binding one in
     ``strideplan.envelope.CONSTRAINTS`` (ties to the earlier; the load limit is index 5)."""
@@ -287,7 +302,7 @@ def sdfe_margins(
             (tk_max - np.abs(tau[..., 1])) / rows[..., 1],
             d[..., 1],
             (mu * d[..., 1] - np.abs(d[..., 0])) / np.sqrt(1 + mu**2),
-            load_max - d[..., 1],
+            load_max - axial_force(axis, d),
         ),
         axis=-1,
     )

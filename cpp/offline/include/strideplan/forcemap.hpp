@@ -32,17 +32,21 @@ struct ForceGrid {
 /// The SDFE membership test of one configuration, exactly as `strideplan.Envelope.contains`
 /// (docs/design.md, SDFE): `tau = Tinv (F - F_za)`, `d = F - F_zf`, then detail::sdfe_inside:
 /// inside iff `|tau_s| <= ts_max`, `|tau_k| <= tk_max`, `d_y > 0`, `|d_x| <= mu d_y` and
-/// `d_y <= load_max` (the structural load limit, +inf: none). `Tinv` is row-major (4 values),
-/// `F_za` and `F_zf` hold (x, y).
-[[nodiscard]] inline bool sdfe_contains(
-    const double* Tinv, const double* F_za, const double* F_zf, double ts_max, double tk_max,
-    double mu, double fx, double fy,
-    double load_max = std::numeric_limits<double>::infinity()) noexcept {
+/// `u . d <= load_max` (the structural load limit along the leg, +inf: none). `Tinv` is
+/// row-major (4 values), `F_za`, `F_zf` and `axis` (the unit vector `u` along the leg,
+/// leg_axis; null: (0, 0), only meaningful without a limit) hold (x, y).
+[[nodiscard]] inline bool sdfe_contains(const double* Tinv, const double* F_za, const double* F_zf,
+                                        double ts_max, double tk_max, double mu, double fx,
+                                        double fy,
+                                        double load_max = std::numeric_limits<double>::infinity(),
+                                        const double* axis = nullptr) noexcept {
   const double ex = fx - F_za[0];
   const double ey = fy - F_za[1];
   const double ts = ex * Tinv[0] + ey * Tinv[1];
   const double tk = ex * Tinv[2] + ey * Tinv[3];
-  return detail::sdfe_inside(ts, tk, fx - F_zf[0], fy - F_zf[1],
+  const double ux = axis == nullptr ? 0.0 : axis[0];
+  const double uy = axis == nullptr ? 0.0 : axis[1];
+  return detail::sdfe_inside(ts, tk, fx - F_zf[0], fy - F_zf[1], ux, uy,
                              detail::SdfeBounds<double>{ts_max, tk_max, mu, load_max});
 }
 
@@ -67,16 +71,20 @@ struct ForceGrid {
 /// \param[in] grid the force grid (finite, spacings >= kMinForceStep, nx, ny >= 1, every grid
 ///            force within +-kMaxForce)
 /// \param[out] counts ny * nx row-major counts (row j is `fy_j`); untouched on error
-/// \param[in] load_max structural load limit on the vertical foot force `d_y` [N], > 0 (+inf,
-///            the default: none): it clips the rows of each configuration to
-///            `F_zf,y < fy <= F_zf,y + load_max`
+/// \param[in] load_max structural load limit on the foot force along the leg `u . d` [N], > 0
+///            (+inf, the default: none): on each grid row of a configuration it keeps the
+///            `fx` with `u_x (fx - F_zf,x) + u_y (fy - F_zf,y) <= load_max`
+/// \param[in] axis n_config unit vectors `u` along the leg, foot to shoulder (leg_axis of each
+///            configuration's (x, h); 2 * n_config values, each within +-1); may be null only
+///            without a load limit
 /// \return `Ok`, `ErrorLoadInvalid` (load_max NaN or not > 0), or `ErrorInvalidArgument` for a
-/// negative count, a null pointer, a non-finite or
+/// negative count, a null pointer (axis: with a load limit), a non-finite or
 ///         a torque limit outside the physical range (types.hpp), a non-finite or negative
 ///         friction, a bad grid, or a non-finite or out-of-range configuration value.
-[[nodiscard]] Status force_map_counts(
-    int n_config, const double* Tinv, const double* F_za, const double* F_zf, double ts_max,
-    double tk_max, double mu, const ForceGrid& grid, std::int32_t* counts,
-    double load_max = std::numeric_limits<double>::infinity()) noexcept;
+[[nodiscard]] Status force_map_counts(int n_config, const double* Tinv, const double* F_za,
+                                      const double* F_zf, double ts_max, double tk_max, double mu,
+                                      const ForceGrid& grid, std::int32_t* counts,
+                                      double load_max = std::numeric_limits<double>::infinity(),
+                                      const double* axis = nullptr) noexcept;
 
 }  // namespace strideplan
