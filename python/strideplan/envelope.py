@@ -420,8 +420,9 @@ class Envelope:
     ``load_max`` [N]: the structural load limit on the foot force along the leg,
     ``axis . d <= load_max`` (``inf``, the default: none; e.g. :data:`RATED_LOAD_FRONT`;
     docs/structural-load.md). ``axis`` (2,): the unit vector along the leg, foot to shoulder, of
-    the state (:func:`leg_axis` of its ``(x, h)``; :meth:`.Table.envelope` and
-    :meth:`.Leg.envelope` set it; the default ``(0, 1)`` is a straight leg).
+    the state (:func:`leg_axis` of its ``(x, h)``;
+    :meth:`strideplan.tabulate.Table.envelope` and :meth:`.Leg.envelope` set it; the default
+    ``(0, 1)`` is a straight leg).
     """
 
     F_zf: FloatArray
