@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "detail/leg_axis.hpp"
 #include "detail/stride_map.hpp"
 #include "detail/table_layout.hpp"
 #include "strideplan/detail/sdfe_test.hpp"
@@ -163,7 +164,8 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
     };
     const StateMap s = on_row ? detail::stride_map_on_row(at_lo, v2)
                               : detail::stride_map_between(at_lo, at_hi, wa, wb, v2);
-    const Vec2 u = leg_axis(t.x(i), height);
+    Scalar ux = 0.0, uy = 0.0;
+    detail::leg_axis_of(detail::position_x(t, i), height, ux, uy);
     if (settings.supply_on_) {
       const Scalar gs = on_row ? at_lo(detail::kRowRateS)
                                : detail::blend_rows(at_lo, at_hi, wa, wb, detail::kRowRateS);
@@ -172,9 +174,9 @@ Status Planner::constraints(int k, int n_samples, Scalar height, Scalar velocity
       Scalar ts_lo = 0.0, ts_hi = 0.0, tk_lo = 0.0, tk_hi = 0.0;
       detail::rate_interval(drive_s, ts, gs, velocity, ts_lo, ts_hi);
       detail::rate_interval(drive_k, tk, gk, velocity, tk_lo, tk_hi);
-      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, u.x(), u.y(), load, a_j, b_j);
+      write_rows(s, ts_lo, ts_hi, tk_lo, tk_hi, mu, ux, uy, load, a_j, b_j);
     } else {
-      write_rows(s, -ts, ts, -tk, tk, mu, u.x(), u.y(), load, a_j, b_j);
+      write_rows(s, -ts, ts, -tk, tk, mu, ux, uy, load, a_j, b_j);
     }
   }
   out.touchdown = k;

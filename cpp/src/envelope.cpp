@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "detail/leg_axis.hpp"
 #include "strideplan/detail/sdfe_test.hpp"
 
 namespace strideplan {
@@ -54,8 +55,9 @@ Scalar Envelope::margin(const Vec2& F, Constraint* binding) const noexcept {
 }
 
 Vec2 leg_axis(Scalar x, Scalar h) noexcept {
-  const Scalar r = std::sqrt(x * x + h * h);
-  return Vec2(x / r, h / r);
+  Vec2 u;
+  detail::leg_axis_of(x, h, u.x(), u.y());
+  return u;
 }
 
 }  // namespace strideplan

@@ -15,6 +15,7 @@
 #include "detail/assert.hpp"
 #include "detail/capability_access.hpp"
 #include "detail/drive.hpp"
+#include "detail/leg_axis.hpp"
 #include "detail/table_layout.hpp"
 #include "planner_kernels.hpp"
 #include "strideplan/table_io.hpp"
@@ -333,11 +334,7 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   Scalar* const ux = w + kUx * stride_;
   Scalar* const uy = w + kUy * stride_;
   if (L.load_max < std::numeric_limits<Scalar>::infinity()) {
-    for (int i = 0; i < p; ++i) {
-      const Vec2 u = leg_axis(t.x(i), height);
-      ux[i] = u.x();
-      uy[i] = u.y();
-    }
+    for (int i = 0; i < p; ++i) detail::leg_axis_of(detail::position_x(t, i), height, ux[i], uy[i]);
   }
   L.ux = ux;
   L.uy = uy;

@@ -46,28 +46,6 @@ static_assert(static_cast<int>(Capability::Feasible) == 1 &&
 #error "fill_rows stores four entries as one little-endian word"
 #endif
 
-// detail::sdfe_inside (kSupply: sdfe_inside_interval, the intervals at positions i..i+3) without
-// its last row, for a call without a load limit: `u . d <= +inf` holds for every finite foot
-// force (NaN fails the contact row too), so the decision is the same, without the axial force.
-template <bool kSupply>
-inline M4 inside_without_load(V4 ts, V4 tk, V4 dx, V4 dy, const Scalar* ts_lo, const Scalar* ts_hi,
-                              const Scalar* tk_lo, const Scalar* tk_hi, std::ptrdiff_t i,
-                              const SdfeBounds<V4>& b) noexcept {
-  using detail::load4;
-  using detail::vabs;
-  M4 shoulder, knee;
-  if constexpr (kSupply) {
-    shoulder = (load4(ts_lo + i) <= ts) & (ts <= load4(ts_hi + i));
-    knee = (load4(tk_lo + i) <= tk) & (tk <= load4(tk_hi + i));
-  } else {
-    shoulder = vabs(ts) <= b.ts_max;
-    knee = vabs(tk) <= b.tk_max;
-  }
-  const M4 contact = dy > V4{};
-  const M4 friction = vabs(dx) <= b.mu * dy;
-  return shoulder & knee & contact & friction;
-}
-
 // Per-lane counts kept as 64-bit integers in a mask's lanes: `n - m` adds 1 where the mask m is
 // set (all bits: -1), one operation per test.
 inline M4 count_set(M4 n, M4 m) noexcept {
@@ -118,8 +96,8 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
   const int nb = (ntd + 3) / 4;
   const SdfeBounds<V4> bounds{splat(L.tsm), splat(L.tkm), splat(L.mu), splat(L.load_max)};
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), zero = splat(0.0), one = splat(1.0);
-  [[maybe_unused]] const Scalar* const ux = L.ux;
-  [[maybe_unused]] const Scalar* const uy = L.uy;
+  [[maybe_unused]] const Scalar* const ux = kLoad ? L.ux : nullptr;
+  [[maybe_unused]] const Scalar* const uy = kLoad ? L.uy : nullptr;
   // The intervals' arrays in locals: the band state's stores cannot alias them then.
   [[maybe_unused]] const Scalar* const ts_lo = L.ts_lo;
   [[maybe_unused]] const Scalar* const ts_hi = L.ts_hi;
@@ -169,8 +147,11 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
     const V4 dx = Fx - load4(zx + i);
     const V4 dy = Fy - load4(zy + i);
     M4 ok;
-    if constexpr (!kLoad) {
-      ok = inside_without_load<kSupply>(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, i, bounds);
+    if constexpr (!kLoad && kSupply) {
+      ok = detail::sdfe_inside_interval_unloaded(ts, tk, dx, dy, load4(ts_lo + i), load4(ts_hi + i),
+                                                 load4(tk_lo + i), load4(tk_hi + i), bounds.mu);
+    } else if constexpr (!kLoad) {
+      ok = detail::sdfe_inside_unloaded(ts, tk, dx, dy, bounds);
     } else if constexpr (kSupply) {
       ok = detail::sdfe_inside_interval(ts, tk, dx, dy, load4(ux + i), load4(uy + i),
                                         load4(ts_lo + i), load4(ts_hi + i), load4(tk_lo + i),
@@ -267,8 +248,9 @@ ScanResult scan_band(const Map& m, int p, int s, const Scalar* fx, const Scalar*
 
 // The row fill with the torque test as an interval per position (kInterval: the supply's, or
 // (-max, max) without one, which decides every value as |tau| <= max does, NaN included) or as
-// the symmetric box |tau| <= max (two operations fewer per actuator and group).
-template <bool kInterval>
+// the symmetric box |tau| <= max (two operations fewer per actuator and group); kLoad false: a
+// call without a load limit, the test without the load row (sdfe_inside_unloaded, same entries).
+template <bool kInterval, bool kLoad>
 void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, const Limits& L,
                     std::uint8_t* R) noexcept {
   using detail::lane_bits;
@@ -288,13 +270,22 @@ void fill_rows_impl(const Map& m, int p, int s, const Scalar* fx, const Scalar* 
     const V4 a00 = splat(m.a00[i]), a01 = splat(m.a01[i]), c0 = splat(m.c0[i]);
     const V4 a10 = splat(m.a10[i]), a11 = splat(m.a11[i]), c1 = splat(m.c1[i]);
     const V4 zx = splat(m.zx[i]), zy = splat(m.zy[i]);
-    const V4 ux = splat(L.ux[i]), uy = splat(L.uy[i]);
+    [[maybe_unused]] V4 ux, uy;
+    if constexpr (kLoad) {
+      ux = splat(L.ux[i]);
+      uy = splat(L.uy[i]);
+    }
     const auto test = [&](int j0) noexcept {
       const V4 Fx = detail::load4(fx + j0);
       const V4 Fy = detail::load4(fy + j0);
       const V4 ts = a00 * Fx + a01 * Fy + c0;
       const V4 tk = a10 * Fx + a11 * Fy + c1;
-      if constexpr (kInterval) {
+      if constexpr (kInterval && !kLoad) {
+        return lane_bits(detail::sdfe_inside_interval_unloaded(ts, tk, Fx - zx, Fy - zy, ts_lo,
+                                                               ts_hi, tk_lo, tk_hi, bounds.mu));
+      } else if constexpr (!kLoad) {
+        return lane_bits(detail::sdfe_inside_unloaded(ts, tk, Fx - zx, Fy - zy, bounds));
+      } else if constexpr (kInterval) {
         return lane_bits(detail::sdfe_inside_interval(ts, tk, Fx - zx, Fy - zy, ux, uy, ts_lo,
                                                       ts_hi, tk_lo, tk_hi, bounds.mu,
                                                       bounds.load_max));
@@ -434,9 +425,12 @@ namespace {
 // The torque test of finish's margins: the supply's intervals, (-max, max), or either as the
 // call's Limits say.
 enum class TorqueTest { Interval, Box, Either };
+// The load row's margin: computed (a load limit), +inf without computing it (none), or as the
+// call's Limits say.
+enum class LoadRow { Limit, None, Either };
 
-// finish's body for one torque test.
-template <TorqueTest kTest>
+// finish's body for one torque test and load row.
+template <TorqueTest kTest, LoadRow kLoad>
 Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
                    const Limits& L, Scalar* scratch, Scalar* torques, Scalar* margins,
                    Constraint* binding) noexcept {
@@ -456,13 +450,15 @@ Scalar finish_impl(const Map& m, int best, int s, const Scalar* fx, const Scalar
   const Scalar* const c1 = m.c1 + best;
   const Scalar* const zx = m.zx + best;
   const Scalar* const zy = m.zy + best;
-  const Scalar* const ux = L.ux + best;
-  const Scalar* const uy = L.uy + best;
+  [[maybe_unused]] const Scalar* const ux = kLoad == LoadRow::None ? nullptr : L.ux + best;
+  [[maybe_unused]] const Scalar* const uy = kLoad == LoadRow::None ? nullptr : L.uy + best;
   const V4 vtsm = splat(L.tsm), vtkm = splat(L.tkm), vmu = splat(mu), vmn = splat(mu_norm);
   const V4 its2 = splat(L.its2), itk2 = splat(L.itk2), one = splat(1.0), half = splat(0.5);
   const bool supply = kTest == TorqueTest::Interval || (kTest == TorqueTest::Either && L.ts_lo);
   const V4 n_tsm = splat(-L.tsm), n_tkm = splat(-L.tkm), vlm = splat(L.load_max);
-  const bool limited = L.load_max < std::numeric_limits<Scalar>::infinity();
+  const bool limited =
+      kLoad == LoadRow::Limit ||
+      (kLoad == LoadRow::Either && L.load_max < std::numeric_limits<Scalar>::infinity());
   // Four samples at a time; lanes past s read the padding (forces 0, maps in bounds) and are
   // masked out of the effort and never stored.
   const M4 all = detail::head_mask(4), last = detail::head_mask(s - (s - 1) / 4 * 4);
@@ -536,16 +532,23 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
               Scalar* scratch, Scalar* torques, Scalar* margins, Constraint* binding) noexcept {
   // The expressions of the search (torques, terms) and of Envelope::margin, four samples per
   // vector (sqrt and division included: correctly rounded, so every ISA gives the same bits).
-  // One body per torque test where the lanes are vector registers (no test of the supply per
-  // group), one for both without them (less code).
+  // One body per torque test and load row where the lanes are vector registers (no test of the
+  // supply or the limit per group), one for all without them (less code).
   if constexpr (kMapWidth == 4) {
+    const bool load = L.load_max < std::numeric_limits<Scalar>::infinity();
     if (L.ts_lo != nullptr) {
-      return finish_impl<TorqueTest::Interval>(m, best, s, fx, fy, L, scratch, torques, margins,
-                                               binding);
+      return load ? finish_impl<TorqueTest::Interval, LoadRow::Limit>(
+                        m, best, s, fx, fy, L, scratch, torques, margins, binding)
+                  : finish_impl<TorqueTest::Interval, LoadRow::None>(m, best, s, fx, fy, L, scratch,
+                                                                     torques, margins, binding);
     }
-    return finish_impl<TorqueTest::Box>(m, best, s, fx, fy, L, scratch, torques, margins, binding);
+    return load ? finish_impl<TorqueTest::Box, LoadRow::Limit>(m, best, s, fx, fy, L, scratch,
+                                                               torques, margins, binding)
+                : finish_impl<TorqueTest::Box, LoadRow::None>(m, best, s, fx, fy, L, scratch,
+                                                              torques, margins, binding);
   }
-  return finish_impl<TorqueTest::Either>(m, best, s, fx, fy, L, scratch, torques, margins, binding);
+  return finish_impl<TorqueTest::Either, LoadRow::Either>(m, best, s, fx, fy, L, scratch, torques,
+                                                          margins, binding);
 }
 
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,
@@ -581,11 +584,19 @@ void fill_rows(const Map& m, int p, int s, const Scalar* fx, const Scalar* fy, c
   // Each row's coefficients are splatted once (the byte stores into R may alias the maps, so
   // they would be reloaded per group), and four entries go out as one 32-bit word. With vector
   // registers the symmetric box without a supply; without them the interval body serves both
-  // (code size over a few instructions per group).
-  if (kMapWidth == 4 && L.ts_lo == nullptr) {
-    fill_rows_impl<false>(m, p, s, fx, fy, L, R);
+  // (code size over a few instructions per group), and with vector registers a body without the
+  // load row for a call without a load limit (as scan).
+  if constexpr (kMapWidth == 4) {
+    const bool load = L.load_max < std::numeric_limits<Scalar>::infinity();
+    if (L.ts_lo == nullptr) {
+      load ? fill_rows_impl<false, true>(m, p, s, fx, fy, L, R)
+           : fill_rows_impl<false, false>(m, p, s, fx, fy, L, R);
+    } else {
+      load ? fill_rows_impl<true, true>(m, p, s, fx, fy, L, R)
+           : fill_rows_impl<true, false>(m, p, s, fx, fy, L, R);
+    }
   } else {
-    fill_rows_impl<true>(m, p, s, fx, fy, L, R);
+    fill_rows_impl<true, true>(m, p, s, fx, fy, L, R);
   }
 }
 

@@ -54,6 +54,6 @@ Status TableView::envelope(Scalar height, int i, Scalar vx, Scalar vy, Scalar ax
   return Status::Ok;
 }
 
-Scalar TableView::x(int i) const noexcept { return x0_ + static_cast<Scalar>(i) * dx_; }
+Scalar TableView::x(int i) const noexcept { return detail::position_x(*this, i); }
 
 }  // namespace strideplan

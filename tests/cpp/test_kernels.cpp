@@ -121,6 +121,21 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
     k::kernel_base::fill_rows(m, p, s, fx.data(), fy.data(), L, r_base.data());
     k::kernel_avx2::fill_rows(m, p, s, fx.data(), fy.data(), L, r_avx.data());
     REQUIRE(r_base == r_avx);
+    // Every entry of R against the scalar decision (with and without a load limit: the kernels
+    // have a body for each).
+    for (int i = 0; i < p; ++i) {
+      for (int j = 0; j < s; ++j) {
+        const std::size_t ju = static_cast<std::size_t>(j);
+        const Scalar ts = m.a00[i] * fx[ju] + m.a01[i] * fy[ju] + m.c0[i];
+        const Scalar tk = m.a10[i] * fx[ju] + m.a11[i] * fy[ju] + m.c1[i];
+        const Scalar dx = fx[ju] - m.zx[i];
+        const Scalar dy = fy[ju] - m.zy[i];
+        const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
+                        std::abs(dx) <= L.mu * dy && ux[i] * dx + uy[i] * dy <= L.load_max;
+        REQUIRE(r_base[static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + ju] ==
+                (ok ? 1 : 0));
+      }
+    }
     feasible += b.best >= 0 ? 1 : 0;
     // The output stage of any touchdown: same bits on both kernels, and the scalar expressions
     // (torques, margins with their binding constraint in Envelope::margin's order, effort).

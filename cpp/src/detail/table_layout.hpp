@@ -11,6 +11,12 @@
 
 namespace strideplan::detail {
 
+/// The position `x_i = x0 + i dx` [m], TableView::x's one formula, inline for the core's own
+/// loops (its sources compile with -ffp-contract=off: the product rounded before the sum).
+[[nodiscard]] inline Scalar position_x(const TableView& t, int i) noexcept {
+  return t.x0() + static_cast<Scalar>(i) * t.dx();
+}
+
 /// Index of a coefficient inside a cell (tables/README.md, "One cell").
 enum CellCoeff : int {
   kTinv00 = 0,

@@ -32,6 +32,35 @@ template <class T>
   return ux * dx + uy * dy;
 }
 
+/// The first four tests of sdfe_inside (torque box, contact, friction), without the load row:
+/// the whole decision when there is no load limit, since `u . d <= +inf` holds for every force
+/// that passes the contact row (a NaN fails that row too). The planner's kernels call it for a
+/// call without a limit (the same decisions, without the axial force).
+template <class T>
+[[nodiscard]] inline auto sdfe_inside_unloaded(T ts, T tk, T dx, T dy,
+                                               const SdfeBounds<T>& b) noexcept
+    -> decltype(T{} <= T{}) {
+  using Mask = decltype(T{} <= T{});
+  const Mask shoulder = vabs(ts) <= b.ts_max;
+  const Mask knee = vabs(tk) <= b.tk_max;
+  const Mask contact = dy > T{};
+  const Mask friction = vabs(dx) <= b.mu * dy;
+  return static_cast<Mask>(shoulder & knee & contact & friction);
+}
+
+/// sdfe_inside_interval's first four tests (see sdfe_inside_unloaded).
+template <class T>
+[[nodiscard]] inline auto sdfe_inside_interval_unloaded(T ts, T tk, T dx, T dy, T ts_lo, T ts_hi,
+                                                        T tk_lo, T tk_hi, T mu) noexcept
+    -> decltype(T{} <= T{}) {
+  using Mask = decltype(T{} <= T{});
+  const Mask shoulder = static_cast<Mask>((ts_lo <= ts) & (ts <= ts_hi));
+  const Mask knee = static_cast<Mask>((tk_lo <= tk) & (tk <= tk_hi));
+  const Mask contact = dy > T{};
+  const Mask friction = vabs(dx) <= mu * dy;
+  return static_cast<Mask>(shoulder & knee & contact & friction);
+}
+
 /// True (per lane: all bits set) when a body force is inside the SDFE (thesis 5.2.3), given the
 /// force already transformed into torque coordinates (the six multiplications; how depends on
 /// the caller's storage: `Tinv (F - F_za)` for an Envelope, `A F + c` for the planner's maps) and
@@ -51,12 +80,8 @@ template <class T>
 [[nodiscard]] inline auto sdfe_inside(T ts, T tk, T dx, T dy, T ux, T uy,
                                       const SdfeBounds<T>& b) noexcept -> decltype(T{} <= T{}) {
   using Mask = decltype(T{} <= T{});
-  const Mask shoulder = vabs(ts) <= b.ts_max;
-  const Mask knee = vabs(tk) <= b.tk_max;
-  const Mask contact = dy > T{};
-  const Mask friction = vabs(dx) <= b.mu * dy;
   const Mask load = axial_force(ux, uy, dx, dy) <= b.load_max;
-  return static_cast<Mask>(shoulder & knee & contact & friction & load);
+  return static_cast<Mask>(sdfe_inside_unloaded(ts, tk, dx, dy, b) & load);
 }
 
 /// The same decision with a torque interval per actuator instead of the symmetric box: the
@@ -74,12 +99,9 @@ template <class T>
                                                T tk_lo, T tk_hi, T mu, T load_max) noexcept
     -> decltype(T{} <= T{}) {
   using Mask = decltype(T{} <= T{});
-  const Mask shoulder = static_cast<Mask>((ts_lo <= ts) & (ts <= ts_hi));
-  const Mask knee = static_cast<Mask>((tk_lo <= tk) & (tk <= tk_hi));
-  const Mask contact = dy > T{};
-  const Mask friction = vabs(dx) <= mu * dy;
   const Mask load = axial_force(ux, uy, dx, dy) <= load_max;
-  return static_cast<Mask>(shoulder & knee & contact & friction & load);
+  return static_cast<Mask>(
+      sdfe_inside_interval_unloaded(ts, tk, dx, dy, ts_lo, ts_hi, tk_lo, tk_hi, mu) & load);
 }
 
 }  // namespace strideplan::detail
