@@ -15,15 +15,15 @@ add_library(
   ${CMAKE_CURRENT_SOURCE_DIR}/src/table.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/table_io.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/thermal.cpp)
-# The planner's loops (kernels, the leg axes of a call, the constraint rows): errno is never
-# read there, and without -fno-math-errno GCC keeps sqrt scalar and behind a branch to the libm
-# call (it must set EDOM for negative arguments); results are the same IEEE values.
+# The planner's loops (kernels, the constraint rows): errno is never read there, and without
+# -fno-math-errno GCC keeps sqrt scalar and behind a branch to the libm call (it must set EDOM
+# for negative arguments); results are the same IEEE values.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set(STRIDEPLAN_KERNEL_FLAGS "-fno-math-errno")
 endif()
 set_source_files_properties(
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_kernels_base.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/planner.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/constraints.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/constraints.cpp
   PROPERTIES COMPILE_OPTIONS "${STRIDEPLAN_KERNEL_FLAGS}")
 # ... and again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES

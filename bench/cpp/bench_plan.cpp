@@ -11,8 +11,10 @@
 ///          [--json PATH]
 /// Warm cases are timed in --rounds (10) interleaved blocks (robust to bursts of load on a
 /// shared machine); statistics are over every call.
-///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full] [--trace-table]
-///          (no timing: N plan() calls for valgrind, bench/cpp/callgrind_plan.sh)
+///        strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full] [--load]
+///          [--constraints] [--trace-table]
+///          (no timing: N plan() calls for valgrind, bench/cpp/callgrind_plan.sh; --load plans
+///          under the front leg's rated load along the leg, kRatedLoadFront)
 /// CASE is a case name of the case file (thesis, thesis_blend, large) for the early-exit search,
 /// NAME_full for PlanOptions{full_capability = true}, or NAME_constraints for
 /// Planner::constraints (the SDFE halfspaces of every sample of the demand's planned stride,
@@ -669,13 +671,14 @@ std::uint64_t g_trace_marker = 0;
 inline void touch_marker() { asm volatile("movq $1, %0" : "=m"(g_trace_marker) : : "memory"); }
 
 int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool full, int n,
-                bool trace, bool constraints) {
+                bool trace, bool constraints, bool load) {
   for (const CaseIn& c : cases) {
     if (c.name != name) continue;
     sp::EnvelopeTable t;
     if (sp::load_table(c.table.c_str(), t) != sp::Status::Ok) return 2;
     sp::Planner planner(t, sp::Capacity{t.n_positions(), c.s});
     if (apply_supply(c.name, planner) != sp::Status::Ok) return 2;
+    if (load && planner.set_load_limit(sp::kRatedLoadFront) != sp::Status::Ok) return 2;
     sp::PlanResult out(planner.capacity());
     const sp::PlanOptions opt{full};
     if (trace) {
@@ -718,8 +721,8 @@ int count_calls(const std::vector<CaseIn>& cases, const std::string& name, bool 
       }
     }
     if (trace) touch_marker();  // end of the traced calls
-    std::printf("%d calls of %s%s, %ld SDFE tests\n", n, name.c_str(),
-                constraints ? "_constraints" : (full ? "_full" : ""), tests);
+    std::printf("%d calls of %s%s%s, %ld SDFE tests\n", n, name.c_str(),
+                constraints ? "_constraints" : (full ? "_full" : ""), load ? "_load" : "", tests);
     return 0;
   }
   std::fprintf(stderr, "no case named %s\n", name.c_str());
@@ -733,7 +736,7 @@ void usage() {
                "  [--budget-median-us [CASE=]US]... [--budget-p99-us [CASE=]US]... [--slack F]\n"
                "  [--min-ratio-pinocchio R] [--no-budgets] [--no-cold] [--json PATH]\n"
                "       strideplan_bench_plan --cases FILE --count-calls N [--case NAME] [--full]\n"
-               "         [--constraints] [--trace-table]\n");
+               "         [--load] [--constraints] [--trace-table]\n");
 }
 
 }  // namespace
@@ -744,6 +747,7 @@ int main(int argc, char** argv) {
   double slack = 1.0, min_ratio_pin = 500.0;
   bool budgets_on = true, cold_on = true, count_full = false, trace = false;
   bool count_constraints = false;
+  bool count_load = false;
   int count_n = -1;
   std::string count_case = "thesis";
   // Defaults: the latency goals of the thesis case (P = 50, s = 20, early-exit search):
@@ -785,6 +789,8 @@ int main(int argc, char** argv) {
       count_full = true;
     } else if (k == "--constraints") {
       count_constraints = true;
+    } else if (k == "--load") {
+      count_load = true;
     } else if (k == "--trace-table") {
       trace = true;
     } else if (k == "--no-budgets") {
@@ -805,7 +811,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (count_n >= 0) {
-    return count_calls(cases, count_case, count_full, count_n, trace, count_constraints);
+    return count_calls(cases, count_case, count_full, count_n, trace, count_constraints,
+                       count_load);
   }
 
   const double timer_ns = timer_overhead_ns();

@@ -45,8 +45,10 @@ total() {  # total Ir of a callgrind run
 }
 
 rows=()
-for spec in thesis: thesis:--full thesis_blend: thesis_supply: large: large:--full thesis:--constraints \
-  thesis_blend:--constraints; do
+# thesis_load: the thesis case under the front leg's rated load along the leg (the cost of a load
+# limit: the leg axes of the call and the load row in the test; the demands never reach it).
+for spec in thesis: thesis:--full thesis_blend: thesis_supply: thesis:--load large: large:--full \
+  thesis:--constraints thesis_blend:--constraints; do
   name=${spec%%:*}
   flag=${spec#*:}
   label=$name${flag:+_${flag#--}}

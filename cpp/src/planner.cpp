@@ -15,7 +15,6 @@
 #include "detail/assert.hpp"
 #include "detail/capability_access.hpp"
 #include "detail/drive.hpp"
-#include "detail/leg_axis.hpp"
 #include "detail/table_layout.hpp"
 #include "planner_kernels.hpp"
 #include "strideplan/table_io.hpp"
@@ -48,15 +47,18 @@ struct Kernels {
   decltype(&detail::kernel_base::load_forces) load_forces;
   decltype(&detail::kernel_base::finish) finish;
   decltype(&detail::kernel_base::torque_boxes) torque_boxes;
+  decltype(&detail::kernel_base::leg_axes) leg_axes;
 };
 constexpr Kernels kBaseKernels{
     &detail::kernel_base::scan,        &detail::kernel_base::fill_rows,
     &detail::kernel_base::stride_maps, &detail::kernel_base::load_forces,
-    &detail::kernel_base::finish,      &detail::kernel_base::torque_boxes};
+    &detail::kernel_base::finish,      &detail::kernel_base::torque_boxes,
+    &detail::kernel_base::leg_axes};
 constexpr Kernels kAvx2Kernels{
     &detail::kernel_avx2::scan,        &detail::kernel_avx2::fill_rows,
     &detail::kernel_avx2::stride_maps, &detail::kernel_avx2::load_forces,
-    &detail::kernel_avx2::finish,      &detail::kernel_avx2::torque_boxes};
+    &detail::kernel_avx2::finish,      &detail::kernel_avx2::torque_boxes,
+    &detail::kernel_avx2::leg_axes};
 
 void mark_infeasible(PlanResult& out, int p, int s) noexcept {
   out.feasible = false;
@@ -334,7 +336,7 @@ Status Planner::plan_strided(const Scalar* forces, Eigen::Index s_in, Eigen::Ind
   Scalar* const ux = w + kUx * stride_;
   Scalar* const uy = w + kUy * stride_;
   if (L.load_max < std::numeric_limits<Scalar>::infinity()) {
-    for (int i = 0; i < p; ++i) detail::leg_axis_of(detail::position_x(t, i), height, ux[i], uy[i]);
+    K.leg_axes(t.x0(), t.dx(), height, ux, uy, p);
   }
   L.ux = ux;
   L.uy = uy;

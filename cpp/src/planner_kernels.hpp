@@ -58,7 +58,9 @@ inline constexpr int kBandDoublesPerBlock = 12;
 /// r's planner layout (array a at lo + a stride), `hi` row r + 1's, or null on a row, where only
 /// c0 c1 zx zy are written (A is the table's own arrays). `torque_boxes`: the torque intervals
 /// under the supply limit at each position (same rows), into ts_lo ts_hi tk_lo tk_hi at `out` +
-/// k `out_stride`. `load_forces`: forces (s rows
+/// k `out_stride`. `leg_axes`: the unit vector along the leg (leg_axis) at x_i = x0 + i dx and
+/// height h, i = 0..p-1 (rounded up to the lanes: the arrays are padded), into ux, uy.
+/// `load_forces`: forces (s rows
 /// `stride` apart) into fx, fy (padded with 4 zeros); false if one is not finite, else `peak` = the
 /// first sample of largest |F|. The band search of the diagonals: the samples are tested `peak`
 /// first, then the others in order; `band` and `live` are the workspace for ceil((p - s + 1) / 4)
@@ -78,7 +80,8 @@ inline constexpr int kBandDoublesPerBlock = 12;
                 Constraint* binding) noexcept;                                                     \
   void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,  \
                     Scalar v, const DriveBounds& shoulder, const DriveBounds& knee, Scalar ts_max, \
-                    Scalar tk_max, Scalar* out, std::size_t out_stride, int p) noexcept;
+                    Scalar tk_max, Scalar* out, std::size_t out_stride, int p) noexcept;           \
+  void leg_axes(Scalar x0, Scalar dx, Scalar h, Scalar* ux, Scalar* uy, int p) noexcept;
 
 namespace kernel_base {
 STRIDEPLAN_KERNEL_DECLS

@@ -26,12 +26,16 @@ constexpr int kMapWidth = 4;
 inline MapLane map_load(const Scalar* p) noexcept { return detail::load4(p); }
 inline MapLane map_splat(Scalar x) noexcept { return detail::splat(x); }
 inline void map_store(Scalar* dst, MapLane x) noexcept { std::memcpy(dst, &x, sizeof x); }
+inline MapLane map_sqrt(MapLane x) noexcept { return detail::vsqrt(x); }
+inline MapLane map_div(MapLane a, MapLane b) noexcept { return detail::vdiv(a, b); }
 #else
 using MapLane = Scalar;
 constexpr int kMapWidth = 1;
 inline MapLane map_load(const Scalar* p) noexcept { return *p; }
 inline MapLane map_splat(Scalar x) noexcept { return x; }
 inline void map_store(Scalar* dst, MapLane x) noexcept { *dst = x; }
+inline MapLane map_sqrt(MapLane x) noexcept { return std::sqrt(x); }
+inline MapLane map_div(MapLane a, MapLane b) noexcept { return a / b; }
 #endif
 
 // The point-in-SDFE test of thesis 5.2.3 on four lanes: the maps' torque coordinates
@@ -549,6 +553,19 @@ Scalar finish(const Map& m, int best, int s, const Scalar* fx, const Scalar* fy,
   }
   return finish_impl<TorqueTest::Either, LoadRow::Either>(m, best, s, fx, fy, L, scratch, torques,
                                                           margins, binding);
+}
+
+void leg_axes(Scalar x0, Scalar dx, Scalar h, Scalar* ux, Scalar* uy, int p) noexcept {
+  // detail/leg_axis.hpp's expressions on x_i = x0 + i dx (detail::position_x) kMapWidth positions
+  // at a time: sqrt and division correctly rounded, so the bits of leg_axis on every ISA.
+  static constexpr Scalar kLane[4] = {0.0, 1.0, 2.0, 3.0};
+  const MapLane vx0 = map_splat(x0), vdx = map_splat(dx), vh = map_splat(h), hh = vh * vh;
+  for (int i = 0; i < p; i += kMapWidth) {
+    const MapLane x = vx0 + (map_splat(static_cast<Scalar>(i)) + map_load(kLane)) * vdx;
+    const MapLane r = map_sqrt(x * x + hh);
+    map_store(ux + i, map_div(x, r));
+    map_store(uy + i, map_div(vh, r));
+  }
 }
 
 void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar wa, Scalar wb,

@@ -42,6 +42,9 @@ void torque_boxes(const Scalar* lo, const Scalar* hi, std::size_t stride, Scalar
   kernel_base::torque_boxes(lo, hi, stride, wa, wb, v, shoulder, knee, ts_max, tk_max, out,
                             out_stride, p);
 }
+void leg_axes(Scalar x0, Scalar dx, Scalar h, Scalar* ux, Scalar* uy, int p) noexcept {
+  kernel_base::leg_axes(x0, dx, h, ux, uy, p);
+}
 }  // namespace strideplan::detail::kernel_avx2
 
 #endif

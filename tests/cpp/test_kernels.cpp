@@ -7,12 +7,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
 #include "../../cpp/src/detail/capability_access.hpp"
 #include "../../cpp/src/planner_kernels.hpp"
 #include "strideplan/capability.hpp"
+#include "strideplan/envelope.hpp"
 
 using strideplan::Scalar;
 namespace k = strideplan::detail;
@@ -203,4 +205,31 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
   }
   CHECK(feasible > 100);  // the comparison covers feasible and infeasible demands
   CHECK(feasible < 2900);
+}
+
+TEST_CASE("leg_axes gives leg_axis's bits at every position, on both kernels") {
+  // The planner's per-call axes (four positions per vector) against the library's scalar
+  // leg_axis at x_i = x0 + i dx (TableView::x's expression), bit for bit, padding lanes finite.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<Scalar> u(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int p = 1 + static_cast<int>(rng() % 61U);
+    const Scalar x0 = -0.4 + 0.2 * u(rng), dx = 0.001 + 0.02 * u(rng), h = 0.05 + 0.6 * u(rng);
+    const std::size_t n = static_cast<std::size_t>((p + 3) / 4 * 4);
+    std::vector<Scalar> bx(n, 9.0), by(n, 9.0), vx(n, 9.0), vy(n, 9.0);
+    k::kernel_base::leg_axes(x0, dx, h, bx.data(), by.data(), p);
+    k::kernel_avx2::leg_axes(x0, dx, h, vx.data(), vy.data(), p);
+    for (int i = 0; i < p; ++i) {
+      const std::size_t iu = static_cast<std::size_t>(i);
+      const strideplan::Vec2 e = strideplan::leg_axis(x0 + static_cast<Scalar>(i) * dx, h);
+      REQUIRE(std::memcmp(&bx[iu], &e.x(), sizeof(Scalar)) == 0);
+      REQUIRE(std::memcmp(&by[iu], &e.y(), sizeof(Scalar)) == 0);
+      REQUIRE(std::memcmp(&vx[iu], &e.x(), sizeof(Scalar)) == 0);
+      REQUIRE(std::memcmp(&vy[iu], &e.y(), sizeof(Scalar)) == 0);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      REQUIRE(std::isfinite(bx[i]));
+      REQUIRE(std::abs(vx[i] * vx[i] + vy[i] * vy[i] - 1.0) < 1e-15);
+    }
+  }
 }
