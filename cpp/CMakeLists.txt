@@ -23,8 +23,8 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 set_source_files_properties(
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_kernels_base.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/constraints.cpp
-  PROPERTIES COMPILE_OPTIONS "${STRIDEPLAN_KERNEL_FLAGS}")
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/constraints.cpp PROPERTIES COMPILE_OPTIONS
+                                                             "${STRIDEPLAN_KERNEL_FLAGS}")
 # ... and again with AVX2, picked at run time by the CPU (planner_kernels.hpp).
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64" AND CMAKE_CXX_COMPILER_ID MATCHES
                                                            "GNU|Clang")

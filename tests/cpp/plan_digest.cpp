@@ -87,6 +87,13 @@ int main(int argc, char** argv) {
       const sp::Status st = planner.plan(dm.f.data(), c.s, dm.h, dm.v, out);
       strideplan_digest::write_plan(put, c.name.c_str(), static_cast<int>(d), st, out);
     }
+    if (planner.set_load_limit(strideplan_digest::kDigestLoadLimit) != sp::Status::Ok) return 2;
+    const std::string loaded = c.name + "_load";
+    for (std::size_t d = 0; d < c.demands.size(); ++d) {
+      const Demand& dm = c.demands[d];
+      const sp::Status st = planner.plan(dm.f.data(), c.s, dm.h, dm.v, out);
+      strideplan_digest::write_plan(put, loaded.c_str(), static_cast<int>(d), st, out);
+    }
     if (std::find(tables.begin(), tables.end(), path) == tables.end()) {
       tables.push_back(path);
       names.push_back(c.name);

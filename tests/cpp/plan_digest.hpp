@@ -4,7 +4,8 @@
 /// diff. Doubles are written as the 16 hex digits of their IEEE bits, integers in decimal; no
 /// formatted I/O (the firmware has none), no allocation.
 ///
-/// Lines of one plan (`NAME` the case name, `D` the demand index):
+/// Lines of one plan (`NAME` the case name, or `NAME_load` under kDigestLoadLimit, `D` the demand
+/// index):
 ///   NAME D status=N feasible=0|1 touchdown=K x=HEX effort=HEX tests=N
 ///   NAME D band peak=J passed=N,N,...          (samples passed per touchdown, p - s + 1 counts)
 ///   NAME D j=J ts=HEX tk=HEX margin=HEX binding=N   (per sample, when feasible)
@@ -126,6 +127,11 @@ class Hash {
  private:
   std::uint64_t h_ = 0xCBF29CE484222325ULL;
 };
+
+/// The load limit along the leg [N] of the second pass over every case's demands (lines
+/// `NAME_load D ...`): it binds in about half the benchmark's strides and makes the others
+/// infeasible, so the load row's paths in the kernels are checked on every target too.
+inline constexpr double kDigestLoadLimit = 600.0;
 
 /// Shoulder states (velocity, acceleration) of write_envelopes, within every shipped table's
 /// speed range [m/s, m/s^2]; the third with the front leg's rated load as the load limit.

@@ -5,8 +5,8 @@
 #      halfspaces, torques, contains and margin, called from code compiled with fused
 #      multiply-adds allowed) of the aarch64 build must equal the native build's, bit for bit;
 #   2. Cortex-M7 bare metal (MinSizeRel): the firmware image (cpp/examples/firmware) runs on
-#      qemu-system-arm's MPS2-AN500; its digest of the thesis case must equal the native build's
-#      lines of that case; its footprint is printed and guarded (the table and its planner
+#      qemu-system-arm's MPS2-AN500; its digest of the thesis case (with and without the
+#      digest's load limit: thesis, thesis_load) must equal the native build's lines of those; its footprint is printed and guarded (the table and its planner
 #      layout, read in place from flash, must take no heap and no static RAM); the envelope
 #      image (sdfe.cpp) must print the native build's "sdfe" lines.
 #
@@ -50,7 +50,7 @@ FW=$OUT/m7/cpp/examples/firmware/strideplan_firmware.elf
 # Semihosting output goes to QEMU's stderr.
 timeout 120 qemu-system-arm -M mps2-an500 -nographic -semihosting -kernel "$FW" >"$OUT/firmware.txt" 2>&1 \
   || { cat "$OUT/firmware.txt"; fail "the firmware failed"; }
-grep '^thesis ' "$OUT/digest.native.txt" >"$OUT/digest.native.thesis.txt"
+grep -E '^thesis(_load)? ' "$OUT/digest.native.txt" >"$OUT/digest.native.thesis.txt"
 grep -v '^#' "$OUT/firmware.txt" | diff -u "$OUT/digest.native.thesis.txt" - >"$OUT/firmware.diff" \
   || { head -40 "$OUT/firmware.diff"; fail "Cortex-M7 plans differ from the native build's"; }
 echo "firmware digest: $(grep -vc '^#' "$OUT/firmware.txt") lines, identical to the native build's"

@@ -37,6 +37,7 @@ file(
   "// ${_fw_case}).\n"
   "#pragma once\n\n"
   "inline constexpr char kCaseName[] = \"${_fw_case}\";\n"
+  "inline constexpr char kLoadCaseName[] = \"${_fw_case}_load\";\n"
   "inline constexpr int kSamples = ${_samples};\n"
   "struct Demand {\n  double h, v;\n  double f[2 * kSamples];\n};\n"
   "inline constexpr int kDemandCount = ${_count};\n"

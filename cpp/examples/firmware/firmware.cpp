@@ -5,7 +5,8 @@
 /// `strideplan export-c --layout-bytes`) and read where it lies too (view_planner_layout: checked
 /// bit for bit against the table, no RAM), a Planner and a PlanResult for P = 50 positions and
 /// s = 64 samples (allocate once), then plan() (no allocation) on the benchmark's thesis demands
-/// (bench/README.md: P = 50, s = 20, 8 demands). Every result bit goes out in plan_digest.hpp's
+/// (bench/README.md: P = 50, s = 20, 8 demands), without and with a load limit along the leg
+/// (plan_digest.hpp's kDigestLoadLimit). Every result bit goes out in plan_digest.hpp's
 /// text form, which CI compares with the x86-64 build's; lines starting with "#" carry the RAM
 /// figures (heap of the table and its layout, heap of the planner and result, stack of plan()).
 #include <malloc.h>
@@ -87,15 +88,24 @@ extern "C" int firmware_main() {
 
   std::ptrdiff_t plan_stack = 0;
   int failures = 0;
-  for (int d = 0; d < kDemandCount; ++d) {
-    const Demand& dm = kDemands[d];
-    paint_stack();
-    const std::uint8_t* const top = static_cast<std::uint8_t*>(__builtin_frame_address(0));
-    const sp::Status st = planner.plan(dm.f, kSamples, dm.h, dm.v, out);
-    const std::ptrdiff_t used = top - stack_low();
-    plan_stack = used > plan_stack ? used : plan_stack;
-    failures += st == sp::Status::Ok ? 0 : 1;
-    strideplan_digest::write_plan(put_line, kCaseName, d, st, out);
+  // The demands without a load limit (every plan must succeed), then under the digest's load
+  // limit along the leg (lines NAME_load: some strides infeasible, a status Ok each).
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1 &&
+        planner.set_load_limit(strideplan_digest::kDigestLoadLimit) != sp::Status::Ok) {
+      put_line("set_load_limit failed");
+      return 1;
+    }
+    for (int d = 0; d < kDemandCount; ++d) {
+      const Demand& dm = kDemands[d];
+      paint_stack();
+      const std::uint8_t* const top = static_cast<std::uint8_t*>(__builtin_frame_address(0));
+      const sp::Status st = planner.plan(dm.f, kSamples, dm.h, dm.v, out);
+      const std::ptrdiff_t used = top - stack_low();
+      plan_stack = used > plan_stack ? used : plan_stack;
+      failures += st == sp::Status::Ok ? 0 : 1;
+      strideplan_digest::write_plan(put_line, pass == 0 ? kCaseName : kLoadCaseName, d, st, out);
+    }
   }
 
   Line l;
