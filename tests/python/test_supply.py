@@ -549,6 +549,13 @@ def test_voltage_study_rows_agree_with_the_supply_limited_planner(table2, tmp_pa
     assert (tmp_path / "v.png").stat().st_size > 0
     assert (tmp_path / "v.csv").read_text().startswith("velocity,")
     assert repr(st).startswith("VoltageStudy(rows=<4 items>, bus_voltage=48")  # not the rows
+    # The figure's title names the windings' temperature (the reference one when none is given).
+    import dataclasses
+
+    from strideplan.plot.supply import _title
+
+    assert "windings at 23.6 C" in _title(st)
+    assert "windings at 113.3 C" in _title(dataclasses.replace(st, winding_temperature=113.3))
 
 
 def test_study_voltage_cli(tmp_path, capsys):

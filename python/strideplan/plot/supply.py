@@ -17,6 +17,22 @@ if TYPE_CHECKING:
 __all__ = ["plot_voltage_study"]
 
 
+def _title(study: VoltageStudy) -> str:
+    """The figure's title: leg, height and the windings' temperature the resistances hold at."""
+    from ..supply import REFERENCE_TEMPERATURE
+
+    temp = study.winding_temperature
+    windings = (
+        f"windings at {REFERENCE_TEMPERATURE:g} C (the thesis's resistance)"
+        if temp is None
+        else f"windings at {temp:g} C"
+    )
+    return (
+        f"{study.leg} leg, gallop at h = {study.height:g} m, {windings}:\n"
+        "bus voltage the planned stride needs"
+    )
+
+
 def plot_voltage_study(study: VoltageStudy, path: str | Path) -> Path:
     """Plot the required bus voltage per actuator and overall over speed, the bus voltage as a
     line, and the speeds where the supply-limited planner finds no stride; save to ``path``
@@ -52,9 +68,7 @@ def plot_voltage_study(study: VoltageStudy, path: str | Path) -> Path:
         )
     ax.set_xlabel("forward speed v [m/s]")
     ax.set_ylabel("voltage |R i + k_e N qd| [V]")
-    ax.set_title(
-        f"{study.leg} leg, gallop at h = {study.height:g} m: bus voltage the planned stride needs"
-    )
+    ax.set_title(_title(study), fontsize=10)
     ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
