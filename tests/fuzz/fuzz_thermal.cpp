@@ -3,13 +3,72 @@
 /// with fuzzer-chosen parameters and a sequence of fixed-step updates, variable-step updates and
 /// resets, against its contract: only documented-valid parameters accepted; each call Ok
 /// or ErrorThermalInput as documented, the state unchanged on error; an Ok step gives a finite
-/// temperature, the exact-step formula's, never below ambient when the rise was not.
+/// temperature, the exact-step formula's, never below ambient when the rise was not. Between
+/// them, supply_at_winding_temperature with the estimator's temperature at the shoulder (as a
+/// controller feeds it into the planner) and fuzzer-chosen knee temperature, reference
+/// resistances, reference temperature and coefficient: Ok exactly for documented-valid input
+/// (then the resistances are eq. 4.1's, every other field the reference's), `out` untouched on
+/// error.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 
 #include "fuzz_input.hpp"
+#include "strideplan/supply.hpp"
 #include "strideplan/thermal.hpp"
+
+namespace {
+
+bool same_drive(const strideplan::MotorDrive& a, const strideplan::MotorDrive& b, bool resistance) {
+  using spfuzz::bits;
+  return bits(a.kt) == bits(b.kt) && bits(a.ke) == bits(b.ke) &&
+         bits(a.gear_ratio) == bits(b.gear_ratio) && bits(a.i_max) == bits(b.i_max) &&
+         bits(a.friction) == bits(b.friction) &&
+         (!resistance || bits(a.resistance) == bits(b.resistance));
+}
+
+// supply_at_winding_temperature against its contract (see the file comment).
+void check_supply_at(spfuzz::Reader& r, double shoulder_temperature) {
+  using strideplan::Status;
+  using strideplan::Supply;
+  Supply ref;
+  ref.bus_voltage = r.num(48.0);
+  ref.shoulder = {0.334, 0.334, r.num(0.791), 1.0, 69.5, 0.0};
+  ref.knee = {0.334, 0.334, r.num(0.791), 5.8, 69.5, 0.0};
+  const double tk = r.num(100.0);
+  const double t_ref = r.num(23.6);
+  const double alpha = r.num(0.00393);
+  Supply out;
+  out.bus_voltage = -7.0;  // a marker: untouched on error
+  const Status st =
+      strideplan::supply_at_winding_temperature(ref, shoulder_temperature, tk, out, t_ref, alpha);
+  FUZZ_CHECK(st == Status::Ok || st == Status::ErrorThermalInput);
+  const auto in_range = [](double t) {
+    return t >= strideplan::kWindingTemperatureMin && t <= strideplan::kWindingTemperatureMax;
+  };
+  const double rs = ref.shoulder.resistance * (1.0 + alpha * (shoulder_temperature - t_ref));
+  const double rk = ref.knee.resistance * (1.0 + alpha * (tk - t_ref));
+  const bool valid = in_range(shoulder_temperature) && in_range(tk) && std::isfinite(t_ref) &&
+                     std::isfinite(alpha) && alpha >= 0.0 && std::isfinite(rs) && rs > 0.0 &&
+                     std::isfinite(rk) && rk > 0.0;
+  FUZZ_CHECK((st == Status::Ok) == valid);
+  if (st != Status::Ok) {
+    FUZZ_CHECK(spfuzz::bits(out.bus_voltage) == spfuzz::bits(-7.0));
+    return;
+  }
+  FUZZ_CHECK(spfuzz::bits(out.bus_voltage) == spfuzz::bits(ref.bus_voltage));
+  FUZZ_CHECK(same_drive(out.shoulder, ref.shoulder, false) &&
+             same_drive(out.knee, ref.knee, false));
+  FUZZ_CHECK(spfuzz::bits(out.shoulder.resistance) == spfuzz::bits(rs));
+  FUZZ_CHECK(spfuzz::bits(out.knee.resistance) == spfuzz::bits(rk));
+  // At the reference temperature the reference itself, bit for bit.
+  if (shoulder_temperature == t_ref && tk == t_ref) {
+    FUZZ_CHECK(same_drive(out.shoulder, ref.shoulder, true) &&
+               same_drive(out.knee, ref.knee, true));
+  }
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using strideplan::Status;
@@ -33,7 +92,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(est.valid());
   }
   for (int step = 0; step < 64 && !r.empty(); ++step) {
-    const std::uint8_t op = r.u8() % 3;
+    const std::uint8_t op = r.u8() % 4;
+    if (op == 3) {
+      check_supply_at(r, est.temperature());
+      continue;
+    }
     const double before = est.temperature();
     const double rise = est.rise();
     double T = -12345.0;

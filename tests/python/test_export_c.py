@@ -1,8 +1,8 @@
 """``strideplan export-c`` and CMake's ``strideplan_embed_table``: a table as a C++ header.
 
 References: the table file itself (the header's array must hold its bytes, unchanged), the
-header CMake generates (cmake/StrideplanEmbed.cmake, compared byte for byte when cmake is on
-PATH), and the file checks of tables/README.md (bad input exits 2 with one line).
+header CMake generates (cmake/StrideplanEmbed.cmake, compared byte for byte; the test extra's
+cmake, PyPI's), and the file checks of tables/README.md (bad input exits 2 with one line).
 """
 
 from __future__ import annotations
@@ -22,6 +22,42 @@ from strideplan.cli import export_c
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLES = ROOT / "tables"
+
+
+def _cmake() -> str:
+    """The cmake executable: the test extra's (PyPI's ``cmake``), else the one on PATH; a missing
+    cmake fails the test (it is a dependency of the suite, not an option)."""
+    try:
+        import cmake  # type: ignore[import-untyped]
+
+        exe = Path(cmake.CMAKE_BIN_DIR) / "cmake"
+        if exe.is_file():
+            return str(exe)
+    except ImportError:
+        pass
+    found = shutil.which("cmake")
+    if found is None:
+        pytest.fail("cmake is missing: pip install '.[test]' installs it")
+    return found
+
+
+def _configure(proj: Path, calls: str, *, check: bool = True) -> subprocess.CompletedProcess[str]:
+    """Configure a one-target CMake project (``fw``, an empty main) that includes
+    StrideplanEmbed.cmake and then makes ``calls``; its build folder is ``proj / "b"``."""
+    proj.mkdir()
+    (proj / "m.cpp").write_text("int main() { return 0; }\n")
+    (proj / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.21)\n"
+        "project(embed_check LANGUAGES CXX)\n"
+        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
+        "add_executable(fw m.cpp)\n" + calls
+    )
+    return subprocess.run(
+        [_cmake(), "-S", str(proj), "-B", str(proj / "b")],
+        check=check,
+        capture_output=True,
+        text=True,
+    )
 
 
 def _array_bytes(text: str, name: str) -> bytes:
@@ -114,21 +150,12 @@ def test_trailing_bytes_in_a_file_are_rejected_by_both_readers(tmp_path: Path) -
     assert _core.load_table_from_memory(good + b"\x00")[0] == _core.Status.Ok
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
 def test_cmake_embed_writes_the_same_header(tmp_path: Path) -> None:
     proj = tmp_path / "proj"
-    proj.mkdir()
-    (proj / "m.cpp").write_text("int main() { return 0; }\n")
-    (proj / "CMakeLists.txt").write_text(
-        "cmake_minimum_required(VERSION 3.21)\n"
-        "project(embed_check LANGUAGES CXX)\n"
-        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
-        "add_executable(fw m.cpp)\n"
+    _configure(
+        proj,
         f'strideplan_embed_table(fw "{(TABLES / "front_leg.sptable").as_posix()}")\n'
-        f'strideplan_embed_table(fw "{(TABLES / "rear_leg.sptable").as_posix()}" rear_table)\n'
-    )
-    subprocess.run(
-        ["cmake", "-S", str(proj), "-B", str(proj / "b")], check=True, capture_output=True
+        f'strideplan_embed_table(fw "{(TABLES / "rear_leg.sptable").as_posix()}" rear_table)\n',
     )
     gen = proj / "b" / "strideplan_embed" / "fw"
     for leg, name in [("front", "front_leg"), ("rear", "rear_table")]:
@@ -222,7 +249,6 @@ def _cmake_quoted(text: str) -> str:
     return f'"{text}"'
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
 def test_cmake_embed_checks_names_as_export_c_does(tmp_path: Path) -> None:
     names = [*sorted(export_c.C_KEYWORDS), "_Bool", "_t", "a__b", "t_", "9a", "a-b", "ok", "kX"]
     script = tmp_path / "names.cmake"
@@ -233,7 +259,7 @@ def test_cmake_embed_checks_names_as_export_c_does(tmp_path: Path) -> None:
         '  message("${n}=${why}")\n'
         "endforeach()\n"
     )
-    run = subprocess.run(["cmake", "-P", str(script)], check=True, capture_output=True, text=True)
+    run = subprocess.run([_cmake(), "-P", str(script)], check=True, capture_output=True, text=True)
     verdicts = [line.split("=", 1) for line in run.stderr.splitlines() if "=" in line]
     refused = {n: why != "" for n, why in verdicts}
     assert set(refused) == set(names)
@@ -246,27 +272,16 @@ def test_cmake_embed_checks_names_as_export_c_does(tmp_path: Path) -> None:
         assert refused[n] == ours, n
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
 def test_cmake_embed_escapes_file_names_as_export_c_does(tmp_path: Path) -> None:
     good = (TABLES / "front_leg.sptable").read_bytes()
     proj = tmp_path / "proj"
-    proj.mkdir()
-    (proj / "m.cpp").write_text("int main() { return 0; }\n")
     # CMake reads a backslash in a path as a separator (that table is "not found" there)
     fnames = [f for f in EVIL_FILE_NAMES if "\\" not in f]
     calls = []
     for k, fname in enumerate(fnames):
         (tmp_path / fname).write_bytes(good)
         calls.append(f"strideplan_embed_table(fw {_cmake_quoted(str(tmp_path / fname))} t{k})\n")
-    (proj / "CMakeLists.txt").write_text(
-        "cmake_minimum_required(VERSION 3.21)\n"
-        "project(embed_check LANGUAGES CXX)\n"
-        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
-        "add_executable(fw m.cpp)\n" + "".join(calls)
-    )
-    subprocess.run(
-        ["cmake", "-S", str(proj), "-B", str(proj / "b")], check=True, capture_output=True
-    )
+    _configure(proj, "".join(calls))
     gen = proj / "b" / "strideplan_embed" / "fw"
     for k, fname in enumerate(fnames):
         out = tmp_path / f"t{k}.h"
@@ -388,28 +403,19 @@ def test_the_layout_of_a_bad_table_is_not_written(tmp_path: Path) -> None:
         export_c.planner_layout(bytes(bad))
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
 def test_cmake_embed_layout_writes_the_same_header(tmp_path: Path) -> None:
     proj = tmp_path / "proj"
-    proj.mkdir()
-    (proj / "m.cpp").write_text("int main() { return 0; }\n")
     blobs = {}
     for leg in ["front", "rear"]:
         blobs[leg] = tmp_path / f"{leg}.splayout"
         src = TABLES / f"{leg}_leg.sptable"
         assert main(["export-c", str(src), "--layout-bytes", str(blobs[leg])]) == 0
-    (proj / "CMakeLists.txt").write_text(
-        "cmake_minimum_required(VERSION 3.21)\n"
-        "project(embed_check LANGUAGES CXX)\n"
-        f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
-        "add_executable(fw m.cpp)\n"
+    _configure(
+        proj,
         f'strideplan_embed_table(fw "{(TABLES / "front_leg.sptable").as_posix()}" '
         f'LAYOUT "{blobs["front"].as_posix()}")\n'
         f'strideplan_embed_table(fw "{(TABLES / "rear_leg.sptable").as_posix()}" rear_table '
-        f'LAYOUT "{blobs["rear"].as_posix()}")\n'
-    )
-    subprocess.run(
-        ["cmake", "-S", str(proj), "-B", str(proj / "b")], check=True, capture_output=True
+        f'LAYOUT "{blobs["rear"].as_posix()}")\n',
     )
     gen = proj / "b" / "strideplan_embed" / "fw"
     for leg, name in [("front", "front_leg"), ("rear", "rear_table")]:
@@ -419,7 +425,6 @@ def test_cmake_embed_layout_writes_the_same_header(tmp_path: Path) -> None:
         assert (gen / f"{name}.h").read_bytes() == out.read_bytes()
 
 
-@pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not on PATH")
 def test_cmake_embed_refuses_a_layout_of_another_size(tmp_path: Path) -> None:
     # (a layout of the right size but another table's is refused by view_planner_layout at run
     # time: the rear table's has the front's size; tests/cpp/test_table_view.cpp)
@@ -440,20 +445,8 @@ def test_cmake_embed_refuses_a_layout_of_another_size(tmp_path: Path) -> None:
     }
     for case, args in calls.items():
         proj = tmp_path / case.replace(" ", "_").replace("'", "")
-        proj.mkdir()
-        (proj / "m.cpp").write_text("int main() { return 0; }\n")
-        (proj / "CMakeLists.txt").write_text(
-            "cmake_minimum_required(VERSION 3.21)\n"
-            "project(embed_check LANGUAGES CXX)\n"
-            f'include("{(ROOT / "cmake" / "StrideplanEmbed.cmake").as_posix()}")\n'
-            "add_executable(fw m.cpp)\n"
-            f'strideplan_embed_table(fw "{front.as_posix()}" {args})\n'
-        )
-        run = subprocess.run(
-            ["cmake", "-S", str(proj), "-B", str(proj / "b")],
-            check=False,
-            capture_output=True,
-            text=True,
+        run = _configure(
+            proj, f'strideplan_embed_table(fw "{front.as_posix()}" {args})\n', check=False
         )
         assert run.returncode != 0, case
         assert messages[case] in " ".join(run.stderr.split()), (case, run.stderr)
