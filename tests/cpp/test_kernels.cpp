@@ -99,7 +99,7 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
         const Scalar dx = fx[static_cast<std::size_t>(j)] - m.zx[i];
         const Scalar dy = fy[static_cast<std::size_t>(j)] - m.zy[i];
         const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
-                        std::abs(dx) <= L.mu * dy && ux[i] * dx + uy[i] * dy <= L.load_max;
+                        std::abs(dx) <= L.mu * dy && L.ux[i] * dx + L.uy[i] * dy <= L.load_max;
         ++decided;
         REQUIRE(cm.at(td + j, j) ==
                 (ok ? strideplan::Capability::Feasible : strideplan::Capability::Infeasible));
@@ -133,7 +133,7 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
         const Scalar dx = fx[ju] - m.zx[i];
         const Scalar dy = fy[ju] - m.zy[i];
         const bool ok = std::abs(ts) <= L.tsm && std::abs(tk) <= L.tkm && dy > 0.0 &&
-                        std::abs(dx) <= L.mu * dy && ux[i] * dx + uy[i] * dy <= L.load_max;
+                        std::abs(dx) <= L.mu * dy && L.ux[i] * dx + L.uy[i] * dy <= L.load_max;
         REQUIRE(r_base[static_cast<std::size_t>(i) * static_cast<std::size_t>(s) + ju] ==
                 (ok ? 1 : 0));
       }
@@ -169,7 +169,7 @@ TEST_CASE("avx2 and baseline kernels agree on random maps and demands") {
           (L.tsm - std::abs(ts)) / std::sqrt(m.a00[i] * m.a00[i] + m.a01[i] * m.a01[i]),
           (L.tkm - std::abs(tk)) / std::sqrt(m.a10[i] * m.a10[i] + m.a11[i] * m.a11[i]), dy,
           (L.mu * dy - std::abs(dx)) / std::sqrt(1.0 + L.mu * L.mu),
-          L.load_max - (ux[i] * dx + uy[i] * dy)};
+          L.load_max - (L.ux[i] * dx + L.uy[i] * dy)};
       int arg = 0;
       for (int c = 1; c < 5; ++c) arg = cand[c] < cand[arg] ? c : arg;
       REQUIRE(static_cast<int>(bd_b[ju]) ==
