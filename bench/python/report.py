@@ -699,6 +699,18 @@ def report(build: Path, quick: bool, before: dict[str, Any] | None = None) -> st
                 "first read of a lazy `plan.capability` (plan + read, less the plan)",
                 "lazy_capability_first_read_us",
             ),
+            ('between rows (thesis_blend), `between_rows="blend"` (default)', "between_blend_us"),
+            (
+                'between rows, `between_rows="exact"`, the height\'s row kept (cached)',
+                "between_exact_us",
+            ),
+            (
+                (
+                    'between rows, `between_rows="exact"`, a new height each call (its row from '
+                    "the dynamics)"
+                ),
+                "between_exact_new_height_us",
+            ),
         ):
             if pl.get(key) is not None:
                 out.append(

@@ -10,7 +10,8 @@ reused ``PlanResult``, early exit and full capability), the public ``strideplan.
 (which also builds the ``Plan`` record), the harness alone (input cycling and the timer, subtracted
 from both), the numpy reference planner and the SDFE recomputed from the leg's dynamics per plan
 (``sdfe_points``, no table); a plan's results on demand: the first read of the lazy capability
-matrix and ``Plan.required_bus_voltage``. Asserted (goals of bench/README.md): the C++ plan is
+matrix and ``Plan.required_bus_voltage``; between height rows, the blend beside
+``between_rows="exact"`` at a kept height and at a new height each call. Asserted (goals of bench/README.md): the C++ plan is
 >= 50x faster than the numpy reference; the binding adds <= 2 us to the C++ call and the public
 call <= 1 us (measured against the C++ bench's median when its JSON is given, else the public call
 against the binding call of this run); the first read <= 4 us; ``required_bus_voltage`` <= 5 us.
@@ -24,7 +25,7 @@ from __future__ import annotations
 import json
 import os
 import timeit
-from itertools import cycle
+from itertools import count, cycle
 from pathlib import Path
 from typing import Any
 
@@ -151,6 +152,40 @@ def test_required_bus_voltage(benchmark: Any) -> None:
     RESULTS["required_bus_voltage"] = benchmark.stats.stats.median
 
 
+@pytest.mark.parametrize("mode", ["blend", "exact", "exact_new_height"])
+def test_plan_between_rows(benchmark: Any, mode: str) -> None:
+    """The public call between height rows (``thesis_blend``: h = 0.4375 m, between the front
+    table's 0.425 and 0.45 m rows): the default blend; ``between_rows="exact"`` at a kept height
+    (its row from the direct dynamics computed once, then cached); and exact at a new height
+    every call (each call computes its row: the cost a controller pays when the height moves)."""
+    case = next(c for c in bl.build_cases(shipped_only=True) if c.name == "thesis_blend")
+    table = sp.load_table(case.table)
+    planner = sp.Planner(
+        table, max_samples=case.samples, between_rows="blend" if mode == "blend" else "exact"
+    )
+    demands = cycle(case.demands)
+    # New heights strictly between the two rows, all different (golden-ratio steps): no call
+    # finds its height among the cached ones.
+    fresh = (0.4255 + 0.024 * ((k * 0.6180339887498949) % 1.0) for k in count(1))
+
+    def call() -> Any:
+        d = next(demands)
+        h = next(fresh) if mode == "exact_new_height" else d.height
+        return planner.plan(d.forces, height=h, velocity=d.velocity)
+
+    if mode == "exact_new_height":
+        plan = benchmark.pedantic(call, rounds=200 if not QUICK else 20, warmup_rounds=2)
+    else:
+        plan = benchmark(call)
+    assert plan.touchdown >= -1
+    if mode != "exact_new_height":
+        assert any(
+            planner.plan(d.forces, height=d.height, velocity=d.velocity).feasible
+            for d in case.demands
+        )
+    RESULTS[f"between_{mode}"] = benchmark.stats.stats.median
+
+
 def test_harness(benchmark: Any, case: bl.Case) -> None:
     """The harness alone (cycling the inputs, pytest-benchmark's timer): subtracted from the
     binding and public-API times to give the overheads of the call itself."""
@@ -229,6 +264,10 @@ def _quiet_binding_time(case: bl.Case) -> float:
     return min(timeit.repeat(call, number=5000, repeat=7)) / 5000
 
 
+def _us(seconds: float | None) -> float | None:
+    return None if seconds is None else seconds * 1e6
+
+
 def test_ratios_and_overhead(case: bl.Case) -> None:
     """Goals measured in this run: C++ >= 50x the numpy reference; binding <= 2 us and public
     call <= 1 us over the C++ call; first read of the lazy matrix <= 4 us; bus voltage <= 5 us."""
@@ -282,6 +321,11 @@ def test_ratios_and_overhead(case: bl.Case) -> None:
         "lazy_capability_first_read_us": (RESULTS["public_lazy_capability"] - RESULTS["public"])
         * 1e6,
         "required_bus_voltage_us": RESULTS["required_bus_voltage"] * 1e6,
+        # Between height rows (thesis_blend): the blend, the exact mode at a kept height and at a
+        # new height each call.
+        "between_blend_us": _us(RESULTS.get("between_blend")),
+        "between_exact_us": _us(RESULTS.get("between_exact")),
+        "between_exact_new_height_us": _us(RESULTS.get("between_exact_new_height")),
         "numpy_over_cpp": RESULTS["numpy"] / t_cpp,
         "numpy_over_cpp_full": RESULTS["numpy"] / t_cpp_full,
         "direct_over_cpp": RESULTS["direct"] / t_cpp,
