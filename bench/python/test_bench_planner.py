@@ -177,12 +177,14 @@ def test_plan_between_rows(benchmark: Any, mode: str) -> None:
         plan = benchmark.pedantic(call, rounds=200 if not QUICK else 20, warmup_rounds=2)
     else:
         plan = benchmark(call)
-    assert plan.touchdown >= -1
-    if mode != "exact_new_height":
-        assert any(
-            planner.plan(d.forces, height=d.height, velocity=d.velocity).feasible
-            for d in case.demands
-        )
+    # What was timed is a plan: some demands feasible, and every feasible plan's torques within
+    # the table's limits (the exact rows keep them as the blend does).
+    plans = [planner.plan(d.forces, height=d.height, velocity=d.velocity) for d in case.demands]
+    assert any(q.feasible for q in plans)
+    for q in [plan, *plans]:
+        if q.feasible:
+            assert np.all(np.abs(q.torques[:, 0]) <= table.ts_max)
+            assert np.all(np.abs(q.torques[:, 1]) <= table.tk_max)
     RESULTS[f"between_{mode}"] = benchmark.stats.stats.median
 
 

@@ -323,3 +323,19 @@ def test_constraint_rows_with_the_load_row_hold_iff_contains(table):
     A0, b0 = Planner(table, max_samples=20).constraints(k, s, height=h, velocity=v)
     np.testing.assert_array_equal(A0, A)
     assert np.all(b0[:, 7] == np.inf)
+
+
+def test_leg_axis_is_the_cores_bit_for_bit() -> None:
+    # numpy's leg_axis over arrays (force maps, reference planner) and the C++ leg_axis the
+    # planner and TableView use: the same correctly rounded operations, the same bits.
+    from strideplan import _core
+    from strideplan.envelope import leg_axis as np_leg_axis
+
+    rng = np.random.default_rng(3)
+    xs = rng.uniform(-0.5, 0.5, 2000)
+    hs = rng.uniform(0.05, 0.7, 2000)
+    u = np_leg_axis(xs, hs)
+    core = np.array([_core.leg_axis(float(x), float(h)) for x, h in zip(xs, hs, strict=True)])
+    assert u.shape == (2000, 2)
+    np.testing.assert_array_equal(u.view(np.uint64), core.view(np.uint64))
+    np.testing.assert_allclose(np.hypot(u[:, 0], u[:, 1]), 1.0, rtol=0, atol=4.5e-16)  # 2 ulp

@@ -1,8 +1,9 @@
 /// @file detail/leg_axis.hpp
 /// The unit vector along the leg, written once for the library's own translation units (not
-/// API): leg_axis (envelope.hpp) and the constraint rows call it inline. Only for sources the
-/// core compiles with -ffp-contract=off (cpp/CMakeLists.txt): `x x + h h` must stay two
-/// roundings and an addition for the bits to match every target.
+/// API): leg_axis (envelope.hpp) and the constraint rows call it inline; the planner kernels'
+/// leg_axes writes the same operations four positions per vector (its bits tested equal). Only
+/// for sources the core compiles with -ffp-contract=off (cpp/CMakeLists.txt): `x x + h h` must
+/// stay two roundings and an addition for the bits to match every target.
 #pragma once
 
 #include <cmath>
